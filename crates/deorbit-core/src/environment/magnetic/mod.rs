@@ -1,0 +1,19 @@
+//! Geomagnetic field models: IGRF-14/13/12 from the official IAGA coefficient files, and dipoles.
+
+pub mod dipole;
+pub mod igrf;
+
+use crate::time::Epoch;
+use crate::Vector3;
+
+pub use dipole::Dipole;
+pub use igrf::{Igrf, IgrfGeneration};
+
+/// A main-field model.
+#[allow(non_snake_case)]
+pub trait MagneticField: Send + Sync {
+    /// Field vector (tesla) in ITRF at an ITRF position (m).
+    fn field_itrf_T(&self, epoch: &Epoch, r_itrf_m: &Vector3) -> Vector3;
+    /// Short tag, as used in scenario files.
+    fn name(&self) -> &'static str;
+}

@@ -1,0 +1,1 @@
+//! gnc (in progress).

@@ -1,0 +1,1 @@
+//! spacecraft (in progress).
