@@ -1,1 +1,6 @@
-//! sim (in progress).
+//! Simulation engines, each a plain function of a validated config (+ seed).
+
+pub mod models;
+pub mod propagate;
+
+pub use propagate::{propagate, PropagationConfig, PropagationResult, Trajectory};

@@ -1,0 +1,23 @@
+"""deorbit — CubeSat end-of-life GNC.
+
+Electric-thruster deorbit with a geomagnetic field tracker (P1) and drag-modulated targeted re-entry
+(P2), on a Rust core with validated environment models.
+"""
+
+from __future__ import annotations
+
+from deorbit._native import __version__
+from deorbit.errors import DataError, DeorbitError, InputError, IntegrationError, ScenarioError
+from deorbit.orbit import propagate
+from deorbit.scenario import load_scenario
+
+__all__ = [
+    "__version__",
+    "propagate",
+    "load_scenario",
+    "DeorbitError",
+    "InputError",
+    "DataError",
+    "IntegrationError",
+    "ScenarioError",
+]

@@ -1,0 +1,212 @@
+"""The `deorbit` command line.
+
+Errors a user can cause print one line (or a short list) on stderr and exit with status 2; no
+traceback, no partial output file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Optional, Sequence
+
+EXIT_USAGE = 2
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # argparse's own errors: exit 2 with usage
+        self.print_usage(sys.stderr)
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
+
+
+def _add_run(sub) -> None:
+    p = sub.add_parser("run", help="run a scenario file (orbit, p1)")
+    p.add_argument("scenario", help="scenario TOML file")
+    p.add_argument("-o", "--out", required=True, help="output directory")
+    p.add_argument("--format", choices=["parquet", "csv"], help="time-series format (default: scenario's)")
+    p.add_argument("--no-plots", action="store_true", help="skip the plots")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--duration-days", type=float, help="override the scenario's duration")
+    p.set_defaults(func=_cmd_run)
+
+
+def _cmd_run(args) -> int:
+    from deorbit.runner import run_scenario_file
+
+    summary = run_scenario_file(args.scenario, Path(args.out), fmt=args.format, plots=not args.no_plots,
+                                progress=not args.quiet, duration_days=args.duration_days)
+    print(json.dumps(summary, indent=2, default=_json_default))
+    return 0
+
+
+def _json_default(x):
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return str(x)
+
+
+def _add_propagate(sub) -> None:
+    p = sub.add_parser("propagate", help="propagate an orbit without a scenario file")
+    p.add_argument("--epoch", required=True, help="ISO UTC epoch, e.g. 2018-01-01T00:00:00Z")
+    p.add_argument("--r-gcrf-m", nargs=3, type=float, metavar=("X", "Y", "Z"))
+    p.add_argument("--v-gcrf-m-s", nargs=3, type=float, metavar=("VX", "VY", "VZ"))
+    p.add_argument("--elements", nargs=6, type=float,
+                   metavar=("A_KM", "E", "I_DEG", "RAAN_DEG", "ARGP_DEG", "TA_DEG"))
+    p.add_argument("--duration-days", type=float, required=True)
+    p.add_argument("--gravity", choices=["point", "j2", "j4"], default="j2")
+    p.add_argument("--atmosphere", choices=["none", "us76", "nrlmsise00", "exponential"], default="none")
+    p.add_argument("--f107", type=float)
+    p.add_argument("--f107a", type=float)
+    p.add_argument("--ap", type=float)
+    p.add_argument("--cd", type=float, default=2.2)
+    p.add_argument("--area-m2", type=float, default=0.0)
+    p.add_argument("--mass-kg", type=float, default=1.0)
+    p.add_argument("--stop-altitude-km", type=float)
+    p.add_argument("--step-s", type=float, default=60.0, help="output sampling interval")
+    p.add_argument("--rtol", type=float, default=1e-10)
+    p.add_argument("--out", help="CSV file for the sampled trajectory")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.set_defaults(func=_cmd_propagate)
+
+
+def _cmd_propagate(args) -> int:
+    import numpy as np
+
+    from deorbit import _native
+    from deorbit._io import write_table
+    from deorbit.errors import InputError
+    from deorbit.orbit import propagate
+
+    if args.elements is not None:
+        if args.r_gcrf_m is not None or args.v_gcrf_m_s is not None:
+            raise InputError("invalid --elements: give either --elements or --r-gcrf-m/--v-gcrf-m-s, not both")
+        a_km, e, i, raan, argp, ta = args.elements
+        if not (0.0 <= e < 1.0):
+            raise InputError(f"invalid --elements E: eccentricity must be in [0, 1), got {e}")
+        if a_km * (1 - e) < 6378.137:
+            raise InputError(f"invalid --elements A_KM: perigee radius {a_km * (1 - e):.1f} km is inside the Earth")
+        r, v = _native.elements_to_state(a_km * 1000.0, e, math.radians(i), math.radians(raan), math.radians(argp),
+                                         math.radians(ta))
+    else:
+        if args.r_gcrf_m is None or args.v_gcrf_m_s is None:
+            raise InputError("invalid initial state: give --r-gcrf-m and --v-gcrf-m-s, or --elements")
+        r, v = args.r_gcrf_m, args.v_gcrf_m_s
+    if args.duration_days <= 0 or not math.isfinite(args.duration_days):
+        raise InputError(f"invalid --duration-days: must be > 0, got {args.duration_days}")
+    res = propagate(args.epoch, r, v, args.duration_days * 86400.0, gravity=args.gravity,
+                    atmosphere=args.atmosphere, f107=args.f107, f107a=args.f107a, ap=args.ap, cd=args.cd,
+                    area_m2=args.area_m2, mass_kg=args.mass_kg, stop_altitude_km=args.stop_altitude_km,
+                    output_step_s=args.step_s, rtol=args.rtol)
+    if args.out:
+        rr = np.asarray(res["r_gcrf_m"])
+        vv = np.asarray(res["v_gcrf_m_s"])
+        cols = {"t_s": res["t_s"], "x_m": rr[:, 0], "y_m": rr[:, 1], "z_m": rr[:, 2], "vx_m_s": vv[:, 0],
+                "vy_m_s": vv[:, 1], "vz_m_s": vv[:, 2], "altitude_km": np.asarray(res["altitude_m"]) / 1000.0}
+        write_table(args.out, cols, "csv")
+    fin = res["final_state"]
+    summary = {
+        "epoch": args.epoch,
+        "reentry_time_s": res["reentry_time_s"],
+        "final_t_s": res["final_t_s"],
+        "final_r_gcrf_m": fin[0:3],
+        "final_v_gcrf_m_s": fin[3:6],
+        "final_altitude_km": float(res["altitude_m"][-1]) / 1000.0,
+        "drag_work_j_kg": fin[6],
+        "samples": len(res["t_s"]),
+        "n_steps": res["n_steps"],
+        "n_evals": res["n_evals"],
+    }
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        rt = summary["reentry_time_s"]
+        print(f"final altitude {summary['final_altitude_km']:.3f} km after {summary['final_t_s'] / 86400:.4f} days"
+              + ("" if rt is None else f"; re-entry at {rt / 86400:.4f} days"))
+    return 0
+
+
+def _add_env(sub) -> None:
+    p = sub.add_parser("env", help="query environment models")
+    esub = p.add_subparsers(dest="env_cmd", required=True, parser_class=_Parser)
+    f = esub.add_parser("field", help="geomagnetic field at a geodetic point")
+    f.add_argument("--lat-deg", type=float, required=True)
+    f.add_argument("--lon-deg", type=float, required=True)
+    f.add_argument("--alt-km", type=float, required=True)
+    f.add_argument("--date", required=True, help="ISO UTC date/time")
+    f.add_argument("--model", default="igrf14", choices=["igrf14", "igrf13", "igrf12", "dipole"])
+    f.add_argument("--json", action="store_true")
+    f.set_defaults(func=_cmd_field)
+    d = esub.add_parser("density", help="total mass density")
+    d.add_argument("--model", required=True, choices=["nrlmsise00", "us76", "exponential"])
+    d.add_argument("--alt-km", type=float, required=True)
+    d.add_argument("--lat-deg", type=float, default=0.0)
+    d.add_argument("--lon-deg", type=float, default=0.0)
+    d.add_argument("--date", default="2018-01-01T00:00:00Z")
+    d.add_argument("--f107", type=float)
+    d.add_argument("--f107a", type=float)
+    d.add_argument("--ap", type=float)
+    d.add_argument("--json", action="store_true")
+    d.set_defaults(func=_cmd_density)
+
+
+def _cmd_field(args) -> int:
+    from deorbit import _native
+
+    n, e, d = _native.field_ned_nt(args.model, args.date, args.lat_deg, args.lon_deg, args.alt_km)
+    out = {"model": args.model, "north_nT": n, "east_nT": e, "down_nT": d, "total_nT": math.sqrt(n * n + e * e + d * d)}
+    if args.json:
+        print(json.dumps(out, indent=2))
+    else:
+        print(f"{args.model}: N {n:.1f} nT  E {e:.1f} nT  D {d:.1f} nT  |B| {out['total_nT']:.1f} nT")
+    return 0
+
+
+def _cmd_density(args) -> int:
+    from deorbit import _native
+
+    rho = _native.density_kg_m3(args.model, args.alt_km, args.lat_deg, args.lon_deg, args.date, args.f107,
+                                args.f107a, args.ap)
+    if args.json:
+        print(json.dumps({"model": args.model, "alt_km": args.alt_km, "density_kg_m3": rho}, indent=2))
+    else:
+        print(f"{args.model}: {rho:.6e} kg/m^3 at {args.alt_km} km")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from deorbit import __version__
+
+    parser = _Parser(prog="deorbit", description="CubeSat end-of-life GNC toolkit")
+    parser.add_argument("--version", action="version", version=f"deorbit {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    _add_run(sub)
+    _add_propagate(sub)
+    _add_env(sub)
+    for extra in _EXTRA_COMMANDS:
+        extra(sub)
+    return parser
+
+
+_EXTRA_COMMANDS: list = []
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    from deorbit.errors import DeorbitError
+
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except DeorbitError as exc:
+        print(f"deorbit: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("deorbit: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
