@@ -36,6 +36,7 @@ def _format_errors(exc: ValidationError, source: str) -> str:
 
 
 def scenario_from_dict(data: dict[str, Any], source: str = "scenario") -> BaseModel:
+    _ensure_kinds()
     kind = data.get("kind", "orbit")
     if kind not in _KINDS:
         raise ScenarioError(f"{source}: invalid kind: {kind!r}; allowed: {', '.join(sorted(_KINDS))}")

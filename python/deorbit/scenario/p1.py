@@ -31,11 +31,18 @@ class P1Spacecraft(Strict):
     inertia_kg_m2: InertiaSpec = InertiaSpec()
     cd: float = Field(2.2, ge=0.0, le=10.0)
     drag_area: Literal["box", "constant"] = "box"
-    area_x_m2: float = Field(0.01, ge=0.0, le=100.0, description="face normal to body x (the 10x10 cm end)")
-    area_yz_m2: float = Field(0.03, ge=0.0, le=100.0, description="each face normal to body y or z")
-    constant_area_m2: float = Field(0.02, ge=0.0, le=100.0)
+    dims_m: list[float] = Field(default_factory=lambda: [0.3, 0.1, 0.1], min_length=3, max_length=3,
+                                description="box edges along body x, y, z (3U: A = 0.01|v.x| + 0.03(|v.y| + |v.z|))")
+    constant_area_m2: float = Field(0.02, gt=0.0, le=100.0)
     aero_torque: bool = False
-    cp_offset_body_m: list[float] = Field(default_factory=lambda: [0.0, 0.0, 0.0], min_length=3, max_length=3)
+    com_offset_body_m: list[float] = Field(default_factory=lambda: [0.0, 0.0, 0.0], min_length=3, max_length=3,
+                                           description="centre of mass minus geometric centre (aero torque arm)")
+
+    @model_validator(mode="after")
+    def _dims(self) -> "P1Spacecraft":
+        if any(not (0.0 < d <= 100.0) for d in self.dims_m):
+            raise ValueError(f"dims_m must be three edges in (0, 100] m, got {self.dims_m}")
+        return self
 
 
 class P1Attitude(Strict):

@@ -1,0 +1,190 @@
+//! The coupled attitude–orbit equations of motion of P1 (SPEC A.3, A.5, A.6).
+//!
+//! State (14): r_gcrf_m (3), v_gcrf_m_s (3), q (4, [q1 q2 q3 q4] scalar last, ECI → body),
+//! ω_body_rad_s (3), mass_kg (1). Inside one integration step the commanded dipole and the
+//! thruster state are held (zero-order hold of the duty cycle); the geomagnetic field in GCRF is
+//! interpolated linearly in time between its values at the step's start and end, which the run
+//! loop evaluates once per step (the field changes by < 0.1 % over a 4 s step, and the
+//! interpolation error is below 1e-3 nT). The Earth pole and the Earth-fixed rotation are taken at
+//! the step start and advanced by the Earth rotation rate inside it.
+
+use crate::constants::{MU_EARTH_M3_S2, OMEGA_EARTH_RAD_S};
+use crate::dynamics::orbit::geodetic_altitude_m;
+use crate::environment::atmosphere::Atmosphere;
+use crate::environment::gravity::Gravity;
+use crate::environment::space_weather::SpaceWeatherAt;
+use crate::gnc::attitude::{attitude_matrix, euler_rate, gravity_gradient_torque, quaternion_rate};
+use crate::integrate::OdeSystem;
+use crate::sim::p1::config::AttitudeMode;
+use crate::spacecraft::{thrust_force_gcrf_n, Geometry, MassProperties, ThrustModel};
+use crate::time::Epoch;
+use crate::{Matrix3, Vector3};
+use nalgebra::{SVector, Vector4};
+use std::sync::Arc;
+
+pub const P1_STATE_DIM: usize = 14;
+pub type P1State = SVector<f64, P1_STATE_DIM>;
+
+/// Per-step inputs, held constant over one integration step.
+#[derive(Clone, Copy, Debug)]
+pub struct StepInputs {
+    pub t_start: f64,
+    pub t_end: f64,
+    pub b_start_gcrf_t: Vector3,
+    pub b_end_gcrf_t: Vector3,
+    pub dipole_body_a_m2: Vector3,
+    pub thrust_n: f64,
+    pub mass_flow_kg_s: f64,
+    /// ITRF <- GCRF at t_start, and the unit pole in GCRF.
+    pub dcm_itrf_gcrf: Matrix3,
+    pub pole_gcrf: Vector3,
+    pub epoch_start: Epoch,
+}
+
+/// What the right-hand side computed at one instant (for output and checks).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct P1Point {
+    pub torque_mag_nm: Vector3,
+    pub torque_gg_nm: Vector3,
+    pub torque_aero_nm: Vector3,
+    pub density_kg_m3: f64,
+    pub drag_area_m2: f64,
+}
+
+pub struct P1Dynamics {
+    pub mass: MassProperties,
+    pub geometry: Geometry,
+    pub cd: f64,
+    pub aero_torque: bool,
+    pub gravity: Gravity,
+    pub gravity_gradient: bool,
+    pub atmosphere: Option<Arc<dyn Atmosphere>>,
+    pub space_weather: SpaceWeatherAt,
+    pub thrust_model: ThrustModel,
+    pub mode: AttitudeMode,
+    pub step: StepInputs,
+    pub last: P1Point,
+}
+
+/// A body frame whose +x is `x_gcrf` with a deterministic roll (y toward the orbit normal's
+/// component perpendicular to x); returns the attitude matrix (GCRF → body). Used by the
+/// ideal-tracking mode.
+pub fn aligned_attitude(x_gcrf: &Vector3, r: &Vector3, v: &Vector3) -> Matrix3 {
+    let x = x_gcrf.normalize();
+    let h = r.cross(v);
+    let mut y = h - x * x.dot(&h);
+    if y.norm() < 1e-9 * h.norm().max(1.0) {
+        y = x.cross(&Vector3::z());
+        if y.norm() < 1e-9 {
+            y = x.cross(&Vector3::x());
+        }
+    }
+    let y = y.normalize();
+    let z = x.cross(&y);
+    Matrix3::from_rows(&[x.transpose(), y.transpose(), z.transpose()])
+}
+
+impl P1Dynamics {
+    /// Field in GCRF at time t inside the current step.
+    #[inline]
+    pub fn field_gcrf_t(&self, t: f64) -> Vector3 {
+        let s = &self.step;
+        let span = s.t_end - s.t_start;
+        let w = if span > 0.0 { ((t - s.t_start) / span).clamp(0.0, 1.0) } else { 0.0 };
+        s.b_start_gcrf_t * (1.0 - w) + s.b_end_gcrf_t * w
+    }
+
+    /// Attitude matrix (GCRF → body) at a state.
+    #[inline]
+    pub fn attitude(&self, t: f64, y: &P1State) -> Matrix3 {
+        match self.mode {
+            AttitudeMode::Full => attitude_matrix(&Vector4::new(y[6], y[7], y[8], y[9])),
+            AttitudeMode::IdealTracking => {
+                let r = Vector3::new(y[0], y[1], y[2]);
+                let v = Vector3::new(y[3], y[4], y[5]);
+                aligned_attitude(&self.field_gcrf_t(t), &r, &v)
+            }
+        }
+    }
+
+    fn rhs(&mut self, t: f64, y: &P1State) -> P1State {
+        let r = Vector3::new(y[0], y[1], y[2]);
+        let v = Vector3::new(y[3], y[4], y[5]);
+        let q = Vector4::new(y[6], y[7], y[8], y[9]);
+        let w = Vector3::new(y[10], y[11], y[12]);
+        let mass_kg = y[13];
+        let s = self.step;
+        let dcm_bg = self.attitude(t, y);
+
+        // translational
+        let mut acc = self.gravity.acceleration(&r, &s.pole_gcrf);
+        let mut point = P1Point::default();
+        let mut aero_torque = Vector3::zeros();
+        if let Some(atm) = &self.atmosphere {
+            let alt = geodetic_altitude_m(&r, &s.pole_gcrf);
+            // Earth-fixed position: start-of-step rotation advanced by the rotation rate.
+            let dth = OMEGA_EARTH_RAD_S * (t - s.t_start);
+            let (sn, cs) = dth.sin_cos();
+            let rot = Matrix3::new(cs, sn, 0.0, -sn, cs, 0.0, 0.0, 0.0, 1.0);
+            let r_itrf = rot * (s.dcm_itrf_gcrf * r);
+            let epoch = s.epoch_start.plus_seconds(t - s.t_start);
+            let rho = atm.density_kg_m3(&epoch, &r_itrf, alt, &self.space_weather);
+            let omega_e = s.pole_gcrf * OMEGA_EARTH_RAD_S;
+            let v_rel = v - omega_e.cross(&r);
+            let v_rel_body = dcm_bg * v_rel;
+            let (f_body, tq) = self.geometry.aero_force_torque_body(&v_rel_body, rho, self.cd);
+            acc += dcm_bg.transpose() * f_body / mass_kg;
+            if self.aero_torque {
+                aero_torque = tq;
+            }
+            let speed = v_rel_body.norm();
+            point.density_kg_m3 = rho;
+            point.drag_area_m2 = if speed > 0.0 { self.geometry.projected_area_m2(&(v_rel_body / speed)) } else { 0.0 };
+        }
+        let mut mdot = 0.0;
+        if s.thrust_n > 0.0 {
+            acc += thrust_force_gcrf_n(self.thrust_model, s.thrust_n, &dcm_bg, &v) / mass_kg;
+            mdot = -s.mass_flow_kg_s;
+        }
+
+        let mut out = P1State::zeros();
+        out[0] = v.x;
+        out[1] = v.y;
+        out[2] = v.z;
+        out[3] = acc.x;
+        out[4] = acc.y;
+        out[5] = acc.z;
+        out[13] = mdot;
+        if self.mode == AttitudeMode::Full {
+            let b_body = dcm_bg * self.field_gcrf_t(t);
+            let tau_m = s.dipole_body_a_m2.cross(&b_body);
+            let tau_gg = if self.gravity_gradient {
+                gravity_gradient_torque(MU_EARTH_M3_S2, &(dcm_bg * r), self.mass.inertia_kg_m2())
+            } else {
+                Vector3::zeros()
+            };
+            let tau = tau_m + tau_gg + aero_torque;
+            let qd = quaternion_rate(&q, &w);
+            let wd = euler_rate(self.mass.inertia_kg_m2(), self.mass.inertia_inv(), &w, &tau);
+            out[6] = qd[0];
+            out[7] = qd[1];
+            out[8] = qd[2];
+            out[9] = qd[3];
+            out[10] = wd.x;
+            out[11] = wd.y;
+            out[12] = wd.z;
+            point.torque_mag_nm = tau_m;
+            point.torque_gg_nm = tau_gg;
+            point.torque_aero_nm = aero_torque;
+        }
+        self.last = point;
+        out
+    }
+}
+
+impl OdeSystem<P1_STATE_DIM> for P1Dynamics {
+    #[inline]
+    fn derivative(&mut self, t: f64, y: &P1State) -> P1State {
+        self.rhs(t, y)
+    }
+}

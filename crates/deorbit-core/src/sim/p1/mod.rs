@@ -1,0 +1,9 @@
+//! P1: electric-thruster deorbit with the geomagnetic field tracker, as a coupled attitude–orbit
+//! simulation (SPEC part A).
+
+pub mod config;
+pub mod dynamics;
+pub mod run;
+
+pub use config::{AttitudeMode, ControlLaw, InitialAttitude, P1Config};
+pub use run::{simulate_p1, P1Result, P1Series, P1Summary};

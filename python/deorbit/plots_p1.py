@@ -1,0 +1,102 @@
+"""P1 plots, one per figure of the paper (Morales et al. 2019): tracking error (Fig 3), perigee and
+apogee (Fig 5), semi-major axis (Fig 6), quaternions (Fig 7), body rates (Fig 8), dipoles (Fig 9),
+thruster activity (Fig 10)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Mapping
+
+import numpy as np
+
+from deorbit.plots import _plt, _save
+
+
+def p1_plots(cols: Mapping[str, np.ndarray], out_dir: Path, title: str = "") -> list[Path]:
+    plt = _plt()
+    out = Path(out_dir)
+    t = np.asarray(cols["t_s"])
+    d = t / 86400.0
+    h = t / 3600.0
+    paths: list[Path] = []
+
+    # Fig 3: tracking error
+    fig, axs = plt.subplots(1, 2, figsize=(9, 3.4))
+    early = h <= min(12.0, h[-1])
+    axs[0].plot(h[early], cols["tracking_error_deg"][early], lw=0.8)
+    axs[0].set_xlabel("time (h)")
+    axs[0].set_ylabel("angle between +x_B and B (deg)")
+    axs[0].set_title("first hours")
+    axs[1].plot(d, cols["tracking_error_deg"], lw=0.4)
+    axs[1].set_xlabel("time (days)")
+    axs[1].set_title("whole run")
+    fig.suptitle(f"{title}: field-tracking error (P1 Fig 3)")
+    paths.append(_save(fig, out / "fig03_tracking_error.png"))
+
+    # Fig 5: perigee / apogee
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    ax.plot(d, cols["apogee_altitude_km"], label="apogee")
+    ax.plot(d, cols["perigee_altitude_km"], label="perigee")
+    ax.axhline(100.0, color="k", lw=0.6, ls=":", label="100 km")
+    ax.set_xlabel("time (days)")
+    ax.set_ylabel("altitude above R_E (km)")
+    ax.legend()
+    ax.set_title(f"{title}: perigee and apogee (P1 Fig 5)")
+    paths.append(_save(fig, out / "fig05_perigee_apogee.png"))
+
+    # Fig 6: semi-major axis
+    fig, axs = plt.subplots(1, 2, figsize=(9, 3.4))
+    axs[0].plot(d, cols["semi_major_axis_km"], lw=0.7)
+    axs[0].set_xlabel("time (days)")
+    axs[0].set_ylabel("a (km)")
+    zoom = d <= min(d[0] + 0.5, d[-1])
+    axs[1].plot(h[zoom], cols["semi_major_axis_km"][zoom], lw=0.9)
+    axs[1].set_xlabel("time (h)")
+    axs[1].set_title("first 12 h: staircase")
+    fig.suptitle(f"{title}: semi-major axis (P1 Fig 6)")
+    paths.append(_save(fig, out / "fig06_semi_major_axis.png"))
+
+    # Fig 7: quaternions
+    fig, axs = plt.subplots(4, 1, figsize=(7, 6), sharex=True)
+    for k, ax in enumerate(axs):
+        ax.plot(d, cols[f"q{k + 1}"], lw=0.3)
+        ax.set_ylabel(f"q{k + 1}")
+    axs[-1].set_xlabel("time (days)")
+    fig.suptitle(f"{title}: attitude quaternion, ECI to body (P1 Fig 7)")
+    paths.append(_save(fig, out / "fig07_quaternions.png"))
+
+    # Fig 8: body rates
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    for k, lab in zip(("wx_rad_s", "wy_rad_s", "wz_rad_s"), ("ω_x", "ω_y", "ω_z")):
+        ax.plot(d, np.degrees(cols[k]), lw=0.4, label=lab)
+    ax.set_xlabel("time (days)")
+    ax.set_ylabel("body rate (deg/s)")
+    ax.legend()
+    ax.set_title(f"{title}: body rates (P1 Fig 8)")
+    paths.append(_save(fig, out / "fig08_body_rates.png"))
+
+    # Fig 9: dipoles
+    fig, axs = plt.subplots(1, 2, figsize=(9, 3.4))
+    for k, lab in zip(("mx_A_m2", "my_A_m2", "mz_A_m2"), ("m_x", "m_y", "m_z")):
+        axs[0].plot(h[early], cols[k][early], lw=0.7, label=lab)
+        axs[1].plot(d, cols[k], lw=0.3, label=lab)
+    axs[0].set_xlabel("time (h)")
+    axs[0].set_ylabel("commanded dipole (A m²)")
+    axs[0].legend()
+    axs[1].set_xlabel("time (days)")
+    fig.suptitle(f"{title}: magnetorquer dipoles (P1 Fig 9)")
+    paths.append(_save(fig, out / "fig09_dipoles.png"))
+
+    # Fig 10: thruster activity over a few orbits
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    span = h <= min(h[0] + 5.0, h[-1])
+    ax.step(h[span], cols["thruster_on"][span], where="post", lw=0.9, label="thruster ON")
+    ax2 = ax.twinx()
+    ax2.plot(h[span], cols["b_lvlh_x_nT"][span] / 1000.0, color="C1", lw=0.8, label="B_x LVLH")
+    ax2.axhline(0.0, color="C1", lw=0.5, ls=":")
+    ax.set_xlabel("time (h)")
+    ax.set_ylabel("thruster state")
+    ax2.set_ylabel("onboard B_x in LVLH (µT)")
+    ax.set_title(f"{title}: thruster activity (P1 Fig 10); duty {np.mean(cols['thruster_on']):.2f}")
+    paths.append(_save(fig, out / "fig10_thruster_activity.png"))
+    return paths
