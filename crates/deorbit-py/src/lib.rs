@@ -5,6 +5,7 @@ use pyo3::prelude::*;
 mod env;
 mod errors;
 mod orbit;
+mod p1;
 
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -12,5 +13,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     env::register(m)?;
     orbit::register(m)?;
+    p1::register(m)?;
     Ok(())
 }

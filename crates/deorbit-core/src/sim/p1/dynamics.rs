@@ -8,12 +8,12 @@
 //! interpolation error is below 1e-3 nT). The Earth pole and the Earth-fixed rotation are taken at
 //! the step start and advanced by the Earth rotation rate inside it.
 
-use crate::constants::{MU_EARTH_M3_S2, OMEGA_EARTH_RAD_S};
+use crate::constants::OMEGA_EARTH_RAD_S;
 use crate::dynamics::orbit::geodetic_altitude_m;
 use crate::environment::atmosphere::Atmosphere;
 use crate::environment::gravity::Gravity;
 use crate::environment::space_weather::SpaceWeatherAt;
-use crate::gnc::attitude::{attitude_matrix, euler_rate, gravity_gradient_torque, quaternion_rate};
+use crate::gnc::attitude::{dcm_body_gcrf, euler_omega_dot, gravity_gradient_torque_body_nm, quat_derivative};
 use crate::integrate::OdeSystem;
 use crate::sim::p1::config::AttitudeMode;
 use crate::spacecraft::{thrust_force_gcrf_n, Geometry, MassProperties, ThrustModel};
@@ -98,7 +98,7 @@ impl P1Dynamics {
     #[inline]
     pub fn attitude(&self, t: f64, y: &P1State) -> Matrix3 {
         match self.mode {
-            AttitudeMode::Full => attitude_matrix(&Vector4::new(y[6], y[7], y[8], y[9])),
+            AttitudeMode::Full => dcm_body_gcrf(&Vector4::new(y[6], y[7], y[8], y[9])),
             AttitudeMode::IdealTracking => {
                 let r = Vector3::new(y[0], y[1], y[2]);
                 let v = Vector3::new(y[3], y[4], y[5]);
@@ -159,13 +159,13 @@ impl P1Dynamics {
             let b_body = dcm_bg * self.field_gcrf_t(t);
             let tau_m = s.dipole_body_a_m2.cross(&b_body);
             let tau_gg = if self.gravity_gradient {
-                gravity_gradient_torque(MU_EARTH_M3_S2, &(dcm_bg * r), self.mass.inertia_kg_m2())
+                gravity_gradient_torque_body_nm(&(dcm_bg * r), self.mass.inertia_kg_m2())
             } else {
                 Vector3::zeros()
             };
             let tau = tau_m + tau_gg + aero_torque;
-            let qd = quaternion_rate(&q, &w);
-            let wd = euler_rate(self.mass.inertia_kg_m2(), self.mass.inertia_inv(), &w, &tau);
+            let qd = quat_derivative(&q, &w);
+            let wd = euler_omega_dot(&self.mass, &w, &tau);
             out[6] = qd[0];
             out[7] = qd[1];
             out[8] = qd[2];

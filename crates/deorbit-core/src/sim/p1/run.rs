@@ -16,13 +16,13 @@ use crate::environment::magnetic::MagneticField;
 use crate::environment::space_weather::SpaceWeatherAt;
 use crate::error::{DeorbitError, Result};
 use crate::frames::{KeplerElements, TerrestrialFrame};
-use crate::gnc::attitude::quaternion_from_dcm;
-use crate::gnc::field_tracker::{FieldTracker, TrackerMode};
-use crate::gnc::thrust_logic::thrust_rule_on;
+use crate::gnc::attitude::{quat_from_dcm, quat_identity, quat_normalize, quat_x_axis_at_angle, Quat};
+use crate::gnc::field_tracker::{tracking_error_deg, FieldTracker, TrackerMode};
+use crate::gnc::thrust_logic::b_lvlh_p1;
 use crate::integrate::rk4_step;
 use crate::sim::models::{build_atmosphere, build_magnetic_field};
 use crate::sim::p1::config::{AttitudeMode, ControlLaw, InitialAttitude, P1Config};
-use crate::sim::p1::dynamics::{aligned_attitude, P1Dynamics, P1State, StepInputs};
+use crate::sim::p1::dynamics::{P1Dynamics, P1State, StepInputs};
 use crate::spacecraft::{Gps, Magnetometer, Magnetorquers, RateGyro, Rng, ThrusterState};
 use crate::time::Epoch;
 use crate::{Matrix3, Vector3};
@@ -63,6 +63,45 @@ pub struct P1Summary {
     pub propellant_used_kg: f64,
     pub cycles: u64,
     pub steps: u64,
+}
+
+/// What the run loop knows at a cycle boundary, for one output row.
+struct Sample<'a> {
+    t: f64,
+    y: &'a P1State,
+    a_bg: Matrix3,
+    b_gcrf_t: Vector3,
+    dipole: Vector3,
+    thrust_on: bool,
+    b_lvlh_x: f64,
+    alt_m: f64,
+    full_attitude: bool,
+}
+
+impl P1Series {
+    /// Appends one row; returns the tracking error (deg).
+    fn push(&mut self, s: Sample) -> f64 {
+        let y = s.y;
+        let b_body = s.a_bg * s.b_gcrf_t;
+        let err = tracking_error_deg(&b_body);
+        let q = if s.full_attitude { [y[6], y[7], y[8], y[9]] } else {
+            let q = quat_of(&s.a_bg);
+            [q[0], q[1], q[2], q[3]]
+        };
+        self.t_s.push(s.t);
+        self.r_gcrf_m.push([y[0], y[1], y[2]]);
+        self.v_gcrf_m_s.push([y[3], y[4], y[5]]);
+        self.quaternion.push(q);
+        self.omega_body_rad_s.push([y[10], y[11], y[12]]);
+        self.dipole_a_m2.push([s.dipole.x, s.dipole.y, s.dipole.z]);
+        self.b_body_t.push([b_body.x, b_body.y, b_body.z]);
+        self.thruster_on.push(s.thrust_on);
+        self.tracking_error_deg.push(err);
+        self.b_lvlh_x_t.push(s.b_lvlh_x);
+        self.altitude_m.push(s.alt_m);
+        self.mass_kg.push(y[13]);
+        err
+    }
 }
 
 #[derive(Clone, Debug, Default)]
@@ -107,22 +146,17 @@ fn perigee_apogee_alt(r: &Vector3, v: &Vector3, mu: f64) -> (f64, f64) {
     }
 }
 
-/// Initial quaternion: body +x at `angle` from b̂, rotated about the axis b̂ × ĥ (ĥ orbit normal).
-fn initial_quaternion(init: &InitialAttitude, b_gcrf: &Vector3, r: &Vector3, v: &Vector3) -> nalgebra::Vector4<f64> {
+/// Initial quaternion: explicit, or body +x at the given angle from the field direction.
+fn initial_quaternion(init: &InitialAttitude, b_gcrf: &Vector3) -> Result<Quat> {
     match init {
-        InitialAttitude::Quaternion(q) => q.normalize(),
-        InitialAttitude::ErrorAngle(angle) => {
-            let b = b_gcrf.normalize();
-            let mut axis = b.cross(&r.cross(v));
-            if axis.norm() < 1e-9 {
-                axis = b.cross(&Vector3::z());
-            }
-            let axis = axis.normalize();
-            let rot = nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), *angle);
-            let x_b = rot * b;
-            quaternion_from_dcm(&aligned_attitude(&x_b, r, v))
-        }
+        InitialAttitude::Quaternion(q) => quat_normalize(q),
+        InitialAttitude::ErrorAngle(angle) => quat_x_axis_at_angle(b_gcrf, *angle),
     }
+}
+
+/// Quaternion of an attitude matrix for output (identity if the matrix is degenerate).
+fn quat_of(a: &Matrix3) -> Quat {
+    quat_from_dcm(a).unwrap_or_else(|_| quat_identity())
 }
 
 /// Runs one P1 simulation. `progress(fraction)` is called every few thousand cycles; returning
@@ -159,7 +193,7 @@ pub fn simulate_p1(cfg: &P1Config, progress: &mut dyn FnMut(f64) -> bool) -> Res
 
     // initial state
     let (b0, dcm0) = truth.at(0.0, &cfg.r0_gcrf_m);
-    let q0 = initial_quaternion(&cfg.initial_attitude, &b0, &cfg.r0_gcrf_m, &cfg.v0_gcrf_m_s);
+    let q0 = initial_quaternion(&cfg.initial_attitude, &b0)?;
     let mut y = P1State::zeros();
     y.fixed_rows_mut::<3>(0).copy_from(&cfg.r0_gcrf_m);
     y.fixed_rows_mut::<3>(3).copy_from(&cfg.v0_gcrf_m_s);
@@ -222,11 +256,12 @@ pub fn simulate_p1(cfg: &P1Config, progress: &mut dyn FnMut(f64) -> bool) -> Res
         };
         let (r_gps, v_gps) = gps.sample(&r, &v);
         let b_onboard = if same_onboard && noiseless_gps { *b_now } else { onboard.at(t, &r_gps).0 };
-        let (on, bx) = thrust_rule_on(&r_gps, &v_gps, &b_onboard);
-        (m_cmd, on && thruster_state.available(&cfg.thruster, cfg.enforce_lifetime), bx)
+        let bx = b_lvlh_p1(&b_onboard, &r_gps, &v_gps).map(|b| b.x).unwrap_or(0.0);
+        (m_cmd, bx > 0.0 && thruster_state.available(), bx)
     };
 
     let cycle = cfg.cycle_s();
+    let full_attitude = cfg.attitude_mode == AttitudeMode::Full;
     let n_cycles = (cfg.duration_s / cycle).ceil() as u64;
     let phases = [(cfg.torquer_on_s, cfg.substeps_torquer, true), (cfg.measure_s, cfg.substeps_measure, false)];
     let mut next_sample = 0.0;
@@ -248,32 +283,21 @@ pub fn simulate_p1(cfg: &P1Config, progress: &mut dyn FnMut(f64) -> bool) -> Res
         }
         // sample output at cycle boundaries
         if t + 1e-9 >= next_sample {
-            let a_bg = sys.attitude(t, &y);
-            let b_body = a_bg * b_now;
-            let err = b_body.normalize().x.clamp(-1.0, 1.0).acos().to_degrees();
+            let err = series.push(Sample {
+                t,
+                y: &y,
+                a_bg: sys.attitude(t, &y),
+                b_gcrf_t: b_now,
+                dipole,
+                thrust_on,
+                b_lvlh_x,
+                alt_m: alt_now,
+                full_attitude,
+            });
             if t >= 86_400.0 {
                 after_1d.push(err);
                 max_after_1d = if max_after_1d.is_nan() { err } else { max_after_1d.max(err) };
             }
-            let q = match cfg.attitude_mode {
-                AttitudeMode::Full => [y[6], y[7], y[8], y[9]],
-                AttitudeMode::IdealTracking => {
-                    let q = quaternion_from_dcm(&a_bg);
-                    [q[0], q[1], q[2], q[3]]
-                }
-            };
-            series.t_s.push(t);
-            series.r_gcrf_m.push([y[0], y[1], y[2]]);
-            series.v_gcrf_m_s.push([y[3], y[4], y[5]]);
-            series.quaternion.push(q);
-            series.omega_body_rad_s.push([y[10], y[11], y[12]]);
-            series.dipole_a_m2.push([dipole.x, dipole.y, dipole.z]);
-            series.b_body_t.push([b_body.x, b_body.y, b_body.z]);
-            series.thruster_on.push(thrust_on);
-            series.tracking_error_deg.push(err);
-            series.b_lvlh_x_t.push(b_lvlh_x);
-            series.altitude_m.push(alt_now);
-            series.mass_kg.push(y[13]);
             next_sample += cfg.sample_interval_s;
         }
         let firing = thrust_on;
@@ -356,24 +380,19 @@ pub fn simulate_p1(cfg: &P1Config, progress: &mut dyn FnMut(f64) -> bool) -> Res
     summary.thruster_duty_fraction = if summary.end_time_s > 0.0 { thruster_state.on_time_s / summary.end_time_s } else { 0.0 };
     summary.thruster_exhausted = thruster_state.exhausted;
     summary.propellant_used_kg = if cfg.propellant_depletion { cfg.mass.mass_kg() - y[13] } else { thruster_state.propellant_used_kg(&cfg.thruster) };
-    // final sample
+    // final row
     if series.t_s.last().map(|s| t - s > 1e-9).unwrap_or(true) {
-        let a_bg = sys.attitude(t, &y);
-        let b_body = a_bg * b_now;
-        let err = b_body.normalize().x.clamp(-1.0, 1.0).acos().to_degrees();
-        let q = quaternion_from_dcm(&a_bg);
-        series.t_s.push(t);
-        series.r_gcrf_m.push([y[0], y[1], y[2]]);
-        series.v_gcrf_m_s.push([y[3], y[4], y[5]]);
-        series.quaternion.push([q[0], q[1], q[2], q[3]]);
-        series.omega_body_rad_s.push([y[10], y[11], y[12]]);
-        series.dipole_a_m2.push([dipole.x, dipole.y, dipole.z]);
-        series.b_body_t.push([b_body.x, b_body.y, b_body.z]);
-        series.thruster_on.push(thrust_on);
-        series.tracking_error_deg.push(err);
-        series.b_lvlh_x_t.push(b_lvlh_x);
-        series.altitude_m.push(alt_now);
-        series.mass_kg.push(y[13]);
+        series.push(Sample {
+            t,
+            y: &y,
+            a_bg: sys.attitude(t, &y),
+            b_gcrf_t: b_now,
+            dipole,
+            thrust_on,
+            b_lvlh_x,
+            alt_m: alt_now,
+            full_attitude,
+        });
     }
     Ok(P1Result { series, summary })
 }
