@@ -1,0 +1,192 @@
+"""Where chunks of runs execute: in process, in local processes, or on a Dask cluster.
+
+A backend is a context manager with ``execute(fn, tasks)``, which yields ``fn(task)`` for each task in
+completion order. Results do not depend on the backend: every run's inputs derive from its seed alone.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from typing import Any
+
+from .errors import CampaignError
+
+BACKENDS = ("serial", "local", "dask")
+CLUSTERS = ("slurm", "pbs")
+
+
+class SerialBackend:
+    """Runs every chunk in the calling process (debugging, tests)."""
+
+    name = "serial"
+    workers = 1
+
+    def __enter__(self) -> SerialBackend:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        return None
+
+    def execute(self, fn: Callable[[Any], Any], tasks: Iterable[Any]) -> Iterator[Any]:
+        for task in tasks:
+            yield fn(task)
+
+    def describe(self) -> dict[str, Any]:
+        return {"name": self.name}
+
+
+class LocalBackend:
+    """A pool of local worker processes (spawned, so no state leaks from the parent)."""
+
+    name = "local"
+
+    def __init__(self, workers: int | None = None) -> None:
+        if workers is not None and workers < 1:
+            raise CampaignError(f"workers must be >= 1, got {workers}")
+        self.workers = workers or os.cpu_count() or 1
+        self._pool: ProcessPoolExecutor | None = None
+
+    def __enter__(self) -> LocalBackend:
+        context = multiprocessing.get_context("spawn")
+        self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=context)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
+
+    def execute(self, fn: Callable[[Any], Any], tasks: Iterable[Any]) -> Iterator[Any]:
+        assert self._pool is not None, "use the backend as a context manager"
+        pending = {self._pool.submit(fn, task) for task in tasks}
+        try:
+            while pending:
+                done, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for future in done:
+                    yield future.result()
+        except BrokenProcessPool as exc:
+            raise CampaignError(
+                "a worker process died (crash or out of memory); finished chunks are saved, "
+                "resume the campaign to run the rest"
+            ) from exc
+        finally:
+            for future in pending:
+                future.cancel()
+
+    def describe(self) -> dict[str, Any]:
+        return {"name": self.name, "workers": self.workers}
+
+
+class DaskBackend:
+    """A Dask cluster: an existing scheduler, a SLURM/PBS job-queue cluster, or a local one."""
+
+    name = "dask"
+
+    def __init__(
+        self,
+        scheduler: str | None = None,
+        cluster: str | None = None,
+        cluster_options: dict[str, Any] | None = None,
+        workers: int | None = None,
+    ) -> None:
+        if scheduler and cluster:
+            raise CampaignError("give either a scheduler address or a cluster type, not both")
+        if cluster is not None and cluster not in CLUSTERS:
+            raise CampaignError(f"unknown cluster type {cluster!r} (allowed: {', '.join(CLUSTERS)})")
+        if cluster is None and cluster_options:
+            raise CampaignError("cluster options need a cluster type (slurm or pbs)")
+        self.scheduler = scheduler
+        self.cluster_type = cluster
+        self.cluster_options = dict(cluster_options or {})
+        self.workers = workers
+        self._client: Any = None
+        self._cluster: Any = None
+
+    def __enter__(self) -> DaskBackend:
+        distributed = _import("distributed", "dask[distributed]")
+        if self.scheduler:
+            self._client = distributed.Client(self.scheduler)
+        elif self.cluster_type:
+            jobqueue = _import("dask_jobqueue", "dask-jobqueue")
+            options = dict(self.cluster_options)
+            jobs = int(options.pop("jobs", 1))
+            cls = jobqueue.SLURMCluster if self.cluster_type == "slurm" else jobqueue.PBSCluster
+            try:
+                self._cluster = cls(**options)
+            except TypeError as exc:
+                raise CampaignError(f"bad {self.cluster_type} cluster options {options}: {exc}") from exc
+            self._cluster.scale(jobs=jobs)
+            self._client = distributed.Client(self._cluster)
+        else:
+            self._cluster = distributed.LocalCluster(
+                n_workers=self.workers or os.cpu_count() or 1,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+            )
+            self._client = distributed.Client(self._cluster)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._client is not None:
+            self._client.close()
+            self._client = None
+        if self._cluster is not None:
+            self._cluster.close()
+            self._cluster = None
+
+    def execute(self, fn: Callable[[Any], Any], tasks: Iterable[Any]) -> Iterator[Any]:
+        distributed = _import("distributed", "dask[distributed]")
+        futures = [self._client.submit(fn, task, pure=False) for task in tasks]
+        try:
+            for _, result in distributed.as_completed(futures, with_results=True):
+                yield result
+        finally:
+            for future in futures:
+                future.cancel()
+
+    def describe(self) -> dict[str, Any]:
+        info: dict[str, Any] = {"name": self.name}
+        if self.scheduler:
+            info["scheduler"] = self.scheduler
+        if self.cluster_type:
+            info["cluster"] = self.cluster_type
+            info["cluster_options"] = {k: str(v) for k, v in self.cluster_options.items()}
+        if self.workers:
+            info["workers"] = self.workers
+        return info
+
+
+def make_backend(
+    backend: str,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    cluster: str | None = None,
+    cluster_options: dict[str, Any] | None = None,
+) -> SerialBackend | LocalBackend | DaskBackend:
+    """The backend named ``backend`` (``serial``, ``local`` or ``dask``)."""
+    if backend != "dask" and (scheduler or cluster or cluster_options):
+        raise CampaignError(f"scheduler / cluster options need backend 'dask', not {backend!r}")
+    if backend == "serial":
+        return SerialBackend()
+    if backend == "local":
+        return LocalBackend(workers)
+    if backend == "dask":
+        return DaskBackend(scheduler, cluster, cluster_options, workers)
+    raise CampaignError(f"unknown backend {backend!r} (allowed: {', '.join(BACKENDS)})")
+
+
+def _import(module: str, package: str) -> Any:
+    try:
+        return __import__(module)
+    except ImportError as exc:
+        raise CampaignError(
+            f"the dask backend needs {package}: pip install 'deorbit[dask]' ({exc})"
+        ) from exc
+
+
+__all__ = ["BACKENDS", "DaskBackend", "LocalBackend", "SerialBackend", "make_backend"]

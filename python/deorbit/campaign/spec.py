@@ -1,0 +1,350 @@
+"""The campaign TOML file: pydantic models, loading and validation against the base scenario.
+
+See ``docs/campaigns.md`` for the file format. Everything that can be checked without running a simulation
+is checked here or in :mod:`deorbit.campaign.physical`, so a bad campaign is refused before any run.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Annotated, Any, Literal, Union
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from .errors import CampaignError
+from .paths import ParameterPath, PathError
+
+Apply = Literal["additive", "multiplicative", "replace"]
+Scalar = Union[bool, int, float, str]
+
+
+class _DispersionBase(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    path: str = Field(description="dotted path of the dispersed field in the base scenario")
+    apply: Apply | None = Field(None, description="how the draw δ changes the nominal value x")
+    scale: float = Field(1.0, description="the draw is multiplied by scale before it is applied")
+    per_axis: bool = Field(False, description="independent draws for each element of a list field")
+    label: str | None = Field(None, description="free text, e.g. the paper's symbol")
+
+    @field_validator("path")
+    @classmethod
+    def _parse_path(cls, value: str) -> str:
+        ParameterPath.parse(value)
+        return value.strip()
+
+    @field_validator("scale")
+    @classmethod
+    def _finite_scale(cls, value: float) -> float:
+        if not math.isfinite(value) or value == 0.0:
+            raise ValueError("scale must be a finite non-zero number")
+        return value
+
+    @model_validator(mode="after")
+    def _apply_given(self) -> _DispersionBase:
+        if self.apply is None:
+            raise ValueError("apply is required: one of 'additive', 'multiplicative', 'replace'")
+        return self
+
+    @property
+    def parameter_path(self) -> ParameterPath:
+        return ParameterPath.parse(self.path)
+
+
+def _finite(name: str, value: float) -> None:
+    if not math.isfinite(value):
+        raise ValueError(f"{name} must be finite, got {value}")
+
+
+class Uniform(_DispersionBase):
+    """δ ~ U[low, high]."""
+
+    distribution: Literal["uniform"]
+    low: float
+    high: float
+
+    @model_validator(mode="after")
+    def _range(self) -> Uniform:
+        _finite("low", self.low)
+        _finite("high", self.high)
+        if not self.low < self.high:
+            raise ValueError(f"uniform needs low < high, got low={self.low}, high={self.high}")
+        return self
+
+
+class Normal(_DispersionBase):
+    """δ ~ N(mean, std²)."""
+
+    distribution: Literal["normal"]
+    mean: float
+    std: float
+
+    @model_validator(mode="after")
+    def _params(self) -> Normal:
+        _finite("mean", self.mean)
+        _finite("std", self.std)
+        if not self.std > 0.0:
+            raise ValueError(f"normal needs std > 0, got {self.std}")
+        return self
+
+
+class TruncatedNormal(_DispersionBase):
+    """δ ~ N(mean, std²) restricted to [low, high]."""
+
+    distribution: Literal["truncated_normal"]
+    mean: float
+    std: float
+    low: float
+    high: float
+
+    @model_validator(mode="after")
+    def _params(self) -> TruncatedNormal:
+        for name in ("mean", "std", "low", "high"):
+            _finite(name, getattr(self, name))
+        if not self.std > 0.0:
+            raise ValueError(f"truncated_normal needs std > 0, got {self.std}")
+        if not self.low < self.high:
+            raise ValueError(f"truncated_normal needs low < high, got low={self.low}, high={self.high}")
+        return self
+
+
+class Choice(_DispersionBase):
+    """δ is one of ``values`` (equally likely, or with relative ``weights``)."""
+
+    distribution: Literal["choice"]
+    values: list[Scalar] = Field(min_length=1)
+    weights: list[float] | None = None
+
+    @model_validator(mode="after")
+    def _params(self) -> Choice:
+        if self.weights is not None:
+            if len(self.weights) != len(self.values):
+                raise ValueError(
+                    f"choice has {len(self.values)} values but {len(self.weights)} weights"
+                )
+            if any(not math.isfinite(w) or w < 0.0 for w in self.weights) or sum(self.weights) <= 0.0:
+                raise ValueError("choice weights must be finite, >= 0, and not all zero")
+        numeric = all(_is_number(v) for v in self.values)
+        if not numeric and self.apply != "replace":
+            raise ValueError("choice among non-numeric values needs apply = 'replace'")
+        if numeric and any(not math.isfinite(float(v)) for v in self.values):
+            raise ValueError("choice values must be finite")
+        return self
+
+    @property
+    def numeric(self) -> bool:
+        return all(_is_number(v) for v in self.values)
+
+
+class RandomQuaternion(_DispersionBase):
+    """A unit quaternion uniform on SO(3) (Shoemake's method) replaces a 4-element list field."""
+
+    distribution: Literal["random_quaternion"]
+    apply: Apply | None = "replace"
+
+    @model_validator(mode="after")
+    def _params(self) -> RandomQuaternion:
+        if self.apply != "replace":
+            raise ValueError("random_quaternion only supports apply = 'replace'")
+        if self.per_axis:
+            raise ValueError("random_quaternion draws the whole quaternion; per_axis does not apply")
+        if self.scale != 1.0:
+            raise ValueError("random_quaternion does not take a scale")
+        return self
+
+
+Dispersion = Annotated[
+    Union[Uniform, Normal, TruncatedNormal, Choice, RandomQuaternion], Field(discriminator="distribution")
+]
+
+
+class Checks(BaseModel):
+    """Policies of the up-front physical checks."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    extremes: Literal["error", "warn"] = Field(
+        "error",
+        description="what a non-physical corner of the dispersion ranges does: refuse the campaign or warn "
+        "(each run's actual draw is always checked, and refused if non-physical)",
+    )
+
+
+class CampaignFile(BaseModel):
+    """The campaign TOML file as written."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    base: str = Field(description="base scenario TOML, relative to the campaign file")
+    runs: int = Field(ge=1, description="number of Monte Carlo runs")
+    seed: int = Field(ge=0, description="campaign seed; run i's seed derives from (seed, i)")
+    description: str = ""
+    chunk_size: int | None = Field(None, ge=1, description="runs per persisted chunk (default: automatic)")
+    checks: Checks = Checks()
+    dispersion: list[Dispersion] = Field(default_factory=list)
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+@dataclass(frozen=True)
+class PlannedDispersion:
+    """One dispersion, validated against the base scenario: its position, parsed path and field shape."""
+
+    index: int
+    path: ParameterPath
+    spec: Uniform | Normal | TruncatedNormal | Choice | RandomQuaternion
+    length: int | None  # None: scalar field; n: list field of n numbers
+
+    def describe(self) -> str:
+        label = f" ({self.spec.label})" if self.spec.label else ""
+        return f"dispersion[{self.index}] '{self.path}'{label}"
+
+
+@dataclass(frozen=True)
+class CampaignSpec:
+    """A validated campaign: the file, the base scenario, and the dispersions resolved against it."""
+
+    file: CampaignFile
+    campaign_text: str
+    base_text: str
+    base: dict[str, Any]
+    kind: str
+    plan: tuple[PlannedDispersion, ...]
+    campaign_path: str | None = None
+
+    @property
+    def runs(self) -> int:
+        return self.file.runs
+
+    @property
+    def seed(self) -> int:
+        return self.file.seed
+
+    @classmethod
+    def from_texts(
+        cls, campaign_text: str, base_text: str, campaign_path: str | None = None
+    ) -> CampaignSpec:
+        """Validate a campaign given the text of the campaign file and of its base scenario."""
+        where = campaign_path or "<campaign>"
+        raw = _parse_toml(campaign_text, f"campaign file {where}")
+        file = _validate_file(raw, where)
+        base = _parse_toml(base_text, f"base scenario {file.base!r}")
+        kind = base.get("kind")
+        if not isinstance(kind, str) or not kind:
+            raise CampaignError(
+                f"base scenario {file.base!r} needs a top-level string field 'kind' (e.g. kind = \"p1\") "
+                "that selects the simulation run for each sample"
+            )
+        plan = tuple(_plan(i, d, base) for i, d in enumerate(file.dispersion))
+        seen: dict[ParameterPath, PlannedDispersion] = {}
+        for item in plan:
+            for other_path, other in seen.items():
+                if item.path.startswith(other_path) or other_path.startswith(item.path):
+                    raise CampaignError(
+                        f"{item.describe()} overlaps {other.describe()}: each field may be dispersed once"
+                    )
+            seen[item.path] = item
+        return cls(file, campaign_text, base_text, base, kind, plan, campaign_path)
+
+
+def load_campaign(path: str | Path) -> CampaignSpec:
+    """Read and validate a campaign TOML file and its base scenario; raise :class:`CampaignError`."""
+    campaign_path = Path(path)
+    try:
+        campaign_text = campaign_path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise CampaignError(f"cannot read campaign file {str(campaign_path)!r}: {exc.strerror}") from exc
+    raw = _parse_toml(campaign_text, f"campaign file {str(campaign_path)!r}")
+    base_name = raw.get("base")
+    if not isinstance(base_name, str) or not base_name:
+        raise CampaignError(
+            f"campaign file {str(campaign_path)!r}: 'base' must name the base scenario TOML "
+            "(a path relative to the campaign file)"
+        )
+    base_path = campaign_path.parent / base_name
+    try:
+        base_text = base_path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise CampaignError(
+            f"campaign file {str(campaign_path)!r}: cannot read base scenario {str(base_path)!r}: "
+            f"{exc.strerror}"
+        ) from exc
+    return CampaignSpec.from_texts(campaign_text, base_text, str(campaign_path.resolve()))
+
+
+def _parse_toml(text: str, what: str) -> dict[str, Any]:
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise CampaignError(f"{what} is not valid TOML: {exc}") from exc
+
+
+def _validate_file(raw: dict[str, Any], where: str) -> CampaignFile:
+    try:
+        return CampaignFile.model_validate(raw)
+    except ValidationError as exc:
+        lines = []
+        for err in exc.errors():
+            loc = list(err["loc"])
+            label = ".".join(str(p) for p in loc) or "<file>"
+            if len(loc) >= 2 and loc[0] == "dispersion" and isinstance(loc[1], int):
+                entries = raw.get("dispersion") or []
+                entry = entries[loc[1]] if loc[1] < len(entries) else {}
+                path = entry.get("path", "?") if isinstance(entry, dict) else "?"
+                rest = ".".join(str(p) for p in loc[3:]) if len(loc) > 3 else ""
+                label = f"dispersion[{loc[1]}] (path {path!r})" + (f": {rest}" if rest else "")
+            lines.append(f"  {label}: {err['msg']}")
+        raise CampaignError(f"campaign file {where} is invalid:\n" + "\n".join(lines)) from exc
+
+
+def _plan(index: int, spec: Any, base: dict[str, Any]) -> PlannedDispersion:
+    path = spec.parameter_path
+    head = f"dispersion[{index}] '{path}'"
+    if path.keys == ("kind",):
+        raise CampaignError(f"{head}: the scenario kind cannot be dispersed")
+    try:
+        nominal = path.get(base)
+    except PathError as exc:
+        raise CampaignError(f"{head}: unknown field in the base scenario: {exc}") from exc
+    if isinstance(spec, RandomQuaternion):
+        if not (isinstance(nominal, list) and len(nominal) == 4 and all(_is_number(v) for v in nominal)):
+            raise CampaignError(f"{head}: random_quaternion needs a 4-number list field, found {nominal!r}")
+        return PlannedDispersion(index, path, spec, 4)
+    if isinstance(nominal, list):
+        if not nominal or not all(_is_number(v) for v in nominal):
+            raise CampaignError(f"{head}: a list field must hold numbers, found {nominal!r}")
+        if isinstance(spec, Choice) and not spec.numeric:
+            raise CampaignError(f"{head}: a list field needs numeric choice values")
+        return PlannedDispersion(index, path, spec, len(nominal))
+    if isinstance(nominal, dict):
+        raise CampaignError(
+            f"{head}: is a table (fields {', '.join(sorted(nominal))}); disperse one of its fields"
+        )
+    if spec.per_axis:
+        raise CampaignError(f"{head}: per_axis = true needs a list field, found a scalar {nominal!r}")
+    numeric_draw = not isinstance(spec, Choice) or spec.numeric
+    if numeric_draw and not _is_number(nominal) and spec.apply != "replace":
+        raise CampaignError(f"{head}: {spec.apply} needs a numeric field, found {nominal!r}")
+    if numeric_draw and isinstance(nominal, (str, bool)):
+        raise CampaignError(f"{head}: a numeric draw cannot replace the {type(nominal).__name__} {nominal!r}")
+    return PlannedDispersion(index, path, spec, None)
+
+
+__all__ = [
+    "CampaignFile",
+    "CampaignSpec",
+    "Checks",
+    "Choice",
+    "Dispersion",
+    "Normal",
+    "PlannedDispersion",
+    "RandomQuaternion",
+    "TruncatedNormal",
+    "Uniform",
+    "load_campaign",
+]
