@@ -25,7 +25,7 @@ class SerialBackend:
     name = "serial"
     workers = 1
 
-    def __enter__(self) -> SerialBackend:
+    def __enter__(self) -> SerialBackend:  # noqa: PYI034 (Self needs Python 3.11)
         return self
 
     def __exit__(self, *exc: object) -> None:
@@ -50,7 +50,7 @@ class LocalBackend:
         self.workers = workers or os.cpu_count() or 1
         self._pool: ProcessPoolExecutor | None = None
 
-    def __enter__(self) -> LocalBackend:
+    def __enter__(self) -> LocalBackend:  # noqa: PYI034 (Self needs Python 3.11)
         context = multiprocessing.get_context("spawn")
         self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=context)
         return self
@@ -106,7 +106,7 @@ class DaskBackend:
         self._client: Any = None
         self._cluster: Any = None
 
-    def __enter__(self) -> DaskBackend:
+    def __enter__(self) -> DaskBackend:  # noqa: PYI034 (Self needs Python 3.11)
         distributed = _import("distributed", "dask[distributed]")
         if self.scheduler:
             self._client = distributed.Client(self.scheduler)
@@ -184,9 +184,7 @@ def _import(module: str, package: str) -> Any:
     try:
         return __import__(module)
     except ImportError as exc:
-        raise CampaignError(
-            f"the dask backend needs {package}: pip install 'deorbit[dask]' ({exc})"
-        ) from exc
+        raise CampaignError(f"the dask backend needs {package}: pip install 'deorbit[dask]' ({exc})") from exc
 
 
 __all__ = ["BACKENDS", "DaskBackend", "LocalBackend", "SerialBackend", "make_backend"]

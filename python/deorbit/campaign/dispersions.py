@@ -28,7 +28,9 @@ def sample(spec: Any, rng: np.random.Generator, count: int) -> list[Any]:
     if isinstance(spec, Normal):
         return [float(v) for v in rng.normal(spec.mean, spec.std, count)]
     if isinstance(spec, TruncatedNormal):
-        return [truncated_normal(spec.mean, spec.std, spec.low, spec.high, float(u)) for u in rng.random(count)]
+        return [
+            truncated_normal(spec.mean, spec.std, spec.low, spec.high, float(u)) for u in rng.random(count)
+        ]
     if isinstance(spec, Choice):
         weights = None
         if spec.weights is not None:

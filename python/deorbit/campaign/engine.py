@@ -77,8 +77,9 @@ def _runner(path: str) -> Any:
     return resolve(path)
 
 
-def run_one(runner: Any, base: dict[str, Any], plan: tuple[PlannedDispersion, ...], campaign_seed: int,
-            index: int) -> dict[str, Any]:
+def run_one(
+    runner: Any, base: dict[str, Any], plan: tuple[PlannedDispersion, ...], campaign_seed: int, index: int
+) -> dict[str, Any]:
     """The result row of run ``index``; a runner exception is recorded, not raised."""
     seed = run_seed(campaign_seed, index)
     scenario, inputs = disperse(base, plan, seed)
@@ -86,7 +87,7 @@ def run_one(runner: Any, base: dict[str, Any], plan: tuple[PlannedDispersion, ..
     start = time.perf_counter()
     try:
         metrics = _clean_metrics(runner(scenario, seed))
-    except Exception as exc:  # a failed run is a result, the campaign goes on
+    except Exception as exc:  # noqa: BLE001 (a failed run is a result; the campaign goes on)
         row["status"], row["error"] = "error", f"{type(exc).__name__}: {exc}"
         metrics = {}
     row["wall_time_s"] = time.perf_counter() - start
@@ -112,7 +113,9 @@ def _clean_metrics(metrics: Any) -> dict[str, Any]:
         if hasattr(value, "item") and callable(value.item):  # numpy scalar
             value = value.item()
         if value is not None and not isinstance(value, (bool, int, float, str)):
-            raise TypeError(f"metric {name!r} has type {type(value).__name__}; allowed: float, int, bool, str, None")
+            raise TypeError(
+                f"metric {name!r} has type {type(value).__name__}; allowed: float, int, bool, str, None"
+            )
         clean[name] = value
     return clean
 
@@ -123,15 +126,16 @@ def code_version() -> str:
         import deorbit
 
         version = getattr(deorbit, "__version__", None)
-        if version:
-            return str(version)
-    except Exception:  # the package may be half-built; the version is informational
-        pass
-    try:
-        from importlib.metadata import version as dist_version
+    except Exception:  # noqa: BLE001 (the package may be half-built; the version is informational)
+        version = None
+    if version:
+        return str(version)
+    from importlib.metadata import PackageNotFoundError
+    from importlib.metadata import version as dist_version
 
+    try:
         return dist_version("deorbit")
-    except Exception:
+    except PackageNotFoundError:
         return "unknown"
 
 
@@ -215,7 +219,9 @@ def resume_campaign(
     """
     out = Path(out_dir)
     manifest = read_manifest(out)
-    spec = CampaignSpec.from_texts(manifest["campaign_text"], manifest["base_text"], manifest.get("campaign_file"))
+    spec = CampaignSpec.from_texts(
+        manifest["campaign_text"], manifest["base_text"], manifest.get("campaign_file")
+    )
     runner = manifest["runner"]
     found = _prepare(spec, runner)
     engine = make_backend(backend, workers, scheduler, cluster, cluster_options)
@@ -224,33 +230,59 @@ def resume_campaign(
         finished = finished_indices(out)
         version = code_version()
         if version != manifest.get("code_version"):
-            message = (f"resuming with code version {version}, the campaign was created with "
-                       f"{manifest.get('code_version')}")
+            message = (
+                f"resuming with code version {version}, the campaign was created with "
+                f"{manifest.get('code_version')}"
+            )
             warnings.warn(message, CampaignWarning, stacklevel=2)
             found = found + [message]
         report = CampaignReport(out, spec.runs, len(finished), warnings=found)
         return _execute(spec, manifest, engine, report, finished, chunk_size, progress)
 
 
-def _execute(spec: CampaignSpec, manifest: dict[str, Any], engine: Any, report: CampaignReport,
-             finished: set[int], chunk_size: int | None, progress: bool) -> CampaignReport:
+def _execute(
+    spec: CampaignSpec,
+    manifest: dict[str, Any],
+    engine: Any,
+    report: CampaignReport,
+    finished: set[int],
+    chunk_size: int | None,
+    progress: bool,
+) -> CampaignReport:
     from tqdm.auto import tqdm
 
     out = report.out_dir
     pending = [i for i in range(spec.runs) if i not in finished]
     size = chunk_size or spec.file.chunk_size or _auto_chunk_size(len(pending), engine.workers)
-    session = {"started_utc": _now(), "backend": engine.describe(), "code_version": code_version(),
-               "finished_before": len(finished), "pending": len(pending), "chunk_size": size}
+    session = {
+        "started_utc": _now(),
+        "backend": engine.describe(),
+        "code_version": code_version(),
+        "finished_before": len(finished),
+        "pending": len(pending),
+        "chunk_size": size,
+    }
     manifest["sessions"].append(session)
     write_json_atomic(out / MANIFEST, manifest)
     first = next_chunk_number(out)
     tasks = [
-        ChunkTask(first + k, manifest["runner"], spec.base, spec.plan, spec.seed, tuple(pending[start:start + size]))
+        ChunkTask(
+            first + k,
+            manifest["runner"],
+            spec.base,
+            spec.plan,
+            spec.seed,
+            tuple(pending[start : start + size]),
+        )
         for k, start in enumerate(range(0, len(pending), size))
     ]
     if tasks:
-        with engine, tqdm(total=spec.runs, initial=len(finished), unit="run", desc="campaign",
-                          disable=not progress) as bar:
+        with (
+            engine,
+            tqdm(
+                total=spec.runs, initial=len(finished), unit="run", desc="campaign", disable=not progress
+            ) as bar,
+        ):
             for number, rows in engine.execute(run_chunk, tasks):
                 write_chunk(out, number, rows)
                 report.ran += len(rows)

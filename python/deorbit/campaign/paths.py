@@ -75,7 +75,9 @@ def _step(node: Any, key: str, where: tuple[str, ...]) -> Any:
     if isinstance(node, list):
         if key.isdigit() and int(key) < len(node):
             return node[int(key)]
-        raise PathError(f"{here!r} is a list of {len(node)} items; {key!r} is not an index in 0..{len(node) - 1}")
+        raise PathError(
+            f"{here!r} is a list of {len(node)} items; {key!r} is not an index in 0..{len(node) - 1}"
+        )
     raise PathError(f"{here!r} is a value ({type(node).__name__}), it has no field {key!r}")
 
 

@@ -46,9 +46,8 @@ def check_physical(kind: str, scenario: dict[str, Any]) -> list[str]:
 def _problems(scenario: dict[str, Any]) -> list[tuple[ParameterPath, str]]:
     found: list[tuple[ParameterPath, str]] = []
     mass = _get(scenario, MASS)
-    if mass is not None:
-        if not _is_number(mass) or not math.isfinite(mass) or mass <= 0.0:
-            found.append((MASS, f"{MASS} = {mass!r}: the mass must be a finite number > 0 kg"))
+    if mass is not None and (not _is_number(mass) or not math.isfinite(mass) or mass <= 0.0):
+        found.append((MASS, f"{MASS} = {mass!r}: the mass must be a finite number > 0 kg"))
     inertia = _get(scenario, INERTIA)
     if inertia is not None:
         message = _inertia_problem(inertia)
@@ -123,8 +122,10 @@ def _check_corners(spec: CampaignSpec) -> list[str]:
         count = math.prod(len(values) for _, values in options)
         names = ", ".join(item.describe() for item, _ in options)
         if count > MAX_CORNERS:
-            warnings.append(f"{group}: {count} range corners of {names} are too many to check; "
-                            "only the actual draws were checked")
+            warnings.append(
+                f"{group}: {count} range corners of {names} are too many to check; "
+                "only the actual draws were checked"
+            )
             continue
         for corner in itertools.product(*(values for _, values in options)):
             scenario = copy.deepcopy(spec.base)
@@ -138,7 +139,7 @@ def _check_corners(spec: CampaignSpec) -> list[str]:
                 )
                 if spec.file.checks.extremes == "error":
                     raise CampaignError(
-                        message + " (narrow the ranges, or set [checks] extremes = \"warn\" to accept "
+                        message + ' (narrow the ranges, or set [checks] extremes = "warn" to accept '
                         "ranges whose corners are non-physical; every actual draw is still checked)"
                     )
                 warnings.append(message)
@@ -208,8 +209,15 @@ def _fmt_list(values: Any) -> str:
 def _fmt_inertia(inertia: Any) -> str:
     if not isinstance(inertia, dict):
         return repr(inertia)
-    return "{" + ", ".join(f"{k}={inertia[k]:.6g}" if _is_number(inertia[k]) else f"{k}={inertia[k]!r}"
-                           for k in _INERTIA_KEYS if k in inertia) + "}"
+    return (
+        "{"
+        + ", ".join(
+            f"{k}={inertia[k]:.6g}" if _is_number(inertia[k]) else f"{k}={inertia[k]!r}"
+            for k in _INERTIA_KEYS
+            if k in inertia
+        )
+        + "}"
+    )
 
 
 __all__ = ["check_campaign", "check_physical"]

@@ -69,7 +69,9 @@ def runner_path(kind: str) -> str:
         return _RUNNERS[kind]
     except KeyError:
         known = ", ".join(sorted(_RUNNERS))
-        raise CampaignError(f"no runner registered for scenario kind {kind!r} (known kinds: {known})") from None
+        raise CampaignError(
+            f"no runner registered for scenario kind {kind!r} (known kinds: {known})"
+        ) from None
 
 
 def get_runner(kind: str) -> Runner:

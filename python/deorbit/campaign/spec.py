@@ -7,18 +7,22 @@ is checked here or in :mod:`deorbit.campaign.physical`, so a bad campaign is ref
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated, Any, Literal, Union
+from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from .errors import CampaignError
 from .paths import ParameterPath, PathError
 
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10
+    import tomli as tomllib  # type: ignore[no-redef]
+
 Apply = Literal["additive", "multiplicative", "replace"]
-Scalar = Union[bool, int, float, str]
+Scalar = bool | int | float | str
 
 
 class _DispersionBase(BaseModel):
@@ -122,9 +126,7 @@ class Choice(_DispersionBase):
     def _params(self) -> Choice:
         if self.weights is not None:
             if len(self.weights) != len(self.values):
-                raise ValueError(
-                    f"choice has {len(self.values)} values but {len(self.weights)} weights"
-                )
+                raise ValueError(f"choice has {len(self.values)} values but {len(self.weights)} weights")
             if any(not math.isfinite(w) or w < 0.0 for w in self.weights) or sum(self.weights) <= 0.0:
                 raise ValueError("choice weights must be finite, >= 0, and not all zero")
         numeric = all(_is_number(v) for v in self.values)
@@ -157,7 +159,7 @@ class RandomQuaternion(_DispersionBase):
 
 
 Dispersion = Annotated[
-    Union[Uniform, Normal, TruncatedNormal, Choice, RandomQuaternion], Field(discriminator="distribution")
+    Uniform | Normal | TruncatedNormal | Choice | RandomQuaternion, Field(discriminator="distribution")
 ]
 
 
@@ -226,9 +228,7 @@ class CampaignSpec:
         return self.file.seed
 
     @classmethod
-    def from_texts(
-        cls, campaign_text: str, base_text: str, campaign_path: str | None = None
-    ) -> CampaignSpec:
+    def from_texts(cls, campaign_text: str, base_text: str, campaign_path: str | None = None) -> CampaignSpec:
         """Validate a campaign given the text of the campaign file and of its base scenario."""
         where = campaign_path or "<campaign>"
         raw = _parse_toml(campaign_text, f"campaign file {where}")

@@ -173,9 +173,11 @@ def load_results(out_dir: str | Path) -> pa.Table:
                 types[field.name] = []
             types[field.name].append(field.type)
     target = {name: _unified_type(types[name]) for name in names}
-    ordered = list(FIXED_COLUMNS) + sorted(n for n in names if n.startswith("input.")) + [
-        n for n in names if n not in FIXED_COLUMNS and not n.startswith("input.")
-    ]
+    ordered = (
+        list(FIXED_COLUMNS)
+        + sorted(n for n in names if n.startswith("input."))
+        + [n for n in names if n not in FIXED_COLUMNS and not n.startswith("input.")]
+    )
     schema = pa.schema([(name, target[name]) for name in ordered])
     aligned = []
     for table in tables:
@@ -197,7 +199,7 @@ class CampaignLock:
         self.path = Path(out_dir) / LOCK
         self._held = False
 
-    def __enter__(self) -> CampaignLock:
+    def __enter__(self) -> CampaignLock:  # noqa: PYI034 (Self needs Python 3.11)
         me = {"host": socket.gethostname(), "pid": os.getpid(), "since": time.time()}
         for _ in range(2):
             try:

@@ -53,7 +53,11 @@ def _column_stats(table: pa.Table, name: str) -> dict[str, Any] | None:
     kind = column.type
     if pa.types.is_boolean(kind):
         values = [v for v in column.to_pylist() if v is not None]
-        return {"count": len(values), "true": sum(values), "share_true": (sum(values) / len(values)) if values else None}
+        return {
+            "count": len(values),
+            "true": sum(values),
+            "share_true": (sum(values) / len(values)) if values else None,
+        }
     if pa.types.is_integer(kind) or pa.types.is_floating(kind):
         return numeric_stats(_floats(column))
     if pa.types.is_string(kind):
@@ -92,12 +96,14 @@ def summarize(out_dir: str | Path, deadline_days: float = P1_DEADLINE_DAYS) -> d
         if stats is None:
             continue
         if name.startswith("input."):
-            summary["inputs"][name[len("input."):]] = stats
+            summary["inputs"][name[len("input.") :]] = stats
         else:
             summary["metrics"][name] = stats
     if table.num_rows:
-        summary["timing"] = {"total_run_s": float(np.nansum(_floats(table.column("wall_time_s")))),
-                             "per_run_s": numeric_stats(_floats(table.column("wall_time_s")))}
+        summary["timing"] = {
+            "total_run_s": float(np.nansum(_floats(table.column("wall_time_s")))),
+            "per_run_s": numeric_stats(_floats(table.column("wall_time_s"))),
+        }
     if manifest["kind"] == "p1":
         summary["p1"] = p1_summary(ok_table, summary, deadline_days)
     return summary
@@ -121,7 +127,9 @@ def p1_summary(ok_table: pa.Table, summary: dict[str, Any], deadline_days: float
         "share_deorbited": float(reached.sum() / n_ok) if n_ok else None,
         "within_deadline": int(within.sum()),
         "share_within_deadline": float(within.sum() / n_ok) if n_ok else None,
-        "all_runs_within_deadline": bool(n_ok and within.all() and summary["missing"] == 0 and summary["error"] == 0),
+        "all_runs_within_deadline": bool(
+            n_ok and within.all() and summary["missing"] == 0 and summary["error"] == 0
+        ),
         "max_deorbit_time_days": float(times.max()) if times.size else None,
         "deorbit_time_days": numeric_stats(times),
         "histogram": {"edges_days": [float(e) for e in edges], "counts": [int(c) for c in counts]},
@@ -135,8 +143,9 @@ def _day_bins(times: np.ndarray) -> np.ndarray:
     return np.arange(lo, hi + 0.25 + 1e-9, 0.25) if (hi - lo) / 0.25 <= 80 else np.linspace(lo, hi, 41)
 
 
-def plot_histograms(out_dir: str | Path, out_png: str | Path, metrics: list[str] | None = None,
-                    bins: int = 30) -> Path:
+def plot_histograms(
+    out_dir: str | Path, out_png: str | Path, metrics: list[str] | None = None, bins: int = 30
+) -> Path:
     """Histograms (P1 Fig 11 style) of deorbit time and the other numeric metrics of the successful runs."""
     import matplotlib
 
@@ -144,11 +153,16 @@ def plot_histograms(out_dir: str | Path, out_png: str | Path, metrics: list[str]
     import matplotlib.pyplot as plt
 
     table = load_results(out_dir)
-    ok = table.filter(pa.array([s == "ok" for s in table.column("status").to_pylist()], type=pa.bool_())) \
-        if table.num_rows else table
+    ok = (
+        table.filter(pa.array([s == "ok" for s in table.column("status").to_pylist()], type=pa.bool_()))
+        if table.num_rows
+        else table
+    )
     numeric = [
-        n for n in ok.column_names
-        if n not in FIXED_COLUMNS and not n.startswith("input.")
+        n
+        for n in ok.column_names
+        if n not in FIXED_COLUMNS
+        and not n.startswith("input.")
         and (pa.types.is_integer(ok.column(n).type) or pa.types.is_floating(ok.column(n).type))
     ]
     chosen = metrics if metrics is not None else sorted(numeric, key=lambda n: (n != DEORBIT_TIME, n))
@@ -156,12 +170,14 @@ def plot_histograms(out_dir: str | Path, out_png: str | Path, metrics: list[str]
     if unknown:
         from .errors import CampaignError
 
-        raise CampaignError(f"not numeric metrics of this campaign: {', '.join(unknown)} "
-                            f"(numeric metrics: {', '.join(numeric) or 'none'})")
+        raise CampaignError(
+            f"not numeric metrics of this campaign: {', '.join(unknown)} "
+            f"(numeric metrics: {', '.join(numeric) or 'none'})"
+        )
     cols = min(3, max(1, len(chosen)))
     rows = max(1, math.ceil(len(chosen) / cols))
     fig, axes = plt.subplots(rows, cols, figsize=(4.5 * cols, 3.4 * rows), squeeze=False)
-    for ax in axes.flat[len(chosen):]:
+    for ax in axes.flat[len(chosen) :]:
         ax.set_visible(False)
     for ax, name in zip(axes.flat, chosen):
         values = _floats(ok.column(name))
@@ -184,7 +200,9 @@ def plot_histograms(out_dir: str | Path, out_png: str | Path, metrics: list[str]
 def summary_spec(out_dir: str | Path) -> CampaignSpec:
     """The validated campaign of an output directory, rebuilt from its manifest."""
     manifest = read_manifest(out_dir)
-    return CampaignSpec.from_texts(manifest["campaign_text"], manifest["base_text"], manifest.get("campaign_file"))
+    return CampaignSpec.from_texts(
+        manifest["campaign_text"], manifest["base_text"], manifest.get("campaign_file")
+    )
 
 
 __all__ = ["numeric_stats", "p1_summary", "plot_histograms", "summarize", "summary_spec"]
