@@ -200,3 +200,25 @@ def test_runner_returning_bad_metrics_is_an_error_row(tmp_path, monkeypatch):
 
     row = run_one(lambda s, seed: {"a": np.float64(2.5), "b": np.bool_(True)}, base, (), 1, 0)
     assert row["status"] == "ok" and row["a"] == 2.5 and row["b"] is True
+
+
+def test_shipped_p1_campaign_runs_with_a_stand_in_runner(tmp_path, monkeypatch):
+    from pathlib import Path
+
+    from deorbit.campaign import CampaignWarning, runners
+
+    monkeypatch.setitem(runners._RUNNERS, "p1", "deorbit.campaign._dummy:run")
+    shipped = Path(__file__).resolve().parents[2] / "scenarios" / "p1" / "montecarlo.toml"
+    (tmp_path / "montecarlo.toml").write_text(shipped.read_text(encoding="utf-8"), encoding="utf-8")
+    write_campaign(tmp_path / "scratch", kind="p1")
+    (tmp_path / "electrospray.toml").write_text(
+        (tmp_path / "scratch" / "base.toml").read_text(encoding="utf-8"), encoding="utf-8"
+    )
+    with pytest.warns(CampaignWarning, match="triangle inequality"):
+        run_campaign(
+            tmp_path / "montecarlo.toml", tmp_path / "out", backend="serial", progress=False, chunk_size=250
+        )
+    summary = summarize(tmp_path / "out")
+    assert summary["finished"] == 1000 and summary["error"] == 0
+    assert summary["inputs"]["orbit.inclination_deg"]["min"] >= 58.5
+    assert summary["p1"]["deorbited"] == 1000
