@@ -222,3 +222,20 @@ def test_shipped_p1_campaign_runs_with_a_stand_in_runner(tmp_path, monkeypatch):
     assert summary["finished"] == 1000 and summary["error"] == 0
     assert summary["inputs"]["orbit.inclination_deg"]["min"] >= 58.5
     assert summary["p1"]["deorbited"] == 1000
+
+
+def test_backend_options_are_checked():
+    from deorbit.campaign.backends import make_backend
+
+    with pytest.raises(CampaignError, match="unknown cluster type 'lsf'"):
+        make_backend("dask", cluster="lsf")
+    with pytest.raises(CampaignError, match="not both"):
+        make_backend("dask", scheduler="tcp://127.0.0.1:1", cluster="slurm")
+    with pytest.raises(CampaignError, match="need backend 'dask'"):
+        make_backend("local", scheduler="tcp://127.0.0.1:1")
+    with pytest.raises(CampaignError, match="workers must be >= 1"):
+        make_backend("local", workers=0)
+    assert (
+        make_backend("dask", cluster="pbs", cluster_options={"cores": 4, "jobs": 2}).describe()["cluster"]
+        == "pbs"
+    )
