@@ -20,7 +20,7 @@ Runner = Callable[[dict[str, Any], int], Metrics]
 Validator = Callable[[dict[str, Any]], Any]
 
 _RUNNERS: dict[str, str] = {
-    "p1": "deorbit.sim.p1:run_for_campaign",
+    "p1": "deorbit.p1:run_for_campaign",
     "test_dummy": "deorbit.campaign._dummy:run",
 }
 _VALIDATORS: dict[str, list[str | Validator]] = {}
