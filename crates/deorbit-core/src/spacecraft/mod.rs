@@ -1,1 +1,16 @@
-//! spacecraft (in progress).
+//! Spacecraft hardware models: mass properties, drag geometry, magnetorquers, thrusters, sensors,
+//! and the seeded random number generator the sensors (and Monte Carlo draws) use.
+
+pub mod geometry;
+pub mod magnetorquer;
+pub mod mass;
+pub mod rng;
+pub mod sensors;
+pub mod thruster;
+
+pub use geometry::{AreaModel, Geometry};
+pub use magnetorquer::{magnetic_torque_nm, Magnetorquers, DEFAULT_MAX_DIPOLE_A_M2};
+pub use mass::MassProperties;
+pub use rng::Rng;
+pub use sensors::{Gps, Magnetometer, RateGyro};
+pub use thruster::{thrust_force_gcrf_n, ThrustModel, Thruster, ThrusterState, THRUSTER_TAGS};
