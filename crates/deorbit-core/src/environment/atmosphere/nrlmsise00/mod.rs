@@ -63,13 +63,7 @@ impl Default for Nrlmsise00 {
 }
 
 impl Atmosphere for Nrlmsise00 {
-    fn density_kg_m3(
-        &self,
-        _epoch: &Epoch,
-        _r: &Vector3,
-        _alt_m: f64,
-        _sw: &SpaceWeatherAt,
-    ) -> f64 {
+    fn density_kg_m3(&self, _epoch: &Epoch, _r: &Vector3, _alt_m: f64, _sw: &SpaceWeatherAt) -> f64 {
         todo!()
     }
     fn uses_space_weather(&self) -> bool {
