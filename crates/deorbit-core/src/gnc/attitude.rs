@@ -100,7 +100,8 @@ pub fn quat_conjugate(q: &Quat) -> Quat {
 /// A = cos θ I + (1 − cos θ) e eᵀ − sin θ [e×]. Errors on a zero/non-finite axis or angle.
 pub fn quat_from_axis_angle(axis: &Vector3, angle_rad: f64) -> Result<Quat> {
     let n = axis.norm();
-    if !(n.is_finite() && n > 0.0) || !angle_rad.is_finite() {
+    let ok = n.is_finite() && n > 0.0 && angle_rad.is_finite();
+    if !ok {
         return Err(invalid(
             "attitude.axis",
             "axis must be finite and non-zero, angle finite",
@@ -171,7 +172,8 @@ pub fn quat_from_dcm(a: &Matrix3) -> Result<Quat> {
 /// least aligned with `u` (deterministic); body y is normal to that plane.
 pub fn quat_x_axis_at_angle(u_gcrf: &Vector3, angle_rad: f64) -> Result<Quat> {
     let n = u_gcrf.norm();
-    if !(n.is_finite() && n > 0.0) || !angle_rad.is_finite() {
+    let ok = n.is_finite() && n > 0.0 && angle_rad.is_finite();
+    if !ok {
         return Err(invalid(
             "attitude.reference_direction",
             "must be finite and non-zero",
