@@ -16,3 +16,30 @@ pub use bdot::BDot;
 pub use duty_cycle::{DutyCycle, DutyPhase};
 pub use field_tracker::{tracking_error_deg, FieldTracker, TrackerMode};
 pub use thrust_logic::{b_lvlh_p1, thrust_on};
+
+#[cfg(test)]
+mod tests {
+    fn assert_traits<T: Clone + std::fmt::Debug + Send + Sync>() {}
+
+    #[test]
+    fn public_types_are_clone_debug_send_sync() {
+        use crate::spacecraft::*;
+        assert_traits::<super::FieldTracker>();
+        assert_traits::<super::TrackerMode>();
+        assert_traits::<super::BDot>();
+        assert_traits::<super::DutyCycle>();
+        assert_traits::<super::DutyPhase>();
+        assert_traits::<super::Quat>();
+        assert_traits::<MassProperties>();
+        assert_traits::<Geometry>();
+        assert_traits::<AreaModel>();
+        assert_traits::<Magnetorquers>();
+        assert_traits::<Thruster>();
+        assert_traits::<ThrusterState>();
+        assert_traits::<ThrustModel>();
+        assert_traits::<Magnetometer>();
+        assert_traits::<RateGyro>();
+        assert_traits::<Gps>();
+        assert_traits::<Rng>();
+    }
+}
