@@ -31,7 +31,7 @@ pub enum AreaModel {
 /// Drag geometry: area model plus the centre-of-mass offset from the geometric centre (body, m).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Geometry {
-    pub area: AreaModel,
+    area: AreaModel,
     com_offset_body_m: Vector3,
 }
 
@@ -71,6 +71,10 @@ impl Geometry {
         }
         self.com_offset_body_m = com_offset_body_m;
         Ok(self)
+    }
+
+    pub fn area_model(&self) -> &AreaModel {
+        &self.area
     }
 
     pub fn com_offset_body_m(&self) -> &Vector3 {
