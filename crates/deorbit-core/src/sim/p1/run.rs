@@ -235,9 +235,6 @@ pub fn simulate_p1(cfg: &P1Config, progress: &mut dyn FnMut(f64) -> bool) -> Res
     // measurement + decisions at time t with the current truth field b_now
     let mut b_now = b0;
     let mut dcm_now = dcm0;
-    let mut dipole = Vector3::zeros();
-    let mut thrust_on = false;
-    let mut b_lvlh_x = 0.0;
     let mut measure = |t: f64,
                        y: &P1State,
                        b_now: &Vector3,
@@ -272,10 +269,7 @@ pub fn simulate_p1(cfg: &P1Config, progress: &mut dyn FnMut(f64) -> bool) -> Res
     let mut after_1d: Vec<f64> = Vec::new();
     let mut max_after_1d: f64 = f64::NAN;
 
-    let (m, on, bx) = measure(0.0, &y, &b_now, &sys, &mut tracker, &thruster_state);
-    dipole = m;
-    thrust_on = on;
-    b_lvlh_x = bx;
+    let (mut dipole, mut thrust_on, mut b_lvlh_x) = measure(0.0, &y, &b_now, &sys, &mut tracker, &thruster_state);
 
     'cycles: for k in 0..n_cycles {
         if k % progress_every == 0 && !progress(t / cfg.duration_s) {
