@@ -21,7 +21,10 @@ pub type Result<T> = std::result::Result<T, DeorbitError>;
 
 /// Shorthand for `DeorbitError::InvalidInput`.
 pub fn invalid(field: impl Into<String>, message: impl Into<String>) -> DeorbitError {
-    DeorbitError::InvalidInput { field: field.into(), message: message.into() }
+    DeorbitError::InvalidInput {
+        field: field.into(),
+        message: message.into(),
+    }
 }
 
 /// Returns `Err(InvalidInput)` unless `lo <= value <= hi` and `value` is finite.
@@ -29,7 +32,10 @@ pub fn check_range(field: &str, value: f64, lo: f64, hi: f64) -> Result<f64> {
     if value.is_finite() && value >= lo && value <= hi {
         Ok(value)
     } else {
-        Err(invalid(field, format!("must be between {lo} and {hi}, got {value}")))
+        Err(invalid(
+            field,
+            format!("must be between {lo} and {hi}, got {value}"),
+        ))
     }
 }
 
@@ -38,7 +44,10 @@ pub fn check_positive(field: &str, value: f64) -> Result<f64> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
-        Err(invalid(field, format!("must be a finite number > 0, got {value}")))
+        Err(invalid(
+            field,
+            format!("must be a finite number > 0, got {value}"),
+        ))
     }
 }
 

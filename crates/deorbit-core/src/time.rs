@@ -110,7 +110,10 @@ pub fn calendar_from_mjd(mjd: i64) -> (i64, u32, u32) {
 impl Epoch {
     fn normalised(mut mjd: i64, mut sec: f64) -> Epoch {
         if !sec.is_finite() {
-            return Epoch { mjd_tai: mjd, sec_tai: sec };
+            return Epoch {
+                mjd_tai: mjd,
+                sec_tai: sec,
+            };
         }
         let shift = (sec / 86_400.0).floor();
         mjd += shift as i64;
@@ -119,7 +122,10 @@ impl Epoch {
             mjd += 1;
             sec -= 86_400.0;
         }
-        Epoch { mjd_tai: mjd, sec_tai: sec }
+        Epoch {
+            mjd_tai: mjd,
+            sec_tai: sec,
+        }
     }
 
     /// An epoch from a calendar date and time of day in the given scale.
@@ -133,14 +139,20 @@ impl Epoch {
         second: f64,
     ) -> Result<Epoch> {
         if !(1800..=2200).contains(&year) {
-            return Err(invalid("year", format!("must be between 1800 and 2200, got {year}")));
+            return Err(invalid(
+                "year",
+                format!("must be between 1800 and 2200, got {year}"),
+            ));
         }
         if !(1..=12).contains(&month) {
             return Err(invalid("month", format!("must be 1..12, got {month}")));
         }
         let dim = days_in_month(year, month);
         if day < 1 || day > dim {
-            return Err(invalid("day", format!("must be 1..{dim} for {year}-{month:02}, got {day}")));
+            return Err(invalid(
+                "day",
+                format!("must be 1..{dim} for {year}-{month:02}, got {day}"),
+            ));
         }
         if hour > 23 {
             return Err(invalid("hour", format!("must be 0..23, got {hour}")));
@@ -149,7 +161,10 @@ impl Epoch {
             return Err(invalid("minute", format!("must be 0..59, got {minute}")));
         }
         if !(second.is_finite() && (0.0..61.0).contains(&second)) {
-            return Err(invalid("second", format!("must be in [0, 61), got {second}")));
+            return Err(invalid(
+                "second",
+                format!("must be in [0, 61), got {second}"),
+            ));
         }
         let mjd = mjd_from_calendar(year, month, day);
         let sod = hour as f64 * 3600.0 + minute as f64 * 60.0 + second;
@@ -171,7 +186,11 @@ impl Epoch {
         };
         let mut s = text.trim();
         let mut scale = TimeScale::Utc;
-        for (suffix, sc) in [(" UTC", TimeScale::Utc), (" TAI", TimeScale::Tai), (" TT", TimeScale::Tt)] {
+        for (suffix, sc) in [
+            (" UTC", TimeScale::Utc),
+            (" TAI", TimeScale::Tai),
+            (" TT", TimeScale::Tt),
+        ] {
             if let Some(rest) = s.strip_suffix(suffix) {
                 s = rest.trim_end();
                 scale = sc;
@@ -389,11 +408,19 @@ mod tests {
         assert_eq!(e.to_iso_utc(), "2018-01-01T00:00:00.000Z");
         let e = Epoch::from_iso("2020-02-29T12:34:56.5").unwrap();
         assert_eq!(e.to_iso_utc(), "2020-02-29T12:34:56.500Z");
-        for bad in ["2019-02-29", "2018-13-01", "yesterday", "2018-01-01T25:00", "18-01-01"] {
+        for bad in [
+            "2019-02-29",
+            "2018-13-01",
+            "yesterday",
+            "2018-01-01T25:00",
+            "18-01-01",
+        ] {
             let err = Epoch::from_iso(bad).unwrap_err();
             assert!(err.to_string().contains("epoch"), "{err}");
         }
-        let (y, doy, s) = Epoch::from_iso("2018-12-31T06:00:00Z").unwrap().utc_year_doy_seconds();
+        let (y, doy, s) = Epoch::from_iso("2018-12-31T06:00:00Z")
+            .unwrap()
+            .utc_year_doy_seconds();
         assert_eq!((y, doy), (2018, 365));
         assert!((s - 21_600.0).abs() < 1e-6);
     }

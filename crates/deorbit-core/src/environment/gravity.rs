@@ -25,7 +25,10 @@ impl GravityModel {
             "point" | "point_mass" | "two_body" => Ok(GravityModel::PointMass),
             "j2" => Ok(GravityModel::J2),
             "j4" | "j2j4" | "j2-j4" => Ok(GravityModel::J4),
-            other => Err(invalid("gravity", format!("unknown model '{other}'; allowed: point, j2, j4"))),
+            other => Err(invalid(
+                "gravity",
+                format!("unknown model '{other}'; allowed: point, j2, j4"),
+            )),
         }
     }
     pub fn tag(&self) -> &'static str {
@@ -51,7 +54,14 @@ pub struct Gravity {
 impl Gravity {
     /// EGM96 constants.
     pub fn new(model: GravityModel) -> Gravity {
-        Gravity { model, mu_m3_s2: MU_EARTH_M3_S2, r_ref_m: R_EARTH_EQ_M, j2: J2, j3: J3, j4: J4 }
+        Gravity {
+            model,
+            mu_m3_s2: MU_EARTH_M3_S2,
+            r_ref_m: R_EARTH_EQ_M,
+            j2: J2,
+            j3: J3,
+            j4: J4,
+        }
     }
 
     /// Acceleration (m/s^2) at `r_m` (any frame), given the unit pole vector in the same frame.
@@ -150,6 +160,9 @@ mod tests {
         let a0 = MU_EARTH_M3_S2 / 49.0e12;
         let expected = -a0 * (1.0 + 1.5 * J2 * (R_EARTH_EQ_M / 7.0e6).powi(2));
         assert!((a.x - expected).abs() < 1e-12);
-        assert!(GravityModel::from_tag("j3").unwrap_err().to_string().contains("gravity"));
+        assert!(GravityModel::from_tag("j3")
+            .unwrap_err()
+            .to_string()
+            .contains("gravity"));
     }
 }

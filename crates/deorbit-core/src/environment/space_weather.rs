@@ -20,7 +20,12 @@ pub struct SpaceWeatherAt {
 
 impl Default for SpaceWeatherAt {
     fn default() -> Self {
-        SpaceWeatherAt { f107: 150.0, f107a: 150.0, ap_daily: 4.0, ap_history: None }
+        SpaceWeatherAt {
+            f107: 150.0,
+            f107a: 150.0,
+            ap_daily: 4.0,
+            ap_history: None,
+        }
     }
 }
 
@@ -67,7 +72,12 @@ impl CssiTable {
         todo!()
     }
     /// Indices at an epoch (errors outside the table, naming `epoch`).
-    pub fn indices(&self, _epoch: &Epoch, _mode: Interpolation, _ap_history: bool) -> Result<SpaceWeatherAt> {
+    pub fn indices(
+        &self,
+        _epoch: &Epoch,
+        _mode: Interpolation,
+        _ap_history: bool,
+    ) -> Result<SpaceWeatherAt> {
         todo!()
     }
 }

@@ -21,7 +21,13 @@ impl ExponentialAtmosphere {
 }
 
 impl Atmosphere for ExponentialAtmosphere {
-    fn density_kg_m3(&self, _epoch: &Epoch, _r: &Vector3, _alt_m: f64, _sw: &SpaceWeatherAt) -> f64 {
+    fn density_kg_m3(
+        &self,
+        _epoch: &Epoch,
+        _r: &Vector3,
+        _alt_m: f64,
+        _sw: &SpaceWeatherAt,
+    ) -> f64 {
         todo!()
     }
     fn name(&self) -> &'static str {

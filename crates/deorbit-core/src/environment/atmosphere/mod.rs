@@ -17,7 +17,13 @@ pub trait Atmosphere: Send + Sync {
     /// Total mass density (kg/m^3) at an ITRF position. `alt_m` is the geodetic (WGS-84) height of
     /// that position, which the caller has usually computed already. Returns 0 above the model's
     /// top and never a negative or non-finite value.
-    fn density_kg_m3(&self, epoch: &Epoch, r_itrf_m: &Vector3, alt_m: f64, sw: &SpaceWeatherAt) -> f64;
+    fn density_kg_m3(
+        &self,
+        epoch: &Epoch,
+        r_itrf_m: &Vector3,
+        alt_m: f64,
+        sw: &SpaceWeatherAt,
+    ) -> f64;
     /// Whether the model reads space-weather indices (lets callers skip the look-up).
     fn uses_space_weather(&self) -> bool {
         false

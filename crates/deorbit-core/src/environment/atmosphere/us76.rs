@@ -32,7 +32,13 @@ impl Default for Us76 {
 }
 
 impl Atmosphere for Us76 {
-    fn density_kg_m3(&self, _epoch: &Epoch, _r: &Vector3, _alt_m: f64, _sw: &SpaceWeatherAt) -> f64 {
+    fn density_kg_m3(
+        &self,
+        _epoch: &Epoch,
+        _r: &Vector3,
+        _alt_m: f64,
+        _sw: &SpaceWeatherAt,
+    ) -> f64 {
         todo!()
     }
     fn name(&self) -> &'static str {

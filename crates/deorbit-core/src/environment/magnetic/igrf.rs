@@ -34,7 +34,13 @@ impl Igrf {
     }
     /// Field in geodetic NED (nT) at geodetic lat/lon (deg) and height (km) — the `deorbit env field`
     /// query. Validates inputs, naming the field.
-    pub fn field_ned_nt(&self, _epoch: &Epoch, _lat_deg: f64, _lon_deg: f64, _alt_km: f64) -> Result<[f64; 3]> {
+    pub fn field_ned_nt(
+        &self,
+        _epoch: &Epoch,
+        _lat_deg: f64,
+        _lon_deg: f64,
+        _alt_km: f64,
+    ) -> Result<[f64; 3]> {
         todo!()
     }
 }

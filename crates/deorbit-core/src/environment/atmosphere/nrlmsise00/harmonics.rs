@@ -1,0 +1,420 @@
+//! The model's spherical-harmonic / time expansions: G(L) of the upper atmosphere (paper eq. A22,
+//! "globe7") and the reduced expansion of the lower atmosphere ("glob7s").
+//!
+//! Everything that depends only on the inputs (associated Legendre functions of latitude,
+//! harmonics of local time, day of year, UT and longitude) is evaluated once per model call in
+//! [`Context`]; each parameter set then costs only arithmetic. Phase-shifted cosines
+//! `cos(w·(x − p_k))` use the pre-evaluated (cos, sin) of `w·p_k` stored with the tables.
+
+use super::data::{ParamSet, DGTR, DR, HR, SR};
+
+/// Switch vector of the model, already split into the "main effect" (`sw`) and the
+/// "cross term" (`swc`) factors. Index 0 is unused (units are always SI here).
+#[derive(Clone, Copy, Debug)]
+pub struct SwitchFactors {
+    pub sw: [f64; 24],
+    pub swc: [f64; 24],
+}
+
+impl SwitchFactors {
+    /// From user switch values: 1 = on, 0 = off, 2 = main effect off but cross terms on;
+    /// switch 9 may be −1 (3-hourly Ap history).
+    pub fn from_values(values: &[i32; 24]) -> SwitchFactors {
+        let mut sw = [0.0; 24];
+        let mut swc = [0.0; 24];
+        for (i, &v) in values.iter().enumerate() {
+            if i == 9 {
+                sw[i] = v as f64;
+                swc[i] = v as f64;
+            } else {
+                sw[i] = if v == 1 { 1.0 } else { 0.0 };
+                swc[i] = if v > 0 { 1.0 } else { 0.0 };
+            }
+        }
+        SwitchFactors { sw, swc }
+    }
+}
+
+/// Geomagnetic activity function values carried from one expansion to the next. The lower
+/// expansions reuse the value computed by the most recent upper expansion, exactly as the model
+/// is defined (its reference implementations share these through common storage).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Activity {
+    /// Daily-Ap activity function (switch 9 = 1).
+    pub daily: f64,
+    /// Ap-history activity function (switch 9 = −1).
+    pub history: f64,
+}
+
+/// Input-dependent quantities shared by all expansions of one call.
+#[derive(Clone, Debug)]
+pub struct Context {
+    /// Associated Legendre functions `leg[m][n]` = P_n^m(sin lat) (model normalisation).
+    pub leg: [[f64; 8]; 4],
+    pub lat_deg: f64,
+    /// F10.7 − F10.7a and F10.7a − 150.
+    pub df: f64,
+    pub dfa: f64,
+    pub ap: f64,
+    pub ap_history: [f64; 7],
+    pub sw: SwitchFactors,
+    /// (cos, sin) of 1×, 2×, 3× the local-time angle.
+    tl: [(f64, f64); 3],
+    /// (cos, sin) of the annual and semi-annual day-of-year angles.
+    yr: [(f64, f64); 2],
+    /// (cos, sin) of the UT angle.
+    ut: (f64, f64),
+    /// (cos, sin) of longitude and twice longitude.
+    lon: [(f64, f64); 2],
+}
+
+#[allow(clippy::too_many_arguments)]
+impl Context {
+    pub fn new(
+        doy: f64,
+        sec: f64,
+        lat_deg: f64,
+        lon_deg: f64,
+        tloc_h: f64,
+        f107a: f64,
+        f107: f64,
+        ap: f64,
+        ap_history: [f64; 7],
+        sw: SwitchFactors,
+    ) -> Context {
+        let (c, s) = (lat_deg * DGTR).sin_cos();
+        let (c2, s2) = (c * c, s * s);
+        let mut leg = [[0.0; 8]; 4];
+        leg[0][1] = c;
+        leg[0][2] = 0.5 * (3.0 * c2 - 1.0);
+        leg[0][3] = 0.5 * (5.0 * c * c2 - 3.0 * c);
+        leg[0][4] = (35.0 * c2 * c2 - 30.0 * c2 + 3.0) / 8.0;
+        leg[0][5] = (63.0 * c2 * c2 * c - 70.0 * c2 * c + 15.0 * c) / 8.0;
+        leg[0][6] = (11.0 * c * leg[0][5] - 5.0 * leg[0][4]) / 6.0;
+        leg[1][1] = s;
+        leg[1][2] = 3.0 * c * s;
+        leg[1][3] = 1.5 * (5.0 * c2 - 1.0) * s;
+        leg[1][4] = 2.5 * (7.0 * c2 * c - 3.0 * c) * s;
+        leg[1][5] = 1.875 * (21.0 * c2 * c2 - 14.0 * c2 + 1.0) * s;
+        leg[1][6] = (11.0 * c * leg[1][5] - 6.0 * leg[1][4]) / 5.0;
+        leg[2][2] = 3.0 * s2;
+        leg[2][3] = 15.0 * s2 * c;
+        leg[2][4] = 7.5 * (7.0 * c2 - 1.0) * s2;
+        leg[2][5] = 3.0 * c * leg[2][4] - 2.0 * leg[2][3];
+        leg[2][6] = (11.0 * c * leg[2][5] - 7.0 * leg[2][4]) / 4.0;
+        leg[2][7] = (13.0 * c * leg[2][6] - 8.0 * leg[2][5]) / 5.0;
+        leg[3][3] = 15.0 * s2 * s;
+        leg[3][4] = 105.0 * s2 * s * c;
+        leg[3][5] = (9.0 * c * leg[3][4] - 7.0 * leg[3][3]) / 2.0;
+        leg[3][6] = (11.0 * c * leg[3][5] - 8.0 * leg[3][4]) / 3.0;
+
+        let swap = |(s, c): (f64, f64)| (c, s);
+        let tl = [
+            swap((HR * tloc_h).sin_cos()),
+            swap((2.0 * HR * tloc_h).sin_cos()),
+            swap((3.0 * HR * tloc_h).sin_cos()),
+        ];
+        let yr = [swap((DR * doy).sin_cos()), swap((2.0 * DR * doy).sin_cos())];
+        let ut = swap((SR * sec).sin_cos());
+        let lon = [
+            swap((DGTR * lon_deg).sin_cos()),
+            swap((2.0 * DGTR * lon_deg).sin_cos()),
+        ];
+        Context {
+            leg,
+            lat_deg,
+            df: f107 - f107a,
+            dfa: f107a - 150.0,
+            ap,
+            ap_history,
+            sw,
+            tl,
+            yr,
+            ut,
+            lon,
+        }
+    }
+
+    /// cos(a − b) from (cos a, sin a) and (cos b, sin b).
+    #[inline]
+    fn cos_diff(a: (f64, f64), b: (f64, f64)) -> f64 {
+        a.0 * b.0 + a.1 * b.1
+    }
+
+    /// cos(DR·(doy − p_k)) (annual wave with the phase parameter k).
+    #[inline]
+    pub fn annual(&self, set: &ParamSet, k: usize) -> f64 {
+        Self::cos_diff(self.yr[0], set.ph.cs[k])
+    }
+
+    /// cos(2·DR·(doy − p_k)) (semi-annual wave).
+    #[inline]
+    pub fn semiannual(&self, set: &ParamSet, k: usize) -> f64 {
+        Self::cos_diff(self.yr[1], set.ph.cs[k])
+    }
+
+    /// (cos, sin) of the n-th local-time harmonic (n = 1..3).
+    #[inline]
+    fn local_time(&self, n: usize) -> (f64, f64) {
+        self.tl[n - 1]
+    }
+}
+
+/// Magnetic-activity function of the daily Ap (paper eq. A24a, daily form).
+fn daily_activity(p: &[f64], ap: f64) -> f64 {
+    let apd = ap - 4.0;
+    let k = if p[43] < 0.0 { 1.0e-5 } else { p[43] };
+    apd + (p[44] - 1.0) * (apd + ((-k * apd).exp() - 1.0) / k)
+}
+
+/// Magnetic-activity function of the 3-hourly Ap history (paper eqs. A24a–d): an exponentially
+/// weighted sum of the individual and averaged 3-hour values.
+fn history_activity(p: &[f64], lat_deg: f64, aph: &[f64; 7]) -> f64 {
+    let decay = (-10800.0 * p[51].abs() / (1.0 + p[138] * (45.0 - lat_deg.abs())))
+        .exp()
+        .min(0.99999);
+    let k = p[24].max(1.0e-4);
+    let g = |a: f64| a - 4.0 + (p[25] - 1.0) * (a - 4.0 + ((-k * (a - 4.0)).exp() - 1.0) / k);
+    let e = decay;
+    let (e2, e3, e4) = (e * e, e * e * e, e * e * e * e);
+    let e8 = e4 * e4;
+    let e12 = e8 * e4;
+    let tail = (1.0 - e8) / (1.0 - e);
+    let weights = 1.0 + (1.0 - e.powi(19)) / (1.0 - e) * e.sqrt();
+    (g(aph[1])
+        + (g(aph[2]) * e
+            + g(aph[3]) * e2
+            + g(aph[4]) * e3
+            + (g(aph[5]) * e4 + g(aph[6]) * e12) * tail))
+        / weights
+}
+
+/// Upper-atmosphere expansion G(L) of one parameter set; returns `p[30] + Σ sw·term`.
+/// Updates `act` with this set's activity function, as the model does.
+pub fn upper(set: &ParamSet, ctx: &Context, act: &mut Activity) -> f64 {
+    let p = &set.p[..];
+    let l = &ctx.leg;
+    let SwitchFactors { sw, swc } = ctx.sw;
+    let (df, dfa) = (ctx.df, ctx.dfa);
+    let mut t = [0.0; 14];
+
+    let cd32 = ctx.annual(set, 31);
+    let cd18 = ctx.semiannual(set, 17);
+    let cd14 = ctx.annual(set, 13);
+    let cd39 = ctx.semiannual(set, 38);
+
+    // Solar flux.
+    let flux = p[19] * df + p[20] * df * df;
+    t[0] = p[19] * df * (1.0 + p[59] * dfa) + p[20] * df * df + p[21] * dfa + p[29] * dfa * dfa;
+    let f1 = 1.0 + (p[47] * dfa + flux) * swc[1];
+    let f2 = 1.0 + (p[49] * dfa + flux) * swc[1];
+    // Time independent, annual and semi-annual.
+    t[1] = (p[1] * l[0][2] + p[2] * l[0][4] + p[22] * l[0][6])
+        + p[14] * l[0][2] * dfa * swc[1]
+        + p[26] * l[0][1];
+    t[2] = p[18] * cd32;
+    t[3] = (p[15] + p[16] * l[0][2]) * cd18;
+    t[4] = f1 * (p[9] * l[0][1] + p[10] * l[0][3]) * cd14;
+    t[5] = p[37] * l[0][1] * cd39;
+    // Tides.
+    let asym = cd14 * swc[5];
+    if sw[7] != 0.0 {
+        let (c1, s1) = ctx.local_time(1);
+        let a = p[3] * l[1][1] + p[4] * l[1][3] + p[27] * l[1][5] + p[11] * l[1][2] * asym;
+        let b = p[6] * l[1][1] + p[7] * l[1][3] + p[28] * l[1][5] + p[12] * l[1][2] * asym;
+        t[6] = f2 * (a * c1 + b * s1);
+    }
+    if sw[8] != 0.0 {
+        let (c2, s2) = ctx.local_time(2);
+        let a = p[5] * l[2][2] + p[41] * l[2][4] + (p[23] * l[2][3] + p[35] * l[2][5]) * asym;
+        let b = p[8] * l[2][2] + p[42] * l[2][4] + (p[33] * l[2][3] + p[36] * l[2][5]) * asym;
+        t[7] = f2 * (a * c2 + b * s2);
+    }
+    if sw[14] != 0.0 {
+        let (c3, s3) = ctx.local_time(3);
+        let a = p[39] * l[3][3] + (p[93] * l[3][4] + p[46] * l[3][6]) * asym;
+        let b = p[40] * l[3][3] + (p[94] * l[3][4] + p[48] * l[3][6]) * asym;
+        t[13] = f2 * (a * s3 + b * c3);
+    }
+    // Geomagnetic activity.
+    let history_mode = sw[9] == -1.0;
+    let (c1, s1) = ctx.local_time(1);
+    let lt_shift = |k: usize| Context::cos_diff((c1, s1), set.ph.cs[k]);
+    let mut have_history = false;
+    if history_mode {
+        if p[51] != 0.0 {
+            act.history = history_activity(p, ctx.lat_deg, &ctx.ap_history);
+            have_history = true;
+            t[8] = act.history
+                * (p[50]
+                    + p[96] * l[0][2]
+                    + p[54] * l[0][4]
+                    + (p[125] * l[0][1] + p[126] * l[0][3] + p[127] * l[0][5]) * asym
+                    + (p[128] * l[1][1] + p[129] * l[1][3] + p[130] * l[1][5])
+                        * swc[7]
+                        * lt_shift(131));
+        }
+    } else {
+        act.daily = daily_activity(p, ctx.ap);
+        if sw[9] != 0.0 {
+            t[8] = act.daily
+                * (p[32]
+                    + p[45] * l[0][2]
+                    + p[34] * l[0][4]
+                    + (p[100] * l[0][1] + p[101] * l[0][3] + p[102] * l[0][5]) * asym
+                    + (p[121] * l[1][1] + p[122] * l[1][3] + p[123] * l[1][5])
+                        * swc[7]
+                        * lt_shift(124));
+        }
+    }
+    // Longitude and UT.
+    if sw[10] != 0.0 {
+        let (clon, slon) = ctx.lon[0];
+        if sw[11] != 0.0 {
+            let a = p[64] * l[1][2]
+                + p[65] * l[1][4]
+                + p[66] * l[1][6]
+                + p[103] * l[1][1]
+                + p[104] * l[1][3]
+                + p[105] * l[1][5]
+                + swc[5] * (p[109] * l[1][1] + p[110] * l[1][3] + p[111] * l[1][5]) * cd14;
+            let b = p[90] * l[1][2]
+                + p[91] * l[1][4]
+                + p[92] * l[1][6]
+                + p[106] * l[1][1]
+                + p[107] * l[1][3]
+                + p[108] * l[1][5]
+                + swc[5] * (p[112] * l[1][1] + p[113] * l[1][3] + p[114] * l[1][5]) * cd14;
+            t[10] = (1.0 + p[80] * dfa * swc[1]) * (a * clon + b * slon);
+        }
+        let ut_shift = |k: usize| Context::cos_diff(ctx.ut, set.ph.cs[k]);
+        let lon_shift = |k: usize| Context::cos_diff(ctx.lon[0], set.ph.cs[k]);
+        if sw[12] != 0.0 {
+            let ut = (1.0 + p[95] * l[0][1])
+                * (1.0 + p[81] * dfa * swc[1])
+                * (1.0 + p[119] * l[0][1] * swc[5] * cd14)
+                * ((p[68] * l[0][1] + p[69] * l[0][3] + p[70] * l[0][5]) * ut_shift(71));
+            // cos(SR·(sec − p79) + 2·longitude)
+            let (ca, sa) = (
+                ut_shift(79),
+                ctx.ut.1 * set.ph.cs[79].0 - ctx.ut.0 * set.ph.cs[79].1,
+            );
+            let (cb, sb) = ctx.lon[1];
+            let wave = ca * cb - sa * sb;
+            t[11] = ut
+                + swc[11]
+                    * (p[76] * l[2][3] + p[77] * l[2][5] + p[78] * l[2][7])
+                    * wave
+                    * (1.0 + p[137] * dfa * swc[1]);
+        }
+        if sw[13] != 0.0 {
+            if history_mode {
+                if have_history {
+                    let a = act.history;
+                    t[12] = a
+                        * swc[11]
+                        * (1.0 + p[132] * l[0][1])
+                        * ((p[52] * l[1][2] + p[98] * l[1][4] + p[67] * l[1][6]) * lon_shift(97))
+                        + a * swc[11]
+                            * swc[5]
+                            * (p[133] * l[1][1] + p[134] * l[1][3] + p[135] * l[1][5])
+                            * cd14
+                            * lon_shift(136)
+                        + a * swc[12]
+                            * (p[55] * l[0][1] + p[56] * l[0][3] + p[57] * l[0][5])
+                            * ut_shift(58);
+                }
+            } else {
+                let a = act.daily;
+                t[12] = a
+                    * swc[11]
+                    * (1.0 + p[120] * l[0][1])
+                    * ((p[60] * l[1][2] + p[61] * l[1][4] + p[62] * l[1][6]) * lon_shift(63))
+                    + a * swc[11]
+                        * swc[5]
+                        * (p[115] * l[1][1] + p[116] * l[1][3] + p[117] * l[1][5])
+                        * cd14
+                        * lon_shift(118)
+                    + a * swc[12]
+                        * (p[83] * l[0][1] + p[84] * l[0][3] + p[85] * l[0][5])
+                        * ut_shift(75);
+            }
+        }
+    }
+    p[30] + weighted_sum(&t, &sw)
+}
+
+/// Σ |sw[i+1]|·t[i].
+#[inline]
+fn weighted_sum(t: &[f64; 14], sw: &[f64; 24]) -> f64 {
+    t.iter().zip(&sw[1..15]).map(|(ti, si)| si.abs() * ti).sum()
+}
+
+/// Lower-atmosphere expansion of one parameter set (no constant term). Uses the activity
+/// function of the most recent upper expansion.
+pub fn lower(set: &ParamSet, ctx: &Context, act: &Activity) -> f64 {
+    let p = &set.p[..];
+    let l = &ctx.leg;
+    let SwitchFactors { sw, swc } = ctx.sw;
+    let mut t = [0.0; 14];
+    let cd32 = ctx.annual(set, 31);
+    let cd18 = ctx.semiannual(set, 17);
+    let cd14 = ctx.annual(set, 13);
+    let cd39 = ctx.semiannual(set, 38);
+
+    t[0] = p[21] * ctx.dfa;
+    t[1] = p[1] * l[0][2]
+        + p[2] * l[0][4]
+        + p[22] * l[0][6]
+        + p[26] * l[0][1]
+        + p[14] * l[0][3]
+        + p[59] * l[0][5];
+    t[2] = (p[18] + p[47] * l[0][2] + p[29] * l[0][4]) * cd32;
+    t[3] = (p[15] + p[16] * l[0][2] + p[30] * l[0][4]) * cd18;
+    t[4] = (p[9] * l[0][1] + p[10] * l[0][3] + p[20] * l[0][5]) * cd14;
+    t[5] = p[37] * l[0][1] * cd39;
+    let asym = cd14 * swc[5];
+    if sw[7] != 0.0 {
+        let (c1, s1) = ctx.local_time(1);
+        let a = p[3] * l[1][1] + p[4] * l[1][3] + p[11] * l[1][2] * asym;
+        let b = p[6] * l[1][1] + p[7] * l[1][3] + p[12] * l[1][2] * asym;
+        t[6] = a * c1 + b * s1;
+    }
+    if sw[8] != 0.0 {
+        let (c2, s2) = ctx.local_time(2);
+        let a = p[5] * l[2][2] + p[41] * l[2][4] + (p[23] * l[2][3] + p[35] * l[2][5]) * asym;
+        let b = p[8] * l[2][2] + p[42] * l[2][4] + (p[33] * l[2][3] + p[36] * l[2][5]) * asym;
+        t[7] = a * c2 + b * s2;
+    }
+    if sw[14] != 0.0 {
+        let (c3, s3) = ctx.local_time(3);
+        t[13] = p[39] * l[3][3] * s3 + p[40] * l[3][3] * c3;
+    }
+    if sw[9] == 1.0 {
+        t[8] = act.daily * (p[32] + p[45] * l[0][2] * swc[2]);
+    } else if sw[9] == -1.0 {
+        t[8] = p[50] * act.history + p[96] * l[0][2] * act.history * swc[2];
+    }
+    if sw[10] != 0.0 && sw[11] != 0.0 {
+        let seasonal = 1.0
+            + l[0][1]
+                * (p[80] * swc[5] * ctx.annual(set, 81) + p[85] * swc[6] * ctx.semiannual(set, 86))
+            + p[83] * swc[3] * ctx.annual(set, 84)
+            + p[87] * swc[4] * ctx.semiannual(set, 88);
+        let (clon, slon) = ctx.lon[0];
+        let a = p[64] * l[1][2]
+            + p[65] * l[1][4]
+            + p[66] * l[1][6]
+            + p[74] * l[1][1]
+            + p[75] * l[1][3]
+            + p[76] * l[1][5];
+        let b = p[90] * l[1][2]
+            + p[91] * l[1][4]
+            + p[92] * l[1][6]
+            + p[77] * l[1][1]
+            + p[78] * l[1][3]
+            + p[79] * l[1][5];
+        t[10] = seasonal * (a * clon + b * slon);
+    }
+    weighted_sum(&t, &sw)
+}
