@@ -235,7 +235,7 @@ mod tests {
         assert_eq!(c.pt.p[149], 0.0);
         assert_eq!(c.pdl[1][24], 9.49154e-01);
         assert_eq!(c.pavgm[9], 0.0);
-        assert_eq!(c.pavgm[5], 2.86760e+02);
+        assert_eq!(c.pavgm[6], 2.86760e+02);
         // Every lower-atmosphere set carries the parameter-set tag 2 at index 99.
         assert!(c.pma.iter().chain(c.ptl.iter()).all(|s| s.p[99] == 2.0));
         let (cz, sz) = c.pt.ph.cs[13];

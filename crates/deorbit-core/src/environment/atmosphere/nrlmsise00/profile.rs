@@ -6,6 +6,8 @@
 
 /// Gas constant in the model's units (so that R·T/(g·M) is a scale height in km).
 pub const RGAS: f64 = 831.4;
+/// The model caps one hydrostatic factor at 50.
+const LN_50: f64 = 3.912_023_005_428_146;
 
 /// Gravity at the surface and effective Earth radius for one latitude (the model's "glatf").
 #[derive(Clone, Copy, Debug)]
@@ -163,6 +165,8 @@ pub struct NodeProfile {
 pub struct NodePoint {
     pub tz: f64,
     pub integral: f64,
+    /// ln(T_top / T).
+    ln_ratio: f64,
 }
 
 impl NodeProfile {
@@ -197,21 +201,24 @@ impl NodeProfile {
     pub fn point(&self, grav: &Gravity, alt: f64, clamp: bool) -> NodePoint {
         let z = if clamp { alt.max(self.z_bottom) } else { alt };
         let x = grav.zeta(z, self.z_top) / self.zgdif;
+        let tz = 1.0 / self.spline.value(x);
         NodePoint {
-            tz: 1.0 / self.spline.value(x),
+            tz,
             integral: self.spline.integral(x),
+            ln_ratio: (self.t_top / tz).ln(),
         }
     }
 
     /// Density factor from the top node down to the point for mass `xm` and thermal-diffusion
     /// exponent `alpha`: (T_top/T)^(1+alpha) · exp(−γ ∫).
     pub fn density_factor(&self, pt: &NodePoint, xm: f64, alpha: f64) -> f64 {
-        let gamm = xm * self.g_top * self.zgdif / RGAS;
-        let mut expl = (gamm * pt.integral).min(50.0);
         if pt.tz <= 0.0 {
-            expl = 50.0;
+            return 0.0; // non-physical node temperatures
         }
-        (self.t_top / pt.tz).powf(1.0 + alpha) * (-expl).exp()
+        let gamm = xm * self.g_top * self.zgdif / RGAS;
+        let expl = (gamm * pt.integral).min(50.0);
+        // (T_top/T)^(1+alpha)·exp(−expl) as one exponential.
+        ((1.0 + alpha) * pt.ln_ratio - expl).exp()
     }
 }
 
@@ -239,6 +246,8 @@ pub struct ThermoPoint {
     zg2: f64,
     /// Bates temperature at max(alt, za).
     tt: f64,
+    /// ln(tlb / tt).
+    ln_ratio: f64,
     /// Spline part when alt < za.
     below: Option<NodePoint>,
 }
@@ -297,18 +306,24 @@ impl Thermosphere {
         } else {
             None
         };
-        ThermoPoint { zg2, tt, below }
+        ThermoPoint {
+            zg2,
+            tt,
+            ln_ratio: (self.tlb / tt).ln(),
+            below,
+        }
     }
 
     /// Diffusive density at the point for boundary density `dlb`, mass `xm`, thermal-diffusion
     /// exponent `alpha`.
     pub fn density(&self, pt: &ThermoPoint, dlb: f64, xm: f64, alpha: f64) -> f64 {
-        let gamma = xm * self.g_lb / (self.s * RGAS * self.tinf);
-        let mut expl = (-self.s * gamma * pt.zg2).exp().min(50.0);
         if pt.tt <= 0.0 {
-            expl = 50.0;
+            return 0.0; // non-physical Bates temperature
         }
-        let dens = dlb * (self.tlb / pt.tt).powf(1.0 + alpha + gamma) * expl;
+        let gamma = xm * self.g_lb / (self.s * RGAS * self.tinf);
+        // dlb·(tlb/tt)^(1+alpha+gamma)·min(exp(−s·gamma·zg2), 50), with one exponential.
+        let hydro = (-self.s * gamma * pt.zg2).min(LN_50);
+        let dens = dlb * ((1.0 + alpha + gamma) * pt.ln_ratio + hydro).exp();
         match &pt.below {
             None => dens,
             Some(b) => dens * self.nodes.density_factor(b, xm, alpha),
