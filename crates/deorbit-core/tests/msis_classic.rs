@@ -66,8 +66,8 @@ fn seventeen_classic_cases_to_1e_6() {
         let out = model.gtd7(input).unwrap();
         // SI -> CGS of the reference file.
         let mut ours = [0.0; 11];
-        for k in 0..9 {
-            ours[k] = out.d[k] * 1e-6;
+        for (o, d) in ours.iter_mut().zip(&out.d) {
+            *o = d * 1e-6;
         }
         ours[5] = out.d[5] * 1e-3;
         ours[9] = out.t[0];

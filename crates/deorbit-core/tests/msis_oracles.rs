@@ -71,13 +71,13 @@ fn matches_pymsis_and_the_c_release() {
         worst_c7 = worst_c7.max(e_c7);
         let dc = r["d_c_m3"].as_array().unwrap();
         let tc = r["t_c_k"].as_array().unwrap();
-        for k in 0..9 {
-            let e = rel(dd.d[k], dc[k].as_f64().unwrap());
+        for (k, c) in dc.iter().enumerate() {
+            let e = rel(dd.d[k], c.as_f64().unwrap());
             assert!(e <= 1e-12, "species {k} at {input:?}: {e:e}");
             worst_species = worst_species.max(e);
         }
-        for k in 0..2 {
-            let e = rel(dd.t[k], tc[k].as_f64().unwrap());
+        for (k, c) in tc.iter().enumerate() {
+            let e = rel(dd.t[k], c.as_f64().unwrap());
             assert!(e <= 1e-12, "temperature {k} at {input:?}: {e:e}");
             worst_species = worst_species.max(e);
         }

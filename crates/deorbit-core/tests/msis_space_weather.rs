@@ -19,8 +19,12 @@ fn density(model: &Nrlmsise00, src: &TableSpaceWeather, epoch: &Epoch, alt_m: f6
 fn jumps(model: &Nrlmsise00, src: &TableSpaceWeather, midnight: &str, alt_m: f64) -> (f64, f64) {
     let m = Epoch::from_iso(midnight).unwrap();
     let series = |t0: Epoch| {
-        let rho: Vec<f64> = (-30..=30).map(|i| density(model, src, &t0.plus_seconds(i as f64 - 0.5), alt_m)).collect();
-        rho.windows(2).map(|w| (w[1] / w[0] - 1.0).abs()).fold(0.0, f64::max)
+        let rho: Vec<f64> = (-30..=30)
+            .map(|i| density(model, src, &t0.plus_seconds(i as f64 - 0.5), alt_m))
+            .collect();
+        rho.windows(2)
+            .map(|w| (w[1] / w[0] - 1.0).abs())
+            .fold(0.0, f64::max)
     };
     (series(m), series(m.plus_seconds(43_200.0)))
 }
@@ -33,7 +37,11 @@ fn continuous_mode_has_no_midnight_jump() {
     let step = TableSpaceWeather::shipped(Interpolation::Step, true);
     // Geomagnetically active days (October 2003) and quiet ones; 110 km (history mode matters
     // most) and 400 km.
-    for day in ["2003-10-29T00:00:00Z", "2003-10-30T00:00:00Z", "2019-06-15T00:00:00Z"] {
+    for day in [
+        "2003-10-29T00:00:00Z",
+        "2003-10-30T00:00:00Z",
+        "2019-06-15T00:00:00Z",
+    ] {
         for alt_m in [110e3, 400e3] {
             let (jc, bg) = jumps(&cont, &cubic, day, alt_m);
             let (js, _) = jumps(&classic, &step, day, alt_m);

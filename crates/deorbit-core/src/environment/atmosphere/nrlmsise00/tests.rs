@@ -31,7 +31,8 @@ fn itrf_of(lat_deg: f64, lon_deg: f64, h_m: f64) -> Vector3 {
 #[test]
 fn bad_inputs_name_their_field() {
     let m = Nrlmsise00::new();
-    let cases: [(&str, fn(&mut MsisInput)); 6] = [
+    type Spoil = fn(&mut MsisInput);
+    let cases: [(&str, Spoil); 6] = [
         ("alt_km", |i| i.alt_km = -1.0),
         ("g_lat_deg", |i| i.g_lat_deg = 91.0),
         ("f107", |i| i.f107 = f64::NAN),
