@@ -10,6 +10,23 @@ use deorbit_core::environment::space_weather::SpaceWeatherAt;
 use deorbit_core::time::Epoch;
 use deorbit_core::Vector3;
 
+/// CPU time of this thread (Linux schedstat), so that a busy machine does not inflate the
+/// figures; wall time elsewhere.
+fn clock_s() -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|t| {
+            t.split_whitespace()
+                .next()
+                .and_then(|v| v.parse::<f64>().ok())
+        })
+        .map(|ns| ns * 1e-9)
+        .unwrap_or_else(|| {
+            static START: std::sync::OnceLock<Instant> = std::sync::OnceLock::new();
+            START.get_or_init(Instant::now).elapsed().as_secs_f64()
+        })
+}
+
 #[test]
 #[ignore]
 fn per_call_time() {
@@ -28,25 +45,25 @@ fn per_call_time() {
             ap: 4.0,
             ap_array: None,
         };
-        let t0 = Instant::now();
+        let t0 = clock_s();
         let mut acc = 0.0;
         for i in 0..n {
             input.g_lat_deg = -60.0 + (i % 120) as f64;
             acc += model.gtd7d(black_box(&input)).unwrap().d[5];
         }
-        let dt = t0.elapsed().as_secs_f64() / n as f64;
+        let dt = (clock_s() - t0) / n as f64;
         println!("gtd7d at {alt:6.1} km: {:.3} us/call ({acc:e})", dt * 1e6);
     }
     let epoch = Epoch::from_iso("2020-03-01T12:00:00Z").unwrap();
     let sw = SpaceWeatherAt::default();
     let r = Vector3::new(6_778_137.0, 10_000.0, 50_000.0);
-    let t0 = Instant::now();
+    let t0 = clock_s();
     let mut acc = 0.0;
     for i in 0..n {
         let e = epoch.plus_seconds(i as f64);
         acc += model.density_kg_m3(black_box(&e), black_box(&r), 400_000.0, &sw);
     }
-    let dt = t0.elapsed().as_secs_f64() / n as f64;
+    let dt = (clock_s() - t0) / n as f64;
     println!(
         "density_kg_m3 at 400 km (incl. geodetic + epoch split): {:.3} us/call ({acc:e})",
         dt * 1e6

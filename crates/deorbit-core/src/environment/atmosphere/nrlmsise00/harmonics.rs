@@ -38,12 +38,24 @@ impl SwitchFactors {
 /// Geomagnetic activity function values carried from one expansion to the next. The lower
 /// expansions reuse the value computed by the most recent upper expansion, exactly as the model
 /// is defined (its reference implementations share these through common storage).
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug)]
 pub struct Activity {
     /// Daily-Ap activity function (switch 9 = 1).
     pub daily: f64,
     /// Ap-history activity function (switch 9 = −1).
     pub history: f64,
+    /// The parameters (p43, p44) `daily` was computed with (many sets share them).
+    daily_key: (f64, f64),
+}
+
+impl Default for Activity {
+    fn default() -> Self {
+        Activity {
+            daily: 0.0,
+            history: 0.0,
+            daily_key: (f64::NAN, f64::NAN),
+        }
+    }
 }
 
 /// Input-dependent quantities shared by all expansions of one call.
@@ -255,7 +267,10 @@ pub fn upper(set: &ParamSet, ctx: &Context, act: &mut Activity) -> f64 {
                         * lt_shift(131));
         }
     } else {
-        act.daily = daily_activity(p, ctx.ap);
+        if act.daily_key != (p[43], p[44]) {
+            act.daily = daily_activity(p, ctx.ap);
+            act.daily_key = (p[43], p[44]);
+        }
         if sw[9] != 0.0 {
             t[8] = act.daily
                 * (p[32]

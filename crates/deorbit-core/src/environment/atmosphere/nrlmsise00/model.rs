@@ -4,7 +4,9 @@
 
 use super::data::{coefficients, Coefficients, DGTR};
 use super::harmonics::{lower, upper, Activity, Context};
-use super::profile::{blend, chem, chem2, Gravity, NodeProfile, Thermosphere};
+use std::cell::Cell;
+
+use super::profile::{blend, chem, chem2, Gravity, NodeProfile, ThermoPoint, Thermosphere};
 
 /// Bottom of the thermosphere part / top of the mesosphere part (km).
 const Z_MESO_TOP: f64 = 72.5;
@@ -237,8 +239,22 @@ fn thermosphere(c: &Coefficients, ctx: &Context, grav: &Gravity, z: f64) -> Uppe
         pdm[sp.pdm][0] * g.exp() * c.pd[sp.pd].p[0]
     };
     // Mixed density at the turbopause height zh (relative to the boundary), and at z.
+    // Several species share a turbopause height: remember the evaluated points.
+    let memo: Cell<[Option<(f64, ThermoPoint)>; 4]> = Cell::new([None; 4]);
+    let point_at = |zh: f64| {
+        let mut m = memo.get();
+        if let Some((_, p)) = m.iter().flatten().find(|(h, _)| *h == zh) {
+            return *p;
+        }
+        let p = th.point(grav, zh);
+        if let Some(slot) = m.iter_mut().find(|e| e.is_none()) {
+            *slot = Some((zh, p));
+            memo.set(m);
+        }
+        p
+    };
     let mixed_at = |db: f64, sp: &Species, zh: f64| {
-        let b = th.density(&th.point(grav, zh), db, sp.mass - xmm, sp.alpha - 1.0);
+        let b = th.density(&point_at(zh), db, sp.mass - xmm, sp.alpha - 1.0);
         let dm = th.density(&here, b, xmm, 0.0);
         (b, dm)
     };
