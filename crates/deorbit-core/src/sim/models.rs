@@ -3,7 +3,7 @@
 use crate::environment::atmosphere::{Atmosphere, ExponentialAtmosphere, Nrlmsise00, Us76};
 use crate::environment::magnetic::{Dipole, Igrf, IgrfGeneration, MagneticField};
 use crate::environment::space_weather::{
-    ConstantSpaceWeather, CssiTable, Interpolation, SpaceWeather, SpaceWeatherAt,
+    ConstantSpaceWeather, CssiTable, Interpolation, SpaceWeather, SpaceWeatherAt, TableSpaceWeather,
 };
 use crate::error::{check_range, invalid, Result};
 use crate::time::Epoch;
@@ -12,12 +12,18 @@ use std::sync::Arc;
 pub const ATMOSPHERE_TAGS: &str = "none, us76, nrlmsise00, exponential";
 pub const FIELD_TAGS: &str = "igrf14, igrf13, igrf12, dipole";
 
-/// `none` -> None.
+/// `none` -> None. NRLMSISE-00 uses the integer day of year, as published.
 pub fn build_atmosphere(tag: &str) -> Result<Option<Arc<dyn Atmosphere>>> {
+    build_atmosphere_with(tag, false)
+}
+
+/// As [`build_atmosphere`]; `continuous_time` gives NRLMSISE-00 a fractional day of year so its
+/// density has no jump at UTC midnight (SPEC B.8, with cubic index interpolation).
+pub fn build_atmosphere_with(tag: &str, continuous_time: bool) -> Result<Option<Arc<dyn Atmosphere>>> {
     Ok(match tag {
         "none" => None,
         "us76" => Some(Arc::new(Us76::new())),
-        "nrlmsise00" => Some(Arc::new(Nrlmsise00::new())),
+        "nrlmsise00" => Some(Arc::new(Nrlmsise00::new().with_continuous_doy(continuous_time))),
         "exponential" => Some(Arc::new(ExponentialAtmosphere::new())),
         other => {
             return Err(invalid("atmosphere", format!("unknown model '{other}'; allowed: {ATMOSPHERE_TAGS}")))
@@ -65,48 +71,10 @@ pub fn build_space_weather(spec: &SpaceWeatherSpec) -> Result<Arc<dyn SpaceWeath
         }
         SpaceWeatherSpec::Table { text, interpolation, ap_history } => {
             let table = match text {
-                Some(t) => TableRef::Owned(Arc::new(CssiTable::parse(t)?)),
-                None => TableRef::Shipped(CssiTable::shipped()),
+                Some(t) => Arc::new(CssiTable::parse(t)?),
+                None => CssiTable::shipped_arc(),
             };
-            Ok(Arc::new(TableIndices { table, interpolation: *interpolation, ap_history: *ap_history }))
-        }
-    }
-}
-
-enum TableRef {
-    Shipped(&'static CssiTable),
-    Owned(Arc<CssiTable>),
-}
-
-/// Indices read from a CSSI table. Coverage is checked before a run starts
-/// ([`check_space_weather_coverage`]); should a call still fall outside, the nearest covered
-/// instant is used rather than failing mid-integration.
-struct TableIndices {
-    table: TableRef,
-    interpolation: Interpolation,
-    ap_history: bool,
-}
-
-impl TableIndices {
-    fn table(&self) -> &CssiTable {
-        match &self.table {
-            TableRef::Shipped(t) => t,
-            TableRef::Owned(t) => t,
-        }
-    }
-}
-
-impl SpaceWeather for TableIndices {
-    fn at(&self, epoch: &Epoch) -> SpaceWeatherAt {
-        let t = self.table();
-        match t.indices(epoch, self.interpolation, self.ap_history) {
-            Ok(v) => v,
-            Err(_) => {
-                let (lo, hi) = t.coverage_mjd();
-                let mjd = epoch.mjd_utc().clamp(lo + 3.0, hi - 1.0);
-                let e = epoch.plus_seconds((mjd - epoch.mjd_utc()) * 86_400.0);
-                t.indices(&e, self.interpolation, self.ap_history).unwrap_or_default()
-            }
+            Ok(Arc::new(TableSpaceWeather::new(table, *interpolation, *ap_history)))
         }
     }
 }

@@ -7,7 +7,8 @@ use crate::environment::gravity::{Gravity, GravityModel};
 use crate::error::{check_positive, check_range, invalid, Result};
 use crate::frames::TerrestrialFrame;
 use crate::integrate::{integrate, AdaptiveOptions, DenseSegment, Direction, Event, Method};
-use crate::sim::models::{build_atmosphere, build_space_weather, check_space_weather_coverage, SpaceWeatherSpec};
+use crate::environment::space_weather::Interpolation;
+use crate::sim::models::{build_atmosphere_with, build_space_weather, check_space_weather_coverage, SpaceWeatherSpec};
 use crate::time::Epoch;
 use crate::Vector3;
 use nalgebra::SVector;
@@ -147,7 +148,8 @@ pub fn index_breakpoints(epoch: &Epoch, duration_s: f64, every_s: f64) -> Vec<f6
 /// Runs a propagation.
 pub fn propagate(cfg: &PropagationConfig) -> Result<PropagationResult> {
     cfg.validate()?;
-    let atmosphere = build_atmosphere(&cfg.atmosphere)?;
+    let continuous = matches!(cfg.space_weather, SpaceWeatherSpec::Table { interpolation: Interpolation::Cubic, .. });
+    let atmosphere = build_atmosphere_with(&cfg.atmosphere, continuous)?;
     let end = cfg.epoch.plus_seconds(cfg.duration_s);
     let uses_sw = atmosphere.as_ref().map(|a| a.uses_space_weather()).unwrap_or(false);
     if uses_sw {
@@ -155,13 +157,10 @@ pub fn propagate(cfg: &PropagationConfig) -> Result<PropagationResult> {
     }
     let space_weather = build_space_weather(&cfg.space_weather)?;
     let mut breakpoints = cfg.ballistic.discontinuities();
-    if uses_sw {
+    if uses_sw && !continuous {
+        // daily indices and the integer day of year jump at UTC midnight; 3-hourly Ap every 3 h
         let every = match &cfg.space_weather {
-            SpaceWeatherSpec::Table { ap_history: true, interpolation, .. }
-                if *interpolation == crate::environment::space_weather::Interpolation::Step =>
-            {
-                10_800.0
-            }
+            SpaceWeatherSpec::Table { ap_history: true, .. } => 10_800.0,
             _ => 86_400.0,
         };
         breakpoints.extend(index_breakpoints(&cfg.epoch, cfg.duration_s, every));
