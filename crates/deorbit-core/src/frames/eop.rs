@@ -57,7 +57,9 @@ fn parse_num(text: &str, what: &str, lineno: usize) -> Result<f64> {
     text.parse::<f64>()
         .ok()
         .filter(|v| v.is_finite())
-        .ok_or_else(|| DeorbitError::Data(format!("finals2000A line {lineno}: bad {what} '{text}'")))
+        .ok_or_else(|| {
+            DeorbitError::Data(format!("finals2000A line {lineno}: bad {what} '{text}'"))
+        })
 }
 
 impl EarthOrientation {
@@ -75,7 +77,11 @@ impl EarthOrientation {
                 )));
             }
             let mjd = parse_num(field(line, 8, 15), "MJD", lineno)?;
-            let (xp, yp, dut1) = (field(line, 19, 27), field(line, 38, 46), field(line, 59, 68));
+            let (xp, yp, dut1) = (
+                field(line, 19, 27),
+                field(line, 38, 46),
+                field(line, 59, 68),
+            );
             if xp.is_empty() || yp.is_empty() || dut1.is_empty() {
                 continue; // padding rows past the end of the predictions
             }
@@ -106,7 +112,9 @@ impl EarthOrientation {
             });
         }
         if rows.len() < 2 {
-            return Err(DeorbitError::Data("finals2000A: fewer than two usable rows".into()));
+            return Err(DeorbitError::Data(
+                "finals2000A: fewer than two usable rows".into(),
+            ));
         }
         Ok(EarthOrientation { rows })
     }
@@ -132,7 +140,11 @@ impl EarthOrientation {
         }
         let first = &self.rows[0];
         let last = &self.rows[self.rows.len() - 1];
-        let held = |r: &Row| EopValues { ut1_minus_utc_s: r.ut1_minus_utc_s, xp_rad: r.xp_rad, yp_rad: r.yp_rad };
+        let held = |r: &Row| EopValues {
+            ut1_minus_utc_s: r.ut1_minus_utc_s,
+            xp_rad: r.xp_rad,
+            yp_rad: r.yp_rad,
+        };
         if mjd_utc <= first.mjd_utc {
             return held(first);
         }
@@ -186,19 +198,22 @@ mod tests {
         assert!(hi > 61_000.0);
         // 2004-04-06 (MJD 53101) row of the shipped file, read off the text.
         let text = include_str!("../../../../data/eop/finals2000A.all");
-        let line = text.lines().find(|l| l.get(7..15) == Some("53101.00")).unwrap();
+        let line = text
+            .lines()
+            .find(|l| l.get(7..15) == Some("53101.00"))
+            .unwrap();
         let v = eop.at_mjd_utc(53_101.0);
         assert!((v.ut1_minus_utc_s - field(line, 59, 68).parse::<f64>().unwrap()).abs() < 1e-12);
-        assert!((v.xp_rad / ARCSEC_TO_RAD - field(line, 19, 27).parse::<f64>().unwrap()).abs() < 1e-12);
+        assert!(
+            (v.xp_rad / ARCSEC_TO_RAD - field(line, 19, 27).parse::<f64>().unwrap()).abs() < 1e-12
+        );
     }
 
     #[test]
     fn interpolates_linearly_and_holds_ends() {
-        let second = ROW_A.replacen("18 1 1 58119.00", "18 1 2 58120.00", 1).replacen(
-            "0.2163577",
-            "0.2153577",
-            1,
-        );
+        let second = ROW_A
+            .replacen("18 1 1 58119.00", "18 1 2 58120.00", 1)
+            .replacen("0.2163577", "0.2153577", 1);
         let eop = EarthOrientation::from_finals2000a(&format!("{ROW_A}\n{second}\n")).unwrap();
         let mid = eop.at_mjd_utc(58_119.25);
         assert!((mid.ut1_minus_utc_s - (0.2163577 - 0.25e-3)).abs() < 1e-12);

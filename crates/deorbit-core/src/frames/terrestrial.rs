@@ -139,8 +139,17 @@ pub const DEFAULT_NODE_SPACING_S: f64 = 3_600.0;
 impl TerrestrialFrame {
     /// `use_eop = false` uses UT1 = UTC and zero polar motion.
     pub fn new(use_eop: bool) -> TerrestrialFrame {
-        let eop = if use_eop { EopSource::Shipped } else { EopSource::None };
-        TerrestrialFrame { eop, node_spacing_s: DEFAULT_NODE_SPACING_S, interval: None, eop_hint: 0 }
+        let eop = if use_eop {
+            EopSource::Shipped
+        } else {
+            EopSource::None
+        };
+        TerrestrialFrame {
+            eop,
+            node_spacing_s: DEFAULT_NODE_SPACING_S,
+            interval: None,
+            eop_hint: 0,
+        }
     }
 
     /// With a user-supplied EOP table (e.g. a newer finals2000A file).
@@ -164,7 +173,11 @@ impl TerrestrialFrame {
         let epoch = Epoch::from_tai_seconds_j2000(k as f64 * self.node_spacing_s);
         let (tt1, tt2) = epoch.jd(TimeScale::Tt);
         let q = q_matrix(tt1, tt2);
-        let values = self.eop.table().map(|t| t.at_mjd_utc(epoch.mjd_utc())).unwrap_or_default();
+        let values = self
+            .eop
+            .table()
+            .map(|t| t.at_mjd_utc(epoch.mjd_utc()))
+            .unwrap_or_default();
         (q, w_matrix(tt1, tt2, values.xp_rad, values.yp_rad))
     }
 
@@ -181,7 +194,13 @@ impl TerrestrialFrame {
                 self.node_matrices(k)
             };
             let (q1, w1) = self.node_matrices(k + 1);
-            self.interval = Some(Interval { k, q0, dq: q1 - q0, w0, dw: w1 - w0 });
+            self.interval = Some(Interval {
+                k,
+                q0,
+                dq: q1 - q0,
+                w0,
+                dw: w1 - w0,
+            });
         }
         let i = self.interval.as_ref().unwrap();
         let f = u - k as f64;
@@ -235,7 +254,13 @@ impl TerrestrialFrame {
 pub fn rotation_angle_between(a: &Matrix3, b: &Matrix3) -> f64 {
     let d = a * b.transpose();
     // Robust for tiny angles: use the antisymmetric part and the trace together.
-    let sin_part = Vector3::new(d[(2, 1)] - d[(1, 2)], d[(0, 2)] - d[(2, 0)], d[(1, 0)] - d[(0, 1)]).norm() / 2.0;
+    let sin_part = Vector3::new(
+        d[(2, 1)] - d[(1, 2)],
+        d[(0, 2)] - d[(2, 0)],
+        d[(1, 0)] - d[(0, 1)],
+    )
+    .norm()
+        / 2.0;
     let cos_part = (d.trace() - 1.0) / 2.0;
     sin_part.atan2(cos_part)
 }
@@ -257,7 +282,14 @@ mod tests {
         let v = eop.at_mjd_utc(epoch.mjd_utc());
         let (tt1, tt2) = epoch.jd(TimeScale::Tt);
         let (u1, u2) = epoch.jd(TimeScale::Utc);
-        let sofa = mat(sofars::pnp::c2t06a(tt1, tt2, u1, u2 + v.ut1_minus_utc_s / 86_400.0, v.xp_rad, v.yp_rad));
+        let sofa = mat(sofars::pnp::c2t06a(
+            tt1,
+            tt2,
+            u1,
+            u2 + v.ut1_minus_utc_s / 86_400.0,
+            v.xp_rad,
+            v.yp_rad,
+        ));
         assert!(rotation_angle_between(&m, &sofa) < 1e-14);
         // and the explicit composition W * R3 * Q
         let q = q_matrix(tt1, tt2);
@@ -274,13 +306,20 @@ mod tests {
         // UT1-UTC = 0.2163577 s on 2018-01-01 -> 1.578e-5 rad about z, plus ~1.3 µrad polar motion.
         let angle = rotation_angle_between(&with, &without);
         let expected = 0.2163577 * OMEGA_EARTH_RAD_S;
-        assert!((angle - expected).abs() < 0.05 * expected, "{angle} vs {expected}");
+        assert!(
+            (angle - expected).abs() < 0.05 * expected,
+            "{angle} vs {expected}"
+        );
     }
 
     fn max_cached_error(use_eop: bool, start: &str, days: f64, step_s: f64) -> f64 {
         let t0 = Epoch::from_iso(start).unwrap();
         let mut frame = TerrestrialFrame::new(use_eop);
-        let eop = if use_eop { Some(EarthOrientation::shipped()) } else { None };
+        let eop = if use_eop {
+            Some(EarthOrientation::shipped())
+        } else {
+            None
+        };
         let mut worst: f64 = 0.0;
         let n = (days * 86_400.0 / step_s) as usize;
         for i in 0..=n {
@@ -316,9 +355,15 @@ mod tests {
         let mut b = TerrestrialFrame::new(true);
         let _ = b.dcm_itrf_gcrf(&e.plus_seconds(-86_400.0 * 3.0));
         assert_eq!(a.dcm_itrf_gcrf(&e), b.dcm_itrf_gcrf(&e));
-        assert!(TerrestrialFrame::new(true).with_node_spacing_s(1.0).is_err());
-        assert!(TerrestrialFrame::new(true).with_node_spacing_s(f64::NAN).is_err());
-        let coarse = TerrestrialFrame::new(true).with_node_spacing_s(600.0).unwrap();
+        assert!(TerrestrialFrame::new(true)
+            .with_node_spacing_s(1.0)
+            .is_err());
+        assert!(TerrestrialFrame::new(true)
+            .with_node_spacing_s(f64::NAN)
+            .is_err());
+        let coarse = TerrestrialFrame::new(true)
+            .with_node_spacing_s(600.0)
+            .unwrap();
         assert!(format!("{coarse:?}").contains("600"));
     }
 
@@ -331,7 +376,7 @@ mod tests {
         let z_itrf_in_gcrf = frame.dcm_itrf_gcrf(&e).transpose() * Vector3::z();
         let off = w.normalize().cross(&z_itrf_in_gcrf).norm();
         assert!(off < 3e-6, "{off}"); // polar motion only
-        // A point fixed on the Earth moves with omega x r in GCRF.
+                                      // A point fixed on the Earth moves with omega x r in GCRF.
         let r_itrf = Vector3::new(6.4e6, 1.0e5, 2.0e5);
         let dt = 1e-2;
         let mut f2 = TerrestrialFrame::new(true);
