@@ -94,14 +94,14 @@ impl KeplerElements {
         }
         let h = r_m.cross(v_m_s);
         let hn = h.norm();
-        if !(hn > 1e-12 * r * v_m_s.norm()) {
+        if hn <= 1e-12 * r * v_m_s.norm() || hn == 0.0 {
             return Err(invalid(
                 "v_m_s",
                 "velocity must be non-zero and not parallel to the position",
             ));
         }
         let energy = v_m_s.norm_squared() / 2.0 - mu / r;
-        if !(energy < 0.0) {
+        if energy >= 0.0 {
             return Err(invalid(
                 "v_m_s",
                 format!("orbit must be elliptic (specific energy {energy} J/kg >= 0)"),
@@ -119,7 +119,7 @@ impl KeplerElements {
         let i = angle(&h, &Vector3::z());
         let node = Vector3::z().cross(&h); // |node| = hn sin i
         let circular = e < SMALL;
-        let equatorial = i < SMALL || i > PI - SMALL;
+        let equatorial = !(SMALL..=PI - SMALL).contains(&i);
         let (raan, argp, ta);
         if !equatorial {
             raan = wrap(node.y.atan2(node.x));

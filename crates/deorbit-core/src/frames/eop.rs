@@ -1,10 +1,14 @@
 //! Earth-orientation parameters from a shipped IERS `finals2000A` snapshot (compiled in from
 //! `data/eop/finals2000A.all`). Never downloaded.
 //!
-//! * Values used: the IERS Bulletin A columns (rapid-service observations, flag `I`, followed by
-//!   the predictions, flag `P`): UT1−UTC (s) and polar motion x_p, y_p (arcsec, stored in rad).
-//!   Rows whose Bulletin A UT1−UTC or polar motion is blank (the padding after the predictions)
-//!   are skipped. Celestial-pole offsets dX, dY are not used (they are < 1 mas, ≈ 3 cm at LEO).
+//! * Values used: UT1−UTC (s) and polar motion x_p, y_p (arcsec, stored in rad). By default the
+//!   final Bulletin B columns (cols 135–165) where the row has them (the past, up to a month or
+//!   two before the file was made), else the Bulletin A columns (rapid-service values, flag `I`,
+//!   then predictions, flag `P`). That is the choice of astropy's IERS-A reader and of Vallado's
+//!   worked examples; A and B differ by up to 6 ms in UT1−UTC (0.8 ms rms over 1973–2026).
+//!   [`EarthOrientation::from_finals2000a_bulletin_a`] reads the Bulletin A columns only.
+//!   Rows with neither (the blank padding after the predictions) are skipped. Celestial-pole
+//!   offsets dX, dY are not used (they are < 1 mas, ≈ 3 cm at LEO).
 //! * Interpolation: linear in UTC MJD between daily rows. UT1−UTC jumps by 1 s at a leap second,
 //!   so the table is interpolated as UT1−TAI (continuous) and TAI−UTC of the requested day is added
 //!   back, which keeps days containing a leap second right.
@@ -63,8 +67,17 @@ fn parse_num(text: &str, what: &str, lineno: usize) -> Result<f64> {
 }
 
 impl EarthOrientation {
-    /// Parses finals2000A text (IERS fixed-column format).
+    /// Parses finals2000A text (IERS fixed-column format), Bulletin B values where present.
     pub fn from_finals2000a(text: &str) -> Result<EarthOrientation> {
+        Self::parse(text, true)
+    }
+
+    /// Parses finals2000A text using the Bulletin A (rapid + prediction) columns only.
+    pub fn from_finals2000a_bulletin_a(text: &str) -> Result<EarthOrientation> {
+        Self::parse(text, false)
+    }
+
+    fn parse(text: &str, prefer_final: bool) -> Result<EarthOrientation> {
         let mut rows: Vec<Row> = Vec::new();
         for (i, line) in text.lines().enumerate() {
             let lineno = i + 1;
@@ -77,11 +90,22 @@ impl EarthOrientation {
                 )));
             }
             let mjd = parse_num(field(line, 8, 15), "MJD", lineno)?;
-            let (xp, yp, dut1) = (
+            let final_b = (
+                field(line, 135, 144),
+                field(line, 145, 154),
+                field(line, 155, 165),
+            );
+            let rapid_a = (
                 field(line, 19, 27),
                 field(line, 38, 46),
                 field(line, 59, 68),
             );
+            let has_b = !(final_b.0.is_empty() || final_b.1.is_empty() || final_b.2.is_empty());
+            let (xp, yp, dut1) = if prefer_final && has_b {
+                final_b
+            } else {
+                rapid_a
+            };
             if xp.is_empty() || yp.is_empty() || dut1.is_empty() {
                 continue; // padding rows past the end of the predictions
             }
@@ -202,11 +226,23 @@ mod tests {
             .lines()
             .find(|l| l.get(7..15) == Some("53101.00"))
             .unwrap();
+        let col = |lo, hi| field(line, lo, hi).parse::<f64>().unwrap();
+        // Bulletin B: -0.4399620 s (Vallado's example 3-14 uses -0.4399619 s), x_p -0.140720".
         let v = eop.at_mjd_utc(53_101.0);
-        assert!((v.ut1_minus_utc_s - field(line, 59, 68).parse::<f64>().unwrap()).abs() < 1e-12);
-        assert!(
-            (v.xp_rad / ARCSEC_TO_RAD - field(line, 19, 27).parse::<f64>().unwrap()).abs() < 1e-12
-        );
+        assert!((v.ut1_minus_utc_s - col(155, 165)).abs() < 1e-12);
+        assert!((v.ut1_minus_utc_s + 0.439_962).abs() < 1e-12);
+        assert!((v.xp_rad / ARCSEC_TO_RAD - col(135, 144)).abs() < 1e-12);
+        assert!((v.yp_rad / ARCSEC_TO_RAD - col(145, 154)).abs() < 1e-12);
+        // Bulletin A only: the rapid-service columns.
+        let a = EarthOrientation::from_finals2000a_bulletin_a(text)
+            .unwrap()
+            .at_mjd_utc(53_101.0);
+        assert!((a.ut1_minus_utc_s - col(59, 68)).abs() < 1e-12);
+        assert!((a.xp_rad / ARCSEC_TO_RAD - col(19, 27)).abs() < 1e-12);
+        assert!((a.yp_rad / ARCSEC_TO_RAD - col(38, 46)).abs() < 1e-12);
+        // After the last Bulletin B row the A values (then predictions) take over.
+        let late = eop.at_mjd_utc(61_500.0);
+        assert!(late.ut1_minus_utc_s.abs() < 0.9 && late.xp_rad != 0.0);
     }
 
     #[test]
@@ -214,7 +250,8 @@ mod tests {
         let second = ROW_A
             .replacen("18 1 1 58119.00", "18 1 2 58120.00", 1)
             .replacen("0.2163577", "0.2153577", 1);
-        let eop = EarthOrientation::from_finals2000a(&format!("{ROW_A}\n{second}\n")).unwrap();
+        let eop =
+            EarthOrientation::from_finals2000a_bulletin_a(&format!("{ROW_A}\n{second}\n")).unwrap();
         let mid = eop.at_mjd_utc(58_119.25);
         assert!((mid.ut1_minus_utc_s - (0.2163577 - 0.25e-3)).abs() < 1e-12);
         assert!((mid.xp_rad - 0.059257 * ARCSEC_TO_RAD).abs() < 1e-15);
@@ -239,7 +276,7 @@ mod tests {
         assert!(EarthOrientation::from_finals2000a("").is_err());
         assert!(EarthOrientation::from_finals2000a("garbage").is_err());
         let bad = ROW_A.replacen("0.2163577", "0.21x3577", 1);
-        assert!(EarthOrientation::from_finals2000a(&format!("{bad}\n{ROW_A}")).is_err());
+        assert!(EarthOrientation::from_finals2000a_bulletin_a(&format!("{bad}\n{ROW_A}")).is_err());
         // non-increasing dates
         assert!(EarthOrientation::from_finals2000a(&format!("{ROW_A}\n{ROW_A}")).is_err());
     }

@@ -23,7 +23,7 @@ fn radial_and_normal(r: &Vector3, v: &Vector3) -> Result<(Vector3, Vector3)> {
     let h = r.cross(v);
     let hn = h.norm();
     // Relative test: |r × v| must not vanish against |r||v| (r parallel to v, or v = 0).
-    if !(hn > 1e-12 * rn * v.norm()) || hn == 0.0 {
+    if hn <= 1e-12 * rn * v.norm() || hn == 0.0 {
         return Err(invalid(
             "v_gcrf_m_s",
             "velocity must be non-zero and not parallel to the position",
