@@ -98,8 +98,13 @@ struct Interval {
     k: i64,
     q0: Matrix3,
     dq: Matrix3,
+    q1: Matrix3,
     w0: Matrix3,
     dw: Matrix3,
+    w1: Matrix3,
+    dat1: f64,
+    /// TAI−UTC (s) in force over the whole interval, or NaN when a leap second falls inside it.
+    tai_minus_utc_s: f64,
 }
 
 /// Cached GCRF<->ITRF transformation for propagation: precession–nutation evaluated at most once
@@ -162,14 +167,17 @@ impl TerrestrialFrame {
         }
     }
 
-    /// The same frame with another node spacing (60 s to 1 day).
+    /// The same frame with another node spacing (60 s to 1 day). The interpolation error grows as
+    /// the square of the spacing: measured 3e-11 rad at the default 1 h, 1e-9 rad at 6 h and
+    /// 1.6e-8 rad at 1 day (20-day span, 2018).
     pub fn with_node_spacing_s(mut self, node_spacing_s: f64) -> Result<TerrestrialFrame> {
         self.node_spacing_s = check_range("node_spacing_s", node_spacing_s, 60.0, 86_400.0)?;
         self.interval = None;
         Ok(self)
     }
 
-    fn node_matrices(&self, k: i64) -> (Matrix3, Matrix3) {
+    /// Q, W and TAI−UTC at node `k`.
+    fn node(&self, k: i64) -> (Matrix3, Matrix3, f64) {
         let epoch = Epoch::from_tai_seconds_j2000(k as f64 * self.node_spacing_s);
         let (tt1, tt2) = epoch.jd(TimeScale::Tt);
         let q = q_matrix(tt1, tt2);
@@ -178,42 +186,58 @@ impl TerrestrialFrame {
             .table()
             .map(|t| t.at_mjd_utc(epoch.mjd_utc()))
             .unwrap_or_default();
-        (q, w_matrix(tt1, tt2, values.xp_rad, values.yp_rad))
+        let w = w_matrix(tt1, tt2, values.xp_rad, values.yp_rad);
+        (q, w, epoch.tai_minus_utc_s())
     }
 
-    /// Interpolated Q and W at TAI seconds `t` since J2000.
-    fn q_and_w(&mut self, t: f64) -> (Matrix3, Matrix3) {
+    /// The interpolation interval holding TAI seconds `t` since J2000, and the fraction in it.
+    fn interval_at(&mut self, t: f64) -> (&Interval, f64) {
         let u = t / self.node_spacing_s;
         let k = u.floor() as i64;
-        let held = self.interval.map(|i| i.k);
+        let held = self.interval.as_ref().map(|i| i.k);
         if held != Some(k) {
-            let (q0, w0) = if held == Some(k - 1) {
-                let i = self.interval.unwrap();
-                (i.q0 + i.dq, i.w0 + i.dw)
-            } else {
-                self.node_matrices(k)
+            let start = match &self.interval {
+                Some(i) if i.k + 1 == k => (i.q1, i.w1, i.dat1),
+                _ => self.node(k),
             };
-            let (q1, w1) = self.node_matrices(k + 1);
+            let (q0, w0, dat0) = start;
+            let (q1, w1, dat1) = self.node(k + 1);
             self.interval = Some(Interval {
                 k,
                 q0,
                 dq: q1 - q0,
+                q1,
                 w0,
                 dw: w1 - w0,
+                w1,
+                dat1,
+                tai_minus_utc_s: if dat0 == dat1 { dat0 } else { f64::NAN },
             });
         }
-        let i = self.interval.as_ref().unwrap();
-        let f = u - k as f64;
-        (i.q0 + i.dq * f, i.w0 + i.dw * f)
+        (self.interval.as_ref().unwrap(), u - k as f64)
+    }
+
+    /// Interpolated Q and W at TAI seconds `t` since J2000, and the interval's TAI−UTC (NaN if a
+    /// leap second falls inside it).
+    fn q_and_w(&mut self, t: f64) -> (Matrix3, Matrix3, f64) {
+        let (i, f) = self.interval_at(t);
+        (i.q0 + i.dq * f, i.w0 + i.dw * f, i.tai_minus_utc_s)
     }
 
     /// UT1 two-part Julian date at TAI seconds `t` since J2000.
-    fn ut1_jd(&mut self, epoch: &Epoch, t: f64) -> (f64, f64) {
+    fn ut1_jd(&mut self, epoch: &Epoch, t: f64, tai_minus_utc_s: f64) -> (f64, f64) {
+        let dat = || {
+            if tai_minus_utc_s.is_nan() {
+                epoch.tai_minus_utc_s()
+            } else {
+                tai_minus_utc_s
+            }
+        };
         let ut1_minus_tai = match self.eop.table() {
-            None => -epoch.tai_minus_utc_s(),
+            None => -dat(),
             Some(table) => match table.ut1_minus_tai_at_tai(t, &mut self.eop_hint) {
                 Some(v) => v,
-                None => table.at_mjd_utc(epoch.mjd_utc()).ut1_minus_utc_s - epoch.tai_minus_utc_s(),
+                None => table.at_mjd_utc(epoch.mjd_utc()).ut1_minus_utc_s - dat(),
             },
         };
         (2_451_545.0, (t + ut1_minus_tai) / 86_400.0)
@@ -225,8 +249,8 @@ impl TerrestrialFrame {
         if !t.is_finite() {
             return Matrix3::identity();
         }
-        let (q, w) = self.q_and_w(t);
-        let (u1, u2) = self.ut1_jd(epoch, t);
+        let (q, w, dat) = self.q_and_w(t);
+        let (u1, u2) = self.ut1_jd(epoch, t, dat);
         let era = sofars::erst::era00(u1, u2);
         w * r3_times(era, &q)
     }
@@ -244,7 +268,8 @@ impl TerrestrialFrame {
         if !t.is_finite() {
             return Vector3::new(0.0, 0.0, OMEGA_EARTH_RAD_S);
         }
-        let (q, _) = self.q_and_w(t);
+        let (i, f) = self.interval_at(t);
+        let q = i.q0 + i.dq * f;
         let pole = Vector3::new(q[(2, 0)], q[(2, 1)], q[(2, 2)]).normalize();
         pole * OMEGA_EARTH_RAD_S
     }
