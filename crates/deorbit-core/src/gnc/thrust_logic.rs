@@ -2,39 +2,14 @@
 //! b^LVLH = C_LVLH_P1←GCRF · b_GCRF and b_GCRF is the field MODEL evaluated onboard at the GPS
 //! position (no attitude knowledge needed). The caller evaluates the field model; this module
 //! only forms the frame and applies the rule.
-//!
-//! NOTE for integration: the LVLH_P1 matrix is built by a private helper here
-//! (`dcm_lvlh_p1_gcrf_local`) because `crate::frames::dcm_lvlh_p1_gcrf` is being written in
-//! parallel. Same definition (z = −r̂, y = −ĥ, x = y × z, rows = axes in GCRF); switch to the
-//! frames function once it lands.
 
-use crate::error::{invalid, Result};
-use crate::{Matrix3, Vector3};
-
-/// LVLH_P1 ← GCRF (rows: x = y × z, y = −ĥ, z = −r̂). Errors on a zero/non-finite r or r ∥ v.
-fn dcm_lvlh_p1_gcrf_local(r_gcrf_m: &Vector3, v_gcrf_m_s: &Vector3) -> Result<Matrix3> {
-    let rn = r_gcrf_m.norm();
-    let h = r_gcrf_m.cross(v_gcrf_m_s);
-    let hn = h.norm();
-    if !(rn.is_finite() && hn.is_finite()) || rn == 0.0 || hn <= 1e-12 * rn * v_gcrf_m_s.norm() {
-        return Err(invalid(
-            "state",
-            "position and velocity must be finite, non-zero and not parallel",
-        ));
-    }
-    let z = -r_gcrf_m / rn;
-    let y = -h / hn;
-    let x = y.cross(&z);
-    Ok(Matrix3::from_rows(&[
-        x.transpose(),
-        y.transpose(),
-        z.transpose(),
-    ]))
-}
+use crate::error::Result;
+use crate::frames::dcm_lvlh_p1_gcrf;
+use crate::Vector3;
 
 /// Field (any unit) in the P1 LVLH frame from the GCRF field and the (GPS) state.
 pub fn b_lvlh_p1(b_gcrf: &Vector3, r_gcrf_m: &Vector3, v_gcrf_m_s: &Vector3) -> Result<Vector3> {
-    Ok(dcm_lvlh_p1_gcrf_local(r_gcrf_m, v_gcrf_m_s)? * b_gcrf)
+    Ok(dcm_lvlh_p1_gcrf(r_gcrf_m, v_gcrf_m_s)? * b_gcrf)
 }
 
 /// The rule itself: ON iff the LVLH x component is strictly positive.
@@ -53,12 +28,13 @@ pub fn thrust_on(b_gcrf: &Vector3, r_gcrf_m: &Vector3, v_gcrf_m_s: &Vector3) -> 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Matrix3;
 
     #[test]
     fn lvlh_axes() {
         let r = Vector3::new(7.0e6, 1.0e5, -2.0e5);
         let v = Vector3::new(-100.0, 5000.0, 5500.0);
-        let c = dcm_lvlh_p1_gcrf_local(&r, &v).unwrap();
+        let c = dcm_lvlh_p1_gcrf(&r, &v).unwrap();
         assert!((c * c.transpose() - Matrix3::identity()).abs().max() < 1e-14);
         assert!((c.determinant() - 1.0).abs() < 1e-14);
         assert!((c * r.normalize() - Vector3::new(0.0, 0.0, -1.0)).norm() < 1e-14);
@@ -67,8 +43,8 @@ mod tests {
         // x is the in-plane direction ⊥ r on the side of v
         let v_l = c * v;
         assert!(v_l.x > 0.0 && v_l.y.abs() < 1e-9);
-        assert!(dcm_lvlh_p1_gcrf_local(&r, &(r * 2.0)).is_err());
-        assert!(dcm_lvlh_p1_gcrf_local(&Vector3::zeros(), &v).is_err());
+        assert!(dcm_lvlh_p1_gcrf(&r, &(r * 2.0)).is_err());
+        assert!(dcm_lvlh_p1_gcrf(&Vector3::zeros(), &v).is_err());
     }
 
     #[test]
