@@ -1,11 +1,35 @@
 //! Adaptive embedded Dormand–Prince 5(4) (DOPRI5) and 8(5,3) (DOP853) after Hairer, Nørsett &
 //! Wanner, with dense output, events and breakpoints.
+//!
+//! Step-size control as in Hairer's codes: error norm RMS of err_i / (atol + rtol·max(|y_i|,
+//! |y_new,i|)); h_new = h / clamp(err^q / err_old^β / 0.9, 1/fac_max, 1/fac_min) (DOPRI5:
+//! q = 0.17, β = 0.04 (Lund stabilisation), 0.2..10; DOP853: q = 1/8, β = 0, 0.333..6); no growth
+//! right after a rejection; Hairer's starting-step heuristic when `h_init` is None.
+//!
+//! Breakpoints: a step that reaches a breakpoint lands on it exactly; its stages with c = 1 are
+//! evaluated at the float just before the breakpoint and the method restarts (new FSAL
+//! derivative) at the float just after it, so each side of the discontinuity is sampled only by
+//! the steps on that side, whichever way the right-hand side's `t < t_b` test is written.
+//!
+//! A trial step whose stages are not finite is rejected and retried 10x shorter; after
+//! [`MAX_NON_FINITE_RETRIES`] in a row the integration fails with `DeorbitError::Integration`.
+
+#[path = "dopri_schemes.rs"]
+mod schemes;
+#[path = "dopri_tableau.rs"]
+mod tableau;
 
 use super::dense::DenseSegment;
-use super::events::{Event, EventHit};
+use super::events::{Event, EventHit, EventTracker};
 use super::OdeSystem;
-use crate::error::Result;
+use crate::error::{invalid, DeorbitError, Result};
 use nalgebra::SVector;
+use schemes::{Counted, Dp5, Dp853, Scheme, StepAt, Tol};
+
+/// Consecutive non-finite trial steps (each 10x shorter) before giving up.
+pub const MAX_NON_FINITE_RETRIES: usize = 12;
+
+const SAFETY: f64 = 0.9;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Method {
@@ -25,6 +49,11 @@ pub struct AdaptiveOptions {
     /// Times (inside the interval) where the right-hand side is discontinuous: the integrator
     /// lands exactly on each one and restarts there (no step straddles a breakpoint).
     pub breakpoints: Vec<f64>,
+    /// DOP853 only: build the 7th-order dense output (3 more evaluations per step) for the
+    /// segments passed to `on_step`; when false they are cubic Hermite interpolants. Always on
+    /// when events are given (they are located on the dense output). DOPRI5's 4th-order dense
+    /// output costs no evaluations and is always built.
+    pub dense_output: bool,
 }
 
 impl Default for AdaptiveOptions {
@@ -37,6 +66,7 @@ impl Default for AdaptiveOptions {
             h_max: f64::INFINITY,
             max_steps: 10_000_000,
             breakpoints: Vec::new(),
+            dense_output: true,
         }
     }
 }
@@ -58,13 +88,292 @@ pub struct Outcome<const N: usize> {
 /// dense segment (for output sampling); it may return `false` to stop early. Errors (never panics)
 /// on non-finite states, step-size underflow or `max_steps`.
 pub fn integrate<const N: usize, S: OdeSystem<N>>(
-    _sys: &mut S,
-    _t0: f64,
-    _y0: SVector<f64, N>,
-    _t_end: f64,
-    _opts: &AdaptiveOptions,
-    _events: &mut [&mut dyn Event<N>],
-    _on_step: &mut dyn FnMut(&DenseSegment<N>) -> bool,
+    sys: &mut S,
+    t0: f64,
+    y0: SVector<f64, N>,
+    t_end: f64,
+    opts: &AdaptiveOptions,
+    events: &mut [&mut dyn Event<N>],
+    on_step: &mut dyn FnMut(&DenseSegment<N>) -> bool,
 ) -> Result<Outcome<N>> {
-    todo!()
+    validate(t0, &y0, t_end, opts)?;
+    match opts.method {
+        Method::DormandPrince54 => drive::<N, S, Dp5<N>>(sys, t0, y0, t_end, opts, events, on_step),
+        Method::DormandPrince853 => {
+            drive::<N, S, Dp853<N>>(sys, t0, y0, t_end, opts, events, on_step)
+        }
+    }
+}
+
+fn validate<const N: usize>(
+    t0: f64,
+    y0: &SVector<f64, N>,
+    t_end: f64,
+    opts: &AdaptiveOptions,
+) -> Result<()> {
+    if !t0.is_finite() {
+        return Err(invalid("t0", format!("must be finite, got {t0}")));
+    }
+    if !t_end.is_finite() {
+        return Err(invalid("t_end", format!("must be finite, got {t_end}")));
+    }
+    if !y0.iter().all(|x| x.is_finite()) {
+        return Err(invalid("y0", "every component must be finite"));
+    }
+    for (name, v) in [("rtol", opts.rtol), ("atol", opts.atol)] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(invalid(name, format!("must be finite and >= 0, got {v}")));
+        }
+    }
+    if opts.rtol == 0.0 && opts.atol == 0.0 {
+        return Err(invalid("rtol", "rtol and atol must not both be 0"));
+    }
+    if !(opts.h_max > 0.0) {
+        return Err(invalid("h_max", format!("must be > 0, got {}", opts.h_max)));
+    }
+    if let Some(h) = opts.h_init {
+        if !(h.is_finite() && h != 0.0) {
+            return Err(invalid(
+                "h_init",
+                format!("must be finite and non-zero, got {h}"),
+            ));
+        }
+    }
+    if opts.max_steps == 0 {
+        return Err(invalid("max_steps", "must be >= 1"));
+    }
+    if let Some(b) = opts.breakpoints.iter().find(|b| !b.is_finite()) {
+        return Err(invalid("breakpoints", format!("must be finite, got {b}")));
+    }
+    Ok(())
+}
+
+/// Breakpoints strictly inside (t0, t_end) in integration order, then t_end.
+fn stop_times(t0: f64, t_end: f64, breakpoints: &[f64]) -> Vec<f64> {
+    let forward = t_end > t0;
+    let sep = 16.0 * f64::EPSILON * t0.abs().max(t_end.abs());
+    let key = |t: f64| if forward { t } else { -t };
+    let mut v: Vec<f64> = breakpoints
+        .iter()
+        .copied()
+        .filter(|&b| key(b) > key(t0) + sep && key(b) < key(t_end) - sep)
+        .collect();
+    v.sort_by(|a, b| key(*a).total_cmp(&key(*b)));
+    v.dedup_by(|b, a| (*b - *a).abs() <= sep);
+    v.push(t_end);
+    v
+}
+
+/// The float next to t in direction `dir` (> 0: up).
+fn next_float(t: f64, dir: f64) -> f64 {
+    if dir > 0.0 {
+        t.next_up()
+    } else {
+        t.next_down()
+    }
+}
+
+fn integration_error(what: &str, t: f64) -> DeorbitError {
+    DeorbitError::Integration(format!("{what} at t = {t}"))
+}
+
+/// Hairer's starting step (unsigned), at most `h_cap`.
+fn initial_step<const N: usize, S: OdeSystem<N>>(
+    rhs: &mut Counted<S>,
+    (t0, y0, f0): (f64, &SVector<f64, N>, &SVector<f64, N>),
+    dir: f64,
+    h_cap: f64,
+    tol: Tol,
+    order: i32,
+) -> f64 {
+    let sk = |i: usize| tol.scale(y0[i], y0[i]);
+    let (mut dnf, mut dny) = (0.0, 0.0);
+    for i in 0..N {
+        dnf += (f0[i] / sk(i)).powi(2);
+        dny += (y0[i] / sk(i)).powi(2);
+    }
+    let h = if dnf <= 1e-10 || dny <= 1e-10 {
+        1e-6
+    } else {
+        0.01 * (dny / dnf).sqrt()
+    };
+    let h = h.min(h_cap);
+    let y1 = y0 + f0 * (h * dir);
+    let f1 = rhs.f(t0 + h * dir, &y1);
+    let mut d2 = 0.0;
+    for i in 0..N {
+        d2 += ((f1[i] - f0[i]) / sk(i)).powi(2);
+    }
+    let der2 = d2.sqrt() / h;
+    if !der2.is_finite() {
+        return h;
+    }
+    let der12 = der2.max(dnf.sqrt());
+    let h1 = if der12 <= 1e-15 {
+        (h * 1e-3).max(1e-6)
+    } else {
+        (0.01 / der12).powf(1.0 / order as f64)
+    };
+    (100.0 * h).min(h1).min(h_cap)
+}
+
+fn drive<const N: usize, S: OdeSystem<N>, M: Scheme<N>>(
+    sys: &mut S,
+    t0: f64,
+    y0: SVector<f64, N>,
+    t_end: f64,
+    opts: &AdaptiveOptions,
+    events: &mut [&mut dyn Event<N>],
+    on_step: &mut dyn FnMut(&DenseSegment<N>) -> bool,
+) -> Result<Outcome<N>> {
+    let mut out = Outcome {
+        t: t0,
+        y: y0,
+        events: Vec::new(),
+        terminated_by: None,
+        n_steps: 0,
+        n_rejected: 0,
+        n_evals: 0,
+    };
+    if t_end == t0 {
+        return Ok(out);
+    }
+    let dir = if t_end > t0 { 1.0 } else { -1.0 };
+    let stops = stop_times(t0, t_end, &opts.breakpoints);
+    let mut tracker = EventTracker::new(events, t0, &y0)?;
+    let dense = opts.dense_output || !events.is_empty();
+    let tol = Tol {
+        rtol: opts.rtol,
+        atol: opts.atol,
+    };
+    let mut rhs = Counted { sys, n: 0 };
+
+    let f0 = rhs.f(t0, &y0);
+    if !f0.iter().all(|x| x.is_finite()) {
+        return Err(integration_error("non-finite derivative", t0));
+    }
+    let h_cap = opts.h_max.min((t_end - t0).abs());
+    let mut h = dir
+        * match opts.h_init {
+            Some(h) => h.abs().min(h_cap),
+            None => initial_step(&mut rhs, (t0, &y0, &f0), dir, h_cap, tol, M::ORDER),
+        };
+    let mut scheme = M::new(f0);
+    let (mut t, mut y) = (t0, y0);
+    let mut seg = DenseSegment::empty(t0, y0);
+    let mut stop_idx = 0;
+    let mut err_old: f64 = 1e-4;
+    let mut last_rejected = false;
+    let mut non_finite_run = 0;
+
+    loop {
+        let target = stops[stop_idx];
+        let is_breakpoint = stop_idx + 1 < stops.len();
+        let remaining = (target - t).abs();
+        let h_abs = h.abs().min(opts.h_max);
+        let landing = 1.01 * h_abs >= remaining;
+        let h_step = if landing { target - t } else { dir * h_abs };
+        if !landing && h_abs <= 10.0 * f64::EPSILON * t.abs() {
+            return Err(integration_error(
+                &format!("step size underflow (h = {h_abs:e})"),
+                t,
+            ));
+        }
+        if out.n_steps + out.n_rejected >= opts.max_steps {
+            return Err(integration_error(
+                &format!("max_steps = {} reached", opts.max_steps),
+                t,
+            ));
+        }
+        let t_one = if landing && is_breakpoint {
+            next_float(target, -dir)
+        } else {
+            t + h_step
+        };
+        let at = StepAt {
+            t,
+            y: &y,
+            h: h_step,
+            t_one,
+        };
+        let t_new = if landing { target } else { t + h_step };
+
+        let trial = scheme.trial(&mut rhs, at, tol);
+        let accepted = match &trial {
+            Some(tr) if tr.err <= 1.0 => {
+                scheme.accept(&mut rhs, at, &tr.y_new, t_new, dense, &mut seg)
+            }
+            _ => false,
+        };
+        let tr = match trial {
+            Some(tr) if accepted => tr,
+            Some(tr) if tr.err > 1.0 => {
+                // Error test failed: shrink, at most by FAC_MIN.
+                out.n_rejected += 1;
+                last_rejected = true;
+                h = h_step / (1.0 / M::FAC_MIN).min(tr.err.powf(M::EXPONENT) / SAFETY);
+                continue;
+            }
+            _ => {
+                // A stage, the state or the dense output is not finite: retry much shorter.
+                non_finite_run += 1;
+                if non_finite_run > MAX_NON_FINITE_RETRIES {
+                    return Err(integration_error("non-finite derivative or state", t));
+                }
+                out.n_rejected += 1;
+                last_rejected = true;
+                h = 0.1 * h_step;
+                continue;
+            }
+        };
+        non_finite_run = 0;
+        out.n_steps += 1;
+        let fac_err = tr.err.powf(M::EXPONENT);
+        let fac =
+            (fac_err / err_old.powf(M::BETA) / SAFETY).clamp(1.0 / M::FAC_MAX, 1.0 / M::FAC_MIN);
+        let mut h_new = h_step / fac;
+        if last_rejected {
+            h_new = dir * h_new.abs().min(h_step.abs());
+        }
+        err_old = tr.err.max(1e-4);
+        last_rejected = false;
+
+        if !events.is_empty() {
+            if let Some(hit) = tracker.check_step(events, &seg, &tr.y_new, &mut out.events)? {
+                seg.t1 = hit.t;
+                on_step(&seg);
+                out.t = hit.t;
+                out.y = hit.y;
+                out.terminated_by = Some(hit.index);
+                out.n_evals = rhs.n;
+                return Ok(out);
+            }
+        }
+        let go_on = on_step(&seg);
+        t = t_new;
+        y = tr.y_new;
+        if landing {
+            stop_idx += 1;
+            if stop_idx == stops.len() {
+                break;
+            }
+            // Restart on the far side of the breakpoint.
+            let f = rhs.f(next_float(t, dir), &y);
+            if !f.iter().all(|x| x.is_finite()) {
+                return Err(integration_error(
+                    "non-finite derivative after breakpoint",
+                    t,
+                ));
+            }
+            scheme.set_f0(f);
+        }
+        if !go_on {
+            break;
+        }
+        h = h_new;
+    }
+    out.t = t;
+    out.y = y;
+    out.n_evals = rhs.n;
+    Ok(out)
 }
