@@ -12,7 +12,9 @@
 //! the steps on that side, whichever way the right-hand side's `t < t_b` test is written.
 //!
 //! A trial step whose stages are not finite is rejected and retried 10x shorter; after
-//! [`MAX_NON_FINITE_RETRIES`] in a row the integration fails with `DeorbitError::Integration`.
+//! [`MAX_NON_FINITE_RETRIES`] such retries without [`CLEAN_STEPS_TO_FORGET`] accepted steps in
+//! between, the integration fails with `DeorbitError::Integration` (as it does on step-size
+//! underflow, e.g. when creeping up to a time from which the right-hand side is NaN).
 
 #[path = "dopri_schemes.rs"]
 mod schemes;
@@ -26,8 +28,10 @@ use crate::error::{invalid, DeorbitError, Result};
 use nalgebra::SVector;
 use schemes::{Counted, Dp5, Dp853, Scheme, StepAt, Tol};
 
-/// Consecutive non-finite trial steps (each 10x shorter) before giving up.
+/// Non-finite trial steps (each 10x shorter) tolerated before giving up.
 pub const MAX_NON_FINITE_RETRIES: usize = 12;
+/// Accepted steps after which earlier non-finite trials are forgotten.
+pub const CLEAN_STEPS_TO_FORGET: usize = 10;
 
 const SAFETY: f64 = 0.9;
 
@@ -265,6 +269,7 @@ fn drive<const N: usize, S: OdeSystem<N>, M: Scheme<N>>(
     let mut err_old: f64 = 1e-4;
     let mut last_rejected = false;
     let mut non_finite_run = 0;
+    let mut clean_steps = 0;
 
     loop {
         let target = stops[stop_idx];
@@ -317,6 +322,7 @@ fn drive<const N: usize, S: OdeSystem<N>, M: Scheme<N>>(
             _ => {
                 // A stage, the state or the dense output is not finite: retry much shorter.
                 non_finite_run += 1;
+                clean_steps = 0;
                 if non_finite_run > MAX_NON_FINITE_RETRIES {
                     return Err(integration_error("non-finite derivative or state", t));
                 }
@@ -326,7 +332,10 @@ fn drive<const N: usize, S: OdeSystem<N>, M: Scheme<N>>(
                 continue;
             }
         };
-        non_finite_run = 0;
+        clean_steps += 1;
+        if clean_steps >= CLEAN_STEPS_TO_FORGET {
+            non_finite_run = 0;
+        }
         out.n_steps += 1;
         let fac_err = tr.err.powf(M::EXPONENT);
         let fac =
