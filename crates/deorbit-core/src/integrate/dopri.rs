@@ -132,7 +132,7 @@ fn validate<const N: usize>(
     if opts.rtol == 0.0 && opts.atol == 0.0 {
         return Err(invalid("rtol", "rtol and atol must not both be 0"));
     }
-    if !(opts.h_max > 0.0) {
+    if opts.h_max.is_nan() || opts.h_max <= 0.0 {
         return Err(invalid("h_max", format!("must be > 0, got {}", opts.h_max)));
     }
     if let Some(h) = opts.h_init {
