@@ -315,3 +315,62 @@ fn efficiency_dopri5_vs_dop853() {
         "DOP853 {w8} should beat DOPRI5 {w5} at tight tolerance"
     );
 }
+
+/// Restricted three-body problem (Arenstorf orbit), Hairer, Nørsett & Wanner, Solving ODEs I,
+/// Sec. II.0: y = (x, y, x', y').
+struct Arenstorf;
+
+const ARENSTORF_MU: f64 = 0.012277471;
+/// Period of the orbit started at `arenstorf_y0()` (published value).
+const ARENSTORF_T: f64 = 17.0652165601579625588917206249;
+
+fn arenstorf_y0() -> nalgebra::Vector4<f64> {
+    nalgebra::Vector4::new(0.994, 0.0, 0.0, -2.00158510637908252240537862224)
+}
+
+impl deorbit_core::integrate::OdeSystem<4> for Arenstorf {
+    fn derivative(&mut self, _t: f64, y: &nalgebra::Vector4<f64>) -> nalgebra::Vector4<f64> {
+        let (m, m1) = (ARENSTORF_MU, 1.0 - ARENSTORF_MU);
+        let d1 = ((y[0] + m).powi(2) + y[1] * y[1]).powf(1.5);
+        let d2 = ((y[0] - m1).powi(2) + y[1] * y[1]).powf(1.5);
+        nalgebra::Vector4::new(
+            y[2],
+            y[3],
+            y[0] + 2.0 * y[3] - m1 * (y[0] + m) / d1 - m * (y[0] - m1) / d2,
+            y[1] - 2.0 * y[2] - m1 * y[1] / d1 - m * y[1] / d2,
+        )
+    }
+}
+
+#[test]
+fn arenstorf_orbit_closes_after_one_period() {
+    // Close approaches to the Moon make the step size vary by orders of magnitude.
+    for (method, rtol, tol) in [
+        (Method::DormandPrince853, 1e-12, 1e-8),
+        (Method::DormandPrince54, 1e-12, 1e-7),
+    ] {
+        let opts = AdaptiveOptions {
+            method,
+            rtol,
+            atol: rtol,
+            ..Default::default()
+        };
+        let y0 = arenstorf_y0();
+        let out = integrate(
+            &mut Arenstorf,
+            0.0,
+            y0,
+            ARENSTORF_T,
+            &opts,
+            &mut [],
+            &mut |_| true,
+        )
+        .unwrap();
+        let err = (out.y - y0).norm();
+        println!(
+            "{method:?} Arenstorf rtol {rtol:e}: |y(T) - y0| = {err:.2e}, steps {}, rejected {}, evals {}",
+            out.n_steps, out.n_rejected, out.n_evals
+        );
+        assert!(err < tol, "{method:?}: {err}");
+    }
+}
