@@ -276,7 +276,8 @@ fn drive<const N: usize, S: OdeSystem<N>, M: Scheme<N>>(
         let is_breakpoint = stop_idx + 1 < stops.len();
         let remaining = (target - t).abs();
         let h_abs = h.abs().min(opts.h_max);
-        let landing = 1.01 * h_abs >= remaining;
+        // Stretch by up to 1 % to land on the target instead of leaving a sliver (never past h_max).
+        let landing = remaining <= (1.01 * h_abs).min(opts.h_max);
         let h_step = if landing { target - t } else { dir * h_abs };
         if !landing && h_abs <= 10.0 * f64::EPSILON * t.abs() {
             return Err(integration_error(
@@ -385,4 +386,141 @@ fn drive<const N: usize, S: OdeSystem<N>, M: Scheme<N>>(
     out.y = y;
     out.n_evals = rhs.n;
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Vector1;
+
+    #[test]
+    fn stop_times_sorted_filtered_deduplicated() {
+        let bps = [3.0, 0.5, -1.0, 2.0, 3.0, 10.0, 0.0];
+        assert_eq!(stop_times(0.0, 5.0, &bps), vec![0.5, 2.0, 3.0, 5.0]);
+        assert_eq!(stop_times(5.0, 0.0, &bps), vec![3.0, 2.0, 0.5, 0.0]);
+        assert_eq!(stop_times(0.0, 1.0, &[]), vec![1.0]);
+    }
+
+    #[test]
+    fn next_float_moves_one_ulp() {
+        assert!(next_float(1.0, 1.0) > 1.0 && next_float(1.0, -1.0) < 1.0);
+        assert_eq!(next_float(1.0, 1.0) - 1.0, f64::EPSILON);
+    }
+
+    struct Decay;
+    impl OdeSystem<1> for Decay {
+        fn derivative(&mut self, _t: f64, y: &Vector1<f64>) -> Vector1<f64> {
+            -y
+        }
+    }
+
+    #[test]
+    fn invalid_options_name_the_field() {
+        let run = |opts: AdaptiveOptions| {
+            integrate(
+                &mut Decay,
+                0.0,
+                Vector1::new(1.0),
+                1.0,
+                &opts,
+                &mut [],
+                &mut |_| true,
+            )
+        };
+        let field = |opts: AdaptiveOptions| match run(opts) {
+            Err(DeorbitError::InvalidInput { field, .. }) => field,
+            other => panic!("expected invalid input, got {other:?}"),
+        };
+        let d = AdaptiveOptions::default;
+        assert_eq!(
+            field(AdaptiveOptions {
+                rtol: f64::NAN,
+                ..d()
+            }),
+            "rtol"
+        );
+        assert_eq!(
+            field(AdaptiveOptions {
+                rtol: 0.0,
+                atol: 0.0,
+                ..d()
+            }),
+            "rtol"
+        );
+        assert_eq!(field(AdaptiveOptions { atol: -1.0, ..d() }), "atol");
+        assert_eq!(
+            field(AdaptiveOptions {
+                h_max: f64::NAN,
+                ..d()
+            }),
+            "h_max"
+        );
+        assert_eq!(
+            field(AdaptiveOptions {
+                h_init: Some(0.0),
+                ..d()
+            }),
+            "h_init"
+        );
+        assert_eq!(
+            field(AdaptiveOptions {
+                max_steps: 0,
+                ..d()
+            }),
+            "max_steps"
+        );
+        assert_eq!(
+            field(AdaptiveOptions {
+                breakpoints: vec![f64::INFINITY],
+                ..d()
+            }),
+            "breakpoints"
+        );
+        // A pure relative or pure absolute tolerance is fine.
+        assert!(run(AdaptiveOptions { atol: 0.0, ..d() }).is_ok());
+        assert!(run(AdaptiveOptions { rtol: 0.0, ..d() }).is_ok());
+    }
+
+    #[test]
+    fn h_max_bounds_every_step() {
+        for method in [Method::DormandPrince54, Method::DormandPrince853] {
+            let opts = AdaptiveOptions {
+                method,
+                h_max: 0.01,
+                ..Default::default()
+            };
+            let mut widest = 0.0f64;
+            let out = integrate(
+                &mut Decay,
+                0.0,
+                Vector1::new(1.0),
+                1.0,
+                &opts,
+                &mut [],
+                &mut |s| {
+                    widest = widest.max(s.t1 - s.t0);
+                    true
+                },
+            )
+            .unwrap();
+            assert!(widest <= 0.01 * (1.0 + 1e-12) && out.n_steps >= 100);
+            assert!((out.y[0] - (-1f64).exp()).abs() < 1e-12);
+            // Not stretched past h_max to land on t_end.
+            let out = integrate(
+                &mut Decay,
+                0.0,
+                Vector1::new(1.0),
+                1.005,
+                &opts,
+                &mut [],
+                &mut |s| {
+                    widest = widest.max(s.t1 - s.t0);
+                    true
+                },
+            )
+            .unwrap();
+            assert!(widest <= 0.01 * (1.0 + 1e-12) && out.t == 1.005);
+            assert!((out.y[0] - (-1.005f64).exp()).abs() < 1e-12);
+        }
+    }
 }
