@@ -321,9 +321,11 @@ fn efficiency_dopri5_vs_dop853() {
 struct Arenstorf;
 
 const ARENSTORF_MU: f64 = 0.012277471;
-/// Period of the orbit started at `arenstorf_y0()` (published value).
+/// Period of the orbit started at `arenstorf_y0()` (published digits kept as printed).
+#[allow(clippy::excessive_precision)]
 const ARENSTORF_T: f64 = 17.0652165601579625588917206249;
 
+#[allow(clippy::excessive_precision)]
 fn arenstorf_y0() -> nalgebra::Vector4<f64> {
     nalgebra::Vector4::new(0.994, 0.0, 0.0, -2.00158510637908252240537862224)
 }

@@ -276,8 +276,9 @@ fn drive<const N: usize, S: OdeSystem<N>, M: Scheme<N>>(
         let is_breakpoint = stop_idx + 1 < stops.len();
         let remaining = (target - t).abs();
         let h_abs = h.abs().min(opts.h_max);
-        // Stretch by up to 1 % to land on the target instead of leaving a sliver (never past h_max).
-        let landing = remaining <= (1.01 * h_abs).min(opts.h_max);
+        // Stretch by up to 1 % to land on the target instead of leaving a sliver, but not past
+        // h_max (beyond rounding: a run of h_max steps must not end in a sliver either).
+        let landing = remaining <= (1.01 * h_abs).min(opts.h_max * (1.0 + 1e-9));
         let h_step = if landing { target - t } else { dir * h_abs };
         if !landing && h_abs <= 10.0 * f64::EPSILON * t.abs() {
             return Err(integration_error(
