@@ -281,10 +281,12 @@ fn drive<const N: usize, S: OdeSystem<N>, M: Scheme<N>>(
         let landing = remaining <= (1.01 * h_abs).min(opts.h_max * (1.0 + 1e-9));
         let h_step = if landing { target - t } else { dir * h_abs };
         if !landing && h_abs <= 10.0 * f64::EPSILON * t.abs() {
-            return Err(integration_error(
-                &format!("step size underflow (h = {h_abs:e})"),
-                t,
-            ));
+            let what = if non_finite_run > 0 {
+                "non-finite derivative or state (step size underflow)".to_string()
+            } else {
+                format!("step size underflow (h = {h_abs:e})")
+            };
+            return Err(integration_error(&what, t));
         }
         if out.n_steps + out.n_rejected >= opts.max_steps {
             return Err(integration_error(
