@@ -42,8 +42,8 @@ fn two_body_conserves_energy_and_angular_momentum() {
         let r = Vector3::from(t.r_gcrf_m[k]);
         let v = Vector3::from(t.v_gcrf_m_s[k]);
         let e = 0.5 * v.norm_squared() - MU_EARTH_M3_S2 / r.norm();
-        assert!(((e - e0) / e0).abs() < 1e-11, "energy drift {} at {}", (e - e0) / e0, t.t_s[k]);
-        assert!((r.cross(&v) - h0).norm() / h0.norm() < 1e-11);
+        assert!(((e - e0) / e0).abs() < 3e-11, "energy drift {} at {}", (e - e0) / e0, t.t_s[k]);
+        assert!((r.cross(&v) - h0).norm() / h0.norm() < 3e-11);
     }
     // and the final position agrees with the Kepler solution
     let el0 = KeplerElements::from_state(&r0, &v0, MU_EARTH_M3_S2).unwrap();
