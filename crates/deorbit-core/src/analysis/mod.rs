@@ -1,1 +1,5 @@
-//! analysis (in progress).
+//! Analyses.
+pub mod floquet;
+pub mod floquet_logm;
+pub mod floquet_orbit;
+pub mod floquet_signal;
