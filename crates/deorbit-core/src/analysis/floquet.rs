@@ -205,6 +205,9 @@ fn norm1(a: &Matrix4<f64>) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// Largest h‖A_CL‖₁ of the first Magnus pass.
+const MAX_STEP_NORM: f64 = 2.0;
+
 /// One fourth-order Magnus pass over [0, T] with n steps: (Φ, Φ⁻¹).
 fn magnus_pass(
     cl: &ClosedLoop,
@@ -224,7 +227,10 @@ fn magnus_pass(
         let a2 = cl.matrix(bx.eval(t0 + c2 * h));
         let omega = (a1 + a2) * (0.5 * h) + (a2 * a1 - a1 * a2) * comm;
         let p = omega.exp();
-        let p_inv = (-omega).exp();
+        // cond(P) ≤ exp(2 h‖A‖) ≈ e⁴ at most, so the explicit inverse loses nothing.
+        let p_inv = p.try_inverse().ok_or_else(|| {
+            DeorbitError::Integration("monodromy: singular step propagator".into())
+        })?;
         phi = p * phi;
         phi_inv *= p_inv;
     }
@@ -244,10 +250,10 @@ pub fn monodromy_with_inverse(
 ) -> Result<Monodromy> {
     let cl = ClosedLoop::new(cfg, wx_rad_s)?;
     cfg.check_signal(bx)?;
-    // Magnus convergence needs h‖A‖ well below π: start with h‖A‖ ≤ 0.5.
+    // The Magnus series converges for h‖A‖ < π: start with h‖A‖₁ ≤ MAX_STEP_NORM.
     let a_norm =
         norm1(&cl.a0) + norm1(&cl.m) * bx.sample_range().1.abs().max(bx.sample_range().0.abs());
-    let needed = (cfg.period_s * a_norm / 0.5).ceil();
+    let needed = (cfg.period_s * a_norm / MAX_STEP_NORM).ceil();
     if needed > MAX_STEPS_PER_PERIOD as f64 {
         return Err(invalid(
             "wx_rad_s",
@@ -321,7 +327,15 @@ fn combine_multipliers(
 ) -> Result<([Complex<f64>; 4], bool)> {
     let big = sorted_by_modulus_desc(eigenvalues(phi)?);
     // Multipliers from Φ⁻¹: μ = 1/ν, sorted by increasing |μ|.
-    let mut small = eigenvalues(phi_inv)?.map(|nu| Complex::new(1.0, 0.0) / nu);
+    // An unresolved ν (rounding can make it exactly 0) maps to an infinite μ, sorted last.
+    let mut small = eigenvalues(phi_inv)?.map(|nu| {
+        let mu = Complex::new(1.0, 0.0) / nu;
+        if mu.re.is_finite() && mu.im.is_finite() {
+            mu
+        } else {
+            Complex::new(f64::INFINITY, 0.0)
+        }
+    });
     small.sort_by(|a, b| a.norm().total_cmp(&b.norm()));
     let big_max = big[0].norm();
     let small_min = small[0].norm();
