@@ -350,6 +350,21 @@ fn real_floquet_matrix_reproduces_two_period_monodromy() {
         eprintln!("{variant:?} wx={wd}: |exp(2TF) - Phi(2T)|/|Phi(2T)| = {rel:.2e}; max Re eig F = {max_re:.6e}");
         assert!(rel < 1e-8, "{rel}");
         assert!((max_re - r.max_real_exponent_per_s).abs() < 1e-8 * max_re.abs());
+        // The small directions too: exp(−2TF) ≈ Φ(2T)⁻¹, and every eigenvalue of F matches a
+        // resolved Floquet exponent (real parts, sorted).
+        let inv = deorbit_core::analysis::floquet::monodromy_with_inverse(&c, &bx, wx)
+            .unwrap()
+            .phi_inv;
+        let inv2 = inv * inv;
+        let rel_inv = (expm(&(f * (-2.0 * c.period_s))) - inv2).norm() / inv2.norm();
+        assert!(rel_inv < 1e-8, "{rel_inv}");
+        let mut re_f: Vec<f64> = ev.iter().map(|e| e.re).collect();
+        let mut re_mu: Vec<f64> = r.exponents_per_s.iter().map(|e| e.re).collect();
+        re_f.sort_by(f64::total_cmp);
+        re_mu.sort_by(f64::total_cmp);
+        for (a, b) in re_f.iter().zip(&re_mu) {
+            assert!((a - b).abs() < 1e-8 * b.abs(), "{re_f:?} vs {re_mu:?}");
+        }
         assert!(f.iter().all(|v| v.is_finite()));
     }
 }

@@ -250,9 +250,15 @@ pub fn monodromy_with_inverse(
 ) -> Result<Monodromy> {
     let cl = ClosedLoop::new(cfg, wx_rad_s)?;
     cfg.check_signal(bx)?;
-    // The Magnus series converges for h‖A‖ < π: start with h‖A‖₁ ≤ MAX_STEP_NORM.
-    let a_norm =
-        norm1(&cl.a0) + norm1(&cl.m) * bx.sample_range().1.abs().max(bx.sample_range().0.abs());
+    // The Magnus series converges for h‖A‖ < π in any norm; measure A in the balanced
+    // coordinates (e, ω/s) with s² = k1 b/J, where the slow closed loop has a small norm, and start
+    // with h‖A‖₁ ≤ MAX_STEP_NORM. The Richardson check below decides the final step count.
+    let b_max = bx.sample_range().1.abs().max(bx.sample_range().0.abs());
+    let j_min = cfg.j_yy_kg_m2.min(cfg.j_zz_kg_m2);
+    let s = (cfg.k1.abs() * b_max / j_min).sqrt().clamp(1e-6, 1.0);
+    let d = Matrix4::from_diagonal(&Vector4::new(1.0, 1.0, s, s));
+    let d_inv = Matrix4::from_diagonal(&Vector4::new(1.0, 1.0, 1.0 / s, 1.0 / s));
+    let a_norm = norm1(&(d_inv * cl.a0 * d)) + norm1(&(d_inv * cl.m * d)) * b_max;
     let needed = (cfg.period_s * a_norm / MAX_STEP_NORM).ceil();
     if needed > MAX_STEPS_PER_PERIOD as f64 {
         return Err(invalid(
@@ -311,6 +317,9 @@ pub struct FloquetResult {
     /// Magnus steps per period used.
     pub steps: usize,
 }
+
+/// Largest modulus ratio between two multiplier clusters at which `floquet_matrix` splits Φ.
+const SPLIT_MAX_GAP: f64 = 1e-3;
 
 /// Relative modulus below which an eigenvalue of a computed matrix is treated as unresolved.
 const RESOLVE_RATIO: f64 = 1e-6;
@@ -400,18 +409,98 @@ pub fn floquet_sweep(
 
 /// The real Floquet matrix F = logm(Φ(2T, 0))/(2T) (SPEC A.8 step 5), 1/s.
 ///
-/// Φ(2T) = Φ(T)² is formed explicitly, so directions whose multipliers are far below the largest
-/// (see the module docs) are limited by rounding; the result then still satisfies
-/// exp(2T F) ≈ Φ(2T) norm-wise, but its small eigenvalues are not meaningful. An error is
-/// returned if Φ(2T) has no real logarithm (an eigenvalue on the negative real axis, which only
-/// rounding noise can produce).
+/// When the multipliers form two clusters far apart in modulus (the usual case, see the module
+/// docs), Φ is split along its invariant subspaces: the dominant one from Φ, the other from Φ⁻¹
+/// (each by subspace iteration and column-pivoted QR), whenever the gap is below 1e-3, Φ is block-diagonal in that basis V, and each
+/// block's logarithm is taken from the matrix that resolves it:
+/// F = V diag(log G₁₁², −log H₂₂²) V⁻¹ / (2T), G = V⁻¹ΦV, H = V⁻¹Φ⁻¹V. Otherwise F is the real
+/// logarithm of Φ(2T) = Φ(T)² directly. exp(2T F) ≈ Φ(2T) and exp(−2T F) ≈ Φ(2T)⁻¹.
 pub fn floquet_matrix(
     cfg: &FloquetConfig,
     bx: &PeriodicSignal,
     wx_rad_s: f64,
 ) -> Result<Matrix4<f64>> {
-    let phi = monodromy(cfg, bx, wx_rad_s)?;
-    Ok(real_logm(&(phi * phi))? / (2.0 * cfg.period_s))
+    let mono = monodromy_with_inverse(cfg, bx, wx_rad_s)?;
+    let two_t = 2.0 * cfg.period_s;
+    let (mult, resolved) = combine_multipliers(&mono.phi, &mono.phi_inv)?;
+    // Split at the widest gap in modulus (multipliers are sorted by decreasing modulus).
+    let (mut big, mut gap) = (4, 1.0);
+    for k in 1..4 {
+        let r = mult[k].norm() / mult[k - 1].norm();
+        if r < gap {
+            gap = r;
+            big = k;
+        }
+    }
+    if gap > SPLIT_MAX_GAP || !resolved {
+        return Ok(real_logm(&(mono.phi * mono.phi))? / two_t);
+    }
+    // Subspace iteration: range(Φᵖ) is the dominant subspace to within gapᵖ ≤ 1e-17.
+    let power = ((-17.0 / gap.log10()).ceil() as usize).clamp(1, 64);
+    let dominant_basis = |a: &Matrix4<f64>| {
+        let mut x = Matrix4::<f64>::identity();
+        for _ in 0..power {
+            x = a * x;
+            x /= norm1(&x);
+        }
+        nalgebra::linalg::ColPivQR::new(x).q()
+    };
+    let q1 = dominant_basis(&mono.phi);
+    let q2 = dominant_basis(&mono.phi_inv);
+    let mut v = Matrix4::<f64>::zeros();
+    for c in 0..big {
+        v.set_column(c, &q1.column(c));
+    }
+    for c in big..4 {
+        v.set_column(c, &q2.column(c - big));
+    }
+    let v_inv = v.try_inverse().ok_or_else(|| {
+        DeorbitError::Integration("floquet_matrix: invariant subspaces not complementary".into())
+    })?;
+    let g = v_inv * mono.phi * v;
+    let h = v_inv * mono.phi_inv * v;
+    let l1 = block_log_of_square(&g, 0, big)?;
+    let l2 = block_log_of_square(&h, big, 4 - big)?;
+    let mut l = Matrix4::<f64>::zeros();
+    for r in 0..big {
+        for c in 0..big {
+            l[(r, c)] = l1[(r, c)];
+        }
+    }
+    for r in 0..4 - big {
+        for c in 0..4 - big {
+            l[(big + r, big + c)] = -l2[(r, c)];
+        }
+    }
+    Ok(v * l * v_inv / two_t)
+}
+
+/// log(B²) of the diagonal block B = a[start.., start..] of size n (≤ 3), padded to 4×4 with an
+/// identity after scaling B² to unit determinant (top-left n×n of the result is meaningful).
+fn block_log_of_square(a: &Matrix4<f64>, start: usize, n: usize) -> Result<Matrix4<f64>> {
+    let mut b = Matrix4::<f64>::identity();
+    for r in 0..n {
+        for c in 0..n {
+            b[(r, c)] = a[(start + r, start + c)];
+        }
+    }
+    let b2 = b * b;
+    let det = b2.determinant();
+    if !(det.is_finite() && det > 0.0) {
+        return Err(DeorbitError::Integration(
+            "floquet_matrix: singular block".into(),
+        ));
+    }
+    let ln_rho = det.ln() / n as f64;
+    let mut scaled = b2 * (-ln_rho).exp();
+    for k in n..4 {
+        scaled[(k, k)] = 1.0;
+    }
+    let mut l = real_logm(&scaled)?;
+    for k in 0..n {
+        l[(k, k)] += ln_rho;
+    }
+    Ok(l)
 }
 
 /// Convenience: state vector of the reduced loop.
