@@ -1,0 +1,166 @@
+//! Cartesian synthesis of an internal spherical-harmonic field.
+//!
+//! With `V_nm = (a/r)^(n+1) P_nm(sin φ) cos mλ` and `W_nm = (a/r)^(n+1) P_nm(sin φ) sin mλ`
+//! (unnormalised associated Legendre functions without the Condon–Shortley phase), the potential
+//! is `Φ = a Σ (C_nm V_nm + S_nm W_nm)` where `C_nm = g_nm k_nm`, `S_nm = h_nm k_nm`, and
+//! `k_nm = sqrt(2 (n−m)!/(n+m)!)` for m > 0 (1 for m = 0) converts Schmidt semi-normalised
+//! coefficients to unnormalised ones. `V_nm`, `W_nm` obey recursions in the Cartesian
+//! coordinates alone, and so does the gradient (the same identities that give the gravity
+//! acceleration in Montenbruck & Gill, *Satellite Orbits*, §3.2.4), so `B = −∇Φ` needs neither
+//! trigonometric functions nor a pole special case.
+
+use super::coeffs::{GaussSet, N_MAX};
+use crate::Vector3;
+
+const NV: usize = N_MAX + 2;
+
+/// Unnormalised coefficients, ready for [`Synthesis::field`].
+#[derive(Clone, Copy, Debug)]
+pub struct Synthesis {
+    c: [[f64; N_MAX + 1]; N_MAX + 1],
+    s: [[f64; N_MAX + 1]; N_MAX + 1],
+}
+
+fn schmidt_to_unnormalised(n: usize, m: usize) -> f64 {
+    if m == 0 {
+        return 1.0;
+    }
+    // (n−m)!/(n+m)! = 1 / ((n−m+1)(n−m+2)…(n+m))
+    let mut ratio = 1.0;
+    for k in (n - m + 1)..=(n + m) {
+        ratio /= k as f64;
+    }
+    (2.0 * ratio).sqrt()
+}
+
+impl Synthesis {
+    pub fn new(gauss: &GaussSet) -> Synthesis {
+        let mut c = [[0.0; N_MAX + 1]; N_MAX + 1];
+        let mut s = [[0.0; N_MAX + 1]; N_MAX + 1];
+        for n in 1..=N_MAX {
+            for m in 0..=n {
+                let k = schmidt_to_unnormalised(n, m);
+                c[n][m] = gauss.g[n][m] * k;
+                s[n][m] = gauss.h[n][m] * k;
+            }
+        }
+        Synthesis { c, s }
+    }
+
+    /// Field (nT) at Cartesian coordinates in units of the reference radius (not at the origin).
+    #[inline]
+    pub fn field(&self, x: f64, y: f64, z: f64) -> Vector3 {
+        let r2 = x * x + y * y + z * z;
+        let rho = 1.0 / r2;
+        let (x0, y0, z0) = (x * rho, y * rho, z * rho);
+        let mut v = [[0.0f64; NV]; NV];
+        let mut w = [[0.0f64; NV]; NV];
+        v[0][0] = rho.sqrt();
+        for m in 0..NV {
+            if m > 0 {
+                let f = (2 * m - 1) as f64;
+                let (vp, wp) = (v[m - 1][m - 1], w[m - 1][m - 1]);
+                v[m][m] = f * (x0 * vp - y0 * wp);
+                w[m][m] = f * (x0 * wp + y0 * vp);
+            }
+            if m + 1 < NV {
+                let f = (2 * m + 1) as f64;
+                v[m + 1][m] = f * z0 * v[m][m];
+                w[m + 1][m] = f * z0 * w[m][m];
+            }
+            for n in (m + 2)..NV {
+                let a = (2 * n - 1) as f64 * z0;
+                let b = (n + m - 1) as f64 * rho;
+                let d = 1.0 / (n - m) as f64;
+                v[n][m] = (a * v[n - 1][m] - b * v[n - 2][m]) * d;
+                w[n][m] = (a * w[n - 1][m] - b * w[n - 2][m]) * d;
+            }
+        }
+        let (mut gx, mut gy, mut gz) = (0.0, 0.0, 0.0);
+        for n in 1..=N_MAX {
+            let (vn, wn) = (&v[n + 1], &w[n + 1]);
+            let c0 = self.c[n][0];
+            gx -= c0 * vn[1];
+            gy -= c0 * wn[1];
+            gz -= (n + 1) as f64 * c0 * vn[0];
+            for m in 1..=n {
+                let (c, s) = (self.c[n][m], self.s[n][m]);
+                let f = ((n - m + 2) * (n - m + 1)) as f64;
+                gx += 0.5 * (-c * vn[m + 1] - s * wn[m + 1] + f * (c * vn[m - 1] + s * wn[m - 1]));
+                gy += 0.5 * (-c * wn[m + 1] + s * vn[m + 1] + f * (-c * wn[m - 1] + s * vn[m - 1]));
+                gz -= (n - m + 1) as f64 * (c * vn[m] + s * wn[m]);
+            }
+        }
+        Vector3::new(-gx, -gy, -gz)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Axial dipole g10: B at the equator (x = 1) is −g10 ẑ (north for g10 < 0), at the pole 2 g10 ẑ.
+    #[test]
+    fn axial_dipole_limits() {
+        let mut gs = GaussSet::ZERO;
+        gs.g[1][0] = -30000.0;
+        let s = Synthesis::new(&gs);
+        let b = s.field(1.0, 0.0, 0.0);
+        assert!((b - Vector3::new(0.0, 0.0, 30000.0)).norm() < 1e-9);
+        let b = s.field(0.0, 0.0, 2.0);
+        assert!((b - Vector3::new(0.0, 0.0, -60000.0 / 8.0)).norm() < 1e-9);
+    }
+
+    /// The field is minus the gradient of the potential: compare with finite differences of a
+    /// direct (trigonometric) evaluation of Φ for a random-ish full coefficient set.
+    #[test]
+    fn gradient_matches_finite_difference_of_potential() {
+        let mut gs = GaussSet::ZERO;
+        for n in 1..=N_MAX {
+            for m in 0..=n {
+                gs.g[n][m] = ((n * 7 + m * 3) % 11) as f64 - 5.0;
+                gs.h[n][m] = if m == 0 { 0.0 } else { ((n * 5 + m * 13) % 7) as f64 - 3.0 };
+            }
+        }
+        let s = Synthesis::new(&gs);
+        let pot = |x: f64, y: f64, z: f64| potential(&gs, x, y, z);
+        for &(x, y, z) in &[(1.05, 0.2, -0.3), (0.1, -0.2, 1.1), (-0.7, 0.6, 0.5)] {
+            let b = s.field(x, y, z);
+            let h = 1e-5;
+            let gx = (pot(x + h, y, z) - pot(x - h, y, z)) / (2.0 * h);
+            let gy = (pot(x, y + h, z) - pot(x, y - h, z)) / (2.0 * h);
+            let gz = (pot(x, y, z + h) - pot(x, y, z - h)) / (2.0 * h);
+            let d = b + Vector3::new(gx, gy, gz);
+            assert!(d.norm() < 1e-5 * b.norm().max(1.0), "{b} vs {gx} {gy} {gz}");
+        }
+    }
+
+    /// Φ/a by the textbook formula with Schmidt functions from the standard recursion in θ.
+    fn potential(gs: &GaussSet, x: f64, y: f64, z: f64) -> f64 {
+        let r = (x * x + y * y + z * z).sqrt();
+        let ct = z / r;
+        let st = (1.0 - ct * ct).sqrt();
+        let lon = y.atan2(x);
+        // Unnormalised P_nm(cos θ) by the classical recursions, then Schmidt factor.
+        let mut p = [[0.0f64; N_MAX + 1]; N_MAX + 1];
+        p[0][0] = 1.0;
+        for m in 0..=N_MAX {
+            if m > 0 {
+                p[m][m] = (2 * m - 1) as f64 * st * p[m - 1][m - 1];
+            }
+            for n in (m + 1)..=N_MAX {
+                let prev2 = if n >= m + 2 { p[n - 2][m] } else { 0.0 };
+                p[n][m] = ((2 * n - 1) as f64 * ct * p[n - 1][m] - (n + m - 1) as f64 * prev2) / (n - m) as f64;
+            }
+        }
+        let mut phi = 0.0;
+        for n in 1..=N_MAX {
+            for m in 0..=n {
+                let k = schmidt_to_unnormalised(n, m);
+                let (sm, cm) = (m as f64 * lon).sin_cos();
+                phi += (1.0 / r).powi(n as i32 + 1) * k * p[n][m] * (gs.g[n][m] * cm + gs.h[n][m] * sm);
+            }
+        }
+        phi
+    }
+}
