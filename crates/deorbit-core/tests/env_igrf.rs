@@ -15,7 +15,11 @@ fn reference() -> Value {
 
 fn vec3(v: &Value) -> [f64; 3] {
     let a = v.as_array().unwrap();
-    [a[0].as_f64().unwrap(), a[1].as_f64().unwrap(), a[2].as_f64().unwrap()]
+    [
+        a[0].as_f64().unwrap(),
+        a[1].as_f64().unwrap(),
+        a[2].as_f64().unwrap(),
+    ]
 }
 
 fn max_abs_diff(a: &[f64; 3], b: &[f64; 3]) -> f64 {
@@ -37,21 +41,31 @@ fn igrf_matches_ppigrf_and_pyigrf14() {
         let model = Igrf::new(gen);
         let t = Epoch::from_iso(c["iso_utc"].as_str().unwrap()).unwrap();
         assert!((t.decimal_year_utc() - c["decimal_year"].as_f64().unwrap()).abs() < 1e-9);
-        let (lat, lon, alt) =
-            (c["lat_deg"].as_f64().unwrap(), c["lon_deg"].as_f64().unwrap(), c["alt_km"].as_f64().unwrap());
+        let (lat, lon, alt) = (
+            c["lat_deg"].as_f64().unwrap(),
+            c["lon_deg"].as_f64().unwrap(),
+            c["alt_km"].as_f64().unwrap(),
+        );
         let ned = model.field_ned_nt(&t, lat, lon, alt).unwrap();
         for key in ["ppigrf_ned_nt", "pyigrf14_ned_nt"] {
             if c.get(key).is_none() {
                 continue;
             }
             let d = max_abs_diff(&ned, &vec3(&c[key]));
-            assert!(d <= TOL_NT, "{key} {gen:?} at {c}: ours {ned:?}, |d| = {d} nT");
+            assert!(
+                d <= TOL_NT,
+                "{key} {gen:?} at {c}: ours {ned:?}, |d| = {d} nT"
+            );
             let e = worst.entry(format!("{gen:?}/{key}")).or_insert(0.0f64);
             *e = e.max(d);
         }
     }
     println!("max |Δ| per component (nT): {worst:?}");
-    assert_eq!(worst.len(), 4, "every generation/oracle pair must be exercised");
+    assert_eq!(
+        worst.len(),
+        4,
+        "every generation/oracle pair must be exercised"
+    );
 }
 
 #[test]
@@ -77,9 +91,15 @@ fn igrf12_and_igrf14_agree_within_known_differences() {
         largest = largest.max(d);
         let bound = 60.0 + 100.0 * (y - 2015) as f64;
         println!("IGRF-12 vs 14 at {y}.5 ({lat},{lon},{alt} km): {d:.1} nT");
-        assert!(d < bound, "IGRF-12 vs 14 at {y} ({lat},{lon},{alt}): {d} nT");
+        assert!(
+            d < bound,
+            "IGRF-12 vs 14 at {y} ({lat},{lon},{alt}): {d} nT"
+        );
     }
-    assert!(largest > 1.0, "the generations are not identical, differences must show ({largest} nT)");
+    assert!(
+        largest > 1.0,
+        "the generations are not identical, differences must show ({largest} nT)"
+    );
     let t2021 = Epoch::from_calendar(TimeScale::Utc, 2021, 1, 1, 0, 0, 0.0).unwrap();
     assert!(m12.field_ned_nt(&t2021, 0.0, 0.0, 0.0).is_err());
     assert!(m12.check_epoch(&t2021).is_err());
@@ -94,7 +114,9 @@ fn trait_field_is_ned_rotated() {
     let r = Vector3::new(0.0, 6_378_137.0 + 500e3, 0.0);
     let b = m.field_itrf_T(&t, &r) * 1e9;
     let ned = m.field_ned_nt(&t, 0.0, 90.0, 500.0).unwrap();
-    assert!((b.z - ned[0]).abs() < 1e-6 && (-b.x - ned[1]).abs() < 1e-6 && (-b.y - ned[2]).abs() < 1e-6);
+    assert!(
+        (b.z - ned[0]).abs() < 1e-6 && (-b.x - ned[1]).abs() < 1e-6 && (-b.y - ned[2]).abs() < 1e-6
+    );
 }
 
 /// Release micro-benchmark:
@@ -107,7 +129,11 @@ fn bench_igrf_field_itrf() {
     let n = 1_000_000;
     let pos = |i: usize| {
         let a = i as f64 * 1e-3;
-        Vector3::new(6.9e6 * a.cos(), 6.9e6 * a.sin() * 0.4, 6.9e6 * a.sin() * 0.9)
+        Vector3::new(
+            6.9e6 * a.cos(),
+            6.9e6 * a.sin() * 0.4,
+            6.9e6 * a.sin() * 0.9,
+        )
     };
     let mut acc = Vector3::zeros();
     let start = std::time::Instant::now();
@@ -121,6 +147,13 @@ fn bench_igrf_field_itrf() {
         acc += snap.field_itrf_T(&pos(i));
     }
     let dt2 = start.elapsed().as_secs_f64();
-    println!("Igrf::field_itrf_T (1 s steps, cached snapshot): {:.0} ns/call", dt / n as f64 * 1e9);
-    println!("IgrfSnapshot::field_itrf_T: {:.0} ns/call (checksum {:.3e})", dt2 / n as f64 * 1e9, acc.norm());
+    println!(
+        "Igrf::field_itrf_T (1 s steps, cached snapshot): {:.0} ns/call",
+        dt / n as f64 * 1e9
+    );
+    println!(
+        "IgrfSnapshot::field_itrf_T: {:.0} ns/call (checksum {:.3e})",
+        dt2 / n as f64 * 1e9,
+        acc.norm()
+    );
 }

@@ -49,7 +49,10 @@ fn check(list: &[(f64, f64)], name: &str) -> f64 {
         let got = m.density_at_altitude(z_km * 1e3).unwrap();
         let rel = (got - want) / want;
         println!("{name} {z_km:6.1} km: ours {got:.5e}  table {want:.5e}  rel {rel:+.2e}");
-        assert!(rel.abs() <= TOL_REL, "{name} at {z_km} km: {got:e} vs {want:e} ({rel:+e})");
+        assert!(
+            rel.abs() <= TOL_REL,
+            "{name} at {z_km} km: {got:e} vs {want:e} ({rel:+e})"
+        );
         worst = worst.max(rel.abs());
     }
     worst
@@ -82,7 +85,10 @@ fn us76_lower_atmosphere_table_values() {
         );
         assert!((tt - t).abs() < 0.01, "T at {z} km: {tt} vs {t}");
         assert!(((pp - p) / p).abs() < 1e-4, "p at {z} km: {pp} vs {p}");
-        assert!(((rr - rho) / rho).abs() < 1e-4, "rho at {z} km: {rr} vs {rho}");
+        assert!(
+            ((rr - rho) / rho).abs() < 1e-4,
+            "rho at {z} km: {rr} vs {rho}"
+        );
     }
 }
 
@@ -100,5 +106,8 @@ fn bench_us76_density() {
         acc += m.density_at_altitude(std::hint::black_box(z)).unwrap();
     }
     let dt = start.elapsed().as_secs_f64();
-    println!("Us76::density_at_altitude (100–1000 km): {:.1} ns/call (checksum {acc:.3e})", dt / n as f64 * 1e9);
+    println!(
+        "Us76::density_at_altitude (100–1000 km): {:.1} ns/call (checksum {acc:.3e})",
+        dt / n as f64 * 1e9
+    );
 }

@@ -20,8 +20,11 @@ pub fn sun_position_mod_m(epoch: &Epoch) -> Vector3 {
     let t_ut1 = ((u1 - 2_451_545.0) + u2) / 36_525.0;
     let t_tdb = epoch.centuries_tt_j2000();
     let lambda_m = (280.460 + 36_000.771 * t_ut1).rem_euclid(360.0);
-    let m = (357.529_109_2 + 35_999.050_34 * t_tdb).rem_euclid(360.0).to_radians();
-    let lambda = (lambda_m + 1.914_666_471 * m.sin() + 0.019_994_643 * (2.0 * m).sin()).to_radians();
+    let m = (357.529_109_2 + 35_999.050_34 * t_tdb)
+        .rem_euclid(360.0)
+        .to_radians();
+    let lambda =
+        (lambda_m + 1.914_666_471 * m.sin() + 0.019_994_643 * (2.0 * m).sin()).to_radians();
     let r_au = 1.000_140_612 - 0.016_708_617 * m.cos() - 0.000_139_589 * (2.0 * m).cos();
     let eps = (23.439_291 - 0.013_004_2 * t_tdb).to_radians();
     let (sl, cl) = lambda.sin_cos();
@@ -32,7 +35,9 @@ pub fn sun_position_mod_m(epoch: &Epoch) -> Vector3 {
 pub fn dcm_mod_gcrf(epoch: &Epoch) -> Matrix3 {
     let (t1, t2) = epoch.jd(TimeScale::Tt);
     let p = sofars::pnp::pmat06(t1, t2);
-    Matrix3::new(p[0][0], p[0][1], p[0][2], p[1][0], p[1][1], p[1][2], p[2][0], p[2][1], p[2][2])
+    Matrix3::new(
+        p[0][0], p[0][1], p[0][2], p[1][0], p[1][1], p[1][2], p[2][0], p[2][1], p[2][2],
+    )
 }
 
 /// Sun position in GCRF (m).
@@ -70,7 +75,10 @@ mod tests {
         let published_gcrf = dcm_mod_gcrf(&t).transpose() * published;
         assert!(angle_deg(&gcrf, &published_gcrf) < 0.01);
         let shift = angle_deg(&gcrf, &(ours_mod * AU_M));
-        assert!(shift > 0.05 && shift < 0.12, "precession 2000->2006: {shift} deg");
+        assert!(
+            shift > 0.05 && shift < 0.12,
+            "precession 2000->2006: {shift} deg"
+        );
     }
 
     #[test]
@@ -82,9 +90,15 @@ mod tests {
         let ra = s.y.atan2(s.x).to_degrees();
         assert!(dec.abs() < 0.01 && ra.abs() < 0.03, "dec {dec} ra {ra}");
         // Perihelion early January (0.9833 AU), aphelion early July (1.0167 AU).
-        let jan = sun_position_gcrf_m(&Epoch::from_calendar(TimeScale::Utc, 2020, 1, 5, 0, 0, 0.0).unwrap());
-        let jul = sun_position_gcrf_m(&Epoch::from_calendar(TimeScale::Utc, 2020, 7, 4, 0, 0, 0.0).unwrap());
-        assert!((jan.norm() / AU_M - 0.9833).abs() < 2e-4 && (jul.norm() / AU_M - 1.0167).abs() < 2e-4);
+        let jan = sun_position_gcrf_m(
+            &Epoch::from_calendar(TimeScale::Utc, 2020, 1, 5, 0, 0, 0.0).unwrap(),
+        );
+        let jul = sun_position_gcrf_m(
+            &Epoch::from_calendar(TimeScale::Utc, 2020, 7, 4, 0, 0, 0.0).unwrap(),
+        );
+        assert!(
+            (jan.norm() / AU_M - 0.9833).abs() < 2e-4 && (jul.norm() / AU_M - 1.0167).abs() < 2e-4
+        );
     }
 
     #[test]
@@ -92,6 +106,9 @@ mod tests {
         let sun = Vector3::new(AU_M, 0.0, 0.0);
         assert!(in_cylindrical_shadow(&Vector3::new(-7.0e6, 0.0, 0.0), &sun));
         assert!(!in_cylindrical_shadow(&Vector3::new(7.0e6, 0.0, 0.0), &sun));
-        assert!(!in_cylindrical_shadow(&Vector3::new(-7.0e6, 7.0e6, 0.0), &sun));
+        assert!(!in_cylindrical_shadow(
+            &Vector3::new(-7.0e6, 7.0e6, 0.0),
+            &sun
+        ));
     }
 }

@@ -47,7 +47,10 @@ pub const VALLADO_TABLE_8_4: [(f64, f64, f64); 28] = [
 pub struct ExponentialAtmosphere {}
 
 fn band_density(h_km: f64) -> f64 {
-    let k = VALLADO_TABLE_8_4.iter().rposition(|b| h_km >= b.0).unwrap_or(0);
+    let k = VALLADO_TABLE_8_4
+        .iter()
+        .rposition(|b| h_km >= b.0)
+        .unwrap_or(0);
     let (h0, rho0, scale) = VALLADO_TABLE_8_4[k];
     rho0 * (-(h_km - h0) / scale).exp()
 }
@@ -58,8 +61,11 @@ impl ExponentialAtmosphere {
     }
     /// Density at geodetic altitude; errors below 0 m (names `alt_km`).
     pub fn density_at_altitude(&self, alt_m: f64) -> Result<f64> {
-        if !(alt_m >= 0.0) || alt_m.is_infinite() {
-            return Err(invalid("alt_km", format!("must be a finite altitude >= 0 km, got {} km", alt_m / 1e3)));
+        if !alt_m.is_finite() || alt_m < 0.0 {
+            return Err(invalid(
+                "alt_km",
+                format!("must be a finite altitude >= 0 km, got {} km", alt_m / 1e3),
+            ));
         }
         Ok(band_density(alt_m / 1e3))
     }
@@ -111,7 +117,10 @@ mod tests {
             let (h0, rho0, scale) = w[0];
             let (h1, rho1, _) = w[1];
             let end = rho0 * (-(h1 - h0) / scale).exp();
-            assert!(((end - rho1) / rho1).abs() < 0.05, "band {h0}: {end:e} vs {rho1:e}");
+            assert!(
+                ((end - rho1) / rho1).abs() < 0.05,
+                "band {h0}: {end:e} vs {rho1:e}"
+            );
             assert!(rho1 < rho0);
         }
     }
@@ -119,9 +128,17 @@ mod tests {
     #[test]
     fn bad_input() {
         let m = ExponentialAtmosphere::new();
-        assert!(m.density_at_altitude(-1.0).unwrap_err().to_string().contains("alt_km"));
+        assert!(m
+            .density_at_altitude(-1.0)
+            .unwrap_err()
+            .to_string()
+            .contains("alt_km"));
         assert!(m.density_at_altitude(f64::NAN).is_err());
-        let (e, r, sw) = (Epoch::from_tai_seconds_j2000(0.0), Vector3::zeros(), SpaceWeatherAt::default());
+        let (e, r, sw) = (
+            Epoch::from_tai_seconds_j2000(0.0),
+            Vector3::zeros(),
+            SpaceWeatherAt::default(),
+        );
         assert_eq!(m.density_kg_m3(&e, &r, -100.0, &sw), 1.225);
         assert_eq!(m.density_kg_m3(&e, &r, f64::NAN, &sw), 0.0);
     }

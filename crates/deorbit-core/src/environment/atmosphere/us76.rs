@@ -31,8 +31,8 @@ const H_BASE: [f64; 8] = [0.0, 11.0, 20.0, 32.0, 47.0, 51.0, 71.0, 84.852];
 const LAPSE: [f64; 7] = [-6.5, 0.0, 1.0, 2.8, 0.0, -2.8, -2.0];
 /// M/M0 from 80 to 86 km every 0.5 km (US76 Table 8).
 const M_RATIO: [f64; 13] = [
-    1.0, 0.999996, 0.999989, 0.999971, 0.999941, 0.999909, 0.999870, 0.999829, 0.999786, 0.999741, 0.999694,
-    0.999641, 0.999579,
+    1.0, 0.999996, 0.999989, 0.999971, 0.999941, 0.999909, 0.999870, 0.999829, 0.999786, 0.999741,
+    0.999694, 0.999641, 0.999579,
 ];
 
 /// One interval of the upper table: ln ρ and ln n (total number density) at both ends with their
@@ -89,10 +89,17 @@ fn build_tables() -> Tables {
             }
             let (ra, dra, na, dna) = log_pair(&a.n, &a.dn_above);
             let (rb, drb, nbl, dnb) = log_pair(&nb, &b.dn_below);
-            Segment { rho: [ra, dra, rb, drb], n: [na, dna, nbl, dnb] }
+            Segment {
+                rho: [ra, dra, rb, drb],
+                n: [na, dna, nbl, dnb],
+            }
         })
         .collect();
-    Tables { tm_base, p_base, segments }
+    Tables {
+        tm_base,
+        p_base,
+        segments,
+    }
 }
 
 fn hermite(c: &[f64; 4], t: f64, h: f64) -> f64 {
@@ -143,7 +150,10 @@ impl Us76 {
         let x = (z_km - Z_UPPER_KM) / NODE_STEP_KM;
         let k = (x.floor().max(0.0) as usize).min(segs.len() - 1);
         let t = x - k as f64;
-        (hermite(&segs[k].rho, t, NODE_STEP_KM), hermite(&segs[k].n, t, NODE_STEP_KM))
+        (
+            hermite(&segs[k].rho, t, NODE_STEP_KM),
+            hermite(&segs[k].n, t, NODE_STEP_KM),
+        )
     }
 
     fn check_alt(alt_m: f64) -> Result<f64> {
@@ -196,7 +206,10 @@ impl Us76 {
     /// Number densities (1/m^3) of N2, O, O2, Ar, He, H at 86–1000 km, straight from the
     /// integration (slow: integrates the whole profile; for tests and tables).
     pub fn species_profile(step_km: f64) -> Vec<(f64, [f64; 6])> {
-        upper::solve(step_km, FINE_STEP_KM).into_iter().map(|n| (n.z_km, n.n)).collect()
+        upper::solve(step_km, FINE_STEP_KM)
+            .into_iter()
+            .map(|n| (n.z_km, n.n))
+            .collect()
     }
 }
 
@@ -211,7 +224,7 @@ impl Atmosphere for Us76 {
     /// value is returned (the model has no layer below; a trajectory there has already ended);
     /// above 1000 km, 0; a non-finite height gives 0.
     fn density_kg_m3(&self, _epoch: &Epoch, _r: &Vector3, alt_m: f64, _sw: &SpaceWeatherAt) -> f64 {
-        if !(alt_m <= US76_TOP_M) {
+        if alt_m.is_nan() || alt_m > US76_TOP_M {
             return 0.0;
         }
         self.density_unchecked(alt_m.max(0.0) / 1e3)
@@ -276,11 +289,22 @@ mod tests {
     #[test]
     fn trait_clamps_and_never_nans() {
         let m = Us76::new();
-        let (e, r, sw) = (Epoch::from_tai_seconds_j2000(0.0), Vector3::zeros(), SpaceWeatherAt::default());
+        let (e, r, sw) = (
+            Epoch::from_tai_seconds_j2000(0.0),
+            Vector3::zeros(),
+            SpaceWeatherAt::default(),
+        );
         assert_eq!(m.density_kg_m3(&e, &r, 1_000_001.0, &sw), 0.0);
         assert_eq!(m.density_kg_m3(&e, &r, f64::NAN, &sw), 0.0);
-        assert_eq!(m.density_kg_m3(&e, &r, -500.0, &sw), m.density_at_altitude(0.0).unwrap());
-        assert!(m.density_at_altitude(-1.0).unwrap_err().to_string().contains("alt_km"));
+        assert_eq!(
+            m.density_kg_m3(&e, &r, -500.0, &sw),
+            m.density_at_altitude(0.0).unwrap()
+        );
+        assert!(m
+            .density_at_altitude(-1.0)
+            .unwrap_err()
+            .to_string()
+            .contains("alt_km"));
         assert!(m.density_at_altitude(1.1e6).is_err());
     }
 }

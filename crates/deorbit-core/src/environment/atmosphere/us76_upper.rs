@@ -48,9 +48,8 @@ const FLUX_O_W2: f64 = 5.008765e-4;
 /// Upward flux of H, 1/(m^2 s).
 const PHI_H: f64 = 7.2e11;
 
-/// Altitudes (km) where a coefficient or its derivative changes form; the integration grid has
-/// nodes on all of them.
-pub const BREAKS_KM: [f64; 10] = [86.0, 91.0, 95.0, 97.0, 100.0, 110.0, 115.0, 120.0, 150.0, 500.0];
+// Every altitude where a coefficient or its derivative changes form (86, 91, 95, 97, 100,
+// 110, 115, 120, 150, 500 km) is a whole kilometre, so grids that divide 1 km have nodes on all.
 
 /// Kinetic temperature (K) and its gradient (K/km) at geometric altitude `z` (km, >= 86).
 pub fn temperature(z: f64) -> (f64, f64) {
@@ -60,7 +59,11 @@ pub fn temperature(z: f64) -> (f64, f64) {
         let (tc, a, a_km) = (263.1905, -76.3232, -19.9429);
         let x = (z - 91.0) / a_km;
         let root = (1.0 - x * x).max(0.0).sqrt();
-        let dt = if root > 0.0 { -a * x / (a_km * root) } else { 0.0 };
+        let dt = if root > 0.0 {
+            -a * x / (a_km * root)
+        } else {
+            0.0
+        };
         (tc + a * root, dt)
     } else if z < 120.0 {
         (240.0 + 12.0 * (z - 110.0), 12.0)
@@ -109,7 +112,12 @@ fn background(species: usize, n: &[f64; 6], z: f64) -> (f64, f64) {
     let mean_m = if z < 100.0 {
         M0
     } else {
-        n[..upto].iter().zip(M_SPECIES.iter()).map(|(a, b)| a * b).sum::<f64>() / sum_n
+        n[..upto]
+            .iter()
+            .zip(M_SPECIES.iter())
+            .map(|(a, b)| a * b)
+            .sum::<f64>()
+            / sum_n
     };
     (sum_n, mean_m)
 }
@@ -231,7 +239,12 @@ pub fn solve(node_step_km: f64, fine_step_km: f64) -> Vec<Node> {
                 let p = (t11 / t).powf(1.0 + ALPHA[5]);
                 n[5] = p * (N_H_500 * (tau500 - tau_z).exp() + (-tau_z).exp() * (j500 - j_z));
             }
-            Node { z_km: z, n, dn_below: derivative(z, &n, Side::Below), dn_above: derivative(z, &n, Side::Above) }
+            Node {
+                z_km: z,
+                n,
+                dn_below: derivative(z, &n, Side::Below),
+                dn_above: derivative(z, &n, Side::Above),
+            }
         })
         .collect()
 }
@@ -259,7 +272,11 @@ fn derivative(z: f64, n: &[f64; 6], side: Side) -> [f64; 6] {
 
 /// Mass density (kg/m^3) of a set of number densities.
 pub fn mass_density(n: &[f64; 6]) -> f64 {
-    n.iter().zip(M_SPECIES.iter()).map(|(a, b)| a * b).sum::<f64>() / N_AVOGADRO
+    n.iter()
+        .zip(M_SPECIES.iter())
+        .map(|(a, b)| a * b)
+        .sum::<f64>()
+        / N_AVOGADRO
 }
 
 #[cfg(test)]
@@ -271,7 +288,10 @@ mod tests {
         for z in [91.0, 110.0, 120.0] {
             let below = temperature(z - 1e-9).0;
             let above = temperature(z + 1e-9).0;
-            assert!((below - above).abs() < 1e-3, "T jumps at {z}: {below} vs {above}");
+            assert!(
+                (below - above).abs() < 1e-3,
+                "T jumps at {z}: {below} vs {above}"
+            );
         }
         assert!((temperature(110.0).0 - 240.0).abs() < 1e-3);
         assert!((temperature(120.0).0 - 360.0).abs() < 1e-9);
@@ -285,7 +305,11 @@ mod tests {
         let b = solve(1.0, 0.025);
         for (x, y) in a.iter().zip(&b) {
             let (ra, rb) = (mass_density(&x.n), mass_density(&y.n));
-            assert!(((ra - rb) / rb).abs() < 1e-6, "at {} km: {ra} vs {rb}", x.z_km);
+            assert!(
+                ((ra - rb) / rb).abs() < 1e-6,
+                "at {} km: {ra} vs {rb}",
+                x.z_km
+            );
         }
     }
 }

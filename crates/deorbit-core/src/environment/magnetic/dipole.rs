@@ -29,7 +29,11 @@ impl Dipole {
     /// Dipole aligned with −z (field points north at the equator), equatorial surface field `b0_t`
     /// at reference radius R_E = 6371.2 km.
     pub fn aligned(b0_t: f64) -> Dipole {
-        Dipole { b0_t, m_hat_itrf: Vector3::new(0.0, 0.0, -1.0), radius_m: IGRF_REFERENCE_RADIUS_M }
+        Dipole {
+            b0_t,
+            m_hat_itrf: Vector3::new(0.0, 0.0, -1.0),
+            radius_m: IGRF_REFERENCE_RADIUS_M,
+        }
     }
     /// Tilted centred dipole from IGRF-14's g10, g11, h11 at `epoch` (clamped to 1900–2030).
     pub fn tilted_igrf(epoch: &Epoch) -> Dipole {
@@ -38,7 +42,11 @@ impl Dipole {
         let (g11, h11) = snap.gauss(1, 1);
         let m = Vector3::new(g11, h11, g10);
         let b0_nt = m.norm();
-        Dipole { b0_t: b0_nt * 1e-9, m_hat_itrf: m / b0_nt, radius_m: IGRF_REFERENCE_RADIUS_M }
+        Dipole {
+            b0_t: b0_nt * 1e-9,
+            m_hat_itrf: m / b0_nt,
+            radius_m: IGRF_REFERENCE_RADIUS_M,
+        }
     }
     /// Equatorial surface field, T.
     pub fn b0_t(&self) -> f64 {
@@ -81,15 +89,23 @@ mod tests {
         let d = Dipole::aligned(B0_IGRF2015_T);
         let t = t2015();
         let eq = d.field_itrf_T(&t, &Vector3::new(IGRF_REFERENCE_RADIUS_M, 0.0, 0.0));
-        assert!((eq - Vector3::new(0.0, 0.0, B0_IGRF2015_T)).norm() < 1e-15, "north at the equator");
+        assert!(
+            (eq - Vector3::new(0.0, 0.0, B0_IGRF2015_T)).norm() < 1e-15,
+            "north at the equator"
+        );
         let r = 7_271_200.0;
         for lat_deg in [-80.0f64, -30.0, 0.0, 10.0, 45.0, 65.0, 90.0] {
             let (s, c) = lat_deg.to_radians().sin_cos();
             for lon in [0.0f64, 1.0, 2.5] {
                 let p = Vector3::new(r * c * lon.cos(), r * c * lon.sin(), r * s);
                 let b = d.field_itrf_T(&t, &p).norm();
-                let want = B0_IGRF2015_T * (IGRF_REFERENCE_RADIUS_M / r).powi(3) * (1.0 + 3.0 * s * s).sqrt();
-                assert!((b - want).abs() < 1e-12 * want.max(1e-9) + 1e-18, "lat {lat_deg}: {b} vs {want}");
+                let want = B0_IGRF2015_T
+                    * (IGRF_REFERENCE_RADIUS_M / r).powi(3)
+                    * (1.0 + 3.0 * s * s).sqrt();
+                assert!(
+                    (b - want).abs() < 1e-12 * want.max(1e-9) + 1e-18,
+                    "lat {lat_deg}: {b} vs {want}"
+                );
             }
         }
         // SPEC A.8 quotes 20.1–37.4 µT along a 900 km, 65° orbit, taking B0 at 6378.137 km; with
@@ -97,22 +113,34 @@ mod tests {
         let r900 = 6_378_137.0 + 900e3;
         let lo = d.field_itrf_T(&t, &Vector3::new(r900, 0.0, 0.0)).norm();
         let (s, c) = 65f64.to_radians().sin_cos();
-        let hi = d.field_itrf_T(&t, &Vector3::new(r900 * c, 0.0, r900 * s)).norm();
-        assert!((lo * 1e6 - 20.04).abs() < 0.01 && (hi * 1e6 - 37.29).abs() < 0.01, "{lo} {hi}");
+        let hi = d
+            .field_itrf_T(&t, &Vector3::new(r900 * c, 0.0, r900 * s))
+            .norm();
+        assert!(
+            (lo * 1e6 - 20.04).abs() < 0.01 && (hi * 1e6 - 37.29).abs() < 0.01,
+            "{lo} {hi}"
+        );
     }
 
     #[test]
     fn tilted_dipole_equals_igrf_degree_one() {
         let t = t2015();
         let d = Dipole::tilted_igrf(&t);
-        assert!((d.b0_t() * 1e6 - 29.87).abs() < 0.01, "B0 2015 = {}", d.b0_t());
+        assert!(
+            (d.b0_t() * 1e6 - 29.87).abs() < 0.01,
+            "B0 2015 = {}",
+            d.b0_t()
+        );
         assert!(d.moment_direction_itrf().z < -0.9, "moment points south");
         let full = Igrf::new(IgrfGeneration::Igrf14).snapshot_at_year(2015.0);
         let mut gs = GaussSet::ZERO;
         (gs.g[1][0], _) = full.gauss(1, 0);
         (gs.g[1][1], gs.h[1][1]) = full.gauss(1, 1);
         let deg1 = IgrfSnapshot::from_gauss(2015.0, gs);
-        for p in [Vector3::new(7.0e6, 1.0e6, -2.0e6), Vector3::new(-3.0e6, 4.0e6, 5.5e6)] {
+        for p in [
+            Vector3::new(7.0e6, 1.0e6, -2.0e6),
+            Vector3::new(-3.0e6, 4.0e6, 5.5e6),
+        ] {
             let a = d.field_itrf_T(&t, &p);
             let b = deg1.field_itrf_T(&p);
             assert!((a - b).norm() < 1e-9 * b.norm(), "{a} vs {b}");
@@ -122,6 +150,9 @@ mod tests {
     #[test]
     fn origin_is_zero() {
         let d = Dipole::aligned(3e-5);
-        assert_eq!(d.field_itrf_T(&t2015(), &Vector3::zeros()), Vector3::zeros());
+        assert_eq!(
+            d.field_itrf_T(&t2015(), &Vector3::zeros()),
+            Vector3::zeros()
+        );
     }
 }

@@ -46,7 +46,8 @@ impl IgrfGeneration {
     }
 }
 
-static TABLES: [OnceLock<CoefficientTable>; 3] = [OnceLock::new(), OnceLock::new(), OnceLock::new()];
+static TABLES: [OnceLock<CoefficientTable>; 3] =
+    [OnceLock::new(), OnceLock::new(), OnceLock::new()];
 
 fn table(generation: IgrfGeneration) -> &'static CoefficientTable {
     TABLES[generation.index()].get_or_init(|| {
@@ -55,8 +56,12 @@ fn table(generation: IgrfGeneration) -> &'static CoefficientTable {
             IgrfGeneration::Igrf12 => {
                 coeffs::parse_iaga_table(include_str!("../../../../../data/igrf/igrf12coeffs.txt"))
             }
-            IgrfGeneration::Igrf13 => coeffs::parse_shc(include_str!("../../../../../data/igrf/IGRF13.shc")),
-            IgrfGeneration::Igrf14 => coeffs::parse_shc(include_str!("../../../../../data/igrf/IGRF14.shc")),
+            IgrfGeneration::Igrf13 => {
+                coeffs::parse_shc(include_str!("../../../../../data/igrf/IGRF13.shc"))
+            }
+            IgrfGeneration::Igrf14 => {
+                coeffs::parse_shc(include_str!("../../../../../data/igrf/IGRF14.shc"))
+            }
         };
         parsed.expect("compiled-in IGRF coefficient file is valid")
     })
@@ -79,7 +84,11 @@ pub struct IgrfSnapshot {
 impl IgrfSnapshot {
     /// Snapshot from explicit Schmidt semi-normalised coefficients (nT) — for tests and dipoles.
     pub fn from_gauss(year: f64, gauss: GaussSet) -> IgrfSnapshot {
-        IgrfSnapshot { year, gauss, synth: synthesis::Synthesis::new(&gauss) }
+        IgrfSnapshot {
+            year,
+            gauss,
+            synth: synthesis::Synthesis::new(&gauss),
+        }
     }
     /// Decimal year the coefficients belong to.
     pub fn year(&self) -> f64 {
@@ -116,7 +125,10 @@ thread_local! {
 impl Igrf {
     /// Loads (once per generation) the compiled-in coefficients.
     pub fn new(generation: IgrfGeneration) -> Igrf {
-        Igrf { generation, table: table(generation) }
+        Igrf {
+            generation,
+            table: table(generation),
+        }
     }
     pub fn generation(&self) -> IgrfGeneration {
         self.generation
@@ -135,14 +147,21 @@ impl Igrf {
         } else {
             Err(invalid(
                 "epoch",
-                format!("{:?} is valid from {lo:.1} to {hi:.1} (decimal year), got {y:.4} ({epoch})", self.generation),
+                format!(
+                    "{:?} is valid from {lo:.1} to {hi:.1} (decimal year), got {y:.4} ({epoch})",
+                    self.generation
+                ),
             ))
         }
     }
     /// Coefficients at a decimal year, clamped to the validity range.
     pub fn snapshot_at_year(&self, year: f64) -> IgrfSnapshot {
         let (lo, hi) = self.validity_years();
-        let y = if year.is_finite() { year.clamp(lo, hi) } else { lo };
+        let y = if year.is_finite() {
+            year.clamp(lo, hi)
+        } else {
+            lo
+        };
         IgrfSnapshot::from_gauss(y, self.table.at_year(y))
     }
     /// Coefficients at `epoch`; errors outside the validity range (names `epoch`).
@@ -152,7 +171,13 @@ impl Igrf {
     }
     /// Field in geodetic NED (nT) at geodetic lat/lon (deg) and height (km) — the `deorbit env field`
     /// query. Validates inputs, naming the field.
-    pub fn field_ned_nt(&self, epoch: &Epoch, lat_deg: f64, lon_deg: f64, alt_km: f64) -> Result<[f64; 3]> {
+    pub fn field_ned_nt(
+        &self,
+        epoch: &Epoch,
+        lat_deg: f64,
+        lon_deg: f64,
+        alt_km: f64,
+    ) -> Result<[f64; 3]> {
         check_range("lat_deg", lat_deg, -90.0, 90.0)?;
         check_range("lon_deg", lon_deg, -360.0, 360.0)?;
         check_range("alt_km", alt_km, -1.0, 100_000.0)?;
@@ -170,11 +195,21 @@ impl Igrf {
 
 /// WGS-84 geodetic (sines/cosines of latitude and longitude, height in m) to ITRF Cartesian (m).
 /// Kept local so this module does not depend on the frames module.
-fn itrf_from_geodetic_m(sin_lat: f64, cos_lat: f64, sin_lon: f64, cos_lon: f64, h_m: f64) -> Vector3 {
+fn itrf_from_geodetic_m(
+    sin_lat: f64,
+    cos_lat: f64,
+    sin_lon: f64,
+    cos_lon: f64,
+    h_m: f64,
+) -> Vector3 {
     let a = crate::constants::R_EARTH_EQ_M;
     let e2 = WGS84_F * (2.0 - WGS84_F);
     let n = a / (1.0 - e2 * sin_lat * sin_lat).sqrt();
-    Vector3::new((n + h_m) * cos_lat * cos_lon, (n + h_m) * cos_lat * sin_lon, (n * (1.0 - e2) + h_m) * sin_lat)
+    Vector3::new(
+        (n + h_m) * cos_lat * cos_lon,
+        (n + h_m) * cos_lat * sin_lon,
+        (n * (1.0 - e2) + h_m) * sin_lat,
+    )
 }
 
 impl MagneticField for Igrf {
@@ -211,23 +246,52 @@ mod tests {
 
     #[test]
     fn validity_ranges() {
-        assert_eq!(Igrf::new(IgrfGeneration::Igrf12).validity_years(), (1900.0, 2020.0));
-        assert_eq!(Igrf::new(IgrfGeneration::Igrf13).validity_years(), (1900.0, 2025.0));
-        assert_eq!(Igrf::new(IgrfGeneration::Igrf14).validity_years(), (1900.0, 2030.0));
-        let e = Igrf::new(IgrfGeneration::Igrf12).check_epoch(&epoch(2021, 1, 1)).unwrap_err();
+        assert_eq!(
+            Igrf::new(IgrfGeneration::Igrf12).validity_years(),
+            (1900.0, 2020.0)
+        );
+        assert_eq!(
+            Igrf::new(IgrfGeneration::Igrf13).validity_years(),
+            (1900.0, 2025.0)
+        );
+        assert_eq!(
+            Igrf::new(IgrfGeneration::Igrf14).validity_years(),
+            (1900.0, 2030.0)
+        );
+        let e = Igrf::new(IgrfGeneration::Igrf12)
+            .check_epoch(&epoch(2021, 1, 1))
+            .unwrap_err();
         assert!(e.to_string().contains("epoch"));
-        assert!(Igrf::new(IgrfGeneration::Igrf14).check_epoch(&epoch(2029, 6, 1)).is_ok());
+        assert!(Igrf::new(IgrfGeneration::Igrf14)
+            .check_epoch(&epoch(2029, 6, 1))
+            .is_ok());
     }
 
     #[test]
     fn inputs_are_validated_by_name() {
         let m = Igrf::new(IgrfGeneration::Igrf14);
         let t = epoch(2020, 1, 1);
-        assert!(m.field_ned_nt(&t, 91.0, 0.0, 0.0).unwrap_err().to_string().contains("lat_deg"));
-        assert!(m.field_ned_nt(&t, 0.0, 400.0, 0.0).unwrap_err().to_string().contains("lon_deg"));
-        assert!(m.field_ned_nt(&t, 0.0, 0.0, -5.0).unwrap_err().to_string().contains("alt_km"));
+        assert!(m
+            .field_ned_nt(&t, 91.0, 0.0, 0.0)
+            .unwrap_err()
+            .to_string()
+            .contains("lat_deg"));
+        assert!(m
+            .field_ned_nt(&t, 0.0, 400.0, 0.0)
+            .unwrap_err()
+            .to_string()
+            .contains("lon_deg"));
+        assert!(m
+            .field_ned_nt(&t, 0.0, 0.0, -5.0)
+            .unwrap_err()
+            .to_string()
+            .contains("alt_km"));
         assert!(m.field_ned_nt(&t, 0.0, f64::NAN, 0.0).is_err());
-        assert!(m.field_ned_nt(&epoch(1899, 1, 1), 0.0, 0.0, 0.0).unwrap_err().to_string().contains("epoch"));
+        assert!(m
+            .field_ned_nt(&epoch(1899, 1, 1), 0.0, 0.0, 0.0)
+            .unwrap_err()
+            .to_string()
+            .contains("epoch"));
     }
 
     #[test]
@@ -246,7 +310,9 @@ mod tests {
         let ned = m.field_ned_nt(&t, 30.0, 40.0, 500.0).unwrap();
         let (sp, cp) = 30f64.to_radians().sin_cos();
         let (sl, cl) = 40f64.to_radians().sin_cos();
-        let f = snap.field_itrf_nt(&itrf_from_geodetic_m(sp, cp, sl, cl, 500e3)).norm();
+        let f = snap
+            .field_itrf_nt(&itrf_from_geodetic_m(sp, cp, sl, cl, 500e3))
+            .norm();
         assert!((f - (ned[0] * ned[0] + ned[1] * ned[1] + ned[2] * ned[2]).sqrt()).abs() < 1e-9);
     }
 
@@ -258,7 +324,10 @@ mod tests {
         let b0 = m.field_itrf_T(&t0, &r);
         let t1 = t0.plus_seconds(10.0 * 365.25 * 86_400.0);
         let b1 = m.field_itrf_T(&t1, &r);
-        assert!((b1 - b0).norm() > 100e-9, "ten years of secular variation must show");
+        assert!(
+            (b1 - b0).norm() > 100e-9,
+            "ten years of secular variation must show"
+        );
         assert!((b1 - m.snapshot(&t1).unwrap().field_itrf_T(&r)).norm() < 1e-15);
     }
 
@@ -266,6 +335,9 @@ mod tests {
     fn origin_and_nan_give_zero() {
         let snap = Igrf::new(IgrfGeneration::Igrf14).snapshot_at_year(2020.0);
         assert_eq!(snap.field_itrf_T(&Vector3::zeros()), Vector3::zeros());
-        assert_eq!(snap.field_itrf_T(&Vector3::new(f64::NAN, 0.0, 0.0)), Vector3::zeros());
+        assert_eq!(
+            snap.field_itrf_T(&Vector3::new(f64::NAN, 0.0, 0.0)),
+            Vector3::zeros()
+        );
     }
 }

@@ -20,7 +20,10 @@ pub struct GaussSet {
 }
 
 impl GaussSet {
-    pub const ZERO: GaussSet = GaussSet { g: [[0.0; N_MAX + 1]; N_MAX + 1], h: [[0.0; N_MAX + 1]; N_MAX + 1] };
+    pub const ZERO: GaussSet = GaussSet {
+        g: [[0.0; N_MAX + 1]; N_MAX + 1],
+        h: [[0.0; N_MAX + 1]; N_MAX + 1],
+    };
 }
 
 /// A whole generation: epochs (ascending decimal years) and the coefficients at each.
@@ -31,12 +34,18 @@ pub struct CoefficientTable {
 }
 
 fn data_err(what: &str, line_no: usize) -> DeorbitError {
-    DeorbitError::Data(format!("IGRF coefficient file, line {}: {what}", line_no + 1))
+    DeorbitError::Data(format!(
+        "IGRF coefficient file, line {}: {what}",
+        line_no + 1
+    ))
 }
 
 fn parse_floats(cols: &[&str], line_no: usize) -> Result<Vec<f64>> {
     cols.iter()
-        .map(|c| c.parse::<f64>().map_err(|_| data_err(&format!("not a number: {c:?}"), line_no)))
+        .map(|c| {
+            c.parse::<f64>()
+                .map_err(|_| data_err(&format!("not a number: {c:?}"), line_no))
+        })
         .collect()
 }
 
@@ -59,8 +68,12 @@ pub fn parse_shc(text: &str) -> Result<CoefficientTable> {
     if hcols.len() < 3 {
         return Err(data_err("short header", hno));
     }
-    let ntimes: usize = hcols[2].parse().map_err(|_| data_err("bad number of epochs", hno))?;
-    let (eno, eline) = lines.next().ok_or_else(|| data_err("missing epoch line", hno))?;
+    let ntimes: usize = hcols[2]
+        .parse()
+        .map_err(|_| data_err("bad number of epochs", hno))?;
+    let (eno, eline) = lines
+        .next()
+        .ok_or_else(|| data_err("missing epoch line", hno))?;
     let epochs = parse_floats(&eline.split_whitespace().collect::<Vec<_>>(), eno)?;
     if epochs.len() != ntimes || ntimes < 2 {
         return Err(data_err("epoch count does not match header", eno));
@@ -86,7 +99,9 @@ pub fn parse_shc(text: &str) -> Result<CoefficientTable> {
         rows += 1;
     }
     if rows != N_MAX * (N_MAX + 2) {
-        return Err(DeorbitError::Data(format!("IGRF SHC file: expected 195 rows, found {rows}")));
+        return Err(DeorbitError::Data(format!(
+            "IGRF SHC file: expected 195 rows, found {rows}"
+        )));
     }
     Ok(CoefficientTable { epochs, sets })
 }
@@ -101,7 +116,10 @@ pub fn parse_iaga_table(text: &str) -> Result<CoefficientTable> {
         let cols: Vec<&str> = line.split_whitespace().collect();
         if cols.first() == Some(&"g/h") {
             // `g/h n m 1900.0 ... 2015.0 2015-20`: every column that parses is a main-field epoch.
-            epochs = cols[3..].iter().filter_map(|c| c.parse::<f64>().ok()).collect();
+            epochs = cols[3..]
+                .iter()
+                .filter_map(|c| c.parse::<f64>().ok())
+                .collect();
             if epochs.len() < 2 {
                 return Err(data_err("too few epochs in header", no));
             }
@@ -136,7 +154,9 @@ pub fn parse_iaga_table(text: &str) -> Result<CoefficientTable> {
         rows += 1;
     }
     if rows != N_MAX * (N_MAX + 2) {
-        return Err(DeorbitError::Data(format!("IGRF table file: expected 195 rows, found {rows}")));
+        return Err(DeorbitError::Data(format!(
+            "IGRF table file: expected 195 rows, found {rows}"
+        )));
     }
     let last = *epochs.last().unwrap_or(&0.0);
     epochs.push(last + 5.0);
@@ -149,7 +169,12 @@ impl CoefficientTable {
     pub fn at_year(&self, year: f64) -> GaussSet {
         let e = &self.epochs;
         let last = e.len() - 2;
-        let i = e.iter().skip(1).position(|&t| year < t).unwrap_or(last).min(last);
+        let i = e
+            .iter()
+            .skip(1)
+            .position(|&t| year < t)
+            .unwrap_or(last)
+            .min(last);
         let w = (year - e[i]) / (e[i + 1] - e[i]);
         let (a, b) = (&self.sets[i], &self.sets[i + 1]);
         let mut out = GaussSet::ZERO;

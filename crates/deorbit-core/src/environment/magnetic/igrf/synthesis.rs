@@ -119,7 +119,11 @@ mod tests {
         for n in 1..=N_MAX {
             for m in 0..=n {
                 gs.g[n][m] = ((n * 7 + m * 3) % 11) as f64 - 5.0;
-                gs.h[n][m] = if m == 0 { 0.0 } else { ((n * 5 + m * 13) % 7) as f64 - 3.0 };
+                gs.h[n][m] = if m == 0 {
+                    0.0
+                } else {
+                    ((n * 5 + m * 13) % 7) as f64 - 3.0
+                };
             }
         }
         let s = Synthesis::new(&gs);
@@ -136,6 +140,7 @@ mod tests {
     }
 
     /// Φ/a by the textbook formula with Schmidt functions from the standard recursion in θ.
+    #[allow(clippy::needless_range_loop)]
     fn potential(gs: &GaussSet, x: f64, y: f64, z: f64) -> f64 {
         let r = (x * x + y * y + z * z).sqrt();
         let ct = z / r;
@@ -150,7 +155,8 @@ mod tests {
             }
             for n in (m + 1)..=N_MAX {
                 let prev2 = if n >= m + 2 { p[n - 2][m] } else { 0.0 };
-                p[n][m] = ((2 * n - 1) as f64 * ct * p[n - 1][m] - (n + m - 1) as f64 * prev2) / (n - m) as f64;
+                p[n][m] = ((2 * n - 1) as f64 * ct * p[n - 1][m] - (n + m - 1) as f64 * prev2)
+                    / (n - m) as f64;
             }
         }
         let mut phi = 0.0;
@@ -158,7 +164,10 @@ mod tests {
             for m in 0..=n {
                 let k = schmidt_to_unnormalised(n, m);
                 let (sm, cm) = (m as f64 * lon).sin_cos();
-                phi += (1.0 / r).powi(n as i32 + 1) * k * p[n][m] * (gs.g[n][m] * cm + gs.h[n][m] * sm);
+                phi += (1.0 / r).powi(n as i32 + 1)
+                    * k
+                    * p[n][m]
+                    * (gs.g[n][m] * cm + gs.h[n][m] * sm);
             }
         }
         phi
