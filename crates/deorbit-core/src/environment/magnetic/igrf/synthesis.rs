@@ -14,11 +14,41 @@ use crate::Vector3;
 
 const NV: usize = N_MAX + 2;
 
+/// Recursion constants `(2n−1)/(n−m)` and `(n+m−1)/(n−m)` for n >= m + 2, evaluated at compile
+/// time so that a synthesis has no division.
+const RECURSION: ([[f64; NV]; NV], [[f64; NV]; NV]) = {
+    let mut a = [[0.0; NV]; NV];
+    let mut b = [[0.0; NV]; NV];
+    let mut n = 2;
+    while n < NV {
+        let mut m = 0;
+        while m + 2 <= n {
+            a[n][m] = (2 * n - 1) as f64 / (n - m) as f64;
+            b[n][m] = (n + m - 1) as f64 / (n - m) as f64;
+            m += 1;
+        }
+        n += 1;
+    }
+    (a, b)
+};
+
+/// Per-(n, m) multipliers of the gradient sums, with the sign of B = −∇Φ folded in:
+/// `a = (C, S)/2` (terms in V,W_{n+1,m+1}), `b = −(n−m+2)(n−m+1)/2 · (C, S)` (in V,W_{n+1,m−1}),
+/// `z = (n−m+1) (C, S)` (in V,W_{n+1,m}); for m = 0 the `a` pair is `(C, 0)` and `b` is unused.
+#[derive(Clone, Copy, Debug, Default)]
+struct Term {
+    ca: f64,
+    sa: f64,
+    cb: f64,
+    sb: f64,
+    cz: f64,
+    sz: f64,
+}
+
 /// Unnormalised coefficients, ready for [`Synthesis::field`].
 #[derive(Clone, Copy, Debug)]
 pub struct Synthesis {
-    c: [[f64; N_MAX + 1]; N_MAX + 1],
-    s: [[f64; N_MAX + 1]; N_MAX + 1],
+    terms: [[Term; N_MAX + 1]; N_MAX + 1],
 }
 
 fn schmidt_to_unnormalised(n: usize, m: usize) -> f64 {
@@ -35,16 +65,19 @@ fn schmidt_to_unnormalised(n: usize, m: usize) -> f64 {
 
 impl Synthesis {
     pub fn new(gauss: &GaussSet) -> Synthesis {
-        let mut c = [[0.0; N_MAX + 1]; N_MAX + 1];
-        let mut s = [[0.0; N_MAX + 1]; N_MAX + 1];
+        let mut terms = [[Term::default(); N_MAX + 1]; N_MAX + 1];
         for n in 1..=N_MAX {
             for m in 0..=n {
                 let k = schmidt_to_unnormalised(n, m);
-                c[n][m] = gauss.g[n][m] * k;
-                s[n][m] = gauss.h[n][m] * k;
+                let (c, s) = (gauss.g[n][m] * k, gauss.h[n][m] * k);
+                let half = if m == 0 { 1.0 } else { 0.5 };
+                let f = half * ((n - m + 2) * (n - m + 1)) as f64;
+                let z = (n - m + 1) as f64;
+                terms[n][m] =
+                    Term { ca: half * c, sa: half * s, cb: -f * c, sb: -f * s, cz: z * c, sz: z * s };
             }
         }
-        Synthesis { c, s }
+        Synthesis { terms }
     }
 
     /// Field (nT) at Cartesian coordinates in units of the reference radius (not at the origin).
@@ -69,29 +102,27 @@ impl Synthesis {
                 w[m + 1][m] = f * z0 * w[m][m];
             }
             for n in (m + 2)..NV {
-                let a = (2 * n - 1) as f64 * z0;
-                let b = (n + m - 1) as f64 * rho;
-                let d = 1.0 / (n - m) as f64;
-                v[n][m] = (a * v[n - 1][m] - b * v[n - 2][m]) * d;
-                w[n][m] = (a * w[n - 1][m] - b * w[n - 2][m]) * d;
+                let a = RECURSION.0[n][m] * z0;
+                let b = RECURSION.1[n][m] * rho;
+                v[n][m] = a * v[n - 1][m] - b * v[n - 2][m];
+                w[n][m] = a * w[n - 1][m] - b * w[n - 2][m];
             }
         }
-        let (mut gx, mut gy, mut gz) = (0.0, 0.0, 0.0);
+        let (mut bx, mut by, mut bz) = (0.0, 0.0, 0.0);
         for n in 1..=N_MAX {
-            let (vn, wn) = (&v[n + 1], &w[n + 1]);
-            let c0 = self.c[n][0];
-            gx -= c0 * vn[1];
-            gy -= c0 * wn[1];
-            gz -= (n + 1) as f64 * c0 * vn[0];
+            let (vn, wn, tn) = (&v[n + 1], &w[n + 1], &self.terms[n]);
+            let t = &tn[0];
+            bx += t.ca * vn[1];
+            by += t.ca * wn[1];
+            bz += t.cz * vn[0];
             for m in 1..=n {
-                let (c, s) = (self.c[n][m], self.s[n][m]);
-                let f = ((n - m + 2) * (n - m + 1)) as f64;
-                gx += 0.5 * (-c * vn[m + 1] - s * wn[m + 1] + f * (c * vn[m - 1] + s * wn[m - 1]));
-                gy += 0.5 * (-c * wn[m + 1] + s * vn[m + 1] + f * (-c * wn[m - 1] + s * vn[m - 1]));
-                gz -= (n - m + 1) as f64 * (c * vn[m] + s * wn[m]);
+                let t = &tn[m];
+                bx += t.ca * vn[m + 1] + t.sa * wn[m + 1] + t.cb * vn[m - 1] + t.sb * wn[m - 1];
+                by += t.ca * wn[m + 1] - t.sa * vn[m + 1] - t.cb * wn[m - 1] + t.sb * vn[m - 1];
+                bz += t.cz * vn[m] + t.sz * wn[m];
             }
         }
-        Vector3::new(-gx, -gy, -gz)
+        Vector3::new(bx, by, bz)
     }
 }
 
