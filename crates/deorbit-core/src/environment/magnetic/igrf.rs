@@ -8,8 +8,9 @@
 //! trigonometry, no allocation). The [`MagneticField`] impl of [`Igrf`] keeps one snapshot per
 //! thread and generation (`thread_local!`, so no locking and nothing shared between threads) and
 //! rebuilds it when the epoch moved by more than [`SNAPSHOT_REUSE_S`] (1 hour). The largest
-//! secular variation of any field component anywhere on or above the surface is below
-//! 200 nT/yr, so reusing a snapshot for up to an hour costs at most 200 / 8766 ≈ 0.023 nT.
+//! secular variation of any field component on or above the surface is below 300 nT/yr
+//! (IGRF-14, 1900–2030, 4°×5° grid at sea level: 295 nT/yr), so reusing a snapshot for up to an
+//! hour costs at most 300 / 8766 ≈ 0.034 nT (a 1-day reuse would allow 0.8 nT, too much).
 
 mod coeffs;
 mod synthesis;
