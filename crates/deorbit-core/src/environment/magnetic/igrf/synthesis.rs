@@ -64,6 +64,8 @@ fn schmidt_to_unnormalised(n: usize, m: usize) -> f64 {
 }
 
 impl Synthesis {
+    // n and m are the degree and order of the formulas, not just indices.
+    #[allow(clippy::needless_range_loop)]
     pub fn new(gauss: &GaussSet) -> Synthesis {
         let mut terms = [[Term::default(); N_MAX + 1]; N_MAX + 1];
         for n in 1..=N_MAX {
@@ -73,8 +75,14 @@ impl Synthesis {
                 let half = if m == 0 { 1.0 } else { 0.5 };
                 let f = half * ((n - m + 2) * (n - m + 1)) as f64;
                 let z = (n - m + 1) as f64;
-                terms[n][m] =
-                    Term { ca: half * c, sa: half * s, cb: -f * c, sb: -f * s, cz: z * c, sz: z * s };
+                terms[n][m] = Term {
+                    ca: half * c,
+                    sa: half * s,
+                    cb: -f * c,
+                    sb: -f * s,
+                    cz: z * c,
+                    sz: z * s,
+                };
             }
         }
         Synthesis { terms }
