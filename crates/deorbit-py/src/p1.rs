@@ -8,7 +8,7 @@ use deorbit_core::environment::gravity::GravityModel;
 use deorbit_core::time::Epoch;
 use deorbit_core::{Matrix3, Vector3};
 use nalgebra::Vector4;
-use numpy::{PyArray1, PyArray2};
+use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
