@@ -190,7 +190,120 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-_EXTRA_COMMANDS: list = []
+def _add_floquet(sub) -> None:
+    p = sub.add_parser("floquet", help="Floquet stability of the P1 field tracker (reduced periodic model)")
+    p.add_argument("scenario", help="a p1 scenario TOML file")
+    p.add_argument("-o", "--out", help="output directory (CSV, JSON, plot)")
+    p.add_argument("--wx-min-deg-s", type=float, default=-10.0)
+    p.add_argument("--wx-max-deg-s", type=float, default=10.0)
+    p.add_argument("--wx-step-deg-s", type=float, default=0.1)
+    p.add_argument("--variant", choices=["as_printed", "first_principles", "both"], default="as_printed",
+                   help="A_r as printed in P1 (eq 11) or with first-principles signs (SPEC A.7)")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_cmd_floquet)
+
+
+def _cmd_floquet(args) -> int:
+    from deorbit.analysis.floquet import run_floquet, wx_grid_deg_s
+    from deorbit.errors import ScenarioError
+    from deorbit.scenario import load_scenario
+
+    scn = load_scenario(args.scenario)
+    if scn.kind != "p1":
+        raise ScenarioError(f"{args.scenario}: invalid kind: floquet needs a p1 scenario, got {scn.kind!r}")
+    grid = wx_grid_deg_s(args.wx_min_deg_s, args.wx_max_deg_s, args.wx_step_deg_s)
+    variants = ("as_printed", "first_principles") if args.variant == "both" else (args.variant,)
+    summary = run_floquet(scn, Path(args.out) if args.out else None, grid, variants)
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        worst = max(summary["max_real_exponent_per_s"])
+        print(f"{scn.name}: T = {summary['period_s']:.1f} s, |B| {summary['bx_range_uT'][0]:.2f}-"
+              f"{summary['bx_range_uT'][1]:.2f} uT; max Re(lambda) over the grid {worst:.4e} 1/s -> "
+              + ("stable" if summary["stable"] else "UNSTABLE"))
+    return 0
+
+
+def _add_backend_args(p) -> None:
+    p.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
+    p.add_argument("--serial", action="store_true", help="run in this process (debugging)")
+    p.add_argument("--scheduler", help="address of an existing Dask scheduler, e.g. tcp://10.0.0.5:8786")
+    p.add_argument("--cluster", choices=["slurm", "pbs"], help="start a Dask cluster through dask-jobqueue")
+    p.add_argument("--cluster-opt", action="append", default=[], metavar="KEY=VALUE",
+                   help="dask-jobqueue option (cores, memory, walltime, queue, account, jobs, ...); repeatable")
+    p.add_argument("--chunk-size", type=int, help="runs per persisted chunk")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def _backend_kwargs(args) -> dict:
+    from deorbit.errors import InputError
+
+    opts: dict = {}
+    for item in args.cluster_opt:
+        if "=" not in item:
+            raise InputError(f"invalid --cluster-opt {item!r}: expected KEY=VALUE")
+        k, v = item.split("=", 1)
+        try:
+            opts[k.strip()] = int(v) if v.strip().isdigit() else v.strip()
+        except ValueError:
+            opts[k.strip()] = v.strip()
+    if args.workers is not None and args.workers < 1:
+        raise InputError(f"invalid --workers: must be >= 1, got {args.workers}")
+    backend = "serial" if args.serial else ("dask" if (args.scheduler or args.cluster) else "local")
+    return dict(backend=backend, workers=args.workers, scheduler=args.scheduler, cluster=args.cluster,
+                cluster_options=opts or None, progress=not args.quiet, chunk_size=args.chunk_size)
+
+
+def _add_campaign(sub) -> None:
+    p = sub.add_parser("campaign", help="Monte Carlo campaigns (local processes or Dask)")
+    csub = p.add_subparsers(dest="campaign_cmd", required=True, parser_class=_Parser)
+    r = csub.add_parser("run", help="run a campaign file")
+    r.add_argument("campaign", help="campaign TOML file")
+    r.add_argument("-o", "--out", required=True, help="output directory (results persist as they finish)")
+    _add_backend_args(r)
+    r.set_defaults(func=_cmd_campaign_run)
+    s = csub.add_parser("resume", help="finish an interrupted campaign")
+    s.add_argument("dir", help="campaign output directory")
+    _add_backend_args(s)
+    s.set_defaults(func=_cmd_campaign_resume)
+    m = csub.add_parser("summary", help="statistics and histograms of a campaign directory")
+    m.add_argument("dir")
+    m.add_argument("--deadline-days", type=float, default=20.0)
+    m.add_argument("--json", action="store_true")
+    m.add_argument("--no-plots", action="store_true")
+    m.set_defaults(func=_cmd_campaign_summary)
+
+
+def _report(rep) -> int:
+    out = {k: v for k, v in vars(rep).items() if not k.startswith("_")}
+    out["complete"] = rep.complete
+    print(json.dumps(out, indent=2, default=str))
+    return 0
+
+
+def _cmd_campaign_run(args) -> int:
+    from deorbit.campaign import run_campaign
+
+    return _report(run_campaign(args.campaign, args.out, **_backend_kwargs(args)))
+
+
+def _cmd_campaign_resume(args) -> int:
+    from deorbit.campaign import resume_campaign
+
+    return _report(resume_campaign(args.dir, **_backend_kwargs(args)))
+
+
+def _cmd_campaign_summary(args) -> int:
+    from deorbit.campaign import plot_histograms, summarize
+
+    summary = summarize(args.dir, deadline_days=args.deadline_days)
+    if not args.no_plots:
+        summary["histograms_file"] = str(plot_histograms(args.dir, Path(args.dir) / "fig11_histograms.png"))
+    print(json.dumps(summary, indent=None if args.json else 2, default=str))
+    return 0
+
+
+_EXTRA_COMMANDS: list = [_add_floquet, _add_campaign]
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

@@ -180,3 +180,15 @@ def run_for_campaign(scenario: dict[str, Any], seed: int) -> dict[str, Any]:
     res = simulate(scn)
     summ = summary_dict(scn, res["summary"], time.perf_counter() - t0)
     return {k: v for k, v in summ.items() if k not in ("kind", "name")}
+
+
+def validate_for_campaign(scenario: dict[str, Any]) -> list[str]:
+    """Campaign validator: the dispersed scenario must pass the scenario schema (returns problems)."""
+    from deorbit.errors import ScenarioError
+    from deorbit.scenario import scenario_from_dict
+
+    try:
+        scenario_from_dict(scenario, source="dispersed scenario")
+    except ScenarioError as exc:
+        return [str(exc)]
+    return []

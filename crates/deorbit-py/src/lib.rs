@@ -4,6 +4,7 @@ use pyo3::prelude::*;
 
 mod env;
 mod errors;
+mod floquet;
 mod orbit;
 mod p1;
 
@@ -13,6 +14,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     env::register(m)?;
     orbit::register(m)?;
+    floquet::register(m)?;
     p1::register(m)?;
     Ok(())
 }

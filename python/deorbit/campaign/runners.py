@@ -23,7 +23,11 @@ _RUNNERS: dict[str, str] = {
     "p1": "deorbit.p1:run_for_campaign",
     "test_dummy": "deorbit.campaign._dummy:run",
 }
-_VALIDATORS: dict[str, list[str | Validator]] = {}
+_VALIDATORS: dict[str, list[str | Validator]] = {
+    # every dispersed P1 scenario must pass the scenario schema (ranges, types) before any run starts
+    "p1": ["deorbit.p1:validate_for_campaign"],
+    "orbit": ["deorbit.p1:validate_for_campaign"],
+}
 
 
 def dotted_path_of(func: Callable[..., Any]) -> str:

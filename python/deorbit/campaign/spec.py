@@ -186,6 +186,11 @@ class CampaignFile(BaseModel):
     description: str = ""
     chunk_size: int | None = Field(None, ge=1, description="runs per persisted chunk (default: automatic)")
     checks: Checks = Checks()
+    overrides: dict[str, Any] = Field(
+        default_factory=dict,
+        description="fixed values set in the base scenario before dispersing, by dotted path; the parent "
+        "table must exist (e.g. a nominal attitude.quaternion that a random_quaternion draw then replaces)",
+    )
     dispersion: list[Dispersion] = Field(default_factory=list)
 
 
@@ -240,6 +245,7 @@ class CampaignSpec:
                 f"base scenario {file.base!r} needs a top-level string field 'kind' (e.g. kind = \"p1\") "
                 "that selects the simulation run for each sample"
             )
+        _apply_overrides(base, file.overrides, file.base)
         plan = tuple(_plan(i, d, base) for i, d in enumerate(file.dispersion))
         seen: dict[ParameterPath, PlannedDispersion] = {}
         for item in plan:
@@ -250,6 +256,24 @@ class CampaignSpec:
                     )
             seen[item.path] = item
         return cls(file, campaign_text, base_text, base, kind, plan, campaign_path)
+
+
+def _apply_overrides(base: dict[str, Any], overrides: dict[str, Any], base_name: str) -> None:
+    for text, value in overrides.items():
+        try:
+            path = ParameterPath.parse(text)
+        except ValueError as exc:
+            raise CampaignError(f"overrides: {exc}") from None
+        if path.keys[0] == "kind":
+            raise CampaignError("overrides: 'kind' selects the simulation and cannot be overridden")
+        try:
+            if len(path.keys) > 1:
+                parent = ParameterPath(path.keys[:-1]).get(base)
+                if not isinstance(parent, dict):
+                    raise PathError(f"{'.'.join(path.keys[:-1])!r} is not a table")
+            path.set(base, value)
+        except PathError as exc:
+            raise CampaignError(f"overrides: {text!r} does not fit base scenario {base_name!r}: {exc}") from None
 
 
 def load_campaign(path: str | Path) -> CampaignSpec:

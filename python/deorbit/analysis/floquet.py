@@ -1,0 +1,104 @@
+"""P1 Floquet stability analysis (SPEC A.7–A.8): the reduced 4-state periodic closed loop, built
+from a scenario's spacecraft, gains and orbit, swept over the spin rate ωx."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any, Optional
+
+import numpy as np
+
+from deorbit import _native
+from deorbit._io import write_json, write_table
+from deorbit.errors import InputError
+
+VARIANTS = ("as_printed", "first_principles")
+
+
+def wx_grid_deg_s(wx_min: float, wx_max: float, step: float) -> np.ndarray:
+    if not (math.isfinite(wx_min) and math.isfinite(wx_max) and wx_max >= wx_min):
+        raise InputError(f"invalid --wx-min-deg-s/--wx-max-deg-s: need min <= max, got {wx_min}, {wx_max}")
+    if not (math.isfinite(step) and step > 0):
+        raise InputError(f"invalid --wx-step-deg-s: must be > 0, got {step}")
+    n = int(round((wx_max - wx_min) / step)) + 1
+    if n > 100_001:
+        raise InputError(f"invalid --wx-step-deg-s: {n} grid points; at most 100001 allowed")
+    return wx_min + step * np.arange(n)
+
+
+def closed_form_wx0(mean_b_t: float, max_b_t: float, j_yy: float, j_zz: float, k1: float, k2: float
+                    ) -> Optional[float]:
+    """Exact max Re λ at ωx = 0 when both axes are underdamped for all t:
+    each axis s² + (b k2/J)s + b k1/J = 0; Liouville gives |μ|² = exp(−k2⟨b⟩T/J) for the complex pair."""
+    vals = []
+    for j in (j_yy, j_zz):
+        if max_b_t * k2 * k2 / (j * j) >= 4.0 * k1 / j:
+            return None
+        vals.append(-k2 * mean_b_t / (2.0 * j))
+    return max(vals)
+
+
+def analyse(scn: Any, wx_deg_s: np.ndarray, variants: tuple[str, ...] = ("as_printed",),
+            n_samples: int = 512) -> dict[str, Any]:
+    """Runs the sweep for each variant. `scn` is a P1Scenario."""
+    j = scn.spacecraft.inertia_kg_m2
+    a_m = scn.orbit.a_km() * 1000.0
+    common = dict(j_xx_kg_m2=j.xx, j_yy_kg_m2=j.yy, j_zz_kg_m2=j.zz, k1=scn.control.k1, k2=scn.control.k2,
+                  a_m=a_m, inc_rad=math.radians(scn.orbit.inclination_deg), raan_rad=math.radians(scn.orbit.raan_deg),
+                  epoch=scn.epoch, field=scn.environment.magnetic_field,
+                  wx_grid_rad_s=[math.radians(w) for w in wx_deg_s], n_samples=n_samples)
+    out: dict[str, Any] = {"wx_deg_s": np.asarray(wx_deg_s), "variants": {}}
+    for v in variants:
+        res = _native.floquet_analysis(variant=v, **common)
+        out["variants"][v] = res
+        out["period_s"] = res["period_s"]
+        out["bx_samples_t"] = np.asarray(res["bx_samples_t"])
+    b = out["bx_samples_t"]
+    out["bx_min_t"], out["bx_max_t"], out["bx_mean_t"] = float(b.min()), float(b.max()), float(b.mean())
+    out["closed_form_wx0_per_s"] = closed_form_wx0(float(b.mean()), float(b.max()), j.yy, j.zz, scn.control.k1,
+                                                   scn.control.k2)
+    out["products_of_inertia_ignored"] = any(abs(x) > 0 for x in (j.xy, j.xz, j.yz))
+    return out
+
+
+def run_floquet(scn: Any, out_dir: Optional[Path], wx_deg_s: np.ndarray, variants: tuple[str, ...],
+                plots: bool = True) -> dict[str, Any]:
+    res = analyse(scn, wx_deg_s, variants)
+    primary = res["variants"][variants[0]]
+    summary: dict[str, Any] = {
+        "scenario": scn.name,
+        "variant": variants[0],
+        "period_s": res["period_s"],
+        "bx_range_uT": [res["bx_min_t"] * 1e6, res["bx_max_t"] * 1e6],
+        "wx_deg_s": [float(w) for w in res["wx_deg_s"]],
+        "max_real_exponent_per_s": [float(x) for x in primary["max_real_exponent_per_s"]],
+        "stable": bool(primary["stable"]),
+        "closed_form_wx0_per_s": res["closed_form_wx0_per_s"],
+        "products_of_inertia_ignored": res["products_of_inertia_ignored"],
+    }
+    for v in variants[1:]:
+        summary[f"max_real_exponent_per_s_{v}"] = [float(x) for x in res["variants"][v]["max_real_exponent_per_s"]]
+        summary[f"stable_{v}"] = bool(res["variants"][v]["stable"])
+    if out_dir is not None:
+        out_dir = Path(out_dir)
+        out_dir.mkdir(parents=True, exist_ok=True)
+        cols = {"wx_deg_s": res["wx_deg_s"]}
+        for v in variants:
+            cols[f"max_real_exponent_per_s_{v}"] = np.asarray(res["variants"][v]["max_real_exponent_per_s"])
+        write_table(out_dir / "floquet", cols, "csv")
+        write_json(out_dir / "floquet.json", summary)
+        if plots:
+            from deorbit.plots import _plt, _save
+
+            plt = _plt()
+            fig, ax = plt.subplots(figsize=(7, 3.8))
+            for v in variants:
+                ax.plot(res["wx_deg_s"], res["variants"][v]["max_real_exponent_per_s"], label=v.replace("_", " "))
+            ax.axhline(0.0, color="k", lw=0.6)
+            ax.set_xlabel("ω_x (deg/s)")
+            ax.set_ylabel("max Re(λ) (1/s)")
+            ax.legend()
+            ax.set_title(f"{scn.name}: Floquet exponents of the reduced closed loop (P1 Fig 4)")
+            _save(fig, out_dir / "fig04_floquet.png")
+    return summary
