@@ -33,7 +33,7 @@ pub struct OrbitForces {
 pub fn geodetic_altitude_m(r_m: &Vector3, pole: &Vector3) -> f64 {
     let z = r_m.dot(pole);
     let p = (r_m.norm_squared() - z * z).max(0.0).sqrt();
-    crate::frames::geodetic_from_itrf(&Vector3::new(p, 0.0, z)).alt_m
+    crate::frames::geodetic::geodetic_altitude_fast_m(p, z)
 }
 
 /// The ODE system. `t` is seconds since `epoch0`.

@@ -62,6 +62,38 @@ pub fn geodetic_from_itrf(r_itrf_m: &Vector3) -> Geodetic {
     }
 }
 
+/// Geodetic height only, from the distance to the polar axis `p_m` and the height above the
+/// equatorial plane `z_m`: two algebraic Bowring updates from the parametric latitude, no
+/// trigonometric calls (the hot path of drag and altitude events). Agrees with
+/// [`geodetic_from_itrf`] to < 1 µm from −100 km to 5000 km (tested).
+#[inline]
+pub fn geodetic_altitude_fast_m(p_m: f64, z_m: f64) -> f64 {
+    let (p, z) = (p_m.abs(), z_m);
+    if p < 1e-9 * A {
+        return z.abs() - B;
+    }
+    // tan(beta) = z / ((1 - f) p)
+    let (mut sb, mut cb) = {
+        let (u, v) = (z, (1.0 - WGS84_F) * p);
+        let n = (u * u + v * v).sqrt();
+        (u / n, v / n)
+    };
+    let (mut sl, mut cl) = (0.0, 1.0);
+    for _ in 0..2 {
+        let num = z + EP2 * B * sb * sb * sb;
+        let den = p - E2 * A * cb * cb * cb;
+        let n = (num * num + den * den).sqrt();
+        sl = num / n;
+        cl = den / n;
+        // tan(beta) = (1 - f) tan(lat)
+        let (u, v) = ((1.0 - WGS84_F) * sl, cl);
+        let m = (u * u + v * v).sqrt();
+        sb = u / m;
+        cb = v / m;
+    }
+    p * cl + z * sl - A * (1.0 - E2 * sl * sl).sqrt()
+}
+
 /// Like [`geodetic_from_itrf`], but errors on non-finite input (field `r_itrf_m`).
 pub fn geodetic_from_itrf_checked(r_itrf_m: &Vector3) -> Result<Geodetic> {
     if r_itrf_m.iter().all(|c| c.is_finite()) {
@@ -126,6 +158,21 @@ pub fn dcm_ned_itrf(lat_rad: f64, lon_rad: f64) -> Matrix3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fast_altitude_matches_the_full_conversion() {
+        let mut worst: f64 = 0.0;
+        for k in 0..2000 {
+            let lat = -1.5707 + 3.1414 * (k as f64 / 1999.0);
+            let alt = -100.0e3 + 5100.0e3 * ((k * 7919 % 2000) as f64 / 1999.0);
+            let r = itrf_from_geodetic(lat, 0.3, alt).unwrap();
+            let p = r.x.hypot(r.y);
+            let fast = geodetic_altitude_fast_m(p, r.z);
+            worst = worst.max((fast - alt).abs());
+        }
+        assert!(worst < 1e-6, "worst {worst} m");
+        assert!((geodetic_altitude_fast_m(0.0, 7.0e6) - (7.0e6 - B)).abs() < 1e-9);
+    }
 
     fn sofa_gc2gd(r: &Vector3) -> (f64, f64, f64) {
         // sofars: (elong, phi, height) for WGS-84 (n = 1)
