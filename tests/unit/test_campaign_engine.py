@@ -8,6 +8,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 from deorbit.campaign import (
@@ -107,6 +108,8 @@ def test_p1_summary(tmp_path, monkeypatch):
     from deorbit.campaign import register_runner, runners
 
     monkeypatch.setitem(runners._RUNNERS, "p1", "deorbit.campaign._dummy:run")
+    # the fixture carries a [dummy] table the real P1 schema would refuse: drop the schema validator
+    monkeypatch.setitem(runners._VALIDATORS, "p1", [])
     campaign = write_campaign(tmp_path, runs=30, kind="p1", dummy="deorbit_days = 18.0")
     run_campaign(campaign, tmp_path / "out", backend="serial", progress=False)
     register_runner("p1", "deorbit.campaign._dummy:run")  # (same mapping: exercising the public call)
@@ -239,3 +242,21 @@ def test_backend_options_are_checked():
         make_backend("dask", cluster="pbs", cluster_options={"cores": 4, "jobs": 2}).describe()["cluster"]
         == "pbs"
     )
+
+
+def test_p1_schema_validator_refuses_a_dispersion_leaving_the_allowed_range(tmp_path):
+    """A P1 campaign whose draws push a field outside the scenario schema is refused before any run."""
+    from deorbit.campaign import CampaignError, run_campaign
+
+    root = Path(__file__).resolve().parents[2]
+    text = (root / "scenarios/p1/montecarlo.toml").read_text()
+    text = text.replace("runs = 1000", "runs = 5").replace('base = "electrospray.toml"',
+                                                           f'base = "{root / "scenarios/p1/electrospray.toml"}"')
+    # inclination 65 deg * (1 + U(1.5, 2)) > 180 deg: outside orbit.inclination_deg's range
+    text = text.replace('path = "orbit.inclination_deg"\ndistribution = "uniform"\nlow = -0.1\nhigh = 0.1',
+                        'path = "orbit.inclination_deg"\ndistribution = "uniform"\nlow = 1.5\nhigh = 2.0')
+    f = tmp_path / "c.toml"
+    f.write_text(text)
+    with pytest.raises(CampaignError, match="inclination_deg"):
+        run_campaign(f, tmp_path / "out", backend="serial", progress=False)
+    assert not (tmp_path / "out").exists()
