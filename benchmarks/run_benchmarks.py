@@ -117,9 +117,38 @@ def campaign(runs: int) -> dict:
             "projected_1000_runs_min": 1000 / (runs / wall) / 60}
 
 
-def peers() -> dict:
-    f = ROOT / "benchmarks/peers/results.json"
-    return json.loads(f.read_text()) if f.exists() else {}
+def peers(peer_python: str | None, orekit_data: str | None) -> dict:
+    """Runs the peer scripts in this same invocation when a peer interpreter is given (see
+    benchmarks/peers/README.md for its set-up); else reads the committed measurement."""
+    out: dict = {}
+    here = ROOT / "benchmarks/peers"
+    if peer_python:
+        with tempfile.TemporaryDirectory() as d:
+            cmd = [peer_python, str(here / "orekit_case_a.py"), "--mode", "java", "--orbit-type", "CARTESIAN",
+                   "--tol", "1e-4", "--repeats", "3", "--json", f"{d}/o.json"]
+            if orekit_data:
+                cmd += ["--data", orekit_data]
+            subprocess.run(cmd, check=True, capture_output=True, cwd=d)
+            o = json.loads(Path(f"{d}/o.json").read_text())
+            out["orekit_14d_cpu_s"] = o["steady_summary"]["cpu_s"]["min"]
+            out["orekit_first_run_cpu_s"] = o["first"]["cpu_s"]
+            out["orekit_final_geodetic_alt_km"] = o["final_geodetic_alt_km"]
+            subprocess.run([peer_python, str(here / "basilisk_case_b.py"), "--days", "0.5", "--repeats", "3",
+                            "--variant", "full", "--field", "dipole", "--json", f"{d}/b.json"], check=True,
+                           capture_output=True, cwd=d)
+            b = json.loads(Path(f"{d}/b.json").read_text())
+            out["basilisk_p1_cpu_s_per_day"] = b["cpu_s_per_sim_day"]["min"]
+            out["source"] = "measured in this run"
+        return out
+    f = here / "peers_results.json"
+    if f.exists():
+        d = json.loads(f.read_text())
+        o = d["orekit"]["java_constant_msis_inputs (headline)"]["pooled"]
+        out["orekit_14d_cpu_s"] = o["steady_process_cpu_s"]["min"]
+        out["orekit_first_run_cpu_s"] = o["first_run_process_cpu_s"]["min"]
+        out["basilisk_p1_cpu_s_per_day"] = d["basilisk"]["full_dipole"]["cpu_s_per_sim_day"]["min"]
+        out["source"] = f"benchmarks/peers/peers_results.json ({d.get('generated', '')})"
+    return out
 
 
 def write_md(res: dict) -> str:
@@ -155,7 +184,8 @@ def write_md(res: dict) -> str:
     ]
     for row in pr["tolerance_scan"]:
         lines.append(f"| {row['rtol']:g} | {row['final_shift_vs_tenfold_tighter_m']:.3g} | {row['steps']} | {row['evals']} |")
-    orekit_txt = f"{orekit:.2f} s measured here" if orekit else "≈ 4 s (quoted in issue 2)"
+    orekit_txt = (f"{orekit:.2f} s steady, {peer['orekit_first_run_cpu_s']:.1f} s first run (JIT), measured here"
+                  if orekit else "≈ 4 s (quoted in issue 2)")
     orekit_val = orekit or 4.0
     lines += [
         "",
@@ -197,7 +227,9 @@ def write_md(res: dict) -> str:
             "",
         ]
     if peer:
-        lines += ["## Peer measurements", "", "```", json.dumps(peer, indent=2), "```", ""]
+        lines += ["## Peer measurements", "",
+                  f"Source: {peer.get('source', '?')}. Set-up, exact cases and what differs from ours: "
+                  "`benchmarks/peers/README.md`.", "", "```", json.dumps(peer, indent=2), "```", ""]
     return "\n".join(lines)
 
 
@@ -205,6 +237,8 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true", help="fewer repeats, 2-day P1 run, 10-run campaign")
     ap.add_argument("--skip-campaign", action="store_true")
+    ap.add_argument("--peer-python", help="interpreter with orekit-jpype and bsk (benchmarks/peers/README.md)")
+    ap.add_argument("--orekit-data", help="orekit-data folder for the Orekit peer")
     a = ap.parse_args()
     reps = 1 if a.quick else 3
     res = {"date": time.strftime("%Y-%m-%d"), "machine": f"{platform.machine()} {os.cpu_count()} cores"}
@@ -219,7 +253,8 @@ def main() -> None:
     if not a.skip_campaign:
         res["campaign"] = campaign(10 if a.quick else 50)
         print("campaign", res["campaign"], flush=True)
-    res["peers"] = peers()
+    res["peers"] = peers(a.peer_python, a.orekit_data)
+    print("peers", res["peers"], flush=True)
     (ROOT / "benchmarks/results.json").write_text(json.dumps(res, indent=2) + "\n")
     (ROOT / "benchmarks/BENCHMARKS.md").write_text(write_md(res) + "\n")
     print("wrote benchmarks/BENCHMARKS.md")

@@ -81,10 +81,11 @@ def simulate(scn: P1Scenario, progress: Optional[Callable[[float], Any]] = None,
     return _native.p1_simulate(core_config(scn, duration_days), progress)
 
 
-def series_columns(series: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+def series_columns(series: dict[str, np.ndarray], epoch: str) -> dict[str, np.ndarray]:
     r = np.asarray(series["r_gcrf_m"])
     v = np.asarray(series["v_gcrf_m_s"])
     el = _native.elements_series(r, v)
+    a_energy = _native.energy_sma_series(epoch, np.asarray(series["t_s"]), r, v)
     q = np.asarray(series["quaternion"])
     w = np.asarray(series["omega_body_rad_s"])
     m = np.asarray(series["dipole_a_m2"])
@@ -100,6 +101,7 @@ def series_columns(series: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         "tracking_error_deg": np.asarray(series["tracking_error_deg"]),
         "altitude_km": np.asarray(series["altitude_m"]) / 1000.0,
         "semi_major_axis_km": el["a_m"] / 1000.0,
+        "energy_semi_major_axis_km": a_energy / 1000.0,
         "eccentricity": el["e"],
         "inclination_deg": np.degrees(el["i_rad"]),
         "perigee_altitude_km": el["perigee_alt_m"] / 1000.0,
@@ -150,7 +152,7 @@ def run_p1_scenario(scn: P1Scenario, out_dir: Path, base_dir: Optional[str] = No
     with progress_bar(f"p1 {scn.name}", enabled=progress) as cb:
         res = simulate(scn, progress=cb, duration_days=duration_days)
     wall = time.perf_counter() - t0
-    cols = series_columns(res["series"])
+    cols = series_columns(res["series"], scn.epoch)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     path = write_table(out_dir / "timeseries", cols, fmt or scn.output.format,

@@ -46,13 +46,16 @@ def p1_plots(cols: Mapping[str, np.ndarray], out_dir: Path, title: str = "") -> 
 
     # Fig 6: semi-major axis
     fig, axs = plt.subplots(1, 2, figsize=(9, 3.4))
-    axs[0].plot(d, cols["semi_major_axis_km"], lw=0.7)
+    axs[0].plot(d, cols["semi_major_axis_km"], lw=0.4, color="0.6", label="osculating")
+    axs[0].plot(d, cols["energy_semi_major_axis_km"], lw=0.9, label="from energy (J2 incl.)")
     axs[0].set_xlabel("time (days)")
     axs[0].set_ylabel("a (km)")
+    axs[0].legend()
     zoom = d <= min(d[0] + 0.5, d[-1])
-    axs[1].plot(h[zoom], cols["semi_major_axis_km"][zoom], lw=0.9)
+    axs[1].plot(h[zoom], cols["semi_major_axis_km"][zoom], lw=0.5, color="0.6", label="osculating")
+    axs[1].plot(h[zoom], cols["energy_semi_major_axis_km"][zoom], lw=1.0, label="from energy")
     axs[1].set_xlabel("time (h)")
-    axs[1].set_title("first 12 h: staircase")
+    axs[1].set_title("first 12 h: staircase (thrust on half of each orbit)")
     fig.suptitle(f"{title}: semi-major axis (P1 Fig 6)")
     paths.append(_save(fig, out / "fig06_semi_major_axis.png"))
 

@@ -26,7 +26,9 @@ def test_propagate_csv_and_json(tmp_path):
         rows = list(csv.reader(f))
     assert rows[0] == ["t_s", "x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s", "altitude_km"]
     data = np.array(rows[1:], dtype=float)
-    assert data.shape[0] == int(0.2 * 86400 / 300) + 1
+    # every 300 s from 0, plus the final state at 17280 s (off the grid)
+    assert data.shape[0] == int(0.2 * 86400 / 300) + 2
+    assert data[-1, 0] == 0.2 * 86400
     assert np.all(np.diff(data[:, 0]) > 0)
     assert np.all((data[:, 7] > 380) & (data[:, 7] < 430))
 

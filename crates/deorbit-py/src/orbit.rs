@@ -130,6 +130,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(propagate, m)?)?;
     m.add_function(wrap_pyfunction!(elements_series, m)?)?;
     m.add_function(wrap_pyfunction!(check_epoch, m)?)?;
+    m.add_function(wrap_pyfunction!(energy_sma_series, m)?)?;
     Ok(())
 }
 
@@ -176,4 +177,35 @@ pub fn elements_series<'py>(
 pub fn check_epoch(text: &str) -> PyResult<(String, f64, f64)> {
     let e = Epoch::from_iso(text).map_err(to_py)?;
     Ok((e.to_iso_utc(), e.mjd_utc(), e.decimal_year_utc()))
+}
+
+/// "Energy" semi-major axis a_E = −μ / (2E), E = v²/2 + U_J2 (J2 about the true pole): constant
+/// under gravity alone, so it shows only what thrust and drag do (P1 Fig 6's staircase).
+#[pyfunction]
+pub fn energy_sma_series<'py>(
+    py: Python<'py>,
+    epoch: &str,
+    t_s: numpy::PyReadonlyArray1<'py, f64>,
+    r: numpy::PyReadonlyArray2<'py, f64>,
+    v: numpy::PyReadonlyArray2<'py, f64>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    use deorbit_core::environment::gravity::Gravity;
+    let e0 = Epoch::from_iso(epoch).map_err(to_py)?;
+    let (t, r, v) = (t_s.as_array(), r.as_array(), v.as_array());
+    if r.shape() != v.shape() || r.ncols() != 3 || r.nrows() != t.len() {
+        return Err(to_py(invalid("r", "t (N), r and v (N, 3) must have matching shapes")));
+    }
+    let g = Gravity::new(GravityModel::J2);
+    let mut frame = deorbit_core::frames::TerrestrialFrame::new(true);
+    let out: Vec<f64> = (0..t.len())
+        .map(|k| {
+            let dcm = frame.dcm_itrf_gcrf(&e0.plus_seconds(t[k]));
+            let pole = Vector3::new(dcm[(2, 0)], dcm[(2, 1)], dcm[(2, 2)]);
+            let rv = Vector3::new(r[(k, 0)], r[(k, 1)], r[(k, 2)]);
+            let vv = Vector3::new(v[(k, 0)], v[(k, 1)], v[(k, 2)]);
+            let e = 0.5 * vv.norm_squared() + g.potential(&rv, &pole);
+            -MU_EARTH_M3_S2 / (2.0 * e)
+        })
+        .collect();
+    Ok(PyArray1::from_vec(py, out))
 }
