@@ -188,3 +188,63 @@ impl OdeSystem<P1_STATE_DIM> for P1Dynamics {
         self.rhs(t, y)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::environment::gravity::GravityModel;
+    use crate::gnc::attitude::quat_from_axis_angle;
+
+    #[test]
+    fn applied_magnetic_torque_is_m_cross_b_and_perpendicular_to_the_field() {
+        let mass = MassProperties::from_principal(3.5, 0.01, 0.0506, 0.0506).unwrap();
+        let b = Vector3::new(2.0e-5, -1.0e-5, 3.0e-5);
+        let mut sys = P1Dynamics {
+            mass: mass.clone(),
+            geometry: Geometry::p1_3u(),
+            cd: 2.2,
+            aero_torque: false,
+            gravity: Gravity::new(GravityModel::PointMass),
+            gravity_gradient: false,
+            atmosphere: None,
+            space_weather: SpaceWeatherAt::default(),
+            thrust_model: ThrustModel::Physical,
+            mode: AttitudeMode::Full,
+            step: StepInputs {
+                t_start: 0.0,
+                t_end: 4.0,
+                b_start_gcrf_t: b,
+                b_end_gcrf_t: b,
+                dipole_body_a_m2: Vector3::new(0.1, -0.2, 0.05),
+                thrust_n: 0.0,
+                mass_flow_kg_s: 0.0,
+                dcm_itrf_gcrf: Matrix3::identity(),
+                pole_gcrf: Vector3::z(),
+                epoch_start: Epoch::from_iso("2018-01-01").unwrap(),
+            },
+            last: Default::default(),
+        };
+        for k in 0..20 {
+            let q = quat_from_axis_angle(&Vector3::new(1.0, k as f64, 2.0), 0.3 * k as f64).unwrap();
+            let w = Vector3::new(0.01, -0.02 * k as f64 / 20.0, 0.005);
+            let mut y = P1State::zeros();
+            y[0] = 7.0e6;
+            y[4] = 7.5e3;
+            y.fixed_rows_mut::<4>(6).copy_from(&q);
+            y.fixed_rows_mut::<3>(10).copy_from(&w);
+            y[13] = 3.5;
+            let d = sys.derivative(1.0, &y);
+            let wd = Vector3::new(d[10], d[11], d[12]);
+            // recover the applied torque from Euler's equation
+            let j = mass.inertia_kg_m2();
+            let tau = j * wd + w.cross(&(j * w));
+            let b_body = sys.attitude(1.0, &y) * b;
+            assert!(tau.dot(&b_body).abs() < 1e-12 * tau.norm() * b_body.norm(), "τ·b ≠ 0");
+            assert!((tau - sys.step.dipole_body_a_m2.cross(&b_body)).norm() < 1e-15);
+            // no thrust while OFF: translational acceleration is gravity only
+            let a = Vector3::new(d[3], d[4], d[5]);
+            assert!((a - sys.gravity.acceleration(&Vector3::new(7.0e6, 0.0, 0.0), &Vector3::z())).norm() < 1e-15);
+            assert_eq!(d[13], 0.0);
+        }
+    }
+}

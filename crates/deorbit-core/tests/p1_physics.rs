@@ -1,0 +1,123 @@
+//! P1 physics that must hold whatever the parameters: tracking converges from 100°, the thruster
+//! fires on about half of each orbit and only when the rule says ON, the magnetic torque is
+//! perpendicular to the field, and the run is deterministic per seed.
+
+use deorbit_core::constants::MU_EARTH_M3_S2;
+use deorbit_core::frames::KeplerElements;
+use deorbit_core::sim::p1::{simulate_p1, InitialAttitude, P1Config};
+use deorbit_core::time::Epoch;
+
+fn config(days: f64) -> P1Config {
+    let el = KeplerElements {
+        a_m: 6_378_137.0 + 900.0e3,
+        e: 1e-3,
+        i_rad: 65f64.to_radians(),
+        raan_rad: 45f64.to_radians(),
+        argp_rad: 90f64.to_radians(),
+        ta_rad: 45f64.to_radians(),
+    };
+    let (r, v) = el.to_state(MU_EARTH_M3_S2).unwrap();
+    let mut c = P1Config::new(Epoch::from_iso("2018-01-01T00:00:00Z").unwrap(), r, v);
+    c.duration_s = days * 86_400.0;
+    c.sample_interval_s = 30.0;
+    c
+}
+
+#[test]
+fn tracking_converges_from_a_100_degree_error() {
+    let res = simulate_p1(&config(0.5), &mut |_| true).unwrap();
+    let s = &res.series;
+    assert!((s.tracking_error_deg[0] - 100.0).abs() < 1e-6, "starts at {}", s.tracking_error_deg[0]);
+    let late: Vec<f64> = s.t_s.iter().zip(&s.tracking_error_deg).filter(|(t, _)| **t > 3600.0).map(|(_, e)| *e).collect();
+    let max_late = late.iter().cloned().fold(0.0, f64::max);
+    let mean_late = late.iter().sum::<f64>() / late.len() as f64;
+    assert!(max_late < 15.0, "error after 1 h reaches {max_late} deg");
+    assert!(mean_late < 8.0 && mean_late > 1.0, "mean error after 1 h {mean_late} deg");
+    // the torquers saturate at first (0.2 A m^2 per axis) and never exceed it
+    let peak = s.dipole_a_m2.iter().flat_map(|m| m.iter().map(|x| x.abs())).fold(0.0, f64::max);
+    assert!((peak - 0.2).abs() < 1e-12, "peak dipole {peak}");
+}
+
+#[test]
+fn thruster_fires_about_half_of_each_orbit_and_only_when_the_rule_says_on() {
+    let mut cfg = config(0.6);
+    cfg.sample_interval_s = cfg.cycle_s(); // one row per duty cycle: row k's state holds until row k+1
+    let res = simulate_p1(&cfg, &mut |_| true).unwrap();
+    let s = &res.series;
+    // onboard model = truth, noiseless GPS: ON exactly when B_x(LVLH) > 0
+    for k in 0..s.t_s.len() {
+        assert_eq!(s.thruster_on[k], s.b_lvlh_x_t[k] > 0.0, "rule violated at t = {}", s.t_s[k]);
+    }
+    // mass only decreases while firing (propellant flow on)
+    for k in 1..s.t_s.len() {
+        if !s.thruster_on[k - 1] {
+            assert_eq!(s.mass_kg[k], s.mass_kg[k - 1], "mass changed while OFF at t = {}", s.t_s[k]);
+        } else {
+            assert!(s.mass_kg[k] < s.mass_kg[k - 1]);
+        }
+    }
+    // ON fraction per orbit
+    let period = 2.0 * std::f64::consts::PI * ((6_378_137.0f64 + 900.0e3).powi(3) / MU_EARTH_M3_S2).sqrt();
+    let n_orbits = (cfg.duration_s / period).floor() as usize;
+    assert!(n_orbits >= 7);
+    for o in 0..n_orbits {
+        let (a, b) = (o as f64 * period, (o + 1) as f64 * period);
+        let idx: Vec<usize> = (0..s.t_s.len()).filter(|&k| s.t_s[k] >= a && s.t_s[k] < b).collect();
+        let on = idx.iter().filter(|&&k| s.thruster_on[k]).count() as f64 / idx.len() as f64;
+        assert!((0.4..0.6).contains(&on), "orbit {o}: ON fraction {on}");
+    }
+    let duty = res.summary.thruster_duty_fraction;
+    assert!((0.45..0.55).contains(&duty), "duty {duty}");
+    let used = res.summary.propellant_used_kg;
+    let expected = res.summary.thruster_on_time_s * cfg.thruster.mass_flow_kg_s();
+    assert!((used - expected).abs() < 1e-9 * expected.max(1e-12) + 1e-12, "{used} vs {expected}");
+}
+
+#[test]
+fn thrust_lowers_the_orbit_and_the_idealised_model_lowers_it_more() {
+    use deorbit_core::spacecraft::ThrustModel;
+    let mut a = config(0.5);
+    a.atmosphere = "none".into();
+    let mut b = a.clone();
+    b.thrust_model = ThrustModel::AntiVelocity;
+    let mut c = a.clone();
+    c.thruster.thrust_n = 1e-12; // effectively off
+    let drop = |cfg: &P1Config| {
+        let r = simulate_p1(cfg, &mut |_| true).unwrap().summary;
+        r.initial_perigee_altitude_m - r.final_perigee_altitude_m
+    };
+    let (da, db, dc) = (drop(&a), drop(&b), drop(&c));
+    assert!(dc.abs() < 200.0, "no thrust, no drag: perigee moved {dc} m");
+    assert!(da > 3_000.0, "physical thrust lowers the perigee ({da} m in half a day)");
+    assert!(db > 1.5 * da, "anti-velocity {db} m vs physical {da} m");
+}
+
+#[test]
+fn same_seed_same_result_and_noise_changes_it() {
+    let mut cfg = config(0.05);
+    cfg.magnetometer_sigma_t = 50e-9;
+    cfg.gyro_sigma_rad_s = 1e-4;
+    cfg.gps_sigma_m = 10.0;
+    cfg.seed = 7;
+    let r1 = simulate_p1(&cfg, &mut |_| true).unwrap();
+    let r2 = simulate_p1(&cfg, &mut |_| true).unwrap();
+    assert_eq!(r1.series.quaternion, r2.series.quaternion);
+    cfg.seed = 8;
+    let r3 = simulate_p1(&cfg, &mut |_| true).unwrap();
+    assert_ne!(r1.series.quaternion, r3.series.quaternion);
+}
+
+#[test]
+fn bad_input_is_refused_and_cancel_stops_the_run() {
+    let mut cfg = config(0.01);
+    cfg.k1 = f64::NAN;
+    assert!(simulate_p1(&cfg, &mut |_| true).unwrap_err().to_string().contains("control.k1"));
+    let mut cfg = config(0.01);
+    cfg.initial_attitude = InitialAttitude::ErrorAngle(200f64.to_radians());
+    assert!(simulate_p1(&cfg, &mut |_| true).unwrap_err().to_string().contains("initial_error_deg"));
+    let mut cfg = config(1.0);
+    cfg.epoch = Epoch::from_iso("2021-06-01T00:00:00Z").unwrap();
+    assert!(simulate_p1(&cfg, &mut |_| true).unwrap_err().to_string().contains("epoch"), "IGRF-12 ends 2020");
+    let cfg = config(1.0);
+    assert!(simulate_p1(&cfg, &mut |f| f < 0.1).is_err());
+}
