@@ -44,18 +44,28 @@ fn main() {
     let igrf = Igrf::new(IgrfGeneration::Igrf14);
     let igrf_ns = time_ns(n, 5, |k| igrf.field_itrf_T(&epoch, &pts[k]).x);
     let msis = Nrlmsise00::new();
-    let sw = SpaceWeatherAt { f107: 150.0, f107a: 150.0, ap_daily: 4.0, ap_history: None };
+    let sw = SpaceWeatherAt {
+        f107: 150.0,
+        f107a: 150.0,
+        ap_daily: 4.0,
+        ap_history: None,
+    };
     let msis_ns = time_ns(n, 5, |k| {
         let e = epoch.plus_seconds(k as f64);
         msis.density_kg_m3(&e, &pts[k], 400.0e3 + (k % 1000) as f64 * 100.0, &sw)
     });
     let us76 = Us76::new();
-    let us76_ns = time_ns(n, 5, |k| us76.density_at_altitude(100.0e3 + (k % 9000) as f64 * 100.0).unwrap_or(0.0));
+    let us76_ns = time_ns(n, 5, |k| {
+        us76.density_at_altitude(100.0e3 + (k % 9000) as f64 * 100.0)
+            .unwrap_or(0.0)
+    });
     let g = Gravity::new(GravityModel::J4);
     let pole = Vector3::new(1e-3, -2e-3, 1.0).normalize();
     let j4_ns = time_ns(n, 5, |k| g.acceleration(&pts[k], &pole).x);
     let mut frame = TerrestrialFrame::new(true);
-    let frame_ns = time_ns(n, 5, |k| frame.dcm_itrf_gcrf(&epoch.plus_seconds(k as f64 * 0.5))[(0, 1)]);
+    let frame_ns = time_ns(n, 5, |k| {
+        frame.dcm_itrf_gcrf(&epoch.plus_seconds(k as f64 * 0.5))[(0, 1)]
+    });
     println!(
         "{{\"igrf14_degree13_ns\": {igrf_ns:.1}, \"nrlmsise00_ns\": {msis_ns:.1}, \"us76_ns\": {us76_ns:.1}, \
          \"j2_j4_ns\": {j4_ns:.1}, \"itrf_gcrf_cached_ns\": {frame_ns:.1}}}"

@@ -42,16 +42,28 @@ fn two_body_conserves_energy_and_angular_momentum() {
         let r = Vector3::from(t.r_gcrf_m[k]);
         let v = Vector3::from(t.v_gcrf_m_s[k]);
         let e = 0.5 * v.norm_squared() - MU_EARTH_M3_S2 / r.norm();
-        assert!(((e - e0) / e0).abs() < 3e-11, "energy drift {} at {}", (e - e0) / e0, t.t_s[k]);
+        assert!(
+            ((e - e0) / e0).abs() < 3e-11,
+            "energy drift {} at {}",
+            (e - e0) / e0,
+            t.t_s[k]
+        );
         assert!((r.cross(&v) - h0).norm() / h0.norm() < 3e-11);
     }
     // and the final position agrees with the Kepler solution
     let el0 = KeplerElements::from_state(&r0, &v0, MU_EARTH_M3_S2).unwrap();
     let n = (MU_EARTH_M3_S2 / el0.a_m.powi(3)).sqrt();
     let m_end = el0.mean_anomaly_rad() + n * cfg.duration_s;
-    let (r_kep, _) = el0.with_mean_anomaly(m_end).to_state(MU_EARTH_M3_S2).unwrap();
+    let (r_kep, _) = el0
+        .with_mean_anomaly(m_end)
+        .to_state(MU_EARTH_M3_S2)
+        .unwrap();
     let rf = Vector3::new(res.final_state[0], res.final_state[1], res.final_state[2]);
-    assert!((rf - r_kep).norm() < 1.0, "position error {} m", (rf - r_kep).norm());
+    assert!(
+        (rf - r_kep).norm() < 1.0,
+        "position error {} m",
+        (rf - r_kep).norm()
+    );
 }
 
 fn unwrap(series: &[f64]) -> Vec<f64> {
@@ -112,8 +124,14 @@ fn j2_secular_node_and_perigee_rates_match_the_analytic_formulas() {
     let argp_dot = 0.75 * k * (5.0 * ci * ci - 1.0);
     let raan_fit = slope(&t.t_s, &raan);
     let argp_fit = slope(&t.t_s, &argp);
-    assert!(((raan_fit - raan_dot) / raan_dot).abs() < 5e-3, "RAAN rate {raan_fit} vs {raan_dot}");
-    assert!(((argp_fit - argp_dot) / argp_dot).abs() < 2e-2, "argp rate {argp_fit} vs {argp_dot}");
+    assert!(
+        ((raan_fit - raan_dot) / raan_dot).abs() < 5e-3,
+        "RAAN rate {raan_fit} vs {raan_dot}"
+    );
+    assert!(
+        ((argp_fit - argp_dot) / argp_dot).abs() < 2e-2,
+        "argp rate {argp_fit} vs {argp_dot}"
+    );
 }
 
 fn drag_case(gravity: GravityModel) -> (PropagationConfig, deorbit_core::sim::PropagationResult) {
@@ -121,7 +139,11 @@ fn drag_case(gravity: GravityModel) -> (PropagationConfig, deorbit_core::sim::Pr
     let mut cfg = PropagationConfig::new(epoch(), r0, v0, 3.0 * 86_400.0);
     cfg.gravity = gravity;
     cfg.atmosphere = "nrlmsise00".into();
-    cfg.space_weather = SpaceWeatherSpec::Constant { f107: 150.0, f107a: 150.0, ap: 4.0 };
+    cfg.space_weather = SpaceWeatherSpec::Constant {
+        f107: 150.0,
+        f107a: 150.0,
+        ap: 4.0,
+    };
     cfg.ballistic = BallisticSchedule::from_cd_area_mass(2.2, 0.05, 2.6).unwrap();
     cfg.output_step_s = 60.0;
     let res = propagate(&cfg).unwrap();
@@ -141,7 +163,10 @@ fn energy_change_equals_drag_work_for_point_mass_gravity() {
     let last = t.t_s.len() - 1;
     let de = energy(last) - e0;
     let w = t.drag_work_j_kg[last];
-    assert!(w < -1.0e4, "drag work {w} J/kg too small for 3 days at 300 km");
+    assert!(
+        w < -1.0e4,
+        "drag work {w} J/kg too small for 3 days at 300 km"
+    );
     assert!(((de - w) / w).abs() < 1e-6, "ΔE = {de}, W_d = {w}");
 }
 
@@ -161,8 +186,16 @@ fn energy_never_increases_under_drag() {
         let dcm = frame.dcm_itrf_gcrf(&cfg.epoch.plus_seconds(t.t_s[k]));
         let pole = Vector3::new(dcm[(2, 0)], dcm[(2, 1)], dcm[(2, 2)]);
         let e = 0.5 * v.norm_squared() + g.potential(&r, &pole);
-        assert!(e <= prev + 5e-2, "energy rose by {} J/kg at t = {}", e - prev, t.t_s[k]);
-        assert!(t.drag_work_j_kg[k] <= prev_w + 1e-9, "drag work must be monotone non-increasing");
+        assert!(
+            e <= prev + 5e-2,
+            "energy rose by {} J/kg at t = {}",
+            e - prev,
+            t.t_s[k]
+        );
+        assert!(
+            t.drag_work_j_kg[k] <= prev_w + 1e-9,
+            "drag work must be monotone non-increasing"
+        );
         prev = e;
         prev_w = t.drag_work_j_kg[k];
     }

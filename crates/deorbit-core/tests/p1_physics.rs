@@ -27,14 +27,31 @@ fn config(days: f64) -> P1Config {
 fn tracking_converges_from_a_100_degree_error() {
     let res = simulate_p1(&config(0.5), &mut |_| true).unwrap();
     let s = &res.series;
-    assert!((s.tracking_error_deg[0] - 100.0).abs() < 1e-6, "starts at {}", s.tracking_error_deg[0]);
-    let late: Vec<f64> = s.t_s.iter().zip(&s.tracking_error_deg).filter(|(t, _)| **t > 3600.0).map(|(_, e)| *e).collect();
+    assert!(
+        (s.tracking_error_deg[0] - 100.0).abs() < 1e-6,
+        "starts at {}",
+        s.tracking_error_deg[0]
+    );
+    let late: Vec<f64> = s
+        .t_s
+        .iter()
+        .zip(&s.tracking_error_deg)
+        .filter(|(t, _)| **t > 3600.0)
+        .map(|(_, e)| *e)
+        .collect();
     let max_late = late.iter().cloned().fold(0.0, f64::max);
     let mean_late = late.iter().sum::<f64>() / late.len() as f64;
     assert!(max_late < 15.0, "error after 1 h reaches {max_late} deg");
-    assert!(mean_late < 8.0 && mean_late > 1.0, "mean error after 1 h {mean_late} deg");
+    assert!(
+        mean_late < 8.0 && mean_late > 1.0,
+        "mean error after 1 h {mean_late} deg"
+    );
     // the torquers saturate at first (0.2 A m^2 per axis) and never exceed it
-    let peak = s.dipole_a_m2.iter().flat_map(|m| m.iter().map(|x| x.abs())).fold(0.0, f64::max);
+    let peak = s
+        .dipole_a_m2
+        .iter()
+        .flat_map(|m| m.iter().map(|x| x.abs()))
+        .fold(0.0, f64::max);
     assert!((peak - 0.2).abs() < 1e-12, "peak dipole {peak}");
 }
 
@@ -46,23 +63,36 @@ fn thruster_fires_about_half_of_each_orbit_and_only_when_the_rule_says_on() {
     let s = &res.series;
     // onboard model = truth, noiseless GPS: ON exactly when B_x(LVLH) > 0
     for k in 0..s.t_s.len() {
-        assert_eq!(s.thruster_on[k], s.b_lvlh_x_t[k] > 0.0, "rule violated at t = {}", s.t_s[k]);
+        assert_eq!(
+            s.thruster_on[k],
+            s.b_lvlh_x_t[k] > 0.0,
+            "rule violated at t = {}",
+            s.t_s[k]
+        );
     }
     // mass only decreases while firing (propellant flow on)
     for k in 1..s.t_s.len() {
         if !s.thruster_on[k - 1] {
-            assert_eq!(s.mass_kg[k], s.mass_kg[k - 1], "mass changed while OFF at t = {}", s.t_s[k]);
+            assert_eq!(
+                s.mass_kg[k],
+                s.mass_kg[k - 1],
+                "mass changed while OFF at t = {}",
+                s.t_s[k]
+            );
         } else {
             assert!(s.mass_kg[k] < s.mass_kg[k - 1]);
         }
     }
     // ON fraction per orbit
-    let period = 2.0 * std::f64::consts::PI * ((6_378_137.0f64 + 900.0e3).powi(3) / MU_EARTH_M3_S2).sqrt();
+    let period =
+        2.0 * std::f64::consts::PI * ((6_378_137.0f64 + 900.0e3).powi(3) / MU_EARTH_M3_S2).sqrt();
     let n_orbits = (cfg.duration_s / period).floor() as usize;
     assert!(n_orbits >= 7);
     for o in 0..n_orbits {
         let (a, b) = (o as f64 * period, (o + 1) as f64 * period);
-        let idx: Vec<usize> = (0..s.t_s.len()).filter(|&k| s.t_s[k] >= a && s.t_s[k] < b).collect();
+        let idx: Vec<usize> = (0..s.t_s.len())
+            .filter(|&k| s.t_s[k] >= a && s.t_s[k] < b)
+            .collect();
         let on = idx.iter().filter(|&&k| s.thruster_on[k]).count() as f64 / idx.len() as f64;
         assert!((0.4..0.6).contains(&on), "orbit {o}: ON fraction {on}");
     }
@@ -70,7 +100,10 @@ fn thruster_fires_about_half_of_each_orbit_and_only_when_the_rule_says_on() {
     assert!((0.45..0.55).contains(&duty), "duty {duty}");
     let used = res.summary.propellant_used_kg;
     let expected = res.summary.thruster_on_time_s * cfg.thruster.mass_flow_kg_s();
-    assert!((used - expected).abs() < 1e-9 * expected.max(1e-12) + 1e-12, "{used} vs {expected}");
+    assert!(
+        (used - expected).abs() < 1e-9 * expected.max(1e-12) + 1e-12,
+        "{used} vs {expected}"
+    );
 }
 
 #[test]
@@ -88,7 +121,10 @@ fn thrust_lowers_the_orbit_and_the_idealised_model_lowers_it_more() {
     };
     let (da, db, dc) = (drop(&a), drop(&b), drop(&c));
     assert!(dc.abs() < 200.0, "no thrust, no drag: perigee moved {dc} m");
-    assert!(da > 3_000.0, "physical thrust lowers the perigee ({da} m in half a day)");
+    assert!(
+        da > 3_000.0,
+        "physical thrust lowers the perigee ({da} m in half a day)"
+    );
     assert!(db > 1.5 * da, "anti-velocity {db} m vs physical {da} m");
 }
 
@@ -111,13 +147,25 @@ fn same_seed_same_result_and_noise_changes_it() {
 fn bad_input_is_refused_and_cancel_stops_the_run() {
     let mut cfg = config(0.01);
     cfg.k1 = f64::NAN;
-    assert!(simulate_p1(&cfg, &mut |_| true).unwrap_err().to_string().contains("control.k1"));
+    assert!(simulate_p1(&cfg, &mut |_| true)
+        .unwrap_err()
+        .to_string()
+        .contains("control.k1"));
     let mut cfg = config(0.01);
     cfg.initial_attitude = InitialAttitude::ErrorAngle(200f64.to_radians());
-    assert!(simulate_p1(&cfg, &mut |_| true).unwrap_err().to_string().contains("initial_error_deg"));
+    assert!(simulate_p1(&cfg, &mut |_| true)
+        .unwrap_err()
+        .to_string()
+        .contains("initial_error_deg"));
     let mut cfg = config(1.0);
     cfg.epoch = Epoch::from_iso("2021-06-01T00:00:00Z").unwrap();
-    assert!(simulate_p1(&cfg, &mut |_| true).unwrap_err().to_string().contains("epoch"), "IGRF-12 ends 2020");
+    assert!(
+        simulate_p1(&cfg, &mut |_| true)
+            .unwrap_err()
+            .to_string()
+            .contains("epoch"),
+        "IGRF-12 ends 2020"
+    );
     let cfg = config(1.0);
     assert!(simulate_p1(&cfg, &mut |f| f < 0.1).is_err());
 }

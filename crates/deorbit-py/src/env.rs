@@ -6,7 +6,9 @@ use deorbit_core::environment::magnetic::{Igrf, IgrfGeneration};
 use deorbit_core::environment::space_weather::SpaceWeatherAt;
 use deorbit_core::error::{check_range, invalid};
 use deorbit_core::frames::{dcm_ned_itrf, itrf_from_geodetic};
-use deorbit_core::sim::models::{build_atmosphere, build_magnetic_field, build_space_weather, SpaceWeatherSpec};
+use deorbit_core::sim::models::{
+    build_atmosphere, build_magnetic_field, build_space_weather, SpaceWeatherSpec,
+};
 use deorbit_core::time::Epoch;
 use pyo3::prelude::*;
 
@@ -17,7 +19,13 @@ fn epoch(text: &str) -> PyResult<Epoch> {
 /// Geomagnetic field (north, east, down) in nT at a geodetic point.
 #[pyfunction]
 #[pyo3(signature = (model, date, lat_deg, lon_deg, alt_km))]
-fn field_ned_nt(model: &str, date: &str, lat_deg: f64, lon_deg: f64, alt_km: f64) -> PyResult<(f64, f64, f64)> {
+fn field_ned_nt(
+    model: &str,
+    date: &str,
+    lat_deg: f64,
+    lon_deg: f64,
+    alt_km: f64,
+) -> PyResult<(f64, f64, f64)> {
     let e = epoch(date)?;
     let gen = match model {
         "igrf14" | "igrf" => Some(IgrfGeneration::Igrf14),
@@ -27,7 +35,9 @@ fn field_ned_nt(model: &str, date: &str, lat_deg: f64, lon_deg: f64, alt_km: f64
     };
     if let Some(g) = gen {
         let m = Igrf::new(g);
-        let [n, ea, d] = m.field_ned_nt(&e, lat_deg, lon_deg, alt_km).map_err(to_py)?;
+        let [n, ea, d] = m
+            .field_ned_nt(&e, lat_deg, lon_deg, alt_km)
+            .map_err(to_py)?;
         return Ok((n, ea, d));
     }
     check_range("lat_deg", lat_deg, -90.0, 90.0).map_err(to_py)?;
@@ -58,26 +68,42 @@ fn density_kg_m3(
     check_range("lon_deg", lon_deg, -360.0, 360.0).map_err(to_py)?;
     match model {
         "us76" => {
-            return Us76::new().density_at_altitude(alt_km * 1000.0).map_err(to_py);
+            return Us76::new()
+                .density_at_altitude(alt_km * 1000.0)
+                .map_err(to_py);
         }
         "exponential" => {
-            return ExponentialAtmosphere::new().density_at_altitude(alt_km * 1000.0).map_err(to_py);
+            return ExponentialAtmosphere::new()
+                .density_at_altitude(alt_km * 1000.0)
+                .map_err(to_py);
         }
         _ => {}
     }
     check_range("alt_km", alt_km, 0.0, 1000.0).map_err(to_py)?;
     let e = epoch(date)?;
-    let atm = build_atmosphere(model)
-        .map_err(to_py)?
-        .ok_or_else(|| to_py(invalid("model", "'none' has no density; allowed: us76, nrlmsise00, exponential")))?;
+    let atm = build_atmosphere(model).map_err(to_py)?.ok_or_else(|| {
+        to_py(invalid(
+            "model",
+            "'none' has no density; allowed: us76, nrlmsise00, exponential",
+        ))
+    })?;
     let spec = match (f107, f107a, ap) {
-        (Some(a), Some(b), Some(c)) => SpaceWeatherSpec::Constant { f107: a, f107a: b, ap: c },
+        (Some(a), Some(b), Some(c)) => SpaceWeatherSpec::Constant {
+            f107: a,
+            f107a: b,
+            ap: c,
+        },
         (None, None, None) => SpaceWeatherSpec::Table {
             text: None,
             interpolation: deorbit_core::environment::space_weather::Interpolation::Step,
             ap_history: false,
         },
-        _ => return Err(to_py(invalid("f107", "give all of f107, f107a and ap, or none of them (shipped table)"))),
+        _ => {
+            return Err(to_py(invalid(
+                "f107",
+                "give all of f107, f107a and ap, or none of them (shipped table)",
+            )))
+        }
     };
     deorbit_core::sim::models::check_space_weather_coverage(&spec, &e, &e).map_err(to_py)?;
     let sw = build_space_weather(&spec).map_err(to_py)?;

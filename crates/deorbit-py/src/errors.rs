@@ -4,10 +4,30 @@ use deorbit_core::DeorbitError as CoreError;
 use pyo3::create_exception;
 use pyo3::prelude::*;
 
-create_exception!(_native, DeorbitError, pyo3::exceptions::PyException, "Base class of deorbit errors.");
-create_exception!(_native, InputError, DeorbitError, "A value is out of range or malformed; the message names it.");
-create_exception!(_native, DataError, DeorbitError, "A data table is malformed or does not cover the request.");
-create_exception!(_native, IntegrationError, DeorbitError, "The numerical integration failed.");
+create_exception!(
+    _native,
+    DeorbitError,
+    pyo3::exceptions::PyException,
+    "Base class of deorbit errors."
+);
+create_exception!(
+    _native,
+    InputError,
+    DeorbitError,
+    "A value is out of range or malformed; the message names it."
+);
+create_exception!(
+    _native,
+    DataError,
+    DeorbitError,
+    "A data table is malformed or does not cover the request."
+);
+create_exception!(
+    _native,
+    IntegrationError,
+    DeorbitError,
+    "The numerical integration failed."
+);
 
 pub fn to_py(e: CoreError) -> PyErr {
     match &e {

@@ -2,7 +2,9 @@
 
 use crate::errors::to_py;
 use deorbit_core::analysis::floquet::{floquet_sweep, AcVariant, FloquetConfig};
-use deorbit_core::analysis::floquet_orbit::{circular_period_s, field_magnitude_along_frozen_orbit};
+use deorbit_core::analysis::floquet_orbit::{
+    circular_period_s, field_magnitude_along_frozen_orbit,
+};
 use deorbit_core::analysis::floquet_signal::PeriodicSignal;
 use deorbit_core::error::invalid;
 use deorbit_core::sim::models::build_magnetic_field;
@@ -38,10 +40,18 @@ fn floquet_analysis<'py>(
     let variant = match variant {
         "as_printed" => AcVariant::AsPrinted,
         "first_principles" => AcVariant::FirstPrinciples,
-        o => return Err(to_py(invalid("variant", format!("unknown '{o}'; allowed: as_printed, first_principles")))),
+        o => {
+            return Err(to_py(invalid(
+                "variant",
+                format!("unknown '{o}'; allowed: as_printed, first_principles"),
+            )))
+        }
     };
     if wx_grid_rad_s.is_empty() || wx_grid_rad_s.iter().any(|w| !w.is_finite()) {
-        return Err(to_py(invalid("wx grid", "needs at least one finite spin rate")));
+        return Err(to_py(invalid(
+            "wx grid",
+            "needs at least one finite spin rate",
+        )));
     }
     let model = build_magnetic_field(field, &e).map_err(to_py)?;
     let period = circular_period_s(a_m).map_err(to_py)?;
@@ -54,13 +64,19 @@ fn floquet_analysis<'py>(
     cfg.variant = variant;
     cfg.rtol = rtol;
     cfg.validate().map_err(to_py)?;
-    let samples = field_magnitude_along_frozen_orbit(model.as_ref(), &e, a_m, inc_rad, raan_rad, n_samples)
-        .map_err(to_py)?;
+    let samples =
+        field_magnitude_along_frozen_orbit(model.as_ref(), &e, a_m, inc_rad, raan_rad, n_samples)
+            .map_err(to_py)?;
     let signal = PeriodicSignal::from_samples(period, &samples).map_err(to_py)?;
-    let res = py.allow_threads(|| floquet_sweep(&cfg, &signal, &wx_grid_rad_s)).map_err(to_py)?;
+    let res = py
+        .allow_threads(|| floquet_sweep(&cfg, &signal, &wx_grid_rad_s))
+        .map_err(to_py)?;
     let d = PyDict::new(py);
     d.set_item("period_s", period)?;
-    d.set_item("wx_rad_s", PyArray1::from_vec(py, res.iter().map(|r| r.wx_rad_s).collect()))?;
+    d.set_item(
+        "wx_rad_s",
+        PyArray1::from_vec(py, res.iter().map(|r| r.wx_rad_s).collect()),
+    )?;
     d.set_item(
         "max_real_exponent_per_s",
         PyArray1::from_vec(py, res.iter().map(|r| r.max_real_exponent_per_s).collect()),
@@ -69,13 +85,21 @@ fn floquet_analysis<'py>(
         "sum_real_exponents_per_s",
         PyArray1::from_vec(py, res.iter().map(|r| r.sum_real_exponents_per_s).collect()),
     )?;
-    let moduli: Vec<Vec<f64>> = res.iter().map(|r| r.multipliers.iter().map(|m| m.norm()).collect()).collect();
+    let moduli: Vec<Vec<f64>> = res
+        .iter()
+        .map(|r| r.multipliers.iter().map(|m| m.norm()).collect())
+        .collect();
     d.set_item("multiplier_moduli", moduli)?;
-    let exps: Vec<Vec<(f64, f64)>> =
-        res.iter().map(|r| r.exponents_per_s.iter().map(|x| (x.re, x.im)).collect()).collect();
+    let exps: Vec<Vec<(f64, f64)>> = res
+        .iter()
+        .map(|r| r.exponents_per_s.iter().map(|x| (x.re, x.im)).collect())
+        .collect();
     d.set_item("exponents_per_s", exps)?;
     d.set_item("stable", res.iter().all(|r| r.stable))?;
-    d.set_item("multipliers_resolved", res.iter().all(|r| r.multipliers_resolved))?;
+    d.set_item(
+        "multipliers_resolved",
+        res.iter().all(|r| r.multipliers_resolved),
+    )?;
     d.set_item("bx_samples_t", PyArray1::from_vec(py, samples))?;
     Ok(d)
 }

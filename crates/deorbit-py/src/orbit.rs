@@ -18,8 +18,22 @@ use pyo3::types::PyDict;
 
 /// Keplerian elements (a_m, e, i, raan, argp, ta in rad) -> (r, v) in the same inertial frame.
 #[pyfunction]
-fn elements_to_state(a_m: f64, e: f64, i_rad: f64, raan_rad: f64, argp_rad: f64, ta_rad: f64) -> PyResult<([f64; 3], [f64; 3])> {
-    let el = KeplerElements { a_m, e, i_rad, raan_rad, argp_rad, ta_rad };
+fn elements_to_state(
+    a_m: f64,
+    e: f64,
+    i_rad: f64,
+    raan_rad: f64,
+    argp_rad: f64,
+    ta_rad: f64,
+) -> PyResult<([f64; 3], [f64; 3])> {
+    let el = KeplerElements {
+        a_m,
+        e,
+        i_rad,
+        raan_rad,
+        argp_rad,
+        ta_rad,
+    };
     let (r, v) = el.to_state(MU_EARTH_M3_S2).map_err(to_py)?;
     Ok(([r.x, r.y, r.z], [v.x, v.y, v.z]))
 }
@@ -27,7 +41,8 @@ fn elements_to_state(a_m: f64, e: f64, i_rad: f64, raan_rad: f64, argp_rad: f64,
 /// State -> osculating elements (a_m, e, i, raan, argp, ta) in rad.
 #[pyfunction]
 fn state_to_elements(r: [f64; 3], v: [f64; 3]) -> PyResult<(f64, f64, f64, f64, f64, f64)> {
-    let el = KeplerElements::from_state(&Vector3::from(r), &Vector3::from(v), MU_EARTH_M3_S2).map_err(to_py)?;
+    let el = KeplerElements::from_state(&Vector3::from(r), &Vector3::from(v), MU_EARTH_M3_S2)
+        .map_err(to_py)?;
     Ok((el.a_m, el.e, el.i_rad, el.raan_rad, el.argp_rad, el.ta_rad))
 }
 
@@ -35,9 +50,19 @@ fn state_to_elements(r: [f64; 3], v: [f64; 3]) -> PyResult<(f64, f64, f64, f64, 
 #[pyfunction]
 fn true_from_mean_anomaly(e: f64, m_rad: f64) -> PyResult<f64> {
     if !(0.0..1.0).contains(&e) {
-        return Err(to_py(invalid("eccentricity", format!("must be in [0, 1), got {e}"))));
+        return Err(to_py(invalid(
+            "eccentricity",
+            format!("must be in [0, 1), got {e}"),
+        )));
     }
-    let el = KeplerElements { a_m: 7.0e6, e, i_rad: 0.0, raan_rad: 0.0, argp_rad: 0.0, ta_rad: 0.0 };
+    let el = KeplerElements {
+        a_m: 7.0e6,
+        e,
+        i_rad: 0.0,
+        raan_rad: 0.0,
+        argp_rad: 0.0,
+        ta_rad: 0.0,
+    };
     Ok(el.with_mean_anomaly(m_rad).ta_rad)
 }
 
@@ -75,18 +100,41 @@ fn propagate<'py>(
     use_eop: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let e = Epoch::from_iso(epoch).map_err(to_py)?;
-    let mut cfg = PropagationConfig::new(e, Vector3::from(r_gcrf_m), Vector3::from(v_gcrf_m_s), duration_s);
+    let mut cfg = PropagationConfig::new(
+        e,
+        Vector3::from(r_gcrf_m),
+        Vector3::from(v_gcrf_m_s),
+        duration_s,
+    );
     cfg.gravity = GravityModel::from_tag(gravity).map_err(to_py)?;
     cfg.atmosphere = atmosphere.to_string();
     let interp = match interpolation {
         "step" => Interpolation::Step,
         "cubic" => Interpolation::Cubic,
-        o => return Err(to_py(invalid("interpolation", format!("unknown '{o}'; allowed: step, cubic")))),
+        o => {
+            return Err(to_py(invalid(
+                "interpolation",
+                format!("unknown '{o}'; allowed: step, cubic"),
+            )))
+        }
     };
     cfg.space_weather = match (f107, f107a, ap) {
-        (Some(a), Some(b), Some(c)) => SpaceWeatherSpec::Constant { f107: a, f107a: b, ap: c },
-        (None, None, None) => SpaceWeatherSpec::Table { text: space_weather_text, interpolation: interp, ap_history },
-        _ => return Err(to_py(invalid("f107", "give all of f107, f107a and ap, or none of them (table)"))),
+        (Some(a), Some(b), Some(c)) => SpaceWeatherSpec::Constant {
+            f107: a,
+            f107a: b,
+            ap: c,
+        },
+        (None, None, None) => SpaceWeatherSpec::Table {
+            text: space_weather_text,
+            interpolation: interp,
+            ap_history,
+        },
+        _ => {
+            return Err(to_py(invalid(
+                "f107",
+                "give all of f107, f107a and ap, or none of them (table)",
+            )))
+        }
     };
     cfg.ballistic = if atmosphere == "none" {
         BallisticSchedule::None
@@ -98,7 +146,12 @@ fn propagate<'py>(
     cfg.method = match method {
         "dop853" => Method::DormandPrince853,
         "dopri5" => Method::DormandPrince54,
-        o => return Err(to_py(invalid("method", format!("unknown '{o}'; allowed: dop853, dopri5")))),
+        o => {
+            return Err(to_py(invalid(
+                "method",
+                format!("unknown '{o}'; allowed: dop853, dopri5"),
+            )))
+        }
     };
     cfg.rtol = rtol;
     cfg.atol_m = atol_m;
@@ -109,11 +162,15 @@ fn propagate<'py>(
     d.set_item("t_s", PyArray1::from_slice(py, &t.t_s))?;
     let to2 = |v: &Vec<[f64; 3]>| -> PyResult<Bound<'py, PyArray2<f64>>> {
         let rows: Vec<Vec<f64>> = v.iter().map(|x| x.to_vec()).collect();
-        PyArray2::from_vec2(py, &rows).map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))
+        PyArray2::from_vec2(py, &rows)
+            .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))
     };
     d.set_item("r_gcrf_m", to2(&t.r_gcrf_m)?)?;
     d.set_item("v_gcrf_m_s", to2(&t.v_gcrf_m_s)?)?;
-    d.set_item("drag_work_j_kg", PyArray1::from_slice(py, &t.drag_work_j_kg))?;
+    d.set_item(
+        "drag_work_j_kg",
+        PyArray1::from_slice(py, &t.drag_work_j_kg),
+    )?;
     d.set_item("altitude_m", PyArray1::from_slice(py, &t.altitude_m))?;
     d.set_item("reentry_time_s", res.reentry_time_s)?;
     d.set_item("final_t_s", res.final_t_s)?;
@@ -154,8 +211,16 @@ pub fn elements_series<'py>(
         let rv = Vector3::new(r[(k, 0)], r[(k, 1)], r[(k, 2)]);
         let vv = Vector3::new(v[(k, 0)], v[(k, 1)], v[(k, 2)]);
         let vals = match KeplerElements::from_state(&rv, &vv, MU_EARTH_M3_S2) {
-            Ok(el) => [el.a_m, el.e, el.i_rad, el.raan_rad, el.argp_rad, el.ta_rad,
-                el.perigee_radius_m() - re, el.apogee_radius_m() - re],
+            Ok(el) => [
+                el.a_m,
+                el.e,
+                el.i_rad,
+                el.raan_rad,
+                el.argp_rad,
+                el.ta_rad,
+                el.perigee_radius_m() - re,
+                el.apogee_radius_m() - re,
+            ],
             Err(_) => [f64::NAN; 8],
         };
         for (c, x) in cols.iter_mut().zip(vals) {
@@ -163,9 +228,18 @@ pub fn elements_series<'py>(
         }
     }
     let d = PyDict::new(py);
-    for (name, c) in ["a_m", "e", "i_rad", "raan_rad", "argp_rad", "ta_rad", "perigee_alt_m", "apogee_alt_m"]
-        .iter()
-        .zip(cols)
+    for (name, c) in [
+        "a_m",
+        "e",
+        "i_rad",
+        "raan_rad",
+        "argp_rad",
+        "ta_rad",
+        "perigee_alt_m",
+        "apogee_alt_m",
+    ]
+    .iter()
+    .zip(cols)
     {
         d.set_item(*name, PyArray1::from_vec(py, c))?;
     }
@@ -193,7 +267,10 @@ pub fn energy_sma_series<'py>(
     let e0 = Epoch::from_iso(epoch).map_err(to_py)?;
     let (t, r, v) = (t_s.as_array(), r.as_array(), v.as_array());
     if r.shape() != v.shape() || r.ncols() != 3 || r.nrows() != t.len() {
-        return Err(to_py(invalid("r", "t (N), r and v (N, 3) must have matching shapes")));
+        return Err(to_py(invalid(
+            "r",
+            "t (N), r and v (N, 3) must have matching shapes",
+        )));
     }
     let g = Gravity::new(GravityModel::J2);
     let mut frame = deorbit_core::frames::TerrestrialFrame::new(true);

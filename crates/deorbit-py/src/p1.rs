@@ -1,10 +1,10 @@
 //! P1 simulation binding: a flat config dict (SI) in, series arrays + summary dict out.
 
 use crate::errors::to_py;
+use deorbit_core::environment::gravity::GravityModel;
 use deorbit_core::error::invalid;
 use deorbit_core::sim::p1::{simulate_p1, AttitudeMode, ControlLaw, InitialAttitude, P1Config};
 use deorbit_core::spacecraft::{Geometry, MassProperties, ThrustModel, Thruster};
-use deorbit_core::environment::gravity::GravityModel;
 use deorbit_core::time::Epoch;
 use deorbit_core::{Matrix3, Vector3};
 use nalgebra::Vector4;
@@ -16,9 +16,10 @@ fn get<'py, T: FromPyObject<'py>>(d: &Bound<'py, PyDict>, key: &str) -> PyResult
     match d.get_item(key)? {
         None => Ok(None),
         Some(v) if v.is_none() => Ok(None),
-        Some(v) => v.extract::<T>().map(Some).map_err(|e| {
-            to_py(invalid(key, format!("has the wrong type: {e}")))
-        }),
+        Some(v) => v
+            .extract::<T>()
+            .map(Some)
+            .map_err(|e| to_py(invalid(key, format!("has the wrong type: {e}")))),
     }
 }
 
@@ -48,20 +49,37 @@ pub fn config_from_dict(d: &Bound<'_, PyDict>) -> PyResult<P1Config> {
             let dims: [f64; 3] = get(d, "dims_m")?.unwrap_or([0.3, 0.1, 0.1]);
             Geometry::box_m(dims[0], dims[1], dims[2]).map_err(to_py)?
         }
-        "constant" => Geometry::constant_area(get(d, "constant_area_m2")?.unwrap_or(0.02)).map_err(to_py)?,
-        o => return Err(to_py(invalid("spacecraft.drag_area", format!("unknown '{o}'; allowed: box, constant")))),
+        "constant" => {
+            Geometry::constant_area(get(d, "constant_area_m2")?.unwrap_or(0.02)).map_err(to_py)?
+        }
+        o => {
+            return Err(to_py(invalid(
+                "spacecraft.drag_area",
+                format!("unknown '{o}'; allowed: box, constant"),
+            )))
+        }
     };
     if let Some(off) = get::<[f64; 3]>(d, "com_offset_body_m")? {
-        geometry = geometry.with_com_offset(Vector3::from(off)).map_err(to_py)?;
+        geometry = geometry
+            .with_com_offset(Vector3::from(off))
+            .map_err(to_py)?;
     }
     c.geometry = geometry;
     if let Some(a) = get(d, "aero_torque")? {
         c.aero_torque = a;
     }
-    c.attitude_mode = match get::<String>(d, "attitude_mode")?.as_deref().unwrap_or("full") {
+    c.attitude_mode = match get::<String>(d, "attitude_mode")?
+        .as_deref()
+        .unwrap_or("full")
+    {
         "full" => AttitudeMode::Full,
         "ideal_tracking" => AttitudeMode::IdealTracking,
-        o => return Err(to_py(invalid("attitude.mode", format!("unknown '{o}'; allowed: full, ideal_tracking")))),
+        o => {
+            return Err(to_py(invalid(
+                "attitude.mode",
+                format!("unknown '{o}'; allowed: full, ideal_tracking"),
+            )))
+        }
     };
     if let Some(q) = get::<[f64; 4]>(d, "quaternion")? {
         c.initial_attitude = InitialAttitude::Quaternion(Vector4::from(q));
@@ -111,7 +129,12 @@ pub fn config_from_dict(d: &Bound<'_, PyDict>) -> PyResult<P1Config> {
     c.law = match get::<String>(d, "law")?.as_deref().unwrap_or("gyro") {
         "gyro" => ControlLaw::Gyro,
         "magnetometer" => ControlLaw::Magnetometer,
-        o => return Err(to_py(invalid("control.law", format!("unknown '{o}'; allowed: gyro, magnetometer")))),
+        o => {
+            return Err(to_py(invalid(
+                "control.law",
+                format!("unknown '{o}'; allowed: gyro, magnetometer"),
+            )))
+        }
     };
     if let Some(g) = get::<String>(d, "gravity")? {
         c.gravity = GravityModel::from_tag(&g).map_err(to_py)?;
@@ -144,7 +167,10 @@ pub fn config_from_dict(d: &Bound<'_, PyDict>) -> PyResult<P1Config> {
     Ok(c)
 }
 
-fn rows<'py, const N: usize>(py: Python<'py>, v: &[[f64; N]]) -> PyResult<Bound<'py, PyArray2<f64>>> {
+fn rows<'py, const N: usize>(
+    py: Python<'py>,
+    v: &[[f64; N]],
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let flat: Vec<f64> = v.iter().flat_map(|r| r.iter().copied()).collect();
     PyArray1::from_vec(py, flat).reshape([v.len(), N])
 }
@@ -153,7 +179,11 @@ fn rows<'py, const N: usize>(py: Python<'py>, v: &[[f64; N]]) -> PyResult<Bound<
 /// or Ctrl-C is pressed, the run stops with that error.
 #[pyfunction]
 #[pyo3(signature = (config, progress=None))]
-fn p1_simulate<'py>(py: Python<'py>, config: &Bound<'py, PyDict>, progress: Option<PyObject>) -> PyResult<Bound<'py, PyDict>> {
+fn p1_simulate<'py>(
+    py: Python<'py>,
+    config: &Bound<'py, PyDict>,
+    progress: Option<PyObject>,
+) -> PyResult<Bound<'py, PyDict>> {
     let cfg = config_from_dict(config)?;
     let mut py_err: Option<PyErr> = None;
     let res = py.allow_threads(|| {
@@ -188,7 +218,10 @@ fn p1_simulate<'py>(py: Python<'py>, config: &Bound<'py, PyDict>, progress: Opti
     series.set_item("dipole_a_m2", rows(py, &s.dipole_a_m2)?)?;
     series.set_item("b_body_t", rows(py, &s.b_body_t)?)?;
     series.set_item("thruster_on", PyArray1::from_vec(py, s.thruster_on.clone()))?;
-    series.set_item("tracking_error_deg", PyArray1::from_slice(py, &s.tracking_error_deg))?;
+    series.set_item(
+        "tracking_error_deg",
+        PyArray1::from_slice(py, &s.tracking_error_deg),
+    )?;
     series.set_item("b_lvlh_x_t", PyArray1::from_slice(py, &s.b_lvlh_x_t))?;
     series.set_item("altitude_m", PyArray1::from_slice(py, &s.altitude_m))?;
     series.set_item("mass_kg", PyArray1::from_slice(py, &s.mass_kg))?;
@@ -201,8 +234,14 @@ fn p1_simulate<'py>(py: Python<'py>, config: &Bound<'py, PyDict>, progress: Opti
     summary.set_item("final_perigee_altitude_m", m.final_perigee_altitude_m)?;
     summary.set_item("final_apogee_altitude_m", m.final_apogee_altitude_m)?;
     summary.set_item("final_altitude_m", m.final_altitude_m)?;
-    summary.set_item("tracking_error_deg_median_after_1d", m.tracking_error_deg_median_after_1d)?;
-    summary.set_item("tracking_error_deg_max_after_1d", m.tracking_error_deg_max_after_1d)?;
+    summary.set_item(
+        "tracking_error_deg_median_after_1d",
+        m.tracking_error_deg_median_after_1d,
+    )?;
+    summary.set_item(
+        "tracking_error_deg_max_after_1d",
+        m.tracking_error_deg_max_after_1d,
+    )?;
     summary.set_item("thruster_on_time_s", m.thruster_on_time_s)?;
     summary.set_item("thruster_duty_fraction", m.thruster_duty_fraction)?;
     summary.set_item("thruster_exhausted", m.thruster_exhausted)?;

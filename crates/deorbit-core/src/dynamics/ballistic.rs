@@ -11,20 +11,32 @@ pub enum BallisticSchedule {
     Constant(f64),
     /// Piecewise constant: `values[k]` holds from `switch_times_s[k-1]` (or −∞) to
     /// `switch_times_s[k]` (or +∞). `switch_times_s` strictly increasing, one shorter than values.
-    Piecewise { switch_times_s: Vec<f64>, values: Vec<f64> },
+    Piecewise {
+        switch_times_s: Vec<f64>,
+        values: Vec<f64>,
+    },
 }
 
 impl BallisticSchedule {
     /// From drag coefficient, area and mass: C_b = Cd A / (2 m).
     pub fn from_cd_area_mass(cd: f64, area_m2: f64, mass_kg: f64) -> Result<BallisticSchedule> {
         if !(cd.is_finite() && cd >= 0.0) {
-            return Err(invalid("cd", format!("must be a finite number >= 0, got {cd}")));
+            return Err(invalid(
+                "cd",
+                format!("must be a finite number >= 0, got {cd}"),
+            ));
         }
         if !(area_m2.is_finite() && area_m2 >= 0.0) {
-            return Err(invalid("area_m2", format!("must be a finite number >= 0, got {area_m2}")));
+            return Err(invalid(
+                "area_m2",
+                format!("must be a finite number >= 0, got {area_m2}"),
+            ));
         }
         if !(mass_kg.is_finite() && mass_kg > 0.0) {
-            return Err(invalid("mass_kg", format!("must be a finite number > 0, got {mass_kg}")));
+            return Err(invalid(
+                "mass_kg",
+                format!("must be a finite number > 0, got {mass_kg}"),
+            ));
         }
         Ok(BallisticSchedule::Constant(cd * area_m2 / (2.0 * mass_kg)))
     }
@@ -38,12 +50,23 @@ impl BallisticSchedule {
             ));
         }
         if values.iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
-            return Err(invalid("ballistic_schedule", "C_b values must be finite and >= 0 (m^2/kg)"));
+            return Err(invalid(
+                "ballistic_schedule",
+                "C_b values must be finite and >= 0 (m^2/kg)",
+            ));
         }
-        if switch_times_s.windows(2).any(|w| !(w[1] > w[0])) || switch_times_s.iter().any(|t| !t.is_finite()) {
-            return Err(invalid("ballistic_schedule", "switch times must be finite and strictly increasing"));
+        if switch_times_s.windows(2).any(|w| !(w[1] > w[0]))
+            || switch_times_s.iter().any(|t| !t.is_finite())
+        {
+            return Err(invalid(
+                "ballistic_schedule",
+                "switch times must be finite and strictly increasing",
+            ));
         }
-        Ok(BallisticSchedule::Piecewise { switch_times_s, values })
+        Ok(BallisticSchedule::Piecewise {
+            switch_times_s,
+            values,
+        })
     }
 
     /// C_b (m^2/kg) in force at time `t_s` (right-continuous).
@@ -52,7 +75,10 @@ impl BallisticSchedule {
         match self {
             BallisticSchedule::None => 0.0,
             BallisticSchedule::Constant(c) => *c,
-            BallisticSchedule::Piecewise { switch_times_s, values } => {
+            BallisticSchedule::Piecewise {
+                switch_times_s,
+                values,
+            } => {
                 let k = switch_times_s.partition_point(|&s| s <= t_s);
                 values[k]
             }
@@ -68,7 +94,8 @@ impl BallisticSchedule {
     }
 
     pub fn is_none(&self) -> bool {
-        matches!(self, BallisticSchedule::None) || matches!(self, BallisticSchedule::Constant(c) if *c == 0.0)
+        matches!(self, BallisticSchedule::None)
+            || matches!(self, BallisticSchedule::Constant(c) if *c == 0.0)
     }
 }
 

@@ -4,10 +4,10 @@
 //! `[r_gcrf_m (3), v_gcrf_m_s (3), drag_work_j_kg (1)]`; the 7th component is the cumulative drag
 //! work per unit mass W_d = ∫ a_drag · v dt (SPEC B.7 eq 11; ≤ 0, monotone non-increasing).
 
+use crate::dynamics::ballistic::BallisticSchedule;
 use crate::environment::atmosphere::Atmosphere;
 use crate::environment::gravity::Gravity;
 use crate::environment::space_weather::SpaceWeather;
-use crate::dynamics::ballistic::BallisticSchedule;
 use crate::frames::TerrestrialFrame;
 use crate::integrate::OdeSystem;
 use crate::time::Epoch;
@@ -54,7 +54,11 @@ pub struct OrbitPoint {
 
 impl OrbitDynamics {
     pub fn new(epoch0: Epoch, forces: OrbitForces, use_eop: bool) -> OrbitDynamics {
-        OrbitDynamics { epoch0, forces, frame: TerrestrialFrame::new(use_eop) }
+        OrbitDynamics {
+            epoch0,
+            forces,
+            frame: TerrestrialFrame::new(use_eop),
+        }
     }
 
     /// Accelerations and drag power at (t, r, v).
@@ -84,7 +88,12 @@ impl OrbitDynamics {
                 a += a_drag;
             }
         }
-        OrbitPoint { accel_gcrf_m_s2: a, drag_power_w_kg: power, density_kg_m3: rho, altitude_m: alt }
+        OrbitPoint {
+            accel_gcrf_m_s2: a,
+            drag_power_w_kg: power,
+            density_kg_m3: rho,
+            altitude_m: alt,
+        }
     }
 
     /// Unit vector of the true rotation axis (ITRF z) in GCRF at time t.
@@ -96,11 +105,23 @@ impl OrbitDynamics {
 }
 
 impl OdeSystem<ORBIT_STATE_DIM> for OrbitDynamics {
-    fn derivative(&mut self, t: f64, y: &SVector<f64, ORBIT_STATE_DIM>) -> SVector<f64, ORBIT_STATE_DIM> {
+    fn derivative(
+        &mut self,
+        t: f64,
+        y: &SVector<f64, ORBIT_STATE_DIM>,
+    ) -> SVector<f64, ORBIT_STATE_DIM> {
         let r = Vector3::new(y[0], y[1], y[2]);
         let v = Vector3::new(y[3], y[4], y[5]);
         let p = self.evaluate(t, &r, &v);
         let a = p.accel_gcrf_m_s2;
-        SVector::<f64, ORBIT_STATE_DIM>::from_column_slice(&[v.x, v.y, v.z, a.x, a.y, a.z, p.drag_power_w_kg])
+        SVector::<f64, ORBIT_STATE_DIM>::from_column_slice(&[
+            v.x,
+            v.y,
+            v.z,
+            a.x,
+            a.y,
+            a.z,
+            p.drag_power_w_kg,
+        ])
     }
 }

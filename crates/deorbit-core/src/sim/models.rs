@@ -19,14 +19,22 @@ pub fn build_atmosphere(tag: &str) -> Result<Option<Arc<dyn Atmosphere>>> {
 
 /// As [`build_atmosphere`]; `continuous_time` gives NRLMSISE-00 a fractional day of year so its
 /// density has no jump at UTC midnight (SPEC B.8, with cubic index interpolation).
-pub fn build_atmosphere_with(tag: &str, continuous_time: bool) -> Result<Option<Arc<dyn Atmosphere>>> {
+pub fn build_atmosphere_with(
+    tag: &str,
+    continuous_time: bool,
+) -> Result<Option<Arc<dyn Atmosphere>>> {
     Ok(match tag {
         "none" => None,
         "us76" => Some(Arc::new(Us76::new())),
-        "nrlmsise00" => Some(Arc::new(Nrlmsise00::new().with_continuous_doy(continuous_time))),
+        "nrlmsise00" => Some(Arc::new(
+            Nrlmsise00::new().with_continuous_doy(continuous_time),
+        )),
         "exponential" => Some(Arc::new(ExponentialAtmosphere::new())),
         other => {
-            return Err(invalid("atmosphere", format!("unknown model '{other}'; allowed: {ATMOSPHERE_TAGS}")))
+            return Err(invalid(
+                "atmosphere",
+                format!("unknown model '{other}'; allowed: {ATMOSPHERE_TAGS}"),
+            ))
         }
     })
 }
@@ -44,16 +52,27 @@ pub fn build_magnetic_field(tag: &str, epoch: &Epoch) -> Result<Arc<dyn Magnetic
         "igrf12" => igrf(IgrfGeneration::Igrf12),
         "dipole" => Ok(Arc::new(Dipole::tilted_igrf(epoch))),
         "aligned_dipole" => Ok(Arc::new(Dipole::aligned(29.87e-6))),
-        other => Err(invalid("magnetic_field", format!("unknown model '{other}'; allowed: {FIELD_TAGS}, aligned_dipole"))),
+        other => Err(invalid(
+            "magnetic_field",
+            format!("unknown model '{other}'; allowed: {FIELD_TAGS}, aligned_dipole"),
+        )),
     }
 }
 
 /// How space weather is supplied.
 #[derive(Clone, Debug, PartialEq)]
 pub enum SpaceWeatherSpec {
-    Constant { f107: f64, f107a: f64, ap: f64 },
+    Constant {
+        f107: f64,
+        f107a: f64,
+        ap: f64,
+    },
     /// The shipped CSSI table, or a user table given as text.
-    Table { text: Option<String>, interpolation: Interpolation, ap_history: bool },
+    Table {
+        text: Option<String>,
+        interpolation: Interpolation,
+        ap_history: bool,
+    },
 }
 
 pub fn build_space_weather(spec: &SpaceWeatherSpec) -> Result<Arc<dyn SpaceWeather>> {
@@ -69,18 +88,30 @@ pub fn build_space_weather(spec: &SpaceWeatherSpec) -> Result<Arc<dyn SpaceWeath
                 ap_history: None,
             })))
         }
-        SpaceWeatherSpec::Table { text, interpolation, ap_history } => {
+        SpaceWeatherSpec::Table {
+            text,
+            interpolation,
+            ap_history,
+        } => {
             let table = match text {
                 Some(t) => Arc::new(CssiTable::parse(t)?),
                 None => CssiTable::shipped_arc(),
             };
-            Ok(Arc::new(TableSpaceWeather::new(table, *interpolation, *ap_history)))
+            Ok(Arc::new(TableSpaceWeather::new(
+                table,
+                *interpolation,
+                *ap_history,
+            )))
         }
     }
 }
 
 /// Errors (naming `epoch`) unless the shipped or given table covers [start, end].
-pub fn check_space_weather_coverage(spec: &SpaceWeatherSpec, start: &Epoch, end: &Epoch) -> Result<()> {
+pub fn check_space_weather_coverage(
+    spec: &SpaceWeatherSpec,
+    start: &Epoch,
+    end: &Epoch,
+) -> Result<()> {
     if let SpaceWeatherSpec::Table { text, .. } = spec {
         let owned;
         let table: &CssiTable = match text {

@@ -4,11 +4,13 @@
 use crate::dynamics::ballistic::BallisticSchedule;
 use crate::dynamics::orbit::{geodetic_altitude_m, OrbitDynamics, OrbitForces, ORBIT_STATE_DIM};
 use crate::environment::gravity::{Gravity, GravityModel};
+use crate::environment::space_weather::Interpolation;
 use crate::error::{check_positive, check_range, invalid, Result};
 use crate::frames::TerrestrialFrame;
 use crate::integrate::{integrate, AdaptiveOptions, DenseSegment, Direction, Event, Method};
-use crate::environment::space_weather::Interpolation;
-use crate::sim::models::{build_atmosphere_with, build_space_weather, check_space_weather_coverage, SpaceWeatherSpec};
+use crate::sim::models::{
+    build_atmosphere_with, build_space_weather, check_space_weather_coverage, SpaceWeatherSpec,
+};
 use crate::time::Epoch;
 use crate::Vector3;
 use nalgebra::SVector;
@@ -38,7 +40,12 @@ pub struct PropagationConfig {
 
 impl PropagationConfig {
     /// Defaults: J2, no atmosphere, no drag, 60 s output, DOP853 at rtol 1e-10.
-    pub fn new(epoch: Epoch, r0_gcrf_m: Vector3, v0_gcrf_m_s: Vector3, duration_s: f64) -> PropagationConfig {
+    pub fn new(
+        epoch: Epoch,
+        r0_gcrf_m: Vector3,
+        v0_gcrf_m_s: Vector3,
+        duration_s: f64,
+    ) -> PropagationConfig {
         PropagationConfig {
             epoch,
             r0_gcrf_m,
@@ -46,7 +53,11 @@ impl PropagationConfig {
             duration_s,
             gravity: GravityModel::J2,
             atmosphere: "none".into(),
-            space_weather: SpaceWeatherSpec::Constant { f107: 150.0, f107a: 150.0, ap: 4.0 },
+            space_weather: SpaceWeatherSpec::Constant {
+                f107: 150.0,
+                f107a: 150.0,
+                ap: 4.0,
+            },
             ballistic: BallisticSchedule::None,
             stop_altitude_m: None,
             output_step_s: 60.0,
@@ -59,13 +70,21 @@ impl PropagationConfig {
 
     fn validate(&self) -> Result<()> {
         check_positive("duration_s", self.duration_s)?;
-        check_range("duration_s", self.duration_s, 0.0, 100.0 * 365.25 * 86_400.0)?;
+        check_range(
+            "duration_s",
+            self.duration_s,
+            0.0,
+            100.0 * 365.25 * 86_400.0,
+        )?;
         check_positive("output_step_s", self.output_step_s)?;
         check_range("rtol", self.rtol, 1e-14, 1e-2)?;
         check_positive("atol_m", self.atol_m)?;
         let r = self.r0_gcrf_m.norm();
         if !self.r0_gcrf_m.iter().all(|x| x.is_finite()) || r < 6.0e6 {
-            return Err(invalid("r_gcrf_m", format!("position must be finite and outside the Earth (|r| = {r:.0} m)")));
+            return Err(invalid(
+                "r_gcrf_m",
+                format!("position must be finite and outside the Earth (|r| = {r:.0} m)"),
+            ));
         }
         if !self.v0_gcrf_m_s.iter().all(|x| x.is_finite()) {
             return Err(invalid("v_gcrf_m_s", "velocity must be finite"));
@@ -148,10 +167,19 @@ pub fn index_breakpoints(epoch: &Epoch, duration_s: f64, every_s: f64) -> Vec<f6
 /// Runs a propagation.
 pub fn propagate(cfg: &PropagationConfig) -> Result<PropagationResult> {
     cfg.validate()?;
-    let continuous = matches!(cfg.space_weather, SpaceWeatherSpec::Table { interpolation: Interpolation::Cubic, .. });
+    let continuous = matches!(
+        cfg.space_weather,
+        SpaceWeatherSpec::Table {
+            interpolation: Interpolation::Cubic,
+            ..
+        }
+    );
     let atmosphere = build_atmosphere_with(&cfg.atmosphere, continuous)?;
     let end = cfg.epoch.plus_seconds(cfg.duration_s);
-    let uses_sw = atmosphere.as_ref().map(|a| a.uses_space_weather()).unwrap_or(false);
+    let uses_sw = atmosphere
+        .as_ref()
+        .map(|a| a.uses_space_weather())
+        .unwrap_or(false);
     if uses_sw {
         check_space_weather_coverage(&cfg.space_weather, &cfg.epoch, &end)?;
     }
@@ -160,7 +188,9 @@ pub fn propagate(cfg: &PropagationConfig) -> Result<PropagationResult> {
     if uses_sw && !continuous {
         // daily indices and the integer day of year jump at UTC midnight; 3-hourly Ap every 3 h
         let every = match &cfg.space_weather {
-            SpaceWeatherSpec::Table { ap_history: true, .. } => 10_800.0,
+            SpaceWeatherSpec::Table {
+                ap_history: true, ..
+            } => 10_800.0,
             _ => 86_400.0,
         };
         breakpoints.extend(index_breakpoints(&cfg.epoch, cfg.duration_s, every));
@@ -209,19 +239,46 @@ pub fn propagate(cfg: &PropagationConfig) -> Result<PropagationResult> {
         true
     };
     let outcome = if let Some(h) = cfg.stop_altitude_m {
-        let mut ev = AltitudeEvent { stop_alt_m: h, epoch0, frame: TerrestrialFrame::new(cfg.use_eop) };
+        let mut ev = AltitudeEvent {
+            stop_alt_m: h,
+            epoch0,
+            frame: TerrestrialFrame::new(cfg.use_eop),
+        };
         let mut events: [&mut dyn Event<ORBIT_STATE_DIM>; 1] = [&mut ev];
-        integrate(&mut dyn_, 0.0, y0, cfg.duration_s, &opts, &mut events, &mut on_step)?
+        integrate(
+            &mut dyn_,
+            0.0,
+            y0,
+            cfg.duration_s,
+            &opts,
+            &mut events,
+            &mut on_step,
+        )?
     } else {
-        integrate(&mut dyn_, 0.0, y0, cfg.duration_s, &opts, &mut [], &mut on_step)?
+        integrate(
+            &mut dyn_,
+            0.0,
+            y0,
+            cfg.duration_s,
+            &opts,
+            &mut [],
+            &mut on_step,
+        )?
     };
     let y = outcome.y;
-    if traj.t_s.last().map(|t| (outcome.t - t).abs() > 1e-9).unwrap_or(true) {
+    if traj
+        .t_s
+        .last()
+        .map(|t| (outcome.t - t).abs() > 1e-9)
+        .unwrap_or(true)
+    {
         let alt = alt_of(outcome.t, &y);
         traj.push(outcome.t, &y, alt);
     }
     if !y.iter().all(|x| x.is_finite()) {
-        return Err(crate::error::DeorbitError::Integration("non-finite final state".into()));
+        return Err(crate::error::DeorbitError::Integration(
+            "non-finite final state".into(),
+        ));
     }
     Ok(PropagationResult {
         trajectory: traj,

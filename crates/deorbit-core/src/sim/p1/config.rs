@@ -134,7 +134,10 @@ impl P1Config {
 
     pub fn validate(&self) -> Result<()> {
         if !self.r0_gcrf_m.iter().all(|x| x.is_finite()) || self.r0_gcrf_m.norm() < 6.4e6 {
-            return Err(invalid("orbit", "initial position must be finite and above the Earth's surface"));
+            return Err(invalid(
+                "orbit",
+                "initial position must be finite and above the Earth's surface",
+            ));
         }
         if !self.v0_gcrf_m_s.iter().all(|x| x.is_finite()) {
             return Err(invalid("orbit", "initial velocity must be finite"));
@@ -145,28 +148,52 @@ impl P1Config {
         check_positive("control.torquer_on_s", self.torquer_on_s)?;
         check_positive("control.measure_s", self.measure_s)?;
         check_positive("control.dipole_max_A_m2", self.dipole_max_a_m2)?;
-        check_range("sensors.magnetometer_noise_nT", self.magnetometer_sigma_t * 1e9, 0.0, 1e5)?;
+        check_range(
+            "sensors.magnetometer_noise_nT",
+            self.magnetometer_sigma_t * 1e9,
+            0.0,
+            1e5,
+        )?;
         check_range("sensors.gyro_noise_rad_s", self.gyro_sigma_rad_s, 0.0, 1.0)?;
         check_range("sensors.gps_position_noise_m", self.gps_sigma_m, 0.0, 1e5)?;
-        check_range("sensors.gps_velocity_noise_m_s", self.gps_sigma_m_s, 0.0, 1e3)?;
+        check_range(
+            "sensors.gps_velocity_noise_m_s",
+            self.gps_sigma_m_s,
+            0.0,
+            1e3,
+        )?;
         for (name, w) in [("attitude.rate_rad_s", self.omega0_body_rad_s)] {
             if !w.iter().all(|x| x.is_finite() && x.abs() <= 10.0) {
-                return Err(invalid(name, "each component must be finite and within ±10 rad/s"));
+                return Err(invalid(
+                    name,
+                    "each component must be finite and within ±10 rad/s",
+                ));
             }
         }
         if let InitialAttitude::Quaternion(q) = &self.initial_attitude {
             let n = q.norm();
             if !(n.is_finite() && n > 1e-6) {
-                return Err(invalid("attitude.quaternion", "must be a non-zero finite 4-vector"));
+                return Err(invalid(
+                    "attitude.quaternion",
+                    "must be a non-zero finite 4-vector",
+                ));
             }
         }
         if let InitialAttitude::ErrorAngle(a) = self.initial_attitude {
             check_range("attitude.initial_error_deg", a.to_degrees(), 0.0, 180.0)?;
         }
         check_positive("simulation.duration_days", self.duration_s)?;
-        check_range("simulation.stop_altitude_km", self.stop_altitude_m / 1000.0, 0.0, 2000.0)?;
+        check_range(
+            "simulation.stop_altitude_km",
+            self.stop_altitude_m / 1000.0,
+            0.0,
+            2000.0,
+        )?;
         if self.substeps_torquer == 0 || self.substeps_measure == 0 {
-            return Err(invalid("simulation.substeps_torquer", "substeps must be >= 1"));
+            return Err(invalid(
+                "simulation.substeps_torquer",
+                "substeps must be >= 1",
+            ));
         }
         check_positive("output.sample_interval_s", self.sample_interval_s)?;
         check_range("environment.f107", self.f107, 0.0, 1000.0)?;

@@ -13,7 +13,9 @@ use crate::dynamics::orbit::geodetic_altitude_m;
 use crate::environment::atmosphere::Atmosphere;
 use crate::environment::gravity::Gravity;
 use crate::environment::space_weather::SpaceWeatherAt;
-use crate::gnc::attitude::{dcm_body_gcrf, euler_omega_dot, gravity_gradient_torque_body_nm, quat_derivative};
+use crate::gnc::attitude::{
+    dcm_body_gcrf, euler_omega_dot, gravity_gradient_torque_body_nm, quat_derivative,
+};
 use crate::integrate::OdeSystem;
 use crate::sim::p1::config::AttitudeMode;
 use crate::spacecraft::{thrust_force_gcrf_n, Geometry, MassProperties, ThrustModel};
@@ -90,7 +92,11 @@ impl P1Dynamics {
     pub fn field_gcrf_t(&self, t: f64) -> Vector3 {
         let s = &self.step;
         let span = s.t_end - s.t_start;
-        let w = if span > 0.0 { ((t - s.t_start) / span).clamp(0.0, 1.0) } else { 0.0 };
+        let w = if span > 0.0 {
+            ((t - s.t_start) / span).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
         s.b_start_gcrf_t * (1.0 - w) + s.b_end_gcrf_t * w
     }
 
@@ -132,14 +138,20 @@ impl P1Dynamics {
             let omega_e = s.pole_gcrf * OMEGA_EARTH_RAD_S;
             let v_rel = v - omega_e.cross(&r);
             let v_rel_body = dcm_bg * v_rel;
-            let (f_body, tq) = self.geometry.aero_force_torque_body(&v_rel_body, rho, self.cd);
+            let (f_body, tq) = self
+                .geometry
+                .aero_force_torque_body(&v_rel_body, rho, self.cd);
             acc += dcm_bg.transpose() * f_body / mass_kg;
             if self.aero_torque {
                 aero_torque = tq;
             }
             let speed = v_rel_body.norm();
             point.density_kg_m3 = rho;
-            point.drag_area_m2 = if speed > 0.0 { self.geometry.projected_area_m2(&(v_rel_body / speed)) } else { 0.0 };
+            point.drag_area_m2 = if speed > 0.0 {
+                self.geometry.projected_area_m2(&(v_rel_body / speed))
+            } else {
+                0.0
+            };
         }
         let mut mdot = 0.0;
         if s.thrust_n > 0.0 {
@@ -225,7 +237,8 @@ mod tests {
             last: Default::default(),
         };
         for k in 0..20 {
-            let q = quat_from_axis_angle(&Vector3::new(1.0, k as f64, 2.0), 0.3 * k as f64).unwrap();
+            let q =
+                quat_from_axis_angle(&Vector3::new(1.0, k as f64, 2.0), 0.3 * k as f64).unwrap();
             let w = Vector3::new(0.01, -0.02 * k as f64 / 20.0, 0.005);
             let mut y = P1State::zeros();
             y[0] = 7.0e6;
@@ -239,11 +252,20 @@ mod tests {
             let j = mass.inertia_kg_m2();
             let tau = j * wd + w.cross(&(j * w));
             let b_body = sys.attitude(1.0, &y) * b;
-            assert!(tau.dot(&b_body).abs() < 1e-12 * tau.norm() * b_body.norm(), "τ·b ≠ 0");
+            assert!(
+                tau.dot(&b_body).abs() < 1e-12 * tau.norm() * b_body.norm(),
+                "τ·b ≠ 0"
+            );
             assert!((tau - sys.step.dipole_body_a_m2.cross(&b_body)).norm() < 1e-15);
             // no thrust while OFF: translational acceleration is gravity only
             let a = Vector3::new(d[3], d[4], d[5]);
-            assert!((a - sys.gravity.acceleration(&Vector3::new(7.0e6, 0.0, 0.0), &Vector3::z())).norm() < 1e-15);
+            assert!(
+                (a - sys
+                    .gravity
+                    .acceleration(&Vector3::new(7.0e6, 0.0, 0.0), &Vector3::z()))
+                .norm()
+                    < 1e-15
+            );
             assert_eq!(d[13], 0.0);
         }
     }

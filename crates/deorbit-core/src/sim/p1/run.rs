@@ -16,7 +16,9 @@ use crate::environment::magnetic::MagneticField;
 use crate::environment::space_weather::SpaceWeatherAt;
 use crate::error::{DeorbitError, Result};
 use crate::frames::{KeplerElements, TerrestrialFrame};
-use crate::gnc::attitude::{quat_from_dcm, quat_identity, quat_normalize, quat_x_axis_at_angle, Quat};
+use crate::gnc::attitude::{
+    quat_from_dcm, quat_identity, quat_normalize, quat_x_axis_at_angle, Quat,
+};
 use crate::gnc::field_tracker::{tracking_error_deg, FieldTracker, TrackerMode};
 use crate::gnc::thrust_logic::b_lvlh_p1;
 use crate::integrate::rk4_step;
@@ -84,7 +86,9 @@ impl P1Series {
         let y = s.y;
         let b_body = s.a_bg * s.b_gcrf_t;
         let err = tracking_error_deg(&b_body);
-        let q = if s.full_attitude { [y[6], y[7], y[8], y[9]] } else {
+        let q = if s.full_attitude {
+            [y[6], y[7], y[8], y[9]]
+        } else {
             let q = quat_of(&s.a_bg);
             [q[0], q[1], q[2], q[3]]
         };
@@ -136,12 +140,19 @@ fn median(v: &mut [f64]) -> Option<f64> {
     }
     v.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
     let n = v.len();
-    Some(if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) })
+    Some(if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    })
 }
 
 fn perigee_apogee_alt(r: &Vector3, v: &Vector3, mu: f64) -> (f64, f64) {
     match KeplerElements::from_state(r, v, mu) {
-        Ok(el) => (el.perigee_radius_m() - R_EARTH_EQ_M, el.apogee_radius_m() - R_EARTH_EQ_M),
+        Ok(el) => (
+            el.perigee_radius_m() - R_EARTH_EQ_M,
+            el.apogee_radius_m() - R_EARTH_EQ_M,
+        ),
         Err(_) => (f64::NAN, f64::NAN),
     }
 }
@@ -167,17 +178,37 @@ pub fn simulate_p1(cfg: &P1Config, progress: &mut dyn FnMut(f64) -> bool) -> Res
     let end_epoch = cfg.epoch.plus_seconds(cfg.duration_s);
     build_magnetic_field(&cfg.magnetic_field, &end_epoch)?;
     let same_onboard = cfg.onboard_field == cfg.magnetic_field;
-    let onboard_field = if same_onboard { truth_field.clone() } else { build_magnetic_field(&cfg.onboard_field, &cfg.epoch)? };
+    let onboard_field = if same_onboard {
+        truth_field.clone()
+    } else {
+        build_magnetic_field(&cfg.onboard_field, &cfg.epoch)?
+    };
     let atmosphere = build_atmosphere(&cfg.atmosphere)?;
     let gravity = Gravity::new(cfg.gravity);
     let mu = gravity.mu_m3_s2;
 
-    let mut truth = FieldEval { epoch0: cfg.epoch, frame: TerrestrialFrame::new(cfg.use_eop), field: truth_field };
-    let mut onboard = FieldEval { epoch0: cfg.epoch, frame: TerrestrialFrame::new(cfg.use_eop), field: onboard_field };
+    let mut truth = FieldEval {
+        epoch0: cfg.epoch,
+        frame: TerrestrialFrame::new(cfg.use_eop),
+        field: truth_field,
+    };
+    let mut onboard = FieldEval {
+        epoch0: cfg.epoch,
+        frame: TerrestrialFrame::new(cfg.use_eop),
+        field: onboard_field,
+    };
 
     let torquers = Magnetorquers::new(cfg.dipole_max_a_m2)?;
-    let mut magnetometer = Magnetometer::isotropic(cfg.magnetometer_bias_t, cfg.magnetometer_sigma_t, Rng::derive(cfg.seed, 1))?;
-    let mut gyro = RateGyro::isotropic(cfg.gyro_bias_rad_s, cfg.gyro_sigma_rad_s, Rng::derive(cfg.seed, 2))?;
+    let mut magnetometer = Magnetometer::isotropic(
+        cfg.magnetometer_bias_t,
+        cfg.magnetometer_sigma_t,
+        Rng::derive(cfg.seed, 1),
+    )?;
+    let mut gyro = RateGyro::isotropic(
+        cfg.gyro_bias_rad_s,
+        cfg.gyro_sigma_rad_s,
+        Rng::derive(cfg.seed, 2),
+    )?;
     let mut gps = Gps::new(
         Vector3::repeat(cfg.gps_sigma_m),
         Vector3::repeat(cfg.gps_sigma_m_s),
@@ -210,7 +241,12 @@ pub fn simulate_p1(cfg: &P1Config, progress: &mut dyn FnMut(f64) -> bool) -> Res
         gravity,
         gravity_gradient: cfg.gravity_gradient,
         atmosphere,
-        space_weather: SpaceWeatherAt { f107: cfg.f107, f107a: cfg.f107a, ap_daily: cfg.ap, ap_history: None },
+        space_weather: SpaceWeatherAt {
+            f107: cfg.f107,
+            f107a: cfg.f107a,
+            ap_daily: cfg.ap,
+            ap_history: None,
+        },
         thrust_model: cfg.thrust_model,
         mode: cfg.attitude_mode,
         step: StepInputs {
@@ -230,7 +266,10 @@ pub fn simulate_p1(cfg: &P1Config, progress: &mut dyn FnMut(f64) -> bool) -> Res
 
     let (peri0, _) = perigee_apogee_alt(&cfg.r0_gcrf_m, &cfg.v0_gcrf_m_s, mu);
     let mut series = P1Series::default();
-    let mut summary = P1Summary { initial_perigee_altitude_m: peri0, ..Default::default() };
+    let mut summary = P1Summary {
+        initial_perigee_altitude_m: peri0,
+        ..Default::default()
+    };
 
     // measurement + decisions at time t with the current truth field b_now
     let mut b_now = b0;
@@ -252,15 +291,24 @@ pub fn simulate_p1(cfg: &P1Config, progress: &mut dyn FnMut(f64) -> bool) -> Res
             AttitudeMode::IdealTracking => Vector3::zeros(),
         };
         let (r_gps, v_gps) = gps.sample(&r, &v);
-        let b_onboard = if same_onboard && noiseless_gps { *b_now } else { onboard.at(t, &r_gps).0 };
-        let bx = b_lvlh_p1(&b_onboard, &r_gps, &v_gps).map(|b| b.x).unwrap_or(0.0);
+        let b_onboard = if same_onboard && noiseless_gps {
+            *b_now
+        } else {
+            onboard.at(t, &r_gps).0
+        };
+        let bx = b_lvlh_p1(&b_onboard, &r_gps, &v_gps)
+            .map(|b| b.x)
+            .unwrap_or(0.0);
         (m_cmd, bx > 0.0 && thruster_state.available(), bx)
     };
 
     let cycle = cfg.cycle_s();
     let full_attitude = cfg.attitude_mode == AttitudeMode::Full;
     let n_cycles = (cfg.duration_s / cycle).ceil() as u64;
-    let phases = [(cfg.torquer_on_s, cfg.substeps_torquer, true), (cfg.measure_s, cfg.substeps_measure, false)];
+    let phases = [
+        (cfg.torquer_on_s, cfg.substeps_torquer, true),
+        (cfg.measure_s, cfg.substeps_measure, false),
+    ];
     let mut next_sample = 0.0;
     let mut t = 0.0;
     let stop_alt = cfg.stop_altitude_m;
@@ -269,7 +317,8 @@ pub fn simulate_p1(cfg: &P1Config, progress: &mut dyn FnMut(f64) -> bool) -> Res
     let mut after_1d: Vec<f64> = Vec::new();
     let mut max_after_1d: f64 = f64::NAN;
 
-    let (mut dipole, mut thrust_on, mut b_lvlh_x) = measure(0.0, &y, &b_now, &sys, &mut tracker, &thruster_state);
+    let (mut dipole, mut thrust_on, mut b_lvlh_x) =
+        measure(0.0, &y, &b_now, &sys, &mut tracker, &thruster_state);
 
     'cycles: for k in 0..n_cycles {
         if k % progress_every == 0 && !progress(t / cfg.duration_s) {
@@ -290,13 +339,21 @@ pub fn simulate_p1(cfg: &P1Config, progress: &mut dyn FnMut(f64) -> bool) -> Res
             });
             if t >= 86_400.0 {
                 after_1d.push(err);
-                max_after_1d = if max_after_1d.is_nan() { err } else { max_after_1d.max(err) };
+                max_after_1d = if max_after_1d.is_nan() {
+                    err
+                } else {
+                    max_after_1d.max(err)
+                };
             }
             next_sample += cfg.sample_interval_s;
         }
         let firing = thrust_on;
         let thrust_n = if firing { cfg.thruster.thrust_n } else { 0.0 };
-        let flow = if firing && cfg.propellant_depletion { cfg.thruster.mass_flow_kg_s() } else { 0.0 };
+        let flow = if firing && cfg.propellant_depletion {
+            cfg.thruster.mass_flow_kg_s()
+        } else {
+            0.0
+        };
         for (span, n_sub, torquers_on) in phases {
             let h = span / n_sub as f64;
             for _ in 0..n_sub {
@@ -310,7 +367,11 @@ pub fn simulate_p1(cfg: &P1Config, progress: &mut dyn FnMut(f64) -> bool) -> Res
                     t_end: t + h,
                     b_start_gcrf_t: b_now,
                     b_end_gcrf_t: b_end,
-                    dipole_body_a_m2: if torquers_on { dipole } else { Vector3::zeros() },
+                    dipole_body_a_m2: if torquers_on {
+                        dipole
+                    } else {
+                        Vector3::zeros()
+                    },
                     thrust_n,
                     mass_flow_kg_s: flow,
                     dcm_itrf_gcrf: dcm_now,
@@ -320,7 +381,10 @@ pub fn simulate_p1(cfg: &P1Config, progress: &mut dyn FnMut(f64) -> bool) -> Res
                 let y_new = rk4_step(&mut sys, t, &y, h);
                 summary.steps += 1;
                 if !y_new.iter().all(|x| x.is_finite()) {
-                    return Err(DeorbitError::Integration(format!("non-finite state at t = {:.1} s", t + h)));
+                    return Err(DeorbitError::Integration(format!(
+                        "non-finite state at t = {:.1} s",
+                        t + h
+                    )));
                 }
                 let alt_new = geodetic_altitude_m(&vec3(&y_new, 0), &pole_of(&dcm_end));
                 if alt_new <= stop_alt {
@@ -329,7 +393,11 @@ pub fn simulate_p1(cfg: &P1Config, progress: &mut dyn FnMut(f64) -> bool) -> Res
                     summary.deorbited = true;
                     summary.deorbit_time_s = Some(t_cross);
                     if firing {
-                        thruster_state.record_firing(&cfg.thruster, t_cross - t, cfg.enforce_lifetime);
+                        thruster_state.record_firing(
+                            &cfg.thruster,
+                            t_cross - t,
+                            cfg.enforce_lifetime,
+                        );
                     }
                     y = y_new;
                     t += h;
@@ -369,11 +437,23 @@ pub fn simulate_p1(cfg: &P1Config, progress: &mut dyn FnMut(f64) -> bool) -> Res
     summary.final_apogee_altitude_m = apo;
     summary.final_altitude_m = alt_now;
     summary.tracking_error_deg_median_after_1d = median(&mut after_1d);
-    summary.tracking_error_deg_max_after_1d = if max_after_1d.is_nan() { None } else { Some(max_after_1d) };
+    summary.tracking_error_deg_max_after_1d = if max_after_1d.is_nan() {
+        None
+    } else {
+        Some(max_after_1d)
+    };
     summary.thruster_on_time_s = thruster_state.on_time_s;
-    summary.thruster_duty_fraction = if summary.end_time_s > 0.0 { thruster_state.on_time_s / summary.end_time_s } else { 0.0 };
+    summary.thruster_duty_fraction = if summary.end_time_s > 0.0 {
+        thruster_state.on_time_s / summary.end_time_s
+    } else {
+        0.0
+    };
     summary.thruster_exhausted = thruster_state.exhausted;
-    summary.propellant_used_kg = if cfg.propellant_depletion { cfg.mass.mass_kg() - y[13] } else { thruster_state.propellant_used_kg(&cfg.thruster) };
+    summary.propellant_used_kg = if cfg.propellant_depletion {
+        cfg.mass.mass_kg() - y[13]
+    } else {
+        thruster_state.propellant_used_kg(&cfg.thruster)
+    };
     // final row
     if series.t_s.last().map(|s| t - s > 1e-9).unwrap_or(true) {
         series.push(Sample {
