@@ -39,8 +39,13 @@ def best_of(n, fn):
 
 
 def model_costs() -> dict:
-    p = subprocess.run(["cargo", "run", "--release", "-q", "-p", "deorbit-core", "--example", "bench_models"],
-                       cwd=ROOT, capture_output=True, text=True, check=True)
+    p = subprocess.run(
+        ["cargo", "run", "--release", "-q", "-p", "deorbit-core", "--example", "bench_models"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     return json.loads(p.stdout.strip().splitlines()[-1])
 
 
@@ -49,11 +54,22 @@ def propagation_14d(reps: int) -> dict:
     from deorbit import _native
 
     r, v = _native.elements_to_state(6778.137e3, 0.0, math.radians(51.6), 0.0, 0.0, 0.0)
-    kw = dict(gravity="j2", atmosphere="nrlmsise00", f107=150.0, f107a=150.0, ap=4.0, cd=2.2, area_m2=0.05,
-              mass_kg=2.6, output_step_s=14 * 86400.0)
+    kw = {
+        "gravity": "j2",
+        "atmosphere": "nrlmsise00",
+        "f107": 150.0,
+        "f107a": 150.0,
+        "ap": 4.0,
+        "cd": 2.2,
+        "area_m2": 0.05,
+        "mass_kg": 2.6,
+        "output_step_s": 14 * 86400.0,
+    }
 
     def final(rtol):
-        res = deorbit.propagate("2018-01-01T00:00:00Z", r, v, 14 * 86400.0, rtol=rtol, atol_m=rtol * 1e6, **kw)
+        res = deorbit.propagate(
+            "2018-01-01T00:00:00Z", r, v, 14 * 86400.0, rtol=rtol, atol_m=rtol * 1e6, **kw
+        )
         return np.array(res["final_state"][:3]), res
 
     rows = []
@@ -62,13 +78,25 @@ def propagation_14d(reps: int) -> dict:
         a, res = final(rtol)
         b, _ = final(rtol / 10)
         shift = float(np.linalg.norm(a - b))
-        rows.append({"rtol": rtol, "final_shift_vs_tenfold_tighter_m": shift, "steps": res["n_steps"],
-                     "evals": res["n_evals"]})
+        rows.append(
+            {
+                "rtol": rtol,
+                "final_shift_vs_tenfold_tighter_m": shift,
+                "steps": res["n_steps"],
+                "evals": res["n_evals"],
+            }
+        )
         if chosen is None and shift < 1.0:
             chosen = rtol
     cpu, (_, res) = best_of(reps, lambda: final(chosen))
-    return {"rtol": chosen, "cpu_s": cpu, "steps": res["n_steps"], "evals": res["n_evals"],
-            "final_altitude_km": float(res["altitude_m"][-1]) / 1000.0, "tolerance_scan": rows}
+    return {
+        "rtol": chosen,
+        "cpu_s": cpu,
+        "steps": res["n_steps"],
+        "evals": res["n_evals"],
+        "final_altitude_km": float(res["altitude_m"][-1]) / 1000.0,
+        "tolerance_scan": rows,
+    }
 
 
 def p1_20d(reps: int, days: float) -> dict:
@@ -78,18 +106,29 @@ def p1_20d(reps: int, days: float) -> dict:
     scn = load_scenario(ROOT / "scenarios/p1/electrospray.toml")
 
     def run(sub_t=1, sub_m=1):
-        s = scn.model_copy(update={"simulation": scn.simulation.model_copy(
-            update={"substeps_torquer": sub_t, "substeps_measure": sub_m, "duration_days": days})})
+        s = scn.model_copy(
+            update={
+                "simulation": scn.simulation.model_copy(
+                    update={"substeps_torquer": sub_t, "substeps_measure": sub_m, "duration_days": days}
+                )
+            }
+        )
         return p1.simulate(s)["summary"]
 
     cpu, base = best_of(reps, run)
     half = run(2, 2)
     rel = abs(half["final_perigee_altitude_m"] - base["final_perigee_altitude_m"]) / (
-        base["initial_perigee_altitude_m"] - base["final_perigee_altitude_m"])
-    return {"days": days, "cpu_s": cpu, "steps": base["steps"], "final_perigee_km": base["final_perigee_altitude_m"] / 1e3,
-            "final_perigee_km_half_step": half["final_perigee_altitude_m"] / 1e3,
-            "halving_change_of_perigee_drop": rel,
-            "deorbited": base["deorbited"]}
+        base["initial_perigee_altitude_m"] - base["final_perigee_altitude_m"]
+    )
+    return {
+        "days": days,
+        "cpu_s": cpu,
+        "steps": base["steps"],
+        "final_perigee_km": base["final_perigee_altitude_m"] / 1e3,
+        "final_perigee_km_half_step": half["final_perigee_altitude_m"] / 1e3,
+        "halving_change_of_perigee_drop": rel,
+        "deorbited": base["deorbited"],
+    }
 
 
 def floquet_sweep(reps: int) -> dict:
@@ -104,17 +143,36 @@ def floquet_sweep(reps: int) -> dict:
 
 def campaign(runs: int) -> dict:
     text = (ROOT / "scenarios/p1/montecarlo.toml").read_text()
-    text = text.replace("runs = 1000", f"runs = {runs}").replace('base = "electrospray.toml"',
-                                                                   f'base = "{ROOT / "scenarios/p1/electrospray.toml"}"')
+    text = text.replace("runs = 1000", f"runs = {runs}").replace(
+        'base = "electrospray.toml"', f'base = "{ROOT / "scenarios/p1/electrospray.toml"}"'
+    )
     with tempfile.TemporaryDirectory() as d:
         f = Path(d) / "c.toml"
         f.write_text(text)
         t0 = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "deorbit.cli", "campaign", "run", str(f), "-o", str(Path(d) / "o"),
-                        "--quiet"], check=True, capture_output=True)
+        subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "deorbit.cli",
+                "campaign",
+                "run",
+                str(f),
+                "-o",
+                str(Path(d) / "o"),
+                "--quiet",
+            ],
+            check=True,
+            capture_output=True,
+        )
         wall = time.perf_counter() - t0
-    return {"runs": runs, "workers": os.cpu_count(), "wall_s": wall, "runs_per_hour": runs / wall * 3600,
-            "projected_1000_runs_min": 1000 / (runs / wall) / 60}
+    return {
+        "runs": runs,
+        "workers": os.cpu_count(),
+        "wall_s": wall,
+        "runs_per_hour": runs / wall * 3600,
+        "projected_1000_runs_min": 1000 / (runs / wall) / 60,
+    }
 
 
 def peers(peer_python: str | None, orekit_data: str | None) -> dict:
@@ -124,8 +182,20 @@ def peers(peer_python: str | None, orekit_data: str | None) -> dict:
     here = ROOT / "benchmarks/peers"
     if peer_python:
         with tempfile.TemporaryDirectory() as d:
-            cmd = [peer_python, str(here / "orekit_case_a.py"), "--mode", "java", "--orbit-type", "CARTESIAN",
-                   "--tol", "1e-4", "--repeats", "3", "--json", f"{d}/o.json"]
+            cmd = [
+                peer_python,
+                str(here / "orekit_case_a.py"),
+                "--mode",
+                "java",
+                "--orbit-type",
+                "CARTESIAN",
+                "--tol",
+                "1e-4",
+                "--repeats",
+                "3",
+                "--json",
+                f"{d}/o.json",
+            ]
             if orekit_data:
                 cmd += ["--data", orekit_data]
             subprocess.run(cmd, check=True, capture_output=True, cwd=d)
@@ -133,9 +203,25 @@ def peers(peer_python: str | None, orekit_data: str | None) -> dict:
             out["orekit_14d_cpu_s"] = o["steady_summary"]["cpu_s"]["min"]
             out["orekit_first_run_cpu_s"] = o["first"]["cpu_s"]
             out["orekit_final_geodetic_alt_km"] = o["final_geodetic_alt_km"]
-            subprocess.run([peer_python, str(here / "basilisk_case_b.py"), "--days", "0.5", "--repeats", "3",
-                            "--variant", "full", "--field", "dipole", "--json", f"{d}/b.json"], check=True,
-                           capture_output=True, cwd=d)
+            subprocess.run(
+                [
+                    peer_python,
+                    str(here / "basilisk_case_b.py"),
+                    "--days",
+                    "0.5",
+                    "--repeats",
+                    "3",
+                    "--variant",
+                    "full",
+                    "--field",
+                    "dipole",
+                    "--json",
+                    f"{d}/b.json",
+                ],
+                check=True,
+                capture_output=True,
+                cwd=d,
+            )
             b = json.loads(Path(f"{d}/b.json").read_text())
             out["basilisk_p1_cpu_s_per_day"] = b["cpu_s_per_sim_day"]["min"]
             out["source"] = "measured in this run"
@@ -183,9 +269,14 @@ def write_md(res: dict) -> str:
         "|---|---|---|---|",
     ]
     for row in pr["tolerance_scan"]:
-        lines.append(f"| {row['rtol']:g} | {row['final_shift_vs_tenfold_tighter_m']:.3g} | {row['steps']} | {row['evals']} |")
-    orekit_txt = (f"{orekit:.2f} s steady, {peer['orekit_first_run_cpu_s']:.1f} s first run (JIT), measured here"
-                  if orekit else "≈ 4 s (quoted in issue 2)")
+        lines.append(
+            f"| {row['rtol']:g} | {row['final_shift_vs_tenfold_tighter_m']:.3g} | {row['steps']} | {row['evals']} |"
+        )
+    orekit_txt = (
+        f"{orekit:.2f} s steady, {peer['orekit_first_run_cpu_s']:.1f} s first run (JIT), measured here"
+        if orekit
+        else "≈ 4 s (quoted in issue 2)"
+    )
     orekit_val = orekit or 4.0
     lines += [
         "",
@@ -200,9 +291,11 @@ def write_md(res: dict) -> str:
         "Full attitude dynamics, 4 s / 1 s duty cycle, RK4 steps of 4 s and 1 s (one per phase), IGRF-12, US76, J2.",
         "",
         f"* compute: **{p1['cpu_s']:.2f} s** for {p1['days']:g} days ({p1['steps']} steps); target ≤ 2 s",
-        f"* step halving (2 + 2 substeps): day-{p1['days']:g} perigee {p1['final_perigee_km']:.3f} km → "
-        f"{p1['final_perigee_km_half_step']:.3f} km, i.e. {100 * p1['halving_change_of_perigee_drop']:.4f} % of the "
-        "perigee drop (target < 0.5 %)",
+        (
+            f"* step halving (2 + 2 substeps): day-{p1['days']:g} perigee {p1['final_perigee_km']:.3f} km → "
+            f"{p1['final_perigee_km_half_step']:.3f} km, i.e. {100 * p1['halving_change_of_perigee_drop']:.4f} % of the "
+            "perigee drop (target < 0.5 %)"
+        ),
     ]
     bsk_txt = f"{bsk:.2f} CPU-s/day measured here" if bsk else "1.6–6.4 CPU-s/day (quoted in issue 3)"
     lo, hi = (bsk, bsk) if bsk else (1.6, 6.4)
@@ -222,14 +315,26 @@ def write_md(res: dict) -> str:
             "## Campaign throughput (issue 4)",
             "",
             f"{c['runs']}-run subset of the P1 Table 2 campaign on {c['workers']} local workers: {c['wall_s']:.0f} s wall,",
-            f"**{c['runs_per_hour']:.0f} runs/hour**, i.e. the 1000-run campaign in ≈ {c['projected_1000_runs_min']:.0f} min "
-            "(target ≤ 30 min; the paper used an HPC cluster).",
+            (
+                f"**{c['runs_per_hour']:.0f} runs/hour**, i.e. the 1000-run campaign in ≈ {c['projected_1000_runs_min']:.0f} min "
+                "(target ≤ 30 min; the paper used an HPC cluster)."
+            ),
             "",
         ]
     if peer:
-        lines += ["## Peer measurements", "",
-                  f"Source: {peer.get('source', '?')}. Set-up, exact cases and what differs from ours: "
-                  "`benchmarks/peers/README.md`.", "", "```", json.dumps(peer, indent=2), "```", ""]
+        lines += [
+            "## Peer measurements",
+            "",
+            (
+                f"Source: {peer.get('source', '?')}. Set-up, exact cases and what differs from ours: "
+                "`benchmarks/peers/README.md`."
+            ),
+            "",
+            "```",
+            json.dumps(peer, indent=2),
+            "```",
+            "",
+        ]
     return "\n".join(lines)
 
 
@@ -237,7 +342,9 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true", help="fewer repeats, 2-day P1 run, 10-run campaign")
     ap.add_argument("--skip-campaign", action="store_true")
-    ap.add_argument("--peer-python", help="interpreter with orekit-jpype and bsk (benchmarks/peers/README.md)")
+    ap.add_argument(
+        "--peer-python", help="interpreter with orekit-jpype and bsk (benchmarks/peers/README.md)"
+    )
     ap.add_argument("--orekit-data", help="orekit-data folder for the Orekit peer")
     a = ap.parse_args()
     reps = 1 if a.quick else 3

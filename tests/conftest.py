@@ -18,5 +18,12 @@ def run_cli(*args: str, cwd: Path | None = None, timeout: float = 600) -> subpro
     """Runs `python -m deorbit.cli ARGS` and returns the completed process (text)."""
     env = dict(os.environ)
     env.setdefault("PYTHONUNBUFFERED", "1")
-    return subprocess.run([sys.executable, "-m", "deorbit.cli", *args], capture_output=True, text=True,
-                          cwd=cwd or ROOT, timeout=timeout, env=env)
+    return subprocess.run(
+        [sys.executable, "-m", "deorbit.cli", *args],
+        capture_output=True,
+        text=True,
+        check=False,
+        cwd=cwd or ROOT,
+        timeout=timeout,
+        env=env,
+    )

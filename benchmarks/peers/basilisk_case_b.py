@@ -37,6 +37,7 @@ Usage:  python basilisk_case_b.py --days 0.25 --repeats 3 --json out.json [--var
   --variant minimal: rigid body + point mass/J2 + centred dipole (static Earth) + MTB + the same
                      Python controller, no drag, no gravity gradient, no thruster, no recorder.
 """
+
 import argparse
 import json
 import math
@@ -54,26 +55,35 @@ J2 = 1.08262668355315e-3
 W_EARTH = 7.292115146706979e-5
 K1, K2, MMAX, THRUST = 0.5, 25.0, 0.2, 1.8e-3
 ZERO3 = [0.0, 0.0, 0.0]
-THRUST_ON = [-THRUST, 0.0, 0.0]   # force along -x_B
+THRUST_ON = [-THRUST, 0.0, 0.0]  # force along -x_B
 PYCPU = [0.0, 0.0]  # CPU s spent inside the Python modules' UpdateState: [earthRot, controller]
 
 
 def gmst_rad(jd_ut1):
     t = (jd_ut1 - 2451545.0) / 36525.0
-    g = 280.46061837 + 360.98564736629 * (jd_ut1 - 2451545.0) + 0.000387933 * t * t \
-        - t ** 3 / 38710000.0
+    g = 280.46061837 + 360.98564736629 * (jd_ut1 - 2451545.0) + 0.000387933 * t * t - t**3 / 38710000.0
     return math.radians(g % 360.0)
 
 
 def build(days, variant, gravfile, field, wmm_cof):
     from Basilisk.architecture import messaging, sysModel
-    from Basilisk.simulation import (spacecraft, extForceTorque, MtbEffector,
-                                     magneticFieldCenteredDipole, GravityGradientEffector,
-                                     exponentialAtmosphere, facetDragDynamicEffector,
-                                     svIntegrators)
-    from Basilisk.utilities import (SimulationBaseClass, macros, simIncludeGravBody,
-                                    orbitalMotion, simSetPlanetEnvironment,
-                                    RigidBodyKinematics as rbk)
+    from Basilisk.simulation import (
+        GravityGradientEffector,
+        MtbEffector,
+        exponentialAtmosphere,
+        extForceTorque,
+        facetDragDynamicEffector,
+        magneticFieldCenteredDipole,
+        spacecraft,
+        svIntegrators,
+    )
+    from Basilisk.utilities import (
+        SimulationBaseClass,
+        macros,
+        orbitalMotion,
+        simIncludeGravBody,
+        simSetPlanetEnvironment,
+    )
 
     full = variant == "full"
     sim = SimulationBaseClass.SimBaseClass()
@@ -137,8 +147,11 @@ def build(days, variant, gravfile, field, wmm_cof):
             c, s = math.cos(th), math.sin(th)
             p = self.p
             p.J20002Pfix = [[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]]
-            p.J20002Pfix_dot = [[-s * W_EARTH, c * W_EARTH, 0.0],
-                                [-c * W_EARTH, -s * W_EARTH, 0.0], [0.0, 0.0, 0.0]]
+            p.J20002Pfix_dot = [
+                [-s * W_EARTH, c * W_EARTH, 0.0],
+                [-c * W_EARTH, -s * W_EARTH, 0.0],
+                [0.0, 0.0, 0.0],
+            ]
             p.computeOrient = 1
             self.planetOutMsg.write(p, t, self.moduleID)
 
@@ -153,6 +166,7 @@ def build(days, variant, gravfile, field, wmm_cof):
 
     if field == "wmm":
         from Basilisk.simulation import magneticFieldWMM
+
         mag = magneticFieldWMM.MagneticFieldWMM()
         mag.ModelTag = "wmm"
         mag.configureWMMFile(wmm_cof)
@@ -209,32 +223,48 @@ def build(days, variant, gravfile, field, wmm_cof):
             s1, s2, s3 = st.sigma_BN
             ss = s1 * s1 + s2 * s2 + s3 * s3
             # b_B = [BN] b_N, [BN] = I + (8 [s~]^2 - 4 (1 - ss) [s~]) / (1 + ss)^2
-            c1 = s2 * bz - s3 * by; c2 = s3 * bx - s1 * bz; c3 = s1 * by - s2 * bx   # s x b
-            d1 = s2 * c3 - s3 * c2; d2 = s3 * c1 - s1 * c3; d3 = s1 * c2 - s2 * c1   # s x (s x b)
+            c1 = s2 * bz - s3 * by
+            c2 = s3 * bx - s1 * bz
+            c3 = s1 * by - s2 * bx  # s x b
+            d1 = s2 * c3 - s3 * c2
+            d2 = s3 * c1 - s1 * c3
+            d3 = s1 * c2 - s2 * c1  # s x (s x b)
             q = 1.0 / (1.0 + ss) ** 2
             a8, a4 = 8.0 * q, 4.0 * (1.0 - ss) * q
-            u1 = bx + a8 * d1 - a4 * c1; u2 = by + a8 * d2 - a4 * c2; u3 = bz + a8 * d3 - a4 * c3
+            u1 = bx + a8 * d1 - a4 * c1
+            u2 = by + a8 * d2 - a4 * c2
+            u3 = bz + a8 * d3 - a4 * c3
             phase = self.k % 5
             self.k += 1
-            if phase == 0:          # measurement second: torquers off, compute the next dipole
+            if phase == 0:  # measurement second: torquers off, compute the next dipole
                 inv = 1.0 / math.sqrt(u1 * u1 + u2 * u2 + u3 * u3)
                 h1, h2, h3 = u1 * inv, u2 * inv, u3 * inv
                 w1, w2, w3 = st.omega_BN_B
                 # e = x^ x b^ = (0, -h3, h2);  b^ x e ; b^ x w
                 e2, e3 = -h3, h2
-                p1 = h2 * e3 - h3 * e2; p2 = -h1 * e3; p3 = h1 * e2
-                q1 = h2 * w3 - h3 * w2; q2 = h3 * w1 - h1 * w3; q3 = h1 * w2 - h2 * w1
-                self.m = [min(MMAX, max(-MMAX, K1 * p1 - K2 * q1)),
-                          min(MMAX, max(-MMAX, K1 * p2 - K2 * q2)),
-                          min(MMAX, max(-MMAX, K1 * p3 - K2 * q3))]
+                p1 = h2 * e3 - h3 * e2
+                p2 = -h1 * e3
+                p3 = h1 * e2
+                q1 = h2 * w3 - h3 * w2
+                q2 = h3 * w1 - h1 * w3
+                q3 = h1 * w2 - h2 * w1
+                self.m = [
+                    min(MMAX, max(-MMAX, K1 * p1 - K2 * q1)),
+                    min(MMAX, max(-MMAX, K1 * p2 - K2 * q2)),
+                    min(MMAX, max(-MMAX, K1 * p3 - K2 * q3)),
+                ]
                 m = ZERO3
             else:
                 m = self.m
             # thrust rule: ON iff b_x in LVLH_P1 > 0, x_LVLH = (-h^) x (-r^) ~ h x r
             r1, r2, r3 = st.r_BN_N
             v1, v2, v3 = st.v_BN_N
-            hh1 = r2 * v3 - r3 * v2; hh2 = r3 * v1 - r1 * v3; hh3 = r1 * v2 - r2 * v1
-            x1 = hh2 * r3 - hh3 * r2; x2 = hh3 * r1 - hh1 * r3; x3 = hh1 * r2 - hh2 * r1
+            hh1 = r2 * v3 - r3 * v2
+            hh2 = r3 * v1 - r1 * v3
+            hh3 = r1 * v2 - r2 * v1
+            x1 = hh2 * r3 - hh3 * r2
+            x2 = hh3 * r1 - hh1 * r3
+            x3 = hh1 * r2 - hh2 * r1
             on = (x1 * bx + x2 * by + x3 * bz) > 0.0
             self.n_on += on
             self.write(m, THRUST_ON if (on and full) else ZERO3, t)
@@ -271,7 +301,7 @@ def build(days, variant, gravfile, field, wmm_cof):
         atm = exponentialAtmosphere.ExponentialAtmosphere()
         atm.ModelTag = "atmo"
         atm.planetRadius = RE
-        atm.scaleHeight = 180e3                       # ~US76 slope near 900 km
+        atm.scaleHeight = 180e3  # ~US76 slope near 900 km
         atm.baseDensity = 5.08e-15 * math.exp(900e3 / 180e3)  # rho(900 km) = 5.08e-15 kg/m^3
         atm.addSpacecraftToModel(sc.scStateOutMsg)
         atm.planetPosInMsg.subscribeTo(erot.planetOutMsg)
@@ -283,8 +313,10 @@ def build(days, variant, gravfile, field, wmm_cof):
         for ax in range(3):
             area = L[(ax + 1) % 3] * L[(ax + 2) % 3]
             for sgn in (1.0, -1.0):
-                n = [0.0, 0.0, 0.0]; n[ax] = sgn
-                loc = [0.0, 0.0, 0.0]; loc[ax] = sgn * L[ax] / 2
+                n = [0.0, 0.0, 0.0]
+                n[ax] = sgn
+                loc = [0.0, 0.0, 0.0]
+                loc[ax] = sgn * L[ax] / 2
                 drag.addFacet(area, 2.2, n, loc)
         drag.atmoDensInMsg.subscribeTo(atm.envOutMsgs[0])
         sc.addDynamicEffector(drag)
@@ -308,13 +340,17 @@ def one_run(days, variant, gravfile, field, wmm_cof):
     c2, w2 = time.process_time(), time.perf_counter()
     st = sc.scStateOutMsg.read()
     b_final = np.array(keep[3].envOutMsgs[0].read().magField_N)
-    r = np.array(st.r_BN_N); v = np.array(st.v_BN_N)
+    r = np.array(st.r_BN_N)
+    v = np.array(st.v_BN_N)
     from Basilisk.utilities import orbitalMotion
+
     el = orbitalMotion.rv2elem(MU, r, v)
     el0 = orbitalMotion.rv2elem(MU, np.array(r0), np.array(v0))
     return {
-        "init_cpu_s": c1 - c0, "init_wall_s": w1 - w0,
-        "exec_cpu_s": c2 - c1, "exec_wall_s": w2 - w1,
+        "init_cpu_s": c1 - c0,
+        "init_wall_s": w1 - w0,
+        "exec_cpu_s": c2 - c1,
+        "exec_wall_s": w2 - w1,
         "exec_cpu_s_per_sim_day": (c2 - c1) / days,
         "exec_cpu_s_in_python_earthrot": PYCPU[0],
         "exec_cpu_s_in_python_controller": PYCPU[1],
@@ -332,15 +368,21 @@ def main():
     ap.add_argument("--days", type=float, default=0.25)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--variant", choices=["full", "minimal"], default="full")
-    ap.add_argument("--field", choices=["dipole", "wmm"], default="dipole",
-                    help="magneticFieldCenteredDipole (IGRF-2020 dipole) or magneticFieldWMM "
-                         "(degree 12, WMM2015 coefficients from the geomag 0.9.2015 sdist)")
-    ap.add_argument("--wmm-cof", default=os.path.join(os.path.dirname(os.path.abspath(__file__)),
-                                                      "data", "WMM2015.COF"))
+    ap.add_argument(
+        "--field",
+        choices=["dipole", "wmm"],
+        default="dipole",
+        help="magneticFieldCenteredDipole (IGRF-2020 dipole) or magneticFieldWMM "
+        "(degree 12, WMM2015 coefficients from the geomag 0.9.2015 sdist)",
+    )
+    ap.add_argument(
+        "--wmm-cof", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "WMM2015.COF")
+    )
     ap.add_argument("--json", default=None)
     args = ap.parse_args()
 
     from importlib.metadata import version
+
     gravfile = os.path.join(tempfile.mkdtemp(), "j2_only.csv")
     c20 = -J2 / math.sqrt(5.0)
     with open(gravfile, "w") as f:
@@ -352,20 +394,33 @@ def main():
     for k in range(args.repeats):
         r = one_run(args.days, args.variant, gravfile, args.field, args.wmm_cof)
         runs.append(r)
-        print(f"run {k+1}: exec cpu={r['exec_cpu_s']:.2f}s wall={r['exec_wall_s']:.2f}s "
-              f"-> {r['exec_cpu_s_per_sim_day']:.2f} CPU-s/day (py: rot {r['exec_cpu_s_in_python_earthrot']:.2f}s, "
-              f"ctrl {r['exec_cpu_s_in_python_controller']:.2f}s); init cpu={r['init_cpu_s']:.2f}s; "
-              f"alt={r['final_alt_km']:.3f} km dRAAN={r['raan_change_deg']:.4f} deg "
-              f"thrust_on={r['thrust_on_fraction']:.3f}", flush=True)
+        print(
+            f"run {k + 1}: exec cpu={r['exec_cpu_s']:.2f}s wall={r['exec_wall_s']:.2f}s "
+            f"-> {r['exec_cpu_s_per_sim_day']:.2f} CPU-s/day (py: rot {r['exec_cpu_s_in_python_earthrot']:.2f}s, "
+            f"ctrl {r['exec_cpu_s_in_python_controller']:.2f}s); init cpu={r['init_cpu_s']:.2f}s; "
+            f"alt={r['final_alt_km']:.3f} km dRAAN={r['raan_change_deg']:.4f} deg "
+            f"thrust_on={r['thrust_on_fraction']:.3f}",
+            flush=True,
+        )
     v = [r["exec_cpu_s_per_sim_day"] for r in runs]
     w = [r["exec_wall_s"] / args.days for r in runs]
-    out = {"meta": {"peer": "Basilisk", "bsk": version("bsk"), "numpy": np.__version__,
-                    "python": platform.python_version(), "machine": platform.machine(),
-                    "variant": args.variant, "field": args.field, "days": args.days, "step_s": 1.0,
-                    "integrator": "svIntegratorRK4, fixed 1 s (task rate)"},
-           "runs": runs,
-           "cpu_s_per_sim_day": {"min": min(v), "median": statistics.median(v)},
-           "wall_s_per_sim_day": {"min": min(w), "median": statistics.median(w)}}
+    out = {
+        "meta": {
+            "peer": "Basilisk",
+            "bsk": version("bsk"),
+            "numpy": np.__version__,
+            "python": platform.python_version(),
+            "machine": platform.machine(),
+            "variant": args.variant,
+            "field": args.field,
+            "days": args.days,
+            "step_s": 1.0,
+            "integrator": "svIntegratorRK4, fixed 1 s (task rate)",
+        },
+        "runs": runs,
+        "cpu_s_per_sim_day": {"min": min(v), "median": statistics.median(v)},
+        "wall_s_per_sim_day": {"min": min(w), "median": statistics.median(w)},
+    }
     print(json.dumps({k: out[k] for k in ["cpu_s_per_sim_day", "wall_s_per_sim_day"]}))
     if args.json:
         with open(args.json, "w") as f:

@@ -26,13 +26,13 @@ Usage:
                  drag evaluation calls back into Python (slow path, as in the brief).
   --mode java:   the same constants in a tiny javac-compiled Java class (pure-JVM path).
 """
+
 import argparse
 import json
 import os
 import platform
 import statistics
 import subprocess
-import sys
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -70,7 +70,12 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--data", default=os.path.join(HERE, "orekit-data"))
     ap.add_argument("--mode", choices=["java", "python"], default="java")
-    ap.add_argument("--tol", type=float, default=1e-4, help="position tolerance dP [m] (1e-4 passes the <1 m tenfold-tightening test)")
+    ap.add_argument(
+        "--tol",
+        type=float,
+        default=1e-4,
+        help="position tolerance dP [m] (1e-4 passes the <1 m tenfold-tightening test)",
+    )
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--days", type=float, default=14.0)
     ap.add_argument("--tolstudy", action="store_true")
@@ -80,42 +85,44 @@ def main():
     args = ap.parse_args()
 
     import orekit_jpype
+
     jars = os.path.join(os.path.dirname(orekit_jpype.__file__), "jars")
-    orekit_jar = [os.path.join(jars, j) for j in os.listdir(jars) if j.startswith("orekit-")][0]
+    orekit_jar = next(os.path.join(jars, j) for j in os.listdir(jars) if j.startswith("orekit-"))
     helper_dir = build_java_helper(orekit_jar, os.path.join(HERE, "build", "java"))
     t_jvm0, w_jvm0 = time.process_time(), time.perf_counter()
     orekit_jpype.initVM(additional_classpaths=[helper_dir])
     from orekit_jpype.pyhelpers import setup_orekit_data
+
     setup_orekit_data(filenames=args.data, from_pip_library=False)
     jvm_start = {"cpu_s": time.process_time() - t_jvm0, "wall_s": time.perf_counter() - w_jvm0}
 
     import jpype
-    from jpype import JImplements, JOverride, JArray, JDouble
-    from org.orekit.time import AbsoluteDate, TimeScalesFactory
+    from java.lang import Runtime as JRuntime
+    from java.lang import System as JSystem
+    from jpype import JArray, JDouble, JImplements, JOverride
+    from org.hipparchus.ode.nonstiff import DormandPrince853Integrator
+    from org.orekit.bodies import CelestialBodyFactory, OneAxisEllipsoid
+    from org.orekit.forces.drag import DragForce, IsotropicDrag
+    from org.orekit.forces.gravity import J2OnlyPerturbation
     from org.orekit.frames import FramesFactory
-    from org.orekit.utils import Constants, IERSConventions
-    from org.orekit.orbits import KeplerianOrbit, PositionAngleType, OrbitType
+    from org.orekit.models.earth.atmosphere import NRLMSISE00, NRLMSISE00InputParameters
+    from org.orekit.orbits import KeplerianOrbit, OrbitType, PositionAngleType
     from org.orekit.propagation import SpacecraftState, ToleranceProvider
     from org.orekit.propagation.numerical import NumericalPropagator
-    from org.orekit.bodies import OneAxisEllipsoid, CelestialBodyFactory
-    from org.orekit.forces.gravity import J2OnlyPerturbation
-    from org.orekit.forces.drag import DragForce, IsotropicDrag
-    from org.orekit.models.earth.atmosphere import NRLMSISE00, NRLMSISE00InputParameters
     from org.orekit.propagation.sampling import OrekitStepHandler
-    from org.hipparchus.ode.nonstiff import DormandPrince853Integrator
-    from java.lang import Runtime as JRuntime, System as JSystem
+    from org.orekit.time import AbsoluteDate, TimeScalesFactory
+    from org.orekit.utils import Constants, IERSConventions
 
-    MU = 3.986004418e14          # same as deorbit constants.rs (EGM96/WGS-84)
+    MU = 3.986004418e14  # same as deorbit constants.rs (EGM96/WGS-84)
     RE = 6378137.0
-    J2 = 1.08262668355315e-3     # EGM96 unnormalised J2, same as deorbit
+    J2 = 1.08262668355315e-3  # EGM96 unnormalised J2, same as deorbit
     F107, F107A, AP = 150.0, 150.0, 4.0
 
     utc = TimeScalesFactory.getUTC()
     epoch = AbsoluteDate(2018, 1, 1, 0, 0, 0.0, utc)
     inertial = FramesFactory.getEME2000()
     itrf = FramesFactory.getITRF(IERSConventions.IERS_2010, True)
-    earth = OneAxisEllipsoid(Constants.WGS84_EARTH_EQUATORIAL_RADIUS,
-                             Constants.WGS84_EARTH_FLATTENING, itrf)
+    earth = OneAxisEllipsoid(Constants.WGS84_EARTH_EQUATORIAL_RADIUS, Constants.WGS84_EARTH_FLATTENING, itrf)
     sun = CelestialBodyFactory.getSun()
 
     @JImplements(NRLMSISE00InputParameters)
@@ -152,8 +159,10 @@ def main():
     j2 = J2OnlyPerturbation(MU, RE, J2, itrf)
 
     import math
-    orbit0 = KeplerianOrbit(RE + 400e3, 0.0, math.radians(51.6), 0.0, 0.0, 0.0,
-                            PositionAngleType.TRUE, inertial, epoch, MU)
+
+    orbit0 = KeplerianOrbit(
+        RE + 400e3, 0.0, math.radians(51.6), 0.0, 0.0, 0.0, PositionAngleType.TRUE, inertial, epoch, MU
+    )
     state0 = SpacecraftState(orbit0, 2.6)
     t_end = epoch.shiftedBy(args.days * 86400.0)
     orbit_type = getattr(OrbitType, args.orbit_type)
@@ -198,7 +207,9 @@ def main():
         pos = final.getPVCoordinates(inertial).getPosition()
         geo = earth.transform(final.getPVCoordinates(itrf).getPosition(), itrf, final.getDate())
         return {
-            "cpu_s": c1 - c0, "thread_cpu_s": th1 - th0, "wall_s": w1 - w0,
+            "cpu_s": c1 - c0,
+            "thread_cpu_s": th1 - th0,
+            "wall_s": w1 - w0,
             "evaluations": int(integ.getEvaluations()),
             "steps": counter.n if counter else None,
             "final_pos_m": [pos.getX(), pos.getY(), pos.getZ()],
@@ -208,15 +219,21 @@ def main():
         }
 
     meta = {
-        "peer": "Orekit (orekit-jpype)", "orekit_jar": os.path.basename(orekit_jar),
+        "peer": "Orekit (orekit-jpype)",
+        "orekit_jar": os.path.basename(orekit_jar),
         "orekit_jpype": __import__("importlib.metadata").metadata.version("orekit-jpype"),
-        "jpype": jpype.__version__, "java": str(JSystem.getProperty("java.vm.name")) + " " +
-        str(JSystem.getProperty("java.runtime.version")),
+        "jpype": jpype.__version__,
+        "java": str(JSystem.getProperty("java.vm.name"))
+        + " "
+        + str(JSystem.getProperty("java.runtime.version")),
         "jvm_processors": int(JRuntime.getRuntime().availableProcessors()),
-        "python": platform.python_version(), "machine": platform.machine(),
-        "mode": args.mode, "days": args.days, "orbit_type": str(orbit_type),
+        "python": platform.python_version(),
+        "machine": platform.machine(),
+        "mode": args.mode,
+        "days": args.days,
+        "orbit_type": str(orbit_type),
         "integrator": "DormandPrince853(minStep=1e-3 s, maxStep=1000 s, h0=60 s), "
-                      "ToleranceProvider.getDefaultToleranceProvider(dP)",
+        "ToleranceProvider.getDefaultToleranceProvider(dP)",
         "jvm_start_and_data": jvm_start,
     }
 
@@ -229,34 +246,61 @@ def main():
                 d = math.dist(r["final_pos_m"], prev["final_pos_m"])
                 r["delta_vs_10x_looser_m"] = d
             res[str(dp)] = r
-            print(f"dP={dp:g} m: steps={r['steps']} evals={r['evaluations']} "
-                  f"alt={r['final_geodetic_alt_km']:.4f} km cpu={r['cpu_s']:.2f}s "
-                  f"d={r.get('delta_vs_10x_looser_m', float('nan')):.3f} m", flush=True)
+            print(
+                f"dP={dp:g} m: steps={r['steps']} evals={r['evaluations']} "
+                f"alt={r['final_geodetic_alt_km']:.4f} km cpu={r['cpu_s']:.2f}s "
+                f"d={r.get('delta_vs_10x_looser_m', float('nan')):.3f} m",
+                flush=True,
+            )
             prev = r
         out = {"meta": meta, "tolstudy": res}
     else:
         dp = args.tol
         first = run(dp)
-        print(f"first run: cpu={first['cpu_s']:.3f}s thread={first['thread_cpu_s']:.3f}s "
-              f"wall={first['wall_s']:.3f}s", flush=True)
+        print(
+            f"first run: cpu={first['cpu_s']:.3f}s thread={first['thread_cpu_s']:.3f}s "
+            f"wall={first['wall_s']:.3f}s",
+            flush=True,
+        )
         reps = []
         for k in range(args.repeats):
             r = run(dp)
             reps.append(r)
-            print(f"repeat {k+1}: cpu={r['cpu_s']:.3f}s thread={r['thread_cpu_s']:.3f}s "
-                  f"wall={r['wall_s']:.3f}s", flush=True)
+            print(
+                f"repeat {k + 1}: cpu={r['cpu_s']:.3f}s thread={r['thread_cpu_s']:.3f}s "
+                f"wall={r['wall_s']:.3f}s",
+                flush=True,
+            )
         steps = run(dp, count_steps=True)  # separate, untimed run with a step counter
         summ = {}
         for key in ["cpu_s", "thread_cpu_s", "wall_s"]:
             v = [r[key] for r in reps]
             summ[key] = {"min": min(v), "median": statistics.median(v)}
-        out = {"meta": meta, "tol_m": dp, "first": first, "repeats": reps,
-               "steady_summary": summ, "steps": steps["steps"],
-               "evaluations": steps["evaluations"],
-               "final_geodetic_alt_km": steps["final_geodetic_alt_km"],
-               "final_sma_minus_re_km": steps["final_sma_minus_re_km"]}
-        print(json.dumps({k: out[k] for k in ["steady_summary", "steps", "evaluations",
-                                              "final_geodetic_alt_km", "final_sma_minus_re_km"]}))
+        out = {
+            "meta": meta,
+            "tol_m": dp,
+            "first": first,
+            "repeats": reps,
+            "steady_summary": summ,
+            "steps": steps["steps"],
+            "evaluations": steps["evaluations"],
+            "final_geodetic_alt_km": steps["final_geodetic_alt_km"],
+            "final_sma_minus_re_km": steps["final_sma_minus_re_km"],
+        }
+        print(
+            json.dumps(
+                {
+                    k: out[k]
+                    for k in [
+                        "steady_summary",
+                        "steps",
+                        "evaluations",
+                        "final_geodetic_alt_km",
+                        "final_sma_minus_re_km",
+                    ]
+                }
+            )
+        )
     if args.json:
         with open(args.json, "w") as f:
             json.dump(out, f, indent=1)

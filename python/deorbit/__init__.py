@@ -12,12 +12,12 @@ from deorbit.orbit import propagate
 from deorbit.scenario import load_scenario
 
 __all__ = [
-    "__version__",
-    "propagate",
-    "load_scenario",
+    "DataError",
     "DeorbitError",
     "InputError",
-    "DataError",
     "IntegrationError",
     "ScenarioError",
+    "__version__",
+    "load_scenario",
+    "propagate",
 ]

@@ -7,8 +7,9 @@ import contextlib
 import json
 import os
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any
 
 import numpy as np
 
@@ -52,14 +53,22 @@ def write_json(path: str | os.PathLike[str], data: dict[str, Any]) -> None:
         tmp.write_text(json.dumps(_jsonable(data), indent=2, sort_keys=False) + "\n")
 
 
-def write_table(path: str | os.PathLike[str], columns: dict[str, np.ndarray], fmt: str = "parquet",
-                metadata: dict[str, str] | None = None) -> Path:
+def write_table(
+    path: str | os.PathLike[str],
+    columns: dict[str, np.ndarray],
+    fmt: str = "parquet",
+    metadata: dict[str, str] | None = None,
+) -> Path:
     """Writes equal-length 1-D columns as Parquet (default) or CSV. Returns the final path."""
     target = Path(path)
     if fmt == "csv":
         target = target.with_suffix(".csv")
         names = list(columns)
-        data = np.column_stack([np.asarray(columns[n], dtype=float) for n in names]) if names else np.empty((0, 0))
+        data = (
+            np.column_stack([np.asarray(columns[n], dtype=float) for n in names])
+            if names
+            else np.empty((0, 0))
+        )
         with atomic_path(target) as tmp:
             np.savetxt(tmp, data, delimiter=",", header=",".join(names), comments="", fmt="%.10g")
         return target
@@ -71,7 +80,9 @@ def write_table(path: str | os.PathLike[str], columns: dict[str, np.ndarray], fm
     target = target.with_suffix(".parquet")
     table = pa.table({k: np.asarray(v) for k, v in columns.items()})
     if metadata:
-        table = table.replace_schema_metadata({**(table.schema.metadata or {}), **{k: str(v) for k, v in metadata.items()}})
+        table = table.replace_schema_metadata(
+            {**(table.schema.metadata or {}), **{k: str(v) for k, v in metadata.items()}}
+        )
     with atomic_path(target) as tmp:
         pq.write_table(table, tmp)
     return target

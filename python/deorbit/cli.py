@@ -10,8 +10,8 @@ import argparse
 import json
 import math
 import sys
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Optional, Sequence
 
 EXIT_USAGE = 2
 
@@ -36,8 +36,14 @@ def _add_run(sub) -> None:
 def _cmd_run(args) -> int:
     from deorbit.runner import run_scenario_file
 
-    summary = run_scenario_file(args.scenario, Path(args.out), fmt=args.format, plots=not args.no_plots,
-                                progress=not args.quiet, duration_days=args.duration_days)
+    summary = run_scenario_file(
+        args.scenario,
+        Path(args.out),
+        fmt=args.format,
+        plots=not args.no_plots,
+        progress=not args.quiet,
+        duration_days=args.duration_days,
+    )
     print(json.dumps(summary, indent=2, default=_json_default))
     return 0
 
@@ -53,8 +59,9 @@ def _add_propagate(sub) -> None:
     p.add_argument("--epoch", required=True, help="ISO UTC epoch, e.g. 2018-01-01T00:00:00Z")
     p.add_argument("--r-gcrf-m", nargs=3, type=float, metavar=("X", "Y", "Z"))
     p.add_argument("--v-gcrf-m-s", nargs=3, type=float, metavar=("VX", "VY", "VZ"))
-    p.add_argument("--elements", nargs=6, type=float,
-                   metavar=("A_KM", "E", "I_DEG", "RAAN_DEG", "ARGP_DEG", "TA_DEG"))
+    p.add_argument(
+        "--elements", nargs=6, type=float, metavar=("A_KM", "E", "I_DEG", "RAAN_DEG", "ARGP_DEG", "TA_DEG")
+    )
     p.add_argument("--duration-days", type=float, required=True)
     p.add_argument("--gravity", choices=["point", "j2", "j4"], default="j2")
     p.add_argument("--atmosphere", choices=["none", "us76", "nrlmsise00", "exponential"], default="none")
@@ -82,29 +89,55 @@ def _cmd_propagate(args) -> int:
 
     if args.elements is not None:
         if args.r_gcrf_m is not None or args.v_gcrf_m_s is not None:
-            raise InputError("invalid --elements: give either --elements or --r-gcrf-m/--v-gcrf-m-s, not both")
+            raise InputError(
+                "invalid --elements: give either --elements or --r-gcrf-m/--v-gcrf-m-s, not both"
+            )
         a_km, e, i, raan, argp, ta = args.elements
         if not (0.0 <= e < 1.0):
             raise InputError(f"invalid --elements E: eccentricity must be in [0, 1), got {e}")
         if a_km * (1 - e) < 6378.137:
-            raise InputError(f"invalid --elements A_KM: perigee radius {a_km * (1 - e):.1f} km is inside the Earth")
-        r, v = _native.elements_to_state(a_km * 1000.0, e, math.radians(i), math.radians(raan), math.radians(argp),
-                                         math.radians(ta))
+            raise InputError(
+                f"invalid --elements A_KM: perigee radius {a_km * (1 - e):.1f} km is inside the Earth"
+            )
+        r, v = _native.elements_to_state(
+            a_km * 1000.0, e, math.radians(i), math.radians(raan), math.radians(argp), math.radians(ta)
+        )
     else:
         if args.r_gcrf_m is None or args.v_gcrf_m_s is None:
             raise InputError("invalid initial state: give --r-gcrf-m and --v-gcrf-m-s, or --elements")
         r, v = args.r_gcrf_m, args.v_gcrf_m_s
     if args.duration_days <= 0 or not math.isfinite(args.duration_days):
         raise InputError(f"invalid --duration-days: must be > 0, got {args.duration_days}")
-    res = propagate(args.epoch, r, v, args.duration_days * 86400.0, gravity=args.gravity,
-                    atmosphere=args.atmosphere, f107=args.f107, f107a=args.f107a, ap=args.ap, cd=args.cd,
-                    area_m2=args.area_m2, mass_kg=args.mass_kg, stop_altitude_km=args.stop_altitude_km,
-                    output_step_s=args.step_s, rtol=args.rtol)
+    res = propagate(
+        args.epoch,
+        r,
+        v,
+        args.duration_days * 86400.0,
+        gravity=args.gravity,
+        atmosphere=args.atmosphere,
+        f107=args.f107,
+        f107a=args.f107a,
+        ap=args.ap,
+        cd=args.cd,
+        area_m2=args.area_m2,
+        mass_kg=args.mass_kg,
+        stop_altitude_km=args.stop_altitude_km,
+        output_step_s=args.step_s,
+        rtol=args.rtol,
+    )
     if args.out:
         rr = np.asarray(res["r_gcrf_m"])
         vv = np.asarray(res["v_gcrf_m_s"])
-        cols = {"t_s": res["t_s"], "x_m": rr[:, 0], "y_m": rr[:, 1], "z_m": rr[:, 2], "vx_m_s": vv[:, 0],
-                "vy_m_s": vv[:, 1], "vz_m_s": vv[:, 2], "altitude_km": np.asarray(res["altitude_m"]) / 1000.0}
+        cols = {
+            "t_s": res["t_s"],
+            "x_m": rr[:, 0],
+            "y_m": rr[:, 1],
+            "z_m": rr[:, 2],
+            "vx_m_s": vv[:, 0],
+            "vy_m_s": vv[:, 1],
+            "vz_m_s": vv[:, 2],
+            "altitude_km": np.asarray(res["altitude_m"]) / 1000.0,
+        }
         write_table(args.out, cols, "csv")
     fin = res["final_state"]
     summary = {
@@ -123,8 +156,10 @@ def _cmd_propagate(args) -> int:
         print(json.dumps(summary, indent=2))
     else:
         rt = summary["reentry_time_s"]
-        print(f"final altitude {summary['final_altitude_km']:.3f} km after {summary['final_t_s'] / 86400:.4f} days"
-              + ("" if rt is None else f"; re-entry at {rt / 86400:.4f} days"))
+        print(
+            f"final altitude {summary['final_altitude_km']:.3f} km after {summary['final_t_s'] / 86400:.4f} days"
+            + ("" if rt is None else f"; re-entry at {rt / 86400:.4f} days")
+        )
     return 0
 
 
@@ -156,7 +191,13 @@ def _cmd_field(args) -> int:
     from deorbit import _native
 
     n, e, d = _native.field_ned_nt(args.model, args.date, args.lat_deg, args.lon_deg, args.alt_km)
-    out = {"model": args.model, "north_nT": n, "east_nT": e, "down_nT": d, "total_nT": math.sqrt(n * n + e * e + d * d)}
+    out = {
+        "model": args.model,
+        "north_nT": n,
+        "east_nT": e,
+        "down_nT": d,
+        "total_nT": math.sqrt(n * n + e * e + d * d),
+    }
     if args.json:
         print(json.dumps(out, indent=2))
     else:
@@ -167,8 +208,9 @@ def _cmd_field(args) -> int:
 def _cmd_density(args) -> int:
     from deorbit import _native
 
-    rho = _native.density_kg_m3(args.model, args.alt_km, args.lat_deg, args.lon_deg, args.date, args.f107,
-                                args.f107a, args.ap)
+    rho = _native.density_kg_m3(
+        args.model, args.alt_km, args.lat_deg, args.lon_deg, args.date, args.f107, args.f107a, args.ap
+    )
     if args.json:
         print(json.dumps({"model": args.model, "alt_km": args.alt_km, "density_kg_m3": rho}, indent=2))
     else:
@@ -197,8 +239,12 @@ def _add_floquet(sub) -> None:
     p.add_argument("--wx-min-deg-s", type=float, default=-10.0)
     p.add_argument("--wx-max-deg-s", type=float, default=10.0)
     p.add_argument("--wx-step-deg-s", type=float, default=0.1)
-    p.add_argument("--variant", choices=["as_printed", "first_principles", "both"], default="as_printed",
-                   help="A_r as printed in P1 (eq 11) or with first-principles signs (SPEC A.7)")
+    p.add_argument(
+        "--variant",
+        choices=["as_printed", "first_principles", "both"],
+        default="as_printed",
+        help="A_r as printed in P1 (eq 11) or with first-principles signs (SPEC A.7)",
+    )
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_cmd_floquet)
 
@@ -218,9 +264,11 @@ def _cmd_floquet(args) -> int:
         print(json.dumps(summary))
     else:
         worst = max(summary["max_real_exponent_per_s"])
-        print(f"{scn.name}: T = {summary['period_s']:.1f} s, |B| {summary['bx_range_uT'][0]:.2f}-"
-              f"{summary['bx_range_uT'][1]:.2f} uT; max Re(lambda) over the grid {worst:.4e} 1/s -> "
-              + ("stable" if summary["stable"] else "UNSTABLE"))
+        print(
+            f"{scn.name}: T = {summary['period_s']:.1f} s, |B| {summary['bx_range_uT'][0]:.2f}-"
+            f"{summary['bx_range_uT'][1]:.2f} uT; max Re(lambda) over the grid {worst:.4e} 1/s -> "
+            + ("stable" if summary["stable"] else "UNSTABLE")
+        )
     return 0
 
 
@@ -229,8 +277,13 @@ def _add_backend_args(p) -> None:
     p.add_argument("--serial", action="store_true", help="run in this process (debugging)")
     p.add_argument("--scheduler", help="address of an existing Dask scheduler, e.g. tcp://10.0.0.5:8786")
     p.add_argument("--cluster", choices=["slurm", "pbs"], help="start a Dask cluster through dask-jobqueue")
-    p.add_argument("--cluster-opt", action="append", default=[], metavar="KEY=VALUE",
-                   help="dask-jobqueue option (cores, memory, walltime, queue, account, jobs, ...); repeatable")
+    p.add_argument(
+        "--cluster-opt",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="dask-jobqueue option (cores, memory, walltime, queue, account, jobs, ...); repeatable",
+    )
     p.add_argument("--chunk-size", type=int, help="runs per persisted chunk")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
@@ -250,8 +303,15 @@ def _backend_kwargs(args) -> dict:
     if args.workers is not None and args.workers < 1:
         raise InputError(f"invalid --workers: must be >= 1, got {args.workers}")
     backend = "serial" if args.serial else ("dask" if (args.scheduler or args.cluster) else "local")
-    return dict(backend=backend, workers=args.workers, scheduler=args.scheduler, cluster=args.cluster,
-                cluster_options=opts or None, progress=not args.quiet, chunk_size=args.chunk_size)
+    return {
+        "backend": backend,
+        "workers": args.workers,
+        "scheduler": args.scheduler,
+        "cluster": args.cluster,
+        "cluster_options": opts or None,
+        "progress": not args.quiet,
+        "chunk_size": args.chunk_size,
+    }
 
 
 def _add_campaign(sub) -> None:
@@ -306,7 +366,7 @@ def _cmd_campaign_summary(args) -> int:
 _EXTRA_COMMANDS: list = [_add_floquet, _add_campaign]
 
 
-def main(argv: Optional[Sequence[str]] = None) -> int:
+def main(argv: Sequence[str] | None = None) -> int:
     from deorbit.errors import DeorbitError
 
     parser = build_parser()

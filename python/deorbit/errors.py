@@ -13,4 +13,4 @@ class ScenarioError(InputError):
     """A scenario or campaign file is missing a field, has a mistyped one, or a value out of range."""
 
 
-__all__ = ["DeorbitError", "InputError", "DataError", "IntegrationError", "ScenarioError"]
+__all__ = ["DataError", "DeorbitError", "InputError", "IntegrationError", "ScenarioError"]

@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Optional, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -22,16 +23,16 @@ def propagate(
     *,
     gravity: str = "j2",
     atmosphere: str = "none",
-    f107: Optional[float] = None,
-    f107a: Optional[float] = None,
-    ap: Optional[float] = None,
-    space_weather_text: Optional[str] = None,
+    f107: float | None = None,
+    f107a: float | None = None,
+    ap: float | None = None,
+    space_weather_text: str | None = None,
     interpolation: str = "step",
     ap_history: bool = False,
     cd: float = 2.2,
     area_m2: float = 0.0,
     mass_kg: float = 1.0,
-    stop_altitude_km: Optional[float] = None,
+    stop_altitude_km: float | None = None,
     output_step_s: float = 60.0,
     method: str = "dop853",
     rtol: float = 1e-10,
@@ -46,11 +47,27 @@ def propagate(
     (geodetic), and ``reentry_time_s`` (None unless the stop altitude was crossed).
     """
     return _native.propagate(
-        epoch, list(map(float, r_gcrf_m)), list(map(float, v_gcrf_m_s)), float(duration_s),
-        gravity=gravity, atmosphere=atmosphere, f107=f107, f107a=f107a, ap=ap,
-        space_weather_text=space_weather_text, interpolation=interpolation, ap_history=ap_history,
-        cd=cd, area_m2=area_m2, mass_kg=mass_kg, stop_altitude_km=stop_altitude_km,
-        output_step_s=output_step_s, method=method, rtol=rtol, atol_m=atol_m, use_eop=use_eop,
+        epoch,
+        list(map(float, r_gcrf_m)),
+        list(map(float, v_gcrf_m_s)),
+        float(duration_s),
+        gravity=gravity,
+        atmosphere=atmosphere,
+        f107=f107,
+        f107a=f107a,
+        ap=ap,
+        space_weather_text=space_weather_text,
+        interpolation=interpolation,
+        ap_history=ap_history,
+        cd=cd,
+        area_m2=area_m2,
+        mass_kg=mass_kg,
+        stop_altitude_km=stop_altitude_km,
+        output_step_s=output_step_s,
+        method=method,
+        rtol=rtol,
+        atol_m=atol_m,
+        use_eop=use_eop,
     )
 
 
@@ -61,8 +78,12 @@ def trajectory_columns(result: dict[str, Any]) -> dict[str, np.ndarray]:
     el = _native.elements_series(r, v)
     return {
         "t_s": np.asarray(result["t_s"]),
-        "x_m": r[:, 0], "y_m": r[:, 1], "z_m": r[:, 2],
-        "vx_m_s": v[:, 0], "vy_m_s": v[:, 1], "vz_m_s": v[:, 2],
+        "x_m": r[:, 0],
+        "y_m": r[:, 1],
+        "z_m": r[:, 2],
+        "vx_m_s": v[:, 0],
+        "vy_m_s": v[:, 1],
+        "vz_m_s": v[:, 2],
         "altitude_km": np.asarray(result["altitude_m"]) / 1000.0,
         "drag_work_j_kg": np.asarray(result["drag_work_j_kg"]),
         "semi_major_axis_km": el["a_m"] / 1000.0,
@@ -75,8 +96,9 @@ def trajectory_columns(result: dict[str, Any]) -> dict[str, np.ndarray]:
     }
 
 
-def run_orbit_scenario(scn: Any, out_dir: Path, base_dir: Optional[str] = None, fmt: Optional[str] = None,
-                       plots: Optional[bool] = None) -> dict[str, Any]:
+def run_orbit_scenario(
+    scn: Any, out_dir: Path, base_dir: str | None = None, fmt: str | None = None, plots: bool | None = None
+) -> dict[str, Any]:
     """Runs an `OrbitScenario`; writes trajectory, summary.json and plots into out_dir."""
     r0, v0 = scn.orbit.state()
     env = scn.environment
@@ -84,18 +106,33 @@ def run_orbit_scenario(scn: Any, out_dir: Path, base_dir: Optional[str] = None, 
     prop = scn.propagation
     t0 = time.perf_counter()
     res = propagate(
-        scn.epoch, r0, v0, prop.duration_days * 86400.0,
-        gravity=env.gravity, atmosphere=env.atmosphere, cd=sc.cd, area_m2=sc.area_m2, mass_kg=sc.mass_kg,
-        stop_altitude_km=prop.stop_altitude_km, output_step_s=scn.output.sample_interval_s,
-        method=prop.method, rtol=prop.rtol, atol_m=prop.atol_m, use_eop=env.use_eop,
+        scn.epoch,
+        r0,
+        v0,
+        prop.duration_days * 86400.0,
+        gravity=env.gravity,
+        atmosphere=env.atmosphere,
+        cd=sc.cd,
+        area_m2=sc.area_m2,
+        mass_kg=sc.mass_kg,
+        stop_altitude_km=prop.stop_altitude_km,
+        output_step_s=scn.output.sample_interval_s,
+        method=prop.method,
+        rtol=prop.rtol,
+        atol_m=prop.atol_m,
+        use_eop=env.use_eop,
         **env.indices_kwargs(base_dir),
     )
     wall = time.perf_counter() - t0
     cols = trajectory_columns(res)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    path = write_table(out_dir / "trajectory", cols, fmt or scn.output.format,
-                       metadata={"scenario": scn.name, "epoch": scn.epoch, "frame": "GCRF"})
+    path = write_table(
+        out_dir / "trajectory",
+        cols,
+        fmt or scn.output.format,
+        metadata={"scenario": scn.name, "epoch": scn.epoch, "frame": "GCRF"},
+    )
     rt = res["reentry_time_s"]
     summary = {
         "kind": "orbit",
@@ -114,8 +151,11 @@ def run_orbit_scenario(scn: Any, out_dir: Path, base_dir: Optional[str] = None, 
         "n_evals": res["n_evals"],
         "compute_s": wall,
         "trajectory_file": path.name,
-        "models": {"gravity": env.gravity, "atmosphere": env.atmosphere,
-                   "space_weather": env.space_weather if env.atmosphere == "nrlmsise00" else None},
+        "models": {
+            "gravity": env.gravity,
+            "atmosphere": env.atmosphere,
+            "space_weather": env.space_weather if env.atmosphere == "nrlmsise00" else None,
+        },
     }
     write_json(out_dir / "summary.json", summary)
     if scn.output.plots if plots is None else plots:

@@ -5,8 +5,9 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable, Optional
+from typing import Any
 
 import numpy as np
 
@@ -17,11 +18,18 @@ from deorbit.scenario.p1 import P1Scenario
 R_EARTH_EQ_KM = 6378.137
 
 
-def core_config(scn: P1Scenario, duration_days: Optional[float] = None) -> dict[str, Any]:
+def core_config(scn: P1Scenario, duration_days: float | None = None) -> dict[str, Any]:
     """Flat config dict for `_native.p1_simulate` (SI units)."""
     r0, v0 = scn.orbit.state()
-    sc, att, ctl, thr, sen, env, sim = (scn.spacecraft, scn.attitude, scn.control, scn.thruster, scn.sensors,
-                                        scn.environment, scn.simulation)
+    sc, att, ctl, thr, sen, env, sim = (
+        scn.spacecraft,
+        scn.attitude,
+        scn.control,
+        scn.thruster,
+        scn.sensors,
+        scn.environment,
+        scn.simulation,
+    )
     cfg: dict[str, Any] = {
         "epoch": scn.epoch,
         "r0_gcrf_m": r0,
@@ -35,7 +43,9 @@ def core_config(scn: P1Scenario, duration_days: Optional[float] = None) -> dict[
         "aero_torque": sc.aero_torque,
         "com_offset_body_m": sc.com_offset_body_m,
         "attitude_mode": att.mode,
-        "initial_error_rad": None if att.quaternion is not None else math.radians(att.initial_error_deg or 0.0),
+        "initial_error_rad": None
+        if att.quaternion is not None
+        else math.radians(att.initial_error_deg or 0.0),
         "quaternion": att.quaternion,
         "omega0_body_rad_s": att.rate_rad_s,
         "k1": ctl.k1,
@@ -75,8 +85,9 @@ def core_config(scn: P1Scenario, duration_days: Optional[float] = None) -> dict[
     return cfg
 
 
-def simulate(scn: P1Scenario, progress: Optional[Callable[[float], Any]] = None,
-             duration_days: Optional[float] = None) -> dict[str, Any]:
+def simulate(
+    scn: P1Scenario, progress: Callable[[float], Any] | None = None, duration_days: float | None = None
+) -> dict[str, Any]:
     """Runs the core simulation; returns {'series': {...arrays}, 'summary': {...}}."""
     return _native.p1_simulate(core_config(scn, duration_days), progress)
 
@@ -92,10 +103,19 @@ def series_columns(series: dict[str, np.ndarray], epoch: str) -> dict[str, np.nd
     b = np.asarray(series["b_body_t"])
     return {
         "t_s": np.asarray(series["t_s"]),
-        "q1": q[:, 0], "q2": q[:, 1], "q3": q[:, 2], "q4": q[:, 3],
-        "wx_rad_s": w[:, 0], "wy_rad_s": w[:, 1], "wz_rad_s": w[:, 2],
-        "mx_A_m2": m[:, 0], "my_A_m2": m[:, 1], "mz_A_m2": m[:, 2],
-        "bx_body_nT": b[:, 0] * 1e9, "by_body_nT": b[:, 1] * 1e9, "bz_body_nT": b[:, 2] * 1e9,
+        "q1": q[:, 0],
+        "q2": q[:, 1],
+        "q3": q[:, 2],
+        "q4": q[:, 3],
+        "wx_rad_s": w[:, 0],
+        "wy_rad_s": w[:, 1],
+        "wz_rad_s": w[:, 2],
+        "mx_A_m2": m[:, 0],
+        "my_A_m2": m[:, 1],
+        "mz_A_m2": m[:, 2],
+        "bx_body_nT": b[:, 0] * 1e9,
+        "by_body_nT": b[:, 1] * 1e9,
+        "bz_body_nT": b[:, 2] * 1e9,
         "thruster_on": np.asarray(series["thruster_on"], dtype=np.int8),
         "b_lvlh_x_nT": np.asarray(series["b_lvlh_x_t"]) * 1e9,
         "tracking_error_deg": np.asarray(series["tracking_error_deg"]),
@@ -107,12 +127,18 @@ def series_columns(series: dict[str, np.ndarray], epoch: str) -> dict[str, np.nd
         "perigee_altitude_km": el["perigee_alt_m"] / 1000.0,
         "apogee_altitude_km": el["apogee_alt_m"] / 1000.0,
         "mass_kg": np.asarray(series["mass_kg"]),
-        "x_m": r[:, 0], "y_m": r[:, 1], "z_m": r[:, 2],
-        "vx_m_s": v[:, 0], "vy_m_s": v[:, 1], "vz_m_s": v[:, 2],
+        "x_m": r[:, 0],
+        "y_m": r[:, 1],
+        "z_m": r[:, 2],
+        "vx_m_s": v[:, 0],
+        "vy_m_s": v[:, 1],
+        "vz_m_s": v[:, 2],
     }
 
 
-def summary_dict(scn: P1Scenario, core_summary: dict[str, Any], compute_s: Optional[float] = None) -> dict[str, Any]:
+def summary_dict(
+    scn: P1Scenario, core_summary: dict[str, Any], compute_s: float | None = None
+) -> dict[str, Any]:
     s = core_summary
     dt = s["deorbit_time_s"]
     out = {
@@ -142,9 +168,15 @@ def summary_dict(scn: P1Scenario, core_summary: dict[str, Any], compute_s: Optio
     return out
 
 
-def run_p1_scenario(scn: P1Scenario, out_dir: Path, base_dir: Optional[str] = None, fmt: Optional[str] = None,
-                    plots: Optional[bool] = None, progress: bool = True,
-                    duration_days: Optional[float] = None) -> dict[str, Any]:
+def run_p1_scenario(
+    scn: P1Scenario,
+    out_dir: Path,
+    base_dir: str | None = None,
+    fmt: str | None = None,
+    plots: bool | None = None,
+    progress: bool = True,
+    duration_days: float | None = None,
+) -> dict[str, Any]:
     """The `deorbit run` job for a P1 scenario: time series, summary.json, plots."""
     from deorbit.progress import progress_bar
 
@@ -155,8 +187,12 @@ def run_p1_scenario(scn: P1Scenario, out_dir: Path, base_dir: Optional[str] = No
     cols = series_columns(res["series"], scn.epoch)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    path = write_table(out_dir / "timeseries", cols, fmt or scn.output.format,
-                       metadata={"scenario": scn.name, "epoch": scn.epoch, "frame": "GCRF; body rates in body axes"})
+    path = write_table(
+        out_dir / "timeseries",
+        cols,
+        fmt or scn.output.format,
+        metadata={"scenario": scn.name, "epoch": scn.epoch, "frame": "GCRF; body rates in body axes"},
+    )
     summary = summary_dict(scn, res["summary"], wall)
     summary["timeseries_file"] = path.name
     write_json(out_dir / "summary.json", summary)

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Mapping
 
 import numpy as np
 
@@ -58,8 +58,12 @@ def orbit_plots(cols: Mapping[str, np.ndarray], out_dir: Path, title: str = "") 
     fig, axs = plt.subplots(2, 2, figsize=(8, 5), sharex=True)
     for ax, (key, label) in zip(
         axs.flat,
-        [("semi_major_axis_km", "a (km)"), ("eccentricity", "e"), ("inclination_deg", "i (deg)"),
-         ("raan_deg", "RAAN (deg)")],
+        [
+            ("semi_major_axis_km", "a (km)"),
+            ("eccentricity", "e"),
+            ("inclination_deg", "i (deg)"),
+            ("raan_deg", "RAAN (deg)"),
+        ],
     ):
         ax.plot(d, cols[key], lw=0.7)
         ax.set_ylabel(label)

@@ -4,8 +4,8 @@ thruster activity (Fig 10)."""
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Mapping
 
 import numpy as np
 

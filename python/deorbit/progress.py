@@ -4,19 +4,25 @@ from __future__ import annotations
 
 import contextlib
 import sys
-from typing import Callable, Iterator, Optional
+from collections.abc import Callable, Iterator
 
 
 @contextlib.contextmanager
-def progress_bar(label: str, enabled: bool = True) -> Iterator[Optional[Callable[[float], bool]]]:
+def progress_bar(label: str, enabled: bool = True) -> Iterator[Callable[[float], bool] | None]:
     """Yields a callback `cb(fraction) -> True` for the core, or None when disabled."""
     if not enabled:
         yield None
         return
     from tqdm import tqdm
 
-    bar = tqdm(total=1000, desc=label, unit="‰", file=sys.stderr, leave=False,
-               bar_format="{desc}: {percentage:3.0f}%|{bar}| {elapsed}<{remaining}")
+    bar = tqdm(
+        total=1000,
+        desc=label,
+        unit="‰",
+        file=sys.stderr,
+        leave=False,
+        bar_format="{desc}: {percentage:3.0f}%|{bar}| {elapsed}<{remaining}",
+    )
     state = {"n": 0}
 
     def cb(fraction: float) -> bool:

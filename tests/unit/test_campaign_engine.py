@@ -250,11 +250,14 @@ def test_p1_schema_validator_refuses_a_dispersion_leaving_the_allowed_range(tmp_
 
     root = Path(__file__).resolve().parents[2]
     text = (root / "scenarios/p1/montecarlo.toml").read_text()
-    text = text.replace("runs = 1000", "runs = 5").replace('base = "electrospray.toml"',
-                                                           f'base = "{root / "scenarios/p1/electrospray.toml"}"')
+    text = text.replace("runs = 1000", "runs = 5").replace(
+        'base = "electrospray.toml"', f'base = "{root / "scenarios/p1/electrospray.toml"}"'
+    )
     # inclination 65 deg * (1 + U(1.5, 2)) > 180 deg: outside orbit.inclination_deg's range
-    text = text.replace('path = "orbit.inclination_deg"\ndistribution = "uniform"\nlow = -0.1\nhigh = 0.1',
-                        'path = "orbit.inclination_deg"\ndistribution = "uniform"\nlow = 1.5\nhigh = 2.0')
+    text = text.replace(
+        'path = "orbit.inclination_deg"\ndistribution = "uniform"\nlow = -0.1\nhigh = 0.1',
+        'path = "orbit.inclination_deg"\ndistribution = "uniform"\nlow = 1.5\nhigh = 2.0',
+    )
     f = tmp_path / "c.toml"
     f.write_text(text)
     with pytest.raises(CampaignError, match="inclination_deg"):

@@ -3,26 +3,118 @@
 import json
 
 import pytest
-
 from conftest import ROOT, run_cli
 
 BAD = [
-    (["env", "field", "--lat-deg", "91", "--lon-deg", "0", "--alt-km", "400", "--date", "2018-01-01"], "lat_deg"),
-    (["env", "field", "--lat-deg", "10", "--lon-deg", "0", "--alt-km", "-5", "--date", "2018-01-01"], "alt_km"),
-    (["env", "field", "--lat-deg", "10", "--lon-deg", "0", "--alt-km", "400", "--date", "2018-02-30"], "epoch"),
-    (["env", "field", "--lat-deg", "10", "--lon-deg", "0", "--alt-km", "400", "--date", "2040-01-01"], "epoch"),
-    (["env", "field", "--lat-deg", "10", "--lon-deg", "0", "--alt-km", "400", "--date", "2018-01-01",
-      "--model", "igrf99"], "model"),
-    (["env", "density", "--model", "nrlmsise00", "--alt-km", "-1", "--f107", "150", "--f107a", "150",
-      "--ap", "4"], "alt_km"),
+    (
+        ["env", "field", "--lat-deg", "91", "--lon-deg", "0", "--alt-km", "400", "--date", "2018-01-01"],
+        "lat_deg",
+    ),
+    (
+        ["env", "field", "--lat-deg", "10", "--lon-deg", "0", "--alt-km", "-5", "--date", "2018-01-01"],
+        "alt_km",
+    ),
+    (
+        ["env", "field", "--lat-deg", "10", "--lon-deg", "0", "--alt-km", "400", "--date", "2018-02-30"],
+        "epoch",
+    ),
+    (
+        ["env", "field", "--lat-deg", "10", "--lon-deg", "0", "--alt-km", "400", "--date", "2040-01-01"],
+        "epoch",
+    ),
+    (
+        [
+            "env",
+            "field",
+            "--lat-deg",
+            "10",
+            "--lon-deg",
+            "0",
+            "--alt-km",
+            "400",
+            "--date",
+            "2018-01-01",
+            "--model",
+            "igrf99",
+        ],
+        "model",
+    ),
+    (
+        [
+            "env",
+            "density",
+            "--model",
+            "nrlmsise00",
+            "--alt-km",
+            "-1",
+            "--f107",
+            "150",
+            "--f107a",
+            "150",
+            "--ap",
+            "4",
+        ],
+        "alt_km",
+    ),
     (["env", "density", "--model", "jb2008", "--alt-km", "400"], "model"),
     (["env", "density", "--model", "us76", "--alt-km", "1500"], "alt_km"),
-    (["propagate", "--epoch", "yesterday", "--elements", "6778", "0", "51.6", "0", "0", "0",
-      "--duration-days", "1"], "epoch"),
-    (["propagate", "--epoch", "2018-01-01", "--elements", "6000", "0", "51.6", "0", "0", "0",
-      "--duration-days", "1"], "A_KM"),
-    (["propagate", "--epoch", "2018-01-01", "--elements", "6778", "0", "51.6", "0", "0", "0",
-      "--duration-days", "1", "--atmosphere", "nrlmsise00", "--mass-kg", "0", "--area-m2", "0.05"], "mass_kg"),
+    (
+        [
+            "propagate",
+            "--epoch",
+            "yesterday",
+            "--elements",
+            "6778",
+            "0",
+            "51.6",
+            "0",
+            "0",
+            "0",
+            "--duration-days",
+            "1",
+        ],
+        "epoch",
+    ),
+    (
+        [
+            "propagate",
+            "--epoch",
+            "2018-01-01",
+            "--elements",
+            "6000",
+            "0",
+            "51.6",
+            "0",
+            "0",
+            "0",
+            "--duration-days",
+            "1",
+        ],
+        "A_KM",
+    ),
+    (
+        [
+            "propagate",
+            "--epoch",
+            "2018-01-01",
+            "--elements",
+            "6778",
+            "0",
+            "51.6",
+            "0",
+            "0",
+            "0",
+            "--duration-days",
+            "1",
+            "--atmosphere",
+            "nrlmsise00",
+            "--mass-kg",
+            "0",
+            "--area-m2",
+            "0.05",
+        ],
+        "mass_kg",
+    ),
 ]
 
 
@@ -49,8 +141,11 @@ def test_scenario_with_mistyped_and_missing_fields(tmp_path):
 
 
 def test_scenario_value_out_of_range(tmp_path):
-    text = (ROOT / "scenarios/orbit/leo_400km_14d.toml").read_text().replace("inclination_deg = 51.6",
-                                                                              "inclination_deg = 200")
+    text = (
+        (ROOT / "scenarios/orbit/leo_400km_14d.toml")
+        .read_text()
+        .replace("inclination_deg = 51.6", "inclination_deg = 200")
+    )
     f = tmp_path / "bad.toml"
     f.write_text(text)
     p = run_cli("run", str(f), "-o", str(tmp_path / "o"))
@@ -73,8 +168,19 @@ def test_unknown_scenario_kind(tmp_path):
 
 
 def test_env_field_json_keys():
-    p = run_cli("env", "field", "--lat-deg", "45", "--lon-deg", "10", "--alt-km", "400", "--date",
-                "2018-01-01", "--json")
+    p = run_cli(
+        "env",
+        "field",
+        "--lat-deg",
+        "45",
+        "--lon-deg",
+        "10",
+        "--alt-km",
+        "400",
+        "--date",
+        "2018-01-01",
+        "--json",
+    )
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
     assert set(d) >= {"north_nT", "east_nT", "down_nT", "total_nT"}

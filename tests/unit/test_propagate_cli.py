@@ -4,9 +4,8 @@ import csv
 import json
 import math
 
-import numpy as np
-
 import deorbit
+import numpy as np
 from conftest import run_cli
 
 R_E_KM = 6378.137
@@ -14,10 +13,41 @@ R_E_KM = 6378.137
 
 def test_propagate_csv_and_json(tmp_path):
     out = tmp_path / "traj.csv"
-    p = run_cli("propagate", "--epoch", "2018-01-01T00:00:00Z", "--elements", str(R_E_KM + 400), "0", "51.6", "0",
-                "0", "0", "--duration-days", "0.2", "--gravity", "j2", "--atmosphere", "nrlmsise00", "--f107", "150",
-                "--f107a", "150", "--ap", "4", "--cd", "2.2", "--area-m2", "0.05", "--mass-kg", "2.6",
-                "--step-s", "300", "--out", str(out), "--json")
+    p = run_cli(
+        "propagate",
+        "--epoch",
+        "2018-01-01T00:00:00Z",
+        "--elements",
+        str(R_E_KM + 400),
+        "0",
+        "51.6",
+        "0",
+        "0",
+        "0",
+        "--duration-days",
+        "0.2",
+        "--gravity",
+        "j2",
+        "--atmosphere",
+        "nrlmsise00",
+        "--f107",
+        "150",
+        "--f107a",
+        "150",
+        "--ap",
+        "4",
+        "--cd",
+        "2.2",
+        "--area-m2",
+        "0.05",
+        "--mass-kg",
+        "2.6",
+        "--step-s",
+        "300",
+        "--out",
+        str(out),
+        "--json",
+    )
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
     assert d["reentry_time_s"] is None
@@ -34,9 +64,31 @@ def test_propagate_csv_and_json(tmp_path):
 
 
 def test_propagate_reentry_time_reported():
-    p = run_cli("propagate", "--epoch", "2018-01-01T00:00:00Z", "--elements", str(R_E_KM + 160), "0", "51.6", "0",
-                "0", "0", "--duration-days", "5", "--atmosphere", "us76", "--cd", "2.2", "--area-m2", "0.3",
-                "--mass-kg", "2.6", "--stop-altitude-km", "120", "--json")
+    p = run_cli(
+        "propagate",
+        "--epoch",
+        "2018-01-01T00:00:00Z",
+        "--elements",
+        str(R_E_KM + 160),
+        "0",
+        "51.6",
+        "0",
+        "0",
+        "0",
+        "--duration-days",
+        "5",
+        "--atmosphere",
+        "us76",
+        "--cd",
+        "2.2",
+        "--area-m2",
+        "0.3",
+        "--mass-kg",
+        "2.6",
+        "--stop-altitude-km",
+        "120",
+        "--json",
+    )
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
     assert d["reentry_time_s"] is not None and 0 < d["reentry_time_s"] < 5 * 86400
@@ -45,8 +97,18 @@ def test_propagate_reentry_time_reported():
 
 def test_python_api_state_input_and_energy_drop():
     r, v = deorbit._native.elements_to_state((R_E_KM + 300) * 1e3, 0.001, math.radians(51.6), 0.0, 0.0, 0.0)
-    res = deorbit.propagate("2018-01-01T00:00:00Z", r, v, 86400.0, atmosphere="nrlmsise00", f107=150, f107a=150,
-                            ap=4, area_m2=0.05, mass_kg=2.6)
+    res = deorbit.propagate(
+        "2018-01-01T00:00:00Z",
+        r,
+        v,
+        86400.0,
+        atmosphere="nrlmsise00",
+        f107=150,
+        f107a=150,
+        ap=4,
+        area_m2=0.05,
+        mass_kg=2.6,
+    )
     w = res["drag_work_j_kg"]
     assert w[0] == 0.0 and w[-1] < 0 and np.all(np.diff(w) <= 0)
 

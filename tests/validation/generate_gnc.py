@@ -57,18 +57,35 @@ def main():
         return np.concatenate([a_dot.ravel(), w_dot])
 
     t_out = [0.0, 50.0, 200.0, 600.0]
-    sol = solve_ivp(rhs, (0.0, t_out[-1]), np.concatenate([a0.ravel(), w0]), method="DOP853",
-                    rtol=1e-12, atol=1e-14, t_eval=t_out)
-    traj = [{"t_s": float(t), "dcm_body_gcrf": sol.y[:9, k].reshape(3, 3).tolist(),
-             "omega_body_rad_s": sol.y[9:, k].tolist()} for k, t in enumerate(sol.t)]
+    sol = solve_ivp(
+        rhs,
+        (0.0, t_out[-1]),
+        np.concatenate([a0.ravel(), w0]),
+        method="DOP853",
+        rtol=1e-12,
+        atol=1e-14,
+        t_eval=t_out,
+    )
+    traj = [
+        {
+            "t_s": float(t),
+            "dcm_body_gcrf": sol.y[:9, k].reshape(3, 3).tolist(),
+            "omega_body_rad_s": sol.y[9:, k].tolist(),
+        }
+        for k, t in enumerate(sol.t)
+    ]
 
     ref = {
         "generator": "tests/validation/generate_gnc.py",
         "scipy_version": scipy.__version__,
         "numpy_version": np.__version__,
         "dcm_cases": cases,
-        "torque_free": {"inertia_kg_m2": j.tolist(), "q0": q0.tolist(), "omega0_body_rad_s": w0.tolist(),
-                        "trajectory": traj},
+        "torque_free": {
+            "inertia_kg_m2": j.tolist(),
+            "q0": q0.tolist(),
+            "omega0_body_rad_s": w0.tolist(),
+            "trajectory": traj,
+        },
     }
     OUT.write_text(json.dumps(ref, indent=1) + "\n")
     print(f"wrote {OUT}")

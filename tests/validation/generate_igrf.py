@@ -39,7 +39,9 @@ def decimal_year(t: dt.datetime) -> float:
 def table12_to_shc(path_in: str, path_out: str) -> None:
     """Rewrites the IAGA IGRF-12 table as SHC with a 2020 column = 2015 + 5 * SV."""
     rows, epochs = [], None
-    for line in open(path_in):
+    with open(path_in) as fh:
+        lines = fh.readlines()
+    for line in lines:
         cols = line.split()
         if cols and cols[0] == "g/h":
             epochs = [float(c) for c in cols[3:-1]]
@@ -91,8 +93,11 @@ def main():
     table12_to_shc(os.path.join(ROOT, "data", "igrf", "igrf12coeffs.txt"), shc12)
 
     cases = []
-    for gen, shc, (y0, y1) in (("igrf14", shc14, (1950, 2030)), ("igrf13", shc13, (1950, 2025)),
-                               ("igrf12", shc12, (1950, 2020))):
+    for gen, shc, (y0, y1) in (
+        ("igrf14", shc14, (1950, 2030)),
+        ("igrf13", shc13, (1950, 2025)),
+        ("igrf12", shc12, (1950, 2020)),
+    ):
         pts = random_points(rng, N_POINTS, y0, y1)
         if gen != "igrf14":
             pts = [p for p in pts if p[3] < dt.datetime(y1, 1, 1)]
@@ -113,8 +118,10 @@ def main():
     out = {
         "generator": "tests/validation/generate_igrf.py",
         "seed": SEED,
-        "oracles": {"ppigrf": ppigrf.__version__ if hasattr(ppigrf, "__version__") else "2.1.0",
-                    "pyIGRF14": pyIGRF14.__version__},
+        "oracles": {
+            "ppigrf": ppigrf.__version__ if hasattr(ppigrf, "__version__") else "2.1.0",
+            "pyIGRF14": pyIGRF14.__version__,
+        },
         "cases": cases,
     }
     with open(os.path.join(HERE, "igrf_reference.json"), "w") as f:

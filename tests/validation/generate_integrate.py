@@ -23,12 +23,10 @@ def van_der_pol(_t, y):
 
 def main():
     t_eval = np.linspace(0.0, T_END, 81)
-    sol = solve_ivp(van_der_pol, (0.0, T_END), Y0, method="DOP853", rtol=1e-13, atol=1e-13,
-                    t_eval=t_eval)
+    sol = solve_ivp(van_der_pol, (0.0, T_END), Y0, method="DOP853", rtol=1e-13, atol=1e-13, t_eval=t_eval)
     assert sol.success
     # Estimate of the reference's own error: the same run at 100x looser tolerance.
-    loose = solve_ivp(van_der_pol, (0.0, T_END), Y0, method="DOP853", rtol=1e-11, atol=1e-11,
-                      t_eval=t_eval)
+    loose = solve_ivp(van_der_pol, (0.0, T_END), Y0, method="DOP853", rtol=1e-11, atol=1e-11, t_eval=t_eval)
     out = {
         "problem": "van der Pol: x'' - mu (1 - x^2) x' + x = 0, y = (x, x')",
         "mu": MU,
@@ -40,8 +38,10 @@ def main():
     }
     path = Path(__file__).with_name("integrate_vanderpol.json")
     path.write_text(json.dumps(out, indent=1) + "\n")
-    print(f"wrote {path}: {len(sol.t)} samples, nfev {sol.nfev}, "
-          f"self-consistency {out['max_abs_diff_vs_rtol_1e-11']:.2e}")
+    print(
+        f"wrote {path}: {len(sol.t)} samples, nfev {sol.nfev}, "
+        f"self-consistency {out['max_abs_diff_vs_rtol_1e-11']:.2e}"
+    )
 
 
 if __name__ == "__main__":

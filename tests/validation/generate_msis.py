@@ -72,7 +72,10 @@ def main() -> None:
                 doy = float((day - dt.astype("datetime64[Y]")).astype(int) + 1)
                 sec = float((dt - day).astype("timedelta64[s]").astype(int))
                 lon_eff = f32(lon + 360.0 if lon < 0 else lon)
-                lst = float(np.float32(np.float32(sec) / np.float32(3600.0)) + np.float32(np.float32(lon_eff) / np.float32(15.0)))
+                lst = float(
+                    np.float32(np.float32(sec) / np.float32(3600.0))
+                    + np.float32(np.float32(lon_eff) / np.float32(15.0))
+                )
                 for alt, row in zip(alts, out):
                     alt = f32(alt)
                     flags = [0] + [1] * 23

@@ -205,7 +205,7 @@ pub fn elements_series<'py>(
         return Err(to_py(invalid("r", "r and v must both be (N, 3) arrays")));
     }
     let n = r.nrows();
-    let mut cols: Vec<Vec<f64>> = vec![Vec::with_capacity(n); 8];
+    let mut cols: Vec<Vec<f64>> = (0..8).map(|_| Vec::with_capacity(n)).collect();
     let re = deorbit_core::constants::R_EARTH_EQ_M;
     for k in 0..n {
         let rv = Vector3::new(r[(k, 0)], r[(k, 1)], r[(k, 2)]);

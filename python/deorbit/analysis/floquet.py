@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any
 
 import numpy as np
 
@@ -21,14 +21,15 @@ def wx_grid_deg_s(wx_min: float, wx_max: float, step: float) -> np.ndarray:
         raise InputError(f"invalid --wx-min-deg-s/--wx-max-deg-s: need min <= max, got {wx_min}, {wx_max}")
     if not (math.isfinite(step) and step > 0):
         raise InputError(f"invalid --wx-step-deg-s: must be > 0, got {step}")
-    n = int(round((wx_max - wx_min) / step)) + 1
+    n = round((wx_max - wx_min) / step) + 1
     if n > 100_001:
         raise InputError(f"invalid --wx-step-deg-s: {n} grid points; at most 100001 allowed")
     return wx_min + step * np.arange(n)
 
 
-def closed_form_wx0(mean_b_t: float, max_b_t: float, j_yy: float, j_zz: float, k1: float, k2: float
-                    ) -> Optional[float]:
+def closed_form_wx0(
+    mean_b_t: float, max_b_t: float, j_yy: float, j_zz: float, k1: float, k2: float
+) -> float | None:
     """Exact max Re λ at ωx = 0 when both axes are underdamped for all t:
     each axis s² + (b k2/J)s + b k1/J = 0; Liouville gives |μ|² = exp(−k2⟨b⟩T/J) for the complex pair."""
     vals = []
@@ -39,15 +40,26 @@ def closed_form_wx0(mean_b_t: float, max_b_t: float, j_yy: float, j_zz: float, k
     return max(vals)
 
 
-def analyse(scn: Any, wx_deg_s: np.ndarray, variants: tuple[str, ...] = ("as_printed",),
-            n_samples: int = 512) -> dict[str, Any]:
+def analyse(
+    scn: Any, wx_deg_s: np.ndarray, variants: tuple[str, ...] = ("as_printed",), n_samples: int = 512
+) -> dict[str, Any]:
     """Runs the sweep for each variant. `scn` is a P1Scenario."""
     j = scn.spacecraft.inertia_kg_m2
     a_m = scn.orbit.a_km() * 1000.0
-    common = dict(j_xx_kg_m2=j.xx, j_yy_kg_m2=j.yy, j_zz_kg_m2=j.zz, k1=scn.control.k1, k2=scn.control.k2,
-                  a_m=a_m, inc_rad=math.radians(scn.orbit.inclination_deg), raan_rad=math.radians(scn.orbit.raan_deg),
-                  epoch=scn.epoch, field=scn.environment.magnetic_field,
-                  wx_grid_rad_s=[math.radians(w) for w in wx_deg_s], n_samples=n_samples)
+    common = {
+        "j_xx_kg_m2": j.xx,
+        "j_yy_kg_m2": j.yy,
+        "j_zz_kg_m2": j.zz,
+        "k1": scn.control.k1,
+        "k2": scn.control.k2,
+        "a_m": a_m,
+        "inc_rad": math.radians(scn.orbit.inclination_deg),
+        "raan_rad": math.radians(scn.orbit.raan_deg),
+        "epoch": scn.epoch,
+        "field": scn.environment.magnetic_field,
+        "wx_grid_rad_s": [math.radians(w) for w in wx_deg_s],
+        "n_samples": n_samples,
+    }
     out: dict[str, Any] = {"wx_deg_s": np.asarray(wx_deg_s), "variants": {}}
     for v in variants:
         res = _native.floquet_analysis(variant=v, **common)
@@ -56,14 +68,16 @@ def analyse(scn: Any, wx_deg_s: np.ndarray, variants: tuple[str, ...] = ("as_pri
         out["bx_samples_t"] = np.asarray(res["bx_samples_t"])
     b = out["bx_samples_t"]
     out["bx_min_t"], out["bx_max_t"], out["bx_mean_t"] = float(b.min()), float(b.max()), float(b.mean())
-    out["closed_form_wx0_per_s"] = closed_form_wx0(float(b.mean()), float(b.max()), j.yy, j.zz, scn.control.k1,
-                                                   scn.control.k2)
+    out["closed_form_wx0_per_s"] = closed_form_wx0(
+        float(b.mean()), float(b.max()), j.yy, j.zz, scn.control.k1, scn.control.k2
+    )
     out["products_of_inertia_ignored"] = any(abs(x) > 0 for x in (j.xy, j.xz, j.yz))
     return out
 
 
-def run_floquet(scn: Any, out_dir: Optional[Path], wx_deg_s: np.ndarray, variants: tuple[str, ...],
-                plots: bool = True) -> dict[str, Any]:
+def run_floquet(
+    scn: Any, out_dir: Path | None, wx_deg_s: np.ndarray, variants: tuple[str, ...], plots: bool = True
+) -> dict[str, Any]:
     res = analyse(scn, wx_deg_s, variants)
     primary = res["variants"][variants[0]]
     summary: dict[str, Any] = {
@@ -78,7 +92,9 @@ def run_floquet(scn: Any, out_dir: Optional[Path], wx_deg_s: np.ndarray, variant
         "products_of_inertia_ignored": res["products_of_inertia_ignored"],
     }
     for v in variants[1:]:
-        summary[f"max_real_exponent_per_s_{v}"] = [float(x) for x in res["variants"][v]["max_real_exponent_per_s"]]
+        summary[f"max_real_exponent_per_s_{v}"] = [
+            float(x) for x in res["variants"][v]["max_real_exponent_per_s"]
+        ]
         summary[f"stable_{v}"] = bool(res["variants"][v]["stable"])
     if out_dir is not None:
         out_dir = Path(out_dir)
@@ -94,7 +110,9 @@ def run_floquet(scn: Any, out_dir: Optional[Path], wx_deg_s: np.ndarray, variant
             plt = _plt()
             fig, ax = plt.subplots(figsize=(7, 3.8))
             for v in variants:
-                ax.plot(res["wx_deg_s"], res["variants"][v]["max_real_exponent_per_s"], label=v.replace("_", " "))
+                ax.plot(
+                    res["wx_deg_s"], res["variants"][v]["max_real_exponent_per_s"], label=v.replace("_", " ")
+                )
             ax.axhline(0.0, color="k", lw=0.6)
             ax.set_xlabel("ω_x (deg/s)")
             ax.set_ylabel("max Re(λ) (1/s)")

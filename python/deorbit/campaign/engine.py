@@ -140,7 +140,7 @@ def code_version() -> str:
 
 
 def _now() -> str:
-    return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+    return _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
 
 
 def _auto_chunk_size(pending: int, workers: int | None) -> int:

@@ -273,7 +273,9 @@ def _apply_overrides(base: dict[str, Any], overrides: dict[str, Any], base_name:
                     raise PathError(f"{'.'.join(path.keys[:-1])!r} is not a table")
             path.set(base, value)
         except PathError as exc:
-            raise CampaignError(f"overrides: {text!r} does not fit base scenario {base_name!r}: {exc}") from None
+            raise CampaignError(
+                f"overrides: {text!r} does not fit base scenario {base_name!r}: {exc}"
+            ) from None
 
 
 def load_campaign(path: str | Path) -> CampaignSpec:

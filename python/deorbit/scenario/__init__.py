@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import tomllib
 from pathlib import Path
-from typing import Any, Union
+from typing import Any
 
 from pydantic import BaseModel, ValidationError
 
@@ -46,7 +46,7 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario") -> BaseMo
         raise ScenarioError(_format_errors(exc, source)) from None
 
 
-def read_toml(path: Union[str, Path]) -> dict[str, Any]:
+def read_toml(path: str | Path) -> dict[str, Any]:
     p = Path(path)
     try:
         text = p.read_text()
@@ -58,7 +58,7 @@ def read_toml(path: Union[str, Path]) -> dict[str, Any]:
         raise ScenarioError(f"{p}: not valid TOML: {exc}") from None
 
 
-def load_scenario(path: Union[str, Path]) -> BaseModel:
+def load_scenario(path: str | Path) -> BaseModel:
     """Reads and validates a scenario file."""
     _ensure_kinds()
     return scenario_from_dict(read_toml(path), source=str(path))
@@ -68,4 +68,4 @@ def _ensure_kinds() -> None:
     import deorbit.scenario.p1  # noqa: F401  (registers kind "p1")
 
 
-__all__ = ["load_scenario", "scenario_from_dict", "read_toml", "register_kind", "OrbitScenario"]
+__all__ = ["OrbitScenario", "load_scenario", "read_toml", "register_kind", "scenario_from_dict"]

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from typing import Literal, Optional
+from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
@@ -17,25 +17,24 @@ class Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", validate_default=True)
 
 
-
-
 class OrbitSpec(Strict):
     """Initial orbit: Keplerian elements (GCRF, osculating) or a Cartesian GCRF state."""
 
-    altitude_km: Optional[float] = Field(None, ge=80.0, le=100000.0,
-                                         description="semi-major axis minus the equatorial radius")
-    semi_major_axis_km: Optional[float] = Field(None, ge=6458.0, le=500000.0)
+    altitude_km: float | None = Field(
+        None, ge=80.0, le=100000.0, description="semi-major axis minus the equatorial radius"
+    )
+    semi_major_axis_km: float | None = Field(None, ge=6458.0, le=500000.0)
     eccentricity: float = Field(0.0, ge=0.0, lt=0.95)
     inclination_deg: float = Field(0.0, ge=0.0, le=180.0)
     raan_deg: float = Field(0.0, ge=-360.0, le=360.0)
     argp_deg: float = Field(0.0, ge=-360.0, le=360.0)
-    mean_anomaly_deg: Optional[float] = Field(None, ge=-360.0, le=360.0)
-    true_anomaly_deg: Optional[float] = Field(None, ge=-360.0, le=360.0)
-    r_gcrf_m: Optional[list[float]] = Field(None, min_length=3, max_length=3)
-    v_gcrf_m_s: Optional[list[float]] = Field(None, min_length=3, max_length=3)
+    mean_anomaly_deg: float | None = Field(None, ge=-360.0, le=360.0)
+    true_anomaly_deg: float | None = Field(None, ge=-360.0, le=360.0)
+    r_gcrf_m: list[float] | None = Field(None, min_length=3, max_length=3)
+    v_gcrf_m_s: list[float] | None = Field(None, min_length=3, max_length=3)
 
     @model_validator(mode="after")
-    def _one_way(self) -> "OrbitSpec":
+    def _one_way(self) -> OrbitSpec:
         cart = self.r_gcrf_m is not None or self.v_gcrf_m_s is not None
         if cart:
             if self.r_gcrf_m is None or self.v_gcrf_m_s is None:
@@ -51,11 +50,16 @@ class OrbitSpec(Strict):
         if a_km * (1.0 - self.eccentricity) < R_EARTH_EQ_KM + 80.0:
             raise ValueError(
                 f"perigee altitude {a_km * (1 - self.eccentricity) - R_EARTH_EQ_KM:.1f} km is below 80 km; "
-                "raise altitude_km or lower eccentricity")
+                "raise altitude_km or lower eccentricity"
+            )
         return self
 
     def a_km(self) -> float:
-        return self.semi_major_axis_km if self.semi_major_axis_km is not None else R_EARTH_EQ_KM + self.altitude_km
+        return (
+            self.semi_major_axis_km
+            if self.semi_major_axis_km is not None
+            else R_EARTH_EQ_KM + self.altitude_km
+        )
 
     def state(self) -> tuple[list[float], list[float]]:
         """Initial GCRF state (m, m/s)."""
@@ -68,8 +72,14 @@ class OrbitSpec(Strict):
             ta = math.radians(self.true_anomaly_deg)
         else:
             ta = _native.true_from_mean_anomaly(e, math.radians(self.mean_anomaly_deg or 0.0))
-        r, v = _native.elements_to_state(self.a_km() * 1000.0, e, math.radians(self.inclination_deg),
-                                         math.radians(self.raan_deg), math.radians(self.argp_deg), ta)
+        r, v = _native.elements_to_state(
+            self.a_km() * 1000.0,
+            e,
+            math.radians(self.inclination_deg),
+            math.radians(self.raan_deg),
+            math.radians(self.argp_deg),
+            ta,
+        )
         return list(r), list(v)
 
 
@@ -80,12 +90,12 @@ class EnvironmentSpec(Strict):
     f107: float = Field(150.0, ge=0.0, le=1000.0)
     f107a: float = Field(150.0, ge=0.0, le=1000.0)
     ap: float = Field(4.0, ge=0.0, le=400.0)
-    space_weather_file: Optional[str] = Field(None, description="a CSSI-format table; default: the shipped one")
+    space_weather_file: str | None = Field(None, description="a CSSI-format table; default: the shipped one")
     interpolation: Literal["step", "cubic"] = "step"
     ap_history: bool = False
     use_eop: bool = True
 
-    def indices_kwargs(self, base_dir: Optional[str] = None) -> dict:
+    def indices_kwargs(self, base_dir: str | None = None) -> dict:
         if self.space_weather == "constant":
             return {"f107": self.f107, "f107a": self.f107a, "ap": self.ap}
         kw: dict = {"interpolation": self.interpolation, "ap_history": self.ap_history}
@@ -100,7 +110,9 @@ class EnvironmentSpec(Strict):
             except OSError as exc:
                 from deorbit.errors import ScenarioError
 
-                raise ScenarioError(f"invalid environment.space_weather_file: cannot read {p}: {exc}") from exc
+                raise ScenarioError(
+                    f"invalid environment.space_weather_file: cannot read {p}: {exc}"
+                ) from exc
         return kw
 
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Literal, Optional
+from typing import Literal
 
 from pydantic import Field
 
@@ -17,7 +17,7 @@ class DragBody(Strict):
 
 class PropagationSpec(Strict):
     duration_days: float = Field(..., gt=0.0, le=36525.0)
-    stop_altitude_km: Optional[float] = Field(100.0, ge=0.0, le=2000.0)
+    stop_altitude_km: float | None = Field(100.0, ge=0.0, le=2000.0)
     method: Literal["dop853", "dopri5"] = "dop853"
     rtol: float = Field(1e-10, ge=1e-14, le=1e-3)
     atol_m: float = Field(1e-4, gt=0.0, le=1e3)

@@ -5,7 +5,7 @@ Defaults are SPEC part A and its proposals C.1 (U1–U15); every one can be chan
 
 from __future__ import annotations
 
-from typing import Literal, Optional
+from typing import Literal
 
 from pydantic import Field, model_validator
 
@@ -31,15 +31,23 @@ class P1Spacecraft(Strict):
     inertia_kg_m2: InertiaSpec = InertiaSpec()
     cd: float = Field(2.2, ge=0.0, le=10.0)
     drag_area: Literal["box", "constant"] = "box"
-    dims_m: list[float] = Field(default_factory=lambda: [0.3, 0.1, 0.1], min_length=3, max_length=3,
-                                description="box edges along body x, y, z (3U: A = 0.01|v.x| + 0.03(|v.y| + |v.z|))")
+    dims_m: list[float] = Field(
+        default_factory=lambda: [0.3, 0.1, 0.1],
+        min_length=3,
+        max_length=3,
+        description="box edges along body x, y, z (3U: A = 0.01|v.x| + 0.03(|v.y| + |v.z|))",
+    )
     constant_area_m2: float = Field(0.02, gt=0.0, le=100.0)
     aero_torque: bool = False
-    com_offset_body_m: list[float] = Field(default_factory=lambda: [0.0, 0.0, 0.0], min_length=3, max_length=3,
-                                           description="centre of mass minus geometric centre (aero torque arm)")
+    com_offset_body_m: list[float] = Field(
+        default_factory=lambda: [0.0, 0.0, 0.0],
+        min_length=3,
+        max_length=3,
+        description="centre of mass minus geometric centre (aero torque arm)",
+    )
 
     @model_validator(mode="after")
-    def _dims(self) -> "P1Spacecraft":
+    def _dims(self) -> P1Spacecraft:
         if any(not (0.0 < d <= 100.0) for d in self.dims_m):
             raise ValueError(f"dims_m must be three edges in (0, 100] m, got {self.dims_m}")
         return self
@@ -47,18 +55,25 @@ class P1Spacecraft(Strict):
 
 class P1Attitude(Strict):
     mode: Literal["full", "ideal_tracking"] = "full"
-    initial_error_deg: Optional[float] = Field(100.0, ge=0.0, le=180.0,
-                                               description="angle between body +x and the field at t0 (U5)")
-    quaternion: Optional[list[float]] = Field(None, min_length=4, max_length=4,
-                                              description="[q1 q2 q3 q4], scalar last, ECI->body; overrides the error")
+    initial_error_deg: float | None = Field(
+        100.0, ge=0.0, le=180.0, description="angle between body +x and the field at t0 (U5)"
+    )
+    quaternion: list[float] | None = Field(
+        None,
+        min_length=4,
+        max_length=4,
+        description="[q1 q2 q3 q4], scalar last, ECI->body; overrides the error",
+    )
     rate_rad_s: list[float] = Field(default_factory=lambda: [0.0, 0.0, 0.0], min_length=3, max_length=3)
 
     @model_validator(mode="after")
-    def _q(self) -> "P1Attitude":
+    def _q(self) -> P1Attitude:
         if self.quaternion is not None:
             n = sum(x * x for x in self.quaternion) ** 0.5
             if not (0.5 < n < 2.0):
-                raise ValueError(f"quaternion norm {n:.3g} is not ~1 (it is normalised, but must be non-degenerate)")
+                raise ValueError(
+                    f"quaternion norm {n:.3g} is not ~1 (it is normalised, but must be non-degenerate)"
+                )
         return self
 
 
@@ -74,14 +89,15 @@ class P1Control(Strict):
 class P1Thruster(Strict):
     engine: Literal["electrospray", "uppt", "hall", "cat", "ucat", "custom"] = "electrospray"
     thrust_model: Literal["physical", "anti_velocity"] = "physical"
-    thrust_mN: Optional[float] = Field(None, gt=0.0, le=1e5, description="custom engine / override")
-    isp_s: Optional[float] = Field(None, gt=0.0, le=1e5)
+    thrust_mN: float | None = Field(None, gt=0.0, le=1e5, description="custom engine / override")
+    isp_s: float | None = Field(None, gt=0.0, le=1e5)
     propellant_depletion: bool = True
-    lifetime_limit_h: Optional[float] = Field(None, gt=0.0, le=1e6,
-                                              description="stop firing after this much on-time (e.g. 650)")
+    lifetime_limit_h: float | None = Field(
+        None, gt=0.0, le=1e6, description="stop firing after this much on-time (e.g. 650)"
+    )
 
     @model_validator(mode="after")
-    def _custom(self) -> "P1Thruster":
+    def _custom(self) -> P1Thruster:
         if self.engine == "custom" and (self.thrust_mN is None or self.isp_s is None):
             raise ValueError("engine = 'custom' needs thrust_mN and isp_s")
         return self
@@ -89,7 +105,9 @@ class P1Thruster(Strict):
 
 class P1Sensors(Strict):
     magnetometer_noise_nT: float = Field(0.0, ge=0.0, le=1e5)
-    magnetometer_bias_nT: list[float] = Field(default_factory=lambda: [0.0, 0.0, 0.0], min_length=3, max_length=3)
+    magnetometer_bias_nT: list[float] = Field(
+        default_factory=lambda: [0.0, 0.0, 0.0], min_length=3, max_length=3
+    )
     gyro_noise_rad_s: float = Field(0.0, ge=0.0, le=1.0)
     gyro_bias_rad_s: list[float] = Field(default_factory=lambda: [0.0, 0.0, 0.0], min_length=3, max_length=3)
     gps_position_noise_m: float = Field(0.0, ge=0.0, le=1e5)
@@ -100,7 +118,7 @@ class P1Environment(Strict):
     gravity: Literal["point", "j2", "j4"] = "j2"
     atmosphere: Literal["none", "us76", "nrlmsise00", "exponential"] = "us76"
     magnetic_field: Literal["igrf14", "igrf13", "igrf12", "dipole", "aligned_dipole"] = "igrf12"
-    onboard_field: Optional[Literal["igrf14", "igrf13", "igrf12", "dipole", "aligned_dipole"]] = None
+    onboard_field: Literal["igrf14", "igrf13", "igrf12", "dipole", "aligned_dipole"] | None = None
     gravity_gradient: bool = True
     f107: float = Field(150.0, ge=0.0, le=1000.0)
     f107a: float = Field(150.0, ge=0.0, le=1000.0)

@@ -55,7 +55,9 @@ impl BallisticSchedule {
                 "C_b values must be finite and >= 0 (m^2/kg)",
             ));
         }
-        if switch_times_s.windows(2).any(|w| !(w[1] > w[0]))
+        if switch_times_s
+            .windows(2)
+            .any(|w| w[1] <= w[0] || w[1].is_nan())
             || switch_times_s.iter().any(|t| !t.is_finite())
         {
             return Err(invalid(

@@ -163,7 +163,7 @@ mod tests {
     fn fast_altitude_matches_the_full_conversion() {
         let mut worst: f64 = 0.0;
         for k in 0..2000 {
-            let lat = -1.5707 + 3.1414 * (k as f64 / 1999.0);
+            let lat = (FRAC_PI_2 - 1e-4) * (2.0 * k as f64 / 1999.0 - 1.0);
             let alt = -100.0e3 + 5100.0e3 * ((k * 7919 % 2000) as f64 / 1999.0);
             let r = itrf_from_geodetic(lat, 0.3, alt).unwrap();
             let p = r.x.hypot(r.y);
