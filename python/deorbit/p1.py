@@ -51,6 +51,8 @@ def core_config(scn: P1Scenario, duration_days: float | None = None) -> dict[str
         "k1": ctl.k1,
         "k2": ctl.k2,
         "law": ctl.law,
+        "bdot_gain": ctl.bdot_gain,
+        "detumble_until_rad_s": ctl.detumble_until_rate_rad_s,
         "torquer_on_s": ctl.torquer_on_s,
         "measure_s": ctl.measure_s,
         "dipole_max_a_m2": ctl.dipole_max_A_m2,

@@ -169,3 +169,36 @@ fn bad_input_is_refused_and_cancel_stops_the_run() {
     let cfg = config(1.0);
     assert!(simulate_p1(&cfg, &mut |f| f < 0.1).is_err());
 }
+
+#[test]
+fn bdot_detumbles_and_then_the_tracker_takes_over() {
+    use deorbit_core::sim::p1::ControlLaw;
+    use deorbit_core::Vector3;
+    let rate =
+        |s: &deorbit_core::sim::p1::P1Series, k: usize| Vector3::from(s.omega_body_rad_s[k]).norm();
+    let mut cfg = config(0.25);
+    cfg.law = ControlLaw::BDot;
+    cfg.omega0_body_rad_s = Vector3::new(0.06, -0.05, 0.04);
+    let s = simulate_p1(&cfg, &mut |_| true).unwrap().series;
+    let last = s.t_s.len() - 1;
+    assert!(
+        rate(&s, last) < 0.2 * rate(&s, 0),
+        "B-dot: |ω| {} -> {}",
+        rate(&s, 0),
+        rate(&s, last)
+    );
+    // detumble below 0.5 deg/s, then track: the error settles as in the nominal case
+    cfg.law = ControlLaw::Gyro;
+    cfg.detumble_until_rad_s = Some(0.5f64.to_radians());
+    cfg.duration_s = 0.5 * 86_400.0;
+    let s = simulate_p1(&cfg, &mut |_| true).unwrap().series;
+    let tail: Vec<f64> = s
+        .t_s
+        .iter()
+        .zip(&s.tracking_error_deg)
+        .filter(|(t, _)| **t > 0.3 * 86_400.0)
+        .map(|(_, e)| *e)
+        .collect();
+    let worst = tail.iter().cloned().fold(0.0, f64::max);
+    assert!(worst < 15.0, "tracking after detumble: worst {worst} deg");
+}

@@ -98,6 +98,10 @@ pub fn config_from_dict(d: &Bound<'_, PyDict>) -> PyResult<P1Config> {
     }
     set!(k1, "k1");
     set!(k2, "k2");
+    set!(bdot_gain, "bdot_gain");
+    if let Some(w) = get::<f64>(d, "detumble_until_rad_s")? {
+        c.detumble_until_rad_s = Some(w);
+    }
     set!(torquer_on_s, "torquer_on_s");
     set!(measure_s, "measure_s");
     set!(dipole_max_a_m2, "dipole_max_a_m2");

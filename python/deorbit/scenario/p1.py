@@ -80,7 +80,11 @@ class P1Attitude(Strict):
 class P1Control(Strict):
     k1: float = Field(0.5, ge=0.0, le=1e6)
     k2: float = Field(25.0, ge=0.0, le=1e8)
-    law: Literal["gyro", "magnetometer"] = "gyro"
+    law: Literal["gyro", "magnetometer", "bdot"] = "gyro"
+    bdot_gain: float = Field(1.0e5, ge=0.0, le=1e12, description="B-dot gain, A m^2 per T/s")
+    detumble_until_rate_rad_s: Optional[float] = Field(
+        None, ge=0.0, le=10.0, description="B-dot first until the measured rate is below this, then the tracker"
+    )
     torquer_on_s: float = Field(4.0, gt=0.0, le=600.0)
     measure_s: float = Field(1.0, gt=0.0, le=600.0)
     dipole_max_A_m2: float = Field(0.2, gt=0.0, le=1000.0)

@@ -23,6 +23,8 @@ pub enum ControlLaw {
     Gyro,
     /// Eq. 6: finite-difference field-direction rate.
     Magnetometer,
+    /// B-dot detumbling only (m = −k ḃ), no tracking.
+    BDot,
 }
 
 /// How the initial attitude is given.
@@ -49,6 +51,12 @@ pub struct P1Config {
     pub k1: f64,
     pub k2: f64,
     pub law: ControlLaw,
+    /// B-dot gain k (A·m² per T/s) for `ControlLaw::BDot` and the detumble phase [U: 1e5, which
+    /// saturates 0.2 A·m² at ḃ ≈ 2 µT/s, i.e. ≈ 4°/s in a 30 µT field].
+    pub bdot_gain: f64,
+    /// If set, B-dot detumbling runs first until the measured rate falls below this (rad/s), then
+    /// the tracker law takes over.
+    pub detumble_until_rad_s: Option<f64>,
     pub torquer_on_s: f64,
     pub measure_s: f64,
     pub dipole_max_a_m2: f64,
@@ -96,6 +104,8 @@ impl P1Config {
             k1: 0.5,
             k2: 25.0,
             law: ControlLaw::Gyro,
+            bdot_gain: 1.0e5,
+            detumble_until_rad_s: None,
             torquer_on_s: 4.0,
             measure_s: 1.0,
             dipole_max_a_m2: 0.2,
@@ -145,6 +155,10 @@ impl P1Config {
         check_range("spacecraft.cd", self.cd, 0.0, 10.0)?;
         check_range("control.k1", self.k1, 0.0, 1e6)?;
         check_range("control.k2", self.k2, 0.0, 1e8)?;
+        check_range("control.bdot_gain", self.bdot_gain, 0.0, 1e12)?;
+        if let Some(w) = self.detumble_until_rad_s {
+            check_range("control.detumble_until_rate_rad_s", w, 0.0, 10.0)?;
+        }
         check_positive("control.torquer_on_s", self.torquer_on_s)?;
         check_positive("control.measure_s", self.measure_s)?;
         check_positive("control.dipole_max_A_m2", self.dipole_max_a_m2)?;

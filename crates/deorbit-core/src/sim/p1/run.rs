@@ -19,6 +19,7 @@ use crate::frames::{KeplerElements, TerrestrialFrame};
 use crate::gnc::attitude::{
     quat_from_dcm, quat_identity, quat_normalize, quat_x_axis_at_angle, Quat,
 };
+use crate::gnc::bdot::BDot;
 use crate::gnc::field_tracker::{tracking_error_deg, FieldTracker, TrackerMode};
 use crate::gnc::thrust_logic::b_lvlh_p1;
 use crate::integrate::rk4_step;
@@ -216,10 +217,12 @@ pub fn simulate_p1(cfg: &P1Config, progress: &mut dyn FnMut(f64) -> bool) -> Res
     )?;
     let noiseless_gps = cfg.gps_sigma_m == 0.0 && cfg.gps_sigma_m_s == 0.0;
     let mode = match cfg.law {
-        ControlLaw::Gyro => TrackerMode::Gyro,
         ControlLaw::Magnetometer => TrackerMode::MagnetometerOnly,
+        ControlLaw::Gyro | ControlLaw::BDot => TrackerMode::Gyro,
     };
     let mut tracker = FieldTracker::new(cfg.k1, cfg.k2, mode, cfg.cycle_s())?;
+    let mut bdot = BDot::new(cfg.bdot_gain, cfg.cycle_s(), torquers.clone())?;
+    let mut detumbling = cfg.law == ControlLaw::BDot || cfg.detumble_until_rad_s.is_some();
     let mut thruster_state = ThrusterState::new();
 
     // initial state
@@ -286,9 +289,15 @@ pub fn simulate_p1(cfg: &P1Config, progress: &mut dyn FnMut(f64) -> bool) -> Res
         let a_bg = sys.attitude(t, y);
         let b_meas = magnetometer.sample(&a_bg, b_now);
         let w_meas = gyro.sample(&vec3(y, 10));
+        if detumbling && cfg.law != ControlLaw::BDot {
+            if let Some(limit) = cfg.detumble_until_rad_s {
+                detumbling = w_meas.norm() >= limit;
+            }
+        }
         let m_cmd = match cfg.attitude_mode {
-            AttitudeMode::Full => torquers.clip(&tracker.command(&b_meas, &w_meas)),
             AttitudeMode::IdealTracking => Vector3::zeros(),
+            AttitudeMode::Full if detumbling => bdot.command(&b_meas),
+            AttitudeMode::Full => torquers.clip(&tracker.command(&b_meas, &w_meas)),
         };
         let (r_gps, v_gps) = gps.sample(&r, &v);
         let b_onboard = if same_onboard && noiseless_gps {
