@@ -83,7 +83,10 @@ class P1Control(Strict):
     law: Literal["gyro", "magnetometer", "bdot"] = "gyro"
     bdot_gain: float = Field(1.0e5, ge=0.0, le=1e12, description="B-dot gain, A m^2 per T/s")
     detumble_until_rate_rad_s: Optional[float] = Field(
-        None, ge=0.0, le=10.0, description="B-dot first until the measured rate is below this, then the tracker"
+        None,
+        ge=0.0,
+        le=10.0,
+        description="B-dot first until the measured rate is below this, then the tracker",
     )
     torquer_on_s: float = Field(4.0, gt=0.0, le=600.0)
     measure_s: float = Field(1.0, gt=0.0, le=600.0)

@@ -1,0 +1,79 @@
+"""Type stubs of the compiled core bindings (`crates/deorbit-py`)."""
+
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+__version__: str
+
+class DeorbitError(Exception): ...
+class InputError(DeorbitError): ...
+class DataError(DeorbitError): ...
+class IntegrationError(DeorbitError): ...
+
+def check_epoch(text: str) -> tuple[str, float, float]: ...
+def field_ned_nt(
+    model: str, date: str, lat_deg: float, lon_deg: float, alt_km: float
+) -> tuple[float, float, float]: ...
+def density_kg_m3(
+    model: str,
+    alt_km: float,
+    lat_deg: float = ...,
+    lon_deg: float = ...,
+    date: str = ...,
+    f107: float | None = ...,
+    f107a: float | None = ...,
+    ap: float | None = ...,
+) -> float: ...
+def elements_to_state(
+    a_m: float, e: float, i_rad: float, raan_rad: float, argp_rad: float, ta_rad: float
+) -> tuple[list[float], list[float]]: ...
+def state_to_elements(
+    r: Sequence[float], v: Sequence[float]
+) -> tuple[float, float, float, float, float, float]: ...
+def true_from_mean_anomaly(e: float, m_rad: float) -> float: ...
+def elements_series(r: np.ndarray, v: np.ndarray) -> dict[str, np.ndarray]: ...
+def energy_sma_series(epoch: str, t_s: np.ndarray, r: np.ndarray, v: np.ndarray) -> np.ndarray: ...
+def propagate(
+    epoch: str,
+    r_gcrf_m: Sequence[float],
+    v_gcrf_m_s: Sequence[float],
+    duration_s: float,
+    *,
+    gravity: str = ...,
+    atmosphere: str = ...,
+    f107: float | None = ...,
+    f107a: float | None = ...,
+    ap: float | None = ...,
+    space_weather_text: str | None = ...,
+    interpolation: str = ...,
+    ap_history: bool = ...,
+    cd: float = ...,
+    area_m2: float = ...,
+    mass_kg: float = ...,
+    stop_altitude_km: float | None = ...,
+    output_step_s: float = ...,
+    method: str = ...,
+    rtol: float = ...,
+    atol_m: float = ...,
+    use_eop: bool = ...,
+) -> dict[str, Any]: ...
+def p1_simulate(config: dict[str, Any], progress: Callable[[float], Any] | None = ...) -> dict[str, Any]: ...
+def floquet_analysis(
+    *,
+    j_xx_kg_m2: float,
+    j_yy_kg_m2: float,
+    j_zz_kg_m2: float,
+    k1: float,
+    k2: float,
+    variant: str,
+    a_m: float,
+    inc_rad: float,
+    raan_rad: float,
+    epoch: str,
+    field: str,
+    wx_grid_rad_s: Sequence[float],
+    n_samples: int = ...,
+    rtol: float = ...,
+) -> dict[str, Any]: ...
