@@ -82,7 +82,7 @@ class P1Control(Strict):
     k2: float = Field(25.0, ge=0.0, le=1e8)
     law: Literal["gyro", "magnetometer", "bdot"] = "gyro"
     bdot_gain: float = Field(1.0e5, ge=0.0, le=1e12, description="B-dot gain, A m^2 per T/s")
-    detumble_until_rate_rad_s: Optional[float] = Field(
+    detumble_until_rate_rad_s: float | None = Field(
         None,
         ge=0.0,
         le=10.0,
