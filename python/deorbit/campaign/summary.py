@@ -165,7 +165,12 @@ def plot_histograms(
         and not n.startswith("input.")
         and (pa.types.is_integer(ok.column(n).type) or pa.types.is_floating(ok.column(n).type))
     ]
-    chosen = metrics if metrics is not None else sorted(numeric, key=lambda n: (n != DEORBIT_TIME, n))
+    if metrics is None:
+        # the default view: metrics that vary between runs, deorbit time first, bookkeeping last
+        varying = [n for n in numeric if n not in BOOKKEEPING and _varies(ok.column(n))]
+        chosen = sorted(varying, key=lambda n: (n != DEORBIT_TIME, n))
+    else:
+        chosen = metrics
     unknown = [n for n in chosen if n not in numeric]
     if unknown:
         from .errors import CampaignError
@@ -192,9 +197,22 @@ def plot_histograms(
     fig.suptitle(f"Monte Carlo: {ok.num_rows} successful runs", fontsize=10)
     fig.tight_layout()
     path = Path(out_png)
-    fig.savefig(path, dpi=120)
+    from deorbit._io import atomic_path
+
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=120, format="png")
     plt.close(fig)
     return path
+
+
+# per-run bookkeeping that is not a result (left out of the default histograms)
+BOOKKEEPING = {"compute_s", "cycles", "integration_steps", "end_time_days"}
+
+
+def _varies(column: pa.ChunkedArray) -> bool:
+    values = _floats(column)
+    values = values[np.isfinite(values)]
+    return values.size > 0 and float(values.max()) > float(values.min())
 
 
 def summary_spec(out_dir: str | Path) -> CampaignSpec:
