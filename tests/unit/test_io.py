@@ -4,16 +4,14 @@ import os
 
 import numpy as np
 import pytest
-
 from deorbit._io import atomic_path, write_json, write_table
 
 
 def test_failure_inside_leaves_nothing(tmp_path):
     target = tmp_path / "out" / "summary.json"
-    with pytest.raises(RuntimeError):
-        with atomic_path(target) as tmp:
-            tmp.write_text("{half")
-            raise RuntimeError("crash mid-write")
+    with pytest.raises(RuntimeError), atomic_path(target) as tmp:
+        tmp.write_text("{half")
+        raise RuntimeError("crash mid-write")
     assert not target.exists()
     assert list(target.parent.iterdir()) == []
 
