@@ -367,8 +367,14 @@ _EXTRA_COMMANDS: list = [_add_floquet, _add_campaign]
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    import warnings
+
     from deorbit.errors import DeorbitError
 
+    def _show(message, category, filename, lineno, file=None, line=None):  # one clean line, no source echo
+        print(f"deorbit: warning: {message}", file=sys.stderr)
+
+    warnings.showwarning = _show
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
