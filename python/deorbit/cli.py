@@ -85,7 +85,7 @@ def _cmd_propagate(args) -> int:
     from deorbit import _native
     from deorbit._io import write_table
     from deorbit.errors import InputError
-    from deorbit.orbit import propagate
+    from deorbit.orbit import propagate, state_columns
 
     if args.elements is not None:
         if args.r_gcrf_m is not None or args.v_gcrf_m_s is not None:
@@ -126,16 +126,9 @@ def _cmd_propagate(args) -> int:
         rtol=args.rtol,
     )
     if args.out:
-        rr = np.asarray(res["r_gcrf_m"])
-        vv = np.asarray(res["v_gcrf_m_s"])
         cols = {
             "t_s": res["t_s"],
-            "x_m": rr[:, 0],
-            "y_m": rr[:, 1],
-            "z_m": rr[:, 2],
-            "vx_m_s": vv[:, 0],
-            "vy_m_s": vv[:, 1],
-            "vz_m_s": vv[:, 2],
+            **state_columns(res["r_gcrf_m"], res["v_gcrf_m_s"]),
             "altitude_km": np.asarray(res["altitude_m"]) / 1000.0,
         }
         write_table(args.out, cols, "csv")

@@ -71,21 +71,18 @@ def propagate(
     )
 
 
-def trajectory_columns(result: dict[str, Any]) -> dict[str, np.ndarray]:
-    """Flat output columns (SI, plus km/deg where named) with osculating elements."""
-    r = np.asarray(result["r_gcrf_m"])
-    v = np.asarray(result["v_gcrf_m_s"])
-    el = _native.elements_series(r, v)
+def state_columns(r_gcrf_m: np.ndarray, v_gcrf_m_s: np.ndarray) -> dict[str, np.ndarray]:
+    """GCRF position and velocity as the columns x_m ... vz_m_s."""
+    r = np.asarray(r_gcrf_m)
+    v = np.asarray(v_gcrf_m_s)
+    names = ("x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s")
+    return dict(zip(names, (r[:, 0], r[:, 1], r[:, 2], v[:, 0], v[:, 1], v[:, 2]), strict=True))
+
+
+def element_columns(r_gcrf_m: np.ndarray, v_gcrf_m_s: np.ndarray) -> dict[str, np.ndarray]:
+    """Osculating elements of a state series (km, deg), with perigee and apogee altitudes above R_E."""
+    el = _native.elements_series(np.asarray(r_gcrf_m), np.asarray(v_gcrf_m_s))
     return {
-        "t_s": np.asarray(result["t_s"]),
-        "x_m": r[:, 0],
-        "y_m": r[:, 1],
-        "z_m": r[:, 2],
-        "vx_m_s": v[:, 0],
-        "vy_m_s": v[:, 1],
-        "vz_m_s": v[:, 2],
-        "altitude_km": np.asarray(result["altitude_m"]) / 1000.0,
-        "drag_work_j_kg": np.asarray(result["drag_work_j_kg"]),
         "semi_major_axis_km": el["a_m"] / 1000.0,
         "eccentricity": el["e"],
         "inclination_deg": np.degrees(el["i_rad"]),
@@ -93,6 +90,18 @@ def trajectory_columns(result: dict[str, Any]) -> dict[str, np.ndarray]:
         "argp_deg": np.degrees(el["argp_rad"]),
         "perigee_altitude_km": el["perigee_alt_m"] / 1000.0,
         "apogee_altitude_km": el["apogee_alt_m"] / 1000.0,
+    }
+
+
+def trajectory_columns(result: dict[str, Any]) -> dict[str, np.ndarray]:
+    """Flat output columns (SI, plus km/deg where named) with osculating elements."""
+    r, v = result["r_gcrf_m"], result["v_gcrf_m_s"]
+    return {
+        "t_s": np.asarray(result["t_s"]),
+        **state_columns(r, v),
+        "altitude_km": np.asarray(result["altitude_m"]) / 1000.0,
+        "drag_work_j_kg": np.asarray(result["drag_work_j_kg"]),
+        **element_columns(r, v),
     }
 
 

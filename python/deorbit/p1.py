@@ -95,47 +95,29 @@ def simulate(
 
 
 def series_columns(series: dict[str, np.ndarray], epoch: str) -> dict[str, np.ndarray]:
+    """Flat output columns of a P1 run (SI, plus nT/km/deg where named)."""
+    from deorbit.orbit import element_columns, state_columns
+
     r = np.asarray(series["r_gcrf_m"])
     v = np.asarray(series["v_gcrf_m_s"])
-    el = _native.elements_series(r, v)
-    a_energy = _native.energy_sma_series(epoch, np.asarray(series["t_s"]), r, v)
     q = np.asarray(series["quaternion"])
     w = np.asarray(series["omega_body_rad_s"])
     m = np.asarray(series["dipole_a_m2"])
-    b = np.asarray(series["b_body_t"])
-    return {
-        "t_s": np.asarray(series["t_s"]),
-        "q1": q[:, 0],
-        "q2": q[:, 1],
-        "q3": q[:, 2],
-        "q4": q[:, 3],
-        "wx_rad_s": w[:, 0],
-        "wy_rad_s": w[:, 1],
-        "wz_rad_s": w[:, 2],
-        "mx_A_m2": m[:, 0],
-        "my_A_m2": m[:, 1],
-        "mz_A_m2": m[:, 2],
-        "bx_body_nT": b[:, 0] * 1e9,
-        "by_body_nT": b[:, 1] * 1e9,
-        "bz_body_nT": b[:, 2] * 1e9,
-        "thruster_on": np.asarray(series["thruster_on"], dtype=np.int8),
-        "b_lvlh_x_nT": np.asarray(series["b_lvlh_x_t"]) * 1e9,
-        "tracking_error_deg": np.asarray(series["tracking_error_deg"]),
-        "altitude_km": np.asarray(series["altitude_m"]) / 1000.0,
-        "semi_major_axis_km": el["a_m"] / 1000.0,
-        "energy_semi_major_axis_km": a_energy / 1000.0,
-        "eccentricity": el["e"],
-        "inclination_deg": np.degrees(el["i_rad"]),
-        "perigee_altitude_km": el["perigee_alt_m"] / 1000.0,
-        "apogee_altitude_km": el["apogee_alt_m"] / 1000.0,
-        "mass_kg": np.asarray(series["mass_kg"]),
-        "x_m": r[:, 0],
-        "y_m": r[:, 1],
-        "z_m": r[:, 2],
-        "vx_m_s": v[:, 0],
-        "vy_m_s": v[:, 1],
-        "vz_m_s": v[:, 2],
-    }
+    b = np.asarray(series["b_body_t"]) * 1e9
+    cols: dict[str, np.ndarray] = {"t_s": np.asarray(series["t_s"])}
+    cols.update({f"q{k + 1}": q[:, k] for k in range(4)})
+    cols.update({f"w{a}_rad_s": w[:, k] for k, a in enumerate("xyz")})
+    cols.update({f"m{a}_A_m2": m[:, k] for k, a in enumerate("xyz")})
+    cols.update({f"b{a}_body_nT": b[:, k] for k, a in enumerate("xyz")})
+    cols["thruster_on"] = np.asarray(series["thruster_on"], dtype=np.int8)
+    cols["b_lvlh_x_nT"] = np.asarray(series["b_lvlh_x_t"]) * 1e9
+    cols["tracking_error_deg"] = np.asarray(series["tracking_error_deg"])
+    cols["altitude_km"] = np.asarray(series["altitude_m"]) / 1000.0
+    cols.update(element_columns(r, v))
+    cols["energy_semi_major_axis_km"] = _native.energy_sma_series(epoch, cols["t_s"], r, v) / 1000.0
+    cols["mass_kg"] = np.asarray(series["mass_kg"])
+    cols.update(state_columns(r, v))
+    return cols
 
 
 def summary_dict(
