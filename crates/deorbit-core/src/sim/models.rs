@@ -125,9 +125,18 @@ pub fn check_space_weather_coverage(
         for e in [start, end] {
             let m = e.mjd_utc();
             if m < lo + 3.0 || m > hi - 1.0 {
+                let day = |mjd: f64| {
+                    let (y, mo, d) = crate::time::calendar_from_mjd(mjd.floor() as i64);
+                    format!("{y:04}-{mo:02}-{d:02}")
+                };
                 return Err(invalid(
                     "epoch",
-                    format!("{e} is outside the space-weather table ({lo:.0}..{hi:.0} MJD, with 3 days of history needed); use constant indices or a newer table"),
+                    format!(
+                        "{e} is outside the space-weather table, which covers {} to {} (3 days of history \
+                         are needed before the start); use constant indices or a newer table",
+                        day(lo + 3.0),
+                        day(hi - 1.0)
+                    ),
                 ));
             }
         }
