@@ -293,7 +293,7 @@ def write_md(res: dict) -> str:
         f"* compute: **{p1['cpu_s']:.2f} s** for {p1['days']:g} days ({p1['steps']} steps); target ≤ 2 s",
         (
             f"* step halving (2 + 2 substeps): day-{p1['days']:g} perigee {p1['final_perigee_km']:.3f} km → "
-            f"{p1['final_perigee_km_half_step']:.3f} km, i.e. {100 * p1['halving_change_of_perigee_drop']:.4f} % of the "
+            f"{p1['final_perigee_km_half_step']:.4f} km, i.e. {100 * p1['halving_change_of_perigee_drop']:.1e} % of the "
             "perigee drop (target < 0.5 %)"
         ),
     ]

@@ -211,11 +211,15 @@ pub fn propagate(cfg: &PropagationConfig) -> Result<PropagationResult> {
     let v0 = cfg.v0_gcrf_m_s;
     let y0 = State::from_column_slice(&[r0.x, r0.y, r0.z, v0.x, v0.y, v0.z, 0.0]);
 
+    // The 7th-order interpolant of DOP853 costs 3 extra evaluations per step; it is only needed to
+    // sample inside steps (output grid finer than the run) or to locate the stop-altitude event.
+    let needs_dense = cfg.stop_altitude_m.is_some() || cfg.output_step_s < cfg.duration_s;
     let opts = AdaptiveOptions {
         method: cfg.method,
         rtol: cfg.rtol,
         atol: cfg.atol_m,
         breakpoints,
+        dense_output: needs_dense,
         ..Default::default()
     };
     let mut traj = Trajectory::default();
