@@ -43,16 +43,6 @@ pub struct StepInputs {
     pub epoch_start: Epoch,
 }
 
-/// What the right-hand side computed at one instant (for output and checks).
-#[derive(Clone, Copy, Debug, Default)]
-pub struct P1Point {
-    pub torque_mag_nm: Vector3,
-    pub torque_gg_nm: Vector3,
-    pub torque_aero_nm: Vector3,
-    pub density_kg_m3: f64,
-    pub drag_area_m2: f64,
-}
-
 pub struct P1Dynamics {
     pub mass: MassProperties,
     pub geometry: Geometry,
@@ -65,7 +55,6 @@ pub struct P1Dynamics {
     pub thrust_model: ThrustModel,
     pub mode: AttitudeMode,
     pub step: StepInputs,
-    pub last: P1Point,
 }
 
 /// A body frame whose +x is `x_gcrf` with a deterministic roll (y toward the orbit normal's
@@ -124,7 +113,6 @@ impl P1Dynamics {
 
         // translational
         let mut acc = self.gravity.acceleration(&r, &s.pole_gcrf);
-        let mut point = P1Point::default();
         let mut aero_torque = Vector3::zeros();
         if let Some(atm) = &self.atmosphere {
             let alt = geodetic_altitude_m(&r, &s.pole_gcrf);
@@ -145,13 +133,6 @@ impl P1Dynamics {
             if self.aero_torque {
                 aero_torque = tq;
             }
-            let speed = v_rel_body.norm();
-            point.density_kg_m3 = rho;
-            point.drag_area_m2 = if speed > 0.0 {
-                self.geometry.projected_area_m2(&(v_rel_body / speed))
-            } else {
-                0.0
-            };
         }
         let mut mdot = 0.0;
         if s.thrust_n > 0.0 {
@@ -185,11 +166,7 @@ impl P1Dynamics {
             out[10] = wd.x;
             out[11] = wd.y;
             out[12] = wd.z;
-            point.torque_mag_nm = tau_m;
-            point.torque_gg_nm = tau_gg;
-            point.torque_aero_nm = aero_torque;
         }
-        self.last = point;
         out
     }
 }
@@ -234,7 +211,6 @@ mod tests {
                 pole_gcrf: Vector3::z(),
                 epoch_start: Epoch::from_iso("2018-01-01").unwrap(),
             },
-            last: Default::default(),
         };
         for k in 0..20 {
             let q =

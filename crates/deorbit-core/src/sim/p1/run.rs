@@ -264,7 +264,6 @@ pub fn simulate_p1(cfg: &P1Config, progress: &mut dyn FnMut(f64) -> bool) -> Res
             pole_gcrf: pole_of(&dcm0),
             epoch_start: cfg.epoch,
         },
-        last: Default::default(),
     };
 
     let (peri0, _) = perigee_apogee_alt(&cfg.r0_gcrf_m, &cfg.v0_gcrf_m_s, mu);
