@@ -1,47 +1,76 @@
-"""Reproduces the P1 engine table of docs/VALIDATION.md: every engine of P1 Table 1 with both thrust
-models, 20 days (or to 100 km). Usage: python scripts/p1_engine_table.py [OUT.json]  (about 30 s)."""
+"""Reproduce the P1 engine table of docs/VALIDATION.md.
 
-import json
+Runs every engine of P1 Table 1 with both thrust models for 20 days (or to 100 km) from the shipped
+scenarios and writes one JSON record per engine/model (about 30 s on the 2-core dev machine):
+
+    python scripts/p1_engine_table.py [--out docs/validation/p1_engines.json]
+"""
+
+from __future__ import annotations
+
+import argparse
 import time
+from pathlib import Path
 
 import numpy as np
 from deorbit import p1
+from deorbit._io import write_json
 from deorbit.scenario import load_scenario
 
-out = {}
-for eng in ["electrospray", "uppt", "hall", "cat", "ucat"]:
-    for model in ["physical", "anti_velocity"]:
-        scn = load_scenario(f"scenarios/p1/{eng}.toml")
-        scn = scn.model_copy(update={"thruster": scn.thruster.model_copy(update={"thrust_model": model})})
-        t0 = time.perf_counter()
-        res = p1.simulate(scn)
-        dt = time.perf_counter() - t0
-        s = p1.summary_dict(scn, res["summary"], dt)
-        cols = p1.series_columns(res["series"], scn.epoch)
-        s["e_initial"] = float(cols["eccentricity"][0])
-        s["e_final"] = float(cols["eccentricity"][-1])
-        s["a_drop_km"] = float(cols["energy_semi_major_axis_km"][0] - cols["energy_semi_major_axis_km"][-1])
-        w = np.abs(np.degrees(np.c_[cols["wx_rad_s"], cols["wy_rad_s"], cols["wz_rad_s"]]))
-        after = cols["t_s"] > 86400
-        s["max_rate_deg_s_after_1d"] = float(w[after].max()) if after.any() else None
-        m = np.abs(np.c_[cols["mx_A_m2"], cols["my_A_m2"], cols["mz_A_m2"]])
-        s["dipole_median_A_m2_after_1d"] = (
-            [float(np.median(m[after, k])) for k in range(3)] if after.any() else None
-        )
-        s["dipole_max_A_m2_first_hour"] = [float(m[cols["t_s"] < 3600, k].max()) for k in range(3)]
-        out[f"{eng}/{model}"] = s
-        print(
-            eng,
-            model,
-            s["deorbited"],
-            s["deorbit_time_days"],
-            round(s["final_perigee_altitude_km"], 1),
-            round(s["perigee_drop_km"], 1),
-            flush=True,
-        )
-import sys
-from pathlib import Path
+ENGINES = ("electrospray", "uppt", "hall", "cat", "ucat")
+THRUST_MODELS = ("physical", "anti_velocity")
+ONE_DAY_S = 86400.0
 
-dest = Path(sys.argv[1]) if len(sys.argv) > 1 else Path("docs/validation/p1_engines.json")
-dest.write_text(json.dumps(out, indent=1) + "\n")
-print("wrote", dest)
+
+def engine_record(engine: str, thrust_model: str) -> dict:
+    """Summary of one 20-day run plus the extra columns the validation table quotes."""
+    scn = load_scenario(f"scenarios/p1/{engine}.toml")
+    thruster = scn.thruster.model_copy(update={"thrust_model": thrust_model})
+    scn = scn.model_copy(update={"thruster": thruster})
+    t0 = time.perf_counter()
+    res = p1.simulate(scn)
+    record = p1.summary_dict(scn, res["summary"], time.perf_counter() - t0)
+
+    cols = p1.series_columns(res["series"], scn.epoch)
+    t = cols["t_s"]
+    record["e_initial"] = float(cols["eccentricity"][0])
+    record["e_final"] = float(cols["eccentricity"][-1])
+    sma = cols["energy_semi_major_axis_km"]
+    record["a_drop_km"] = float(sma[0] - sma[-1])
+
+    rates = np.abs(np.degrees(np.c_[cols["wx_rad_s"], cols["wy_rad_s"], cols["wz_rad_s"]]))
+    dipoles = np.abs(np.c_[cols["mx_A_m2"], cols["my_A_m2"], cols["mz_A_m2"]])
+    after = t > ONE_DAY_S
+    if after.any():
+        record["max_rate_deg_s_after_1d"] = float(rates[after].max())
+        record["dipole_median_A_m2_after_1d"] = [float(v) for v in np.median(dipoles[after], axis=0)]
+    else:
+        record["max_rate_deg_s_after_1d"] = None
+        record["dipole_median_A_m2_after_1d"] = None
+    first_hour = t < 3600.0
+    record["dipole_max_A_m2_first_hour"] = [float(v) for v in dipoles[first_hour].max(axis=0)]
+    return record
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", type=Path, default=Path("docs/validation/p1_engines.json"))
+    args = parser.parse_args()
+
+    table = {}
+    for engine in ENGINES:
+        for model in THRUST_MODELS:
+            rec = engine_record(engine, model)
+            table[f"{engine}/{model}"] = rec
+            print(
+                f"{engine:13s} {model:13s} deorbited={rec['deorbited']!s:5s} "
+                f"t={rec['deorbit_time_days']} perigee={rec['final_perigee_altitude_km']:.1f} km "
+                f"drop={rec['perigee_drop_km']:.1f} km",
+                flush=True,
+            )
+    write_json(args.out, table)
+    print("wrote", args.out)
+
+
+if __name__ == "__main__":
+    main()
