@@ -204,6 +204,18 @@ def peers(peer_python: str | None, orekit_data: str | None) -> dict:
             out["orekit_first_run_cpu_s"] = o["first"]["cpu_s"]
             out["orekit_final_geodetic_alt_km"] = o["final_geodetic_alt_km"]
             subprocess.run(
+                [peer_python, str(here / "basilisk_case_a.py"), "--days", "14", "--step-s", "10"]
+                + ["--repeats", "3", "--json", f"{d}/ba.json"],
+                check=True,
+                capture_output=True,
+                cwd=d,
+            )
+            ba = json.loads(Path(f"{d}/ba.json").read_text())
+            best = min(ba["runs"], key=lambda r: r["exec_cpu_s"])
+            out["basilisk_14d_cpu_s"] = best["exec_cpu_s"]
+            out["basilisk_14d_cpu_s_in_python_earth_rotation"] = best["exec_cpu_s_in_python_earthrot"]
+            out["basilisk_final_geodetic_alt_km"] = ba["final_geodetic_alt_km"]
+            subprocess.run(
                 [
                     peer_python,
                     str(here / "basilisk_case_b.py"),
@@ -278,14 +290,36 @@ def write_md(res: dict) -> str:
         else "≈ 4 s (quoted in issue 2)"
     )
     orekit_val = orekit or 4.0
+    bsk_a = peer.get("basilisk_14d_cpu_s")
+    bsk_a_txt = (
+        f"{bsk_a:.2f} s measured here, {peer['basilisk_14d_cpu_s_in_python_earth_rotation']:.1f} s of it in"
+        " the script's Python Earth-rotation module"
+        if bsk_a
+        else "≈ 2 s (quoted in issue 2)"
+    )
+    bsk_a_val = bsk_a or 2.0
     lines += [
         "",
         "| | CPU time | ratio peer/ours |",
         "|---|---|---|",
         f"| deorbit | **{pr['cpu_s']:.3f} s** (target ≤ 0.2 s) | 1 |",
         f"| Orekit DormandPrince853 | {orekit_txt} | {orekit_val / pr['cpu_s']:.0f}× |",
-        f"| Basilisk RK4, 10 s steps | ≈ 2 s (quoted in issue 2) | {2.0 / pr['cpu_s']:.0f}× |",
+        f"| Basilisk RK4, 10 s steps | {bsk_a_txt} | {bsk_a_val / pr['cpu_s']:.0f}× |",
         "",
+    ]
+    alts = [("deorbit", pr.get("final_altitude_km"))]
+    alts += [("Orekit", peer.get("orekit_final_geodetic_alt_km"))]
+    alts += [("Basilisk", peer.get("basilisk_final_geodetic_alt_km"))]
+    alts = [f"{name} {alt:.3f} km" for name, alt in alts if alt is not None]
+    if len(alts) > 1:
+        lines += ["Final geodetic altitude after 14 days: " + ", ".join(alts) + "."]
+        if peer.get("basilisk_final_geodetic_alt_km") is not None:
+            lines += [
+                "Basilisk evaluates NRLMSISE-00 at the spherical altitude |r| − R_eq, up to 21 km below the",
+                "geodetic one, so its air is denser and its orbit decays faster (`benchmarks/peers/README.md`).",
+            ]
+        lines += [""]
+    lines += [
         "## P1 20-day electrospray run (issue 3)",
         "",
         "Full attitude dynamics, 4 s / 1 s duty cycle, RK4 steps of 4 s and 1 s (one per phase), IGRF-12, US76, J2.",

@@ -62,15 +62,14 @@ pub fn geodetic_from_itrf(r_itrf_m: &Vector3) -> Geodetic {
     }
 }
 
-/// Geodetic height only, from the distance to the polar axis `p_m` and the height above the
-/// equatorial plane `z_m`: two algebraic Bowring updates from the parametric latitude, no
-/// trigonometric calls (the hot path of drag and altitude events). Agrees with
-/// [`geodetic_from_itrf`] to < 1 µm from −100 km to 5000 km (tested).
+/// (sin φ, cos φ) of the geodetic latitude, from the distance to the polar axis `p_m` (≥ 0) and
+/// the height above the equatorial plane `z_m`: two algebraic Bowring updates from the parametric
+/// latitude, no trigonometric calls.
 #[inline]
-pub fn geodetic_altitude_fast_m(p_m: f64, z_m: f64) -> f64 {
+pub fn geodetic_latitude_sin_cos_fast(p_m: f64, z_m: f64) -> (f64, f64) {
     let (p, z) = (p_m.abs(), z_m);
     if p < 1e-9 * A {
-        return z.abs() - B;
+        return (z.signum(), 0.0);
     }
     // tan(beta) = z / ((1 - f) p)
     let (mut sb, mut cb) = {
@@ -91,6 +90,19 @@ pub fn geodetic_altitude_fast_m(p_m: f64, z_m: f64) -> f64 {
         sb = u / m;
         cb = v / m;
     }
+    (sl, cl)
+}
+
+/// Geodetic height only, from the distance to the polar axis `p_m` and the height above the
+/// equatorial plane `z_m`, through [`geodetic_latitude_sin_cos_fast`] (the hot path of drag and
+/// altitude events). Agrees with [`geodetic_from_itrf`] to < 1 µm from −100 km to 5000 km (tested).
+#[inline]
+pub fn geodetic_altitude_fast_m(p_m: f64, z_m: f64) -> f64 {
+    let (p, z) = (p_m.abs(), z_m);
+    if p < 1e-9 * A {
+        return z.abs() - B;
+    }
+    let (sl, cl) = geodetic_latitude_sin_cos_fast(p, z);
     p * cl + z * sl - A * (1.0 - E2 * sl * sl).sqrt()
 }
 

@@ -120,18 +120,22 @@ impl Context {
         leg[3][5] = (9.0 * c * leg[3][4] - 7.0 * leg[3][3]) / 2.0;
         leg[3][6] = (11.0 * c * leg[3][5] - 8.0 * leg[3][4]) / 3.0;
 
-        let swap = |(s, c): (f64, f64)| (c, s);
-        let tl = [
-            swap((HR * tloc_h).sin_cos()),
-            swap((2.0 * HR * tloc_h).sin_cos()),
-            swap((3.0 * HR * tloc_h).sin_cos()),
-        ];
-        let yr = [swap((DR * doy).sin_cos()), swap((2.0 * DR * doy).sin_cos())];
-        let ut = swap((SR * sec).sin_cos());
-        let lon = [
-            swap((DGTR * lon_deg).sin_cos()),
-            swap((2.0 * DGTR * lon_deg).sin_cos()),
-        ];
+        // (cos, sin) of x; the multiples by the angle-addition formulas (one sin_cos per angle)
+        let cs = |x: f64| {
+            let (s, c) = x.sin_cos();
+            (c, s)
+        };
+        let twice = |(c, s): (f64, f64)| (c * c - s * s, 2.0 * s * c);
+        let add =
+            |(c1, s1): (f64, f64), (c2, s2): (f64, f64)| (c1 * c2 - s1 * s2, s1 * c2 + c1 * s2);
+        let tl1 = cs(HR * tloc_h);
+        let tl2 = twice(tl1);
+        let tl = [tl1, tl2, add(tl1, tl2)];
+        let yr1 = cs(DR * doy);
+        let yr = [yr1, twice(yr1)];
+        let ut = cs(SR * sec);
+        let lon1 = cs(DGTR * lon_deg);
+        let lon = [lon1, twice(lon1)];
         Context {
             leg,
             lat_deg,

@@ -16,10 +16,10 @@ mod profile;
 
 pub use data::parse_coefficients;
 
-use crate::constants::{R_EARTH_EQ_M, WGS84_F};
 use crate::environment::atmosphere::Atmosphere;
 use crate::environment::space_weather::SpaceWeatherAt;
 use crate::error::{check_range, invalid, Result};
+use crate::frames::geodetic::geodetic_latitude_sin_cos_fast;
 use crate::time::Epoch;
 use crate::Vector3;
 
@@ -184,18 +184,13 @@ impl Default for Nrlmsise00 {
     }
 }
 
-/// Geodetic (WGS-84) latitude and longitude, degrees, of an ITRF position whose geodetic height
-/// `h_m` is known: fixed-point iteration on tan φ = z / (p·(1 − e²·N/(N + h))).
-fn geodetic_lat_lon_deg(r_itrf_m: &Vector3, h_m: f64) -> (f64, f64) {
-    let e2 = WGS84_F * (2.0 - WGS84_F);
+/// Geodetic (WGS-84) latitude and longitude, degrees, of an ITRF position (Bowring's algebraic
+/// latitude: two trigonometric calls in all).
+fn geodetic_lat_lon_deg(r_itrf_m: &Vector3) -> (f64, f64) {
     let p = r_itrf_m.x.hypot(r_itrf_m.y);
+    let (sl, cl) = geodetic_latitude_sin_cos_fast(p, r_itrf_m.z);
+    let lat = sl.atan2(cl);
     let lon = r_itrf_m.y.atan2(r_itrf_m.x);
-    let mut lat = r_itrf_m.z.atan2(p * (1.0 - e2));
-    for _ in 0..3 {
-        let sl = lat.sin();
-        let n = R_EARTH_EQ_M / (1.0 - e2 * sl * sl).sqrt();
-        lat = r_itrf_m.z.atan2(p * (1.0 - e2 * n / (n + h_m)));
-    }
     (lat.to_degrees(), lon.to_degrees())
 }
 
@@ -208,7 +203,7 @@ impl Atmosphere for Nrlmsise00 {
         {
             return 0.0;
         }
-        let (lat, lon) = geodetic_lat_lon_deg(r, alt_m);
+        let (lat, lon) = geodetic_lat_lon_deg(r);
         let (_, doy, sec) = epoch.utc_year_doy_seconds();
         let doy = if self.continuous_doy {
             doy as f64 + sec / 86_400.0

@@ -1,4 +1,5 @@
 use super::*;
+use crate::constants::{R_EARTH_EQ_M, WGS84_F};
 
 fn base() -> MsisInput {
     MsisInput {
@@ -170,8 +171,8 @@ fn geodetic_helper_inverts_the_forward_map() {
         (0.0, 179.0, 0.0),
         (90.0, 0.0, 500e3),
     ] {
-        let (la, lo) = geodetic_lat_lon_deg(&itrf_of(lat, lon, h), h);
-        assert!((la - lat).abs() < 1e-9, "{lat} -> {la}");
+        let (la, lo) = geodetic_lat_lon_deg(&itrf_of(lat, lon, h));
+        assert!((la - lat).abs() < 1e-11, "{lat} -> {la}");
         if lat.abs() < 90.0 {
             assert!((lo - lon).abs() < 1e-9);
         }

@@ -1,0 +1,259 @@
+#!/usr/bin/env python3
+"""Peer benchmark, case A: Basilisk (bsk 2.12.x) 14-day LEO propagation (J2 + NRLMSISE-00 drag).
+
+Case (the same as deorbit's and orekit_case_a.py): a = 6378.137 + 400 km, e = 0, i = 51.6 deg,
+RAAN = argp = anomaly = 0, epoch 2018-01-01T00:00:00 UTC, mass 2.6 kg, Cd 2.2, A = 0.05 m^2.
+
+What is simulated (one fixed-step RK4 dynamics task; the task rate is the integrator step):
+  * spacecraft.Spacecraft rigid hub (Basilisk always integrates the attitude too; the hub is given
+    an isotropic inertia and no torques, so the attitude states are cheap passengers).
+  * gravity: point mass + J2 as a degree-2 spherical-harmonics file written here in Basilisk's CSV
+    format (C20bar = -J2/sqrt(5), deorbit's constants).
+  * Earth rotation: a Python module writes the Earth SpicePlanetStateMsg every step
+    (J20002Pfix = R3(GMST0 + w t)); SPICE kernels are not available offline.
+  * msisAtmosphere (NRLMSISE-00) with 23 constant space-weather messages: the 21 Ap slots = 4,
+    F10.7 (81-day mean and previous day) = 150; epoch message 2018-01-01.
+  * zeroWindModel (air co-rotating with the Earth) + dragDynamicEffector (cannonball, Cd 2.2,
+    projected area 0.05 m^2).
+  * no recorder (the timing is the propagation alone); the final state is read from the message.
+
+Timing: for each repeat a fresh simulation is built; InitializeSimulation() and ExecuteSimulation()
+are timed separately with time.process_time() and perf_counter(). The Python Earth-rotation
+module's own CPU is reported separately.
+
+Usage:  python basilisk_case_a.py --days 14 --step-s 10 --repeats 3 --json out.json
+"""
+
+import argparse
+import json
+import math
+import os
+import platform
+import statistics
+import tempfile
+import time
+
+import numpy as np
+
+MU = 3.986004418e14
+RE = 6378137.0
+J2 = 1.08262668355315e-3
+W_EARTH = 7.292115146706979e-5
+F107, F107A, AP = 150.0, 150.0, 4.0
+N_AP_SLOTS = 21  # ap_24_0, ap_3_0, ap_3_-3, ..., ap_3_-57; then f107_1944_0, f107_24_-24
+PYCPU = [0.0]
+
+
+def gmst_rad(jd_ut1):
+    t = (jd_ut1 - 2451545.0) / 36525.0
+    g = 280.46061837 + 360.98564736629 * (jd_ut1 - 2451545.0) + 0.000387933 * t * t - t**3 / 38710000.0
+    return math.radians(g % 360.0)
+
+
+def write_j2_file(path):
+    c20 = -J2 / math.sqrt(5.0)
+    with open(path, "w") as f:
+        f.write(f"{RE},{MU},0.0,2,2,1,0.0,0.0\n")
+        f.write("0,0,1.0,0.0\n1,0,0.0,0.0\n1,1,0.0,0.0\n")
+        f.write(f"2,0,{c20!r},0.0\n2,1,0.0,0.0\n2,2,0.0,0.0\n")
+
+
+def build(days, step_s, gravfile):
+    from Basilisk.architecture import messaging, sysModel
+    from Basilisk.simulation import (
+        dragDynamicEffector,
+        msisAtmosphere,
+        spacecraft,
+        svIntegrators,
+        zeroWindModel,
+    )
+    from Basilisk.utilities import SimulationBaseClass, macros, orbitalMotion, simIncludeGravBody
+
+    sim = SimulationBaseClass.SimBaseClass()
+    proc = sim.CreateNewProcess("dyn")
+    proc.addTask(sim.CreateNewTask("task", macros.sec2nano(step_s)))
+
+    sc = spacecraft.Spacecraft()
+    sc.ModelTag = "cubesat"
+    sc.hub.mHub = 2.6
+    sc.hub.r_BcB_B = [[0.0], [0.0], [0.0]]
+    sc.hub.IHubPntBc_B = [[0.01, 0, 0], [0, 0.01, 0], [0, 0, 0.01]]
+    sc.setIntegrator(svIntegrators.svIntegratorRK4(sc))
+
+    grav = simIncludeGravBody.gravBodyFactory()
+    earth = grav.createEarth()
+    earth.isCentralBody = True
+    earth.mu = MU
+    earth.radEquator = RE
+    earth.useSphericalHarmonicsGravityModel(gravfile, 2)
+    grav.addBodiesTo(sc)
+
+    el = orbitalMotion.ClassicElements()
+    el.a = RE + 400e3
+    el.e = 0.0
+    el.i = math.radians(51.6)
+    el.Omega = 0.0
+    el.omega = 0.0
+    el.f = 0.0
+    r0, v0 = orbitalMotion.elem2rv(MU, el)
+    sc.hub.r_CN_NInit = np.array(r0).reshape(3, 1)
+    sc.hub.v_CN_NInit = np.array(v0).reshape(3, 1)
+    sim.AddModelToTask("task", sc, 10)
+
+    theta0 = gmst_rad(2458119.5)  # 2018-01-01T00:00:00 UT1 ~ UTC
+
+    class EarthRotation(sysModel.SysModel):
+        def __init__(self):
+            super().__init__()
+            self.planetOutMsg = messaging.SpicePlanetStateMsg()
+            self.p = messaging.SpicePlanetStateMsgPayload()
+            self.p.PlanetName = "earth_planet_data"
+
+        def Reset(self, t):
+            self.UpdateState(t)
+
+        def UpdateState(self, t):
+            c0 = time.process_time()
+            th = theta0 + W_EARTH * t * 1e-9
+            c, s = math.cos(th), math.sin(th)
+            p = self.p
+            p.J20002Pfix = [[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]]
+            p.J20002Pfix_dot = [
+                [-s * W_EARTH, c * W_EARTH, 0.0],
+                [-c * W_EARTH, -s * W_EARTH, 0.0],
+                [0.0, 0.0, 0.0],
+            ]
+            p.computeOrient = 1
+            self.planetOutMsg.write(p, t, self.moduleID)
+            PYCPU[0] += time.process_time() - c0
+
+    erot = EarthRotation()
+    erot.ModelTag = "earthRot"
+    sim.AddModelToTask("task", erot, 100)
+    earth.planetBodyInMsg.subscribeTo(erot.planetOutMsg)
+
+    atm = msisAtmosphere.MsisAtmosphere()
+    atm.ModelTag = "msis"
+    atm.addSpacecraftToModel(sc.scStateOutMsg)
+    atm.planetPosInMsg.subscribeTo(erot.planetOutMsg)
+    epoch = messaging.EpochMsgPayload()
+    epoch.year, epoch.month, epoch.day = 2018, 1, 1
+    epoch.hours, epoch.minutes, epoch.seconds = 0, 0, 0.0
+    epoch_msg = messaging.EpochMsg().write(epoch)
+    atm.epochInMsg.subscribeTo(epoch_msg)
+    sw_msgs = []
+    for k in range(N_AP_SLOTS + 2):
+        pl = messaging.SwDataMsgPayload()
+        pl.dataValue = AP if k < N_AP_SLOTS else (F107A if k == N_AP_SLOTS else F107)
+        msg = messaging.SwDataMsg().write(pl)
+        atm.swDataInMsgs[k].subscribeTo(msg)
+        sw_msgs.append(msg)
+    sim.AddModelToTask("task", atm, 90)
+
+    wind = zeroWindModel.ZeroWindModel()
+    wind.ModelTag = "wind"
+    wind.addSpacecraftToModel(sc.scStateOutMsg)
+    wind.planetPosInMsg.subscribeTo(erot.planetOutMsg)
+    sim.AddModelToTask("task", wind, 90)
+
+    drag = dragDynamicEffector.DragDynamicEffector()
+    drag.ModelTag = "drag"
+    drag.coreParams.projectedArea = 0.05
+    drag.coreParams.dragCoeff = 2.2
+    drag.coreParams.comOffset = [0.0, 0.0, 0.0]
+    drag.atmoDensInMsg.subscribeTo(atm.envOutMsgs[0])
+    drag.windVelInMsg.subscribeTo(wind.envOutMsgs[0])
+    sc.addDynamicEffector(drag)
+    sim.AddModelToTask("task", drag, 70)
+
+    sim.ConfigureStopTime(macros.sec2nano(days * 86400.0))
+    keep = [sc, grav, earth, erot, atm, epoch_msg, sw_msgs, wind, drag]
+    return sim, sc, keep
+
+
+def one_run(days, step_s, gravfile):
+    c0, w0 = time.process_time(), time.perf_counter()
+    sim, sc, keep = build(days, step_s, gravfile)
+    sim.InitializeSimulation()
+    PYCPU[0] = 0.0
+    c1, w1 = time.process_time(), time.perf_counter()
+    sim.ExecuteSimulation()
+    c2, w2 = time.process_time(), time.perf_counter()
+    st = sc.scStateOutMsg.read()
+    r = np.array(st.r_BN_N)
+    theta = gmst_rad(2458119.5) + W_EARTH * days * 86400.0
+    r_f = (
+        np.array(
+            [[math.cos(theta), math.sin(theta), 0.0], [-math.sin(theta), math.cos(theta), 0.0], [0, 0, 1]]
+        )
+        @ r
+    )
+    rho_final = keep[4].envOutMsgs[0].read().neutralDensity
+    # geodetic altitude (WGS-84) of the final position, rotation about z only (as simulated)
+    a_e, f = RE, 1.0 / 298.257223563
+    e2 = f * (2.0 - f)
+    p = math.hypot(r[0], r[1])
+    lat = math.atan2(r[2], p * (1.0 - e2))
+    for _ in range(8):
+        n = a_e / math.sqrt(1.0 - e2 * math.sin(lat) ** 2)
+        h = p / math.cos(lat) - n
+        lat = math.atan2(r[2], p * (1.0 - e2 * n / (n + h)))
+    return {
+        "init_cpu_s": c1 - c0,
+        "init_wall_s": w1 - w0,
+        "exec_cpu_s": c2 - c1,
+        "exec_wall_s": w2 - w1,
+        "exec_cpu_s_in_python_earthrot": PYCPU[0],
+        "final_geodetic_alt_km": h / 1e3,
+        "final_geodetic_lat_deg": math.degrees(lat),
+        "final_lon_deg": math.degrees(math.atan2(r_f[1], r_f[0])),
+        "final_density_kg_m3": rho_final,
+    }
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--days", type=float, default=14.0)
+    ap.add_argument("--step-s", type=float, default=10.0)
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--json", default=None)
+    args = ap.parse_args()
+
+    from importlib.metadata import version
+
+    gravfile = os.path.join(tempfile.mkdtemp(), "j2_only.csv")
+    write_j2_file(gravfile)
+    runs = []
+    for k in range(args.repeats):
+        r = one_run(args.days, args.step_s, gravfile)
+        runs.append(r)
+        print(
+            f"run {k + 1}: exec cpu={r['exec_cpu_s']:.2f}s wall={r['exec_wall_s']:.2f}s "
+            f"(py earthRot {r['exec_cpu_s_in_python_earthrot']:.2f}s); init cpu={r['init_cpu_s']:.2f}s; "
+            f"final alt={r['final_geodetic_alt_km']:.3f} km",
+            flush=True,
+        )
+    cpu = [r["exec_cpu_s"] for r in runs]
+    out = {
+        "meta": {
+            "peer": "Basilisk",
+            "bsk": version("bsk"),
+            "numpy": np.__version__,
+            "python": platform.python_version(),
+            "machine": platform.machine(),
+            "days": args.days,
+            "step_s": args.step_s,
+            "integrator": f"svIntegratorRK4, fixed {args.step_s:g} s (task rate)",
+        },
+        "runs": runs,
+        "cpu_s": {"min": min(cpu), "median": statistics.median(cpu)},
+        "final_geodetic_alt_km": runs[-1]["final_geodetic_alt_km"],
+    }
+    print(json.dumps({k: out[k] for k in ["cpu_s", "final_geodetic_alt_km"]}))
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(out, f, indent=1)
+
+
+if __name__ == "__main__":
+    main()
