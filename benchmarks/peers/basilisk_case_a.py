@@ -34,101 +34,36 @@ import tempfile
 import time
 
 import numpy as np
+from bsk_common import (
+    JD_EPOCH,
+    RE,
+    W_EARTH,
+    add_j2_earth,
+    earth_rotation_module,
+    gmst_rad,
+    new_sim,
+    rigid_spacecraft,
+    set_orbit,
+    write_j2_file,
+)
 
-MU = 3.986004418e14
-RE = 6378137.0
-J2 = 1.08262668355315e-3
-W_EARTH = 7.292115146706979e-5
 F107, F107A, AP = 150.0, 150.0, 4.0
 N_AP_SLOTS = 21  # ap_24_0, ap_3_0, ap_3_-3, ..., ap_3_-57; then f107_1944_0, f107_24_-24
 PYCPU = [0.0]
 
 
-def gmst_rad(jd_ut1):
-    t = (jd_ut1 - 2451545.0) / 36525.0
-    g = 280.46061837 + 360.98564736629 * (jd_ut1 - 2451545.0) + 0.000387933 * t * t - t**3 / 38710000.0
-    return math.radians(g % 360.0)
-
-
-def write_j2_file(path):
-    c20 = -J2 / math.sqrt(5.0)
-    with open(path, "w") as f:
-        f.write(f"{RE},{MU},0.0,2,2,1,0.0,0.0\n")
-        f.write("0,0,1.0,0.0\n1,0,0.0,0.0\n1,1,0.0,0.0\n")
-        f.write(f"2,0,{c20!r},0.0\n2,1,0.0,0.0\n2,2,0.0,0.0\n")
-
-
 def build(days, step_s, gravfile):
-    from Basilisk.architecture import messaging, sysModel
-    from Basilisk.simulation import (
-        dragDynamicEffector,
-        msisAtmosphere,
-        spacecraft,
-        svIntegrators,
-        zeroWindModel,
-    )
-    from Basilisk.utilities import SimulationBaseClass, macros, orbitalMotion, simIncludeGravBody
+    from Basilisk.architecture import messaging
+    from Basilisk.simulation import dragDynamicEffector, msisAtmosphere, zeroWindModel
+    from Basilisk.utilities import macros
 
-    sim = SimulationBaseClass.SimBaseClass()
-    proc = sim.CreateNewProcess("dyn")
-    proc.addTask(sim.CreateNewTask("task", macros.sec2nano(step_s)))
-
-    sc = spacecraft.Spacecraft()
-    sc.ModelTag = "cubesat"
-    sc.hub.mHub = 2.6
-    sc.hub.r_BcB_B = [[0.0], [0.0], [0.0]]
-    sc.hub.IHubPntBc_B = [[0.01, 0, 0], [0, 0.01, 0], [0, 0, 0.01]]
-    sc.setIntegrator(svIntegrators.svIntegratorRK4(sc))
-
-    grav = simIncludeGravBody.gravBodyFactory()
-    earth = grav.createEarth()
-    earth.isCentralBody = True
-    earth.mu = MU
-    earth.radEquator = RE
-    earth.useSphericalHarmonicsGravityModel(gravfile, 2)
-    grav.addBodiesTo(sc)
-
-    el = orbitalMotion.ClassicElements()
-    el.a = RE + 400e3
-    el.e = 0.0
-    el.i = math.radians(51.6)
-    el.Omega = 0.0
-    el.omega = 0.0
-    el.f = 0.0
-    r0, v0 = orbitalMotion.elem2rv(MU, el)
-    sc.hub.r_CN_NInit = np.array(r0).reshape(3, 1)
-    sc.hub.v_CN_NInit = np.array(v0).reshape(3, 1)
+    sim = new_sim(step_s)
+    sc = rigid_spacecraft(2.6, [[0.01, 0, 0], [0, 0.01, 0], [0, 0, 0.01]])
+    grav, earth = add_j2_earth(sc, gravfile)
+    set_orbit(sc, RE + 400e3, 0.0, 51.6, 0.0, 0.0, 0.0)
     sim.AddModelToTask("task", sc, 10)
 
-    theta0 = gmst_rad(2458119.5)  # 2018-01-01T00:00:00 UT1 ~ UTC
-
-    class EarthRotation(sysModel.SysModel):
-        def __init__(self):
-            super().__init__()
-            self.planetOutMsg = messaging.SpicePlanetStateMsg()
-            self.p = messaging.SpicePlanetStateMsgPayload()
-            self.p.PlanetName = "earth_planet_data"
-
-        def Reset(self, t):
-            self.UpdateState(t)
-
-        def UpdateState(self, t):
-            c0 = time.process_time()
-            th = theta0 + W_EARTH * t * 1e-9
-            c, s = math.cos(th), math.sin(th)
-            p = self.p
-            p.J20002Pfix = [[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]]
-            p.J20002Pfix_dot = [
-                [-s * W_EARTH, c * W_EARTH, 0.0],
-                [-c * W_EARTH, -s * W_EARTH, 0.0],
-                [0.0, 0.0, 0.0],
-            ]
-            p.computeOrient = 1
-            self.planetOutMsg.write(p, t, self.moduleID)
-            PYCPU[0] += time.process_time() - c0
-
-    erot = EarthRotation()
-    erot.ModelTag = "earthRot"
+    erot = earth_rotation_module(PYCPU, 0)
     sim.AddModelToTask("task", erot, 100)
     earth.planetBodyInMsg.subscribeTo(erot.planetOutMsg)
 
@@ -181,7 +116,7 @@ def one_run(days, step_s, gravfile):
     c2, w2 = time.process_time(), time.perf_counter()
     st = sc.scStateOutMsg.read()
     r = np.array(st.r_BN_N)
-    theta = gmst_rad(2458119.5) + W_EARTH * days * 86400.0
+    theta = gmst_rad(JD_EPOCH) + W_EARTH * days * 86400.0
     r_f = (
         np.array(
             [[math.cos(theta), math.sin(theta), 0.0], [-math.sin(theta), math.cos(theta), 0.0], [0, 0, 1]]

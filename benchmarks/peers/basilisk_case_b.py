@@ -48,21 +48,21 @@ import tempfile
 import time
 
 import numpy as np
+from bsk_common import (
+    MU,
+    RE,
+    add_j2_earth,
+    earth_rotation_module,
+    new_sim,
+    rigid_spacecraft,
+    set_orbit,
+    write_j2_file,
+)
 
-MU = 3.986004418e14
-RE = 6378137.0
-J2 = 1.08262668355315e-3
-W_EARTH = 7.292115146706979e-5
 K1, K2, MMAX, THRUST = 0.5, 25.0, 0.2, 1.8e-3
 ZERO3 = [0.0, 0.0, 0.0]
 THRUST_ON = [-THRUST, 0.0, 0.0]  # force along -x_B
 PYCPU = [0.0, 0.0]  # CPU s spent inside the Python modules' UpdateState: [earthRot, controller]
-
-
-def gmst_rad(jd_ut1):
-    t = (jd_ut1 - 2451545.0) / 36525.0
-    g = 280.46061837 + 360.98564736629 * (jd_ut1 - 2451545.0) + 0.000387933 * t * t - t**3 / 38710000.0
-    return math.radians(g % 360.0)
 
 
 def build(days, variant, gravfile, field, wmm_cof):
@@ -74,92 +74,26 @@ def build(days, variant, gravfile, field, wmm_cof):
         extForceTorque,
         facetDragDynamicEffector,
         magneticFieldCenteredDipole,
-        spacecraft,
-        svIntegrators,
     )
     from Basilisk.utilities import (
-        SimulationBaseClass,
         macros,
-        orbitalMotion,
-        simIncludeGravBody,
         simSetPlanetEnvironment,
     )
 
     full = variant == "full"
-    sim = SimulationBaseClass.SimBaseClass()
-    proc = sim.CreateNewProcess("dyn")
-    dt = macros.sec2nano(1.0)
-    proc.addTask(sim.CreateNewTask("task", dt))
-
-    sc = spacecraft.Spacecraft()
-    sc.ModelTag = "cubesat"
-    sc.hub.mHub = 3.5
-    sc.hub.r_BcB_B = [[0.0], [0.0], [0.0]]
-    sc.hub.IHubPntBc_B = [[0.01, 0, 0], [0, 0.0506, 0], [0, 0, 0.0506]]
-    sc.setIntegrator(svIntegrators.svIntegratorRK4(sc))
-
-    grav = simIncludeGravBody.gravBodyFactory()
-    earth = grav.createEarth()
-    earth.isCentralBody = True
-    earth.mu = MU
-    earth.radEquator = RE
-    earth.useSphericalHarmonicsGravityModel(gravfile, 2)
-    grav.addBodiesTo(sc)
-
-    el = orbitalMotion.ClassicElements()
-    el.a = RE + 900e3
-    el.e = 1e-3
-    el.i = math.radians(65.0)
-    el.Omega = math.radians(45.0)
-    el.omega = math.radians(90.0)
-    M = math.radians(45.0)
-    E = M
-    for _ in range(20):
-        E = E - (E - el.e * math.sin(E) - M) / (1 - el.e * math.cos(E))
-    el.f = 2 * math.atan2(math.sqrt(1 + el.e) * math.sin(E / 2), math.sqrt(1 - el.e) * math.cos(E / 2))
-    r0, v0 = orbitalMotion.elem2rv(MU, el)
-    sc.hub.r_CN_NInit = np.array(r0).reshape(3, 1)
-    sc.hub.v_CN_NInit = np.array(v0).reshape(3, 1)
+    sim = new_sim(1.0)
+    sc = rigid_spacecraft(3.5, [[0.01, 0, 0], [0, 0.0506, 0], [0, 0, 0.0506]])
+    grav, earth = add_j2_earth(sc, gravfile)
+    r0, v0 = set_orbit(sc, RE + 900e3, 1e-3, 65.0, 45.0, 90.0, 45.0)
     sc.hub.sigma_BNInit = [[0.0], [0.0], [math.tan(math.radians(100.0) / 4)]]
     sc.hub.omega_BN_BInit = [[0.0], [0.0], [0.0]]
     sim.AddModelToTask("task", sc, 10)
 
     # --- Earth orientation (Python module, highest priority so it runs first) ---
-    theta0 = gmst_rad(2458119.5)  # 2018-01-01T00:00:00 UT1 ~ UTC
-
-    class EarthRotation(sysModel.SysModel):
-        def __init__(self):
-            super().__init__()
-            self.planetOutMsg = messaging.SpicePlanetStateMsg()
-            self.p = messaging.SpicePlanetStateMsgPayload()
-            self.p.PlanetName = "earth_planet_data"
-
-        def Reset(self, t):
-            self.UpdateState(t)
-
-        def UpdateState(self, t):
-            c0 = time.process_time()
-            self._upd(t)
-            PYCPU[0] += time.process_time() - c0
-
-        def _upd(self, t):
-            th = theta0 + W_EARTH * t * 1e-9
-            c, s = math.cos(th), math.sin(th)
-            p = self.p
-            p.J20002Pfix = [[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]]
-            p.J20002Pfix_dot = [
-                [-s * W_EARTH, c * W_EARTH, 0.0],
-                [-c * W_EARTH, -s * W_EARTH, 0.0],
-                [0.0, 0.0, 0.0],
-            ]
-            p.computeOrient = 1
-            self.planetOutMsg.write(p, t, self.moduleID)
-
     modules = []
     erot = None
     if full:
-        erot = EarthRotation()
-        erot.ModelTag = "earthRot"
+        erot = earth_rotation_module(PYCPU, 0)
         sim.AddModelToTask("task", erot, 100)
         earth.planetBodyInMsg.subscribeTo(erot.planetOutMsg)
         modules.append(erot)
@@ -384,11 +318,7 @@ def main():
     from importlib.metadata import version
 
     gravfile = os.path.join(tempfile.mkdtemp(), "j2_only.csv")
-    c20 = -J2 / math.sqrt(5.0)
-    with open(gravfile, "w") as f:
-        f.write(f"{RE},{MU},0.0,2,2,1,0.0,0.0\n")
-        f.write("0,0,1.0,0.0\n1,0,0.0,0.0\n1,1,0.0,0.0\n")
-        f.write(f"2,0,{c20!r},0.0\n2,1,0.0,0.0\n2,2,0.0,0.0\n")
+    write_j2_file(gravfile)
 
     runs = []
     for k in range(args.repeats):

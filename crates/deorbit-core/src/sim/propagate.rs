@@ -242,33 +242,24 @@ pub fn propagate(cfg: &PropagationConfig) -> Result<PropagationResult> {
         }
         true
     };
-    let outcome = if let Some(h) = cfg.stop_altitude_m {
-        let mut ev = AltitudeEvent {
-            stop_alt_m: h,
-            epoch0,
-            frame: TerrestrialFrame::new(cfg.use_eop),
-        };
-        let mut events: [&mut dyn Event<ORBIT_STATE_DIM>; 1] = [&mut ev];
-        integrate(
-            &mut dyn_,
-            0.0,
-            y0,
-            cfg.duration_s,
-            &opts,
-            &mut events,
-            &mut on_step,
-        )?
-    } else {
-        integrate(
-            &mut dyn_,
-            0.0,
-            y0,
-            cfg.duration_s,
-            &opts,
-            &mut [],
-            &mut on_step,
-        )?
-    };
+    let mut stop_event = cfg.stop_altitude_m.map(|h| AltitudeEvent {
+        stop_alt_m: h,
+        epoch0,
+        frame: TerrestrialFrame::new(cfg.use_eop),
+    });
+    let mut events: Vec<&mut dyn Event<ORBIT_STATE_DIM>> = stop_event
+        .iter_mut()
+        .map(|ev| ev as &mut dyn Event<ORBIT_STATE_DIM>)
+        .collect();
+    let outcome = integrate(
+        &mut dyn_,
+        0.0,
+        y0,
+        cfg.duration_s,
+        &opts,
+        &mut events,
+        &mut on_step,
+    )?;
     let y = outcome.y;
     if traj
         .t_s
