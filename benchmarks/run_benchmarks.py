@@ -73,8 +73,7 @@ def propagation_14d(reps: int) -> dict:
         return np.array(res["final_state"][:3]), res
 
     rows = []
-    chosen = None
-    for rtol in (1e-8, 1e-9, 1e-10, 1e-11):
+    for rtol in (1e-8, 5e-9, 2e-9, 1e-9, 5e-10, 2e-10, 1e-10, 5e-11, 2e-11, 1e-11):  # 1-2-5 steps
         a, res = final(rtol)
         b, _ = final(rtol / 10)
         shift = float(np.linalg.norm(a - b))
@@ -86,8 +85,15 @@ def propagation_14d(reps: int) -> dict:
                 "evals": res["n_evals"],
             }
         )
-        if chosen is None and shift < 1.0:
-            chosen = rtol
+    # the loosest rtol from which every tighter one in the scan also moves < 1 m (guards against a
+    # shift that is small by accident)
+    chosen = None
+    for row in reversed(rows):
+        if row["final_shift_vs_tenfold_tighter_m"] >= 1.0:
+            break
+        chosen = row["rtol"]
+    if chosen is None:
+        raise RuntimeError("no scanned rtol converges to < 1 m; extend the scan")
     cpu, (_, res) = best_of(reps, lambda: final(chosen))
     return {
         "rtol": chosen,
@@ -275,7 +281,7 @@ def write_md(res: dict) -> str:
         "## 14-day propagation (issue 2)",
         "",
         "400 km circular, 51.6°, Cd 2.2, A 0.05 m², m 2.6 kg, J2 + NRLMSISE-00 (F10.7 = F10.7a = 150, Ap = 4), DOP853.",
-        f"Tolerance: the loosest rtol whose final position moves < 1 m when tightened tenfold: **rtol = {pr['rtol']:g}**.",
+        f"Tolerance: the loosest rtol (1-2-5 scan) from which every tighter one moves the final position < 1 m when tightened tenfold: **rtol = {pr['rtol']:g}**.",
         "",
         "| rtol | final-position shift vs rtol/10 (m) | steps | evaluations |",
         "|---|---|---|---|",
