@@ -10,6 +10,26 @@ from pathlib import Path
 import numpy as np
 
 from deorbit.plots import _plt, _save
+from deorbit.scenario.base import MU_EARTH_M3_S2
+
+
+def _period_s(sma_km: np.ndarray) -> np.ndarray:
+    """Keplerian period (s) of each sample's semi-major axis (NaN where a is not positive)."""
+    a_m = np.asarray(sma_km, dtype=float) * 1e3
+    with np.errstate(invalid="ignore"):
+        return 2.0 * np.pi * np.sqrt(np.where(a_m > 0, a_m, np.nan) ** 3 / MU_EARTH_M3_S2)
+
+
+def orbit_mean(t_s: np.ndarray, x: np.ndarray, period_s: np.ndarray) -> np.ndarray:
+    """Centred moving average of x over one local orbital period (fewer samples at the ends; the
+    sample itself where the period is unknown or shorter than the sampling)."""
+    t = np.asarray(t_s, dtype=float)
+    x = np.asarray(x, dtype=float)
+    half = np.nan_to_num(np.asarray(period_s, dtype=float), nan=0.0) / 2.0
+    csum = np.concatenate(([0.0], np.cumsum(x)))
+    lo = np.searchsorted(t, t - half, side="left")
+    hi = np.searchsorted(t, t + half, side="right")
+    return (csum[hi] - csum[lo]) / np.maximum(hi - lo, 1)
 
 
 def p1_plots(cols: Mapping[str, np.ndarray], out_dir: Path, title: str = "") -> list[Path]:
@@ -33,10 +53,12 @@ def p1_plots(cols: Mapping[str, np.ndarray], out_dir: Path, title: str = "") -> 
     fig.suptitle(f"{title}: field-tracking error (P1 Fig 3)")
     paths.append(_save(fig, out / "fig03_tracking_error.png"))
 
-    # Fig 5: perigee / apogee
+    # Fig 5: perigee / apogee, osculating (J2 short-period band) and averaged over one orbit
     fig, ax = plt.subplots(figsize=(7, 3.6))
-    ax.plot(d, cols["apogee_altitude_km"], label="apogee")
-    ax.plot(d, cols["perigee_altitude_km"], label="perigee")
+    period = _period_s(cols["energy_semi_major_axis_km"])
+    for key, lab, color in (("apogee_altitude_km", "apogee", "C0"), ("perigee_altitude_km", "perigee", "C1")):
+        ax.plot(d, cols[key], lw=0.3, color=color, alpha=0.35, label=f"{lab} (osculating)")
+        ax.plot(d, orbit_mean(t, cols[key], period), lw=1.2, color=color, label=f"{lab} (orbit mean)")
     ax.axhline(100.0, color="k", lw=0.6, ls=":", label="100 km")
     ax.set_xlabel("time (days)")
     ax.set_ylabel("altitude above R_E (km)")
