@@ -18,7 +18,9 @@ from deorbit.scenario.p1 import P1Scenario
 R_EARTH_EQ_KM = 6378.137
 
 
-def core_config(scn: P1Scenario, duration_days: float | None = None) -> dict[str, Any]:
+def core_config(
+    scn: P1Scenario, duration_days: float | None = None, base_dir: str | None = None
+) -> dict[str, Any]:
     """Flat config dict for `_native.p1_simulate` (SI units)."""
     r0, v0 = scn.orbit.state()
     sc, att, ctl, thr, sen, env, sim = (
@@ -70,9 +72,8 @@ def core_config(scn: P1Scenario, duration_days: float | None = None) -> dict[str
         "gps_sigma_m_s": sen.gps_velocity_noise_m_s,
         "gravity": env.gravity,
         "atmosphere": env.atmosphere,
-        "f107": env.f107,
-        "f107a": env.f107a,
-        "ap": env.ap,
+        "space_weather": env.space_weather,
+        **env.indices_kwargs(base_dir),
         "magnetic_field": env.magnetic_field,
         "onboard_field": env.onboard_field or env.magnetic_field,
         "gravity_gradient": env.gravity_gradient,
@@ -88,10 +89,14 @@ def core_config(scn: P1Scenario, duration_days: float | None = None) -> dict[str
 
 
 def simulate(
-    scn: P1Scenario, progress: Callable[[float], Any] | None = None, duration_days: float | None = None
+    scn: P1Scenario,
+    progress: Callable[[float], Any] | None = None,
+    duration_days: float | None = None,
+    base_dir: str | None = None,
 ) -> dict[str, Any]:
-    """Runs the core simulation; returns {'series': {...arrays}, 'summary': {...}}."""
-    return _native.p1_simulate(core_config(scn, duration_days), progress)
+    """Runs the core simulation; returns {'series': {...arrays}, 'summary': {...}}. A relative
+    `environment.space_weather_file` is read from `base_dir` (default: the working directory)."""
+    return _native.p1_simulate(core_config(scn, duration_days, base_dir), progress)
 
 
 def series_columns(series: dict[str, np.ndarray], epoch: str) -> dict[str, np.ndarray]:
@@ -166,7 +171,7 @@ def run_p1_scenario(
 
     t0 = time.perf_counter()
     with progress_bar(f"p1 {scn.name}", enabled=progress) as cb:
-        res = simulate(scn, progress=cb, duration_days=duration_days)
+        res = simulate(scn, progress=cb, duration_days=duration_days, base_dir=base_dir)
     wall = time.perf_counter() - t0
     cols = series_columns(res["series"], scn.epoch)
     out_dir = Path(out_dir)

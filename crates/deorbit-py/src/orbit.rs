@@ -108,16 +108,7 @@ fn propagate<'py>(
     );
     cfg.gravity = GravityModel::from_tag(gravity).map_err(to_py)?;
     cfg.atmosphere = atmosphere.to_string();
-    let interp = match interpolation {
-        "step" => Interpolation::Step,
-        "cubic" => Interpolation::Cubic,
-        o => {
-            return Err(to_py(invalid(
-                "interpolation",
-                format!("unknown '{o}'; allowed: step, cubic"),
-            )))
-        }
-    };
+    let interp = Interpolation::from_tag(interpolation, "interpolation").map_err(to_py)?;
     cfg.space_weather = match (f107, f107a, ap) {
         (Some(a), Some(b), Some(c)) => SpaceWeatherSpec::Constant {
             f107: a,

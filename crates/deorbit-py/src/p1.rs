@@ -2,7 +2,9 @@
 
 use crate::errors::to_py;
 use deorbit_core::environment::gravity::GravityModel;
+use deorbit_core::environment::space_weather::Interpolation;
 use deorbit_core::error::invalid;
+use deorbit_core::sim::models::SpaceWeatherSpec;
 use deorbit_core::sim::p1::{simulate_p1, AttitudeMode, ControlLaw, InitialAttitude, P1Config};
 use deorbit_core::spacecraft::{Geometry, MassProperties, ThrustModel, Thruster};
 use deorbit_core::time::Epoch;
@@ -25,6 +27,32 @@ fn get<'py, T: FromPyObject<'py>>(d: &Bound<'py, PyDict>, key: &str) -> PyResult
 
 fn req<'py, T: FromPyObject<'py>>(d: &Bound<'py, PyDict>, key: &str) -> PyResult<T> {
     get(d, key)?.ok_or_else(|| to_py(invalid(key, "is required")))
+}
+
+/// `space_weather` = "constant" (with `f107`, `f107a`, `ap`; the default) or "table" (with the
+/// optional `space_weather_text`, `interpolation`, `ap_history`).
+fn space_weather_from_dict(d: &Bound<'_, PyDict>) -> PyResult<SpaceWeatherSpec> {
+    let kind = get::<String>(d, "space_weather")?.unwrap_or_else(|| "constant".into());
+    match kind.as_str() {
+        "constant" => Ok(SpaceWeatherSpec::Constant {
+            f107: get(d, "f107")?.unwrap_or(150.0),
+            f107a: get(d, "f107a")?.unwrap_or(150.0),
+            ap: get(d, "ap")?.unwrap_or(4.0),
+        }),
+        "table" => {
+            let interp = get::<String>(d, "interpolation")?.unwrap_or_else(|| "step".into());
+            Ok(SpaceWeatherSpec::Table {
+                text: get(d, "space_weather_text")?,
+                interpolation: Interpolation::from_tag(&interp, "environment.interpolation")
+                    .map_err(to_py)?,
+                ap_history: get(d, "ap_history")?.unwrap_or(false),
+            })
+        }
+        o => Err(to_py(invalid(
+            "environment.space_weather",
+            format!("unknown '{o}'; allowed: constant, table"),
+        ))),
+    }
 }
 
 /// Builds a validated core config from the dict written by `deorbit.p1.core_config`.
@@ -111,9 +139,7 @@ pub fn config_from_dict(d: &Bound<'_, PyDict>) -> PyResult<P1Config> {
     set!(gps_sigma_m, "gps_sigma_m");
     set!(gps_sigma_m_s, "gps_sigma_m_s");
     set!(atmosphere, "atmosphere");
-    set!(f107, "f107");
-    set!(f107a, "f107a");
-    set!(ap, "ap");
+    c.space_weather = space_weather_from_dict(d)?;
     set!(magnetic_field, "magnetic_field");
     set!(onboard_field, "onboard_field");
     set!(gravity_gradient, "gravity_gradient");

@@ -83,9 +83,10 @@ class OrbitSpec(Strict):
         return list(r), list(v)
 
 
-class EnvironmentSpec(Strict):
-    gravity: Literal["point", "j2", "j4"] = "j2"
-    atmosphere: Literal["none", "us76", "nrlmsise00", "exponential"] = "nrlmsise00"
+class SpaceWeatherFields(Strict):
+    """The indices NRLMSISE-00 reads: constant, or a CSSI table (shipped or given), read as published
+    (step) or continuously (cubic), optionally with the 3-hourly Ap history."""
+
     space_weather: Literal["table", "constant"] = "table"
     f107: float = Field(150.0, ge=0.0, le=1000.0)
     f107a: float = Field(150.0, ge=0.0, le=1000.0)
@@ -93,7 +94,6 @@ class EnvironmentSpec(Strict):
     space_weather_file: str | None = Field(None, description="a CSSI-format table; default: the shipped one")
     interpolation: Literal["step", "cubic"] = "step"
     ap_history: bool = False
-    use_eop: bool = True
 
     def indices_kwargs(self, base_dir: str | None = None) -> dict:
         if self.space_weather == "constant":
@@ -114,6 +114,12 @@ class EnvironmentSpec(Strict):
                     f"invalid environment.space_weather_file: cannot read {p}: {exc}"
                 ) from exc
         return kw
+
+
+class EnvironmentSpec(SpaceWeatherFields):
+    gravity: Literal["point", "j2", "j4"] = "j2"
+    atmosphere: Literal["none", "us76", "nrlmsise00", "exponential"] = "nrlmsise00"
+    use_eop: bool = True
 
 
 class OutputSpec(Strict):

@@ -9,7 +9,7 @@ from typing import Literal
 
 from pydantic import Field, model_validator
 
-from deorbit.scenario.base import EpochMixin, OrbitSpec, OutputSpec, Strict
+from deorbit.scenario.base import EpochMixin, OrbitSpec, OutputSpec, SpaceWeatherFields, Strict
 
 ENGINES = ("electrospray", "uppt", "hall", "cat", "ucat", "custom")
 
@@ -121,15 +121,13 @@ class P1Sensors(Strict):
     gps_velocity_noise_m_s: float = Field(0.0, ge=0.0, le=1e3)
 
 
-class P1Environment(Strict):
+class P1Environment(SpaceWeatherFields):
+    space_weather: Literal["table", "constant"] = "constant"
     gravity: Literal["point", "j2", "j4"] = "j2"
     atmosphere: Literal["none", "us76", "nrlmsise00", "exponential"] = "us76"
     magnetic_field: Literal["igrf14", "igrf13", "igrf12", "dipole", "aligned_dipole"] = "igrf12"
     onboard_field: Literal["igrf14", "igrf13", "igrf12", "dipole", "aligned_dipole"] | None = None
     gravity_gradient: bool = True
-    f107: float = Field(150.0, ge=0.0, le=1000.0)
-    f107a: float = Field(150.0, ge=0.0, le=1000.0)
-    ap: float = Field(4.0, ge=0.0, le=400.0)
     use_eop: bool = True
 
 

@@ -73,6 +73,20 @@ pub enum Interpolation {
     Cubic,
 }
 
+impl Interpolation {
+    /// From its tag ("step" or "cubic"); the error names `field`.
+    pub fn from_tag(tag: &str, field: &str) -> Result<Interpolation> {
+        match tag {
+            "step" => Ok(Interpolation::Step),
+            "cubic" => Ok(Interpolation::Cubic),
+            o => Err(invalid(
+                field,
+                format!("unknown '{o}'; allowed: step, cubic"),
+            )),
+        }
+    }
+}
+
 /// One UTC day of the table.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Day {

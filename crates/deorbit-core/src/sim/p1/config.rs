@@ -2,6 +2,7 @@
 
 use crate::environment::gravity::GravityModel;
 use crate::error::{check_positive, check_range, invalid, Result};
+use crate::sim::models::SpaceWeatherSpec;
 use crate::spacecraft::{Geometry, MassProperties, ThrustModel, Thruster};
 use crate::time::Epoch;
 use crate::{Matrix3, Vector3};
@@ -72,9 +73,8 @@ pub struct P1Config {
     pub gps_sigma_m_s: f64,
     pub gravity: GravityModel,
     pub atmosphere: String,
-    pub f107: f64,
-    pub f107a: f64,
-    pub ap: f64,
+    /// Indices for NRLMSISE-00 (constant, or the shipped/a user CSSI table).
+    pub space_weather: SpaceWeatherSpec,
     pub magnetic_field: String,
     pub onboard_field: String,
     pub gravity_gradient: bool,
@@ -121,9 +121,11 @@ impl P1Config {
             gps_sigma_m_s: 0.0,
             gravity: GravityModel::J2,
             atmosphere: "us76".into(),
-            f107: 150.0,
-            f107a: 150.0,
-            ap: 4.0,
+            space_weather: SpaceWeatherSpec::Constant {
+                f107: 150.0,
+                f107a: 150.0,
+                ap: 4.0,
+            },
             magnetic_field: "igrf12".into(),
             onboard_field: "igrf12".into(),
             gravity_gradient: true,
@@ -210,9 +212,11 @@ impl P1Config {
             ));
         }
         check_positive("output.sample_interval_s", self.sample_interval_s)?;
-        check_range("environment.f107", self.f107, 0.0, 1000.0)?;
-        check_range("environment.f107a", self.f107a, 0.0, 1000.0)?;
-        check_range("environment.ap", self.ap, 0.0, 400.0)?;
+        if let SpaceWeatherSpec::Constant { f107, f107a, ap } = self.space_weather {
+            check_range("environment.f107", f107, 0.0, 1000.0)?;
+            check_range("environment.f107a", f107a, 0.0, 1000.0)?;
+            check_range("environment.ap", ap, 0.0, 400.0)?;
+        }
         self.thruster.validate()?;
         Ok(())
     }

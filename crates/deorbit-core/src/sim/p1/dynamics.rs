@@ -12,7 +12,7 @@ use crate::constants::OMEGA_EARTH_RAD_S;
 use crate::dynamics::orbit::geodetic_altitude_m;
 use crate::environment::atmosphere::Atmosphere;
 use crate::environment::gravity::Gravity;
-use crate::environment::space_weather::SpaceWeatherAt;
+use crate::environment::space_weather::{SpaceWeather, SpaceWeatherAt};
 use crate::gnc::attitude::{
     dcm_body_gcrf, euler_omega_dot, gravity_gradient_torque_body_nm, quat_derivative,
 };
@@ -51,7 +51,7 @@ pub struct P1Dynamics {
     pub gravity: Gravity,
     pub gravity_gradient: bool,
     pub atmosphere: Option<Arc<dyn Atmosphere>>,
-    pub space_weather: SpaceWeatherAt,
+    pub space_weather: Arc<dyn SpaceWeather>,
     pub thrust_model: ThrustModel,
     pub mode: AttitudeMode,
     pub step: StepInputs,
@@ -122,7 +122,12 @@ impl P1Dynamics {
             let rot = Matrix3::new(cs, sn, 0.0, -sn, cs, 0.0, 0.0, 0.0, 1.0);
             let r_itrf = rot * (s.dcm_itrf_gcrf * r);
             let epoch = s.epoch_start.plus_seconds(t - s.t_start);
-            let rho = atm.density_kg_m3(&epoch, &r_itrf, alt, &self.space_weather);
+            let sw = if atm.uses_space_weather() {
+                self.space_weather.at(&epoch)
+            } else {
+                SpaceWeatherAt::default()
+            };
+            let rho = atm.density_kg_m3(&epoch, &r_itrf, alt, &sw);
             let omega_e = s.pole_gcrf * OMEGA_EARTH_RAD_S;
             let v_rel = v - omega_e.cross(&r);
             let v_rel_body = dcm_bg * v_rel;
@@ -196,7 +201,9 @@ mod tests {
             gravity: Gravity::new(GravityModel::PointMass),
             gravity_gradient: false,
             atmosphere: None,
-            space_weather: SpaceWeatherAt::default(),
+            space_weather: Arc::new(crate::environment::space_weather::ConstantSpaceWeather(
+                SpaceWeatherAt::default(),
+            )),
             thrust_model: ThrustModel::Physical,
             mode: AttitudeMode::Full,
             step: StepInputs {

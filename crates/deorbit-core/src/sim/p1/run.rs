@@ -13,7 +13,6 @@ use crate::constants::R_EARTH_EQ_M;
 use crate::dynamics::orbit::geodetic_altitude_m;
 use crate::environment::gravity::Gravity;
 use crate::environment::magnetic::MagneticField;
-use crate::environment::space_weather::SpaceWeatherAt;
 use crate::error::{DeorbitError, Result};
 use crate::frames::{KeplerElements, TerrestrialFrame};
 use crate::gnc::attitude::{
@@ -23,7 +22,9 @@ use crate::gnc::bdot::BDot;
 use crate::gnc::field_tracker::{tracking_error_deg, FieldTracker, TrackerMode};
 use crate::gnc::thrust_logic::b_lvlh_p1;
 use crate::integrate::rk4_step;
-use crate::sim::models::{build_atmosphere, build_magnetic_field};
+use crate::sim::models::{
+    build_atmosphere, build_magnetic_field, build_space_weather, check_space_weather_coverage,
+};
 use crate::sim::p1::config::{AttitudeMode, ControlLaw, InitialAttitude, P1Config};
 use crate::sim::p1::dynamics::{P1Dynamics, P1State, StepInputs};
 use crate::spacecraft::{Gps, Magnetometer, Magnetorquers, RateGyro, Rng, ThrusterState};
@@ -185,6 +186,10 @@ pub fn simulate_p1(cfg: &P1Config, progress: &mut dyn FnMut(f64) -> bool) -> Res
         build_magnetic_field(&cfg.onboard_field, &cfg.epoch)?
     };
     let atmosphere = build_atmosphere(&cfg.atmosphere)?;
+    let space_weather = build_space_weather(&cfg.space_weather)?;
+    if atmosphere.as_ref().is_some_and(|a| a.uses_space_weather()) {
+        check_space_weather_coverage(&cfg.space_weather, &cfg.epoch, &end_epoch)?;
+    }
     let gravity = Gravity::new(cfg.gravity);
     let mu = gravity.mu_m3_s2;
 
@@ -244,12 +249,7 @@ pub fn simulate_p1(cfg: &P1Config, progress: &mut dyn FnMut(f64) -> bool) -> Res
         gravity,
         gravity_gradient: cfg.gravity_gradient,
         atmosphere,
-        space_weather: SpaceWeatherAt {
-            f107: cfg.f107,
-            f107a: cfg.f107a,
-            ap_daily: cfg.ap,
-            ap_history: None,
-        },
+        space_weather,
         thrust_model: cfg.thrust_model,
         mode: cfg.attitude_mode,
         step: StepInputs {
