@@ -105,8 +105,8 @@ fn density_kg_m3(
             )))
         }
     };
-    deorbit_core::sim::models::check_space_weather_coverage(&spec, &e, &e).map_err(to_py)?;
     let sw = build_space_weather(&spec).map_err(to_py)?;
+    deorbit_core::sim::models::check_space_weather_coverage(sw.as_ref(), &e, &e).map_err(to_py)?;
     let at: SpaceWeatherAt = sw.at(&e);
     let (lat, lon) = (lat_deg.to_radians(), lon_deg.to_radians());
     let r = itrf_from_geodetic(lat, lon, alt_km * 1000.0).map_err(to_py)?;

@@ -52,6 +52,10 @@ impl Default for SpaceWeatherAt {
 /// A source of indices.
 pub trait SpaceWeather: Send + Sync {
     fn at(&self, epoch: &Epoch) -> SpaceWeatherAt;
+    /// The UTC MJD span a table covers; `None` for sources valid at any time.
+    fn coverage_mjd(&self) -> Option<(f64, f64)> {
+        None
+    }
 }
 
 /// Constant indices.
@@ -437,6 +441,10 @@ impl TableSpaceWeather {
 }
 
 impl SpaceWeather for TableSpaceWeather {
+    fn coverage_mjd(&self) -> Option<(f64, f64)> {
+        Some(self.table.coverage_mjd())
+    }
+
     fn at(&self, epoch: &Epoch) -> SpaceWeatherAt {
         let (mjd, sec) = epoch.utc_mjd_and_seconds();
         let (lo, hi) = self.table.coverage_mjd();

@@ -106,22 +106,14 @@ pub fn build_space_weather(spec: &SpaceWeatherSpec) -> Result<Arc<dyn SpaceWeath
     }
 }
 
-/// Errors (naming `epoch`) unless the shipped or given table covers [start, end].
+/// Errors (naming `epoch`) unless the source (a table; constant indices always pass) covers
+/// [start, end].
 pub fn check_space_weather_coverage(
-    spec: &SpaceWeatherSpec,
+    space_weather: &dyn SpaceWeather,
     start: &Epoch,
     end: &Epoch,
 ) -> Result<()> {
-    if let SpaceWeatherSpec::Table { text, .. } = spec {
-        let owned;
-        let table: &CssiTable = match text {
-            Some(t) => {
-                owned = CssiTable::parse(t)?;
-                &owned
-            }
-            None => CssiTable::shipped(),
-        };
-        let (lo, hi) = table.coverage_mjd();
+    if let Some((lo, hi)) = space_weather.coverage_mjd() {
         for e in [start, end] {
             let m = e.mjd_utc();
             if m < lo + 3.0 || m > hi - 1.0 {

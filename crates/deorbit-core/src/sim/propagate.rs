@@ -180,10 +180,10 @@ pub fn propagate(cfg: &PropagationConfig) -> Result<PropagationResult> {
         .as_ref()
         .map(|a| a.uses_space_weather())
         .unwrap_or(false);
-    if uses_sw {
-        check_space_weather_coverage(&cfg.space_weather, &cfg.epoch, &end)?;
-    }
     let space_weather = build_space_weather(&cfg.space_weather)?;
+    if uses_sw {
+        check_space_weather_coverage(space_weather.as_ref(), &cfg.epoch, &end)?;
+    }
     let mut breakpoints = cfg.ballistic.discontinuities();
     if uses_sw && !continuous {
         // daily indices and the integer day of year jump at UTC midnight; 3-hourly Ap every 3 h

@@ -188,7 +188,7 @@ pub fn simulate_p1(cfg: &P1Config, progress: &mut dyn FnMut(f64) -> bool) -> Res
     let atmosphere = build_atmosphere(&cfg.atmosphere)?;
     let space_weather = build_space_weather(&cfg.space_weather)?;
     if atmosphere.as_ref().is_some_and(|a| a.uses_space_weather()) {
-        check_space_weather_coverage(&cfg.space_weather, &cfg.epoch, &end_epoch)?;
+        check_space_weather_coverage(space_weather.as_ref(), &cfg.epoch, &end_epoch)?;
     }
     let gravity = Gravity::new(cfg.gravity);
     let mu = gravity.mu_m3_s2;
