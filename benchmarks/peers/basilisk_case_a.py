@@ -27,10 +27,7 @@ Usage:  python basilisk_case_a.py --days 14 --step-s 10 --repeats 3 --json out.j
 import argparse
 import json
 import math
-import os
-import platform
 import statistics
-import tempfile
 import time
 
 import numpy as np
@@ -43,8 +40,9 @@ from bsk_common import (
     gmst_rad,
     new_sim,
     rigid_spacecraft,
+    run_meta,
     set_orbit,
-    write_j2_file,
+    temp_j2_file,
 )
 
 F107, F107A, AP = 150.0, 150.0, 4.0
@@ -154,10 +152,7 @@ def main():
     ap.add_argument("--json", default=None)
     args = ap.parse_args()
 
-    from importlib.metadata import version
-
-    gravfile = os.path.join(tempfile.mkdtemp(), "j2_only.csv")
-    write_j2_file(gravfile)
+    gravfile = temp_j2_file()
     runs = []
     for k in range(args.repeats):
         r = one_run(args.days, args.step_s, gravfile)
@@ -170,16 +165,7 @@ def main():
         )
     cpu = [r["exec_cpu_s"] for r in runs]
     out = {
-        "meta": {
-            "peer": "Basilisk",
-            "bsk": version("bsk"),
-            "numpy": np.__version__,
-            "python": platform.python_version(),
-            "machine": platform.machine(),
-            "days": args.days,
-            "step_s": args.step_s,
-            "integrator": f"svIntegratorRK4, fixed {args.step_s:g} s (task rate)",
-        },
+        "meta": run_meta(args.days, args.step_s),
         "runs": runs,
         "cpu_s": {"min": min(cpu), "median": statistics.median(cpu)},
         "final_geodetic_alt_km": runs[-1]["final_geodetic_alt_km"],

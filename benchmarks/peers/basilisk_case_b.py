@@ -42,9 +42,7 @@ import argparse
 import json
 import math
 import os
-import platform
 import statistics
-import tempfile
 import time
 
 import numpy as np
@@ -55,8 +53,9 @@ from bsk_common import (
     earth_rotation_module,
     new_sim,
     rigid_spacecraft,
+    run_meta,
     set_orbit,
-    write_j2_file,
+    temp_j2_file,
 )
 
 K1, K2, MMAX, THRUST = 0.5, 25.0, 0.2, 1.8e-3
@@ -315,10 +314,7 @@ def main():
     ap.add_argument("--json", default=None)
     args = ap.parse_args()
 
-    from importlib.metadata import version
-
-    gravfile = os.path.join(tempfile.mkdtemp(), "j2_only.csv")
-    write_j2_file(gravfile)
+    gravfile = temp_j2_file()
 
     runs = []
     for k in range(args.repeats):
@@ -335,18 +331,7 @@ def main():
     v = [r["exec_cpu_s_per_sim_day"] for r in runs]
     w = [r["exec_wall_s"] / args.days for r in runs]
     out = {
-        "meta": {
-            "peer": "Basilisk",
-            "bsk": version("bsk"),
-            "numpy": np.__version__,
-            "python": platform.python_version(),
-            "machine": platform.machine(),
-            "variant": args.variant,
-            "field": args.field,
-            "days": args.days,
-            "step_s": 1.0,
-            "integrator": "svIntegratorRK4, fixed 1 s (task rate)",
-        },
+        "meta": run_meta(args.days, 1.0, variant=args.variant, field=args.field),
         "runs": runs,
         "cpu_s_per_sim_day": {"min": min(v), "median": statistics.median(v)},
         "wall_s_per_sim_day": {"min": min(w), "median": statistics.median(w)},

@@ -5,6 +5,9 @@ rotation as a small Python module (GMST only: SPICE kernels are not available of
 Basilisk is imported inside the functions so that `--help` works without it."""
 
 import math
+import os
+import platform
+import tempfile
 import time
 
 import numpy as np
@@ -29,6 +32,30 @@ def write_j2_file(path):
         f.write(f"{RE},{MU},0.0,2,2,1,0.0,0.0\n")
         f.write("0,0,1.0,0.0\n1,0,0.0,0.0\n1,1,0.0,0.0\n")
         f.write(f"2,0,{c20!r},0.0\n2,1,0.0,0.0\n2,2,0.0,0.0\n")
+
+
+def temp_j2_file():
+    """A fresh temporary degree-2 gravity file (see write_j2_file); returns its path."""
+    path = os.path.join(tempfile.mkdtemp(), "j2_only.csv")
+    write_j2_file(path)
+    return path
+
+
+def run_meta(days, step_s, **case):
+    """The versions, machine and integrator every Basilisk result records, plus the case's own keys."""
+    from importlib.metadata import version
+
+    return {
+        "peer": "Basilisk",
+        "bsk": version("bsk"),
+        "numpy": np.__version__,
+        "python": platform.python_version(),
+        "machine": platform.machine(),
+        **case,
+        "days": days,
+        "step_s": step_s,
+        "integrator": f"svIntegratorRK4, fixed {step_s:g} s (task rate)",
+    }
 
 
 def new_sim(step_s):
