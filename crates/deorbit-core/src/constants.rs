@@ -16,5 +16,7 @@ pub const OMEGA_EARTH_RAD_S: f64 = 7.292_115_146_706_979e-5;
 pub const G0_M_S2: f64 = 9.806_65;
 /// Seconds per day.
 pub const DAY_S: f64 = 86_400.0;
+/// Seconds per hour.
+pub const HOUR_S: f64 = 3_600.0;
 /// Mean Earth radius used for great-circle distances, m.
 pub const R_EARTH_MEAN_M: f64 = 6_371_008.8;

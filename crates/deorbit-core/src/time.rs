@@ -5,6 +5,7 @@
 //! (`data/eop/Leap_Second.dat`, compiled in). Before 1972 (no integral leap seconds) TAI−UTC is
 //! taken as 10 s; that is far below any model's sensitivity (IGRF coefficients are per year).
 
+use crate::constants::{DAY_S, HOUR_S};
 use crate::error::{invalid, DeorbitError, Result};
 use std::fmt;
 use std::sync::OnceLock;
@@ -115,12 +116,12 @@ impl Epoch {
                 sec_tai: sec,
             };
         }
-        let shift = (sec / 86_400.0).floor();
+        let shift = (sec / DAY_S).floor();
         mjd += shift as i64;
-        sec -= shift * 86_400.0;
-        if sec >= 86_400.0 {
+        sec -= shift * DAY_S;
+        if sec >= DAY_S {
             mjd += 1;
-            sec -= 86_400.0;
+            sec -= DAY_S;
         }
         Epoch {
             mjd_tai: mjd,
@@ -167,7 +168,7 @@ impl Epoch {
             ));
         }
         let mjd = mjd_from_calendar(year, month, day);
-        let sod = hour as f64 * 3600.0 + minute as f64 * 60.0 + second;
+        let sod = hour as f64 * HOUR_S + minute as f64 * 60.0 + second;
         let tai_sec = match scale {
             TimeScale::Utc => sod + tai_minus_utc_s(mjd),
             TimeScale::Tai => sod,
@@ -236,7 +237,7 @@ impl Epoch {
 
     /// TAI seconds since 2000-01-01 12:00:00 TAI.
     pub fn tai_seconds_j2000(&self) -> f64 {
-        (self.mjd_tai - 51_544) as f64 * 86_400.0 + (self.sec_tai - 43_200.0)
+        (self.mjd_tai - 51_544) as f64 * DAY_S + (self.sec_tai - 0.5 * DAY_S)
     }
 
     /// This epoch shifted by `dt_s` seconds.
@@ -246,7 +247,7 @@ impl Epoch {
 
     /// Seconds from `other` to `self`.
     pub fn seconds_since(&self, other: &Epoch) -> f64 {
-        (self.mjd_tai - other.mjd_tai) as f64 * 86_400.0 + (self.sec_tai - other.sec_tai)
+        (self.mjd_tai - other.mjd_tai) as f64 * DAY_S + (self.sec_tai - other.sec_tai)
     }
 
     /// UTC day number and UTC seconds of that day.
@@ -271,14 +272,14 @@ impl Epoch {
     /// Two-part Julian date (day part, fraction) in the given scale.
     pub fn jd(&self, scale: TimeScale) -> (f64, f64) {
         match scale {
-            TimeScale::Tai => (2_400_000.5 + self.mjd_tai as f64, self.sec_tai / 86_400.0),
+            TimeScale::Tai => (2_400_000.5 + self.mjd_tai as f64, self.sec_tai / DAY_S),
             TimeScale::Tt => {
                 let e = self.plus_seconds(TT_MINUS_TAI_S);
-                (2_400_000.5 + e.mjd_tai as f64, e.sec_tai / 86_400.0)
+                (2_400_000.5 + e.mjd_tai as f64, e.sec_tai / DAY_S)
             }
             TimeScale::Utc => {
                 let (mjd, sec) = self.utc_mjd_and_seconds();
-                (2_400_000.5 + mjd as f64, sec / 86_400.0)
+                (2_400_000.5 + mjd as f64, sec / DAY_S)
             }
         }
     }
@@ -286,7 +287,7 @@ impl Epoch {
     /// Modified Julian date in UTC (single f64; ~10 µs resolution).
     pub fn mjd_utc(&self) -> f64 {
         let (mjd, sec) = self.utc_mjd_and_seconds();
-        mjd as f64 + sec / 86_400.0
+        mjd as f64 + sec / DAY_S
     }
 
     /// Julian centuries of TT since J2000.
@@ -306,9 +307,9 @@ impl Epoch {
             TimeScale::Utc => self.utc_mjd_and_seconds(),
         };
         let (y, m, d) = calendar_from_mjd(mjd);
-        let h = (sec / 3600.0).floor().min(23.0);
-        let mi = ((sec - h * 3600.0) / 60.0).floor().min(59.0);
-        let s = sec - h * 3600.0 - mi * 60.0;
+        let h = (sec / HOUR_S).floor().min(23.0);
+        let mi = ((sec - h * HOUR_S) / 60.0).floor().min(59.0);
+        let s = sec - h * HOUR_S - mi * 60.0;
         (y, m, d, h as u32, mi as u32, s)
     }
 
@@ -332,7 +333,7 @@ impl Epoch {
     pub fn decimal_year_utc(&self) -> f64 {
         let (y, doy, sec) = self.utc_year_doy_seconds();
         let ndays = if is_leap_year(y) { 366.0 } else { 365.0 };
-        y as f64 + ((doy - 1) as f64 + sec / 86_400.0) / ndays
+        y as f64 + ((doy - 1) as f64 + sec / DAY_S) / ndays
     }
 
     /// TAI − UTC in force at this epoch, seconds.
@@ -428,8 +429,8 @@ mod tests {
     #[test]
     fn arithmetic_is_exact_enough() {
         let e = Epoch::from_iso("2018-01-01T00:00:00Z").unwrap();
-        let f = e + 20.0 * 86_400.0 + 0.25;
-        assert!((f - e - (20.0 * 86_400.0 + 0.25)).abs() < 1e-9);
+        let f = e + 20.0 * DAY_S + 0.25;
+        assert!((f - e - (20.0 * DAY_S + 0.25)).abs() < 1e-9);
         assert!(f > e);
         let g = Epoch::from_tai_seconds_j2000(e.tai_seconds_j2000());
         assert!((g - e).abs() < 1e-6);

@@ -1,4 +1,5 @@
-//! Floquet stability of P1's linearised field-tracking loop (SPEC A.7, A.8; P1 §III.B eqs 8–21).
+//! Floquet stability of P1's linearised field-tracking loop (P1 §III.B eqs 8–21; see
+//! docs/models.md#p1-floquet-analysis).
 //!
 //! The reduced closed loop ẋ = A_CL(t) x, x = [e_y e_z ω_y ω_z]ᵀ, has
 //! A_CL(t) = A_r(ωx) + b_x(t)·M with M = B̃_r K_r (B_r = b_x B̃_r), b_x(t) the T-periodic field
@@ -26,7 +27,8 @@ use nalgebra::{Complex, Matrix4, SVector, Vector4};
 pub enum AcVariant {
     /// Eq (11) exactly as printed in P1: ė_y = −ωx e_z − ω_y, ė_z = ωx e_y − ω_z.
     AsPrinted,
-    /// First-principles signs (SPEC A.7 sign caution): ė_y = +ωx e_z − ω_y, ė_z = −ωx e_y − ω_z.
+    /// First-principles signs (docs/models.md#p1-sign-variants): ė_y = +ωx e_z − ω_y,
+    /// ė_z = −ωx e_y − ω_z.
     FirstPrinciples,
 }
 
@@ -407,7 +409,8 @@ pub fn floquet_sweep(
     wx_grid_rad_s.iter().map(|&w| floquet(cfg, bx, w)).collect()
 }
 
-/// The real Floquet matrix F = logm(Φ(2T, 0))/(2T) (SPEC A.8 step 5), 1/s.
+/// The real Floquet matrix F = logm(Φ(2T, 0))/(2T), 1/s (P1 eqs 18–21;
+/// docs/models.md#p1-monodromy-and-multipliers).
 ///
 /// When the multipliers form two clusters far apart in modulus (the usual case, see the module
 /// docs), Φ is split along its invariant subspaces: the dominant one from Φ, the other from Φ⁻¹

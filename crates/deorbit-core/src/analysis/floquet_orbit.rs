@@ -1,5 +1,5 @@
 //! The periodic input of the Floquet analysis: field magnitude along a circular Keplerian orbit
-//! with the Earth's rotation frozen at the epoch (SPEC A.8 steps 2–3).
+//! with the Earth's rotation frozen at the epoch (docs/models.md#p1-periodic-field-input).
 //!
 //! The orbit point at argument of latitude u = 2π t/T is r = a (cos Ω cos u − sin Ω cos i sin u,
 //! sin Ω cos u + cos Ω cos i sin u, sin i sin u) in the inertial frame; it is turned into the
@@ -100,6 +100,7 @@ pub fn frozen_orbit_signal(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::constants::DAY_S;
 
     #[test]
     fn era_at_j2000_and_rate() {
@@ -107,7 +108,7 @@ mod tests {
         let e = Epoch::from_calendar(TimeScale::Utc, 2000, 1, 1, 12, 0, 0.0).unwrap();
         assert!((earth_rotation_angle_rad(&e) - TAU * 0.779_057_273_264).abs() < 1e-9);
         // One sidereal-ish day later the angle advances by 2π·0.00273781191135448.
-        let e2 = e.plus_seconds(86_400.0);
+        let e2 = e.plus_seconds(DAY_S);
         let d = (earth_rotation_angle_rad(&e2) - earth_rotation_angle_rad(&e)).rem_euclid(TAU);
         assert!((d - TAU * 0.002_737_811_911_354_48).abs() < 1e-9);
     }

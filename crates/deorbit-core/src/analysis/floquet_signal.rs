@@ -1,6 +1,6 @@
 //! A real T-periodic scalar signal given by equally spaced samples over one period, evaluated by
 //! trigonometric (band-limited Fourier) interpolation. Used for the periodic field magnitude
-//! b_x(t) of the Floquet analysis (SPEC A.8 step 3).
+//! b_x(t) of the Floquet analysis (docs/models.md#p1-periodic-field-input).
 //!
 //! The coefficients come from a direct (FFT-free) discrete Fourier transform with exact twiddle
 //! factors taken from a table indexed by `(j k) mod N`, so the O(N²) set-up is accurate to a few

@@ -1,6 +1,6 @@
 //! Space-weather indices for NRLMSISE-00: constant, a CelesTrak CSSI-format history table
 //! (shipped: `data/space_weather/SpaceWeather-All-v1.2.txt`), and continuous-time cubic
-//! interpolation of the indices (SPEC B.8). OWNER: msis helper.
+//! interpolation of the indices (P2 §3.1; docs/models.md#space-weather).
 //!
 //! Conventions (documented in tests/validation/PROVENANCE_msis.md):
 //! * F10.7 is the *observed* flux (the value at the Earth–Sun distance, what NRLMSISE-00 was
@@ -17,6 +17,7 @@
 
 use std::sync::{Arc, OnceLock};
 
+use crate::constants::DAY_S;
 use crate::error::{invalid, DeorbitError, Result};
 use crate::time::{mjd_from_calendar, Epoch};
 
@@ -315,7 +316,7 @@ impl CssiTable {
         ap_history: bool,
     ) -> Result<SpaceWeatherAt> {
         let (mjd, sec) = epoch.utc_mjd_and_seconds();
-        let t = mjd as f64 + sec / 86_400.0;
+        let t = mjd as f64 + sec / DAY_S;
         let (lo, hi) = self.coverage_mjd();
         if !(t >= lo && t <= hi) {
             return Err(invalid(
@@ -331,7 +332,7 @@ impl CssiTable {
 
     /// Indices at UTC day `mjd`, second `sec`, with every look-up clamped into the table.
     fn lookup(&self, mjd: i64, sec: f64, mode: Interpolation, ap_history: bool) -> SpaceWeatherAt {
-        let x = (mjd - self.first_mjd) as f64 + sec.clamp(0.0, 86_400.0) / 86_400.0;
+        let x = (mjd - self.first_mjd) as f64 + sec.clamp(0.0, DAY_S) / DAY_S;
         let (f107, f107a, ap_daily) = match mode {
             Interpolation::Step => {
                 let day = x.floor() as i64;
@@ -448,11 +449,11 @@ impl SpaceWeather for TableSpaceWeather {
     fn at(&self, epoch: &Epoch) -> SpaceWeatherAt {
         let (mjd, sec) = epoch.utc_mjd_and_seconds();
         let (lo, hi) = self.table.coverage_mjd();
-        let t = mjd as f64 + sec / 86_400.0;
+        let t = mjd as f64 + sec / DAY_S;
         let (mjd, sec) = if t < lo {
             (lo as i64, 0.0)
         } else if t >= hi {
-            (hi as i64 - 1, 86_400.0)
+            (hi as i64 - 1, DAY_S)
         } else {
             (mjd, sec)
         };

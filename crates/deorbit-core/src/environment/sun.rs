@@ -1,5 +1,4 @@
 //! Analytic low-precision Sun position (Astronomical Almanac / Vallado Alg. 29), GCRF, ~0.01°.
-//! OWNER: env helper.
 //!
 //! The almanac series gives the geocentric Sun in the mean equator and equinox of date (MOD):
 //! mean longitude and anomaly, ecliptic longitude with the two equation-of-centre terms, the

@@ -16,6 +16,7 @@
 //!   nearest end row (UT1−UTC is kept within its ±0.9 s bound that way; polar motion stays near its
 //!   mean rather than jumping to zero). A non-finite date gives all zeros.
 
+use crate::constants::DAY_S;
 use crate::error::{DeorbitError, Result};
 use crate::time::tai_minus_utc_s;
 use std::sync::OnceLock;
@@ -128,7 +129,7 @@ impl EarthOrientation {
             let dat = tai_minus_utc_s(day);
             rows.push(Row {
                 mjd_utc: mjd,
-                t_tai_s: (mjd - 51_544.5) * 86_400.0 + dat,
+                t_tai_s: (mjd - 51_544.5) * DAY_S + dat,
                 ut1_minus_utc_s: dut1,
                 ut1_minus_tai_s: dut1 - dat,
                 xp_rad: xp * ARCSEC_TO_RAD,
@@ -288,7 +289,7 @@ mod tests {
         for k in 0..200 {
             let mjd_utc = 58_000.0 + k as f64 * 0.37;
             let dat = tai_minus_utc_s(mjd_utc.floor() as i64);
-            let t = (mjd_utc - 51_544.5) * 86_400.0 + dat;
+            let t = (mjd_utc - 51_544.5) * DAY_S + dat;
             let a = eop.ut1_minus_tai_at_tai(t, &mut hint).unwrap() + dat;
             let b = eop.at_mjd_utc(mjd_utc).ut1_minus_utc_s;
             assert!((a - b).abs() < 1e-9, "{mjd_utc}: {a} {b}");

@@ -1,8 +1,8 @@
 //! Local orbital frames. Each returns the rotation FRAME <- GCRF whose rows are the frame's axes
 //! expressed in GCRF. Errors on degenerate (r ∥ v or zero) states.
 //!
-//! * LVLH_P1 (P1, SPEC A.1): z = −r̂ (nadir), y = −ĥ, x = y × z.
-//! * LVLH_P2 (P2, SPEC B.9): x = r̂ (zenith), z = ĥ, y = z × x.
+//! * LVLH_P1 (P1 §II.A; docs/models.md#lvlh-p1): z = −r̂ (nadir), y = −ĥ, x = y × z.
+//! * LVLH_P2 (P2 §3.2, Fig 7; docs/models.md#lvlh-p2): x = r̂ (zenith), z = ĥ, y = z × x.
 //! * RSW: R = r̂, W = ĥ, S = W × R (identical axes to LVLH_P2, kept as its own name).
 
 use crate::error::{invalid, Result};

@@ -1,7 +1,7 @@
 //! Reference frames: GCRF <-> ITRF (IAU 2006/2000A via `sofars`, optional EOP), WGS-84 geodetic,
 //! the two LVLH conventions (P1 and P2), RSW, and Keplerian elements.
 //!
-//! OWNER: frames helper. The signatures below are the contract other modules code against.
+//! The signatures below are the contract other modules code against (see docs/models.md#frames).
 
 pub mod elements;
 pub mod eop;

@@ -11,7 +11,7 @@
 //! Celestial-pole offsets dX, dY are not applied (< 1 mas). Without EOP, UT1 = UTC and x_p = y_p = 0
 //! (then ITRF differs from the true one by up to ≈ 0.9 s of rotation, ≈ 400 m at the equator).
 
-use crate::constants::OMEGA_EARTH_RAD_S;
+use crate::constants::{DAY_S, HOUR_S, OMEGA_EARTH_RAD_S};
 use crate::error::{check_range, Result};
 use crate::frames::eop::{EarthOrientation, EopValues};
 use crate::time::{Epoch, TimeScale};
@@ -70,7 +70,7 @@ pub fn dcm_itrf_gcrf(epoch: &Epoch, eop: Option<&EarthOrientation>) -> Matrix3 {
 pub fn dcm_itrf_gcrf_with(epoch: &Epoch, eop: &EopValues) -> Matrix3 {
     let (tt1, tt2) = epoch.jd(TimeScale::Tt);
     let (u1, u2) = epoch.jd(TimeScale::Utc);
-    let era = sofars::erst::era00(u1, u2 + eop.ut1_minus_utc_s / 86_400.0);
+    let era = sofars::erst::era00(u1, u2 + eop.ut1_minus_utc_s / DAY_S);
     w_matrix(tt1, tt2, eop.xp_rad, eop.yp_rad) * r3_times(era, &q_matrix(tt1, tt2))
 }
 
@@ -139,7 +139,7 @@ impl fmt::Debug for TerrestrialFrame {
 }
 
 /// Default spacing of the precession–nutation nodes, s.
-pub const DEFAULT_NODE_SPACING_S: f64 = 3_600.0;
+pub const DEFAULT_NODE_SPACING_S: f64 = HOUR_S;
 
 impl TerrestrialFrame {
     /// `use_eop = false` uses UT1 = UTC and zero polar motion.
@@ -171,7 +171,7 @@ impl TerrestrialFrame {
     /// the square of the spacing: measured 3e-11 rad at the default 1 h, 1e-9 rad at 6 h and
     /// 1.6e-8 rad at 1 day (20-day span, 2018).
     pub fn with_node_spacing_s(mut self, node_spacing_s: f64) -> Result<TerrestrialFrame> {
-        self.node_spacing_s = check_range("node_spacing_s", node_spacing_s, 60.0, 86_400.0)?;
+        self.node_spacing_s = check_range("node_spacing_s", node_spacing_s, 60.0, DAY_S)?;
         self.interval = None;
         Ok(self)
     }
@@ -240,7 +240,7 @@ impl TerrestrialFrame {
                 None => table.at_mjd_utc(epoch.mjd_utc()).ut1_minus_utc_s - dat(),
             },
         };
-        (2_451_545.0, (t + ut1_minus_tai) / 86_400.0)
+        (2_451_545.0, (t + ut1_minus_tai) / DAY_S)
     }
 
     /// ITRF <- GCRF at `epoch`.
@@ -311,14 +311,14 @@ mod tests {
             tt1,
             tt2,
             u1,
-            u2 + v.ut1_minus_utc_s / 86_400.0,
+            u2 + v.ut1_minus_utc_s / DAY_S,
             v.xp_rad,
             v.yp_rad,
         ));
         assert!(rotation_angle_between(&m, &sofa) < 1e-14);
         // and the explicit composition W * R3 * Q
         let q = q_matrix(tt1, tt2);
-        let era = sofars::erst::era00(u1, u2 + v.ut1_minus_utc_s / 86_400.0);
+        let era = sofars::erst::era00(u1, u2 + v.ut1_minus_utc_s / DAY_S);
         let w = w_matrix(tt1, tt2, v.xp_rad, v.yp_rad);
         assert!(rotation_angle_between(&m, &(w * r3(era) * q)) < 1e-14);
     }
@@ -346,7 +346,7 @@ mod tests {
             None
         };
         let mut worst: f64 = 0.0;
-        let n = (days * 86_400.0 / step_s) as usize;
+        let n = (days * DAY_S / step_s) as usize;
         for i in 0..=n {
             let e = t0.plus_seconds(i as f64 * step_s);
             let cached = frame.dcm_itrf_gcrf(&e);
@@ -378,7 +378,7 @@ mod tests {
         let e = Epoch::from_iso("2019-05-05T05:05:05Z").unwrap();
         let mut a = TerrestrialFrame::new(true);
         let mut b = TerrestrialFrame::new(true);
-        let _ = b.dcm_itrf_gcrf(&e.plus_seconds(-86_400.0 * 3.0));
+        let _ = b.dcm_itrf_gcrf(&e.plus_seconds(-DAY_S * 3.0));
         assert_eq!(a.dcm_itrf_gcrf(&e), b.dcm_itrf_gcrf(&e));
         assert!(TerrestrialFrame::new(true)
             .with_node_spacing_s(1.0)

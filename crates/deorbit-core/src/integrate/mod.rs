@@ -1,6 +1,6 @@
 //! ODE integrators: fixed-step RK4, adaptive Dormand–Prince 5(4) and 8(5,3) with dense output,
-//! event location on the dense output, and restarts at known discontinuities (breakpoints).
-//! OWNER: integrate helper. States are const-generic `SVector<f64, N>`.
+//! event location on the dense output, and restarts at known discontinuities (breakpoints); see
+//! docs/models.md#integrators. States are const-generic `SVector<f64, N>`.
 
 pub mod dense;
 pub mod dopri;

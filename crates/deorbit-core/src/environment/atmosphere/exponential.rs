@@ -1,5 +1,5 @@
-//! Piecewise exponential atmosphere (Vallado, Fundamentals of Astrodynamics, Table 8-4).
-//! OWNER: env helper.
+//! Piecewise exponential atmosphere (Vallado, Fundamentals of Astrodynamics, Table 8-4; see
+//! docs/models.md#exponential-atmosphere).
 //!
 //! `ρ(h) = ρ0_k exp(−(h − h0_k)/H_k)` in the band `h0_k <= h < h0_{k+1}`; the last band
 //! (1000 km) is open-ended as in Vallado's table. The bands are the table's, not a fit: the

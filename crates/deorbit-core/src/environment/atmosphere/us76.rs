@@ -1,6 +1,6 @@
 //! U.S. Standard Atmosphere 1976, 0–1000 km, from the model's own equations: hydrostatic
-//! molecular-temperature layers below 86 km, the species diffusion/temperature profile above.
-//! OWNER: env helper.
+//! molecular-temperature layers below 86 km, the species diffusion/temperature profile above
+//! (docs/models.md#us76).
 //!
 //! Below 86 km the closed-form layer equations are evaluated directly (one `powf`/`exp`). Above,
 //! the diffusion equations (see `us76_upper.rs`) are integrated once, on first use, with RK4 at

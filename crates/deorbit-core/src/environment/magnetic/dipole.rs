@@ -1,5 +1,6 @@
 //! Centred dipole fields: tilted (from the IGRF degree-1 terms at an epoch) or aligned with the
-//! rotation axis (the SPEC A.8 check model, B0 = 29.87 µT by default). OWNER: env helper.
+//! rotation axis (the check model of the P1 Floquet analysis, B0 = 29.87 µT by default; see
+//! docs/models.md#dipole).
 //!
 //! A centred dipole with unit moment direction `m̂` and equatorial surface field `B0` at the
 //! reference radius `R` is `B(r) = B0 (R/r)³ [3 (m̂·r̂) r̂ − m̂]`, so `‖B‖ = B0 (R/r)³ sqrt(1 + 3 cos²ψ)`
@@ -12,7 +13,7 @@ use crate::environment::magnetic::MagneticField;
 use crate::time::Epoch;
 use crate::Vector3;
 
-/// Equatorial surface field of the IGRF-2015 dipole, T (SPEC A.8).
+/// Equatorial surface field of the IGRF-2015 dipole, T (docs/models.md#dipole).
 pub const B0_IGRF2015_T: f64 = 29.87e-6;
 
 #[derive(Clone, Debug)]
@@ -77,6 +78,7 @@ impl MagneticField for Dipole {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::constants::R_EARTH_EQ_M;
     use crate::environment::magnetic::igrf::{GaussSet, IgrfSnapshot};
     use crate::time::TimeScale;
 
@@ -108,9 +110,10 @@ mod tests {
                 );
             }
         }
-        // SPEC A.8 quotes 20.1–37.4 µT along a 900 km, 65° orbit, taking B0 at 6378.137 km; with
-        // B0 at the IGRF reference radius 6371.2 km the same orbit sees 20.04–37.29 µT.
-        let r900 = 6_378_137.0 + 900e3;
+        // B0 is given at the IGRF reference radius 6371.2 km and this 65° orbit is at R_E + 900 km,
+        // so it sees 20.04–37.29 µT; at 6371.2 km + 900 km it would be 20.1–37.4 µT
+        // (docs/models.md#p1-floquet-checks).
+        let r900 = R_EARTH_EQ_M + 900e3;
         let lo = d.field_itrf_T(&t, &Vector3::new(r900, 0.0, 0.0)).norm();
         let (s, c) = 65f64.to_radians().sin_cos();
         let hi = d

@@ -1,6 +1,6 @@
 //! IGRF from the official IAGA coefficient files (`data/igrf/`): Schmidt semi-normalised
-//! spherical harmonics, geocentric synthesis, secular variation beyond the last main-field epoch.
-//! OWNER: env helper.
+//! spherical harmonics, geocentric synthesis, secular variation beyond the last main-field epoch
+//! (docs/models.md#igrf).
 //!
 //! Design: the coefficient tables are parsed once per generation (`OnceLock`). Evaluation goes
 //! through an [`IgrfSnapshot`] — the coefficients interpolated to one decimal year — whose
@@ -15,7 +15,7 @@
 mod coeffs;
 mod synthesis;
 
-use crate::constants::WGS84_F;
+use crate::constants::{HOUR_S, WGS84_F};
 use crate::environment::magnetic::MagneticField;
 use crate::error::{check_range, invalid, Result};
 use crate::time::Epoch;
@@ -28,7 +28,7 @@ pub use coeffs::{CoefficientTable, GaussSet, N_MAX};
 /// IGRF reference radius, m.
 pub const IGRF_REFERENCE_RADIUS_M: f64 = 6_371_200.0;
 /// How far (s) a cached snapshot may be from the requested epoch before it is rebuilt.
-pub const SNAPSHOT_REUSE_S: f64 = 3_600.0;
+pub const SNAPSHOT_REUSE_S: f64 = HOUR_S;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum IgrfGeneration {
@@ -239,6 +239,7 @@ impl MagneticField for Igrf {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::constants::DAY_S;
     use crate::time::TimeScale;
 
     fn epoch(y: i64, m: u32, d: u32) -> Epoch {
@@ -323,7 +324,7 @@ mod tests {
         let r = Vector3::new(6.8e6, 0.0, 0.0);
         let t0 = epoch(2015, 1, 1);
         let b0 = m.field_itrf_T(&t0, &r);
-        let t1 = t0.plus_seconds(10.0 * 365.25 * 86_400.0);
+        let t1 = t0.plus_seconds(10.0 * 365.25 * DAY_S);
         let b1 = m.field_itrf_T(&t1, &r);
         assert!(
             (b1 - b0).norm() > 100e-9,

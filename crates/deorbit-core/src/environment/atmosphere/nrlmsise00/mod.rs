@@ -1,5 +1,5 @@
 //! NRLMSISE-00 (Picone, Hedin, Drob 2002). Coefficient tables are data, compiled in from
-//! `data/nrlmsise00/` and parsed once. OWNER: msis helper.
+//! `data/nrlmsise00/` and parsed once. See docs/models.md#nrlmsise-00.
 //!
 //! Our own implementation of the published algorithm; outputs in SI (1/m^3, kg/m^3, K).
 //! Conventions:
@@ -7,7 +7,8 @@
 //!   (the reference releases' unit flag) is ignored: output is always SI.
 //! * Switch 9: with `MsisInput::ap_array` present (and switch 9 not 0) the 3-hourly Ap history
 //!   mode (switch 9 = −1) is used; setting switch 9 to −1 explicitly requires `ap_array`.
-//! * `doy` may be fractional (continuous-time use, SPEC B.8); the classic convention is integer.
+//! * `doy` may be fractional (continuous-time use, docs/models.md#nrlmsise-00-continuous-time); the
+//!   classic convention is integer.
 
 mod data;
 mod harmonics;
@@ -16,6 +17,7 @@ mod profile;
 
 pub use data::parse_coefficients;
 
+use crate::constants::{DAY_S, HOUR_S};
 use crate::environment::atmosphere::Atmosphere;
 use crate::environment::space_weather::SpaceWeatherAt;
 use crate::error::{check_range, invalid, Result};
@@ -32,7 +34,8 @@ pub const MAX_ALT_KM: f64 = 5000.0;
 /// Inputs of one NRLMSISE-00 evaluation (the model's own argument list).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MsisInput {
-    /// Day of year (1-based). A fractional value is allowed (continuous-time mode, SPEC B.8).
+    /// Day of year (1-based). A fractional value is allowed (continuous-time mode, see
+    /// docs/models.md#nrlmsise-00-continuous-time).
     pub doy: f64,
     /// Seconds of the UT day.
     pub sec: f64,
@@ -128,7 +131,7 @@ impl Nrlmsise00 {
 
     fn evaluate(&self, input: &MsisInput) -> Result<model::Raw> {
         check_range("doy", input.doy, 1.0, 367.0)?;
-        check_range("sec", input.sec, 0.0, 86_401.0)?;
+        check_range("sec", input.sec, 0.0, DAY_S + 1.0)?;
         check_range("alt_km", input.alt_km, 0.0, MAX_ALT_KM)?;
         check_range("g_lat_deg", input.g_lat_deg, -90.0, 90.0)?;
         check_range("g_lon_deg", input.g_lon_deg, -360.0, 360.0)?;
@@ -206,17 +209,17 @@ impl Atmosphere for Nrlmsise00 {
         let (lat, lon) = geodetic_lat_lon_deg(r);
         let (_, doy, sec) = epoch.utc_year_doy_seconds();
         let doy = if self.continuous_doy {
-            doy as f64 + sec / 86_400.0
+            doy as f64 + sec / DAY_S
         } else {
             doy as f64
         };
         let input = MsisInput {
             doy: doy.min(366.999_999),
-            sec: sec.min(86_400.0),
+            sec: sec.min(DAY_S),
             alt_km: alt_km.max(0.0),
             g_lat_deg: lat,
             g_lon_deg: lon,
-            lst_h: sec / 3600.0 + lon / 15.0,
+            lst_h: sec / HOUR_S + lon / 15.0,
             f107a: sw.f107a,
             f107: sw.f107,
             ap: sw.ap_daily,

@@ -1,5 +1,5 @@
 use super::*;
-use crate::constants::{R_EARTH_EQ_M, WGS84_F};
+use crate::constants::{HOUR_S, R_EARTH_EQ_M, WGS84_F};
 
 fn base() -> MsisInput {
     MsisInput {
@@ -194,7 +194,7 @@ fn atmosphere_trait_uses_epoch_position_and_indices() {
             sec,
             g_lat_deg: lat,
             g_lon_deg: lon,
-            lst_h: sec / 3600.0 + lon / 15.0,
+            lst_h: sec / HOUR_S + lon / 15.0,
             ..base()
         })
         .unwrap()
