@@ -6,20 +6,104 @@ traceback, no partial output file.
 
 from __future__ import annotations
 
+# Start-up budget: this module and `deorbit/__init__.py` import only the standard library and the native
+# core at the top; numpy, pydantic, plots and the simulation modules are imported inside the command that
+# needs them (tests/unit/test_startup_imports.py guards this; benchmarks/startup.py measures it).
 import argparse
 import json
 import math
+import os
 import sys
 from collections.abc import Sequence
-from pathlib import Path
 
 EXIT_USAGE = 2
+DEFAULT_TERMINAL_COLUMNS = 80
+_terminal_columns_cache: list[int] = []
+
+
+def _terminal_columns() -> int:
+    """Terminal width as `shutil.get_terminal_size` finds it, without importing shutil (bz2, lzma, ...)."""
+    if not _terminal_columns_cache:
+        columns = 0
+        try:
+            columns = int(os.environ.get("COLUMNS", "0"))
+        except ValueError:
+            pass
+        if columns <= 0:
+            try:
+                columns = os.get_terminal_size(sys.__stdout__.fileno()).columns
+            except (AttributeError, ValueError, OSError):
+                columns = DEFAULT_TERMINAL_COLUMNS
+        _terminal_columns_cache.append(columns if columns > 0 else DEFAULT_TERMINAL_COLUMNS)
+    return _terminal_columns_cache[0]
+
+
+class _Formatter(argparse.HelpFormatter):
+    """argparse's formatter with the width found once (argparse asks for it at every add_argument)."""
+
+    def __init__(self, prog: str, indent_increment: int = 2, max_help_position: int = 24, width=None):
+        if width is None:
+            width = _terminal_columns() - 2  # (the margin argparse leaves)
+        super().__init__(prog, indent_increment, max_help_position, width)
 
 
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", _Formatter)
+        super().__init__(*args, **kwargs)
+
     def error(self, message: str) -> None:  # argparse's own errors: exit 2 with usage
         self.print_usage(sys.stderr)
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
+
+
+class _VersionAction(argparse.Action):
+    """`--version`: prints `deorbit X.Y.Z` (argparse's own version action wraps it with textwrap)."""
+
+    def __init__(self, option_strings, dest=argparse.SUPPRESS, default=argparse.SUPPRESS, help=None):
+        super().__init__(option_strings, dest=dest, default=default, nargs=0, help=help)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from deorbit import __version__
+
+        print(f"deorbit {__version__}")
+        parser.exit()
+
+
+class _Ignored:
+    """Accepts and drops every parser-building call made for a command that is only listed."""
+
+    def __getattr__(self, name: str):
+        return self._ignore
+
+    def _ignore(self, *args, **kwargs):
+        return self
+
+
+class _OnlyCommand:
+    """Stands in for the sub-command action while the parser is built: the command named on the command
+    line gets its arguments; the others get only their name and help (enough for `deorbit -h` and for
+    the "invalid choice" message), because argparse never parses their arguments."""
+
+    def __init__(self, sub, wanted: str | None):
+        self._sub, self._wanted = sub, wanted
+
+    def add_parser(self, name: str, **kwargs):
+        if self._wanted is not None and self._wanted in (name, *kwargs.get("aliases", ())):
+            return self._sub.add_parser(name, **kwargs)
+        listed = {k: kwargs[k] for k in ("help", "aliases") if k in kwargs}
+        self._sub.add_parser(name, add_help=False, **listed)
+        return _Ignored()
+
+
+def _command_word(argv: Sequence[str]) -> str | None:
+    """The sub-command named in argv (the top-level parser has no option that takes a value)."""
+    for i, arg in enumerate(argv):
+        if arg == "--":
+            return argv[i + 1] if i + 1 < len(argv) else None
+        if not arg.startswith("-"):
+            return arg
+    return None
 
 
 def _add_run(sub) -> None:
@@ -34,6 +118,8 @@ def _add_run(sub) -> None:
 
 
 def _cmd_run(args) -> int:
+    from pathlib import Path
+
     from deorbit.runner import run_scenario_file
 
     summary = run_scenario_file(
@@ -211,17 +297,18 @@ def _cmd_density(args) -> int:
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
-    from deorbit import __version__
-
+def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
+    """The `deorbit` parser. Given the command line `argv`, only the sub-command it names is built in full
+    (the others are listed by name and help), which keeps start-up cheap; without it, all of them."""
     parser = _Parser(prog="deorbit", description="CubeSat end-of-life GNC toolkit")
-    parser.add_argument("--version", action="version", version=f"deorbit {__version__}")
+    parser.add_argument("--version", action=_VersionAction, help="show program's version number and exit")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    _add_run(sub)
-    _add_propagate(sub)
-    _add_env(sub)
+    target = sub if argv is None else _OnlyCommand(sub, _command_word(argv))
+    _add_run(target)
+    _add_propagate(target)
+    _add_env(target)
     for extra in _EXTRA_COMMANDS:
-        extra(sub)
+        extra(target)
     return parser
 
 
@@ -243,13 +330,12 @@ def _add_floquet(sub) -> None:
 
 
 def _cmd_floquet(args) -> int:
+    from pathlib import Path
+
     from deorbit.analysis.floquet import run_floquet, wx_grid_deg_s
-    from deorbit.errors import ScenarioError
     from deorbit.scenario import load_scenario
 
-    scn = load_scenario(args.scenario)
-    if scn.kind != "p1":
-        raise ScenarioError(f"{args.scenario}: invalid kind: floquet needs a p1 scenario, got {scn.kind!r}")
+    scn = load_scenario(args.scenario, kinds=("p1",), purpose="floquet")
     grid = wx_grid_deg_s(args.wx_min_deg_s, args.wx_max_deg_s, args.wx_step_deg_s)
     variants = ("as_printed", "first_principles") if args.variant == "both" else (args.variant,)
     summary = run_floquet(scn, Path(args.out) if args.out else None, grid, variants)
@@ -347,6 +433,8 @@ def _cmd_campaign_resume(args) -> int:
 
 
 def _cmd_campaign_summary(args) -> int:
+    from pathlib import Path
+
     from deorbit.campaign import plot_histograms, summarize
 
     summary = summarize(args.dir, deadline_days=args.deadline_days)
@@ -368,7 +456,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"deorbit: warning: {message}", file=sys.stderr)
 
     warnings.showwarning = _show
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(argv)
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)

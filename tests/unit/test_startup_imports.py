@@ -1,0 +1,82 @@
+"""The start-up budget of the `deorbit` command, guarded by what gets imported (never by a timing).
+
+`deorbit --version` and the one-shot environment queries must not pay for numpy, pydantic, matplotlib or
+pyarrow; each check runs in a fresh interpreter so that nothing this test session imported leaks in.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+HEAVY = ("numpy", "pydantic", "matplotlib", "pyarrow")
+
+# Runs the snippet, then prints which heavy top-level packages ended up in sys.modules.
+_PROBE = """
+import contextlib, io, json, sys
+{snippet}
+heavy = {heavy!r}
+print(json.dumps(sorted(h for h in heavy if any(m == h or m.startswith(h + ".") for m in sys.modules))))
+"""
+
+_RUN_CLI = """
+from deorbit.cli import main
+with contextlib.redirect_stdout(io.StringIO()):
+    try:
+        rc = main({argv!r})
+    except SystemExit as exc:  # --version exits through argparse
+        rc = exc.code
+assert rc in (0, None), rc
+"""
+
+
+def heavy_imported(snippet: str) -> list[str]:
+    code = _PROBE.format(snippet=snippet, heavy=HEAVY)
+    out = subprocess.run(
+        [sys.executable, "-c", code], check=False, capture_output=True, text=True, timeout=120
+    )
+    assert out.returncode == 0, out.stderr
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def test_import_cli_is_light():
+    assert heavy_imported("import deorbit.cli") == []
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["--version"],
+        ["env", "field", "--lat-deg", "45", "--lon-deg", "10", "--alt-km", "400", "--date", "2018-01-01"],
+    ],
+    ids=["version", "env-field"],
+)
+def test_quick_commands_are_light(argv):
+    assert heavy_imported(_RUN_CLI.format(argv=argv)) == []
+
+
+def test_public_api_still_loads_on_use():
+    # The lazy names resolve to the real objects, and using them does pull the heavy stack in,
+    # which also shows that the probe above can see numpy and pydantic when they are imported.
+    snippet = (
+        "import deorbit\n"
+        "from deorbit import DeorbitError, InputError, ScenarioError, __version__, load_scenario, propagate\n"
+        "from deorbit.orbit import propagate as p\n"
+        "from deorbit.scenario import load_scenario as ls\n"
+        "assert propagate is p and load_scenario is ls and deorbit.propagate is p\n"
+        "assert issubclass(ScenarioError, InputError) and issubclass(InputError, DeorbitError)\n"
+        "assert set(deorbit.__all__) <= set(dir(deorbit))\n"
+        "assert all(getattr(deorbit, name) is not None for name in deorbit.__all__)\n"
+        "assert isinstance(__version__, str) and __version__\n"
+    )
+    assert {"numpy", "pydantic"} <= set(heavy_imported(snippet))
+
+
+def test_unknown_attribute_is_an_attribute_error():
+    import deorbit
+
+    with pytest.raises(AttributeError, match="no_such_name"):
+        deorbit.no_such_name  # noqa: B018
