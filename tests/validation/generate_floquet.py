@@ -1,4 +1,5 @@
-"""Reference values for the Floquet analysis of P1's linearised tracker (SPEC A.7, A.8).
+"""Reference values for the Floquet analysis of P1's linearised tracker (P1 eqs 10-21;
+docs/models.md#p1-floquet-analysis).
 
 Independent oracle: scipy's DOP853 (rtol 1e-12, atol 1e-40, i.e. relative control for every entry above 1e-28) on the
 16-dimensional state-transition ODE, with b_x(t) from the closed-form aligned-dipole magnitude
@@ -21,7 +22,7 @@ MU = 3.986004418e14  # m^3/s^2 (crate::constants::MU_EARTH_M3_S2)
 R_REF = 6371.2e3  # dipole reference radius, m
 B0 = 29.87e-6  # T
 ALT = 900e3
-A = R_REF + ALT  # orbit radius (SPEC X1 uses 6371.2 km + 900 km)
+A = R_REF + ALT  # orbit radius (the check period 6170.5 s of docs/models.md#p1-floquet-checks)
 INC = np.radians(65.0)
 J = (0.01, 0.0506, 0.0506)
 K1, K2 = 0.5, 25.0

@@ -4,7 +4,8 @@ Oracle: scipy.spatial.transform.Rotation and scipy.integrate.solve_ivp (DOP853).
 
 * `dcm_cases`: random unit quaternions [x, y, z, w] (scalar last) and the attitude matrix
   A = R.as_matrix().T (scipy's matrix rotates body vectors into the reference frame, so its
-  transpose is the GCRF->body matrix of SPEC A.3), plus scipy's quaternion recovered from A.T.
+  transpose is the GCRF->body matrix A(q) of docs/models.md#p1-attitude-kinematics), plus scipy's
+  quaternion recovered from A.T.
 * `torque_free`: an asymmetric rigid body integrated by DOP853 (rtol 1e-12, atol 1e-14) in a
   DIFFERENT parametrisation from the Rust code: the 9 entries of A with dA/dt = -[w x] A together
   with Euler's equations. Rust integrates the quaternion and must reproduce A(t) and w(t).

@@ -1,5 +1,6 @@
-"""P1 Floquet stability analysis (SPEC A.7–A.8): the reduced 4-state periodic closed loop, built
-from a scenario's spacecraft, gains and orbit, swept over the spin rate ωx."""
+"""P1 Floquet stability analysis (P1 §III.B, eqs 8–21; docs/models.md#p1-floquet-analysis): the reduced
+4-state periodic closed loop, built from a scenario's spacecraft, gains and orbit, swept over the spin
+rate ωx."""
 
 from __future__ import annotations
 
