@@ -26,6 +26,8 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
+DAY_S = 86400.0
+HOUR_S = 3600.0
 sys.path.insert(0, str(ROOT / "tests"))
 
 
@@ -63,13 +65,11 @@ def propagation_14d(reps: int) -> dict:
         "cd": 2.2,
         "area_m2": 0.05,
         "mass_kg": 2.6,
-        "output_step_s": 14 * 86400.0,
+        "output_step_s": 14 * DAY_S,
     }
 
     def final(rtol):
-        res = deorbit.propagate(
-            "2018-01-01T00:00:00Z", r, v, 14 * 86400.0, rtol=rtol, atol_m=rtol * 1e6, **kw
-        )
+        res = deorbit.propagate("2018-01-01T00:00:00Z", r, v, 14 * DAY_S, rtol=rtol, atol_m=rtol * 1e6, **kw)
         return np.array(res["final_state"][:3]), res
 
     rows = []
@@ -176,7 +176,7 @@ def campaign(runs: int) -> dict:
         "runs": runs,
         "workers": os.cpu_count(),
         "wall_s": wall,
-        "runs_per_hour": runs / wall * 3600,
+        "runs_per_hour": runs / wall * HOUR_S,
         "projected_1000_runs_min": 1000 / (runs / wall) / 60,
     }
 

@@ -20,6 +20,7 @@ from deorbit.scenario import load_scenario
 ENGINES = ("electrospray", "uppt", "hall", "cat", "ucat")
 THRUST_MODELS = ("physical", "anti_velocity")
 ONE_DAY_S = 86400.0
+ONE_HOUR_S = 3600.0
 
 
 def engine_record(engine: str, thrust_model: str) -> dict:
@@ -47,7 +48,7 @@ def engine_record(engine: str, thrust_model: str) -> dict:
     else:
         record["max_rate_deg_s_after_1d"] = None
         record["dipole_median_A_m2_after_1d"] = None
-    first_hour = t < 3600.0
+    first_hour = t < ONE_HOUR_S
     record["dipole_max_A_m2_first_hour"] = [float(v) for v in dipoles[first_hour].max(axis=0)]
     return record
 

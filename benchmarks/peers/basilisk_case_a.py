@@ -32,6 +32,7 @@ import time
 
 import numpy as np
 from bsk_common import (
+    DAY_S,
     JD_EPOCH,
     RE,
     W_EARTH,
@@ -99,7 +100,7 @@ def build(days, step_s, gravfile):
     sc.addDynamicEffector(drag)
     sim.AddModelToTask("task", drag, 70)
 
-    sim.ConfigureStopTime(macros.sec2nano(days * 86400.0))
+    sim.ConfigureStopTime(macros.sec2nano(days * DAY_S))
     keep = [sc, grav, earth, erot, atm, epoch_msg, sw_msgs, wind, drag]
     return sim, sc, keep
 
@@ -114,7 +115,7 @@ def one_run(days, step_s, gravfile):
     c2, w2 = time.process_time(), time.perf_counter()
     st = sc.scStateOutMsg.read()
     r = np.array(st.r_BN_N)
-    theta = gmst_rad(JD_EPOCH) + W_EARTH * days * 86400.0
+    theta = gmst_rad(JD_EPOCH) + W_EARTH * days * DAY_S
     r_f = (
         np.array(
             [[math.cos(theta), math.sin(theta), 0.0], [-math.sin(theta), math.cos(theta), 0.0], [0, 0, 1]]

@@ -47,6 +47,7 @@ import time
 
 import numpy as np
 from bsk_common import (
+    DAY_S,
     MU,
     RE,
     add_j2_earth,
@@ -259,7 +260,7 @@ def build(days, variant, gravfile, field, wmm_cof):
         sim.AddModelToTask("task", rec)
         keep += [ext, gg, atm, drag, rec, erot]
 
-    sim.ConfigureStopTime(macros.sec2nano(days * 86400.0))
+    sim.ConfigureStopTime(macros.sec2nano(days * DAY_S))
     return sim, sc, ctrl, keep, (r0, v0)
 
 
@@ -292,7 +293,7 @@ def one_run(days, variant, gravfile, field, wmm_cof):
         "final_sma_minus_re_km": (el.a - RE) / 1e3,
         "raan_change_deg": math.degrees(el.Omega - el0.Omega),
         "final_omega_rad_s": list(st.omega_BN_B),
-        "thrust_on_fraction": ctrl.n_on / (days * 86400.0),
+        "thrust_on_fraction": ctrl.n_on / (days * DAY_S),
     }
 
 

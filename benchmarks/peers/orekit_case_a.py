@@ -36,6 +36,7 @@ import subprocess
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+DAY_S = 86400.0
 JAVA_SRC = r"""
 import org.orekit.models.earth.atmosphere.NRLMSISE00InputParameters;
 import org.orekit.time.AbsoluteDate;
@@ -164,7 +165,7 @@ def main():
         RE + 400e3, 0.0, math.radians(51.6), 0.0, 0.0, 0.0, PositionAngleType.TRUE, inertial, epoch, MU
     )
     state0 = SpacecraftState(orbit0, 2.6)
-    t_end = epoch.shiftedBy(args.days * 86400.0)
+    t_end = epoch.shiftedBy(args.days * DAY_S)
     orbit_type = getattr(OrbitType, args.orbit_type)
 
     @JImplements(OrekitStepHandler)
