@@ -27,3 +27,18 @@ def run_cli(*args: str, cwd: Path | None = None, timeout: float = 600) -> subpro
         timeout=timeout,
         env=env,
     )
+
+
+@pytest.fixture(scope="session")
+def dummy_kind():
+    """The test-only simulation kind ``test_dummy`` (tests/support/dummy_kind.py), registered while the
+    tests that use it run."""
+    from deorbit.sims import registry
+    from support import dummy_kind as dummy
+
+    previous = registry.register_kind(dummy.KIND, replace=True)
+    yield dummy.KIND
+    if previous is None:
+        registry.unregister_kind(dummy.NAME)
+    else:
+        registry.register_kind(previous, replace=True)

@@ -1,16 +1,14 @@
-"""Orbit propagation: the Python API over the core propagator, and the orbit-scenario job."""
+"""Orbit propagation: the Python API over the core propagator, and the output columns of its results.
+(The orbit scenario kind built on it is :mod:`deorbit.sims.orbit`.)"""
 
 from __future__ import annotations
 
-import time
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from deorbit import _native
-from deorbit._io import write_json, write_table
 
 R_EARTH_EQ_M = 6378137.0
 
@@ -105,70 +103,9 @@ def trajectory_columns(result: dict[str, Any]) -> dict[str, np.ndarray]:
     }
 
 
-def run_orbit_scenario(
-    scn: Any, out_dir: Path, base_dir: str | None = None, fmt: str | None = None, plots: bool | None = None
-) -> dict[str, Any]:
-    """Runs an `OrbitScenario`; writes trajectory, summary.json and plots into out_dir."""
-    r0, v0 = scn.orbit.state()
-    env = scn.environment
-    sc = scn.spacecraft
-    prop = scn.propagation
-    t0 = time.perf_counter()
-    res = propagate(
-        scn.epoch,
-        r0,
-        v0,
-        prop.duration_days * 86400.0,
-        gravity=env.gravity,
-        atmosphere=env.atmosphere,
-        cd=sc.cd,
-        area_m2=sc.area_m2,
-        mass_kg=sc.mass_kg,
-        stop_altitude_km=prop.stop_altitude_km,
-        output_step_s=scn.output.sample_interval_s,
-        method=prop.method,
-        rtol=prop.rtol,
-        atol_m=prop.atol_m,
-        use_eop=env.use_eop,
-        **env.indices_kwargs(base_dir),
-    )
-    wall = time.perf_counter() - t0
-    cols = trajectory_columns(res)
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    path = write_table(
-        out_dir / "trajectory",
-        cols,
-        fmt or scn.output.format,
-        metadata={"scenario": scn.name, "epoch": scn.epoch, "frame": "GCRF"},
-    )
-    rt = res["reentry_time_s"]
-    summary = {
-        "kind": "orbit",
-        "name": scn.name,
-        "epoch": scn.epoch,
-        "reentered": rt is not None,
-        "reentry_time_s": rt,
-        "reentry_time_days": None if rt is None else rt / 86400.0,
-        "final_time_s": res["final_t_s"],
-        "initial_altitude_km": float(cols["altitude_km"][0]),
-        "final_altitude_km": float(cols["altitude_km"][-1]),
-        "final_perigee_altitude_km": float(cols["perigee_altitude_km"][-1]),
-        "final_apogee_altitude_km": float(cols["apogee_altitude_km"][-1]),
-        "drag_work_j_kg": float(cols["drag_work_j_kg"][-1]),
-        "n_steps": res["n_steps"],
-        "n_evals": res["n_evals"],
-        "compute_s": wall,
-        "trajectory_file": path.name,
-        "models": {
-            "gravity": env.gravity,
-            "atmosphere": env.atmosphere,
-            "space_weather": env.space_weather if env.atmosphere == "nrlmsise00" else None,
-        },
-    }
-    write_json(out_dir / "summary.json", summary)
-    if scn.output.plots if plots is None else plots:
-        from deorbit import plots as _plots
+def __getattr__(name: str) -> Any:  # the orbit scenario's job moved to its kind; the old name still works
+    if name == "run_orbit_scenario":
+        from deorbit.sims.orbit.job import run
 
-        _plots.orbit_plots(cols, out_dir, title=scn.name)
-    return summary
+        return run
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -1,11 +1,9 @@
-"""Plots (matplotlib, Agg). Each function writes PNG files and returns their paths."""
+"""Shared plotting helpers (matplotlib, Agg): the style, and atomic PNG writes. Each kind's plots live in
+its package (``deorbit.sims.<kind>.plots``)."""
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from pathlib import Path
-
-import numpy as np
 
 
 def _plt():
@@ -29,46 +27,9 @@ def _save(fig, path: Path) -> Path:
     return path
 
 
-def _days(cols: Mapping[str, np.ndarray]) -> np.ndarray:
-    return np.asarray(cols["t_s"]) / 86400.0
+def __getattr__(name: str):  # the orbit plots moved to their kind; the old name still works
+    if name == "orbit_plots":
+        from deorbit.sims.orbit.plots import orbit_plots
 
-
-def orbit_plots(cols: Mapping[str, np.ndarray], out_dir: Path, title: str = "") -> list[Path]:
-    plt = _plt()
-    out_dir = Path(out_dir)
-    d = _days(cols)
-    paths = []
-    fig, ax = plt.subplots(figsize=(7, 3.6))
-    ax.plot(d, cols["altitude_km"], lw=0.6, label="geodetic altitude")
-    ax.set_xlabel("time (days)")
-    ax.set_ylabel("altitude (km)")
-    ax.set_title(f"{title}: altitude")
-    paths.append(_save(fig, out_dir / "altitude.png"))
-
-    fig, ax = plt.subplots(figsize=(7, 3.6))
-    ax.plot(d, cols["apogee_altitude_km"], lw=1.0, label="apogee")
-    ax.plot(d, cols["perigee_altitude_km"], lw=1.0, label="perigee")
-    ax.plot(d, cols["semi_major_axis_km"] - 6378.137, lw=0.8, ls="--", label="a − R_E")
-    ax.set_xlabel("time (days)")
-    ax.set_ylabel("altitude above R_E (km)")
-    ax.legend()
-    ax.set_title(f"{title}: perigee and apogee")
-    paths.append(_save(fig, out_dir / "perigee_apogee.png"))
-
-    fig, axs = plt.subplots(2, 2, figsize=(8, 5), sharex=True)
-    for ax, (key, label) in zip(
-        axs.flat,
-        [
-            ("semi_major_axis_km", "a (km)"),
-            ("eccentricity", "e"),
-            ("inclination_deg", "i (deg)"),
-            ("raan_deg", "RAAN (deg)"),
-        ],
-    ):
-        ax.plot(d, cols[key], lw=0.7)
-        ax.set_ylabel(label)
-    for ax in axs[1]:
-        ax.set_xlabel("time (days)")
-    fig.suptitle(f"{title}: osculating elements")
-    paths.append(_save(fig, out_dir / "elements.png"))
-    return paths
+        return orbit_plots
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

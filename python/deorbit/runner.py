@@ -1,4 +1,4 @@
-"""Runs a scenario file of any kind (the `deorbit run` job)."""
+"""Runs a scenario file of any kind (the `deorbit run` job), through the simulation-kind registry."""
 
 from __future__ import annotations
 
@@ -6,6 +6,7 @@ from pathlib import Path
 from typing import Any
 
 from deorbit.scenario import load_scenario
+from deorbit.sims.registry import get_kind
 
 
 def run_scenario_file(
@@ -16,26 +17,15 @@ def run_scenario_file(
     progress: bool = True,
     duration_days: float | None = None,
 ) -> dict[str, Any]:
+    """Loads ``path``, runs its kind's job into ``out_dir`` (a relative file named in the scenario is read
+    beside the scenario file) and returns the run's summary."""
     scn = load_scenario(path)
-    base_dir = str(Path(path).resolve().parent)
-    if scn.kind == "orbit":
-        from deorbit.orbit import run_orbit_scenario
-
-        if duration_days is not None:
-            scn = scn.model_copy(
-                update={"propagation": scn.propagation.model_copy(update={"duration_days": duration_days})}
-            )
-        return run_orbit_scenario(scn, out_dir, base_dir=base_dir, fmt=fmt, plots=plots)
-    if scn.kind == "p1":
-        from deorbit.p1 import run_p1_scenario
-
-        return run_p1_scenario(
-            scn,
-            out_dir,
-            base_dir=base_dir,
-            fmt=fmt,
-            plots=plots,
-            progress=progress,
-            duration_days=duration_days,
-        )
-    raise AssertionError(f"unhandled scenario kind {scn.kind}")
+    return get_kind(scn.kind).run(
+        scn,
+        out_dir,
+        base_dir=str(Path(path).resolve().parent),
+        fmt=fmt,
+        plots=plots,
+        progress=progress,
+        duration_days=duration_days,
+    )

@@ -13,6 +13,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from test_campaign_support import write_campaign
 
+pytestmark = pytest.mark.usefixtures("dummy_kind")  # campaigns of kind "test_dummy"
+
 finite = st.floats(min_value=-1e6, max_value=1e6, allow_nan=False, allow_infinity=False)
 seeds = st.integers(min_value=0, max_value=2**63 - 1)
 

@@ -21,13 +21,17 @@ from deorbit.campaign import (
     summarize,
 )
 from deorbit.campaign.store import chunk_files
-from test_campaign_support import python_path_env, rows_without_timing, write_campaign
+from support.dummy_kind import RUNNER as DUMMY_RUNNER
+from support.dummy_kind import standing_in_for
+from test_campaign_support import TESTS, python_path_env, rows_without_timing, write_campaign
+
+pytestmark = pytest.mark.usefixtures("dummy_kind")
 
 FAIL = 'fail_path = "spacecraft.mass_kg"\nfail_above = 3.75'
 
 
 @pytest.fixture(scope="module")
-def serial_reference(tmp_path_factory):
+def serial_reference(tmp_path_factory, dummy_kind):
     folder = tmp_path_factory.mktemp("reference")
     campaign = write_campaign(folder, runs=24, dummy=FAIL)
     report = run_campaign(campaign, folder / "out", backend="serial", progress=False, chunk_size=5)
@@ -104,15 +108,17 @@ def test_summary_and_histograms(serial_reference, tmp_path):
         plot_histograms(out, tmp_path / "x.png", metrics=["label"])
 
 
-def test_p1_summary(tmp_path, monkeypatch):
-    from deorbit.campaign import register_runner, runners
+def test_p1_summary(tmp_path):
+    from deorbit.campaign import register_runner
+    from deorbit.campaign.runners import runner_path
 
-    monkeypatch.setitem(runners._RUNNERS, "p1", "deorbit.campaign._dummy:run")
-    # the fixture carries a [dummy] table the real P1 schema would refuse: drop the schema validator
-    monkeypatch.setitem(runners._VALIDATORS, "p1", [])
-    campaign = write_campaign(tmp_path, runs=30, kind="p1", dummy="deorbit_days = 18.0")
-    run_campaign(campaign, tmp_path / "out", backend="serial", progress=False)
-    register_runner("p1", "deorbit.campaign._dummy:run")  # (same mapping: exercising the public call)
+    # the fixture carries a [dummy] table the real P1 schema would refuse: the stand-in drops the validator
+    with standing_in_for("p1"):
+        campaign = write_campaign(tmp_path, runs=30, kind="p1", dummy="deorbit_days = 18.0")
+        run_campaign(campaign, tmp_path / "out", backend="serial", progress=False)
+        register_runner("p1", DUMMY_RUNNER)  # (same mapping: exercising the public call)
+        assert runner_path("p1") == DUMMY_RUNNER
+    assert runner_path("p1") == "deorbit.sims.p1.campaign:run"  # restored
     p1 = summarize(tmp_path / "out")["p1"]
     days = [r["deorbit_time_days"] for r in load_results(tmp_path / "out").to_pylist()]
     within = sum(d <= 20.0 for d in days)
@@ -147,6 +153,8 @@ def test_resume_after_kill_9_matches_an_uninterrupted_run(tmp_path):
     run_campaign(campaign, reference, backend="serial", progress=False, chunk_size=3)
     out = tmp_path / "killed"
     code = (
+        f"import sys\nsys.path.insert(0, {str(TESTS)!r})\n"
+        "from support.dummy_kind import register\nregister()\n"
         "from deorbit.campaign import run_campaign\n"
         f"run_campaign({str(campaign)!r}, {str(out)!r}, backend='serial', progress=False, chunk_size=2)\n"
     )
@@ -205,19 +213,21 @@ def test_runner_returning_bad_metrics_is_an_error_row(tmp_path, monkeypatch):
     assert row["status"] == "ok" and row["a"] == 2.5 and row["b"] is True
 
 
-def test_shipped_p1_campaign_runs_with_a_stand_in_runner(tmp_path, monkeypatch):
+def test_shipped_p1_campaign_runs_with_a_stand_in_runner(tmp_path):
     from pathlib import Path
 
-    from deorbit.campaign import CampaignWarning, runners
+    from deorbit.campaign import CampaignWarning
 
-    monkeypatch.setitem(runners._RUNNERS, "p1", "deorbit.campaign._dummy:run")
     shipped = Path(__file__).resolve().parents[2] / "scenarios" / "p1" / "montecarlo.toml"
     (tmp_path / "montecarlo.toml").write_text(shipped.read_text(encoding="utf-8"), encoding="utf-8")
     write_campaign(tmp_path / "scratch", kind="p1")
     (tmp_path / "electrospray.toml").write_text(
         (tmp_path / "scratch" / "base.toml").read_text(encoding="utf-8"), encoding="utf-8"
     )
-    with pytest.warns(CampaignWarning, match="triangle inequality"):
+    with (
+        standing_in_for("p1", keep_validators=True),
+        pytest.warns(CampaignWarning, match="triangle inequality"),
+    ):
         run_campaign(
             tmp_path / "montecarlo.toml", tmp_path / "out", backend="serial", progress=False, chunk_size=250
         )

@@ -17,6 +17,8 @@ from deorbit.campaign import (
 from deorbit.campaign.runners import clear_validators
 from test_campaign_support import write_campaign
 
+pytestmark = pytest.mark.usefixtures("dummy_kind")  # campaigns of kind "test_dummy"
+
 GOOD = {"spacecraft": {"mass_kg": 3.5, "inertia_kg_m2": {"xx": 0.01, "yy": 0.0506, "zz": 0.0506}}}
 
 

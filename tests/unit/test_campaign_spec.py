@@ -8,6 +8,8 @@ import pytest
 from deorbit.campaign import CampaignError, ParameterPath, load_campaign, run_campaign
 from test_campaign_support import DISPERSIONS, write_campaign
 
+pytestmark = pytest.mark.usefixtures("dummy_kind")  # campaigns of kind "test_dummy"
+
 REPO = Path(__file__).resolve().parents[2]
 
 

@@ -7,6 +7,8 @@ from pathlib import Path
 
 import deorbit.campaign
 
+TESTS = Path(__file__).resolve().parents[1]
+
 BASE_P1 = """
 kind = "{kind}"
 

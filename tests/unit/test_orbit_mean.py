@@ -1,7 +1,7 @@
 """The one-orbit moving average used by the P1 perigee/apogee plot."""
 
 import numpy as np
-from deorbit.plots_p1 import _period_s, orbit_mean
+from deorbit.sims.p1.plots import _period_s, orbit_mean
 
 
 def test_removes_a_once_per_orbit_oscillation_with_a_changing_period():

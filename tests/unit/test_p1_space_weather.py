@@ -2,9 +2,10 @@
 or the CSSI table, with errors that name the field."""
 
 import pytest
-from deorbit import p1
 from deorbit.errors import ScenarioError
 from deorbit.scenario import load_scenario, read_toml, scenario_from_dict
+from deorbit.sims.p1.config import core_config
+from deorbit.sims.p1.job import simulate
 
 BASE = "scenarios/p1/electrospray.toml"
 
@@ -19,15 +20,15 @@ def _scenario(**env):
 def test_p1_default_is_constant_indices():
     scn = load_scenario(BASE)
     assert scn.environment.space_weather == "constant"
-    cfg = p1.core_config(scn)
+    cfg = core_config(scn)
     assert cfg["space_weather"] == "constant" and cfg["f107"] == 150.0
 
 
 def test_table_space_weather_runs_and_differs_from_constant():
     table = _scenario(atmosphere="nrlmsise00", space_weather="table", interpolation="cubic")
     const = _scenario(atmosphere="nrlmsise00", space_weather="constant", f107=250.0, f107a=250.0)
-    a = p1.simulate(table, duration_days=0.1)["summary"]
-    b = p1.simulate(const, duration_days=0.1)["summary"]
+    a = simulate(table, duration_days=0.1)["summary"]
+    b = simulate(const, duration_days=0.1)["summary"]
     assert a["final_altitude_m"] != b["final_altitude_m"]
 
 
@@ -39,4 +40,4 @@ def test_bad_interpolation_names_the_field():
 def test_missing_space_weather_file_names_the_field(tmp_path):
     scn = _scenario(atmosphere="nrlmsise00", space_weather="table", space_weather_file="nope.txt")
     with pytest.raises(ScenarioError, match="environment.space_weather_file"):
-        p1.simulate(scn, duration_days=0.01, base_dir=str(tmp_path))
+        simulate(scn, duration_days=0.01, base_dir=str(tmp_path))

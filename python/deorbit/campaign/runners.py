@@ -1,33 +1,28 @@
-"""Registries by scenario ``kind``: the simulation run for each sample, and optional input validators.
+"""The campaign side of the simulation-kind registry (:mod:`deorbit.sims.registry`): the runner of each
+sample and the input validators of a scenario ``kind``.
 
-Runners are stored as dotted paths (``package.module:function``) so that a chunk of work names its runner by
-text and every process or Dask worker imports it itself. A runner is
+Runners are dotted paths (``package.module:function``) so that a chunk of work names its runner by text and
+every process or Dask worker imports it itself. A runner is
 ``runner(scenario: dict, seed: int) -> dict[str, float | int | bool | str | None]`` (flat metrics).
 A validator is ``validator(scenario: dict) -> list[str] | None`` returning problems (or raising
 :class:`CampaignError`); it runs in the main process on every run's dispersed scenario before any run starts.
+A new kind is added with ``deorbit.sims.register_kind(SimKind(...))``; :func:`register_runner` and
+:func:`register_validator` change a registered kind.
 """
 
 from __future__ import annotations
 
-import importlib
+import dataclasses
 from collections.abc import Callable
 from typing import Any
+
+from deorbit.sims import registry
 
 from .errors import CampaignError
 
 Metrics = dict[str, Any]
 Runner = Callable[[dict[str, Any], int], Metrics]
 Validator = Callable[[dict[str, Any]], Any]
-
-_RUNNERS: dict[str, str] = {
-    "p1": "deorbit.p1:run_for_campaign",
-    "test_dummy": "deorbit.campaign._dummy:run",
-}
-_VALIDATORS: dict[str, list[str | Validator]] = {
-    # every dispersed P1 scenario must pass the scenario schema (ranges, types) before any run starts
-    "p1": ["deorbit.p1:validate_for_campaign"],
-    "orbit": ["deorbit.p1:validate_for_campaign"],
-}
 
 
 def dotted_path_of(func: Callable[..., Any]) -> str:
@@ -40,42 +35,35 @@ def dotted_path_of(func: Callable[..., Any]) -> str:
 
 def resolve(path: str) -> Callable[..., Any]:
     """Import ``package.module:attr`` (or ``package.module.attr``) and return the attribute."""
-    module_name, sep, attr = path.partition(":")
-    if not sep:
-        module_name, _, attr = path.rpartition(".")
-    if not module_name or not attr:
-        raise CampaignError(f"{path!r} is not a dotted path of the form 'package.module:function'")
-    try:
-        module = importlib.import_module(module_name)
-    except ImportError as exc:
-        raise CampaignError(f"cannot import {module_name!r} for {path!r}: {exc}") from exc
-    target: Any = module
-    for part in attr.split("."):
-        try:
-            target = getattr(target, part)
-        except AttributeError as exc:
-            raise CampaignError(f"{module_name!r} has no attribute {attr!r} (from {path!r})") from exc
-    if not callable(target):
-        raise CampaignError(f"{path!r} is not callable")
-    return target
+    return registry.resolve(path, CampaignError)
+
+
+def _registered(kind: str, what: str) -> registry.SimKind:
+    if not isinstance(kind, str) or not kind:
+        raise CampaignError(f"a {what} kind must be a non-empty string")
+    found = registry.find_kind(kind)
+    if found is None:
+        raise CampaignError(
+            f"scenario kind {kind!r} is not registered (known kinds: {', '.join(registry.kind_names())}); "
+            "add it with deorbit.sims.register_kind(SimKind(...))"
+        )
+    return found
 
 
 def register_runner(kind: str, runner: str | Runner) -> None:
-    """Map scenario ``kind`` to a runner, given as ``'module:function'`` or a module-level function."""
-    if not isinstance(kind, str) or not kind:
-        raise CampaignError("a runner kind must be a non-empty string")
-    _RUNNERS[kind] = runner if isinstance(runner, str) else dotted_path_of(runner)
+    """Set the runner of the registered scenario ``kind`` (``'module:function'`` or a module-level function)."""
+    found = _registered(kind, "runner")
+    path = runner if isinstance(runner, str) else dotted_path_of(runner)
+    registry.register_kind(dataclasses.replace(found, campaign_runner=path), replace=True)
 
 
 def runner_path(kind: str) -> str:
-    """The dotted path registered for ``kind``."""
-    try:
-        return _RUNNERS[kind]
-    except KeyError:
-        known = ", ".join(sorted(_RUNNERS))
-        raise CampaignError(
-            f"no runner registered for scenario kind {kind!r} (known kinds: {known})"
-        ) from None
+    """The dotted path of the runner of ``kind``."""
+    found = registry.find_kind(kind)
+    if found is None or found.campaign_runner is None:
+        known = ", ".join(k.name for k in sorted(registry.kinds(), key=lambda k: k.name) if k.campaign_runner)
+        raise CampaignError(f"no runner registered for scenario kind {kind!r} (known kinds: {known})")
+    return found.campaign_runner
 
 
 def get_runner(kind: str) -> Runner:
@@ -84,20 +72,25 @@ def get_runner(kind: str) -> Runner:
 
 
 def register_validator(kind: str, validator: str | Validator) -> None:
-    """Add an input validator for scenarios of ``kind`` (``'module:function'`` or a callable)."""
-    if not isinstance(kind, str) or not kind:
-        raise CampaignError("a validator kind must be a non-empty string")
-    _VALIDATORS.setdefault(kind, []).append(validator)
+    """Add an input validator to the registered scenario ``kind`` (``'module:function'`` or a callable)."""
+    found = _registered(kind, "validator")
+    validators = (*found.campaign_validators, validator)
+    registry.register_kind(dataclasses.replace(found, campaign_validators=validators), replace=True)
 
 
 def get_validators(kind: str) -> list[Validator]:
-    """The validators registered for ``kind``, resolved to callables."""
-    return [resolve(v) if isinstance(v, str) else v for v in _VALIDATORS.get(kind, [])]
+    """The validators of ``kind``, resolved to callables (none for an unregistered kind)."""
+    found = registry.find_kind(kind)
+    if found is None:
+        return []
+    return [resolve(v) if isinstance(v, str) else v for v in found.campaign_validators]
 
 
 def clear_validators(kind: str) -> None:
     """Remove every validator of ``kind``."""
-    _VALIDATORS.pop(kind, None)
+    found = registry.find_kind(kind)
+    if found is not None:
+        registry.register_kind(dataclasses.replace(found, campaign_validators=()), replace=True)
 
 
 __all__ = [

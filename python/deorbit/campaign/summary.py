@@ -1,8 +1,9 @@
 """Statistics and histograms of a campaign's results.
 
-:func:`summarize` gives counts, per-metric and per-input statistics over the successful runs and, for
-``kind = "p1"``, the deorbit-time figures of P1 §IV.B (Fig 11, result R11). :func:`plot_histograms` draws
-one histogram per numeric metric, deorbit time first.
+:func:`summarize` gives counts, per-metric and per-input statistics over the successful runs, plus the
+statistics of the campaign's simulation kind where it has a summary hook (for ``p1``: the deorbit-time
+figures of P1 §IV.B, Fig 11, result R11; for ``orbit``: the orbital lifetime). :func:`plot_histograms` draws
+one histogram per numeric metric, the kind's headline metrics (deorbit time, lifetime) first.
 """
 
 from __future__ import annotations
@@ -16,13 +17,12 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.compute as pc
 
+from deorbit.sims.registry import find_kind
+
 from .spec import CampaignSpec
 from .store import FIXED_COLUMNS, load_results, read_manifest
 
 PERCENTILES = (5, 25, 75, 95)
-P1_DEADLINE_DAYS = 20.0
-DEORBIT_TIME = "deorbit_time_days"
-DEORBITED = "deorbited"
 MAX_LISTED_ERRORS = 20
 
 
@@ -44,7 +44,8 @@ def numeric_stats(values: np.ndarray) -> dict[str, Any]:
     return stats
 
 
-def _floats(column: pa.ChunkedArray) -> np.ndarray:
+def float_values(column: pa.ChunkedArray) -> np.ndarray:
+    """A numeric column as floats, NaN where a value is missing."""
     return np.array([math.nan if v is None else float(v) for v in column.to_pylist()], dtype=float)
 
 
@@ -59,15 +60,16 @@ def _column_stats(table: pa.Table, name: str) -> dict[str, Any] | None:
             "share_true": (sum(values) / len(values)) if values else None,
         }
     if pa.types.is_integer(kind) or pa.types.is_floating(kind):
-        return numeric_stats(_floats(column))
+        return numeric_stats(float_values(column))
     if pa.types.is_string(kind):
         counts = Counter(v for v in column.to_pylist() if v is not None)
         return {"count": sum(counts.values()), "values": dict(sorted(counts.items()))}
     return None
 
 
-def summarize(out_dir: str | Path, deadline_days: float = P1_DEADLINE_DAYS) -> dict[str, Any]:
-    """A JSON-ready summary of a campaign directory (also of an unfinished one)."""
+def summarize(out_dir: str | Path, deadline_days: float | None = None) -> dict[str, Any]:
+    """A JSON-ready summary of a campaign directory (also of an unfinished one). ``deadline_days`` goes to
+    the kind's summary hook (``p1``: the deorbit deadline, default 20 days)."""
     manifest = read_manifest(out_dir)
     table = load_results(out_dir)
     status = table.column("status").to_pylist() if table.num_rows else []
@@ -101,57 +103,29 @@ def summarize(out_dir: str | Path, deadline_days: float = P1_DEADLINE_DAYS) -> d
             summary["metrics"][name] = stats
     if table.num_rows:
         summary["timing"] = {
-            "total_run_s": float(np.nansum(_floats(table.column("wall_time_s")))),
-            "per_run_s": numeric_stats(_floats(table.column("wall_time_s"))),
+            "total_run_s": float(np.nansum(float_values(table.column("wall_time_s")))),
+            "per_run_s": numeric_stats(float_values(table.column("wall_time_s"))),
         }
-    if manifest["kind"] == "p1":
-        summary["p1"] = p1_summary(ok_table, summary, deadline_days)
+    kind = find_kind(manifest["kind"])
+    hook = None if kind is None else kind.summary_hook()
+    if hook is not None:
+        summary[kind.name] = hook(ok_table, summary, deadline_days)
     return summary
-
-
-def p1_summary(ok_table: pa.Table, summary: dict[str, Any], deadline_days: float) -> dict[str, Any]:
-    """Deorbit-time distribution, maximum and share of runs deorbited within ``deadline_days`` (P1 R11)."""
-    names = ok_table.column_names
-    if DEORBITED not in names or DEORBIT_TIME not in names:
-        return {"note": f"metrics {DEORBITED!r} and {DEORBIT_TIME!r} are missing"}
-    deorbited = [bool(v) for v in ok_table.column(DEORBITED).to_pylist()]
-    days = _floats(ok_table.column(DEORBIT_TIME))
-    reached = np.array(deorbited) & np.isfinite(days)
-    within = reached & (days <= deadline_days)
-    n_ok = ok_table.num_rows
-    times = days[reached]
-    counts, edges = np.histogram(times, bins=_day_bins(times)) if times.size else (np.array([]), np.array([]))
-    return {
-        "deadline_days": deadline_days,
-        "deorbited": int(reached.sum()),
-        "share_deorbited": float(reached.sum() / n_ok) if n_ok else None,
-        "within_deadline": int(within.sum()),
-        "share_within_deadline": float(within.sum() / n_ok) if n_ok else None,
-        "all_runs_within_deadline": bool(
-            n_ok and within.all() and summary["missing"] == 0 and summary["error"] == 0
-        ),
-        "max_deorbit_time_days": float(times.max()) if times.size else None,
-        "deorbit_time_days": numeric_stats(times),
-        "histogram": {"edges_days": [float(e) for e in edges], "counts": [int(c) for c in counts]},
-    }
-
-
-def _day_bins(times: np.ndarray) -> np.ndarray:
-    lo, hi = math.floor(times.min() * 4) / 4, math.ceil(times.max() * 4) / 4
-    if hi <= lo:
-        hi = lo + 0.25
-    return np.arange(lo, hi + 0.25 + 1e-9, 0.25) if (hi - lo) / 0.25 <= 80 else np.linspace(lo, hi, 41)
 
 
 def plot_histograms(
     out_dir: str | Path, out_png: str | Path, metrics: list[str] | None = None, bins: int = 30
 ) -> Path:
-    """Histograms (P1 Fig 11 style) of deorbit time and the other numeric metrics of the successful runs."""
+    """Histograms (P1 Fig 11 style) of the numeric metrics of the successful runs; by default those that vary,
+    the kind's headline metrics (P1: deorbit time) first."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    kind = find_kind(read_manifest(out_dir)["kind"])
+    first = list(kind.histograms_first) if kind is not None else []
+    labels = dict(kind.metric_labels) if kind is not None else {}
     table = load_results(out_dir)
     ok = (
         table.filter(pa.array([s == "ok" for s in table.column("status").to_pylist()], type=pa.bool_()))
@@ -166,9 +140,9 @@ def plot_histograms(
         and (pa.types.is_integer(ok.column(n).type) or pa.types.is_floating(ok.column(n).type))
     ]
     if metrics is None:
-        # the default view: metrics that vary between runs, deorbit time first, bookkeeping last
+        # the default view: metrics that vary between runs, the kind's headline metrics first
         varying = [n for n in numeric if n not in BOOKKEEPING and _varies(ok.column(n))]
-        chosen = sorted(varying, key=lambda n: (n != DEORBIT_TIME, n))
+        chosen = sorted(varying, key=lambda n: (first.index(n) if n in first else len(first), n))
     else:
         chosen = metrics
     unknown = [n for n in chosen if n not in numeric]
@@ -185,10 +159,10 @@ def plot_histograms(
     for ax in axes.flat[len(chosen) :]:
         ax.set_visible(False)
     for ax, name in zip(axes.flat, chosen):
-        values = _floats(ok.column(name))
+        values = float_values(ok.column(name))
         values = values[np.isfinite(values)]
         ax.hist(values, bins=bins, color="tab:blue", edgecolor="black", linewidth=0.5)
-        ax.set_xlabel("deorbit time [days]" if name == DEORBIT_TIME else name)
+        ax.set_xlabel(labels.get(name, name))
         ax.set_ylabel("runs")
         ax.set_title(f"{name} (n = {values.size})", fontsize=9)
         ax.grid(alpha=0.3)
@@ -210,7 +184,7 @@ BOOKKEEPING = {"compute_s", "cycles", "integration_steps", "end_time_days"}
 
 
 def _varies(column: pa.ChunkedArray) -> bool:
-    values = _floats(column)
+    values = float_values(column)
     values = values[np.isfinite(values)]
     return values.size > 0 and float(values.max()) > float(values.min())
 
@@ -223,4 +197,4 @@ def summary_spec(out_dir: str | Path) -> CampaignSpec:
     )
 
 
-__all__ = ["numeric_stats", "p1_summary", "plot_histograms", "summarize", "summary_spec"]
+__all__ = ["float_values", "numeric_stats", "plot_histograms", "summarize", "summary_spec"]

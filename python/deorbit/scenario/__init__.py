@@ -1,25 +1,28 @@
 """Scenario files (TOML) as validated pydantic models.
 
-``load_scenario(path)`` reads a TOML file, picks the model by its ``kind`` field and validates it;
-problems raise :class:`deorbit.errors.ScenarioError` naming every bad field and what is allowed.
+``load_scenario(path)`` reads a TOML file, picks the model of its ``kind`` from the simulation-kind registry
+(:mod:`deorbit.sims`) and validates it; problems raise :class:`deorbit.errors.ScenarioError` naming every bad
+field and what is allowed. The pydantic pieces shared by every kind are in :mod:`deorbit.scenario.base`; each
+kind's model is in ``deorbit.sims.<kind>.scenario``.
 """
 
 from __future__ import annotations
 
 import tomllib
+from collections.abc import Collection
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from pydantic import BaseModel, ValidationError
 
 from deorbit.errors import ScenarioError
-from deorbit.scenario.orbit import OrbitScenario
 
-_KINDS: dict[str, type[BaseModel]] = {"orbit": OrbitScenario}
+if TYPE_CHECKING:
+    from deorbit.sims.orbit.scenario import OrbitScenario
+    from deorbit.sims.p1.scenario import P1Scenario
 
-
-def register_kind(kind: str, model: type[BaseModel]) -> None:
-    _KINDS[kind] = model
+DEFAULT_KIND = "orbit"
+"""The kind of a scenario file without a ``kind`` field."""
 
 
 def _format_errors(exc: ValidationError, source: str) -> str:
@@ -36,14 +39,26 @@ def _format_errors(exc: ValidationError, source: str) -> str:
 
 
 def scenario_from_dict(data: dict[str, Any], source: str = "scenario") -> BaseModel:
-    _ensure_kinds()
-    kind = data.get("kind", "orbit")
-    if kind not in _KINDS:
-        raise ScenarioError(f"{source}: invalid kind: {kind!r}; allowed: {', '.join(sorted(_KINDS))}")
+    """Validates a scenario given as a dict (a parsed TOML file) with the model of its ``kind``."""
+    from deorbit.sims.registry import find_kind, kind_names
+
+    kind_name = data.get("kind", DEFAULT_KIND)
+    kind = find_kind(kind_name) if isinstance(kind_name, str) else None
+    if kind is None:
+        raise ScenarioError(f"{source}: invalid kind: {kind_name!r}; allowed: {', '.join(kind_names())}")
     try:
-        return _KINDS[kind].model_validate(data)
+        return kind.scenario_model.model_validate(data)
     except ValidationError as exc:
         raise ScenarioError(_format_errors(exc, source)) from None
+
+
+def scenario_problems(data: dict[str, Any], source: str = "scenario") -> list[str]:
+    """What is wrong with a scenario dict (an empty list if it validates)."""
+    try:
+        scenario_from_dict(data, source=source)
+    except ScenarioError as exc:
+        return [str(exc)]
+    return []
 
 
 def read_toml(path: str | Path) -> dict[str, Any]:
@@ -58,14 +73,38 @@ def read_toml(path: str | Path) -> dict[str, Any]:
         raise ScenarioError(f"{p}: not valid TOML: {exc}") from None
 
 
-def load_scenario(path: str | Path) -> BaseModel:
-    """Reads and validates a scenario file."""
-    _ensure_kinds()
-    return scenario_from_dict(read_toml(path), source=str(path))
+def load_scenario(
+    path: str | Path, kinds: Collection[str] | None = None, purpose: str | None = None
+) -> BaseModel:
+    """Reads and validates a scenario file. With ``kinds``, a scenario of another kind is refused
+    (``purpose`` names what needs those kinds, e.g. ``"floquet"``)."""
+    scn = scenario_from_dict(read_toml(path), source=str(path))
+    if kinds is not None and scn.kind not in kinds:
+        needs = " or ".join(sorted(kinds))
+        raise ScenarioError(
+            f"{path}: invalid kind: {purpose or 'this'} needs a {needs} scenario, got {scn.kind!r}"
+        )
+    return scn
 
 
-def _ensure_kinds() -> None:
-    import deorbit.scenario.p1  # noqa: F401  (registers kind "p1")
+_MODELS = {"OrbitScenario": "deorbit.sims.orbit.scenario", "P1Scenario": "deorbit.sims.p1.scenario"}
 
 
-__all__ = ["OrbitScenario", "load_scenario", "read_toml", "register_kind", "scenario_from_dict"]
+def __getattr__(name: str) -> Any:  # each kind's model lives in its package; these names still work
+    module = _MODELS.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    import importlib
+
+    return getattr(importlib.import_module(module), name)
+
+
+__all__ = [
+    "DEFAULT_KIND",
+    "OrbitScenario",
+    "P1Scenario",
+    "load_scenario",
+    "read_toml",
+    "scenario_from_dict",
+    "scenario_problems",
+]

@@ -1,6 +1,7 @@
 """P1 scenarios (`kind = "p1"`): electric-thruster deorbit with the geomagnetic field tracker.
 
-Defaults are SPEC part A and its proposals C.1 (U1–U15); every one can be changed in the file.
+Defaults are the paper's nominal case (Morales et al. 2019), with stated choices where the paper gives
+none; every one can be changed in the file.
 """
 
 from __future__ import annotations
@@ -156,12 +157,3 @@ class P1Scenario(EpochMixin):
     environment: P1Environment = P1Environment()
     simulation: P1Simulation = P1Simulation()
     output: P1Output = P1Output()
-
-
-def _register() -> None:
-    from deorbit.scenario import register_kind
-
-    register_kind("p1", P1Scenario)
-
-
-_register()

@@ -1,0 +1,184 @@
+"""The one registry of simulation kinds.
+
+A scenario file's ``kind`` names a :class:`SimKind`: its pydantic scenario model, the ``deorbit run`` job, the
+campaign runner and validators, and the optional campaign-summary and histogram hooks. The built-in kinds are
+packages under ``deorbit.sims`` whose ``__init__`` defines ``KIND``; they are imported on the first lookup, so
+importing this module costs nothing. Plug-ins (and tests) add kinds with :func:`register_kind`.
+
+Hooks are given as callables or as dotted paths ``"package.module:function"``, imported when first used (the
+campaign runner is always a dotted path: every worker process imports it by name).
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from pydantic import BaseModel
+
+from deorbit.errors import InputError
+
+Hook = str | Callable[..., Any]
+
+BUILTIN_KINDS = ("deorbit.sims.orbit", "deorbit.sims.p1")
+"""Packages whose ``KIND`` is registered on the first lookup, in this order."""
+
+
+@dataclass(frozen=True)
+class SimKind:
+    """Everything deorbit knows about one simulation kind.
+
+    * ``job``: ``job(scn, out_dir, base_dir, fmt, plots, progress, duration_days) -> summary dict`` runs a
+      validated scenario and writes its files into ``out_dir`` (call it through :meth:`run`).
+    * ``campaign_runner``: ``"module:function"`` of ``runner(scenario: dict, seed: int) -> dict`` (flat
+      metrics of one dispersed run, no files); ``None``: the kind has no campaigns.
+    * ``campaign_validators``: ``validator(scenario: dict) -> list[str] | None`` run on every dispersed
+      scenario before any run starts (returning problems or raising ``CampaignError``).
+    * ``campaign_summary``: ``summary(ok_table, summary, deadline_days) -> dict`` of kind-specific statistics
+      over the successful runs (a ``pyarrow.Table``), stored under the kind's name in ``summarize``.
+    * ``histograms_first``: metrics drawn first (in this order) by ``plot_histograms``; ``metric_labels``:
+      axis labels of metrics (default: the metric's name).
+    """
+
+    name: str
+    scenario_model: type[BaseModel]
+    job: Hook
+    campaign_runner: str | None = None
+    campaign_validators: tuple[Hook, ...] = ()
+    campaign_summary: Hook | None = None
+    histograms_first: tuple[str, ...] = ()
+    metric_labels: Mapping[str, str] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name:
+            raise InputError("a simulation kind needs a non-empty string name")
+        if not (isinstance(self.scenario_model, type) and issubclass(self.scenario_model, BaseModel)):
+            raise InputError(f"kind {self.name!r}: scenario_model must be a pydantic model class")
+
+    def run(
+        self,
+        scn: BaseModel,
+        out_dir: str | Path,
+        base_dir: str | None = None,
+        fmt: str | None = None,
+        plots: bool | None = None,
+        progress: bool = True,
+        duration_days: float | None = None,
+    ) -> dict[str, Any]:
+        """Runs the job of this kind on a validated scenario; returns its summary."""
+        return load_hook(self.job)(
+            scn,
+            Path(out_dir),
+            base_dir=base_dir,
+            fmt=fmt,
+            plots=plots,
+            progress=progress,
+            duration_days=duration_days,
+        )
+
+    def summary_hook(self) -> Callable[..., Any] | None:
+        """The campaign-summary hook, imported (``None`` if the kind has none)."""
+        return None if self.campaign_summary is None else load_hook(self.campaign_summary)
+
+
+_KINDS: dict[str, SimKind] = {}
+_builtins_loaded = False
+
+
+def _registry() -> dict[str, SimKind]:
+    global _builtins_loaded
+    if not _builtins_loaded:
+        _builtins_loaded = True  # first: a kind package may look kinds up while it is imported
+        try:
+            for module_name in BUILTIN_KINDS:
+                kind = importlib.import_module(module_name).KIND
+                _KINDS.setdefault(kind.name, kind)
+        except BaseException:
+            _builtins_loaded = False
+            raise
+    return _KINDS
+
+
+def register_kind(kind: SimKind, replace: bool = False) -> SimKind | None:
+    """Adds ``kind`` (``replace=True``: also over an existing one of that name); returns the one replaced."""
+    if not isinstance(kind, SimKind):
+        raise InputError(f"register_kind takes a SimKind, got {type(kind).__name__}")
+    kinds = _registry()
+    previous = kinds.get(kind.name)
+    if previous is not None and not replace:
+        raise InputError(f"simulation kind {kind.name!r} is already registered (pass replace=True)")
+    kinds[kind.name] = kind
+    return previous
+
+
+def unregister_kind(name: str) -> SimKind | None:
+    """Removes the kind called ``name``; returns it (``None`` if there was none)."""
+    return _registry().pop(name, None)
+
+
+def find_kind(name: str) -> SimKind | None:
+    """The kind called ``name``, or ``None``."""
+    return _registry().get(name)
+
+
+def get_kind(name: str) -> SimKind:
+    """The kind called ``name``; raises :class:`InputError` naming the known kinds."""
+    kind = find_kind(name)
+    if kind is None:
+        raise InputError(f"invalid kind: {name!r}; allowed: {', '.join(kind_names())}")
+    return kind
+
+
+def kind_names() -> list[str]:
+    """The registered kinds' names, sorted."""
+    return sorted(_registry())
+
+
+def kinds() -> tuple[SimKind, ...]:
+    """Every registered kind (built-ins first, then in registration order)."""
+    return tuple(_registry().values())
+
+
+def resolve(path: str, error: type[Exception] = InputError) -> Callable[..., Any]:
+    """Imports ``package.module:attr`` (or ``package.module.attr``) and returns the callable attribute."""
+    module_name, sep, attr = path.partition(":")
+    if not sep:
+        module_name, _, attr = path.rpartition(".")
+    if not module_name or not attr:
+        raise error(f"{path!r} is not a dotted path of the form 'package.module:function'")
+    try:
+        module = importlib.import_module(module_name)
+    except ImportError as exc:
+        raise error(f"cannot import {module_name!r} for {path!r}: {exc}") from exc
+    target: Any = module
+    for part in attr.split("."):
+        try:
+            target = getattr(target, part)
+        except AttributeError as exc:
+            raise error(f"{module_name!r} has no attribute {attr!r} (from {path!r})") from exc
+    if not callable(target):
+        raise error(f"{path!r} is not callable")
+    return target
+
+
+def load_hook(hook: Hook) -> Callable[..., Any]:
+    """A hook given as a callable, or imported from its dotted path."""
+    return resolve(hook) if isinstance(hook, str) else hook
+
+
+__all__ = [
+    "BUILTIN_KINDS",
+    "Hook",
+    "SimKind",
+    "find_kind",
+    "get_kind",
+    "kind_names",
+    "kinds",
+    "load_hook",
+    "register_kind",
+    "resolve",
+    "unregister_kind",
+]
