@@ -95,6 +95,9 @@ class _OnlyCommand:
         self._sub.add_parser(name, add_help=False, **listed)
         return _Ignored()
 
+    def __getattr__(self, name: str):  # anything else: the real sub-command action
+        return getattr(self._sub, name)
+
 
 def _command_word(argv: Sequence[str]) -> str | None:
     """The sub-command named in argv (the top-level parser has no option that takes a value)."""
