@@ -117,15 +117,13 @@ def test_run_seed_is_stable_and_distinct():
     seeds_ = {run_seed(7, i) for i in range(2000)}
     assert len(seeds_) == 2000 and all(0 <= s < 2**63 for s in seeds_)
     assert run_seed(7, 3) != run_seed(8, 3)
-    # a contract: stored seeds must not change between versions of deorbit (numpy SeedSequence is stable)
-    assert run_seed(20190501, 0) == _golden_seed(20190501, 0)
+    # a contract: seeds stored with results must not change between versions of deorbit. The literals were
+    # recorded from the derivation in use (numpy SeedSequence, two 32-bit words, top bit cleared).
+    assert run_seed(20190501, 0) == 821393978674666754
+    assert run_seed(20190501, 999) == 5068158159922756040
+    assert run_seed(7, 3) == 5663826687842732348
     with pytest.raises(ValueError):
         run_seed(-1, 0)
-
-
-def _golden_seed(campaign_seed: int, index: int) -> int:
-    words = np.random.SeedSequence([campaign_seed, index]).generate_state(2, dtype=np.uint32)
-    return ((int(words[0]) << 32) | int(words[1])) & ((1 << 63) - 1)
 
 
 def test_draws_of_a_run_depend_only_on_its_seed(tmp_path):
