@@ -1,0 +1,99 @@
+"""Every allowed value of every enumerated (``Literal``) field of every shipped scenario kind runs.
+
+The fields and their values are read from the kinds' pydantic models (recursively), so a value added to a
+model is exercised without touching this file. Each case changes one field of the kind's first shipped
+scenario and runs the kind's job for a short time (p1: 0.002 days, orbit: 0.01 days).
+"""
+
+from __future__ import annotations
+
+import importlib
+import types
+import typing
+from pathlib import Path
+from typing import Any, Literal
+
+import pytest
+from deorbit.scenario import read_toml, scenario_from_dict
+from deorbit.sims.registry import BUILTIN_KINDS, SimKind
+from pydantic import BaseModel
+
+ROOT = Path(__file__).resolve().parents[2]
+KINDS: list[SimKind] = [importlib.import_module(name).KIND for name in BUILTIN_KINDS]
+DURATION_DAYS = {"p1": 0.002, "orbit": 0.01}
+# values that are valid only with companion fields (the model says so in a validator, not in the annotation)
+COMPANIONS: dict[tuple[str, Any], dict[str, Any]] = {
+    ("thruster.engine", "custom"): {"thruster.thrust_mN": 1.8, "thruster.isp_s": 1000.0},
+}
+
+
+def literal_fields(model: type[BaseModel], prefix: str = "") -> list[tuple[str, tuple[Any, ...]]]:
+    """(dotted path, allowed values) of every Literal field of ``model`` and of the models it contains."""
+    found: list[tuple[str, tuple[Any, ...]]] = []
+    for name, info in model.model_fields.items():
+        path = f"{prefix}{name}"
+        for part in _alternatives(info.annotation):
+            if typing.get_origin(part) is Literal:
+                found.append((path, typing.get_args(part)))
+            elif isinstance(part, type) and issubclass(part, BaseModel):
+                found.extend(literal_fields(part, f"{path}."))
+    return found
+
+
+def _alternatives(annotation: Any) -> tuple[Any, ...]:
+    if typing.get_origin(annotation) in (typing.Union, types.UnionType):
+        return typing.get_args(annotation)
+    return (annotation,)
+
+
+def _base_scenario(kind: SimKind) -> Path:
+    for path in sorted((ROOT / "scenarios").rglob("*.toml")):
+        if "montecarlo" not in path.name and read_toml(path).get("kind") == kind.name:
+            return path
+    raise AssertionError(f"no shipped scenario of kind {kind.name!r}")
+
+
+def _set(data: dict[str, Any], path: str, value: Any) -> None:
+    *tables, leaf = path.split(".")
+    for key in tables:
+        data = data.setdefault(key, {})
+    data[leaf] = value
+
+
+CASES = [
+    pytest.param(kind, path, value, id=f"{kind.name}-{path}={value}")
+    for kind in KINDS
+    for path, values in literal_fields(kind.scenario_model)
+    for value in values
+]
+
+
+def test_the_walk_finds_the_enumerated_fields():
+    # a guard on the introspection itself (not a list to keep in step): nested, optional and top-level
+    # Literal fields are all found
+    p1 = dict(literal_fields(next(k for k in KINDS if k.name == "p1").scenario_model))
+    assert {"kind", "control.law", "environment.onboard_field", "output.format"} <= set(p1)
+    assert "bdot" in p1["control.law"] and None not in p1["environment.onboard_field"]
+    assert len(CASES) > 40
+
+
+@pytest.mark.parametrize(("kind", "path", "value"), CASES)
+def test_every_allowed_value_runs(kind: SimKind, path: str, value: Any, tmp_path: Path):
+    source = _base_scenario(kind)
+    data = read_toml(source)
+    _set(data, path, value)
+    for companion, companion_value in COMPANIONS.get((path, value), {}).items():
+        _set(data, companion, companion_value)
+    scn = scenario_from_dict(data, source=f"{source.name} with {path} = {value!r}")
+    summary = kind.run(
+        scn,
+        tmp_path,
+        base_dir=str(source.parent),
+        plots=False,
+        progress=False,
+        duration_days=DURATION_DAYS[kind.name],
+    )
+    assert summary["kind"] == kind.name
+    written = [p.name for p in tmp_path.iterdir()]
+    assert "summary.json" in written
+    assert any(name.endswith(f".{scn.output.format}") for name in written), written
