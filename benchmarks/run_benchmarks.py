@@ -106,8 +106,8 @@ def propagation_14d(reps: int) -> dict:
 
 
 def p1_20d(reps: int, days: float) -> dict:
-    from deorbit import p1
     from deorbit.scenario import load_scenario
+    from deorbit.sims.p1 import job as p1
 
     scn = load_scenario(ROOT / "scenarios/p1/electrospray.toml")
 

@@ -13,9 +13,9 @@ import time
 from pathlib import Path
 
 import numpy as np
-from deorbit import p1
 from deorbit._io import write_json
 from deorbit.scenario import load_scenario
+from deorbit.sims.p1 import job as p1
 
 ENGINES = ("electrospray", "uppt", "hall", "cat", "ucat")
 THRUST_MODELS = ("physical", "anti_velocity")
