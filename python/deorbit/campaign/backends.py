@@ -8,6 +8,11 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import shutil
+import signal
+import subprocess
+import tempfile
+import threading
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -17,6 +22,9 @@ from .errors import CampaignError
 
 BACKENDS = ("serial", "local", "dask")
 CLUSTERS = ("slurm", "pbs")
+_SUBMIT_COMMANDS = {"slurm": "sbatch", "pbs": "qsub"}
+_SCHEDULER_KEYS = ("host", "dashboard_address")
+_SUBMIT_CHECK_TIMEOUT_S = 60.0
 
 
 class SerialBackend:
@@ -108,36 +116,77 @@ class DaskBackend:
 
     def __enter__(self) -> DaskBackend:  # noqa: PYI034 (Self needs Python 3.11)
         distributed = _import("distributed", "dask[distributed]")
-        if self.scheduler:
-            self._client = distributed.Client(self.scheduler)
-        elif self.cluster_type:
-            jobqueue = _import("dask_jobqueue", "dask-jobqueue")
-            options = dict(self.cluster_options)
-            jobs = int(options.pop("jobs", 1))
-            cls = jobqueue.SLURMCluster if self.cluster_type == "slurm" else jobqueue.PBSCluster
-            try:
-                self._cluster = cls(**options)
-            except TypeError as exc:
-                raise CampaignError(f"bad {self.cluster_type} cluster options {options}: {exc}") from exc
-            self._cluster.scale(jobs=jobs)
-            self._client = distributed.Client(self._cluster)
-        else:
-            self._cluster = distributed.LocalCluster(
-                n_workers=self.workers or os.cpu_count() or 1,
-                threads_per_worker=1,
-                processes=True,
-                dashboard_address=None,
-            )
-            self._client = distributed.Client(self._cluster)
+        try:
+            if self.scheduler:
+                self._client = distributed.Client(self.scheduler)
+            elif self.cluster_type:
+                self._start_job_queue(distributed)
+            else:
+                self._cluster = distributed.LocalCluster(
+                    n_workers=self.workers or os.cpu_count() or 1,
+                    threads_per_worker=1,
+                    processes=True,
+                    dashboard_address=None,
+                )
+                self._client = distributed.Client(self._cluster)
+        except BaseException:
+            self.__exit__(None, None, None)  # no queued jobs or scheduler left behind
+            raise
         return self
 
+    def _start_job_queue(self, distributed: Any) -> None:
+        """Starts a dask-jobqueue cluster, submits its jobs, and optionally waits for the first worker."""
+        jobqueue = _import_job_queue()
+        options = dict(self.cluster_options)
+        try:
+            jobs = int(options.pop("jobs", 1))
+            timeout = options.pop("startup_timeout_s", None)
+            timeout_s = None if timeout is None else float(timeout)
+        except ValueError as exc:
+            raise CampaignError(f"bad {self.cluster_type} cluster options: {exc}") from exc
+        if jobs < 1:
+            raise CampaignError(f"jobs must be >= 1, got {jobs}")
+        # dask-jobqueue takes the scheduler's host and dashboard only inside scheduler_options (a dict, which
+        # the command line cannot give): accept them as plain options too
+        scheduler_options = dict(options.pop("scheduler_options", None) or {})
+        for key in _SCHEDULER_KEYS:
+            if key in options:
+                scheduler_options[key] = options.pop(key)
+        if scheduler_options:
+            options["scheduler_options"] = scheduler_options
+        submit = _SUBMIT_COMMANDS[self.cluster_type]
+        if shutil.which(submit) is None:
+            raise CampaignError(
+                f"a {self.cluster_type} cluster submits its workers with {submit!r}, which is not on PATH: "
+                "run the campaign where jobs can be submitted (e.g. a login node)"
+            )
+        cls = jobqueue.SLURMCluster if self.cluster_type == "slurm" else jobqueue.PBSCluster
+        try:
+            self._cluster = cls(**options)
+        except (TypeError, ValueError) as exc:
+            raise CampaignError(f"bad {self.cluster_type} cluster options {options}: {exc}") from exc
+        if self.cluster_type == "slurm":
+            _check_slurm_job(self._cluster.job_script())
+        self._cluster.scale(jobs=jobs)
+        self._client = distributed.Client(self._cluster)
+        if timeout_s is not None:
+            try:
+                self._client.wait_for_workers(1, timeout=timeout_s)
+            except TimeoutError as exc:
+                raise CampaignError(
+                    f"no Dask worker connected within {timeout_s:g} s of submitting {jobs} "
+                    f"{self.cluster_type} job(s): see the queue and the jobs' logs (log_directory option)"
+                ) from exc
+
     def __exit__(self, *exc: object) -> None:
-        if self._client is not None:
-            self._client.close()
+        try:
+            if self._client is not None:
+                self._client.close()
+        finally:
             self._client = None
-        if self._cluster is not None:
-            self._cluster.close()
-            self._cluster = None
+            if self._cluster is not None:
+                cluster, self._cluster = self._cluster, None
+                cluster.close()  # a job-queue cluster cancels its jobs here
 
     def execute(self, fn: Callable[[Any], Any], tasks: Iterable[Any]) -> Iterator[Any]:
         distributed = _import("distributed", "dask[distributed]")
@@ -178,6 +227,43 @@ def make_backend(
     if backend == "dask":
         return DaskBackend(scheduler, cluster, cluster_options, workers)
     raise CampaignError(f"unknown backend {backend!r} (allowed: {', '.join(BACKENDS)})")
+
+
+def _check_slurm_job(script: str) -> None:
+    """Asks SLURM to validate the worker job (``sbatch --test-only`` submits nothing): a refused job would
+    otherwise only be logged by the Dask cluster, and the campaign would wait for workers forever."""
+    with tempfile.NamedTemporaryFile("w", suffix=".sh", prefix="deorbit-worker-") as f:
+        f.write(script)
+        f.flush()
+        try:
+            done = subprocess.run(
+                ["sbatch", "--test-only", f.name],
+                capture_output=True,
+                text=True,
+                timeout=_SUBMIT_CHECK_TIMEOUT_S,
+                check=False,
+            )
+        except subprocess.TimeoutExpired as exc:
+            raise CampaignError(f"sbatch --test-only did not answer within {exc.timeout:g} s") from exc
+    if done.returncode != 0:
+        reason = " ".join((done.stderr + done.stdout).split())
+        raise CampaignError(
+            f"SLURM refuses the worker job ({reason}): check the queue, account, memory and walltime "
+            f"cluster options; the job script was:\n{script}"
+        )
+
+
+def _import_job_queue() -> Any:
+    """dask_jobqueue, imported without its side effect: on import it replaces the process's SIGINT handler
+    with ``sys.exit()``, which turns Ctrl-C into a silent exit with status 0 (or an ignored exception when it
+    lands in a callback). The handler in place before the import is put back."""
+    before = signal.getsignal(signal.SIGINT)
+    try:
+        return _import("dask_jobqueue", "dask-jobqueue")
+    finally:
+        main_thread = threading.current_thread() is threading.main_thread()
+        if before is not None and main_thread and signal.getsignal(signal.SIGINT) is not before:
+            signal.signal(signal.SIGINT, before)
 
 
 def _import(module: str, package: str) -> Any:
