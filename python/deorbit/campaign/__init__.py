@@ -8,7 +8,8 @@ Typical use::
     summarize("out/p1-mc")                  # dict of statistics
     plot_histograms("out/p1-mc", "out/p1-mc/histograms.png")
 
-The campaign file format is described in ``docs/campaigns.md``.
+The campaign file format is described in ``docs/campaigns.md``. The base scenario's ``kind`` picks the
+simulation (runner, input validators, summary statistics) from the kind registry, :mod:`deorbit.sims`.
 """
 
 from .engine import CampaignReport, CampaignWarning, resume_campaign, run_campaign
