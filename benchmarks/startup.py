@@ -8,20 +8,25 @@ Runs, in interleaved rounds so that background load hits each command alike, fre
 * `deorbit --version`,
 * `deorbit env field --lat-deg 45 --lon-deg 10 --alt-km 400 --date 2018-01-01 --json`,
 
-and prints the median and minimum wall time of each, and each command's median minus the floor's.
+and prints the median and minimum wall time of each, each command's median minus the floor's, and the
+median CPU time (user + system) of the child, which background load disturbs less than wall time.
 "Cold-ish": every run is a new interpreter, but the OS file cache is warm (one discarded warm-up round).
-Whether Python may cache bytecode is inherited from the environment (PYTHONDONTWRITEBYTECODE), and
-printed, because with it set every run recompiles the package's own modules.
+Whether Python may cache bytecode is inherited from the environment (PYTHONDONTWRITEBYTECODE, printed:
+with it set every run recompiles the package's own modules); `--bytecode-cache DIR` lets the children
+cache it under DIR instead (PYTHONPYCACHEPREFIX), as an installed package would.
 
+`--baseline DIR` also runs both commands with DIR first on PYTHONPATH (e.g. an older checkout's
+`python/` folder with the native module copied in), interleaved with the others, for a fair before/after.
 `--detail` also times, inside one fresh interpreter, `import deorbit`, `import deorbit.cli`, building the
-parser and the first and second IGRF queries; `--top K` lists the K slowest imports (self time) of the
-field command from `python -X importtime`.
+parser for the field command and the first and second IGRF queries; `--top K` lists the K slowest imports
+(self time) of the field command from `python -X importtime`.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -40,7 +45,7 @@ import deorbit
 t1 = time.perf_counter()
 import deorbit.cli as cli
 t2 = time.perf_counter()
-cli.build_parser()
+cli.build_parser({argv!r})
 t3 = time.perf_counter()
 from deorbit import _native
 _native.field_ned_nt("igrf14", "2018-01-01", 45.0, 10.0, 400.0)
@@ -59,36 +64,51 @@ def deorbit_command() -> list[str]:
     return [sys.executable, "-c", "import sys; from deorbit.cli import main; sys.exit(main())"]
 
 
-def wall_s(cmd: list[str]) -> float:
-    t0 = time.perf_counter()
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
-    return time.perf_counter() - t0
+def children_cpu_s() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
 
 
-def measure(commands: dict[str, list[str]], n: int) -> dict[str, list[float]]:
-    for cmd in commands.values():  # warm-up round (file cache), discarded
-        wall_s(cmd)
-    times: dict[str, list[float]] = {name: [] for name in commands}
+def timed_run(cmd: list[str], env: dict[str, str]) -> tuple[float, float]:
+    """(wall, CPU) seconds of one subprocess."""
+    cpu0, t0 = children_cpu_s(), time.perf_counter()
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, env=env)
+    return time.perf_counter() - t0, children_cpu_s() - cpu0
+
+
+def measure(commands: dict[str, tuple[list[str], dict[str, str]]], n: int) -> dict[str, list[tuple]]:
+    for cmd, env in commands.values():  # warm-up round (file cache, bytecode cache), discarded
+        timed_run(cmd, env)
+    times: dict[str, list[tuple]] = {name: [] for name in commands}
     for _ in range(n):
-        for name, cmd in commands.items():
-            times[name].append(wall_s(cmd))
+        for name, (cmd, env) in commands.items():
+            times[name].append(timed_run(cmd, env))
     return times
 
 
-def detail(n: int) -> None:
+def detail(n: int, env: dict[str, str]) -> None:
     rows = []
+    code = _DETAIL.format(argv=FIELD_ARGS)
     for _ in range(n):
-        out = subprocess.run([sys.executable, "-c", _DETAIL], check=True, capture_output=True, text=True)
+        out = subprocess.run(
+            [sys.executable, "-c", code], check=True, capture_output=True, text=True, env=env
+        )
         rows.append([float(x) for x in out.stdout.split()])
-    labels = ["import deorbit", "import deorbit.cli", "build_parser()", "first IGRF call", "second IGRF call"]
+    labels = [
+        "import deorbit",
+        "import deorbit.cli",
+        "build_parser(field)",
+        "first IGRF call",
+        "second IGRF call",
+    ]
     print(f"\nin-process pieces (median of {n} fresh interpreters):")
     for i, label in enumerate(labels):
         print(f"  {label:<20} {statistics.median(r[i] for r in rows) * MS_PER_S:7.2f} ms")
 
 
-def top_imports(k: int) -> None:
+def top_imports(k: int, env: dict[str, str]) -> None:
     cmd = [sys.executable, "-X", "importtime", *deorbit_command()[1:], *FIELD_ARGS]
-    err = subprocess.run(cmd, check=True, capture_output=True, text=True).stderr
+    err = subprocess.run(cmd, check=True, capture_output=True, text=True, env=env).stderr
     rows = []
     for line in err.splitlines():
         parts = line.removeprefix("import time:").split("|")
@@ -108,33 +128,49 @@ def main() -> None:
     ap.add_argument("-n", type=int, default=21, help="runs per command (default 21)")
     ap.add_argument("--detail", action="store_true", help="also time the in-process pieces")
     ap.add_argument("--top", type=int, default=0, metavar="K", help="also list the K slowest imports")
+    ap.add_argument("--baseline", metavar="DIR", help="also run both commands with DIR first on PYTHONPATH")
+    ap.add_argument("--bytecode-cache", metavar="DIR", help="let the children cache bytecode under DIR")
     args = ap.parse_args()
 
+    env = dict(os.environ)
+    if args.bytecode_cache:
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
+        env["PYTHONPYCACHEPREFIX"] = str(Path(args.bytecode_cache).resolve())
     deorbit = deorbit_command()
     commands = {
-        "python -c pass": [sys.executable, "-c", "pass"],
-        "deorbit --version": [*deorbit, "--version"],
-        "deorbit env field ... --json": [*deorbit, *FIELD_ARGS],
+        "python -c pass": ([sys.executable, "-c", "pass"], env),
+        "deorbit --version": ([*deorbit, "--version"], env),
+        "deorbit env field ... --json": ([*deorbit, *FIELD_ARGS], env),
     }
+    if args.baseline:
+        base_env = {
+            **env,
+            "PYTHONPATH": os.pathsep.join(filter(None, [args.baseline, env.get("PYTHONPATH")])),
+        }
+        commands["baseline: deorbit --version"] = ([*deorbit, "--version"], base_env)
+        commands["baseline: deorbit env field"] = ([*deorbit, *FIELD_ARGS], base_env)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"python {sys.version.split()[0]}, {os.cpu_count()} CPUs, load average {load:.2f}")
     print(
-        f"PYTHONDONTWRITEBYTECODE={os.environ.get('PYTHONDONTWRITEBYTECODE', '')!r}; runs per command: {args.n}"
+        f"PYTHONDONTWRITEBYTECODE={env.get('PYTHONDONTWRITEBYTECODE', '')!r}, "
+        f"PYTHONPYCACHEPREFIX={env.get('PYTHONPYCACHEPREFIX', '')!r}; runs per command: {args.n}"
     )
     times = measure(commands, args.n)
-    floor_s = statistics.median(times["python -c pass"])
-    print(f"\n{'command':<30} {'median':>9} {'min':>9} {'median-floor':>13}")
+    floor_s = statistics.median(wall for wall, _ in times["python -c pass"])
+    print(f"\n{'command':<30} {'median':>9} {'min':>9} {'median-floor':>13} {'CPU median':>11}")
     for name, ts in times.items():
-        med = statistics.median(ts)
+        walls = [wall for wall, _ in ts]
+        med = statistics.median(walls)
+        cpu = statistics.median(c for _, c in ts)
         print(
-            f"{name:<30} {med * MS_PER_S:7.1f} ms {min(ts) * MS_PER_S:6.1f} ms"
-            f" {(med - floor_s) * MS_PER_S:10.1f} ms"
+            f"{name:<30} {med * MS_PER_S:6.1f} ms {min(walls) * MS_PER_S:6.1f} ms"
+            f" {(med - floor_s) * MS_PER_S:10.1f} ms {cpu * MS_PER_S:8.1f} ms"
         )
     print(f"(budget: {BUDGET_S * MS_PER_S:.0f} ms wall for each deorbit command)")
     if args.detail:
-        detail(args.n)
+        detail(args.n, env)
     if args.top:
-        top_imports(args.top)
+        top_imports(args.top, env)
 
 
 if __name__ == "__main__":
