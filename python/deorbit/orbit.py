@@ -41,7 +41,7 @@ def propagate(
 
     Space weather: give ``f107``, ``f107a`` and ``ap`` for constant indices, or none of them for the
     shipped CSSI history table (or ``space_weather_text``, a table of the same format). Returns a dict
-    with arrays ``t_s``, ``r_gcrf_m`` (N×3), ``v_gcrf_m_s``, ``drag_work_j_kg``, ``altitude_m``
+    with arrays ``t_s``, ``r_gcrf_m`` (N×3), ``v_gcrf_m_s``, ``drag_work_J_kg``, ``altitude_m``
     (geodetic), and ``reentry_time_s`` (None unless the stop altitude was crossed).
     """
     return _native.propagate(
@@ -98,7 +98,7 @@ def trajectory_columns(result: dict[str, Any]) -> dict[str, np.ndarray]:
         "t_s": np.asarray(result["t_s"]),
         **state_columns(r, v),
         "altitude_km": np.asarray(result["altitude_m"]) / 1000.0,
-        "drag_work_j_kg": np.asarray(result["drag_work_j_kg"]),
+        "drag_work_j_kg": np.asarray(result["drag_work_J_kg"]),
         **element_columns(r, v),
     }
 

@@ -109,7 +109,7 @@ def test_python_api_state_input_and_energy_drop():
         area_m2=0.05,
         mass_kg=2.6,
     )
-    w = res["drag_work_j_kg"]
+    w = res["drag_work_J_kg"]
     assert w[0] == 0.0 and w[-1] < 0 and np.all(np.diff(w) <= 0)
 
 

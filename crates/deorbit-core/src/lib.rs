@@ -4,6 +4,11 @@
 //! The core knows nothing about files, TOML or Python: data tables are compiled in with
 //! `include_str!` from the repository's `data/` folder and parsed on first use.
 
+// Unit suffixes that cannot be misread are part of the names: `_T`, `_nT`, `_N_m`, `_A_m2`.
+#![allow(non_snake_case)]
+
+pub mod vocab;
+
 pub mod analysis;
 pub mod constants;
 pub mod dynamics;
@@ -12,6 +17,7 @@ pub mod error;
 pub mod frames;
 pub mod gnc;
 pub mod integrate;
+pub mod limits;
 pub mod sim;
 pub mod spacecraft;
 pub mod time;

@@ -3,9 +3,10 @@
 
 use deorbit_core::constants::{J2, MU_EARTH_M3_S2, R_EARTH_EQ_M};
 use deorbit_core::dynamics::BallisticSchedule;
+use deorbit_core::environment::atmosphere::AtmosphereModel;
 use deorbit_core::environment::gravity::{Gravity, GravityModel};
 use deorbit_core::frames::{KeplerElements, TerrestrialFrame};
-use deorbit_core::sim::models::SpaceWeatherSpec;
+use deorbit_core::sim::SpaceWeatherConfig as SpaceWeatherSpec;
 use deorbit_core::sim::{propagate, PropagationConfig};
 use deorbit_core::time::Epoch;
 use deorbit_core::Vector3;
@@ -138,7 +139,7 @@ fn drag_case(gravity: GravityModel) -> (PropagationConfig, deorbit_core::sim::Pr
     let (r0, v0) = initial(deorbit_core::constants::R_EARTH_EQ_M + 300.0e3, 0.001, 51.6);
     let mut cfg = PropagationConfig::new(epoch(), r0, v0, 3.0 * 86_400.0);
     cfg.gravity = gravity;
-    cfg.atmosphere = "nrlmsise00".into();
+    cfg.atmosphere = AtmosphereModel::Nrlmsise00;
     cfg.space_weather = SpaceWeatherSpec::Constant {
         f107: 150.0,
         f107a: 150.0,
@@ -162,7 +163,7 @@ fn energy_change_equals_drag_work_for_point_mass_gravity() {
     let e0 = energy(0);
     let last = t.t_s.len() - 1;
     let de = energy(last) - e0;
-    let w = t.drag_work_j_kg[last];
+    let w = t.drag_work_J_kg[last];
     assert!(
         w < -1.0e4,
         "drag work {w} J/kg too small for 3 days at 300 km"
@@ -193,10 +194,10 @@ fn energy_never_increases_under_drag() {
             t.t_s[k]
         );
         assert!(
-            t.drag_work_j_kg[k] <= prev_w + 1e-9,
+            t.drag_work_J_kg[k] <= prev_w + 1e-9,
             "drag work must be monotone non-increasing"
         );
         prev = e;
-        prev_w = t.drag_work_j_kg[k];
+        prev_w = t.drag_work_J_kg[k];
     }
 }

@@ -4,7 +4,8 @@
 
 use deorbit_core::constants::MU_EARTH_M3_S2;
 use deorbit_core::frames::KeplerElements;
-use deorbit_core::sim::p1::{simulate_p1, InitialAttitude, P1Config};
+use deorbit_core::sim::p1::{simulate_p1, P1Config};
+use deorbit_core::sim::InitialState;
 use deorbit_core::time::Epoch;
 
 fn config(days: f64) -> P1Config {
@@ -17,9 +18,13 @@ fn config(days: f64) -> P1Config {
         ta_rad: 45f64.to_radians(),
     };
     let (r, v) = el.to_state(MU_EARTH_M3_S2).unwrap();
-    let mut c = P1Config::new(Epoch::from_iso("2018-01-01T00:00:00Z").unwrap(), r, v);
-    c.duration_s = days * 86_400.0;
-    c.sample_interval_s = 30.0;
+    let mut c = P1Config::new(InitialState::new(
+        Epoch::from_iso("2018-01-01T00:00:00Z").unwrap(),
+        r,
+        v,
+    ));
+    c.simulation.duration_s = days * 86_400.0;
+    c.simulation.sample_interval_s = 30.0;
     c
 }
 
@@ -48,7 +53,7 @@ fn tracking_converges_from_a_100_degree_error() {
     );
     // the torquers saturate at first (0.2 A m^2 per axis) and never exceed it
     let peak = s
-        .dipole_a_m2
+        .dipole_A_m2
         .iter()
         .flat_map(|m| m.iter().map(|x| x.abs()))
         .fold(0.0, f64::max);
@@ -58,14 +63,14 @@ fn tracking_converges_from_a_100_degree_error() {
 #[test]
 fn thruster_fires_about_half_of_each_orbit_and_only_when_the_rule_says_on() {
     let mut cfg = config(0.6);
-    cfg.sample_interval_s = cfg.cycle_s(); // one row per duty cycle: row k's state holds until row k+1
+    cfg.simulation.sample_interval_s = cfg.control.cycle_s(); // one row per duty cycle: row k's state holds until row k+1
     let res = simulate_p1(&cfg, &mut |_| true).unwrap();
     let s = &res.series;
     // onboard model = truth, noiseless GPS: ON exactly when B_x(LVLH) > 0
     for k in 0..s.t_s.len() {
         assert_eq!(
             s.thruster_on[k],
-            s.b_lvlh_x_t[k] > 0.0,
+            s.b_lvlh_x_T[k] > 0.0,
             "rule violated at t = {}",
             s.t_s[k]
         );
@@ -86,7 +91,7 @@ fn thruster_fires_about_half_of_each_orbit_and_only_when_the_rule_says_on() {
     // ON fraction per orbit
     let period =
         2.0 * std::f64::consts::PI * ((6_378_137.0f64 + 900.0e3).powi(3) / MU_EARTH_M3_S2).sqrt();
-    let n_orbits = (cfg.duration_s / period).floor() as usize;
+    let n_orbits = (cfg.simulation.duration_s / period).floor() as usize;
     assert!(n_orbits >= 7);
     for o in 0..n_orbits {
         let (a, b) = (o as f64 * period, (o + 1) as f64 * period);
@@ -99,7 +104,8 @@ fn thruster_fires_about_half_of_each_orbit_and_only_when_the_rule_says_on() {
     let duty = res.summary.thruster_duty_fraction;
     assert!((0.45..0.55).contains(&duty), "duty {duty}");
     let used = res.summary.propellant_used_kg;
-    let expected = res.summary.thruster_on_time_s * cfg.thruster.mass_flow_kg_s();
+    let expected =
+        res.summary.thruster_on_time_s * cfg.thruster.thruster().unwrap().mass_flow_kg_s();
     assert!(
         (used - expected).abs() < 1e-9 * expected.max(1e-12) + 1e-12,
         "{used} vs {expected}"
@@ -110,11 +116,11 @@ fn thruster_fires_about_half_of_each_orbit_and_only_when_the_rule_says_on() {
 fn thrust_lowers_the_orbit_and_the_idealised_model_lowers_it_more() {
     use deorbit_core::spacecraft::ThrustModel;
     let mut a = config(0.5);
-    a.atmosphere = "none".into();
+    a.environment.atmosphere = deorbit_core::environment::atmosphere::AtmosphereModel::None;
     let mut b = a.clone();
-    b.thrust_model = ThrustModel::AntiVelocity;
+    b.thruster.thrust_model = ThrustModel::AntiVelocity;
     let mut c = a.clone();
-    c.thruster.thrust_n = 1e-12; // effectively off
+    c.thruster.thrust_N = Some(1e-12); // effectively off
     let drop = |cfg: &P1Config| {
         let r = simulate_p1(cfg, &mut |_| true).unwrap().summary;
         r.initial_perigee_altitude_m - r.final_perigee_altitude_m
@@ -131,14 +137,14 @@ fn thrust_lowers_the_orbit_and_the_idealised_model_lowers_it_more() {
 #[test]
 fn same_seed_same_result_and_noise_changes_it() {
     let mut cfg = config(0.05);
-    cfg.magnetometer_sigma_t = 50e-9;
-    cfg.gyro_sigma_rad_s = 1e-4;
-    cfg.gps_sigma_m = 10.0;
-    cfg.seed = 7;
+    cfg.sensors.magnetometer_noise_T = 50e-9;
+    cfg.sensors.gyro_noise_rad_s = 1e-4;
+    cfg.sensors.gps_position_noise_m = 10.0;
+    cfg.simulation.seed = 7;
     let r1 = simulate_p1(&cfg, &mut |_| true).unwrap();
     let r2 = simulate_p1(&cfg, &mut |_| true).unwrap();
     assert_eq!(r1.series.quaternion, r2.series.quaternion);
-    cfg.seed = 8;
+    cfg.simulation.seed = 8;
     let r3 = simulate_p1(&cfg, &mut |_| true).unwrap();
     assert_ne!(r1.series.quaternion, r3.series.quaternion);
 }
@@ -146,19 +152,19 @@ fn same_seed_same_result_and_noise_changes_it() {
 #[test]
 fn bad_input_is_refused_and_cancel_stops_the_run() {
     let mut cfg = config(0.01);
-    cfg.k1 = f64::NAN;
+    cfg.control.k1 = f64::NAN;
     assert!(simulate_p1(&cfg, &mut |_| true)
         .unwrap_err()
         .to_string()
         .contains("control.k1"));
     let mut cfg = config(0.01);
-    cfg.initial_attitude = InitialAttitude::ErrorAngle(200f64.to_radians());
+    cfg.attitude.initial_error_rad = 200f64.to_radians();
     assert!(simulate_p1(&cfg, &mut |_| true)
         .unwrap_err()
         .to_string()
-        .contains("initial_error_deg"));
+        .contains("attitude.initial_error_rad"));
     let mut cfg = config(1.0);
-    cfg.epoch = Epoch::from_iso("2021-06-01T00:00:00Z").unwrap();
+    cfg.orbit.epoch = Epoch::from_iso("2021-06-01T00:00:00Z").unwrap();
     assert!(
         simulate_p1(&cfg, &mut |_| true)
             .unwrap_err()
@@ -177,8 +183,8 @@ fn bdot_detumbles_and_then_the_tracker_takes_over() {
     let rate =
         |s: &deorbit_core::sim::p1::P1Series, k: usize| Vector3::from(s.omega_body_rad_s[k]).norm();
     let mut cfg = config(0.25);
-    cfg.law = ControlLaw::BDot;
-    cfg.omega0_body_rad_s = Vector3::new(0.06, -0.05, 0.04);
+    cfg.control.law = ControlLaw::BDot;
+    cfg.attitude.rate_rad_s = [0.06, -0.05, 0.04];
     let s = simulate_p1(&cfg, &mut |_| true).unwrap().series;
     let last = s.t_s.len() - 1;
     assert!(
@@ -188,9 +194,9 @@ fn bdot_detumbles_and_then_the_tracker_takes_over() {
         rate(&s, last)
     );
     // detumble below 0.5 deg/s, then track: the error settles as in the nominal case
-    cfg.law = ControlLaw::Gyro;
-    cfg.detumble_until_rad_s = Some(0.5f64.to_radians());
-    cfg.duration_s = 0.5 * 86_400.0;
+    cfg.control.law = ControlLaw::Gyro;
+    cfg.control.detumble_until_rad_s = Some(0.5f64.to_radians());
+    cfg.simulation.duration_s = 0.5 * 86_400.0;
     let s = simulate_p1(&cfg, &mut |_| true).unwrap().series;
     let tail: Vec<f64> = s
         .t_s

@@ -2,13 +2,14 @@
 //! indices or the shipped CSSI table, and a table that does not cover the run is refused.
 
 use deorbit_core::constants::MU_EARTH_M3_S2;
+use deorbit_core::environment::atmosphere::AtmosphereModel;
 use deorbit_core::environment::space_weather::Interpolation;
 use deorbit_core::frames::KeplerElements;
-use deorbit_core::sim::models::SpaceWeatherSpec;
 use deorbit_core::sim::p1::{simulate_p1, P1Config};
+use deorbit_core::sim::{InitialState, SpaceWeatherConfig as SpaceWeatherSpec};
 use deorbit_core::time::Epoch;
 
-fn low_orbit(epoch: &str, atmosphere: &str, sw: SpaceWeatherSpec) -> P1Config {
+fn low_orbit(epoch: &str, atmosphere: AtmosphereModel, sw: SpaceWeatherSpec) -> P1Config {
     let el = KeplerElements {
         a_m: 6_378_137.0 + 350.0e3,
         e: 1e-4,
@@ -18,11 +19,11 @@ fn low_orbit(epoch: &str, atmosphere: &str, sw: SpaceWeatherSpec) -> P1Config {
         ta_rad: 45f64.to_radians(),
     };
     let (r, v) = el.to_state(MU_EARTH_M3_S2).unwrap();
-    let mut c = P1Config::new(Epoch::from_iso(epoch).unwrap(), r, v);
-    c.duration_s = 0.25 * 86_400.0;
-    c.sample_interval_s = 600.0;
-    c.atmosphere = atmosphere.into();
-    c.space_weather = sw;
+    let mut c = P1Config::new(InitialState::new(Epoch::from_iso(epoch).unwrap(), r, v));
+    c.simulation.duration_s = 0.25 * 86_400.0;
+    c.simulation.sample_interval_s = 600.0;
+    c.environment.atmosphere = atmosphere;
+    c.environment.space_weather = sw;
     c
 }
 
@@ -47,8 +48,8 @@ fn constant(f107: f64) -> SpaceWeatherSpec {
 #[test]
 fn drag_decay_follows_the_configured_indices() {
     let epoch = "2018-01-01T00:00:00Z";
-    let vacuum = final_sma_m(&low_orbit(epoch, "none", constant(150.0)));
-    let decay = |sw| vacuum - final_sma_m(&low_orbit(epoch, "nrlmsise00", sw));
+    let vacuum = final_sma_m(&low_orbit(epoch, AtmosphereModel::None, constant(150.0)));
+    let decay = |sw| vacuum - final_sma_m(&low_orbit(epoch, AtmosphereModel::Nrlmsise00, sw));
     let quiet = decay(constant(70.0));
     let active = decay(constant(250.0));
     let table = decay(SpaceWeatherSpec::Table {
@@ -73,7 +74,7 @@ fn drag_decay_follows_the_configured_indices() {
 fn a_table_that_does_not_cover_the_run_is_refused_naming_the_epoch() {
     let c = low_orbit(
         "1950-01-01T00:00:00Z",
-        "nrlmsise00",
+        AtmosphereModel::Nrlmsise00,
         SpaceWeatherSpec::Table {
             text: None,
             interpolation: Interpolation::Step,
@@ -87,7 +88,7 @@ fn a_table_that_does_not_cover_the_run_is_refused_naming_the_epoch() {
     );
     // US76 reads no indices: the same epoch is fine without them
     let mut us76 = c.clone();
-    us76.atmosphere = "us76".into();
-    us76.duration_s = 600.0;
+    us76.environment.atmosphere = AtmosphereModel::Us76;
+    us76.simulation.duration_s = 600.0;
     assert!(simulate_p1(&us76, &mut |_| true).is_ok());
 }

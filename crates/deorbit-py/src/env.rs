@@ -1,13 +1,16 @@
 //! Environment queries.
 
 use crate::errors::to_py;
+use deorbit_core::environment::atmosphere::AtmosphereModel;
 use deorbit_core::environment::atmosphere::{ExponentialAtmosphere, Us76};
+use deorbit_core::environment::magnetic::FieldModel;
 use deorbit_core::environment::magnetic::{Igrf, IgrfGeneration};
 use deorbit_core::environment::space_weather::SpaceWeatherAt;
 use deorbit_core::error::{check_range, invalid};
 use deorbit_core::frames::{dcm_ned_itrf, itrf_from_geodetic};
-use deorbit_core::sim::models::{
-    build_atmosphere, build_magnetic_field, build_space_weather, SpaceWeatherSpec,
+use deorbit_core::sim::environment::{
+    build_atmosphere, build_magnetic_field, check_space_weather_coverage,
+    SpaceWeatherConfig as SpaceWeatherSpec,
 };
 use deorbit_core::time::Epoch;
 use pyo3::prelude::*;
@@ -27,10 +30,11 @@ fn field_ned_nt(
     alt_km: f64,
 ) -> PyResult<(f64, f64, f64)> {
     let e = epoch(date)?;
+    let model = FieldModel::from_tag(model).map_err(to_py)?;
     let gen = match model {
-        "igrf14" | "igrf" => Some(IgrfGeneration::Igrf14),
-        "igrf13" => Some(IgrfGeneration::Igrf13),
-        "igrf12" => Some(IgrfGeneration::Igrf12),
+        FieldModel::Igrf14 => Some(IgrfGeneration::Igrf14),
+        FieldModel::Igrf13 => Some(IgrfGeneration::Igrf13),
+        FieldModel::Igrf12 => Some(IgrfGeneration::Igrf12),
         _ => None,
     };
     if let Some(g) = gen {
@@ -66,13 +70,14 @@ fn density_kg_m3(
 ) -> PyResult<f64> {
     check_range("lat_deg", lat_deg, -90.0, 90.0).map_err(to_py)?;
     check_range("lon_deg", lon_deg, -360.0, 360.0).map_err(to_py)?;
+    let model = AtmosphereModel::from_tag(model).map_err(to_py)?;
     match model {
-        "us76" => {
+        AtmosphereModel::Us76 => {
             return Us76::new()
                 .density_at_altitude(alt_km * 1000.0)
                 .map_err(to_py);
         }
-        "exponential" => {
+        AtmosphereModel::Exponential => {
             return ExponentialAtmosphere::new()
                 .density_at_altitude(alt_km * 1000.0)
                 .map_err(to_py);
@@ -81,7 +86,7 @@ fn density_kg_m3(
     }
     check_range("alt_km", alt_km, 0.0, 1000.0).map_err(to_py)?;
     let e = epoch(date)?;
-    let atm = build_atmosphere(model).map_err(to_py)?.ok_or_else(|| {
+    let atm = build_atmosphere(model, false).ok_or_else(|| {
         to_py(invalid(
             "model",
             "'none' has no density; allowed: us76, nrlmsise00, exponential",
@@ -105,8 +110,8 @@ fn density_kg_m3(
             )))
         }
     };
-    let sw = build_space_weather(&spec).map_err(to_py)?;
-    deorbit_core::sim::models::check_space_weather_coverage(sw.as_ref(), &e, &e).map_err(to_py)?;
+    let sw = spec.build().map_err(to_py)?;
+    check_space_weather_coverage(sw.as_ref(), &e, &e).map_err(to_py)?;
     let at: SpaceWeatherAt = sw.at(&e);
     let (lat, lon) = (lat_deg.to_radians(), lon_deg.to_radians());
     let r = itrf_from_geodetic(lat, lon, alt_km * 1000.0).map_err(to_py)?;

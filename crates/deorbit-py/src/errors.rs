@@ -37,6 +37,11 @@ pub fn to_py(e: CoreError) -> PyErr {
     }
 }
 
+/// A configuration dict that does not match the core's types (unknown key, wrong type).
+pub fn config_error(what: &str, e: impl std::fmt::Display) -> PyErr {
+    InputError::new_err(format!("invalid {what}: {e}"))
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add("DeorbitError", py.get_type::<DeorbitError>())?;

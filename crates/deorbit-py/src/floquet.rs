@@ -1,4 +1,4 @@
-//! Floquet stability of P1's reduced closed loop (SPEC A.7–A.8).
+//! Floquet stability of P1's reduced closed loop (P1 eqs 10–21; docs/models.md#p1-floquet-analysis).
 
 use crate::errors::to_py;
 use deorbit_core::analysis::floquet::{floquet_sweep, AcVariant, FloquetConfig};
@@ -6,8 +6,9 @@ use deorbit_core::analysis::floquet_orbit::{
     circular_period_s, field_magnitude_along_frozen_orbit,
 };
 use deorbit_core::analysis::floquet_signal::PeriodicSignal;
+use deorbit_core::environment::magnetic::FieldModel;
 use deorbit_core::error::invalid;
-use deorbit_core::sim::models::build_magnetic_field;
+use deorbit_core::sim::environment::build_magnetic_field;
 use deorbit_core::time::Epoch;
 use numpy::PyArray1;
 use pyo3::prelude::*;
@@ -53,7 +54,8 @@ fn floquet_analysis<'py>(
             "needs at least one finite spin rate",
         )));
     }
-    let model = build_magnetic_field(field, &e).map_err(to_py)?;
+    let model =
+        build_magnetic_field(FieldModel::from_tag(field).map_err(to_py)?, &e).map_err(to_py)?;
     let period = circular_period_s(a_m).map_err(to_py)?;
     let mut cfg = FloquetConfig::p1(period);
     cfg.j_xx_kg_m2 = j_xx_kg_m2;

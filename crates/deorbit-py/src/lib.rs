@@ -1,5 +1,8 @@
 //! PyO3 bindings of deorbit-core. Thin: argument conversion, error mapping, GIL release.
 
+// Unit suffixes that cannot be misread are part of the names: `_T`, `_nT`, `_N_m`, `_A_m2`.
+#![allow(non_snake_case)]
+
 use pyo3::prelude::*;
 
 mod env;
@@ -7,11 +10,14 @@ mod errors;
 mod floquet;
 mod orbit;
 mod p1;
+mod progress;
+mod vocab;
 
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
+    vocab::register(m)?;
     env::register(m)?;
     orbit::register(m)?;
     floquet::register(m)?;

@@ -1,15 +1,20 @@
 //! Orbit propagation and element conversions.
 
 use crate::errors::to_py;
+use crate::progress::run_with_progress;
+use deorbit_core::analysis::series::{
+    elements_series as core_elements_series, energy_semi_major_axis_series, ELEMENT_COLUMNS,
+};
 use deorbit_core::constants::MU_EARTH_M3_S2;
 use deorbit_core::dynamics::BallisticSchedule;
+use deorbit_core::environment::atmosphere::AtmosphereModel;
 use deorbit_core::environment::gravity::GravityModel;
 use deorbit_core::environment::space_weather::Interpolation;
 use deorbit_core::error::invalid;
 use deorbit_core::frames::KeplerElements;
 use deorbit_core::integrate::Method;
-use deorbit_core::sim::models::SpaceWeatherSpec;
-use deorbit_core::sim::{propagate as core_propagate, PropagationConfig};
+use deorbit_core::sim::propagate::propagate_with;
+use deorbit_core::sim::{PropagationConfig, SpaceWeatherConfig as SpaceWeatherSpec};
 use deorbit_core::time::Epoch;
 use deorbit_core::Vector3;
 use numpy::{PyArray1, PyArray2};
@@ -107,8 +112,8 @@ fn propagate<'py>(
         duration_s,
     );
     cfg.gravity = GravityModel::from_tag(gravity).map_err(to_py)?;
-    cfg.atmosphere = atmosphere.to_string();
-    let interp = Interpolation::from_tag(interpolation, "interpolation").map_err(to_py)?;
+    cfg.atmosphere = AtmosphereModel::from_tag(atmosphere).map_err(to_py)?;
+    let interp = Interpolation::from_tag(interpolation).map_err(to_py)?;
     cfg.space_weather = match (f107, f107a, ap) {
         (Some(a), Some(b), Some(c)) => SpaceWeatherSpec::Constant {
             f107: a,
@@ -127,27 +132,25 @@ fn propagate<'py>(
             )))
         }
     };
-    cfg.ballistic = if atmosphere == "none" {
+    cfg.ballistic = if cfg.atmosphere == AtmosphereModel::None {
         BallisticSchedule::None
     } else {
         BallisticSchedule::from_cd_area_mass(cd, area_m2, mass_kg).map_err(to_py)?
     };
     cfg.stop_altitude_m = stop_altitude_km.map(|h| h * 1000.0);
     cfg.output_step_s = output_step_s;
-    cfg.method = match method {
-        "dop853" => Method::DormandPrince853,
-        "dopri5" => Method::DormandPrince54,
-        o => {
-            return Err(to_py(invalid(
-                "method",
-                format!("unknown '{o}'; allowed: dop853, dopri5"),
-            )))
-        }
-    };
+    cfg.method = Method::from_tag(method).map_err(to_py)?;
     cfg.rtol = rtol;
     cfg.atol_m = atol_m;
     cfg.use_eop = use_eop;
-    let res = py.allow_threads(|| core_propagate(&cfg)).map_err(to_py)?;
+    // Ctrl-C is checked (with the GIL) about every 200 integration steps
+    let res = run_with_progress(py, None, |cb| {
+        let mut n = 0u64;
+        propagate_with(&cfg, &mut |_| {
+            n += 1;
+            !n.is_multiple_of(200) || cb(0.0)
+        })
+    })?;
     let t = &res.trajectory;
     let d = PyDict::new(py);
     d.set_item("t_s", PyArray1::from_slice(py, &t.t_s))?;
@@ -159,8 +162,8 @@ fn propagate<'py>(
     d.set_item("r_gcrf_m", to2(&t.r_gcrf_m)?)?;
     d.set_item("v_gcrf_m_s", to2(&t.v_gcrf_m_s)?)?;
     d.set_item(
-        "drag_work_j_kg",
-        PyArray1::from_slice(py, &t.drag_work_j_kg),
+        "drag_work_J_kg",
+        PyArray1::from_slice(py, &t.drag_work_J_kg),
     )?;
     d.set_item("altitude_m", PyArray1::from_slice(py, &t.altitude_m))?;
     d.set_item("reentry_time_s", res.reentry_time_s)?;
@@ -190,51 +193,26 @@ pub fn elements_series<'py>(
     r: numpy::PyReadonlyArray2<'py, f64>,
     v: numpy::PyReadonlyArray2<'py, f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let r = r.as_array();
-    let v = v.as_array();
-    if r.shape() != v.shape() || r.ncols() != 3 {
-        return Err(to_py(invalid("r", "r and v must both be (N, 3) arrays")));
-    }
-    let n = r.nrows();
-    let mut cols: Vec<Vec<f64>> = (0..8).map(|_| Vec::with_capacity(n)).collect();
-    let re = deorbit_core::constants::R_EARTH_EQ_M;
-    for k in 0..n {
-        let rv = Vector3::new(r[(k, 0)], r[(k, 1)], r[(k, 2)]);
-        let vv = Vector3::new(v[(k, 0)], v[(k, 1)], v[(k, 2)]);
-        let vals = match KeplerElements::from_state(&rv, &vv, MU_EARTH_M3_S2) {
-            Ok(el) => [
-                el.a_m,
-                el.e,
-                el.i_rad,
-                el.raan_rad,
-                el.argp_rad,
-                el.ta_rad,
-                el.perigee_radius_m() - re,
-                el.apogee_radius_m() - re,
-            ],
-            Err(_) => [f64::NAN; 8],
-        };
-        for (c, x) in cols.iter_mut().zip(vals) {
-            c.push(x);
-        }
-    }
+    let r = rows3(&r, "r")?;
+    let v = rows3(&v, "v")?;
+    let table = core_elements_series(&r, &v).map_err(to_py)?;
     let d = PyDict::new(py);
-    for (name, c) in [
-        "a_m",
-        "e",
-        "i_rad",
-        "raan_rad",
-        "argp_rad",
-        "ta_rad",
-        "perigee_alt_m",
-        "apogee_alt_m",
-    ]
-    .iter()
-    .zip(cols)
-    {
-        d.set_item(*name, PyArray1::from_vec(py, c))?;
+    for (k, name) in ELEMENT_COLUMNS.iter().enumerate() {
+        let col: Vec<f64> = table.iter().map(|row| row[k]).collect();
+        d.set_item(*name, PyArray1::from_vec(py, col))?;
     }
     Ok(d)
+}
+
+/// An (N, 3) array as rows.
+fn rows3(a: &numpy::PyReadonlyArray2<'_, f64>, name: &str) -> PyResult<Vec<[f64; 3]>> {
+    let a = a.as_array();
+    if a.ncols() != 3 {
+        return Err(to_py(invalid(name, "must be an (N, 3) array")));
+    }
+    Ok((0..a.nrows())
+        .map(|k| [a[(k, 0)], a[(k, 1)], a[(k, 2)]])
+        .collect())
 }
 
 /// Validates an ISO epoch; returns it normalised (UTC, ms) with its MJD (UTC) and decimal year.
@@ -254,26 +232,9 @@ pub fn energy_sma_series<'py>(
     r: numpy::PyReadonlyArray2<'py, f64>,
     v: numpy::PyReadonlyArray2<'py, f64>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    use deorbit_core::environment::gravity::Gravity;
     let e0 = Epoch::from_iso(epoch).map_err(to_py)?;
-    let (t, r, v) = (t_s.as_array(), r.as_array(), v.as_array());
-    if r.shape() != v.shape() || r.ncols() != 3 || r.nrows() != t.len() {
-        return Err(to_py(invalid(
-            "r",
-            "t (N), r and v (N, 3) must have matching shapes",
-        )));
-    }
-    let g = Gravity::new(GravityModel::J2);
-    let mut frame = deorbit_core::frames::TerrestrialFrame::new(true);
-    let out: Vec<f64> = (0..t.len())
-        .map(|k| {
-            let dcm = frame.dcm_itrf_gcrf(&e0.plus_seconds(t[k]));
-            let pole = Vector3::new(dcm[(2, 0)], dcm[(2, 1)], dcm[(2, 2)]);
-            let rv = Vector3::new(r[(k, 0)], r[(k, 1)], r[(k, 2)]);
-            let vv = Vector3::new(v[(k, 0)], v[(k, 1)], v[(k, 2)]);
-            let e = 0.5 * vv.norm_squared() + g.potential(&rv, &pole);
-            -MU_EARTH_M3_S2 / (2.0 * e)
-        })
-        .collect();
+    let t: Vec<f64> = t_s.as_array().iter().copied().collect();
+    let out = energy_semi_major_axis_series(&e0, &t, &rows3(&r, "r")?, &rows3(&v, "v")?)
+        .map_err(to_py)?;
     Ok(PyArray1::from_vec(py, out))
 }

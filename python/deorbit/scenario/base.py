@@ -95,6 +95,18 @@ class SpaceWeatherFields(Strict):
     interpolation: Literal["step", "cubic"] = "step"
     ap_history: bool = False
 
+    def space_weather_config(self, base_dir: str | None = None) -> dict:
+        """The core's space-weather configuration (`kind` constant or table)."""
+        kw = self.indices_kwargs(base_dir)
+        if self.space_weather == "constant":
+            return {"kind": "constant", **kw}
+        return {
+            "kind": "table",
+            "text": kw.get("space_weather_text"),
+            "interpolation": kw["interpolation"],
+            "ap_history": kw["ap_history"],
+        }
+
     def indices_kwargs(self, base_dir: str | None = None) -> dict:
         if self.space_weather == "constant":
             return {"f107": self.f107, "f107a": self.f107a, "ap": self.ap}

@@ -3,3 +3,4 @@ pub mod floquet;
 pub mod floquet_logm;
 pub mod floquet_orbit;
 pub mod floquet_signal;
+pub mod series;

@@ -6,37 +6,16 @@
 //! checked in the tests against the gradient of the potential.
 
 use crate::constants::{J2, J3, J4, MU_EARTH_M3_S2, R_EARTH_EQ_M};
-use crate::error::{invalid, Result};
 use crate::Vector3;
 
-/// Which terms are on.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum GravityModel {
-    PointMass,
-    J2,
-    /// J2, J3 and J4.
-    J4,
-}
-
-impl GravityModel {
-    /// Scenario tag -> model (`point`, `j2`, `j4`).
-    pub fn from_tag(tag: &str) -> Result<GravityModel> {
-        match tag {
-            "point" | "point_mass" | "two_body" => Ok(GravityModel::PointMass),
-            "j2" => Ok(GravityModel::J2),
-            "j4" | "j2j4" | "j2-j4" => Ok(GravityModel::J4),
-            other => Err(invalid(
-                "gravity",
-                format!("unknown model '{other}'; allowed: point, j2, j4"),
-            )),
-        }
-    }
-    pub fn tag(&self) -> &'static str {
-        match self {
-            GravityModel::PointMass => "point",
-            GravityModel::J2 => "j2",
-            GravityModel::J4 => "j4",
-        }
+crate::tagged_enum! {
+    /// Which terms are on.
+    pub enum GravityModel: "gravity" {
+        PointMass = "point" | "point_mass" | "two_body",
+        #[default]
+        J2 = "j2",
+        /// J2, J3 and J4.
+        J4 = "j4" | "j2j4" | "j2-j4",
     }
 }
 

@@ -69,26 +69,14 @@ impl SpaceWeather for ConstantSpaceWeather {
     }
 }
 
-/// How a table is read between samples.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Interpolation {
-    /// As published: daily / 3-hourly steps (discontinuous).
-    Step,
-    /// Continuous-time cubic interpolation of each index series, clipped at physical minima.
-    Cubic,
-}
-
-impl Interpolation {
-    /// From its tag ("step" or "cubic"); the error names `field`.
-    pub fn from_tag(tag: &str, field: &str) -> Result<Interpolation> {
-        match tag {
-            "step" => Ok(Interpolation::Step),
-            "cubic" => Ok(Interpolation::Cubic),
-            o => Err(invalid(
-                field,
-                format!("unknown '{o}'; allowed: step, cubic"),
-            )),
-        }
+crate::tagged_enum! {
+    /// How a table is read between samples.
+    pub enum Interpolation: "interpolation" {
+        /// As published: daily / 3-hourly steps (discontinuous).
+        #[default]
+        Step = "step",
+        /// Continuous-time cubic interpolation of each index series, clipped at physical minima.
+        Cubic = "cubic",
     }
 }
 

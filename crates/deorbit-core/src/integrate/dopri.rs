@@ -35,10 +35,15 @@ pub const CLEAN_STEPS_TO_FORGET: usize = 10;
 
 const SAFETY: f64 = 0.9;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Method {
-    DormandPrince54,
-    DormandPrince853,
+crate::tagged_enum! {
+    /// Adaptive Runge–Kutta scheme.
+    pub enum Method: "method" {
+        /// Dormand–Prince 5(4).
+        DormandPrince54 = "dopri5",
+        /// Dormand–Prince 8(5,3).
+        #[default]
+        DormandPrince853 = "dop853",
+    }
 }
 
 #[derive(Clone, Debug)]

@@ -1,7 +1,16 @@
-//! Simulation engines, each a plain function of a validated config (+ seed).
+//! Simulation engines, each wiring of the same seams: an environment built once
+//! ([`environment`]), force models (`dynamics::forces`), a propagator object ([`propagate`]) or
+//! the sampled-data closed loop ([`sampled`]), from a validated configuration (+ seed).
 
-pub mod models;
+pub mod config;
+pub mod environment;
 pub mod p1;
 pub mod propagate;
+pub mod sampled;
 
-pub use propagate::{propagate, PropagationConfig, PropagationResult, Trajectory};
+pub use config::InitialState;
+pub use environment::{Environment, EnvironmentConfig, SpaceWeatherConfig};
+pub use propagate::{
+    propagate, PropagationConfig, PropagationRequest, PropagationResult, Propagator,
+    PropagatorSettings, Trajectory,
+};

@@ -1,117 +1,78 @@
-//! Orbit-only propagation to a duration or a re-entry altitude (the `deorbit propagate` /
-//! orbit-scenario engine).
+//! Orbit propagation to a duration or a re-entry altitude: a reusable [`Propagator`] that builds
+//! its environment once and is called many times (the drag guidance calls it dozens of times per
+//! solve), and the one-shot [`propagate`] of `deorbit propagate` and the orbit scenarios.
 
 use crate::dynamics::ballistic::BallisticSchedule;
-use crate::dynamics::orbit::{geodetic_altitude_m, OrbitDynamics, OrbitForces, ORBIT_STATE_DIM};
-use crate::environment::gravity::{Gravity, GravityModel};
-use crate::environment::space_weather::Interpolation;
-use crate::error::{check_positive, check_range, invalid, Result};
+use crate::dynamics::forces::{BallisticSource, DragForce, ForceSet, GravityForce};
+use crate::dynamics::orbit::{geodetic_altitude_m, OrbitDynamics, OrbitState, ORBIT_STATE_DIM};
+use crate::environment::atmosphere::AtmosphereModel;
+use crate::environment::gravity::GravityModel;
+use crate::error::{invalid, DeorbitError, Result};
 use crate::frames::TerrestrialFrame;
 use crate::integrate::{integrate, AdaptiveOptions, DenseSegment, Direction, Event, Method};
-use crate::sim::models::{
-    build_atmosphere_with, build_space_weather, check_space_weather_coverage, SpaceWeatherSpec,
-};
+use crate::limits::check;
+use crate::sim::environment::{Environment, EnvironmentConfig, SpaceWeatherConfig};
 use crate::time::Epoch;
 use crate::Vector3;
-use nalgebra::SVector;
+use std::sync::Arc;
 
-type State = SVector<f64, ORBIT_STATE_DIM>;
+/// Geodetic altitude below which a state is under the ground (m): a start there is refused.
+pub const MIN_START_ALTITUDE_M: f64 = 0.0;
 
-/// A validated propagation request.
-#[derive(Clone, Debug)]
-pub struct PropagationConfig {
-    pub epoch: Epoch,
-    pub r0_gcrf_m: Vector3,
-    pub v0_gcrf_m_s: Vector3,
-    pub duration_s: f64,
-    pub gravity: GravityModel,
-    /// `none`, `us76`, `nrlmsise00`, `exponential`.
-    pub atmosphere: String,
-    pub space_weather: SpaceWeatherSpec,
-    pub ballistic: BallisticSchedule,
-    pub stop_altitude_m: Option<f64>,
-    /// Output sampling interval; the final (or re-entry) state is always included.
-    pub output_step_s: f64,
+/// How a propagator integrates: the environment and the integrator settings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PropagatorSettings {
+    pub environment: EnvironmentConfig,
     pub method: Method,
     pub rtol: f64,
     pub atol_m: f64,
-    pub use_eop: bool,
 }
 
-impl PropagationConfig {
-    /// Defaults: J2, no atmosphere, no drag, 60 s output, DOP853 at rtol 1e-10.
-    pub fn new(
-        epoch: Epoch,
-        r0_gcrf_m: Vector3,
-        v0_gcrf_m_s: Vector3,
-        duration_s: f64,
-    ) -> PropagationConfig {
-        PropagationConfig {
-            epoch,
-            r0_gcrf_m,
-            v0_gcrf_m_s,
-            duration_s,
-            gravity: GravityModel::J2,
-            atmosphere: "none".into(),
-            space_weather: SpaceWeatherSpec::Constant {
-                f107: 150.0,
-                f107a: 150.0,
-                ap: 4.0,
-            },
-            ballistic: BallisticSchedule::None,
-            stop_altitude_m: None,
-            output_step_s: 60.0,
+impl Default for PropagatorSettings {
+    /// J2, NRLMSISE-00 with constant indices, DOP853 at rtol 1e-10.
+    fn default() -> Self {
+        PropagatorSettings {
+            environment: EnvironmentConfig::default(),
             method: Method::DormandPrince853,
             rtol: 1e-10,
             atol_m: 1e-4,
-            use_eop: true,
         }
-    }
-
-    fn validate(&self) -> Result<()> {
-        check_positive("duration_s", self.duration_s)?;
-        check_range(
-            "duration_s",
-            self.duration_s,
-            0.0,
-            100.0 * 365.25 * 86_400.0,
-        )?;
-        check_positive("output_step_s", self.output_step_s)?;
-        check_range("rtol", self.rtol, 1e-14, 1e-2)?;
-        check_positive("atol_m", self.atol_m)?;
-        let r = self.r0_gcrf_m.norm();
-        if !self.r0_gcrf_m.iter().all(|x| x.is_finite()) || r < 6.0e6 {
-            return Err(invalid(
-                "r_gcrf_m",
-                format!("position must be finite and outside the Earth (|r| = {r:.0} m)"),
-            ));
-        }
-        if !self.v0_gcrf_m_s.iter().all(|x| x.is_finite()) {
-            return Err(invalid("v_gcrf_m_s", "velocity must be finite"));
-        }
-        if let Some(h) = self.stop_altitude_m {
-            check_range("stop_altitude_km", h / 1000.0, 0.0, 2000.0)?;
-        }
-        Ok(())
     }
 }
 
+/// One propagation: initial state, span, ballistic coefficient and what to record.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PropagationRequest {
+    pub epoch: Epoch,
+    pub r0_gcrf_m: Vector3,
+    pub v0_gcrf_m_s: Vector3,
+    /// Drag work accumulated before the start (J/kg; 0 for a fresh start).
+    pub drag_work0_J_kg: f64,
+    pub duration_s: f64,
+    pub ballistic: BallisticSchedule,
+    /// Stop at this geodetic altitude (falling crossing), if given.
+    pub stop_altitude_m: Option<f64>,
+    /// Sampling interval of the recorded trajectory; None records only the start and the end.
+    pub output_step_s: Option<f64>,
+}
+
 /// Sampled trajectory (GCRF).
+#[allow(non_snake_case)]
 #[derive(Clone, Debug, Default)]
 pub struct Trajectory {
     pub t_s: Vec<f64>,
     pub r_gcrf_m: Vec<[f64; 3]>,
     pub v_gcrf_m_s: Vec<[f64; 3]>,
-    pub drag_work_j_kg: Vec<f64>,
+    pub drag_work_J_kg: Vec<f64>,
     pub altitude_m: Vec<f64>,
 }
 
 impl Trajectory {
-    fn push(&mut self, t: f64, y: &State, alt: f64) {
+    fn push(&mut self, t: f64, y: &OrbitState, alt: f64) {
         self.t_s.push(t);
         self.r_gcrf_m.push([y[0], y[1], y[2]]);
         self.v_gcrf_m_s.push([y[3], y[4], y[5]]);
-        self.drag_work_j_kg.push(y[6]);
+        self.drag_work_J_kg.push(y[6]);
         self.altitude_m.push(alt);
     }
 }
@@ -122,20 +83,21 @@ pub struct PropagationResult {
     /// Seconds from the epoch to the stop-altitude crossing, if it happened.
     pub reentry_time_s: Option<f64>,
     pub final_t_s: f64,
+    /// r (3), v (3), drag work (1) at the end.
     pub final_state: [f64; 7],
     pub n_steps: usize,
     pub n_evals: usize,
 }
 
 /// Geodetic altitude crossing (falling) of `stop_alt_m`.
-struct AltitudeEvent {
+struct AltitudeEvent<'a> {
     stop_alt_m: f64,
     epoch0: Epoch,
-    frame: TerrestrialFrame,
+    frame: &'a mut TerrestrialFrame,
 }
 
-impl Event<ORBIT_STATE_DIM> for AltitudeEvent {
-    fn value(&mut self, t: f64, y: &State) -> f64 {
+impl Event<ORBIT_STATE_DIM> for AltitudeEvent<'_> {
+    fn value(&mut self, t: f64, y: &OrbitState) -> f64 {
         let e = self.epoch0.plus_seconds(t);
         let dcm = self.frame.dcm_itrf_gcrf(&e);
         let pole = Vector3::new(dcm[(2, 0)], dcm[(2, 1)], dcm[(2, 2)]);
@@ -164,125 +126,300 @@ pub fn index_breakpoints(epoch: &Epoch, duration_s: f64, every_s: f64) -> Vec<f6
     out
 }
 
-/// Runs a propagation.
-pub fn propagate(cfg: &PropagationConfig) -> Result<PropagationResult> {
-    cfg.validate()?;
-    let continuous = matches!(
-        cfg.space_weather,
-        SpaceWeatherSpec::Table {
-            interpolation: Interpolation::Cubic,
-            ..
-        }
-    );
-    let atmosphere = build_atmosphere_with(&cfg.atmosphere, continuous)?;
-    let end = cfg.epoch.plus_seconds(cfg.duration_s);
-    let uses_sw = atmosphere
-        .as_ref()
-        .map(|a| a.uses_space_weather())
-        .unwrap_or(false);
-    let space_weather = build_space_weather(&cfg.space_weather)?;
-    if uses_sw {
-        check_space_weather_coverage(space_weather.as_ref(), &cfg.epoch, &end)?;
-    }
-    let mut breakpoints = cfg.ballistic.discontinuities();
-    if uses_sw && !continuous {
-        // daily indices and the integer day of year jump at UTC midnight; 3-hourly Ap every 3 h
-        let every = match &cfg.space_weather {
-            SpaceWeatherSpec::Table {
-                ap_history: true, ..
-            } => 10_800.0,
-            _ => 86_400.0,
-        };
-        breakpoints.extend(index_breakpoints(&cfg.epoch, cfg.duration_s, every));
-    }
-    breakpoints.retain(|t| *t > 0.0 && *t < cfg.duration_s);
-    breakpoints.sort_by(|a, b| a.partial_cmp(b).unwrap());
-    breakpoints.dedup();
+/// A propagator built once (environment, space-weather table, Earth-orientation caches) and run
+/// many times with different initial states, spans and ballistic schedules.
+pub struct Propagator {
+    env: Arc<Environment>,
+    settings: PropagatorSettings,
+    dynamics_frame: Option<TerrestrialFrame>,
+    event_frame: TerrestrialFrame,
+    sample_frame: TerrestrialFrame,
+}
 
-    let forces = OrbitForces {
-        gravity: Gravity::new(cfg.gravity),
-        atmosphere,
-        space_weather,
-        ballistic: cfg.ballistic.clone(),
-        density_scale: 1.0,
-    };
-    let mut dyn_ = OrbitDynamics::new(cfg.epoch, forces, cfg.use_eop);
-    let r0 = cfg.r0_gcrf_m;
-    let v0 = cfg.v0_gcrf_m_s;
-    let y0 = State::from_column_slice(&[r0.x, r0.y, r0.z, v0.x, v0.y, v0.z, 0.0]);
+impl Propagator {
+    /// Builds the environment for runs inside [span_start, span_end] (the space-weather table
+    /// must cover it; each run is checked again for its own span).
+    pub fn new(
+        settings: &PropagatorSettings,
+        span_start: &Epoch,
+        span_end: &Epoch,
+    ) -> Result<Propagator> {
+        check("propagation.rtol", settings.rtol)?;
+        check("propagation.atol_m", settings.atol_m)?;
+        let env = Arc::new(Environment::build(
+            &settings.environment,
+            span_start,
+            span_end,
+        )?);
+        Ok(Propagator {
+            dynamics_frame: Some(env.frame()),
+            event_frame: env.frame(),
+            sample_frame: env.frame(),
+            env,
+            settings: settings.clone(),
+        })
+    }
 
-    // The 7th-order interpolant of DOP853 costs 3 extra evaluations per step; it is only needed to
-    // sample inside steps (output grid finer than the run) or to locate the stop-altitude event.
-    let needs_dense = cfg.stop_altitude_m.is_some() || cfg.output_step_s < cfg.duration_s;
-    let opts = AdaptiveOptions {
-        method: cfg.method,
-        rtol: cfg.rtol,
-        atol: cfg.atol_m,
-        breakpoints,
-        dense_output: needs_dense,
-        ..Default::default()
-    };
-    let mut traj = Trajectory::default();
-    let mut alt_frame = TerrestrialFrame::new(cfg.use_eop);
-    let epoch0 = cfg.epoch;
-    let mut alt_of = |t: f64, y: &State| {
-        let e = epoch0.plus_seconds(t);
-        let dcm = alt_frame.dcm_itrf_gcrf(&e);
+    pub fn environment(&self) -> &Arc<Environment> {
+        &self.env
+    }
+
+    pub fn settings(&self) -> &PropagatorSettings {
+        &self.settings
+    }
+
+    /// Geodetic altitude (m) of a GCRF position at an epoch.
+    pub fn altitude_m(&mut self, epoch: &Epoch, r_gcrf_m: &Vector3) -> f64 {
+        let dcm = self.sample_frame.dcm_itrf_gcrf(epoch);
         let pole = Vector3::new(dcm[(2, 0)], dcm[(2, 1)], dcm[(2, 2)]);
-        geodetic_altitude_m(&Vector3::new(y[0], y[1], y[2]), &pole)
-    };
-    traj.push(0.0, &y0, alt_of(0.0, &y0));
-    let step = cfg.output_step_s;
-    let mut next_out = step;
-    let mut on_step = |seg: &DenseSegment<ORBIT_STATE_DIM>| {
-        while next_out <= seg.t1 + 1e-9 {
-            let y = seg.eval(next_out.min(seg.t1));
-            traj.push(next_out, &y, alt_of(next_out, &y));
-            next_out += step;
+        geodetic_altitude_m(r_gcrf_m, &pole)
+    }
+
+    fn validate(&self, req: &PropagationRequest) -> Result<()> {
+        check("propagation.duration_s", req.duration_s)?;
+        if let Some(step) = req.output_step_s {
+            check("propagation.output_step_s", step)?;
         }
-        true
-    };
-    let mut stop_event = cfg.stop_altitude_m.map(|h| AltitudeEvent {
-        stop_alt_m: h,
-        epoch0,
-        frame: TerrestrialFrame::new(cfg.use_eop),
-    });
-    let mut events: Vec<&mut dyn Event<ORBIT_STATE_DIM>> = stop_event
-        .iter_mut()
-        .map(|ev| ev as &mut dyn Event<ORBIT_STATE_DIM>)
-        .collect();
-    let outcome = integrate(
-        &mut dyn_,
-        0.0,
-        y0,
-        cfg.duration_s,
-        &opts,
-        &mut events,
-        &mut on_step,
-    )?;
-    let y = outcome.y;
-    if traj
-        .t_s
-        .last()
-        .map(|t| (outcome.t - t).abs() > 1e-9)
-        .unwrap_or(true)
-    {
-        let alt = alt_of(outcome.t, &y);
-        traj.push(outcome.t, &y, alt);
+        let r = req.r0_gcrf_m.norm();
+        if !req.r0_gcrf_m.iter().all(|x| x.is_finite()) || r < 6.0e6 {
+            return Err(invalid(
+                "r_gcrf_m",
+                format!("position must be finite and outside the Earth (|r| = {r:.0} m)"),
+            ));
+        }
+        if !req.v0_gcrf_m_s.iter().all(|x| x.is_finite()) {
+            return Err(invalid("v_gcrf_m_s", "velocity must be finite"));
+        }
+        if !req.drag_work0_J_kg.is_finite() {
+            return Err(invalid("drag_work0_J_kg", "must be finite"));
+        }
+        if let Some(h) = req.stop_altitude_m {
+            check("simulation.stop_altitude_m", h)?;
+        }
+        Ok(())
     }
-    if !y.iter().all(|x| x.is_finite()) {
-        return Err(crate::error::DeorbitError::Integration(
-            "non-finite final state".into(),
-        ));
+
+    /// Runs one propagation.
+    pub fn run(&mut self, req: &PropagationRequest) -> Result<PropagationResult> {
+        self.run_with(req, &mut |_| true)
     }
-    Ok(PropagationResult {
-        trajectory: traj,
-        reentry_time_s: outcome.terminated_by.map(|_| outcome.t),
-        final_t_s: outcome.t,
-        final_state: [y[0], y[1], y[2], y[3], y[4], y[5], y[6]],
-        n_steps: outcome.n_steps,
-        n_evals: outcome.n_evals,
-    })
+
+    /// Runs one propagation; `on_step` sees every accepted step's dense segment and may return
+    /// `false` to stop early (cancellation).
+    pub fn run_with(
+        &mut self,
+        req: &PropagationRequest,
+        on_step: &mut dyn FnMut(&DenseSegment<ORBIT_STATE_DIM>) -> bool,
+    ) -> Result<PropagationResult> {
+        self.validate(req)?;
+        let end = req.epoch.plus_seconds(req.duration_s);
+        self.env.check_coverage(&req.epoch, &end)?;
+        let mut breakpoints = req.ballistic.discontinuities();
+        if self.env.uses_space_weather() {
+            if let Some(every) = self.settings.environment.space_weather.jump_interval_s() {
+                breakpoints.extend(index_breakpoints(&req.epoch, req.duration_s, every));
+            }
+        }
+        breakpoints.retain(|t| *t > 0.0 && *t < req.duration_s);
+        breakpoints.sort_by(|a, b| a.total_cmp(b));
+        breakpoints.dedup();
+
+        let forces = ForceSet::new()
+            .with(GravityForce::default())
+            .with(DragForce::new(BallisticSource::Schedule(
+                req.ballistic.clone(),
+            )));
+        let mut dyn_ = OrbitDynamics {
+            epoch0: req.epoch,
+            env: self.env.clone(),
+            forces,
+            frame: self
+                .dynamics_frame
+                .take()
+                .unwrap_or_else(|| self.env.frame()),
+            actuation: Default::default(),
+        };
+        let (r0, v0) = (req.r0_gcrf_m, req.v0_gcrf_m_s);
+        let y0 = OrbitState::from_column_slice(&[
+            r0.x,
+            r0.y,
+            r0.z,
+            v0.x,
+            v0.y,
+            v0.z,
+            req.drag_work0_J_kg,
+        ]);
+
+        // The 7th-order interpolant of DOP853 costs 3 extra evaluations per step; it is only
+        // needed to sample inside steps or to locate the stop-altitude event.
+        let step = req.output_step_s.unwrap_or(f64::INFINITY);
+        let needs_dense = req.stop_altitude_m.is_some() || step < req.duration_s;
+        let opts = AdaptiveOptions {
+            method: self.settings.method,
+            rtol: self.settings.rtol,
+            atol: self.settings.atol_m,
+            breakpoints,
+            dense_output: needs_dense,
+            ..Default::default()
+        };
+        let epoch0 = req.epoch;
+        let sample_frame = &mut self.sample_frame;
+        let mut alt_of = |t: f64, y: &OrbitState| {
+            let dcm = sample_frame.dcm_itrf_gcrf(&epoch0.plus_seconds(t));
+            let pole = Vector3::new(dcm[(2, 0)], dcm[(2, 1)], dcm[(2, 2)]);
+            geodetic_altitude_m(&Vector3::new(y[0], y[1], y[2]), &pole)
+        };
+        let mut traj = Trajectory::default();
+        traj.push(0.0, &y0, alt_of(0.0, &y0));
+        let mut next_out = step;
+        let mut sampler = |seg: &DenseSegment<ORBIT_STATE_DIM>| {
+            while next_out <= seg.t1 + 1e-9 {
+                let y = seg.eval(next_out.min(seg.t1));
+                traj.push(next_out, &y, alt_of(next_out, &y));
+                next_out += step;
+            }
+            on_step(seg)
+        };
+        let mut stop_event = req.stop_altitude_m.map(|h| AltitudeEvent {
+            stop_alt_m: h,
+            epoch0,
+            frame: &mut self.event_frame,
+        });
+        let mut events: Vec<&mut dyn Event<ORBIT_STATE_DIM>> = stop_event
+            .iter_mut()
+            .map(|ev| ev as &mut dyn Event<ORBIT_STATE_DIM>)
+            .collect();
+        let outcome = integrate(
+            &mut dyn_,
+            0.0,
+            y0,
+            req.duration_s,
+            &opts,
+            &mut events,
+            &mut sampler,
+        );
+        self.dynamics_frame = Some(dyn_.frame);
+        let outcome = outcome?;
+        let y = outcome.y;
+        if traj
+            .t_s
+            .last()
+            .map(|t| (outcome.t - t).abs() > 1e-9)
+            .unwrap_or(true)
+        {
+            let dcm = self
+                .sample_frame
+                .dcm_itrf_gcrf(&epoch0.plus_seconds(outcome.t));
+            let pole = Vector3::new(dcm[(2, 0)], dcm[(2, 1)], dcm[(2, 2)]);
+            let alt = geodetic_altitude_m(&Vector3::new(y[0], y[1], y[2]), &pole);
+            traj.push(outcome.t, &y, alt);
+        }
+        if !y.iter().all(|x| x.is_finite()) {
+            return Err(DeorbitError::Integration("non-finite final state".into()));
+        }
+        Ok(PropagationResult {
+            trajectory: traj,
+            reentry_time_s: outcome.terminated_by.map(|_| outcome.t),
+            final_t_s: outcome.t,
+            final_state: [y[0], y[1], y[2], y[3], y[4], y[5], y[6]],
+            n_steps: outcome.n_steps,
+            n_evals: outcome.n_evals,
+        })
+    }
+}
+
+/// A one-shot propagation request with its models (the `deorbit propagate` form).
+#[derive(Clone, Debug)]
+pub struct PropagationConfig {
+    pub epoch: Epoch,
+    pub r0_gcrf_m: Vector3,
+    pub v0_gcrf_m_s: Vector3,
+    pub duration_s: f64,
+    pub gravity: GravityModel,
+    pub atmosphere: AtmosphereModel,
+    pub space_weather: SpaceWeatherConfig,
+    pub ballistic: BallisticSchedule,
+    pub stop_altitude_m: Option<f64>,
+    /// Output sampling interval; the final (or re-entry) state is always included.
+    pub output_step_s: f64,
+    pub method: Method,
+    pub rtol: f64,
+    pub atol_m: f64,
+    pub use_eop: bool,
+}
+
+impl PropagationConfig {
+    /// Defaults: J2, no atmosphere, no drag, 60 s output, DOP853 at rtol 1e-10.
+    pub fn new(
+        epoch: Epoch,
+        r0_gcrf_m: Vector3,
+        v0_gcrf_m_s: Vector3,
+        duration_s: f64,
+    ) -> PropagationConfig {
+        PropagationConfig {
+            epoch,
+            r0_gcrf_m,
+            v0_gcrf_m_s,
+            duration_s,
+            gravity: GravityModel::J2,
+            atmosphere: AtmosphereModel::None,
+            space_weather: SpaceWeatherConfig::default(),
+            ballistic: BallisticSchedule::None,
+            stop_altitude_m: None,
+            output_step_s: 60.0,
+            method: Method::DormandPrince853,
+            rtol: 1e-10,
+            atol_m: 1e-4,
+            use_eop: true,
+        }
+    }
+
+    pub fn settings(&self) -> PropagatorSettings {
+        PropagatorSettings {
+            environment: EnvironmentConfig {
+                gravity: self.gravity,
+                atmosphere: self.atmosphere,
+                space_weather: self.space_weather.clone(),
+                magnetic_field: None,
+                onboard_field: None,
+                use_eop: self.use_eop,
+            },
+            method: self.method,
+            rtol: self.rtol,
+            atol_m: self.atol_m,
+        }
+    }
+
+    pub fn request(&self) -> PropagationRequest {
+        PropagationRequest {
+            epoch: self.epoch,
+            r0_gcrf_m: self.r0_gcrf_m,
+            v0_gcrf_m_s: self.v0_gcrf_m_s,
+            drag_work0_J_kg: 0.0,
+            duration_s: self.duration_s,
+            ballistic: self.ballistic.clone(),
+            stop_altitude_m: self.stop_altitude_m,
+            output_step_s: Some(self.output_step_s),
+        }
+    }
+}
+
+/// Runs a one-shot propagation.
+pub fn propagate(cfg: &PropagationConfig) -> Result<PropagationResult> {
+    propagate_with(cfg, &mut |_| true)
+}
+
+/// As [`propagate`]; `on_step` may return `false` to cancel.
+pub fn propagate_with(
+    cfg: &PropagationConfig,
+    on_step: &mut dyn FnMut(&DenseSegment<ORBIT_STATE_DIM>) -> bool,
+) -> Result<PropagationResult> {
+    let req = cfg.request();
+    // the span must be valid before the environment is built for it
+    check("propagation.duration_s", req.duration_s)?;
+    let end = cfg.epoch.plus_seconds(cfg.duration_s);
+    let mut p = Propagator::new(&cfg.settings(), &cfg.epoch, &end)?;
+    p.run_with(&req, on_step)
 }
 
 #[cfg(test)]
@@ -296,5 +433,36 @@ mod tests {
         assert_eq!(b.len(), 3);
         assert!((b[0] - 21_600.0).abs() < 1e-6);
         assert!((b[1] - b[0] - 86_400.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_propagator_reused_gives_the_same_result_as_a_fresh_one() {
+        let e = Epoch::from_iso("2018-01-01T00:00:00Z").unwrap();
+        let (r, v) = crate::frames::KeplerElements {
+            a_m: 6_778_137.0,
+            e: 0.001,
+            i_rad: 0.9,
+            raan_rad: 0.1,
+            argp_rad: 0.2,
+            ta_rad: 0.3,
+        }
+        .to_state(crate::constants::MU_EARTH_M3_S2)
+        .unwrap();
+        let mut cfg = PropagationConfig::new(e, r, v, 6.0 * 3600.0);
+        cfg.atmosphere = AtmosphereModel::Nrlmsise00;
+        cfg.ballistic = BallisticSchedule::Constant(0.02);
+        let fresh = propagate(&cfg).unwrap();
+        let mut p = Propagator::new(&cfg.settings(), &e, &e.plus_seconds(86_400.0)).unwrap();
+        let mut req = cfg.request();
+        // a different run first, then the same request twice
+        req.ballistic = BallisticSchedule::Constant(0.001);
+        p.run(&req).unwrap();
+        req.ballistic = BallisticSchedule::Constant(0.02);
+        let a = p.run(&req).unwrap();
+        let b = p.run(&req).unwrap();
+        assert_eq!(a.final_state, fresh.final_state);
+        assert_eq!(b.final_state, fresh.final_state);
+        // more drag -> more (negative) drag work
+        assert!(a.final_state[6] < 0.0);
     }
 }

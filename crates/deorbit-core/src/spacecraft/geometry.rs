@@ -19,6 +19,17 @@
 use crate::error::{check_positive, invalid, Result};
 use crate::Vector3;
 
+crate::tagged_enum! {
+    /// How the drag area is modelled (the scenario's choice; [`AreaModel`] holds its data).
+    pub enum DragArea: "drag_area" {
+        /// Rectangular box: attitude-dependent projected area.
+        #[default]
+        Box = "box",
+        /// Attitude-independent reference area.
+        Constant = "constant",
+    }
+}
+
 /// Area model of the drag geometry.
 #[derive(Clone, Debug, PartialEq)]
 pub enum AreaModel {

@@ -8,7 +8,7 @@ pub mod rng;
 pub mod sensors;
 pub mod thruster;
 
-pub use geometry::{AreaModel, Geometry};
+pub use geometry::{AreaModel, DragArea, Geometry};
 pub use magnetorquer::{magnetic_torque_nm, Magnetorquers, DEFAULT_MAX_DIPOLE_A_M2};
 pub use mass::MassProperties;
 pub use rng::Rng;

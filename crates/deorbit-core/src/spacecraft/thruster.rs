@@ -156,27 +156,14 @@ impl ThrusterState {
     }
 }
 
-/// Direction model of the thrust while ON.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum ThrustModel {
-    /// Engine on the +x face, force F = −T x̂_B (SPEC U9; the default).
-    #[default]
-    Physical,
-    /// Idealised: full thrust against the inertial velocity, F = −T v̂ (SPEC decision 1).
-    AntiVelocity,
-}
-
-impl ThrustModel {
-    /// Parses `physical` / `anti_velocity` (also `anti-velocity`, `antivelocity`).
-    pub fn from_tag(tag: &str) -> Result<Self> {
-        match tag.to_ascii_lowercase().as_str() {
-            "physical" => Ok(Self::Physical),
-            "anti_velocity" | "anti-velocity" | "antivelocity" => Ok(Self::AntiVelocity),
-            _ => Err(invalid(
-                "thrust_model",
-                format!("unknown {tag:?}; allowed: physical, anti_velocity"),
-            )),
-        }
+crate::tagged_enum! {
+    /// Direction model of the thrust while ON.
+    pub enum ThrustModel: "thrust_model" {
+        /// Engine on the +x face, force F = −T x̂_B (the default; docs/models.md#thrust-models).
+        #[default]
+        Physical = "physical",
+        /// Idealised: full thrust against the inertial velocity, F = −T v̂ (docs/models.md#thrust-models).
+        AntiVelocity = "anti_velocity" | "anti-velocity" | "antivelocity",
     }
 }
 

@@ -36,15 +36,15 @@ def series_columns(series: dict[str, np.ndarray], epoch: str) -> dict[str, np.nd
     v = np.asarray(series["v_gcrf_m_s"])
     q = np.asarray(series["quaternion"])
     w = np.asarray(series["omega_body_rad_s"])
-    m = np.asarray(series["dipole_a_m2"])
-    b = np.asarray(series["b_body_t"]) * 1e9
+    m = np.asarray(series["dipole_A_m2"])
+    b = np.asarray(series["b_body_T"]) * 1e9
     cols: dict[str, np.ndarray] = {"t_s": np.asarray(series["t_s"])}
     cols.update({f"q{k + 1}": q[:, k] for k in range(4)})
     cols.update({f"w{a}_rad_s": w[:, k] for k, a in enumerate("xyz")})
     cols.update({f"m{a}_A_m2": m[:, k] for k, a in enumerate("xyz")})
     cols.update({f"b{a}_body_nT": b[:, k] for k, a in enumerate("xyz")})
     cols["thruster_on"] = np.asarray(series["thruster_on"], dtype=np.int8)
-    cols["b_lvlh_x_nT"] = np.asarray(series["b_lvlh_x_t"]) * 1e9
+    cols["b_lvlh_x_nT"] = np.asarray(series["b_lvlh_x_T"]) * 1e9
     cols["tracking_error_deg"] = np.asarray(series["tracking_error_deg"])
     cols["altitude_km"] = np.asarray(series["altitude_m"]) / 1000.0
     cols.update(element_columns(r, v))

@@ -12,6 +12,21 @@ pub use exponential::ExponentialAtmosphere;
 pub use nrlmsise00::Nrlmsise00;
 pub use us76::Us76;
 
+crate::tagged_enum! {
+    /// Atmosphere model by scenario tag.
+    pub enum AtmosphereModel: "atmosphere" {
+        /// No atmosphere (no drag).
+        None = "none",
+        /// US Standard Atmosphere 1976, 0–1000 km.
+        Us76 = "us76",
+        /// NRLMSISE-00 with space-weather indices.
+        #[default]
+        Nrlmsise00 = "nrlmsise00" | "msis",
+        /// Piecewise exponential (Vallado's table).
+        Exponential = "exponential",
+    }
+}
+
 /// A total mass density model.
 pub trait Atmosphere: Send + Sync {
     /// Total mass density (kg/m^3) at an ITRF position. `alt_m` is the geodetic (WGS-84) height of

@@ -9,6 +9,20 @@ use crate::Vector3;
 pub use dipole::Dipole;
 pub use igrf::{Igrf, IgrfGeneration};
 
+crate::tagged_enum! {
+    /// Geomagnetic field model by scenario tag.
+    pub enum FieldModel: "magnetic_field" {
+        #[default]
+        Igrf14 = "igrf14" | "igrf",
+        Igrf13 = "igrf13",
+        Igrf12 = "igrf12",
+        /// Tilted dipole from the IGRF degree-1 terms at the epoch.
+        Dipole = "dipole",
+        /// Dipole aligned with the rotation axis, B0 = 29.87 µT (the Floquet analysis' model).
+        AlignedDipole = "aligned_dipole",
+    }
+}
+
 /// A main-field model.
 #[allow(non_snake_case)]
 pub trait MagneticField: Send + Sync {

@@ -1,24 +1,21 @@
-//! The coupled attitude–orbit equations of motion of P1 (SPEC A.3, A.5, A.6).
+//! The coupled attitude–orbit equations of motion of P1 (docs/models.md#p1-dynamics) on the
+//! force-model seam.
 //!
 //! State (14): r_gcrf_m (3), v_gcrf_m_s (3), q (4, [q1 q2 q3 q4] scalar last, ECI → body),
-//! ω_body_rad_s (3), mass_kg (1). Inside one integration step the commanded dipole and the
-//! thruster state are held (zero-order hold of the duty cycle); the geomagnetic field in GCRF is
-//! interpolated linearly in time between its values at the step's start and end, which the run
-//! loop evaluates once per step (the field changes by < 0.1 % over a 4 s step, and the
-//! interpolation error is below 1e-3 nT). The Earth pole and the Earth-fixed rotation are taken at
-//! the step start and advanced by the Earth rotation rate inside it.
+//! ω_body_rad_s (3), mass_kg (1). Inside one integration step the actuator commands are held
+//! (zero-order hold of the duty cycle); the geomagnetic field in GCRF is interpolated linearly in
+//! time between its values at the step's start and end, which the plant evaluates once per step
+//! (the field changes by < 0.1 % over a 4 s step, and the interpolation error is below 1e-3 nT).
+//! The Earth orientation (pole, rotation vector, ITRF rotation) is taken at the step start and
+//! the ITRF rotation advanced by the Earth rotation rate inside it.
 
 use crate::constants::OMEGA_EARTH_RAD_S;
-use crate::dynamics::orbit::geodetic_altitude_m;
-use crate::environment::atmosphere::Atmosphere;
-use crate::environment::gravity::Gravity;
-use crate::environment::space_weather::{SpaceWeather, SpaceWeatherAt};
-use crate::gnc::attitude::{
-    dcm_body_gcrf, euler_omega_dot, gravity_gradient_torque_body_nm, quat_derivative,
-};
+use crate::dynamics::forces::{Actuation, ForceInput, ForceSet};
+use crate::gnc::attitude::{dcm_body_gcrf, euler_omega_dot, quat_derivative};
 use crate::integrate::OdeSystem;
+use crate::sim::environment::Environment;
 use crate::sim::p1::config::AttitudeMode;
-use crate::spacecraft::{thrust_force_gcrf_n, Geometry, MassProperties, ThrustModel};
+use crate::spacecraft::MassProperties;
 use crate::time::Epoch;
 use crate::{Matrix3, Vector3};
 use nalgebra::{SVector, Vector4};
@@ -27,34 +24,28 @@ use std::sync::Arc;
 pub const P1_STATE_DIM: usize = 14;
 pub type P1State = SVector<f64, P1_STATE_DIM>;
 
-/// Per-step inputs, held constant over one integration step.
+/// Per-step inputs of the environment, held over one integration step.
+#[allow(non_snake_case)]
 #[derive(Clone, Copy, Debug)]
 pub struct StepInputs {
     pub t_start: f64,
     pub t_end: f64,
-    pub b_start_gcrf_t: Vector3,
-    pub b_end_gcrf_t: Vector3,
-    pub dipole_body_a_m2: Vector3,
-    pub thrust_n: f64,
-    pub mass_flow_kg_s: f64,
-    /// ITRF <- GCRF at t_start, and the unit pole in GCRF.
+    pub b_start_gcrf_T: Vector3,
+    pub b_end_gcrf_T: Vector3,
+    /// ITRF <- GCRF at t_start, the unit pole and the Earth rotation vector in GCRF.
     pub dcm_itrf_gcrf: Matrix3,
     pub pole_gcrf: Vector3,
+    pub omega_earth_gcrf: Vector3,
     pub epoch_start: Epoch,
 }
 
 pub struct P1Dynamics {
+    pub env: Arc<Environment>,
+    pub forces: ForceSet,
     pub mass: MassProperties,
-    pub geometry: Geometry,
-    pub cd: f64,
-    pub aero_torque: bool,
-    pub gravity: Gravity,
-    pub gravity_gradient: bool,
-    pub atmosphere: Option<Arc<dyn Atmosphere>>,
-    pub space_weather: Arc<dyn SpaceWeather>,
-    pub thrust_model: ThrustModel,
     pub mode: AttitudeMode,
     pub step: StepInputs,
+    pub actuation: Actuation,
 }
 
 /// A body frame whose +x is `x_gcrf` with a deterministic roll (y toward the orbit normal's
@@ -77,8 +68,9 @@ pub fn aligned_attitude(x_gcrf: &Vector3, r: &Vector3, v: &Vector3) -> Matrix3 {
 
 impl P1Dynamics {
     /// Field in GCRF at time t inside the current step.
+    #[allow(non_snake_case)]
     #[inline]
-    pub fn field_gcrf_t(&self, t: f64) -> Vector3 {
+    pub fn field_gcrf_T(&self, t: f64) -> Vector3 {
         let s = &self.step;
         let span = s.t_end - s.t_start;
         let w = if span > 0.0 {
@@ -86,7 +78,7 @@ impl P1Dynamics {
         } else {
             0.0
         };
-        s.b_start_gcrf_t * (1.0 - w) + s.b_end_gcrf_t * w
+        s.b_start_gcrf_T * (1.0 - w) + s.b_end_gcrf_T * w
     }
 
     /// Attitude matrix (GCRF → body) at a state.
@@ -97,7 +89,7 @@ impl P1Dynamics {
             AttitudeMode::IdealTracking => {
                 let r = Vector3::new(y[0], y[1], y[2]);
                 let v = Vector3::new(y[3], y[4], y[5]);
-                aligned_attitude(&self.field_gcrf_t(t), &r, &v)
+                aligned_attitude(&self.field_gcrf_T(t), &r, &v)
             }
         }
     }
@@ -110,41 +102,37 @@ impl P1Dynamics {
         let mass_kg = y[13];
         let s = self.step;
         let dcm_bg = self.attitude(t, y);
-
-        // translational
-        let mut acc = self.gravity.acceleration(&r, &s.pole_gcrf);
-        let mut aero_torque = Vector3::zeros();
-        if let Some(atm) = &self.atmosphere {
-            let alt = geodetic_altitude_m(&r, &s.pole_gcrf);
+        let r_itrf = if self.env.atmosphere.is_some() {
             // Earth-fixed position: start-of-step rotation advanced by the rotation rate.
             let dth = OMEGA_EARTH_RAD_S * (t - s.t_start);
             let (sn, cs) = dth.sin_cos();
             let rot = Matrix3::new(cs, sn, 0.0, -sn, cs, 0.0, 0.0, 0.0, 1.0);
-            let r_itrf = rot * (s.dcm_itrf_gcrf * r);
-            let epoch = s.epoch_start.plus_seconds(t - s.t_start);
-            let sw = if atm.uses_space_weather() {
-                self.space_weather.at(&epoch)
+            rot * (s.dcm_itrf_gcrf * r)
+        } else {
+            Vector3::zeros()
+        };
+        let full = self.mode == AttitudeMode::Full;
+        let x = ForceInput {
+            t_s: t,
+            epoch: s.epoch_start.plus_seconds(t - s.t_start),
+            r_gcrf_m: r,
+            v_gcrf_m_s: v,
+            r_itrf_m: r_itrf,
+            pole_gcrf: s.pole_gcrf,
+            omega_earth_gcrf: s.omega_earth_gcrf,
+            mass_kg,
+            dcm_body_gcrf: Some(&dcm_bg),
+            inertia_kg_m2: Some(self.mass.inertia_kg_m2()),
+            b_gcrf_T: if full {
+                Some(self.field_gcrf_T(t))
             } else {
-                SpaceWeatherAt::default()
-            };
-            let rho = atm.density_kg_m3(&epoch, &r_itrf, alt, &sw);
-            let omega_e = s.pole_gcrf * OMEGA_EARTH_RAD_S;
-            let v_rel = v - omega_e.cross(&r);
-            let v_rel_body = dcm_bg * v_rel;
-            let (f_body, tq) = self
-                .geometry
-                .aero_force_torque_body(&v_rel_body, rho, self.cd);
-            acc += dcm_bg.transpose() * f_body / mass_kg;
-            if self.aero_torque {
-                aero_torque = tq;
-            }
-        }
-        let mut mdot = 0.0;
-        if s.thrust_n > 0.0 {
-            acc += thrust_force_gcrf_n(self.thrust_model, s.thrust_n, &dcm_bg, &v) / mass_kg;
-            mdot = -s.mass_flow_kg_s;
-        }
-
+                None
+            },
+            actuation: &self.actuation,
+            env: &self.env,
+        };
+        let wrench = self.forces.total(&x);
+        let acc = wrench.accel_gcrf_m_s2;
         let mut out = P1State::zeros();
         out[0] = v.x;
         out[1] = v.y;
@@ -152,18 +140,14 @@ impl P1Dynamics {
         out[3] = acc.x;
         out[4] = acc.y;
         out[5] = acc.z;
-        out[13] = mdot;
-        if self.mode == AttitudeMode::Full {
-            let b_body = dcm_bg * self.field_gcrf_t(t);
-            let tau_m = s.dipole_body_a_m2.cross(&b_body);
-            let tau_gg = if self.gravity_gradient {
-                gravity_gradient_torque_body_nm(&(dcm_bg * r), self.mass.inertia_kg_m2())
-            } else {
-                Vector3::zeros()
-            };
-            let tau = tau_m + tau_gg + aero_torque;
+        out[13] = if self.actuation.thrust_N > 0.0 {
+            -self.actuation.mass_flow_kg_s
+        } else {
+            0.0
+        };
+        if full {
             let qd = quat_derivative(&q, &w);
-            let wd = euler_omega_dot(&self.mass, &w, &tau);
+            let wd = euler_omega_dot(&self.mass, &w, &wrench.torque_body_N_m);
             out[6] = qd[0];
             out[7] = qd[1];
             out[8] = qd[2];
@@ -193,30 +177,38 @@ mod tests {
     fn applied_magnetic_torque_is_m_cross_b_and_perpendicular_to_the_field() {
         let mass = MassProperties::from_principal(3.5, 0.01, 0.0506, 0.0506).unwrap();
         let b = Vector3::new(2.0e-5, -1.0e-5, 3.0e-5);
+        let e = Epoch::from_iso("2018-01-01").unwrap();
+        let env = Environment::build(
+            &crate::sim::environment::EnvironmentConfig {
+                gravity: GravityModel::PointMass,
+                atmosphere: crate::environment::atmosphere::AtmosphereModel::None,
+                ..Default::default()
+            },
+            &e,
+            &e,
+        )
+        .unwrap();
         let mut sys = P1Dynamics {
+            env: Arc::new(env),
+            forces: ForceSet::new()
+                .with(crate::dynamics::forces::MagneticTorque)
+                .with(crate::dynamics::forces::GravityForce::default())
+                .with(crate::dynamics::forces::ThrustForce::default()),
             mass: mass.clone(),
-            geometry: Geometry::p1_3u(),
-            cd: 2.2,
-            aero_torque: false,
-            gravity: Gravity::new(GravityModel::PointMass),
-            gravity_gradient: false,
-            atmosphere: None,
-            space_weather: Arc::new(crate::environment::space_weather::ConstantSpaceWeather(
-                SpaceWeatherAt::default(),
-            )),
-            thrust_model: ThrustModel::Physical,
             mode: AttitudeMode::Full,
             step: StepInputs {
                 t_start: 0.0,
                 t_end: 4.0,
-                b_start_gcrf_t: b,
-                b_end_gcrf_t: b,
-                dipole_body_a_m2: Vector3::new(0.1, -0.2, 0.05),
-                thrust_n: 0.0,
-                mass_flow_kg_s: 0.0,
+                b_start_gcrf_T: b,
+                b_end_gcrf_T: b,
                 dcm_itrf_gcrf: Matrix3::identity(),
                 pole_gcrf: Vector3::z(),
-                epoch_start: Epoch::from_iso("2018-01-01").unwrap(),
+                omega_earth_gcrf: Vector3::z() * OMEGA_EARTH_RAD_S,
+                epoch_start: e,
+            },
+            actuation: Actuation {
+                dipole_body_A_m2: Vector3::new(0.1, -0.2, 0.05),
+                ..Default::default()
             },
         };
         for k in 0..20 {
@@ -239,11 +231,12 @@ mod tests {
                 tau.dot(&b_body).abs() < 1e-12 * tau.norm() * b_body.norm(),
                 "τ·b ≠ 0"
             );
-            assert!((tau - sys.step.dipole_body_a_m2.cross(&b_body)).norm() < 1e-15);
+            assert!((tau - sys.actuation.dipole_body_A_m2.cross(&b_body)).norm() < 1e-15);
             // no thrust while OFF: translational acceleration is gravity only
             let a = Vector3::new(d[3], d[4], d[5]);
             assert!(
                 (a - sys
+                    .env
                     .gravity
                     .acceleration(&Vector3::new(7.0e6, 0.0, 0.0), &Vector3::z()))
                 .norm()

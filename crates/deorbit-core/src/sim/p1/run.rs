@@ -1,5 +1,7 @@
 //! The P1 run loop: the 5 s duty cycle (torquers on, then the magnetometer window), sensors, the
-//! field-tracker control law, the thrust on/off rule and the coupled RK4 integration.
+//! field-tracker control law, the thrust on/off rule and the coupled RK4 integration, wired on the sampled-data loop (`sim::sampled`): the plant
+//! integrates the coupled dynamics, the controller is the flight software (sensors, tracker or
+//! B-dot, thrust rule, engine bookkeeping), the recorder the output.
 //!
 //! Timeline of one cycle k, t_k = k·(torquer_on_s + measure_s):
 //! * [t_k, t_k + torquer_on_s): the dipole commanded at the end of the previous window is applied
@@ -9,9 +11,11 @@
 //!   and the thrust rule (onboard field model at the GPS position, LVLH_P1 x-component > 0) the next
 //!   thruster state. An initial measurement at t = 0 sets the first cycle's commands.
 
-use crate::constants::R_EARTH_EQ_M;
-use crate::dynamics::orbit::geodetic_altitude_m;
-use crate::environment::gravity::Gravity;
+use crate::constants::{DAY_S, R_EARTH_EQ_M};
+use crate::dynamics::forces::{
+    geodetic_altitude_m, Actuation, BallisticSource, DragForce, ForceSet, GravityForce,
+    MagneticTorque, ThrustForce,
+};
 use crate::environment::magnetic::MagneticField;
 use crate::error::{DeorbitError, Result};
 use crate::frames::{KeplerElements, TerrestrialFrame};
@@ -22,17 +26,19 @@ use crate::gnc::bdot::BDot;
 use crate::gnc::field_tracker::{tracking_error_deg, FieldTracker, TrackerMode};
 use crate::gnc::thrust_logic::b_lvlh_p1;
 use crate::integrate::rk4_step;
-use crate::sim::models::{
-    build_atmosphere, build_magnetic_field, build_space_weather, check_space_weather_coverage,
-};
-use crate::sim::p1::config::{AttitudeMode, ControlLaw, InitialAttitude, P1Config};
+use crate::sim::environment::Environment;
+use crate::sim::p1::config::{AttitudeMode, ControlLaw, P1Config};
 use crate::sim::p1::dynamics::{P1Dynamics, P1State, StepInputs};
-use crate::spacecraft::{Gps, Magnetometer, Magnetorquers, RateGyro, Rng, ThrusterState};
+use crate::sim::sampled::{
+    run_sampled_loop, Controller, Phase, Plant, Recorder, StepEnd, Timeline,
+};
+use crate::spacecraft::{Gps, Magnetometer, Magnetorquers, RateGyro, Rng, Thruster, ThrusterState};
 use crate::time::Epoch;
 use crate::{Matrix3, Vector3};
 use std::sync::Arc;
 
 /// Sampled time series (one row per output sample).
+#[allow(non_snake_case)]
 #[derive(Clone, Debug, Default)]
 pub struct P1Series {
     pub t_s: Vec<f64>,
@@ -40,11 +46,11 @@ pub struct P1Series {
     pub v_gcrf_m_s: Vec<[f64; 3]>,
     pub quaternion: Vec<[f64; 4]>,
     pub omega_body_rad_s: Vec<[f64; 3]>,
-    pub dipole_a_m2: Vec<[f64; 3]>,
-    pub b_body_t: Vec<[f64; 3]>,
+    pub dipole_A_m2: Vec<[f64; 3]>,
+    pub b_body_T: Vec<[f64; 3]>,
     pub thruster_on: Vec<bool>,
     pub tracking_error_deg: Vec<f64>,
-    pub b_lvlh_x_t: Vec<f64>,
+    pub b_lvlh_x_T: Vec<f64>,
     pub altitude_m: Vec<f64>,
     pub mass_kg: Vec<f64>,
 }
@@ -70,11 +76,12 @@ pub struct P1Summary {
 }
 
 /// What the run loop knows at a cycle boundary, for one output row.
+#[allow(non_snake_case)]
 struct Sample<'a> {
     t: f64,
     y: &'a P1State,
     a_bg: Matrix3,
-    b_gcrf_t: Vector3,
+    b_gcrf_T: Vector3,
     dipole: Vector3,
     thrust_on: bool,
     b_lvlh_x: f64,
@@ -86,7 +93,7 @@ impl P1Series {
     /// Appends one row; returns the tracking error (deg).
     fn push(&mut self, s: Sample) -> f64 {
         let y = s.y;
-        let b_body = s.a_bg * s.b_gcrf_t;
+        let b_body = s.a_bg * s.b_gcrf_T;
         let err = tracking_error_deg(&b_body);
         let q = if s.full_attitude {
             [y[6], y[7], y[8], y[9]]
@@ -99,11 +106,11 @@ impl P1Series {
         self.v_gcrf_m_s.push([y[3], y[4], y[5]]);
         self.quaternion.push(q);
         self.omega_body_rad_s.push([y[10], y[11], y[12]]);
-        self.dipole_a_m2.push([s.dipole.x, s.dipole.y, s.dipole.z]);
-        self.b_body_t.push([b_body.x, b_body.y, b_body.z]);
+        self.dipole_A_m2.push([s.dipole.x, s.dipole.y, s.dipole.z]);
+        self.b_body_T.push([b_body.x, b_body.y, b_body.z]);
         self.thruster_on.push(s.thrust_on);
         self.tracking_error_deg.push(err);
-        self.b_lvlh_x_t.push(s.b_lvlh_x);
+        self.b_lvlh_x_T.push(s.b_lvlh_x);
         self.altitude_m.push(s.alt_m);
         self.mass_kg.push(y[13]);
         err
@@ -116,6 +123,7 @@ pub struct P1Result {
     pub summary: P1Summary,
 }
 
+/// The field model evaluated along the orbit with its own Earth-orientation cache.
 struct FieldEval {
     epoch0: Epoch,
     frame: TerrestrialFrame,
@@ -123,7 +131,7 @@ struct FieldEval {
 }
 
 impl FieldEval {
-    /// (b_gcrf_t, dcm_itrf_gcrf) at t for a GCRF position.
+    /// (b_gcrf_T, dcm_itrf_gcrf) at t for a GCRF position.
     fn at(&mut self, t: f64, r_gcrf: &Vector3) -> (Vector3, Matrix3) {
         let e = self.epoch0.plus_seconds(t);
         let dcm = self.frame.dcm_itrf_gcrf(&e);
@@ -160,10 +168,10 @@ fn perigee_apogee_alt(r: &Vector3, v: &Vector3, mu: f64) -> (f64, f64) {
 }
 
 /// Initial quaternion: explicit, or body +x at the given angle from the field direction.
-fn initial_quaternion(init: &InitialAttitude, b_gcrf: &Vector3) -> Result<Quat> {
-    match init {
-        InitialAttitude::Quaternion(q) => quat_normalize(q),
-        InitialAttitude::ErrorAngle(angle) => quat_x_axis_at_angle(b_gcrf, *angle),
+fn initial_quaternion(cfg: &P1Config, b_gcrf: &Vector3) -> Result<Quat> {
+    match cfg.attitude.quaternion {
+        Some(q) => quat_normalize(&nalgebra::Vector4::from(q)),
+        None => quat_x_axis_at_angle(b_gcrf, cfg.attitude.initial_error_rad),
     }
 }
 
@@ -172,309 +180,415 @@ fn quat_of(a: &Matrix3) -> Quat {
     quat_from_dcm(a).unwrap_or_else(|_| quat_identity())
 }
 
-/// Runs one P1 simulation. `progress(fraction)` is called every few thousand cycles; returning
-/// `false` cancels the run with an error.
-pub fn simulate_p1(cfg: &P1Config, progress: &mut dyn FnMut(f64) -> bool) -> Result<P1Result> {
-    cfg.validate()?;
-    let truth_field = build_magnetic_field(&cfg.magnetic_field, &cfg.epoch)?;
-    let end_epoch = cfg.epoch.plus_seconds(cfg.duration_s);
-    build_magnetic_field(&cfg.magnetic_field, &end_epoch)?;
-    let same_onboard = cfg.onboard_field == cfg.magnetic_field;
-    let onboard_field = if same_onboard {
-        truth_field.clone()
-    } else {
-        build_magnetic_field(&cfg.onboard_field, &cfg.epoch)?
-    };
-    let atmosphere = build_atmosphere(&cfg.atmosphere)?;
-    let space_weather = build_space_weather(&cfg.space_weather)?;
-    if atmosphere.as_ref().is_some_and(|a| a.uses_space_weather()) {
-        check_space_weather_coverage(space_weather.as_ref(), &cfg.epoch, &end_epoch)?;
-    }
-    let gravity = Gravity::new(cfg.gravity);
-    let mu = gravity.mu_m3_s2;
+fn pole_of(dcm: &Matrix3) -> Vector3 {
+    Vector3::new(dcm[(2, 0)], dcm[(2, 1)], dcm[(2, 2)])
+}
 
-    let mut truth = FieldEval {
-        epoch0: cfg.epoch,
-        frame: TerrestrialFrame::new(cfg.use_eop),
-        field: truth_field,
-    };
-    let mut onboard = FieldEval {
-        epoch0: cfg.epoch,
-        frame: TerrestrialFrame::new(cfg.use_eop),
-        field: onboard_field,
-    };
+/// The plant: the coupled dynamics integrated with RK4, with the truth field evaluated once per
+/// step (at the step end, at a predicted position) and the stop altitude checked after each step.
+struct P1Plant {
+    dynamics: P1Dynamics,
+    truth: FieldEval,
+    epoch0: Epoch,
+    stop_altitude_m: f64,
+    /// Field, Earth orientation and altitude at the current time.
+    b_now: Vector3,
+    dcm_now: Matrix3,
+    alt_now: f64,
+}
 
-    let torquers = Magnetorquers::new(cfg.dipole_max_a_m2)?;
-    let mut magnetometer = Magnetometer::isotropic(
-        cfg.magnetometer_bias_t,
-        cfg.magnetometer_sigma_t,
-        Rng::derive(cfg.seed, 1),
-    )?;
-    let mut gyro = RateGyro::isotropic(
-        cfg.gyro_bias_rad_s,
-        cfg.gyro_sigma_rad_s,
-        Rng::derive(cfg.seed, 2),
-    )?;
-    let mut gps = Gps::new(
-        Vector3::repeat(cfg.gps_sigma_m),
-        Vector3::repeat(cfg.gps_sigma_m_s),
-        Rng::derive(cfg.seed, 3),
-    )?;
-    let noiseless_gps = cfg.gps_sigma_m == 0.0 && cfg.gps_sigma_m_s == 0.0;
-    let mode = match cfg.law {
-        ControlLaw::Magnetometer => TrackerMode::MagnetometerOnly,
-        ControlLaw::Gyro | ControlLaw::BDot => TrackerMode::Gyro,
-    };
-    let mut tracker = FieldTracker::new(cfg.k1, cfg.k2, mode, cfg.cycle_s())?;
-    let mut bdot = BDot::new(cfg.bdot_gain, cfg.cycle_s(), torquers.clone())?;
-    let mut detumbling = cfg.law == ControlLaw::BDot || cfg.detumble_until_rad_s.is_some();
-    let mut thruster_state = ThrusterState::new();
+impl Plant for P1Plant {
+    type State = P1State;
+    type Input = Actuation;
 
-    // initial state
-    let (b0, dcm0) = truth.at(0.0, &cfg.r0_gcrf_m);
-    let q0 = initial_quaternion(&cfg.initial_attitude, &b0)?;
-    let mut y = P1State::zeros();
-    y.fixed_rows_mut::<3>(0).copy_from(&cfg.r0_gcrf_m);
-    y.fixed_rows_mut::<3>(3).copy_from(&cfg.v0_gcrf_m_s);
-    y.fixed_rows_mut::<4>(6).copy_from(&q0);
-    y.fixed_rows_mut::<3>(10).copy_from(&cfg.omega0_body_rad_s);
-    y[13] = cfg.mass.mass_kg();
-
-    let pole_of = |dcm: &Matrix3| Vector3::new(dcm[(2, 0)], dcm[(2, 1)], dcm[(2, 2)]);
-    let mut sys = P1Dynamics {
-        mass: cfg.mass.clone(),
-        geometry: cfg.geometry.clone(),
-        cd: cfg.cd,
-        aero_torque: cfg.aero_torque,
-        gravity,
-        gravity_gradient: cfg.gravity_gradient,
-        atmosphere,
-        space_weather,
-        thrust_model: cfg.thrust_model,
-        mode: cfg.attitude_mode,
-        step: StepInputs {
-            t_start: 0.0,
-            t_end: 0.0,
-            b_start_gcrf_t: b0,
-            b_end_gcrf_t: b0,
-            dipole_body_a_m2: Vector3::zeros(),
-            thrust_n: 0.0,
-            mass_flow_kg_s: 0.0,
-            dcm_itrf_gcrf: dcm0,
-            pole_gcrf: pole_of(&dcm0),
-            epoch_start: cfg.epoch,
-        },
-    };
-
-    let (peri0, _) = perigee_apogee_alt(&cfg.r0_gcrf_m, &cfg.v0_gcrf_m_s, mu);
-    let mut series = P1Series::default();
-    let mut summary = P1Summary {
-        initial_perigee_altitude_m: peri0,
-        ..Default::default()
-    };
-
-    // measurement + decisions at time t with the current truth field b_now
-    let mut b_now = b0;
-    let mut dcm_now = dcm0;
-    let mut measure = |t: f64,
-                       y: &P1State,
-                       b_now: &Vector3,
-                       sys: &P1Dynamics,
-                       tracker: &mut FieldTracker,
-                       thruster_state: &ThrusterState|
-     -> (Vector3, bool, f64) {
+    fn step(&mut self, t: f64, y: &P1State, h: f64, u: &Actuation) -> Result<StepEnd<P1State>> {
         let r = vec3(y, 0);
         let v = vec3(y, 3);
-        let a_bg = sys.attitude(t, y);
-        let b_meas = magnetometer.sample(&a_bg, b_now);
-        let w_meas = gyro.sample(&vec3(y, 10));
-        if detumbling && cfg.law != ControlLaw::BDot {
-            if let Some(limit) = cfg.detumble_until_rad_s {
-                detumbling = w_meas.norm() >= limit;
+        let sys = &mut self.dynamics;
+        // predicted end position (the field there is interpolated over the step)
+        let a_grav = sys.env.gravity.acceleration(&r, &sys.step.pole_gcrf);
+        let r_pred = r + v * h + a_grav * (0.5 * h * h);
+        let (b_end, dcm_end) = self.truth.at(t + h, &r_pred);
+        let epoch_start = self.epoch0.plus_seconds(t);
+        sys.step = StepInputs {
+            t_start: t,
+            t_end: t + h,
+            b_start_gcrf_T: self.b_now,
+            b_end_gcrf_T: b_end,
+            dcm_itrf_gcrf: self.dcm_now,
+            pole_gcrf: pole_of(&self.dcm_now),
+            omega_earth_gcrf: self.truth.frame.omega_earth_gcrf(&epoch_start),
+            epoch_start,
+        };
+        sys.actuation = *u;
+        let mut y_new = rk4_step(sys, t, y, h);
+        if !y_new.iter().all(|x| x.is_finite()) {
+            return Err(DeorbitError::Integration(format!(
+                "non-finite state at t = {:.1} s",
+                t + h
+            )));
+        }
+        let alt_new = geodetic_altitude_m(&vec3(&y_new, 0), &pole_of(&dcm_end));
+        if alt_new <= self.stop_altitude_m {
+            let w =
+                ((self.alt_now - self.stop_altitude_m) / (self.alt_now - alt_new)).clamp(0.0, 1.0);
+            self.alt_now = alt_new;
+            self.b_now = b_end;
+            return Ok(StepEnd::Stop {
+                t_s: t + w * h,
+                y: y_new,
+            });
+        }
+        if sys.mode == AttitudeMode::Full {
+            let qn = y_new.fixed_rows::<4>(6).normalize();
+            y_new.fixed_rows_mut::<4>(6).copy_from(&qn);
+        }
+        self.alt_now = alt_new;
+        self.b_now = b_end;
+        self.dcm_now = dcm_end;
+        Ok(StepEnd::Continue(y_new))
+    }
+}
+
+/// What the flight software decides at a sample.
+#[allow(non_snake_case)]
+#[derive(Clone, Copy, Debug)]
+struct P1Command {
+    dipole_A_m2: Vector3,
+    thrust_on: bool,
+    b_lvlh_x_T: f64,
+}
+
+/// The flight software: sensors, the tracker (or B-dot), the thrust rule and the engine's
+/// on-time bookkeeping.
+struct P1Controller {
+    magnetometer: Magnetometer,
+    gyro: RateGyro,
+    gps: Gps,
+    tracker: FieldTracker,
+    bdot: BDot,
+    torquers: Magnetorquers,
+    law: ControlLaw,
+    detumble_until_rad_s: Option<f64>,
+    detumbling: bool,
+    mode: AttitudeMode,
+    onboard: FieldEval,
+    /// The onboard model is the truth model and GPS is exact: reuse the truth field.
+    onboard_is_exact: bool,
+    thruster: Thruster,
+    thruster_state: ThrusterState,
+    enforce_lifetime: bool,
+    propellant_depletion: bool,
+}
+
+impl Controller<P1Plant> for P1Controller {
+    type Command = P1Command;
+
+    fn sample(&mut self, t: f64, y: &P1State, plant: &P1Plant) -> Result<P1Command> {
+        let r = vec3(y, 0);
+        let v = vec3(y, 3);
+        let a_bg = plant.dynamics.attitude(t, y);
+        let b_meas = self.magnetometer.sample(&a_bg, &plant.b_now);
+        let w_meas = self.gyro.sample(&vec3(y, 10));
+        if self.detumbling && self.law != ControlLaw::BDot {
+            if let Some(limit) = self.detumble_until_rad_s {
+                self.detumbling = w_meas.norm() >= limit;
             }
         }
-        let m_cmd = match cfg.attitude_mode {
+        let dipole = match self.mode {
             AttitudeMode::IdealTracking => Vector3::zeros(),
-            AttitudeMode::Full if detumbling => bdot.command(&b_meas),
-            AttitudeMode::Full => torquers.clip(&tracker.command(&b_meas, &w_meas)),
+            AttitudeMode::Full if self.detumbling => self.bdot.command(&b_meas),
+            AttitudeMode::Full => self.torquers.clip(&self.tracker.command(&b_meas, &w_meas)),
         };
-        let (r_gps, v_gps) = gps.sample(&r, &v);
-        let b_onboard = if same_onboard && noiseless_gps {
-            *b_now
+        let (r_gps, v_gps) = self.gps.sample(&r, &v);
+        let b_onboard = if self.onboard_is_exact {
+            plant.b_now
         } else {
-            onboard.at(t, &r_gps).0
+            self.onboard.at(t, &r_gps).0
         };
         let bx = b_lvlh_p1(&b_onboard, &r_gps, &v_gps)
             .map(|b| b.x)
             .unwrap_or(0.0);
-        (m_cmd, bx > 0.0 && thruster_state.available(), bx)
+        Ok(P1Command {
+            dipole_A_m2: dipole,
+            thrust_on: bx > 0.0 && self.thruster_state.available(),
+            b_lvlh_x_T: bx,
+        })
+    }
+
+    /// Phase 0: torquers on; phase 1: the magnetometer window (torquers off). The thruster state
+    /// chosen at the sample holds over the whole cycle.
+    fn input(&self, c: &P1Command, phase: usize) -> Actuation {
+        Actuation {
+            dipole_body_A_m2: if phase == 0 {
+                c.dipole_A_m2
+            } else {
+                Vector3::zeros()
+            },
+            thrust_N: if c.thrust_on {
+                self.thruster.thrust_n
+            } else {
+                0.0
+            },
+            mass_flow_kg_s: if c.thrust_on && self.propellant_depletion {
+                self.thruster.mass_flow_kg_s()
+            } else {
+                0.0
+            },
+            cb_m2_kg: 0.0,
+        }
+    }
+
+    fn after_step(&mut self, c: &P1Command, _phase: usize, dt_s: f64) {
+        if c.thrust_on {
+            self.thruster_state
+                .record_firing(&self.thruster, dt_s, self.enforce_lifetime);
+        }
+    }
+}
+
+/// The output: a row every sample interval (at cycle boundaries) and the tracking statistics
+/// after the first day.
+struct P1Recorder {
+    series: P1Series,
+    next_sample_s: f64,
+    interval_s: f64,
+    full_attitude: bool,
+    after_1d: Vec<f64>,
+    max_after_1d: Option<f64>,
+}
+
+impl P1Recorder {
+    fn push(&mut self, t: f64, y: &P1State, c: &P1Command, plant: &P1Plant) -> f64 {
+        self.series.push(Sample {
+            t,
+            y,
+            a_bg: plant.dynamics.attitude(t, y),
+            b_gcrf_T: plant.b_now,
+            dipole: c.dipole_A_m2,
+            thrust_on: c.thrust_on,
+            b_lvlh_x: c.b_lvlh_x_T,
+            alt_m: plant.alt_now,
+            full_attitude: self.full_attitude,
+        })
+    }
+}
+
+impl Recorder<P1Plant, P1Controller> for P1Recorder {
+    fn at_sample(&mut self, t: f64, y: &P1State, c: &P1Command, plant: &P1Plant) {
+        if t + 1e-9 >= self.next_sample_s {
+            let err = self.push(t, y, c, plant);
+            if t >= DAY_S {
+                self.after_1d.push(err);
+                self.max_after_1d = Some(self.max_after_1d.map_or(err, |m| m.max(err)));
+            }
+            self.next_sample_s += self.interval_s;
+        }
+    }
+}
+
+/// The force models of P1: magnetic torque (full attitude only), gravity with the gradient
+/// torque, drag on the attitude-dependent geometry, thrust.
+fn p1_forces(cfg: &P1Config) -> Result<ForceSet> {
+    let full = cfg.attitude.mode == AttitudeMode::Full;
+    let mut forces = ForceSet::new();
+    if full {
+        forces = forces.with(MagneticTorque);
+    }
+    Ok(forces
+        .with(GravityForce {
+            gradient_torque: full && cfg.spacecraft.gravity_gradient_torque,
+        })
+        .with(DragForce::new(BallisticSource::Geometry {
+            geometry: cfg.spacecraft.geometry()?,
+            cd: cfg.spacecraft.cd,
+            torque: full && cfg.spacecraft.aero_torque,
+        }))
+        .with(ThrustForce {
+            model: cfg.thruster.thrust_model,
+        }))
+}
+
+/// Runs one P1 simulation. `progress(fraction)` is called every few thousand cycles; returning
+/// `false` cancels the run with an error.
+pub fn simulate_p1(cfg: &P1Config, progress: &mut dyn FnMut(f64) -> bool) -> Result<P1Result> {
+    cfg.validate()?;
+    let epoch0 = cfg.orbit.epoch;
+    let sim = &cfg.simulation;
+    let end_epoch = epoch0.plus_seconds(sim.duration_s);
+    let env = Arc::new(Environment::build(&cfg.environment, &epoch0, &end_epoch)?);
+    let truth_field = env
+        .magnetic_field
+        .clone()
+        .expect("validated: P1 has a field");
+    let onboard_field = env.onboard_field.clone().expect("built with the truth");
+    let mu = env.gravity.mu_m3_s2;
+    let (r0, v0) = (cfg.orbit.r(), cfg.orbit.v());
+
+    let mut truth = FieldEval {
+        epoch0,
+        frame: env.frame(),
+        field: truth_field,
+    };
+    let (b0, dcm0) = truth.at(0.0, &r0);
+    let q0 = initial_quaternion(cfg, &b0)?;
+    let mass = cfg.spacecraft.mass_properties()?;
+    let mut y = P1State::zeros();
+    y.fixed_rows_mut::<3>(0).copy_from(&r0);
+    y.fixed_rows_mut::<3>(3).copy_from(&v0);
+    y.fixed_rows_mut::<4>(6).copy_from(&q0);
+    y.fixed_rows_mut::<3>(10)
+        .copy_from(&Vector3::from(cfg.attitude.rate_rad_s));
+    y[13] = mass.mass_kg();
+
+    let ctl = &cfg.control;
+    let sen = &cfg.sensors;
+    let seed = sim.seed;
+    let torquers = Magnetorquers::new(ctl.dipole_max_A_m2)?;
+    let tracker_mode = match ctl.law {
+        ControlLaw::Magnetometer => TrackerMode::MagnetometerOnly,
+        ControlLaw::Gyro | ControlLaw::BDot => TrackerMode::Gyro,
+    };
+    let mut controller = P1Controller {
+        magnetometer: Magnetometer::isotropic(
+            Vector3::from(sen.magnetometer_bias_T),
+            sen.magnetometer_noise_T,
+            Rng::derive(seed, 1),
+        )?,
+        gyro: RateGyro::isotropic(
+            Vector3::from(sen.gyro_bias_rad_s),
+            sen.gyro_noise_rad_s,
+            Rng::derive(seed, 2),
+        )?,
+        gps: Gps::new(
+            Vector3::repeat(sen.gps_position_noise_m),
+            Vector3::repeat(sen.gps_velocity_noise_m_s),
+            Rng::derive(seed, 3),
+        )?,
+        tracker: FieldTracker::new(ctl.k1, ctl.k2, tracker_mode, ctl.cycle_s())?,
+        bdot: BDot::new(ctl.bdot_gain, ctl.cycle_s(), torquers.clone())?,
+        torquers,
+        law: ctl.law,
+        detumble_until_rad_s: ctl.detumble_until_rad_s,
+        detumbling: ctl.law == ControlLaw::BDot || ctl.detumble_until_rad_s.is_some(),
+        mode: cfg.attitude.mode,
+        onboard: FieldEval {
+            epoch0,
+            frame: env.frame(),
+            field: onboard_field,
+        },
+        onboard_is_exact: env.onboard_is_truth
+            && sen.gps_position_noise_m == 0.0
+            && sen.gps_velocity_noise_m_s == 0.0,
+        thruster: cfg.thruster.thruster()?,
+        thruster_state: ThrusterState::new(),
+        enforce_lifetime: cfg.thruster.enforce_lifetime(),
+        propellant_depletion: cfg.thruster.propellant_depletion,
     };
 
-    let cycle = cfg.cycle_s();
-    let full_attitude = cfg.attitude_mode == AttitudeMode::Full;
-    let n_cycles = (cfg.duration_s / cycle).ceil() as u64;
-    let phases = [
-        (cfg.torquer_on_s, cfg.substeps_torquer, true),
-        (cfg.measure_s, cfg.substeps_measure, false),
-    ];
-    let mut next_sample = 0.0;
-    let mut t = 0.0;
-    let stop_alt = cfg.stop_altitude_m;
-    let mut alt_now = geodetic_altitude_m(&cfg.r0_gcrf_m, &pole_of(&dcm0));
-    let progress_every = 2000u64;
-    let mut after_1d: Vec<f64> = Vec::new();
-    let mut max_after_1d: f64 = f64::NAN;
+    let mut plant = P1Plant {
+        dynamics: P1Dynamics {
+            env: env.clone(),
+            forces: p1_forces(cfg)?,
+            mass: mass.clone(),
+            mode: cfg.attitude.mode,
+            step: StepInputs {
+                t_start: 0.0,
+                t_end: 0.0,
+                b_start_gcrf_T: b0,
+                b_end_gcrf_T: b0,
+                dcm_itrf_gcrf: dcm0,
+                pole_gcrf: pole_of(&dcm0),
+                omega_earth_gcrf: truth.frame.omega_earth_gcrf(&epoch0),
+                epoch_start: epoch0,
+            },
+            actuation: Actuation::default(),
+        },
+        epoch0,
+        stop_altitude_m: sim.stop_altitude_m,
+        b_now: b0,
+        dcm_now: dcm0,
+        alt_now: geodetic_altitude_m(&r0, &pole_of(&dcm0)),
+        truth,
+    };
+    let full_attitude = cfg.attitude.mode == AttitudeMode::Full;
+    let mut recorder = P1Recorder {
+        series: P1Series::default(),
+        next_sample_s: 0.0,
+        interval_s: sim.sample_interval_s,
+        full_attitude,
+        after_1d: Vec::new(),
+        max_after_1d: None,
+    };
+    let timeline = Timeline {
+        phases: vec![
+            Phase {
+                duration_s: ctl.torquer_on_s,
+                steps: sim.substeps_torquer,
+            },
+            Phase {
+                duration_s: ctl.measure_s,
+                steps: sim.substeps_measure,
+            },
+        ],
+        duration_s: sim.duration_s,
+        progress_every_cycles: 2000,
+    };
+    let outcome = run_sampled_loop(
+        &mut plant,
+        &mut controller,
+        &mut recorder,
+        &timeline,
+        y,
+        progress,
+    )?;
+    if outcome.stopped_at_s.is_some() {
+        progress(1.0);
+    }
 
-    let (mut dipole, mut thrust_on, mut b_lvlh_x) =
-        measure(0.0, &y, &b_now, &sys, &mut tracker, &thruster_state);
-
-    'cycles: for k in 0..n_cycles {
-        if k % progress_every == 0 && !progress(t / cfg.duration_s) {
-            return Err(DeorbitError::Integration("cancelled".into()));
-        }
-        // sample output at cycle boundaries
-        if t + 1e-9 >= next_sample {
-            let err = series.push(Sample {
-                t,
-                y: &y,
-                a_bg: sys.attitude(t, &y),
-                b_gcrf_t: b_now,
-                dipole,
-                thrust_on,
-                b_lvlh_x,
-                alt_m: alt_now,
-                full_attitude,
-            });
-            if t >= 86_400.0 {
-                after_1d.push(err);
-                max_after_1d = if max_after_1d.is_nan() {
-                    err
-                } else {
-                    max_after_1d.max(err)
-                };
-            }
-            next_sample += cfg.sample_interval_s;
-        }
-        let firing = thrust_on;
-        let thrust_n = if firing { cfg.thruster.thrust_n } else { 0.0 };
-        let flow = if firing && cfg.propellant_depletion {
-            cfg.thruster.mass_flow_kg_s()
+    let (peri0, _) = perigee_apogee_alt(&r0, &v0, mu);
+    let t = outcome.t_s;
+    let y = outcome.y;
+    let (peri, apo) = perigee_apogee_alt(&vec3(&y, 0), &vec3(&y, 3), mu);
+    let ts = &controller.thruster_state;
+    let end_time_s = outcome.stopped_at_s.unwrap_or(t);
+    let summary = P1Summary {
+        deorbited: outcome.stopped_at_s.is_some(),
+        deorbit_time_s: outcome.stopped_at_s,
+        end_time_s,
+        initial_perigee_altitude_m: peri0,
+        final_perigee_altitude_m: peri,
+        final_apogee_altitude_m: apo,
+        final_altitude_m: plant.alt_now,
+        tracking_error_deg_median_after_1d: median(&mut recorder.after_1d),
+        tracking_error_deg_max_after_1d: recorder.max_after_1d,
+        thruster_on_time_s: ts.on_time_s,
+        thruster_duty_fraction: if end_time_s > 0.0 {
+            ts.on_time_s / end_time_s
         } else {
             0.0
-        };
-        for (span, n_sub, torquers_on) in phases {
-            let h = span / n_sub as f64;
-            for _ in 0..n_sub {
-                let r = vec3(&y, 0);
-                let v = vec3(&y, 3);
-                let a_grav = sys.gravity.acceleration(&r, &sys.step.pole_gcrf);
-                let r_pred = r + v * h + a_grav * (0.5 * h * h);
-                let (b_end, dcm_end) = truth.at(t + h, &r_pred);
-                sys.step = StepInputs {
-                    t_start: t,
-                    t_end: t + h,
-                    b_start_gcrf_t: b_now,
-                    b_end_gcrf_t: b_end,
-                    dipole_body_a_m2: if torquers_on {
-                        dipole
-                    } else {
-                        Vector3::zeros()
-                    },
-                    thrust_n,
-                    mass_flow_kg_s: flow,
-                    dcm_itrf_gcrf: dcm_now,
-                    pole_gcrf: pole_of(&dcm_now),
-                    epoch_start: cfg.epoch.plus_seconds(t),
-                };
-                let y_new = rk4_step(&mut sys, t, &y, h);
-                summary.steps += 1;
-                if !y_new.iter().all(|x| x.is_finite()) {
-                    return Err(DeorbitError::Integration(format!(
-                        "non-finite state at t = {:.1} s",
-                        t + h
-                    )));
-                }
-                let alt_new = geodetic_altitude_m(&vec3(&y_new, 0), &pole_of(&dcm_end));
-                if alt_new <= stop_alt {
-                    let w = ((alt_now - stop_alt) / (alt_now - alt_new)).clamp(0.0, 1.0);
-                    let t_cross = t + w * h;
-                    summary.deorbited = true;
-                    summary.deorbit_time_s = Some(t_cross);
-                    if firing {
-                        thruster_state.record_firing(
-                            &cfg.thruster,
-                            t_cross - t,
-                            cfg.enforce_lifetime,
-                        );
-                    }
-                    y = y_new;
-                    t += h;
-                    alt_now = alt_new;
-                    b_now = b_end;
-                    break 'cycles;
-                }
-                if firing {
-                    thruster_state.record_firing(&cfg.thruster, h, cfg.enforce_lifetime);
-                }
-                y = y_new;
-                if cfg.attitude_mode == AttitudeMode::Full {
-                    let qn = y.fixed_rows::<4>(6).normalize();
-                    y.fixed_rows_mut::<4>(6).copy_from(&qn);
-                }
-                t += h;
-                alt_now = alt_new;
-                b_now = b_end;
-                dcm_now = dcm_end;
-            }
-        }
-        summary.cycles += 1;
-        let (m, on, bx) = measure(t, &y, &b_now, &sys, &mut tracker, &thruster_state);
-        dipole = m;
-        thrust_on = on;
-        b_lvlh_x = bx;
-        if t >= cfg.duration_s - 1e-9 {
-            break;
-        }
-    }
-    progress(1.0);
-    let r = vec3(&y, 0);
-    let v = vec3(&y, 3);
-    let (peri, apo) = perigee_apogee_alt(&r, &v, mu);
-    summary.end_time_s = summary.deorbit_time_s.unwrap_or(t);
-    summary.final_perigee_altitude_m = peri;
-    summary.final_apogee_altitude_m = apo;
-    summary.final_altitude_m = alt_now;
-    summary.tracking_error_deg_median_after_1d = median(&mut after_1d);
-    summary.tracking_error_deg_max_after_1d = if max_after_1d.is_nan() {
-        None
-    } else {
-        Some(max_after_1d)
-    };
-    summary.thruster_on_time_s = thruster_state.on_time_s;
-    summary.thruster_duty_fraction = if summary.end_time_s > 0.0 {
-        thruster_state.on_time_s / summary.end_time_s
-    } else {
-        0.0
-    };
-    summary.thruster_exhausted = thruster_state.exhausted;
-    summary.propellant_used_kg = if cfg.propellant_depletion {
-        cfg.mass.mass_kg() - y[13]
-    } else {
-        thruster_state.propellant_used_kg(&cfg.thruster)
+        },
+        thruster_exhausted: ts.exhausted,
+        propellant_used_kg: if cfg.thruster.propellant_depletion {
+            mass.mass_kg() - y[13]
+        } else {
+            ts.propellant_used_kg(&controller.thruster)
+        },
+        cycles: outcome.cycles,
+        steps: outcome.steps,
     };
     // final row
-    if series.t_s.last().map(|s| t - s > 1e-9).unwrap_or(true) {
-        series.push(Sample {
-            t,
-            y: &y,
-            a_bg: sys.attitude(t, &y),
-            b_gcrf_t: b_now,
-            dipole,
-            thrust_on,
-            b_lvlh_x,
-            alt_m: alt_now,
-            full_attitude,
-        });
+    if recorder
+        .series
+        .t_s
+        .last()
+        .map(|s| t - s > 1e-9)
+        .unwrap_or(true)
+    {
+        recorder.push(t, &y, &outcome.command, &plant);
     }
-    Ok(P1Result { series, summary })
+    Ok(P1Result {
+        series: recorder.series,
+        summary,
+    })
 }

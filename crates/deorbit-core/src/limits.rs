@@ -1,0 +1,171 @@
+//! The allowed range of every numeric configuration value, defined once (SI units, core names).
+//! The core checks its configurations against this table, and the bindings export it so that the
+//! Python scenario models take their bounds from here (converted to the file's units).
+
+use crate::constants::{DAY_S, HOUR_S};
+use crate::error::{invalid, Result};
+
+/// Closed or half-open interval of a numeric field.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limit {
+    pub key: &'static str,
+    pub lo: f64,
+    pub hi: f64,
+    /// `lo` itself is not allowed (a strictly positive quantity).
+    pub lo_open: bool,
+    /// SI unit, for messages and for the exported table.
+    pub unit: &'static str,
+}
+
+const fn closed(key: &'static str, lo: f64, hi: f64, unit: &'static str) -> Limit {
+    Limit {
+        key,
+        lo,
+        hi,
+        lo_open: false,
+        unit,
+    }
+}
+
+const fn positive(key: &'static str, hi: f64, unit: &'static str) -> Limit {
+    Limit {
+        key,
+        lo: 0.0,
+        hi,
+        lo_open: true,
+        unit,
+    }
+}
+
+/// Every limit. Upper bounds are sanity bounds for a CubeSat toolkit (they catch unit mistakes
+/// such as a mass in grams); where a physical law sets the bound it is said.
+pub const LIMITS: &[Limit] = &[
+    // spacecraft
+    positive("spacecraft.mass_kg", 1000.0, "kg"),
+    closed("spacecraft.cd", 0.0, 10.0, ""),
+    positive("spacecraft.dims_m", 100.0, "m"),
+    positive("spacecraft.constant_area_m2", 100.0, "m2"),
+    closed("spacecraft.area_m2", 0.0, 1000.0, "m2"),
+    closed("spacecraft.com_offset_body_m", -10.0, 10.0, "m"),
+    closed("spacecraft.inertia_kg_m2", -1.0e4, 1.0e4, "kg m2"),
+    // attitude (an angle between two directions is in [0, π])
+    closed(
+        "attitude.initial_error_rad",
+        0.0,
+        std::f64::consts::PI,
+        "rad",
+    ),
+    closed("attitude.rate_rad_s", -10.0, 10.0, "rad/s"),
+    // control
+    closed("control.k1", 0.0, 1.0e6, ""),
+    closed("control.k2", 0.0, 1.0e8, ""),
+    closed("control.bdot_gain", 0.0, 1.0e12, "A m2 s/T"),
+    closed("control.detumble_until_rad_s", 0.0, 10.0, "rad/s"),
+    positive("control.torquer_on_s", 600.0, "s"),
+    positive("control.measure_s", 600.0, "s"),
+    positive("control.dipole_max_A_m2", 1000.0, "A m2"),
+    // thruster
+    positive("thruster.thrust_N", 100.0, "N"),
+    positive("thruster.isp_s", 1.0e5, "s"),
+    positive("thruster.lifetime_s", 1.0e6 * HOUR_S, "s"),
+    // sensors
+    closed("sensors.magnetometer_noise_T", 0.0, 1.0e-4, "T"),
+    closed("sensors.magnetometer_bias_T", -1.0e-4, 1.0e-4, "T"),
+    closed("sensors.gyro_noise_rad_s", 0.0, 1.0, "rad/s"),
+    closed("sensors.gyro_bias_rad_s", -1.0, 1.0, "rad/s"),
+    closed("sensors.gps_position_noise_m", 0.0, 1.0e5, "m"),
+    closed("sensors.gps_velocity_noise_m_s", 0.0, 1.0e3, "m/s"),
+    // environment (NRLMSISE-00 indices: solar flux units, Ap on its 0–400 scale)
+    closed("environment.f107", 0.0, 1000.0, "sfu"),
+    closed("environment.f107a", 0.0, 1000.0, "sfu"),
+    closed("environment.ap", 0.0, 400.0, ""),
+    // simulation
+    positive("simulation.duration_s", 3650.0 * DAY_S, "s"),
+    closed("simulation.stop_altitude_m", 0.0, 2.0e6, "m"),
+    closed("simulation.substeps", 1.0, 1000.0, ""),
+    positive("simulation.sample_interval_s", DAY_S, "s"),
+    // orbit propagation
+    positive("propagation.duration_s", 36_525.0 * DAY_S, "s"),
+    closed("propagation.rtol", 1.0e-14, 1.0e-3, ""),
+    positive("propagation.atol_m", 1.0e3, "m"),
+    positive("propagation.output_step_s", 36_525.0 * DAY_S, "s"),
+];
+
+/// The limit of `key`. Panics on an unknown key: keys are compile-time constants of the core,
+/// and a test walks every use.
+pub fn limit(key: &str) -> &'static Limit {
+    LIMITS
+        .iter()
+        .find(|l| l.key == key)
+        .unwrap_or_else(|| panic!("no limit named {key}"))
+}
+
+impl Limit {
+    pub fn contains(&self, value: f64) -> bool {
+        value.is_finite()
+            && value <= self.hi
+            && (value > self.lo || (!self.lo_open && value == self.lo))
+    }
+
+    /// Checks `value` (naming the field `key` in the error).
+    pub fn check_named(&self, field: &str, value: f64) -> Result<f64> {
+        if self.contains(value) {
+            return Ok(value);
+        }
+        let unit = if self.unit.is_empty() {
+            String::new()
+        } else {
+            format!(" {}", self.unit)
+        };
+        let lo = if self.lo_open { ">" } else { ">=" };
+        let what = if value.is_finite() {
+            format!("got {value}")
+        } else {
+            "it must be finite".to_string()
+        };
+        Err(invalid(
+            field,
+            format!("must be {lo} {} and <= {}{unit}; {what}", self.lo, self.hi),
+        ))
+    }
+}
+
+/// Checks `value` against the limit of `key`.
+pub fn check(key: &str, value: f64) -> Result<f64> {
+    limit(key).check_named(key, value)
+}
+
+/// Checks every component of a vector against the limit of `key`.
+pub fn check_each(key: &str, values: &[f64]) -> Result<()> {
+    let l = limit(key);
+    for v in values {
+        l.check_named(key, *v)?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keys_are_unique_and_intervals_non_empty() {
+        for (i, a) in LIMITS.iter().enumerate() {
+            assert!(a.lo < a.hi, "{}", a.key);
+            for b in &LIMITS[i + 1..] {
+                assert_ne!(a.key, b.key);
+            }
+        }
+    }
+
+    #[test]
+    fn open_and_closed_ends_and_nan() {
+        assert!(check("spacecraft.mass_kg", 0.0).is_err());
+        assert!(check("spacecraft.mass_kg", 1000.0).is_ok());
+        assert!(check("spacecraft.cd", 0.0).is_ok());
+        let e = check("spacecraft.cd", f64::NAN).unwrap_err().to_string();
+        assert!(e.contains("spacecraft.cd") && e.contains("finite"), "{e}");
+        let e = check("spacecraft.mass_kg", 2000.0).unwrap_err().to_string();
+        assert!(e.contains("<= 1000 kg") && e.contains("got 2000"), "{e}");
+    }
+}
