@@ -144,6 +144,8 @@ def _json_default(x):
 
 
 def _add_propagate(sub) -> None:
+    from deorbit.schema import tags
+
     p = sub.add_parser("propagate", help="propagate an orbit without a scenario file")
     p.add_argument("--epoch", required=True, help="ISO UTC epoch, e.g. 2018-01-01T00:00:00Z")
     p.add_argument("--r-gcrf-m", nargs=3, type=float, metavar=("X", "Y", "Z"))
@@ -152,8 +154,8 @@ def _add_propagate(sub) -> None:
         "--elements", nargs=6, type=float, metavar=("A_KM", "E", "I_DEG", "RAAN_DEG", "ARGP_DEG", "TA_DEG")
     )
     p.add_argument("--duration-days", type=float, required=True)
-    p.add_argument("--gravity", choices=["point", "j2", "j4"], default="j2")
-    p.add_argument("--atmosphere", choices=["none", "us76", "nrlmsise00", "exponential"], default="none")
+    p.add_argument("--gravity", choices=tags("gravity"), default="j2")
+    p.add_argument("--atmosphere", choices=tags("atmosphere"), default="none")
     p.add_argument("--f107", type=float)
     p.add_argument("--f107a", type=float)
     p.add_argument("--ap", type=float)
@@ -246,6 +248,8 @@ def _cmd_propagate(args) -> int:
 
 
 def _add_env(sub) -> None:
+    from deorbit.schema import tags
+
     p = sub.add_parser("env", help="query environment models")
     esub = p.add_subparsers(dest="env_cmd", required=True, parser_class=_Parser)
     f = esub.add_parser("field", help="geomagnetic field at a geodetic point")
@@ -253,11 +257,11 @@ def _add_env(sub) -> None:
     f.add_argument("--lon-deg", type=float, required=True)
     f.add_argument("--alt-km", type=float, required=True)
     f.add_argument("--date", required=True, help="ISO UTC date/time")
-    f.add_argument("--model", default="igrf14", choices=["igrf14", "igrf13", "igrf12", "dipole"])
+    f.add_argument("--model", default="igrf14", choices=tags("magnetic_field"))
     f.add_argument("--json", action="store_true")
     f.set_defaults(func=_cmd_field)
     d = esub.add_parser("density", help="total mass density")
-    d.add_argument("--model", required=True, choices=["nrlmsise00", "us76", "exponential"])
+    d.add_argument("--model", required=True, choices=tags("atmosphere", exclude=("none",)))
     d.add_argument("--alt-km", type=float, required=True)
     d.add_argument("--lat-deg", type=float, default=0.0)
     d.add_argument("--lon-deg", type=float, default=0.0)
@@ -326,7 +330,7 @@ def _add_floquet(sub) -> None:
         "--variant",
         choices=["as_printed", "first_principles", "both"],
         default="as_printed",
-        help="A_r as printed in P1 (eq 11) or with first-principles signs (SPEC A.7)",
+        help="A_r as printed in P1 (eq 11) or with first-principles signs (docs/models.md#p1-sign-variants)",
     )
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_cmd_floquet)

@@ -21,7 +21,8 @@ def test_p1_default_is_constant_indices():
     scn = load_scenario(BASE)
     assert scn.environment.space_weather == "constant"
     cfg = core_config(scn)
-    assert cfg["space_weather"] == "constant" and cfg["f107"] == 150.0
+    sw = cfg["environment"]["space_weather"]
+    assert sw["kind"] == "constant" and sw["f107"] == 150.0
 
 
 def test_table_space_weather_runs_and_differs_from_constant():

@@ -7,6 +7,8 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from deorbit.schema import Tags, bounds
+
 R_EARTH_EQ_KM = 6378.137
 MU_EARTH_M3_S2 = 3.986004418e14
 
@@ -87,12 +89,12 @@ class SpaceWeatherFields(Strict):
     """The indices NRLMSISE-00 reads: constant, or a CSSI table (shipped or given), read as published
     (step) or continuously (cubic), optionally with the 3-hourly Ap history."""
 
-    space_weather: Literal["table", "constant"] = "table"
-    f107: float = Field(150.0, ge=0.0, le=1000.0)
-    f107a: float = Field(150.0, ge=0.0, le=1000.0)
-    ap: float = Field(4.0, ge=0.0, le=400.0)
+    space_weather: Tags("space_weather") = "table"
+    f107: float = Field(150.0, **bounds("environment.f107"))
+    f107a: float = Field(150.0, **bounds("environment.f107a"))
+    ap: float = Field(4.0, **bounds("environment.ap"))
     space_weather_file: str | None = Field(None, description="a CSSI-format table; default: the shipped one")
-    interpolation: Literal["step", "cubic"] = "step"
+    interpolation: Tags("interpolation") = "step"
     ap_history: bool = False
 
     def space_weather_config(self, base_dir: str | None = None) -> dict:
@@ -129,8 +131,8 @@ class SpaceWeatherFields(Strict):
 
 
 class EnvironmentSpec(SpaceWeatherFields):
-    gravity: Literal["point", "j2", "j4"] = "j2"
-    atmosphere: Literal["none", "us76", "nrlmsise00", "exponential"] = "nrlmsise00"
+    gravity: Tags("gravity") = "j2"
+    atmosphere: Tags("atmosphere") = "nrlmsise00"
     use_eop: bool = True
 
 

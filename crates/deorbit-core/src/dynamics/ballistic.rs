@@ -1,4 +1,4 @@
-//! Ballistic coefficient C_b = C_d A / (2 m) (SPEC B.1), constant or piecewise constant in time
+//! Ballistic coefficient C_b = C_d A / (2 m) (P2 eq 1; docs/models.md#ballistic-coefficient), constant or piecewise constant in time
 //! (P2 guidance profiles). Drag acceleration a = −C_b ρ |v∞| v∞.
 
 use crate::error::{invalid, Result};

@@ -1,4 +1,5 @@
-//! Attitude kinematics and rigid-body dynamics in the P1 convention (SPEC A.3).
+//! Attitude kinematics and rigid-body dynamics in the P1 convention (P1 eqs 1–3;
+//! docs/models.md#p1-attitude-kinematics).
 //!
 //! Quaternion `Quat` = [q1 q2 q3 q4]: vector part first, scalar last (Shuster / JPL form),
 //! the attitude of the body frame B relative to GCRF. Stored as a plain `nalgebra::Vector4`
@@ -168,7 +169,7 @@ pub fn quat_from_dcm(a: &Matrix3) -> Result<Quat> {
 }
 
 /// An attitude whose body +x axis makes `angle_rad` with the GCRF unit direction `u_gcrf`
-/// (SPEC U5: 100° from the field direction). The x axis is turned from `u` toward the GCRF axis
+/// (docs/models.md#initial-attitude: 100° from the field direction). The x axis is turned from `u` toward the GCRF axis
 /// least aligned with `u` (deterministic); body y is normal to that plane.
 pub fn quat_x_axis_at_angle(u_gcrf: &Vector3, angle_rad: f64) -> Result<Quat> {
     let n = u_gcrf.norm();

@@ -1,4 +1,5 @@
-//! The P1 magnetorquer / magnetometer duty cycle (SPEC A.4, U11).
+//! The P1 magnetorquer / magnetometer duty cycle (P1 §III.A; docs/models.md#p1-duty-cycle,
+//! docs/models.md#control-law-and-sampling).
 //!
 //! Time is measured from the start of the control timeline t0 (pass `t - t0`). Cycle k spans
 //! [kP, (k+1)P) with P = torquer_on_s + measure_s (5 s by default):

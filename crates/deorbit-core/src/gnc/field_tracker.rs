@@ -1,4 +1,4 @@
-//! Geomagnetic field tracker of P1 (SPEC A.4): align body +x with the local field direction.
+//! Geomagnetic field tracker of P1 (P1 eqs 4–7; docs/models.md#p1-field-tracker): align body +x with the local field direction.
 //!
 //!   e = i × b̂                                   (eq 5), i = [1 0 0]ᵀ, b̂ = b_B / ‖b_B‖
 //!   m = k1 [b̂×] e − k2 [b̂×] ω                   (eq 7, rate gyro; the default)

@@ -1,4 +1,4 @@
-//! P1 thrust on/off rule (SPEC A.5): thruster ON ⇔ b_x^LVLH > 0, where
+//! P1 thrust on/off rule (P1 §III.A, Figs 1–2; docs/models.md#p1-thrust-rule): thruster ON ⇔ b_x^LVLH > 0, where
 //! b^LVLH = C_LVLH_P1←GCRF · b_GCRF and b_GCRF is the field MODEL evaluated onboard at the GPS
 //! position (no attitude knowledge needed). The caller evaluates the field model; this module
 //! only forms the frame and applies the rule.

@@ -1,7 +1,7 @@
 //! Drag geometry of the spacecraft: a rectangular box (or a constant reference area) and the
 //! aerodynamic force and torque in body axes.
 //!
-//! Box model (SPEC U1): dimensions (lx, ly, lz) along body x/y/z; the face with normal ±x̂_B has
+//! Box model (docs/models.md#p1-drag-geometry): dimensions (lx, ly, lz) along body x/y/z; the face with normal ±x̂_B has
 //! area ly·lz, etc. The projected area seen by the flow along unit v̂ (body axes) of a convex box is
 //! A(v̂) = Σ_i A_i |v̂·ê_i|; for the P1 3U (0.3 × 0.1 × 0.1 m) this is
 //! A = 0.01·|v̂·x̂_B| + 0.03·(|v̂·ŷ_B| + |v̂·ẑ_B|) m².
@@ -35,7 +35,7 @@ crate::tagged_enum! {
 pub enum AreaModel {
     /// Rectangular box with edge lengths along body x, y, z (m).
     Box { dims_m: Vector3 },
-    /// Attitude-independent reference area (m²), e.g. the U1 fallback 0.02 m².
+    /// Attitude-independent reference area (m²), e.g. the 0.02 m² fallback of docs/models.md#drag-coefficient-and-area.
     Constant { area_m2: f64 },
 }
 
@@ -60,7 +60,8 @@ impl Geometry {
         })
     }
 
-    /// The P1 3U box, 0.3 × 0.1 × 0.1 m with the long axis along body x (SPEC U1).
+    /// The P1 3U box, 0.3 × 0.1 × 0.1 m with the long axis along body x
+    /// (docs/models.md#drag-coefficient-and-area).
     pub fn p1_3u() -> Self {
         Self::box_m(0.3, 0.1, 0.1).expect("valid constant")
     }

@@ -1,10 +1,10 @@
 //! Three orthogonal magnetorquers along the body axes with per-axis dipole saturation
-//! (SPEC A.4, U2: 0.2 A·m² per axis by default). Torque τ = m × b (SPEC A.3 eq 1).
+//! (docs/models.md#magnetorquer-limit: 0.2 A·m² per axis by default). Torque τ = m × b (P1 eq 1).
 
 use crate::error::{check_positive, Result};
 use crate::Vector3;
 
-/// Default per-axis dipole limit (A·m², SPEC U2).
+/// Default per-axis dipole limit (A·m², docs/models.md#magnetorquer-limit).
 pub const DEFAULT_MAX_DIPOLE_A_M2: f64 = 0.2;
 
 /// A set of three torquers along body x, y, z.

@@ -43,7 +43,7 @@ impl MassProperties {
         )
     }
 
-    /// The P1 3U CubeSat (SPEC A.1/A.5): 3.5 kg, J = diag(0.01, 0.0506, 0.0506) kg·m².
+    /// The P1 3U CubeSat (P1 §III.A): 3.5 kg, J = diag(0.01, 0.0506, 0.0506) kg·m².
     pub fn p1_3u() -> Self {
         Self::from_principal(3.5, 0.01, 0.0506, 0.0506).expect("valid constant")
     }

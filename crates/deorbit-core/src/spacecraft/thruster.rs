@@ -1,4 +1,4 @@
-//! Electric thrusters of P1 Table 1 (SPEC A.5), engine on-time bookkeeping and the two thrust
+//! Electric thrusters of P1 Table 1 (docs/models.md#p1-thruster-catalogue), engine on-time bookkeeping and the two thrust
 //! direction models.
 //!
 //! Catalogue tags and values (thrust, power, Isp, engine mass) are P1 Table 1. Notes:
@@ -6,7 +6,8 @@
 //! * Lifetimes: P1 quotes ≈ 650 h for the electrospray engine (§IV); the other engines have no
 //!   stated lifetime (`None`). A lifetime is only enforced when the caller asks for it
 //!   (`ThrusterState::record_firing(.., enforce_lifetime = true)`).
-//! * Engine mass is not added to the spacecraft mass (SPEC A.5 [A]).
+//! * Engine mass is not added to the spacecraft mass (P1 gives only the 3.5 kg total;
+//!   docs/models.md#propellant-and-power).
 
 use crate::constants::G0_M_S2;
 use crate::error::{check_positive, invalid, Result};
@@ -234,8 +235,8 @@ mod tests {
         let es = Thruster::from_tag("electrospray").unwrap();
         let mdot = es.mass_flow_kg_s();
         assert!((mdot - 1.8e-3 / (1500.0 * 9.80665)).abs() < 1e-20);
-        // SPEC A.5: ~8 days of firing uses ≈ 0.085 kg
-        let used = mdot * 8.0 * 86400.0;
+        // ~8 days of firing uses ≈ 0.085 kg (docs/models.md#propellant-and-power)
+        let used = mdot * 8.0 * crate::constants::DAY_S;
         assert!((used - 0.085).abs() < 0.002, "{used}");
     }
 

@@ -1,63 +1,86 @@
 """P1 scenarios (`kind = "p1"`): electric-thruster deorbit with the geomagnetic field tracker.
 
 Defaults are the paper's nominal case (Morales et al. 2019), with stated choices where the paper gives
-none; every one can be changed in the file.
+none (docs/models.md#our-decisions); every one can be changed in the file. Allowed values, ranges and
+defaults come from the core (`deorbit.schema`), converted to the units in the field names.
 """
 
 from __future__ import annotations
 
-from typing import Literal
+import math
+from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
 
 from deorbit.scenario.base import EpochMixin, OrbitSpec, OutputSpec, SpaceWeatherFields, Strict
+from deorbit.schema import Tags, bounds, p1_default, tags
+from deorbit.sims.units import DAY_S, HOUR_S
 
-ENGINES = ("electrospray", "uppt", "hall", "cat", "ucat", "custom")
+ENGINES = tags("engine")
+NT_PER_T = 1e9
+MN_PER_N = 1e3
+DEG_PER_RAD = 180.0 / math.pi
+
+_J = p1_default("spacecraft.inertia_kg_m2")
+_J_BOUNDS = bounds("spacecraft.inertia_kg_m2")
+
+DragArea = Tags("drag_area")
+AttitudeMode = Tags("attitude_mode")
+ControlLaw = Tags("control_law")
+Engine = Tags("engine")
+ThrustModel = Tags("thrust_model")
+Gravity = Tags("gravity")
+Atmosphere = Tags("atmosphere")
+FieldModel = Tags("magnetic_field")
+SpaceWeatherKind = Tags("space_weather")
+Edge = Annotated[float, Field(**bounds("spacecraft.dims_m"))]
+ComOffset = Annotated[float, Field(**bounds("spacecraft.com_offset_body_m"))]
+BodyRate = Annotated[float, Field(**bounds("attitude.rate_rad_s"))]
+BiasNt = Annotated[float, Field(**bounds("sensors.magnetometer_bias_T", NT_PER_T))]
+GyroBias = Annotated[float, Field(**bounds("sensors.gyro_bias_rad_s"))]
 
 
 class InertiaSpec(Strict):
-    xx: float = 0.01
-    yy: float = 0.0506
-    zz: float = 0.0506
-    xy: float = 0.0
-    xz: float = 0.0
-    yz: float = 0.0
+    xx: float = Field(_J[0][0], **_J_BOUNDS)
+    yy: float = Field(_J[1][1], **_J_BOUNDS)
+    zz: float = Field(_J[2][2], **_J_BOUNDS)
+    xy: float = Field(_J[0][1], **_J_BOUNDS)
+    xz: float = Field(_J[0][2], **_J_BOUNDS)
+    yz: float = Field(_J[1][2], **_J_BOUNDS)
 
     def matrix(self) -> list[list[float]]:
         return [[self.xx, self.xy, self.xz], [self.xy, self.yy, self.yz], [self.xz, self.yz, self.zz]]
 
 
 class P1Spacecraft(Strict):
-    mass_kg: float = Field(3.5, gt=0.0, le=1000.0)
+    mass_kg: float = Field(p1_default("spacecraft.mass_kg"), **bounds("spacecraft.mass_kg"))
     inertia_kg_m2: InertiaSpec = InertiaSpec()
-    cd: float = Field(2.2, ge=0.0, le=10.0)
-    drag_area: Literal["box", "constant"] = "box"
-    dims_m: list[float] = Field(
-        default_factory=lambda: [0.3, 0.1, 0.1],
+    cd: float = Field(p1_default("spacecraft.cd"), **bounds("spacecraft.cd"))
+    drag_area: DragArea = p1_default("spacecraft.drag_area")
+    dims_m: list[Edge] = Field(
+        default_factory=lambda: p1_default("spacecraft.dims_m"),
         min_length=3,
         max_length=3,
         description="box edges along body x, y, z (3U: A = 0.01|v.x| + 0.03(|v.y| + |v.z|))",
     )
-    constant_area_m2: float = Field(0.02, gt=0.0, le=100.0)
-    aero_torque: bool = False
-    com_offset_body_m: list[float] = Field(
-        default_factory=lambda: [0.0, 0.0, 0.0],
+    constant_area_m2: float = Field(
+        p1_default("spacecraft.constant_area_m2"), **bounds("spacecraft.constant_area_m2")
+    )
+    aero_torque: bool = p1_default("spacecraft.aero_torque")
+    com_offset_body_m: list[ComOffset] = Field(
+        default_factory=lambda: p1_default("spacecraft.com_offset_body_m"),
         min_length=3,
         max_length=3,
         description="centre of mass minus geometric centre (aero torque arm)",
     )
 
-    @model_validator(mode="after")
-    def _dims(self) -> P1Spacecraft:
-        if any(not (0.0 < d <= 100.0) for d in self.dims_m):
-            raise ValueError(f"dims_m must be three edges in (0, 100] m, got {self.dims_m}")
-        return self
-
 
 class P1Attitude(Strict):
-    mode: Literal["full", "ideal_tracking"] = "full"
+    mode: AttitudeMode = p1_default("attitude.mode")
     initial_error_deg: float | None = Field(
-        100.0, ge=0.0, le=180.0, description="angle between body +x and the field at t0 (U5)"
+        p1_default("attitude.initial_error_rad", DEG_PER_RAD),
+        **bounds("attitude.initial_error_rad", DEG_PER_RAD),
+        description="angle between body +x and the field at t0 (docs/models.md#initial-attitude)",
     )
     quaternion: list[float] | None = Field(
         None,
@@ -65,7 +88,9 @@ class P1Attitude(Strict):
         max_length=4,
         description="[q1 q2 q3 q4], scalar last, ECI->body; overrides the error",
     )
-    rate_rad_s: list[float] = Field(default_factory=lambda: [0.0, 0.0, 0.0], min_length=3, max_length=3)
+    rate_rad_s: list[BodyRate] = Field(
+        default_factory=lambda: p1_default("attitude.rate_rad_s"), min_length=3, max_length=3
+    )
 
     @model_validator(mode="after")
     def _q(self) -> P1Attitude:
@@ -79,29 +104,36 @@ class P1Attitude(Strict):
 
 
 class P1Control(Strict):
-    k1: float = Field(0.5, ge=0.0, le=1e6)
-    k2: float = Field(25.0, ge=0.0, le=1e8)
-    law: Literal["gyro", "magnetometer", "bdot"] = "gyro"
-    bdot_gain: float = Field(1.0e5, ge=0.0, le=1e12, description="B-dot gain, A m^2 per T/s")
+    k1: float = Field(p1_default("control.k1"), **bounds("control.k1"))
+    k2: float = Field(p1_default("control.k2"), **bounds("control.k2"))
+    law: ControlLaw = p1_default("control.law")
+    bdot_gain: float = Field(
+        p1_default("control.bdot_gain"), **bounds("control.bdot_gain"), description="B-dot gain, A m^2 per T/s"
+    )
     detumble_until_rate_rad_s: float | None = Field(
-        None,
-        ge=0.0,
-        le=10.0,
+        p1_default("control.detumble_until_rad_s"),
+        **bounds("control.detumble_until_rad_s"),
         description="B-dot first until the measured rate is below this, then the tracker",
     )
-    torquer_on_s: float = Field(4.0, gt=0.0, le=600.0)
-    measure_s: float = Field(1.0, gt=0.0, le=600.0)
-    dipole_max_A_m2: float = Field(0.2, gt=0.0, le=1000.0)
+    torquer_on_s: float = Field(p1_default("control.torquer_on_s"), **bounds("control.torquer_on_s"))
+    measure_s: float = Field(p1_default("control.measure_s"), **bounds("control.measure_s"))
+    dipole_max_A_m2: float = Field(
+        p1_default("control.dipole_max_A_m2"), **bounds("control.dipole_max_A_m2")
+    )
 
 
 class P1Thruster(Strict):
-    engine: Literal["electrospray", "uppt", "hall", "cat", "ucat", "custom"] = "electrospray"
-    thrust_model: Literal["physical", "anti_velocity"] = "physical"
-    thrust_mN: float | None = Field(None, gt=0.0, le=1e5, description="custom engine / override")
-    isp_s: float | None = Field(None, gt=0.0, le=1e5)
-    propellant_depletion: bool = True
+    engine: Engine = p1_default("thruster.engine")
+    thrust_model: ThrustModel = p1_default("thruster.thrust_model")
+    thrust_mN: float | None = Field(
+        None, **bounds("thruster.thrust_N", MN_PER_N), description="custom engine / override"
+    )
+    isp_s: float | None = Field(None, **bounds("thruster.isp_s"))
+    propellant_depletion: bool = p1_default("thruster.propellant_depletion")
     lifetime_limit_h: float | None = Field(
-        None, gt=0.0, le=1e6, description="stop firing after this much on-time (e.g. 650)"
+        None,
+        **bounds("thruster.lifetime_s", 1.0 / HOUR_S),
+        description="stop firing after this much on-time (e.g. 650)",
     )
 
     @model_validator(mode="after")
@@ -112,35 +144,62 @@ class P1Thruster(Strict):
 
 
 class P1Sensors(Strict):
-    magnetometer_noise_nT: float = Field(0.0, ge=0.0, le=1e5)
-    magnetometer_bias_nT: list[float] = Field(
-        default_factory=lambda: [0.0, 0.0, 0.0], min_length=3, max_length=3
+    magnetometer_noise_nT: float = Field(
+        p1_default("sensors.magnetometer_noise_T", NT_PER_T),
+        **bounds("sensors.magnetometer_noise_T", NT_PER_T),
     )
-    gyro_noise_rad_s: float = Field(0.0, ge=0.0, le=1.0)
-    gyro_bias_rad_s: list[float] = Field(default_factory=lambda: [0.0, 0.0, 0.0], min_length=3, max_length=3)
-    gps_position_noise_m: float = Field(0.0, ge=0.0, le=1e5)
-    gps_velocity_noise_m_s: float = Field(0.0, ge=0.0, le=1e3)
+    magnetometer_bias_nT: list[BiasNt] = Field(
+        default_factory=lambda: p1_default("sensors.magnetometer_bias_T", NT_PER_T),
+        min_length=3,
+        max_length=3,
+    )
+    gyro_noise_rad_s: float = Field(
+        p1_default("sensors.gyro_noise_rad_s"), **bounds("sensors.gyro_noise_rad_s")
+    )
+    gyro_bias_rad_s: list[GyroBias] = Field(
+        default_factory=lambda: p1_default("sensors.gyro_bias_rad_s"), min_length=3, max_length=3
+    )
+    gps_position_noise_m: float = Field(
+        p1_default("sensors.gps_position_noise_m"), **bounds("sensors.gps_position_noise_m")
+    )
+    gps_velocity_noise_m_s: float = Field(
+        p1_default("sensors.gps_velocity_noise_m_s"), **bounds("sensors.gps_velocity_noise_m_s")
+    )
 
 
 class P1Environment(SpaceWeatherFields):
-    space_weather: Literal["table", "constant"] = "constant"
-    gravity: Literal["point", "j2", "j4"] = "j2"
-    atmosphere: Literal["none", "us76", "nrlmsise00", "exponential"] = "us76"
-    magnetic_field: Literal["igrf14", "igrf13", "igrf12", "dipole", "aligned_dipole"] = "igrf12"
-    onboard_field: Literal["igrf14", "igrf13", "igrf12", "dipole", "aligned_dipole"] | None = None
-    gravity_gradient: bool = True
-    use_eop: bool = True
+    space_weather: SpaceWeatherKind = p1_default("environment.space_weather.kind")
+    gravity: Gravity = p1_default("environment.gravity")
+    atmosphere: Atmosphere = p1_default("environment.atmosphere")
+    magnetic_field: FieldModel = p1_default("environment.magnetic_field")
+    onboard_field: FieldModel | None = p1_default("environment.onboard_field")
+    gravity_gradient: bool = p1_default("spacecraft.gravity_gradient_torque")
+    use_eop: bool = p1_default("environment.use_eop")
 
 
 class P1Simulation(Strict):
-    duration_days: float = Field(20.0, gt=0.0, le=3650.0)
-    stop_altitude_km: float = Field(100.0, ge=0.0, le=2000.0)
-    substeps_torquer: int = Field(1, ge=1, le=1000, description="RK4 steps per torquer-on phase")
-    substeps_measure: int = Field(1, ge=1, le=1000, description="RK4 steps per measurement window")
+    duration_days: float = Field(
+        p1_default("simulation.duration_s", 1.0 / DAY_S), **bounds("simulation.duration_s", 1.0 / DAY_S)
+    )
+    stop_altitude_km: float = Field(
+        p1_default("simulation.stop_altitude_m", 1e-3), **bounds("simulation.stop_altitude_m", 1e-3)
+    )
+    substeps_torquer: int = Field(
+        p1_default("simulation.substeps_torquer"),
+        **bounds("simulation.substeps"),
+        description="RK4 steps per torquer-on phase",
+    )
+    substeps_measure: int = Field(
+        p1_default("simulation.substeps_measure"),
+        **bounds("simulation.substeps"),
+        description="RK4 steps per measurement window",
+    )
 
 
 class P1Output(OutputSpec):
-    sample_interval_s: float = Field(60.0, gt=0.0, le=86400.0)
+    sample_interval_s: float = Field(
+        p1_default("simulation.sample_interval_s"), **bounds("simulation.sample_interval_s")
+    )
 
 
 class P1Scenario(EpochMixin):

@@ -1,5 +1,5 @@
 //! P1: electric-thruster deorbit with the geomagnetic field tracker, as a coupled attitude–orbit
-//! simulation (SPEC part A).
+//! simulation (P1; docs/models.md#p1-dynamics).
 
 pub mod config;
 pub mod dynamics;
