@@ -10,6 +10,49 @@ use serde::{Deserialize, Serialize};
 /// radius 6356.8 km, below the equatorial 6378.1 km plus the lowest orbits' altitude).
 pub const MIN_INITIAL_RADIUS_M: f64 = 6.4e6;
 
+/// Most output rows a run may record (duration / sampling interval): 10 million rows of a few
+/// dozen columns are a few GB, more than a run should ever hold in memory.
+pub const MAX_OUTPUT_SAMPLES: f64 = 1.0e7;
+
+/// Errors unless `duration_s / interval_s` is within [`MAX_OUTPUT_SAMPLES`] (`field` names the
+/// interval).
+pub fn check_sample_count(field: &str, duration_s: f64, interval_s: f64) -> Result<()> {
+    let n = duration_s / interval_s;
+    if n > MAX_OUTPUT_SAMPLES {
+        return Err(invalid(
+            field,
+            format!(
+                "{interval_s} s over {duration_s} s gives {n:.3e} output rows, more than the {MAX_OUTPUT_SAMPLES:.0e} a run may hold; use a longer interval"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Errors unless the start is above the ground and above the stop altitude (geodetic, m).
+pub fn check_start_altitude(start_altitude_m: f64, stop_altitude_m: f64) -> Result<()> {
+    if !(start_altitude_m > 0.0) {
+        return Err(invalid(
+            "orbit",
+            format!(
+                "the initial position is {:.1} km below the Earth's surface (geodetic altitude)",
+                -start_altitude_m / 1000.0
+            ),
+        ));
+    }
+    if stop_altitude_m >= start_altitude_m {
+        return Err(invalid(
+            "simulation.stop_altitude_m",
+            format!(
+                "the stop altitude {:.1} km must be below the initial altitude {:.1} km",
+                stop_altitude_m / 1000.0,
+                start_altitude_m / 1000.0
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// The initial state: epoch (UTC) and GCRF position and velocity.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -11,13 +11,14 @@ use crate::error::{invalid, DeorbitError, Result};
 use crate::frames::TerrestrialFrame;
 use crate::integrate::{integrate, AdaptiveOptions, DenseSegment, Direction, Event, Method};
 use crate::limits::check;
+use crate::sim::config::{check_sample_count, check_start_altitude};
 use crate::sim::environment::{Environment, EnvironmentConfig, SpaceWeatherConfig};
 use crate::time::Epoch;
 use crate::Vector3;
 use std::sync::Arc;
 
-/// Geodetic altitude below which a state is under the ground (m): a start there is refused.
-pub const MIN_START_ALTITUDE_M: f64 = 0.0;
+/// The surface (geodetic altitude, m): every propagation stops there at the latest.
+pub const SURFACE_ALTITUDE_M: f64 = 0.0;
 
 /// How a propagator integrates: the environment and the integrator settings.
 #[derive(Clone, Debug, PartialEq)]
@@ -179,6 +180,7 @@ impl Propagator {
         check("propagation.duration_s", req.duration_s)?;
         if let Some(step) = req.output_step_s {
             check("propagation.output_step_s", step)?;
+            check_sample_count("propagation.output_step_s", req.duration_s, step)?;
         }
         let r = req.r0_gcrf_m.norm();
         if !req.r0_gcrf_m.iter().all(|x| x.is_finite()) || r < 6.0e6 {
@@ -212,6 +214,8 @@ impl Propagator {
         on_step: &mut dyn FnMut(&DenseSegment<ORBIT_STATE_DIM>) -> bool,
     ) -> Result<PropagationResult> {
         self.validate(req)?;
+        let alt0 = self.altitude_m(&req.epoch, &req.r0_gcrf_m);
+        check_start_altitude(alt0, req.stop_altitude_m.unwrap_or(SURFACE_ALTITUDE_M))?;
         let end = req.epoch.plus_seconds(req.duration_s);
         self.env.check_coverage(&req.epoch, &end)?;
         let mut breakpoints = req.ballistic.discontinuities();
@@ -272,13 +276,31 @@ impl Propagator {
         let mut traj = Trajectory::default();
         traj.push(0.0, &y0, alt_of(0.0, &y0));
         let mut next_out = step;
+        // Without a stop altitude the run still ends at the surface: checked at every step end
+        // and located on the step's interpolant (no event, so no dense output is forced).
+        let watch_surface = req.stop_altitude_m.is_none();
+        let mut surface_hit: Option<(f64, OrbitState)> = None;
         let mut sampler = |seg: &DenseSegment<ORBIT_STATE_DIM>| {
-            while next_out <= seg.t1 + 1e-9 {
-                let y = seg.eval(next_out.min(seg.t1));
+            let mut t_end = seg.t1;
+            if watch_surface && alt_of(seg.t1, &seg.eval(seg.t1)) <= SURFACE_ALTITUDE_M {
+                let (mut lo, mut hi) = (seg.t0, seg.t1);
+                for _ in 0..60 {
+                    let mid = 0.5 * (lo + hi);
+                    if alt_of(mid, &seg.eval(mid)) > SURFACE_ALTITUDE_M {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                t_end = hi;
+                surface_hit = Some((hi, seg.eval(hi)));
+            }
+            while next_out <= t_end + 1e-9 {
+                let y = seg.eval(next_out.min(t_end));
                 traj.push(next_out, &y, alt_of(next_out, &y));
                 next_out += step;
             }
-            on_step(seg)
+            surface_hit.is_none() && on_step(seg)
         };
         let mut stop_event = req.stop_altitude_m.map(|h| AltitudeEvent {
             stop_alt_m: h,
@@ -300,27 +322,34 @@ impl Propagator {
         );
         self.dynamics_frame = Some(dyn_.frame);
         let outcome = outcome?;
-        let y = outcome.y;
+        let (t_final, y, reentry_time_s) = match surface_hit {
+            Some((t, y)) => (t, y, Some(t)),
+            None => (
+                outcome.t,
+                outcome.y,
+                outcome.terminated_by.map(|_| outcome.t),
+            ),
+        };
         if traj
             .t_s
             .last()
-            .map(|t| (outcome.t - t).abs() > 1e-9)
+            .map(|t| (t_final - t).abs() > 1e-9)
             .unwrap_or(true)
         {
             let dcm = self
                 .sample_frame
-                .dcm_itrf_gcrf(&epoch0.plus_seconds(outcome.t));
+                .dcm_itrf_gcrf(&epoch0.plus_seconds(t_final));
             let pole = Vector3::new(dcm[(2, 0)], dcm[(2, 1)], dcm[(2, 2)]);
             let alt = geodetic_altitude_m(&Vector3::new(y[0], y[1], y[2]), &pole);
-            traj.push(outcome.t, &y, alt);
+            traj.push(t_final, &y, alt);
         }
         if !y.iter().all(|x| x.is_finite()) {
             return Err(DeorbitError::Integration("non-finite final state".into()));
         }
         Ok(PropagationResult {
             trajectory: traj,
-            reentry_time_s: outcome.terminated_by.map(|_| outcome.t),
-            final_t_s: outcome.t,
+            reentry_time_s,
+            final_t_s: t_final,
             final_state: [y[0], y[1], y[2], y[3], y[4], y[5], y[6]],
             n_steps: outcome.n_steps,
             n_evals: outcome.n_evals,
@@ -433,6 +462,40 @@ mod tests {
         assert_eq!(b.len(), 3);
         assert!((b[0] - 21_600.0).abs() < 1e-6);
         assert!((b[1] - b[0] - 86_400.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn without_a_stop_altitude_the_run_ends_at_the_surface_and_bad_starts_are_refused() {
+        let e = Epoch::from_iso("2018-01-01T00:00:00Z").unwrap();
+        // a sub-orbital lob from 200 km: falls back within minutes
+        let r = Vector3::new(6_578_137.0, 0.0, 0.0);
+        let v = Vector3::new(0.0, 5000.0, 0.0);
+        let cfg = PropagationConfig::new(e, r, v, 86_400.0);
+        let res = propagate(&cfg).unwrap();
+        let t = res.reentry_time_s.expect("hits the ground");
+        assert!(t < 3600.0 && (res.final_t_s - t).abs() < 1e-9);
+        let alt = *res.trajectory.altitude_m.last().unwrap();
+        assert!(alt.abs() < 1e-3, "final altitude {alt} m");
+        assert!(res.trajectory.altitude_m.iter().all(|a| *a > -1e-3));
+        // under the ground, or stop altitude above the start
+        let mut under = cfg.clone();
+        under.r0_gcrf_m = Vector3::new(6_370_000.0, 0.0, 0.0);
+        let err = propagate(&under).unwrap_err().to_string();
+        assert!(err.contains("below the Earth's surface"), "{err}");
+        let mut stop = cfg.clone();
+        stop.stop_altitude_m = Some(300e3);
+        let err = propagate(&stop).unwrap_err().to_string();
+        assert!(
+            err.contains("stop_altitude") && err.contains("below the initial"),
+            "{err}"
+        );
+        let mut many = cfg;
+        many.output_step_s = 1e-6;
+        let err = propagate(&many).unwrap_err().to_string();
+        assert!(
+            err.contains("output_step_s") && err.contains("rows"),
+            "{err}"
+        );
     }
 
     #[test]

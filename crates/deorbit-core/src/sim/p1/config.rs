@@ -6,7 +6,7 @@
 use crate::environment::magnetic::FieldModel;
 use crate::error::{invalid, Result};
 use crate::limits::{check, check_each};
-use crate::sim::config::InitialState;
+use crate::sim::config::{check_sample_count, InitialState};
 use crate::sim::environment::EnvironmentConfig;
 use crate::spacecraft::{DragArea, Geometry, MassProperties, ThrustModel, Thruster};
 use crate::{Matrix3, Vector3};
@@ -381,6 +381,11 @@ impl P1Config {
         check("simulation.substeps", sim.substeps_torquer as f64)?;
         check("simulation.substeps", sim.substeps_measure as f64)?;
         check("simulation.sample_interval_s", sim.sample_interval_s)?;
+        check_sample_count(
+            "simulation.sample_interval_s",
+            sim.duration_s,
+            sim.sample_interval_s,
+        )?;
         Ok(())
     }
 }

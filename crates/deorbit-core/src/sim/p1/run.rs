@@ -26,6 +26,7 @@ use crate::gnc::bdot::BDot;
 use crate::gnc::field_tracker::{tracking_error_deg, FieldTracker, TrackerMode};
 use crate::gnc::thrust_logic::b_lvlh_p1;
 use crate::integrate::rk4_step;
+use crate::sim::config::check_start_altitude;
 use crate::sim::environment::Environment;
 use crate::sim::p1::config::{AttitudeMode, ControlLaw, P1Config};
 use crate::sim::p1::dynamics::{P1Dynamics, P1State, StepInputs};
@@ -197,11 +198,19 @@ struct P1Plant {
     alt_now: f64,
 }
 
-impl Plant for P1Plant {
-    type State = P1State;
-    type Input = Actuation;
+/// Largest body rotation (rad) one RK4 step may take: a step of length h is split into
+/// ⌈|ω| h / MAX_ROTATION_PER_STEP_RAD⌉ equal steps when the body spins fast. RK4 on the attitude
+/// kinematics (eigenvalues ±i|ω|/2) is stable up to |ω| h ≈ 5.7 but loses accuracy long before;
+/// at 0.5 rad its local error is ≈ (|ω|h/2)^5/120 ≈ 8e-6 rad per step. The nominal tracking runs
+/// (|ω| ≲ 0.02 rad/s, h ≤ 4 s) never split.
+pub const MAX_ROTATION_PER_STEP_RAD: f64 = 0.5;
 
-    fn step(&mut self, t: f64, y: &P1State, h: f64, u: &Actuation) -> Result<StepEnd<P1State>> {
+/// Most sub-steps one step may be split into (a rate of 10 rad/s with 4 s steps needs 80).
+pub const MAX_SPLIT: usize = 1000;
+
+impl P1Plant {
+    /// One RK4 step of length h (no splitting).
+    fn rk4_step(&mut self, t: f64, y: &P1State, h: f64, u: &Actuation) -> Result<StepEnd<P1State>> {
         let r = vec3(y, 0);
         let v = vec3(y, 3);
         let sys = &mut self.dynamics;
@@ -247,6 +256,32 @@ impl Plant for P1Plant {
         self.b_now = b_end;
         self.dcm_now = dcm_end;
         Ok(StepEnd::Continue(y_new))
+    }
+}
+
+impl Plant for P1Plant {
+    type State = P1State;
+    type Input = Actuation;
+
+    fn step(&mut self, t: f64, y: &P1State, h: f64, u: &Actuation) -> Result<StepEnd<P1State>> {
+        let spin = if self.dynamics.mode == AttitudeMode::Full {
+            vec3(y, 10).norm() * h
+        } else {
+            0.0
+        };
+        if spin <= MAX_ROTATION_PER_STEP_RAD {
+            return self.rk4_step(t, y, h, u);
+        }
+        let n = ((spin / MAX_ROTATION_PER_STEP_RAD).ceil() as usize).min(MAX_SPLIT);
+        let dh = h / n as f64;
+        let mut y_k = *y;
+        for k in 0..n {
+            match self.rk4_step(t + k as f64 * dh, &y_k, dh, u)? {
+                StepEnd::Continue(y_next) => y_k = y_next,
+                stop @ StepEnd::Stop { .. } => return Ok(stop),
+            }
+        }
+        Ok(StepEnd::Continue(y_k))
     }
 }
 
@@ -511,6 +546,7 @@ pub fn simulate_p1(cfg: &P1Config, progress: &mut dyn FnMut(f64) -> bool) -> Res
         alt_now: geodetic_altitude_m(&r0, &pole_of(&dcm0)),
         truth,
     };
+    check_start_altitude(plant.alt_now, sim.stop_altitude_m)?;
     let full_attitude = cfg.attitude.mode == AttitudeMode::Full;
     let mut recorder = P1Recorder {
         series: P1Series::default(),
