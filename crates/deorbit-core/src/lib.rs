@@ -12,6 +12,7 @@ pub mod error;
 pub mod frames;
 pub mod gnc;
 pub mod integrate;
+pub mod linalg;
 pub mod sim;
 pub mod spacecraft;
 pub mod time;

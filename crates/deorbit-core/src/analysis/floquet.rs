@@ -15,10 +15,10 @@
 //! `multipliers_resolved` says whether this worked. Liouville's formula gives the exact sum of the
 //! real exponents, (1/T)∫tr A_CL dt, reported for cross-checking.
 
-use crate::analysis::floquet_logm::{eigenvalues, real_logm};
 use crate::analysis::floquet_signal::PeriodicSignal;
 use crate::error::{check_positive, invalid, DeorbitError, Result};
 use crate::integrate::OdeSystem;
+use crate::linalg::{eigenvalues, real_logm};
 use nalgebra::{Complex, Matrix4, SVector, Vector4};
 
 /// Which rows 1–2 of A_r (eq 11) to use.

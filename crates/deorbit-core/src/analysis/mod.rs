@@ -1,5 +1,4 @@
 //! Analyses.
 pub mod floquet;
-pub mod floquet_logm;
 pub mod floquet_orbit;
 pub mod floquet_signal;

@@ -1,5 +1,6 @@
-//! Real logarithm of a real 4×4 matrix (for the real Floquet matrix F = logm(Φ(2T))/(2T),
-//! SPEC A.8 step 5) by inverse scaling and squaring:
+//! Real logarithm of a real 4×4 matrix (for the real Floquet matrix F = logm(Φ(2T))/(2T) of the
+//! Floquet analysis, see docs/models.md (Floquet analysis)). Well-separated eigenvalues use the
+//! Schur–Parlett recurrence; otherwise inverse scaling and squaring:
 //!
 //! 1. scale by ρ = |det A|^{1/4} (log(A) = ln ρ·I + log(A/ρ)), which removes the enormous common
 //!    decay of a monodromy matrix;
@@ -8,7 +9,7 @@
 //! 4. log A = 2^s log X + ln ρ·I.
 //!
 //! The principal real logarithm exists iff no eigenvalue lies on the closed negative real axis;
-//! otherwise an error is returned. Matrix exponential: nalgebra's Padé scaling-and-squaring.
+//! otherwise an error is returned. The matrix exponential is [`super::expm`].
 
 use crate::error::{DeorbitError, Result};
 use nalgebra::{Complex, Matrix4};
@@ -201,14 +202,10 @@ fn logm_inverse_scaling_squaring(a: &Matrix4<f64>) -> Result<Matrix4<f64>> {
     Ok(sum * (2.0 * 2f64.powi(s as i32)) + id * ln_rho)
 }
 
-/// Matrix exponential (nalgebra, Padé scaling and squaring).
-pub fn expm(a: &Matrix4<f64>) -> Matrix4<f64> {
-    a.exp()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::linalg::expm4 as expm;
 
     fn rel(a: &Matrix4<f64>, b: &Matrix4<f64>) -> f64 {
         norm1(&(a - b)) / norm1(b)
