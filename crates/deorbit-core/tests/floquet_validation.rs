@@ -6,13 +6,13 @@ use deorbit_core::analysis::floquet::{
     floquet, floquet_matrix, floquet_sweep, monodromy, AcVariant, ClosedLoop, ClosedLoopOde,
     FloquetConfig,
 };
-use deorbit_core::analysis::floquet_logm::{eigenvalues, expm};
 use deorbit_core::analysis::floquet_orbit::{
     circular_period_s, field_magnitude_along_frozen_orbit, frozen_orbit_signal,
 };
 use deorbit_core::analysis::floquet_signal::PeriodicSignal;
 use deorbit_core::environment::MagneticField;
 use deorbit_core::integrate::rk4_step;
+use deorbit_core::linalg::{eigenvalues, expm4 as expm};
 use deorbit_core::time::{Epoch, TimeScale};
 use deorbit_core::Vector3;
 use nalgebra::{Complex, Vector4};
