@@ -91,23 +91,3 @@ fn us76_lower_atmosphere_table_values() {
         );
     }
 }
-
-/// Release micro-benchmark:
-/// `cargo test --release -p deorbit-core --test env_us76 -- --ignored --nocapture`.
-#[test]
-#[ignore]
-fn bench_us76_density() {
-    let m = Us76::new();
-    let n = 10_000_000;
-    let mut acc = 0.0;
-    let start = std::time::Instant::now();
-    for i in 0..n {
-        let z = 100e3 + (i % 9000) as f64 * 100.0 + 0.37;
-        acc += m.density_at_altitude(std::hint::black_box(z)).unwrap();
-    }
-    let dt = start.elapsed().as_secs_f64();
-    println!(
-        "Us76::density_at_altitude (100–1000 km): {:.1} ns/call (checksum {acc:.3e})",
-        dt / n as f64 * 1e9
-    );
-}
