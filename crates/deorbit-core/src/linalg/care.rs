@@ -399,7 +399,7 @@ pub fn care(
         let Ok(delta) = lyap(&acl, &res) else { break };
         let cand = &x + (&delta + delta.transpose()) * 0.5;
         let (cres, crel) = residual(a, &p.g, &p.q, &cand);
-        if crel.is_nan() || crel >= 0.5 * rel {
+        if crel.is_nan() || crel >= rel {
             break;
         }
         x = cand;
