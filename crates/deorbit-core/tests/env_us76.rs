@@ -1,11 +1,14 @@
-//! US76 validation against the published 1976 tables (values listed in SPEC Decision 4: the
-//! NOAA-S/T 76-1562 table values, and the fuller reference grid that reproduces them to 0.05 %).
+//! US76 validation against the published 1976 tables (U.S. Standard Atmosphere 1976,
+//! NOAA-S/T 76-1562, Table I values, and a fuller reference grid that reproduces them to 0.05 %);
+//! the model is described in docs/models.md#us76.
 
 use deorbit_core::environment::atmosphere::Us76;
 
+/// 0.1 %: the tables print 4–5 significant figures and our profile is integrated numerically
+/// (RK4, 25 m, Hermite-interpolated every 250 m; docs/models.md#us76).
 const TOL_REL: f64 = 1e-3;
 
-/// (km, kg/m^3) — US76 Table I values quoted in SPEC Decision 4.
+/// (km, kg/m^3) — US76 Table I values (NOAA-S/T 76-1562).
 const PUBLISHED: [(f64, f64); 7] = [
     (86.0, 6.958e-6),
     (100.0, 5.604e-7),
@@ -16,7 +19,7 @@ const PUBLISHED: [(f64, f64); 7] = [
     (1000.0, 3.561e-15),
 ];
 
-/// (km, kg/m^3) — the fuller reference grid of SPEC Decision 4.
+/// (km, kg/m^3) — a fuller reference grid consistent with Table I to 0.05 %.
 const GRID: [(f64, f64); 22] = [
     (86.0, 6.9607e-6),
     (90.0, 3.4163e-6),

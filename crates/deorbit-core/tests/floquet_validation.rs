@@ -1,6 +1,8 @@
-//! Validation of the Floquet analysis (SPEC A.7, A.8, checks X1–X3) with an aligned dipole.
+//! Validation of the Floquet analysis of P1's linearised tracker (P1 eqs 8–21; docs/models.md,
+//! P1 Floquet analysis and P1 Floquet checks) with an aligned dipole.
 //! Reference values: tests/validation/floquet_reference.json (scipy DOP853, see
-//! tests/validation/PROVENANCE_floquet.md) and SPEC A.8's sanity table.
+//! tests/validation/PROVENANCE_floquet.md) and the sanity table we were given with the task (not
+//! paper values: P1 Fig 4 prints no numbers).
 
 use deorbit_core::analysis::floquet::{
     floquet, floquet_matrix, floquet_sweep, monodromy, AcVariant, ClosedLoop, ClosedLoopOde,
@@ -100,10 +102,10 @@ fn x2_aligned_dipole_field_range() {
     );
 }
 
-/// SPEC A.8 sanity table: (ωx °/s, as printed, reproduced?, first principles, reproduced?).
+/// Sanity table: (ωx °/s, as printed, reproduced?, first principles, reproduced?).
 /// Entries marked `false` are not reproduced by our computation nor by scipy: see
-/// `spec_table_zero_spin_discrepancy` and the provenance notes.
-const SPEC_TABLE: [(f64, f64, bool, f64, bool); 5] = [
+/// `sanity_table_zero_spin_discrepancy` and the provenance notes.
+const SANITY_TABLE: [(f64, f64, bool, f64, bool); 5] = [
     (0.0, -6.25e-3, false, -6.25e-3, false),
     (1.0, -2.23e-3, true, -5.39e-3, false),
     (2.0, -8.7e-4, true, -5.25e-3, false),
@@ -116,25 +118,27 @@ fn sanity_table_both_variants() {
     let bx = p1_signal();
     for variant in [AcVariant::AsPrinted, AcVariant::FirstPrinciples] {
         let c = cfg(variant);
-        for &(wd, printed, printed_ok, fp, fp_ok) in &SPEC_TABLE {
+        for &(wd, printed, printed_ok, fp, fp_ok) in &SANITY_TABLE {
             for sign in [1.0, -1.0] {
                 let r = floquet(&c, &bx, (sign * wd).to_radians()).unwrap();
-                let (spec, ok) = match variant {
+                let (table, ok) = match variant {
                     AcVariant::AsPrinted => (printed, printed_ok),
                     AcVariant::FirstPrinciples => (fp, fp_ok),
                 };
                 eprintln!(
-                    "{variant:?} wx={:+5.1} deg/s: max Re lambda = {:.6e} 1/s (SPEC {spec:.3e}), steps {}",
+                    "{variant:?} wx={:+5.1} deg/s: max Re lambda = {:.6e} 1/s (table {table:.3e}), steps {}",
                     sign * wd,
                     r.max_real_exponent_per_s,
                     r.steps
                 );
                 assert!(r.stable && r.multipliers_resolved);
                 if ok {
-                    let rel = (r.max_real_exponent_per_s - spec).abs() / spec.abs();
+                    // The table prints 2–3 significant figures (≤ 0.6 % rounding); observed
+                    // agreement ≤ 0.2 % on the reproduced entries.
+                    let rel = (r.max_real_exponent_per_s - table).abs() / table.abs();
                     assert!(
                         rel < 0.03,
-                        "{variant:?} {wd}: {} vs {spec}",
+                        "{variant:?} {wd}: {} vs {table}",
                         r.max_real_exponent_per_s
                     );
                 }
@@ -157,7 +161,8 @@ fn agrees_with_scipy_reference() {
             let got = floquet(&cfg(variant), &bx, wx)
                 .unwrap()
                 .max_real_exponent_per_s;
-            // 1e-6 relative in λ; far tighter than any table.
+            // 1e-6 relative in λ; far tighter than any table (observed ≈ 1e-9: the Magnus
+            // tolerance 1e-10 against scipy's rtol 1e-12; PROVENANCE_floquet.md).
             assert!(
                 (got - want).abs() < 1e-6 * want.abs(),
                 "{key} {wx}: {got} vs {want}"
@@ -167,7 +172,7 @@ fn agrees_with_scipy_reference() {
 }
 
 #[test]
-fn spec_table_zero_spin_discrepancy() {
+fn sanity_table_zero_spin_discrepancy() {
     // At ωx = 0 the two axes decouple and (J_yy = J_zz) are identical 2-D systems. Liouville:
     // ln|μ1 μ2| = −(k2/J) ∫ b dt, and the pair is complex, so Re λ = −k2 <b> / (2 J) exactly.
     let bx = p1_signal();
@@ -175,7 +180,7 @@ fn spec_table_zero_spin_discrepancy() {
     let r = floquet(&c, &bx, 0.0).unwrap();
     let exact = -c.k2 * bx.mean() / (2.0 * c.j_yy_kg_m2);
     eprintln!(
-        "wx=0: {:.8e} vs Liouville {:.8e}; SPEC table -6.25e-3",
+        "wx=0: {:.8e} vs Liouville {:.8e}; sanity table -6.25e-3",
         r.max_real_exponent_per_s, exact
     );
     assert!((r.max_real_exponent_per_s - exact).abs() < 1e-9 * exact.abs());

@@ -1,6 +1,6 @@
 //! Thrust rule and thrust direction along a circular orbit in an aligned dipole field:
 //! with the body +x tracking the field, the physical thrust (−T x̂_B) decelerates exactly when the
-//! rule says ON, and ON is the northward-moving half of the orbit (SPEC A.5).
+//! rule says ON, and ON is the northward-moving half of the orbit (docs/models.md#p1-thrust-rule).
 
 use deorbit_core::constants::{MU_EARTH_M3_S2, R_EARTH_EQ_M};
 use deorbit_core::gnc::attitude::{dcm_body_gcrf, quat_x_axis_at_angle};
@@ -57,9 +57,18 @@ fn physical_thrust_decelerates_exactly_when_on() {
     let on_frac = n_on as f64 / n as f64;
     let mean_along = along_sum / n as f64;
     eprintln!("aligned dipole, i = 65°: ON fraction {on_frac:.3}, orbit-mean along-track fraction {mean_along:.3}");
+    // ON is exactly the half-orbit with v_z > 0: 360 of the 720 midpoint samples.
     assert!((on_frac - 0.5).abs() < 0.01);
-    // SPEC X4 quotes ≈ 0.22 for the orbit-averaged along-track fraction.
-    assert!(mean_along > 0.20 && mean_along < 0.25, "{mean_along}");
+    // Orbit average of max(0, b_x/|b|) for an aligned dipole: the integral over the ON half gives
+    // asinh(√3 sin i)/(π√3) = 0.22657 at i = 65° (our derivation, with b_x/|b| = cos u sin i /
+    // √(1 + 3 sin²u sin²i)). The midpoint rule on 720 nodes is O(h²) ≈ 1e-4 accurate at the kinks
+    // where the integrand is clipped to zero.
+    let i = 65f64.to_radians();
+    let closed = (3f64.sqrt() * i.sin()).asinh() / (std::f64::consts::PI * 3f64.sqrt());
+    assert!(
+        (mean_along - closed).abs() < 1e-3,
+        "{mean_along} vs {closed}"
+    );
 }
 
 #[test]

@@ -1,5 +1,5 @@
 //! NRLMSISE-00 driven by the shipped CSSI table: with continuous day of year and PCHIP indices
-//! (SPEC B.8) the density along a time series has no jump at UTC midnight; with the published
+//! (docs/models.md#nrlmsise-00-continuous-time) the density along a time series has no jump at UTC midnight; with the published
 //! step indices and integer day of year it does.
 
 use deorbit_core::environment::atmosphere::nrlmsise00::Nrlmsise00;

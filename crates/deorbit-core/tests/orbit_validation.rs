@@ -38,6 +38,8 @@ fn two_body_conserves_energy_and_angular_momentum() {
     let t = &res.trajectory;
     let e0 = 0.5 * v0.norm_squared() - MU_EARTH_M3_S2 / r0.norm();
     let h0 = r0.cross(&v0);
+    // DOP853 at rtol 1e-12: the global error grows about linearly over the 10 days (≈ 148 orbits);
+    // observed 2.1e-11 in energy and 8.5e-12 in angular momentum at the end.
     for k in 0..t.t_s.len() {
         let r = Vector3::from(t.r_gcrf_m[k]);
         let v = Vector3::from(t.v_gcrf_m_s[k]);
@@ -50,7 +52,8 @@ fn two_body_conserves_energy_and_angular_momentum() {
         );
         assert!((r.cross(&v) - h0).norm() / h0.norm() < 3e-11);
     }
-    // and the final position agrees with the Kepler solution
+    // and the final position agrees with the Kepler solution (observed 0.1 m after 10 days; the
+    // along-track error of rtol 1e-12 over 8.6e5 s)
     let el0 = KeplerElements::from_state(&r0, &v0, MU_EARTH_M3_S2).unwrap();
     let n = (MU_EARTH_M3_S2 / el0.a_m.powi(3)).sqrt();
     let m_end = el0.mean_anomaly_rad() + n * cfg.duration_s;
@@ -124,6 +127,9 @@ fn j2_secular_node_and_perigee_rates_match_the_analytic_formulas() {
     let argp_dot = 0.75 * k * (5.0 * ci * ci - 1.0);
     let raan_fit = slope(&t.t_s, &raan);
     let argp_fit = slope(&t.t_s, &argp);
+    // The first-order secular formulas neglect J2² terms (relative size ~J2 ≈ 1e-3) and the fit
+    // of osculating elements over 10 days carries short-period residue: observed 2.7e-3 (RAAN)
+    // and 6e-3 (argument of perigee, the smaller and noisier rate at e = 0.01).
     assert!(
         ((raan_fit - raan_dot) / raan_dot).abs() < 5e-3,
         "RAAN rate {raan_fit} vs {raan_dot}"
@@ -163,10 +169,14 @@ fn energy_change_equals_drag_work_for_point_mass_gravity() {
     let last = t.t_s.len() - 1;
     let de = energy(last) - e0;
     let w = t.drag_work_j_kg[last];
+    // C_b ρ v³ t ≈ 0.021 m²/kg · 3e-11 kg/m³ · 4.6e11 m³/s³ · 2.6e5 s ≈ 8e4 J/kg (observed
+    // 5.5e4): 1e4 only asserts that drag acted.
     assert!(
         w < -1.0e4,
         "drag work {w} J/kg too small for 3 days at 300 km"
     );
+    // W_d is integrated alongside the state at the propagation's default tolerance: observed
+    // 9e-8 relative.
     assert!(((de - w) / w).abs() < 1e-6, "ΔE = {de}, W_d = {w}");
 }
 
@@ -186,6 +196,7 @@ fn energy_never_increases_under_drag() {
         let dcm = frame.dcm_itrf_gcrf(&cfg.epoch.plus_seconds(t.t_s[k]));
         let pole = Vector3::new(dcm[(2, 0)], dcm[(2, 1)], dcm[(2, 2)]);
         let e = 0.5 * v.norm_squared() + g.potential(&r, &pole);
+        // 5e-2 J/kg allows for the per-sample pole (above); no rise at all is observed.
         assert!(
             e <= prev + 5e-2,
             "energy rose by {} J/kg at t = {}",

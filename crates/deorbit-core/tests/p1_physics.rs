@@ -41,12 +41,16 @@ fn tracking_converges_from_a_100_degree_error() {
         .collect();
     let max_late = late.iter().cloned().fold(0.0, f64::max);
     let mean_late = late.iter().sum::<f64>() / late.len() as f64;
+    // P1 §III.A, Fig 3: from ≈ 100° the +x axis tracks the field within ≈ 5° after convergence.
+    // Observed here: mean 5.5°, worst 9.9° (field-geometry peaks near the poles); the bounds
+    // bracket the paper's ≈ 5° mean and allow 1.5× the observed worst sample.
     assert!(max_late < 15.0, "error after 1 h reaches {max_late} deg");
     assert!(
         mean_late < 8.0 && mean_late > 1.0,
         "mean error after 1 h {mean_late} deg"
     );
-    // the torquers saturate at first (0.2 A m^2 per axis) and never exceed it
+    // the torquers saturate at first (0.2 A m^2 per axis, the configured limit) and never exceed
+    // it: the clamp is exact, so only rounding separates the peak from the limit
     let peak = s
         .dipole_a_m2
         .iter()
@@ -83,7 +87,9 @@ fn thruster_fires_about_half_of_each_orbit_and_only_when_the_rule_says_on() {
             assert!(s.mass_kg[k] < s.mass_kg[k - 1]);
         }
     }
-    // ON fraction per orbit
+    // ON fraction per orbit: exactly 1/2 for an aligned dipole (the northward-moving half, see
+    // tests/gnc_thrust.rs); the tilted IGRF field rotating under the orbit moves it, observed
+    // 0.43–0.57 per orbit and 0.458 over the run for this orbit and epoch.
     let period =
         2.0 * std::f64::consts::PI * ((6_378_137.0f64 + 900.0e3).powi(3) / MU_EARTH_M3_S2).sqrt();
     let n_orbits = (cfg.duration_s / period).floor() as usize;
@@ -120,11 +126,19 @@ fn thrust_lowers_the_orbit_and_the_idealised_model_lowers_it_more() {
         r.initial_perigee_altitude_m - r.final_perigee_altitude_m
     };
     let (da, db, dc) = (drop(&a), drop(&b), drop(&c));
-    assert!(dc.abs() < 200.0, "no thrust, no drag: perigee moved {dc} m");
+    // No thrust, no drag: only the J2 short-period terms move the osculating perigee (~km
+    // amplitude); half a day is 6.99 orbits, so the end point is near the start's argument of
+    // latitude and they nearly cancel (observed 183 m). 500 m stays far below the thrust effect.
+    assert!(dc.abs() < 500.0, "no thrust, no drag: perigee moved {dc} m");
+    // Physical thrust: the rough rate estimate from the orbit-averaged along-track fraction 0.227
+    // (tests/gnc_thrust.rs) is ≈ 35 km/day of perigee initially; observed 10 km in half a day
+    // (the e growth is slower than the estimate). 3 km only asserts a clear, thrust-sized drop.
     assert!(
         da > 3_000.0,
         "physical thrust lowers the perigee ({da} m in half a day)"
     );
+    // Anti-velocity thrust puts all of T along −v while ON (orbit mean 0.5 vs 0.227 physical), a
+    // ratio ≈ 2.2 in the along-track impulse; observed 2.9 in perigee drop.
     assert!(db > 1.5 * da, "anti-velocity {db} m vs physical {da} m");
 }
 
@@ -181,6 +195,7 @@ fn bdot_detumbles_and_then_the_tracker_takes_over() {
     cfg.omega0_body_rad_s = Vector3::new(0.06, -0.05, 0.04);
     let s = simulate_p1(&cfg, &mut |_| true).unwrap().series;
     let last = s.t_s.len() - 1;
+    // B-dot over 6 h from ≈ 5 deg/s: observed |ω| falls to 2 % (the bound asks for 20 %).
     assert!(
         rate(&s, last) < 0.2 * rate(&s, 0),
         "B-dot: |ω| {} -> {}",
@@ -200,5 +215,6 @@ fn bdot_detumbles_and_then_the_tracker_takes_over() {
         .map(|(_, e)| *e)
         .collect();
     let worst = tail.iter().cloned().fold(0.0, f64::max);
+    // Same bound as the nominal tracking case (observed worst 9.9°).
     assert!(worst < 15.0, "tracking after detumble: worst {worst} deg");
 }
