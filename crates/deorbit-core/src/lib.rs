@@ -18,6 +18,7 @@ pub mod frames;
 pub mod gnc;
 pub mod integrate;
 pub mod limits;
+pub mod linalg;
 pub mod sim;
 pub mod spacecraft;
 pub mod time;

@@ -1,6 +1,5 @@
 //! Analyses.
 pub mod floquet;
-pub mod floquet_logm;
 pub mod floquet_orbit;
 pub mod floquet_signal;
 pub mod series;
