@@ -1,20 +1,26 @@
 """Where chunks of runs execute: in process, in local processes, or on a Dask cluster.
 
 A backend is a context manager with ``execute(fn, tasks)``, which yields ``fn(task)`` for each task in
-completion order. Results do not depend on the backend: every run's inputs derive from its seed alone.
+completion order; ``tasks`` may be a lazy iterator, of which a backend holds only a bounded window in flight.
+Entering the backend connects to (or starts) what runs the tasks, so a campaign does it before it writes
+anything. Results do not depend on the backend: every run's inputs derive from its seed alone.
 """
 
 from __future__ import annotations
 
+import itertools
+import math
 import multiprocessing
 import os
+import re
 import shutil
 import signal
+import socket
 import subprocess
 import tempfile
 import threading
 from collections.abc import Callable, Iterable, Iterator
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
@@ -25,6 +31,36 @@ CLUSTERS = ("slurm", "pbs")
 _SUBMIT_COMMANDS = {"slurm": "sbatch", "pbs": "qsub"}
 _SCHEDULER_KEYS = ("host", "dashboard_address")
 _SUBMIT_CHECK_TIMEOUT_S = 60.0
+SCHEDULER_CONNECT_TIMEOUT_S = 10.0  # an unreachable --scheduler fails after this long
+WORKERS_PER_CORE = 4  # local worker processes allowed per CPU core (each holds a whole simulation)
+DASK_IN_FLIGHT = 1024  # chunks submitted to a Dask scheduler ahead of their results
+_SCHEDULER_SCHEMES = ("tcp", "tls", "ucx", "inproc", "ws", "wss")
+_HOST_PORT = re.compile(r"^(?:tcp://)?(\[[0-9A-Fa-f:.]+\]|[^:/\[\]]+):(\d+)/?$")
+
+
+def max_local_workers() -> int:
+    """The most local worker processes allowed: WORKERS_PER_CORE per CPU core."""
+    return WORKERS_PER_CORE * (os.cpu_count() or 1)
+
+
+def check_workers(workers: object, name: str = "workers") -> int | None:
+    """``workers`` if it is None or an allowed number of local workers; :class:`CampaignError` naming
+    ``name`` and the allowed range otherwise."""
+    if workers is None:
+        return None
+    limit = max_local_workers()
+    if isinstance(workers, bool) or not isinstance(workers, int) or not 1 <= workers <= limit:
+        raise CampaignError(
+            f"{name} must be >= 1 and <= {limit} (an integer; at most {WORKERS_PER_CORE} per CPU core), "
+            f"got {workers!r}"
+        )
+    return workers
+
+
+def _windowed(submit: Callable[[Any], Any], tasks: Iterable[Any], size: int) -> tuple[Iterator[Any], set]:
+    """The task iterator and the first ``size`` submissions."""
+    iterator = iter(tasks)
+    return iterator, {submit(task) for task in itertools.islice(iterator, size)}
 
 
 class SerialBackend:
@@ -53,9 +89,7 @@ class LocalBackend:
     name = "local"
 
     def __init__(self, workers: int | None = None) -> None:
-        if workers is not None and workers < 1:
-            raise CampaignError(f"workers must be >= 1, got {workers}")
-        self.workers = workers or os.cpu_count() or 1
+        self.workers = check_workers(workers) or os.cpu_count() or 1
         self._pool: ProcessPoolExecutor | None = None
 
     def __enter__(self) -> LocalBackend:  # noqa: PYI034 (Self needs Python 3.11)
@@ -70,10 +104,16 @@ class LocalBackend:
 
     def execute(self, fn: Callable[[Any], Any], tasks: Iterable[Any]) -> Iterator[Any]:
         assert self._pool is not None, "use the backend as a context manager"
-        pending = {self._pool.submit(fn, task) for task in tasks}
+        pool = self._pool
+
+        def submit(task: Any) -> Future:
+            return pool.submit(fn, task)
+
+        iterator, pending = _windowed(submit, tasks, 2 * self.workers)
         try:
             while pending:
                 done, pending = wait(pending, return_when=FIRST_COMPLETED)
+                pending |= {submit(task) for task in itertools.islice(iterator, len(done))}
                 for future in done:
                     yield future.result()
         except BrokenProcessPool as exc:
@@ -107,10 +147,12 @@ class DaskBackend:
             raise CampaignError(f"unknown cluster type {cluster!r} (allowed: {', '.join(CLUSTERS)})")
         if cluster is None and cluster_options:
             raise CampaignError("cluster options need a cluster type (slurm or pbs)")
+        if scheduler is not None:
+            _check_scheduler_address(scheduler)
         self.scheduler = scheduler
         self.cluster_type = cluster
         self.cluster_options = dict(cluster_options or {})
-        self.workers = workers
+        self.workers = check_workers(workers)
         self._client: Any = None
         self._cluster: Any = None
 
@@ -118,17 +160,20 @@ class DaskBackend:
         distributed = _import("distributed", "dask[distributed]")
         try:
             if self.scheduler:
-                self._client = distributed.Client(self.scheduler)
+                self._client = _connect(distributed, self.scheduler)
             elif self.cluster_type:
                 self._start_job_queue(distributed)
             else:
-                self._cluster = distributed.LocalCluster(
-                    n_workers=self.workers or os.cpu_count() or 1,
-                    threads_per_worker=1,
-                    processes=True,
-                    dashboard_address=None,
-                )
-                self._client = distributed.Client(self._cluster)
+                try:
+                    self._cluster = distributed.LocalCluster(
+                        n_workers=self.workers or os.cpu_count() or 1,
+                        threads_per_worker=1,
+                        processes=True,
+                        dashboard_address=None,
+                    )
+                    self._client = distributed.Client(self._cluster)
+                except (OSError, RuntimeError, TimeoutError) as exc:
+                    raise CampaignError(f"cannot start a local Dask cluster: {exc}") from exc
         except BaseException:
             self.__exit__(None, None, None)  # no queued jobs or scheduler left behind
             raise
@@ -146,6 +191,8 @@ class DaskBackend:
             raise CampaignError(f"bad {self.cluster_type} cluster options: {exc}") from exc
         if jobs < 1:
             raise CampaignError(f"jobs must be >= 1, got {jobs}")
+        if timeout_s is not None and not (math.isfinite(timeout_s) and timeout_s > 0.0):
+            raise CampaignError(f"startup_timeout_s must be a finite number of seconds > 0, got {timeout}")
         # dask-jobqueue takes the scheduler's host and dashboard only inside scheduler_options (a dict, which
         # the command line cannot give): accept them as plain options too
         scheduler_options = dict(options.pop("scheduler_options", None) or {})
@@ -190,9 +237,21 @@ class DaskBackend:
 
     def execute(self, fn: Callable[[Any], Any], tasks: Iterable[Any]) -> Iterator[Any]:
         distributed = _import("distributed", "dask[distributed]")
-        futures = [self._client.submit(fn, task, pure=False) for task in tasks]
+        client = self._client
+
+        def submit(task: Any) -> Any:
+            return client.submit(fn, task, pure=False)
+
+        iterator, first = _windowed(submit, tasks, DASK_IN_FLIGHT)
+        futures = set(first)
+        completed = distributed.as_completed(list(first), with_results=True)
         try:
-            for _, result in distributed.as_completed(futures, with_results=True):
+            for future, result in completed:
+                futures.discard(future)
+                for task in itertools.islice(iterator, 1):
+                    added = submit(task)
+                    futures.add(added)
+                    completed.add(added)
                 yield result
         finally:
             for future in futures:
@@ -227,6 +286,42 @@ def make_backend(
     if backend == "dask":
         return DaskBackend(scheduler, cluster, cluster_options, workers)
     raise CampaignError(f"unknown backend {backend!r} (allowed: {', '.join(BACKENDS)})")
+
+
+def _check_scheduler_address(address: object) -> None:
+    if not isinstance(address, str) or not address.strip():
+        raise CampaignError(f"the scheduler address must be e.g. tcp://10.0.0.5:8786, got {address!r}")
+    scheme = address.split("://", 1)[0] if "://" in address else "tcp"
+    if scheme not in _SCHEDULER_SCHEMES:
+        raise CampaignError(
+            f"scheduler address {address!r}: unknown protocol {scheme!r} "
+            f"(allowed: {', '.join(_SCHEDULER_SCHEMES)}; e.g. tcp://10.0.0.5:8786)"
+        )
+    if scheme == "tcp" and _HOST_PORT.match(address) is None:
+        raise CampaignError(
+            f"scheduler address {address!r} needs a host and a port, e.g. tcp://10.0.0.5:8786"
+        )
+
+
+def _connect(distributed: Any, address: str) -> Any:
+    """A client of the scheduler at ``address``, within SCHEDULER_CONNECT_TIMEOUT_S (an unreachable TCP
+    address, e.g. nothing listening, fails at once)."""
+    timeout_s = SCHEDULER_CONNECT_TIMEOUT_S
+    unreachable = (
+        f"cannot reach the Dask scheduler at {address!r} within {timeout_s:g} s"
+        "; is it running, and is the address (host and port) right? Nothing was written"
+    )
+    match = _HOST_PORT.match(address)
+    if match is not None:
+        host, port = match.group(1).strip("[]"), int(match.group(2))
+        try:
+            socket.create_connection((host, port), timeout=timeout_s).close()
+        except OSError as exc:
+            raise CampaignError(f"{unreachable} ({exc.strerror or exc})") from exc
+    try:
+        return distributed.Client(address, timeout=timeout_s)
+    except (OSError, TimeoutError, ValueError, AssertionError) as exc:
+        raise CampaignError(f"{unreachable} ({exc})") from exc
 
 
 def _check_slurm_job(script: str) -> None:
@@ -273,4 +368,13 @@ def _import(module: str, package: str) -> Any:
         raise CampaignError(f"the dask backend needs {package}: pip install 'deorbit[dask]' ({exc})") from exc
 
 
-__all__ = ["BACKENDS", "DaskBackend", "LocalBackend", "SerialBackend", "make_backend"]
+__all__ = [
+    "BACKENDS",
+    "SCHEDULER_CONNECT_TIMEOUT_S",
+    "DaskBackend",
+    "LocalBackend",
+    "SerialBackend",
+    "check_workers",
+    "make_backend",
+    "max_local_workers",
+]

@@ -1,10 +1,11 @@
 """Running and resuming a campaign.
 
 The main process validates the campaign (paths, physical sense at range corners and at every run's draw),
-writes the manifest, splits the missing runs into chunks and hands them to a backend. Each chunk task carries
+connects to its backend (a Dask scheduler, a cluster it starts, local processes), and only then writes the
+manifest; it splits the missing runs into chunks and hands them to the backend lazily. Each chunk task carries
 the base scenario, the dispersion plan, the campaign seed and its run indices; the worker derives every run's
 seed and inputs from (campaign seed, run index) alone, calls the runner, and returns result rows, which the main
-process writes as one Parquet file per chunk.
+process writes as one Parquet file per chunk (atomically). A kill at any moment leaves a resumable directory.
 """
 
 from __future__ import annotations
@@ -12,8 +13,10 @@ from __future__ import annotations
 import datetime as _dt
 import functools
 import math
+import os
 import time
 import warnings
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -24,16 +27,20 @@ from .errors import CampaignError
 from .physical import check_campaign
 from .runners import resolve, runner_path
 from .seeds import run_seed
-from .spec import CampaignSpec, PlannedDispersion, load_campaign
+from .spec import MAX_CHUNK_SIZE, CampaignSpec, PlannedDispersion, load_campaign
 from .store import (
     FIXED_COLUMNS,
     FORMAT,
     MANIFEST,
     CampaignLock,
-    finished_indices,
+    ChunkIdentity,
+    manifest_spec,
+    move_aside,
     next_chunk_number,
     read_manifest,
     remove_temporaries,
+    scan_chunks,
+    spec_hash,
     write_chunk,
     write_json_atomic,
 )
@@ -66,6 +73,7 @@ class CampaignReport:
     ok: int = 0
     errors: int = 0
     warnings: list[str] = field(default_factory=list)
+    moved_aside: list[str] = field(default_factory=list)  # unusable chunk files renamed *.damaged (repair)
 
     @property
     def complete(self) -> bool:
@@ -147,12 +155,62 @@ def _auto_chunk_size(pending: int, workers: int | None) -> int:
     return max(1, min(100, math.ceil(pending / (20 * (workers or 16)))))
 
 
-def _prepare(spec: CampaignSpec, runner: str) -> list[str]:
+def _prepare(spec: CampaignSpec, runner: str, progress: bool) -> list[str]:
     resolve(runner)  # fail before any run if the simulation cannot be imported
-    found = check_campaign(spec)
+    found = check_campaign(spec, progress=progress)
     for message in found:
         warnings.warn(message, CampaignWarning, stacklevel=3)
     return found
+
+
+def check_chunk_size(chunk_size: object, name: str = "chunk_size") -> int | None:
+    """``chunk_size`` if it is None or an allowed chunk size; :class:`CampaignError` naming ``name``."""
+    if chunk_size is None:
+        return None
+    if (
+        isinstance(chunk_size, bool)
+        or not isinstance(chunk_size, int)
+        or not 1 <= chunk_size <= MAX_CHUNK_SIZE
+    ):
+        raise CampaignError(
+            f"{name} must be an integer from 1 to {MAX_CHUNK_SIZE:,} (runs per stored chunk), got {chunk_size!r}"
+        )
+    return chunk_size
+
+
+def _check_new_out_dir(out: Path) -> None:
+    """Refuse an output directory that holds something, or that cannot be created (before any connection)."""
+    if (out / MANIFEST).exists():
+        raise CampaignError(f"{str(out)!r} already holds a campaign; resume it or choose another directory")
+    if out.exists() or out.is_symlink():
+        if not out.is_dir():
+            raise CampaignError(f"{str(out)!r} exists and is not an empty directory (it is a file)")
+        try:
+            empty = not any(out.iterdir())
+        except OSError as exc:
+            raise CampaignError(
+                f"cannot read the output directory {str(out)!r}: {exc.strerror or exc}"
+            ) from exc
+        if not empty:
+            raise CampaignError(f"{str(out)!r} exists and is not an empty directory")
+    parent = out if out.is_dir() else out.parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if not parent.is_dir():
+        raise CampaignError(f"cannot create the output directory {str(out)!r}: {str(parent)!r} is a file")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise CampaignError(
+            f"cannot create the output directory {str(out)!r}: {str(parent)!r} is not writable"
+        )
+
+
+def _make_out_dir(out: Path) -> None:
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise CampaignError(
+            f"cannot create the output directory {str(out)!r}: {exc.strerror or exc}"
+        ) from exc
 
 
 def run_campaign(
@@ -168,38 +226,43 @@ def run_campaign(
 ) -> CampaignReport:
     """Validate and run a campaign into a new (or empty) ``out_dir``; return what was done.
 
-    Raises :class:`CampaignError` before any run on a bad campaign file, base scenario, non-physical
-    dispersion range or draw, unknown backend, or an ``out_dir`` that already holds something.
+    Raises :class:`CampaignError` before any run, and before anything is written, on a bad campaign file,
+    base scenario, non-physical dispersion range or draw, unknown backend or bad backend option, an
+    unreachable scheduler, or an ``out_dir`` that already holds something or cannot be created.
     """
+    chunk_size = check_chunk_size(chunk_size)
     spec = load_campaign(campaign_path)
     runner = runner_path(spec.kind)
-    found = _prepare(spec, runner)
     engine = make_backend(backend, workers, scheduler, cluster, cluster_options)
     out = Path(out_dir)
-    if (out / MANIFEST).exists():
-        raise CampaignError(f"{str(out)!r} already holds a campaign; resume it or choose another directory")
-    if out.exists() and (not out.is_dir() or any(out.iterdir())):
-        raise CampaignError(f"{str(out)!r} exists and is not an empty directory")
-    out.mkdir(parents=True, exist_ok=True)
-    with CampaignLock(out):
-        manifest = {
-            "format": FORMAT,
-            "campaign_file": spec.campaign_path,
-            "campaign_text": spec.campaign_text,
-            "base_file": spec.file.base,
-            "base_text": spec.base_text,
-            "kind": spec.kind,
-            "runner": runner,
-            "seed": spec.seed,
-            "runs": spec.runs,
-            "code_version": code_version(),
-            "created_utc": _now(),
-            "backend": engine.describe(),
-            "warnings": found,
-            "sessions": [],
-        }
-        report = CampaignReport(out, spec.runs, 0, warnings=found)
-        return _execute(spec, manifest, engine, report, set(), chunk_size, progress)
+    _check_new_out_dir(out)
+    found = _prepare(spec, runner, progress)
+    with engine:  # connected (or started) before anything is written
+        _make_out_dir(out)
+        with CampaignLock(out):
+            report = CampaignReport(out, spec.runs, 0, warnings=found)
+            manifest = _new_manifest(spec, runner, engine, found)
+            return _execute(spec, manifest, engine, report, set(), chunk_size, progress)
+
+
+def _new_manifest(spec: CampaignSpec, runner: str, engine: Any, found: list[str]) -> dict[str, Any]:
+    return {
+        "format": FORMAT,
+        "campaign_file": spec.campaign_path,
+        "campaign_text": spec.campaign_text,
+        "base_file": spec.file.base,
+        "base_text": spec.base_text,
+        "kind": spec.kind,
+        "runner": runner,
+        "seed": spec.seed,
+        "runs": spec.runs,
+        "code_version": code_version(),
+        "created_utc": _now(),
+        "backend": engine.describe(),
+        "warnings": found,
+        "spec_sha256": spec_hash(spec.campaign_text, spec.base_text),
+        "sessions": [],
+    }
 
 
 def resume_campaign(
@@ -211,23 +274,30 @@ def resume_campaign(
     cluster_options: dict[str, Any] | None = None,
     progress: bool = True,
     chunk_size: int | None = None,
+    repair: bool = False,
 ) -> CampaignReport:
     """Run the runs of a campaign directory that have no stored result (none, if it is complete).
 
     The campaign and base scenario are read from the manifest (not from their files, which may have changed),
-    so the resumed runs are exactly those an uninterrupted campaign would have produced.
+    so the resumed runs are exactly those an uninterrupted campaign would have produced. A chunk file that
+    cannot be used (unreadable, damaged, of another campaign, repeating another chunk's runs) is an error
+    naming it; with ``repair`` it is renamed ``*.damaged`` (with a :class:`CampaignWarning`) and its runs
+    are run again.
     """
+    chunk_size = check_chunk_size(chunk_size)
     out = Path(out_dir)
     manifest = read_manifest(out)
-    spec = CampaignSpec.from_texts(
-        manifest["campaign_text"], manifest["base_text"], manifest.get("campaign_file")
-    )
+    spec = manifest_spec(out, manifest)
     runner = manifest["runner"]
-    found = _prepare(spec, runner)
     engine = make_backend(backend, workers, scheduler, cluster, cluster_options)
+    if not os.access(out, os.W_OK | os.X_OK):
+        raise CampaignError(f"cannot resume {str(out)!r}: the directory is not writable")
+    found = _prepare(spec, runner, progress)
     with CampaignLock(out):
-        remove_temporaries(out)
-        finished = finished_indices(out)
+        scan = scan_chunks(out, manifest)
+        if scan.bad and not repair:
+            raise CampaignError(scan.problem(out))
+        finished = scan.finished
         version = code_version()
         if version != manifest.get("code_version"):
             message = (
@@ -237,7 +307,17 @@ def resume_campaign(
             warnings.warn(message, CampaignWarning, stacklevel=2)
             found = found + [message]
         report = CampaignReport(out, spec.runs, len(finished), warnings=found)
-        return _execute(spec, manifest, engine, report, finished, chunk_size, progress)
+        remove_temporaries(out)
+        if len(finished) == spec.runs and not scan.bad:
+            return _execute(spec, manifest, engine, report, finished, chunk_size, progress)
+        with engine:  # connected (or started) before anything is written
+            for path, reason in scan.bad:
+                moved = move_aside(path)
+                message = f"moved {path.name} aside as {moved.name} ({reason}); its runs are run again"
+                warnings.warn(message, CampaignWarning, stacklevel=2)
+                report.moved_aside.append(moved.name)
+                report.warnings.append(message)
+            return _execute(spec, manifest, engine, report, finished, chunk_size, progress)
 
 
 def _execute(
@@ -249,6 +329,7 @@ def _execute(
     chunk_size: int | None,
     progress: bool,
 ) -> CampaignReport:
+    """Run the pending runs on the (entered) backend, writing each chunk as it returns."""
     from tqdm.auto import tqdm
 
     out = report.out_dir
@@ -262,29 +343,19 @@ def _execute(
         "pending": len(pending),
         "chunk_size": size,
     }
+    if report.moved_aside:
+        session["moved_aside"] = list(report.moved_aside)
     manifest["sessions"].append(session)
+    manifest.setdefault("spec_sha256", spec_hash(spec.campaign_text, spec.base_text))
     write_json_atomic(out / MANIFEST, manifest)
-    first = next_chunk_number(out)
-    tasks = [
-        ChunkTask(
-            first + k,
-            manifest["runner"],
-            spec.base,
-            spec.plan,
-            spec.seed,
-            tuple(pending[start : start + size]),
-        )
-        for k, start in enumerate(range(0, len(pending), size))
-    ]
-    if tasks:
-        with (
-            engine,
-            tqdm(
-                total=spec.runs, initial=len(finished), unit="run", desc="campaign", disable=not progress
-            ) as bar,
-        ):
+    identity = ChunkIdentity.of(manifest)
+    if pending:
+        tasks = _tasks(next_chunk_number(out), manifest["runner"], spec, pending, size)
+        with tqdm(
+            total=spec.runs, initial=len(finished), unit="run", desc="campaign", disable=not progress
+        ) as bar:
             for number, rows in engine.execute(run_chunk, tasks):
-                write_chunk(out, number, rows)
+                write_chunk(out, number, rows, identity)
                 report.ran += len(rows)
                 bad = sum(1 for row in rows if row["status"] != "ok")
                 report.errors += bad
@@ -295,10 +366,19 @@ def _execute(
     return report
 
 
+def _tasks(first: int, runner: str, spec: CampaignSpec, pending: list[int], size: int) -> Iterator[ChunkTask]:
+    """The chunk tasks of ``pending``, made as the backend asks for them."""
+    for k, start in enumerate(range(0, len(pending), size)):
+        yield ChunkTask(
+            first + k, runner, spec.base, spec.plan, spec.seed, tuple(pending[start : start + size])
+        )
+
+
 __all__ = [
     "CampaignReport",
     "CampaignWarning",
     "ChunkTask",
+    "check_chunk_size",
     "code_version",
     "resume_campaign",
     "run_campaign",

@@ -85,13 +85,16 @@ def _inertia_problem(inertia: Any) -> str | None:
     return None
 
 
-def check_campaign(spec: CampaignSpec) -> list[str]:
-    """Refuse a non-physical campaign (:class:`CampaignError`); return warnings (corners with ``warn``)."""
+def check_campaign(spec: CampaignSpec, progress: bool = False) -> list[str]:
+    """Refuse a non-physical campaign (:class:`CampaignError`); return warnings (corners with ``warn``).
+
+    Every run's draw is checked (about 1-2 ms a run); with ``progress``, a bar shows it when it takes a while.
+    """
     base_problems = check_physical(spec.kind, spec.base)
     if base_problems:
         raise CampaignError("the base scenario is non-physical: " + "; ".join(base_problems))
     warnings = _check_corners(spec)
-    _check_draws(spec)
+    _check_draws(spec, progress)
     return warnings
 
 
@@ -147,12 +150,25 @@ def _check_corners(spec: CampaignSpec) -> list[str]:
     return warnings
 
 
-def _check_draws(spec: CampaignSpec) -> None:
+PROGRESS_DELAY_S = 2.0  # the input check shows a progress bar once it has taken this long
+
+
+def _check_draws(spec: CampaignSpec, progress: bool = False) -> None:
+    from tqdm.auto import tqdm
+
     validators = get_validators(spec.kind)
     failures: list[str] = []
     blamed: dict[int, PlannedDispersion] = {}
     total = 0
-    for index in range(spec.runs):
+    bar = tqdm(
+        range(spec.runs),
+        unit="run",
+        desc="checking inputs",
+        delay=PROGRESS_DELAY_S,
+        disable=not progress,
+        leave=False,
+    )
+    for index in bar:
         seed = run_seed(spec.seed, index)
         scenario, _ = disperse(spec.base, spec.plan, seed)
         problems = _problems(scenario)

@@ -24,9 +24,18 @@ except ModuleNotFoundError:  # Python 3.10
 Apply = Literal["additive", "multiplicative", "replace"]
 Scalar = bool | int | float | str
 
+MAX_RUNS = 1_000_000
+"""The most runs one campaign may have. Every run's dispersed inputs are checked before the first run (about
+1-2 ms each), every run's result row is kept and the summary reads them all at once: past a million runs these
+take hours and gigabytes; split a larger study into campaigns with different seeds."""
+MAX_CHUNK_SIZE = 10_000
+"""The most runs per chunk: a chunk is held in a worker's memory and is lost whole if its worker dies."""
+MAX_SEED = (1 << 63) - 1  # a 64-bit signed TOML integer
+_STRICT = ConfigDict(extra="forbid", frozen=True, strict=True)  # no bool/str -> number coercion
+
 
 class _DispersionBase(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = _STRICT
 
     path: str = Field(description="dotted path of the dispersed field in the base scenario")
     apply: Apply | None = Field(None, description="how the draw δ changes the nominal value x")
@@ -132,7 +141,7 @@ class Choice(_DispersionBase):
         numeric = all(_is_number(v) for v in self.values)
         if not numeric and self.apply != "replace":
             raise ValueError("choice among non-numeric values needs apply = 'replace'")
-        if numeric and any(not math.isfinite(float(v)) for v in self.values):
+        if any(isinstance(v, float) and not math.isfinite(v) for v in self.values):
             raise ValueError("choice values must be finite")
         return self
 
@@ -166,7 +175,7 @@ Dispersion = Annotated[
 class Checks(BaseModel):
     """Policies of the up-front physical checks."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = _STRICT
 
     extremes: Literal["error", "warn"] = Field(
         "error",
@@ -178,13 +187,15 @@ class Checks(BaseModel):
 class CampaignFile(BaseModel):
     """The campaign TOML file as written."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = _STRICT
 
     base: str = Field(description="base scenario TOML, relative to the campaign file")
-    runs: int = Field(ge=1, description="number of Monte Carlo runs")
-    seed: int = Field(ge=0, description="campaign seed; run i's seed derives from (seed, i)")
+    runs: int = Field(ge=1, description=f"number of Monte Carlo runs (1 to {MAX_RUNS:,})")
+    seed: int = Field(ge=0, le=MAX_SEED, description="campaign seed; run i's seed derives from (seed, i)")
     description: str = ""
-    chunk_size: int | None = Field(None, ge=1, description="runs per persisted chunk (default: automatic)")
+    chunk_size: int | None = Field(
+        None, ge=1, description=f"runs per persisted chunk, 1 to {MAX_CHUNK_SIZE:,} (default: automatic)"
+    )
     checks: Checks = Checks()
     overrides: dict[str, Any] = Field(
         default_factory=dict,
@@ -192,6 +203,52 @@ class CampaignFile(BaseModel):
         "table must exist (e.g. a nominal attitude.quaternion that a random_quaternion draw then replaces)",
     )
     dispersion: list[Dispersion] = Field(default_factory=list)
+
+    @field_validator("runs")
+    @classmethod
+    def _bounded_runs(cls, value: int) -> int:
+        return check_runs(value)
+
+    @field_validator("chunk_size")
+    @classmethod
+    def _bounded_chunk(cls, value: int | None) -> int | None:
+        if value is not None and value > MAX_CHUNK_SIZE:
+            raise ValueError(
+                f"at most {MAX_CHUNK_SIZE:,} runs per chunk (a chunk is held in memory and lost whole if its "
+                f"worker dies), got {value:,}"
+            )
+        return value
+
+    @field_validator("overrides")
+    @classmethod
+    def _finite_overrides(cls, value: dict[str, Any]) -> dict[str, Any]:
+        for key, item in value.items():
+            found = _non_finite(item)
+            if found is not None:
+                raise ValueError(f"{key!r}{found[0]} must be finite, got {found[1]}")
+        return value
+
+
+def check_runs(value: int) -> int:
+    """``value`` if it is an allowed run count, else ``ValueError`` saying why."""
+    if value > MAX_RUNS:
+        raise ValueError(
+            f"at most {MAX_RUNS:,} runs per campaign, got {value:,}: every run's inputs are checked before "
+            "the first run and every result is kept; split a larger study into campaigns with different seeds"
+        )
+    return value
+
+
+def _non_finite(value: Any, where: str = "") -> tuple[str, float] | None:
+    """The position (``""``, ``"[2]"``, ``".x"``) and value of the first NaN or infinity in ``value``."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return where, value
+    items = enumerate(value) if isinstance(value, list) else value.items() if isinstance(value, dict) else ()
+    for key, item in items:
+        found = _non_finite(item, f"{where}[{key}]" if isinstance(key, int) else f"{where}.{key}")
+        if found is not None:
+            return found
+    return None
 
 
 def _is_number(value: Any) -> bool:
@@ -285,6 +342,10 @@ def load_campaign(path: str | Path) -> CampaignSpec:
         campaign_text = campaign_path.read_text(encoding="utf-8")
     except OSError as exc:
         raise CampaignError(f"cannot read campaign file {str(campaign_path)!r}: {exc.strerror}") from exc
+    except UnicodeDecodeError as exc:
+        raise CampaignError(
+            f"campaign file {str(campaign_path)!r} is not UTF-8 text (byte {exc.start}): is it a TOML file?"
+        ) from exc
     raw = _parse_toml(campaign_text, f"campaign file {str(campaign_path)!r}")
     base_name = raw.get("base")
     if not isinstance(base_name, str) or not base_name:
@@ -300,6 +361,11 @@ def load_campaign(path: str | Path) -> CampaignSpec:
             f"campaign file {str(campaign_path)!r}: cannot read base scenario {str(base_path)!r}: "
             f"{exc.strerror}"
         ) from exc
+    except UnicodeDecodeError as exc:
+        raise CampaignError(
+            f"campaign file {str(campaign_path)!r}: base scenario {str(base_path)!r} is not UTF-8 text "
+            f"(byte {exc.start})"
+        ) from exc
     return CampaignSpec.from_texts(campaign_text, base_text, str(campaign_path.resolve()))
 
 
@@ -308,6 +374,8 @@ def _parse_toml(text: str, what: str) -> dict[str, Any]:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise CampaignError(f"{what} is not valid TOML: {exc}") from exc
+    except RecursionError:
+        raise CampaignError(f"{what} nests arrays or tables too deeply") from None
 
 
 def _validate_file(raw: dict[str, Any], where: str) -> CampaignFile:
@@ -324,8 +392,27 @@ def _validate_file(raw: dict[str, Any], where: str) -> CampaignFile:
                 path = entry.get("path", "?") if isinstance(entry, dict) else "?"
                 rest = ".".join(str(p) for p in loc[3:]) if len(loc) > 3 else ""
                 label = f"dispersion[{loc[1]}] (path {path!r})" + (f": {rest}" if rest else "")
-            lines.append(f"  {label}: {err['msg']}")
+            message = str(err["msg"]).removeprefix("Value error, ")
+            lines.append(f"  {label}: {message}{_got(err)}")
         raise CampaignError(f"campaign file {where} is invalid:\n" + "\n".join(lines)) from exc
+
+
+def _got(err: Any) -> str:
+    """`` (got 1.5, a float)`` for a type or range error on a plain value; empty otherwise."""
+    if err["type"] in ("missing", "extra_forbidden") or "input" not in err:
+        return ""
+    value = err["input"]
+    if isinstance(value, (dict, list)) or str(err["msg"]).startswith("Value error"):
+        return ""
+    text = repr(value)
+    if len(text) > 60:
+        text = text[:57] + "..."
+    return f" (got {text}, {_type_name(value)})"
+
+
+def _type_name(value: Any) -> str:
+    names = {bool: "a boolean", int: "an integer", float: "a number", str: "a string"}
+    return names.get(type(value), f"a {type(value).__name__}")
 
 
 def _plan(index: int, spec: Any, base: dict[str, Any]) -> PlannedDispersion:
@@ -362,6 +449,8 @@ def _plan(index: int, spec: Any, base: dict[str, Any]) -> PlannedDispersion:
 
 
 __all__ = [
+    "MAX_CHUNK_SIZE",
+    "MAX_RUNS",
     "CampaignFile",
     "CampaignSpec",
     "Checks",
@@ -372,5 +461,6 @@ __all__ = [
     "RandomQuaternion",
     "TruncatedNormal",
     "Uniform",
+    "check_runs",
     "load_campaign",
 ]

@@ -19,11 +19,28 @@ import pyarrow.compute as pc
 
 from deorbit.sims.registry import find_kind
 
+from .errors import CampaignError
 from .spec import CampaignSpec
-from .store import FIXED_COLUMNS, load_results, read_manifest
+from .store import FIXED_COLUMNS, load_results, manifest_spec, read_manifest
 
 PERCENTILES = (5, 25, 75, 95)
 MAX_LISTED_ERRORS = 20
+MAX_DEADLINE_DAYS = 36_525.0  # a century: the longest deorbit deadline a summary takes
+MAX_BINS = 1000
+
+
+def check_deadline_days(deadline_days: object, name: str = "deadline_days") -> float | None:
+    """``deadline_days`` as a float if it is None or a finite number of days in (0, MAX_DEADLINE_DAYS];
+    :class:`CampaignError` naming ``name`` and the allowed range otherwise."""
+    if deadline_days is None:
+        return None
+    number = isinstance(deadline_days, (int, float)) and not isinstance(deadline_days, bool)
+    if not number or not math.isfinite(deadline_days) or not 0.0 < deadline_days <= MAX_DEADLINE_DAYS:
+        what = (
+            "finite" if number and not math.isfinite(deadline_days) else f"> 0 and <= {MAX_DEADLINE_DAYS:g}"
+        )
+        raise CampaignError(f"{name} must be a number of days, {what}, got {deadline_days!r}")
+    return float(deadline_days)
 
 
 def numeric_stats(values: np.ndarray) -> dict[str, Any]:
@@ -69,7 +86,9 @@ def _column_stats(table: pa.Table, name: str) -> dict[str, Any] | None:
 
 def summarize(out_dir: str | Path, deadline_days: float | None = None) -> dict[str, Any]:
     """A JSON-ready summary of a campaign directory (also of an unfinished one). ``deadline_days`` goes to
-    the kind's summary hook (``p1``: the deorbit deadline, default 20 days)."""
+    the kind's summary hook (``p1``: the deorbit deadline, default 20 days). :class:`CampaignError` naming
+    the file if the manifest or a chunk file cannot be used."""
+    deadline_days = check_deadline_days(deadline_days)
     manifest = read_manifest(out_dir)
     table = load_results(out_dir)
     status = table.column("status").to_pylist() if table.num_rows else []
@@ -117,7 +136,12 @@ def plot_histograms(
     out_dir: str | Path, out_png: str | Path, metrics: list[str] | None = None, bins: int = 30
 ) -> Path:
     """Histograms (P1 Fig 11 style) of the numeric metrics of the successful runs; by default those that vary,
-    the kind's headline metrics (P1: deorbit time) first."""
+    the kind's headline metrics (P1: deorbit time) first. The PNG appears atomically (temporary file, rename)."""
+    if isinstance(bins, bool) or not isinstance(bins, int) or not 1 <= bins <= MAX_BINS:
+        raise CampaignError(f"bins must be an integer from 1 to {MAX_BINS}, got {bins!r}")
+    path = Path(out_png)
+    if path.is_dir():
+        raise CampaignError(f"cannot write the histograms to {str(path)!r}: it is a directory")
     import matplotlib
 
     matplotlib.use("Agg")
@@ -147,8 +171,6 @@ def plot_histograms(
         chosen = metrics
     unknown = [n for n in chosen if n not in numeric]
     if unknown:
-        from .errors import CampaignError
-
         raise CampaignError(
             f"not numeric metrics of this campaign: {', '.join(unknown)} "
             f"(numeric metrics: {', '.join(numeric) or 'none'})"
@@ -170,12 +192,15 @@ def plot_histograms(
         axes[0, 0].text(0.5, 0.5, "no numeric metrics", ha="center", va="center")
     fig.suptitle(f"Monte Carlo: {ok.num_rows} successful runs", fontsize=10)
     fig.tight_layout()
-    path = Path(out_png)
     from deorbit._io import atomic_path
 
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=120, format="png")
-    plt.close(fig)
+    try:
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, dpi=120, format="png")
+    except OSError as exc:
+        raise CampaignError(f"cannot write the histograms to {str(path)!r}: {exc.strerror or exc}") from exc
+    finally:
+        plt.close(fig)
     return path
 
 
@@ -191,10 +216,14 @@ def _varies(column: pa.ChunkedArray) -> bool:
 
 def summary_spec(out_dir: str | Path) -> CampaignSpec:
     """The validated campaign of an output directory, rebuilt from its manifest."""
-    manifest = read_manifest(out_dir)
-    return CampaignSpec.from_texts(
-        manifest["campaign_text"], manifest["base_text"], manifest.get("campaign_file")
-    )
+    return manifest_spec(out_dir)
 
 
-__all__ = ["float_values", "numeric_stats", "plot_histograms", "summarize", "summary_spec"]
+__all__ = [
+    "check_deadline_days",
+    "float_values",
+    "numeric_stats",
+    "plot_histograms",
+    "summarize",
+    "summary_spec",
+]
