@@ -41,12 +41,21 @@ def closed_form_wx0(
     return max(vals)
 
 
+def orbit_plane(orbit: Any) -> tuple[float, float, float]:
+    """Semi-major axis (m), inclination and RAAN (rad) of a scenario's orbit, given as elements or as a
+    Cartesian state (its osculating elements; the reduced model's orbit is circular)."""
+    if orbit.r_gcrf_m is not None:
+        a_m, _e, inc_rad, raan_rad, _argp, _ta = orbit.elements_si()
+        return a_m, inc_rad, raan_rad
+    return orbit.a_km() * 1000.0, math.radians(orbit.inclination_deg), math.radians(orbit.raan_deg)
+
+
 def analyse(
     scn: Any, wx_deg_s: np.ndarray, variants: tuple[str, ...] = ("as_printed",), n_samples: int = 512
 ) -> dict[str, Any]:
     """Runs the sweep for each variant. `scn` is a P1Scenario."""
     j = scn.spacecraft.inertia_kg_m2
-    a_m = scn.orbit.a_km() * 1000.0
+    a_m, inc_rad, raan_rad = orbit_plane(scn.orbit)
     common = {
         "j_xx_kg_m2": j.xx,
         "j_yy_kg_m2": j.yy,
@@ -54,8 +63,8 @@ def analyse(
         "k1": scn.control.k1,
         "k2": scn.control.k2,
         "a_m": a_m,
-        "inc_rad": math.radians(scn.orbit.inclination_deg),
-        "raan_rad": math.radians(scn.orbit.raan_deg),
+        "inc_rad": inc_rad,
+        "raan_rad": raan_rad,
         "epoch": scn.epoch,
         "field": scn.environment.magnetic_field,
         "wx_grid_rad_s": [math.radians(w) for w in wx_deg_s],

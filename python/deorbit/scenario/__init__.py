@@ -8,6 +8,7 @@ kind's model is in ``deorbit.sims.<kind>.scenario``.
 
 from __future__ import annotations
 
+import re
 import tomllib
 from collections.abc import Collection
 from pathlib import Path
@@ -16,6 +17,7 @@ from typing import TYPE_CHECKING, Any
 from pydantic import BaseModel, ValidationError
 
 from deorbit.errors import ScenarioError
+from deorbit.scenario.base import FIELD_ERROR
 
 if TYPE_CHECKING:
     from deorbit.sims.orbit.scenario import OrbitScenario
@@ -25,16 +27,94 @@ DEFAULT_KIND = "orbit"
 """The kind of a scenario file without a ``kind`` field."""
 
 
+_UNITS = (  # field-name suffix -> unit, longest first
+    ("_rad_s", "rad/s"),
+    ("_m_s", "m/s"),
+    ("_A_m2", "A m^2"),
+    ("_kg_m2", "kg m^2"),
+    ("_m2", "m^2"),
+    ("_days", "days"),
+    ("_deg", "deg"),
+    ("_rad", "rad"),
+    ("_km", "km"),
+    ("_kg", "kg"),
+    ("_nT", "nT"),
+    ("_mN", "mN"),
+    ("_h", "h"),
+    ("_s", "s"),
+    ("_m", "m"),
+)
+_BOUNDS = {
+    "greater_than": ("gt", ">"),
+    "greater_than_equal": ("ge", ">="),
+    "less_than": ("lt", "<"),
+    "less_than_equal": ("le", "<="),
+}
+
+
+def unit_of(name: str) -> str:
+    """The unit a field's name carries (``altitude_km`` -> ``km``), or ``""``."""
+    for suffix, unit in _UNITS:
+        if name.endswith(suffix):
+            return unit
+    return ""
+
+
+def _number(x: Any) -> str:
+    if isinstance(x, float) and x.is_integer() and abs(x) < 1e16:
+        return str(int(x))
+    return str(x)
+
+
+def _got(value: Any) -> str:
+    if isinstance(value, bool):
+        return f", got {str(value).lower()}"
+    if isinstance(value, (int, float)):
+        return f", got {_number(value)}"
+    if isinstance(value, str) and len(value) <= 40:
+        return f", got {value!r}"
+    return ""
+
+
+def error_message(err: dict[str, Any], field: str) -> str:
+    """One pydantic error in the user's words: the bound and the unit of ``field``."""
+    kind, ctx = err["type"], err.get("ctx") or {}
+    value = err.get("input")
+    unit = unit_of(field)
+    if kind == "extra_forbidden":
+        return "unknown field (check the spelling; see the shipped scenarios for the allowed fields)"
+    if kind == "missing":
+        return "required field is missing"
+    if kind in _BOUNDS:
+        key, op = _BOUNDS[kind]
+        return f"must be {op} {_number(ctx.get(key))}{' ' + unit if unit else ''}{_got(value)}"
+    if kind == "finite_number":
+        return f"must be finite{_got(value)}"
+    if kind in ("float_type", "int_type", "float_parsing", "int_parsing"):
+        what = "a whole number" if kind.startswith("int") else "a number"
+        return f"must be {what}{_got(value)}"
+    if kind == "int_from_float":
+        return f"must be a whole number{_got(value)}"
+    if kind == "literal_error":
+        return f"must be one of {ctx.get('expected')}{_got(value)}"
+    if kind in ("too_short", "too_long"):
+        n = ctx.get("min_length") if kind == "too_short" else ctx.get("max_length")
+        return f"must have {n} items, got {ctx.get('actual_length')}"
+    msg = err["msg"]
+    return msg.removeprefix("Value error, ")
+
+
 def _format_errors(exc: ValidationError, source: str) -> str:
     lines = [f"{source}: {exc.error_count()} problem(s)"]
     for err in exc.errors():
-        loc = ".".join(str(p) for p in err["loc"]) or "(top level)"
-        msg = err["msg"]
-        if err["type"] == "extra_forbidden":
-            msg = "unknown field (check the spelling; see the shipped scenarios for the allowed fields)"
-        elif err["type"] == "missing":
-            msg = "required field is missing"
-        lines.append(f"  {loc}: {msg}")
+        loc = [str(p) for p in err["loc"]]
+        if err["type"] == FIELD_ERROR:  # a model check naming one of its fields
+            loc.append(str(err["ctx"]["field"]))
+            msg = str(err["ctx"]["message"])
+        else:
+            field = next((p for p in reversed(loc) if not p.isdigit()), "")
+            msg = error_message(err, field)
+        lines.append(f"  {'.'.join(loc) or '(top level)'}: {msg}")
     return "\n".join(lines)
 
 
@@ -52,6 +132,57 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario") -> BaseMo
         raise ScenarioError(_format_errors(exc, source)) from None
 
 
+def _flag_errors(exc: ValidationError, flags: dict[str, str]) -> list[str] | None:
+    """The errors as ``"<flag> <message>"`` when every one is at a field set by a command-line flag."""
+    out = []
+    for err in exc.errors():
+        loc = [str(p) for p in err["loc"]]
+        if err["type"] == FIELD_ERROR:
+            loc.append(str(err["ctx"]["field"]))
+            msg = str(err["ctx"]["message"])
+        else:
+            field = next((p for p in reversed(loc) if not p.isdigit()), "")
+            msg = error_message(err, field)
+        path = ".".join(loc)
+        flag = flags.get(path) or next((f for k, f in flags.items() if path.startswith(k + ".")), None)
+        if flag is None:
+            return None
+        if err["type"] == FIELD_ERROR:  # a sentence of its own, naming fields: name the flags instead
+            for key in sorted((k for k in flags if "." in k), key=len, reverse=True):
+                for name in {key, key.rsplit(".", 1)[-1]}:
+                    msg = re.sub(rf"(?<![\w.-]){re.escape(name)}(?![\w])", flags[key], msg)
+            out.append(f"invalid {flag}: {msg}")
+        else:
+            out.append(f"{flag} {msg}")
+    return out
+
+
+def with_updates(
+    scn: BaseModel,
+    updates: dict[str, Any],
+    flags: dict[str, str] | None = None,
+    source: str = "scenario",
+) -> BaseModel:
+    """The scenario with the values at the dotted paths of ``updates`` replaced, validated like a file
+    (so an override from the command line cannot pass a limit the file could not). ``flags`` maps a
+    dotted path to the command-line flag that set it, for the message."""
+    data = scn.model_dump(mode="python")
+    for path, value in updates.items():
+        node = data
+        *parents, leaf = path.split(".")
+        for key in parents:
+            node = node[key]
+        node[leaf] = value
+    try:
+        return type(scn).model_validate(data)
+    except ValidationError as exc:
+        lines = _flag_errors(exc, flags or {})
+        if lines is not None:
+            raise ScenarioError("; ".join(lines)) from None
+        given = ", ".join(f"{flags.get(k, k) if flags else k} {v}" for k, v in updates.items())
+        raise ScenarioError(_format_errors(exc, f"{source} with {given}")) from None
+
+
 def scenario_problems(data: dict[str, Any], source: str = "scenario") -> list[str]:
     """What is wrong with a scenario dict (an empty list if it validates)."""
     try:
@@ -61,12 +192,28 @@ def scenario_problems(data: dict[str, Any], source: str = "scenario") -> list[st
     return []
 
 
-def read_toml(path: str | Path) -> dict[str, Any]:
+def read_text(path: str | Path, what: str = "file") -> str:
+    """The UTF-8 text of a user's file; a missing, unreadable or binary file raises
+    :class:`ScenarioError` naming it."""
     p = Path(path)
     try:
-        text = p.read_text()
+        data = p.read_bytes()
+    except IsADirectoryError:
+        raise ScenarioError(f"cannot read {what} {p}: it is a directory") from None
     except OSError as exc:
-        raise ScenarioError(f"cannot read scenario file {p}: {exc.strerror}") from None
+        raise ScenarioError(f"cannot read {what} {p}: {exc.strerror or exc}") from None
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data[: exc.start].count(b"\n") + 1
+        raise ScenarioError(
+            f"{p}: not UTF-8 text (byte 0x{data[exc.start]:02x} on line {line}); save the {what} as UTF-8"
+        ) from None
+
+
+def read_toml(path: str | Path) -> dict[str, Any]:
+    p = Path(path)
+    text = read_text(p, "scenario file")
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -104,7 +251,9 @@ __all__ = [
     "OrbitScenario",
     "P1Scenario",
     "load_scenario",
+    "read_text",
     "read_toml",
     "scenario_from_dict",
     "scenario_problems",
+    "with_updates",
 ]

@@ -5,27 +5,122 @@ from __future__ import annotations
 import math
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
+from pydantic_core import PydanticCustomError
 
 from deorbit.schema import Tags, bounds
 
 R_EARTH_EQ_KM = 6378.137
+R_EARTH_POLAR_KM = 6356.752314245
+"""WGS-84 polar radius."""
 MU_EARTH_M3_S2 = 3.986004418e14
+WGS84_F = 1.0 / 298.257223563
+MIN_START_ALTITUDE_KM = 80.0
+"""The lowest start (and, for elements, perigee) altitude: below it a spacecraft is re-entering."""
+MAX_ALTITUDE_KM = 100000.0
+MAX_SEMI_MAJOR_AXIS_KM = 500000.0
+MAX_SAMPLES = 10_000_000
+"""The most rows of a run's time series: each row is a few hundred bytes in memory and on disk, so this
+keeps a run within a few GB."""
+
+FIELD_ERROR = "deorbit_field"
+"""pydantic error type of :func:`field_error` (a problem of a named sub-field found by a model check)."""
+
+
+def field_error(field: str, message: str) -> PydanticCustomError:
+    """An error about ``field`` (a dotted path below the model that raises it), in the user's words; the
+    scenario loader prints it at ``<model path>.<field>``."""
+    return PydanticCustomError(FIELD_ERROR, "{field}: {message}", {"field": field, "message": message})
+
+
+def _annotation_kinds(annotation: object) -> set[type]:
+    """The scalar types (float, int, bool) an annotation admits, looking inside Optional, list, Annotated."""
+    import typing
+
+    if annotation in (float, int, bool):
+        return {annotation}  # type: ignore[arg-type]
+    found: set[type] = set()
+    for arg in typing.get_args(annotation):
+        found |= _annotation_kinds(arg)
+    return found
+
+
+def _refuse_coercion(value: object, kinds: set[type]) -> None:
+    if isinstance(value, list):
+        for item in value:
+            _refuse_coercion(item, kinds)
+        return
+    number = float in kinds or int in kinds
+    if number and bool not in kinds and isinstance(value, bool):
+        message = f"must be a number, got {str(value).lower()}"
+    elif number and isinstance(value, str):
+        message = f"must be a number, got the text {value[:40]!r} (write it without quotes)"
+    elif kinds == {bool} and not isinstance(value, bool):
+        message = f"must be true or false, got {value!r}"[:120]
+    else:
+        return
+    raise PydanticCustomError("coercion", "{message}", {"message": message})
 
 
 class Strict(BaseModel):
-    """Unknown (e.g. mistyped) fields are errors."""
+    """Unknown (e.g. mistyped) fields are errors; numbers must be finite numbers (a bool or a text is not
+    turned into one) and switches must be true or false."""
 
-    model_config = ConfigDict(extra="forbid", validate_default=True)
+    model_config = ConfigDict(extra="forbid", validate_default=True, allow_inf_nan=False)
+
+    @field_validator("*", mode="before")
+    @classmethod
+    def _no_coercion(cls, value: object, info: ValidationInfo) -> object:
+        field = cls.model_fields.get(info.field_name or "")
+        if field is not None:
+            kinds = _annotation_kinds(field.annotation)
+            if kinds:
+                _refuse_coercion(value, kinds)
+        return value
+
+
+def geodetic_altitude_km(r_m: list[float]) -> float:
+    """Height above the WGS-84 ellipsoid of a position (m; Earth-centred axes with z along the pole; the
+    rotation about z between inertial and Earth-fixed axes does not change it)."""
+    x, y, z = (float(c) for c in r_m)
+    a = R_EARTH_EQ_KM * 1000.0
+    e2 = WGS84_F * (2.0 - WGS84_F)
+    p = math.hypot(x, y)
+    if p < 1e-9 * a:  # on the polar axis
+        return (abs(z) - R_EARTH_POLAR_KM * 1000.0) / 1000.0
+    lat = math.atan2(z, p * (1.0 - e2))
+    h = 0.0
+    for _ in range(8):
+        n = a / math.sqrt(1.0 - e2 * math.sin(lat) ** 2)
+        h = p / math.cos(lat) - n
+        lat = math.atan2(z, p * (1.0 - e2 * n / (n + h)))
+    return h / 1000.0
+
+
+def sample_count_problem(duration_s: float, sample_interval_s: float, duration_field: str) -> str | None:
+    """Why a run of ``duration_s`` sampled every ``sample_interval_s`` would be too big (or None)."""
+    rows = duration_s / sample_interval_s
+    if rows <= MAX_SAMPLES:
+        return None
+    return (
+        f"{rows:.3g} samples (duration / sample_interval_s) is more than the {MAX_SAMPLES} rows a run may "
+        f"write (a few GB); use a sample_interval_s of at least {duration_s / MAX_SAMPLES:.3g} s or a "
+        f"shorter {duration_field}"
+    )
 
 
 class OrbitSpec(Strict):
     """Initial orbit: Keplerian elements (GCRF, osculating) or a Cartesian GCRF state."""
 
     altitude_km: float | None = Field(
-        None, ge=80.0, le=100000.0, description="semi-major axis minus the equatorial radius"
+        None,
+        ge=MIN_START_ALTITUDE_KM,
+        le=MAX_ALTITUDE_KM,
+        description="semi-major axis minus the equatorial radius",
     )
-    semi_major_axis_km: float | None = Field(None, ge=6458.0, le=500000.0)
+    semi_major_axis_km: float | None = Field(
+        None, ge=R_EARTH_EQ_KM + MIN_START_ALTITUDE_KM, le=MAX_SEMI_MAJOR_AXIS_KM
+    )
     eccentricity: float = Field(0.0, ge=0.0, lt=0.95)
     inclination_deg: float = Field(0.0, ge=0.0, le=180.0)
     raan_deg: float = Field(0.0, ge=-360.0, le=360.0)
@@ -43,25 +138,79 @@ class OrbitSpec(Strict):
                 raise ValueError("give both r_gcrf_m and v_gcrf_m_s, or Keplerian elements")
             if self.altitude_km is not None or self.semi_major_axis_km is not None:
                 raise ValueError("give either r_gcrf_m/v_gcrf_m_s or elements, not both")
+            self._check_state(self.r_gcrf_m, self.v_gcrf_m_s)
             return self
         if (self.altitude_km is None) == (self.semi_major_axis_km is None):
             raise ValueError("give exactly one of altitude_km or semi_major_axis_km (or a Cartesian state)")
         if self.mean_anomaly_deg is not None and self.true_anomaly_deg is not None:
             raise ValueError("give mean_anomaly_deg or true_anomaly_deg, not both")
         a_km = self.a_km()
-        if a_km * (1.0 - self.eccentricity) < R_EARTH_EQ_KM + 80.0:
-            raise ValueError(
-                f"perigee altitude {a_km * (1 - self.eccentricity) - R_EARTH_EQ_KM:.1f} km is below 80 km; "
-                "raise altitude_km or lower eccentricity"
+        if a_km * (1.0 - self.eccentricity) < R_EARTH_EQ_KM + MIN_START_ALTITUDE_KM:
+            size = "altitude_km" if self.altitude_km is not None else "semi_major_axis_km"
+            raise field_error(
+                size,
+                f"perigee altitude {a_km * (1 - self.eccentricity) - R_EARTH_EQ_KM:.1f} km is below "
+                f"{MIN_START_ALTITUDE_KM:g} km; raise {size} or lower eccentricity",
             )
         return self
 
+    @staticmethod
+    def _check_state(r: list[float], v: list[float]) -> None:
+        """A Cartesian start must be above the ground and on a bound (elliptic) orbit."""
+        radius_m = math.sqrt(sum(c * c for c in r))
+        altitude_km = geodetic_altitude_km(r) if radius_m > 0.0 else -R_EARTH_EQ_KM
+        if altitude_km < MIN_START_ALTITUDE_KM:
+            where = (
+                f"{altitude_km:.1f} km above the ground (WGS-84)"
+                if altitude_km >= 0.0
+                else f"{-altitude_km:.1f} km below the ground (WGS-84)"
+            )
+            raise field_error(
+                "r_gcrf_m",
+                f"the start is {where}; it must be at least {MIN_START_ALTITUDE_KM:g} km above it "
+                "(r_gcrf_m is in metres from the Earth's centre)",
+            )
+        if altitude_km > MAX_ALTITUDE_KM:
+            raise field_error(
+                "r_gcrf_m",
+                f"the start is {altitude_km:.0f} km above the ground; at most {MAX_ALTITUDE_KM:g} km",
+            )
+        speed = math.sqrt(sum(c * c for c in v))
+        escape = math.sqrt(2.0 * MU_EARTH_M3_S2 / radius_m)
+        if speed >= escape:
+            raise field_error(
+                "v_gcrf_m_s",
+                f"speed {speed:.1f} m/s is at or above the escape speed {escape:.1f} m/s at this radius "
+                "(the orbit would not be bound); v_gcrf_m_s is in m/s",
+            )
+        a_km = 1.0 / (2.0 / radius_m - speed * speed / MU_EARTH_M3_S2) / 1000.0
+        if a_km > MAX_SEMI_MAJOR_AXIS_KM:
+            raise field_error(
+                "v_gcrf_m_s",
+                f"speed {speed:.1f} m/s gives a semi-major axis of {a_km:.0f} km; at most "
+                f"{MAX_SEMI_MAJOR_AXIS_KM:g} km",
+            )
+
     def a_km(self) -> float:
+        """Semi-major axis (km), also of a Cartesian state."""
+        if self.r_gcrf_m is not None:
+            return self.elements_si()[0] / 1000.0
         return (
             self.semi_major_axis_km
             if self.semi_major_axis_km is not None
             else R_EARTH_EQ_KM + self.altitude_km
         )
+
+    def elements_si(self) -> tuple[float, float, float, float, float, float]:
+        """Osculating elements (a m, e, i, RAAN, argp, true anomaly in rad) of the initial state."""
+        from deorbit import _native
+
+        r, v = self.state()
+        return tuple(_native.state_to_elements(r, v))  # type: ignore[return-value]
+
+    def start_altitude_km(self) -> float:
+        """Height of the initial position above the WGS-84 ellipsoid (km)."""
+        return geodetic_altitude_km(self.state()[0])
 
     def state(self) -> tuple[list[float], list[float]]:
         """Initial GCRF state (m, m/s)."""
@@ -140,6 +289,19 @@ class OutputSpec(Strict):
     format: Literal["parquet", "csv"] = "parquet"
     sample_interval_s: float = Field(60.0, gt=0.0, le=86400.0)
     plots: bool = True
+
+
+def stop_altitude_problem(orbit: OrbitSpec, stop_altitude_km: float | None) -> str | None:
+    """Why a stop altitude cannot be used with this start (or None): it must be below the start."""
+    if stop_altitude_km is None:
+        return None
+    start_km = orbit.start_altitude_km()
+    if stop_altitude_km < start_km:
+        return None
+    return (
+        f"{stop_altitude_km:g} km is not below the start altitude {start_km:.1f} km; the run would stop "
+        "at once (lower it, or start higher)"
+    )
 
 
 class EpochMixin(Strict):

@@ -4,9 +4,18 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import Field
+from pydantic import Field, model_validator
 
-from deorbit.scenario.base import EnvironmentSpec, EpochMixin, OrbitSpec, OutputSpec, Strict
+from deorbit.scenario.base import (
+    EnvironmentSpec,
+    EpochMixin,
+    OrbitSpec,
+    OutputSpec,
+    Strict,
+    field_error,
+    sample_count_problem,
+    stop_altitude_problem,
+)
 from deorbit.schema import Tags, bounds
 from deorbit.sims.units import DAY_S
 
@@ -34,3 +43,15 @@ class OrbitScenario(EpochMixin):
     environment: EnvironmentSpec = EnvironmentSpec()
     propagation: PropagationSpec
     output: OutputSpec = OutputSpec()
+
+    @model_validator(mode="after")
+    def _physical(self) -> OrbitScenario:
+        problem = stop_altitude_problem(self.orbit, self.propagation.stop_altitude_km)
+        if problem:
+            raise field_error("propagation.stop_altitude_km", problem)
+        problem = sample_count_problem(
+            self.propagation.duration_days * DAY_S, self.output.sample_interval_s, "propagation.duration_days"
+        )
+        if problem:
+            raise field_error("output.sample_interval_s", problem)
+        return self

@@ -12,7 +12,16 @@ from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
 
-from deorbit.scenario.base import EpochMixin, OrbitSpec, OutputSpec, SpaceWeatherFields, Strict
+from deorbit.scenario.base import (
+    EpochMixin,
+    OrbitSpec,
+    OutputSpec,
+    SpaceWeatherFields,
+    Strict,
+    field_error,
+    sample_count_problem,
+    stop_altitude_problem,
+)
 from deorbit.schema import Tags, bounds, p1_default, tags
 from deorbit.sims.units import DAY_S, HOUR_S
 
@@ -108,7 +117,9 @@ class P1Control(Strict):
     k2: float = Field(p1_default("control.k2"), **bounds("control.k2"))
     law: ControlLaw = p1_default("control.law")
     bdot_gain: float = Field(
-        p1_default("control.bdot_gain"), **bounds("control.bdot_gain"), description="B-dot gain, A m^2 per T/s"
+        p1_default("control.bdot_gain"),
+        **bounds("control.bdot_gain"),
+        description="B-dot gain, A m^2 per T/s",
     )
     detumble_until_rate_rad_s: float | None = Field(
         p1_default("control.detumble_until_rad_s"),
@@ -117,9 +128,7 @@ class P1Control(Strict):
     )
     torquer_on_s: float = Field(p1_default("control.torquer_on_s"), **bounds("control.torquer_on_s"))
     measure_s: float = Field(p1_default("control.measure_s"), **bounds("control.measure_s"))
-    dipole_max_A_m2: float = Field(
-        p1_default("control.dipole_max_A_m2"), **bounds("control.dipole_max_A_m2")
-    )
+    dipole_max_A_m2: float = Field(p1_default("control.dipole_max_A_m2"), **bounds("control.dipole_max_A_m2"))
 
 
 class P1Thruster(Strict):
@@ -216,3 +225,15 @@ class P1Scenario(EpochMixin):
     environment: P1Environment = P1Environment()
     simulation: P1Simulation = P1Simulation()
     output: P1Output = P1Output()
+
+    @model_validator(mode="after")
+    def _physical(self) -> P1Scenario:
+        problem = stop_altitude_problem(self.orbit, self.simulation.stop_altitude_km)
+        if problem:
+            raise field_error("simulation.stop_altitude_km", problem)
+        problem = sample_count_problem(
+            self.simulation.duration_days * DAY_S, self.output.sample_interval_s, "simulation.duration_days"
+        )
+        if problem:
+            raise field_error("output.sample_interval_s", problem)
+        return self
