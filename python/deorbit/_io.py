@@ -1,17 +1,52 @@
-"""Atomic output files: everything is written to a temporary file beside the target and renamed
-into place, so a crash never leaves a half-written file behind."""
+"""Output files and directories that appear whole or not at all.
+
+A file is written to a temporary sibling (``.<name>.tmp-<pid>-<random>``) and renamed into place; a run's
+output directory is written as a temporary sibling directory and moved into place by
+:func:`staged_output_dir`, after :func:`check_output_dir` has checked (before any computation) that it can
+be. A crash or kill at any moment leaves the previous state or the complete result; the temporary siblings
+a killed process left behind are removed by the next run writing the same output.
+"""
 
 from __future__ import annotations
 
 import contextlib
 import json
 import os
+import shutil
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from deorbit.errors import InputError
+
+RESULT_FILES = frozenset(
+    {
+        "summary.json",
+        "trajectory.parquet",
+        "trajectory.csv",
+        "timeseries.parquet",
+        "timeseries.csv",
+        "floquet.csv",
+        "floquet.json",
+        "altitude.png",
+        "perigee_apogee.png",
+        "elements.png",
+        "fig03_tracking_error.png",
+        "fig04_floquet.png",
+        "fig05_perigee_apogee.png",
+        "fig06_semi_major_axis.png",
+        "fig07_quaternions.png",
+        "fig08_body_rates.png",
+        "fig09_dipoles.png",
+        "fig10_thruster_activity.png",
+    }
+)
+"""The files a run of a built-in kind (or floquet) writes into its output directory: a directory holding
+only these (and the files of the new result) is a previous result, replaced as a whole."""
+_INNER_STAGE = ".deorbit.tmp-"
 
 
 def _read_umask() -> int:
@@ -23,12 +58,50 @@ def _read_umask() -> int:
 _UMASK = _read_umask()
 
 
+def _tmp_prefix(name: str) -> str:
+    return f".{name}.tmp-{os.getpid()}-"
+
+
+def _pid_alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OSError):
+        return True
+    return True
+
+
+def clean_stale(directory: Path, name: str) -> None:
+    """Removes the temporary siblings ``.<name>.tmp-<pid>-*`` in ``directory`` left by processes that
+    are gone (a kill in the middle of writing ``name``)."""
+    prefix = f".{name}.tmp-"
+    try:
+        entries = list(os.scandir(directory))
+    except OSError:
+        return
+    for entry in entries:
+        if not entry.name.startswith(prefix):
+            continue
+        pid_text = entry.name[len(prefix) :].split("-", 1)[0]
+        if not pid_text.isdigit() or _pid_alive(int(pid_text)):
+            continue
+        with contextlib.suppress(OSError):
+            if entry.is_dir(follow_symlinks=False):
+                shutil.rmtree(entry.path)
+            else:
+                os.unlink(entry.path)
+
+
 @contextlib.contextmanager
 def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     """Yields a temporary path in the same directory; renames it to ``path`` on success."""
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    clean_stale(target.parent, target.name)
+    fd, tmp = tempfile.mkstemp(prefix=_tmp_prefix(target.name), dir=target.parent)
     os.close(fd)
     try:
         yield Path(tmp)
@@ -37,6 +110,148 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
+        raise
+
+
+def _why_not(err: OSError) -> str:
+    return err.strerror or type(err).__name__
+
+
+def _writable_dir(directory: Path, what: str) -> None:
+    """Raises InputError unless files can be created in the existing ``directory``."""
+    try:
+        fd, probe = tempfile.mkstemp(prefix=_tmp_prefix("probe"), dir=directory)
+    except OSError as exc:
+        raise InputError(f"invalid {what}: cannot write in {directory}: {_why_not(exc)}") from None
+    os.close(fd)
+    os.unlink(probe)
+
+
+def _nearest_existing(path: Path) -> Path:
+    p = path
+    while not os.path.lexists(p) and p != p.parent:
+        p = p.parent
+    return p
+
+
+def _check_parent_chain(target: Path, what: str) -> None:
+    """``target`` does not exist: its nearest existing ancestor must be a writable directory."""
+    base = _nearest_existing(target.parent)
+    if not base.is_dir():
+        raise InputError(f"invalid {what}: {base} is an existing file, not a directory")
+    _writable_dir(base, what)
+
+
+def check_output_file(path: str | os.PathLike[str], what: str = "--out") -> Path:
+    """Checks, before any computation, that the file ``path`` can be written (atomically); returns it
+    as an absolute path."""
+    target = Path(os.path.abspath(path))
+    if target.is_dir():
+        raise InputError(f"invalid {what}: {target} is a directory; give a file name")
+    if os.path.lexists(target) or target.parent.is_dir():
+        if not target.parent.is_dir():
+            raise InputError(f"invalid {what}: {target.parent} is not a directory")
+        _writable_dir(target.parent, what)
+    else:
+        _check_parent_chain(target, what)
+    return target
+
+
+def check_output_dir(path: str | os.PathLike[str], what: str = "--out") -> Path:
+    """Checks, before any computation, that a run's output directory ``path`` can be written: it is a
+    directory or can be made one, files can be created there, and no output file name is taken by a
+    directory. Returns the absolute path."""
+    target = Path(os.path.abspath(path))
+    if os.path.lexists(target):
+        if not target.is_dir():
+            raise InputError(f"invalid {what}: {target} is an existing file, not a directory")
+        for name in sorted(RESULT_FILES):
+            p = target / name
+            if os.path.lexists(p) and (p.is_dir() or not p.is_file()):
+                raise InputError(
+                    f"invalid {what}: {p} is a directory (or not a regular file); a run writes a file "
+                    "of that name there: move it away"
+                )
+        _writable_dir(target, what)
+    else:
+        _check_parent_chain(target, what)
+    return target
+
+
+def _holds_cwd(target: Path) -> bool:
+    try:
+        cwd = Path(os.getcwd()).resolve()
+        return cwd == target.resolve() or target.resolve() in cwd.parents
+    except OSError:
+        return True
+
+
+def _exchange(a: Path, b: Path) -> bool:
+    """Swaps two directory entries in one atomic step (Linux renameat2 RENAME_EXCHANGE); False if the
+    system or file system cannot."""
+    import ctypes
+    import sys
+
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        renameat2 = libc.renameat2
+    except (OSError, AttributeError):
+        return False
+    at_fdcwd, rename_exchange = -100, 2
+    renameat2.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_uint]
+    rc = renameat2(at_fdcwd, os.fsencode(a), at_fdcwd, os.fsencode(b), rename_exchange)
+    return rc == 0
+
+
+def _commit(stage: Path, target: Path, inner: bool) -> None:
+    """Puts the complete result in ``stage`` at ``target``."""
+    if not inner and not os.path.lexists(target):
+        os.rename(stage, target)
+        return
+    new_names = {p.name for p in stage.iterdir()}
+    old = [] if inner else list(target.iterdir())
+    previous_result = all(
+        p.is_file() and not p.is_symlink() and (p.name in new_names or p.name in RESULT_FILES) for p in old
+    )
+    if not inner and previous_result and not _holds_cwd(target):
+        # only a previous result (or nothing) is there: swap the directories, then drop the old one
+        with contextlib.suppress(OSError):
+            os.chmod(stage, target.stat().st_mode & 0o7777)
+        if _exchange(stage, target):
+            shutil.rmtree(stage, ignore_errors=True)
+            return
+    # other files live there too: move the new files in one by one (each atomically), summary last
+    for p in sorted(stage.iterdir(), key=lambda p: (p.name == "summary.json", p.name)):
+        os.replace(p, target / p.name)
+    shutil.rmtree(stage, ignore_errors=True)
+
+
+@contextlib.contextmanager
+def staged_output_dir(path: str | os.PathLike[str], what: str = "--out") -> Iterator[Path]:
+    """Checks that the output directory ``path`` can be written (raising :class:`InputError` before
+    anything is computed), yields a temporary directory to write the result into, and on success moves
+    the result into place: the whole directory at once when ``path`` is new, empty or holds only a
+    previous result, else file by file (``summary.json`` last). On an error or Ctrl-C nothing changes."""
+    target = check_output_dir(path, what)
+    parent = target.parent
+    parent.mkdir(parents=True, exist_ok=True)
+    clean_stale(parent, target.name)
+    inner = False
+    try:
+        stage = Path(tempfile.mkdtemp(prefix=_tmp_prefix(target.name), dir=parent))
+    except OSError:  # the parent is not writable but the directory is: stage inside it
+        target.mkdir(exist_ok=True)
+        clean_stale(target, "deorbit")
+        stage = Path(tempfile.mkdtemp(prefix=f"{_INNER_STAGE}{os.getpid()}-", dir=target))
+        inner = True
+    try:
+        os.chmod(stage, 0o777 & ~_UMASK)  # mkdtemp makes 0700; give the directory the usual permissions
+        yield stage
+        _commit(stage, target, inner)
+    except BaseException:
+        shutil.rmtree(stage, ignore_errors=True)
         raise
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 # core at the top; numpy, pydantic, plots and the simulation modules are imported inside the command that
 # needs them (tests/unit/test_startup_imports.py guards this; benchmarks/startup.py measures it).
 import argparse
+import contextlib
 import json
 import math
 import os
@@ -109,6 +110,32 @@ def _command_word(argv: Sequence[str]) -> str | None:
     return None
 
 
+def finite_float(text: str) -> float:
+    """argparse type of every numeric option: a finite number (``nan``, ``inf`` are refused)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be finite, got {text!r}")
+    return value
+
+
+def json_safe(x):
+    """``x`` with every non-finite float as None (JSON has no NaN or infinity), tuples as lists."""
+    if isinstance(x, float):
+        return x if math.isfinite(x) else None
+    if isinstance(x, dict):
+        return {k: json_safe(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [json_safe(v) for v in x]
+    return x
+
+
+def _dumps(x, indent: int | None = 2) -> str:
+    return json.dumps(json_safe(x), indent=indent, default=_json_default, allow_nan=False)
+
+
 def _add_run(sub) -> None:
     p = sub.add_parser("run", help="run a scenario file (orbit, p1)")
     p.add_argument("scenario", help="scenario TOML file")
@@ -116,7 +143,7 @@ def _add_run(sub) -> None:
     p.add_argument("--format", choices=["parquet", "csv"], help="time-series format (default: scenario's)")
     p.add_argument("--no-plots", action="store_true", help="skip the plots")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.add_argument("--duration-days", type=float, help="override the scenario's duration")
+    p.add_argument("--duration-days", type=finite_float, help="override the scenario's duration")
     p.set_defaults(func=_cmd_run)
 
 
@@ -133,14 +160,17 @@ def _cmd_run(args) -> int:
         progress=not args.quiet,
         duration_days=args.duration_days,
     )
-    print(json.dumps(summary, indent=2, default=_json_default))
+    print(_dumps(summary))
     return 0
 
 
 def _json_default(x):
     if isinstance(x, float) and not math.isfinite(x):
         return None
-    return str(x)
+    try:  # numpy scalars
+        return json_safe(x.item())
+    except (AttributeError, ValueError, TypeError):
+        return str(x)
 
 
 def _add_propagate(sub) -> None:
@@ -148,35 +178,64 @@ def _add_propagate(sub) -> None:
 
     p = sub.add_parser("propagate", help="propagate an orbit without a scenario file")
     p.add_argument("--epoch", required=True, help="ISO UTC epoch, e.g. 2018-01-01T00:00:00Z")
-    p.add_argument("--r-gcrf-m", nargs=3, type=float, metavar=("X", "Y", "Z"))
-    p.add_argument("--v-gcrf-m-s", nargs=3, type=float, metavar=("VX", "VY", "VZ"))
+    p.add_argument("--r-gcrf-m", nargs=3, type=finite_float, metavar=("X", "Y", "Z"))
+    p.add_argument("--v-gcrf-m-s", nargs=3, type=finite_float, metavar=("VX", "VY", "VZ"))
     p.add_argument(
-        "--elements", nargs=6, type=float, metavar=("A_KM", "E", "I_DEG", "RAAN_DEG", "ARGP_DEG", "TA_DEG")
+        "--elements",
+        nargs=6,
+        type=finite_float,
+        metavar=("A_KM", "E", "I_DEG", "RAAN_DEG", "ARGP_DEG", "TA_DEG"),
     )
-    p.add_argument("--duration-days", type=float, required=True)
+    p.add_argument("--duration-days", type=finite_float, required=True)
     p.add_argument("--gravity", choices=tags("gravity"), default="j2")
     p.add_argument("--atmosphere", choices=tags("atmosphere"), default="none")
-    p.add_argument("--f107", type=float)
-    p.add_argument("--f107a", type=float)
-    p.add_argument("--ap", type=float)
-    p.add_argument("--cd", type=float, default=2.2)
-    p.add_argument("--area-m2", type=float, default=0.0)
-    p.add_argument("--mass-kg", type=float, default=1.0)
-    p.add_argument("--stop-altitude-km", type=float)
-    p.add_argument("--step-s", type=float, default=60.0, help="output sampling interval")
-    p.add_argument("--rtol", type=float, default=1e-10)
+    p.add_argument("--f107", type=finite_float)
+    p.add_argument("--f107a", type=finite_float)
+    p.add_argument("--ap", type=finite_float)
+    p.add_argument("--cd", type=finite_float, default=2.2)
+    p.add_argument("--area-m2", type=finite_float, default=0.0)
+    p.add_argument("--mass-kg", type=finite_float, default=1.0)
+    p.add_argument("--stop-altitude-km", type=finite_float)
+    p.add_argument("--step-s", type=finite_float, default=60.0, help="output sampling interval")
+    p.add_argument("--rtol", type=finite_float, default=1e-10)
     p.add_argument("--out", help="CSV file for the sampled trajectory")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=_cmd_propagate)
 
 
-def _cmd_propagate(args) -> int:
-    import numpy as np
+_PROPAGATE_FLAGS = {
+    "epoch": "--epoch",
+    "orbit.semi_major_axis_km": "--elements A_KM",
+    "orbit.eccentricity": "--elements E",
+    "orbit.inclination_deg": "--elements I_DEG",
+    "orbit.raan_deg": "--elements RAAN_DEG",
+    "orbit.argp_deg": "--elements ARGP_DEG",
+    "orbit.true_anomaly_deg": "--elements TA_DEG",
+    "orbit.r_gcrf_m": "--r-gcrf-m",
+    "orbit.v_gcrf_m_s": "--v-gcrf-m-s",
+    "orbit": "--elements",
+    "spacecraft.mass_kg": "--mass-kg",
+    "spacecraft.cd": "--cd",
+    "spacecraft.area_m2": "--area-m2",
+    "environment.f107": "--f107",
+    "environment.f107a": "--f107a",
+    "environment.ap": "--ap",
+    "propagation.duration_days": "--duration-days",
+    "propagation.stop_altitude_km": "--stop-altitude-km",
+    "propagation.rtol": "--rtol",
+    "output.sample_interval_s": "--step-s",
+}
+"""Where each field of the orbit scenario that `propagate` builds comes from on its command line."""
 
-    from deorbit import _native
-    from deorbit._io import write_table
+
+def _propagate_scenario(args):
+    """The `propagate` arguments as an orbit scenario, validated like a scenario file (the messages name
+    the flags)."""
+    from pydantic import ValidationError
+
     from deorbit.errors import InputError
-    from deorbit.orbit import propagate, state_columns
+    from deorbit.scenario import _flag_errors, _format_errors
+    from deorbit.sims.orbit.scenario import OrbitScenario
 
     if args.elements is not None:
         if args.r_gcrf_m is not None or args.v_gcrf_m_s is not None:
@@ -184,26 +243,64 @@ def _cmd_propagate(args) -> int:
                 "invalid --elements: give either --elements or --r-gcrf-m/--v-gcrf-m-s, not both"
             )
         a_km, e, i, raan, argp, ta = args.elements
-        if not (0.0 <= e < 1.0):
-            raise InputError(f"invalid --elements E: eccentricity must be in [0, 1), got {e}")
-        if a_km * (1 - e) < 6378.137:
-            raise InputError(
-                f"invalid --elements A_KM: perigee radius {a_km * (1 - e):.1f} km is inside the Earth"
-            )
-        r, v = _native.elements_to_state(
-            a_km * 1000.0, e, math.radians(i), math.radians(raan), math.radians(argp), math.radians(ta)
-        )
+        orbit = {
+            "semi_major_axis_km": a_km,
+            "eccentricity": e,
+            "inclination_deg": i,
+            "raan_deg": raan,
+            "argp_deg": argp,
+            "true_anomaly_deg": ta,
+        }
     else:
         if args.r_gcrf_m is None or args.v_gcrf_m_s is None:
             raise InputError("invalid initial state: give --r-gcrf-m and --v-gcrf-m-s, or --elements")
-        r, v = args.r_gcrf_m, args.v_gcrf_m_s
-    if args.duration_days <= 0 or not math.isfinite(args.duration_days):
-        raise InputError(f"invalid --duration-days: must be > 0, got {args.duration_days}")
+        orbit = {"r_gcrf_m": list(args.r_gcrf_m), "v_gcrf_m_s": list(args.v_gcrf_m_s)}
+    indices = {k: getattr(args, k) for k in ("f107", "f107a", "ap")}
+    given = [k for k, v in indices.items() if v is not None]
+    if given and len(given) < 3:
+        raise InputError(
+            f"invalid --{given[0]}: give all of --f107, --f107a and --ap (constant indices), or none of "
+            "them (the shipped table)"
+        )
+    environment = {"gravity": args.gravity, "atmosphere": args.atmosphere}
+    if given:
+        environment.update(space_weather="constant", **indices)
+    data = {
+        "kind": "orbit",
+        "epoch": args.epoch,
+        "orbit": orbit,
+        "spacecraft": {"mass_kg": args.mass_kg, "cd": args.cd, "area_m2": args.area_m2},
+        "environment": environment,
+        "propagation": {
+            "duration_days": args.duration_days,
+            "stop_altitude_km": args.stop_altitude_km,
+            "rtol": args.rtol,
+        },
+        "output": {"sample_interval_s": args.step_s},
+    }
+    try:
+        return OrbitScenario.model_validate(data)
+    except ValidationError as exc:
+        lines = _flag_errors(exc, _PROPAGATE_FLAGS)
+        raise InputError("; ".join(lines) if lines else _format_errors(exc, "propagate")) from None
+
+
+def _cmd_propagate(args) -> int:
+    import numpy as np
+
+    from deorbit._io import check_output_file, write_table
+    from deorbit.orbit import propagate, state_columns
+    from deorbit.sims.units import DAY_S
+
+    scn = _propagate_scenario(args)
+    if args.out:
+        check_output_file(_with_suffix(args.out, ".csv"), "--out")
+    r, v = scn.orbit.state()
     res = propagate(
         args.epoch,
         r,
         v,
-        args.duration_days * 86400.0,
+        scn.propagation.duration_days * DAY_S,
         gravity=args.gravity,
         atmosphere=args.atmosphere,
         f107=args.f107,
@@ -237,14 +334,21 @@ def _cmd_propagate(args) -> int:
         "n_evals": res["n_evals"],
     }
     if args.json:
-        print(json.dumps(summary, indent=2))
+        print(_dumps(summary))
     else:
         rt = summary["reentry_time_s"]
         print(
-            f"final altitude {summary['final_altitude_km']:.3f} km after {summary['final_t_s'] / 86400:.4f} days"
-            + ("" if rt is None else f"; re-entry at {rt / 86400:.4f} days")
+            f"final altitude {summary['final_altitude_km']:.3f} km after {summary['final_t_s'] / DAY_S:.4f} days"
+            + ("" if rt is None else f"; re-entry at {rt / DAY_S:.4f} days")
         )
     return 0
+
+
+def _with_suffix(path: str, suffix: str):
+    """``path`` with ``suffix`` as `write_table` names its file (``--out traj`` writes ``traj.csv``)."""
+    from pathlib import Path
+
+    return Path(path).with_suffix(suffix)
 
 
 def _add_env(sub) -> None:
@@ -253,22 +357,22 @@ def _add_env(sub) -> None:
     p = sub.add_parser("env", help="query environment models")
     esub = p.add_subparsers(dest="env_cmd", required=True, parser_class=_Parser)
     f = esub.add_parser("field", help="geomagnetic field at a geodetic point")
-    f.add_argument("--lat-deg", type=float, required=True)
-    f.add_argument("--lon-deg", type=float, required=True)
-    f.add_argument("--alt-km", type=float, required=True)
+    f.add_argument("--lat-deg", type=finite_float, required=True)
+    f.add_argument("--lon-deg", type=finite_float, required=True)
+    f.add_argument("--alt-km", type=finite_float, required=True)
     f.add_argument("--date", required=True, help="ISO UTC date/time")
     f.add_argument("--model", default="igrf14", choices=tags("magnetic_field"))
     f.add_argument("--json", action="store_true")
     f.set_defaults(func=_cmd_field)
     d = esub.add_parser("density", help="total mass density")
     d.add_argument("--model", required=True, choices=tags("atmosphere", exclude=("none",)))
-    d.add_argument("--alt-km", type=float, required=True)
-    d.add_argument("--lat-deg", type=float, default=0.0)
-    d.add_argument("--lon-deg", type=float, default=0.0)
+    d.add_argument("--alt-km", type=finite_float, required=True)
+    d.add_argument("--lat-deg", type=finite_float, default=0.0)
+    d.add_argument("--lon-deg", type=finite_float, default=0.0)
     d.add_argument("--date", default="2018-01-01T00:00:00Z")
-    d.add_argument("--f107", type=float)
-    d.add_argument("--f107a", type=float)
-    d.add_argument("--ap", type=float)
+    d.add_argument("--f107", type=finite_float)
+    d.add_argument("--f107a", type=finite_float)
+    d.add_argument("--ap", type=finite_float)
     d.add_argument("--json", action="store_true")
     d.set_defaults(func=_cmd_density)
 
@@ -323,9 +427,9 @@ def _add_floquet(sub) -> None:
     p = sub.add_parser("floquet", help="Floquet stability of the P1 field tracker (reduced periodic model)")
     p.add_argument("scenario", help="a p1 scenario TOML file")
     p.add_argument("-o", "--out", help="output directory (CSV, JSON, plot)")
-    p.add_argument("--wx-min-deg-s", type=float, default=-10.0)
-    p.add_argument("--wx-max-deg-s", type=float, default=10.0)
-    p.add_argument("--wx-step-deg-s", type=float, default=0.1)
+    p.add_argument("--wx-min-deg-s", type=finite_float, default=-10.0)
+    p.add_argument("--wx-max-deg-s", type=finite_float, default=10.0)
+    p.add_argument("--wx-step-deg-s", type=finite_float, default=0.1)
     p.add_argument(
         "--variant",
         choices=["as_printed", "first_principles", "both"],
@@ -337,17 +441,19 @@ def _add_floquet(sub) -> None:
 
 
 def _cmd_floquet(args) -> int:
-    from pathlib import Path
+    import contextlib
 
+    from deorbit._io import staged_output_dir
     from deorbit.analysis.floquet import run_floquet, wx_grid_deg_s
     from deorbit.scenario import load_scenario
 
     scn = load_scenario(args.scenario, kinds=("p1",), purpose="floquet")
     grid = wx_grid_deg_s(args.wx_min_deg_s, args.wx_max_deg_s, args.wx_step_deg_s)
     variants = ("as_printed", "first_principles") if args.variant == "both" else (args.variant,)
-    summary = run_floquet(scn, Path(args.out) if args.out else None, grid, variants)
+    with staged_output_dir(args.out, "-o/--out") if args.out else contextlib.nullcontext() as out_dir:
+        summary = run_floquet(scn, out_dir, grid, variants)
     if args.json:
-        print(json.dumps(summary))
+        print(_dumps(summary, indent=None))
     else:
         worst = max(summary["max_real_exponent_per_s"])
         print(
@@ -359,7 +465,9 @@ def _cmd_floquet(args) -> int:
 
 
 def _add_backend_args(p) -> None:
-    p.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
+    p.add_argument(
+        "--workers", type=int, help="local worker processes, 1 to 4 per CPU core (default: all cores)"
+    )
     p.add_argument("--serial", action="store_true", help="run in this process (debugging)")
     p.add_argument("--scheduler", help="address of an existing Dask scheduler, e.g. tcp://10.0.0.5:8786")
     p.add_argument("--cluster", choices=["slurm", "pbs"], help="start a Dask cluster through dask-jobqueue")
@@ -370,24 +478,31 @@ def _add_backend_args(p) -> None:
         metavar="KEY=VALUE",
         help="dask-jobqueue option (cores, memory, walltime, queue, account, jobs, ...); repeatable",
     )
-    p.add_argument("--chunk-size", type=int, help="runs per persisted chunk")
+    p.add_argument("--chunk-size", type=int, help="runs per persisted chunk, 1 to 10000 (default: automatic)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
 def _backend_kwargs(args) -> dict:
+    """The backend options of `campaign run` / `resume`, checked (option named, allowed range) before any
+    file is read or written."""
+    from deorbit.campaign import CampaignError
+    from deorbit.campaign.backends import check_workers
+    from deorbit.campaign.engine import check_chunk_size
     from deorbit.errors import InputError
 
     opts: dict = {}
     for item in args.cluster_opt:
-        if "=" not in item:
+        if "=" not in item or not item.split("=", 1)[0].strip():
             raise InputError(f"invalid --cluster-opt {item!r}: expected KEY=VALUE")
         k, v = item.split("=", 1)
-        try:
-            opts[k.strip()] = int(v) if v.strip().isdigit() else v.strip()
-        except ValueError:
-            opts[k.strip()] = v.strip()
-    if args.workers is not None and args.workers < 1:
-        raise InputError(f"invalid --workers: must be >= 1, got {args.workers}")
+        opts[k.strip()] = int(v) if v.strip().isdecimal() else v.strip()
+    try:
+        check_workers(args.workers, "--workers")
+        check_chunk_size(args.chunk_size, "--chunk-size")
+    except CampaignError as exc:
+        raise InputError(f"invalid {exc}") from None
+    if args.scheduler is not None and not args.scheduler.strip():
+        raise InputError("invalid --scheduler: give an address such as tcp://10.0.0.5:8786")
     backend = "serial" if args.serial else ("dask" if (args.scheduler or args.cluster) else "local")
     return {
         "backend": backend,
@@ -410,11 +525,19 @@ def _add_campaign(sub) -> None:
     r.set_defaults(func=_cmd_campaign_run)
     s = csub.add_parser("resume", help="finish an interrupted campaign")
     s.add_argument("dir", help="campaign output directory")
+    s.add_argument(
+        "--repair",
+        action="store_true",
+        help="move unusable chunk files (damaged, truncated, of another campaign) aside as *.damaged and "
+        "rerun their runs",
+    )
     _add_backend_args(s)
     s.set_defaults(func=_cmd_campaign_resume)
     m = csub.add_parser("summary", help="statistics and histograms of a campaign directory")
-    m.add_argument("dir")
-    m.add_argument("--deadline-days", type=float, default=20.0)
+    m.add_argument("dir", help="campaign output directory")
+    m.add_argument(
+        "--deadline-days", type=float, default=20.0, help="deorbit deadline, > 0 and <= 36525 (default: 20)"
+    )
     m.add_argument("--json", action="store_true")
     m.add_argument("--no-plots", action="store_true")
     m.set_defaults(func=_cmd_campaign_summary)
@@ -436,34 +559,80 @@ def _cmd_campaign_run(args) -> int:
 def _cmd_campaign_resume(args) -> int:
     from deorbit.campaign import resume_campaign
 
-    return _report(resume_campaign(args.dir, **_backend_kwargs(args)))
+    return _report(resume_campaign(args.dir, repair=args.repair, **_backend_kwargs(args)))
 
 
 def _cmd_campaign_summary(args) -> int:
     from pathlib import Path
 
-    from deorbit.campaign import plot_histograms, summarize
+    from deorbit.campaign import CampaignError, plot_histograms, summarize
+    from deorbit.campaign.summary import check_deadline_days
+    from deorbit.errors import InputError
 
-    summary = summarize(args.dir, deadline_days=args.deadline_days)
+    try:
+        check_deadline_days(args.deadline_days, "--deadline-days")
+    except CampaignError as exc:
+        raise InputError(f"invalid {exc}") from None
+    summary = summarize(args.dir, deadline_days=args.deadline_days)  # (checks the directory)
     if not args.no_plots:
+        if not os.access(args.dir, os.W_OK | os.X_OK):
+            raise InputError(
+                f"cannot write the histograms into {args.dir!r}: the directory is not writable "
+                "(--no-plots skips them)"
+            )
         summary["histograms_file"] = str(plot_histograms(args.dir, Path(args.dir) / "fig11_histograms.png"))
-    print(json.dumps(summary, indent=None if args.json else 2, default=str))
+    print(_dumps(summary, indent=None if args.json else 2))
     return 0
 
 
 _EXTRA_COMMANDS: list = [_add_floquet, _add_campaign]
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    import warnings
+EXIT_INTERNAL = 1
+EXIT_INTERRUPTED = 130
 
+
+def crash_log_dir() -> str:
+    """Where the traceback of an unexpected error is written: ``$XDG_STATE_HOME/deorbit`` (default
+    ``~/.local/state/deorbit``)."""
+    state = os.environ.get("XDG_STATE_HOME") or os.path.join(os.path.expanduser("~"), ".local", "state")
+    return os.path.join(state, "deorbit")
+
+
+def _write_crash_log(argv: Sequence[str]) -> str | None:
+    """Writes the current exception's traceback to a new log file; returns its path (None if none of
+    the candidate folders is writable)."""
+    import tempfile
+    import time
+    import traceback
+
+    from deorbit import __version__
+
+    text = (
+        f"deorbit {__version__}, python {sys.version.split()[0]}, {time.strftime('%Y-%m-%dT%H:%M:%S%z')}\n"
+        f"argv: {list(argv)!r}\n\n{traceback.format_exc()}"
+    )
+    name = f"crash-{time.strftime('%Y%m%d-%H%M%S')}-{os.getpid()}.log"
+    for folder in (crash_log_dir(), os.path.join(tempfile.gettempdir(), "deorbit")):
+        try:
+            os.makedirs(folder, exist_ok=True)
+            path = os.path.join(folder, name)
+            with open(path, "w", encoding="utf-8") as f:
+                f.write(text)
+            return path
+        except OSError:
+            continue
+    return None
+
+
+def _one_line(text: str, limit: int = 300) -> str:
+    line = " ".join(str(text).split())
+    return line if len(line) <= limit else line[: limit - 3] + "..."
+
+
+def _run(argv: list[str]) -> int:
     from deorbit.errors import DeorbitError
 
-    def _show(message, category, filename, lineno, file=None, line=None):  # one clean line, no source echo
-        print(f"deorbit: warning: {message}", file=sys.stderr)
-
-    warnings.showwarning = _show
-    argv = sys.argv[1:] if argv is None else list(argv)
     parser = build_parser(argv)
     args = parser.parse_args(argv)
     try:
@@ -471,9 +640,45 @@ def main(argv: Sequence[str] | None = None) -> int:
     except DeorbitError as exc:
         print(f"deorbit: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """The `deorbit` command: 0 on success, 2 for an error the user can fix (one message on stderr),
+    130 after Ctrl-C, 1 for an unexpected error (one line on stderr; the traceback goes to a log file)."""
+    import warnings
+
+    def _show(message, category, filename, lineno, file=None, line=None):  # one clean line, no source echo
+        print(f"deorbit: warning: {message}", file=sys.stderr)
+
+    warnings.showwarning = _show
+    argv = sys.argv[1:] if argv is None else list(argv)
+    try:
+        return _run(argv)
     except KeyboardInterrupt:
         print("deorbit: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
+    except BrokenPipeError:  # the reader of stdout went away (`deorbit ... | head`)
+        with contextlib.suppress(OSError):
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+        return EXIT_INTERNAL
+    except OSError as exc:  # a file system refusal met while writing (disk full, permissions changed)
+        where = f" {exc.filename}" if exc.filename else ""
+        print(f"deorbit: error: cannot write{where}: {exc.strerror or exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except MemoryError:
+        print(
+            "deorbit: error: out of memory (try a shorter run or a longer sample interval)", file=sys.stderr
+        )
+        return EXIT_INTERNAL
+    except Exception as exc:  # noqa: BLE001 (the one top-level guard: no traceback reaches the user)
+        log = _write_crash_log(argv)
+        where = f"the traceback is in {log}" if log else "no log file could be written"
+        print(
+            f"deorbit: internal error: {type(exc).__name__}: {_one_line(exc)} ({where}; please report it)",
+            file=sys.stderr,
+        )
+        return EXIT_INTERNAL
 
 
 if __name__ == "__main__":

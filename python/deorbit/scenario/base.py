@@ -268,14 +268,13 @@ class SpaceWeatherFields(Strict):
             p = Path(self.space_weather_file)
             if base_dir and not p.is_absolute():
                 p = Path(base_dir) / p
-            try:
-                kw["space_weather_text"] = p.read_text()
-            except OSError as exc:
-                from deorbit.errors import ScenarioError
+            from deorbit.errors import ScenarioError
+            from deorbit.scenario import read_text
 
-                raise ScenarioError(
-                    f"invalid environment.space_weather_file: cannot read {p}: {exc}"
-                ) from exc
+            try:
+                kw["space_weather_text"] = read_text(p, "space-weather file")
+            except ScenarioError as exc:
+                raise ScenarioError(f"invalid environment.space_weather_file: {exc}") from None
         return kw
 
 

@@ -16,10 +16,11 @@ from deorbit.sims.units import DAY_S
 
 
 def with_duration(scn: OrbitScenario, duration_days: float) -> OrbitScenario:
-    """The scenario with another propagation duration."""
-    return scn.model_copy(
-        update={"propagation": scn.propagation.model_copy(update={"duration_days": duration_days})}
-    )
+    """The scenario with another propagation duration, validated like the file."""
+    from deorbit.scenario import with_updates
+
+    path = "propagation.duration_days"
+    return with_updates(scn, {path: duration_days}, {path: "duration_days"})  # type: ignore[return-value]
 
 
 def simulate(scn: OrbitScenario, base_dir: str | None = None) -> tuple[dict[str, Any], float]:

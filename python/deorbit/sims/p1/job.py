@@ -3,6 +3,8 @@ core simulation (scenario -> config -> core -> files, plots, summary)."""
 
 from __future__ import annotations
 
+import math
+import re
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -12,9 +14,46 @@ import numpy as np
 
 from deorbit import _native
 from deorbit._io import write_json, write_table
+from deorbit.errors import InputError
 from deorbit.sims.p1.config import core_config
 from deorbit.sims.p1.scenario import P1Scenario
 from deorbit.sims.units import DAY_S, HOUR_S
+
+CORE_FIELDS: dict[str, tuple[str, float, str, str]] = {
+    # the core's field (SI): (the scenario's field, scale SI -> its unit, SI unit, its unit)
+    "simulation.duration_s": ("simulation.duration_days", 1.0 / DAY_S, "s", "days"),
+    "simulation.stop_altitude_m": ("simulation.stop_altitude_km", 1e-3, "m", "km"),
+    "simulation.sample_interval_s": ("output.sample_interval_s", 1.0, "s", "s"),
+    "simulation.substeps": ("simulation.substeps_torquer/substeps_measure", 1.0, "", ""),
+    "sensors.magnetometer_bias_T": ("sensors.magnetometer_bias_nT", 1e9, "T", "nT"),
+    "sensors.magnetometer_noise_T": ("sensors.magnetometer_noise_nT", 1e9, "T", "nT"),
+    "magnetometer.bias_T": ("sensors.magnetometer_bias_nT", 1e9, "T", "nT"),
+    "magnetometer.noise_T": ("sensors.magnetometer_noise_nT", 1e9, "T", "nT"),
+    "attitude.initial_error_rad": ("attitude.initial_error_deg", 180.0 / math.pi, "rad", "deg"),
+    "thruster.thrust_N": ("thruster.thrust_mN", 1e3, "N", "mN"),
+    "thruster.lifetime_s": ("thruster.lifetime_limit_h", 1.0 / HOUR_S, "s", "h"),
+    "control.detumble_until_rad_s": ("control.detumble_until_rate_rad_s", 1.0, "rad/s", "rad/s"),
+    "spacecraft.gravity_gradient_torque": ("environment.gravity_gradient", 1.0, "", ""),
+}
+"""Where a field of the core's configuration comes from in the scenario file, for the core's messages
+(the scenario model checks these first; the core's check is the safety net)."""
+
+_NUMBER = re.compile(r"-?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
+
+
+def user_message(message: str) -> str:
+    """A message of the core in the scenario's field names and units."""
+    for key, (field, scale, si_unit, unit) in CORE_FIELDS.items():
+        at = message.find(key)
+        if at < 0 or (message[at + len(key) : at + len(key) + 1].isalnum()):
+            continue
+        head, tail = message[:at], message[at + len(key) :]
+        if scale != 1.0:
+            tail = _NUMBER.sub(lambda m, k=scale: f"{float(m.group()) * k:.6g}", tail)
+        if si_unit and si_unit != unit:
+            tail = re.sub(rf"(?<=[\d\])]) {re.escape(si_unit)}\b", f" {unit}", tail)
+        return f"{head}{field}{tail}"
+    return message
 
 
 def simulate(
@@ -24,8 +63,16 @@ def simulate(
     base_dir: str | None = None,
 ) -> dict[str, Any]:
     """Runs the core simulation; returns {'series': {...arrays}, 'summary': {...}}. A relative
-    `environment.space_weather_file` is read from `base_dir` (default: the working directory)."""
-    return _native.p1_simulate(core_config(scn, duration_days, base_dir), progress)
+    `environment.space_weather_file` is read from `base_dir` (default: the working directory). The core's
+    input errors are raised in the scenario's field names and units."""
+    config = core_config(scn, duration_days, base_dir)
+    try:
+        return _native.p1_simulate(config, progress)
+    except InputError as exc:
+        translated = user_message(str(exc))
+        if translated == str(exc):
+            raise
+        raise type(exc)(translated) from None
 
 
 def series_columns(series: dict[str, np.ndarray], epoch: str) -> dict[str, np.ndarray]:
@@ -99,6 +146,12 @@ def run(
     """The `deorbit run` job of a P1 scenario: time series, summary.json, plots; returns the summary."""
     from deorbit.progress import progress_bar
 
+    if duration_days is not None:  # validated like the file, then part of the scenario
+        from deorbit.scenario import with_updates
+
+        path = "simulation.duration_days"
+        scn = with_updates(scn, {path: duration_days}, {path: "duration_days"})  # type: ignore[assignment]
+        duration_days = None
     t0 = time.perf_counter()
     with progress_bar(f"p1 {scn.name}", enabled=progress) as cb:
         res = simulate(scn, progress=cb, duration_days=duration_days, base_dir=base_dir)
@@ -122,4 +175,4 @@ def run(
     return summary
 
 
-__all__ = ["run", "series_columns", "simulate", "summary_dict"]
+__all__ = ["CORE_FIELDS", "run", "series_columns", "simulate", "summary_dict", "user_message"]
