@@ -95,9 +95,44 @@ pub trait ForceModel: Send + Sync {
     fn evaluate(&self, x: &ForceInput) -> Wrench;
 }
 
-/// The force models of a dynamics, summed in order.
+/// A tuple of force models is a force model: the sum in order, composed without dynamic dispatch
+/// (the hot loops use this; [`ForceSet`] is the run-time list).
+macro_rules! tuple_force_model {
+    ($($name:ident . $idx:tt),+) => {
+        impl<$($name: ForceModel),+> ForceModel for ($($name,)+) {
+            fn name(&self) -> &'static str {
+                "sum"
+            }
+
+            #[inline]
+            fn evaluate(&self, x: &ForceInput) -> Wrench {
+                let mut w = Wrench::default();
+                $( w += self.$idx.evaluate(x); )+
+                w
+            }
+        }
+    };
+}
+
+tuple_force_model!(A.0, B.1);
+tuple_force_model!(A.0, B.1, C.2);
+tuple_force_model!(A.0, B.1, C.2, D.3);
+tuple_force_model!(A.0, B.1, C.2, D.3, E.4);
+
+/// The force models of a dynamics, summed in order (a run-time list).
 #[derive(Default)]
 pub struct ForceSet(pub Vec<Box<dyn ForceModel>>);
+
+impl ForceModel for ForceSet {
+    fn name(&self) -> &'static str {
+        "set"
+    }
+
+    #[inline]
+    fn evaluate(&self, x: &ForceInput) -> Wrench {
+        self.total(x)
+    }
+}
 
 impl ForceSet {
     pub fn new() -> ForceSet {
@@ -408,6 +443,28 @@ mod tests {
         // physical model: force −T x̂_B; identity attitude → −x in GCRF
         let w = ThrustForce::default().evaluate(&x);
         assert_eq!(w.accel_gcrf_m_s2, Vector3::new(-1.0e-3 / 2.0, 0.0, 0.0));
+    }
+
+    #[test]
+    fn a_tuple_of_models_sums_like_the_run_time_list() {
+        let env = env(AtmosphereModel::Us76);
+        let act = Actuation {
+            cb_m2_kg: 0.01,
+            thrust_N: 1e-3,
+            ..Default::default()
+        };
+        let a_bg = Matrix3::identity();
+        let x = input(&env, &act, Some(&a_bg));
+        let tuple = (
+            GravityForce::default(),
+            DragForce::new(BallisticSource::Commanded),
+            ThrustForce::default(),
+        );
+        let set = ForceSet::new()
+            .with(GravityForce::default())
+            .with(DragForce::new(BallisticSource::Commanded))
+            .with(ThrustForce::default());
+        assert_eq!(tuple.evaluate(&x), set.evaluate(&x));
     }
 
     #[test]

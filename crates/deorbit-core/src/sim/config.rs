@@ -31,7 +31,7 @@ pub fn check_sample_count(field: &str, duration_s: f64, interval_s: f64) -> Resu
 
 /// Errors unless the start is above the ground and above the stop altitude (geodetic, m).
 pub fn check_start_altitude(start_altitude_m: f64, stop_altitude_m: f64) -> Result<()> {
-    if !(start_altitude_m > 0.0) {
+    if start_altitude_m.is_nan() || start_altitude_m <= 0.0 {
         return Err(invalid(
             "orbit",
             format!(

@@ -60,11 +60,12 @@ impl SpaceWeatherConfig {
         )
     }
 
-    /// The index series jump every this many seconds when read as published (daily, or 3-hourly
-    /// with the Ap history); None when they are constant or continuous.
+    /// How often an atmosphere reading these indices jumps (s): every UTC midnight (the integer
+    /// day of year of NRLMSISE-00, even with constant indices, and the daily indices), or every
+    /// 3 h with the Ap history; None in continuous time.
     pub fn jump_interval_s(&self) -> Option<f64> {
         match self {
-            SpaceWeatherConfig::Constant { .. } => None,
+            SpaceWeatherConfig::Constant { .. } => Some(crate::constants::DAY_S),
             SpaceWeatherConfig::Table {
                 interpolation: Interpolation::Cubic,
                 ..
@@ -313,6 +314,26 @@ mod tests {
         };
         // IGRF-12 is defined to 2020.0
         assert!(Environment::build(&cfg, &e, &e.plus_seconds(200.0 * 86_400.0)).is_err());
+    }
+
+    #[test]
+    fn index_jumps_daily_unless_continuous() {
+        // NRLMSISE-00's integer day of year jumps at UTC midnight even with constant indices
+        assert_eq!(
+            SpaceWeatherConfig::default().jump_interval_s(),
+            Some(crate::constants::DAY_S)
+        );
+        let table = |interpolation, ap_history| SpaceWeatherConfig::Table {
+            text: None,
+            interpolation,
+            ap_history,
+        };
+        assert_eq!(
+            table(Interpolation::Step, true).jump_interval_s(),
+            Some(3.0 * crate::constants::HOUR_S)
+        );
+        assert_eq!(table(Interpolation::Cubic, true).jump_interval_s(), None);
+        assert!(table(Interpolation::Cubic, false).is_continuous());
     }
 
     #[test]

@@ -10,7 +10,7 @@
 //! the ITRF rotation advanced by the Earth rotation rate inside it.
 
 use crate::constants::OMEGA_EARTH_RAD_S;
-use crate::dynamics::forces::{Actuation, ForceInput, ForceSet};
+use crate::dynamics::forces::{Actuation, ForceInput, ForceModel, ForceSet};
 use crate::gnc::attitude::{dcm_body_gcrf, euler_omega_dot, quat_derivative};
 use crate::integrate::OdeSystem;
 use crate::sim::environment::Environment;
@@ -39,9 +39,11 @@ pub struct StepInputs {
     pub epoch_start: Epoch,
 }
 
-pub struct P1Dynamics {
+/// The dynamics with its force models `F` (a tuple in the run loop, a [`ForceSet`] where the list
+/// is built at run time).
+pub struct P1Dynamics<F: ForceModel = ForceSet> {
     pub env: Arc<Environment>,
-    pub forces: ForceSet,
+    pub forces: F,
     pub mass: MassProperties,
     pub mode: AttitudeMode,
     pub step: StepInputs,
@@ -66,7 +68,7 @@ pub fn aligned_attitude(x_gcrf: &Vector3, r: &Vector3, v: &Vector3) -> Matrix3 {
     Matrix3::from_rows(&[x.transpose(), y.transpose(), z.transpose()])
 }
 
-impl P1Dynamics {
+impl<F: ForceModel> P1Dynamics<F> {
     /// Field in GCRF at time t inside the current step.
     #[allow(non_snake_case)]
     #[inline]
@@ -131,7 +133,7 @@ impl P1Dynamics {
             actuation: &self.actuation,
             env: &self.env,
         };
-        let wrench = self.forces.total(&x);
+        let wrench = self.forces.evaluate(&x);
         let acc = wrench.accel_gcrf_m_s2;
         let mut out = P1State::zeros();
         out[0] = v.x;
@@ -160,7 +162,7 @@ impl P1Dynamics {
     }
 }
 
-impl OdeSystem<P1_STATE_DIM> for P1Dynamics {
+impl<F: ForceModel> OdeSystem<P1_STATE_DIM> for P1Dynamics<F> {
     #[inline]
     fn derivative(&mut self, t: f64, y: &P1State) -> P1State {
         self.rhs(t, y)

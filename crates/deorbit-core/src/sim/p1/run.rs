@@ -13,8 +13,8 @@
 
 use crate::constants::{DAY_S, R_EARTH_EQ_M};
 use crate::dynamics::forces::{
-    geodetic_altitude_m, Actuation, BallisticSource, DragForce, ForceSet, GravityForce,
-    MagneticTorque, ThrustForce,
+    geodetic_altitude_m, Actuation, BallisticSource, DragForce, GravityForce, MagneticTorque,
+    ThrustForce,
 };
 use crate::environment::magnetic::MagneticField;
 use crate::error::{DeorbitError, Result};
@@ -188,7 +188,7 @@ fn pole_of(dcm: &Matrix3) -> Vector3 {
 /// The plant: the coupled dynamics integrated with RK4, with the truth field evaluated once per
 /// step (at the step end, at a predicted position) and the stop altitude checked after each step.
 struct P1Plant {
-    dynamics: P1Dynamics,
+    dynamics: P1Dynamics<P1Forces>,
     truth: FieldEval,
     epoch0: Epoch,
     stop_altitude_m: f64,
@@ -217,8 +217,11 @@ impl P1Plant {
         // predicted end position (the field there is interpolated over the step)
         let a_grav = sys.env.gravity.acceleration(&r, &sys.step.pole_gcrf);
         let r_pred = r + v * h + a_grav * (0.5 * h * h);
-        let (b_end, dcm_end) = self.truth.at(t + h, &r_pred);
+        // the rotation vector at the step start first: the frame's interpolation interval then
+        // moves forward only (no recomputation when a step crosses a node)
         let epoch_start = self.epoch0.plus_seconds(t);
+        let omega_earth_gcrf = self.truth.frame.omega_earth_gcrf(&epoch_start);
+        let (b_end, dcm_end) = self.truth.at(t + h, &r_pred);
         sys.step = StepInputs {
             t_start: t,
             t_end: t + h,
@@ -226,7 +229,7 @@ impl P1Plant {
             b_end_gcrf_T: b_end,
             dcm_itrf_gcrf: self.dcm_now,
             pole_gcrf: pole_of(&self.dcm_now),
-            omega_earth_gcrf: self.truth.frame.omega_earth_gcrf(&epoch_start),
+            omega_earth_gcrf,
             epoch_start,
         };
         sys.actuation = *u;
@@ -422,26 +425,26 @@ impl Recorder<P1Plant, P1Controller> for P1Recorder {
     }
 }
 
-/// The force models of P1: magnetic torque (full attitude only), gravity with the gradient
-/// torque, drag on the attitude-dependent geometry, thrust.
-fn p1_forces(cfg: &P1Config) -> Result<ForceSet> {
+/// The force models of P1, in the order they are summed: magnetic torque (zero without a full
+/// attitude), gravity with the gradient torque, drag on the attitude-dependent geometry, thrust.
+type P1Forces = (MagneticTorque, GravityForce, DragForce, ThrustForce);
+
+fn p1_forces(cfg: &P1Config) -> Result<P1Forces> {
     let full = cfg.attitude.mode == AttitudeMode::Full;
-    let mut forces = ForceSet::new();
-    if full {
-        forces = forces.with(MagneticTorque);
-    }
-    Ok(forces
-        .with(GravityForce {
+    Ok((
+        MagneticTorque,
+        GravityForce {
             gradient_torque: full && cfg.spacecraft.gravity_gradient_torque,
-        })
-        .with(DragForce::new(BallisticSource::Geometry {
+        },
+        DragForce::new(BallisticSource::Geometry {
             geometry: cfg.spacecraft.geometry()?,
             cd: cfg.spacecraft.cd,
             torque: full && cfg.spacecraft.aero_torque,
-        }))
-        .with(ThrustForce {
+        }),
+        ThrustForce {
             model: cfg.thruster.thrust_model,
-        }))
+        },
+    ))
 }
 
 /// Runs one P1 simulation. `progress(fraction)` is called every few thousand cycles; returning
