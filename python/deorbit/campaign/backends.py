@@ -304,8 +304,8 @@ def _check_scheduler_address(address: object) -> None:
 
 
 def _connect(distributed: Any, address: str) -> Any:
-    """A client of the scheduler at ``address``, within SCHEDULER_CONNECT_TIMEOUT_S (an unreachable TCP
-    address, e.g. nothing listening, fails at once)."""
+    """A client of the scheduler at ``address``, within SCHEDULER_CONNECT_TIMEOUT_S: nothing listening fails at
+    once, and a peer that is not a Dask scheduler (or does not answer) within the timeout."""
     timeout_s = SCHEDULER_CONNECT_TIMEOUT_S
     unreachable = (
         f"cannot reach the Dask scheduler at {address!r} within {timeout_s:g} s"
@@ -319,9 +319,58 @@ def _connect(distributed: Any, address: str) -> Any:
         except OSError as exc:
             raise CampaignError(f"{unreachable} ({exc.strerror or exc})") from exc
     try:
+        identity = _scheduler_identity(distributed, address, timeout_s)
+        if not isinstance(identity, dict) or identity.get("type") != "Scheduler":
+            raise ValueError(f"it answered {str(identity)[:80]!r}")
         return distributed.Client(address, timeout=timeout_s)
-    except (OSError, TimeoutError, ValueError, AssertionError) as exc:
-        raise CampaignError(f"{unreachable} ({exc})") from exc
+    except MemoryError as exc:  # a reply read as a frame of absurd length: something else listens there
+        raise CampaignError(
+            f"{address!r} answered, but not as a Dask scheduler (is the port right?); nothing was written"
+        ) from exc
+    except ValueError as exc:
+        raise CampaignError(
+            f"{address!r} is not a Dask scheduler ({exc}; is the port right?); nothing was written"
+        ) from exc
+    except Exception as exc:
+        detail = "no answer" if isinstance(exc, TimeoutError) else f"{type(exc).__name__}: {_first_line(exc)}"
+        raise CampaignError(f"{unreachable} ({detail})") from exc
+
+
+def _scheduler_identity(distributed: Any, address: str, timeout_s: float) -> Any:
+    """The ``identity`` reply of the server at ``address``, with a hard bound on the whole exchange
+    (``distributed.Client`` waits forever on a peer that accepts the connection and never answers)."""
+    import asyncio
+
+    from distributed.core import send_recv
+
+    async def ask() -> Any:
+        comm = await distributed.comm.connect(address, timeout=timeout_s)
+        try:
+            return await send_recv(comm, op="identity")
+        finally:
+            comm.abort()
+
+    outcome: dict[str, Any] = {}
+
+    def run() -> None:  # in its own thread: the caller may itself be inside an event loop
+        try:
+            outcome["value"] = asyncio.run(asyncio.wait_for(ask(), timeout_s))
+        except BaseException as exc:  # noqa: BLE001 (handed to the calling thread)
+            outcome["error"] = exc
+
+    thread = threading.Thread(target=run, name="deorbit-scheduler-probe", daemon=True)
+    thread.start()
+    thread.join(timeout_s + 1.0)
+    if thread.is_alive():
+        raise TimeoutError(f"no answer within {timeout_s:g} s")
+    if "error" in outcome:
+        raise outcome["error"]
+    return outcome.get("value")
+
+
+def _first_line(exc: BaseException) -> str:
+    lines = str(exc).strip().splitlines()
+    return lines[0] if lines else "no details"
 
 
 def _check_slurm_job(script: str) -> None:

@@ -313,7 +313,7 @@ def resume_campaign(
         with engine:  # connected (or started) before anything is written
             for path, reason in scan.bad:
                 moved = move_aside(path)
-                message = f"moved {path.name} aside as {moved.name} ({reason}); its runs are run again"
+                message = f"{path.name} {reason}: moved it aside as {moved.name}; its runs are run again"
                 warnings.warn(message, CampaignWarning, stacklevel=2)
                 report.moved_aside.append(moved.name)
                 report.warnings.append(message)
