@@ -411,7 +411,7 @@ def _got(err: Any) -> str:
 
 
 def _type_name(value: Any) -> str:
-    names = {bool: "a boolean", int: "an integer", float: "a number", str: "a string"}
+    names = {bool: "a boolean", int: "an integer", float: "a float", str: "a string"}
     return names.get(type(value), f"a {type(value).__name__}")
 
 

@@ -511,7 +511,9 @@ def load_results(out_dir: str | Path) -> pa.Table:
     Columns: run_index, seed, status ("ok"/"error"), error, wall_time_s, ``input.<path>`` (dispersed inputs),
     then the runner's metrics. A metric absent from some runs (e.g. failed ones) is null there.
     """
-    scan = scan_chunks(out_dir, read_manifest(out_dir), columns=None)
+    manifest = read_manifest(out_dir)
+    manifest_spec(out_dir, manifest)  # the manifest agrees with the campaign it holds
+    scan = scan_chunks(out_dir, manifest, columns=None)
     if scan.bad:
         raise CampaignError(scan.problem(out_dir))
     tables = [table for _, table in scan.good]
