@@ -496,11 +496,14 @@ def _backend_kwargs(args) -> dict:
             raise InputError(f"invalid --cluster-opt {item!r}: expected KEY=VALUE")
         k, v = item.split("=", 1)
         opts[k.strip()] = int(v) if v.strip().isdecimal() else v.strip()
-    try:
-        check_workers(args.workers, "--workers")
-        check_chunk_size(args.chunk_size, "--chunk-size")
-    except CampaignError as exc:
-        raise InputError(f"invalid {exc}") from None
+    for check, name, value in (
+        (check_workers, "--workers", args.workers),
+        (check_chunk_size, "--chunk-size", args.chunk_size),
+    ):
+        try:
+            check(value, name)
+        except CampaignError as exc:
+            raise InputError(f"invalid {name}: {str(exc).removeprefix(name + ' ')}") from None
     if args.scheduler is not None and not args.scheduler.strip():
         raise InputError("invalid --scheduler: give an address such as tcp://10.0.0.5:8786")
     backend = "serial" if args.serial else ("dask" if (args.scheduler or args.cluster) else "local")
@@ -572,7 +575,7 @@ def _cmd_campaign_summary(args) -> int:
     try:
         check_deadline_days(args.deadline_days, "--deadline-days")
     except CampaignError as exc:
-        raise InputError(f"invalid {exc}") from None
+        raise InputError(f"invalid --deadline-days: {str(exc).removeprefix('--deadline-days ')}") from None
     summary = summarize(args.dir, deadline_days=args.deadline_days)  # (checks the directory)
     if not args.no_plots:
         if not os.access(args.dir, os.W_OK | os.X_OK):
