@@ -48,9 +48,9 @@ t2 = time.perf_counter()
 cli.build_parser({argv!r})
 t3 = time.perf_counter()
 from deorbit import _native
-_native.field_ned_nt("igrf14", "2018-01-01", 45.0, 10.0, 400.0)
+_native.field_ned_nT("igrf14", "2018-01-01", 45.0, 10.0, 400.0)
 t4 = time.perf_counter()
-_native.field_ned_nt("igrf14", "2018-01-01", 45.0, 10.0, 400.0)
+_native.field_ned_nT("igrf14", "2018-01-01", 45.0, 10.0, 400.0)
 t5 = time.perf_counter()
 print(t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4)
 """

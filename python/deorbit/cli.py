@@ -380,7 +380,7 @@ def _add_env(sub) -> None:
 def _cmd_field(args) -> int:
     from deorbit import _native
 
-    n, e, d = _native.field_ned_nt(args.model, args.date, args.lat_deg, args.lon_deg, args.alt_km)
+    n, e, d = _native.field_ned_nT(args.model, args.date, args.lat_deg, args.lon_deg, args.alt_km)
     out = {
         "model": args.model,
         "north_nT": n,

@@ -1,6 +1,6 @@
 //! deorbit-core: every model, dynamics law, GNC law and simulation engine of the deorbit toolkit.
 //!
-//! SI units throughout (m, s, kg, rad, T). Names carry their frame (`r_gcrf_m`, `b_body_t`).
+//! SI units throughout (m, s, kg, rad, T). Names carry their frame (`r_gcrf_m`, `b_body_T`).
 //! The core knows nothing about files, TOML or Python: data tables are compiled in with
 //! `include_str!` from the repository's `data/` folder and parsed on first use.
 

@@ -46,7 +46,7 @@ fn igrf_matches_ppigrf_and_pyigrf14() {
             c["lon_deg"].as_f64().unwrap(),
             c["alt_km"].as_f64().unwrap(),
         );
-        let ned = model.field_ned_nt(&t, lat, lon, alt).unwrap();
+        let ned = model.field_ned_nT(&t, lat, lon, alt).unwrap();
         for key in ["ppigrf_ned_nt", "pyigrf14_ned_nt"] {
             if c.get(key).is_none() {
                 continue;
@@ -85,8 +85,8 @@ fn igrf12_and_igrf14_agree_within_known_differences() {
         (2019, 75.0, 200.0, 0.0),
     ] {
         let t = Epoch::from_calendar(TimeScale::Utc, y, 7, 1, 0, 0, 0.0).unwrap();
-        let a = m12.field_ned_nt(&t, lat, lon, alt).unwrap();
-        let b = m14.field_ned_nt(&t, lat, lon, alt).unwrap();
+        let a = m12.field_ned_nT(&t, lat, lon, alt).unwrap();
+        let b = m14.field_ned_nT(&t, lat, lon, alt).unwrap();
         let d = max_abs_diff(&a, &b);
         largest = largest.max(d);
         let bound = 60.0 + 100.0 * (y - 2015) as f64;
@@ -101,19 +101,19 @@ fn igrf12_and_igrf14_agree_within_known_differences() {
         "the generations are not identical, differences must show ({largest} nT)"
     );
     let t2021 = Epoch::from_calendar(TimeScale::Utc, 2021, 1, 1, 0, 0, 0.0).unwrap();
-    assert!(m12.field_ned_nt(&t2021, 0.0, 0.0, 0.0).is_err());
+    assert!(m12.field_ned_nT(&t2021, 0.0, 0.0, 0.0).is_err());
     assert!(m12.check_epoch(&t2021).is_err());
 }
 
 #[test]
 fn trait_field_is_ned_rotated() {
-    // The ITRF trait output, rotated into NED, must equal field_ned_nt (same point, same epoch).
+    // The ITRF trait output, rotated into NED, must equal field_ned_nT (same point, same epoch).
     let m = Igrf::new(IgrfGeneration::Igrf14);
     let t = Epoch::from_iso("2018-01-01T00:00:00Z").unwrap();
     // On the equator at lon 90°, geodetic = geocentric: r along +y, north = +z, east = −x, down = −y.
     let r = Vector3::new(0.0, 6_378_137.0 + 500e3, 0.0);
     let b = m.field_itrf_T(&t, &r) * 1e9;
-    let ned = m.field_ned_nt(&t, 0.0, 90.0, 500.0).unwrap();
+    let ned = m.field_ned_nT(&t, 0.0, 90.0, 500.0).unwrap();
     assert!(
         (b.z - ned[0]).abs() < 1e-6 && (-b.x - ned[1]).abs() < 1e-6 && (-b.y - ned[2]).abs() < 1e-6
     );

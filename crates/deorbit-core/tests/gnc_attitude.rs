@@ -1,6 +1,7 @@
 //! Attitude kinematics / dynamics validation: closed-form rotations, conservation laws, the
 //! axisymmetric torque-free solution, and scipy reference values
 //! (tests/validation/gnc_attitude_reference.json, see PROVENANCE_gnc.md).
+#![allow(non_snake_case)] // unit suffixes: _T, _N_m, _A_m2
 
 use deorbit_core::gnc::attitude::*;
 use deorbit_core::integrate::{rk4_step, OdeSystem};
@@ -75,8 +76,8 @@ fn kinematics_match_closed_form_rotation() {
     }
     // the body axis along ω is fixed in inertial space
     let axis_gcrf_0 = a0.transpose() * w.normalize();
-    let axis_gcrf_t = dcm_body_gcrf(&q).transpose() * w.normalize();
-    assert!((axis_gcrf_0 - axis_gcrf_t).norm() < 1e-9);
+    let axis_gcrf_T = dcm_body_gcrf(&q).transpose() * w.normalize();
+    assert!((axis_gcrf_0 - axis_gcrf_T).norm() < 1e-9);
 }
 
 #[test]
@@ -88,7 +89,7 @@ fn torque_free_conserves_energy_and_inertial_momentum() {
     let q0 = quat_normalize(&Quat::new(0.1, 0.7, -0.2, 0.5)).unwrap();
     let w0 = Vector3::new(0.1, -0.2, 0.15);
     let (e0, h0) = (
-        kinetic_energy_j(&j, &w0),
+        kinetic_energy_J(&j, &w0),
         angular_momentum_gcrf(&q0, &j, &w0),
     );
     let mut sys = RigidBody {
@@ -98,7 +99,7 @@ fn torque_free_conserves_energy_and_inertial_momentum() {
     let y = propagate(&mut sys, pack(&q0, &w0), 2000.0, 0.05);
     let (q, w) = unpack(&y);
     let q = quat_normalize(&q).unwrap();
-    let (e1, h1) = (kinetic_energy_j(&j, &w), angular_momentum_gcrf(&q, &j, &w));
+    let (e1, h1) = (kinetic_energy_J(&j, &w), angular_momentum_gcrf(&q, &j, &w));
     assert!(
         ((e1 - e0) / e0).abs() < 1e-9,
         "energy drift {:e}",

@@ -1,5 +1,6 @@
 //! Closed-loop checks of the field tracker and B-dot on a rigid body in a constant inertial field,
 //! with the P1 duty cycle, per-axis saturation and ideal sensors (no orbit).
+#![allow(non_snake_case)] // unit suffixes: _T, _N_m, _A_m2
 
 use deorbit_core::gnc::attitude::*;
 use deorbit_core::gnc::field_tracker::tracking_error_deg;
@@ -25,15 +26,15 @@ fn unpack(y: &State) -> (Quat, Vector3) {
 /// Rigid body, dipole held constant, inertially fixed field.
 struct Plant {
     mp: MassProperties,
-    b_gcrf_t: Vector3,
-    m_body_a_m2: Vector3,
+    b_gcrf_T: Vector3,
+    m_body_A_m2: Vector3,
 }
 
 impl OdeSystem<7> for Plant {
     fn derivative(&mut self, _t: f64, y: &State) -> State {
         let (q, w) = unpack(y);
-        let b_body = dcm_body_gcrf(&q) * self.b_gcrf_t;
-        let tau = self.m_body_a_m2.cross(&b_body);
+        let b_body = dcm_body_gcrf(&q) * self.b_gcrf_T;
+        let tau = self.m_body_A_m2.cross(&b_body);
         pack(
             &quat_derivative(&q, &w),
             &euler_omega_dot(&self.mp, &w, &tau),
@@ -71,8 +72,8 @@ fn run_tracker(
     let mut gyro = RateGyro::default();
     let mut plant = Plant {
         mp: MassProperties::p1_3u(),
-        b_gcrf_t: b_gcrf,
-        m_body_a_m2: Vector3::zeros(),
+        b_gcrf_T: b_gcrf,
+        m_body_A_m2: Vector3::zeros(),
     };
     let mut y = y0;
     let mut hist = vec![];
@@ -84,9 +85,9 @@ fn run_tracker(
         let b_meas = mag.sample(&dcm_body_gcrf(&q), &b_gcrf);
         let m_cmd = tracker.command(&b_meas, &gyro.sample(&w));
         saturated |= torquers.saturated_axes(&m_cmd).iter().any(|&s| s);
-        plant.m_body_a_m2 = torquers.clip(&m_cmd);
+        plant.m_body_A_m2 = torquers.clip(&m_cmd);
         y = advance(&mut plant, y, t0, t_meas, 0.25);
-        plant.m_body_a_m2 = Vector3::zeros();
+        plant.m_body_A_m2 = Vector3::zeros();
         y = advance(&mut plant, y, t_meas, t1, 0.25);
         hist.push(error_deg(&y, &b_gcrf));
     }
@@ -101,8 +102,8 @@ fn k1_term_turns_x_toward_the_field_single_axis() {
     let mut tracker = FieldTracker::new(0.5, 0.0, TrackerMode::Gyro, 5.0).unwrap();
     let mut plant = Plant {
         mp: MassProperties::p1_3u(),
-        b_gcrf_t: b_gcrf,
-        m_body_a_m2: Vector3::zeros(),
+        b_gcrf_T: b_gcrf,
+        m_body_A_m2: Vector3::zeros(),
     };
     let mut y = pack(&quat_identity(), &Vector3::zeros());
     let mut prev = error_deg(&y, &b_gcrf);
@@ -110,9 +111,9 @@ fn k1_term_turns_x_toward_the_field_single_axis() {
     for step in 0..40 {
         let (q, w) = unpack(&y);
         let b_body = dcm_body_gcrf(&q) * b_gcrf;
-        plant.m_body_a_m2 = tracker.command(&b_body, &w);
+        plant.m_body_A_m2 = tracker.command(&b_body, &w);
         if step == 0 {
-            assert!(plant.m_body_a_m2.cross(&b_body).z > 0.0);
+            assert!(plant.m_body_A_m2.cross(&b_body).z > 0.0);
         }
         y = advance(&mut plant, y, step as f64, step as f64 + 1.0, 0.1);
         let e = error_deg(&y, &b_gcrf);
@@ -167,26 +168,26 @@ fn bdot_detumbles_with_duty_cycle() {
     let mp = MassProperties::p1_3u();
     // H ⊥ b so all of the rotational energy is removable (torques are ⊥ b).
     let w0 = Vector3::new(0.0, 0.1, 0.05);
-    let e0 = kinetic_energy_j(mp.inertia_kg_m2(), &w0);
+    let e0 = kinetic_energy_J(mp.inertia_kg_m2(), &w0);
     let duty = DutyCycle::new(0.8, 0.2).unwrap();
     let mut bdot = BDot::new(1e5, duty.period_s(), Magnetorquers::default()).unwrap();
     let mut mag = Magnetometer::isotropic(Vector3::zeros(), 1e-8, Rng::derive(4, 1)).unwrap();
     let mut plant = Plant {
         mp: mp.clone(),
-        b_gcrf_t: b_gcrf,
-        m_body_a_m2: Vector3::zeros(),
+        b_gcrf_T: b_gcrf,
+        m_body_A_m2: Vector3::zeros(),
     };
     let mut y = pack(&quat_identity(), &w0);
     let mut energies = vec![e0];
     for k in 0..3000 {
         let (t0, t_meas, t1) = duty.cycle_bounds_s(k);
         let (q, _) = unpack(&y);
-        plant.m_body_a_m2 = bdot.command(&mag.sample(&dcm_body_gcrf(&q), &b_gcrf));
+        plant.m_body_A_m2 = bdot.command(&mag.sample(&dcm_body_gcrf(&q), &b_gcrf));
         y = advance(&mut plant, y, t0, t_meas, 0.1);
-        plant.m_body_a_m2 = Vector3::zeros();
+        plant.m_body_A_m2 = Vector3::zeros();
         y = advance(&mut plant, y, t_meas, t1, 0.1);
         let (_, w) = unpack(&y);
-        energies.push(kinetic_energy_j(mp.inertia_kg_m2(), &w));
+        energies.push(kinetic_energy_J(mp.inertia_kg_m2(), &w));
     }
     let e_end = *energies.last().unwrap();
     eprintln!("B-dot: energy {e0:.3e} J -> {e_end:.3e} J after 3000 s");

@@ -1,15 +1,16 @@
 //! Thrust rule and thrust direction along a circular orbit in an aligned dipole field:
 //! with the body +x tracking the field, the physical thrust (−T x̂_B) decelerates exactly when the
 //! rule says ON, and ON is the northward-moving half of the orbit (docs/models.md#p1-thrust-rule).
+#![allow(non_snake_case)] // unit suffixes: _T, _N_m, _A_m2
 
 use deorbit_core::constants::{MU_EARTH_M3_S2, R_EARTH_EQ_M};
 use deorbit_core::gnc::attitude::{dcm_body_gcrf, quat_x_axis_at_angle};
 use deorbit_core::gnc::{b_lvlh_p1, thrust_on};
-use deorbit_core::spacecraft::{thrust_force_gcrf_n, ThrustModel, Thruster, ThrusterState};
+use deorbit_core::spacecraft::{thrust_force_gcrf_N, ThrustModel, Thruster, ThrusterState};
 use deorbit_core::Vector3;
 
 /// Centred dipole with moment along −z (Earth-like): B ∝ 3 (m̂·r̂) r̂ − m̂.
-fn dipole_field_t(r: &Vector3) -> Vector3 {
+fn dipole_field_T(r: &Vector3) -> Vector3 {
     let m_hat = -Vector3::z();
     let rn = r.norm();
     let r_hat = r / rn;
@@ -36,22 +37,22 @@ fn physical_thrust_decelerates_exactly_when_on() {
     for k in 0..n {
         let u = std::f64::consts::TAU * (k as f64 + 0.5) / n as f64;
         let (r, v) = circular_orbit(65.0, 45.0, u);
-        let b = dipole_field_t(&r);
+        let b = dipole_field_T(&r);
         let on = thrust_on(&b, &r, &v).unwrap();
         assert_eq!(on, v.z > 0.0, "u = {u}");
         // aligned attitude: body +x along b̂
         let a = dcm_body_gcrf(&quat_x_axis_at_angle(&b, 0.0).unwrap());
-        let f = thrust_force_gcrf_n(ThrustModel::Physical, es.thrust_n, &a, &v);
-        assert!((f + b.normalize() * es.thrust_n).norm() < 1e-15);
-        let along = -f.dot(&v.normalize()) / es.thrust_n; // deceleration fraction
+        let f = thrust_force_gcrf_N(ThrustModel::Physical, es.thrust_N, &a, &v);
+        assert!((f + b.normalize() * es.thrust_N).norm() < 1e-15);
+        let along = -f.dot(&v.normalize()) / es.thrust_N; // deceleration fraction
         assert_eq!(on, along > 0.0);
         let bl = b_lvlh_p1(&b, &r, &v).unwrap();
         assert!((along - bl.x / b.norm()).abs() < 1e-12);
         if on {
             n_on += 1;
             along_sum += along;
-            let fa = thrust_force_gcrf_n(ThrustModel::AntiVelocity, es.thrust_n, &a, &v);
-            assert!((fa.dot(&v) + es.thrust_n * v.norm()).abs() < 1e-12);
+            let fa = thrust_force_gcrf_N(ThrustModel::AntiVelocity, es.thrust_N, &a, &v);
+            assert!((fa.dot(&v) + es.thrust_N * v.norm()).abs() < 1e-12);
         }
     }
     let on_frac = n_on as f64 / n as f64;

@@ -22,7 +22,7 @@ fn epoch(text: &str) -> PyResult<Epoch> {
 /// Geomagnetic field (north, east, down) in nT at a geodetic point.
 #[pyfunction]
 #[pyo3(signature = (model, date, lat_deg, lon_deg, alt_km))]
-fn field_ned_nt(
+fn field_ned_nT(
     model: &str,
     date: &str,
     lat_deg: f64,
@@ -40,7 +40,7 @@ fn field_ned_nt(
     if let Some(g) = gen {
         let m = Igrf::new(g);
         let [n, ea, d] = m
-            .field_ned_nt(&e, lat_deg, lon_deg, alt_km)
+            .field_ned_nT(&e, lat_deg, lon_deg, alt_km)
             .map_err(to_py)?;
         return Ok((n, ea, d));
     }
@@ -119,7 +119,7 @@ fn density_kg_m3(
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_function(wrap_pyfunction!(field_ned_nt, m)?)?;
+    m.add_function(wrap_pyfunction!(field_ned_nT, m)?)?;
     m.add_function(wrap_pyfunction!(density_kg_m3, m)?)?;
     Ok(())
 }

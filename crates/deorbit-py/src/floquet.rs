@@ -102,7 +102,7 @@ fn floquet_analysis<'py>(
         "multipliers_resolved",
         res.iter().all(|r| r.multipliers_resolved),
     )?;
-    d.set_item("bx_samples_t", PyArray1::from_vec(py, samples))?;
+    d.set_item("bx_samples_T", PyArray1::from_vec(py, samples))?;
     Ok(d)
 }
 

@@ -75,9 +75,9 @@ def analyse(
         res = _native.floquet_analysis(variant=v, **common)
         out["variants"][v] = res
         out["period_s"] = res["period_s"]
-        out["bx_samples_t"] = np.asarray(res["bx_samples_t"])
-    b = out["bx_samples_t"]
-    out["bx_min_t"], out["bx_max_t"], out["bx_mean_t"] = float(b.min()), float(b.max()), float(b.mean())
+        out["bx_samples_T"] = np.asarray(res["bx_samples_T"])
+    b = out["bx_samples_T"]
+    out["bx_min_T"], out["bx_max_T"], out["bx_mean_T"] = float(b.min()), float(b.max()), float(b.mean())
     out["closed_form_wx0_per_s"] = closed_form_wx0(
         float(b.mean()), float(b.max()), j.yy, j.zz, scn.control.k1, scn.control.k2
     )
@@ -94,7 +94,7 @@ def run_floquet(
         "scenario": scn.name,
         "variant": variants[0],
         "period_s": res["period_s"],
-        "bx_range_uT": [res["bx_min_t"] * 1e6, res["bx_max_t"] * 1e6],
+        "bx_range_uT": [res["bx_min_T"] * 1e6, res["bx_max_T"] * 1e6],
         "wx_deg_s": [float(w) for w in res["wx_deg_s"]],
         "max_real_exponent_per_s": [float(x) for x in primary["max_real_exponent_per_s"]],
         "stable": bool(primary["stable"]),

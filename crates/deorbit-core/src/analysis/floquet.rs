@@ -160,10 +160,10 @@ impl ClosedLoop {
         Ok(ClosedLoop { a0, m })
     }
 
-    /// A_CL for a field magnitude `bx_t` (tesla).
+    /// A_CL for a field magnitude `bx_T` (tesla).
     #[inline]
-    pub fn matrix(&self, bx_t: f64) -> Matrix4<f64> {
-        self.a0 + self.m * bx_t
+    pub fn matrix(&self, bx_T: f64) -> Matrix4<f64> {
+        self.a0 + self.m * bx_T
     }
 }
 

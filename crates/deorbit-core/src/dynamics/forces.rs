@@ -13,9 +13,9 @@
 
 use crate::dynamics::ballistic::BallisticSchedule;
 use crate::frames::geodetic::geodetic_altitude_fast_m;
-use crate::gnc::attitude::gravity_gradient_torque_body_nm;
+use crate::gnc::attitude::gravity_gradient_torque_body_N_m;
 use crate::sim::environment::Environment;
-use crate::spacecraft::{thrust_force_gcrf_n, Geometry, ThrustModel};
+use crate::spacecraft::{thrust_force_gcrf_N, Geometry, ThrustModel};
 use crate::time::Epoch;
 use crate::{Matrix3, Vector3};
 
@@ -178,7 +178,7 @@ impl ForceModel for GravityForce {
         };
         if self.gradient_torque {
             if let (Some(a), Some(j)) = (x.dcm_body_gcrf, x.inertia_kg_m2) {
-                w.torque_body_N_m = gravity_gradient_torque_body_nm(&(a * x.r_gcrf_m), j);
+                w.torque_body_N_m = gravity_gradient_torque_body_N_m(&(a * x.r_gcrf_m), j);
             }
         }
         w
@@ -294,7 +294,7 @@ impl ForceModel for ThrustForce {
         let identity = Matrix3::identity();
         let a_bg = x.dcm_body_gcrf.unwrap_or(&identity);
         Wrench {
-            accel_gcrf_m_s2: thrust_force_gcrf_n(self.model, t, a_bg, &x.v_gcrf_m_s) / x.mass_kg,
+            accel_gcrf_m_s2: thrust_force_gcrf_N(self.model, t, a_bg, &x.v_gcrf_m_s) / x.mass_kg,
             ..Default::default()
         }
     }

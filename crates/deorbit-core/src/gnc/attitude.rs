@@ -215,9 +215,9 @@ pub fn omega_dot_body(
     inertia_kg_m2: &Matrix3,
     inertia_inv: &Matrix3,
     omega_body_rad_s: &Vector3,
-    torque_body_nm: &Vector3,
+    torque_body_N_m: &Vector3,
 ) -> Vector3 {
-    inertia_inv * (torque_body_nm - omega_body_rad_s.cross(&(inertia_kg_m2 * omega_body_rad_s)))
+    inertia_inv * (torque_body_N_m - omega_body_rad_s.cross(&(inertia_kg_m2 * omega_body_rad_s)))
 }
 
 /// Euler's equation (eq 3) using cached mass properties.
@@ -225,19 +225,19 @@ pub fn omega_dot_body(
 pub fn euler_omega_dot(
     mp: &MassProperties,
     omega_body_rad_s: &Vector3,
-    torque_body_nm: &Vector3,
+    torque_body_N_m: &Vector3,
 ) -> Vector3 {
     omega_dot_body(
         mp.inertia_kg_m2(),
         mp.inertia_inv(),
         omega_body_rad_s,
-        torque_body_nm,
+        torque_body_N_m,
     )
 }
 
 /// Gravity-gradient torque (N·m, body): τ = (3μ/|r|⁵) r_B × J r_B, `r_body_m` = position of the
 /// spacecraft from the Earth's centre in body axes. Zero for r = 0.
-pub fn gravity_gradient_torque_body_nm(r_body_m: &Vector3, inertia_kg_m2: &Matrix3) -> Vector3 {
+pub fn gravity_gradient_torque_body_N_m(r_body_m: &Vector3, inertia_kg_m2: &Matrix3) -> Vector3 {
     let r2 = r_body_m.norm_squared();
     if !(r2 > 0.0 && r2.is_finite()) {
         return Vector3::zeros();
@@ -247,7 +247,7 @@ pub fn gravity_gradient_torque_body_nm(r_body_m: &Vector3, inertia_kg_m2: &Matri
 }
 
 /// Rotational kinetic energy ½ ωᵀJω (J).
-pub fn kinetic_energy_j(inertia_kg_m2: &Matrix3, omega_body_rad_s: &Vector3) -> f64 {
+pub fn kinetic_energy_J(inertia_kg_m2: &Matrix3, omega_body_rad_s: &Vector3) -> f64 {
     0.5 * omega_body_rad_s.dot(&(inertia_kg_m2 * omega_body_rad_s))
 }
 
@@ -374,18 +374,18 @@ mod tests {
         let r = 7.278e6;
         let th = 0.3_f64;
         let r_b = Vector3::new(th.sin(), 0.0, th.cos()) * r;
-        let t = gravity_gradient_torque_body_nm(&r_b, &j);
+        let t = gravity_gradient_torque_body_N_m(&r_b, &j);
         let mag = 3.0 * MU_EARTH_M3_S2 / r.powi(3) * (j[(2, 2)] - j[(0, 0)]) * th.sin() * th.cos();
         assert!((t.y.abs() - mag).abs() < 1e-12 * mag && t.x == 0.0 && t.z == 0.0);
         // Sign: τ = r²(0, sinθ cosθ (Jx − Jz), 0), i.e. about −y, which turns the body x axis
         // (minimum inertia) toward r̂ ≈ z: (−ŷ) × x̂ = ẑ. A sign error would flip this.
         assert!(t.y < 0.0);
         assert_eq!(
-            gravity_gradient_torque_body_nm(&Vector3::zeros(), &j),
+            gravity_gradient_torque_body_N_m(&Vector3::zeros(), &j),
             Vector3::zeros()
         );
         // spherical body: no torque
-        let t0 = gravity_gradient_torque_body_nm(&r_b, &(Matrix3::identity() * 0.05));
+        let t0 = gravity_gradient_torque_body_N_m(&r_b, &(Matrix3::identity() * 0.05));
         assert!(t0.norm() < 1e-20);
     }
 }

@@ -14,7 +14,7 @@ pub struct BDot {
     /// Sample interval of the finite difference (s).
     pub dt_s: f64,
     pub torquers: Magnetorquers,
-    prev_b_t: Option<Vector3>,
+    prev_b_T: Option<Vector3>,
 }
 
 impl BDot {
@@ -31,7 +31,7 @@ impl BDot {
             k,
             dt_s,
             torquers,
-            prev_b_t: None,
+            prev_b_T: None,
         })
     }
 
@@ -40,22 +40,22 @@ impl BDot {
         -self.k * b_dot_body_t_s
     }
 
-    /// Saturated dipole (A·m², body) from the new sample `b_body_t` (T). The first sample (and
+    /// Saturated dipole (A·m², body) from the new sample `b_body_T` (T). The first sample (and
     /// any non-finite one) gives zero; a non-finite sample leaves the memory unchanged.
-    pub fn command(&mut self, b_body_t: &Vector3) -> Vector3 {
-        if b_body_t.iter().any(|x| !x.is_finite()) {
+    pub fn command(&mut self, b_body_T: &Vector3) -> Vector3 {
+        if b_body_T.iter().any(|x| !x.is_finite()) {
             return Vector3::zeros();
         }
-        let m = match self.prev_b_t {
-            Some(prev) => self.dipole_for_rate(&((b_body_t - prev) / self.dt_s)),
+        let m = match self.prev_b_T {
+            Some(prev) => self.dipole_for_rate(&((b_body_T - prev) / self.dt_s)),
             None => Vector3::zeros(),
         };
-        self.prev_b_t = Some(*b_body_t);
+        self.prev_b_T = Some(*b_body_T);
         self.torquers.clip(&m)
     }
 
     pub fn reset(&mut self) {
-        self.prev_b_t = None;
+        self.prev_b_T = None;
     }
 }
 

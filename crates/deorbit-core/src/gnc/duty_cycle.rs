@@ -120,9 +120,9 @@ impl DutyCycle {
 
     /// Dipole applied at `t_s` given the command held from the last sample: the command while
     /// actuating, zero while measuring.
-    pub fn applied_dipole(&self, t_s: f64, held_command_a_m2: &Vector3) -> Vector3 {
+    pub fn applied_dipole(&self, t_s: f64, held_command_A_m2: &Vector3) -> Vector3 {
         match self.phase_at(t_s) {
-            DutyPhase::Actuating => *held_command_a_m2,
+            DutyPhase::Actuating => *held_command_A_m2,
             DutyPhase::Measuring => Vector3::zeros(),
         }
     }

@@ -9,7 +9,7 @@ pub mod field_tracker;
 pub mod thrust_logic;
 
 pub use attitude::{
-    dcm_body_gcrf, euler_omega_dot, gravity_gradient_torque_body_nm, quat_derivative,
+    dcm_body_gcrf, euler_omega_dot, gravity_gradient_torque_body_N_m, quat_derivative,
     quat_from_dcm, quat_normalize, quat_random_uniform, quat_x_axis_at_angle, Quat,
 };
 pub use bdot::BDot;

@@ -10,47 +10,47 @@ pub const DEFAULT_MAX_DIPOLE_A_M2: f64 = 0.2;
 /// A set of three torquers along body x, y, z.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Magnetorquers {
-    max_dipole_a_m2: Vector3,
+    max_dipole_A_m2: Vector3,
 }
 
 impl Default for Magnetorquers {
     fn default() -> Self {
         Self {
-            max_dipole_a_m2: Vector3::repeat(DEFAULT_MAX_DIPOLE_A_M2),
+            max_dipole_A_m2: Vector3::repeat(DEFAULT_MAX_DIPOLE_A_M2),
         }
     }
 }
 
 impl Magnetorquers {
     /// Same limit (A·m², > 0) on every axis.
-    pub fn new(max_dipole_a_m2: f64) -> Result<Self> {
-        check_positive("magnetorquer.max_dipole_A_m2", max_dipole_a_m2)?;
+    pub fn new(max_dipole_A_m2: f64) -> Result<Self> {
+        check_positive("magnetorquer.max_dipole_A_m2", max_dipole_A_m2)?;
         Ok(Self {
-            max_dipole_a_m2: Vector3::repeat(max_dipole_a_m2),
+            max_dipole_A_m2: Vector3::repeat(max_dipole_A_m2),
         })
     }
 
     /// Individual per-axis limits (A·m², each > 0).
-    pub fn per_axis(max_dipole_a_m2: Vector3) -> Result<Self> {
+    pub fn per_axis(max_dipole_A_m2: Vector3) -> Result<Self> {
         for (i, name) in ["x", "y", "z"].iter().enumerate() {
             check_positive(
                 &format!("magnetorquer.max_dipole_A_m2[{name}]"),
-                max_dipole_a_m2[i],
+                max_dipole_A_m2[i],
             )?;
         }
-        Ok(Self { max_dipole_a_m2 })
+        Ok(Self { max_dipole_A_m2 })
     }
 
-    pub fn max_dipole_a_m2(&self) -> &Vector3 {
-        &self.max_dipole_a_m2
+    pub fn max_dipole_A_m2(&self) -> &Vector3 {
+        &self.max_dipole_A_m2
     }
 
     /// Per-axis clipping of a commanded dipole (A·m², body). Non-finite components become 0.
-    pub fn clip(&self, m_cmd_a_m2: &Vector3) -> Vector3 {
+    pub fn clip(&self, m_cmd_A_m2: &Vector3) -> Vector3 {
         Vector3::from_fn(|i, _| {
-            let m = m_cmd_a_m2[i];
+            let m = m_cmd_A_m2[i];
             if m.is_finite() {
-                m.clamp(-self.max_dipole_a_m2[i], self.max_dipole_a_m2[i])
+                m.clamp(-self.max_dipole_A_m2[i], self.max_dipole_A_m2[i])
             } else {
                 0.0
             }
@@ -58,20 +58,20 @@ impl Magnetorquers {
     }
 
     /// Which axes of a command exceed their limit.
-    pub fn saturated_axes(&self, m_cmd_a_m2: &Vector3) -> [bool; 3] {
-        [0, 1, 2].map(|i| m_cmd_a_m2[i].abs() > self.max_dipole_a_m2[i])
+    pub fn saturated_axes(&self, m_cmd_A_m2: &Vector3) -> [bool; 3] {
+        [0, 1, 2].map(|i| m_cmd_A_m2[i].abs() > self.max_dipole_A_m2[i])
     }
 
-    /// Torque (N·m, body) of the clipped command in the body-frame field `b_body_t` (T).
-    pub fn torque_body_nm(&self, m_cmd_a_m2: &Vector3, b_body_t: &Vector3) -> Vector3 {
-        magnetic_torque_nm(&self.clip(m_cmd_a_m2), b_body_t)
+    /// Torque (N·m, body) of the clipped command in the body-frame field `b_body_T` (T).
+    pub fn torque_body_N_m(&self, m_cmd_A_m2: &Vector3, b_body_T: &Vector3) -> Vector3 {
+        magnetic_torque_N_m(&self.clip(m_cmd_A_m2), b_body_T)
     }
 }
 
 /// τ = m × b (N·m) for dipole m (A·m²) and field b (T), both in the same frame.
 #[inline]
-pub fn magnetic_torque_nm(m_a_m2: &Vector3, b_t: &Vector3) -> Vector3 {
-    m_a_m2.cross(b_t)
+pub fn magnetic_torque_N_m(m_A_m2: &Vector3, b_T: &Vector3) -> Vector3 {
+    m_A_m2.cross(b_T)
 }
 
 #[cfg(test)]
@@ -101,10 +101,10 @@ mod tests {
         let mt = Magnetorquers::default();
         let b = Vector3::new(0.0, 3e-5, 0.0);
         // x dipole in a y field gives a +z torque
-        let t = mt.torque_body_nm(&Vector3::new(0.1, 0.0, 0.0), &b);
+        let t = mt.torque_body_N_m(&Vector3::new(0.1, 0.0, 0.0), &b);
         assert!((t - Vector3::new(0.0, 0.0, 3e-6)).norm() < 1e-20);
         // the clipped dipole is used
-        let t = mt.torque_body_nm(&Vector3::new(1.0, 0.0, 0.0), &b);
+        let t = mt.torque_body_N_m(&Vector3::new(1.0, 0.0, 0.0), &b);
         assert!((t.z - 0.2 * 3e-5).abs() < 1e-20);
         assert!(t.dot(&b).abs() < 1e-25);
     }

@@ -9,8 +9,8 @@ pub mod sensors;
 pub mod thruster;
 
 pub use geometry::{AreaModel, DragArea, Geometry};
-pub use magnetorquer::{magnetic_torque_nm, Magnetorquers, DEFAULT_MAX_DIPOLE_A_M2};
+pub use magnetorquer::{magnetic_torque_N_m, Magnetorquers, DEFAULT_MAX_DIPOLE_A_M2};
 pub use mass::MassProperties;
 pub use rng::Rng;
 pub use sensors::{Gps, Magnetometer, RateGyro};
-pub use thruster::{thrust_force_gcrf_n, ThrustModel, Thruster, ThrusterState, THRUSTER_TAGS};
+pub use thruster::{thrust_force_gcrf_N, ThrustModel, Thruster, ThrusterState, THRUSTER_TAGS};

@@ -43,16 +43,16 @@ fn noise(rng: &mut Rng, sigma: &Vector3) -> Vector3 {
 /// Three-axis magnetometer.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Magnetometer {
-    pub bias_t: Vector3,
-    sigma_t: Vector3,
+    pub bias_T: Vector3,
+    sigma_T: Vector3,
     rng: Rng,
 }
 
 impl Default for Magnetometer {
     fn default() -> Self {
         Self {
-            bias_t: Vector3::zeros(),
-            sigma_t: Vector3::zeros(),
+            bias_T: Vector3::zeros(),
+            sigma_T: Vector3::zeros(),
             rng: Rng::new(0),
         }
     }
@@ -60,33 +60,33 @@ impl Default for Magnetometer {
 
 impl Magnetometer {
     /// Bias (T), per-axis noise σ (T, >= 0) and the noise stream.
-    pub fn new(bias_t: Vector3, sigma_t: Vector3, rng: Rng) -> Result<Self> {
-        check_finite("magnetometer.bias_T", &bias_t)?;
-        check_sigma("magnetometer.sigma_T", &sigma_t)?;
+    pub fn new(bias_T: Vector3, sigma_T: Vector3, rng: Rng) -> Result<Self> {
+        check_finite("magnetometer.bias_T", &bias_T)?;
+        check_sigma("magnetometer.sigma_T", &sigma_T)?;
         Ok(Self {
-            bias_t,
-            sigma_t,
+            bias_T,
+            sigma_T,
             rng,
         })
     }
 
     /// Same σ on every axis.
-    pub fn isotropic(bias_t: Vector3, sigma_t: f64, rng: Rng) -> Result<Self> {
-        Self::new(bias_t, Vector3::repeat(sigma_t), rng)
+    pub fn isotropic(bias_T: Vector3, sigma_T: f64, rng: Rng) -> Result<Self> {
+        Self::new(bias_T, Vector3::repeat(sigma_T), rng)
     }
 
-    pub fn sigma_t(&self) -> &Vector3 {
-        &self.sigma_t
+    pub fn sigma_T(&self) -> &Vector3 {
+        &self.sigma_T
     }
 
     /// Measurement from the true body-frame field (T).
-    pub fn measure_body(&mut self, b_body_t: &Vector3) -> Vector3 {
-        b_body_t + self.bias_t + noise(&mut self.rng, &self.sigma_t)
+    pub fn measure_body(&mut self, b_body_T: &Vector3) -> Vector3 {
+        b_body_T + self.bias_T + noise(&mut self.rng, &self.sigma_T)
     }
 
     /// Measurement from the inertial field and the attitude matrix A(q) (GCRF → body).
-    pub fn sample(&mut self, dcm_body_gcrf: &Matrix3, b_gcrf_t: &Vector3) -> Vector3 {
-        self.measure_body(&(dcm_body_gcrf * b_gcrf_t))
+    pub fn sample(&mut self, dcm_body_gcrf: &Matrix3, b_gcrf_T: &Vector3) -> Vector3 {
+        self.measure_body(&(dcm_body_gcrf * b_gcrf_T))
     }
 }
 

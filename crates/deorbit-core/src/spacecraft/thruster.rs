@@ -21,9 +21,9 @@ pub const THRUSTER_TAGS: [&str; 5] = ["electrospray", "uppt", "hall", "cat", "uc
 #[derive(Clone, Debug, PartialEq)]
 pub struct Thruster {
     pub name: String,
-    pub thrust_n: f64,
+    pub thrust_N: f64,
     pub isp_s: f64,
-    pub power_w: f64,
+    pub power_W: f64,
     pub mass_kg: f64,
     /// Rated engine lifetime (s of on-time), if known.
     pub lifetime_s: Option<f64>,
@@ -34,17 +34,17 @@ impl Thruster {
     /// given, > 0. All finite.
     pub fn new(
         name: impl Into<String>,
-        thrust_n: f64,
+        thrust_N: f64,
         isp_s: f64,
-        power_w: f64,
+        power_W: f64,
         mass_kg: f64,
         lifetime_s: Option<f64>,
     ) -> Result<Self> {
         let t = Self {
             name: name.into(),
-            thrust_n,
+            thrust_N,
             isp_s,
-            power_w,
+            power_W,
             mass_kg,
             lifetime_s,
         };
@@ -54,10 +54,10 @@ impl Thruster {
 
     /// Checks the fields (see [`Thruster::new`]).
     pub fn validate(&self) -> Result<()> {
-        check_positive("thruster.thrust_N", self.thrust_n)?;
+        check_positive("thruster.thrust_N", self.thrust_N)?;
         check_positive("thruster.isp_s", self.isp_s)?;
         for (field, v) in [
-            ("thruster.power_W", self.power_w),
+            ("thruster.power_W", self.power_W),
             ("thruster.mass_kg", self.mass_kg),
         ] {
             if !(v.is_finite() && v >= 0.0) {
@@ -77,7 +77,7 @@ impl Thruster {
     pub fn from_tag(tag: &str) -> Result<Self> {
         const H: f64 = 3600.0;
         // (name, thrust N, power W, Isp s, engine mass kg, lifetime s)
-        let (name, thrust_n, power_w, isp_s, mass_kg, lifetime_s) =
+        let (name, thrust_N, power_W, isp_s, mass_kg, lifetime_s) =
             match tag.to_ascii_lowercase().as_str() {
                 "electrospray" => ("electrospray", 1.8e-3, 25.0, 1500.0, 1.4, Some(650.0 * H)),
                 "uppt" => ("uppt", 0.04e-3, 2.0, 600.0, 0.28, None),
@@ -91,7 +91,7 @@ impl Thruster {
                     ))
                 }
             };
-        Self::new(name, thrust_n, isp_s, power_w, mass_kg, lifetime_s)
+        Self::new(name, thrust_N, isp_s, power_W, mass_kg, lifetime_s)
     }
 
     /// All catalogue engines, Table 1 order.
@@ -104,7 +104,7 @@ impl Thruster {
 
     /// Propellant mass flow while ON, ṁ = T / (Isp g0) (kg/s).
     pub fn mass_flow_kg_s(&self) -> f64 {
-        self.thrust_n / (self.isp_s * G0_M_S2)
+        self.thrust_N / (self.isp_s * G0_M_S2)
     }
 }
 
@@ -170,26 +170,26 @@ crate::tagged_enum! {
 
 /// Thrust force in the body frame for the physical model, −T x̂_B (N).
 #[inline]
-pub fn thrust_force_body_n(thrust_n: f64) -> Vector3 {
-    Vector3::new(-thrust_n, 0.0, 0.0)
+pub fn thrust_force_body_N(thrust_N: f64) -> Vector3 {
+    Vector3::new(-thrust_N, 0.0, 0.0)
 }
 
 /// Thrust force in GCRF (N) while the engine is ON.
 ///
 /// * `dcm_body_gcrf`: attitude matrix A(q) (GCRF → body), so x̂_B in GCRF is its first row.
 /// * `v_gcrf_m_s`: inertial velocity (used by `AntiVelocity`; a zero velocity gives zero force).
-pub fn thrust_force_gcrf_n(
+pub fn thrust_force_gcrf_N(
     model: ThrustModel,
-    thrust_n: f64,
+    thrust_N: f64,
     dcm_body_gcrf: &Matrix3,
     v_gcrf_m_s: &Vector3,
 ) -> Vector3 {
     match model {
-        ThrustModel::Physical => dcm_body_gcrf.transpose() * thrust_force_body_n(thrust_n),
+        ThrustModel::Physical => dcm_body_gcrf.transpose() * thrust_force_body_N(thrust_N),
         ThrustModel::AntiVelocity => {
             let v = v_gcrf_m_s.norm();
             if v > 0.0 && v.is_finite() {
-                -thrust_n * v_gcrf_m_s / v
+                -thrust_N * v_gcrf_m_s / v
             } else {
                 Vector3::zeros()
             }
@@ -207,7 +207,7 @@ mod tests {
         assert_eq!(cat.len(), 5);
         let es = Thruster::from_tag("Electrospray").unwrap();
         assert_eq!(
-            (es.thrust_n, es.power_w, es.isp_s, es.mass_kg),
+            (es.thrust_N, es.power_W, es.isp_s, es.mass_kg),
             (1.8e-3, 25.0, 1500.0, 1.4)
         );
         assert_eq!(es.lifetime_s, Some(650.0 * 3600.0));
@@ -220,7 +220,7 @@ mod tests {
         for (tag, t, p, isp, m) in rows {
             let th = Thruster::from_tag(tag).unwrap();
             assert_eq!(th.name, tag);
-            assert!((th.thrust_n - t).abs() < 1e-15 && th.power_w == p && th.isp_s == isp);
+            assert!((th.thrust_N - t).abs() < 1e-15 && th.power_W == p && th.isp_s == isp);
             assert!((th.mass_kg - m).abs() < 1e-12);
             assert_eq!(th.lifetime_s, None);
         }
@@ -274,13 +274,13 @@ mod tests {
         // Body x axis along GCRF +y: A has first row (0, 1, 0).
         let a = Matrix3::new(0.0, 1.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 1.0);
         let v = Vector3::new(7000.0, 0.0, 1000.0);
-        let f = thrust_force_gcrf_n(ThrustModel::Physical, 1.8e-3, &a, &v);
+        let f = thrust_force_gcrf_N(ThrustModel::Physical, 1.8e-3, &a, &v);
         assert!((f - Vector3::new(0.0, -1.8e-3, 0.0)).norm() < 1e-18);
-        let f = thrust_force_gcrf_n(ThrustModel::AntiVelocity, 1.8e-3, &a, &v);
+        let f = thrust_force_gcrf_N(ThrustModel::AntiVelocity, 1.8e-3, &a, &v);
         assert!((f.norm() - 1.8e-3).abs() < 1e-15 && f.dot(&v) < 0.0);
         assert!((f.normalize() + v.normalize()).norm() < 1e-12);
         assert_eq!(
-            thrust_force_gcrf_n(ThrustModel::AntiVelocity, 1.0, &a, &Vector3::zeros()),
+            thrust_force_gcrf_N(ThrustModel::AntiVelocity, 1.0, &a, &Vector3::zeros()),
             Vector3::zeros()
         );
         assert_eq!(

@@ -19,7 +19,7 @@ pub const B0_IGRF2015_T: f64 = 29.87e-6;
 #[derive(Clone, Debug)]
 pub struct Dipole {
     /// Equatorial field at the reference radius, T.
-    b0_t: f64,
+    b0_T: f64,
     /// Unit moment direction in ITRF (points to the southern geomagnetic pole region).
     m_hat_itrf: Vector3,
     /// Reference radius, m.
@@ -27,11 +27,11 @@ pub struct Dipole {
 }
 
 impl Dipole {
-    /// Dipole aligned with −z (field points north at the equator), equatorial surface field `b0_t`
+    /// Dipole aligned with −z (field points north at the equator), equatorial surface field `b0_T`
     /// at reference radius R_E = 6371.2 km.
-    pub fn aligned(b0_t: f64) -> Dipole {
+    pub fn aligned(b0_T: f64) -> Dipole {
         Dipole {
-            b0_t,
+            b0_T,
             m_hat_itrf: Vector3::new(0.0, 0.0, -1.0),
             radius_m: IGRF_REFERENCE_RADIUS_M,
         }
@@ -42,16 +42,16 @@ impl Dipole {
         let (g10, _) = snap.gauss(1, 0);
         let (g11, h11) = snap.gauss(1, 1);
         let m = Vector3::new(g11, h11, g10);
-        let b0_nt = m.norm();
+        let b0_nT = m.norm();
         Dipole {
-            b0_t: b0_nt * 1e-9,
-            m_hat_itrf: m / b0_nt,
+            b0_T: b0_nT * 1e-9,
+            m_hat_itrf: m / b0_nT,
             radius_m: IGRF_REFERENCE_RADIUS_M,
         }
     }
     /// Equatorial surface field, T.
-    pub fn b0_t(&self) -> f64 {
-        self.b0_t
+    pub fn b0_T(&self) -> f64 {
+        self.b0_T
     }
     /// Unit moment direction in ITRF.
     pub fn moment_direction_itrf(&self) -> Vector3 {
@@ -67,7 +67,7 @@ impl MagneticField for Dipole {
             return Vector3::zeros();
         }
         let u = r_itrf_m / r;
-        let k = self.b0_t * (self.radius_m / r).powi(3);
+        let k = self.b0_T * (self.radius_m / r).powi(3);
         (3.0 * self.m_hat_itrf.dot(&u) * u - self.m_hat_itrf) * k
     }
     fn name(&self) -> &'static str {
@@ -130,9 +130,9 @@ mod tests {
         let t = t2015();
         let d = Dipole::tilted_igrf(&t);
         assert!(
-            (d.b0_t() * 1e6 - 29.87).abs() < 0.01,
+            (d.b0_T() * 1e6 - 29.87).abs() < 0.01,
             "B0 2015 = {}",
-            d.b0_t()
+            d.b0_T()
         );
         assert!(d.moment_direction_itrf().z < -0.9, "moment points south");
         let full = Igrf::new(IgrfGeneration::Igrf14).snapshot_at_year(2015.0);

@@ -104,7 +104,7 @@ impl IgrfSnapshot {
     }
     /// Field (nT) in ITRF Cartesian at an ITRF position (m). Returns zero at the origin or for a
     /// non-finite position (the expansion is meaningless there).
-    pub fn field_itrf_nt(&self, r_itrf_m: &Vector3) -> Vector3 {
+    pub fn field_itrf_nT(&self, r_itrf_m: &Vector3) -> Vector3 {
         let s = r_itrf_m / IGRF_REFERENCE_RADIUS_M;
         let r2 = s.norm_squared();
         if !(r2.is_finite() && r2 > 1e-12) {
@@ -115,7 +115,7 @@ impl IgrfSnapshot {
     /// Field (T) in ITRF Cartesian at an ITRF position (m).
     #[allow(non_snake_case)]
     pub fn field_itrf_T(&self, r_itrf_m: &Vector3) -> Vector3 {
-        self.field_itrf_nt(r_itrf_m) * 1e-9
+        self.field_itrf_nT(r_itrf_m) * 1e-9
     }
 }
 
@@ -172,7 +172,7 @@ impl Igrf {
     }
     /// Field in geodetic NED (nT) at geodetic lat/lon (deg) and height (km) — the `deorbit env field`
     /// query. Validates inputs, naming the field.
-    pub fn field_ned_nt(
+    pub fn field_ned_nT(
         &self,
         epoch: &Epoch,
         lat_deg: f64,
@@ -186,7 +186,7 @@ impl Igrf {
         let (sp, cp) = lat_deg.to_radians().sin_cos();
         let (sl, cl) = lon_deg.to_radians().sin_cos();
         let r = itrf_from_geodetic_m(sp, cp, sl, cl, alt_km * 1e3);
-        let b = snap.field_itrf_nt(&r);
+        let b = snap.field_itrf_nT(&r);
         let north = -sp * cl * b.x - sp * sl * b.y + cp * b.z;
         let east = -sl * b.x + cl * b.y;
         let down = -cp * cl * b.x - cp * sl * b.y - sp * b.z;
@@ -274,23 +274,23 @@ mod tests {
         let m = Igrf::new(IgrfGeneration::Igrf14);
         let t = epoch(2020, 1, 1);
         assert!(m
-            .field_ned_nt(&t, 91.0, 0.0, 0.0)
+            .field_ned_nT(&t, 91.0, 0.0, 0.0)
             .unwrap_err()
             .to_string()
             .contains("lat_deg"));
         assert!(m
-            .field_ned_nt(&t, 0.0, 400.0, 0.0)
+            .field_ned_nT(&t, 0.0, 400.0, 0.0)
             .unwrap_err()
             .to_string()
             .contains("lon_deg"));
         assert!(m
-            .field_ned_nt(&t, 0.0, 0.0, -5.0)
+            .field_ned_nT(&t, 0.0, 0.0, -5.0)
             .unwrap_err()
             .to_string()
             .contains("alt_km"));
-        assert!(m.field_ned_nt(&t, 0.0, f64::NAN, 0.0).is_err());
+        assert!(m.field_ned_nT(&t, 0.0, f64::NAN, 0.0).is_err());
         assert!(m
-            .field_ned_nt(&epoch(1899, 1, 1), 0.0, 0.0, 0.0)
+            .field_ned_nT(&epoch(1899, 1, 1), 0.0, 0.0, 0.0)
             .unwrap_err()
             .to_string()
             .contains("epoch"));
@@ -306,14 +306,14 @@ mod tests {
         let b = snap.field_itrf_T(&r);
         assert!((a - b).norm() < 1e-15);
         // At the north pole on the ellipsoid the field is almost straight down (> 50000 nT).
-        let ned = m.field_ned_nt(&t, 90.0, 0.0, 0.0).unwrap();
+        let ned = m.field_ned_nT(&t, 90.0, 0.0, 0.0).unwrap();
         assert!(ned[2] > 50_000.0 && ned[0].abs() < 5_000.0, "{ned:?}");
         // Total intensity is a rotation invariant.
-        let ned = m.field_ned_nt(&t, 30.0, 40.0, 500.0).unwrap();
+        let ned = m.field_ned_nT(&t, 30.0, 40.0, 500.0).unwrap();
         let (sp, cp) = 30f64.to_radians().sin_cos();
         let (sl, cl) = 40f64.to_radians().sin_cos();
         let f = snap
-            .field_itrf_nt(&itrf_from_geodetic_m(sp, cp, sl, cl, 500e3))
+            .field_itrf_nT(&itrf_from_geodetic_m(sp, cp, sl, cl, 500e3))
             .norm();
         assert!((f - (ned[0] * ned[0] + ned[1] * ned[1] + ned[2] * ned[2]).sqrt()).abs() < 1e-9);
     }

@@ -215,7 +215,7 @@ impl P1Thruster {
             let mut t = Thruster::from_tag(&self.engine)
                 .map_err(|_| invalid("thruster.engine", engine_error(&self.engine)))?;
             if let Some(v) = self.thrust_N {
-                t.thrust_n = v;
+                t.thrust_N = v;
             }
             if let Some(v) = self.isp_s {
                 t.isp_s = v;

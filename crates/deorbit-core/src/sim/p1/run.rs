@@ -364,7 +364,7 @@ impl Controller<P1Plant> for P1Controller {
                 Vector3::zeros()
             },
             thrust_N: if c.thrust_on {
-                self.thruster.thrust_n
+                self.thruster.thrust_N
             } else {
                 0.0
             },
