@@ -431,16 +431,23 @@ def test_failed_chunk_write_keeps_earlier_chunks_and_leaves_no_temporary(finishe
 
 def test_resume_removes_temporaries_of_a_killed_write(copy):
     chunk_files(copy)[-1].unlink()
+    ended = subprocess.Popen([sys.executable, "-c", "pass"])
+    ended.wait()
+    dead = ended.pid  # a process that is gone (as a killed writer is)
     leftovers = [
-        copy / ".manifest.json.tmp-4242",
-        copy / "runs" / ".chunk-000003.parquet.tmp-4242",
-        copy / ".fig11_histograms.png.k2j3h4.tmp",
+        copy / f".manifest.json.tmp-{dead}",
+        copy / "runs" / f".chunk-000003.parquet.tmp-{dead}",
+        copy / f".fig11_histograms.png.tmp-{dead}-k2j3h4",
+        copy / ".fig11_histograms.png.k2j3h4.tmp",  # (the name an earlier version gave)
     ]
     for path in leftovers:
         path.write_bytes(b"half")
     (copy / ".keep").write_text("a user's file", encoding="utf-8")
+    live = copy / f".fig11_histograms.png.tmp-{os.getppid()}-x"  # a live process's write is left alone
+    live.write_bytes(b"in progress")
     report = resume_campaign(copy, backend="serial", progress=False)
-    assert report.ran == CHUNK and not any(p.exists() for p in leftovers) and (copy / ".keep").exists()
+    assert report.ran == CHUNK and not any(p.exists() for p in leftovers)
+    assert (copy / ".keep").exists() and live.exists()
 
 
 def test_histograms_where_a_directory_stands_and_nothing_partial(copy, tmp_path):

@@ -50,7 +50,9 @@ MAX_LISTED_CHUNKS = 10  # unusable chunk files named in one message
 SEEDS_CHECKED_PER_CHUNK = 3  # run seeds recomputed per chunk (first, middle, last row): ~30 us each
 _CHUNK = re.compile(r"^chunk-(\d{6,})\.parquet$")
 _NUMBERED = re.compile(r"^chunk-(\d{6,})\.parquet(\.damaged(\.\d+)?)?$")  # chunk numbers in use
-_TEMPORARY = re.compile(r"^\..+\.(tmp-\d+|tmp)$")  # write_json_atomic, write_chunk, deorbit._io.atomic_path
+# temporaries of write_json_atomic, write_chunk (.<name>.tmp-<pid>) and deorbit._io.atomic_path
+# (.<name>.tmp-<pid>-<random>; formerly .<name>.<random>.tmp)
+_TEMPORARY = re.compile(r"^\..+\.tmp(-(?P<pid>\d+)(-[A-Za-z0-9_]*)?)?$")
 _STATUSES = ("ok", "error")
 _REQUIRED_COLUMNS = {
     "run_index": pa.types.is_integer,
@@ -420,13 +422,27 @@ def move_aside(path: Path) -> Path:
 
 
 def remove_temporaries(out_dir: str | Path) -> None:
-    """Delete temporary files left by an interrupted write."""
+    """Delete temporary files left by interrupted writes (of processes no longer running)."""
     for folder in (Path(out_dir), Path(out_dir) / RUNS_DIR):
         if folder.is_dir():
             for path in _listing(folder):
-                if _TEMPORARY.match(path.name) and path.is_file():
+                match = _TEMPORARY.match(path.name)
+                if match and path.is_file() and not _alive(match.group("pid")):
                     with contextlib.suppress(OSError):
                         path.unlink()
+
+
+def _alive(pid: str | None) -> bool:
+    """Whether process ``pid`` (of this host) runs, other than this one (None: unknown, taken as gone)."""
+    if pid is None or int(pid) == os.getpid():
+        return False
+    try:
+        os.kill(int(pid), 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OverflowError, ValueError):
+        return True
+    return True
 
 
 def write_chunk(
