@@ -373,3 +373,22 @@ fn real_floquet_matrix_reproduces_two_period_monodromy() {
         assert!(f.iter().all(|v| v.is_finite()));
     }
 }
+
+#[test]
+fn a_sweep_can_be_cancelled_between_grid_points() {
+    let bx = p1_signal();
+    let grid = [0.0, 0.01, 0.02];
+    let mut calls = Vec::new();
+    let err = deorbit_core::analysis::floquet::floquet_sweep_with(
+        &cfg(AcVariant::AsPrinted),
+        &bx,
+        &grid,
+        &mut |f| {
+            calls.push(f);
+            calls.len() < 2
+        },
+    )
+    .unwrap_err();
+    assert!(err.to_string().contains("cancelled"), "{err}");
+    assert_eq!(calls, vec![0.0, 1.0 / 3.0]);
+}

@@ -1,7 +1,8 @@
 //! Floquet stability of P1's reduced closed loop (P1 eqs 10–21; docs/models.md#p1-floquet-analysis).
 
 use crate::errors::to_py;
-use deorbit_core::analysis::floquet::{floquet_sweep, AcVariant, FloquetConfig};
+use crate::progress::run_with_progress;
+use deorbit_core::analysis::floquet::{floquet_sweep_with, AcVariant, FloquetConfig};
 use deorbit_core::analysis::floquet_orbit::{
     circular_period_s, field_magnitude_along_frozen_orbit,
 };
@@ -70,9 +71,10 @@ fn floquet_analysis<'py>(
         field_magnitude_along_frozen_orbit(model.as_ref(), &e, a_m, inc_rad, raan_rad, n_samples)
             .map_err(to_py)?;
     let signal = PeriodicSignal::from_samples(period, &samples).map_err(to_py)?;
-    let res = py
-        .allow_threads(|| floquet_sweep(&cfg, &signal, &wx_grid_rad_s))
-        .map_err(to_py)?;
+    // Ctrl-C is checked between grid points
+    let res = run_with_progress(py, None, |cb| {
+        floquet_sweep_with(&cfg, &signal, &wx_grid_rad_s, cb)
+    })?;
     let d = PyDict::new(py);
     d.set_item("period_s", period)?;
     d.set_item(

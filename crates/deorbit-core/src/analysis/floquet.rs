@@ -404,9 +404,29 @@ pub fn floquet_sweep(
     bx: &PeriodicSignal,
     wx_grid_rad_s: &[f64],
 ) -> Result<Vec<FloquetResult>> {
+    floquet_sweep_with(cfg, bx, wx_grid_rad_s, &mut |_| true)
+}
+
+/// As [`floquet_sweep`]; `progress(fraction)` is called before every grid point and returning
+/// `false` cancels the sweep with an error.
+pub fn floquet_sweep_with(
+    cfg: &FloquetConfig,
+    bx: &PeriodicSignal,
+    wx_grid_rad_s: &[f64],
+    progress: &mut dyn FnMut(f64) -> bool,
+) -> Result<Vec<FloquetResult>> {
     cfg.validate()?;
     cfg.check_signal(bx)?;
-    wx_grid_rad_s.iter().map(|&w| floquet(cfg, bx, w)).collect()
+    let n = wx_grid_rad_s.len().max(1) as f64;
+    let mut out = Vec::with_capacity(wx_grid_rad_s.len());
+    for (k, &w) in wx_grid_rad_s.iter().enumerate() {
+        if !progress(k as f64 / n) {
+            return Err(crate::error::DeorbitError::Integration("cancelled".into()));
+        }
+        out.push(floquet(cfg, bx, w)?);
+    }
+    progress(1.0);
+    Ok(out)
 }
 
 /// The real Floquet matrix F = logm(Φ(2T, 0))/(2T), 1/s (P1 eqs 18–21;
