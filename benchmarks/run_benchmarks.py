@@ -378,6 +378,20 @@ def write_md(res: dict) -> str:
     return "\n".join(lines)
 
 
+def keep_other_sections(old: str, new: str) -> str:
+    """The `## ` sections of the old file that this script does not write (written by other benchmark
+    scripts, e.g. startup.py and same_run.py), appended unchanged."""
+    ours = {line for line in new.splitlines() if line.startswith("## ")}
+    kept: list[str] = []
+    keep = False
+    for line in old.splitlines():
+        if line.startswith("## "):
+            keep = line not in ours
+        if keep:
+            kept.append(line)
+    return ("\n\n" + "\n".join(kept).rstrip() + "\n") if kept else "\n"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true", help="fewer repeats, 2-day P1 run, 10-run campaign")
@@ -403,7 +417,8 @@ def main() -> None:
     res["peers"] = peers(a.peer_python, a.orekit_data)
     print("peers", res["peers"], flush=True)
     (ROOT / "benchmarks/results.json").write_text(json.dumps(res, indent=2) + "\n")
-    (ROOT / "benchmarks/BENCHMARKS.md").write_text(write_md(res) + "\n")
+    md = ROOT / "benchmarks/BENCHMARKS.md"
+    md.write_text(write_md(res) + keep_other_sections(md.read_text() if md.exists() else "", write_md(res)))
     print("wrote benchmarks/BENCHMARKS.md")
 
 

@@ -7,7 +7,7 @@ B0 (R/r)^3 sqrt(1 + 3 sin^2 i sin^2 u) (no sampling or interpolation), eigenvalu
 Only the dominant multiplier of each monodromy matrix is recorded: the others lie up to ~30 decades
 below it and are rounding noise in any explicitly formed monodromy matrix.
 
-Run:  /work/main/.venv/bin/python tests/validation/generate_floquet.py
+Run:  python tests/validation/generate_floquet.py
 Writes tests/validation/floquet_reference.json.
 """
 

@@ -10,7 +10,7 @@ Oracle: scipy.spatial.transform.Rotation and scipy.integrate.solve_ivp (DOP853).
   DIFFERENT parametrisation from the Rust code: the 9 entries of A with dA/dt = -[w x] A together
   with Euler's equations. Rust integrates the quaternion and must reproduce A(t) and w(t).
 
-Run:  /work/main/.venv/bin/python tests/validation/generate_gnc.py
+Run:  python tests/validation/generate_gnc.py
 """
 
 import json

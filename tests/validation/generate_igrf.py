@@ -1,6 +1,6 @@
 """Reference IGRF field values for crates/deorbit-core/tests/env_igrf.rs.
 
-Run with the project venv:  /work/main/.venv/bin/python tests/validation/generate_igrf.py
+Run with the project venv:  python tests/validation/generate_igrf.py
 Writes tests/validation/igrf_reference.json.
 
 Oracles (independent implementations, not used at test time):

@@ -2,7 +2,7 @@
 
 Oracle: scipy.integrate.solve_ivp, method DOP853 (Hairer's coefficients, scipy's own controller),
 rtol = atol = 1e-13, sampled with t_eval. Writes integrate_vanderpol.json next to this script.
-Run: /work/main/.venv/bin/python tests/validation/generate_integrate.py
+Run: python tests/validation/generate_integrate.py
 """
 
 import json

@@ -5,7 +5,7 @@ motion with one input, the differential ballistic coefficient acting along track
 Oracle: scipy.linalg.solve_continuous_are (a Schur-vector method, independent of the Rust solver's
 matrix-sign-function iteration). Test oracle only; nothing in the package imports scipy.
 
-Run:  /work/main/.venv/bin/python tests/validation/generate_linalg.py
+Run:  python tests/validation/generate_linalg.py
 Writes tests/validation/linalg_reference.json (the matrices A, B, Q, R are written out in full, so
 the Rust test uses exactly the numbers solved here).
 """

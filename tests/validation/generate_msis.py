@@ -11,7 +11,7 @@ Two independent oracles evaluated on the same inputs:
 
 Run from the repository root with the project virtual environment:
 
-    /work/main/.venv/bin/python tests/validation/generate_msis.py
+    python tests/validation/generate_msis.py
 
 Writes tests/validation/msis_reference.json.
 """
