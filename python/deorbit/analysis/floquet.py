@@ -17,9 +17,20 @@ from deorbit.errors import InputError
 VARIANTS = ("as_printed", "first_principles")
 
 
+MAX_WX_DEG_S = 360.0
+"""The fastest spin of the sweep (one turn a second; P1 sweeps ±10 deg/s): the cost of a grid point grows
+with |ωx|."""
+
+
 def wx_grid_deg_s(wx_min: float, wx_max: float, step: float) -> np.ndarray:
     if not (math.isfinite(wx_min) and math.isfinite(wx_max) and wx_max >= wx_min):
         raise InputError(f"invalid --wx-min-deg-s/--wx-max-deg-s: need min <= max, got {wx_min}, {wx_max}")
+    for flag, wx in (("--wx-min-deg-s", wx_min), ("--wx-max-deg-s", wx_max)):
+        if abs(wx) > MAX_WX_DEG_S:
+            raise InputError(
+                f"invalid {flag}: |{wx:g}| deg/s is beyond the {MAX_WX_DEG_S:g} deg/s the sweep allows "
+                "(one turn a second)"
+            )
     if not (math.isfinite(step) and step > 0):
         raise InputError(f"invalid --wx-step-deg-s: must be > 0, got {step}")
     n = round((wx_max - wx_min) / step) + 1
@@ -72,7 +83,15 @@ def analyse(
     }
     out: dict[str, Any] = {"wx_deg_s": np.asarray(wx_deg_s), "variants": {}}
     for v in variants:
-        res = _native.floquet_analysis(variant=v, **common)
+        try:
+            res = _native.floquet_analysis(variant=v, **common)
+        except InputError as exc:
+            if "wx_rad_s" not in str(exc):
+                raise
+            raise InputError(
+                "invalid --wx-min-deg-s/--wx-max-deg-s: the spin rates are too fast for the reduced model's "
+                f"time step with this scenario's inertia and gains (the core says: {exc})"
+            ) from None
         out["variants"][v] = res
         out["period_s"] = res["period_s"]
         out["bx_samples_T"] = np.asarray(res["bx_samples_T"])

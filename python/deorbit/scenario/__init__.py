@@ -179,7 +179,10 @@ def with_updates(
         lines = _flag_errors(exc, flags or {})
         if lines is not None:
             raise ScenarioError("; ".join(lines)) from None
-        given = ", ".join(f"{flags.get(k, k) if flags else k} {v}" for k, v in updates.items())
+        given = ", ".join(f"{(flags or {}).get(k, k)} {_number(v)}" for k, v in updates.items())
+        problems = _format_errors(exc, source).splitlines()[1:]
+        if len(problems) == 1:  # the new value broke a check of another field: one line naming both
+            raise ScenarioError(f"invalid {given}: {problems[0].strip()}") from None
         raise ScenarioError(_format_errors(exc, f"{source} with {given}")) from None
 
 

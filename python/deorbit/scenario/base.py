@@ -97,13 +97,28 @@ def geodetic_altitude_km(r_m: list[float]) -> float:
     return h / 1000.0
 
 
+MAX_AREA_TO_MASS_M2_KG = 100.0
+"""The largest drag area per mass (a drag sail is about 1 m^2/kg): beyond it the drag acceleration is not
+that of a spacecraft and the integrator's step underflows."""
+
+
+def area_to_mass_problem(area_m2: float, mass_kg: float) -> str | None:
+    """Why a drag area and a mass cannot belong to one spacecraft (or None)."""
+    if area_m2 <= MAX_AREA_TO_MASS_M2_KG * mass_kg:
+        return None
+    return (
+        f"{mass_kg:g} kg is too light for a drag area of {area_m2:g} m^2: at most "
+        f"{MAX_AREA_TO_MASS_M2_KG:g} m^2 per kg (a drag sail is about 1)"
+    )
+
+
 def sample_count_problem(duration_s: float, sample_interval_s: float, duration_field: str) -> str | None:
     """Why a run of ``duration_s`` sampled every ``sample_interval_s`` would be too big (or None)."""
     rows = duration_s / sample_interval_s
     if rows <= MAX_SAMPLES:
         return None
     return (
-        f"{rows:.3g} samples (duration / sample_interval_s) is more than the {MAX_SAMPLES} rows a run may "
+        f"{rows:,.0f} samples (duration / sample_interval_s) is more than the {MAX_SAMPLES:,} rows a run may "
         f"write (a few GB); use a sample_interval_s of at least {duration_s / MAX_SAMPLES:.3g} s or a "
         f"shorter {duration_field}"
     )

@@ -12,6 +12,7 @@ from deorbit.scenario.base import (
     OrbitSpec,
     OutputSpec,
     Strict,
+    area_to_mass_problem,
     field_error,
     sample_count_problem,
     stop_altitude_problem,
@@ -24,6 +25,13 @@ class DragBody(Strict):
     mass_kg: float = Field(..., gt=0.0, le=10000.0)
     cd: float = Field(2.2, **bounds("spacecraft.cd"))
     area_m2: float = Field(..., **bounds("spacecraft.area_m2"))
+
+    @model_validator(mode="after")
+    def _physical(self) -> DragBody:
+        problem = area_to_mass_problem(self.area_m2, self.mass_kg)
+        if problem:
+            raise field_error("mass_kg", problem)
+        return self
 
 
 class PropagationSpec(Strict):

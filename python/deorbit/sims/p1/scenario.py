@@ -18,6 +18,7 @@ from deorbit.scenario.base import (
     OutputSpec,
     SpaceWeatherFields,
     Strict,
+    area_to_mass_problem,
     field_error,
     sample_count_problem,
     stop_altitude_problem,
@@ -82,6 +83,19 @@ class P1Spacecraft(Strict):
         max_length=3,
         description="centre of mass minus geometric centre (aero torque arm)",
     )
+
+    @model_validator(mode="after")
+    def _physical(self) -> P1Spacecraft:
+        x, y, z = self.dims_m
+        area = (
+            self.constant_area_m2
+            if self.drag_area == "constant"
+            else math.sqrt((y * z) ** 2 + (x * z) ** 2 + (x * y) ** 2)
+        )  # the largest projected area of the box
+        problem = area_to_mass_problem(area, self.mass_kg)
+        if problem:
+            raise field_error("mass_kg", problem)
+        return self
 
 
 class P1Attitude(Strict):
