@@ -282,6 +282,7 @@ pub fn check_space_weather_coverage(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::constants::DAY_S;
 
     #[test]
     fn onboard_field_shares_the_truth_object_when_the_same() {
@@ -290,7 +291,7 @@ mod tests {
             magnetic_field: Some(FieldModel::Igrf12),
             ..Default::default()
         };
-        let env = Environment::build(&cfg, &e, &e.plus_seconds(86_400.0)).unwrap();
+        let env = Environment::build(&cfg, &e, &e.plus_seconds(DAY_S)).unwrap();
         assert!(env.onboard_is_truth);
         let a = env.magnetic_field.as_ref().unwrap();
         let b = env.onboard_field.as_ref().unwrap();
@@ -313,7 +314,7 @@ mod tests {
             ..Default::default()
         };
         // IGRF-12 is defined to 2020.0
-        assert!(Environment::build(&cfg, &e, &e.plus_seconds(200.0 * 86_400.0)).is_err());
+        assert!(Environment::build(&cfg, &e, &e.plus_seconds(200.0 * DAY_S)).is_err());
     }
 
     #[test]

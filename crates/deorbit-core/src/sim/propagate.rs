@@ -454,14 +454,15 @@ pub fn propagate_with(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::constants::{DAY_S, HOUR_S};
 
     #[test]
     fn breakpoints_land_on_utc_midnights() {
         let e = Epoch::from_iso("2018-01-01T18:00:00Z").unwrap();
-        let b = index_breakpoints(&e, 3.0 * 86_400.0, 86_400.0);
+        let b = index_breakpoints(&e, 3.0 * DAY_S, DAY_S);
         assert_eq!(b.len(), 3);
         assert!((b[0] - 21_600.0).abs() < 1e-6);
-        assert!((b[1] - b[0] - 86_400.0).abs() < 1e-6);
+        assert!((b[1] - b[0] - DAY_S).abs() < 1e-6);
     }
 
     #[test]
@@ -470,10 +471,10 @@ mod tests {
         // a sub-orbital lob from 200 km: falls back within minutes
         let r = Vector3::new(6_578_137.0, 0.0, 0.0);
         let v = Vector3::new(0.0, 5000.0, 0.0);
-        let cfg = PropagationConfig::new(e, r, v, 86_400.0);
+        let cfg = PropagationConfig::new(e, r, v, DAY_S);
         let res = propagate(&cfg).unwrap();
         let t = res.reentry_time_s.expect("hits the ground");
-        assert!(t < 3600.0 && (res.final_t_s - t).abs() < 1e-9);
+        assert!(t < HOUR_S && (res.final_t_s - t).abs() < 1e-9);
         let alt = *res.trajectory.altitude_m.last().unwrap();
         assert!(alt.abs() < 1e-3, "final altitude {alt} m");
         assert!(res.trajectory.altitude_m.iter().all(|a| *a > -1e-3));
@@ -511,11 +512,11 @@ mod tests {
         }
         .to_state(crate::constants::MU_EARTH_M3_S2)
         .unwrap();
-        let mut cfg = PropagationConfig::new(e, r, v, 6.0 * 3600.0);
+        let mut cfg = PropagationConfig::new(e, r, v, 6.0 * HOUR_S);
         cfg.atmosphere = AtmosphereModel::Nrlmsise00;
         cfg.ballistic = BallisticSchedule::Constant(0.02);
         let fresh = propagate(&cfg).unwrap();
-        let mut p = Propagator::new(&cfg.settings(), &e, &e.plus_seconds(86_400.0)).unwrap();
+        let mut p = Propagator::new(&cfg.settings(), &e, &e.plus_seconds(DAY_S)).unwrap();
         let mut req = cfg.request();
         // a different run first, then the same request twice
         req.ballistic = BallisticSchedule::Constant(0.001);

@@ -75,7 +75,7 @@ impl Thruster {
 
     /// Catalogue engine by tag (`electrospray`, `uppt`, `hall`, `cat`, `ucat`; case-insensitive).
     pub fn from_tag(tag: &str) -> Result<Self> {
-        const H: f64 = 3600.0;
+        const H: f64 = crate::constants::HOUR_S;
         // (name, thrust N, power W, Isp s, engine mass kg, lifetime s)
         let (name, thrust_N, power_W, isp_s, mass_kg, lifetime_s) =
             match tag.to_ascii_lowercase().as_str() {

@@ -11,6 +11,7 @@ import numpy as np
 
 from deorbit.plots import _plt, _save
 from deorbit.scenario.base import MU_EARTH_M3_S2
+from deorbit.sims.units import DAY_S, HOUR_S
 
 
 def _period_s(sma_km: np.ndarray) -> np.ndarray:
@@ -36,8 +37,8 @@ def p1_plots(cols: Mapping[str, np.ndarray], out_dir: Path, title: str = "") -> 
     plt = _plt()
     out = Path(out_dir)
     t = np.asarray(cols["t_s"])
-    d = t / 86400.0
-    h = t / 3600.0
+    d = t / DAY_S
+    h = t / HOUR_S
     paths: list[Path] = []
 
     # Fig 3: tracking error
