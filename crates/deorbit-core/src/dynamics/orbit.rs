@@ -6,7 +6,7 @@
 //!
 //! [`ForceModel`]: crate::dynamics::forces::ForceModel
 
-use crate::dynamics::forces::{Actuation, ForceInput, ForceSet, Wrench};
+use crate::dynamics::forces::{Actuation, ForceInput, ForceModel, ForceSet, Wrench};
 use crate::frames::TerrestrialFrame;
 use crate::integrate::OdeSystem;
 use crate::sim::environment::Environment;
@@ -22,17 +22,19 @@ pub type OrbitState = SVector<f64, ORBIT_STATE_DIM>;
 
 /// The ODE system. `t` is seconds since `epoch0`; the Earth orientation is evaluated exactly at
 /// every call (with the frame's interpolation cache).
-pub struct OrbitDynamics {
+pub struct OrbitDynamics<F: ForceModel = ForceSet> {
     pub epoch0: Epoch,
     pub env: Arc<Environment>,
-    pub forces: ForceSet,
+    /// The force models (a tuple where the set is fixed, a [`ForceSet`] where it is built at
+    /// run time).
+    pub forces: F,
     pub frame: TerrestrialFrame,
     /// Held commands (e.g. a commanded C_b), set between integration calls.
     pub actuation: Actuation,
 }
 
-impl OrbitDynamics {
-    pub fn new(epoch0: Epoch, env: Arc<Environment>, forces: ForceSet) -> OrbitDynamics {
+impl<F: ForceModel> OrbitDynamics<F> {
+    pub fn new(epoch0: Epoch, env: Arc<Environment>, forces: F) -> OrbitDynamics<F> {
         let frame = env.frame();
         OrbitDynamics {
             epoch0,
@@ -69,7 +71,7 @@ impl OrbitDynamics {
             actuation: &self.actuation,
             env: &self.env,
         };
-        self.forces.total(&x)
+        self.forces.evaluate(&x)
     }
 
     /// Unit vector of the true rotation axis (ITRF z) in GCRF at time t.
@@ -86,7 +88,7 @@ impl OrbitDynamics {
     }
 }
 
-impl OdeSystem<ORBIT_STATE_DIM> for OrbitDynamics {
+impl<F: ForceModel> OdeSystem<ORBIT_STATE_DIM> for OrbitDynamics<F> {
     fn derivative(&mut self, t: f64, y: &OrbitState) -> OrbitState {
         let r = Vector3::new(y[0], y[1], y[2]);
         let v = Vector3::new(y[3], y[4], y[5]);

@@ -2,8 +2,9 @@
 //! its environment once and is called many times (the drag guidance calls it dozens of times per
 //! solve), and the one-shot [`propagate`] of `deorbit propagate` and the orbit scenarios.
 
+use crate::constants::R_EARTH_EQ_M;
 use crate::dynamics::ballistic::BallisticSchedule;
-use crate::dynamics::forces::{BallisticSource, DragForce, ForceSet, GravityForce};
+use crate::dynamics::forces::{BallisticSource, DragForce, GravityForce};
 use crate::dynamics::orbit::{geodetic_altitude_m, OrbitDynamics, OrbitState, ORBIT_STATE_DIM};
 use crate::environment::atmosphere::AtmosphereModel;
 use crate::environment::gravity::GravityModel;
@@ -228,11 +229,10 @@ impl Propagator {
         breakpoints.sort_by(|a, b| a.total_cmp(b));
         breakpoints.dedup();
 
-        let forces = ForceSet::new()
-            .with(GravityForce::default())
-            .with(DragForce::new(BallisticSource::Schedule(
-                req.ballistic.clone(),
-            )));
+        let forces = (
+            GravityForce::default(),
+            DragForce::new(BallisticSource::Schedule(req.ballistic.clone())),
+        );
         let mut dyn_ = OrbitDynamics {
             epoch0: req.epoch,
             env: self.env.clone(),
@@ -282,7 +282,11 @@ impl Propagator {
         let mut surface_hit: Option<(f64, OrbitState)> = None;
         let mut sampler = |seg: &DenseSegment<ORBIT_STATE_DIM>| {
             let mut t_end = seg.t1;
-            if watch_surface && alt_of(seg.t1, &seg.eval(seg.t1)) <= SURFACE_ALTITUDE_M {
+            // The geodetic altitude is at least |r| − R_eq (no surface point is farther from the
+            // centre than the equator), so the exact check only runs within 1 km of that.
+            let y1 = seg.eval(seg.t1);
+            let near_ground = Vector3::new(y1[0], y1[1], y1[2]).norm() < R_EARTH_EQ_M + 1.0e3;
+            if watch_surface && near_ground && alt_of(seg.t1, &y1) <= SURFACE_ALTITUDE_M {
                 let (mut lo, mut hi) = (seg.t0, seg.t1);
                 for _ in 0..60 {
                     let mid = 0.5 * (lo + hi);
