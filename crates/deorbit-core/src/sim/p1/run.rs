@@ -1,7 +1,8 @@
 //! The P1 run loop: the 5 s duty cycle (torquers on, then the magnetometer window), sensors, the
-//! field-tracker control law, the thrust on/off rule and the coupled RK4 integration, wired on the sampled-data loop (`sim::sampled`): the plant
-//! integrates the coupled dynamics, the controller is the flight software (sensors, tracker or
-//! B-dot, thrust rule, engine bookkeeping), the recorder the output.
+//! field-tracker control law, the thrust on/off rule and the coupled RK4 integration, wired on the
+//! sampled-data loop (`sim::sampled`): the plant integrates the coupled dynamics, the controller is
+//! the flight software (sensors, tracker or B-dot, thrust rule, engine bookkeeping), the recorder
+//! the output.
 //!
 //! Timeline of one cycle k, t_k = k·(torquer_on_s + measure_s):
 //! * [t_k, t_k + torquer_on_s): the dipole commanded at the end of the previous window is applied
