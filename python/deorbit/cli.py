@@ -143,7 +143,7 @@ def _dumps(x, indent: int | None = 2) -> str:
 
 
 def _add_run(sub) -> None:
-    p = sub.add_parser("run", help="run a scenario file (orbit, p1)")
+    p = sub.add_parser("run", help="run a scenario file of any simulation kind (its `kind` field)")
     p.add_argument("scenario", help="scenario TOML file")
     p.add_argument("-o", "--out", required=True, help="output directory")
     p.add_argument("--format", choices=["parquet", "csv"], help="time-series format (default: scenario's)")
