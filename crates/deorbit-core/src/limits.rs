@@ -4,6 +4,7 @@
 
 use crate::constants::{DAY_S, HOUR_S};
 use crate::error::{invalid, Result};
+use crate::spacecraft::drag_device::D3_BOOM_LENGTH_M;
 
 /// Closed or half-open interval of a numeric field.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -84,6 +85,16 @@ pub const LIMITS: &[Limit] = &[
     closed("simulation.stop_altitude_m", 0.0, 2.0e6, "m"),
     closed("simulation.substeps", 1.0, 1000.0, ""),
     positive("simulation.sample_interval_s", DAY_S, "s"),
+    // drag device (D3): the booms are 3.7 m strips, so no boom can be longer
+    closed("drag_device.cd", 0.0, 10.0, ""),
+    positive("drag_device.mass_kg", 1000.0, "kg"),
+    positive("drag_device.bus_area_m2", 100.0, "m2"),
+    positive("drag_device.device_area_m2", 100.0, "m2"),
+    closed("drag_device.boom_length_m", 0.0, D3_BOOM_LENGTH_M, "m"),
+    positive("drag_device.boom_length_max_m", D3_BOOM_LENGTH_M, "m"),
+    positive("drag_device.quantum_m", 1.0, "m"),
+    positive("drag_device.boom_speed_m_s", 1.0, "m/s"),
+    closed("drag_device.deadband_m", 0.0, 1.0, "m"),
     // orbit propagation
     positive("propagation.duration_s", 36_525.0 * DAY_S, "s"),
     closed("propagation.rtol", 1.0e-14, 1.0e-3, ""),
