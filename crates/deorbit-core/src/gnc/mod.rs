@@ -6,6 +6,7 @@ pub mod attitude;
 pub mod bdot;
 pub mod duty_cycle;
 pub mod field_tracker;
+pub mod guidance;
 pub mod thrust_logic;
 
 pub use attitude::{
