@@ -92,6 +92,7 @@ pub fn vocabulary() -> Vec<(&'static str, Vec<&'static str>)> {
     use crate::environment::gravity::GravityModel;
     use crate::environment::magnetic::FieldModel;
     use crate::environment::space_weather::Interpolation;
+    use crate::gnc::guidance::targeting::LongitudeRate;
     use crate::integrate::Method;
     use crate::sim::p1::{AttitudeMode, ControlLaw};
     use crate::spacecraft::{DragArea, ThrustModel, THRUSTER_TAGS};
@@ -109,6 +110,7 @@ pub fn vocabulary() -> Vec<(&'static str, Vec<&'static str>)> {
         (ControlLaw::FIELD, ControlLaw::TAGS.to_vec()),
         (AttitudeMode::FIELD, AttitudeMode::TAGS.to_vec()),
         (DragArea::FIELD, DragArea::TAGS.to_vec()),
+        (LongitudeRate::FIELD, LongitudeRate::TAGS.to_vec()),
     ]
 }
 

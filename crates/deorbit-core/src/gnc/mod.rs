@@ -1,6 +1,7 @@
-//! Guidance, navigation and control laws of P1: attitude kinematics/dynamics helpers, the
+//! Guidance, navigation and control laws: for P1 the attitude kinematics/dynamics helpers, the
 //! geomagnetic field tracker, B-dot detumbling, the magnetorquer/magnetometer duty cycle and the
-//! thrust on/off rule.
+//! thrust on/off rule; for the drag re-entry targeting (P2) the analytic guidance pieces
+//! ([`guidance`]).
 
 pub mod attitude;
 pub mod bdot;
