@@ -1,12 +1,18 @@
 //! Guidance, navigation and control laws of P1: attitude kinematics/dynamics helpers, the
 //! geomagnetic field tracker, B-dot detumbling, the magnetorquer/magnetometer duty cycle and the
-//! thrust on/off rule.
+//! thrust on/off rule; the tracking and navigation of the drag re-entry targeting (Omar &
+//! Bevilacqua 2019): relative state in the guidance's LVLH frame, the Schweighart–Sedwick model,
+//! LQR tracking and the navigation EKF.
 
 pub mod attitude;
 pub mod bdot;
 pub mod duty_cycle;
+pub mod ekf;
 pub mod field_tracker;
+pub mod relative;
+pub mod schweighart_sedwick;
 pub mod thrust_logic;
+pub mod tracking;
 
 pub use attitude::{
     dcm_body_gcrf, euler_omega_dot, gravity_gradient_torque_body_N_m, quat_derivative,
