@@ -465,6 +465,37 @@ mod tests {
     }
 
     #[test]
+    fn prediction_uses_the_ss_model_or_the_propagated_state() {
+        let m = model(200.0, 2.5e-10);
+        let s = EkfSettings::default();
+        let x0 = Vector4::new(50.0, -300.0, 0.2, 0.05);
+        let mut ekf = Ekf::new(s.clone(), &x0, None).unwrap();
+        ekf.predict(&m, &Transition::KnownInput, CB_GUID, 0.15, DT_S, None)
+            .unwrap();
+        let (phi, gamma) = m.discretise(DT_S).unwrap();
+        let expect = phi * x0 + gamma * (0.15 - CB_GUID);
+        assert!((ekf.in_plane() - expect).norm() < 1e-9 * expect.norm());
+        // the covariance grew by ΦWΦᵀ + Q_kf: larger than W in position
+        assert!(ekf.covariance()[(1, 1)] > s.sigma_pos_m.powi(2));
+        // a numerically propagated state (eq 18) replaces the linear prediction
+        let f = Vector4::new(1.0, 2.0, 3.0, 4.0);
+        ekf.predict(&m, &Transition::KnownInput, CB_GUID, 0.15, DT_S, Some(&f))
+            .unwrap();
+        assert_eq!(ekf.in_plane(), f);
+        // with the density state, ε is carried and the drag column couples it to δẏ
+        let d = EkfSettings {
+            density_error: Some(DensityErrorSettings {
+                sigma0: 0.2,
+                random_walk_per_sqrt_s: 1e-6,
+            }),
+            ..s
+        };
+        let st = discrete_step(&d, &m, &Transition::KnownInput, CB_GUID, 0.15, DT_S).unwrap();
+        assert_eq!(st.phi[(4, 4)], 1.0);
+        assert!(st.phi[(3, 4)] < 0.0 && (st.q[(4, 4)] - 1e-12 * DT_S).abs() < 1e-24);
+    }
+
+    #[test]
     fn closed_loop_transition_and_bad_input() {
         let m = model(200.0, 2.5e-10);
         let k = crate::gnc::tracking::lqr_gain(&m, &[0.0, 1.0, 0.0, 0.0], 1e8)

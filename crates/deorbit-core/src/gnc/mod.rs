@@ -47,5 +47,9 @@ mod tests {
         assert_traits::<RateGyro>();
         assert_traits::<Gps>();
         assert_traits::<Rng>();
+        assert_traits::<super::relative::GuidanceFrame>();
+        assert_traits::<super::schweighart_sedwick::SsModel>();
+        assert_traits::<super::tracking::LqrTracker>();
+        assert_traits::<super::ekf::Ekf>();
     }
 }
