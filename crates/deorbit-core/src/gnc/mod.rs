@@ -7,12 +7,8 @@
 pub mod attitude;
 pub mod bdot;
 pub mod duty_cycle;
-pub mod ekf;
 pub mod field_tracker;
-pub mod relative;
-pub mod schweighart_sedwick;
 pub mod thrust_logic;
-pub mod tracking;
 
 pub use attitude::{
     dcm_body_gcrf, euler_omega_dot, gravity_gradient_torque_body_N_m, quat_derivative,
@@ -22,6 +18,12 @@ pub use bdot::BDot;
 pub use duty_cycle::{DutyCycle, DutyPhase};
 pub use field_tracker::{tracking_error_deg, FieldTracker, TrackerMode};
 pub use thrust_logic::{b_lvlh_p1, thrust_on};
+
+// drag re-entry tracking and navigation (Omar & Bevilacqua 2019, eqs 13–19)
+pub mod ekf;
+pub mod relative;
+pub mod schweighart_sedwick;
+pub mod tracking;
 
 #[cfg(test)]
 mod tests {
