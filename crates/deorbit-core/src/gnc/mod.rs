@@ -1,7 +1,8 @@
 //! Guidance, navigation and control laws: for P1 the attitude kinematics/dynamics helpers, the
 //! geomagnetic field tracker, B-dot detumbling, the magnetorquer/magnetometer duty cycle and the
-//! thrust on/off rule; for the drag re-entry targeting (P2) the analytic guidance pieces
-//! ([`guidance`]).
+//! thrust on/off rule; for the drag re-entry targeting (Omar & Bevilacqua 2019) the analytic
+//! guidance pieces ([`guidance`]), the relative state in the guidance's LVLH frame, the
+//! Schweighart–Sedwick model, LQR tracking and the navigation EKF.
 
 pub mod attitude;
 pub mod bdot;
@@ -18,6 +19,12 @@ pub use bdot::BDot;
 pub use duty_cycle::{DutyCycle, DutyPhase};
 pub use field_tracker::{tracking_error_deg, FieldTracker, TrackerMode};
 pub use thrust_logic::{b_lvlh_p1, thrust_on};
+
+// drag re-entry tracking and navigation (Omar & Bevilacqua 2019, eqs 13–19)
+pub mod ekf;
+pub mod relative;
+pub mod schweighart_sedwick;
+pub mod tracking;
 
 #[cfg(test)]
 mod tests {
@@ -43,5 +50,9 @@ mod tests {
         assert_traits::<RateGyro>();
         assert_traits::<Gps>();
         assert_traits::<Rng>();
+        assert_traits::<super::relative::GuidanceFrame>();
+        assert_traits::<super::schweighart_sedwick::SsModel>();
+        assert_traits::<super::tracking::LqrTracker>();
+        assert_traits::<super::ekf::Ekf>();
     }
 }
