@@ -2,6 +2,7 @@
 //! altitudes, and the "energy" semi-major axis (docs/models.md#keplerian-elements).
 
 use crate::constants::{MU_EARTH_M3_S2, R_EARTH_EQ_M};
+use crate::dynamics::forces::pole_gcrf;
 use crate::environment::gravity::{Gravity, GravityModel};
 use crate::error::{invalid, Result};
 use crate::frames::{KeplerElements, TerrestrialFrame};
@@ -74,8 +75,7 @@ pub fn energy_semi_major_axis_series(
     let mut frame = TerrestrialFrame::new(true);
     Ok((0..t_s.len())
         .map(|k| {
-            let dcm = frame.dcm_itrf_gcrf(&epoch.plus_seconds(t_s[k]));
-            let pole = Vector3::new(dcm[(2, 0)], dcm[(2, 1)], dcm[(2, 2)]);
+            let pole = pole_gcrf(&frame.dcm_itrf_gcrf(&epoch.plus_seconds(t_s[k])));
             let rv = Vector3::from(r[k]);
             let vv = Vector3::from(v[k]);
             let e = 0.5 * vv.norm_squared() + g.potential(&rv, &pole);

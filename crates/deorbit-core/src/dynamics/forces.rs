@@ -13,6 +13,7 @@
 
 use crate::dynamics::ballistic::BallisticSchedule;
 use crate::frames::geodetic::geodetic_altitude_fast_m;
+use crate::frames::TerrestrialFrame;
 use crate::gnc::attitude::gravity_gradient_torque_body_N_m;
 use crate::sim::environment::Environment;
 use crate::spacecraft::{thrust_force_gcrf_N, Geometry, ThrustModel};
@@ -25,6 +26,27 @@ pub fn geodetic_altitude_m(r_m: &Vector3, pole: &Vector3) -> f64 {
     let z = r_m.dot(pole);
     let p = (r_m.norm_squared() - z * z).max(0.0).sqrt();
     geodetic_altitude_fast_m(p, z)
+}
+
+/// Unit vector of the Earth's rotation axis (the ITRF z axis) in GCRF: the third row of
+/// `dcm_itrf_gcrf`.
+#[inline]
+pub fn pole_gcrf(dcm_itrf_gcrf: &Matrix3) -> Vector3 {
+    Vector3::new(
+        dcm_itrf_gcrf[(2, 0)],
+        dcm_itrf_gcrf[(2, 1)],
+        dcm_itrf_gcrf[(2, 2)],
+    )
+}
+
+/// Geodetic altitude of a GCRF position at an epoch, with `frame`'s Earth orientation.
+#[inline]
+pub fn geodetic_altitude_at_m(
+    frame: &mut TerrestrialFrame,
+    epoch: &Epoch,
+    r_gcrf_m: &Vector3,
+) -> f64 {
+    geodetic_altitude_m(r_gcrf_m, &pole_gcrf(&frame.dcm_itrf_gcrf(epoch)))
 }
 
 /// Actuator commands held (zero-order hold) over an integration step.

@@ -6,7 +6,9 @@
 //!
 //! [`ForceModel`]: crate::dynamics::forces::ForceModel
 
-use crate::dynamics::forces::{Actuation, ForceInput, ForceModel, ForceSet, Wrench};
+use crate::dynamics::forces::{
+    geodetic_altitude_at_m, pole_gcrf, Actuation, ForceInput, ForceModel, ForceSet, Wrench,
+};
 use crate::frames::TerrestrialFrame;
 use crate::integrate::OdeSystem;
 use crate::sim::environment::Environment;
@@ -49,7 +51,7 @@ impl<F: ForceModel> OrbitDynamics<F> {
     pub fn evaluate(&mut self, t: f64, r: &Vector3, v: &Vector3) -> Wrench {
         let epoch = self.epoch0.plus_seconds(t);
         let dcm = self.frame.dcm_itrf_gcrf(&epoch);
-        let pole = Vector3::new(dcm[(2, 0)], dcm[(2, 1)], dcm[(2, 2)]);
+        let pole = pole_gcrf(&dcm);
         let with_air = self.env.atmosphere.is_some();
         let (r_itrf, omega) = if with_air {
             (dcm * r, self.frame.omega_earth_gcrf(&epoch))
@@ -76,15 +78,13 @@ impl<F: ForceModel> OrbitDynamics<F> {
 
     /// Unit vector of the true rotation axis (ITRF z) in GCRF at time t.
     pub fn pole_gcrf(&mut self, t: f64) -> Vector3 {
-        let epoch = self.epoch0.plus_seconds(t);
-        let dcm = self.frame.dcm_itrf_gcrf(&epoch);
-        Vector3::new(dcm[(2, 0)], dcm[(2, 1)], dcm[(2, 2)])
+        pole_gcrf(&self.frame.dcm_itrf_gcrf(&self.epoch0.plus_seconds(t)))
     }
 
     /// Geodetic altitude of a state at time t.
     pub fn altitude_m(&mut self, t: f64, y: &OrbitState) -> f64 {
-        let pole = self.pole_gcrf(t);
-        geodetic_altitude_m(&Vector3::new(y[0], y[1], y[2]), &pole)
+        let epoch = self.epoch0.plus_seconds(t);
+        geodetic_altitude_at_m(&mut self.frame, &epoch, &Vector3::new(y[0], y[1], y[2]))
     }
 }
 

@@ -41,6 +41,9 @@ impl Default for DutyCycle {
 }
 
 impl DutyCycle {
+    /// The phases of one cycle, in order (as the sampled loop's phase index counts them).
+    pub const PHASES: [DutyPhase; 2] = [DutyPhase::Actuating, DutyPhase::Measuring];
+
     /// Both durations finite and > 0.
     pub fn new(torquer_on_s: f64, measure_s: f64) -> Result<Self> {
         check_positive("duty_cycle.torquer_on_s", torquer_on_s)?;

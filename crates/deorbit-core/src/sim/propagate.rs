@@ -4,8 +4,9 @@
 
 use crate::constants::R_EARTH_EQ_M;
 use crate::dynamics::ballistic::BallisticSchedule;
+use crate::dynamics::forces::geodetic_altitude_at_m;
 use crate::dynamics::forces::{BallisticSource, DragForce, GravityForce};
-use crate::dynamics::orbit::{geodetic_altitude_m, OrbitDynamics, OrbitState, ORBIT_STATE_DIM};
+use crate::dynamics::orbit::{OrbitDynamics, OrbitState, ORBIT_STATE_DIM};
 use crate::environment::atmosphere::AtmosphereModel;
 use crate::environment::gravity::GravityModel;
 use crate::error::{invalid, DeorbitError, Result};
@@ -101,9 +102,7 @@ struct AltitudeEvent<'a> {
 impl Event<ORBIT_STATE_DIM> for AltitudeEvent<'_> {
     fn value(&mut self, t: f64, y: &OrbitState) -> f64 {
         let e = self.epoch0.plus_seconds(t);
-        let dcm = self.frame.dcm_itrf_gcrf(&e);
-        let pole = Vector3::new(dcm[(2, 0)], dcm[(2, 1)], dcm[(2, 2)]);
-        geodetic_altitude_m(&Vector3::new(y[0], y[1], y[2]), &pole) - self.stop_alt_m
+        geodetic_altitude_at_m(self.frame, &e, &Vector3::new(y[0], y[1], y[2])) - self.stop_alt_m
     }
     fn direction(&self) -> Direction {
         Direction::Falling
@@ -172,9 +171,7 @@ impl Propagator {
 
     /// Geodetic altitude (m) of a GCRF position at an epoch.
     pub fn altitude_m(&mut self, epoch: &Epoch, r_gcrf_m: &Vector3) -> f64 {
-        let dcm = self.sample_frame.dcm_itrf_gcrf(epoch);
-        let pole = Vector3::new(dcm[(2, 0)], dcm[(2, 1)], dcm[(2, 2)]);
-        geodetic_altitude_m(r_gcrf_m, &pole)
+        geodetic_altitude_at_m(&mut self.sample_frame, epoch, r_gcrf_m)
     }
 
     fn validate(&self, req: &PropagationRequest) -> Result<()> {
@@ -269,9 +266,8 @@ impl Propagator {
         let epoch0 = req.epoch;
         let sample_frame = &mut self.sample_frame;
         let mut alt_of = |t: f64, y: &OrbitState| {
-            let dcm = sample_frame.dcm_itrf_gcrf(&epoch0.plus_seconds(t));
-            let pole = Vector3::new(dcm[(2, 0)], dcm[(2, 1)], dcm[(2, 2)]);
-            geodetic_altitude_m(&Vector3::new(y[0], y[1], y[2]), &pole)
+            let r = Vector3::new(y[0], y[1], y[2]);
+            geodetic_altitude_at_m(sample_frame, &epoch0.plus_seconds(t), &r)
         };
         let mut traj = Trajectory::default();
         traj.push(0.0, &y0, alt_of(0.0, &y0));
@@ -340,12 +336,7 @@ impl Propagator {
             .map(|t| (t_final - t).abs() > 1e-9)
             .unwrap_or(true)
         {
-            let dcm = self
-                .sample_frame
-                .dcm_itrf_gcrf(&epoch0.plus_seconds(t_final));
-            let pole = Vector3::new(dcm[(2, 0)], dcm[(2, 1)], dcm[(2, 2)]);
-            let alt = geodetic_altitude_m(&Vector3::new(y[0], y[1], y[2]), &pole);
-            traj.push(t_final, &y, alt);
+            traj.push(t_final, &y, alt_of(t_final, &y));
         }
         if !y.iter().all(|x| x.is_finite()) {
             return Err(DeorbitError::Integration("non-finite final state".into()));

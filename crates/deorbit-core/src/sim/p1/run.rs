@@ -14,8 +14,8 @@
 
 use crate::constants::{DAY_S, R_EARTH_EQ_M};
 use crate::dynamics::forces::{
-    geodetic_altitude_m, Actuation, BallisticSource, DragForce, GravityForce, MagneticTorque,
-    ThrustForce,
+    geodetic_altitude_m, pole_gcrf, Actuation, BallisticSource, DragForce, GravityForce,
+    MagneticTorque, ThrustForce,
 };
 use crate::environment::magnetic::MagneticField;
 use crate::error::{DeorbitError, Result};
@@ -24,8 +24,9 @@ use crate::gnc::attitude::{
     quat_from_dcm, quat_identity, quat_normalize, quat_x_axis_at_angle, Quat,
 };
 use crate::gnc::bdot::BDot;
+use crate::gnc::duty_cycle::{DutyCycle, DutyPhase};
 use crate::gnc::field_tracker::{tracking_error_deg, FieldTracker, TrackerMode};
-use crate::gnc::thrust_logic::b_lvlh_p1;
+use crate::gnc::thrust_logic::{b_lvlh_p1, thrust_on_from_lvlh};
 use crate::integrate::rk4_step;
 use crate::sim::config::check_start_altitude;
 use crate::sim::environment::Environment;
@@ -182,10 +183,6 @@ fn quat_of(a: &Matrix3) -> Quat {
     quat_from_dcm(a).unwrap_or_else(|_| quat_identity())
 }
 
-fn pole_of(dcm: &Matrix3) -> Vector3 {
-    Vector3::new(dcm[(2, 0)], dcm[(2, 1)], dcm[(2, 2)])
-}
-
 /// The plant: the coupled dynamics integrated with RK4, with the truth field evaluated once per
 /// step (at the step end, at a predicted position) and the stop altitude checked after each step.
 struct P1Plant {
@@ -229,7 +226,7 @@ impl P1Plant {
             b_start_gcrf_T: self.b_now,
             b_end_gcrf_T: b_end,
             dcm_itrf_gcrf: self.dcm_now,
-            pole_gcrf: pole_of(&self.dcm_now),
+            pole_gcrf: pole_gcrf(&self.dcm_now),
             omega_earth_gcrf,
             epoch_start,
         };
@@ -241,7 +238,7 @@ impl P1Plant {
                 t + h
             )));
         }
-        let alt_new = geodetic_altitude_m(&vec3(&y_new, 0), &pole_of(&dcm_end));
+        let alt_new = geodetic_altitude_m(&vec3(&y_new, 0), &pole_gcrf(&dcm_end));
         if alt_new <= self.stop_altitude_m {
             let w =
                 ((self.alt_now - self.stop_altitude_m) / (self.alt_now - alt_new)).clamp(0.0, 1.0);
@@ -345,24 +342,21 @@ impl Controller<P1Plant> for P1Controller {
         } else {
             self.onboard.at(t, &r_gps).0
         };
-        let bx = b_lvlh_p1(&b_onboard, &r_gps, &v_gps)
-            .map(|b| b.x)
-            .unwrap_or(0.0);
+        let b_lvlh = b_lvlh_p1(&b_onboard, &r_gps, &v_gps).unwrap_or_else(|_| Vector3::zeros());
         Ok(P1Command {
             dipole_A_m2: dipole,
-            thrust_on: bx > 0.0 && self.thruster_state.available(),
-            b_lvlh_x_T: bx,
+            thrust_on: thrust_on_from_lvlh(&b_lvlh) && self.thruster_state.available(),
+            b_lvlh_x_T: b_lvlh.x,
         })
     }
 
-    /// Phase 0: torquers on; phase 1: the magnetometer window (torquers off). The thruster state
-    /// chosen at the sample holds over the whole cycle.
+    /// The phases of the duty cycle: torquers on, then the magnetometer window (torquers off). The
+    /// thruster state chosen at the sample holds over the whole cycle.
     fn input(&self, c: &P1Command, phase: usize) -> Actuation {
         Actuation {
-            dipole_body_A_m2: if phase == 0 {
-                c.dipole_A_m2
-            } else {
-                Vector3::zeros()
+            dipole_body_A_m2: match DutyCycle::PHASES[phase] {
+                DutyPhase::Actuating => c.dipole_A_m2,
+                DutyPhase::Measuring => Vector3::zeros(),
             },
             thrust_N: if c.thrust_on {
                 self.thruster.thrust_N
@@ -484,6 +478,7 @@ pub fn simulate_p1(cfg: &P1Config, progress: &mut dyn FnMut(f64) -> bool) -> Res
     let sen = &cfg.sensors;
     let seed = sim.seed;
     let torquers = Magnetorquers::new(ctl.dipole_max_A_m2)?;
+    let duty = DutyCycle::new(ctl.torquer_on_s, ctl.measure_s)?;
     let tracker_mode = match ctl.law {
         ControlLaw::Magnetometer => TrackerMode::MagnetometerOnly,
         ControlLaw::Gyro | ControlLaw::BDot => TrackerMode::Gyro,
@@ -504,8 +499,8 @@ pub fn simulate_p1(cfg: &P1Config, progress: &mut dyn FnMut(f64) -> bool) -> Res
             Vector3::repeat(sen.gps_velocity_noise_m_s),
             Rng::derive(seed, 3),
         )?,
-        tracker: FieldTracker::new(ctl.k1, ctl.k2, tracker_mode, ctl.cycle_s())?,
-        bdot: BDot::new(ctl.bdot_gain, ctl.cycle_s(), torquers.clone())?,
+        tracker: FieldTracker::new(ctl.k1, ctl.k2, tracker_mode, duty.period_s())?,
+        bdot: BDot::new(ctl.bdot_gain, duty.period_s(), torquers.clone())?,
         torquers,
         law: ctl.law,
         detumble_until_rad_s: ctl.detumble_until_rad_s,
@@ -537,7 +532,7 @@ pub fn simulate_p1(cfg: &P1Config, progress: &mut dyn FnMut(f64) -> bool) -> Res
                 b_start_gcrf_T: b0,
                 b_end_gcrf_T: b0,
                 dcm_itrf_gcrf: dcm0,
-                pole_gcrf: pole_of(&dcm0),
+                pole_gcrf: pole_gcrf(&dcm0),
                 omega_earth_gcrf: truth.frame.omega_earth_gcrf(&epoch0),
                 epoch_start: epoch0,
             },
@@ -547,7 +542,7 @@ pub fn simulate_p1(cfg: &P1Config, progress: &mut dyn FnMut(f64) -> bool) -> Res
         stop_altitude_m: sim.stop_altitude_m,
         b_now: b0,
         dcm_now: dcm0,
-        alt_now: geodetic_altitude_m(&r0, &pole_of(&dcm0)),
+        alt_now: geodetic_altitude_m(&r0, &pole_gcrf(&dcm0)),
         truth,
     };
     check_start_altitude(plant.alt_now, sim.stop_altitude_m)?;
@@ -563,11 +558,11 @@ pub fn simulate_p1(cfg: &P1Config, progress: &mut dyn FnMut(f64) -> bool) -> Res
     let timeline = Timeline {
         phases: vec![
             Phase {
-                duration_s: ctl.torquer_on_s,
+                duration_s: duty.torquer_on_s(),
                 steps: sim.substeps_torquer,
             },
             Phase {
-                duration_s: ctl.measure_s,
+                duration_s: duty.measure_s(),
                 steps: sim.substeps_measure,
             },
         ],
