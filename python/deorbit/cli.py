@@ -295,30 +295,14 @@ def _cmd_propagate(args) -> int:
     import numpy as np
 
     from deorbit._io import check_output_file, write_table
-    from deorbit.orbit import propagate, state_columns
+    from deorbit.orbit import state_columns
+    from deorbit.sims.orbit.job import simulate
     from deorbit.sims.units import DAY_S
 
     scn = _propagate_scenario(args)
     if args.out:
         check_output_file(_with_suffix(args.out, ".csv"), "--out")
-    r, v = scn.orbit.state()
-    res = propagate(
-        args.epoch,
-        r,
-        v,
-        scn.propagation.duration_days * DAY_S,
-        gravity=args.gravity,
-        atmosphere=args.atmosphere,
-        f107=args.f107,
-        f107a=args.f107a,
-        ap=args.ap,
-        cd=args.cd,
-        area_m2=args.area_m2,
-        mass_kg=args.mass_kg,
-        stop_altitude_km=args.stop_altitude_km,
-        output_step_s=args.step_s,
-        rtol=args.rtol,
-    )
+    res, _ = simulate(scn)
     if args.out:
         cols = {
             "t_s": res["t_s"],
