@@ -97,6 +97,7 @@ fn density_kg_m3(
             f107: a,
             f107a: b,
             ap: c,
+            continuous_time: false,
         },
         (None, None, None) => SpaceWeatherSpec::Table {
             text: None,

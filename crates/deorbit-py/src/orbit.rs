@@ -119,6 +119,7 @@ fn propagate<'py>(
             f107: a,
             f107a: b,
             ap: c,
+            continuous_time: false,
         },
         (None, None, None) => SpaceWeatherSpec::Table {
             text: space_weather_text,

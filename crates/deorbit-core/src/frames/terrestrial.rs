@@ -16,8 +16,9 @@ use crate::error::{check_range, Result};
 use crate::frames::eop::{EarthOrientation, EopValues};
 use crate::time::{Epoch, TimeScale};
 use crate::{Matrix3, Vector3};
+use std::collections::HashMap;
 use std::fmt;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 fn mat(a: [[f64; 3]; 3]) -> Matrix3 {
     Matrix3::new(
@@ -115,13 +116,24 @@ struct Interval {
 /// element by element between the two nodes around the epoch (error < 1e-10 rad for 1 h nodes;
 /// see the tests); UT1−UTC is interpolated from the EOP table at every call and the Earth rotation
 /// angle is exact.
+///
+/// Computed nodes are kept in a cache that clones of a frame share, so a propagator that runs
+/// the same span many times (the drag guidance) evaluates each node's nutation once.
 #[derive(Clone)]
 pub struct TerrestrialFrame {
     eop: EopSource,
     node_spacing_s: f64,
     interval: Option<Interval>,
     eop_hint: usize,
+    nodes: Arc<Mutex<HashMap<i64, Node>>>,
 }
+
+/// Q, W and TAI−UTC at one node.
+type Node = (Matrix3, Matrix3, f64);
+
+/// Nodes kept per cache (≈ 1.4 years at the default 1 h spacing, ≈ 2 MB); the cache is
+/// emptied when full.
+const NODE_CACHE_CAPACITY: usize = 12_288;
 
 impl fmt::Debug for TerrestrialFrame {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -154,6 +166,7 @@ impl TerrestrialFrame {
             node_spacing_s: DEFAULT_NODE_SPACING_S,
             interval: None,
             eop_hint: 0,
+            nodes: Arc::default(),
         }
     }
 
@@ -164,6 +177,7 @@ impl TerrestrialFrame {
             node_spacing_s: DEFAULT_NODE_SPACING_S,
             interval: None,
             eop_hint: 0,
+            nodes: Arc::default(),
         }
     }
 
@@ -173,11 +187,28 @@ impl TerrestrialFrame {
     pub fn with_node_spacing_s(mut self, node_spacing_s: f64) -> Result<TerrestrialFrame> {
         self.node_spacing_s = check_range("node_spacing_s", node_spacing_s, 60.0, DAY_S)?;
         self.interval = None;
+        self.nodes = Arc::default();
         Ok(self)
     }
 
-    /// Q, W and TAI−UTC at node `k`.
-    fn node(&self, k: i64) -> (Matrix3, Matrix3, f64) {
+    /// Q, W and TAI−UTC at node `k` (cached).
+    fn node(&self, k: i64) -> Node {
+        if let Ok(cache) = self.nodes.lock() {
+            if let Some(n) = cache.get(&k) {
+                return *n;
+            }
+        }
+        let n = self.compute_node(k);
+        if let Ok(mut cache) = self.nodes.lock() {
+            if cache.len() >= NODE_CACHE_CAPACITY {
+                cache.clear();
+            }
+            cache.insert(k, n);
+        }
+        n
+    }
+
+    fn compute_node(&self, k: i64) -> Node {
         let epoch = Epoch::from_tai_seconds_j2000(k as f64 * self.node_spacing_s);
         let (tt1, tt2) = epoch.jd(TimeScale::Tt);
         let q = q_matrix(tt1, tt2);

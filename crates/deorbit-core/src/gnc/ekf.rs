@@ -221,6 +221,13 @@ impl Ekf {
     }
 
     /// The estimated fractional density error, if the filter has that state.
+    /// Sets the density-error estimate (no effect without that state).
+    pub fn set_density_error(&mut self, eps: f64) {
+        if self.x.len() == 5 {
+            self.x[4] = eps;
+        }
+    }
+
     pub fn density_error(&self) -> Option<f64> {
         (self.x.len() == 5).then(|| self.x[4])
     }

@@ -24,8 +24,16 @@ pub const ALIGNED_DIPOLE_B0_T: f64 = 29.87e-6;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum SpaceWeatherConfig {
-    /// Constant F10.7 (sfu), 81-day mean F10.7 and daily Ap.
-    Constant { f107: f64, f107a: f64, ap: f64 },
+    /// Constant F10.7 (sfu), 81-day mean F10.7 and daily Ap. `continuous_time` gives
+    /// NRLMSISE-00 a fractional day of year (no density jump at UTC midnight; the P2 guidance's
+    /// continuous-time density).
+    Constant {
+        f107: f64,
+        f107a: f64,
+        ap: f64,
+        #[serde(default)]
+        continuous_time: bool,
+    },
     /// The shipped CSSI table (`text` = None), or a user table given as text.
     Table {
         #[serde(default)]
@@ -43,6 +51,7 @@ impl Default for SpaceWeatherConfig {
             f107: 150.0,
             f107a: 150.0,
             ap: 4.0,
+            continuous_time: false,
         }
     }
 }
@@ -56,6 +65,9 @@ impl SpaceWeatherConfig {
             SpaceWeatherConfig::Table {
                 interpolation: Interpolation::Cubic,
                 ..
+            } | SpaceWeatherConfig::Constant {
+                continuous_time: true,
+                ..
             }
         )
     }
@@ -65,6 +77,10 @@ impl SpaceWeatherConfig {
     /// 3 h with the Ap history; None in continuous time.
     pub fn jump_interval_s(&self) -> Option<f64> {
         match self {
+            SpaceWeatherConfig::Constant {
+                continuous_time: true,
+                ..
+            } => None,
             SpaceWeatherConfig::Constant { .. } => Some(crate::constants::DAY_S),
             SpaceWeatherConfig::Table {
                 interpolation: Interpolation::Cubic,
@@ -78,7 +94,10 @@ impl SpaceWeatherConfig {
     }
 
     pub fn validate(&self) -> Result<()> {
-        if let SpaceWeatherConfig::Constant { f107, f107a, ap } = self {
+        if let SpaceWeatherConfig::Constant {
+            f107, f107a, ap, ..
+        } = self
+        {
             check("environment.f107", *f107)?;
             check("environment.f107a", *f107a)?;
             check("environment.ap", *ap)?;
@@ -90,14 +109,14 @@ impl SpaceWeatherConfig {
     pub fn build(&self) -> Result<Arc<dyn SpaceWeather>> {
         self.validate()?;
         match self {
-            SpaceWeatherConfig::Constant { f107, f107a, ap } => {
-                Ok(Arc::new(ConstantSpaceWeather(SpaceWeatherAt {
-                    f107: *f107,
-                    f107a: *f107a,
-                    ap_daily: *ap,
-                    ap_history: None,
-                })))
-            }
+            SpaceWeatherConfig::Constant {
+                f107, f107a, ap, ..
+            } => Ok(Arc::new(ConstantSpaceWeather(SpaceWeatherAt {
+                f107: *f107,
+                f107a: *f107a,
+                ap_daily: *ap,
+                ap_history: None,
+            }))),
             SpaceWeatherConfig::Table {
                 text,
                 interpolation,
@@ -158,6 +177,9 @@ pub struct Environment {
     /// Density multiplier applied to the model (1 = none).
     pub density_scale: f64,
     pub use_eop: bool,
+    /// The frame every [`Environment::frame`] clones: its precession–nutation node cache is
+    /// shared by all of them.
+    frame_proto: TerrestrialFrame,
 }
 
 impl Environment {
@@ -190,6 +212,7 @@ impl Environment {
             onboard_is_truth,
             density_scale: 1.0,
             use_eop: cfg.use_eop,
+            frame_proto: TerrestrialFrame::new(cfg.use_eop),
         };
         env.check_coverage(start, end)?;
         Ok(env)
@@ -212,7 +235,7 @@ impl Environment {
 
     /// A fresh Earth-orientation evaluator (each integrator keeps its own cache).
     pub fn frame(&self) -> TerrestrialFrame {
-        TerrestrialFrame::new(self.use_eop)
+        self.frame_proto.clone()
     }
 }
 
@@ -335,6 +358,14 @@ mod tests {
         );
         assert_eq!(table(Interpolation::Cubic, true).jump_interval_s(), None);
         assert!(table(Interpolation::Cubic, false).is_continuous());
+        let smooth = SpaceWeatherConfig::Constant {
+            f107: 150.0,
+            f107a: 150.0,
+            ap: 4.0,
+            continuous_time: true,
+        };
+        assert!(smooth.is_continuous());
+        assert_eq!(smooth.jump_interval_s(), None);
     }
 
     #[test]
@@ -343,6 +374,7 @@ mod tests {
             f107: f64::NAN,
             f107a: 150.0,
             ap: 4.0,
+            continuous_time: false,
         };
         let e = sw.build().err().unwrap().to_string();
         assert!(e.contains("environment.f107"), "{e}");

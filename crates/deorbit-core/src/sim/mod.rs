@@ -5,6 +5,7 @@
 pub mod config;
 pub mod environment;
 pub mod p1;
+pub mod p2;
 pub mod propagate;
 pub mod sampled;
 

@@ -55,6 +55,10 @@ pub struct PropagationRequest {
     pub ballistic: BallisticSchedule,
     /// Stop at this geodetic altitude (falling crossing), if given.
     pub stop_altitude_m: Option<f64>,
+    /// Stop when the cumulative drag work falls to this level (J/kg, ≤ the start's), if given:
+    /// with a conservative gravity field the total energy is E0 + W_d, so this is a stop at an
+    /// energy level (the drag guidance switches C_b there).
+    pub stop_drag_work_J_kg: Option<f64>,
     /// Sampling interval of the recorded trajectory; None records only the start and the end.
     pub output_step_s: Option<f64>,
 }
@@ -80,11 +84,25 @@ impl Trajectory {
     }
 }
 
+/// What ended a propagation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StopReason {
+    /// The requested duration ran out.
+    Duration,
+    /// The stop altitude (or, without one, the surface) was reached.
+    Altitude,
+    /// The drag work fell to its stop level.
+    DragWork,
+    /// The step callback asked to stop.
+    Callback,
+}
+
 #[derive(Clone, Debug)]
 pub struct PropagationResult {
     pub trajectory: Trajectory,
     /// Seconds from the epoch to the stop-altitude crossing, if it happened.
     pub reentry_time_s: Option<f64>,
+    pub stop: StopReason,
     pub final_t_s: f64,
     /// r (3), v (3), drag work (1) at the end.
     pub final_state: [f64; 7],
@@ -103,6 +121,23 @@ impl Event<ORBIT_STATE_DIM> for AltitudeEvent<'_> {
     fn value(&mut self, t: f64, y: &OrbitState) -> f64 {
         let e = self.epoch0.plus_seconds(t);
         geodetic_altitude_at_m(self.frame, &e, &Vector3::new(y[0], y[1], y[2])) - self.stop_alt_m
+    }
+    fn direction(&self) -> Direction {
+        Direction::Falling
+    }
+    fn terminal(&self) -> bool {
+        true
+    }
+}
+
+/// The drag work (7th state) falling to a level.
+struct DragWorkEvent {
+    level_J_kg: f64,
+}
+
+impl Event<ORBIT_STATE_DIM> for DragWorkEvent {
+    fn value(&mut self, _t: f64, y: &OrbitState) -> f64 {
+        y[6] - self.level_J_kg
     }
     fn direction(&self) -> Direction {
         Direction::Falling
@@ -196,6 +231,17 @@ impl Propagator {
         if let Some(h) = req.stop_altitude_m {
             check("simulation.stop_altitude_m", h)?;
         }
+        if let Some(w) = req.stop_drag_work_J_kg {
+            if !(w.is_finite() && w < req.drag_work0_J_kg) {
+                return Err(invalid(
+                    "stop_drag_work_J_kg",
+                    format!(
+                        "must be finite and below the start's drag work {} J/kg; got {w}",
+                        req.drag_work0_J_kg
+                    ),
+                ));
+            }
+        }
         Ok(())
     }
 
@@ -254,7 +300,9 @@ impl Propagator {
         // The 7th-order interpolant of DOP853 costs 3 extra evaluations per step; it is only
         // needed to sample inside steps or to locate the stop-altitude event.
         let step = req.output_step_s.unwrap_or(f64::INFINITY);
-        let needs_dense = req.stop_altitude_m.is_some() || step < req.duration_s;
+        let needs_dense = req.stop_altitude_m.is_some()
+            || req.stop_drag_work_J_kg.is_some()
+            || step < req.duration_s;
         let opts = AdaptiveOptions {
             method: self.settings.method,
             rtol: self.settings.rtol,
@@ -307,10 +355,17 @@ impl Propagator {
             epoch0,
             frame: &mut self.event_frame,
         });
+        let mut work_event = req
+            .stop_drag_work_J_kg
+            .map(|w| DragWorkEvent { level_J_kg: w });
+        let n_alt_events = usize::from(stop_event.is_some());
         let mut events: Vec<&mut dyn Event<ORBIT_STATE_DIM>> = stop_event
             .iter_mut()
             .map(|ev| ev as &mut dyn Event<ORBIT_STATE_DIM>)
             .collect();
+        if let Some(ev) = work_event.as_mut() {
+            events.push(ev as &mut dyn Event<ORBIT_STATE_DIM>);
+        }
         let outcome = integrate(
             &mut dyn_,
             0.0,
@@ -322,13 +377,18 @@ impl Propagator {
         );
         self.dynamics_frame = Some(dyn_.frame);
         let outcome = outcome?;
-        let (t_final, y, reentry_time_s) = match surface_hit {
-            Some((t, y)) => (t, y, Some(t)),
-            None => (
-                outcome.t,
-                outcome.y,
-                outcome.terminated_by.map(|_| outcome.t),
-            ),
+        let (t_final, y, reentry_time_s, stop) = match surface_hit {
+            Some((t, y)) => (t, y, Some(t), StopReason::Altitude),
+            None => match outcome.terminated_by {
+                Some(i) if i < n_alt_events => {
+                    (outcome.t, outcome.y, Some(outcome.t), StopReason::Altitude)
+                }
+                Some(_) => (outcome.t, outcome.y, None, StopReason::DragWork),
+                None if outcome.t < req.duration_s - 1e-9 => {
+                    (outcome.t, outcome.y, None, StopReason::Callback)
+                }
+                None => (outcome.t, outcome.y, None, StopReason::Duration),
+            },
         };
         if traj
             .t_s
@@ -344,6 +404,7 @@ impl Propagator {
         Ok(PropagationResult {
             trajectory: traj,
             reentry_time_s,
+            stop,
             final_t_s: t_final,
             final_state: [y[0], y[1], y[2], y[3], y[4], y[5], y[6]],
             n_steps: outcome.n_steps,
@@ -423,6 +484,7 @@ impl PropagationConfig {
             duration_s: self.duration_s,
             ballistic: self.ballistic.clone(),
             stop_altitude_m: self.stop_altitude_m,
+            stop_drag_work_J_kg: None,
             output_step_s: Some(self.output_step_s),
         }
     }

@@ -1,0 +1,11 @@
+//! P2: drag-modulated re-entry point targeting (Omar & Bevilacqua 2019): the onboard guidance
+//! generation ([`guidance`]) on the propagator seam (docs/models.md#guidance-generation).
+
+pub mod config;
+pub mod guidance;
+pub mod run;
+
+pub use guidance::{
+    CbSegment, GuidanceGenerator, GuidanceMethod, GuidanceResult, GuidanceSettings, IterationLog,
+    Target,
+};

@@ -1,0 +1,1057 @@
+//! The P2 closed loop (docs/models.md#p2-closed-loop): guidance generation, then the truth
+//! spacecraft flown on the sampled-data loop with GPS → EKF → LQR → D3 deployer, guidance
+//! refresh, down to the final altitude.
+
+use crate::constants::{DAY_S, MU_EARTH_M3_S2, OMEGA_EARTH_RAD_S, R_EARTH_EQ_M};
+use crate::dynamics::ballistic::BallisticSchedule;
+use crate::dynamics::forces::{
+    geodetic_altitude_at_m, BallisticSource, DragForce, ForceInput, ForceModel, GravityForce,
+    Wrench,
+};
+use crate::dynamics::orbit::{OrbitDynamics, OrbitState, ORBIT_STATE_DIM};
+use crate::environment::space_weather::Interpolation;
+use crate::error::{invalid, Result};
+use crate::frames::geodetic::geodetic_from_itrf;
+use crate::frames::{KeplerElements, TerrestrialFrame};
+use crate::gnc::ekf::{Ekf, Transition};
+use crate::gnc::guidance::targeting::{great_circle_distance_m, GroundPoint};
+use crate::gnc::relative::GuidanceFrame;
+use crate::gnc::schweighart_sedwick::{GuidancePoint, SsModel};
+use crate::gnc::tracking::LqrTracker;
+use crate::integrate::{integrate, AdaptiveOptions, Direction, Event};
+use crate::sim::environment::{EnvironmentConfig, SpaceWeatherConfig};
+use crate::sim::p2::config::{DensityErrorKind, Knowledge, P2Config};
+use crate::sim::p2::guidance::{
+    profile_schedule, CbSegment, GuidanceGenerator, GuidanceResult, GuidanceSettings,
+};
+use crate::sim::propagate::{PropagationRequest, Propagator, PropagatorSettings};
+use crate::sim::sampled::{
+    run_sampled_loop, Controller, Phase, Plant, Recorder, StepEnd, Timeline,
+};
+use crate::spacecraft::drag_device::DragDevice;
+use crate::spacecraft::Rng;
+use crate::time::Epoch;
+use crate::Vector3;
+use nalgebra::Vector4;
+use serde::Serialize;
+use std::f64::consts::TAU;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// ρ_true/ρ_model − 1 = Σ A_k sin(2π t/P_k + φ_k) (t from the run's start).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SinusoidalDensityError {
+    pub amplitudes: Vec<f64>,
+    pub periods_s: Vec<f64>,
+    pub phases_rad: Vec<f64>,
+}
+
+impl SinusoidalDensityError {
+    pub fn none() -> Self {
+        SinusoidalDensityError {
+            amplitudes: vec![],
+            periods_s: vec![],
+            phases_rad: vec![],
+        }
+    }
+
+    pub fn error(&self, t_s: f64) -> f64 {
+        self.amplitudes
+            .iter()
+            .zip(&self.periods_s)
+            .zip(&self.phases_rad)
+            .map(|((a, p), ph)| a * (TAU * t_s / p + ph).sin())
+            .sum()
+    }
+}
+
+/// Drag with the truth's density error: drag is linear in ρ, so the wrench scales.
+#[derive(Clone, Debug)]
+pub struct PerturbedDrag {
+    pub drag: DragForce,
+    pub error: SinusoidalDensityError,
+}
+
+impl ForceModel for PerturbedDrag {
+    fn name(&self) -> &'static str {
+        "drag"
+    }
+
+    fn evaluate(&self, x: &ForceInput) -> Wrench {
+        let mut w = self.drag.evaluate(x);
+        let f = 1.0 + self.error.error(x.t_s);
+        w.accel_gcrf_m_s2 *= f;
+        w.drag_power_W_kg *= f;
+        w.density_kg_m3 *= f;
+        w
+    }
+}
+
+/// The space weather an operator could uplink at `epoch`: the previous day's F10.7, the mean of
+/// the 81 previous days' values (a trailing mean: the centred one needs the future) and the last
+/// complete day's Ap, held constant (continuous time).
+pub fn frozen_indices(truth: &SpaceWeatherConfig, epoch: &Epoch) -> Result<SpaceWeatherConfig> {
+    let table = match truth {
+        SpaceWeatherConfig::Table { text, .. } => SpaceWeatherConfig::Table {
+            text: text.clone(),
+            interpolation: Interpolation::Step,
+            ap_history: false,
+        },
+        SpaceWeatherConfig::Constant {
+            f107, f107a, ap, ..
+        } => {
+            return Ok(SpaceWeatherConfig::Constant {
+                f107: *f107,
+                f107a: *f107a,
+                ap: *ap,
+                continuous_time: true,
+            })
+        }
+    };
+    let sw = table.build()?;
+    let now = sw.at(epoch);
+    let mean81 = (0..81)
+        .map(|k| sw.at(&epoch.plus_seconds(-(k as f64) * DAY_S)).f107)
+        .sum::<f64>()
+        / 81.0;
+    let ap = sw.at(&epoch.plus_seconds(-DAY_S)).ap_daily;
+    Ok(SpaceWeatherConfig::Constant {
+        f107: now.f107,
+        f107a: mean81,
+        ap,
+        continuous_time: true,
+    })
+}
+
+/// The environment of the guidance at `epoch` (what it knows then).
+pub fn guidance_environment(cfg: &P2Config, epoch: &Epoch) -> Result<EnvironmentConfig> {
+    let mut env = cfg.truth.environment.clone();
+    env.magnetic_field = None;
+    env.onboard_field = None;
+    env.space_weather = match cfg.guidance.knowledge {
+        Knowledge::Same => match &env.space_weather {
+            SpaceWeatherConfig::Constant {
+                f107, f107a, ap, ..
+            } => SpaceWeatherConfig::Constant {
+                f107: *f107,
+                f107a: *f107a,
+                ap: *ap,
+                continuous_time: true,
+            },
+            other => other.clone(),
+        },
+        Knowledge::FrozenIndices => frozen_indices(&env.space_weather, epoch)?,
+    };
+    Ok(env)
+}
+
+fn guidance_propagator(cfg: &P2Config, epoch: &Epoch) -> Result<Propagator> {
+    let settings = PropagatorSettings {
+        environment: guidance_environment(cfg, epoch)?,
+        method: Default::default(),
+        rtol: cfg.guidance.rtol,
+        atol_m: cfg.guidance.atol_m,
+    };
+    let end = epoch.plus_seconds(cfg.guidance.settings.max_horizon_s + DAY_S);
+    Propagator::new(&settings, epoch, &end)
+}
+
+/// Circular orbit state (GCRF elements) at an altitude above the equatorial radius.
+pub fn circular_state(cfg: &P2Config, altitude_m: f64) -> Result<(Vector3, Vector3)> {
+    KeplerElements {
+        a_m: R_EARTH_EQ_M + altitude_m,
+        e: 0.0,
+        i_rad: cfg.orbit.inclination_rad,
+        raan_rad: cfg.orbit.raan_rad,
+        argp_rad: 0.0,
+        ta_rad: cfg.orbit.arg_latitude_rad,
+    }
+    .to_state(MU_EARTH_M3_S2)
+}
+
+/// The start altitude whose lifetime to the de-orbit altitude at the middle of the C_b range
+/// is `cfg.orbit.lifetime_s` under the guidance's model (secant on ln lifetime, to 0.1 %).
+pub fn start_altitude_m(cfg: &P2Config, prop: &mut Propagator) -> Result<f64> {
+    if let Some(h) = cfg.orbit.altitude_m {
+        return Ok(h);
+    }
+    let cb = 0.5 * (cfg.device.cb_min() + cfg.device.cb_max());
+    let target = cfg.orbit.lifetime_s;
+    let horizon = (4.0 * target).min(cfg.guidance.settings.max_horizon_s);
+    let mut life = |h: f64| -> Result<f64> {
+        let (r, v) = circular_state(cfg, h)?;
+        let res = prop.run(&PropagationRequest {
+            epoch: cfg.orbit.epoch,
+            r0_gcrf_m: r,
+            v0_gcrf_m_s: v,
+            drag_work0_J_kg: 0.0,
+            duration_s: horizon,
+            ballistic: BallisticSchedule::Constant(cb),
+            stop_altitude_m: Some(cfg.guidance.settings.deorbit_altitude_m),
+            stop_drag_work_J_kg: None,
+            output_step_s: None,
+        })?;
+        Ok(res.reentry_time_s.unwrap_or(horizon * 1.5))
+    };
+    let (mut h0, mut h1) = (380.0e3, 420.0e3);
+    let (mut l0, mut l1) = (life(h0)?.ln(), life(h1)?.ln());
+    let goal = target.ln();
+    for _ in 0..20 {
+        if (l1 - goal).abs() < 1e-3 {
+            return Ok(h1);
+        }
+        let slope = (l1 - l0) / (h1 - h0);
+        if !(slope.is_finite() && slope > 0.0) {
+            break;
+        }
+        let h2 = (h1 + (goal - l1) / slope).clamp(150.0e3, 1000.0e3);
+        (h0, l0) = (h1, l1);
+        h1 = h2;
+        l1 = life(h1)?.ln();
+    }
+    if (l1 - goal).abs() < 1e-2 {
+        return Ok(h1);
+    }
+    Err(invalid(
+        "p2.orbit.lifetime_s",
+        format!(
+            "no start altitude gives a lifetime of {:.2} days at mid C_b",
+            target / DAY_S
+        ),
+    ))
+}
+
+/// The guidance trajectory sampled every control step (from its own start) to the final altitude.
+#[derive(Clone, Debug)]
+struct GuidanceTrack {
+    /// Offset of the guidance's epoch from the run start.
+    t0_s: f64,
+    step_s: f64,
+    r: Vec<Vector3>,
+    v: Vec<Vector3>,
+    rho: Vec<f64>,
+    cb: Vec<f64>,
+    result: GuidanceResult,
+}
+
+impl GuidanceTrack {
+    fn index(&self, t_s: f64) -> Option<usize> {
+        let k = ((t_s - self.t0_s) / self.step_s).round();
+        (k >= 0.0 && (k as usize) < self.r.len()).then_some(k as usize)
+    }
+
+    /// Position and velocity at any t inside the track (cubic Hermite between samples).
+    fn state_at(&self, t_s: f64) -> Option<(Vector3, Vector3)> {
+        let u = (t_s - self.t0_s) / self.step_s;
+        if !(u >= 0.0) || u > (self.r.len() - 1) as f64 {
+            return None;
+        }
+        let k = (u.floor() as usize).min(self.r.len().saturating_sub(2));
+        let s = u - k as f64;
+        let h = self.step_s;
+        let (p0, p1, v0, v1) = (self.r[k], self.r[k + 1], self.v[k], self.v[k + 1]);
+        let (s2, s3) = (s * s, s * s * s);
+        let h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
+        let h10 = s3 - 2.0 * s2 + s;
+        let h01 = -2.0 * s3 + 3.0 * s2;
+        let h11 = s3 - s2;
+        let r = p0 * h00 + v0 * (h10 * h) + p1 * h01 + v1 * (h11 * h);
+        let dh00 = (6.0 * s2 - 6.0 * s) / h;
+        let dh10 = 3.0 * s2 - 4.0 * s + 1.0;
+        let dh01 = (-6.0 * s2 + 6.0 * s) / h;
+        let dh11 = 3.0 * s2 - 2.0 * s;
+        let v = p0 * dh00 + v0 * dh10 + p1 * dh01 + v1 * dh11;
+        Some((r, v))
+    }
+}
+
+/// Replays a generated profile from (epoch + t0, r0, v0) with the guidance model, sampled every
+/// control step, to the final altitude (C_bterm held past the guidance's de-orbit).
+fn replay(
+    prop: &mut Propagator,
+    epoch: &Epoch,
+    t0_s: f64,
+    r0: &Vector3,
+    v0: &Vector3,
+    result: GuidanceResult,
+    step_s: f64,
+    final_alt_m: f64,
+) -> Result<GuidanceTrack> {
+    let schedule = profile_schedule(&result.profile)?;
+    let e0 = epoch.plus_seconds(t0_s);
+    let res = prop.run(&PropagationRequest {
+        epoch: e0,
+        r0_gcrf_m: *r0,
+        v0_gcrf_m_s: *v0,
+        drag_work0_J_kg: 0.0,
+        duration_s: result.reentry_s + 5.0 * DAY_S,
+        ballistic: schedule.clone(),
+        stop_altitude_m: Some(final_alt_m),
+        stop_drag_work_J_kg: None,
+        output_step_s: Some(step_s),
+    })?;
+    let tr = &res.trajectory;
+    let mut probe = OrbitDynamics::new(
+        e0,
+        prop.environment().clone(),
+        DragForce::new(BallisticSource::Schedule(BallisticSchedule::Constant(1.0))),
+    );
+    let mut track = GuidanceTrack {
+        t0_s,
+        step_s,
+        r: Vec::with_capacity(tr.t_s.len()),
+        v: Vec::with_capacity(tr.t_s.len()),
+        rho: Vec::with_capacity(tr.t_s.len()),
+        cb: Vec::with_capacity(tr.t_s.len()),
+        result,
+    };
+    // Only whole steps: the last, partial sample (the stop) is dropped.
+    for k in 0..tr.t_s.len() {
+        if (tr.t_s[k] - k as f64 * step_s).abs() > 1e-6 {
+            break;
+        }
+        let r = Vector3::from(tr.r_gcrf_m[k]);
+        let v = Vector3::from(tr.v_gcrf_m_s[k]);
+        let w = probe.evaluate(tr.t_s[k], &r, &v);
+        track.r.push(r);
+        track.v.push(v);
+        track.rho.push(w.density_kg_m3);
+        track.cb.push(schedule.at(tr.t_s[k]));
+    }
+    if track.r.len() < 2 {
+        return Err(invalid(
+            "guidance",
+            "the guidance trajectory is too short to track",
+        ));
+    }
+    Ok(track)
+}
+
+fn ss_model(track: &GuidanceTrack, k: usize) -> Result<SsModel> {
+    let (r, v) = (track.r[k], track.v[k]);
+    let v_inf = (v - Vector3::new(0.0, 0.0, OMEGA_EARTH_RAD_S).cross(&r)).norm();
+    SsModel::new(&GuidancePoint::from_state(&r, &v, track.rho[k], v_inf)?)
+}
+
+/// Falling crossing of a geodetic altitude.
+struct AltitudeCrossing<'a> {
+    alt_m: f64,
+    epoch0: Epoch,
+    frame: &'a mut TerrestrialFrame,
+    terminal: bool,
+}
+
+impl Event<ORBIT_STATE_DIM> for AltitudeCrossing<'_> {
+    fn value(&mut self, t: f64, y: &OrbitState) -> f64 {
+        let e = self.epoch0.plus_seconds(t);
+        geodetic_altitude_at_m(self.frame, &e, &Vector3::new(y[0], y[1], y[2])) - self.alt_m
+    }
+    fn direction(&self) -> Direction {
+        Direction::Falling
+    }
+    fn terminal(&self) -> bool {
+        self.terminal
+    }
+}
+
+/// The truth spacecraft: orbit dynamics with the commanded C_b and the density error.
+struct TruthPlant {
+    dynamics: OrbitDynamics<(GravityForce, PerturbedDrag)>,
+    frame: TerrestrialFrame,
+    rtol: f64,
+    atol: f64,
+    eval_alt_m: f64,
+    final_alt_m: f64,
+    /// (t, state) where the de-orbit altitude was crossed.
+    crossing: Option<(f64, OrbitState)>,
+}
+
+impl Plant for TruthPlant {
+    type State = OrbitState;
+    type Input = f64;
+
+    fn step(&mut self, t: f64, y: &OrbitState, h: f64, cb: &f64) -> Result<StepEnd<OrbitState>> {
+        self.dynamics.actuation.cb_m2_kg = *cb;
+        let epoch0 = self.dynamics.epoch0;
+        let low = Vector3::new(y[0], y[1], y[2]).norm() < R_EARTH_EQ_M + self.eval_alt_m + 60.0e3;
+        let opts = AdaptiveOptions {
+            rtol: self.rtol,
+            atol: self.atol,
+            dense_output: false,
+            ..Default::default()
+        };
+        let mut ev_eval = AltitudeCrossing {
+            alt_m: self.eval_alt_m,
+            epoch0,
+            frame: &mut self.frame.clone(),
+            terminal: false,
+        };
+        let mut frame2 = self.frame.clone();
+        let mut ev_final = AltitudeCrossing {
+            alt_m: self.final_alt_m,
+            epoch0,
+            frame: &mut frame2,
+            terminal: true,
+        };
+        let mut events: Vec<&mut dyn Event<ORBIT_STATE_DIM>> = if low {
+            vec![&mut ev_eval, &mut ev_final]
+        } else {
+            vec![]
+        };
+        let out = integrate(
+            &mut self.dynamics,
+            t,
+            *y,
+            t + h,
+            &opts,
+            &mut events,
+            &mut |_| true,
+        )?;
+        for hit in &out.events {
+            if hit.index == 0 && self.crossing.is_none() {
+                self.crossing = Some((hit.t, hit.y));
+            }
+        }
+        Ok(match out.terminated_by {
+            Some(_) => StepEnd::Stop {
+                t_s: out.t,
+                y: out.y,
+            },
+            None => StepEnd::Continue(out.y),
+        })
+    }
+}
+
+/// One control decision.
+#[derive(Clone, Debug, Default)]
+struct Command {
+    cb_guid: f64,
+    cb_cmd: f64,
+    /// Time mean of the actual C_b over the coming step (the plant's input).
+    cb_mean: f64,
+    boom_length_m: f64,
+    motor_on: bool,
+    est: Vector4<f64>,
+    density_est: f64,
+    saturated: bool,
+}
+
+/// The flight software: GPS, EKF, LQR, the deployer, and the guidance refresh.
+struct FlightSoftware<'a> {
+    cfg: &'a P2Config,
+    track: GuidanceTrack,
+    tracks_done: Vec<GuidanceTrack>,
+    ekf: Ekf,
+    lqr: LqrTracker,
+    device: DragDevice,
+    rng: Rng,
+    last: Option<(f64, SsModel, f64, f64)>,
+    next_check_s: f64,
+    refreshes: usize,
+    checks: usize,
+    guidance_compute_s: f64,
+    motor_on_s: f64,
+    ended: bool,
+    progress_scale: f64,
+}
+
+impl FlightSoftware<'_> {
+    fn measurement(&mut self, y: &OrbitState) -> (Vector3, Vector3) {
+        let c = &self.cfg.navigation;
+        let r = Vector3::new(y[0], y[1], y[2])
+            + Vector3::from_fn(|_, _| self.rng.normal(0.0, c.gps_sigma_pos_m));
+        let v = Vector3::new(y[3], y[4], y[5])
+            + Vector3::from_fn(|_, _| self.rng.normal(0.0, c.gps_sigma_vel_m_s));
+        (r, v)
+    }
+
+    /// Whether the navigation state, flown open loop on the rest of the profile, misses the
+    /// guidance's de-orbit point by more than the threshold; if so a new guidance replaces it.
+    fn maybe_refresh(&mut self, t: f64, r_nav: &Vector3, v_nav: &Vector3) -> Result<()> {
+        let cfg = self.cfg;
+        let g = &self.track.result;
+        let remaining = self.track.t0_s + g.reentry_s - t;
+        if remaining < cfg.refresh.min_lifetime_s {
+            self.next_check_s = f64::INFINITY;
+            return Ok(());
+        }
+        self.checks += 1;
+        let epoch = cfg.orbit.epoch.plus_seconds(t);
+        let started = Instant::now();
+        let mut prop = guidance_propagator(cfg, &epoch)?;
+        let shifted: Vec<CbSegment> = g
+            .profile
+            .iter()
+            .filter(|s| s.end_s > t - self.track.t0_s)
+            .map(|s| CbSegment {
+                start_s: (s.start_s - (t - self.track.t0_s)).max(0.0),
+                end_s: s.end_s - (t - self.track.t0_s),
+                cb_m2_kg: s.cb_m2_kg,
+            })
+            .collect();
+        let res = prop.run(&PropagationRequest {
+            epoch,
+            r0_gcrf_m: *r_nav,
+            v0_gcrf_m_s: *v_nav,
+            drag_work0_J_kg: 0.0,
+            duration_s: remaining + 10.0 * DAY_S,
+            ballistic: profile_schedule(&shifted)?,
+            stop_altitude_m: Some(cfg.guidance.settings.deorbit_altitude_m),
+            stop_drag_work_J_kg: None,
+            output_step_s: None,
+        })?;
+        let miss = match res.reentry_time_s {
+            Some(td) => {
+                let f = res.final_state;
+                let mut frame = prop.environment().frame();
+                let gd = geodetic_from_itrf(
+                    &(frame.dcm_itrf_gcrf(&epoch.plus_seconds(td))
+                        * Vector3::new(f[0], f[1], f[2])),
+                );
+                great_circle_distance_m(
+                    &GroundPoint {
+                        lat_rad: gd.lat_rad,
+                        lon_rad: gd.lon_rad,
+                    },
+                    &GroundPoint {
+                        lat_rad: g.reentry_lat_rad,
+                        lon_rad: g.reentry_lon_rad,
+                    },
+                )
+            }
+            None => f64::INFINITY,
+        };
+        self.next_check_s = t + cfg.refresh.check_interval_s;
+        if miss <= cfg.refresh.threshold_m {
+            self.guidance_compute_s += started.elapsed().as_secs_f64();
+            return Ok(());
+        }
+        let result = generate(cfg, &mut prop, &epoch, r_nav, v_nav, &mut |_| true)?;
+        let track = replay(
+            &mut prop,
+            &cfg.orbit.epoch,
+            t,
+            r_nav,
+            v_nav,
+            result,
+            cfg.simulation.control_step_s,
+            cfg.simulation.final_altitude_m,
+        )?;
+        self.guidance_compute_s += started.elapsed().as_secs_f64();
+        let old = std::mem::replace(&mut self.track, track);
+        self.tracks_done.push(old);
+        self.refreshes += 1;
+        // The estimate is now relative to the new guidance, which starts at the navigation state;
+        // the covariance and the density-error estimate carry over.
+        let p0 = self.ekf.covariance().clone();
+        let eps = self.ekf.density_error();
+        let mut fresh = Ekf::new(cfg.navigation.ekf_settings(), &Vector4::zeros(), Some(p0))?;
+        if let Some(e) = eps {
+            fresh.set_density_error(e);
+        }
+        self.ekf = fresh;
+        self.last = None;
+        self.lqr = LqrTracker::new(cfg.tracking_settings())?;
+        Ok(())
+    }
+}
+
+impl Controller<TruthPlant> for FlightSoftware<'_> {
+    type Command = Command;
+
+    fn sample(&mut self, t: f64, y: &OrbitState, _plant: &TruthPlant) -> Result<Command> {
+        let h = self.cfg.simulation.control_step_s;
+        let (r_m, v_m) = self.measurement(y);
+        let Some(k) = self.track.index(t) else {
+            // Past the guidance's end: hold the terminal C_b.
+            self.ended = true;
+            let cb = self.track.result.terminal_cb_m2_kg;
+            self.device.command_cb(cb);
+            let st = self.device.step(h);
+            self.motor_on_s += st.motor_on_s;
+            return Ok(Command {
+                cb_guid: cb,
+                cb_cmd: cb,
+                cb_mean: st.mean_cb_m2_kg,
+                boom_length_m: self.device.length_m(),
+                motor_on: st.motor_on_s > 0.0,
+                ..Default::default()
+            });
+        };
+        let frame = GuidanceFrame::new(&self.track.r[k], &self.track.v[k])?;
+        let rel = frame.relative(&r_m, &v_m);
+        let z = rel.in_plane();
+        let model = ss_model(&self.track, k)?;
+        if let Some((t_prev, m_prev, cbg_prev, cbs_prev)) = &self.last {
+            let dt = t - t_prev;
+            if dt > 0.0 {
+                self.ekf.predict(
+                    m_prev,
+                    &Transition::KnownInput,
+                    *cbg_prev,
+                    *cbs_prev,
+                    dt,
+                    None,
+                )?;
+            }
+        }
+        self.ekf.update(&z)?;
+        let x = self.ekf.in_plane();
+        let eps = self.ekf.density_error().unwrap_or(0.0);
+        if self.lqr.needs_update(t) {
+            self.lqr.update_gain(t, &model)?;
+        }
+        let cb_guid = self.track.cb[k];
+        let (raw, _) = self.lqr.command(cb_guid, &x)?;
+        // With a density estimate, the drag the spacecraft feels is (1 + ε) C_b ρ: divide it out.
+        let (lo, hi) = (self.cfg.device.cb_min(), self.cfg.device.cb_max());
+        let unclipped = (cb_guid - (self.lqr.gain().expect("set").k * x)[0]) / (1.0 + eps).max(0.1);
+        let cb_cmd = if self.ekf.density_error().is_some() {
+            unclipped.clamp(lo, hi)
+        } else {
+            raw
+        };
+        let saturated = cb_cmd <= lo || cb_cmd >= hi;
+        self.device.command_cb(cb_cmd);
+        let st = self.device.step(h);
+        self.motor_on_s += st.motor_on_s;
+        self.last = Some((t, model, cb_guid, st.mean_cb_m2_kg));
+        if self.cfg.refresh.enabled && t >= self.next_check_s {
+            let (r_nav, v_nav) = frame.absolute(
+                &crate::gnc::relative::RelativeState::from_in_plane(&x, rel.dr_m.z, rel.dv_m_s.z),
+            );
+            self.maybe_refresh(t, &r_nav, &v_nav)?;
+        }
+        Ok(Command {
+            cb_guid,
+            cb_cmd,
+            cb_mean: st.mean_cb_m2_kg,
+            boom_length_m: self.device.length_m(),
+            motor_on: st.motor_on_s > 0.0,
+            est: x,
+            density_est: eps,
+            saturated,
+        })
+    }
+
+    fn input(&self, command: &Command, _phase: usize) -> f64 {
+        command.cb_mean
+    }
+}
+
+/// The recorded closed-loop series (one row per control step).
+#[allow(non_snake_case)]
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct P2Series {
+    pub t_s: Vec<f64>,
+    pub r_gcrf_m: Vec<[f64; 3]>,
+    pub v_gcrf_m_s: Vec<[f64; 3]>,
+    pub altitude_m: Vec<f64>,
+    pub lat_deg: Vec<f64>,
+    pub lon_deg: Vec<f64>,
+    pub guidance_lat_deg: Vec<f64>,
+    pub guidance_lon_deg: Vec<f64>,
+    pub guidance_altitude_m: Vec<f64>,
+    /// True position and velocity relative to the guidance (LVLH_P2).
+    pub dr_m: Vec<[f64; 3]>,
+    pub dv_m_s: Vec<[f64; 3]>,
+    pub est: Vec<[f64; 4]>,
+    pub density_error: Vec<f64>,
+    pub density_error_est: Vec<f64>,
+    pub cb_guidance_m2_kg: Vec<f64>,
+    pub cb_command_m2_kg: Vec<f64>,
+    pub cb_actual_m2_kg: Vec<f64>,
+    pub boom_length_m: Vec<f64>,
+    pub motor_on: Vec<bool>,
+    pub saturated: Vec<bool>,
+}
+
+struct P2Recorder {
+    series: P2Series,
+    frame: TerrestrialFrame,
+    epoch: Epoch,
+    error: SinusoidalDensityError,
+}
+
+impl P2Recorder {
+    fn geodetic(&mut self, t: f64, r: &Vector3) -> (f64, f64, f64) {
+        let g = geodetic_from_itrf(&(self.frame.dcm_itrf_gcrf(&self.epoch.plus_seconds(t)) * r));
+        (g.lat_rad.to_degrees(), g.lon_rad.to_degrees(), g.alt_m)
+    }
+}
+
+impl P2Recorder {
+    fn record(&mut self, t: f64, y: &OrbitState, c: &Command, fsw: &FlightSoftware) {
+        let r = Vector3::new(y[0], y[1], y[2]);
+        let v = Vector3::new(y[3], y[4], y[5]);
+        let (lat, lon, alt) = self.geodetic(t, &r);
+        let s = &mut self.series;
+        s.t_s.push(t);
+        s.r_gcrf_m.push(r.into());
+        s.v_gcrf_m_s.push(v.into());
+        s.altitude_m.push(alt);
+        s.lat_deg.push(lat);
+        s.lon_deg.push(lon);
+        let guid = fsw.track.state_at(t);
+        let (glat, glon, galt, dr, dv) = match guid {
+            Some((rg, vg)) => {
+                let rel = GuidanceFrame::new(&rg, &vg)
+                    .map(|f| f.relative(&r, &v))
+                    .ok();
+                let (a, b, c) = self.geodetic(t, &rg);
+                match rel {
+                    Some(rel) => (a, b, c, rel.dr_m.into(), rel.dv_m_s.into()),
+                    None => (a, b, c, [f64::NAN; 3], [f64::NAN; 3]),
+                }
+            }
+            None => (f64::NAN, f64::NAN, f64::NAN, [f64::NAN; 3], [f64::NAN; 3]),
+        };
+        let s = &mut self.series;
+        s.guidance_lat_deg.push(glat);
+        s.guidance_lon_deg.push(glon);
+        s.guidance_altitude_m.push(galt);
+        s.dr_m.push(dr);
+        s.dv_m_s.push(dv);
+        s.est.push([c.est[0], c.est[1], c.est[2], c.est[3]]);
+        s.density_error.push(self.error.error(t));
+        s.density_error_est.push(c.density_est);
+        s.cb_guidance_m2_kg.push(c.cb_guid);
+        s.cb_command_m2_kg.push(c.cb_cmd);
+        s.cb_actual_m2_kg.push(c.cb_mean);
+        s.boom_length_m.push(c.boom_length_m);
+        s.motor_on.push(c.motor_on);
+        s.saturated.push(c.saturated);
+    }
+}
+
+/// Wraps the flight software so the recorder sees each sample's own command.
+struct Recording<'a, 'b> {
+    fsw: FlightSoftware<'a>,
+    rec: &'b mut P2Recorder,
+}
+
+impl Controller<TruthPlant> for Recording<'_, '_> {
+    type Command = Command;
+    fn sample(&mut self, t: f64, y: &OrbitState, plant: &TruthPlant) -> Result<Command> {
+        let c = self.fsw.sample(t, y, plant)?;
+        self.rec.record(t, y, &c, &self.fsw);
+        Ok(c)
+    }
+    fn input(&self, command: &Command, phase: usize) -> f64 {
+        self.fsw.input(command, phase)
+    }
+}
+
+struct NoRecorder;
+impl<'a, 'b> Recorder<TruthPlant, Recording<'a, 'b>> for NoRecorder {
+    fn at_sample(&mut self, _t: f64, _y: &OrbitState, _c: &Command, _plant: &TruthPlant) {}
+}
+
+/// Summary of a P2 run (SI; None where it did not happen).
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct P2Summary {
+    pub start_altitude_m: f64,
+    pub deorbited: bool,
+    pub target_lat_rad: f64,
+    pub target_lon_rad: f64,
+    /// The first guidance's de-orbit point and its distance from the target.
+    pub guidance_error_m: f64,
+    pub guidance_converged: bool,
+    pub guidance_reentry_s: f64,
+    pub guidance_reentry_lat_rad: f64,
+    pub guidance_reentry_lon_rad: f64,
+    /// The guidance in force at the end (after refreshes).
+    pub final_guidance_error_m: f64,
+    pub final_guidance_reentry_s: f64,
+    pub final_guidance_reentry_lat_rad: f64,
+    pub final_guidance_reentry_lon_rad: f64,
+    pub guidance_propagations: usize,
+    pub guidance_compute_s: f64,
+    pub refresh_compute_s: f64,
+    pub refreshes: usize,
+    pub refresh_checks: usize,
+    /// The spacecraft at the de-orbit altitude.
+    pub reentry_s: Option<f64>,
+    pub reentry_lat_rad: Option<f64>,
+    pub reentry_lon_rad: Option<f64>,
+    pub reentry_miss_target_m: Option<f64>,
+    pub reentry_miss_guidance_m: Option<f64>,
+    pub tracking_error_m_at_deorbit_altitude: Option<f64>,
+    pub tracking_error_m_at_final_altitude: Option<f64>,
+    pub max_position_error_m: f64,
+    pub motor_on_fraction: f64,
+    pub motor_on_s: f64,
+    pub end_s: f64,
+    pub cycles: u64,
+}
+
+/// Everything a P2 run produces.
+#[derive(Clone, Debug, Serialize)]
+pub struct P2Output {
+    pub guidance: GuidanceResult,
+    /// Every guidance flown: (start offset s, result).
+    pub guidances: Vec<(f64, GuidanceResult)>,
+    /// The C_b profile actually planned over the run (refreshes spliced in), from the run start.
+    pub cb_profile: Vec<CbSegment>,
+    pub series: Option<P2Series>,
+    pub summary: P2Summary,
+}
+
+fn generate(
+    cfg: &P2Config,
+    prop: &mut Propagator,
+    epoch: &Epoch,
+    r: &Vector3,
+    v: &Vector3,
+    progress: &mut dyn FnMut(f64) -> bool,
+) -> Result<GuidanceResult> {
+    let settings: &GuidanceSettings = &cfg.guidance.settings;
+    let mut g = GuidanceGenerator::new(
+        prop,
+        settings,
+        *epoch,
+        r,
+        v,
+        cfg.target,
+        (cfg.device.cb_min(), cfg.device.cb_max()),
+        progress,
+    )?;
+    g.generate(r, v)
+}
+
+/// The initial truth density error of a run.
+fn density_error(cfg: &P2Config) -> SinusoidalDensityError {
+    let d = &cfg.truth.density_error;
+    if d.kind == DensityErrorKind::None {
+        return SinusoidalDensityError::none();
+    }
+    let phases = d.phases_rad.clone().unwrap_or_else(|| {
+        let mut rng = Rng::derive(cfg.simulation.seed, 0xD3);
+        d.periods_s
+            .iter()
+            .map(|_| rng.uniform_range(0.0, TAU))
+            .collect()
+    });
+    SinusoidalDensityError {
+        amplitudes: d.amplitudes.clone(),
+        periods_s: d.periods_s.clone(),
+        phases_rad: phases,
+    }
+}
+
+/// Runs a P2 scenario: guidance, then (if configured) the closed loop. `progress(fraction)`
+/// returning false cancels.
+pub fn run_p2(cfg: &P2Config, progress: &mut dyn FnMut(f64) -> bool) -> Result<P2Output> {
+    cfg.validate()?;
+    let epoch = cfg.orbit.epoch;
+    let mut prop = guidance_propagator(cfg, &epoch)?;
+    let h0 = start_altitude_m(cfg, &mut prop)?;
+    let (r0, v0) = circular_state(cfg, h0)?;
+    let started = Instant::now();
+    let closed = cfg.simulation.closed_loop;
+    let g_share = if closed { 0.25 } else { 1.0 };
+    let guidance = generate(cfg, &mut prop, &epoch, &r0, &v0, &mut |f| {
+        progress(f * g_share)
+    })?;
+    let guidance_compute_s = started.elapsed().as_secs_f64();
+    let target = GroundPoint {
+        lat_rad: cfg.target.lat_rad,
+        lon_rad: cfg.target.lon_rad,
+    };
+    let mut summary = P2Summary {
+        start_altitude_m: h0,
+        target_lat_rad: cfg.target.lat_rad,
+        target_lon_rad: cfg.target.lon_rad,
+        guidance_error_m: guidance.error_m,
+        guidance_converged: guidance.converged,
+        guidance_reentry_s: guidance.reentry_s,
+        guidance_reentry_lat_rad: guidance.reentry_lat_rad,
+        guidance_reentry_lon_rad: guidance.reentry_lon_rad,
+        final_guidance_error_m: guidance.error_m,
+        final_guidance_reentry_s: guidance.reentry_s,
+        final_guidance_reentry_lat_rad: guidance.reentry_lat_rad,
+        final_guidance_reentry_lon_rad: guidance.reentry_lon_rad,
+        guidance_propagations: guidance.propagations,
+        guidance_compute_s,
+        max_position_error_m: f64::NAN,
+        ..Default::default()
+    };
+    if !closed {
+        return Ok(P2Output {
+            cb_profile: guidance.profile.clone(),
+            guidances: vec![(0.0, guidance.clone())],
+            guidance,
+            series: None,
+            summary,
+        });
+    }
+    let h = cfg.simulation.control_step_s;
+    let track = replay(
+        &mut prop,
+        &epoch,
+        0.0,
+        &r0,
+        &v0,
+        guidance.clone(),
+        h,
+        cfg.simulation.final_altitude_m,
+    )?;
+    // The truth.
+    let truth_env = Arc::new(crate::sim::environment::Environment::build(
+        &cfg.truth.environment,
+        &epoch,
+        &epoch.plus_seconds(cfg.guidance.settings.max_horizon_s + DAY_S),
+    )?);
+    let err = density_error(cfg);
+    let forces = (
+        GravityForce::default(),
+        PerturbedDrag {
+            drag: DragForce::new(BallisticSource::Commanded),
+            error: err.clone(),
+        },
+    );
+    let mut plant = TruthPlant {
+        dynamics: OrbitDynamics::new(epoch, truth_env.clone(), forces),
+        frame: truth_env.frame(),
+        rtol: cfg.simulation.rtol,
+        atol: cfg.simulation.atol_m,
+        eval_alt_m: cfg.guidance.settings.deorbit_altitude_m,
+        final_alt_m: cfg.simulation.final_altitude_m,
+        crossing: None,
+    };
+    let cb0 = track.cb[0];
+    let device = DragDevice::new(
+        cfg.device.clone(),
+        cfg.device
+            .length_from_cb(cb0.clamp(cfg.device.cb_min(), cfg.device.cb_max()))?,
+    )?;
+    let fsw = FlightSoftware {
+        cfg,
+        track,
+        tracks_done: Vec::new(),
+        ekf: Ekf::new(cfg.navigation.ekf_settings(), &Vector4::zeros(), None)?,
+        lqr: LqrTracker::new(cfg.tracking_settings())?,
+        device,
+        rng: Rng::derive(cfg.simulation.seed, 0x6B5),
+        last: None,
+        next_check_s: cfg.refresh.check_interval_s,
+        refreshes: 0,
+        checks: 0,
+        guidance_compute_s: 0.0,
+        motor_on_s: 0.0,
+        ended: false,
+        progress_scale: 1.0 - g_share,
+    };
+    let mut rec = P2Recorder {
+        series: P2Series::default(),
+        frame: truth_env.frame(),
+        epoch,
+        error: err,
+    };
+    let duration = guidance.reentry_s + 10.0 * DAY_S;
+    let timeline = Timeline {
+        phases: vec![Phase {
+            duration_s: h,
+            steps: 1,
+        }],
+        duration_s: duration,
+        progress_every_cycles: 60,
+    };
+    let y0 = OrbitState::from_column_slice(&[r0.x, r0.y, r0.z, v0.x, v0.y, v0.z, 0.0]);
+    let mut ctl = Recording { fsw, rec: &mut rec };
+    let scale = ctl.fsw.progress_scale;
+    let expected = guidance.reentry_s;
+    let outcome = run_sampled_loop(
+        &mut plant,
+        &mut ctl,
+        &mut NoRecorder,
+        &timeline,
+        y0,
+        &mut |f| progress(g_share + scale * (f * duration / expected).min(1.0)),
+    )?;
+    let fsw = ctl.fsw;
+    let _ = fsw.ended;
+    // Metrics.
+    let mut frame = truth_env.frame();
+    let tracks: Vec<&GuidanceTrack> = fsw.tracks_done.iter().chain([&fsw.track]).collect();
+    let final_track = &fsw.track;
+    let gpos = |t: f64| final_track.state_at(t);
+    summary.end_s = outcome.t_s;
+    summary.cycles = outcome.cycles;
+    summary.deorbited = outcome.stopped_at_s.is_some();
+    summary.motor_on_s = fsw.motor_on_s;
+    summary.motor_on_fraction = fsw.motor_on_s / outcome.t_s.max(1.0);
+    summary.refreshes = fsw.refreshes;
+    summary.refresh_checks = fsw.checks;
+    summary.refresh_compute_s = fsw.guidance_compute_s;
+    let fg = &final_track.result;
+    summary.final_guidance_error_m = fg.error_m;
+    summary.final_guidance_reentry_s = final_track.t0_s + fg.reentry_s;
+    summary.final_guidance_reentry_lat_rad = fg.reentry_lat_rad;
+    summary.final_guidance_reentry_lon_rad = fg.reentry_lon_rad;
+    if let Some((tc, yc)) = plant.crossing {
+        let r = Vector3::new(yc[0], yc[1], yc[2]);
+        let gd = geodetic_from_itrf(&(frame.dcm_itrf_gcrf(&epoch.plus_seconds(tc)) * r));
+        let p = GroundPoint {
+            lat_rad: gd.lat_rad,
+            lon_rad: gd.lon_rad,
+        };
+        summary.reentry_s = Some(tc);
+        summary.reentry_lat_rad = Some(gd.lat_rad);
+        summary.reentry_lon_rad = Some(gd.lon_rad);
+        summary.reentry_miss_target_m = Some(great_circle_distance_m(&p, &target));
+        summary.reentry_miss_guidance_m = Some(great_circle_distance_m(
+            &p,
+            &GroundPoint {
+                lat_rad: fg.reentry_lat_rad,
+                lon_rad: fg.reentry_lon_rad,
+            },
+        ));
+        summary.tracking_error_m_at_deorbit_altitude = gpos(tc).map(|(rg, _)| (r - rg).norm());
+    }
+    if summary.deorbited {
+        let y = outcome.y;
+        let r = Vector3::new(y[0], y[1], y[2]);
+        summary.tracking_error_m_at_final_altitude =
+            gpos(outcome.t_s).map(|(rg, _)| (r - rg).norm());
+    }
+    let _ = tracks;
+    let s = &rec.series;
+    summary.max_position_error_m = s
+        .dr_m
+        .iter()
+        .map(|d| Vector3::from(*d).norm())
+        .filter(|x| x.is_finite())
+        .fold(0.0, f64::max);
+    // The planned profile with the refreshes spliced in.
+    let mut cb_profile: Vec<CbSegment> = Vec::new();
+    let all: Vec<&GuidanceTrack> = fsw.tracks_done.iter().chain([&fsw.track]).collect();
+    for (j, tr) in all.iter().enumerate() {
+        let until = all.get(j + 1).map(|n| n.t0_s).unwrap_or(f64::INFINITY);
+        for seg in &tr.result.profile {
+            let (a, b) = (tr.t0_s + seg.start_s, (tr.t0_s + seg.end_s).min(until));
+            if b > a {
+                cb_profile.push(CbSegment {
+                    start_s: a,
+                    end_s: b,
+                    cb_m2_kg: seg.cb_m2_kg,
+                });
+            }
+        }
+    }
+    let guidances = all.iter().map(|t| (t.t0_s, t.result.clone())).collect();
+    Ok(P2Output {
+        guidance,
+        guidances,
+        cb_profile,
+        series: Some(rec.series),
+        summary,
+    })
+}
+
+/// The guidance alone (`deorbit guidance`).
+pub fn run_guidance(cfg: &P2Config, progress: &mut dyn FnMut(f64) -> bool) -> Result<P2Output> {
+    let mut c = cfg.clone();
+    c.simulation.closed_loop = false;
+    run_p2(&c, progress)
+}
