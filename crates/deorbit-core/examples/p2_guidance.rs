@@ -60,6 +60,34 @@ fn main() {
     .unwrap();
     let res = g.generate(&r, &v).unwrap();
     let dt = t0.elapsed().as_secs_f64();
+    drop(g);
+    let sched = deorbit_core::sim::p2::guidance::profile_schedule(&res.profile).unwrap();
+    for seg in &res.profile {
+        println!(
+            "seg {:12.3} {:12.3} {:.6}",
+            seg.start_s, seg.end_s, seg.cb_m2_kg
+        );
+    }
+    for step in [None, Some(60.0)] {
+        let rr = prop
+            .run(&deorbit_core::sim::PropagationRequest {
+                epoch,
+                r0_gcrf_m: r,
+                v0_gcrf_m_s: v,
+                drag_work0_J_kg: 0.0,
+                duration_s: res.reentry_s + 86400.0,
+                ballistic: sched.clone(),
+                stop_altitude_m: Some(120e3),
+                stop_drag_work_J_kg: None,
+                output_step_s: step,
+            })
+            .unwrap();
+        println!(
+            "replay reentry {:.4} vs generator {:.4}",
+            rr.reentry_time_s.unwrap(),
+            res.reentry_s
+        );
+    }
     for it in &res.iterations {
         println!(
             "{:3} {:8} t0 {:7.2} d  err {:10.3} km  cb {:.5} {:.5}  deorbit {:7.3} d  pred {:?}",

@@ -19,8 +19,26 @@ fn main() {
     if args.get(3).map(|s| s == "frozen").unwrap_or(false) {
         cfg.guidance.knowledge = Knowledge::FrozenIndices;
     }
+    if std::env::var("NO_REFRESH").is_ok() {
+        cfg.refresh.enabled = false;
+    }
+    if let Ok(h) = std::env::var("ALT_KM") {
+        cfg.orbit.altitude_m = Some(h.parse::<f64>().unwrap() * 1e3);
+    }
+    if let Ok(r) = std::env::var("GRTOL") {
+        cfg.guidance.rtol = r.parse().unwrap();
+        cfg.guidance.atol_m = cfg.guidance.rtol * 1e6;
+    }
     let t0 = Instant::now();
-    let out = run_p2(&cfg, &mut |_| true).unwrap();
+    let mut last = -1.0;
+    let out = run_p2(&cfg, &mut |f| {
+        if f - last >= 0.02 {
+            eprintln!("{:6.3} {:.1} s", f, t0.elapsed().as_secs_f64());
+            last = f;
+        }
+        true
+    })
+    .unwrap();
     let s = &out.summary;
     println!("{}", serde_json::to_string_pretty(s).unwrap());
     for it in &out.guidance.iterations {
@@ -31,6 +49,18 @@ fn main() {
             it.epoch_offset_s / 86400.0,
             it.error_m / 1e3
         );
+    }
+    if let Some(se) = &out.series {
+        let n = se.t_s.len();
+        for k in (0..n).step_by((n / 40).max(1)) {
+            let d = se.dr_m[k];
+            println!(
+                "t {:7.2} h dr [{:9.1} {:9.1} {:7.1}] est [{:9.1} {:9.1}] eps {:6.3}/{:6.3} cb g {:.4} c {:.4} a {:.4}",
+                se.t_s[k] / 3600.0, d[0], d[1], d[2], se.est[k][0], se.est[k][1],
+                se.density_error[k], se.density_error_est[k],
+                se.cb_guidance_m2_kg[k], se.cb_command_m2_kg[k], se.cb_actual_m2_kg[k]
+            );
+        }
     }
     println!("wall {:.2} s", t0.elapsed().as_secs_f64());
 }

@@ -10,6 +10,7 @@ mod errors;
 mod floquet;
 mod orbit;
 mod p1;
+mod p2;
 mod progress;
 mod vocab;
 
@@ -22,5 +23,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     orbit::register(m)?;
     floquet::register(m)?;
     p1::register(m)?;
+    p2::register(m)?;
     Ok(())
 }

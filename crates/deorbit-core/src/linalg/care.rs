@@ -92,17 +92,62 @@ fn complex(m: &DMatrix<f64>) -> DMatrix<Complex<f64>> {
     m.map(|v| Complex::new(v, 0.0))
 }
 
-/// Eigenvalues of a real square matrix (complex, unordered).
+/// Eigenvalues of a real square matrix (complex, unordered), read from the blocks of its real
+/// Schur form (nalgebra's `complex_eigenvalues` can return NaN for a 2×2 block whose
+/// discriminant rounds to a tiny negative number).
 fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
     let schur = nalgebra::linalg::Schur::try_new(a.clone(), f64::EPSILON, 10_000)
         .ok_or_else(|| DeorbitError::Integration("care: Schur iteration failed".into()))?;
-    Ok(schur.complex_eigenvalues().iter().copied().collect())
+    let (_, t) = schur.unpack();
+    let n = t.nrows();
+    let mut out = Vec::with_capacity(n);
+    let mut i = 0;
+    while i < n {
+        let sub = if i + 1 < n { t[(i + 1, i)] } else { 0.0 };
+        if sub == 0.0 {
+            out.push(Complex::new(t[(i, i)], 0.0));
+            i += 1;
+            continue;
+        }
+        let (p, q, r, u) = (t[(i, i)], t[(i, i + 1)], sub, t[(i + 1, i + 1)]);
+        let mean = 0.5 * (p + u);
+        let disc = 0.25 * (p - u) * (p - u) + q * r;
+        if disc >= 0.0 {
+            let s = disc.sqrt();
+            out.push(Complex::new(mean + s, 0.0));
+            out.push(Complex::new(mean - s, 0.0));
+        } else {
+            let s = (-disc).sqrt();
+            out.push(Complex::new(mean, s));
+            out.push(Complex::new(mean, -s));
+        }
+        i += 2;
+    }
+    if out.iter().any(|z| !(z.re.is_finite() && z.im.is_finite())) {
+        return Err(DeorbitError::Integration(
+            "care: non-finite eigenvalue of A".into(),
+        ));
+    }
+    Ok(out)
 }
 
 /// Smallest singular value of a complex matrix relative to `scale`.
+/// Non-finite input, or an SVD that does not converge, gives NaN (the caller's test then fails):
+/// nalgebra's uncapped SVD can spin forever on such input.
 fn rel_sigma_min(m: &DMatrix<Complex<f64>>, scale: f64) -> f64 {
-    let sv = m.clone().singular_values();
-    sv.iter().copied().fold(f64::INFINITY, f64::min) / scale.max(f64::MIN_POSITIVE)
+    if m.iter().any(|z| !(z.re.is_finite() && z.im.is_finite())) {
+        return f64::NAN;
+    }
+    match m.clone().try_svd(false, false, f64::EPSILON, 10_000) {
+        Some(svd) => {
+            svd.singular_values
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min)
+                / scale.max(f64::MIN_POSITIVE)
+        }
+        None => f64::NAN,
+    }
 }
 
 /// PBH tests of step 1 (module docs).
@@ -124,7 +169,7 @@ fn check_pbh(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<()>
                 }
             });
             let s = rel_sigma_min(&m, scale_b);
-            if s <= PBH_TOL {
+            if !(s > PBH_TOL) {
                 return Err(invalid(
                     "A, B",
                     format!(
@@ -143,7 +188,7 @@ fn check_pbh(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<()>
                 }
             });
             let s = rel_sigma_min(&m, scale_q);
-            if s <= PBH_TOL {
+            if !(s > PBH_TOL) {
                 return Err(invalid(
                     "Q, A",
                     format!(
@@ -375,7 +420,23 @@ pub fn care(
         .copy_from(&(-(w.view((0, 0), (n, n)) + &id)));
     rhs.view_mut((n, 0), (n, n))
         .copy_from(&(-w.view((n, 0), (n, n))));
-    let svd = lhs.svd(true, true);
+    // nalgebra's SVD does not return on non-finite input: refuse it first.
+    if lhs.iter().chain(rhs.iter()).any(|v| !v.is_finite()) {
+        return Err(invalid(
+            "A, B, Q",
+            "the matrix sign iteration of the Hamiltonian diverged (ill-conditioned in these units)",
+        ));
+    }
+    // The plain `svd` iterates without bound (it can spin forever on some inputs); cap it.
+    let svd = lhs
+        .clone()
+        .try_svd(true, true, f64::EPSILON, 10_000)
+        .ok_or_else(|| {
+            invalid(
+                "A, B, Q",
+                "the SVD of the stable invariant subspace did not converge",
+            )
+        })?;
     let sv = &svd.singular_values;
     let (smax, smin) = (sv.max(), sv.min());
     if smin.is_nan() || smin <= 1e-12 * smax {

@@ -193,7 +193,8 @@ pub fn start_altitude_m(cfg: &P2Config, prop: &mut Propagator) -> Result<f64> {
         })?;
         Ok(res.reentry_time_s.unwrap_or(horizon * 1.5))
     };
-    let (mut h0, mut h1) = (380.0e3, 420.0e3);
+    // Short lifetimes first (cheap propagations); the secant walks up.
+    let (mut h0, mut h1) = (300.0e3, 330.0e3);
     let (mut l0, mut l1) = (life(h0)?.ln(), life(h1)?.ln());
     let goal = target.ln();
     for _ in 0..20 {
@@ -232,6 +233,10 @@ struct GuidanceTrack {
     rho: Vec<f64>,
     cb: Vec<f64>,
     result: GuidanceResult,
+    /// Where the replayed guidance crosses the de-orbit altitude: (t from the run start,
+    /// geodetic lat, lon). This is the reference the spacecraft tracks; the generator's own
+    /// prediction differs from it by integration noise amplified by the drag (≈ 1–10 km).
+    reentry: Option<(f64, f64, f64)>,
 }
 
 impl GuidanceTrack {
@@ -276,6 +281,7 @@ fn replay(
     result: GuidanceResult,
     step_s: f64,
     final_alt_m: f64,
+    deorbit_alt_m: f64,
 ) -> Result<GuidanceTrack> {
     let schedule = profile_schedule(&result.profile)?;
     let e0 = epoch.plus_seconds(t0_s);
@@ -304,6 +310,7 @@ fn replay(
         rho: Vec::with_capacity(tr.t_s.len()),
         cb: Vec::with_capacity(tr.t_s.len()),
         result,
+        reentry: None,
     };
     // Only whole steps: the last, partial sample (the stop) is dropped.
     for k in 0..tr.t_s.len() {
@@ -323,6 +330,28 @@ fn replay(
             "guidance",
             "the guidance trajectory is too short to track",
         ));
+    }
+    // The de-orbit crossing on the samples, refined on the Hermite interpolant.
+    let n = track.r.len();
+    let first_below = (1..n).find(|&k| {
+        let t = t0_s + k as f64 * step_s;
+        prop.altitude_m(&epoch.plus_seconds(t), &track.r[k]) <= deorbit_alt_m
+    });
+    if let Some(k) = first_below {
+        let (mut lo, mut hi) = (t0_s + (k - 1) as f64 * step_s, t0_s + k as f64 * step_s);
+        for _ in 0..40 {
+            let mid = 0.5 * (lo + hi);
+            let (r, _) = track.state_at(mid).expect("inside the track");
+            if prop.altitude_m(&epoch.plus_seconds(mid), &r) > deorbit_alt_m {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let (r, _) = track.state_at(hi).expect("inside the track");
+        let mut frame = prop.environment().frame();
+        let g = geodetic_from_itrf(&(frame.dcm_itrf_gcrf(&epoch.plus_seconds(hi)) * r));
+        track.reentry = Some((hi, g.lat_rad, g.lon_rad));
     }
     Ok(track)
 }
@@ -536,6 +565,7 @@ impl FlightSoftware<'_> {
             result,
             cfg.simulation.control_step_s,
             cfg.simulation.final_altitude_m,
+            cfg.guidance.settings.deorbit_altitude_m,
         )?;
         self.guidance_compute_s += started.elapsed().as_secs_f64();
         let old = std::mem::replace(&mut self.track, track);
@@ -754,8 +784,11 @@ pub struct P2Summary {
     pub deorbited: bool,
     pub target_lat_rad: f64,
     pub target_lon_rad: f64,
-    /// The first guidance's de-orbit point and its distance from the target.
+    /// The first guidance's de-orbit point (of its replay, the tracked reference; the
+    /// generator's own prediction without closed loop) and its distance from the target.
     pub guidance_error_m: f64,
+    /// The generator's own prediction's distance from the target.
+    pub guidance_internal_error_m: f64,
     pub guidance_converged: bool,
     pub guidance_reentry_s: f64,
     pub guidance_reentry_lat_rad: f64,
@@ -863,6 +896,7 @@ pub fn run_p2(cfg: &P2Config, progress: &mut dyn FnMut(f64) -> bool) -> Result<P
         target_lat_rad: cfg.target.lat_rad,
         target_lon_rad: cfg.target.lon_rad,
         guidance_error_m: guidance.error_m,
+        guidance_internal_error_m: guidance.error_m,
         guidance_converged: guidance.converged,
         guidance_reentry_s: guidance.reentry_s,
         guidance_reentry_lat_rad: guidance.reentry_lat_rad,
@@ -895,7 +929,20 @@ pub fn run_p2(cfg: &P2Config, progress: &mut dyn FnMut(f64) -> bool) -> Result<P
         guidance.clone(),
         h,
         cfg.simulation.final_altitude_m,
+        cfg.guidance.settings.deorbit_altitude_m,
     )?;
+    if let Some((t, lat, lon)) = track.reentry {
+        summary.guidance_reentry_s = t;
+        summary.guidance_reentry_lat_rad = lat;
+        summary.guidance_reentry_lon_rad = lon;
+        summary.guidance_error_m = great_circle_distance_m(
+            &GroundPoint {
+                lat_rad: lat,
+                lon_rad: lon,
+            },
+            &target,
+        );
+    }
     // The truth.
     let truth_env = Arc::new(crate::sim::environment::Environment::build(
         &cfg.truth.environment,
@@ -985,10 +1032,21 @@ pub fn run_p2(cfg: &P2Config, progress: &mut dyn FnMut(f64) -> bool) -> Result<P
     summary.refresh_checks = fsw.checks;
     summary.refresh_compute_s = fsw.guidance_compute_s;
     let fg = &final_track.result;
-    summary.final_guidance_error_m = fg.error_m;
-    summary.final_guidance_reentry_s = final_track.t0_s + fg.reentry_s;
-    summary.final_guidance_reentry_lat_rad = fg.reentry_lat_rad;
-    summary.final_guidance_reentry_lon_rad = fg.reentry_lon_rad;
+    let (fg_t, fg_lat, fg_lon) = final_track.reentry.unwrap_or((
+        final_track.t0_s + fg.reentry_s,
+        fg.reentry_lat_rad,
+        fg.reentry_lon_rad,
+    ));
+    summary.final_guidance_reentry_s = fg_t;
+    summary.final_guidance_reentry_lat_rad = fg_lat;
+    summary.final_guidance_reentry_lon_rad = fg_lon;
+    summary.final_guidance_error_m = great_circle_distance_m(
+        &GroundPoint {
+            lat_rad: fg_lat,
+            lon_rad: fg_lon,
+        },
+        &target,
+    );
     if let Some((tc, yc)) = plant.crossing {
         let r = Vector3::new(yc[0], yc[1], yc[2]);
         let gd = geodetic_from_itrf(&(frame.dcm_itrf_gcrf(&epoch.plus_seconds(tc)) * r));
@@ -1003,8 +1061,8 @@ pub fn run_p2(cfg: &P2Config, progress: &mut dyn FnMut(f64) -> bool) -> Result<P
         summary.reentry_miss_guidance_m = Some(great_circle_distance_m(
             &p,
             &GroundPoint {
-                lat_rad: fg.reentry_lat_rad,
-                lon_rad: fg.reentry_lon_rad,
+                lat_rad: fg_lat,
+                lon_rad: fg_lon,
             },
         ));
         summary.tracking_error_m_at_deorbit_altitude = gpos(tc).map(|(rg, _)| (r - rg).norm());
