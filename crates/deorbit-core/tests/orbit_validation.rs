@@ -150,6 +150,7 @@ fn drag_case(gravity: GravityModel) -> (PropagationConfig, deorbit_core::sim::Pr
         f107: 150.0,
         f107a: 150.0,
         ap: 4.0,
+        continuous_time: false,
     };
     cfg.ballistic = BallisticSchedule::from_cd_area_mass(2.2, 0.05, 2.6).unwrap();
     cfg.output_step_s = 60.0;

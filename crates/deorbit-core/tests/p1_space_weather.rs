@@ -42,6 +42,7 @@ fn constant(f107: f64) -> SpaceWeatherSpec {
         f107,
         f107a: f107,
         ap: 4.0,
+        continuous_time: false,
     }
 }
 

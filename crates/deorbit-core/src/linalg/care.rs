@@ -169,7 +169,7 @@ fn check_pbh(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<()>
                 }
             });
             let s = rel_sigma_min(&m, scale_b);
-            if !(s > PBH_TOL) {
+            if s.is_nan() || s <= PBH_TOL {
                 return Err(invalid(
                     "A, B",
                     format!(
@@ -188,7 +188,7 @@ fn check_pbh(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<()>
                 }
             });
             let s = rel_sigma_min(&m, scale_q);
-            if !(s > PBH_TOL) {
+            if s.is_nan() || s <= PBH_TOL {
                 return Err(invalid(
                     "Q, A",
                     format!(

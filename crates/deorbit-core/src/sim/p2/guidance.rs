@@ -186,6 +186,8 @@ pub struct IterationLog {
     pub predicted_error_m: Option<f64>,
     /// The drag-work scale of the committed step (enforcement on).
     pub kappa: Option<f64>,
+    /// (W_d − W_target)/(W_target − W_d,start) at the committed step's end (enforcement on).
+    pub work_residual: Option<f64>,
 }
 
 /// The generated guidance.
@@ -308,6 +310,7 @@ pub struct GuidanceGenerator<'a> {
 impl<'a> GuidanceGenerator<'a> {
     /// `cb_range` is the device's [C_b_min, C_b_max]; `progress(fraction)` returning false
     /// cancels.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         prop: &'a mut Propagator,
         settings: &GuidanceSettings,
@@ -742,7 +745,7 @@ impl<'a> GuidanceGenerator<'a> {
         controls: &Controls,
         old: &OldTrajectory,
         t_end: f64,
-    ) -> Result<(Run, f64)> {
+    ) -> Result<(Run, f64, f64)> {
         let tau = t_end - start.t_s;
         let p = predict(old, controls)?;
         let (mut new_acc, mut old_acc) = (0.0, 0.0);
@@ -756,15 +759,16 @@ impl<'a> GuidanceGenerator<'a> {
             old_acc += b.old.dt_s;
         }
         let Some(t_eq) = t_eq else {
-            return Ok((self.run_profile(start, profile, 1.0, t_end)?, 1.0));
+            return Ok((self.run_profile(start, profile, 1.0, t_end)?, 1.0, 0.0));
         };
         let w_target = old.at(t_eq).energy_J_kg;
-        let tol = self.settings.drag_work_rtol * (w_target - start.w_J_kg).abs();
+        let scale = (w_target - start.w_J_kg).abs();
+        let tol = self.settings.drag_work_rtol * scale;
         let mut k0 = 1.0;
         let mut r0 = self.run_profile(start, profile, k0, t_end)?;
         let mut f0 = r0.end().w_J_kg - w_target;
         if f0.abs() <= tol {
-            return Ok((r0, k0));
+            return Ok((r0, k0, f0 / scale));
         }
         // W_d over the step is proportional to κ to first order.
         let dw = r0.end().w_J_kg - start.w_J_kg;
@@ -776,7 +780,7 @@ impl<'a> GuidanceGenerator<'a> {
             let r1 = self.run_profile(start, profile, k1, t_end)?;
             let f1 = r1.end().w_J_kg - w_target;
             if f1.abs() <= tol || r1.t_deorbit.is_some() {
-                return Ok((r1, k1));
+                return Ok((r1, k1, f1 / scale));
             }
             let k2 = k1 - f1 * (k1 - k0) / (f1 - f0);
             (k0, f0, r0) = (k1, f1, r1);
@@ -788,7 +792,7 @@ impl<'a> GuidanceGenerator<'a> {
                 f0 / dw
             )));
         }
-        Ok((r0, k0))
+        Ok((r0, k0, f0 / scale))
     }
 
     /// Runs the generation from (epoch, r0, v0).
@@ -812,6 +816,7 @@ impl<'a> GuidanceGenerator<'a> {
         let mut kind = "initial";
         let mut predicted: Option<f64> = None;
         let mut kappa: Option<f64> = None;
+        let mut residual: Option<f64> = None;
         let mut inner = 0u32;
         let mut converged = false;
         for solve_no in 0..=s.max_solves {
@@ -828,6 +833,7 @@ impl<'a> GuidanceGenerator<'a> {
                 deorbit_s: t_de,
                 predicted_error_m: predicted,
                 kappa,
+                work_residual: residual,
             });
             if !(self.cancel)((t0 / t_de).clamp(0.0, 1.0)) {
                 return Err(DeorbitError::Integration("cancelled".into()));
@@ -863,6 +869,7 @@ impl<'a> GuidanceGenerator<'a> {
                     kind = "reshape";
                     predicted = None;
                     kappa = None;
+                    residual = None;
                     continue;
                 }
             };
@@ -880,13 +887,15 @@ impl<'a> GuidanceGenerator<'a> {
                 run = self.run_profile(at, &profile, 1.0, f64::INFINITY)?;
                 kind = "inner";
                 kappa = None;
+                residual = None;
                 continue;
             }
             inner = 0;
             // Commit t_g of the new profile, then propagate the rest: the new old trajectory.
             let t_g = (t0 + s.step_s).min(t_de);
             let (seg, k) = if s.drag_work_enforcement {
-                let (r, k) = self.enforce(at, &profile, &controls, &old, t_g)?;
+                let (r, k, res) = self.enforce(at, &profile, &controls, &old, t_g)?;
+                residual = Some(res);
                 (r, Some(k))
             } else {
                 (self.run_profile(at, &profile, 1.0, t_g)?, None)

@@ -248,7 +248,7 @@ impl GuidanceTrack {
     /// Position and velocity at any t inside the track (cubic Hermite between samples).
     fn state_at(&self, t_s: f64) -> Option<(Vector3, Vector3)> {
         let u = (t_s - self.t0_s) / self.step_s;
-        if !(u >= 0.0) || u > (self.r.len() - 1) as f64 {
+        if u.is_nan() || u < 0.0 || u > (self.r.len() - 1) as f64 {
             return None;
         }
         let k = (u.floor() as usize).min(self.r.len().saturating_sub(2));
@@ -272,6 +272,7 @@ impl GuidanceTrack {
 
 /// Replays a generated profile from (epoch + t0, r0, v0) with the guidance model, sampled every
 /// control step, to the final altitude (C_bterm held past the guidance's de-orbit).
+#[allow(clippy::too_many_arguments)]
 fn replay(
     prop: &mut Propagator,
     epoch: &Epoch,

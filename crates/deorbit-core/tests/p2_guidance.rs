@@ -1,0 +1,198 @@
+//! P2 guidance generation and tracking on the real propagator (US76 for speed: the algorithm
+//! does not depend on the atmosphere model): convergence, the start altitude from the lifetime,
+//! drag-work enforcement, the energy-level stop, and the LQR along a descent.
+
+use deorbit_core::constants::{DAY_S, MU_EARTH_M3_S2, OMEGA_EARTH_RAD_S, R_EARTH_EQ_M};
+use deorbit_core::dynamics::BallisticSchedule;
+use deorbit_core::environment::atmosphere::AtmosphereModel;
+use deorbit_core::environment::atmosphere::{Atmosphere, Us76};
+use deorbit_core::gnc::schweighart_sedwick::{GuidancePoint, SsModel};
+use deorbit_core::gnc::tracking::lqr_gain;
+use deorbit_core::sim::p2::config::{DensityErrorKind, P2Config};
+use deorbit_core::sim::p2::run::{circular_state, run_guidance};
+use deorbit_core::sim::propagate::StopReason;
+use deorbit_core::sim::{PropagationRequest, Propagator, PropagatorSettings};
+use deorbit_core::Vector3;
+
+/// A quick case: US76, a 5-day lifetime, half-day steps.
+fn quick_config() -> P2Config {
+    let mut cfg = P2Config::default();
+    cfg.truth.environment.atmosphere = AtmosphereModel::Us76;
+    cfg.truth.density_error.kind = DensityErrorKind::None;
+    cfg.orbit.lifetime_s = 5.0 * DAY_S;
+    cfg.orbit.raan_rad = 0.4;
+    cfg.orbit.arg_latitude_rad = 1.1;
+    cfg.target.lat_rad = (-20f64).to_radians();
+    cfg.target.lon_rad = 120f64.to_radians();
+    cfg.guidance.settings.step_s = 0.5 * DAY_S;
+    cfg.guidance.settings.min_lifetime_s = 1.0 * DAY_S;
+    cfg.guidance.settings.max_horizon_s = 20.0 * DAY_S;
+    cfg.simulation.closed_loop = false;
+    cfg
+}
+
+#[test]
+fn guidance_converges_and_its_profile_is_flyable() {
+    let cfg = quick_config();
+    let out = run_guidance(&cfg, &mut |_| true).unwrap();
+    let g = &out.guidance;
+    assert!(g.converged, "{:?}", g.iterations);
+    assert!(g.error_m < cfg.guidance.settings.stop_error_m);
+    assert!(g.propagations <= 20, "{} propagations", g.propagations);
+    // The profile covers [0, re-entry] without gaps, inside the device's range.
+    assert_eq!(g.profile[0].start_s, 0.0);
+    for w in g.profile.windows(2) {
+        assert!((w[1].start_s - w[0].end_s).abs() < 1e-6);
+    }
+    assert!((g.profile.last().unwrap().end_s - g.reentry_s).abs() < 1e-6);
+    for s in &g.profile {
+        assert!(s.cb_m2_kg >= cfg.device.cb_min() && s.cb_m2_kg <= cfg.device.cb_max());
+    }
+    // The errors shrink: the last is the smallest.
+    let last = g.iterations.last().unwrap().error_m;
+    assert!(g.iterations.iter().all(|it| it.error_m >= last));
+    // Replaying the profile as a time schedule reproduces the generator's re-entry (the same
+    // trajectory, switched at times instead of energies) to integration noise.
+    let h0 = out.summary.start_altitude_m;
+    let (r, v) = circular_state(&cfg, h0).unwrap();
+    let settings = PropagatorSettings {
+        environment: cfg.truth.environment.clone(),
+        ..Default::default()
+    };
+    let e = cfg.orbit.epoch;
+    let mut prop = Propagator::new(&settings, &e, &e.plus_seconds(20.0 * DAY_S)).unwrap();
+    let sched = deorbit_core::sim::p2::guidance::profile_schedule(&g.profile).unwrap();
+    let res = prop
+        .run(&PropagationRequest {
+            epoch: e,
+            r0_gcrf_m: r,
+            v0_gcrf_m_s: v,
+            drag_work0_J_kg: 0.0,
+            duration_s: g.reentry_s + DAY_S,
+            ballistic: sched,
+            stop_altitude_m: Some(120e3),
+            stop_drag_work_J_kg: None,
+            output_step_s: None,
+        })
+        .unwrap();
+    let dt = res.reentry_time_s.unwrap() - g.reentry_s;
+    assert!(dt.abs() < 0.5, "replay re-enters {dt} s apart");
+}
+
+#[test]
+fn start_altitude_gives_the_requested_lifetime() {
+    let cfg = quick_config();
+    let out = run_guidance(&cfg, &mut |_| true).unwrap();
+    let h0 = out.summary.start_altitude_m;
+    assert!(h0 > 150e3 && h0 < 400e3, "{h0}");
+    let (r, v) = circular_state(&cfg, h0).unwrap();
+    let settings = PropagatorSettings {
+        environment: cfg.truth.environment.clone(),
+        ..Default::default()
+    };
+    let e = cfg.orbit.epoch;
+    let mut prop = Propagator::new(&settings, &e, &e.plus_seconds(20.0 * DAY_S)).unwrap();
+    let mid = 0.5 * (cfg.device.cb_min() + cfg.device.cb_max());
+    let res = prop
+        .run(&PropagationRequest {
+            epoch: e,
+            r0_gcrf_m: r,
+            v0_gcrf_m_s: v,
+            drag_work0_J_kg: 0.0,
+            duration_s: 20.0 * DAY_S,
+            ballistic: BallisticSchedule::Constant(mid),
+            stop_altitude_m: Some(120e3),
+            stop_drag_work_J_kg: None,
+            output_step_s: None,
+        })
+        .unwrap();
+    let life = res.reentry_time_s.unwrap();
+    assert!((life / cfg.orbit.lifetime_s - 1.0).abs() < 2e-3, "{life}");
+}
+
+#[test]
+fn drag_work_enforcement_meets_its_target() {
+    let mut cfg = quick_config();
+    cfg.guidance.settings.drag_work_enforcement = true;
+    cfg.guidance.settings.inner_iterations = 0;
+    cfg.guidance.settings.stop_error_m = 1.0; // force committed steps
+    cfg.guidance.settings.max_solves = 4;
+    let out = run_guidance(&cfg, &mut |_| true).unwrap();
+    let steps: Vec<_> = out
+        .guidance
+        .iterations
+        .iter()
+        .filter_map(|it| it.work_residual.zip(it.kappa))
+        .collect();
+    assert!(!steps.is_empty(), "{:?}", out.guidance.iterations);
+    for (res, kappa) in steps {
+        assert!(res.abs() <= 1e-7, "residual {res}");
+        assert!((0.5..2.0).contains(&kappa), "kappa {kappa}");
+    }
+}
+
+#[test]
+fn propagation_stops_at_a_drag_work_level() {
+    let cfg = quick_config();
+    let settings = PropagatorSettings {
+        environment: cfg.truth.environment.clone(),
+        ..Default::default()
+    };
+    let e = cfg.orbit.epoch;
+    let mut prop = Propagator::new(&settings, &e, &e.plus_seconds(20.0 * DAY_S)).unwrap();
+    let (r, v) = circular_state(&cfg, 250e3).unwrap();
+    let level = -2.0e5;
+    let res = prop
+        .run(&PropagationRequest {
+            epoch: e,
+            r0_gcrf_m: r,
+            v0_gcrf_m_s: v,
+            drag_work0_J_kg: 0.0,
+            duration_s: 20.0 * DAY_S,
+            ballistic: BallisticSchedule::Constant(0.1),
+            stop_altitude_m: Some(120e3),
+            stop_drag_work_J_kg: Some(level),
+            output_step_s: None,
+        })
+        .unwrap();
+    assert_eq!(res.stop, StopReason::DragWork);
+    assert!((res.final_state[6] / level - 1.0).abs() < 1e-9);
+    assert!(res.reentry_time_s.is_none());
+    // A level at or above the start is refused, naming the field.
+    let bad = prop.run(&PropagationRequest {
+        epoch: e,
+        r0_gcrf_m: r,
+        v0_gcrf_m_s: v,
+        drag_work0_J_kg: 0.0,
+        duration_s: DAY_S,
+        ballistic: BallisticSchedule::Constant(0.1),
+        stop_altitude_m: None,
+        stop_drag_work_J_kg: Some(1.0),
+        output_step_s: None,
+    });
+    assert!(bad.unwrap_err().to_string().contains("stop_drag_work_J_kg"));
+}
+
+#[test]
+fn lqr_closed_loop_is_stable_along_a_descent() {
+    let us76 = Us76::new();
+    for h_km in [400.0, 350.0, 300.0, 250.0, 200.0, 160.0, 130.0, 120.0] {
+        let a = R_EARTH_EQ_M + h_km * 1e3;
+        let v = (MU_EARTH_M3_S2 / a).sqrt();
+        let r = Vector3::new(a, 0.0, 0.0);
+        let vv = Vector3::new(0.0, v * 0.62, v * 0.78);
+        let rho = us76.density_kg_m3(
+            &deorbit_core::time::Epoch::from_iso("2018-01-01T00:00:00Z").unwrap(),
+            &r,
+            h_km * 1e3,
+            &Default::default(),
+        );
+        let v_inf = (vv - Vector3::new(0.0, 0.0, OMEGA_EARTH_RAD_S).cross(&r)).norm();
+        let model = SsModel::new(&GuidancePoint::from_state(&r, &vv, rho, v_inf).unwrap()).unwrap();
+        let g = lqr_gain(&model, &[0.0, 1.0, 0.0, 0.0], 1e8).unwrap();
+        let eig = g.closed_loop.complex_eigenvalues();
+        for l in eig.iter() {
+            assert!(l.re < 0.0, "{h_km} km: closed-loop eigenvalue {l}");
+        }
+    }
+}
