@@ -150,7 +150,26 @@ def _add_run(sub) -> None:
     p.add_argument("--no-plots", action="store_true", help="skip the plots")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--duration-days", type=finite_float, help="override the scenario's duration")
+    _add_target_args(p)
     p.set_defaults(func=_cmd_run)
+
+
+def _add_target_args(p) -> None:
+    p.add_argument("--target-lat-deg", type=finite_float, help="p2: override the target's geodetic latitude")
+    p.add_argument("--target-lon-deg", type=finite_float, help="p2: override the target's longitude")
+
+
+def _target_overrides(args) -> dict:
+    return {"target_lat_deg": args.target_lat_deg, "target_lon_deg": args.target_lon_deg}
+
+
+def _load_p2(path: str, purpose: str, args):
+    """The p2 scenario at ``path`` with the command line's target overrides, validated like the file."""
+    from deorbit.scenario import load_scenario
+    from deorbit.sims.p2.job import with_overrides
+
+    scn = load_scenario(path, kinds=("p2",), purpose=purpose)
+    return with_overrides(scn, None, **_target_overrides(args))
 
 
 def _cmd_run(args) -> int:
@@ -158,6 +177,9 @@ def _cmd_run(args) -> int:
 
     from deorbit.runner import run_scenario_file
 
+    if args.target_lat_deg is not None or args.target_lon_deg is not None:
+        print(_dumps(_run_p2_target(args)))
+        return 0
     summary = run_scenario_file(
         args.scenario,
         Path(args.out),
@@ -166,6 +188,57 @@ def _cmd_run(args) -> int:
         progress=not args.quiet,
         duration_days=args.duration_days,
     )
+    print(_dumps(summary))
+    return 0
+
+
+def _run_p2_target(args) -> dict:
+    """`deorbit run` of a p2 scenario with a target override (checked before any output is written)."""
+    from pathlib import Path
+
+    from deorbit._io import staged_output_dir
+    from deorbit.sims.p2.job import run
+
+    scn = _load_p2(args.scenario, "--target-lat-deg/--target-lon-deg", args)
+    with staged_output_dir(args.out) as stage:
+        return run(
+            scn,
+            stage,
+            base_dir=str(Path(args.scenario).resolve().parent),
+            fmt=args.format,
+            plots=not args.no_plots,
+            progress=not args.quiet,
+            duration_days=args.duration_days,
+        )
+
+
+def _add_guidance(sub) -> None:
+    p = sub.add_parser(
+        "guidance", help="p2: the re-entry targeting guidance alone (C_b profile, no closed loop)"
+    )
+    p.add_argument("scenario", help="a p2 scenario TOML file")
+    p.add_argument("-o", "--out", required=True, help="output directory")
+    p.add_argument("--no-plots", action="store_true", help="skip the plots")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    _add_target_args(p)
+    p.set_defaults(func=_cmd_guidance)
+
+
+def _cmd_guidance(args) -> int:
+    from pathlib import Path
+
+    from deorbit._io import staged_output_dir
+    from deorbit.sims.p2.job import guidance
+
+    scn = _load_p2(args.scenario, "guidance", args)
+    with staged_output_dir(args.out) as stage:
+        summary = guidance(
+            scn,
+            stage,
+            base_dir=str(Path(args.scenario).resolve().parent),
+            plots=not args.no_plots,
+            progress=not args.quiet,
+        )
     print(_dumps(summary))
     return 0
 
@@ -574,11 +647,15 @@ def _cmd_campaign_summary(args) -> int:
                 "(--no-plots skips them)"
             )
         summary["histograms_file"] = str(plot_histograms(args.dir, Path(args.dir) / "fig11_histograms.png"))
+        if summary.get("kind") == "p2":
+            from deorbit.sims.p2.campaign import plot_fig08
+
+            summary["fig08_file"] = str(plot_fig08(args.dir))
     print(_dumps(summary, indent=None if args.json else 2))
     return 0
 
 
-_EXTRA_COMMANDS: list = [_add_floquet, _add_campaign]
+_EXTRA_COMMANDS: list = [_add_floquet, _add_campaign, _add_guidance]
 
 
 EXIT_INTERNAL = 1
