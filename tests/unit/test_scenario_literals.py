@@ -2,7 +2,7 @@
 
 The fields and their values are read from the kinds' pydantic models (recursively), so a value added to a
 model is exercised without touching this file. Each case changes one field of the kind's first shipped
-scenario and runs the kind's job for a short time (p1: 0.002 days, orbit: 0.01 days).
+scenario and runs the kind's job for a short time (p1: 0.002 days, orbit: 0.01 days, p2: from 200 km).
 """
 
 from __future__ import annotations
@@ -20,7 +20,16 @@ from pydantic import BaseModel
 
 ROOT = Path(__file__).resolve().parents[2]
 KINDS: list[SimKind] = [importlib.import_module(name).KIND for name in BUILTIN_KINDS]
-DURATION_DAYS = {"p1": 0.002, "orbit": 0.01}
+DURATION_DAYS: dict[str, float | None] = {"p1": 0.002, "orbit": 0.01, "p2": None}
+# p2 has no duration: its run lasts until re-entry, so it starts low (a few hours of lifetime)
+SHORT_RUN: dict[str, dict[str, Any]] = {
+    "p2": {
+        "orbit.altitude_km": 200.0,
+        "guidance.min_lifetime_days": 0.05,
+        "guidance.step_hours": 1.0,
+        "refresh.min_lifetime_days": 0.05,
+    },
+}
 # values that are valid only with companion fields (the model says so in a validator, not in the annotation)
 COMPANIONS: dict[tuple[str, Any], dict[str, Any]] = {
     ("thruster.engine", "custom"): {"thruster.thrust_mN": 1.8, "thruster.isp_s": 1000.0},
@@ -81,6 +90,8 @@ def test_the_walk_finds_the_enumerated_fields():
 def test_every_allowed_value_runs(kind: SimKind, path: str, value: Any, tmp_path: Path):
     source = _base_scenario(kind)
     data = read_toml(source)
+    for short, short_value in SHORT_RUN.get(kind.name, {}).items():
+        _set(data, short, short_value)
     _set(data, path, value)
     for companion, companion_value in COMPANIONS.get((path, value), {}).items():
         _set(data, companion, companion_value)

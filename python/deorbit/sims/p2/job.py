@@ -54,20 +54,34 @@ CORE_FIELDS: dict[str, tuple[str, float, str, str]] = {
 """Where a field of the core's configuration comes from in the scenario file, for the core's messages
 (the scenario model checks these first; the core's check is the safety net)."""
 
-_NUMBER = re.compile(r"-?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
+_QUANTITY = re.compile(r"(-?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)(?:( )([A-Za-z/^0-9]+))?")
+
+
+def _convert(m: re.Match[str], scale: float, si_unit: str, unit: str) -> str:
+    """A number of a core message in the scenario's unit; one the core already gave in another unit (``1.00
+    days``) is left alone."""
+    number, space, word = m.group(1), m.group(2) or "", m.group(3) or ""
+    if word and word != si_unit and word[0].isalpha():
+        return m.group(0)
+    text = f"{float(number) * scale:.6g}"
+    if word == si_unit and si_unit:
+        return f"{text}{space}{unit}"
+    return f"{text}{space}{word}"
 
 
 def user_message(message: str) -> str:
     """A message of the core in the scenario's field names and units."""
-    for key, (field, scale, si_unit, unit) in CORE_FIELDS.items():
+    found = []
+    for key in CORE_FIELDS:
         at = message.find(key)
-        if at < 0 or (not key.endswith(".") and message[at + len(key) : at + len(key) + 1].isalnum()):
-            continue
+        if at >= 0 and (key.endswith(".") or not message[at + len(key) : at + len(key) + 1].isalnum()):
+            found.append((at, -len(key), key))
+    if found:  # the field named first is the one the message is about
+        at, _, key = min(found)  # (the longest key at a place: the most specific)
+        field, scale, si_unit, unit = CORE_FIELDS[key]
         head, tail = message[:at], message[at + len(key) :]
-        if scale != 1.0:
-            tail = _NUMBER.sub(lambda m, k=scale: f"{float(m.group()) * k:.6g}", tail)
-        if si_unit and si_unit != unit:
-            tail = re.sub(rf"(?<=[\d\])]) {re.escape(si_unit)}\b", f" {unit}", tail)
+        if scale != 1.0 or si_unit != unit:
+            tail = _QUANTITY.sub(lambda m, k=scale, a=si_unit, b=unit: _convert(m, k, a, b), tail)
         return f"{head}{field}{tail}"
     return message
 
