@@ -1,0 +1,209 @@
+"""The P2 scenario model and its translation to the core's configuration (no core run)."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import pytest
+from deorbit import _native
+from deorbit.errors import InputError, ScenarioError
+from deorbit.scenario import scenario_from_dict
+from deorbit.sims.p2.config import core_config
+from deorbit.sims.p2.job import summary_dict, user_message, with_overrides
+from deorbit.sims.p2.scenario import P2Scenario, utc_after
+
+
+def _flat(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for k, v in d.items():
+        if isinstance(v, dict):
+            out.update(_flat(v, f"{prefix}{k}."))
+        else:
+            out[f"{prefix}{k}"] = v
+    return out
+
+
+def _scn(**sections: dict[str, Any]) -> P2Scenario:
+    return scenario_from_dict({"kind": "p2", **sections}, source="test")  # type: ignore[return-value]
+
+
+def test_defaults_produce_every_core_key_with_the_core_defaults():
+    core = _flat(_native.p2_defaults())
+    ours = _flat(core_config(P2Scenario()))
+    assert set(ours) == set(core)
+    for key, value in core.items():
+        mine = ours[key]
+        if isinstance(value, float):
+            assert math.isclose(mine, value, rel_tol=1e-12, abs_tol=1e-15), key
+        elif isinstance(value, (list, tuple)):
+            assert list(mine) == pytest.approx(list(value), rel=1e-12), key
+        elif key == "orbit.epoch":
+            assert mine.startswith("2018-01-01T00:00:00")
+        else:
+            assert mine == value, key
+
+
+def test_user_units_are_converted_to_si():
+    scn = _scn(
+        orbit={"altitude_km": 330.0, "inclination_deg": 60.0, "raan_deg": 90.0, "arg_latitude_deg": 180.0},
+        target={"lat_deg": -30.0, "lon_deg": 200.0},
+        guidance={"step_hours": 12.0, "stop_error_km": 10.0, "min_lifetime_days": 1.5, "min_band_hours": 3.0},
+        truth={"periods_days": [2.0, 0.5], "amplitudes": [0.1, 0.2], "phases_deg": [90.0, 180.0]},
+        tracking={"recompute_minutes": 5.0},
+        refresh={"threshold_km": 50.0, "check_hours": 3.0},
+        simulation={"final_altitude_km": 95.0},
+    )
+    c = core_config(scn)
+    assert c["orbit"]["altitude_m"] == 330e3
+    assert c["orbit"]["inclination_rad"] == pytest.approx(math.pi / 3)
+    assert c["orbit"]["raan_rad"] == pytest.approx(math.pi / 2)
+    assert c["orbit"]["arg_latitude_rad"] == pytest.approx(math.pi)
+    assert c["target"] == pytest.approx({"lat_rad": -math.pi / 6, "lon_rad": math.radians(200.0)})
+    assert c["guidance"]["step_s"] == 43200.0
+    assert c["guidance"]["stop_error_m"] == 10e3
+    assert c["guidance"]["min_lifetime_s"] == 1.5 * 86400.0
+    assert c["guidance"]["min_band_s"] == 3 * 3600.0
+    de = c["truth"]["density_error"]
+    assert de["periods_s"] == [2 * 86400.0, 43200.0]
+    assert de["phases_rad"] == pytest.approx([math.pi / 2, math.pi])
+    assert c["tracking"]["recompute_interval_s"] == 300.0
+    assert c["refresh"]["threshold_m"] == 50e3 and c["refresh"]["check_interval_s"] == 3 * 3600.0
+    assert c["simulation"]["final_altitude_m"] == 95e3
+
+
+def test_absent_altitude_is_computed_by_the_core_from_the_lifetime():
+    c = core_config(_scn(orbit={"lifetime_days": 15.0}))
+    assert c["orbit"]["altitude_m"] is None
+    assert c["orbit"]["lifetime_s"] == 15 * 86400.0
+
+
+def test_infinite_lifetime_change_means_no_cap():
+    assert (
+        core_config(_scn(guidance={"max_lifetime_change_days": math.inf}))["guidance"][
+            "max_lifetime_change_s"
+        ]
+        is None
+    )
+    assert (
+        core_config(_scn(guidance={"max_lifetime_change_days": 2.0}))["guidance"]["max_lifetime_change_s"]
+        == 2 * 86400.0
+    )
+
+
+def test_epoch_offset_moves_the_start():
+    scn = _scn(orbit={"epoch": "2015-01-01T00:00:00Z", "epoch_offset_days": 31.5})
+    assert core_config(scn)["orbit"]["epoch"] == "2015-02-01T12:00:00.000Z"
+    assert scn.epoch == "2015-02-01T12:00:00.000Z"
+    assert utc_after("2018-01-01T00:00:00Z", 90061.5) == "2018-01-02T01:01:01.500Z"
+    assert utc_after("2018-01-01T00:00:00Z", None) is None
+
+
+@pytest.mark.parametrize(
+    ("sections", "field", "words"),
+    [
+        ({"orbit": {"inclination_deg": 200.0}}, "orbit.inclination_deg", "180"),
+        ({"orbit": {"altitude_km": 100.0}}, "orbit.altitude_km", "130"),
+        ({"orbit": {"lifetime_days": -1.0}}, "orbit.lifetime_days", "0"),
+        ({"target": {"lat_deg": 60.0}}, "target.lat_deg", "51.6"),
+        ({"device": {"mass_kg": 0.0}}, "device.mass_kg", "0"),
+        ({"guidance": {"stop_error_km": 0.0}}, "guidance.stop_error_km", "0"),
+        ({"guidance": {"deorbit_altitude_km": 400.0}}, "guidance.deorbit_altitude_km", "300"),
+        ({"guidance": {"max_lifetime_change_days": -1.0}}, "guidance.max_lifetime_change_days", "inf"),
+        ({"guidance": {"method": "newton"}}, "guidance.method", "paper"),
+        ({"guidance": {"knowledge": "oracle"}}, "guidance.knowledge", "frozen_indices"),
+        (
+            {"truth": {"amplitudes": [0.5, 0.6], "periods_days": [1.0, 2.0]}},
+            "truth.amplitudes",
+            "less than 1",
+        ),
+        ({"truth": {"periods_days": [1.0]}}, "truth.periods_days", "one period per amplitude"),
+        ({"truth": {"phases_deg": [1.0]}}, "truth.phases_deg", "one phase per period"),
+        ({"simulation": {"final_altitude_km": 130.0}}, "simulation.final_altitude_km", "deorbit_altitude_km"),
+        ({"orbit": {"altitude_km": 140.0}}, "guidance.terminal_altitude_km", "orbit.altitude_km"),
+        ({"tracking": {"q_diag": [0.0, 0.0, 0.0, 0.0]}}, "tracking.q_diag", "not all zero"),
+        ({"guidance": {"stepp_hours": 1.0}}, "guidance.stepp_hours", ""),
+    ],
+)
+def test_errors_name_the_field_in_user_units(sections, field, words):
+    with pytest.raises(ScenarioError) as err:
+        _scn(**sections)
+    message = str(err.value)
+    assert field in message
+    assert words in message
+
+
+def test_target_overrides_are_validated_like_the_file():
+    scn = _scn(orbit={"altitude_km": 330.0})
+    moved = with_overrides(scn, target_lat_deg=-20.0, target_lon_deg=100.0)
+    assert (moved.target.lat_deg, moved.target.lon_deg) == (-20.0, 100.0)
+    assert scn.target.lat_deg == 30.0  # the original is unchanged
+    with pytest.raises(ScenarioError, match="--target-lat-deg"):
+        with_overrides(scn, target_lat_deg=70.0)
+    with pytest.raises(ScenarioError, match="--target-lon-deg"):
+        with_overrides(scn, target_lon_deg=400.0)
+
+
+def test_duration_override_is_the_lifetime():
+    scn = with_overrides(_scn(orbit={"altitude_km": 330.0}), duration_days=12.0)
+    assert scn.orbit.altitude_km is None and scn.orbit.lifetime_days == 12.0
+    with pytest.raises(ScenarioError, match="--duration-days"):
+        with_overrides(scn, duration_days=-3.0)
+
+
+def test_core_messages_are_in_the_files_words():
+    assert user_message("invalid p2.orbit.altitude_m: must be >= 130000 m, got 100000") == (
+        "invalid orbit.altitude_km: must be >= 130 km, got 100"
+    )
+    # the core already wrote days: not converted a second time
+    assert "1.00 days" in user_message(
+        "invalid p2.orbit.lifetime_s: no start altitude gives a lifetime of 1.00 days"
+    )
+    assert (
+        user_message("invalid drag_device.cd: must be <= 10, got 11")
+        == "invalid device.cd: must be <= 10, got 11"
+    )
+
+
+def test_a_core_refusal_is_an_input_error_in_the_files_words():
+    from deorbit.sims.p2.job import simulate
+
+    scn = _scn(
+        orbit={"lifetime_days": 0.001}
+    )  # no start altitude above the terminal altitude re-enters so soon
+    with pytest.raises(InputError, match="orbit.lifetime_days"):
+        simulate(scn, closed_loop=False)
+
+
+def test_summary_is_in_user_units():
+    scn = _scn(orbit={"altitude_km": 330.0})
+    core = {
+        "start_altitude_m": 330e3,
+        "deorbited": True,
+        "target_lat_rad": math.radians(30.0),
+        "target_lon_rad": math.radians(45.0),
+        "guidance_error_m": 12e3,
+        "guidance_converged": True,
+        "guidance_reentry_s": 86400.0,
+        "guidance_reentry_lat_rad": math.radians(29.9),
+        "guidance_reentry_lon_rad": math.radians(45.1),
+        "guidance_propagations": 7,
+        "guidance_compute_s": 1.0,
+        "reentry_s": 86460.0,
+        "reentry_lat_rad": math.radians(29.8),
+        "reentry_lon_rad": math.radians(45.2),
+        "tracking_error_m_at_deorbit_altitude": 3500.0,
+        "tracking_error_m_at_final_altitude": 9000.0,
+        "max_position_error_m": 20e3,
+        "motor_on_fraction": 0.1,
+        "motor_on_s": 7200.0,
+        "end_s": 86500.0,
+    }
+    s = summary_dict(scn, core)
+    assert s["target_lat_deg"] == pytest.approx(30.0) and s["guidance_error_km"] == 12.0
+    assert s["guidance_reentry_utc"] == "2018-01-02T00:00:00.000Z"
+    assert s["reentry_utc"] == "2018-01-02T00:01:00.000Z"
+    assert s["tracking_error_km_at_120km"] == 3.5 and s["tracking_error_km_at_90km"] == 9.0
+    assert s["deorbit_altitude_km"] == 120.0 and s["start_altitude_km"] == 330.0
+    assert s["max_position_error_km"] == 20.0 and s["motor_on_h"] == 2.0
+    assert s["cb_min_m2_kg"] < s["cb_max_m2_kg"]
