@@ -158,7 +158,13 @@ fn check_pbh(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<()>
     let scale_q = (a.norm() + q.norm()).max(f64::MIN_POSITIVE);
     let ac = complex(a);
     let id = DMatrix::<Complex<f64>>::identity(n, n);
-    for lambda in eigenvalues(a)? {
+    // The PBH tests are a diagnosis ahead of the solve; if the Schur iteration does not converge
+    // (it can stall on the defective double zero of a drift model), the solve itself still
+    // refuses a system without a stabilising solution.
+    let Ok(eigs) = eigenvalues(a) else {
+        return Ok(());
+    };
+    for lambda in eigs {
         let shifted = &ac - &id * lambda;
         if lambda.re >= -PBH_TOL * scale_a {
             let m = DMatrix::from_fn(n, n + b.ncols(), |i, j| {

@@ -204,14 +204,18 @@ impl P2Navigation {
     }
 }
 
-/// Guidance refresh: when the navigation state, flown open loop on the remaining profile, would
-/// miss the guidance's de-orbit point by more than the threshold, a new guidance is generated.
+/// Guidance refresh: once the tracker has been saturated for `saturation_s` (it cannot hold the
+/// guidance), the navigation state is flown open loop on the rest of the profile; if that misses
+/// the guidance's de-orbit point by more than the threshold, a new guidance is generated.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct P2Refresh {
     pub enabled: bool,
     pub threshold_m: f64,
+    /// Least time between two checks.
     pub check_interval_s: f64,
+    /// Continuous saturation of the command that prompts a check.
+    pub saturation_s: f64,
     /// No refresh when less lifetime than this remains.
     pub min_lifetime_s: f64,
 }
@@ -222,6 +226,7 @@ impl Default for P2Refresh {
             enabled: true,
             threshold_m: 100.0e3,
             check_interval_s: 6.0 * HOUR_S,
+            saturation_s: 6.0 * HOUR_S,
             min_lifetime_s: 2.0 * DAY_S,
         }
     }
@@ -369,6 +374,8 @@ impl P2Config {
         let r = &self.refresh;
         check("p2.refresh.threshold_m", r.threshold_m)?;
         check("p2.refresh.check_interval_s", r.check_interval_s)?;
+        check("p2.refresh.check_interval_s", r.saturation_s)
+            .map_err(|_| invalid("p2.refresh.saturation_s", "must be > 0 and <= 30 days"))?;
         check("guidance.min_lifetime_s", r.min_lifetime_s)?;
         Ok(())
     }

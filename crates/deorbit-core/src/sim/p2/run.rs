@@ -477,6 +477,7 @@ struct FlightSoftware<'a> {
     rng: Rng,
     last: Option<(f64, SsModel, f64, f64)>,
     next_check_s: f64,
+    saturated_since: Option<f64>,
     refreshes: usize,
     checks: usize,
     guidance_compute_s: f64,
@@ -572,6 +573,7 @@ impl FlightSoftware<'_> {
         let old = std::mem::replace(&mut self.track, track);
         self.tracks_done.push(old);
         self.refreshes += 1;
+        self.saturated_since = None;
         // The estimate is now relative to the new guidance, which starts at the navigation state;
         // the covariance and the density-error estimate carry over.
         let p0 = self.ekf.covariance().clone();
@@ -647,7 +649,15 @@ impl Controller<TruthPlant> for FlightSoftware<'_> {
         let st = self.device.step(h);
         self.motor_on_s += st.motor_on_s;
         self.last = Some((t, model, cb_guid, st.mean_cb_m2_kg));
-        if self.cfg.refresh.enabled && t >= self.next_check_s {
+        self.saturated_since = if saturated {
+            self.saturated_since.or(Some(t))
+        } else {
+            None
+        };
+        let lost = self
+            .saturated_since
+            .is_some_and(|s0| t - s0 >= self.cfg.refresh.saturation_s);
+        if self.cfg.refresh.enabled && lost && t >= self.next_check_s {
             let (r_nav, v_nav) = frame.absolute(
                 &crate::gnc::relative::RelativeState::from_in_plane(&x, rel.dr_m.z, rel.dv_m_s.z),
             );
@@ -982,7 +992,8 @@ pub fn run_p2(cfg: &P2Config, progress: &mut dyn FnMut(f64) -> bool) -> Result<P
         device,
         rng: Rng::derive(cfg.simulation.seed, 0x6B5),
         last: None,
-        next_check_s: cfg.refresh.check_interval_s,
+        next_check_s: 0.0,
+        saturated_since: None,
         refreshes: 0,
         checks: 0,
         guidance_compute_s: 0.0,
