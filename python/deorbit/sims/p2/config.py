@@ -107,6 +107,7 @@ def core_config(scn: P2Scenario, base_dir: str | None = None, closed_loop: bool 
             "enabled": ref.enabled,
             "threshold_m": ref.threshold_km * KM,
             "check_interval_s": ref.check_hours * HOUR_S,
+            "saturation_s": ref.saturation_hours * HOUR_S,
             "min_lifetime_s": ref.min_lifetime_days * DAY_S,
         },
         "simulation": {

@@ -301,6 +301,10 @@ class P2Refresh(Strict):
         p2_default("refresh.check_interval_s", 1.0 / HOUR_S),
         **bounds("p2.refresh.check_interval_s", 1.0 / HOUR_S),
     )
+    saturation_hours: float = Field(
+        p2_default("refresh.saturation_s", 1.0 / HOUR_S),
+        **bounds("p2.refresh.check_interval_s", 1.0 / HOUR_S),
+    )
     min_lifetime_days: float = Field(
         p2_default("refresh.min_lifetime_s", 1.0 / DAY_S), **bounds("guidance.min_lifetime_s", 1.0 / DAY_S)
     )

@@ -293,7 +293,8 @@ fn replay(
         drag_work0_J_kg: 0.0,
         duration_s: result.reentry_s + 5.0 * DAY_S,
         ballistic: schedule.clone(),
-        stop_altitude_m: Some(final_alt_m),
+        // A little below the final altitude, so that the track covers the spacecraft's end.
+        stop_altitude_m: Some((final_alt_m - 5.0e3).max(1.0e3)),
         stop_drag_work_J_kg: None,
         output_step_s: Some(step_s),
     })?;
