@@ -1,4 +1,4 @@
-"""Make ``data/coastlines/ne_110m_coastlines.txt`` from a Natural Earth 1:110m admin-0 countries shapefile.
+"""Make ``python/deorbit/data/ne_110m_coastlines.txt`` from a Natural Earth 1:110m admin-0 countries shapefile.
 
 The shipped outline comes from the Natural Earth countries layer that the ``geopandas`` 0.14.4 wheel carries
 (``geopandas/datasets/naturalearth_lowres/naturalearth_lowres.shp``, Natural Earth 5.1, public domain):
@@ -38,7 +38,7 @@ MATCH_DECIMALS = 7  # vertex identity when matching shared edges
 SEAM_LON_DEG = 180.0
 POLE_LAT_DEG = -90.0
 EDGE_TOL_DEG = 1e-6
-DEFAULT_OUT = Path(__file__).resolve().parents[1] / "data" / "coastlines" / "ne_110m_coastlines.txt"
+DEFAULT_OUT = Path(__file__).resolve().parents[1] / "python" / "deorbit" / "data" / "ne_110m_coastlines.txt"
 
 
 def read_polygon_rings(shp_path: Path) -> list[np.ndarray]:

@@ -1,6 +1,6 @@
 """Coastlines for plain longitude/latitude plots (no map-projection library).
 
-The outline is the shipped ``data/coastlines/ne_110m_coastlines.txt`` (Natural Earth 1:110m land/sea
+The outline is the shipped ``python/deorbit/data/ne_110m_coastlines.txt`` (inside the package, so wheels carry it) (Natural Earth 1:110m land/sea
 outline, public domain; made by ``scripts/make_coastlines.py``, listed in ``data/PROVENANCE.md``), read on
 first use. Its longitudes lie in [-180, 180]; :func:`draw_coastlines` shifts polylines by ±360° so that a
 view window may run past the antimeridian, e.g. ``lon_range=(170, 200)``.
@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-COASTLINE_FILE = Path(__file__).resolve().parents[2] / "data" / "coastlines" / "ne_110m_coastlines.txt"
+COASTLINE_FILE = Path(__file__).resolve().parent / "data" / "ne_110m_coastlines.txt"
 FULL_TURN_DEG = 360.0
 HALF_TURN_DEG = 180.0
 WORLD_LON_RANGE_DEG = (-180.0, 180.0)
