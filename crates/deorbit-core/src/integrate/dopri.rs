@@ -59,9 +59,10 @@ pub struct AdaptiveOptions {
     /// lands exactly on each one and restarts there (no step straddles a breakpoint).
     pub breakpoints: Vec<f64>,
     /// DOP853 only: build the 7th-order dense output (3 more evaluations per step) for the
-    /// segments passed to `on_step`; when false they are cubic Hermite interpolants. Always on
-    /// when events are given (they are located on the dense output). DOPRI5's 4th-order dense
-    /// output costs no evaluations and is always built.
+    /// segments passed to `on_step`; when false they are cubic Hermite interpolants, and with
+    /// events the 7th-order output is built only for a step in which an event changes sign
+    /// (events are always located on it). DOPRI5's 4th-order dense output costs no evaluations
+    /// and is always built.
     pub dense_output: bool,
 }
 
@@ -250,7 +251,7 @@ fn drive<const N: usize, S: OdeSystem<N>, M: Scheme<N>>(
     let dir = if t_end > t0 { 1.0 } else { -1.0 };
     let stops = stop_times(t0, t_end, &opts.breakpoints);
     let mut tracker = EventTracker::new(events, t0, &y0)?;
-    let dense = opts.dense_output || !events.is_empty();
+    let dense = opts.dense_output;
     let tol = Tol {
         rtol: opts.rtol,
         atol: opts.atol,
@@ -357,6 +358,12 @@ fn drive<const N: usize, S: OdeSystem<N>, M: Scheme<N>>(
         last_rejected = false;
 
         if !events.is_empty() {
+            if !dense
+                && tracker.crosses(events, t, t_new, &tr.y_new)
+                && !scheme.upgrade_dense(&mut rhs, at, &tr.y_new, t_new, &mut seg)
+            {
+                return Err(integration_error("non-finite dense output", t));
+            }
             if let Some(hit) = tracker.check_step(events, &seg, &tr.y_new, &mut out.events)? {
                 seg.t1 = hit.t;
                 on_step(&seg);
@@ -420,6 +427,52 @@ mod tests {
         fn derivative(&mut self, _t: f64, y: &Vector1<f64>) -> Vector1<f64> {
             -y
         }
+    }
+
+    /// y crossing a level (falling), terminal.
+    struct Level(f64);
+    impl Event<1> for Level {
+        fn value(&mut self, _t: f64, y: &Vector1<f64>) -> f64 {
+            y[0] - self.0
+        }
+        fn direction(&self) -> super::super::events::Direction {
+            super::super::events::Direction::Falling
+        }
+        fn terminal(&self) -> bool {
+            true
+        }
+    }
+
+    #[test]
+    fn events_are_located_on_the_full_dense_output_built_only_where_needed() {
+        let run = |dense_output: bool| {
+            let mut ev = Level(0.01);
+            let mut events: Vec<&mut dyn Event<1>> = vec![&mut ev];
+            let opts = AdaptiveOptions {
+                rtol: 1e-12,
+                atol: 1e-14,
+                dense_output,
+                ..Default::default()
+            };
+            integrate(
+                &mut Decay,
+                0.0,
+                Vector1::new(1.0),
+                20.0,
+                &opts,
+                &mut events,
+                &mut |_| true,
+            )
+            .unwrap()
+        };
+        let (lazy, full) = (run(false), run(true));
+        let exact = (100.0f64).ln();
+        assert_eq!(lazy.terminated_by, Some(0));
+        assert!((lazy.t - exact).abs() < 1e-10, "{}", lazy.t - exact);
+        assert_eq!(lazy.t, full.t);
+        assert_eq!(lazy.n_steps, full.n_steps);
+        // 3 evaluations per step saved, except on the step holding the event.
+        assert_eq!(full.n_evals - lazy.n_evals, 3 * (full.n_steps - 1));
     }
 
     #[test]

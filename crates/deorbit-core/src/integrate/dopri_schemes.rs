@@ -120,6 +120,18 @@ pub(super) trait Scheme<const N: usize>: Sized {
         dense: bool,
         seg: &mut DenseSegment<N>,
     ) -> bool;
+    /// After `accept` without the full-order dense output: builds it now for the same step (an
+    /// event changed sign in it and must be located on it). Returns false if not finite.
+    fn upgrade_dense<S: OdeSystem<N>>(
+        &mut self,
+        _rhs: &mut Counted<S>,
+        _at: StepAt<N>,
+        _y_new: &SVector<f64, N>,
+        _t_new: f64,
+        _seg: &mut DenseSegment<N>,
+    ) -> bool {
+        true
+    }
 }
 
 /// Dormand–Prince 5(4) with FSAL and Hairer's 4th-order dense output (6 evaluations per step).
@@ -192,6 +204,9 @@ impl<const N: usize> Scheme<N> for Dp5<N> {
 /// (12 evaluations per step, plus 3 when the dense output is wanted).
 pub(super) struct Dp853<const N: usize> {
     k: [SVector<f64, N>; dp853::STAGES_DENSE],
+    /// The last accepted step's start derivative (k[0] before the FSAL shift), kept so that its
+    /// dense output can still be built afterwards.
+    f_prev: SVector<f64, N>,
 }
 
 impl<const N: usize> Scheme<N> for Dp853<N> {
@@ -204,7 +219,10 @@ impl<const N: usize> Scheme<N> for Dp853<N> {
     fn new(f0: SVector<f64, N>) -> Self {
         let mut k = [SVector::zeros(); dp853::STAGES_DENSE];
         k[0] = f0;
-        Dp853 { k }
+        Dp853 {
+            k,
+            f_prev: SVector::zeros(),
+        }
     }
 
     fn set_f0(&mut self, f0: SVector<f64, N>) {
@@ -271,7 +289,33 @@ impl<const N: usize> Scheme<N> for Dp853<N> {
         if !seg.is_finite() {
             return false;
         }
+        self.f_prev = k[0];
         k[0] = k[fsal];
         true
+    }
+
+    fn upgrade_dense<S: OdeSystem<N>>(
+        &mut self,
+        rhs: &mut Counted<S>,
+        at: StepAt<N>,
+        y_new: &SVector<f64, N>,
+        t_new: f64,
+        seg: &mut DenseSegment<N>,
+    ) -> bool {
+        let fsal = dp853::STAGES;
+        let k = &mut self.k;
+        // Stages 1..13 of the step are still in place; put its start derivative back meanwhile.
+        let next_f0 = k[0];
+        k[0] = self.f_prev;
+        for i in fsal + 1..dp853::STAGES_DENSE {
+            let yi = at.stage_state(&dp853::A[i], k, i);
+            k[i] = rhs.f(at.time(dp853::C[i]), &yi);
+        }
+        seg.set_hermite(at.t, at.h, t_new, (at.y, &k[0]), (y_new, &k[fsal]), 8);
+        for (r, d) in seg.higher_mut().iter_mut().zip(&dp853::D) {
+            *r = combine(d, k) * at.h;
+        }
+        k[0] = next_f0;
+        seg.is_finite()
     }
 }

@@ -160,6 +160,22 @@ impl EventTracker {
         })
     }
 
+    /// Whether some event changes sign as asked over a step from `ta` to `tb` ending at `y1`
+    /// (without recording anything): the caller then builds the full dense output to locate it.
+    pub(super) fn crosses<const N: usize>(
+        &self,
+        events: &mut [&mut dyn Event<N>],
+        ta: f64,
+        tb: f64,
+        y1: &SVector<f64, N>,
+    ) -> bool {
+        let forward = tb > ta;
+        events.iter_mut().enumerate().any(|(i, ev)| {
+            let gb = ev.value(tb, y1);
+            !gb.is_finite() || is_crossing(self.g_prev[i], gb, ev.direction(), forward)
+        })
+    }
+
     /// Looks for crossings in the accepted step `seg` (ending at state `y1`); appends the hits in
     /// time order to `hits`. Returns the hit of the terminal event that stops the integration
     /// (also the last one appended), or None.

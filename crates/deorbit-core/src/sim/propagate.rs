@@ -298,11 +298,11 @@ impl Propagator {
         ]);
 
         // The 7th-order interpolant of DOP853 costs 3 extra evaluations per step; it is only
-        // needed to sample inside steps or to locate the stop-altitude event.
+        // needed to sample inside steps.
         let step = req.output_step_s.unwrap_or(f64::INFINITY);
-        let needs_dense = req.stop_altitude_m.is_some()
-            || req.stop_drag_work_J_kg.is_some()
-            || step < req.duration_s;
+        // (Events are located on it too, but the integrator builds it only for the step in which
+        // one changes sign.)
+        let needs_dense = step < req.duration_s;
         let opts = AdaptiveOptions {
             method: self.settings.method,
             rtol: self.settings.rtol,

@@ -417,14 +417,36 @@ impl<'a> GuidanceGenerator<'a> {
                 ballistic: BallisticSchedule::Constant(*cb),
                 stop_altitude_m: Some(self.settings.deorbit_altitude_m),
                 stop_drag_work_J_kg: *level,
-                output_step_s: Some(self.settings.record_step_s),
+                // Sampled here from every step's interpolant (the step ends exactly, inside a
+                // step every record_step_s), so the integrator needs no 7th-order dense output.
+                output_step_s: None,
             };
-            let res = self.prop.run(&req)?;
-            let tr = &res.trajectory;
+            let every = self.settings.record_step_s;
+            let mut samples: Vec<(f64, [f64; 7])> = vec![(
+                0.0,
+                [at.r.x, at.r.y, at.r.z, at.v.x, at.v.y, at.v.z, at.w_J_kg],
+            )];
+            let res = self.prop.run_with(&req, &mut |seg| {
+                let mut t = (seg.t0 / every).floor() * every + every;
+                while t < seg.t1 - 1e-6 {
+                    let y = seg.eval(t);
+                    samples.push((t, [y[0], y[1], y[2], y[3], y[4], y[5], y[6]]));
+                    t += every;
+                }
+                let y = seg.eval(seg.t1);
+                samples.push((seg.t1, [y[0], y[1], y[2], y[3], y[4], y[5], y[6]]));
+                true
+            })?;
+            // The end exactly as the propagator reports it.
+            let f = res.final_state;
+            match samples.last_mut() {
+                Some(last) if (last.0 - res.final_t_s).abs() < 1e-9 => *last = (res.final_t_s, f),
+                _ => samples.push((res.final_t_s, f)),
+            }
             let skip = usize::from(!run.t.is_empty());
-            for k in skip..tr.t_s.len() {
-                let r = Vector3::from(tr.r_gcrf_m[k]);
-                let v = Vector3::from(tr.v_gcrf_m_s[k]);
+            for (t_rel, y) in samples.iter().skip(skip) {
+                let r = Vector3::new(y[0], y[1], y[2]);
+                let v = Vector3::new(y[3], y[4], y[5]);
                 let (u, raan, incl) = angles(&(self.frozen * r), &(self.frozen * v));
                 let (u, raan) = if prev_u.is_nan() {
                     (u, raan)
@@ -433,10 +455,10 @@ impl<'a> GuidanceGenerator<'a> {
                 };
                 prev_u = u;
                 prev_raan = raan;
-                run.t.push(at.t_s + tr.t_s[k]);
+                run.t.push(at.t_s + t_rel);
                 run.r.push(r);
                 run.v.push(v);
-                run.w.push(tr.drag_work_J_kg[k]);
+                run.w.push(y[6]);
                 run.u.push(u);
                 run.raan.push(raan);
                 run.incl.push(incl);
