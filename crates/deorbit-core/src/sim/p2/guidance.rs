@@ -102,7 +102,7 @@ impl Default for GuidanceSettings {
             record_step_s: 30.0,
             max_horizon_s: 60.0 * crate::constants::DAY_S,
             min_band_s: 6.0 * crate::constants::HOUR_S,
-            spread: 2,
+            spread: 4,
         }
     }
 }

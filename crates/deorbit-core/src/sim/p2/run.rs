@@ -483,7 +483,8 @@ struct FlightSoftware<'a> {
     checks: usize,
     guidance_compute_s: f64,
     motor_on_s: f64,
-    ended: bool,
+    /// The run went past the guidance's end (the terminal C_b was held).
+    past_guidance: bool,
     progress_scale: f64,
 }
 
@@ -598,7 +599,7 @@ impl Controller<TruthPlant> for FlightSoftware<'_> {
         let (r_m, v_m) = self.measurement(y);
         let Some(k) = self.track.index(t) else {
             // Past the guidance's end: hold the terminal C_b.
-            self.ended = true;
+            self.past_guidance = true;
             let cb = self.track.result.terminal_cb_m2_kg;
             self.device.command_cb(cb);
             let st = self.device.step(h);
@@ -828,6 +829,8 @@ pub struct P2Summary {
     pub motor_on_s: f64,
     pub end_s: f64,
     pub cycles: u64,
+    /// The spacecraft outlived the guidance trajectory (then held the terminal C_b).
+    pub past_guidance: bool,
 }
 
 /// Everything a P2 run produces.
@@ -999,7 +1002,7 @@ pub fn run_p2(cfg: &P2Config, progress: &mut dyn FnMut(f64) -> bool) -> Result<P
         checks: 0,
         guidance_compute_s: 0.0,
         motor_on_s: 0.0,
-        ended: false,
+        past_guidance: false,
         progress_scale: 1.0 - g_share,
     };
     let mut rec = P2Recorder {
@@ -1030,10 +1033,9 @@ pub fn run_p2(cfg: &P2Config, progress: &mut dyn FnMut(f64) -> bool) -> Result<P
         &mut |f| progress(g_share + scale * (f * duration / expected).min(1.0)),
     )?;
     let fsw = ctl.fsw;
-    let _ = fsw.ended;
+    summary.past_guidance = fsw.past_guidance;
     // Metrics.
     let mut frame = truth_env.frame();
-    let tracks: Vec<&GuidanceTrack> = fsw.tracks_done.iter().chain([&fsw.track]).collect();
     let final_track = &fsw.track;
     let gpos = |t: f64| final_track.state_at(t);
     summary.end_s = outcome.t_s;
@@ -1086,7 +1088,6 @@ pub fn run_p2(cfg: &P2Config, progress: &mut dyn FnMut(f64) -> bool) -> Result<P
         summary.tracking_error_m_at_final_altitude =
             gpos(outcome.t_s).map(|(rg, _)| (r - rg).norm());
     }
-    let _ = tracks;
     let s = &rec.series;
     summary.max_position_error_m = s
         .dr_m
