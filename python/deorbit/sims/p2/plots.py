@@ -169,7 +169,7 @@ def tracking_plot(cols: Mapping[str, Any], summary: Mapping[str, Any] | None, pa
         if c is not None:
             ax.step(h, c, where="post", color=color, lw=lw, label=lab, **dots)
     _cb_bounds(ax, summary)
-    ax.set_ylabel("C_b = C_D A / m (m²/kg)")
+    ax.set_ylabel("C_b = C_D A / (2m) (m²/kg)")
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     if with_density:
         axs[2].plot(h, PERCENT * density, color="C4", lw=0.6, **dots)
