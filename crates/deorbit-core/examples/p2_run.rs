@@ -29,6 +29,24 @@ fn main() {
         cfg.guidance.rtol = r.parse().unwrap();
         cfg.guidance.atol_m = cfg.guidance.rtol * 1e6;
     }
+    let env = |k: &str| std::env::var(k).ok().map(|v| v.parse::<f64>().unwrap());
+    if let Some(v) = env("RAAN_DEG") {
+        cfg.orbit.raan_rad = v.to_radians();
+    }
+    if let Some(v) = env("U_DEG") {
+        cfg.orbit.arg_latitude_rad = v.to_radians();
+    }
+    if let Some(v) = env("LIFE_D") {
+        cfg.orbit.lifetime_s = v * 86400.0;
+    }
+    if let Some(v) = env("EPOCH_OFFSET_D") {
+        cfg.orbit.epoch = deorbit_core::time::Epoch::from_iso("2015-01-01T00:00:00Z")
+            .unwrap()
+            .plus_seconds(v * 86400.0);
+    }
+    if std::env::var("GUIDANCE_ONLY").is_ok() {
+        cfg.simulation.closed_loop = false;
+    }
     let t0 = Instant::now();
     let mut last = -1.0;
     let out = run_p2(&cfg, &mut |f| {

@@ -523,6 +523,16 @@ impl<'a> GuidanceGenerator<'a> {
     /// remaining energy band; a swap leaving a band shorter than min_band_s gives None (the
     /// caller re-shapes the profile: a swap right at the epoch makes the solve singular).
     fn old_of(&self, run: &Run, profile: &Profile) -> Result<Option<OldTrajectory>> {
+        self.old_of_at(run, profile, 0.5)
+    }
+
+    /// As [`Self::old_of`], a pseudo-swap put at `fraction` of the remaining energy band.
+    fn old_of_at(
+        &self,
+        run: &Run,
+        profile: &Profile,
+        fraction: f64,
+    ) -> Result<Option<OldTrajectory>> {
         let (Some(t_term), Some(t_de)) = (run.t_term, run.t_deorbit) else {
             return Err(invalid(
                 "guidance",
@@ -537,7 +547,8 @@ impl<'a> GuidanceGenerator<'a> {
             } else {
                 profile.cb1
             };
-            (run.time_at_work(0.5 * (run.w[0] + self.w_term)), cb, cb)
+            let w = run.w[0] + fraction * (self.w_term - run.w[0]);
+            (run.time_at_work(w), cb, cb)
         } else {
             let ts = run.t_swap.expect("a swap ahead");
             if ts - t0 < self.settings.min_band_s || t_term - ts < self.settings.min_band_s {
@@ -610,7 +621,7 @@ impl<'a> GuidanceGenerator<'a> {
     }
 
     /// One solve: the new profile from the old trajectory (run from the solve's epoch).
-    fn solve(&mut self, run: &Run, old: &OldTrajectory) -> Result<(Profile, Controls, f64)> {
+    fn solve(&mut self, run: &Run, old: &OldTrajectory) -> Result<(Profile, Controls, f64, usize)> {
         let bands = old.two_bands();
         let phase4 = old.phase4();
         let kd = run.t.len() - 1;
@@ -709,9 +720,15 @@ impl<'a> GuidanceGenerator<'a> {
             // The paper: the first feasible in the order of smallest Δu, then smallest |k|.
             (GuidanceMethod::Paper, _) => feasible.first().copied(),
         };
-        let controls = match pick {
-            Some(k) => candidates[k],
-            None => {
+        let damped = if pick.is_none() && self.settings.method == GuidanceMethod::Joint {
+            self.damped_step(&candidates, &within_cap, cb10, cb20)
+        } else {
+            None
+        };
+        let controls = match (pick, damped) {
+            (Some(k), _) => candidates[k],
+            (None, Some(c)) => c,
+            (None, None) => {
                 let capped: Vec<Controls> = (0..candidates.len())
                     .filter(|&k| within_cap(k) || cap.is_none())
                     .map(|k| candidates[k])
@@ -740,7 +757,7 @@ impl<'a> GuidanceGenerator<'a> {
             }
         };
         let p = predict(old, &controls)?;
-        if self.lock_deorbit_s.is_none() {
+        if self.lock_deorbit_s.is_none() && !candidates.is_empty() {
             self.lock_deorbit_s = Some(t0 + p.total.dt_s);
         }
         let g = self.predicted_point(run, bias, &p.total);
@@ -753,7 +770,61 @@ impl<'a> GuidanceGenerator<'a> {
             },
             controls,
             predicted_error,
+            candidates.len(),
         ))
+    }
+
+    /// No candidate is feasible (joint solve): a damped step instead of a clipped one. Take the
+    /// candidate with the smallest relative change and go along its direction in ln C_b as far as
+    /// the planning bounds allow (clipping each C_b separately turns the step and, after an
+    /// overshoot, can repeat the same clipped profile forever). The swap keeps its energy.
+    fn damped_step(
+        &self,
+        candidates: &[Controls],
+        within_cap: &dyn Fn(usize) -> bool,
+        cb10: f64,
+        cb20: f64,
+    ) -> Option<Controls> {
+        let (lo, hi) = self.bounds.planning();
+        let usable = |c: &Controls| {
+            c.cb1_m2_kg.is_finite()
+                && c.cb2_m2_kg.is_finite()
+                && c.cb1_m2_kg > 0.0
+                && c.cb2_m2_kg > 0.0
+        };
+        let k = (0..candidates.len())
+            .filter(|&k| usable(&candidates[k]) && within_cap(k))
+            .min_by(|&a, &b| {
+                relative_change(&candidates[a], cb10, cb20).total_cmp(&relative_change(
+                    &candidates[b],
+                    cb10,
+                    cb20,
+                ))
+            })?;
+        let c = candidates[k];
+        // Largest α in (0, 1] keeping exp(ln c0 + α (ln c − ln c0)) inside [lo, hi] for both.
+        let (c10, c20) = (cb10.clamp(lo, hi), cb20.clamp(lo, hi));
+        let mut alpha: f64 = 1.0;
+        for (from, to) in [(c10, c.cb1_m2_kg), (c20, c.cb2_m2_kg)] {
+            let d = (to / from).ln();
+            if to > hi {
+                alpha = alpha.min((hi / from).ln() / d);
+            } else if to < lo {
+                alpha = alpha.min((lo / from).ln() / d);
+            }
+        }
+        let alpha = alpha.clamp(0.0, 1.0);
+        let cb1 = (c10.ln() + alpha * (c.cb1_m2_kg / c10).ln())
+            .exp()
+            .clamp(lo, hi);
+        let cb2 = (c20.ln() + alpha * (c.cb2_m2_kg / c20).ln())
+            .exp()
+            .clamp(lo, hi);
+        Some(Controls {
+            cb1_m2_kg: cb1,
+            cb2_m2_kg: cb2,
+            swap_s: c.swap_s * c.cb1_m2_kg / cb1,
+        })
     }
 
     /// Drag-work enforcement over [t0, t_end] (eqs 11–12): the scale κ on the profile's C_b
@@ -895,7 +966,24 @@ impl<'a> GuidanceGenerator<'a> {
                     continue;
                 }
             };
-            let (new_profile, controls, pred_err) = self.solve(&run, &old)?;
+            let mut old = old;
+            let (mut new_profile, mut controls, mut pred_err, found) = self.solve(&run, &old)?;
+            // With the swap pinned at the old swap's energy the reachable longitudes for a given
+            // revolution count form a thin wedge (the two bands' Δλ/Δu ratios differ by a few per
+            // cent); a pseudo-swap can sit anywhere, so try other places before giving up.
+            if found == 0 && old.cb1_m2_kg() == old.cb2_m2_kg() {
+                for fraction in [0.8, 0.2, 0.95, 0.05] {
+                    let Some(alt) = self.old_of_at(&run, &profile, fraction)? else {
+                        continue;
+                    };
+                    let sol = self.solve(&run, &alt)?;
+                    if sol.3 > 0 {
+                        (new_profile, controls, pred_err, _) = sol;
+                        old = alt;
+                        break;
+                    }
+                }
+            }
             predicted = Some(pred_err);
             let at = At {
                 t_s: t0,
