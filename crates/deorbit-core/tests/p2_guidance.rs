@@ -31,6 +31,16 @@ fn quick_config() -> P2Config {
     cfg
 }
 
+/// A propagator with the case's (truth = guidance) model over 20 days.
+fn propagator(cfg: &P2Config) -> Propagator {
+    let settings = PropagatorSettings {
+        environment: cfg.truth.environment.clone(),
+        ..Default::default()
+    };
+    let e = cfg.orbit.epoch;
+    Propagator::new(&settings, &e, &e.plus_seconds(20.0 * DAY_S)).unwrap()
+}
+
 #[test]
 fn guidance_converges_and_its_profile_is_flyable() {
     let cfg = quick_config();
@@ -55,12 +65,8 @@ fn guidance_converges_and_its_profile_is_flyable() {
     // trajectory, switched at times instead of energies) to integration noise.
     let h0 = out.summary.start_altitude_m;
     let (r, v) = circular_state(&cfg, h0).unwrap();
-    let settings = PropagatorSettings {
-        environment: cfg.truth.environment.clone(),
-        ..Default::default()
-    };
     let e = cfg.orbit.epoch;
-    let mut prop = Propagator::new(&settings, &e, &e.plus_seconds(20.0 * DAY_S)).unwrap();
+    let mut prop = propagator(&cfg);
     let sched = deorbit_core::sim::p2::guidance::profile_schedule(&g.profile).unwrap();
     let res = prop
         .run(&PropagationRequest {
@@ -86,12 +92,8 @@ fn start_altitude_gives_the_requested_lifetime() {
     let h0 = out.summary.start_altitude_m;
     assert!(h0 > 150e3 && h0 < 400e3, "{h0}");
     let (r, v) = circular_state(&cfg, h0).unwrap();
-    let settings = PropagatorSettings {
-        environment: cfg.truth.environment.clone(),
-        ..Default::default()
-    };
     let e = cfg.orbit.epoch;
-    let mut prop = Propagator::new(&settings, &e, &e.plus_seconds(20.0 * DAY_S)).unwrap();
+    let mut prop = propagator(&cfg);
     let mid = 0.5 * (cfg.device.cb_min() + cfg.device.cb_max());
     let res = prop
         .run(&PropagationRequest {
@@ -134,12 +136,8 @@ fn drag_work_enforcement_meets_its_target() {
 #[test]
 fn propagation_stops_at_a_drag_work_level() {
     let cfg = quick_config();
-    let settings = PropagatorSettings {
-        environment: cfg.truth.environment.clone(),
-        ..Default::default()
-    };
     let e = cfg.orbit.epoch;
-    let mut prop = Propagator::new(&settings, &e, &e.plus_seconds(20.0 * DAY_S)).unwrap();
+    let mut prop = propagator(&cfg);
     let (r, v) = circular_state(&cfg, 250e3).unwrap();
     let level = -2.0e5;
     let res = prop

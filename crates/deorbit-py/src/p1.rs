@@ -1,10 +1,11 @@
 //! P1 simulation binding: the nested configuration (plain dicts mirroring `P1Config`, SI units)
 //! in, series arrays + summary dict out. Defaults and checks are the core's.
 
+use crate::arrays::rows;
 use crate::errors::{config_error, to_py};
 use crate::progress::run_with_progress;
 use deorbit_core::sim::p1::{simulate_p1, P1Config};
-use numpy::{PyArray1, PyArray2, PyArrayMethods};
+use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -13,14 +14,6 @@ pub fn config_from_dict(d: &Bound<'_, PyAny>) -> PyResult<P1Config> {
     let cfg: P1Config = pythonize::depythonize(d).map_err(|e| config_error("p1 config", e))?;
     cfg.validate().map_err(to_py)?;
     Ok(cfg)
-}
-
-fn rows<'py, const N: usize>(
-    py: Python<'py>,
-    v: &[[f64; N]],
-) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let flat: Vec<f64> = v.iter().flat_map(|r| r.iter().copied()).collect();
-    PyArray1::from_vec(py, flat).reshape([v.len(), N])
 }
 
 /// The defaults of every P1 configuration section (the orbit excepted), as a nested dict.

@@ -2,11 +2,12 @@
 //! `P2Config`, SI units) in; the guidance, the spliced C_b profile and the summary as dicts and
 //! the closed-loop series as arrays out. Defaults and checks are the core's.
 
+use crate::arrays::rows;
 use crate::errors::{config_error, to_py};
 use crate::progress::run_with_progress;
 use deorbit_core::sim::p2::config::P2Config;
 use deorbit_core::sim::p2::run::{run_guidance, run_p2, P2Output};
-use numpy::{PyArray1, PyArray2, PyArrayMethods};
+use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -15,14 +16,6 @@ pub fn config_from_dict(d: &Bound<'_, PyAny>) -> PyResult<P2Config> {
     let cfg: P2Config = pythonize::depythonize(d).map_err(|e| config_error("p2 config", e))?;
     cfg.validate().map_err(to_py)?;
     Ok(cfg)
-}
-
-fn rows<'py, const N: usize>(
-    py: Python<'py>,
-    v: &[[f64; N]],
-) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let flat: Vec<f64> = v.iter().flat_map(|r| r.iter().copied()).collect();
-    PyArray1::from_vec(py, flat).reshape([v.len(), N])
 }
 
 /// The defaults of every P2 configuration section, as a nested dict.

@@ -170,6 +170,19 @@ pub fn ground_point(
     }
 }
 
+/// The geodetic latitude and the longitude under a GCRF position at an epoch.
+pub fn geodetic_ground_point(
+    frame: &mut crate::frames::TerrestrialFrame,
+    epoch: &crate::time::Epoch,
+    r_gcrf_m: &crate::Vector3,
+) -> GroundPoint {
+    let g = crate::frames::geodetic::geodetic_from_itrf(&(frame.dcm_itrf_gcrf(epoch) * r_gcrf_m));
+    GroundPoint {
+        lat_rad: g.lat_rad,
+        lon_rad: g.lon_rad,
+    }
+}
+
 /// Great-circle distance on the mean-radius sphere (haversine), m.
 pub fn great_circle_distance_m(a: &GroundPoint, b: &GroundPoint) -> f64 {
     let h = ((b.lat_rad - a.lat_rad) / 2.0).sin().powi(2)

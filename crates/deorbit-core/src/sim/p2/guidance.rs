@@ -14,14 +14,13 @@ use crate::dynamics::ballistic::BallisticSchedule;
 use crate::dynamics::forces::pole_gcrf;
 use crate::environment::gravity::Gravity;
 use crate::error::{invalid, DeorbitError, Result};
-use crate::frames::geodetic::geodetic_from_itrf;
 use crate::frames::TerrestrialFrame;
 use crate::gnc::guidance::phase::{closed_form_controls, predict, Amounts, OldTrajectory};
 use crate::gnc::guidance::phase::{Controls, TrackSample};
 use crate::gnc::guidance::targeting::{
-    choose_candidate, geocentric_latitude, great_circle_distance_m, ground_point, joint_solve,
-    phase_candidates, relative_change, right_ascension_from_node, time_candidates, wrap_pi,
-    CbBounds, Choice, GroundPoint, JointTarget, LongitudeRate,
+    choose_candidate, geocentric_latitude, geodetic_ground_point, great_circle_distance_m,
+    ground_point, joint_solve, phase_candidates, relative_change, right_ascension_from_node,
+    time_candidates, wrap_pi, CbBounds, Choice, GroundPoint, JointTarget, LongitudeRate,
 };
 use crate::limits::check;
 use crate::sim::propagate::{PropagationRequest, Propagator, StopReason};
@@ -493,13 +492,8 @@ impl<'a> GuidanceGenerator<'a> {
             return Err(invalid("guidance", "nothing to propagate"));
         }
         if let Some(td) = run.t_deorbit {
-            let end = run.end();
             let e = self.epoch.plus_seconds(td);
-            let g = geodetic_from_itrf(&(self.frame.dcm_itrf_gcrf(&e) * end.r));
-            run.ground = Some(GroundPoint {
-                lat_rad: g.lat_rad,
-                lon_rad: g.lon_rad,
-            });
+            run.ground = Some(geodetic_ground_point(&mut self.frame, &e, &run.end().r));
         } else if until_s >= start.t_s + self.settings.max_horizon_s {
             return Err(invalid(
                 "guidance",

@@ -14,7 +14,9 @@ use crate::error::{invalid, Result};
 use crate::frames::geodetic::geodetic_from_itrf;
 use crate::frames::{KeplerElements, TerrestrialFrame};
 use crate::gnc::ekf::{Ekf, Transition};
-use crate::gnc::guidance::targeting::{great_circle_distance_m, GroundPoint};
+use crate::gnc::guidance::targeting::{
+    geodetic_ground_point, great_circle_distance_m, GroundPoint,
+};
 use crate::gnc::relative::GuidanceFrame;
 use crate::gnc::schweighart_sedwick::{GuidancePoint, SsModel};
 use crate::gnc::tracking::LqrTracker;
@@ -352,7 +354,7 @@ fn replay(
         }
         let (r, _) = track.state_at(hi).expect("inside the track");
         let mut frame = prop.environment().frame();
-        let g = geodetic_from_itrf(&(frame.dcm_itrf_gcrf(&epoch.plus_seconds(hi)) * r));
+        let g = geodetic_ground_point(&mut frame, &epoch.plus_seconds(hi), &r);
         track.reentry = Some((hi, g.lat_rad, g.lon_rad));
     }
     Ok(track)
@@ -537,15 +539,9 @@ impl FlightSoftware<'_> {
             Some(td) => {
                 let f = res.final_state;
                 let mut frame = prop.environment().frame();
-                let gd = geodetic_from_itrf(
-                    &(frame.dcm_itrf_gcrf(&epoch.plus_seconds(td))
-                        * Vector3::new(f[0], f[1], f[2])),
-                );
+                let r = Vector3::new(f[0], f[1], f[2]);
                 great_circle_distance_m(
-                    &GroundPoint {
-                        lat_rad: gd.lat_rad,
-                        lon_rad: gd.lon_rad,
-                    },
+                    &geodetic_ground_point(&mut frame, &epoch.plus_seconds(td), &r),
                     &GroundPoint {
                         lat_rad: g.reentry_lat_rad,
                         lon_rad: g.reentry_lon_rad,
@@ -1064,14 +1060,10 @@ pub fn run_p2(cfg: &P2Config, progress: &mut dyn FnMut(f64) -> bool) -> Result<P
     );
     if let Some((tc, yc)) = plant.crossing {
         let r = Vector3::new(yc[0], yc[1], yc[2]);
-        let gd = geodetic_from_itrf(&(frame.dcm_itrf_gcrf(&epoch.plus_seconds(tc)) * r));
-        let p = GroundPoint {
-            lat_rad: gd.lat_rad,
-            lon_rad: gd.lon_rad,
-        };
+        let p = geodetic_ground_point(&mut frame, &epoch.plus_seconds(tc), &r);
         summary.reentry_s = Some(tc);
-        summary.reentry_lat_rad = Some(gd.lat_rad);
-        summary.reentry_lon_rad = Some(gd.lon_rad);
+        summary.reentry_lat_rad = Some(p.lat_rad);
+        summary.reentry_lon_rad = Some(p.lon_rad);
         summary.reentry_miss_target_m = Some(great_circle_distance_m(&p, &target));
         summary.reentry_miss_guidance_m = Some(great_circle_distance_m(
             &p,
