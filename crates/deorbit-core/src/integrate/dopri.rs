@@ -92,6 +92,11 @@ pub struct Outcome<const N: usize> {
     pub n_steps: usize,
     pub n_rejected: usize,
     pub n_evals: usize,
+    /// The step size the controller proposes after the last accepted step (not shortened by
+    /// the end of the interval): pass it as `h_init` to continue an integration that was cut
+    /// into pieces (for instance at the control instants of a sampled-data loop) without
+    /// starting every piece from the cautious starting-step heuristic.
+    pub h_next: f64,
 }
 
 /// Integrates from (t0, y0) to t_end (t_end > t0 or < t0). `on_step` sees every accepted step's
@@ -244,6 +249,7 @@ fn drive<const N: usize, S: OdeSystem<N>, M: Scheme<N>>(
         n_steps: 0,
         n_rejected: 0,
         n_evals: 0,
+        h_next: 0.0,
     };
     if t_end == t0 {
         return Ok(out);
@@ -356,6 +362,13 @@ fn drive<const N: usize, S: OdeSystem<N>, M: Scheme<N>>(
         }
         err_old = tr.err.max(1e-4);
         last_rejected = false;
+        // A landing step may be much shorter than the controller wanted: its proposal is the
+        // larger of the two (the error test still guards the next step).
+        out.h_next = if landing {
+            h_new.abs().max(h_abs)
+        } else {
+            h_new.abs()
+        };
 
         if !events.is_empty() {
             if !dense
@@ -583,5 +596,62 @@ mod tests {
             assert!(widest <= 0.01 * (1.0 + 1e-12) && out.t == 1.005);
             assert!((out.y[0] - (-1.005f64).exp()).abs() < 1e-12);
         }
+    }
+
+    /// Two-body motion in units where μ = r = 1 (period 2π).
+    struct Kepler;
+    impl OdeSystem<4> for Kepler {
+        fn derivative(&mut self, _t: f64, y: &nalgebra::Vector4<f64>) -> nalgebra::Vector4<f64> {
+            let r3 = (y[0] * y[0] + y[1] * y[1]).powf(1.5);
+            nalgebra::Vector4::new(y[2], y[3], -y[0] / r3, -y[1] / r3)
+        }
+    }
+
+    #[test]
+    fn warm_restarts_keep_the_accuracy_with_fewer_steps() {
+        // Ten circular orbits cut into 90 pieces each (a 60 s control step of a 90 min orbit),
+        // each piece a fresh integration: from the starting-step heuristic, or from the previous
+        // piece's `h_next`. The exact answer is the circular orbit itself.
+        let opts = AdaptiveOptions {
+            rtol: 1e-10,
+            atol: 1e-10,
+            dense_output: false,
+            ..Default::default()
+        };
+        let piece = 2.0 * std::f64::consts::PI / 90.0;
+        let run = |warm: bool| {
+            let mut y = nalgebra::Vector4::new(1.0, 0.0, 0.0, 1.0);
+            let (mut evals, mut steps, mut h_next) = (0, 0, None);
+            for k in 0..900 {
+                let o = AdaptiveOptions {
+                    h_init: if warm { h_next } else { None },
+                    ..opts.clone()
+                };
+                let t0 = k as f64 * piece;
+                let out =
+                    integrate(&mut Kepler, t0, y, t0 + piece, &o, &mut [], &mut |_| true).unwrap();
+                assert!(out.h_next > 0.0);
+                h_next = Some(out.h_next);
+                (y, evals, steps) = (out.y, evals + out.n_evals, steps + out.n_steps);
+            }
+            let t = 900.0 * piece;
+            let exact = nalgebra::Vector4::new(t.cos(), t.sin(), -t.sin(), t.cos());
+            ((y - exact).norm(), evals, steps)
+        };
+        let (err_cold, evals_cold, steps_cold) = run(false);
+        let (err_warm, evals_warm, steps_warm) = run(true);
+        // One step per piece when warm (the first piece starts from the heuristic); several
+        // when every piece starts cautiously.
+        assert!(steps_warm <= 902, "{steps_warm}");
+        assert!(steps_cold >= 2 * 900, "{steps_cold}");
+        assert!(
+            3 * evals_warm < 2 * evals_cold,
+            "{evals_warm} vs {evals_cold}"
+        );
+        // Both within the tolerance's reach over ten orbits.
+        assert!(
+            err_cold < 1e-10 && err_warm < 1e-10,
+            "{err_cold:e} {err_warm:e}"
+        );
     }
 }

@@ -171,12 +171,24 @@ pub fn circular_state(cfg: &P2Config, altitude_m: f64) -> Result<(Vector3, Vecto
     .to_state(MU_EARTH_M3_S2)
 }
 
+/// Relative tolerance of the lifetime propagations that choose the start altitude. The
+/// altitude is wanted to 0.1 % of lifetime (≈ 20 min of a 16-day life); the integration error
+/// of a lifetime at this tolerance is some seconds (a test compares it with the guidance's
+/// 1e-10), and the propagations take about half as many steps.
+pub const START_ALTITUDE_RTOL: f64 = 1e-8;
+
 /// The start altitude whose lifetime to the de-orbit altitude at the middle of the C_b range
 /// is `cfg.orbit.lifetime_s` under the guidance's model (secant on ln lifetime, to 0.1 %).
-pub fn start_altitude_m(cfg: &P2Config, prop: &mut Propagator) -> Result<f64> {
+pub fn start_altitude_m(cfg: &P2Config) -> Result<f64> {
     if let Some(h) = cfg.orbit.altitude_m {
         return Ok(h);
     }
+    let epoch = cfg.orbit.epoch;
+    let mut loose = cfg.clone();
+    loose.guidance.rtol = cfg.guidance.rtol.max(START_ALTITUDE_RTOL);
+    loose.guidance.atol_m = cfg.guidance.atol_m.max(START_ALTITUDE_RTOL * 1e6);
+    let mut prop = guidance_propagator(&loose, &epoch)?;
+    let prop = &mut prop;
     let cb = 0.5 * (cfg.device.cb_min() + cfg.device.cb_max());
     let target = cfg.orbit.lifetime_s;
     let horizon = (4.0 * target).min(cfg.guidance.settings.max_horizon_s);
@@ -397,6 +409,10 @@ struct TruthPlant {
     final_alt_m: f64,
     /// (t, state) where the de-orbit altitude was crossed.
     crossing: Option<(f64, OrbitState)>,
+    /// The integrator's step proposal at the end of the previous control interval: each
+    /// interval restarts the integration (the commanded C_b may change there) but not from the
+    /// starting-step heuristic, which would cost several short steps every interval.
+    h_next: Option<f64>,
 }
 
 impl Plant for TruthPlant {
@@ -411,6 +427,7 @@ impl Plant for TruthPlant {
             rtol: self.rtol,
             atol: self.atol,
             dense_output: false,
+            h_init: self.h_next,
             ..Default::default()
         };
         let mut ev_eval = AltitudeCrossing {
@@ -440,6 +457,7 @@ impl Plant for TruthPlant {
             &mut events,
             &mut |_| true,
         )?;
+        self.h_next = (out.h_next > 0.0).then_some(out.h_next);
         for hit in &out.events {
             if hit.index == 0 && self.crossing.is_none() {
                 self.crossing = Some((hit.t, hit.y));
@@ -889,7 +907,7 @@ pub fn run_p2(cfg: &P2Config, progress: &mut dyn FnMut(f64) -> bool) -> Result<P
     cfg.validate()?;
     let epoch = cfg.orbit.epoch;
     let mut prop = guidance_propagator(cfg, &epoch)?;
-    let h0 = start_altitude_m(cfg, &mut prop)?;
+    let h0 = start_altitude_m(cfg)?;
     let (r0, v0) = circular_state(cfg, h0)?;
     let started = Instant::now();
     let closed = cfg.simulation.closed_loop;
@@ -976,6 +994,7 @@ pub fn run_p2(cfg: &P2Config, progress: &mut dyn FnMut(f64) -> bool) -> Result<P
         eval_alt_m: cfg.guidance.settings.deorbit_altitude_m,
         final_alt_m: cfg.simulation.final_altitude_m,
         crossing: None,
+        h_next: None,
     };
     let cb0 = track.cb[0];
     let device = DragDevice::new(
