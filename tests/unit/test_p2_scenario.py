@@ -194,6 +194,8 @@ def test_summary_is_in_user_units():
         "reentry_lon_rad": math.radians(45.2),
         "tracking_error_m_at_deorbit_altitude": 3500.0,
         "tracking_error_m_at_final_altitude": 9000.0,
+        "position_error_m_at_final_altitude_same_time": 70e3,
+        "final_altitude_miss_target_m": 2.5e6,
         "max_position_error_m": 20e3,
         "motor_on_fraction": 0.1,
         "motor_on_s": 7200.0,
@@ -204,6 +206,7 @@ def test_summary_is_in_user_units():
     assert s["guidance_reentry_utc"] == "2018-01-02T00:00:00.000Z"
     assert s["reentry_utc"] == "2018-01-02T00:01:00.000Z"
     assert s["tracking_error_km_at_120km"] == 3.5 and s["tracking_error_km_at_90km"] == 9.0
+    assert s["position_error_km_at_90km_same_time"] == 70.0 and s["miss_target_km_at_90km"] == 2500.0
     assert s["deorbit_altitude_km"] == 120.0 and s["start_altitude_km"] == 330.0
     assert s["max_position_error_km"] == 20.0 and s["motor_on_h"] == 2.0
     assert s["cb_min_m2_kg"] < s["cb_max_m2_kg"]

@@ -202,7 +202,11 @@ def summary_dict(
         "final_altitude_km": final_km,
         # the keys name the paper's altitudes; deorbit_altitude_km / final_altitude_km say which were used
         "tracking_error_km_at_120km": _km(s.get("tracking_error_m_at_deorbit_altitude")),
+        # at 90 km: between the points where the spacecraft and the guidance each cross it (at the
+        # same instant the two are tens of km apart from timing alone, given beside it)
         "tracking_error_km_at_90km": _km(s.get("tracking_error_m_at_final_altitude")),
+        "position_error_km_at_90km_same_time": _km(s.get("position_error_m_at_final_altitude_same_time")),
+        "miss_target_km_at_90km": _km(s.get("final_altitude_miss_target_m")),
         "max_position_error_km": _km(max_pos),
         "motor_on_fraction": s.get("motor_on_fraction"),
         "motor_on_h": None if s.get("motor_on_s") is None else s["motor_on_s"] / HOUR_S,

@@ -259,6 +259,25 @@ impl GuidanceTrack {
         (k >= 0.0 && (k as usize) < self.r.len()).then_some(k as usize)
     }
 
+    /// Where (t from the run start, GCRF position) the track first descends through a geodetic
+    /// altitude: found on the samples, refined by bisection on the Hermite interpolant.
+    fn crossing(&self, prop: &mut Propagator, epoch: &Epoch, alt_m: f64) -> Option<(f64, Vector3)> {
+        let at = |k: usize| self.t0_s + k as f64 * self.step_s;
+        let k = (1..self.r.len())
+            .find(|&k| prop.altitude_m(&epoch.plus_seconds(at(k)), &self.r[k]) <= alt_m)?;
+        let (mut lo, mut hi) = (at(k - 1), at(k));
+        for _ in 0..40 {
+            let mid = 0.5 * (lo + hi);
+            let (r, _) = self.state_at(mid)?;
+            if prop.altitude_m(&epoch.plus_seconds(mid), &r) > alt_m {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        Some((hi, self.state_at(hi)?.0))
+    }
+
     /// Position and velocity at any t inside the track (cubic Hermite between samples).
     fn state_at(&self, t_s: f64) -> Option<(Vector3, Vector3)> {
         let u = (t_s - self.t0_s) / self.step_s;
@@ -307,8 +326,10 @@ fn replay(
         drag_work0_J_kg: 0.0,
         duration_s: result.reentry_s + 5.0 * DAY_S,
         ballistic: schedule.clone(),
-        // A little below the final altitude, so that the track covers the spacecraft's end.
-        stop_altitude_m: Some((final_alt_m - 5.0e3).max(1.0e3)),
+        // Below the final altitude, so that the whole samples of the track (one a control step)
+        // cover the spacecraft's end and the guidance's own crossing of the final altitude
+        // (the fall from 90 to 60 km takes about a minute).
+        stop_altitude_m: Some((final_alt_m - 30.0e3).max(1.0e3)),
         stop_drag_work_J_kg: None,
         output_step_s: Some(step_s),
     })?;
@@ -347,27 +368,10 @@ fn replay(
             "the guidance trajectory is too short to track",
         ));
     }
-    // The de-orbit crossing on the samples, refined on the Hermite interpolant.
-    let n = track.r.len();
-    let first_below = (1..n).find(|&k| {
-        let t = t0_s + k as f64 * step_s;
-        prop.altitude_m(&epoch.plus_seconds(t), &track.r[k]) <= deorbit_alt_m
-    });
-    if let Some(k) = first_below {
-        let (mut lo, mut hi) = (t0_s + (k - 1) as f64 * step_s, t0_s + k as f64 * step_s);
-        for _ in 0..40 {
-            let mid = 0.5 * (lo + hi);
-            let (r, _) = track.state_at(mid).expect("inside the track");
-            if prop.altitude_m(&epoch.plus_seconds(mid), &r) > deorbit_alt_m {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        let (r, _) = track.state_at(hi).expect("inside the track");
+    if let Some((t, r)) = track.crossing(prop, epoch, deorbit_alt_m) {
         let mut frame = prop.environment().frame();
-        let g = geodetic_ground_point(&mut frame, &epoch.plus_seconds(hi), &r);
-        track.reentry = Some((hi, g.lat_rad, g.lon_rad));
+        let g = geodetic_ground_point(&mut frame, &epoch.plus_seconds(t), &r);
+        track.reentry = Some((t, g.lat_rad, g.lon_rad));
     }
     Ok(track)
 }
@@ -837,7 +841,14 @@ pub struct P2Summary {
     pub reentry_miss_target_m: Option<f64>,
     pub reentry_miss_guidance_m: Option<f64>,
     pub tracking_error_m_at_deorbit_altitude: Option<f64>,
+    /// Distance between the points where the spacecraft and the tracked guidance cross the
+    /// final altitude (each at its own crossing time).
     pub tracking_error_m_at_final_altitude: Option<f64>,
+    /// Distance to the guidance at the instant the spacecraft crosses the final altitude.
+    pub position_error_m_at_final_altitude_same_time: Option<f64>,
+    /// Ground distance from the spacecraft's crossing of the final altitude to the target (the
+    /// mission's success criterion is scored there).
+    pub final_altitude_miss_target_m: Option<f64>,
     pub max_position_error_m: f64,
     pub motor_on_fraction: f64,
     pub motor_on_s: f64,
@@ -1094,10 +1105,17 @@ pub fn run_p2(cfg: &P2Config, progress: &mut dyn FnMut(f64) -> bool) -> Result<P
         summary.tracking_error_m_at_deorbit_altitude = gpos(tc).map(|(rg, _)| (r - rg).norm());
     }
     if summary.deorbited {
+        // Near the end the two fall steeply and a few seconds of timing are tens of km at the
+        // same instant: compare where each crosses the final altitude instead.
         let y = outcome.y;
         let r = Vector3::new(y[0], y[1], y[2]);
-        summary.tracking_error_m_at_final_altitude =
+        summary.position_error_m_at_final_altitude_same_time =
             gpos(outcome.t_s).map(|(rg, _)| (r - rg).norm());
+        summary.tracking_error_m_at_final_altitude = final_track
+            .crossing(&mut prop, &epoch, cfg.simulation.final_altitude_m)
+            .map(|(_, rg)| (r - rg).norm());
+        let p = geodetic_ground_point(&mut frame, &epoch.plus_seconds(outcome.t_s), &r);
+        summary.final_altitude_miss_target_m = Some(great_circle_distance_m(&p, &target));
     }
     let s = &rec.series;
     summary.max_position_error_m = s
