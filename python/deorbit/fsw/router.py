@@ -1,0 +1,208 @@
+"""Command & data handling router: one raw telecommand in, a list of telemetry packets out.
+
+Checks, in order (the first failure refuses the packet with that :class:`ErrorCode`):
+
+1. framing (:func:`deorbit.fsw.packets.parse_frame`): size, primary header, telecommand type, APID,
+   length field against the bytes received, PUS-C version, CRC-16;
+2. authentication: known SPI, MAC (constant-time compare), anti-replay window; only then is the
+   sequence number committed, so a forged or corrupted packet never moves the window;
+3. content: service, subtype, function id known and a handler registered, arguments decode to exactly
+   the command's layout and are in range.
+
+A refused packet yields an acceptance-failure report TM[1,2] and a COMMAND_REFUSED event TM[5,x], and
+is counted by reason. An accepted one yields TM[1,1], runs its handler, then TM[1,7] or TM[1,8] (+ a
+COMMAND_FAILED event) and whatever telemetry the handler returned. Reports are always sent, whatever
+the PUS acknowledgement flags ask: the mission acknowledges every command. :meth:`Router.handle` never
+raises.
+"""
+
+from __future__ import annotations
+
+import struct
+import time
+from collections import Counter
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+
+from spacepackets.ecss.pus_1_verification import MessageSubtype
+from spacepackets.ecss.req_id import RequestId
+
+from deorbit.fsw._codec import ArgumentError
+from deorbit.fsw.auth import DEFAULT_WINDOW, ReplayWindow, check_key, mac_matches
+from deorbit.fsw.commands import FUNCTIONS, Command, RequestTelemetry
+from deorbit.fsw.housekeeping import ErrorsHk, HkSample
+from deorbit.fsw.ids import (
+    APID_CDH,
+    SERVICE_FUNCTION,
+    SERVICE_HOUSEKEEPING,
+    SUBTYPE_HK_ONE_SHOT,
+    SUBTYPE_PERFORM_FUNCTION,
+    ErrorCode,
+    EventId,
+    HkSet,
+    Severity,
+)
+from deorbit.fsw.packets import (
+    FUNCTION_ID_FORMAT,
+    EventReport,
+    FrameRefused,
+    TcFrame,
+    TmFactory,
+    parse_frame,
+    request_id_of,
+)
+
+_SEVERE_REFUSALS = {ErrorCode.BAD_MAC, ErrorCode.UNKNOWN_KEY, ErrorCode.SEQUENCE_NOT_NEWER,
+                    ErrorCode.SEQUENCE_TOO_FAR_AHEAD}
+"""Refusals that may be an attack: reported at medium severity, the rest at low."""
+
+
+class CommandFailed(Exception):
+    """Raised by a handler that accepted a command but could not execute it."""
+
+    def __init__(self, code: ErrorCode, aux: int = 0) -> None:
+        super().__init__(code.name)
+        self.code = code
+        self.aux = aux
+
+
+@dataclass
+class Outcome:
+    """What a handler may return besides success: telemetry samples and events to send down."""
+
+    housekeeping: list[tuple[float, HkSample]] = field(default_factory=list)
+    """(sample time, Unix UTC s; sample) pairs, each sent as one time-tagged TM[3,25]."""
+    events: list[tuple[Severity, EventReport]] = field(default_factory=list)
+
+
+Handler = Callable[[Command], Outcome | None]
+
+
+class Router:
+    """Verifies, authenticates and dispatches telecommands; see the module docstring."""
+
+    def __init__(self, keys: Mapping[int, bytes], *, window: int = DEFAULT_WINDOW, last_accepted: int = 0,
+                 apid: int = APID_CDH, clock: Callable[[], float] = time.time) -> None:
+        self._keys = {int(spi): check_key(k) for spi, k in keys.items()}
+        self.replay = ReplayWindow(window, last_accepted)
+        self.apid = apid
+        self.clock = clock
+        self.tm = TmFactory(apid)
+        self._handlers: dict[type[Command], Handler] = {}
+        self.refused_counts: Counter[ErrorCode] = Counter()
+        """Commands refused at acceptance or failed at completion, by reason."""
+        self.accepted_count = 0
+        self.active_faults: set[int] = set()
+
+    def register(self, command_type: type[Command], handler: Handler) -> None:
+        self._handlers[command_type] = handler
+
+    def handle(self, raw: bytes) -> list[bytes]:
+        """Process one received packet; always returns telemetry packets, never raises."""
+        try:
+            return self._handle(bytes(raw))
+        except Exception:  # noqa: BLE001 - the router must survive anything, and say so
+            try:
+                return self._refuse(ErrorCode.HANDLER_FAULT, RequestId.empty())
+            except Exception:  # noqa: BLE001
+                return []
+
+    def report_fault(self, code: ErrorCode, aux: int = 0, severity: Severity = Severity.MEDIUM) -> list[bytes]:
+        """An on-board fault (e.g. a deployer stall): remember it as active and emit an event."""
+        self.active_faults.add(int(code))
+        return [self.tm.event(severity, EventReport(EventId.FAULT_DETECTED, int(code), 0, aux), self.clock())]
+
+    def errors_sample(self) -> ErrorsHk:
+        counts = tuple(sorted((int(c), n) for c, n in self.refused_counts.items()))
+        return ErrorsHk(tuple(sorted(self.active_faults)), counts)
+
+    # -- internals -------------------------------------------------------------------------------
+
+    def _handle(self, raw: bytes) -> list[bytes]:
+        request_id = request_id_of(raw)
+        try:
+            frame = parse_frame(raw, self.apid)
+        except FrameRefused as refusal:
+            return self._refuse(refusal.code, request_id)
+        key = self._keys.get(frame.key_id)
+        if key is None:
+            return self._refuse(ErrorCode.UNKNOWN_KEY, request_id)
+        if not mac_matches(key, frame.covered, frame.mac):
+            return self._refuse(ErrorCode.BAD_MAC, request_id)
+        verdict = self.replay.classify(frame.sequence)
+        if verdict != "ok":
+            code = ErrorCode.SEQUENCE_NOT_NEWER if verdict == "not_newer" else ErrorCode.SEQUENCE_TOO_FAR_AHEAD
+            return self._refuse(code, request_id)
+        self.replay.commit(frame.sequence)
+        try:
+            command_type, args = self._command_type(frame)
+            command = command_type.decode(args)
+        except FrameRefused as refusal:
+            return self._refuse(refusal.code, request_id)
+        except ArgumentError as bad:
+            return self._refuse(bad.code, request_id)
+        return self._execute(command, request_id)
+
+    def _command_type(self, frame: TcFrame) -> tuple[type[Command], bytes]:
+        service, subtype, body = frame.tc.service, frame.tc.message_subtype, frame.body
+        if service == SERVICE_FUNCTION:
+            if subtype != SUBTYPE_PERFORM_FUNCTION:
+                raise FrameRefused(ErrorCode.UNKNOWN_SUBTYPE)
+            if len(body) < struct.calcsize(FUNCTION_ID_FORMAT):
+                raise FrameRefused(ErrorCode.MALFORMED_ARGUMENTS)
+            (function_id,) = struct.unpack_from(FUNCTION_ID_FORMAT, body)
+            command_type = FUNCTIONS.get(function_id)
+            if command_type is None or command_type not in self._handlers:
+                raise FrameRefused(ErrorCode.UNKNOWN_FUNCTION)
+            return command_type, body[struct.calcsize(FUNCTION_ID_FORMAT):]
+        if service == SERVICE_HOUSEKEEPING:
+            if subtype != SUBTYPE_HK_ONE_SHOT:
+                raise FrameRefused(ErrorCode.UNKNOWN_SUBTYPE)
+            return RequestTelemetry, body
+        raise FrameRefused(ErrorCode.UNKNOWN_SERVICE)
+
+    def _execute(self, command: Command, request_id: RequestId) -> list[bytes]:
+        now = self.clock()
+        self.accepted_count += 1
+        out = [self.tm.verification(MessageSubtype.TM_ACCEPTANCE_SUCCESS, request_id, now)]
+        extra: list[tuple[float, HkSample]] = []
+        if isinstance(command, RequestTelemetry):
+            extra = [(now, self.errors_sample()) for q in command.requests if q.set_id == HkSet.ERRORS]
+            rest = tuple(q for q in command.requests if q.set_id != HkSet.ERRORS)
+            if not rest:
+                return self._complete(out, Outcome(housekeeping=extra), request_id)
+            command = RequestTelemetry(rest)
+        handler = self._handlers.get(type(command))
+        if handler is None:
+            return self._fail(out, ErrorCode.UNKNOWN_FUNCTION, request_id, 0)
+        try:
+            outcome = handler(command) or Outcome()
+        except CommandFailed as failure:
+            return self._fail(out, failure.code, request_id, failure.aux)
+        except Exception:  # noqa: BLE001 - a broken handler must not take the router down
+            return self._fail(out, ErrorCode.HANDLER_FAULT, request_id, 0)
+        outcome.housekeeping = extra + list(outcome.housekeeping)
+        return self._complete(out, outcome, request_id)
+
+    def _complete(self, out: list[bytes], outcome: Outcome, request_id: RequestId) -> list[bytes]:
+        now = self.clock()
+        out.append(self.tm.verification(MessageSubtype.TM_COMPLETION_SUCCESS, request_id, now))
+        out += [self.tm.housekeeping(sample, t) for t, sample in outcome.housekeeping]
+        out += [self.tm.event(severity, report, now) for severity, report in outcome.events]
+        return out
+
+    def _fail(self, out: list[bytes], code: ErrorCode, request_id: RequestId, aux: int) -> list[bytes]:
+        now = self.clock()
+        self.refused_counts[code] += 1
+        out.append(self.tm.verification(MessageSubtype.TM_COMPLETION_FAILURE, request_id, now, code))
+        report = EventReport(EventId.COMMAND_FAILED, int(code), request_id.as_u32(), aux)
+        out.append(self.tm.event(Severity.LOW, report, now))
+        return out
+
+    def _refuse(self, code: ErrorCode, request_id: RequestId) -> list[bytes]:
+        now = self.clock()
+        self.refused_counts[code] += 1
+        severity = Severity.MEDIUM if code in _SEVERE_REFUSALS else Severity.LOW
+        report = EventReport(EventId.COMMAND_REFUSED, int(code), request_id.as_u32(), 0)
+        return [self.tm.verification(MessageSubtype.TM_ACCEPTANCE_FAILURE, request_id, now, code),
+                self.tm.event(severity, report, now)]
