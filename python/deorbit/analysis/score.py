@@ -1,0 +1,348 @@
+"""Mission success score of the D3 CubeSat (D3 paper §8.2, Fig 22).
+
+Four objectives, 100 % in all:
+
+* the D3 changes the drag area (30 %): the largest ballistic coefficient reached matches the full-deployment
+  expectation (25 %); the spacecraft de-orbits within the specified interval (5 %);
+* the D3 detumbles and stabilises the attitude (20 %): below 1 RPM with the D3 torquers alone (5 %, see
+  below); velocity vector within 15 deg (13 %); gravity-gradient nadir within 15 deg (2 %);
+* rendezvous with a fictitious satellite (20 %): floor((210 km - e_track) / 10 km) %, between 0 and 20;
+* de-orbit near the target at 90 km (30 %): floor((1900 km - e_target) / 20 km) %, between 0 and 30, less
+  5 % when the tracking did not reach 120 km and 5 % more when it did not reach 90 km (the 90 km point then
+  estimated by simulation), never below 0.
+
+The attitude items read 3 + 13 + 2 = 18 % in the figure while the objective carries 20 %, and both worked
+examples of the paper (60 % and 95 %) need the full 20 %; so "< 1 RPM" is taken as 5 % here
+(``RPM_WEIGHT_PCT``). ``rpm_weight_pct = RPM_WEIGHT_AS_PRINTED_PCT`` scores it as printed (total at most 98 %).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+CB_WEIGHT_PCT = 25.0
+INTERVAL_WEIGHT_PCT = 5.0
+RPM_WEIGHT_PCT = 5.0
+RPM_WEIGHT_AS_PRINTED_PCT = 3.0
+VELOCITY_WEIGHT_PCT = 13.0
+NADIR_WEIGHT_PCT = 2.0
+ALIGNMENT_LIMIT_DEG = 15.0
+RDV_START_KM = 210.0
+RDV_STEP_KM = 10.0
+RDV_MAX_PCT = 20.0
+TGT_START_KM = 1900.0
+TGT_STEP_KM = 20.0
+TGT_MAX_PCT = 30.0
+TRACKING_PENALTY_PCT = 5.0
+CB_TOLERANCE_FRACTION = 0.05
+"""How close the largest C_b reached must be to the full-deployment value to count as "corresponds"."""
+RPM_LIMIT = 1.0
+
+P2_SUMMARY_FILE = "summary.json"
+D3_RESULTS_FILE = "d3_results.json"
+D3_KEYS = (
+    "cb_max_achieved_m2_kg",
+    "cb_expected_m2_kg",
+    "deorbit_interval_days",
+    "detumbled",
+    "final_rate_rpm",
+    "velocity_alignment_error_deg",
+    "nadir_error_deg",
+    "tracking_lost_altitude_km",
+)
+"""The keys read from a D3 results file (each optional)."""
+
+
+@dataclass(frozen=True)
+class MissionOutcome:
+    """What a mission achieved; None = not known (the item scores 0, with a note)."""
+
+    cb_max_m2_kg: float | None = None
+    cb_expected_m2_kg: float | None = None
+    deorbited_in_interval: bool | None = None
+    detumbled_below_1rpm: bool | None = None
+    velocity_alignment_error_deg: float | None = None
+    nadir_error_deg: float | None = None
+    tracking_error_km: float | None = None
+    target_error_km_at_90km: float | None = None
+    tracking_held_to_120km: bool | None = None
+    tracking_held_to_90km: bool | None = None
+    notes: tuple[str, ...] = field(default=())
+
+
+def _check(outcome: MissionOutcome) -> None:
+    from deorbit.errors import InputError
+
+    for name in (
+        "cb_max_m2_kg",
+        "cb_expected_m2_kg",
+        "velocity_alignment_error_deg",
+        "nadir_error_deg",
+        "tracking_error_km",
+        "target_error_km_at_90km",
+    ):
+        value = getattr(outcome, name)
+        if value is not None and not (math.isfinite(value) and value >= 0.0):
+            raise InputError(f"invalid {name}: must be a finite number >= 0, got {value}")
+    if outcome.tracking_held_to_90km and outcome.tracking_held_to_120km is False:
+        raise InputError("invalid tracking_held_to_90km: true needs tracking_held_to_120km true as well")
+
+
+def rendezvous_pct(tracking_error_km: float) -> float:
+    """1 % per full 10 km below 210 km, between 0 and 20 %."""
+    steps = math.floor((RDV_START_KM - tracking_error_km) / RDV_STEP_KM)
+    return float(min(max(steps, 0), RDV_MAX_PCT))
+
+
+def target_pct(target_error_km: float, held_to_120km: bool, held_to_90km: bool) -> float:
+    """1 % per full 20 km below 1900 km (at most 30 %), less 5 % per tracking altitude not reached, >= 0."""
+    steps = min(max(math.floor((TGT_START_KM - target_error_km) / TGT_STEP_KM), 0), TGT_MAX_PCT)
+    penalty = TRACKING_PENALTY_PCT * ((not held_to_120km) + (not held_to_90km))
+    return float(max(steps - penalty, 0.0))
+
+
+def _item(name: str, weight: float, score: float, note: str = "") -> dict[str, Any]:
+    return {"item": name, "weight_pct": weight, "score_pct": score, "note": note}
+
+
+def _flag(name: str, weight: float, value: bool | None, key: str) -> dict[str, Any]:
+    if value is None:
+        return _item(name, weight, 0.0, f"not reported ({key}): scored 0")
+    return _item(name, weight, weight if value else 0.0)
+
+
+def _within(name: str, weight: float, error_deg: float | None, key: str) -> dict[str, Any]:
+    if error_deg is None:
+        return _item(name, weight, 0.0, f"not reported ({key}): scored 0")
+    return _item(name, weight, weight if error_deg <= ALIGNMENT_LIMIT_DEG else 0.0, f"{error_deg:.3g} deg")
+
+
+def score(
+    outcome: MissionOutcome,
+    rpm_weight_pct: float = RPM_WEIGHT_PCT,
+    cb_tolerance_fraction: float = CB_TOLERANCE_FRACTION,
+) -> dict[str, Any]:
+    """Each objective's score (items, weights, notes) and the total, in percent."""
+    _check(outcome)
+    o = outcome
+    if o.cb_max_m2_kg is None or o.cb_expected_m2_kg is None:
+        missing = "cb_max_m2_kg" if o.cb_max_m2_kg is None else "cb_expected_m2_kg"
+        cb = _item(
+            "max C_b matches full deployment", CB_WEIGHT_PCT, 0.0, f"not reported ({missing}): scored 0"
+        )
+    else:
+        ok = abs(o.cb_max_m2_kg - o.cb_expected_m2_kg) <= cb_tolerance_fraction * o.cb_expected_m2_kg
+        cb = _item(
+            "max C_b matches full deployment",
+            CB_WEIGHT_PCT,
+            CB_WEIGHT_PCT if ok else 0.0,
+            f"{o.cb_max_m2_kg:.4g} vs {o.cb_expected_m2_kg:.4g} m^2/kg (tolerance {cb_tolerance_fraction:.0%})",
+        )
+    if o.tracking_error_km is None:
+        rdv = _item(
+            "tracking error below 210 km", RDV_MAX_PCT, 0.0, "not reported (tracking_error_km): scored 0"
+        )
+    else:
+        rdv = _item(
+            "tracking error below 210 km",
+            RDV_MAX_PCT,
+            rendezvous_pct(o.tracking_error_km),
+            f"{o.tracking_error_km:.4g} km",
+        )
+    if o.target_error_km_at_90km is None:
+        tgt = _item(
+            "target error at 90 km", TGT_MAX_PCT, 0.0, "not reported (target_error_km_at_90km): scored 0"
+        )
+    else:
+        held120, held90 = bool(o.tracking_held_to_120km), bool(o.tracking_held_to_90km)
+        note = f"{o.target_error_km_at_90km:.4g} km" + ("" if held120 else "; no tracking to 120 km: -5 %")
+        note += "" if held90 else "; no tracking to 90 km: -5 %"
+        tgt = _item(
+            "target error at 90 km", TGT_MAX_PCT, target_pct(o.target_error_km_at_90km, held120, held90), note
+        )
+    objectives = [
+        (
+            "D3 can modify the drag area",
+            [
+                cb,
+                _flag(
+                    "de-orbit within the interval",
+                    INTERVAL_WEIGHT_PCT,
+                    o.deorbited_in_interval,
+                    "deorbited_in_interval",
+                ),
+            ],
+        ),
+        (
+            "D3 detumbles and stabilises the attitude",
+            [
+                _flag(
+                    "below 1 RPM with the D3 torquers",
+                    rpm_weight_pct,
+                    o.detumbled_below_1rpm,
+                    "detumbled_below_1rpm",
+                ),
+                _within(
+                    "velocity vector within 15 deg",
+                    VELOCITY_WEIGHT_PCT,
+                    o.velocity_alignment_error_deg,
+                    "velocity_alignment_error_deg",
+                ),
+                _within("nadir within 15 deg", NADIR_WEIGHT_PCT, o.nadir_error_deg, "nadir_error_deg"),
+            ],
+        ),
+        ("rendezvous with a fictitious satellite", [rdv]),
+        ("de-orbit within 1300 km of the target", [tgt]),
+    ]
+    out = []
+    for name, items in objectives:
+        out.append(
+            {
+                "objective": name,
+                "weight_pct": sum(i["weight_pct"] for i in items),
+                "score_pct": sum(i["score_pct"] for i in items),
+                "items": items,
+            }
+        )
+    return {"objectives": out, "total_pct": sum(x["score_pct"] for x in out), "notes": list(o.notes)}
+
+
+def _read_json(path: Path) -> dict[str, Any]:
+    from deorbit.errors import InputError
+
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise InputError(f"cannot read {path}: {exc}") from None
+    if not isinstance(data, dict):
+        raise InputError(f"{path}: expected a JSON object")
+    return data
+
+
+def _number(data: dict[str, Any], key: str, source: Path) -> float | None:
+    from deorbit.errors import InputError
+
+    value = data.get(key)
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise InputError(f"{source}: invalid {key}: must be a number, got {value!r}")
+    return float(value)
+
+
+def outcome_from_results(
+    p2_summary: dict[str, Any] | None,
+    d3_results: dict[str, Any] | None,
+    sources: tuple[str, str] = ("", ""),
+) -> MissionOutcome:
+    """The outcome of a mission from a P2 run's summary and/or a D3 results record (see ``D3_KEYS``)."""
+    from deorbit.errors import InputError
+
+    p2, d3 = p2_summary or {}, d3_results or {}
+    src_p2, src_d3 = (Path(s) for s in sources)
+    notes: list[str] = []
+    if p2_summary is None:
+        notes.append(f"no {P2_SUMMARY_FILE}: the targeting items are scored 0")
+    if d3_results is None:
+        notes.append(f"no {D3_RESULTS_FILE}: the attitude and measured-C_b items are scored 0")
+    unknown = sorted(set(d3) - set(D3_KEYS))
+    if unknown:
+        raise InputError(f"{src_d3}: unknown key(s) {', '.join(unknown)}; allowed: {', '.join(D3_KEYS)}")
+    cb_expected = _number(d3, "cb_expected_m2_kg", src_d3)
+    if cb_expected is None:
+        cb_expected = _number(p2, "cb_max_m2_kg", src_p2)
+    in_interval: bool | None = None
+    if "deorbited" in p2:
+        in_interval = bool(p2["deorbited"])
+        window = d3.get("deorbit_interval_days")
+        if window is not None:
+            if not (
+                isinstance(window, list)
+                and len(window) == 2
+                and all(isinstance(x, (int, float)) for x in window)
+            ):
+                raise InputError(f"{src_d3}: invalid deorbit_interval_days: must be [first_day, last_day]")
+            days = p2.get("reentry_days")
+            in_interval = in_interval and days is not None and window[0] <= days <= window[1]
+        else:
+            notes.append("de-orbit interval: the P2 run's horizon (the run re-entered before it ended)")
+    detumbled = d3.get("detumbled")
+    rate = _number(d3, "final_rate_rpm", src_d3)
+    if detumbled is not None and not isinstance(detumbled, bool):
+        raise InputError(f"{src_d3}: invalid detumbled: must be true or false, got {detumbled!r}")
+    if detumbled is None and rate is not None:
+        detumbled = rate < RPM_LIMIT
+    tracking = _number(p2, "max_position_error_km", src_p2)
+    if tracking is None and _number(p2, "tracking_error_km_at_120km", src_p2) is not None:
+        tracking = _number(p2, "tracking_error_km_at_120km", src_p2)
+        notes.append("tracking error: max_position_error_km absent, the 120 km value used")
+    held120: bool | None = None
+    held90: bool | None = None
+    if p2_summary is not None:
+        held120 = p2.get("tracking_error_km_at_120km") is not None
+        held90 = p2.get("tracking_error_km_at_90km") is not None
+    lost = _number(d3, "tracking_lost_altitude_km", src_d3)
+    if lost is not None:
+        held120, held90 = lost <= 120.0, lost <= 90.0
+    return MissionOutcome(
+        cb_max_m2_kg=_number(d3, "cb_max_achieved_m2_kg", src_d3),
+        cb_expected_m2_kg=cb_expected,
+        deorbited_in_interval=in_interval,
+        detumbled_below_1rpm=detumbled,
+        velocity_alignment_error_deg=_number(d3, "velocity_alignment_error_deg", src_d3),
+        nadir_error_deg=_number(d3, "nadir_error_deg", src_d3),
+        tracking_error_km=tracking,
+        target_error_km_at_90km=_number(p2, "miss_target_km_at_90km", src_p2),
+        tracking_held_to_120km=held120,
+        tracking_held_to_90km=held90,
+        notes=tuple(notes),
+    )
+
+
+def outcome_from_dirs(dirs: list[str | Path]) -> MissionOutcome:
+    """One mission described by result directories: at most one P2 ``summary.json`` (of a p2 run) and at
+    most one ``d3_results.json`` among them."""
+    from deorbit.errors import InputError
+
+    found: dict[str, tuple[Path, dict[str, Any]]] = {}
+    for d in map(Path, dirs):
+        if not d.is_dir():
+            raise InputError(f"invalid RESULTS_DIR {d}: not a directory")
+        hits = [d / name for name in (P2_SUMMARY_FILE, D3_RESULTS_FILE) if (d / name).is_file()]
+        if not hits:
+            raise InputError(
+                f"invalid RESULTS_DIR {d}: neither {P2_SUMMARY_FILE} nor {D3_RESULTS_FILE} in it"
+            )
+        for path in hits:
+            data = _read_json(path)
+            if path.name == P2_SUMMARY_FILE and data.get("kind") != "p2":
+                raise InputError(f"{path}: not a p2 run summary (kind {data.get('kind')!r})")
+            if path.name in found:
+                raise InputError(
+                    f"two {path.name} files ({found[path.name][0]}, {path}): score one mission at a time"
+                )
+            found[path.name] = (path, data)
+    p2 = found.get(P2_SUMMARY_FILE)
+    d3 = found.get(D3_RESULTS_FILE)
+    return outcome_from_results(
+        None if p2 is None else p2[1],
+        None if d3 is None else d3[1],
+        sources=(str(p2[0]) if p2 else "", str(d3[0]) if d3 else ""),
+    )
+
+
+def format_score(result: dict[str, Any]) -> str:
+    """The score as text: one line per item, each objective's sum and the total."""
+    lines = []
+    for obj in result["objectives"]:
+        lines.append(f"{obj['objective']}: {obj['score_pct']:g} / {obj['weight_pct']:g} %")
+        for it in obj["items"]:
+            note = f"  ({it['note']})" if it["note"] else ""
+            lines.append(f"  {it['item']}: {it['score_pct']:g} / {it['weight_pct']:g} %{note}")
+    lines += [f"note: {n}" for n in result["notes"]]
+    lines.append(f"total: {result['total_pct']:g} %")
+    return "\n".join(lines)
