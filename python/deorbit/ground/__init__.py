@@ -1,0 +1,1 @@
+"""Ground segment of the D3 link: the telecommand encoder and the telemetry decoder."""
