@@ -655,7 +655,25 @@ def _cmd_campaign_summary(args) -> int:
     return 0
 
 
-_EXTRA_COMMANDS: list = [_add_floquet, _add_campaign, _add_guidance]
+def _add_link(sub) -> None:
+    from deorbit.analysis.cli_d3 import add_link
+
+    add_link(sub)
+
+
+def _add_thermal(sub) -> None:
+    from deorbit.analysis.cli_d3 import add_thermal
+
+    add_thermal(sub)
+
+
+def _add_score(sub) -> None:
+    from deorbit.analysis.cli_d3 import add_score
+
+    add_score(sub)
+
+
+_EXTRA_COMMANDS: list = [_add_floquet, _add_campaign, _add_guidance, _add_link, _add_thermal, _add_score]
 
 
 EXIT_INTERNAL = 1

@@ -1,0 +1,143 @@
+"""The `deorbit link`, `deorbit thermal` and `deorbit score` commands (D3 paper §6.2, §6.3, §8.2).
+
+Only the standard library at the top: the parsers are built at every start of `deorbit`; the analyses
+(numpy, pydantic) are imported by the command that runs.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+THERMAL_MAX_ALTITUDE_KM = 40_000.0
+THERMAL_MAX_EARTH_IR_W_M2 = 1000.0
+
+
+def _finite(text: str) -> float:
+    from deorbit.cli import finite_float
+
+    return finite_float(text)
+
+
+def _print(summary: dict[str, Any], as_json: bool, text: str) -> None:
+    from deorbit.cli import _dumps
+
+    print(_dumps(summary) if as_json else text)
+
+
+def add_link(sub) -> None:
+    p = sub.add_parser("link", help="D3: UHF downlink budget and contact windows over a ground station")
+    p.add_argument("scenario", help="link TOML file, e.g. scenarios/d3/link.toml")
+    p.add_argument("--rf-power-W", dest="rf_power_W", type=_finite, help="override radio.rf_power_W (> 0)")
+    p.add_argument("--elevation-deg", type=_finite, help="override geometry.elevation_deg (0 to 90)")
+    p.add_argument("--elevation-mask-deg", type=_finite, help="override station.elevation_mask_deg (0 to 90)")
+    p.add_argument("--no-passes", action="store_true", help="the budget only (no orbit propagation)")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.set_defaults(func=_cmd_link)
+
+
+def _cmd_link(args) -> int:
+    from deorbit.analysis.link import load_link, run_link
+
+    scn = load_link(
+        args.scenario,
+        {
+            "radio.rf_power_W": args.rf_power_W,
+            "geometry.elevation_deg": args.elevation_deg,
+            "station.elevation_mask_deg": args.elevation_mask_deg,
+        },
+    )
+    if args.no_passes:
+        scn = scn.model_copy(update={"passes": scn.passes.model_copy(update={"enabled": False})})
+    out = run_link(scn)
+    head = (
+        f"{out['name']}: {out['rf_power_W']:g} W at {out['frequency_MHz']:g} MHz, {out['altitude_km']:g} km, "
+        f"elevation {out['elevation_deg']:g} deg: range {out['slant_range_km']:.1f} km, path loss "
+        f"{out['path_loss_dB']:.2f} dB, T_sys {out['system_noise_temperature_K']:.0f} K"
+    )
+    budget = (
+        f"C/N0 {out['c_n0_dB_Hz']:.2f} dB-Hz, Eb/N0 {out['eb_n0_dB']:.2f} dB, SNR {out['snr_dB']:.2f} dB, "
+        f"BER {out['ber']:.2e} ({out['modulation']}); margin {out['margin_dB']:+.2f} dB at BER "
+        f"{out['target_ber']:g}"
+    )
+    lines = [head, budget]
+    if "passes" in out:
+        lines.append(
+            f"{out['n_passes']} passes above {out['elevation_mask_deg']:g} deg in {out['duration_h']:g} h over "
+            f"{out['station']}, {out['contact_s'] / 60.0:.1f} min of contact"
+        )
+        for ps in out["passes"]:
+            lines.append(
+                f"  AOS {ps['aos_utc']}  LOS {ps['los_utc']}  {ps['duration_s'] / 60.0:5.1f} min  "
+                f"max elevation {ps['max_elevation_deg']:5.1f} deg"
+            )
+    _print(out, args.json, "\n".join(lines))
+    return 0
+
+
+def add_thermal(sub) -> None:
+    p = sub.add_parser("thermal", help="D3: equilibrium temperatures of the booms (hot and cold cases)")
+    p.add_argument("--altitude-km", type=_finite, default=400.0, help="orbit altitude, > 0 (default: 400)")
+    p.add_argument("--albedo", type=_finite, default=0.30, help="Earth albedo factor, 0 to 1 (default: 0.3)")
+    p.add_argument(
+        "--earth-ir-W-m2",
+        dest="earth_ir_W_m2",
+        type=_finite,
+        default=237.0,
+        help="Earth infrared exitance, 0 to 1000 W/m^2 (default: 237)",
+    )
+    p.add_argument("--json", action="store_true", help="print the table as JSON")
+    p.set_defaults(func=_cmd_thermal)
+
+
+def _cmd_thermal(args) -> int:
+    from deorbit.analysis.thermal import format_table, thermal_table
+    from deorbit.errors import InputError
+
+    if not 0.0 < args.altitude_km <= THERMAL_MAX_ALTITUDE_KM:
+        raise InputError(
+            f"--altitude-km must be > 0 and <= {THERMAL_MAX_ALTITUDE_KM:g} km, got {args.altitude_km:g}"
+        )
+    if not 0.0 <= args.albedo <= 1.0:
+        raise InputError(f"--albedo must be between 0 and 1, got {args.albedo:g}")
+    if not 0.0 <= args.earth_ir_W_m2 <= THERMAL_MAX_EARTH_IR_W_M2:
+        raise InputError(
+            f"--earth-ir-W-m2 must be between 0 and {THERMAL_MAX_EARTH_IR_W_M2:g} W/m^2, got {args.earth_ir_W_m2:g}"
+        )
+    table = thermal_table(args.altitude_km, args.albedo, args.earth_ir_W_m2)
+    _print(table, args.json, format_table(table))
+    return 0
+
+
+def add_score(sub) -> None:
+    p = sub.add_parser("score", help="D3: mission success score (Fig 22 rules) of result directories")
+    p.add_argument(
+        "dirs",
+        nargs="+",
+        metavar="RESULTS_DIR",
+        help="one mission: a p2 run directory (summary.json) and/or a directory with d3_results.json",
+    )
+    p.add_argument(
+        "--rpm-as-printed",
+        action="store_true",
+        help="score '< 1 RPM' at the printed 3 %% (the attitude objective then sums to 18 %%, not 20 %%)",
+    )
+    p.add_argument("--json", action="store_true", help="print the score as JSON")
+    p.set_defaults(func=_cmd_score)
+
+
+def _cmd_score(args) -> int:
+    from deorbit.analysis.score import (
+        RPM_WEIGHT_AS_PRINTED_PCT,
+        RPM_WEIGHT_PCT,
+        format_score,
+        outcome_from_dirs,
+        score,
+    )
+
+    outcome = outcome_from_dirs(args.dirs)
+    result = score(
+        outcome, rpm_weight_pct=RPM_WEIGHT_AS_PRINTED_PCT if args.rpm_as_printed else RPM_WEIGHT_PCT
+    )
+    result["dirs"] = list(args.dirs)
+    _print(result, args.json, format_score(result))
+    return 0
