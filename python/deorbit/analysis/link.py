@@ -245,7 +245,10 @@ def elevations_deg(scn: LinkScenario, mjd0_utc: float, t_s, r_gcrf_m):
     r_itrf = np.column_stack([c * r[:, 0] + s * r[:, 1], -s * r[:, 0] + c * r[:, 1], r[:, 2]])
     rho = r_itrf - np.asarray(site)
     dist = np.linalg.norm(rho, axis=1)
-    el = np.degrees(np.arcsin(np.clip(rho @ np.asarray(up) / dist, -1.0, 1.0)))
+    u = np.asarray(up)
+    vertical = rho @ u
+    horizontal = np.linalg.norm(rho - vertical[:, None] * u, axis=1)
+    el = np.degrees(np.arctan2(vertical, horizontal))
     return el, dist / M_PER_KM
 
 
