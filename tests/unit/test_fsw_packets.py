@@ -293,3 +293,11 @@ def test_flight_modules_import_no_simulator(name: str):
             continue
         for module in modules:
             assert module.split(".")[0] in allowed or module.startswith("deorbit.fsw"), module
+
+
+def test_operations_doc_lists_every_code_and_function():
+    doc = (Path(__file__).resolve().parents[2] / "docs" / "operations.md").read_text()
+    for code in ErrorCode:
+        assert f"| 0x{code.value:04X} | `{code.name}` | {describe(code)} |" in doc
+    for function in FunctionId:
+        assert f"| {function.value} `{function.name}` |" in doc

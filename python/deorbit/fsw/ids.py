@@ -139,7 +139,7 @@ class ErrorCode(enum.IntEnum):
 _DESCRIPTIONS: dict[ErrorCode, str] = {
     ErrorCode.NONE: "no error",
     ErrorCode.TOO_SHORT: "packet shorter than the smallest authenticated telecommand",
-    ErrorCode.BAD_PRIMARY_HEADER: "CCSDS primary header invalid (version not 0 or no secondary header)",
+    ErrorCode.BAD_PRIMARY_HEADER: "CCSDS primary header invalid (version not 0, no secondary header, or segmented)",
     ErrorCode.NOT_A_TELECOMMAND: "packet type bit says telemetry",
     ErrorCode.WRONG_APID: "APID is not the command & data handling application",
     ErrorCode.TRUNCATED: "fewer bytes than the packet length field announces",
