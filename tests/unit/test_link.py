@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from conftest import ROOT
 from deorbit.analysis import link as lk
-from deorbit.errors import ScenarioError
+from deorbit.errors import DeorbitError, ScenarioError
 
 SHIPPED = ROOT / "scenarios" / "d3" / "link.toml"
 R_KM = lk.R_EARTH_EQ_KM
@@ -168,6 +168,9 @@ def test_bad_link_files_name_the_field(tmp_path):
         lk.load_link(bad)
     bad.write_text("[losses]\nline_dB = -1.0\n")
     with pytest.raises(ScenarioError, match=r"losses\.line_dB: must be >= 0"):
+        lk.load_link(bad)
+    bad.write_text('[passes]\nepoch = "2018-13-01"\n')
+    with pytest.raises(DeorbitError, match="epoch"):
         lk.load_link(bad)
     with pytest.raises(ScenarioError, match=r"--rf-power-W must be > 0"):
         lk.load_link(SHIPPED, {"radio.rf_power_W": -1.0})

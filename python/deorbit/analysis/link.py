@@ -23,9 +23,10 @@ import math
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import Field, ValidationError
+from pydantic import Field, ValidationError, field_validator
 
 from deorbit.scenario.base import R_EARTH_EQ_KM, WGS84_F, Strict
+from deorbit.sims.units import DAY_S, HOUR_S
 
 SPEED_OF_LIGHT_M_S = 299_792_458.0
 BOLTZMANN_J_K = 1.380649e-23
@@ -38,8 +39,6 @@ JD_MJD_OFFSET = 2_400_000.5
 JD_J2000 = 2_451_545.0
 ERA_AT_J2000_TURNS = 0.7790572732640
 ERA_TURNS_PER_UT1_DAY = 1.00273781191135448
-DAY_S = 86_400.0
-HOUR_S = 3_600.0
 
 
 class LinkRadio(Strict):
@@ -94,6 +93,14 @@ class LinkPasses(Strict):
     duration_h: float = Field(24.0, gt=0.0, le=240.0)
     step_s: float = Field(20.0, ge=1.0, le=600.0, description="output sampling of the propagation")
     enabled: bool = True
+
+    @field_validator("epoch")
+    @classmethod
+    def _epoch_ok(cls, v: str) -> str:
+        from deorbit.timeutil import parse_epoch
+
+        parse_epoch(v)
+        return v
 
 
 class LinkScenario(Strict):
