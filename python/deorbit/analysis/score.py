@@ -41,6 +41,9 @@ TRACKING_PENALTY_PCT = 5.0
 CB_TOLERANCE_FRACTION = 0.05
 """How close the largest C_b reached must be to the full-deployment value to count as "corresponds"."""
 RPM_LIMIT = 1.0
+TRACKING_HIGH_KM = 120.0
+TRACKING_LOW_KM = 90.0
+"""The altitudes down to which the tracking must hold for the target objective's full credit."""
 
 P2_SUMMARY_FILE = "summary.json"
 D3_RESULTS_FILE = "d3_results.json"
@@ -263,13 +266,13 @@ def outcome_from_results(
             if not (
                 isinstance(window, list)
                 and len(window) == 2
-                and all(isinstance(x, (int, float)) for x in window)
+                and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in window)
             ):
                 raise InputError(f"{src_d3}: invalid deorbit_interval_days: must be [first_day, last_day]")
             days = p2.get("reentry_days")
             in_interval = in_interval and days is not None and window[0] <= days <= window[1]
         else:
-            notes.append("de-orbit interval: the P2 run's horizon (the run re-entered before it ended)")
+            notes.append("de-orbit interval: taken as the P2 run's horizon (no deorbit_interval_days)")
     detumbled = d3.get("detumbled")
     rate = _number(d3, "final_rate_rpm", src_d3)
     if detumbled is not None and not isinstance(detumbled, bool):
@@ -287,7 +290,7 @@ def outcome_from_results(
         held90 = p2.get("tracking_error_km_at_90km") is not None
     lost = _number(d3, "tracking_lost_altitude_km", src_d3)
     if lost is not None:
-        held120, held90 = lost <= 120.0, lost <= 90.0
+        held120, held90 = lost <= TRACKING_HIGH_KM, lost <= TRACKING_LOW_KM
     return MissionOutcome(
         cb_max_m2_kg=_number(d3, "cb_max_achieved_m2_kg", src_d3),
         cb_expected_m2_kg=cb_expected,
