@@ -378,3 +378,11 @@ def _mutate(rng: random.Random, raw: bytes) -> bytes:
         if rng.random() < 0.5:  # also claim the new length and repair the CRC
             data = bytearray(fix_crc(with_length_field(bytes(data), len(data) - 7)))
     return bytes(data)
+
+
+@pytest.mark.parametrize("junk", ["not bytes", 40, None, [1, 2, 3]])
+def test_non_bytes_input_is_refused_not_raised(junk):
+    router, craft = make_router()
+    (report, _event) = decode_all(router.handle(junk))  # type: ignore[arg-type]
+    assert (report.stage, report.success) == ("acceptance", False)
+    assert craft.executed == []

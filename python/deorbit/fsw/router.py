@@ -52,6 +52,8 @@ from deorbit.fsw.packets import (
     request_id_of,
 )
 
+COUNTER_MAX = 2**32 - 1
+"""Refusal counters saturate at the u32 telemetry field's maximum."""
 _SEVERE_REFUSALS = {ErrorCode.BAD_MAC, ErrorCode.UNKNOWN_KEY, ErrorCode.SEQUENCE_NOT_NEWER,
                     ErrorCode.SEQUENCE_TOO_FAR_AHEAD}
 """Refusals that may be an attack: reported at medium severity, the rest at low."""
@@ -100,6 +102,8 @@ class Router:
     def handle(self, raw: bytes) -> list[bytes]:
         """Process one received packet; always returns telemetry packets, never raises."""
         try:
+            if not isinstance(raw, bytes | bytearray | memoryview):
+                raise TypeError(f"a packet is bytes, not {type(raw).__name__}")
             return self._handle(bytes(raw))
         except Exception:  # noqa: BLE001 - the router must survive anything, and say so
             try:
@@ -113,7 +117,7 @@ class Router:
         return [self.tm.event(severity, EventReport(EventId.FAULT_DETECTED, int(code), 0, aux), self.clock())]
 
     def errors_sample(self) -> ErrorsHk:
-        counts = tuple(sorted((int(c), n) for c, n in self.refused_counts.items()))
+        counts = tuple(sorted((int(c), min(n, COUNTER_MAX)) for c, n in self.refused_counts.items()))
         return ErrorsHk(tuple(sorted(self.active_faults)), counts)
 
     # -- internals -------------------------------------------------------------------------------
