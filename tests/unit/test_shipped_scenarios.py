@@ -8,7 +8,14 @@ import pytest
 from conftest import ROOT, run_cli
 from deorbit.scenario import load_scenario, read_toml
 
-ALL = sorted(p for p in (ROOT / "scenarios").rglob("*.toml") if "montecarlo" not in p.name)
+# Analysis inputs (`deorbit link`) are not simulation scenarios: tests/integration/test_d3_analysis_cli.py
+# runs those.
+ANALYSIS_KINDS = {"link"}
+ALL = sorted(
+    p
+    for p in (ROOT / "scenarios").rglob("*.toml")
+    if "montecarlo" not in p.name and read_toml(p).get("kind") not in ANALYSIS_KINDS
+)
 
 
 def _toml_value(v) -> str:
