@@ -1,0 +1,840 @@
+"""The D3 concept of operations (D3 paper §8.1, Fig 21) as an explicit, deterministic state machine.
+
+Two independent axes (docs/conops.md):
+
+* the **phase** (:class:`Phase`): where the mission is, DEPLOYED → … → REENTRY, plus SAFE. It advances
+  through the rows of :data:`TRANSITIONS` (data: sources, target, guard, cause); the first matching row wins.
+* the **operating mode** (:class:`OperatingMode`, the paper's normal / debug / bare-bones, §5), chosen by
+  the ground: which software runs and whether the phase may advance on its own (:data:`MODE_PROFILES`).
+  Protective rows (re-entry, SAFE entry) fire in every mode.
+
+Devices are reached only through :mod:`deorbit.fsw.hardware`. :meth:`ConopsMachine.step` is called
+periodically with the mission elapsed time; every transition, fault, command, reset and load change is an
+:class:`Event`, and the retained state is saved after each one. Stdlib only.
+"""
+
+from __future__ import annotations
+
+import argparse
+import enum
+import json
+import math
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from deorbit.fsw.hardware import (
+    BOOM_COUNT,
+    BoomFault,
+    BoomStatus,
+    CommandKind,
+    DetumbleLaw,
+    GroundCommand,
+    GuidanceRequest,
+    GuidanceResult,
+    GuidanceService,
+    Hardware,
+    Load,
+    RetainedStore,
+    TrackingService,
+    Vector3,
+)
+from deorbit.fsw.watchdog import Event, EventLog, Heartbeat, RetainedState, reset_loop_tripped
+
+MINUTE_S = 60.0
+HOUR_S = 3600.0
+DAY_S = 86400.0
+RPM_RAD_S = 2.0 * math.pi / MINUTE_S
+EARTH_EQUATORIAL_RADIUS_M = 6378137.0
+BOOM_FULL_LENGTH_M = 3.7
+"""Full deployment of one D3 boom (D3 paper §2)."""
+BOOM_QUANTUM_M = 0.02
+"""Deployment repeatability: commands smaller than this are not sent."""
+ZERO_DIPOLE_A_M2: Vector3 = (0.0, 0.0, 0.0)
+
+
+class Phase(enum.Enum):
+    DEPLOYED = "deployed"
+    WAIT = "wait"
+    ANTENNA = "antenna"
+    BEACON = "beacon"
+    DETUMBLE = "detumble"
+    BOOM_DEPLOY = "boom_deploy"
+    MAX_DRAG_DECAY = "max_drag_decay"
+    GUIDANCE = "guidance"
+    TRACKING = "tracking"
+    REENTRY = "reentry"
+    SAFE = "safe"
+
+
+class OperatingMode(enum.Enum):
+    NORMAL = "normal"
+    DEBUG = "debug"
+    BARE_BONES = "bare_bones"
+
+
+class SafeReason(enum.Enum):
+    BATTERY = "battery"
+    FAULT = "fault"
+    GUIDANCE_FAILED = "guidance_failed"
+    RESET_LOOP = "reset_loop"
+    GROUND = "ground"
+
+
+class Fault(enum.Enum):
+    BOOM_JAM = "boom_jam"
+    BOOM_ENCODER_CONTACT_LOST = "boom_encoder_contact_lost"
+    BOOM_ENCODER_DEAD = "boom_encoder_dead"
+    BOOM_CHANNEL_MISMATCH = "boom_channel_mismatch"
+    TOO_FEW_BOOMS = "too_few_booms"
+    BATTERY_LOW = "battery_low"
+    BATTERY_CRITICAL = "battery_critical"
+    UPLINK_LOST = "uplink_lost"
+    GUIDANCE_FAILED = "guidance_failed"
+    RESET_LOOP = "reset_loop"
+    MODULE_ERROR = "module_error"
+
+
+@dataclass(frozen=True)
+class ConopsConfig:
+    """Thresholds of the concept of operations (our choices where the paper gives none)."""
+
+    guidance_start_sma_m: float
+    """Targeting horizon: the semi-major axis just high enough to reach any latitude below the inclination."""
+    reentry_sma_m: float = EARTH_EQUATORIAL_RADIUS_M + 120e3
+    post_deploy_wait_s: float = 30 * MINUTE_S
+    antenna_min_soc: float = 0.50
+    antenna_retry_s: float = 10 * MINUTE_S
+    antenna_max_attempts: int = 5
+    beacon_period_s: float = MINUTE_S
+    detumble_min_soc: float = 0.55
+    detumble_rate_rad_s: float = 1.0 * RPM_RAD_S
+    rate_dwell_s: float = 5 * MINUTE_S
+    boom_min_soc: float = 0.60
+    boom_full_length_m: float = BOOM_FULL_LENGTH_M
+    boom_length_tolerance_m: float = BOOM_QUANTUM_M
+    settle_rate_rad_s: float = 0.01
+    settle_s: float = 30 * MINUTE_S
+    stall_current_A: float = 0.4
+    min_healthy_booms: int = 2
+    guidance_retry_s: float = 5 * MINUTE_S
+    guidance_backoff: float = 2.0
+    guidance_max_attempts: int = 4
+    guidance_refresh_s: float = DAY_S
+    shed_below_soc: float = 0.50
+    restore_above_soc: float = 0.60
+    safe_below_soc: float = 0.30
+    safe_below_voltage_V: float = 6.6
+    safe_exit_soc: float = 0.65
+    safe_hold_s: float = DAY_S
+    uplink_lost_s: float = 7 * DAY_S
+    reset_loop_max: int = 3
+    reset_loop_window_s: float = 10 * MINUTE_S
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """The inputs of one step, sampled once so that every guard of that step sees the same values."""
+
+    now_s: float
+    soc: float
+    voltage_V: float
+    inhibits_released: bool
+    antenna_deployed: bool
+    rate_rad_s: float
+    sma_m: float | None
+    booms: tuple[BoomStatus, ...]
+
+
+@dataclass
+class Services:
+    """The software services the machine calls (onboard guidance, tracking, the detumble law)."""
+
+    guidance: GuidanceService
+    tracking: TrackingService
+    detumble: DetumbleLaw
+
+
+# --- The tables ---------------------------------------------------------------------------------------
+
+PRE_BEACON_PHASES = (Phase.DEPLOYED, Phase.WAIT, Phase.ANTENNA)
+ACTIVE_PHASES = (Phase.BEACON, Phase.DETUMBLE, Phase.BOOM_DEPLOY, Phase.MAX_DRAG_DECAY, Phase.GUIDANCE,
+                 Phase.TRACKING)
+"""Phases from which SAFE (and, with SAFE, re-entry) can be entered by the transition table."""
+DEPLOYER_PHASES = frozenset({Phase.BOOM_DEPLOY, Phase.MAX_DRAG_DECAY, Phase.GUIDANCE, Phase.TRACKING,
+                             Phase.SAFE, Phase.REENTRY})
+"""Phases in which boom deployer status is watched for faults."""
+
+PHASE_MODULES: dict[Phase, frozenset[str]] = {
+    Phase.DEPLOYED: frozenset(), Phase.WAIT: frozenset(), Phase.ANTENNA: frozenset(),
+    Phase.BEACON: frozenset({"comms"}),
+    Phase.DETUMBLE: frozenset({"comms", "attitude"}),
+    Phase.BOOM_DEPLOY: frozenset({"comms", "attitude", "deployer"}),
+    Phase.MAX_DRAG_DECAY: frozenset({"comms"}),
+    Phase.GUIDANCE: frozenset({"comms", "guidance"}),
+    Phase.TRACKING: frozenset({"comms", "tracking", "deployer"}),
+    Phase.REENTRY: frozenset({"comms"}),
+    Phase.SAFE: frozenset({"comms"}),
+}
+"""Modules (besides ``cdh``, always on) that run, and so must send heartbeats, in each phase."""
+GNC_MODULES = frozenset({"attitude", "deployer", "guidance", "tracking"})
+
+_G, _D, _T, _B = Load.GPS, Load.DOWNLINK, Load.TORQUERS, Load.BOOM_MOTORS
+LOADS_WANTED: dict[Phase, frozenset[Load]] = {
+    Phase.DEPLOYED: frozenset(), Phase.WAIT: frozenset(), Phase.ANTENNA: frozenset(),
+    Phase.BEACON: frozenset({_G, _D}),
+    Phase.DETUMBLE: frozenset({_G, _D, _T}),
+    Phase.BOOM_DEPLOY: frozenset({_G, _D, _T, _B}),
+    Phase.MAX_DRAG_DECAY: frozenset({_G, _D}),
+    Phase.GUIDANCE: frozenset({_G, _D}),
+    Phase.TRACKING: frozenset({_G, _D, _B}),
+    Phase.REENTRY: frozenset({_G, _D}),
+    Phase.SAFE: frozenset(),
+}
+"""Loads each phase switches on (the beacon and the computer are always on)."""
+LOADS_SHED: dict[Phase, frozenset[Load]] = {
+    Phase.BEACON: frozenset({_G, _D}),
+    Phase.DETUMBLE: frozenset({_G, _D}),
+    Phase.BOOM_DEPLOY: frozenset({_G, _D}),
+    Phase.MAX_DRAG_DECAY: frozenset({_G, _D}),
+    Phase.GUIDANCE: frozenset({_D}),
+    Phase.TRACKING: frozenset({_D}),
+}
+"""Loads shed while the battery is low (below ``shed_below_soc`` until above ``restore_above_soc``)."""
+
+
+@dataclass(frozen=True)
+class ModeProfile:
+    runs_gnc: bool
+    """Attitude, deployer, guidance and tracking software runs."""
+    autonomous: bool
+    """Non-protective transitions fire on their own (otherwise only the ground moves the phase on)."""
+    allowed_loads: frozenset[Load]
+    diagnostics: bool
+    """Extra diagnostic downlink every step."""
+
+
+MODE_PROFILES: dict[OperatingMode, ModeProfile] = {
+    OperatingMode.NORMAL: ModeProfile(True, True, frozenset(Load), False),
+    OperatingMode.DEBUG: ModeProfile(True, False, frozenset(Load), True),
+    OperatingMode.BARE_BONES: ModeProfile(False, False, frozenset(), False),
+}
+
+
+@dataclass(frozen=True)
+class Reaction:
+    detected_by: str
+    stop_boom: bool
+    exclude_boom: bool
+    go_safe: bool
+    action: str
+
+
+FAULT_REACTIONS: dict[Fault, Reaction] = {
+    Fault.BOOM_JAM: Reaction("deployer flag or motor current above the stall level", True, True, False,
+                             "stop that boom, exclude it, continue with the others"),
+    Fault.BOOM_ENCODER_CONTACT_LOST: Reaction("deployer flag (motor runs without encoder counts)", True, True,
+                                              False, "stop that boom before the hard stop, exclude it, continue"),
+    Fault.BOOM_ENCODER_DEAD: Reaction("deployer flag (no encoder signal)", False, False, False,
+                                      "keep the boom; its length is the controller's run-time estimate"),
+    Fault.BOOM_CHANNEL_MISMATCH: Reaction("deployer flag (reported vs commanded direction)", True, True, True,
+                                          "stop and exclude that boom; SAFE until the ground looks at it"),
+    Fault.TOO_FEW_BOOMS: Reaction("fewer healthy booms than min_healthy_booms", False, False, True,
+                                  "SAFE: the drag profile cannot be flown"),
+    Fault.BATTERY_LOW: Reaction("state of charge below shed_below_soc", False, False, False,
+                                "shed the phase's loads until above restore_above_soc"),
+    Fault.BATTERY_CRITICAL: Reaction("charge below safe_below_soc or voltage below safe_below_voltage_V",
+                                     False, False, True, "SAFE until charge is above safe_exit_soc"),
+    Fault.UPLINK_LOST: Reaction("no ground command for uplink_lost_s", False, False, False,
+                                "continue autonomously: back to the normal operating mode"),
+    Fault.GUIDANCE_FAILED: Reaction("guidance_max_attempts failures with backoff", False, False, True,
+                                    "SAFE if no earlier profile exists, else keep tracking the old one"),
+    Fault.RESET_LOOP: Reaction("more than reset_loop_max resets within reset_loop_window_s", False, False, True,
+                               "SAFE for safe_hold_s"),
+    Fault.MODULE_ERROR: Reaction("a software module raised an error", False, False, False,
+                                 "log it; no heartbeat, so a repeat makes the watchdog reset"),
+}
+"""What the software does about each failure it can see (its share of D3 paper Table 3)."""
+BOOM_FLAG_FAULTS: dict[BoomFault, Fault] = {
+    BoomFault.JAM: Fault.BOOM_JAM,
+    BoomFault.ENCODER_CONTACT_LOST: Fault.BOOM_ENCODER_CONTACT_LOST,
+    BoomFault.ENCODER_DEAD: Fault.BOOM_ENCODER_DEAD,
+    BoomFault.CHANNEL_MISMATCH: Fault.BOOM_CHANNEL_MISMATCH,
+}
+
+Guard = Callable[["ConopsMachine", Snapshot], bool]
+
+
+@dataclass(frozen=True)
+class Transition:
+    sources: tuple[Phase, ...]
+    target: Phase | None
+    """None: back to the phase SAFE interrupted."""
+    guard: Guard
+    label: str
+    """Short guard text for the diagram."""
+    cause: str
+    protective: bool = False
+    safe_reason: SafeReason | None = None
+
+
+def _battery_critical(m: ConopsMachine, x: Snapshot) -> bool:
+    return x.soc < m.config.safe_below_soc or x.voltage_V < m.config.safe_below_voltage_V
+
+
+def _attempts_exhausted(m: ConopsMachine, x: Snapshot) -> bool:
+    return m.state.guidance_attempts >= m.config.guidance_max_attempts
+
+
+def _safe_recovered(m: ConopsMachine, x: Snapshot, battery: bool) -> bool:
+    if (m.state.safe_reason == SafeReason.BATTERY.name) != battery or x.soc < m.config.safe_exit_soc:
+        return False
+    return battery or x.now_s - m.state.phase_entered_s >= m.config.safe_hold_s
+
+
+TRANSITIONS: tuple[Transition, ...] = (
+    Transition((*ACTIVE_PHASES, Phase.SAFE), Phase.REENTRY,
+               lambda m, x: x.sma_m is not None and x.sma_m <= m.config.reentry_sma_m,
+               "SMA at re-entry", "re-entry: semi-major axis below the re-entry level", protective=True),
+    Transition(ACTIVE_PHASES, Phase.SAFE, _battery_critical, "battery critical",
+               "battery critical (charge or voltage)", protective=True, safe_reason=SafeReason.BATTERY),
+    Transition(ACTIVE_PHASES, Phase.SAFE, lambda m, x: m.safe_request is not None, "fault reaction",
+               "fault reaction requests SAFE", protective=True, safe_reason=SafeReason.FAULT),
+    Transition((Phase.GUIDANCE,), Phase.SAFE, lambda m, x: _attempts_exhausted(m, x) and m.state.guidance_profile_id == 0,
+               "generation failed, no profile", "guidance generation failed after retries", protective=True,
+               safe_reason=SafeReason.GUIDANCE_FAILED),
+    Transition((Phase.DEPLOYED,), Phase.WAIT, lambda m, x: x.inhibits_released, "inhibits released",
+               "inhibit switches released: power on, charging"),
+    Transition((Phase.WAIT,), Phase.ANTENNA,
+               lambda m, x: x.now_s - (m.state.power_on_s or 0.0) >= m.config.post_deploy_wait_s,
+               "wait over", "mandatory post-deployment wait over"),
+    Transition((Phase.ANTENNA,), Phase.BEACON, lambda m, x: x.antenna_deployed, "antennas deployed",
+               "antennas deployed"),
+    Transition((Phase.ANTENNA,), Phase.BEACON,
+               lambda m, x: m.state.antenna_attempts >= m.config.antenna_max_attempts,
+               "deployment unconfirmed", "antenna deployment unconfirmed after the last attempt: beacon anyway"),
+    Transition((Phase.BEACON,), Phase.DETUMBLE,
+               lambda m, x: m.state.beacon_seq > 0 and x.soc >= m.config.detumble_min_soc,
+               "beacon on, power for detumble", "beacon on and power sufficient for detumble"),
+    Transition((Phase.DETUMBLE,), Phase.BOOM_DEPLOY,
+               lambda m, x: m.rate_ok_since_s is not None and x.now_s - m.rate_ok_since_s >= m.config.rate_dwell_s,
+               "rate safe for booms", "rate below the boom-deployment threshold"),
+    Transition((Phase.BOOM_DEPLOY,), Phase.MAX_DRAG_DECAY,
+               lambda m, x: m.state.booms_at_length_s is not None
+               and x.now_s - m.state.booms_at_length_s >= m.config.settle_s
+               and x.rate_rad_s < m.config.settle_rate_rad_s,
+               "booms out, attitude settled", "booms deployed and attitude settled: torquers off"),
+    Transition((Phase.MAX_DRAG_DECAY,), Phase.GUIDANCE,
+               lambda m, x: x.sma_m is not None and x.sma_m <= m.config.guidance_start_sma_m,
+               "SMA at targeting horizon", "semi-major axis at the targeting horizon"),
+    Transition((Phase.GUIDANCE,), Phase.TRACKING, lambda m, x: m.guidance_ok, "guidance generated",
+               "guidance generated"),
+    Transition((Phase.GUIDANCE,), Phase.TRACKING, _attempts_exhausted, "refresh failed",
+               "guidance refresh failed: keep tracking the previous profile"),
+    Transition((Phase.TRACKING,), Phase.GUIDANCE,
+               lambda m, x: m.state.refresh_requested or x.now_s >= (m.state.next_refresh_s or math.inf),
+               "refresh due", "guidance refresh (schedule or ground request)"),
+    Transition((Phase.SAFE,), None, lambda m, x: _safe_recovered(m, x, battery=True), "battery recovered",
+               "battery recovered: resume"),
+    Transition((Phase.SAFE,), None, lambda m, x: _safe_recovered(m, x, battery=False), "hold time over",
+               "SAFE hold time over with power: resume autonomously"),
+)
+"""The transitions of Fig 21 plus SAFE and re-entry; evaluated in this order, the first match fires."""
+
+
+# --- The machine --------------------------------------------------------------------------------------
+
+
+class ConopsMachine:
+    """The ConOps state machine; build it with :meth:`boot` (cold start or resume from retained state)."""
+
+    def __init__(self, hw: Hardware, services: Services, config: ConopsConfig, store: RetainedStore,
+                 state: RetainedState, log: EventLog | None = None, heartbeat: Heartbeat | None = None) -> None:
+        self.hw, self.services, self.config, self.store = hw, services, config, store
+        self.state = state
+        self.log = EventLog() if log is None else log
+        self._heartbeat = heartbeat
+        # Volatile (lost on reset, rebuilt from the retained state and fresh readings):
+        self.safe_request: Fault | None = None
+        self.rate_ok_since_s: float | None = None
+        self.guidance_ok = False
+        self._tracking_started = False
+        self._booms_synced = False
+        self._last_beacon_s: float | None = None
+        self._loads_applied: dict[Load, bool] = {}
+        self._paused_logged = False
+
+    # -- construction ----------------------------------------------------------------------------------
+
+    @classmethod
+    def boot(cls, hw: Hardware, services: Services, config: ConopsConfig, store: RetainedStore,
+             now_s: float, reset_cause: str | None = None, heartbeat: Heartbeat | None = None,
+             log: EventLog | None = None) -> ConopsMachine:
+        """Starts the software: from DEPLOYED without a retained record, else where the record says."""
+        record = store.load()
+        if record is None:
+            machine = cls(hw, services, config, store, RetainedState(phase_entered_s=now_s), log, heartbeat)
+            machine._event(now_s, "boot", None, Phase.DEPLOYED.name, "cold start: no retained state")
+            return machine
+        state = RetainedState.from_record(record)
+        machine = cls(hw, services, config, store, state, log, heartbeat)
+        state.reset_count += 1
+        state.reset_times_s = [t for t in state.reset_times_s if now_s - t <= config.reset_loop_window_s]
+        state.reset_times_s.append(now_s)
+        machine._event(now_s, "reset", state.phase, state.phase, reset_cause or "power-on with retained state",
+                       f"reset {state.reset_count}")
+        if (reset_loop_tripped(state.reset_times_s, now_s, config.reset_loop_max, config.reset_loop_window_s)
+                and machine.phase is not Phase.REENTRY):
+            machine._fault(now_s, Fault.RESET_LOOP, f"{len(state.reset_times_s)} resets")
+            machine._enter_safe(now_s, SafeReason.RESET_LOOP, "reset-loop guard")
+        return machine
+
+    # -- small helpers ---------------------------------------------------------------------------------
+
+    @property
+    def phase(self) -> Phase:
+        return Phase[self.state.phase]
+
+    @property
+    def mode(self) -> OperatingMode:
+        return OperatingMode[self.state.operating_mode]
+
+    @property
+    def profile(self) -> ModeProfile:
+        return MODE_PROFILES[self.mode]
+
+    def active_modules(self) -> frozenset[str]:
+        modules = PHASE_MODULES[self.phase] | {"cdh"}
+        return modules if self.profile.runs_gnc else modules - GNC_MODULES
+
+    def healthy_booms(self) -> list[int]:
+        return [i for i in range(BOOM_COUNT) if not self.state.boom_excluded[i]]
+
+    def _event(self, now_s: float, kind: str, source: str | None, target: str | None, cause: str,
+               detail: str = "") -> None:
+        self.state.event_seq += 1
+        self.log.events.append(Event(self.state.event_seq, now_s, kind, source, target, cause, detail))
+        self.store.save(self.state.to_record())
+
+    def _count(self, fault: Fault | None) -> None:
+        if fault is not None:
+            self.state.fault_counts[fault.name] = self.state.fault_counts.get(fault.name, 0) + 1
+
+    def _fault(self, now_s: float, fault: Fault, detail: str) -> None:
+        self._count(fault)
+        self._event(now_s, "fault", self.state.phase, None, fault.value, detail)
+
+    def _beat(self, module: str, now_s: float) -> None:
+        if self._heartbeat is not None:
+            self._heartbeat(module, now_s)
+
+    def _guarded(self, module: str, now_s: float, work: Callable[[], None]) -> bool:
+        """Runs one module's cycle; it heartbeats only if the cycle completes."""
+        try:
+            work()
+        except Exception as exc:  # noqa: BLE001  (one module's failure must not stop the others)
+            self._fault(now_s, Fault.MODULE_ERROR, f"{module}: {type(exc).__name__}: {exc}")
+            return False
+        self._beat(module, now_s)
+        return True
+
+    def _sample(self, now_s: float) -> Snapshot:
+        hw = self.hw
+        rate = hw.attitude.body_rate_rad_s()
+        return Snapshot(now_s, hw.battery.state_of_charge(), hw.battery.voltage_V(), hw.inhibits.released(),
+                        hw.antenna.deployed(), math.sqrt(sum(w * w for w in rate)), hw.orbit.semi_major_axis_m(),
+                        tuple(hw.booms.status(i) for i in range(BOOM_COUNT)))
+
+    # -- the step --------------------------------------------------------------------------------------
+
+    def step(self, now_s: float) -> None:
+        """One periodic cycle: commands, faults, power, the phase's work, one transition, loads, beacon."""
+        x = self._sample(now_s)
+        for command in self.hw.radio.poll_uplink():
+            self._command(now_s, command)
+        self._check_uplink(now_s)
+        if self.phase in DEPLOYER_PHASES:
+            self._check_booms(x)
+        self._check_power(x)
+        self._do(x)
+        self._transition(x)
+        self._apply_loads(x)
+        self._beacon(x)
+        self._beat("cdh", now_s)
+
+    def _transition(self, x: Snapshot) -> None:
+        if self.safe_request is not None and self.phase not in ACTIVE_PHASES:
+            if self.phase is Phase.SAFE:  # a fault while safe: the hold starts again
+                self._enter_safe(x.now_s, SafeReason.FAULT, "fault reaction requests SAFE", self.safe_request.value)
+            self.safe_request = None
+        autonomous = self.profile.autonomous
+        for row in TRANSITIONS:
+            if self.phase in row.sources and (autonomous or row.protective) and row.guard(self, x):
+                if row.target is Phase.SAFE:
+                    reason = row.safe_reason or SafeReason.FAULT
+                    if reason is SafeReason.BATTERY:
+                        self._count(Fault.BATTERY_CRITICAL)
+                    detail = self.safe_request.value if self.safe_request is not None else ""
+                    self._enter_safe(x.now_s, reason, row.cause, detail)
+                else:
+                    target = row.target if row.target is not None else Phase[self.state.resume_phase or "BEACON"]
+                    self._go(x.now_s, target, row.cause)
+                return
+
+    def _go(self, now_s: float, target: Phase, cause: str, detail: str = "") -> None:
+        source = self.phase
+        if source is Phase.SAFE:
+            self.state.resume_phase = self.state.safe_reason = None
+        self.state.phase, self.state.phase_entered_s = target.name, now_s
+        self._on_enter(now_s, target)
+        self._event(now_s, "transition", source.name, target.name, cause, detail)
+
+    def _enter_safe(self, now_s: float, reason: SafeReason, cause: str, detail: str = "") -> None:
+        self.safe_request = None
+        if self.phase is Phase.SAFE:  # already safe: the latest reason counts, the hold starts again
+            self.state.safe_reason, self.state.phase_entered_s = reason.name, now_s
+            self._event(now_s, "safe_reason", Phase.SAFE.name, Phase.SAFE.name, cause, detail)
+            return
+        self.state.resume_phase, self.state.safe_reason = self.state.phase, reason.name
+        self._go(now_s, Phase.SAFE, cause, detail)
+
+    def _on_enter(self, now_s: float, phase: Phase) -> None:
+        self.rate_ok_since_s = None
+        self.guidance_ok = False
+        self._paused_logged = False
+        self._booms_synced = False
+        if "attitude" not in PHASE_MODULES[phase]:
+            self.hw.torquers.command_dipole_A_m2(ZERO_DIPOLE_A_M2)
+        if phase is Phase.WAIT:
+            self.state.power_on_s = now_s
+        elif phase is Phase.BOOM_DEPLOY:
+            self.state.booms_at_length_s = None
+        elif phase is Phase.GUIDANCE:
+            self.state.guidance_attempts, self.state.next_guidance_try_s = 0, None
+        elif phase is Phase.TRACKING:
+            self._tracking_started = False
+        elif phase is Phase.SAFE:
+            for i in range(BOOM_COUNT):
+                self.hw.booms.stop(i)
+
+    # -- commands and faults ---------------------------------------------------------------------------
+
+    def _command(self, now_s: float, command: GroundCommand) -> None:
+        self.state.last_uplink_s = now_s
+        if self.state.uplink_lost:
+            self.state.uplink_lost = False
+            self._event(now_s, "uplink_regained", None, None, "ground command received")
+        kind, args = command.kind, command.args
+        try:
+            if kind is CommandKind.FORCE_PHASE:
+                target = Phase[str(args["phase"]).upper()]
+                if target is Phase.SAFE:
+                    self._enter_safe(now_s, SafeReason.GROUND, "ground command: force phase")
+                elif target is not self.phase:
+                    self._go(now_s, target, "ground command: force phase")
+            elif kind is CommandKind.SET_OPERATING_MODE:
+                self._set_mode(now_s, OperatingMode[str(args["mode"]).upper()], "ground command")
+            elif kind is CommandKind.EXIT_SAFE:
+                if self.phase is Phase.SAFE:
+                    self._go(now_s, Phase[self.state.resume_phase or "BEACON"], "ground command: exit SAFE")
+            elif kind is CommandKind.REFRESH_GUIDANCE:
+                self.state.refresh_requested = True
+            elif kind is CommandKind.SET_TARGET:
+                lat, lon = float(args["latitude_deg"]), float(args["longitude_deg"])  # type: ignore[arg-type]
+                if not (-90.0 <= lat <= 90.0 and -180.0 <= lon <= 360.0):
+                    raise ValueError(f"target ({lat}, {lon}) deg out of range")
+                self.state.target_latitude_deg, self.state.target_longitude_deg = lat, lon
+        except (KeyError, TypeError, ValueError) as exc:
+            self._event(now_s, "command_rejected", self.state.phase, None, kind.value, f"{exc!r}")
+            return
+        self._event(now_s, "command", self.state.phase, None, kind.value, json.dumps(dict(args), sort_keys=True))
+
+    def _set_mode(self, now_s: float, mode: OperatingMode, cause: str) -> None:
+        if mode is not self.mode:
+            old, self.state.operating_mode = self.mode, mode.name
+            self._event(now_s, "mode", old.name, mode.name, cause)
+
+    def _check_uplink(self, now_s: float) -> None:
+        last = self.state.last_uplink_s if self.state.last_uplink_s is not None else self.state.power_on_s
+        if last is None or self.state.uplink_lost or now_s - last < self.config.uplink_lost_s:
+            return
+        self.state.uplink_lost = True
+        self._fault(now_s, Fault.UPLINK_LOST, f"no command for {now_s - last:.0f} s")
+        self._set_mode(now_s, OperatingMode.NORMAL, "uplink lost: continue autonomously")
+
+    def _check_booms(self, x: Snapshot) -> None:
+        for i, status in enumerate(x.booms):
+            flags = status.faults
+            moving = abs(status.commanded_length_m - status.reported_length_m) > self.config.boom_length_tolerance_m
+            if moving and status.motor_current_A > self.config.stall_current_A:
+                flags |= BoomFault.JAM
+            new = flags & ~BoomFault(self.state.boom_faults[i])
+            for flag, fault in BOOM_FLAG_FAULTS.items():
+                if new & flag:
+                    self._boom_fault(x.now_s, i, flag, fault)
+        healthy = len(self.healthy_booms())
+        if healthy < self.config.min_healthy_booms and Fault.TOO_FEW_BOOMS.name not in self.state.fault_counts:
+            self._fault(x.now_s, Fault.TOO_FEW_BOOMS, f"{healthy} healthy booms")
+            self.safe_request = self.safe_request or Fault.TOO_FEW_BOOMS
+
+    def _boom_fault(self, now_s: float, boom: int, flag: BoomFault, fault: Fault) -> None:
+        reaction = FAULT_REACTIONS[fault]
+        self.state.boom_faults[boom] |= int(flag)
+        if reaction.stop_boom:
+            self.hw.booms.stop(boom)
+        if reaction.exclude_boom:
+            self.state.boom_excluded[boom] = True
+        if reaction.go_safe:
+            self.safe_request = self.safe_request or fault
+        self._fault(now_s, fault, f"boom {boom}: {reaction.action}")
+
+    def _check_power(self, x: Snapshot) -> None:
+        if not self.state.shedding and x.soc < self.config.shed_below_soc:
+            self.state.shedding = True
+            self._count(Fault.BATTERY_LOW)
+            self._event(x.now_s, "load_shed", self.state.phase, None, f"charge {x.soc:.2f} below shed level",
+                        ",".join(sorted(ld.value for ld in LOADS_SHED.get(self.phase, frozenset()))))
+        elif self.state.shedding and x.soc > self.config.restore_above_soc:
+            self.state.shedding = False
+            self._event(x.now_s, "load_restore", self.state.phase, None, f"charge {x.soc:.2f} above restore level")
+
+    def wanted_loads(self, x: Snapshot) -> frozenset[Load]:
+        """Loads on = the phase's ∩ the operating mode's − the shed ones − those paused for lack of power."""
+        loads = LOADS_WANTED[self.phase] & self.profile.allowed_loads
+        if self.state.shedding:
+            loads -= LOADS_SHED.get(self.phase, frozenset())
+        if self.phase is Phase.DETUMBLE and x.soc < self.config.detumble_min_soc:
+            loads -= {Load.TORQUERS}
+        if self.phase is Phase.BOOM_DEPLOY and x.soc < self.config.boom_min_soc:
+            loads -= {Load.BOOM_MOTORS}
+        return loads
+
+    def _apply_loads(self, x: Snapshot) -> None:
+        wanted = self.wanted_loads(x)
+        for load in Load:
+            on = load in wanted
+            if self._loads_applied.get(load) != on:
+                self.hw.power.set_enabled(load, on)
+                self._loads_applied[load] = on
+
+    # -- the phases' work ------------------------------------------------------------------------------
+
+    def _do(self, x: Snapshot) -> None:
+        phase, gnc = self.phase, self.profile.runs_gnc
+        if phase is Phase.ANTENNA:
+            self._do_antenna(x)
+        if "attitude" in PHASE_MODULES[phase] and gnc:
+            self._guarded("attitude", x.now_s, lambda: self._do_attitude(x))
+        if phase is Phase.BOOM_DEPLOY and gnc:
+            self._guarded("deployer", x.now_s, lambda: self._do_boom_deploy(x))
+        elif phase is Phase.GUIDANCE and gnc:
+            self._guarded("guidance", x.now_s, lambda: self._do_guidance(x))
+        elif phase is Phase.TRACKING and gnc:
+            if self._guarded("tracking", x.now_s, lambda: self._do_tracking(x)):
+                self._beat("deployer", x.now_s)
+        elif phase is Phase.MAX_DRAG_DECAY and not self._booms_synced:
+            self._command_booms([self.state.boom_commanded_m[i] for i in range(BOOM_COUNT)], force=True)
+            self._booms_synced = True
+
+    def _do_antenna(self, x: Snapshot) -> None:
+        last, cfg = self.state.last_antenna_try_s, self.config
+        if x.antenna_deployed or self.state.antenna_attempts >= cfg.antenna_max_attempts:
+            return
+        if x.soc < cfg.antenna_min_soc:
+            if not self._paused_logged:
+                self._event(x.now_s, "waiting", self.state.phase, None, "charge too low to deploy antennas",
+                            f"charge {x.soc:.2f}")
+                self._paused_logged = True
+            return
+        if last is None or x.now_s - last >= cfg.antenna_retry_s:
+            self.hw.antenna.deploy()
+            self.state.antenna_attempts += 1
+            self.state.last_antenna_try_s = x.now_s
+            self._event(x.now_s, "antenna_deploy", self.state.phase, None, "antenna release fired",
+                        f"attempt {self.state.antenna_attempts}")
+
+    def _do_attitude(self, x: Snapshot) -> None:
+        """B-dot while the power allows it; in DETUMBLE also the dwell below the boom-safe rate."""
+        if self.phase is Phase.DETUMBLE:
+            below = x.rate_rad_s < self.config.detumble_rate_rad_s
+            self.rate_ok_since_s = (self.rate_ok_since_s if self.rate_ok_since_s is not None else x.now_s) \
+                if below else None
+        if Load.TORQUERS not in self.wanted_loads(x):
+            self.hw.torquers.command_dipole_A_m2(ZERO_DIPOLE_A_M2)
+            if not self._paused_logged:
+                self._event(x.now_s, "waiting", self.state.phase, None, "torquers off: charge too low",
+                            f"charge {x.soc:.2f}")
+                self._paused_logged = True
+            return
+        self._paused_logged = False
+        dipole = self.services.detumble.dipole_A_m2(self.hw.attitude.field_body_T(), x.now_s)
+        self.hw.torquers.command_dipole_A_m2(dipole)
+
+    def _command_booms(self, lengths_m: Sequence[float], force: bool = False) -> None:
+        """Commands the healthy booms, clamped and quantised; changes below one quantum are not sent."""
+        for i in self.healthy_booms():
+            length = min(max(float(lengths_m[i]), 0.0), self.config.boom_full_length_m)
+            length = round(length / BOOM_QUANTUM_M) * BOOM_QUANTUM_M
+            if force or abs(length - self.state.boom_commanded_m[i]) >= BOOM_QUANTUM_M - 1e-12:
+                self.state.boom_commanded_m[i] = length
+                self.hw.booms.command_length_m(i, length)
+
+    def _do_boom_deploy(self, x: Snapshot) -> None:
+        if Load.BOOM_MOTORS not in self.wanted_loads(x):
+            if self._booms_synced:
+                for i in range(BOOM_COUNT):
+                    self.hw.booms.stop(i)
+                self._booms_synced = False
+            return
+        if not self._booms_synced:
+            self._command_booms([self.config.boom_full_length_m] * BOOM_COUNT, force=True)
+            self._booms_synced = True
+        healthy = self.healthy_booms()
+        tol = self.config.boom_length_tolerance_m
+        done = bool(healthy) and all(abs(x.booms[i].reported_length_m - self.config.boom_full_length_m) <= tol
+                                     for i in healthy)
+        if done and self.state.booms_at_length_s is None:
+            self.state.booms_at_length_s = x.now_s
+            self._event(x.now_s, "booms_deployed", self.state.phase, None, "healthy booms at full length",
+                        f"booms {healthy}")
+
+    def _do_guidance(self, x: Snapshot) -> None:
+        s, cfg = self.state, self.config
+        if s.guidance_attempts >= cfg.guidance_max_attempts or (s.next_guidance_try_s or -math.inf) > x.now_s:
+            return
+        s.guidance_attempts += 1
+        s.profile_seq += 1
+        request = GuidanceRequest(s.profile_seq, x.now_s, x.sma_m, s.target_latitude_deg, s.target_longitude_deg,
+                                  self.hw.gps.fix())
+        try:
+            result = self.services.guidance.generate(request)
+        except Exception as exc:  # noqa: BLE001  (a crash of the generator is one failed attempt)
+            result = GuidanceResult(False, f"{type(exc).__name__}: {exc}")
+        s.next_refresh_s = x.now_s + cfg.guidance_refresh_s
+        if result.ok:
+            s.guidance_profile_id, s.last_guidance_s, s.refresh_requested = s.profile_seq, x.now_s, False
+            self.guidance_ok = True
+            self._event(x.now_s, "guidance", s.phase, None, "guidance generated", f"profile {s.profile_seq}")
+            return
+        s.next_guidance_try_s = x.now_s + cfg.guidance_retry_s * cfg.guidance_backoff ** (s.guidance_attempts - 1)
+        if s.guidance_attempts >= cfg.guidance_max_attempts:
+            s.refresh_requested = False
+        self._fault(x.now_s, Fault.GUIDANCE_FAILED, f"attempt {s.guidance_attempts}: {result.reason}")
+
+    def _do_tracking(self, x: Snapshot) -> None:
+        if not self._tracking_started:
+            self.services.tracking.start(self.state.guidance_profile_id, x.now_s)
+            self._tracking_started = True
+        lengths = self.services.tracking.boom_lengths_m(x.now_s)
+        if len(lengths) != BOOM_COUNT:
+            raise ValueError(f"tracking gave {len(lengths)} boom lengths, expected {BOOM_COUNT}")
+        if Load.BOOM_MOTORS in self.wanted_loads(x):  # after a reset or SAFE, every boom is commanded again
+            self._command_booms(lengths, force=not self._booms_synced)
+            self._booms_synced = True
+
+    def _beacon(self, x: Snapshot) -> None:
+        if self.phase in PRE_BEACON_PHASES:
+            return
+        if self._last_beacon_s is None or x.now_s - self._last_beacon_s >= self.config.beacon_period_s:
+            self._last_beacon_s = x.now_s
+            self.state.beacon_seq += 1
+            s = self.state
+            payload = {"seq": s.beacon_seq, "met_s": x.now_s, "phase": s.phase, "mode": s.operating_mode,
+                       "soc": round(x.soc, 3), "voltage_V": round(x.voltage_V, 3), "resets": s.reset_count,
+                       "boom_faults": list(s.boom_faults), "profile": s.guidance_profile_id}
+            self._guarded("comms", x.now_s, lambda: self.hw.radio.beacon(payload))
+        else:
+            self._beat("comms", x.now_s)
+        if self.profile.diagnostics and Load.DOWNLINK in self.wanted_loads(x):
+            self.hw.radio.downlink({"met_s": x.now_s, "state": self.state.to_record()})
+
+
+# --- Generated documentation --------------------------------------------------------------------------
+
+
+def mermaid_diagram() -> str:
+    """A Mermaid ``stateDiagram-v2`` of :data:`TRANSITIONS` (edges between the same phases merged)."""
+    safe_sources = [p for p in Phase if any(r.target is Phase.SAFE and p in r.sources for r in TRANSITIONS)]
+    edges: dict[tuple[Phase, Phase], list[str]] = {}
+    for row in TRANSITIONS:
+        for source in row.sources:
+            targets = [row.target] if row.target is not None else safe_sources
+            for target in targets:
+                label = row.label if row.target is not None else f"{row.label} (resume)"
+                edges.setdefault((source, target), []).append(label)
+    lines = ["stateDiagram-v2", f"    [*] --> {Phase.DEPLOYED.name}"]
+    lines += [f"    {s.name} --> {t.name} : {' / '.join(labels)}" for (s, t), labels in edges.items()]
+    lines.append(f"    {Phase.REENTRY.name} --> [*]")
+    return "\n".join(lines) + "\n"
+
+
+def _names(loads: frozenset[Load]) -> str:
+    return ", ".join(ld.value for ld in Load if ld in loads) or "none"
+
+
+def markdown_tables() -> dict[str, str]:
+    """The load-shedding, operating-mode and fault-reaction tables, as Markdown, by block name."""
+    loads = ["| phase | loads on | shed while the battery is low |", "|---|---|---|"]
+    loads += [f"| {p.name} | {_names(LOADS_WANTED[p])} | {_names(LOADS_SHED.get(p, frozenset()))} |" for p in Phase]
+    modes = ["| operating mode | GNC software runs | phase advances on its own | loads allowed | diagnostics |",
+             "|---|---|---|---|---|"]
+    modes += [f"| {m.name} | {'yes' if p.runs_gnc else 'no'} | {'yes' if p.autonomous else 'protective rows only'}"
+              f" | {_names(p.allowed_loads)} | {'yes' if p.diagnostics else 'no'} |" for m, p in MODE_PROFILES.items()]
+    faults = ["| fault | detected by | reaction | SAFE |", "|---|---|---|---|"]
+    faults += [f"| {f.name} | {r.detected_by} | {r.action} | {'yes' if r.go_safe else 'no'} |"
+               for f, r in FAULT_REACTIONS.items()]
+    return {"loads": "\n".join(loads) + "\n", "modes": "\n".join(modes) + "\n", "faults": "\n".join(faults) + "\n"}
+
+
+def generated_blocks() -> dict[str, str]:
+    """Every block of docs/conops.md that is generated from the tables in this module."""
+    return {"diagram": "```mermaid\n" + mermaid_diagram() + "```\n", **markdown_tables()}
+
+
+def _begin(name: str) -> str:
+    return f"<!-- BEGIN GENERATED {name} (python -m deorbit.fsw.conops --update-docs) -->\n"
+
+
+def _end(name: str) -> str:
+    return f"<!-- END GENERATED {name} -->"
+
+
+def doc_blocks(text: str) -> dict[str, str]:
+    """The generated blocks found in a document's text, by name."""
+    found = {}
+    for name in generated_blocks():
+        start, stop = text.find(_begin(name)), text.find(_end(name))
+        if start >= 0 and stop > start:
+            found[name] = text[start + len(_begin(name)):stop]
+    return found
+
+
+def update_doc(text: str) -> str:
+    for name, block in generated_blocks().items():
+        start, stop = text.find(_begin(name)), text.find(_end(name))
+        if start < 0 or stop < start:
+            raise ValueError(f"no generated block {name!r} in the document")
+        text = text[:start + len(_begin(name))] + block + text[stop:]
+    return text
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m deorbit.fsw.conops", description=__doc__.splitlines()[0])
+    group = parser.add_mutually_exclusive_group(required=True)
+    group.add_argument("--mermaid", action="store_true", help="print the state diagram (Mermaid)")
+    group.add_argument("--tables", action="store_true", help="print the load, mode and fault tables")
+    group.add_argument("--update-docs", metavar="PATH", help="rewrite the generated blocks of PATH in place")
+    args = parser.parse_args(argv)
+    if args.mermaid:
+        sys.stdout.write(mermaid_diagram())
+    elif args.tables:
+        sys.stdout.write("\n".join(markdown_tables().values()))
+    else:
+        path = Path(args.update_docs)
+        path.write_text(update_doc(path.read_text(encoding="utf-8")), encoding="utf-8")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
