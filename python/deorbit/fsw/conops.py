@@ -364,6 +364,7 @@ class ConopsMachine:
         self._last_beacon_s: float | None = None
         self._loads_applied: dict[Load, bool] = {}
         self._paused_logged = False
+        self._saved: dict[str, object] | None = None
 
     # -- construction ----------------------------------------------------------------------------------
 
@@ -415,7 +416,11 @@ class ConopsMachine:
                detail: str = "") -> None:
         self.state.event_seq += 1
         self.log.events.append(Event(self.state.event_seq, now_s, kind, source, target, cause, detail))
-        self.store.save(self.state.to_record())
+        self._save()
+
+    def _save(self) -> None:
+        self._saved = self.state.to_record()
+        self.store.save(self._saved)
 
     def _count(self, fault: Fault | None) -> None:
         if fault is not None:
@@ -461,6 +466,8 @@ class ConopsMachine:
         self._transition(x)
         self._apply_loads(x)
         self._beacon(x)
+        if self.state.to_record() != self._saved:  # boom commands, counters: whatever changed without an event
+            self._save()
         self._beat("cdh", now_s)
 
     def _transition(self, x: Snapshot) -> None:

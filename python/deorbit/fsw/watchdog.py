@@ -79,15 +79,19 @@ class RetainedState:
     version: int = RECORD_VERSION
 
     def to_record(self) -> dict[str, object]:
-        return dataclasses.asdict(self)
+        """A JSON-ready copy (every field is a scalar or a flat list/dict of scalars; copied one level)."""
+        out: dict[str, object] = {}
+        for name in _RETAINED_FIELDS:
+            value = getattr(self, name)
+            out[name] = list(value) if isinstance(value, list) else dict(value) if isinstance(value, dict) else value
+        return out
 
     @classmethod
     def from_record(cls, record: Mapping[str, object]) -> RetainedState:
         """Rebuilds the state from a saved record; unknown keys are ignored, missing ones take defaults."""
         if record.get("version") != RECORD_VERSION:
             raise ValueError(f"retained-state record version {record.get('version')!r}, expected {RECORD_VERSION}")
-        names = {f.name for f in dataclasses.fields(cls)}
-        return cls(**{k: v for k, v in record.items() if k in names})  # type: ignore[arg-type]
+        return cls(**{k: v for k, v in record.items() if k in _RETAINED_FIELDS})  # type: ignore[arg-type]
 
 
 @dataclass(frozen=True)
@@ -121,6 +125,9 @@ class EventLog:
 
     def write_jsonl(self, path: str | Path) -> None:
         Path(path).write_text(self.to_jsonl(), encoding="utf-8")
+
+
+_RETAINED_FIELDS = tuple(f.name for f in dataclasses.fields(RetainedState))
 
 
 class MemoryStore:
