@@ -89,6 +89,8 @@ class GroundCommand:
 
 
 class Clock(Protocol):
+    """The time source of the loop that drives the software (it calls ``ConopsMachine.step(clock.met_s())``)."""
+
     def met_s(self) -> float:
         """Mission elapsed time since power-on (s)."""
         ...
