@@ -298,8 +298,7 @@ def test_phase_entry_conditions_of_fig_21() -> None:
 
 
 def test_the_machine_is_deterministic() -> None:
-    a, b = make_rig(), make_rig()
-    a.until_phase(Phase.REENTRY)
+    a, b = rig_at(Phase.REENTRY), make_rig()  # the nominal checkpoint and a fresh run
     b.until_phase(Phase.REENTRY)
     assert a.log.to_jsonl() == b.log.to_jsonl()
 
