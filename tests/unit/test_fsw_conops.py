@@ -551,7 +551,7 @@ def test_mermaid_cli_prints_the_transition_table(capsys: pytest.CaptureFixture[s
 
 
 def test_flight_software_imports_only_the_stdlib() -> None:
-    for name in ("hardware", "conops", "watchdog"):
+    for name in ("hardware", "conops", "conops_tables", "watchdog"):
         tree = ast.parse((ROOT / "python" / "deorbit" / "fsw" / f"{name}.py").read_text(encoding="utf-8"))
         for node in ast.walk(tree):
             if isinstance(node, ast.Import | ast.ImportFrom):
