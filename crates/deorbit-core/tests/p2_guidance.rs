@@ -221,3 +221,29 @@ fn lqr_closed_loop_is_stable_along_a_descent() {
         }
     }
 }
+
+#[test]
+fn a_target_near_the_latitude_limit_is_reached() {
+    // 1.8 deg inside the reach (inclination 51.6 deg), a 17.5-day horizon from the default model
+    // (NRLMSISE-00, the shipped indices at a 2020 epoch): with the swap pinned at its energy the
+    // reachable longitudes form a thin wedge, and after the first step no candidate was
+    // feasible (the profile stalled 17 920 km away). Letting the swap move finds one.
+    let mut cfg = P2Config::default();
+    cfg.simulation.closed_loop = false;
+    cfg.orbit.raan_rad = 209.2253820346578f64.to_radians();
+    cfg.orbit.arg_latitude_rad = 220.65689556895055f64.to_radians();
+    cfg.orbit.lifetime_s = 17.52258713563696 * DAY_S;
+    cfg.orbit.epoch = deorbit_core::time::Epoch::from_iso("2015-01-01T00:00:00Z")
+        .unwrap()
+        .plus_seconds(2076.104811512371 * DAY_S);
+    cfg.target.lat_rad = (-49.77942057123727f64).to_radians();
+    cfg.target.lon_rad = 43.40124586142181f64.to_radians();
+    let out = run_guidance(&cfg, &mut |_| true).unwrap();
+    let g = &out.guidance;
+    assert!(
+        g.converged && g.error_m < cfg.guidance.settings.stop_error_m,
+        "{} km after {} propagations",
+        g.error_m / 1e3,
+        g.propagations
+    );
+}

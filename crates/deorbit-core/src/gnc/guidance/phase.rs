@@ -196,6 +196,31 @@ impl OldTrajectory {
         }
     }
 
+    /// The two stretches split at old time `t_split_s` instead of at the old swap, each
+    /// normalised to its own nominal C_b (C_b10 before the split, C_b20 after): where a stretch
+    /// was flown at the other C_b, its amounts are scaled by that C_b over the nominal one. With
+    /// these bands, X = C_b10/C_b1 and Y = C_b20/C_b2 scale a new profile whose swap falls at the
+    /// old trajectory's energy at `t_split_s` (new swap time X·Δt1), and [`predict`] agrees.
+    /// `t_split_s` is clamped to the track; at the old swap this is [`Self::two_bands`].
+    pub fn two_bands_split_at(&self, t_split_s: f64) -> TwoBands {
+        let (c10, c20) = (self.cb1_m2_kg, self.cb2_m2_kg);
+        let (s, term) = (self.swap_s, self.terminal_s());
+        let t = t_split_s.clamp(0.0, term);
+        let (band1, band2) = if t <= s {
+            let moved = self.between(t, s).scaled(c10 / c20);
+            (self.between(0.0, t), moved.plus(&self.between(s, term)))
+        } else {
+            let moved = self.between(s, t).scaled(c20 / c10);
+            (self.between(0.0, s).plus(&moved), self.between(t, term))
+        };
+        TwoBands {
+            cb10_m2_kg: c10,
+            band1,
+            cb20_m2_kg: c20,
+            band2,
+        }
+    }
+
     /// The old trajectory's own amounts from the start to de-orbit.
     pub fn total(&self) -> Amounts {
         self.between(0.0, self.terminal_s()).plus(&self.phase4)

@@ -544,6 +544,49 @@ mod tests {
         }
 
         #[test]
+        fn a_split_away_from_the_old_swap_is_solved_exactly(x in 0.7..1.4f64, y in 0.7..1.4f64,
+                                                            f in 0.2..0.8f64, g in 0.05..0.95f64,
+                                                            theta0 in 0.0..TAU) {
+            // The bands split at another energy than the old swap's: the joint solve on them is
+            // still the exact inverse of the phase scaling (fed back through `predict`, which
+            // knows nothing of the split, the profile lands on the target).
+            let old = synthetic_old(0.1, 0.06, f);
+            let t_split = g * old.terminal_s();
+            let bands = old.two_bands_split_at(t_split);
+            let w = OMEGA_EARTH_RAD_S;
+            let truth = Controls {
+                cb1_m2_kg: bands.cb10_m2_kg / x,
+                cb2_m2_kg: bands.cb20_m2_kg / y,
+                swap_s: x * bands.band1.dt_s,
+            };
+            let p = predict(&old, &truth).unwrap();
+            prop_assert!((p.swap_old_time_s - t_split).abs() < 1e-6 * old.terminal_s(),
+                         "{} vs {}", p.swap_old_time_s, t_split);
+            let start = old.at(0.0);
+            let i = 51.6 * DEG;
+            let u_f = start.u_rad + p.total.du_rad;
+            let raan_f = start.raan_rad + p.total.draan_rad;
+            let target = JointTarget {
+                u0_rad: start.u_rad,
+                raan0_rad: start.raan_rad,
+                theta0_rad: theta0,
+                omega_earth_rad_s: w,
+                inclination_rad: i,
+                u_final_rad: u_f,
+                lon_target_rad: raan_f + right_ascension_from_node(u_f, i) - theta0 - w * p.total.dt_s,
+            };
+            let s = joint_solve(&bands, &old.phase4(), &target).unwrap();
+            prop_assert!((s.x - x).abs() < 1e-8 && (s.y - y).abs() < 1e-8, "{} {}", s.x, s.y);
+            let q = predict(&old, &s.controls).unwrap();
+            let got = ground_point(start.u_rad + q.total.du_rad, start.raan_rad + q.total.draan_rad, i,
+                                   theta0 + w * q.total.dt_s);
+            let want = ground_point(u_f, raan_f, i, theta0 + w * p.total.dt_s);
+            prop_assert!(great_circle_distance_m(&got, &want) < 1e-3);
+            // At the old swap the split bands are the old ones.
+            prop_assert_eq!(old.two_bands_split_at(old.swap_s()), old.two_bands());
+        }
+
+        #[test]
         fn the_choice_is_the_smallest_relative_change_among_feasible(
             cbs in proptest::collection::vec((0.001..0.3f64, 0.001..0.3f64), 1..12),
             margin in 0.0..0.1f64,

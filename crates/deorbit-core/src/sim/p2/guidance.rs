@@ -614,9 +614,20 @@ impl<'a> GuidanceGenerator<'a> {
         Ok((lat_gc - f.lat_rad, wrap_pi(a.lon_rad - f.lon_rad)))
     }
 
-    /// One solve: the new profile from the old trajectory (run from the solve's epoch).
-    fn solve(&mut self, run: &Run, old: &OldTrajectory) -> Result<(Profile, Controls, f64, usize)> {
-        let bands = old.two_bands();
+    /// One solve: the new profile from the old trajectory (run from the solve's epoch), the
+    /// new swap at the old swap's energy, or (joint solve, `split_s`) at the old trajectory's
+    /// energy at that old time. Returns the profile, its controls, the predicted error, the
+    /// number of candidates and whether one of them was feasible.
+    fn solve(
+        &mut self,
+        run: &Run,
+        old: &OldTrajectory,
+        split_s: Option<f64>,
+    ) -> Result<(Profile, Controls, f64, usize, bool)> {
+        let bands = match (split_s, self.settings.method) {
+            (Some(t), GuidanceMethod::Joint) => old.two_bands_split_at(t),
+            _ => old.two_bands(),
+        };
         let phase4 = old.phase4();
         let kd = run.t.len() - 1;
         let i_f = run.incl[kd];
@@ -765,6 +776,7 @@ impl<'a> GuidanceGenerator<'a> {
             controls,
             predicted_error,
             candidates.len(),
+            pick.is_some(),
         ))
     }
 
@@ -961,7 +973,8 @@ impl<'a> GuidanceGenerator<'a> {
                 }
             };
             let mut old = old;
-            let (mut new_profile, mut controls, mut pred_err, found) = self.solve(&run, &old)?;
+            let (mut new_profile, mut controls, mut pred_err, found, feasible) =
+                self.solve(&run, &old, None)?;
             // With the swap pinned at the old swap's energy the reachable longitudes for a given
             // revolution count form a thin wedge (the two bands' Δλ/Δu ratios differ by a few per
             // cent); a pseudo-swap can sit anywhere, so try other places before giving up.
@@ -970,10 +983,32 @@ impl<'a> GuidanceGenerator<'a> {
                     let Some(alt) = self.old_of_at(&run, &profile, fraction)? else {
                         continue;
                     };
-                    let sol = self.solve(&run, &alt)?;
+                    let sol = self.solve(&run, &alt, None)?;
                     if sol.3 > 0 {
-                        (new_profile, controls, pred_err, _) = sol;
+                        (new_profile, controls, pred_err, _, _) = sol;
                         old = alt;
+                        break;
+                    }
+                }
+            } else if !feasible
+                && s.method == GuidanceMethod::Joint
+                && old.cb1_m2_kg() != old.cb2_m2_kg()
+            {
+                // The same wedge with a real swap: nothing feasible with the swap at its energy.
+                // Let the swap move (the paper's profile has three parameters): split the old
+                // trajectory at other energies of the band and solve there.
+                let t_term = run
+                    .t_term
+                    .expect("an old trajectory reaches the terminal energy");
+                for fraction in [0.8, 0.2, 0.95, 0.05, 0.65, 0.35] {
+                    let w = run.w[0] + fraction * (self.w_term - run.w[0]);
+                    let t_split = run.time_at_work(w);
+                    if t_split - t0 < s.min_band_s || t_term - t_split < s.min_band_s {
+                        continue;
+                    }
+                    let sol = self.solve(&run, &old, Some(t_split - t0))?;
+                    if sol.4 {
+                        (new_profile, controls, pred_err, _, _) = sol;
                         break;
                     }
                 }
