@@ -48,22 +48,12 @@ from deorbit.ground.telemetry import (
     decode_telemetry,
     to_dict,
 )
+from fsw_support import crc16_ccitt
 from spacepackets.ecss.pus_1_verification import MessageSubtype
 from spacepackets.ecss.req_id import RequestId
 
 KEY = bytes(range(32))
 T0_UNIX_S = 1_800_000_000.0
-
-
-def crc16_ccitt(data: bytes) -> int:
-    """CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF), the PUS packet error control, written out."""
-    crc = 0xFFFF
-    for byte in data:
-        crc ^= byte << 8
-        for _ in range(8):
-            crc = ((crc << 1) ^ 0x1021) if crc & 0x8000 else crc << 1
-            crc &= 0xFFFF
-    return crc
 
 
 SAMPLE_COMMANDS: list[cmd.Command] = [

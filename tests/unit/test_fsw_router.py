@@ -19,20 +19,11 @@ from deorbit.fsw.packets import EventReport, TmFactory, build_telecommand
 from deorbit.fsw.router import CommandFailed, Outcome, Router
 from deorbit.ground.commands import GroundLink, request_id_of_tc
 from deorbit.ground.telemetry import EventMessage, HousekeepingMessage, VerificationReport, decode_telemetry
+from fsw_support import crc16_ccitt
 
 KEY = bytes(range(100, 132))
 T0_UNIX_S = 1_800_000_000.0
 INCLINATION_DEG = 51.6
-
-
-def crc16_ccitt(data: bytes) -> int:
-    crc = 0xFFFF
-    for byte in data:
-        crc ^= byte << 8
-        for _ in range(8):
-            crc = ((crc << 1) ^ 0x1021) if crc & 0x8000 else crc << 1
-            crc &= 0xFFFF
-    return crc
 
 
 def fix_crc(raw: bytes | bytearray) -> bytes:

@@ -93,10 +93,9 @@ fn start_altitude_gives_the_requested_lifetime() {
     assert!(h0 > 150e3 && h0 < 400e3, "{h0}");
     let (r, v) = circular_state(&cfg, h0).unwrap();
     let e = cfg.orbit.epoch;
-    let mut prop = propagator(&cfg);
     let mid = 0.5 * (cfg.device.cb_min() + cfg.device.cb_max());
-    let res = prop
-        .run(&PropagationRequest {
+    let lifetime = |prop: &mut Propagator| {
+        prop.run(&PropagationRequest {
             epoch: e,
             r0_gcrf_m: r,
             v0_gcrf_m_s: v,
@@ -107,8 +106,11 @@ fn start_altitude_gives_the_requested_lifetime() {
             stop_drag_work_J_kg: None,
             output_step_s: None,
         })
-        .unwrap();
-    let life = res.reentry_time_s.unwrap();
+        .unwrap()
+        .reentry_time_s
+        .unwrap()
+    };
+    let life = lifetime(&mut propagator(&cfg));
     assert!((life / cfg.orbit.lifetime_s - 1.0).abs() < 2e-3, "{life}");
     // The altitude search propagates at a looser tolerance: the lifetime it sees is the same
     // to well under its own 0.1 % convergence (≈ 7 min here).
@@ -118,21 +120,8 @@ fn start_altitude_gives_the_requested_lifetime() {
         atol_m: deorbit_core::sim::p2::run::START_ALTITUDE_RTOL * 1e6,
         ..Default::default()
     };
-    let mut loose = Propagator::new(&loose, &e, &e.plus_seconds(20.0 * DAY_S)).unwrap();
-    let res = loose
-        .run(&PropagationRequest {
-            epoch: e,
-            r0_gcrf_m: r,
-            v0_gcrf_m_s: v,
-            drag_work0_J_kg: 0.0,
-            duration_s: 20.0 * DAY_S,
-            ballistic: BallisticSchedule::Constant(mid),
-            stop_altitude_m: Some(120e3),
-            stop_drag_work_J_kg: None,
-            output_step_s: None,
-        })
-        .unwrap();
-    let dt = res.reentry_time_s.unwrap() - life;
+    let dt =
+        lifetime(&mut Propagator::new(&loose, &e, &e.plus_seconds(20.0 * DAY_S)).unwrap()) - life;
     assert!(
         dt.abs() < 30.0,
         "lifetime {dt} s apart at the looser tolerance"
