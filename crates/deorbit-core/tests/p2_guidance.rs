@@ -211,28 +211,55 @@ fn lqr_closed_loop_is_stable_along_a_descent() {
     }
 }
 
-#[test]
-fn a_target_near_the_latitude_limit_is_reached() {
-    // 1.8 deg inside the reach (inclination 51.6 deg), a 17.5-day horizon from the default model
-    // (NRLMSISE-00, the shipped indices at a 2020 epoch): with the swap pinned at its energy the
-    // reachable longitudes form a thin wedge, and after the first step no candidate was
-    // feasible (the profile stalled 17 920 km away). Letting the swap move finds one.
+/// The guidance alone from the default model (NRLMSISE-00 on the shipped indices) for one
+/// campaign case: (node, argument of latitude, lifetime d, days after 2015-01-01, target lat, lon).
+fn campaign_case(case: [f64; 6]) -> deorbit_core::sim::p2::guidance::GuidanceResult {
+    let [raan, u, life_d, offset_d, lat, lon] = case;
     let mut cfg = P2Config::default();
     cfg.simulation.closed_loop = false;
-    cfg.orbit.raan_rad = 209.2253820346578f64.to_radians();
-    cfg.orbit.arg_latitude_rad = 220.65689556895055f64.to_radians();
-    cfg.orbit.lifetime_s = 17.52258713563696 * DAY_S;
+    cfg.orbit.raan_rad = raan.to_radians();
+    cfg.orbit.arg_latitude_rad = u.to_radians();
+    cfg.orbit.lifetime_s = life_d * DAY_S;
     cfg.orbit.epoch = deorbit_core::time::Epoch::from_iso("2015-01-01T00:00:00Z")
         .unwrap()
-        .plus_seconds(2076.104811512371 * DAY_S);
-    cfg.target.lat_rad = (-49.77942057123727f64).to_radians();
-    cfg.target.lon_rad = 43.40124586142181f64.to_radians();
-    let out = run_guidance(&cfg, &mut |_| true).unwrap();
-    let g = &out.guidance;
-    assert!(
-        g.converged && g.error_m < cfg.guidance.settings.stop_error_m,
-        "{} km after {} propagations",
-        g.error_m / 1e3,
-        g.propagations
-    );
+        .plus_seconds(offset_d * DAY_S);
+    cfg.target.lat_rad = lat.to_radians();
+    cfg.target.lon_rad = lon.to_radians();
+    run_guidance(&cfg, &mut |_| true).unwrap().guidance
+}
+
+#[test]
+fn targets_where_no_candidate_was_feasible_are_reached() {
+    let cases = [
+        // 1.8 deg inside the reach: with the swap pinned at its energy the reachable longitudes
+        // form a thin wedge; after the first step nothing was feasible and the profile stalled
+        // 17 920 km away. Letting the swap move finds a profile.
+        [
+            209.2253820346578,
+            220.65689556895055,
+            17.52258713563696,
+            2076.104811512371,
+            -49.77942057123727,
+            43.40124586142181,
+        ],
+        // A pseudo-swap profile whose candidates were all infeasible stalled 10 592 km away;
+        // other pseudo-swap places give a feasible one.
+        [
+            83.72588739642792,
+            10.334509582961381,
+            18.52080393000193,
+            285.1154517354583,
+            45.17598411027664,
+            17.477432539646685,
+        ],
+    ];
+    for case in cases {
+        let g = campaign_case(case);
+        assert!(
+            g.converged && g.error_m < 25.0e3,
+            "{case:?}: {} km after {} propagations",
+            g.error_m / 1e3,
+            g.propagations
+        );
+    }
 }

@@ -978,22 +978,21 @@ impl<'a> GuidanceGenerator<'a> {
             // With the swap pinned at the old swap's energy the reachable longitudes for a given
             // revolution count form a thin wedge (the two bands' Δλ/Δu ratios differ by a few per
             // cent); a pseudo-swap can sit anywhere, so try other places before giving up.
-            if found == 0 && old.cb1_m2_kg() == old.cb2_m2_kg() {
+            // (With candidates that are all infeasible, only a feasible alternative is taken.)
+            let single = old.cb1_m2_kg() == old.cb2_m2_kg();
+            if single && (found == 0 || (!feasible && s.method == GuidanceMethod::Joint)) {
                 for fraction in [0.8, 0.2, 0.95, 0.05] {
                     let Some(alt) = self.old_of_at(&run, &profile, fraction)? else {
                         continue;
                     };
                     let sol = self.solve(&run, &alt, None)?;
-                    if sol.3 > 0 {
+                    if (found == 0 && sol.3 > 0) || sol.4 {
                         (new_profile, controls, pred_err, _, _) = sol;
                         old = alt;
                         break;
                     }
                 }
-            } else if !feasible
-                && s.method == GuidanceMethod::Joint
-                && old.cb1_m2_kg() != old.cb2_m2_kg()
-            {
+            } else if !feasible && !single && s.method == GuidanceMethod::Joint {
                 // The same wedge with a real swap: nothing feasible with the swap at its energy.
                 // Let the swap move (the paper's profile has three parameters): split the old
                 // trajectory at other energies of the band and solve there.
