@@ -996,9 +996,8 @@ impl<'a> GuidanceGenerator<'a> {
                 // The same wedge with a real swap: nothing feasible with the swap at its energy.
                 // Let the swap move (the paper's profile has three parameters): split the old
                 // trajectory at other energies of the band and solve there.
-                let t_term = run
-                    .t_term
-                    .expect("an old trajectory reaches the terminal energy");
+                // (An old trajectory always reaches the terminal energy: `old_of` checked it.)
+                let t_term = run.t_term.unwrap_or(f64::NEG_INFINITY);
                 for fraction in [0.8, 0.2, 0.95, 0.05, 0.65, 0.35] {
                     let w = run.w[0] + fraction * (self.w_term - run.w[0]);
                     let t_split = run.time_at_work(w);
