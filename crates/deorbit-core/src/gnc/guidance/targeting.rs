@@ -395,7 +395,7 @@ where
 mod tests {
     use super::*;
     use crate::constants::OMEGA_EARTH_RAD_S;
-    use crate::gnc::guidance::phase::predict;
+    use crate::gnc::guidance::phase::{predict, OldTrajectory};
     use crate::gnc::guidance::test_support::synthetic_old;
     use proptest::prelude::*;
 
@@ -468,6 +468,39 @@ mod tests {
         }
     }
 
+    /// The target a profile scaled by (x, y) from `bands` reaches on `old` (phase scaling):
+    /// the truth the joint solve should recover. Returns the target, the truth and its
+    /// unwrapped final (u, Ω) and total time.
+    fn target_of(
+        old: &OldTrajectory,
+        bands: &TwoBands,
+        x: f64,
+        y: f64,
+        theta0: f64,
+    ) -> (JointTarget, Controls, f64, f64, f64) {
+        let w = OMEGA_EARTH_RAD_S;
+        let truth = Controls {
+            cb1_m2_kg: bands.cb10_m2_kg / x,
+            cb2_m2_kg: bands.cb20_m2_kg / y,
+            swap_s: x * bands.band1.dt_s,
+        };
+        let p = predict(old, &truth).unwrap();
+        let start = old.at(0.0);
+        let i = 51.6 * DEG;
+        let u_f = start.u_rad + p.total.du_rad;
+        let raan_f = start.raan_rad + p.total.draan_rad;
+        let target = JointTarget {
+            u0_rad: start.u_rad,
+            raan0_rad: start.raan_rad,
+            theta0_rad: theta0,
+            omega_earth_rad_s: w,
+            inclination_rad: i,
+            u_final_rad: u_f,
+            lon_target_rad: raan_f + right_ascension_from_node(u_f, i) - theta0 - w * p.total.dt_s,
+        };
+        (target, truth, u_f, raan_f, p.total.dt_s)
+    }
+
     proptest! {
         #[test]
         fn great_circle_is_symmetric_and_bounded(a in -1.5..1.5f64, b in -3.1..3.1f64,
@@ -504,27 +537,9 @@ mod tests {
             let old = synthetic_old(0.1, 0.06, f);
             let bands = old.two_bands();
             let w = OMEGA_EARTH_RAD_S;
-            let truth = Controls {
-                cb1_m2_kg: bands.cb10_m2_kg / x,
-                cb2_m2_kg: bands.cb20_m2_kg / y,
-                swap_s: x * bands.band1.dt_s,
-            };
             // Where that profile ends (phase scaling), as the target; the start is the track's.
-            let p = predict(&old, &truth).unwrap();
-            let start = old.at(0.0);
-            let i = 51.6 * DEG;
-            let u_f = start.u_rad + p.total.du_rad;
-            let raan_f = start.raan_rad + p.total.draan_rad;
-            let lon_unwrapped = raan_f + right_ascension_from_node(u_f, i) - theta0 - w * p.total.dt_s;
-            let target = JointTarget {
-                u0_rad: start.u_rad,
-                raan0_rad: start.raan_rad,
-                theta0_rad: theta0,
-                omega_earth_rad_s: w,
-                inclination_rad: i,
-                u_final_rad: u_f,
-                lon_target_rad: lon_unwrapped,
-            };
+            let (target, _, u_f, raan_f, dt_total) = target_of(&old, &bands, x, y, theta0);
+            let (start, i, lon_unwrapped) = (old.at(0.0), target.inclination_rad, target.lon_target_rad);
             let s = joint_solve(&bands, &old.phase4(), &target).unwrap();
             // Both equations hold.
             let (b1, b2, p4) = (bands.band1, bands.band2, old.phase4());
@@ -539,7 +554,7 @@ mod tests {
             let q = predict(&old, &s.controls).unwrap();
             let g = ground_point(start.u_rad + q.total.du_rad, start.raan_rad + q.total.draan_rad, i,
                                  theta0 + w * q.total.dt_s);
-            let want = ground_point(u_f, raan_f, i, theta0 + w * p.total.dt_s);
+            let want = ground_point(u_f, raan_f, i, theta0 + w * dt_total);
             prop_assert!(great_circle_distance_m(&g, &want) < 1e-3);
         }
 
@@ -554,33 +569,17 @@ mod tests {
             let t_split = g * old.terminal_s();
             let bands = old.two_bands_split_at(t_split);
             let w = OMEGA_EARTH_RAD_S;
-            let truth = Controls {
-                cb1_m2_kg: bands.cb10_m2_kg / x,
-                cb2_m2_kg: bands.cb20_m2_kg / y,
-                swap_s: x * bands.band1.dt_s,
-            };
+            let (target, truth, u_f, raan_f, dt_total) = target_of(&old, &bands, x, y, theta0);
             let p = predict(&old, &truth).unwrap();
             prop_assert!((p.swap_old_time_s - t_split).abs() < 1e-6 * old.terminal_s(),
                          "{} vs {}", p.swap_old_time_s, t_split);
-            let start = old.at(0.0);
-            let i = 51.6 * DEG;
-            let u_f = start.u_rad + p.total.du_rad;
-            let raan_f = start.raan_rad + p.total.draan_rad;
-            let target = JointTarget {
-                u0_rad: start.u_rad,
-                raan0_rad: start.raan_rad,
-                theta0_rad: theta0,
-                omega_earth_rad_s: w,
-                inclination_rad: i,
-                u_final_rad: u_f,
-                lon_target_rad: raan_f + right_ascension_from_node(u_f, i) - theta0 - w * p.total.dt_s,
-            };
+            let (start, i) = (old.at(0.0), target.inclination_rad);
             let s = joint_solve(&bands, &old.phase4(), &target).unwrap();
             prop_assert!((s.x - x).abs() < 1e-8 && (s.y - y).abs() < 1e-8, "{} {}", s.x, s.y);
             let q = predict(&old, &s.controls).unwrap();
             let got = ground_point(start.u_rad + q.total.du_rad, start.raan_rad + q.total.draan_rad, i,
                                    theta0 + w * q.total.dt_s);
-            let want = ground_point(u_f, raan_f, i, theta0 + w * p.total.dt_s);
+            let want = ground_point(u_f, raan_f, i, theta0 + w * dt_total);
             prop_assert!(great_circle_distance_m(&got, &want) < 1e-3);
             // At the old swap the split bands are the old ones.
             prop_assert_eq!(old.two_bands_split_at(old.swap_s()), old.two_bands());
