@@ -216,6 +216,16 @@ struct At {
     w_J_kg: f64,
 }
 
+/// What one solve produced: the new profile, its controls, the predicted miss, how many
+/// candidates the solve had and whether one of them was feasible.
+struct Solved {
+    profile: Profile,
+    controls: Controls,
+    predicted_error_m: f64,
+    candidates: usize,
+    feasible: bool,
+}
+
 /// A profile with its switches as drag-work levels.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Profile {
@@ -618,12 +628,7 @@ impl<'a> GuidanceGenerator<'a> {
     /// new swap at the old swap's energy, or (joint solve, `split_s`) at the old trajectory's
     /// energy at that old time. Returns the profile, its controls, the predicted error, the
     /// number of candidates and whether one of them was feasible.
-    fn solve(
-        &mut self,
-        run: &Run,
-        old: &OldTrajectory,
-        split_s: Option<f64>,
-    ) -> Result<(Profile, Controls, f64, usize, bool)> {
+    fn solve(&mut self, run: &Run, old: &OldTrajectory, split_s: Option<f64>) -> Result<Solved> {
         let bands = match (split_s, self.settings.method) {
             (Some(t), GuidanceMethod::Joint) => old.two_bands_split_at(t),
             _ => old.two_bands(),
@@ -767,17 +772,17 @@ impl<'a> GuidanceGenerator<'a> {
         }
         let g = self.predicted_point(run, bias, &p.total);
         let predicted_error = great_circle_distance_m(&g, &self.target_gc());
-        Ok((
-            Profile {
+        Ok(Solved {
+            profile: Profile {
                 cb1: controls.cb1_m2_kg,
                 cb2: controls.cb2_m2_kg,
                 w_swap: p.swap_energy_J_kg,
             },
             controls,
-            predicted_error,
-            candidates.len(),
-            pick.is_some(),
-        ))
+            predicted_error_m: predicted_error,
+            candidates: candidates.len(),
+            feasible: pick.is_some(),
+        })
     }
 
     /// No candidate is feasible (joint solve): a damped step instead of a clipped one. Take the
@@ -973,8 +978,8 @@ impl<'a> GuidanceGenerator<'a> {
                 }
             };
             let mut old = old;
-            let (mut new_profile, mut controls, mut pred_err, found, feasible) =
-                self.solve(&run, &old, None)?;
+            let mut solved = self.solve(&run, &old, None)?;
+            let (found, feasible) = (solved.candidates, solved.feasible);
             // With the swap pinned at the old swap's energy the reachable longitudes for a given
             // revolution count form a thin wedge (the two bands' Δλ/Δu ratios differ by a few per
             // cent); a pseudo-swap can sit anywhere, so try other places before giving up.
@@ -986,8 +991,8 @@ impl<'a> GuidanceGenerator<'a> {
                         continue;
                     };
                     let sol = self.solve(&run, &alt, None)?;
-                    if (found == 0 && sol.3 > 0) || sol.4 {
-                        (new_profile, controls, pred_err, _, _) = sol;
+                    if (found == 0 && sol.candidates > 0) || sol.feasible {
+                        solved = sol;
                         old = alt;
                         break;
                     }
@@ -1005,20 +1010,20 @@ impl<'a> GuidanceGenerator<'a> {
                         continue;
                     }
                     let sol = self.solve(&run, &old, Some(t_split - t0))?;
-                    if sol.4 {
-                        (new_profile, controls, pred_err, _, _) = sol;
+                    if sol.feasible {
+                        solved = sol;
                         break;
                     }
                 }
             }
-            predicted = Some(pred_err);
+            predicted = Some(solved.predicted_error_m);
             let at = At {
                 t_s: t0,
                 r: run.r[0],
                 v: run.v[0],
                 w_J_kg: run.w[0],
             };
-            profile = new_profile;
+            profile = solved.profile;
             if inner < s.inner_iterations {
                 inner += 1;
                 run = self.run_profile(at, &profile, 1.0, f64::INFINITY)?;
@@ -1031,7 +1036,7 @@ impl<'a> GuidanceGenerator<'a> {
             // Commit t_g of the new profile, then propagate the rest: the new old trajectory.
             let t_g = (t0 + s.step_s).min(t_de);
             let (seg, k) = if s.drag_work_enforcement {
-                let (r, k, res) = self.enforce(at, &profile, &controls, &old, t_g)?;
+                let (r, k, res) = self.enforce(at, &profile, &solved.controls, &old, t_g)?;
                 residual = Some(res);
                 (r, Some(k))
             } else {
