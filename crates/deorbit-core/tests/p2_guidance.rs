@@ -252,6 +252,17 @@ fn targets_where_no_candidate_was_feasible_are_reached() {
             45.17598411027664,
             17.477432539646685,
         ],
+        // The candidates paired arrivals with revolution counts near the old count only, so
+        // every arrival more than a few hours from the old one was out of reach: nothing was
+        // feasible and the profile stalled 4 419 km away. Each arrival now gets its own count.
+        [
+            129.86022225583247,
+            195.21775175003376,
+            14.205150690843334,
+            2473.3807627468263,
+            48.78693399275466,
+            99.62632730676876,
+        ],
     ];
     for case in cases {
         let g = campaign_case(case);

@@ -18,10 +18,10 @@ pub use phase::{
     TwoBands,
 };
 pub use targeting::{
-    choose_candidate, geocentric_latitude, great_circle_distance_m, ground_point, joint_solve,
-    phase_candidates, relative_change, right_ascension_from_node, target_arguments_of_latitude,
-    time_candidates, wrap_pi, CbBounds, Choice, GroundPoint, JointSolution, JointTarget,
-    LongitudeRate, Pass, PhaseCandidate,
+    choose_candidate, geocentric_latitude, great_circle_distance_m, ground_point, joint_candidates,
+    joint_solve, phase_candidates, relative_change, right_ascension_from_node,
+    target_arguments_of_latitude, time_candidates, wrap_pi, CbBounds, Choice, GroundPoint,
+    JointSolution, JointTarget, LongitudeRate, OldArrival, Pass, PhaseCandidate,
 };
 
 #[cfg(test)]

@@ -119,6 +119,82 @@ pub fn phase_candidates(
     Ok(out)
 }
 
+/// Where the old trajectory ends and how it got there, for [`joint_candidates`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OldArrival {
+    /// Argument of latitude, node (rad) and Earth rotation angle (rad) at the solve's epoch.
+    pub u0_rad: f64,
+    pub raan0_rad: f64,
+    pub theta0_rad: f64,
+    /// Earth rotation rate, rad/s.
+    pub omega_earth_rad_s: f64,
+    /// Final inclination, rad.
+    pub inclination_rad: f64,
+    /// Totals from the epoch to de-orbit on the old trajectory.
+    pub total: Amounts,
+}
+
+/// The joint solve's targets: on each pass, every arrival within `window_s` of the old de-orbit
+/// time at which the target longitude (whole turns added) is under that pass, and for each of
+/// them the whole revolutions nearest to what the old trajectory's mean rate gives at that
+/// arrival, ± `spread`. Ordered by pass, arrival, revolution.
+///
+/// The arrival and the revolution count must move together: an arrival a day later is ≈ 16
+/// revolutions more at the natural rate, and the profile's shape only shifts the count by a few
+/// revolutions over a two-week horizon. Searching revolutions around the old count alone reaches
+/// only arrivals within a few hours of the old one.
+pub fn joint_candidates(
+    old: &OldArrival,
+    lat_gc_rad: f64,
+    lon_target_rad: f64,
+    window_s: f64,
+    spread: u32,
+) -> Result<Vec<JointTarget>> {
+    let t = &old.total;
+    if !(t.dt_s > 0.0 && t.du_rad > 0.0 && window_s >= 0.0) {
+        return Err(invalid(
+            "guidance.targets",
+            format!(
+                "the old trajectory must move forward (Δt = {} s, Δu = {} rad) and the window be ≥ 0 (got {window_s} s)",
+                t.dt_s, t.du_rad
+            ),
+        ));
+    }
+    let w = old.omega_earth_rad_s;
+    // The ground track's westward drift per second of later arrival.
+    let drift = w - t.draan_rad / t.dt_s;
+    let mean_rate = t.du_rad / t.dt_s;
+    let mut out = Vec::new();
+    for (_, u_pass) in target_arguments_of_latitude(lat_gc_rad, old.inclination_rad)? {
+        let alpha = right_ascension_from_node(u_pass, old.inclination_rad);
+        // Longitude of this pass's point on the old final orbit at the old arrival.
+        let lon_old = old.raan0_rad + t.draan_rad + alpha - old.theta0_rad - w * t.dt_s;
+        let turns = |delay_s: f64| (lon_old - lon_target_rad - drift * delay_s) / TAU;
+        let (m_lo, m_hi) = (
+            turns(window_s).ceil() as i64,
+            turns(-window_s).floor() as i64,
+        );
+        for m in m_lo..=m_hi {
+            let lon = lon_target_rad + TAU * m as f64;
+            let delay = (lon_old - lon) / drift;
+            let u_natural = old.u0_rad + t.du_rad + mean_rate * delay;
+            let n0 = ((u_natural - u_pass) / TAU).round() as i64;
+            for n in n0 - spread as i64..=n0 + spread as i64 {
+                out.push(JointTarget {
+                    u0_rad: old.u0_rad,
+                    raan0_rad: old.raan0_rad,
+                    theta0_rad: old.theta0_rad,
+                    omega_earth_rad_s: w,
+                    inclination_rad: old.inclination_rad,
+                    u_final_rad: u_pass + TAU * n as f64,
+                    lon_target_rad: lon,
+                });
+            }
+        }
+    }
+    Ok(out)
+}
+
 /// Eq 10 with the longitude miss wrapped to (−π, π] and whole turns k ∈ [−spread, spread]:
 /// Δt_t = Δt_t0 + (wrap(λ_imp − λ_des) + 2πk)/rate, as (k, Δt_t) sorted by |k|, then k.
 pub fn time_candidates(
@@ -528,6 +604,47 @@ mod tests {
             for c in &cands {
                 prop_assert!((ground_point(c.u_final_rad, 0.0, i, 0.0).lat_rad - lat * DEG).abs() < 1e-9);
                 prop_assert!((c.u_final_rad - u0 - c.du_total_rad).abs() < 1e-9);
+            }
+        }
+
+        #[test]
+        fn joint_candidates_pair_each_arrival_with_its_natural_revolutions(
+            lat in -50.0..50.0f64, lon in -3.1..3.1f64, u0 in -3.0..3.0f64, theta0 in 0.0..TAU,
+            days in 3.0..18.0f64, window_d in 0.0..4.0f64,
+        ) {
+            let i = 51.6 * DEG;
+            let (n, raan_rate) = (1.15e-3, -1.0e-6);
+            let dt = days * 86400.0;
+            let old = OldArrival {
+                u0_rad: u0,
+                raan0_rad: 1.0,
+                theta0_rad: theta0,
+                omega_earth_rad_s: OMEGA_EARTH_RAD_S,
+                inclination_rad: i,
+                total: Amounts { dt_s: dt, du_rad: n * dt, draan_rad: raan_rate * dt },
+            };
+            let window = window_d * 86400.0;
+            let spread = 2;
+            let cands = joint_candidates(&old, lat * DEG, lon, window, spread).unwrap();
+            // One arrival per sidereal-ish day and pass inside the window, 2·spread + 1 counts each.
+            let drift = OMEGA_EARTH_RAD_S - raan_rate;
+            let per_pass = 2.0 * window * drift / TAU;
+            let arrivals = cands.len() as f64 / (2 * spread + 1) as f64;
+            prop_assert!((arrivals - 2.0 * per_pass).abs() <= 2.0 + 1e-9, "{} arrivals, {} per pass", arrivals, per_pass);
+            for c in &cands {
+                // On the target latitude, on the target longitude (whole turns apart).
+                let g = ground_point(c.u_final_rad, 0.0, i, 0.0);
+                prop_assert!((g.lat_rad - lat * DEG).abs() < 1e-9);
+                let turns = (c.lon_target_rad - lon) / TAU;
+                prop_assert!((turns - turns.round()).abs() < 1e-9);
+                // At the old rates this pair arrives within the window, and the middle count
+                // is within half a revolution (plus the spread) of the natural one.
+                let alpha = right_ascension_from_node(c.u_final_rad, i);
+                let lon_old = 1.0 + raan_rate * dt + alpha - theta0 - OMEGA_EARTH_RAD_S * dt;
+                let delay = (lon_old - c.lon_target_rad) / drift;
+                prop_assert!(delay.abs() <= window + 1e-6);
+                let natural = u0 + n * (dt + delay);
+                prop_assert!((c.u_final_rad - natural).abs() <= TAU * (spread as f64 + 0.5) + 1e-9);
             }
         }
 

@@ -19,15 +19,14 @@ use crate::gnc::guidance::phase::{closed_form_controls, predict, Amounts, OldTra
 use crate::gnc::guidance::phase::{Controls, TrackSample};
 use crate::gnc::guidance::targeting::{
     choose_candidate, geocentric_latitude, geodetic_ground_point, great_circle_distance_m,
-    ground_point, joint_solve, phase_candidates, relative_change, right_ascension_from_node,
-    time_candidates, wrap_pi, CbBounds, Choice, GroundPoint, JointTarget, LongitudeRate,
+    ground_point, joint_candidates, joint_solve, phase_candidates, relative_change,
+    time_candidates, wrap_pi, CbBounds, Choice, GroundPoint, LongitudeRate, OldArrival,
 };
 use crate::limits::check;
 use crate::sim::propagate::{PropagationRequest, Propagator, StopReason};
 use crate::time::Epoch;
 use crate::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
-use std::f64::consts::TAU;
 
 crate::tagged_enum! {
     /// How a solve turns the old trajectory's miss into a new profile.
@@ -646,27 +645,24 @@ impl<'a> GuidanceGenerator<'a> {
         let mut candidates: Vec<Controls> = Vec::new();
         match self.settings.method {
             GuidanceMethod::Joint => {
-                let pcs = phase_candidates(lat_f, i_f, run.u[0], old_total.du_rad, spread)?;
-                let w = OMEGA_EARTH_RAD_S;
-                for pc in &pcs {
-                    let alpha = right_ascension_from_node(pc.u_final_rad, i_f);
-                    // Longitude of the old profile's timing with this final argument of latitude.
-                    let lon_old =
-                        run.raan[0] + old_total.draan_rad + alpha - w * (t0 + old_total.dt_s);
-                    let m0 = ((lon_old - lon_f) / TAU).round() as i64;
-                    for m in (m0 - spread as i64)..=(m0 + spread as i64) {
-                        let jt = JointTarget {
-                            u0_rad: run.u[0],
-                            raan0_rad: run.raan[0],
-                            theta0_rad: w * t0,
-                            omega_earth_rad_s: w,
-                            inclination_rad: i_f,
-                            u_final_rad: pc.u_final_rad,
-                            lon_target_rad: lon_f + TAU * m as f64,
-                        };
-                        if let Ok(sol) = joint_solve(&bands, &phase4, &jt) {
-                            candidates.push(sol.controls);
-                        }
+                let arrival = OldArrival {
+                    u0_rad: run.u[0],
+                    raan0_rad: run.raan[0],
+                    theta0_rad: OMEGA_EARTH_RAD_S * t0,
+                    omega_earth_rad_s: OMEGA_EARTH_RAD_S,
+                    inclination_rad: i_f,
+                    total: old_total,
+                };
+                // Arrivals as far as the lifetime cap lets a solve move (without a cap, as far
+                // as `spread` Earth turns), and one more turn for the shape's own reach.
+                let window = self
+                    .settings
+                    .max_lifetime_change_s
+                    .unwrap_or(spread as f64 * crate::constants::DAY_S)
+                    + crate::constants::DAY_S;
+                for jt in joint_candidates(&arrival, lat_f, lon_f, window, spread)? {
+                    if let Ok(sol) = joint_solve(&bands, &phase4, &jt) {
+                        candidates.push(sol.controls);
                     }
                 }
             }
@@ -767,7 +763,7 @@ impl<'a> GuidanceGenerator<'a> {
             }
         };
         let p = predict(old, &controls)?;
-        if self.lock_deorbit_s.is_none() && !candidates.is_empty() {
+        if self.lock_deorbit_s.is_none() && pick.is_some() {
             self.lock_deorbit_s = Some(t0 + p.total.dt_s);
         }
         let g = self.predicted_point(run, bias, &p.total);
