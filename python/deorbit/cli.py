@@ -673,7 +673,21 @@ def _add_score(sub) -> None:
     add_score(sub)
 
 
-_EXTRA_COMMANDS: list = [_add_floquet, _add_campaign, _add_guidance, _add_link, _add_thermal, _add_score]
+def _add_ground(sub) -> None:
+    from deorbit.ground.cli import add_ground
+
+    add_ground(sub)
+
+
+_EXTRA_COMMANDS: list = [
+    _add_floquet,
+    _add_campaign,
+    _add_guidance,
+    _add_link,
+    _add_thermal,
+    _add_score,
+    _add_ground,
+]
 
 
 EXIT_INTERNAL = 1

@@ -32,7 +32,7 @@ import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
-from deorbit.fsw.housekeeping import SET_TYPES, ErrorsHk, HkSetBase
+from deorbit.fsw.housekeeping import N_BOOMS, SET_TYPES, DeployerHk, ErrorsHk, HkSetBase
 from deorbit.fsw.ids import (
     APID_CDH,
     SERVICE_EVENT,
@@ -73,6 +73,11 @@ _UNIT_SUFFIXES = (
     ("_deg_s", "deg/s"), ("_m2_kg", "m^2/kg"), ("_A_m2", "A*m^2"), ("_unix_s", "s"), ("_percent", "%"),
     ("_m_s", "m/s"), ("_deg", "deg"), ("_nT", "nT"), ("_V", "V"), ("_m", "m"), ("_s", "s"),
 )
+_ELEMENT_NOTES: dict[str, tuple[str, ...]] = {
+    "solar_panel_voltage_V": ("+x 2U side panel", "+y 2U side panel", "-x 2U side panel", "-y 2U side panel",
+                              "+z 1U end panel"),
+}
+"""Descriptions of array elements (panel order as in deorbit.fsw.housekeeping.N_SOLAR_PANELS)."""
 _FIELD_ENUMS: dict[str, type[enum.IntEnum]] = {"mode": Mode}
 """Housekeeping fields whose values are one of the flight software's enumerations."""
 
@@ -264,8 +269,13 @@ def _fixed_set(root: ET.Element, set_type: type[HkSetBase]) -> None:
             type_name = b.enum_type(field_enum, _STRUCT_CODES[code][1])
         else:
             type_name = b.scalar_type(code, unit_of(name))
-        for element in element_names(name, count):
-            b.parameter(element, type_name)
+        notes = _ELEMENT_NOTES.get(name, ())
+        if set_type is DeployerHk and count == N_BOOMS:
+            notes = tuple(f"boom {i}" for i in range(N_BOOMS))
+        if notes and len(notes) != count:
+            raise ValueError(f"{set_type.__name__}.{name}: {count} elements but {len(notes)} descriptions")
+        for i, element in enumerate(element_names(name, count)):
+            b.parameter(element, type_name, notes[i] if notes else None)
             entries.append(element)
     entries.append(f"/{SPACE_SYSTEM}/packet_crc")
     _container(b.containers, "report", f"/{SPACE_SYSTEM}/housekeeping",

@@ -357,11 +357,11 @@
       </ParameterTypeSet>
       <ParameterSet>
         <Parameter name="battery_voltage_V" parameterTypeRef="float32_V" />
-        <Parameter name="solar_panel_voltage_V_0" parameterTypeRef="float32_V" />
-        <Parameter name="solar_panel_voltage_V_1" parameterTypeRef="float32_V" />
-        <Parameter name="solar_panel_voltage_V_2" parameterTypeRef="float32_V" />
-        <Parameter name="solar_panel_voltage_V_3" parameterTypeRef="float32_V" />
-        <Parameter name="solar_panel_voltage_V_4" parameterTypeRef="float32_V" />
+        <Parameter name="solar_panel_voltage_V_0" parameterTypeRef="float32_V" shortDescription="+x 2U side panel" />
+        <Parameter name="solar_panel_voltage_V_1" parameterTypeRef="float32_V" shortDescription="+y 2U side panel" />
+        <Parameter name="solar_panel_voltage_V_2" parameterTypeRef="float32_V" shortDescription="-x 2U side panel" />
+        <Parameter name="solar_panel_voltage_V_3" parameterTypeRef="float32_V" shortDescription="-y 2U side panel" />
+        <Parameter name="solar_panel_voltage_V_4" parameterTypeRef="float32_V" shortDescription="+z 1U end panel" />
         <Parameter name="battery_charge_percent" parameterTypeRef="float32_percent" />
       </ParameterSet>
       <ContainerSet>
@@ -410,18 +410,18 @@
         </IntegerParameterType>
       </ParameterTypeSet>
       <ParameterSet>
-        <Parameter name="boom_length_m_0" parameterTypeRef="float32_m" />
-        <Parameter name="boom_length_m_1" parameterTypeRef="float32_m" />
-        <Parameter name="boom_length_m_2" parameterTypeRef="float32_m" />
-        <Parameter name="boom_length_m_3" parameterTypeRef="float32_m" />
-        <Parameter name="motor_on_time_s_0" parameterTypeRef="uint32_s" />
-        <Parameter name="motor_on_time_s_1" parameterTypeRef="uint32_s" />
-        <Parameter name="motor_on_time_s_2" parameterTypeRef="uint32_s" />
-        <Parameter name="motor_on_time_s_3" parameterTypeRef="uint32_s" />
-        <Parameter name="encoder_counts_0" parameterTypeRef="int32" />
-        <Parameter name="encoder_counts_1" parameterTypeRef="int32" />
-        <Parameter name="encoder_counts_2" parameterTypeRef="int32" />
-        <Parameter name="encoder_counts_3" parameterTypeRef="int32" />
+        <Parameter name="boom_length_m_0" parameterTypeRef="float32_m" shortDescription="boom 0" />
+        <Parameter name="boom_length_m_1" parameterTypeRef="float32_m" shortDescription="boom 1" />
+        <Parameter name="boom_length_m_2" parameterTypeRef="float32_m" shortDescription="boom 2" />
+        <Parameter name="boom_length_m_3" parameterTypeRef="float32_m" shortDescription="boom 3" />
+        <Parameter name="motor_on_time_s_0" parameterTypeRef="uint32_s" shortDescription="boom 0" />
+        <Parameter name="motor_on_time_s_1" parameterTypeRef="uint32_s" shortDescription="boom 1" />
+        <Parameter name="motor_on_time_s_2" parameterTypeRef="uint32_s" shortDescription="boom 2" />
+        <Parameter name="motor_on_time_s_3" parameterTypeRef="uint32_s" shortDescription="boom 3" />
+        <Parameter name="encoder_counts_0" parameterTypeRef="int32" shortDescription="boom 0" />
+        <Parameter name="encoder_counts_1" parameterTypeRef="int32" shortDescription="boom 1" />
+        <Parameter name="encoder_counts_2" parameterTypeRef="int32" shortDescription="boom 2" />
+        <Parameter name="encoder_counts_3" parameterTypeRef="int32" shortDescription="boom 3" />
         <Parameter name="motor_running_mask" parameterTypeRef="uint8" />
       </ParameterSet>
       <ContainerSet>
