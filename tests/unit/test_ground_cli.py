@@ -44,3 +44,8 @@ def test_unknown_set_name(tmp_path, capsys):
     key.write_text("00" * 32)
     assert main(["ground", "send", "--key-file", str(key), "request-telemetry", "thermal"]) == 2
     assert "allowed: power" in capsys.readouterr().err
+
+
+def test_ground_up_refuses_equal_ports(capsys):
+    assert main(["ground", "up", "--tm-port", "20000", "--tc-port", "20000"]) == 2
+    assert "the ports must differ" in capsys.readouterr().err

@@ -217,6 +217,9 @@ class GroundStation:
 
     def __init__(self, ports: StationPorts = StationPorts(), data_dir: str | os.PathLike | None = None,
                  java: str | None = None) -> None:
+        named = {"--port": ports.http, "--tm-port": ports.tm, "--tc-port": ports.tc}
+        if len(set(named.values())) != len(named):
+            raise InputError(f"the ports must differ, got {', '.join(f'{k} {v}' for k, v in named.items())}")
         self._jars = yamcs_jars()
         self._java = java or find_java()
         if ports.yamcs_tm == 0:
