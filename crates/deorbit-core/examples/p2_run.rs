@@ -1,6 +1,6 @@
 //! One P2 closed-loop run with the defaults (paper's truth): `cargo run --release -p deorbit-core
 //! --example p2_run -- [seed] [lat_deg] [lon_deg] [knowledge]`.
-use deorbit_core::sim::p2::config::{Knowledge, P2Config};
+use deorbit_core::sim::p2::config::{position_atol_m, Knowledge, P2Config};
 use deorbit_core::sim::p2::run::run_p2;
 use std::time::Instant;
 
@@ -27,7 +27,7 @@ fn main() {
     }
     if let Ok(r) = std::env::var("GRTOL") {
         cfg.guidance.rtol = r.parse().unwrap();
-        cfg.guidance.atol_m = cfg.guidance.rtol * 1e6;
+        cfg.guidance.atol_m = position_atol_m(cfg.guidance.rtol);
     }
     let env = |k: &str| std::env::var(k).ok().map(|v| v.parse::<f64>().unwrap());
     if let Some(v) = env("RAAN_DEG") {

@@ -117,7 +117,9 @@ fn start_altitude_gives_the_requested_lifetime() {
     let loose = PropagatorSettings {
         environment: cfg.truth.environment.clone(),
         rtol: deorbit_core::sim::p2::run::START_ALTITUDE_RTOL,
-        atol_m: deorbit_core::sim::p2::run::START_ALTITUDE_RTOL * 1e6,
+        atol_m: deorbit_core::sim::p2::config::position_atol_m(
+            deorbit_core::sim::p2::run::START_ALTITUDE_RTOL,
+        ),
         ..Default::default()
     };
     let dt =

@@ -117,6 +117,17 @@ pub fn p2_environment_default() -> EnvironmentConfig {
     }
 }
 
+/// Absolute position tolerance per unit of relative tolerance (m): 1000 km, the scale of an
+/// orbit's radius, so that the absolute test never binds harder than the relative one on the
+/// position. The P2 defaults (rtol 1e-10, atol 1e-4 m) follow it; so do the looser
+/// tolerances derived from them.
+pub const ATOL_M_PER_RTOL: f64 = 1.0e6;
+
+/// The absolute position tolerance that goes with `rtol` ([`ATOL_M_PER_RTOL`]).
+pub fn position_atol_m(rtol: f64) -> f64 {
+    rtol * ATOL_M_PER_RTOL
+}
+
 /// The guidance: its algorithm, what it knows and its integrator.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -134,7 +145,7 @@ impl Default for P2Guidance {
             settings: GuidanceSettings::default(),
             knowledge: Knowledge::Same,
             rtol: 1e-10,
-            atol_m: 1e-4,
+            atol_m: position_atol_m(1e-10),
         }
     }
 }
@@ -254,7 +265,7 @@ impl Default for P2Simulation {
             control_step_s: 60.0,
             final_altitude_m: 90.0e3,
             rtol: 1e-10,
-            atol_m: 1e-4,
+            atol_m: position_atol_m(1e-10),
             seed: 1,
             closed_loop: true,
         }

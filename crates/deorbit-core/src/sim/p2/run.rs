@@ -22,7 +22,7 @@ use crate::gnc::schweighart_sedwick::{GuidancePoint, SsModel};
 use crate::gnc::tracking::LqrTracker;
 use crate::integrate::{integrate, AdaptiveOptions, Direction, Event};
 use crate::sim::environment::{EnvironmentConfig, SpaceWeatherConfig};
-use crate::sim::p2::config::{DensityErrorKind, Knowledge, P2Config};
+use crate::sim::p2::config::{position_atol_m, DensityErrorKind, Knowledge, P2Config};
 use crate::sim::p2::guidance::{
     profile_schedule, CbSegment, GuidanceGenerator, GuidanceResult, GuidanceSettings,
 };
@@ -186,7 +186,10 @@ pub fn start_altitude_m(cfg: &P2Config) -> Result<f64> {
     let epoch = cfg.orbit.epoch;
     let mut loose = cfg.clone();
     loose.guidance.rtol = cfg.guidance.rtol.max(START_ALTITUDE_RTOL);
-    loose.guidance.atol_m = cfg.guidance.atol_m.max(START_ALTITUDE_RTOL * 1e6);
+    loose.guidance.atol_m = cfg
+        .guidance
+        .atol_m
+        .max(position_atol_m(START_ALTITUDE_RTOL));
     let mut prop = guidance_propagator(&loose, &epoch)?;
     let prop = &mut prop;
     let cb = 0.5 * (cfg.device.cb_min() + cfg.device.cb_max());
