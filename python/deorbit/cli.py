@@ -655,6 +655,12 @@ def _cmd_campaign_summary(args) -> int:
     return 0
 
 
+def _add_power(sub) -> None:
+    from deorbit.analysis.cli_d3 import add_power
+
+    add_power(sub)
+
+
 def _add_link(sub) -> None:
     from deorbit.analysis.cli_d3 import add_link
 
@@ -683,6 +689,7 @@ _EXTRA_COMMANDS: list = [
     _add_floquet,
     _add_campaign,
     _add_guidance,
+    _add_power,
     _add_link,
     _add_thermal,
     _add_score,

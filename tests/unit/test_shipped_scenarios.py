@@ -8,14 +8,16 @@ import pytest
 from conftest import ROOT, run_cli
 from deorbit.scenario import load_scenario, read_toml
 
-# Analysis inputs (`deorbit link`) are not simulation scenarios: tests/integration/test_d3_analysis_cli.py
-# runs those.
-ANALYSIS_KINDS = {"link"}
+# Analysis inputs (`deorbit link`, `deorbit power`) are not simulation scenarios:
+# tests/integration/test_d3_analysis_cli.py and tests/unit/test_power.py run those.
+ANALYSIS_KINDS = {"link", "power"}
 ALL = sorted(
     p
     for p in (ROOT / "scenarios").rglob("*.toml")
     if "montecarlo" not in p.name and read_toml(p).get("kind") not in ANALYSIS_KINDS
+    and "base" not in read_toml(p)  # a campaign file (scenarios/d3/faults.toml): its test runs it
 )
+SIM_KINDS = ("orbit", "p1", "p2", "d3_faults")
 
 
 def _toml_value(v) -> str:
@@ -42,7 +44,7 @@ def _toml(data: dict) -> str:
 @pytest.mark.parametrize("path", ALL, ids=lambda p: str(p.relative_to(ROOT)))
 def test_scenario_validates(path: Path):
     scn = load_scenario(path)
-    assert scn.kind in ("orbit", "p1", "p2")
+    assert scn.kind in SIM_KINDS
 
 
 @pytest.mark.parametrize("path", ALL, ids=lambda p: str(p.relative_to(ROOT)))
@@ -61,7 +63,7 @@ def test_scenario_runs_short(path: Path, tmp_path: Path):
         p = run_cli("run", str(path), "-o", str(out), "--duration-days", "0.05", "--quiet")
     assert p.returncode == 0, p.stderr
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["kind"] in ("orbit", "p1", "p2")
+    assert summary["kind"] in SIM_KINDS
     files = {f.name for f in out.iterdir()}
     assert any(f.endswith(".parquet") for f in files)
     assert any(f.endswith(".png") for f in files)

@@ -6,6 +6,7 @@
 use pyo3::prelude::*;
 
 mod arrays;
+mod d3data;
 mod env;
 mod errors;
 mod floquet;
@@ -13,6 +14,7 @@ mod orbit;
 mod p1;
 mod p2;
 mod progress;
+mod sun;
 mod vocab;
 
 #[pymodule]
@@ -21,6 +23,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     vocab::register(m)?;
     env::register(m)?;
+    sun::register(m)?;
+    d3data::register(m)?;
     orbit::register(m)?;
     floquet::register(m)?;
     p1::register(m)?;

@@ -1,4 +1,5 @@
-"""The `deorbit link`, `deorbit thermal` and `deorbit score` commands (D3 paper §6.2, §6.3, §8.2).
+"""The `deorbit power`, `deorbit link`, `deorbit thermal` and `deorbit score` commands (D3 paper §6.1,
+§6.2, §6.3, §8.2).
 
 Only the standard library at the top: the parsers are built at every start of `deorbit`; the analyses
 (numpy, pydantic) are imported by the command that runs.
@@ -22,6 +23,25 @@ def _print(summary: dict[str, Any], as_json: bool, text: str) -> None:
     from deorbit.cli import _dumps
 
     print(_dumps(summary) if as_json else text)
+
+
+def add_power(sub) -> None:
+    p = sub.add_parser("power", help="D3: solar generation per panel, eclipse and battery charge over a day")
+    p.add_argument("scenario", help="power TOML file, e.g. scenarios/d3/power_worst.toml")
+    p.add_argument("-o", "--out", required=True, metavar="DIR", help="output directory")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.set_defaults(func=_cmd_power)
+
+
+def _cmd_power(args) -> int:
+    from deorbit._io import check_output_dir
+    from deorbit.analysis.power import analyse, format_summary, load_power, write_outputs
+
+    scn = load_power(args.scenario)
+    check_output_dir(args.out)
+    summary = write_outputs(analyse(scn), args.out, scn.run.csv_step_s)
+    _print(summary, args.json, format_summary(summary) + f"\nwritten to {args.out}")
+    return 0
 
 
 def add_link(sub) -> None:
