@@ -35,7 +35,8 @@ def add_power(sub) -> None:
 
 def _cmd_power(args) -> int:
     from deorbit._io import check_output_dir
-    from deorbit.analysis.power import analyse, format_summary, load_power, write_outputs
+    from deorbit.analysis.power import analyse, load_power
+    from deorbit.analysis.power_report import format_summary, write_outputs
 
     scn = load_power(args.scenario)
     check_output_dir(args.out)
