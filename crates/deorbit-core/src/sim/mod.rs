@@ -3,6 +3,7 @@
 //! the sampled-data closed loop ([`sampled`]), from a validated configuration (+ seed).
 
 pub mod config;
+pub mod d3;
 pub mod environment;
 pub mod p1;
 pub mod p2;

@@ -1,6 +1,7 @@
 //! Spacecraft hardware models: mass properties, drag geometry, magnetorquers, thrusters, sensors,
 //! and the seeded random number generator the sensors (and Monte Carlo draws) use.
 
+pub mod dart;
 pub mod drag_device;
 pub mod geometry;
 pub mod magnetorquer;
