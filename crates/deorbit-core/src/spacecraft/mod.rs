@@ -1,7 +1,9 @@
-//! Spacecraft hardware models: mass properties, drag geometry, magnetorquers, thrusters, sensors,
-//! and the seeded random number generator the sensors (and Monte Carlo draws) use.
+//! Spacecraft hardware models: mass properties, drag geometry, the D3 boom deployer, magnetorquers,
+//! thrusters, sensors, and the seeded random number generator the sensors (and Monte Carlo draws)
+//! use.
 
 pub mod dart;
+pub mod deployer;
 pub mod drag_device;
 pub mod geometry;
 pub mod magnetorquer;
@@ -10,6 +12,9 @@ pub mod rng;
 pub mod sensors;
 pub mod thruster;
 
+pub use deployer::{
+    Deployer, DeployerConfig, DeployerFault, DeployerTelemetry, Direction, MotorCommand,
+};
 pub use geometry::{AreaModel, DragArea, Geometry};
 pub use magnetorquer::{magnetic_torque_N_m, Magnetorquers, DEFAULT_MAX_DIPOLE_A_M2};
 pub use mass::MassProperties;
