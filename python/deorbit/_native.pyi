@@ -83,3 +83,31 @@ def floquet_analysis(
     n_samples: int = ...,
     rtol: float = ...,
 ) -> dict[str, Any]: ...
+
+class DeployerTelemetry:
+    """What one deployer step reports: measured current, encoder counts and direction; the truth beside."""
+
+    time_s: float
+    current_A: float
+    counts: int
+    direction: int
+    length_m: float
+    motor_speed_rad_s: float
+    power_W: float
+    stalled: bool
+
+class Deployer:
+    """One D3 boom deployer (DC motor, 262:1 gearbox, spool, encoder wheel), stepped in time."""
+
+    def __init__(self, config: dict[str, Any] | None = ..., seed: int = ...) -> None: ...
+    def inject_fault(self, fault: dict[str, Any], onset_s: float) -> None: ...
+    def step(self, dt_s: float, command: str) -> DeployerTelemetry: ...
+    def config(self) -> dict[str, Any]: ...
+    @property
+    def time_s(self) -> float: ...
+    @property
+    def length_m(self) -> float: ...
+    @property
+    def rolling_radius_m(self) -> float: ...
+
+def deployer_defaults() -> dict[str, Any]: ...

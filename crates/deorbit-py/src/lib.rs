@@ -7,6 +7,7 @@ use pyo3::prelude::*;
 
 mod arrays;
 mod d3data;
+mod deployer;
 mod env;
 mod errors;
 mod floquet;
@@ -29,5 +30,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     floquet::register(m)?;
     p1::register(m)?;
     p2::register(m)?;
+    deployer::register(m)?;
     Ok(())
 }
