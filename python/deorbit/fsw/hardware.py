@@ -160,6 +160,37 @@ class BoomDeployers(Protocol):
     def status(self, boom: int) -> BoomStatus: ...
 
 
+class MotorDrive(enum.IntEnum):
+    """What a deployer's H-bridge applies to its motor (the value is the sign of the boom motion)."""
+
+    OFF = 0
+    DEPLOY = 1
+    RETRACT = -1
+
+
+class DeployerMotors(Protocol):
+    """The D3 board's motor H-bridges, motor-current sense and encoder counters, one channel per boom.
+
+    :class:`deorbit.fsw.deployer.DeployerController` closes the length loop on these and offers
+    :class:`BoomDeployers` to the state machine."""
+
+    def set_drive(self, boom: int, drive: MotorDrive) -> None:
+        """Applies the supply to boom ``boom``'s motor in one direction, or switches it off."""
+        ...
+
+    def motor_current_A(self, boom: int) -> float:
+        """Measured motor current (sign of the drive)."""
+        ...
+
+    def encoder_counts(self, boom: int) -> int:
+        """The encoder counter (signed: deploying counts up)."""
+        ...
+
+    def encoder_direction(self, boom: int) -> int:
+        """Direction bit of the latest count: +1 deploying, -1 retracting, 0 before the first count."""
+        ...
+
+
 class Gps(Protocol):
     def fix(self) -> GpsFix | None:
         """The latest solution, or None without one."""
