@@ -20,7 +20,13 @@ from pydantic import BaseModel
 
 ROOT = Path(__file__).resolve().parents[2]
 KINDS: list[SimKind] = [importlib.import_module(name).KIND for name in BUILTIN_KINDS]
-DURATION_DAYS: dict[str, float | None] = {"p1": 0.002, "orbit": 0.01, "p2": None, "d3_faults": 0.002}
+DURATION_DAYS: dict[str, float | None] = {
+    "p1": 0.002,
+    "orbit": 0.01,
+    "p2": None,
+    "d3_faults": 0.002,
+    "d3_attitude": 0.002,
+}
 # p2 has no duration: its run lasts until re-entry, so it starts low (a few hours of lifetime)
 SHORT_RUN: dict[str, dict[str, Any]] = {
     "p2": {

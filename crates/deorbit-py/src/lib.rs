@@ -6,6 +6,7 @@
 use pyo3::prelude::*;
 
 mod arrays;
+mod d3;
 mod d3data;
 mod deployer;
 mod env;
@@ -30,6 +31,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     floquet::register(m)?;
     p1::register(m)?;
     p2::register(m)?;
+    d3::register(m)?;
     deployer::register(m)?;
     Ok(())
 }

@@ -23,7 +23,13 @@ from deorbit.errors import InputError
 
 Hook = str | Callable[..., Any]
 
-BUILTIN_KINDS = ("deorbit.sims.orbit", "deorbit.sims.p1", "deorbit.sims.p2", "deorbit.sims.d3_faults")
+BUILTIN_KINDS = (
+    "deorbit.sims.orbit",
+    "deorbit.sims.p1",
+    "deorbit.sims.p2",
+    "deorbit.sims.d3_faults",
+    "deorbit.sims.d3_attitude",
+)
 """Packages whose ``KIND`` is registered on the first lookup, in this order."""
 
 

@@ -1,0 +1,178 @@
+"""D3 dart attitude scenarios (`kind = "d3_attitude"`): the 2U D3 CubeSat after ISS deployment, B-dot detumble
+with the D3 torquers, boom deployment, passive aerodynamic (velocity) and gravity-gradient (nadir)
+stabilisation (Omar & Bevilacqua 2019 §2, §8.1).
+
+Units are in the field names. Defaults are the core's dart and controller (docs/models.md, "D3 dart
+attitude"); the torquer dipole and power are our assumptions (the paper gives neither).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Literal
+
+from pydantic import Field, model_validator
+
+from deorbit.scenario.base import (
+    EnvironmentSpec,
+    EpochMixin,
+    OrbitSpec,
+    OutputSpec,
+    Strict,
+    field_error,
+    sample_count_problem,
+)
+from deorbit.schema import Tags
+
+D3_BOOM_LENGTH_M = 3.7
+"""The boom strips are 3.7 m long: no boom can be longer."""
+MAX_DURATION_S = 10.0 * 86_400.0
+MAX_RATE_DEG_S = 180.0
+MAX_SCHEDULE = 50
+RPM_DEG_S = 6.0
+"""One revolution per minute in deg/s."""
+
+BoomLength = Annotated[float, Field(ge=0.0, le=D3_BOOM_LENGTH_M)]
+Rate = Annotated[float, Field(ge=-MAX_RATE_DEG_S, le=MAX_RATE_DEG_S)]
+Edge = Annotated[float, Field(ge=1e-3, le=10.0)]
+
+
+class D3Dart(Strict):
+    """Geometry and mass of the dart (booms +x, +y, -x, -y, swept back toward -z)."""
+
+    bus_dims_m: list[Edge] = Field(default_factory=lambda: [0.1, 0.1, 0.225], min_length=3, max_length=3)
+    bus_mass_kg: float = Field(2.232, gt=0.0, le=100.0, description="everything but the four strips")
+    boom_mass_kg: float = Field(0.095, ge=0.0, le=10.0, description="one full strip")
+    boom_length_max_m: float = Field(D3_BOOM_LENGTH_M, gt=0.0, le=D3_BOOM_LENGTH_M)
+    boom_width_m: float = Field(0.04, gt=0.0, le=1.0)
+    boom_angle_deg: float = Field(20.0, ge=-90.0, le=90.0, description="sweep from the x-y face toward -z")
+    boom_root_radius_m: float = Field(0.05, ge=0.0, le=10.0)
+    cd: float = Field(2.2, ge=0.0, le=10.0)
+    boom_segments: int = Field(20, ge=1, le=1000, description="facets per boom")
+
+
+class D3AttitudeSpec(Strict):
+    quaternion: list[float] | None = Field(
+        None, min_length=4, max_length=4, description="[q1 q2 q3 q4], scalar last, GCRF->body"
+    )
+    velocity_offset_deg: float = Field(
+        0.0, ge=-180.0, le=180.0, description="+z on the velocity, +y zenith, turned about body x"
+    )
+    rate_deg_s: list[Rate] = Field(default_factory=lambda: [0.0, 0.0, 0.0], min_length=3, max_length=3)
+
+    @model_validator(mode="after")
+    def _q(self) -> D3AttitudeSpec:
+        if self.quaternion is not None:
+            n = math.sqrt(sum(x * x for x in self.quaternion))
+            if not 0.5 < n < 2.0:
+                raise field_error("quaternion", f"norm {n:.3g} is not ~1 (it is normalised)")
+        return self
+
+
+class BoomCommandSpec(Strict):
+    t_s: float = Field(ge=0.0, le=MAX_DURATION_S)
+    lengths_m: list[BoomLength] = Field(min_length=4, max_length=4)
+
+
+class D3Booms(Strict):
+    initial_lengths_m: list[BoomLength] = Field(
+        default_factory=lambda: [0.0] * 4, min_length=4, max_length=4, description="+x, +y, -x, -y"
+    )
+    speed_cm_s: float = Field(1.0, gt=0.0, le=100.0)
+    deploy_after_detumble: bool = False
+    deploy_lengths_m: list[BoomLength] = Field(
+        default_factory=lambda: [D3_BOOM_LENGTH_M] * 4, min_length=4, max_length=4
+    )
+    schedule: list[BoomCommandSpec] = Field(default_factory=list, max_length=MAX_SCHEDULE)
+
+    @model_validator(mode="after")
+    def _ordered(self) -> D3Booms:
+        for i in range(1, len(self.schedule)):
+            if self.schedule[i].t_s < self.schedule[i - 1].t_s:
+                raise field_error(f"schedule[{i}].t_s", "commands must be in increasing time")
+        return self
+
+
+class D3ControlSpec(Strict):
+    bdot: bool = True
+    bdot_gain: float = Field(2.0e4, ge=0.0, le=1e9, description="A m^2 per T/s")
+    max_dipole_A_m2: float = Field(0.2, gt=0.0, le=100.0, description="per axis (our assumption)")
+    period_s: float = Field(1.0, ge=1e-3, le=600.0)
+    torquers_off_after_s: float | None = Field(None, ge=0.0, le=MAX_DURATION_S)
+    detumble_rate_rpm: float = Field(1.0, gt=0.0, le=60.0)
+    full_dipole_power_W: float = Field(1.0 / 3.0, ge=0.0, le=100.0, description="one torquer at full dipole")
+
+
+class D3Environment(EnvironmentSpec):
+    space_weather: Tags("space_weather") = "constant"
+    magnetic_field: Tags("magnetic_field") = "igrf14"
+
+
+class D3SimulationSpec(Strict):
+    duration_s: float = Field(10_800.0, gt=0.0, le=MAX_DURATION_S)
+    substeps: int = Field(2, ge=1, le=10_000, description="RK4 steps per control period")
+    aero_torque: bool = True
+    gravity_gradient: bool = True
+
+
+class D3Metrics(Strict):
+    """Time windows over which the summary reports the pointing errors."""
+
+    velocity_window_s: list[float] | None = Field(None, min_length=2, max_length=2)
+    nadir_window_s: list[float] | None = Field(None, min_length=2, max_length=2)
+    criterion_deg: float = Field(15.0, gt=0.0, le=90.0, description="the paper's success criterion")
+
+    @model_validator(mode="after")
+    def _windows(self) -> D3Metrics:
+        for name in ("velocity_window_s", "nadir_window_s"):
+            w = getattr(self, name)
+            if w is not None and not 0.0 <= w[0] < w[1]:
+                raise field_error(name, f"needs 0 <= start < end, got {w}")
+        return self
+
+
+class D3Output(OutputSpec):
+    sample_interval_s: float = Field(10.0, gt=0.0, le=86400.0)
+
+
+class D3AttitudeScenario(EpochMixin):
+    kind: Literal["d3_attitude"] = "d3_attitude"
+    name: str = "d3_attitude"
+    description: str = ""
+    orbit: OrbitSpec
+    environment: D3Environment = D3Environment()
+    dart: D3Dart = D3Dart()
+    attitude: D3AttitudeSpec = D3AttitudeSpec()
+    booms: D3Booms = D3Booms()
+    control: D3ControlSpec = D3ControlSpec()
+    simulation: D3SimulationSpec = D3SimulationSpec()
+    metrics: D3Metrics = D3Metrics()
+    output: D3Output = D3Output()
+
+    @model_validator(mode="after")
+    def _physical(self) -> D3AttitudeScenario:
+        max_l = self.dart.boom_length_max_m
+        for where, lengths in (
+            ("booms.initial_lengths_m", self.booms.initial_lengths_m),
+            ("booms.deploy_lengths_m", self.booms.deploy_lengths_m),
+            *((f"booms.schedule[{i}].lengths_m", c.lengths_m) for i, c in enumerate(self.booms.schedule)),
+        ):
+            for k, length in enumerate(lengths):
+                if length > max_l:
+                    raise field_error(
+                        f"{where}[{k}]", f"{length} m is longer than dart.boom_length_max_m = {max_l} m"
+                    )
+        problem = sample_count_problem(
+            self.simulation.duration_s, self.output.sample_interval_s, "simulation.duration_s"
+        )
+        if problem:
+            raise field_error("output.sample_interval_s", problem)
+        step_s = self.control.period_s / self.simulation.substeps
+        rate = math.radians(math.sqrt(sum(w * w for w in self.attitude.rate_deg_s)))
+        if rate * step_s > 0.5:
+            raise field_error(
+                "simulation.substeps",
+                f"the initial rate turns the body {rate * step_s:.2f} rad per RK4 step (at most 0.5); "
+                "raise simulation.substeps or shorten control.period_s",
+            )
+        return self
