@@ -79,6 +79,9 @@ def test_passive_scenario_aligns_with_the_velocity_then_the_vertical():
     assert s["nadir_error_deg_max"] < 15.0, s
     assert s["velocity_aligned_within_criterion"] and s["nadir_aligned_within_criterion"]
     assert s["final_boom_lengths_m"] == [1.0, 3.7, 1.0, 3.7]
+    # the mission score's keys
+    assert s["velocity_alignment_error_deg"] == s["velocity_error_deg_max"]
+    assert s["nadir_error_deg"] == s["nadir_error_deg_max"]
 
 
 def test_without_the_booms_there_is_no_velocity_alignment():

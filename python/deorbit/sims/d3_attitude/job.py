@@ -151,6 +151,9 @@ def summary_dict(
         out[f"{name}_error_deg_last"] = None if st is None else st["last"]
         out[f"{name}_aligned_within_criterion"] = None if st is None else st["max"] <= crit
     out["criterion_deg"] = crit
+    # the names the mission score reads (deorbit.analysis.score, d3_results.json): the worst error in each window
+    out["velocity_alignment_error_deg"] = out["velocity_error_deg_max"]
+    out["nadir_error_deg"] = out["nadir_error_deg_max"]
     out["integration_steps"] = s["steps"]
     if compute_s is not None:
         out["compute_s"] = compute_s
