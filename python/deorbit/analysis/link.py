@@ -23,9 +23,9 @@ import math
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import Field, ValidationError, field_validator
+from pydantic import Field, ValidationError
 
-from deorbit.scenario.base import R_EARTH_EQ_KM, WGS84_F, Strict
+from deorbit.scenario.base import R_EARTH_EQ_KM, WGS84_F, EpochStr, Strict
 from deorbit.sims.units import DAY_S, HOUR_S
 
 SPEED_OF_LIGHT_M_S = 299_792_458.0
@@ -85,7 +85,7 @@ class LinkStation(Strict):
 
 
 class LinkPasses(Strict):
-    epoch: str = "2018-01-01T00:00:00Z"
+    epoch: EpochStr = "2018-01-01T00:00:00Z"
     altitude_km: float = Field(600.0, ge=150.0, le=40_000.0, description="circular orbit flown")
     inclination_deg: float = Field(51.6, ge=0.0, le=180.0, description="ISS deployment")
     raan_deg: float = Field(0.0, ge=-360.0, le=360.0)
@@ -93,14 +93,6 @@ class LinkPasses(Strict):
     duration_h: float = Field(24.0, gt=0.0, le=240.0)
     step_s: float = Field(20.0, ge=1.0, le=600.0, description="output sampling of the propagation")
     enabled: bool = True
-
-    @field_validator("epoch")
-    @classmethod
-    def _epoch_ok(cls, v: str) -> str:
-        from deorbit.timeutil import parse_epoch
-
-        parse_epoch(v)
-        return v
 
 
 class LinkScenario(Strict):

@@ -20,9 +20,9 @@ import tomllib
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import Field, ValidationError, field_validator, model_validator
+from pydantic import Field, ValidationError, model_validator
 
-from deorbit.scenario.base import MU_EARTH_M3_S2, R_EARTH_EQ_KM, Strict, field_error
+from deorbit.scenario.base import MU_EARTH_M3_S2, R_EARTH_EQ_KM, EpochStr, Strict, field_error
 from deorbit.sims.units import HOUR_S
 
 M_PER_KM = 1000.0
@@ -113,7 +113,7 @@ def load_budget(path: str | Path | None = None) -> Budget:
 
 class PowerOrbit(Strict):
     propagation: Literal["circular", "j2"] = Field("circular", description="the paper's Kepler orbit or J2")
-    epoch: str = "2018-03-20T16:15:00Z"
+    epoch: EpochStr = "2018-03-20T16:15:00Z"
     altitude_km: float = Field(400.0, ge=150.0, le=40_000.0, description="circular orbit")
     inclination_deg: float = Field(51.9, ge=0.0, le=180.0)
     raan_deg: float | None = Field(None, ge=-360.0, le=360.0, description="absent: from the Sun (below)")
@@ -124,14 +124,6 @@ class PowerOrbit(Strict):
         description="added to the RAAN that puts the orbit normal at 90 deg to the Sun",
     )
     arg_latitude_deg: float = Field(0.0, ge=-360.0, le=360.0)
-
-    @field_validator("epoch")
-    @classmethod
-    def _epoch_ok(cls, v: str) -> str:
-        from deorbit.timeutil import parse_epoch
-
-        parse_epoch(v)
-        return v
 
 
 class PowerSun(Strict):

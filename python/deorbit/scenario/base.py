@@ -3,9 +3,17 @@
 from __future__ import annotations
 
 import math
-from typing import Literal
+from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationInfo,
+    field_validator,
+    model_validator,
+)
 from pydantic_core import PydanticCustomError
 
 from deorbit.schema import Tags, bounds
@@ -318,13 +326,16 @@ def stop_altitude_problem(orbit: OrbitSpec, stop_altitude_km: float | None) -> s
     )
 
 
+def _epoch_ok(v: str) -> str:
+    from deorbit.timeutil import parse_epoch
+
+    parse_epoch(v)
+    return v
+
+
+EpochStr = Annotated[str, AfterValidator(_epoch_ok)]
+"""An ISO 8601 UTC epoch, checked when the file is read (the text is kept as written)."""
+
+
 class EpochMixin(Strict):
-    epoch: str = "2018-01-01T00:00:00Z"
-
-    @field_validator("epoch")
-    @classmethod
-    def _epoch_ok(cls, v: str) -> str:
-        from deorbit.timeutil import parse_epoch
-
-        parse_epoch(v)
-        return v
+    epoch: EpochStr = "2018-01-01T00:00:00Z"

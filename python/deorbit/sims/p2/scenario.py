@@ -14,7 +14,7 @@ from typing import Any, Literal
 
 from pydantic import Field, field_validator, model_validator
 
-from deorbit.scenario.base import SpaceWeatherFields, Strict, field_error
+from deorbit.scenario.base import EpochStr, SpaceWeatherFields, Strict, field_error
 from deorbit.schema import Tags, _round, bounds
 from deorbit.sims.units import DAY_S, HOUR_S
 
@@ -71,7 +71,7 @@ LongitudeRate = Tags("guidance.longitude_rate")
 
 
 class P2Orbit(Strict):
-    epoch: str = "2018-01-01T00:00:00Z"
+    epoch: EpochStr = "2018-01-01T00:00:00Z"
     epoch_offset_days: float = Field(
         0.0,
         ge=0.0,
@@ -91,14 +91,6 @@ class P2Orbit(Strict):
     lifetime_days: float = Field(
         p2_default("orbit.lifetime_s", 1.0 / DAY_S), **bounds("p2.orbit.lifetime_s", 1.0 / DAY_S)
     )
-
-    @field_validator("epoch")
-    @classmethod
-    def _epoch_ok(cls, v: str) -> str:
-        from deorbit.timeutil import parse_epoch
-
-        parse_epoch(v)
-        return v
 
     def start_epoch(self) -> str:
         """The ISO UTC start: `epoch` plus `epoch_offset_days`."""
