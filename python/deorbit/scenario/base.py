@@ -327,9 +327,13 @@ def stop_altitude_problem(orbit: OrbitSpec, stop_altitude_km: float | None) -> s
 
 
 def _epoch_ok(v: str) -> str:
+    from deorbit.errors import InputError
     from deorbit.timeutil import parse_epoch
 
-    parse_epoch(v)
+    try:
+        parse_epoch(v)
+    except InputError as exc:  # reported at the field's place in the file, like every other field error
+        raise ValueError(str(exc).removeprefix("invalid epoch: ")) from None
     return v
 
 
