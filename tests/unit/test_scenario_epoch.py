@@ -6,7 +6,6 @@ import re
 from pathlib import Path
 
 import pytest
-
 from deorbit.analysis.link import load_link
 from deorbit.analysis.power import load_power
 from deorbit.errors import InputError
