@@ -12,8 +12,9 @@ space packet rather than to transfer frames. The application data of every telec
   sequence number and arguments. The packet error control (CRC-16) follows the MAC and is not covered.
 
 Limits (honest): no encryption, no key management, rekeying or over-the-air key upload; the on-board
-"last accepted" counter must be kept in non-volatile memory across resets (a reset that rewinds it
-re-opens old commands to replay); the counter is 32 bits and the link must be rekeyed before it wraps.
+"last accepted" counter must survive resets (a reset that rewinds it re-opens old commands to replay):
+the flight software keeps it in the retained-state record and rebuilds the window from it at every boot
+(:mod:`deorbit.fsw.onboard`); the counter is 32 bits and the link must be rekeyed before it wraps.
 """
 
 from __future__ import annotations

@@ -429,3 +429,6 @@ ALL_COMMANDS: tuple[type[Command], ...] = (
 )
 FUNCTIONS: dict[int, type[Command]] = {c.FUNCTION: c for c in ALL_COMMANDS if c.FUNCTION is not None}
 """TC[8,1] function id -> command type."""
+RECOVERY_COMMANDS: frozenset[type[Command]] = frozenset({ResetMicrocontroller, ChangeMode, RequestTelemetry})
+"""Accepted in every operating mode and phase, whatever the mode gate says: the ground can always reset
+the computer, change the mode and look at the telemetry, so no mode or phase can lock it out."""

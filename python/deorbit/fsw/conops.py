@@ -8,7 +8,9 @@ Two independent axes (docs/conops.md):
   the ground: which software runs and whether the phase may advance on its own (:data:`MODE_PROFILES`).
   Protective rows (re-entry, SAFE entry) fire in every mode.
 
-Devices are reached only through :mod:`deorbit.fsw.hardware`. :meth:`ConopsMachine.step` is called
+Which ground telecommands may run in which mode and phase is the data of :data:`COMMAND_RULES`;
+:meth:`ConopsMachine.command_refusal` is the router's mode gate. Devices are reached only through
+:mod:`deorbit.fsw.hardware`. :meth:`ConopsMachine.step` is called
 periodically with the mission elapsed time; every transition, fault, command, reset and load change is an
 :class:`Event`, and the retained state is saved after each one. The enums, thresholds and tables (data,
 no logic) live in :mod:`deorbit.fsw.conops_tables` and are re-exported here. Stdlib only.
@@ -17,17 +19,20 @@ no logic) live in :mod:`deorbit.fsw.conops_tables` and are re-exported here. Std
 from __future__ import annotations
 
 import argparse
+import enum
 import json
 import math
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
+from deorbit.fsw.commands import Command
 from deorbit.fsw.conops_tables import (
     ACTIVE_PHASES,
     BOOM_FLAG_FAULTS,
     BOOM_FULL_LENGTH_M,
     BOOM_QUANTUM_M,
+    COMMAND_RULES,
     DAY_S,
     DEPLOYER_PHASES,
     EARTH_EQUATORIAL_RADIUS_M,
@@ -43,6 +48,7 @@ from deorbit.fsw.conops_tables import (
     RPM_RAD_S,
     TRANSITIONS,
     ZERO_DIPOLE_A_M2,
+    CommandRule,
     ConopsConfig,
     Fault,
     Guard,
@@ -66,19 +72,27 @@ from deorbit.fsw.hardware import (
     Load,
     RetainedStore,
 )
+from deorbit.fsw.ids import ErrorCode
 from deorbit.fsw.watchdog import Event, EventLog, Heartbeat, RetainedState, reset_loop_tripped
 
 __all__ = [
-    "ACTIVE_PHASES", "BOOM_FLAG_FAULTS", "BOOM_FULL_LENGTH_M", "BOOM_QUANTUM_M", "DAY_S", "DEPLOYER_PHASES",
-    "EARTH_EQUATORIAL_RADIUS_M", "FAULT_REACTIONS", "GNC_MODULES", "HOUR_S", "LOADS_SHED", "LOADS_WANTED",
-    "MINUTE_S", "MODE_PROFILES", "PHASE_MODULES", "PRE_BEACON_PHASES", "RPM_RAD_S", "TRANSITIONS",
-    "ZERO_DIPOLE_A_M2", "ConopsConfig", "ConopsMachine", "Fault", "Guard", "ModeProfile", "OperatingMode",
-    "Phase", "Reaction", "SafeReason", "Services", "Snapshot", "Transition", "doc_blocks", "generated_blocks",
-    "main", "markdown_tables", "mermaid_diagram", "update_doc",
+    "ACTIVE_PHASES", "BOOM_FLAG_FAULTS", "BOOM_FULL_LENGTH_M", "BOOM_QUANTUM_M", "COMMAND_RULES", "DAY_S",
+    "DEPLOYER_PHASES", "EARTH_EQUATORIAL_RADIUS_M", "FAULT_REACTIONS", "GNC_MODULES", "HOUR_S", "LOADS_SHED",
+    "LOADS_WANTED", "MINUTE_S", "MODE_PROFILES", "PHASE_MODULES", "PRE_BEACON_PHASES", "RPM_RAD_S",
+    "TRANSITIONS", "ZERO_DIPOLE_A_M2", "CommandRule", "ConopsConfig", "ConopsMachine", "Fault", "Guard",
+    "ModeProfile", "OperatingMode", "Phase", "Reaction", "SafeReason", "Services", "Snapshot", "Transition",
+    "command_allowed", "command_rules_markdown", "doc_blocks", "generated_blocks", "main", "markdown_tables",
+    "mermaid_diagram", "update_doc",
 ]
 
 
 # --- The machine --------------------------------------------------------------------------------------
+
+
+def command_allowed(command_type: type[Command], mode: OperatingMode, phase: Phase) -> bool:
+    """Whether :data:`COMMAND_RULES` allows the command in that mode and phase (no row: not allowed)."""
+    rule = COMMAND_RULES.get(command_type)
+    return rule is not None and mode in rule.modes and phase in rule.phases
 
 
 class ConopsMachine:
@@ -143,6 +157,21 @@ class ConopsMachine:
     def active_modules(self) -> frozenset[str]:
         modules = PHASE_MODULES[self.phase] | {"cdh"}
         return modules if self.profile.runs_gnc else modules - GNC_MODULES
+
+    def command_refusal(self, command_type: type[Command]) -> ErrorCode | None:
+        """The router's mode gate: None if the command may run in the current mode and phase, else
+        ``NOT_ALLOWED_IN_MODE``. Reads the state only; a refused command changes nothing here."""
+        return None if command_allowed(command_type, self.mode, self.phase) else ErrorCode.NOT_ALLOWED_IN_MODE
+
+    def record_sequence(self, sequence: int) -> None:
+        """Keeps the router's newly committed anti-replay number in the retained state, saved at once
+        (before the command runs), so that the router rebuilt after a reset refuses a replay of it."""
+        self.state.replay_last_accepted = int(sequence)
+        self._save()
+
+    def ground_command(self, now_s: float, command: GroundCommand) -> None:
+        """Applies a (decoded, accepted) ground command as if it had come over the uplink."""
+        self._command(now_s, command)
 
     def healthy_booms(self) -> list[int]:
         return [i for i in range(BOOM_COUNT) if not self.state.boom_excluded[i]]
@@ -527,6 +556,23 @@ def markdown_tables() -> dict[str, str]:
     faults += [f"| {f.name} | {r.detected_by} | {r.action} | {'yes' if r.go_safe else 'no'} |"
                for f, r in FAULT_REACTIONS.items()]
     return {"loads": "\n".join(loads) + "\n", "modes": "\n".join(modes) + "\n", "faults": "\n".join(faults) + "\n"}
+
+
+def _set_names(members: frozenset[OperatingMode] | frozenset[Phase], every: type[enum.Enum]) -> str:
+    if members == frozenset(every):
+        return "all"
+    rest = [m.name for m in every if m not in members]
+    if len(rest) == 1 and len(members) > 2:
+        return "all but " + ", ".join(rest)
+    return ", ".join(m.name for m in every if m in members)
+
+
+def command_rules_markdown() -> str:
+    """:data:`COMMAND_RULES` as a Markdown table (the one in docs/operations.md)."""
+    rows = ["| command | operating modes | phases | why |", "|---|---|---|---|"]
+    rows += [f"| `{c.__name__}` | {_set_names(r.modes, OperatingMode)} | {_set_names(r.phases, Phase)} | {r.why} |"
+             for c, r in COMMAND_RULES.items()]
+    return "\n".join(rows) + "\n"
 
 
 def generated_blocks() -> dict[str, str]:

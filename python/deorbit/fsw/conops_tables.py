@@ -1,8 +1,8 @@
 """The data of the D3 concept of operations (D3 paper §8.1, Fig 21): what :mod:`deorbit.fsw.conops` runs.
 
 The phases, operating modes, SAFE reasons and faults; the thresholds (:class:`ConopsConfig`); and the tables
-the state machine reads: modules and loads per phase, load shedding, the operating-mode profiles, the fault
-reactions and the transition rows (:data:`TRANSITIONS`, whose guards read the machine's state). No machine
+the state machine reads: modules and loads per phase, load shedding, the operating-mode profiles, the ground
+commands allowed per mode and phase (:data:`COMMAND_RULES`), the fault reactions and the transition rows (:data:`TRANSITIONS`, whose guards read the machine's state). No machine
 logic lives here. Import these names from :mod:`deorbit.fsw.conops`, which re-exports them. Stdlib only.
 """
 
@@ -14,6 +14,19 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from deorbit.fsw.commands import (
+    ChangeMode,
+    Command,
+    FollowGuidance,
+    ManualBoomProfile,
+    RequestTelemetry,
+    ResetMicrocontroller,
+    SetDeorbitTarget,
+    SoftwareChunk,
+    UpdateBdotGain,
+    UpdateLqrWeights,
+    UploadSpaceWeather,
+)
 from deorbit.fsw.hardware import (
     BoomFault,
     BoomStatus,
@@ -206,6 +219,46 @@ MODE_PROFILES: dict[OperatingMode, ModeProfile] = {
     OperatingMode.DEBUG: ModeProfile(True, False, frozenset(Load), True),
     OperatingMode.BARE_BONES: ModeProfile(False, False, frozenset(), False),
 }
+
+
+@dataclass(frozen=True)
+class CommandRule:
+    """Where a ground command may run: in these operating modes *and* these phases (else refused)."""
+
+    modes: frozenset[OperatingMode]
+    phases: frozenset[Phase]
+    why: str
+    """One line for the operator documentation."""
+
+
+ALL_MODES = frozenset(OperatingMode)
+ALL_PHASES = frozenset(Phase)
+GNC_MODES = frozenset({OperatingMode.NORMAL, OperatingMode.DEBUG})
+"""Modes in which the GNC software runs (:data:`MODE_PROFILES`); bare-bones takes no GNC commands."""
+MAINTENANCE_MODES = frozenset({OperatingMode.DEBUG, OperatingMode.BARE_BONES})
+"""Modes in which the phase does not advance on its own, so nothing autonomous runs over a change."""
+BOOM_PHASES = frozenset({Phase.BOOM_DEPLOY, Phase.MAX_DRAG_DECAY, Phase.GUIDANCE, Phase.TRACKING, Phase.SAFE})
+"""Phases in which the booms may be driven: from boom deployment on (detumbled), SAFE included so that
+the ground can work on a boom fault, re-entry excluded."""
+DRAG_CONTROL_PHASES = frozenset({Phase.MAX_DRAG_DECAY, Phase.GUIDANCE, Phase.TRACKING})
+"""Phases in which a drag profile can be flown: booms out, not SAFE, not re-entering."""
+BEFORE_REENTRY = ALL_PHASES - {Phase.REENTRY}
+
+COMMAND_RULES: dict[type[Command], CommandRule] = {
+    ResetMicrocontroller: CommandRule(ALL_MODES, ALL_PHASES, "recovery: always allowed"),
+    ChangeMode: CommandRule(ALL_MODES, ALL_PHASES, "recovery: always allowed"),
+    RequestTelemetry: CommandRule(ALL_MODES, ALL_PHASES, "recovery: always allowed"),
+    SoftwareChunk: CommandRule(MAINTENANCE_MODES, BEFORE_REENTRY,
+                               "software is replaced only while nothing runs autonomously"),
+    UploadSpaceWeather: CommandRule(ALL_MODES, BEFORE_REENTRY, "data for the density forecast, harmless"),
+    SetDeorbitTarget: CommandRule(GNC_MODES, BEFORE_REENTRY, "guidance input; no guidance in bare-bones"),
+    FollowGuidance: CommandRule(GNC_MODES, DRAG_CONTROL_PHASES, "needs the booms out and the tracker running"),
+    ManualBoomProfile: CommandRule(GNC_MODES, BOOM_PHASES, "no boom motion before the booms may be deployed"),
+    UpdateBdotGain: CommandRule(GNC_MODES, BEFORE_REENTRY, "GNC parameter; no GNC in bare-bones"),
+    UpdateLqrWeights: CommandRule(GNC_MODES, BEFORE_REENTRY, "GNC parameter; no GNC in bare-bones"),
+}
+"""The ground commands allowed in each operating mode and phase (a command with no row is refused).
+The recovery commands (:data:`~deorbit.fsw.commands.RECOVERY_COMMANDS`) are allowed everywhere."""
 
 
 @dataclass(frozen=True)

@@ -155,7 +155,7 @@ _DESCRIPTIONS: dict[ErrorCode, str] = {
     ErrorCode.UNKNOWN_FUNCTION: "function id not defined",
     ErrorCode.MALFORMED_ARGUMENTS: "application data does not decode to the command's arguments",
     ErrorCode.ARGUMENT_OUT_OF_RANGE: "an argument is outside its allowed range",
-    ErrorCode.NOT_ALLOWED_IN_MODE: "command not allowed in the current operating mode",
+    ErrorCode.NOT_ALLOWED_IN_MODE: "command not allowed in the current operating mode or phase",
     ErrorCode.TARGET_UNREACHABLE: "re-entry target cannot be reached (latitude above the inclination)",
     ErrorCode.IMAGE_CHECKSUM_MISMATCH: "uploaded software image does not match its CRC-32",
     ErrorCode.IMAGE_CHUNK_OUT_OF_ORDER: "software chunk index or count inconsistent with the upload",

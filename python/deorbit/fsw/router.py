@@ -5,9 +5,19 @@ Checks, in order (the first failure refuses the packet with that :class:`ErrorCo
 1. framing (:func:`deorbit.fsw.packets.parse_frame`): size, primary header, telecommand type, APID,
    length field against the bytes received, PUS-C version, CRC-16;
 2. authentication: known SPI, MAC (constant-time compare), anti-replay window; only then is the
-   sequence number committed, so a forged or corrupted packet never moves the window;
+   sequence number committed (and handed to ``on_sequence_committed``, which keeps it in the retained
+   state so that it survives a reset), so a forged or corrupted packet never moves the window;
 3. content: service, subtype, function id known and a handler registered, arguments decode to exactly
-   the command's layout and are in range.
+   the command's layout and are in range;
+4. mode gate: ``mode_gate(command_type)`` (given by whoever owns the operating mode and the phase, e.g.
+   :meth:`deorbit.fsw.conops.ConopsMachine.command_refusal`) returns None to allow the command or the
+   code to refuse it with (``NOT_ALLOWED_IN_MODE``). The commands of
+   :data:`~deorbit.fsw.commands.RECOVERY_COMMANDS` (reset, mode change, telemetry request) are never
+   put to the gate. The router knows nothing of modes or phases; without a gate everything is allowed.
+
+A command refused at step 3 or 4 has already committed its sequence number: it was authentic, so the
+window moves past it and the same packet can never be replayed later (for instance after a mode change
+that would allow it). The ground sends a new command, with a new number, when it wants it again.
 
 A refused packet yields an acceptance-failure report TM[1,2] and a COMMAND_REFUSED event TM[5,x], and
 is counted by reason. An accepted one yields TM[1,1], runs its handler, then TM[1,7] or TM[1,8] (+ a
@@ -29,7 +39,7 @@ from spacepackets.ecss.req_id import RequestId
 
 from deorbit.fsw._codec import ArgumentError
 from deorbit.fsw.auth import DEFAULT_WINDOW, ReplayWindow, check_key, mac_matches
-from deorbit.fsw.commands import FUNCTIONS, Command, RequestTelemetry
+from deorbit.fsw.commands import FUNCTIONS, RECOVERY_COMMANDS, Command, RequestTelemetry
 from deorbit.fsw.housekeeping import ErrorsHk, HkSample
 from deorbit.fsw.ids import (
     APID_CDH,
@@ -78,15 +88,26 @@ class Outcome:
 
 
 Handler = Callable[[Command], Outcome | None]
+ModeGate = Callable[[type[Command]], ErrorCode | None]
+"""Says whether a command type may run now: None (allowed) or the refusal code."""
+SequenceSink = Callable[[int], None]
+"""Told every committed anti-replay sequence number (to keep it across resets); may raise to veto."""
 
 
 class Router:
     """Verifies, authenticates and dispatches telecommands; see the module docstring."""
 
     def __init__(self, keys: Mapping[int, bytes], *, window: int = DEFAULT_WINDOW, last_accepted: int = 0,
-                 apid: int = APID_CDH, clock: Callable[[], float] = time.time) -> None:
+                 apid: int = APID_CDH, clock: Callable[[], float] = time.time, mode_gate: ModeGate | None = None,
+                 on_sequence_committed: SequenceSink | None = None) -> None:
+        """``window`` and ``last_accepted`` restore the anti-replay state (from the retained record after a
+        reset); ``on_sequence_committed(sequence)`` is called right after each commit, before the command
+        runs, so that the new number is saved first. If it raises, the command is refused (HANDLER_FAULT)
+        and not executed: a command whose number might be forgotten by a reset must not take effect."""
         self._keys = {int(spi): check_key(k) for spi, k in keys.items()}
         self.replay = ReplayWindow(window, last_accepted)
+        self.mode_gate = mode_gate
+        self.on_sequence_committed = on_sequence_committed
         self.apid = apid
         self.clock = clock
         self.tm = TmFactory(apid)
@@ -139,13 +160,31 @@ class Router:
             return self._refuse(code, request_id)
         self.replay.commit(frame.sequence)
         try:
+            if self.on_sequence_committed is not None:
+                self.on_sequence_committed(frame.sequence)
+        except Exception:  # noqa: BLE001 - not saved: refuse rather than run a command a reset could replay
+            return self._refuse(ErrorCode.HANDLER_FAULT, request_id)
+        try:
             command_type, args = self._command_type(frame)
             command = command_type.decode(args)
         except FrameRefused as refusal:
             return self._refuse(refusal.code, request_id)
         except ArgumentError as bad:
             return self._refuse(bad.code, request_id)
+        refusal_code = self._gate(command_type)
+        if refusal_code is not None:
+            return self._refuse(refusal_code, request_id)
         return self._execute(command, request_id)
+
+    def _gate(self, command_type: type[Command]) -> ErrorCode | None:
+        """The mode gate's verdict (None: allowed); a gate that fails refuses with HANDLER_FAULT."""
+        if self.mode_gate is None or command_type in RECOVERY_COMMANDS:
+            return None
+        try:
+            code = self.mode_gate(command_type)
+            return None if code is None or code == ErrorCode.NONE else ErrorCode(code)
+        except Exception:  # noqa: BLE001 - a broken gate refuses, it does not let everything through
+            return ErrorCode.HANDLER_FAULT
 
     def _command_type(self, frame: TcFrame) -> tuple[type[Command], bytes]:
         service, subtype, body = frame.tc.service, frame.tc.message_subtype, frame.body

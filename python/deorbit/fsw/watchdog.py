@@ -4,8 +4,10 @@ The paper's C&DH module pulses a hardware watchdog that resets the processor whe
 DTMF line can force the same reset from the ground. We model one level of it in software: every module of
 the flight software that is active in the current phase must send a heartbeat before its deadline; a
 module that misses it causes a (simulated) reset. The software then restarts from the retained-state record
-(the mode, boom commands, guidance profile id, counters), which the state machine saves atomically on every
-event, so it resumes where it was instead of starting the concept of operations again.
+(the mode, boom commands, guidance profile id, counters, the telecommand anti-replay state), which the state
+machine saves atomically on every event and on every accepted sequence number, so it resumes where it was
+instead of starting the concept of operations again, and a telecommand captured before a reset cannot be
+replayed after it.
 
 Stdlib only. :class:`Supervisor` is generic: it restarts whatever its ``start`` callable builds, so this
 module does not import the state machine.
@@ -22,8 +24,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Protocol
 
-RECORD_VERSION = 1
-"""Layout version of the retained-state record (bumped when a field changes meaning)."""
+from deorbit.fsw.auth import DEFAULT_WINDOW
+
+RECORD_VERSION = 2
+"""Layout version of the retained-state record (bumped when a field changes meaning or is added;
+2: the anti-replay fields). :meth:`RetainedState.from_record` refuses a record of any other version."""
 
 DEFAULT_DEADLINES_S: dict[str, float] = {
     "cdh": 120.0,  # command & data handling: the main loop itself
@@ -76,6 +81,10 @@ class RetainedState:
     fault_counts: dict[str, int] = field(default_factory=dict)
     reset_count: int = 0
     reset_times_s: list[float] = field(default_factory=list)
+    replay_last_accepted: int = 0
+    """Last telecommand sequence number the router committed (anti-replay; saved before the command runs)."""
+    replay_window: int = DEFAULT_WINDOW
+    """Width of the anti-replay acceptance window the router was built with."""
     version: int = RECORD_VERSION
 
     def to_record(self) -> dict[str, object]:
