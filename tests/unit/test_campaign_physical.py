@@ -58,7 +58,17 @@ def test_mass_range_reaching_zero_is_refused_before_any_run(tmp_path):
         run_campaign(campaign, tmp_path / "out", backend="serial", progress=False)
     message = str(info.value)
     assert "dispersion[0] 'spacecraft.mass_kg'" in message and "mass must be a finite number > 0" in message
+    assert "low = -1" in message  # the field that sets the offending end
     assert not (tmp_path / "out").exists()
+
+
+def test_range_end_that_overflows_names_its_field(tmp_path):
+    # a multiplicative end of +1e308 overflows the nominal mass to inf: the message names that end
+    campaign = write_campaign(tmp_path, _mass(0.0, 1e308), runs=3)
+    with pytest.raises(CampaignError) as info:
+        check_campaign(load_campaign(campaign))
+    message = str(info.value)
+    assert "high = 1e+308" in message and "inf" in message, message
 
 
 def test_normal_mass_checked_at_five_sigma(tmp_path):

@@ -87,6 +87,18 @@ def extremes(spec: Any) -> list[Any] | None:
     return None
 
 
+def range_words(spec: Any) -> str:
+    """The fields that set where :func:`extremes` lies, with their values (for messages)."""
+    if isinstance(spec, (Uniform, TruncatedNormal)):
+        return f"low = {spec.low:g}, high = {spec.high:g}"
+    if isinstance(spec, Normal):
+        return f"mean = {spec.mean:g}, std = {spec.std:g}, checked at ±{NORMAL_EXTREME_SIGMAS:g} std"
+    if isinstance(spec, Choice) and spec.numeric:
+        ends = extremes(spec) or []
+        return "values from " + " to ".join(f"{v:g}" for v in ends)
+    return ""
+
+
 def draw_values(item: PlannedDispersion, nominal: Any, seed: int) -> Any:
     """The dispersed value of ``item``'s field for the run with seed ``seed``."""
     rng = dispersion_rng(seed, item.index)

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from .dispersions import apply, disperse, extremes
+from .dispersions import apply, disperse, extremes, range_words
 from .errors import CampaignError
 from .paths import ParameterPath, PathError
 from .runners import get_validators
@@ -136,8 +136,9 @@ def _check_corners(spec: CampaignSpec) -> list[str]:
                 item.path.set(scenario, value)
             problems = [m for g, m in _problems(scenario) if g == group]
             if problems:
+                ranges = ", ".join(f"{item.describe()} ({range_words(item.spec)})" for item, _ in options)
                 message = (
-                    f"the dispersion ranges of {names} reach a non-physical {group} at a corner of "
+                    f"the dispersion ranges of {ranges} reach a non-physical {group} at a corner of "
                     f"their ranges: {problems[0]}"
                 )
                 if spec.file.checks.extremes == "error":
