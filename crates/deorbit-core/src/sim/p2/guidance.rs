@@ -76,7 +76,9 @@ pub struct GuidanceSettings {
     pub max_horizon_s: f64,
     /// A band of the old trajectory shorter than this is merged (no swap right at the epoch).
     pub min_band_s: f64,
-    /// Whole revolutions (and Earth turns) searched on either side of the nearest candidate.
+    /// Whole revolutions searched on either side of the nearest one: for the joint solve around
+    /// each arrival's natural count (the arrivals span the lifetime cap, or `spread` Earth turns
+    /// without one); for the paper's method, also the Earth turns of eq 10.
     pub spread: u32,
 }
 
