@@ -78,7 +78,8 @@ pub struct GuidanceSettings {
     pub min_band_s: f64,
     /// Whole revolutions searched on either side of the nearest one: for the joint solve around
     /// each arrival's natural count (the arrivals span the lifetime cap, or `spread` Earth turns
-    /// without one); for the paper's method, also the Earth turns of eq 10.
+    /// without one); for the paper's method, the whole Earth turns of eq 10 instead (with the
+    /// revolution nearest the old one only).
     pub spread: u32,
 }
 
