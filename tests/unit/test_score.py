@@ -172,5 +172,30 @@ def test_outcome_from_dirs(tmp_path):
     with pytest.raises(InputError, match="score one mission at a time"):
         sc.outcome_from_dirs([run, run])
     (empty / "summary.json").write_text(json.dumps({"kind": "orbit"}))
-    with pytest.raises(InputError, match="not a p2 run summary"):
+    with pytest.raises(InputError, match="not a p2 or d3_attitude run summary"):
         sc.outcome_from_dirs([empty])
+
+
+def _attitude_run(folder, **values):
+    folder.mkdir()
+    summary = {"kind": "d3_attitude", "velocity_alignment_error_deg": None, "nadir_error_deg": None, **values}
+    (folder / "summary.json").write_text(json.dumps(summary))
+    return folder
+
+
+def test_d3_attitude_runs_give_the_attitude_items(tmp_path):
+    """A detumble run (started tumbling) gives the rate items; a passive run (started slow) only its
+    alignment errors, not a detumble it never did."""
+    detumble = _attitude_run(tmp_path / "detumble", initial_rate_rpm=2.9, detumbled=True, final_rate_rpm=0.05)
+    passive = _attitude_run(tmp_path / "passive", initial_rate_rpm=0.03, detumbled=True, final_rate_rpm=0.01,
+                            velocity_alignment_error_deg=5.4, nadir_error_deg=16.0)
+    o = sc.outcome_from_dirs([detumble, passive])
+    assert o.detumbled_below_1rpm is True
+    assert (o.velocity_alignment_error_deg, o.nadir_error_deg) == (5.4, 16.0)
+    attitude = next(obj for obj in sc.score(o)["objectives"] if "attitude" in obj["objective"])
+    assert attitude["score_pct"] == 18.0  # 5 (rate) + 13 (velocity); nadir 16 deg misses its 15 deg
+    alone = sc.outcome_from_dirs([passive])
+    assert alone.detumbled_below_1rpm is None and alone.velocity_alignment_error_deg == 5.4
+    twice = _attitude_run(tmp_path / "again", initial_rate_rpm=3.0, detumbled=False, final_rate_rpm=1.2)
+    with pytest.raises(InputError, match="given twice"):
+        sc.outcome_from_dirs([detumble, twice])

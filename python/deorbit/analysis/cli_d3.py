@@ -135,7 +135,7 @@ def add_score(sub) -> None:
         "dirs",
         nargs="+",
         metavar="RESULTS_DIR",
-        help="one mission: a p2 run directory (summary.json) and/or a directory with d3_results.json",
+        help="one mission: a p2 run directory, d3_attitude run directories and/or a directory with d3_results.json",
     )
     p.add_argument(
         "--rpm-as-printed",

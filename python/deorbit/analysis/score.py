@@ -249,7 +249,7 @@ def outcome_from_results(
     src_p2, src_d3 = (Path(s) for s in sources)
     notes: list[str] = []
     if p2_summary is None:
-        notes.append(f"no {P2_SUMMARY_FILE}: the targeting items are scored 0")
+        notes.append("no p2 run summary: the targeting items are scored 0")
     if d3_results is None:
         notes.append(f"no {D3_RESULTS_FILE}: the attitude and measured-C_b items are scored 0")
     unknown = sorted(set(d3) - set(D3_KEYS))
@@ -306,12 +306,31 @@ def outcome_from_results(
     )
 
 
+D3_ATTITUDE_KIND = "d3_attitude"
+D3_ATTITUDE_KEYS = ("velocity_alignment_error_deg", "nadir_error_deg")
+"""What a d3_attitude run summary gives the score; ``detumbled`` and ``final_rate_rpm`` too, but only from a
+run that started tumbling (at or above 1 RPM): a passive run starting slow says nothing about the detumble."""
+
+
+def d3_results_from_attitude(summary: dict[str, Any]) -> dict[str, Any]:
+    """The D3 results keys a ``d3_attitude`` run summary supplies (its non-null values only)."""
+    keys = list(D3_ATTITUDE_KEYS)
+    initial = summary.get("initial_rate_rpm")
+    if isinstance(initial, int | float) and initial >= RPM_LIMIT:
+        keys += ["detumbled", "final_rate_rpm"]
+    return {k: summary[k] for k in keys if summary.get(k) is not None}
+
+
 def outcome_from_dirs(dirs: list[str | Path]) -> MissionOutcome:
-    """One mission described by result directories: at most one P2 ``summary.json`` (of a p2 run) and at
-    most one ``d3_results.json`` among them."""
+    """One mission described by result directories: at most one P2 ``summary.json`` (of a p2 run); the D3
+    results from a ``d3_results.json`` and/or ``d3_attitude`` run directories (detumble, passive), each key
+    from one place only."""
     from deorbit.errors import InputError
 
-    found: dict[str, tuple[Path, dict[str, Any]]] = {}
+    p2: tuple[Path, dict[str, Any]] | None = None
+    d3: dict[str, Any] = {}
+    d3_from: dict[str, Path] = {}
+    d3_sources: list[str] = []
     for d in map(Path, dirs):
         if not d.is_dir():
             raise InputError(f"invalid RESULTS_DIR {d}: not a directory")
@@ -322,19 +341,30 @@ def outcome_from_dirs(dirs: list[str | Path]) -> MissionOutcome:
             )
         for path in hits:
             data = _read_json(path)
-            if path.name == P2_SUMMARY_FILE and data.get("kind") != "p2":
-                raise InputError(f"{path}: not a p2 run summary (kind {data.get('kind')!r})")
-            if path.name in found:
-                raise InputError(
-                    f"two {path.name} files ({found[path.name][0]}, {path}): score one mission at a time"
-                )
-            found[path.name] = (path, data)
-    p2 = found.get(P2_SUMMARY_FILE)
-    d3 = found.get(D3_RESULTS_FILE)
+            if path.name == P2_SUMMARY_FILE and data.get("kind") == D3_ATTITUDE_KIND:
+                part = d3_results_from_attitude(data)
+            elif path.name == P2_SUMMARY_FILE:
+                if data.get("kind") != "p2":
+                    raise InputError(
+                        f"{path}: not a p2 or {D3_ATTITUDE_KIND} run summary (kind {data.get('kind')!r})"
+                    )
+                if p2 is not None:
+                    raise InputError(f"two p2 run summaries ({p2[0]}, {path}): score one mission at a time")
+                p2 = (path, data)
+                continue
+            else:
+                part = data
+            for key, value in part.items():
+                if key in d3:
+                    raise InputError(
+                        f"{key} given twice ({d3_from[key]}, {path}): score one mission at a time"
+                    )
+                d3[key], d3_from[key] = value, path
+            d3_sources.append(str(path))
     return outcome_from_results(
         None if p2 is None else p2[1],
-        None if d3 is None else d3[1],
-        sources=(str(p2[0]) if p2 else "", str(d3[0]) if d3 else ""),
+        d3 if d3_sources else None,
+        sources=(str(p2[0]) if p2 else "", ", ".join(d3_sources)),
     )
 
 
