@@ -71,6 +71,15 @@ def test_range_end_that_overflows_names_its_field(tmp_path):
     assert "high = 1e+308" in message and "inf" in message, message
 
 
+def test_scaled_range_names_its_scale(tmp_path):
+    # ±10 % scaled by 10 reaches −100 %: zero mass; the scale is what moved the end there
+    campaign = write_campaign(tmp_path, _mass(-0.1, 0.1) + "scale = 10\n", runs=3)
+    with pytest.raises(CampaignError) as info:
+        check_campaign(load_campaign(campaign))
+    message = str(info.value)
+    assert "scale = 10" in message and "apply = multiplicative" in message, message
+
+
 def test_normal_mass_checked_at_five_sigma(tmp_path):
     text = '[[dispersion]]\npath = "spacecraft.mass_kg"\ndistribution = "normal"\nmean = 0\nstd = 0.3\napply = "multiplicative"\n'
     with pytest.raises(CampaignError, match="corner of their ranges"):

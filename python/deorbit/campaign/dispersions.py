@@ -88,15 +88,21 @@ def extremes(spec: Any) -> list[Any] | None:
 
 
 def range_words(spec: Any) -> str:
-    """The fields that set where :func:`extremes` lies, with their values (for messages)."""
+    """The fields that set where the applied :func:`extremes` lie, with their values (for messages): the
+    distribution's range, the ``scale`` when it is not 1, and how the draw is applied."""
     if isinstance(spec, (Uniform, TruncatedNormal)):
-        return f"low = {spec.low:g}, high = {spec.high:g}"
-    if isinstance(spec, Normal):
-        return f"mean = {spec.mean:g}, std = {spec.std:g}, checked at ±{NORMAL_EXTREME_SIGMAS:g} std"
-    if isinstance(spec, Choice) and spec.numeric:
-        ends = extremes(spec) or []
-        return "values from " + " to ".join(f"{v:g}" for v in ends)
-    return ""
+        words = f"low = {spec.low:g}, high = {spec.high:g}"
+    elif isinstance(spec, Normal):
+        words = f"mean = {spec.mean:g}, std = {spec.std:g}, checked at ±{NORMAL_EXTREME_SIGMAS:g} std"
+    elif isinstance(spec, Choice) and spec.numeric:
+        words = "values from " + " to ".join(f"{v:g}" for v in extremes(spec) or [])
+    else:
+        return ""
+    scale = getattr(spec, "scale", 1.0)
+    if scale != 1.0:
+        words += f", scale = {scale:g}"
+    apply_as = getattr(spec, "apply", None)
+    return words + (f", apply = {apply_as}" if apply_as else "")
 
 
 def draw_values(item: PlannedDispersion, nominal: Any, seed: int) -> Any:
