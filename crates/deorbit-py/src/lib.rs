@@ -12,6 +12,7 @@ mod deployer;
 mod env;
 mod errors;
 mod floquet;
+mod mission;
 mod orbit;
 mod p1;
 mod p2;
@@ -33,5 +34,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     p2::register(m)?;
     d3::register(m)?;
     deployer::register(m)?;
+    mission::register(m)?;
     Ok(())
 }

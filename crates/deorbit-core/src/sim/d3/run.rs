@@ -93,7 +93,7 @@ pub struct D3Result {
     pub summary: D3Summary,
 }
 
-fn vec3(y: &D3State, k: usize) -> Vector3 {
+pub(crate) fn vec3(y: &D3State, k: usize) -> Vector3 {
     Vector3::new(y[k], y[k + 1], y[k + 2])
 }
 
@@ -174,24 +174,24 @@ impl OdeSystem<D3_STATE_DIM> for D3Dynamics<'_> {
 /// What the plant holds over a step.
 #[allow(non_snake_case)]
 #[derive(Clone, Copy, Debug)]
-struct D3Input {
-    dipole_A_m2: Vector3,
-    targets_m: [f64; N_BOOMS],
+pub(crate) struct D3Input {
+    pub(crate) dipole_A_m2: Vector3,
+    pub(crate) targets_m: [f64; N_BOOMS],
 }
 
-struct D3Plant {
-    env: Arc<Environment>,
-    field: Arc<dyn MagneticField>,
-    frame: TerrestrialFrame,
-    epoch0: Epoch,
-    model: Dart,
-    dart: DartState,
-    speed_m_s: f64,
-    aero: bool,
-    gg: bool,
-    b_now: Vector3,
-    dcm_now: Matrix3,
-    rho_now: f64,
+pub(crate) struct D3Plant {
+    pub(crate) env: Arc<Environment>,
+    pub(crate) field: Arc<dyn MagneticField>,
+    pub(crate) frame: TerrestrialFrame,
+    pub(crate) epoch0: Epoch,
+    pub(crate) model: Dart,
+    pub(crate) dart: DartState,
+    pub(crate) speed_m_s: f64,
+    pub(crate) aero: bool,
+    pub(crate) gg: bool,
+    pub(crate) b_now: Vector3,
+    pub(crate) dcm_now: Matrix3,
+    pub(crate) rho_now: f64,
 }
 
 impl D3Plant {

@@ -4,6 +4,7 @@
 pub mod config;
 pub mod guidance;
 pub mod run;
+pub mod stepper;
 
 pub use guidance::{
     CbSegment, GuidanceGenerator, GuidanceMethod, GuidanceResult, GuidanceSettings, IterationLog,

@@ -147,7 +147,7 @@ pub fn guidance_environment(cfg: &P2Config, epoch: &Epoch) -> Result<Environment
     Ok(env)
 }
 
-fn guidance_propagator(cfg: &P2Config, epoch: &Epoch) -> Result<Propagator> {
+pub(crate) fn guidance_propagator(cfg: &P2Config, epoch: &Epoch) -> Result<Propagator> {
     let settings = PropagatorSettings {
         environment: guidance_environment(cfg, epoch)?,
         method: Default::default(),
@@ -241,30 +241,35 @@ pub fn start_altitude_m(cfg: &P2Config) -> Result<f64> {
 
 /// The guidance trajectory sampled every control step (from its own start) to the final altitude.
 #[derive(Clone, Debug)]
-struct GuidanceTrack {
+pub(crate) struct GuidanceTrack {
     /// Offset of the guidance's epoch from the run start.
-    t0_s: f64,
-    step_s: f64,
-    r: Vec<Vector3>,
-    v: Vec<Vector3>,
-    rho: Vec<f64>,
-    cb: Vec<f64>,
-    result: GuidanceResult,
+    pub(crate) t0_s: f64,
+    pub(crate) step_s: f64,
+    pub(crate) r: Vec<Vector3>,
+    pub(crate) v: Vec<Vector3>,
+    pub(crate) rho: Vec<f64>,
+    pub(crate) cb: Vec<f64>,
+    pub(crate) result: GuidanceResult,
     /// Where the replayed guidance crosses the de-orbit altitude: (t from the run start,
     /// geodetic lat, lon). This is the reference the spacecraft tracks; the generator's own
     /// prediction differs from it by integration noise amplified by the drag (≈ 1–10 km).
-    reentry: Option<(f64, f64, f64)>,
+    pub(crate) reentry: Option<(f64, f64, f64)>,
 }
 
 impl GuidanceTrack {
-    fn index(&self, t_s: f64) -> Option<usize> {
+    pub(crate) fn index(&self, t_s: f64) -> Option<usize> {
         let k = ((t_s - self.t0_s) / self.step_s).round();
         (k >= 0.0 && (k as usize) < self.r.len()).then_some(k as usize)
     }
 
     /// Where (t from the run start, GCRF position) the track first descends through a geodetic
     /// altitude: found on the samples, refined by bisection on the Hermite interpolant.
-    fn crossing(&self, prop: &mut Propagator, epoch: &Epoch, alt_m: f64) -> Option<(f64, Vector3)> {
+    pub(crate) fn crossing(
+        &self,
+        prop: &mut Propagator,
+        epoch: &Epoch,
+        alt_m: f64,
+    ) -> Option<(f64, Vector3)> {
         let at = |k: usize| self.t0_s + k as f64 * self.step_s;
         let k = (1..self.r.len())
             .find(|&k| prop.altitude_m(&epoch.plus_seconds(at(k)), &self.r[k]) <= alt_m)?;
@@ -282,7 +287,7 @@ impl GuidanceTrack {
     }
 
     /// Position and velocity at any t inside the track (cubic Hermite between samples).
-    fn state_at(&self, t_s: f64) -> Option<(Vector3, Vector3)> {
+    pub(crate) fn state_at(&self, t_s: f64) -> Option<(Vector3, Vector3)> {
         let u = (t_s - self.t0_s) / self.step_s;
         if u.is_nan() || u < 0.0 || u > (self.r.len() - 1) as f64 {
             return None;
@@ -309,7 +314,7 @@ impl GuidanceTrack {
 /// Replays a generated profile from (epoch + t0, r0, v0) with the guidance model, sampled every
 /// control step, to the final altitude (C_bterm held past the guidance's de-orbit).
 #[allow(clippy::too_many_arguments)]
-fn replay(
+pub(crate) fn replay(
     prop: &mut Propagator,
     epoch: &Epoch,
     t0_s: f64,
@@ -379,7 +384,7 @@ fn replay(
     Ok(track)
 }
 
-fn ss_model(track: &GuidanceTrack, k: usize) -> Result<SsModel> {
+pub(crate) fn ss_model(track: &GuidanceTrack, k: usize) -> Result<SsModel> {
     let (r, v) = (track.r[k], track.v[k]);
     let v_inf = (v - Vector3::new(0.0, 0.0, OMEGA_EARTH_RAD_S).cross(&r)).norm();
     SsModel::new(&GuidancePoint::from_state(&r, &v, track.rho[k], v_inf)?)
@@ -407,19 +412,19 @@ impl Event<ORBIT_STATE_DIM> for AltitudeCrossing<'_> {
 }
 
 /// The truth spacecraft: orbit dynamics with the commanded C_b and the density error.
-struct TruthPlant {
-    dynamics: OrbitDynamics<(GravityForce, PerturbedDrag)>,
-    frame: TerrestrialFrame,
-    rtol: f64,
-    atol: f64,
-    eval_alt_m: f64,
-    final_alt_m: f64,
+pub(crate) struct TruthPlant {
+    pub(crate) dynamics: OrbitDynamics<(GravityForce, PerturbedDrag)>,
+    pub(crate) frame: TerrestrialFrame,
+    pub(crate) rtol: f64,
+    pub(crate) atol: f64,
+    pub(crate) eval_alt_m: f64,
+    pub(crate) final_alt_m: f64,
     /// (t, state) where the de-orbit altitude was crossed.
-    crossing: Option<(f64, OrbitState)>,
+    pub(crate) crossing: Option<(f64, OrbitState)>,
     /// The integrator's step proposal at the end of the previous control interval: each
     /// interval restarts the integration (the commanded C_b may change there) but not from the
     /// starting-step heuristic, which would cost several short steps every interval.
-    h_next: Option<f64>,
+    pub(crate) h_next: Option<f64>,
 }
 
 impl Plant for TruthPlant {
@@ -873,7 +878,7 @@ pub struct P2Output {
     pub summary: P2Summary,
 }
 
-fn generate(
+pub(crate) fn generate(
     cfg: &P2Config,
     prop: &mut Propagator,
     epoch: &Epoch,
@@ -896,7 +901,7 @@ fn generate(
 }
 
 /// The initial truth density error of a run.
-fn density_error(cfg: &P2Config) -> SinusoidalDensityError {
+pub(crate) fn density_error(cfg: &P2Config) -> SinusoidalDensityError {
     let d = &cfg.truth.density_error;
     if d.kind == DensityErrorKind::None {
         return SinusoidalDensityError::none();
