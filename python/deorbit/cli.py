@@ -685,6 +685,12 @@ def _add_ground(sub) -> None:
     add_ground(sub)
 
 
+def _add_mission(sub) -> None:
+    from deorbit.analysis.cli_mission import add_mission
+
+    add_mission(sub)
+
+
 _EXTRA_COMMANDS: list = [
     _add_floquet,
     _add_campaign,
@@ -694,6 +700,7 @@ _EXTRA_COMMANDS: list = [
     _add_thermal,
     _add_score,
     _add_ground,
+    _add_mission,
 ]
 
 

@@ -29,6 +29,7 @@ BUILTIN_KINDS = (
     "deorbit.sims.p2",
     "deorbit.sims.d3_faults",
     "deorbit.sims.d3_attitude",
+    "deorbit.sims.mission",
 )
 """Packages whose ``KIND`` is registered on the first lookup, in this order."""
 

@@ -1,0 +1,101 @@
+"""``deorbit mission --ground``: the mission against a Yamcs ground station started with ``deorbit ground up``.
+
+The spacecraft's radio is :class:`deorbit.fsw.udp_link.SpacecraftLink` (its own thread): housekeeping of the
+simulated spacecraft goes to Yamcs over UDP every ``ground.hk_period_s`` of wall time, telecommands released in
+Yamcs arrive on the telecommand port and go to the router of the flight software as booted at that moment (it
+changes at every reset). The router and the state machine are used from two threads here, so each use holds the
+simulation's lock; the simulation loop holds it while the software steps. Mission time is slowed to at most
+``ground.time_scale`` mission seconds per wall-clock second, so that an operator can follow and command it.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+from deorbit.sims.mission.scenario import MissionScenario
+
+
+class LockedRouter:
+    """What :class:`~deorbit.fsw.udp_link.SpacecraftLink` needs of a router, forwarded under the simulation's
+    lock to the router of the software running now."""
+
+    def __init__(self, sim: Any) -> None:
+        self.sim = sim
+
+    @property
+    def _router(self) -> Any:
+        return self.sim.supervisor.software.router
+
+    def handle(self, raw: bytes) -> list[bytes]:
+        with self.sim.lock:
+            self.sim.ground.from_yamcs += 1
+            return self._router.handle(raw)
+
+    def errors_sample(self) -> Any:
+        with self.sim.lock:
+            return self._router.errors_sample()
+
+    @property
+    def tm(self) -> Any:
+        return self._router.tm
+
+    def clock(self) -> float:
+        return self.sim.unix_now()
+
+
+@dataclass
+class GroundSession:
+    scn: MissionScenario
+    url: str
+    tm_port: int
+    tc_port: int
+    link: Any = None
+    stats: dict[str, Any] = field(default_factory=dict)
+
+    @classmethod
+    def from_args(cls, scn: MissionScenario, url: str | None = None, tm_port: int | None = None,
+                  tc_port: int | None = None) -> GroundSession:
+        """Checks that a Yamcs answers at ``url`` (before anything is computed)."""
+        from deorbit.errors import InputError
+        from deorbit.ground import ports
+        from deorbit.ground.yamcs import GroundStationError, YamcsOperator
+
+        url = url or f"http://127.0.0.1:{ports.DEFAULT_HTTP_PORT}/"
+        try:
+            state = YamcsOperator(url).instance_state()
+        except GroundStationError as exc:
+            raise InputError(f"--ground: {exc}; start the ground station first with `deorbit ground up`") from None
+        if state.upper() != "RUNNING":
+            raise InputError(f"--ground: the Yamcs instance at {url} is {state or 'not running'}")
+        return cls(scn, url, tm_port or ports.DEFAULT_TM_PORT, tc_port or ports.DEFAULT_TC_PORT)
+
+    def run(self, sim: Any) -> Any:
+        from deorbit.fsw.udp_link import SpacecraftLink
+
+        sim.lock = threading.RLock()
+        sim.ground.from_yamcs = 0
+
+        def housekeeping() -> list[Any]:
+            with sim.lock:
+                return sim.housekeeping()
+
+        g = self.scn.ground
+        self.link = SpacecraftLink(LockedRouter(sim), self.tm_port, tc_port=self.tc_port, housekeeping=housekeeping,
+                                   hk_period_s=g.hk_period_s)
+        started = time.monotonic()
+
+        def pace(t_s: float, dt_s: float) -> None:
+            ahead = t_s / g.time_scale - (time.monotonic() - started)
+            if ahead > 0.0:
+                time.sleep(ahead)
+
+        with self.link:
+            result = sim.run(pace=pace)
+            time.sleep(2.0 * g.hk_period_s)  # the last housekeeping round goes out
+        result.summary["ground"] = {"url": self.url, "tm_port": self.tm_port, "tc_port": self.tc_port,
+                                    "time_scale": g.time_scale, "telecommands_from_yamcs": sim.ground.from_yamcs,
+                                    "telemetry_packets_sent": self.link.sent_count}
+        return result

@@ -1,0 +1,192 @@
+"""Mission scenarios (`kind = "mission"`): the whole D3 mission, ISS deployment to re-entry, with the flight
+software (`deorbit.fsw`) in the loop (docs/mission.md).
+
+The P2 sections (`orbit`, `target`, `device`, `guidance`, `truth`, `tracking`, `navigation`, `refresh`,
+`simulation`) are those of a `p2` scenario and mean the same: `orbit.lifetime_days` (or `orbit.altitude_km`)
+sets the targeting horizon, the altitude at which the flight software leaves the maximum-drag decay and
+generates its guidance. The mission's own sections: `mission` (deployment altitude, tumble, time steps),
+`conops` (flight-software thresholds that differ from the defaults), `power`, `faults` (injections) and
+`commands` (time-tagged ground commands), `ground` (the `--ground` run against Yamcs).
+
+An injection or a command happens ``after_s`` seconds after the flight software first enters ``phase`` (or
+after deployment when ``phase`` is absent). Units are in the field names.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import Field, model_validator
+
+from deorbit.scenario.base import Strict, field_error
+from deorbit.sims.p2.scenario import (
+    P2Device,
+    P2Guidance,
+    P2Navigation,
+    P2Orbit,
+    P2Refresh,
+    P2Scenario,
+    P2Simulation,
+    P2Target,
+    P2Tracking,
+    P2Truth,
+)
+
+PHASES = ("DEPLOYED", "WAIT", "ANTENNA", "BEACON", "DETUMBLE", "BOOM_DEPLOY", "MAX_DRAG_DECAY", "GUIDANCE",
+          "TRACKING", "REENTRY", "SAFE")
+"""The flight software's phases (deorbit.fsw.conops_tables.Phase; repeated here so that reading a scenario
+does not import the flight software)."""
+PhaseName = Literal["DEPLOYED", "WAIT", "ANTENNA", "BEACON", "DETUMBLE", "BOOM_DEPLOY", "MAX_DRAG_DECAY",
+                    "GUIDANCE", "TRACKING", "REENTRY", "SAFE"]
+MAX_MISSION_DAYS = 730.0
+MAX_AFTER_S = MAX_MISSION_DAYS * 86_400.0
+RATE_LIMIT_DEG_S = 30.0
+BOOM_COUNT = 4
+
+Rate = Annotated[float, Field(ge=-RATE_LIMIT_DEG_S, le=RATE_LIMIT_DEG_S)]
+
+
+class MissionSpec(Strict):
+    deploy_altitude_km: float = Field(400.0, ge=150.0, le=1000.0,
+                                      description="circular altitude of the ISS deployment")
+    tumble_rate_deg_s: list[Rate] = Field(default_factory=lambda: [3.0, -3.0, 2.0], min_length=3, max_length=3,
+                                          description="body rate after the deployment")
+    max_days: float = Field(180.0, gt=0.0, le=MAX_MISSION_DAYS, description="the run stops here at the latest")
+    inhibit_release_s: float = Field(1.0, ge=0.0, le=3600.0, description="deployment to power-on")
+    antenna_deploy_s: float = Field(5.0, ge=0.0, le=600.0, description="burn wire to the deployed sensor")
+    attitude_step_s: float = Field(1.0, ge=0.1, le=10.0,
+                                   description="flight-software step while the attitude matters (B-dot period)")
+    wait_step_s: float = Field(60.0, ge=1.0, le=600.0, description="step during the waits and SAFE")
+    decay_step_s: float = Field(3600.0, ge=60.0, le=86_400.0,
+                                description="step of the maximum-drag decay (orbit propagated in chunks)")
+    deployer_step_s: float = Field(0.2, ge=0.01, le=0.5,
+                                   description="deployer control step while a motor runs (the stall debounce is 0.1 s)")
+    nav_update_s: float = Field(600.0, ge=60.0, le=86_400.0,
+                                description="how often the onboard mean semi-major axis is recomputed")
+    telemetry_step_s: float = Field(60.0, ge=1.0, le=86_400.0,
+                                    description="at most one telemetry row this often (plus every transition)")
+
+
+class ConopsSpec(Strict):
+    """Flight-software thresholds that differ from the defaults (deorbit.fsw.conops_tables.ConopsConfig)."""
+
+    guidance_refresh_hours: float = Field(24.0, gt=0.0, le=24.0 * 30)
+    post_deploy_wait_min: float = Field(30.0, ge=0.0, le=24.0 * 60)
+    settle_min: float = Field(30.0, ge=0.0, le=24.0 * 60)
+    uplink_lost_days: float = Field(7.0, gt=0.0, le=365.0)
+    reentry_altitude_km: float = Field(
+        90.0, ge=80.0, le=200.0,
+        description="REENTRY (tracking stops) at this mean semi-major axis above the equatorial radius: below "
+                    "the guidance's 120 km geodetic crossing, so that the tracking holds through it")
+
+
+class PowerSpec(Strict):
+    capacity_Wh: float = Field(20.0, gt=0.0, le=1000.0, description="the D3 paper's 20 Wh battery")
+    initial_soc: float = Field(0.9, ge=0.0, le=1.0)
+    orbit_average_generation_W: float = Field(
+        2.7, ge=0.0, le=100.0,
+        description="between `deorbit power` worst (1.88 W, beta 0) and best (3.57 W) cases, drag attitude")
+    base_load_W: float = Field(1.41, ge=0.0, le=50.0,
+                               description="Table 1: BeagleBone 1 W, EPS 0.16 W, receiver 0.25 W")
+    gps_W: float = Field(0.239, ge=0.0, le=20.0, description="Table 1: piNAV-NG and its patch antenna")
+    downlink_W: float = Field(0.083, ge=0.0, le=20.0,
+                              description="Table 1: 4 W more while transmitting 30 min a day, averaged")
+    torquer_full_W: float = Field(1.0, ge=0.0, le=20.0, description="three torquers at full dipole")
+    charge_efficiency: float = Field(0.95, gt=0.0, le=1.0)
+    discharge_efficiency: float = Field(0.95, gt=0.0, le=1.0)
+
+
+class DartSpec(Strict):
+    bdot_gain: float = Field(2.0e4, ge=0.0, le=1e9, description="A m^2 per T/s")
+    max_dipole_A_m2: float = Field(0.2, gt=0.0, le=100.0)
+
+
+class When(Strict):
+    phase: PhaseName | None = Field(None, description="counted from the first entry into this phase")
+    after_s: float = Field(0.0, ge=0.0, le=MAX_AFTER_S)
+
+
+class FaultSpec(When):
+    kind: Literal["deployer_jam", "seu_reset", "uplink_lost", "low_battery"]
+    boom: int = Field(0, ge=0, le=BOOM_COUNT - 1, description="deployer_jam: which boom")
+    duration_s: float = Field(3600.0, gt=0.0, le=MAX_AFTER_S,
+                              description="uplink_lost: the outage; low_battery: how long the extra load draws")
+    extra_load_W: float = Field(6.0, gt=0.0, le=100.0, description="low_battery: a load stuck on")
+    module: Literal["cdh", "comms", "attitude", "deployer", "guidance", "tracking"] = Field(
+        "cdh", description="seu_reset: the module whose heartbeats stop (a lock-up)")
+
+
+class CommandSpec(When):
+    command: Literal["set_target", "upload_space_weather", "change_mode", "request_telemetry",
+                     "update_bdot_gain", "reset"]
+    latitude_deg: float = Field(0.0, ge=-90.0, le=90.0)
+    longitude_deg: float = Field(0.0, ge=-180.0, le=180.0)
+    f107_sfu: float = Field(70.0, ge=50.0, le=400.0)
+    f107_avg81_sfu: float = Field(70.0, ge=50.0, le=400.0)
+    ap: float = Field(4.0, ge=0.0, le=400.0)
+    mode: Literal["normal", "debug", "bare_bones"] = "normal"
+    sets: list[Literal["power", "deployer", "adcs", "navigation", "errors", "guidance"]] = Field(
+        default_factory=lambda: ["power", "guidance"], min_length=1, max_length=6)
+    gain: float = Field(2.0e4, gt=0.0, le=1e9, description="update_bdot_gain, A m^2 per T/s")
+    replay: bool = Field(False, description="send the previous packet again (it must be refused)")
+    every_s: float | None = Field(None, ge=60.0, le=MAX_AFTER_S, description="repeat with this period")
+
+
+class GroundSpec(Strict):
+    time_scale: float = Field(3600.0, ge=1.0, le=1e7,
+                              description="--ground: mission seconds per wall-clock second (at most)")
+    key_hex: str = Field("00112233445566778899aabbccddeeff", min_length=32, max_length=128,
+                         pattern="^[0-9a-fA-F]+$", description="the shared telecommand key (test key)")
+    hk_period_s: float = Field(1.0, gt=0.0, le=60.0, description="--ground: housekeeping every this (wall)")
+
+
+class MissionOutput(Strict):
+    format: Literal["parquet", "csv"] = "parquet"
+    plots: bool = True
+
+
+class MissionScenario(Strict):
+    kind: Literal["mission"] = "mission"
+    name: str = "mission"
+    description: str = ""
+    orbit: P2Orbit = P2Orbit()
+    target: P2Target = P2Target()
+    device: P2Device = P2Device()
+    guidance: P2Guidance = P2Guidance()
+    truth: P2Truth = P2Truth()
+    tracking: P2Tracking = P2Tracking()
+    navigation: P2Navigation = P2Navigation()
+    refresh: P2Refresh = P2Refresh()
+    simulation: P2Simulation = P2Simulation()
+    mission: MissionSpec = MissionSpec()
+    conops: ConopsSpec = ConopsSpec()
+    power: PowerSpec = PowerSpec()
+    dart: DartSpec = DartSpec()
+    faults: list[FaultSpec] = Field(default_factory=list, max_length=32)
+    commands: list[CommandSpec] = Field(default_factory=list, max_length=256)
+    ground: GroundSpec = GroundSpec()
+    output: MissionOutput = MissionOutput()
+
+    @property
+    def epoch(self) -> str:
+        return self.orbit.start_epoch()
+
+    def p2(self) -> P2Scenario:
+        """The P2 part as a p2 scenario (its checks, its translation to the core)."""
+        return P2Scenario(orbit=self.orbit, target=self.target, device=self.device, guidance=self.guidance,
+                          truth=self.truth, tracking=self.tracking, navigation=self.navigation,
+                          refresh=self.refresh, simulation=self.simulation)
+
+    @model_validator(mode="after")
+    def _consistent(self) -> MissionScenario:
+        try:
+            self.p2()
+        except ValueError as exc:  # the p2 checks name their field below the p2 sections
+            raise field_error("orbit", str(exc).splitlines()[-1]) from None
+        if self.orbit.altitude_km is not None and self.orbit.altitude_km >= self.mission.deploy_altitude_km:
+            raise field_error("orbit.altitude_km", f"the targeting horizon {self.orbit.altitude_km} km must be "
+                              f"below mission.deploy_altitude_km = {self.mission.deploy_altitude_km} km")
+        for i, f in enumerate(self.faults):
+            if f.kind == "seu_reset" and f.phase in ("DEPLOYED", "WAIT", "ANTENNA") and f.module != "cdh":
+                raise field_error(f"faults[{i}].module", f"no {f.module} software runs in {f.phase}")
+        return self
