@@ -98,4 +98,6 @@ class GroundSession:
         result.summary["ground"] = {"url": self.url, "tm_port": self.tm_port, "tc_port": self.tc_port,
                                     "time_scale": g.time_scale, "telecommands_from_yamcs": sim.ground.from_yamcs,
                                     "telemetry_packets_sent": self.link.sent_count}
+        self.link = None  # it holds the simulation (whose core objects belong to this thread)
+        sim.lock = None
         return result

@@ -182,6 +182,7 @@ class MissionSimulation:
         self.ground = GroundSide(self.key)
         self.space_weather: list[dict[str, float]] = []
         self._reset_requested: str | None = None
+        self._pending_gain: float | None = None
         self._locked: set[str] = set()
         """Modules locked up by an injection (until the next reset)."""
         self.software: FlightSoftware | None = None
@@ -242,7 +243,9 @@ class MissionSimulation:
         return Outcome(housekeeping=[(now, s) for s in samples])
 
     def _on_bdot_gain(self, command: Any) -> Outcome | None:
-        self.gnc.set_bdot_gain(command.gain_A_m2_s_per_T)
+        # applied by the loop at its next step: with --ground this runs on the radio's thread, and the core's
+        # objects stay on the simulation's
+        self._pending_gain = float(command.gain_A_m2_s_per_T)
         return None
 
     def _on_reset_command(self, command: Any) -> Outcome | None:
@@ -514,6 +517,9 @@ class MissionSimulation:
         return rec.finish(t, sample, wall, crossing_phase, max_track_err)
 
     def _fsw_step(self, t: float) -> None:
+        if self._pending_gain is not None:
+            self.gnc.set_bdot_gain(self._pending_gain)
+            self._pending_gain = None
         self.supervisor.step(t)
         self._send_commands(t)
         if self._reset_requested is not None:
