@@ -164,6 +164,7 @@ def targeting():
         conops={"post_deploy_wait_min": 1.0, "settle_min": 5.0},
         power={"orbit_average_generation_W": 3.57},
         commands=[{"command": "set_target", "latitude_deg": 30.0, "longitude_deg": 45.0, "phase": "BEACON"}],
+        faults=[{"kind": "deployer_jam", "boom": 0, "phase": "TRACKING", "after_s": 21600.0}],
     )
     sim = MissionSimulation(scn)
     return sim, sim.run()
@@ -183,6 +184,40 @@ def test_targeting_segment_re_enters_near_the_target_with_the_tracker_in_the_loo
     cmd = [x for x in res.rows["cb_command_m2_kg"] if not math.isnan(x)]
     assert min(cmd) < 0.9 * s["cb_full_deployment_m2_kg"]
     assert min(res.rows["boom0_m"]) < 3.5
+
+
+def test_a_jam_during_tracking_is_detected_and_the_tracking_goes_on_with_three_booms(targeting):
+    _, res = targeting
+    s = res.summary
+    jam = [e for e in kinds(res.events, "fault") if e["cause"] == "boom_jam"]
+    # a jam shows only while the motor runs: detected at the next move of boom 0
+    assert len(jam) == 1 and jam[0]["from"] == "TRACKING" and jam[0]["detail"].startswith("boom 0")
+    t_jam = jam[0]["time_s"]
+    assert s["booms_excluded"] == [0]
+    assert not any(e["to"] == "SAFE" for e in kinds(res.events, "transition"))
+    rows = res.rows
+    after = [i for i, t in enumerate(rows["t_s"]) if t > t_jam + 3600.0 and rows["phase"][i] == "TRACKING"]
+    stuck = {rows["boom0_m"][i] for i in after}
+    assert len(stuck) == 1  # boom 0 stays where it jammed
+    assert max(rows["boom1_m"][i] for i in after) - min(rows["boom1_m"][i] for i in after) > 0.5  # the others fly
+    # the guidances after the jam were generated for the booms that still move
+    gens = [g for g in res.guidances if g["kept_from"] is None and g["start_s"] > t_jam]
+    assert all(g["error_m"] < 100e3 for g in gens)
+
+
+def test_a_drained_battery_goes_safe_and_the_mission_resumes():
+    scn = early(mission={"deploy_altitude_km": 300.0, "max_days": 0.45},
+                power={"orbit_average_generation_W": 3.57},
+                faults=[{"kind": "low_battery", "phase": "MAX_DRAG_DECAY", "after_s": 300.0, "extra_load_W": 40.0,
+                         "duration_s": 1800.0}])
+    res = run(scn)
+    tr = kinds(res.events, "transition")
+    safe = [e for e in tr if e["to"] == "SAFE"]
+    assert safe and safe[0]["from"] == "MAX_DRAG_DECAY" and safe[0]["cause"].startswith("battery critical")
+    assert res.summary["faults_detected"]["BATTERY_CRITICAL"] == 1
+    back = [e for e in tr if e["from"] == "SAFE"]
+    assert back and back[0]["to"] == "MAX_DRAG_DECAY" and back[0]["cause"] == "battery recovered: resume"
+    assert res.summary["min_battery_soc"] < 0.30
 
 
 def test_tracking_moves_the_truth_the_jammed_boom_changes_the_drag():

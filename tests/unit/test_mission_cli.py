@@ -90,3 +90,13 @@ def test_the_shipped_mission_scenario_loads():
     kinds = {f.kind for f in scn.faults}
     assert kinds == {"deployer_jam", "seu_reset", "uplink_lost", "low_battery"}
     assert any(c.replay for c in scn.commands)
+
+
+def test_ground_without_a_ground_station_is_refused_before_anything_runs(tmp_path: Path):
+    scn = tmp_path / "short.toml"
+    scn.write_text(SHORT)
+    p = run_cli("mission", str(scn), "-o", str(tmp_path / "out"), "--quiet", "--ground",
+                "--ground-url", "http://127.0.0.1:9/")
+    assert p.returncode == 2
+    assert "deorbit ground up" in p.stderr
+    assert not (tmp_path / "out").exists()
