@@ -220,6 +220,22 @@ def test_a_drained_battery_goes_safe_and_the_mission_resumes():
     assert res.summary["min_battery_soc"] < 0.30
 
 
+def test_safe_during_detumble_keeps_the_tumble_and_the_detumble_resumes():
+    scn = early(mission={"deploy_altitude_km": 300.0, "max_days": 0.3, "tumble_rate_deg_s": [10.0, 10.0, 10.0]},
+                power={"orbit_average_generation_W": 3.57},
+                faults=[{"kind": "low_battery", "phase": "DETUMBLE", "after_s": 20.0, "extra_load_W": 100.0,
+                         "duration_s": 600.0}])
+    res = run(scn)
+    tr = [(e["from"], e["to"]) for e in kinds(res.events, "transition")]
+    assert ("DETUMBLE", "SAFE") in tr and ("SAFE", "DETUMBLE") in tr
+    rows = res.rows
+    back = next(e["time_s"] for e in kinds(res.events, "transition") if e["from"] == "SAFE")
+    resumed = [r for t, r, p in zip(rows["t_s"], rows["rate_deg_s"], rows["phase"], strict=True)
+               if t >= back and p == "DETUMBLE"]
+    assert resumed[0] > 1.0  # still tumbling: the plant was stepped through SAFE (no torquers)
+    assert ("DETUMBLE", "BOOM_DEPLOY") in tr
+
+
 def test_tracking_moves_the_truth_the_jammed_boom_changes_the_drag():
     from deorbit import _native
 

@@ -55,8 +55,9 @@ _HK_SET = {"power": HkSet.POWER, "deployer": HkSet.DEPLOYER, "adcs": HkSet.ADCS,
            "errors": HkSet.ERRORS, "guidance": HkSet.GUIDANCE}
 PHASE_CODES = {p.name: i for i, p in enumerate(Phase)}
 MODE_CODES = {"NORMAL": 0, "DEBUG": 1, "BARE_BONES": 2}
-ATTITUDE_PHASES = {Phase.DEPLOYED, Phase.WAIT, Phase.ANTENNA, Phase.BEACON, Phase.DETUMBLE, Phase.BOOM_DEPLOY}
-"""Phases in which the dart attitude plant is simulated (afterwards it flies passively)."""
+PASSIVE_PHASES = {Phase.MAX_DRAG_DECAY, Phase.GUIDANCE, Phase.TRACKING, Phase.REENTRY}
+"""Once one of these is reached the dart flies passively and its attitude plant is no longer stepped (until then,
+SAFE included, it is)."""
 
 
 def unix_of(epoch: str) -> float:
@@ -488,7 +489,7 @@ class MissionSimulation:
                 self._fsw_step(t)
             self._schedule(t)
             phase = self.machine.phase
-            if phase not in ATTITUDE_PHASES and self.attitude.plant is not None:
+            if phase in PASSIVE_PHASES and self.attitude.plant is not None:
                 self.attitude.passive()
             if self.gnc.tracked is not None and phase is Phase.TRACKING:
                 pos = self.gnc.tracked.guidance.position_at(t)
