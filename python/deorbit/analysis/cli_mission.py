@@ -15,6 +15,12 @@ def _finite(text: str) -> float:
     return finite_float(text)
 
 
+def _port(text: str) -> int:
+    from deorbit.ground.cli import _port as port
+
+    return port(text)
+
+
 def add_mission(sub) -> None:
     p = sub.add_parser("mission", help="the D3 mission, ISS deployment to re-entry, flight software in the loop")
     p.add_argument("scenario", help="mission TOML file, e.g. scenarios/d3/mission.toml")
@@ -23,8 +29,8 @@ def add_mission(sub) -> None:
                    help="run against a Yamcs started with `deorbit ground up` (telemetry over UDP, telecommands "
                         "from Yamcs; mission time slowed by the scenario's ground.time_scale)")
     p.add_argument("--ground-url", default=None, help="Yamcs address (default http://127.0.0.1:8090/)")
-    p.add_argument("--tm-port", type=int, default=None, help="Yamcs telemetry UDP port (default: ground up's)")
-    p.add_argument("--tc-port", type=int, default=None, help="the spacecraft's telecommand UDP port "
+    p.add_argument("--tm-port", type=_port, default=None, help="Yamcs telemetry UDP port (default: ground up's)")
+    p.add_argument("--tc-port", type=_port, default=None, help="the spacecraft's telecommand UDP port "
                    "(default: ground up's)")
     p.add_argument("--duration-days", type=_finite, default=None, help="stop after this many days at the latest")
     p.add_argument("--format", choices=("parquet", "csv"), default=None, help="telemetry file format")
