@@ -276,3 +276,36 @@ fn targets_where_no_candidate_was_feasible_are_reached() {
         );
     }
 }
+
+#[test]
+fn the_stop_is_judged_on_the_profile_replayed_as_a_time_schedule() {
+    // A campaign case whose own trajectory stopped 24.64 km from the target while the same profile
+    // flown as a time schedule (what the spacecraft is given) came down 26.07 km away.
+    let g = campaign_case([
+        103.4793336039825,
+        190.3506360872404,
+        17.124422247545965,
+        2131.76442819051,
+        -23.006957604828855,
+        54.29428786129645,
+    ]);
+    let stop = 25.0e3;
+    assert!(g.converged && g.error_m < stop, "{} km", g.error_m / 1e3);
+    // Only a trajectory below the stop error is replayed, and the last replay is the result.
+    for it in &g.iterations {
+        if let Some(e) = it.schedule_error_m {
+            assert!(it.error_m < stop, "{it:?}");
+            assert!(e.is_finite());
+        }
+    }
+    let last = g.iterations.last().unwrap();
+    assert_eq!(last.schedule_error_m, Some(g.error_m));
+    // The replay refused at least one stop here.
+    assert!(
+        g.iterations
+            .iter()
+            .any(|it| it.schedule_error_m.is_some_and(|e| e >= stop)),
+        "{:?}",
+        g.iterations
+    );
+}

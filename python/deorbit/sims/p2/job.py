@@ -230,6 +230,7 @@ def guidance_dict(result: dict[str, Any]) -> dict[str, Any]:
             "epoch_offset_h": it["epoch_offset_s"] / HOUR_S,
             "error_km": _km(it["error_m"]),
             "predicted_error_km": _km(it.get("predicted_error_m")),
+            "schedule_error_km": _km(it.get("schedule_error_m")),
             "deorbit_days": None if it.get("deorbit_s") is None else it["deorbit_s"] / DAY_S,
         }
         for it in g["iterations"]

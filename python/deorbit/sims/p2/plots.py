@@ -366,7 +366,8 @@ def cb_profile_plot(
 
 def convergence_plot(guidance: Mapping[str, Any] | None, path: Path, title: str) -> Path:
     """Distance of each guidance solve's de-orbit point from the target (log scale), coloured by the kind
-    of solve, with the 25 km stop threshold; the solve's start epoch on a second axis. x is the
+    of solve, with the 25 km stop threshold; crosses where a trajectory below it was replayed as a time
+    schedule (that replay decides the stop); the solve's start epoch on a second axis. x is the
     ``iteration`` number where those increase, else the solve's place in the list."""
     plt = _plt()
     its = list((guidance or {}).get("iterations") or [])
@@ -385,6 +386,11 @@ def convergence_plot(guidance: Mapping[str, Any] | None, path: Path, title: str)
         for kind in dict.fromkeys(kinds):
             sel = np.array([k == kind for k in kinds])
             ax.scatter(x[sel], y[sel], color=KIND_COLORS.get(kind, "C7"), s=22, zorder=3, label=kind)
+        replay = np.array([_num(it, "schedule_error_km") for it in its])
+        shown = np.isfinite(replay)
+        if np.any(shown):
+            ax.scatter(x[shown], np.maximum(replay[shown], floor), marker="x", color="k", s=28, zorder=4,
+                       label="profile replayed as a time schedule (judges the stop)")
         epoch = np.array([_num(it, "epoch_offset_h") for it in its])
         if np.any(np.isfinite(epoch)):
             ax2 = ax.twinx()

@@ -179,6 +179,10 @@ pub struct IterationLog {
     pub kind: String,
     /// Distance of this trajectory's de-orbit point from the target.
     pub error_m: f64,
+    /// Where this trajectory was good enough to stop: the distance of the de-orbit point of the
+    /// whole profile so far replayed as a time schedule (what is handed over), which decides.
+    #[serde(default)]
+    pub schedule_error_m: Option<f64>,
     pub cb1_m2_kg: f64,
     pub cb2_m2_kg: f64,
     /// De-orbit time of this trajectory (s from the guidance epoch).
@@ -195,11 +199,18 @@ pub struct IterationLog {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct GuidanceResult {
     pub profile: Vec<CbSegment>,
-    /// De-orbit (the de-orbit altitude) of the final guidance trajectory.
+    /// De-orbit (the de-orbit altitude) of the profile replayed as a time schedule from the
+    /// guidance epoch: what a spacecraft flying `profile` reaches in the guidance's model.
     pub reentry_s: f64,
     pub reentry_lat_rad: f64,
     pub reentry_lon_rad: f64,
+    /// Distance of that de-orbit point from the target.
     pub error_m: f64,
+    /// The same for the generator's own last trajectory (its swaps at energy levels, restarted
+    /// at every committed step): it differs from the replay by integration noise.
+    #[serde(default)]
+    pub own_error_m: f64,
+    /// The replay's error is below the stop error.
     pub converged: bool,
     pub iterations: Vec<IterationLog>,
     pub propagations: usize,
@@ -226,6 +237,13 @@ struct Solved {
     predicted_error_m: f64,
     candidates: usize,
     feasible: bool,
+}
+
+/// A profile replayed as a time schedule: its de-orbit time, point and miss.
+struct Replayed {
+    reentry_s: f64,
+    ground: GroundPoint,
+    error_m: f64,
 }
 
 /// A profile with its switches as drag-work levels.
@@ -516,6 +534,41 @@ impl<'a> GuidanceGenerator<'a> {
             ));
         }
         Ok(run)
+    }
+
+    /// Flies `profile` as a time schedule from the guidance epoch's state to the de-orbit
+    /// altitude (one propagation: what the spacecraft is given, in the guidance's model).
+    fn replay_schedule(&mut self, start: &At, profile: Vec<CbSegment>) -> Result<Replayed> {
+        self.propagations += 1;
+        let res = self.prop.run(&PropagationRequest {
+            epoch: self.epoch.plus_seconds(start.t_s),
+            r0_gcrf_m: start.r,
+            v0_gcrf_m_s: start.v,
+            drag_work0_J_kg: start.w_J_kg,
+            duration_s: self.settings.max_horizon_s,
+            ballistic: profile_schedule(&profile)?,
+            stop_altitude_m: Some(self.settings.deorbit_altitude_m),
+            stop_drag_work_J_kg: None,
+            output_step_s: None,
+        })?;
+        let Some(t_de) = res.reentry_time_s else {
+            return Err(invalid(
+                "guidance",
+                format!(
+                    "the profile replayed as a time schedule does not re-enter within \
+                     guidance.max_horizon_s = {} days",
+                    self.settings.max_horizon_s / crate::constants::DAY_S
+                ),
+            ));
+        };
+        let f = res.final_state;
+        let e = self.epoch.plus_seconds(start.t_s + t_de);
+        let ground = geodetic_ground_point(&mut self.frame, &e, &Vector3::new(f[0], f[1], f[2]));
+        Ok(Replayed {
+            reentry_s: start.t_s + t_de,
+            error_m: great_circle_distance_m(&ground, &self.target_geodetic()),
+            ground,
+        })
     }
 
     fn error_of(&self, run: &Run) -> f64 {
@@ -922,6 +975,7 @@ impl<'a> GuidanceGenerator<'a> {
         let mut residual: Option<f64> = None;
         let mut inner = 0u32;
         let mut converged = false;
+        let mut replayed: Option<Replayed> = None;
         for solve_no in 0..=s.max_solves {
             let error = self.error_of(&run);
             let t0 = run.t[0];
@@ -931,6 +985,7 @@ impl<'a> GuidanceGenerator<'a> {
                 epoch_offset_s: t0,
                 kind: kind.to_string(),
                 error_m: error,
+                schedule_error_m: None,
                 cb1_m2_kg: profile.cb1,
                 cb2_m2_kg: profile.cb2,
                 deorbit_s: t_de,
@@ -941,7 +996,22 @@ impl<'a> GuidanceGenerator<'a> {
             if !(self.cancel)((t0 / t_de).clamp(0.0, 1.0)) {
                 return Err(DeorbitError::Integration("cancelled".into()));
             }
-            converged = error < s.stop_error_m;
+            // Good enough on its own trajectory: judge the profile as it will be handed over
+            // (the committed steps and this trajectory as one time schedule). Near the stop
+            // error the two can fall on either side of it; if the replay misses, solve again.
+            replayed = None;
+            if error < s.stop_error_m {
+                let mut flown = committed.clone();
+                flown.extend(run.segments.iter().copied());
+                let rp = self.replay_schedule(&start, merge_segments(flown))?;
+                if let Some(last) = logs.last_mut() {
+                    last.schedule_error_m = Some(rp.error_m);
+                }
+                replayed = Some(rp);
+            }
+            converged = replayed
+                .as_ref()
+                .is_some_and(|rp| rp.error_m < s.stop_error_m);
             if converged || t_de - t0 < s.min_lifetime_s || solve_no == s.max_solves {
                 break;
             }
@@ -1044,6 +1114,7 @@ impl<'a> GuidanceGenerator<'a> {
             kappa = k;
             if seg.t_deorbit.is_some() {
                 run = seg;
+                replayed = None;
                 break;
             }
             committed.extend(seg.segments.iter().copied());
@@ -1052,18 +1123,33 @@ impl<'a> GuidanceGenerator<'a> {
             kind = "step";
         }
         committed.extend(run.segments.iter().copied());
-        let profile_out = merge_segments(committed);
-        let g = run.ground.expect("the final trajectory re-enters");
-        let error = self.error_of(&run);
+        let mut profile_out = merge_segments(committed);
+        let own_error = self.error_of(&run);
+        let rp = match replayed {
+            Some(rp) => rp,
+            None => {
+                let rp = self.replay_schedule(&start, profile_out.clone())?;
+                if let Some(last) = logs.last_mut() {
+                    last.schedule_error_m = Some(rp.error_m);
+                }
+                converged = rp.error_m < s.stop_error_m;
+                rp
+            }
+        };
         if let Some(last) = logs.last_mut() {
             last.kind = "final".into();
         }
+        // The terminal C_b is held to the replay's de-orbit.
+        if let Some(last) = profile_out.last_mut() {
+            last.end_s = rp.reentry_s;
+        }
         Ok(GuidanceResult {
             profile: profile_out,
-            reentry_s: run.t_deorbit.expect("re-entered"),
-            reentry_lat_rad: g.lat_rad,
-            reentry_lon_rad: g.lon_rad,
-            error_m: error,
+            reentry_s: rp.reentry_s,
+            reentry_lat_rad: rp.ground.lat_rad,
+            reentry_lon_rad: rp.ground.lon_rad,
+            error_m: rp.error_m,
+            own_error_m: own_error,
             converged,
             iterations: logs,
             propagations: self.propagations,

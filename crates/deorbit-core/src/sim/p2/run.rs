@@ -251,8 +251,9 @@ struct GuidanceTrack {
     cb: Vec<f64>,
     result: GuidanceResult,
     /// Where the replayed guidance crosses the de-orbit altitude: (t from the run start,
-    /// geodetic lat, lon). This is the reference the spacecraft tracks; the generator's own
-    /// prediction differs from it by integration noise amplified by the drag (≈ 1–10 km).
+    /// geodetic lat, lon). The generator judged its stop on this same replay (the profile as a
+    /// time schedule from the same state, the crossing located on the integrator's interpolant);
+    /// its own last trajectory differs from it by integration noise amplified by the drag.
     reentry: Option<(f64, f64, f64)>,
 }
 
@@ -318,7 +319,6 @@ fn replay(
     result: GuidanceResult,
     step_s: f64,
     final_alt_m: f64,
-    deorbit_alt_m: f64,
 ) -> Result<GuidanceTrack> {
     let schedule = profile_schedule(&result.profile)?;
     let e0 = epoch.plus_seconds(t0_s);
@@ -371,11 +371,11 @@ fn replay(
             "the guidance trajectory is too short to track",
         ));
     }
-    if let Some((t, r)) = track.crossing(prop, epoch, deorbit_alt_m) {
-        let mut frame = prop.environment().frame();
-        let g = geodetic_ground_point(&mut frame, &epoch.plus_seconds(t), &r);
-        track.reentry = Some((t, g.lat_rad, g.lon_rad));
-    }
+    // The same replay's crossing as the generator found it (on the integrator's 7th-order
+    // interpolant; the cubic Hermite of the 60 s samples is a few tens of metres off along the
+    // ground at a flight-path angle of ≈ 1°).
+    let g = &track.result;
+    track.reentry = Some((t0_s + g.reentry_s, g.reentry_lat_rad, g.reentry_lon_rad));
     Ok(track)
 }
 
@@ -590,7 +590,6 @@ impl FlightSoftware<'_> {
             result,
             cfg.simulation.control_step_s,
             cfg.simulation.final_altitude_m,
-            cfg.guidance.settings.deorbit_altitude_m,
         )?;
         self.guidance_compute_s += started.elapsed().as_secs_f64();
         let old = std::mem::replace(&mut self.track, track);
@@ -939,7 +938,7 @@ pub fn run_p2(cfg: &P2Config, progress: &mut dyn FnMut(f64) -> bool) -> Result<P
         target_lat_rad: cfg.target.lat_rad,
         target_lon_rad: cfg.target.lon_rad,
         guidance_error_m: guidance.error_m,
-        guidance_internal_error_m: guidance.error_m,
+        guidance_internal_error_m: guidance.own_error_m,
         guidance_converged: guidance.converged,
         guidance_reentry_s: guidance.reentry_s,
         guidance_reentry_lat_rad: guidance.reentry_lat_rad,
@@ -972,7 +971,6 @@ pub fn run_p2(cfg: &P2Config, progress: &mut dyn FnMut(f64) -> bool) -> Result<P
         guidance.clone(),
         h,
         cfg.simulation.final_altitude_m,
-        cfg.guidance.settings.deorbit_altitude_m,
     )?;
     if let Some((t, lat, lon)) = track.reentry {
         summary.guidance_reentry_s = t;
