@@ -111,6 +111,7 @@ def test_epoch_offset_moves_the_start():
         ({"guidance": {"deorbit_altitude_km": 400.0}}, "guidance.deorbit_altitude_km", "300"),
         ({"guidance": {"max_lifetime_change_days": -1.0}}, "guidance.max_lifetime_change_days", "inf"),
         ({"guidance": {"method": "newton"}}, "guidance.method", "paper"),
+        ({"guidance": {"tracking_density_margin": 0.6}}, "guidance.tracking_density_margin", "0.45"),
         ({"guidance": {"knowledge": "oracle"}}, "guidance.knowledge", "frozen_indices"),
         (
             {"truth": {"amplitudes": [0.5, 0.6], "periods_days": [1.0, 2.0]}},

@@ -103,6 +103,7 @@ pub const LIMITS: &[Limit] = &[
     positive("guidance.terminal_cb_m2_kg", 100.0, "m2/kg"),
     closed("guidance.deorbit_altitude_m", 60.0e3, 300.0e3, "m"),
     closed("guidance.tracking_margin", 0.0, 0.45, ""),
+    closed("guidance.tracking_density_margin", 0.0, 0.45, ""),
     positive("guidance.max_lifetime_change_s", 365.0 * DAY_S, "s"),
     closed("guidance.drag_work_rtol", 1.0e-14, 1.0e-2, ""),
     closed("guidance.inner_iterations", 0.0, 20.0, ""),

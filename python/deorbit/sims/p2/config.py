@@ -61,6 +61,7 @@ def core_config(scn: P2Scenario, base_dir: str | None = None, closed_loop: bool 
             "terminal_cb_m2_kg": g.terminal_cb_m2_kg,
             "deorbit_altitude_m": g.deorbit_altitude_km * KM,
             "tracking_margin": g.tracking_margin,
+            "tracking_density_margin": g.tracking_density_margin,
             "max_lifetime_change_s": g.max_lifetime_change_s(),
             "drag_work_enforcement": g.drag_work_enforcement,
             "drag_work_rtol": g.drag_work_rtol,

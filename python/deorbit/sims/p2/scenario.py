@@ -151,6 +151,12 @@ class P2Guidance(Strict):
     tracking_margin: float = Field(
         p2_default("guidance.tracking_margin"), **bounds("guidance.tracking_margin")
     )
+    tracking_density_margin: float = Field(
+        p2_default("guidance.tracking_density_margin"),
+        **bounds("guidance.tracking_density_margin"),
+        description="relative density error the tracker must absorb at either end of the C_b range: "
+        "planned C_b also within [C_b,min (1 + δ), C_b,max (1 − δ)]; 0: none",
+    )
     max_lifetime_change_days: float = Field(
         p2_default("guidance.max_lifetime_change_s", 1.0 / DAY_S),
         allow_inf_nan=True,

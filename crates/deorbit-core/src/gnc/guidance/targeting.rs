@@ -335,12 +335,15 @@ pub fn joint_solve(
 }
 
 /// The C_b range a guidance may plan in: the device's range less a tracking margin (a fraction of
-/// the range at each end).
+/// the range at each end) and, optionally, less a density margin δ relative to each end: a planned
+/// C_b must still be trackable when the true density is (1 ∓ δ) times the guidance's, i.e.
+/// C_b,min (1 + δ) ≤ C_b ≤ C_b,max (1 − δ).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CbBounds {
     pub cb_min_m2_kg: f64,
     pub cb_max_m2_kg: f64,
     pub margin_fraction: f64,
+    pub density_margin: f64,
 }
 
 impl CbBounds {
@@ -362,13 +365,44 @@ impl CbBounds {
             cb_min_m2_kg,
             cb_max_m2_kg,
             margin_fraction,
+            density_margin: 0.0,
         })
+    }
+
+    /// The same bounds with a density margin δ (errors unless δ is in [0, 0.5) and something is
+    /// left to plan in).
+    pub fn with_density_margin(self, delta: f64) -> Result<Self> {
+        if !(0.0..0.5).contains(&delta) {
+            return Err(invalid(
+                "guidance.tracking_density_margin",
+                format!("must be in [0, 0.5); got {delta}"),
+            ));
+        }
+        let b = CbBounds {
+            density_margin: delta,
+            ..self
+        };
+        let (lo, hi) = b.planning();
+        if lo >= hi {
+            return Err(invalid(
+                "guidance.tracking_density_margin",
+                format!(
+                    "leaves no C_b to plan in: [{lo:.4}, {hi:.4}] m2/kg from the device's [{}, {}]",
+                    self.cb_min_m2_kg, self.cb_max_m2_kg
+                ),
+            ));
+        }
+        Ok(b)
     }
 
     /// The planning interval (range less the margins), m²/kg.
     pub fn planning(&self) -> (f64, f64) {
         let m = self.margin_fraction * (self.cb_max_m2_kg - self.cb_min_m2_kg);
-        (self.cb_min_m2_kg + m, self.cb_max_m2_kg - m)
+        let d = self.density_margin;
+        (
+            (self.cb_min_m2_kg + m).max(self.cb_min_m2_kg * (1.0 + d)),
+            (self.cb_max_m2_kg - m).min(self.cb_max_m2_kg * (1.0 - d)),
+        )
     }
 
     pub fn feasible(&self, c: &Controls) -> bool {
@@ -731,6 +765,23 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn density_margin_is_relative_to_each_end() {
+        let b = CbBounds::new(0.0042, 0.2148, 0.075).unwrap();
+        assert_eq!(b.with_density_margin(0.0).unwrap().planning(), b.planning());
+        let (lo, hi) = b.with_density_margin(0.3).unwrap().planning();
+        // At the top the relative margin binds (0.2148 · 0.7 < 0.2148 − 0.075 · range), at the
+        // bottom the fraction of the range does (0.0042 · 1.3 < 0.0042 + 0.075 · range).
+        assert!((hi - 0.2148 * 0.7).abs() < 1e-15, "{hi}");
+        assert_eq!(lo, b.planning().0);
+        assert!(b.with_density_margin(0.5).is_err());
+        assert!(b.with_density_margin(-0.1).is_err());
+        assert!(CbBounds::new(0.1, 0.12, 0.0)
+            .unwrap()
+            .with_density_margin(0.2)
+            .is_err());
     }
 
     #[test]

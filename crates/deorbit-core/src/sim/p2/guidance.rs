@@ -63,6 +63,9 @@ pub struct GuidanceSettings {
     pub deorbit_altitude_m: f64,
     /// Fraction of the C_b range kept free at each end for tracking.
     pub tracking_margin: f64,
+    /// Relative density error δ the tracker must be able to absorb at either end of the range:
+    /// planned C_b in [C_b,min (1 + δ), C_b,max (1 − δ)] as well (0 = none).
+    pub tracking_density_margin: f64,
     /// Largest change of the predicted lifetime one solve may make; None = no cap.
     pub max_lifetime_change_s: Option<f64>,
     /// Scale each committed step's C_b so that its drag work meets the phase-scaling target.
@@ -96,6 +99,7 @@ impl Default for GuidanceSettings {
             terminal_cb_m2_kg: None,
             deorbit_altitude_m: 120.0e3,
             tracking_margin: 0.075,
+            tracking_density_margin: 0.0,
             max_lifetime_change_s: Some(3.0 * crate::constants::DAY_S),
             drag_work_enforcement: false,
             drag_work_rtol: 1.0e-7,
@@ -139,6 +143,10 @@ impl GuidanceSettings {
             ));
         }
         check("guidance.tracking_margin", self.tracking_margin)?;
+        check(
+            "guidance.tracking_density_margin",
+            self.tracking_density_margin,
+        )?;
         if let Some(c) = self.max_lifetime_change_s {
             check("guidance.max_lifetime_change_s", c)?;
         }
@@ -351,7 +359,8 @@ impl<'a> GuidanceGenerator<'a> {
         progress: &'a mut dyn FnMut(f64) -> bool,
     ) -> Result<GuidanceGenerator<'a>> {
         settings.validate()?;
-        let bounds = CbBounds::new(cb_range.0, cb_range.1, settings.tracking_margin)?;
+        let bounds = CbBounds::new(cb_range.0, cb_range.1, settings.tracking_margin)?
+            .with_density_margin(settings.tracking_density_margin)?;
         if !(target.lat_rad.is_finite() && target.lat_rad.abs() <= std::f64::consts::FRAC_PI_2) {
             return Err(invalid(
                 "target.latitude_rad",
