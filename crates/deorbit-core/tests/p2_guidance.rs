@@ -55,8 +55,21 @@ fn guidance_converges_and_its_profile_is_flyable() {
         assert!((w[1].start_s - w[0].end_s).abs() < 1e-6);
     }
     assert!((g.profile.last().unwrap().end_s - g.reentry_s).abs() < 1e-6);
+    // Every planned C_b lies in the planning range: the device's range less the tracking margin
+    // and the density margin δ (by default 0.3: C_b ≤ 0.7 C_b,max, so a 30 % density deficit
+    // can still be made up at the top).
+    let s_ = &cfg.guidance.settings;
+    assert_eq!(s_.tracking_density_margin, 0.3);
+    let range = cfg.device.cb_max() - cfg.device.cb_min();
+    let hi = (cfg.device.cb_max() - s_.tracking_margin * range)
+        .min(cfg.device.cb_max() * (1.0 - s_.tracking_density_margin));
+    let lo = (cfg.device.cb_min() + s_.tracking_margin * range)
+        .max(cfg.device.cb_min() * (1.0 + s_.tracking_density_margin));
     for s in &g.profile {
-        assert!(s.cb_m2_kg >= cfg.device.cb_min() && s.cb_m2_kg <= cfg.device.cb_max());
+        assert!(
+            s.cb_m2_kg >= lo - 1e-12 && s.cb_m2_kg <= hi + 1e-12,
+            "{s:?} outside [{lo}, {hi}]"
+        );
     }
     // The errors shrink: the last is the smallest.
     let last = g.iterations.last().unwrap().error_m;

@@ -64,7 +64,8 @@ pub struct GuidanceSettings {
     /// Fraction of the C_b range kept free at each end for tracking.
     pub tracking_margin: f64,
     /// Relative density error δ the tracker must be able to absorb at either end of the range:
-    /// planned C_b in [C_b,min (1 + δ), C_b,max (1 − δ)] as well (0 = none).
+    /// planned C_b in [C_b,min (1 + δ), C_b,max (1 − δ)] as well (0 = none). Default 0.3, the
+    /// largest error of the sinusoidal truth model (amplitudes 0.15 + 0.10 + 0.05).
     pub tracking_density_margin: f64,
     /// Largest change of the predicted lifetime one solve may make; None = no cap.
     pub max_lifetime_change_s: Option<f64>,
@@ -99,7 +100,7 @@ impl Default for GuidanceSettings {
             terminal_cb_m2_kg: None,
             deorbit_altitude_m: 120.0e3,
             tracking_margin: 0.075,
-            tracking_density_margin: 0.0,
+            tracking_density_margin: 0.3,
             max_lifetime_change_s: Some(3.0 * crate::constants::DAY_S),
             drag_work_enforcement: false,
             drag_work_rtol: 1.0e-7,
@@ -113,13 +114,15 @@ impl Default for GuidanceSettings {
 }
 
 impl GuidanceSettings {
-    /// The paper's literal guidance: eqs 6–10, ω_E in eq 10, no inner re-solves, no cap.
+    /// The paper's literal guidance: eqs 6–10, ω_E in eq 10, no inner re-solves, no cap, no
+    /// density margin.
     pub fn paper() -> GuidanceSettings {
         GuidanceSettings {
             method: GuidanceMethod::Paper,
             longitude_rate: LongitudeRate::Earth,
             inner_iterations: 0,
             max_lifetime_change_s: None,
+            tracking_density_margin: 0.0,
             ..Default::default()
         }
     }
