@@ -55,8 +55,21 @@ fn guidance_converges_and_its_profile_is_flyable() {
         assert!((w[1].start_s - w[0].end_s).abs() < 1e-6);
     }
     assert!((g.profile.last().unwrap().end_s - g.reentry_s).abs() < 1e-6);
+    // Every planned C_b lies in the planning range: the device's range less the tracking margin
+    // and the density margin δ (by default 0.3: C_b ≤ 0.7 C_b,max, so a 30 % density deficit
+    // can still be made up at the top).
+    let s_ = &cfg.guidance.settings;
+    assert_eq!(s_.tracking_density_margin, 0.3);
+    let range = cfg.device.cb_max() - cfg.device.cb_min();
+    let hi = (cfg.device.cb_max() - s_.tracking_margin * range)
+        .min(cfg.device.cb_max() * (1.0 - s_.tracking_density_margin));
+    let lo = (cfg.device.cb_min() + s_.tracking_margin * range)
+        .max(cfg.device.cb_min() * (1.0 + s_.tracking_density_margin));
     for s in &g.profile {
-        assert!(s.cb_m2_kg >= cfg.device.cb_min() && s.cb_m2_kg <= cfg.device.cb_max());
+        assert!(
+            s.cb_m2_kg >= lo - 1e-12 && s.cb_m2_kg <= hi + 1e-12,
+            "{s:?} outside [{lo}, {hi}]"
+        );
     }
     // The errors shrink: the last is the smallest.
     let last = g.iterations.last().unwrap().error_m;
@@ -275,4 +288,37 @@ fn targets_where_no_candidate_was_feasible_are_reached() {
             g.propagations
         );
     }
+}
+
+#[test]
+fn the_stop_is_judged_on_the_profile_replayed_as_a_time_schedule() {
+    // A campaign case whose own trajectory stopped 24.64 km from the target while the same profile
+    // flown as a time schedule (what the spacecraft is given) came down 26.07 km away.
+    let g = campaign_case([
+        103.4793336039825,
+        190.3506360872404,
+        17.124422247545965,
+        2131.76442819051,
+        -23.006957604828855,
+        54.29428786129645,
+    ]);
+    let stop = 25.0e3;
+    assert!(g.converged && g.error_m < stop, "{} km", g.error_m / 1e3);
+    // Only a trajectory below the stop error is replayed, and the last replay is the result.
+    for it in &g.iterations {
+        if let Some(e) = it.schedule_error_m {
+            assert!(it.error_m < stop, "{it:?}");
+            assert!(e.is_finite());
+        }
+    }
+    let last = g.iterations.last().unwrap();
+    assert_eq!(last.schedule_error_m, Some(g.error_m));
+    // The replay refused at least one stop here.
+    assert!(
+        g.iterations
+            .iter()
+            .any(|it| it.schedule_error_m.is_some_and(|e| e >= stop)),
+        "{:?}",
+        g.iterations
+    );
 }

@@ -304,7 +304,6 @@ impl Guidance {
             result,
             cfg.simulation.control_step_s,
             cfg.simulation.final_altitude_m,
-            cfg.guidance.settings.deorbit_altitude_m,
         )?;
         Ok(Guidance {
             track,
