@@ -166,10 +166,10 @@ def test_the_operations_doc_shows_the_table():
 class Onboard:
     """The fake satellite and its flight software (state machine + router) under a supervisor."""
 
-    def __init__(self, store: MemoryStore | FileStore, window: int | None = None) -> None:
+    def __init__(self, store: MemoryStore | FileStore, window: int | None = None, **cfg_kw: object) -> None:
         self.sat = FakeSat(inhibits=True)
         self.services = Services(FakeGuidance(), FakeTracking(), FakeDetumble())
-        self.cfg, self.store, self.log = config(), store, EventLog()
+        self.cfg, self.store, self.log = config(**cfg_kw), store, EventLog()
 
         def start(now_s: float, cause: str | None, beat) -> FlightSoftware:
             return FlightSoftware.boot(self.sat.hardware(), self.services, self.cfg, self.store, {1: KEY}, now_s,
@@ -262,6 +262,37 @@ def test_a_command_captured_before_a_reset_is_refused_after_it(storage: str, tmp
     if storage == "file":  # a second software instance booting from the same file sees the same
         reread = FileStore(tmp_path / "retained.json").load()
         assert reread is not None and reread["replay_last_accepted"] == 4
+
+
+def test_every_accepted_command_is_uplink_contact_and_refused_ones_are_not():
+    """Commands the router handles itself (here telemetry requests) restart the uplink-loss timer; forged
+    and replayed packets do not; the next accepted one of any kind ends the loss."""
+    limit_s = 600.0
+    fsw = Onboard(MemoryStore(), uplink_lost_s=limit_s)
+    link, forger = GroundLink(KEY), GroundLink(bytes(32), next_sequence=1000)
+    fsw.step()
+    lost = lambda: [e for e in fsw.log.events if e.kind == "fault" and e.cause == "uplink_lost"]
+
+    def executed(raw: bytes) -> bool:
+        return [m.success for m in fsw.send(raw) if isinstance(m, VerificationReport)] == [True, True]
+
+    sent = []
+    for _ in range(8):  # 8 x 300 s: four uplink-loss limits of nothing but telemetry requests
+        fsw.step(30)
+        sent.append(link.request_telemetry([HkSet.ERRORS]))
+        assert executed(sent[-1])
+    assert not lost() and not fsw.machine.state.uplink_lost
+    assert fsw.machine.state.last_uplink_s == fsw.sat.t_s
+    for k in range(4):  # then only refused packets: a forgery and a replay every 300 s
+        fsw.step(30)
+        assert outcome(fsw.send(forger.request_telemetry([HkSet.ERRORS])))[2] is ErrorCode.BAD_MAC
+        assert outcome(fsw.send(sent[k]))[2] is ErrorCode.SEQUENCE_NOT_NEWER
+    assert len(lost()) == 1 and fsw.machine.state.uplink_lost
+    assert lost()[0].time_s == pytest.approx(fsw.machine.state.last_uplink_s + limit_s, abs=DT_S)
+    assert executed(link.request_telemetry([HkSet.ERRORS]))
+    assert not fsw.machine.state.uplink_lost
+    regained = [e for e in fsw.log.events if e.kind == "uplink_regained"]
+    assert len(regained) == 1 and regained[0].detail == "RequestTelemetry"
 
 
 def test_a_sequence_number_that_cannot_be_saved_does_not_run_its_command():

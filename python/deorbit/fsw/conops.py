@@ -169,6 +169,16 @@ class ConopsMachine:
         self.state.replay_last_accepted = int(sequence)
         self._save()
 
+    def uplink_contact(self, now_s: float, what: str = "ground command received") -> None:
+        """An authenticated, accepted telecommand arrived (any kind): restarts the uplink-loss timer, clears
+        an uplink loss, and is saved at once (so that a reset right after it keeps the contact time)."""
+        self.state.last_uplink_s = now_s
+        if self.state.uplink_lost:
+            self.state.uplink_lost = False
+            self._event(now_s, "uplink_regained", None, None, "ground command received", what)
+        else:
+            self._save()
+
     def ground_command(self, now_s: float, command: GroundCommand) -> None:
         """Applies a (decoded, accepted) ground command as if it had come over the uplink."""
         self._command(now_s, command)
@@ -292,10 +302,7 @@ class ConopsMachine:
     # -- commands and faults ---------------------------------------------------------------------------
 
     def _command(self, now_s: float, command: GroundCommand) -> None:
-        self.state.last_uplink_s = now_s
-        if self.state.uplink_lost:
-            self.state.uplink_lost = False
-            self._event(now_s, "uplink_regained", None, None, "ground command received")
+        self.uplink_contact(now_s, command.kind.value)
         kind, args = command.kind, command.args
         try:
             if kind is CommandKind.FORCE_PHASE:

@@ -8,9 +8,13 @@ builds the :class:`~deorbit.fsw.router.Router` from the same record, with
   before the reset and replayed after it is refused with ``SEQUENCE_NOT_NEWER``;
 * every newly committed sequence number written back to the retained state before the command runs
   (:meth:`ConopsMachine.record_sequence`);
-* the machine's mode gate (:meth:`ConopsMachine.command_refusal`, the data of ``COMMAND_RULES``).
+* the machine's mode gate (:meth:`ConopsMachine.command_refusal`, the data of ``COMMAND_RULES``);
+* every accepted telecommand reported to the machine as uplink contact (:meth:`ConopsMachine.uplink_contact`),
+  whichever module handles it (telemetry requests, space weather and gain uploads included): the
+  uplink-loss timer watches the link, not the commands that reach the state machine. A refused packet
+  (bad MAC, replay, malformed, not allowed in the mode) does not count.
 
-The router itself stays independent of the state machine: it only sees the two callables.
+The router itself stays independent of the state machine: it only sees the callables.
 """
 
 from __future__ import annotations
@@ -54,6 +58,7 @@ class FlightSoftware:
         router = Router(keys, window=state.replay_window, last_accepted=state.replay_last_accepted, clock=clock,
                         mode_gate=machine.command_refusal, on_sequence_committed=machine.record_sequence)
         software = cls(machine, router, now_s)
+        router.on_accepted = software._uplink_contact
         router.register(ChangeMode, software._change_mode)
         router.register(SetDeorbitTarget, software._set_target)
         for command_type, handler in (handlers or {}).items():
@@ -74,6 +79,9 @@ class FlightSoftware:
         return self.router.handle(raw)
 
     # -- the built-in handlers -------------------------------------------------------------------------
+
+    def _uplink_contact(self, command_type: type[Command]) -> None:
+        self.machine.uplink_contact(self.now_s, command_type.__name__)
 
     def _change_mode(self, command: Command) -> Outcome | None:
         assert isinstance(command, ChangeMode)

@@ -20,7 +20,8 @@ window moves past it and the same packet can never be replayed later (for instan
 that would allow it). The ground sends a new command, with a new number, when it wants it again.
 
 A refused packet yields an acceptance-failure report TM[1,2] and a COMMAND_REFUSED event TM[5,x], and
-is counted by reason. An accepted one yields TM[1,1], runs its handler, then TM[1,7] or TM[1,8] (+ a
+is counted by reason. An accepted one is reported to ``on_accepted`` (uplink contact, whatever the
+command), yields TM[1,1], runs its handler, then TM[1,7] or TM[1,8] (+ a
 COMMAND_FAILED event) and whatever telemetry the handler returned. Reports are always sent, whatever
 the PUS acknowledgement flags ask: the mission acknowledges every command. :meth:`Router.handle` never
 raises.
@@ -28,6 +29,7 @@ raises.
 
 from __future__ import annotations
 
+import contextlib
 import struct
 import time
 from collections import Counter
@@ -92,6 +94,8 @@ ModeGate = Callable[[type[Command]], ErrorCode | None]
 """Says whether a command type may run now: None (allowed) or the refusal code."""
 SequenceSink = Callable[[int], None]
 """Told every committed anti-replay sequence number (to keep it across resets); may raise to veto."""
+AcceptanceSink = Callable[[type[Command]], None]
+"""Told the type of every command accepted (TM[1,1] sent), before it runs: proof of uplink contact."""
 
 
 class Router:
@@ -99,15 +103,20 @@ class Router:
 
     def __init__(self, keys: Mapping[int, bytes], *, window: int = DEFAULT_WINDOW, last_accepted: int = 0,
                  apid: int = APID_CDH, clock: Callable[[], float] = time.time, mode_gate: ModeGate | None = None,
-                 on_sequence_committed: SequenceSink | None = None) -> None:
+                 on_sequence_committed: SequenceSink | None = None,
+                 on_accepted: AcceptanceSink | None = None) -> None:
         """``window`` and ``last_accepted`` restore the anti-replay state (from the retained record after a
         reset); ``on_sequence_committed(sequence)`` is called right after each commit, before the command
         runs, so that the new number is saved first. If it raises, the command is refused (HANDLER_FAULT)
-        and not executed: a command whose number might be forgotten by a reset must not take effect."""
+        and not executed: a command whose number might be forgotten by a reset must not take effect.
+        ``on_accepted(command_type)`` is told every command that passed all the checks (authentic, new, well
+        formed, allowed), whatever its handler then does; a refused packet is never reported to it. If it
+        raises, the command still runs (the report is bookkeeping, not a check)."""
         self._keys = {int(spi): check_key(k) for spi, k in keys.items()}
         self.replay = ReplayWindow(window, last_accepted)
         self.mode_gate = mode_gate
         self.on_sequence_committed = on_sequence_committed
+        self.on_accepted = on_accepted
         self.apid = apid
         self.clock = clock
         self.tm = TmFactory(apid)
@@ -207,6 +216,9 @@ class Router:
     def _execute(self, command: Command, request_id: RequestId) -> list[bytes]:
         now = self.clock()
         self.accepted_count += 1
+        if self.on_accepted is not None:
+            with contextlib.suppress(Exception):  # bookkeeping: it must not fail a command already accepted
+                self.on_accepted(type(command))
         out = [self.tm.verification(MessageSubtype.TM_ACCEPTANCE_SUCCESS, request_id, now)]
         extra: list[tuple[float, HkSample]] = []
         if isinstance(command, RequestTelemetry):
