@@ -30,6 +30,7 @@ from deorbit.fsw.conops import (
     SafeReason,
     Services,
 )
+from deorbit.fsw.deployer import COUNT_LENGTH_M, DeployerController
 from deorbit.fsw.hardware import (
     BOOM_COUNT,
     BoomFault,
@@ -41,8 +42,9 @@ from deorbit.fsw.hardware import (
     GuidanceResult,
     Hardware,
     Load,
+    MotorDrive,
 )
-from deorbit.fsw.watchdog import EventLog, MemoryStore
+from deorbit.fsw.watchdog import EventLog, MemoryStore, RetainedState
 
 ROOT = Path(__file__).resolve().parents[2]
 EARTH_M = conops.EARTH_EQUATORIAL_RADIUS_M
@@ -563,3 +565,80 @@ def test_flight_software_imports_only_the_stdlib() -> None:
              "print(sorted(m for m in sys.modules if m.split('.')[0] == 'numpy' or m.startswith('deorbit.sims')))")
     out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True, timeout=60)
     assert out.stdout.strip() == "[]"
+
+
+@dataclass
+class PoweredMotors:
+    """Four motors behind one supply switch: a driven, powered motor turns (0.12 A, 1 cm/s of boom, encoder
+    counts); without the supply none turns and its current reads zero, whatever its H-bridge applies."""
+
+    powered: bool = False
+    drive: list[MotorDrive] = field(default_factory=lambda: [MotorDrive.OFF] * BOOM_COUNT)
+    position_counts: list[float] = field(default_factory=lambda: [0.0] * BOOM_COUNT)
+    switched_off_driving: list[float] = field(default_factory=list)
+    """Times the supply was removed while a drive was on."""
+
+    def set_drive(self, boom: int, drive: MotorDrive) -> None:
+        self.drive[boom] = drive
+
+    def turning(self, boom: int) -> bool:
+        return self.powered and self.drive[boom] is not MotorDrive.OFF
+
+    def motor_current_A(self, boom: int) -> float:
+        return 0.12 * int(self.drive[boom]) if self.turning(boom) else 0.0
+
+    def encoder_counts(self, boom: int) -> int:
+        return math.floor(self.position_counts[boom])
+
+    def encoder_direction(self, boom: int) -> int:
+        return int(self.drive[boom])
+
+    def advance(self, dt_s: float) -> None:
+        for i in range(BOOM_COUNT):
+            if self.turning(i):
+                self.position_counts[i] += int(self.drive[i]) * BOOM_SPEED_M_S * dt_s / COUNT_LENGTH_M
+
+
+def test_motor_supply_goes_off_only_with_the_motors_stopped_and_no_false_encoder_fault() -> None:
+    """A refresh (TRACKING -> GUIDANCE) while the booms move: the software stops them, and switches their supply
+    off only at a later step that reads them at rest; the deployer controller declares nothing."""
+    sat = FakeSat(inhibits=True, sma_m=START_SMA_M)
+    motors = PoweredMotors()
+    controller = DeployerController(motors)
+
+    class Switches:
+        def set_enabled(self, load: Load, enabled: bool) -> None:
+            sat.loads[load] = enabled
+            if load is Load.BOOM_MOTORS:
+                if motors.powered and not enabled and any(d is not MotorDrive.OFF for d in motors.drive):
+                    motors.switched_off_driving.append(sat.t_s)
+                motors.powered = enabled
+
+    hw = sat.hardware()
+    hw.booms, hw.power = controller, Switches()
+    store, log = MemoryStore(), EventLog()
+    # resume in TRACKING (the booms at 0 m, the tracker wants about 2 m) with a refresh due after 60 s, and a
+    # generator that fails its first attempt so that GUIDANCE lasts a retry period with the supply off
+    store.save(RetainedState(phase="TRACKING", power_on_s=0.0, guidance_profile_id=1, profile_seq=1,
+                             next_refresh_s=60.0, target_latitude_deg=30.0, target_longitude_deg=45.0,
+                             last_uplink_s=0.0, beacon_seq=1).to_record())
+    services = Services(FakeGuidance(fail_first=1), FakeTracking(), FakeDetumble())
+    machine = ConopsMachine.boot(hw, services, config(), store, 0.0, log=log)
+    sub_s = 0.2
+    while sat.t_s < 1200.0:
+        machine.step(sat.t_s)
+        for _ in range(round(DT_S / sub_s)):  # the hardware between two steps, the controller at its rate
+            motors.advance(sub_s)
+            sat.t_s += sub_s
+            controller.update(sat.t_s)
+    phases = [(e.source, e.target) for e in log.transitions()]
+    assert ("TRACKING", "GUIDANCE") in phases and phases.count(("GUIDANCE", "TRACKING")) == 1
+    off = next(e for e in log.transitions() if e.target == "GUIDANCE").time_s
+    assert motors.switched_off_driving == []
+    assert controller.detections == []
+    assert not [e for e in log.events if e.kind == "fault" and e.cause.startswith("boom")]
+    assert machine.phase is Phase.TRACKING and not any(machine.state.boom_excluded)
+    assert off < 250.0, "the refresh came while the booms were still deploying"
+    # the tracking drove the booms again after the refresh, to the tracker's command
+    assert all(abs(controller.status(i).reported_length_m - FakeTracking().boom_lengths_m(sat.t_s)[i]) < 0.05
+               for i in range(BOOM_COUNT))

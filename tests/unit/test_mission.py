@@ -180,6 +180,10 @@ def test_targeting_segment_re_enters_near_the_target_with_the_tracker_in_the_loo
     assert s["tracking_error_km_at_120km"] < 25.0
     assert r["miss_target_km"] < 100.0
     assert 0.0 < s["success_score_percent"] <= 100.0
+    # the refreshes (TRACKING -> GUIDANCE) switch the motor supply off only with the motors stopped: the deployer
+    # controller sees no driven motor without counts, so no false encoder fault
+    refreshes = [e for e in kinds(res.events, "transition") if (e["from"], e["to"]) == ("TRACKING", "GUIDANCE")]
+    assert refreshes and "BOOM_ENCODER_CONTACT_LOST" not in s["faults_detected"]
     # the booms really moved: commanded C_b below the maximum during tracking, the booms followed
     cmd = [x for x in res.rows["cb_command_m2_kg"] if not math.isnan(x)]
     assert min(cmd) < 0.9 * s["cb_full_deployment_m2_kg"]

@@ -112,6 +112,8 @@ class ConopsMachine:
         self._booms_synced = False
         self._last_beacon_s: float | None = None
         self._loads_applied: dict[Load, bool] = {}
+        self._motors_stopping = False
+        """The boom motors were stopped so that their supply can go off (at a step that reads them at rest)."""
         self._paused_logged = False
         self._saved: dict[str, object] | None = None
 
@@ -392,9 +394,26 @@ class ConopsMachine:
         wanted = self.wanted_loads(x)
         for load in Load:
             on = load in wanted
+            if load is Load.BOOM_MOTORS:
+                if on:
+                    self._motors_stopping = False
+                elif self._loads_applied.get(load) is not False and not self._motors_at_rest(x):
+                    continue  # the supply stays on until the motors are stopped and at rest
             if self._loads_applied.get(load) != on:
                 self.hw.power.set_enabled(load, on)
                 self._loads_applied[load] = on
+
+    def _motors_at_rest(self, x: Snapshot) -> bool:
+        """Before the boom-motor supply is removed: every motor stopped (this step, if not yet), and its
+        supply removed only at a later step whose readings show every motor at rest. A motor whose supply
+        went while it was driven would look, to the deployer controller, like a running motor without encoder
+        counts (a lost encoder contact, which excludes the boom)."""
+        if not self._motors_stopping:
+            for i in range(BOOM_COUNT):
+                self.hw.booms.stop(i)
+            self._motors_stopping = True
+            return False
+        return all(abs(b.motor_current_A) < self.config.motor_rest_current_A for b in x.booms)
 
     # -- the phases' work ------------------------------------------------------------------------------
 

@@ -116,6 +116,8 @@ class ConopsConfig:
     settle_rate_rad_s: float = 0.01
     settle_s: float = 30 * MINUTE_S
     stall_current_A: float = 0.4
+    motor_rest_current_A: float = 0.02
+    """A motor reading below this (a sixth of the 0.12 A running current) is at rest: its supply may go off."""
     min_healthy_booms: int = 2
     guidance_retry_s: float = 5 * MINUTE_S
     guidance_backoff: float = 2.0

@@ -232,8 +232,8 @@ class SimOrbitEstimate:
 
 
 class SimPowerSwitches:
-    def __init__(self, torquers: SimTorquers, motors: SimMotors, gps: SimGps, deployers: Any) -> None:
-        self.torquers, self.motors, self.gps, self.deployers = torquers, motors, gps, deployers
+    def __init__(self, torquers: SimTorquers, motors: SimMotors, gps: SimGps) -> None:
+        self.torquers, self.motors, self.gps = torquers, motors, gps
         self.enabled: dict[Load, bool] = {load: False for load in Load}
 
     def set_enabled(self, load: Load, enabled: bool) -> None:
@@ -241,11 +241,8 @@ class SimPowerSwitches:
         if load is Load.TORQUERS:
             self.torquers.enabled = bool(enabled)
         elif load is Load.BOOM_MOTORS:
-            if self.motors.powered and not enabled:
-                # the deployer board loses its supply: its motors stop where they are (docs/mission.md)
-                for i in range(BOOM_COUNT):
-                    if self.motors.drive[i] is not MotorDrive.OFF:
-                        self.deployers.stop(i)
+            # without the supply no motor turns, whatever its H-bridge applies; nothing tells the deployer
+            # controller (the flight software stops the motors before it switches their supply off)
             self.motors.powered = bool(enabled)
         elif load is Load.GPS:
             self.gps.enabled = bool(enabled)

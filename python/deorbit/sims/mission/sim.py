@@ -163,7 +163,7 @@ class MissionSimulation:
         self.boom_map = BoomMap.of(self.p2cfg["device"])
         self.cb_actual = self.boom_map.c0
         self.nav = hw.SimOrbitEstimate(self.orbit, self.gps, m.nav_update_s, lambda: self.cb_actual)
-        self.power = hw.SimPowerSwitches(self.torquers, self.motors, self.gps, self.controller)
+        self.power = hw.SimPowerSwitches(self.torquers, self.motors, self.gps)
         self.hw = Hardware(clock=self.clock, battery=self.battery, inhibits=self.inhibits, antenna=self.antenna,
                            radio=self.radio, attitude=self.attitude, torquers=self.torquers, booms=self.controller,
                            gps=self.gps, orbit=self.nav, power=self.power)
@@ -438,7 +438,8 @@ class MissionSimulation:
                         done = dt
             self.controller.update(t + dt)  # the controller runs every cycle, moving or not
             cb_mean = cb_int / dt if dt > 0 else self._cb_now()
-        else:
+        else:  # motors just stopped are stepped once more, so that their readings show them at rest
+            self.motors.step(min(dt, IDLE_STEP_S), idle_too=False)
             self.controller.update(t + dt)
             cb_mean = self._cb_now()
         self.cb_actual = self._cb_now()
