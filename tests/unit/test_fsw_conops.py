@@ -82,6 +82,10 @@ class FakeSat:
     beacons: list[dict] = field(default_factory=list)
     downlinks: list[dict] = field(default_factory=list)
     uplink: list[GroundCommand] = field(default_factory=list)
+    fix_r_m: tuple[float, float, float] | None = None
+    """The GPS position, if not the scripted one (on the equator at the semi-major axis)."""
+    fix_age_s: float | None = 0.0
+    """Age of the GPS fix; None: no fix."""
 
     # -- protocols
     def met_s(self) -> float:
@@ -135,7 +139,10 @@ class FakeSat:
                           self.boom_flags[boom])
 
     def fix(self) -> GpsFix | None:
-        return GpsFix(self.t_s, (self.sma_m or 0.0, 0.0, 0.0), (0.0, 7600.0, 0.0))
+        if self.fix_age_s is None:
+            return None
+        r = self.fix_r_m if self.fix_r_m is not None else (self.sma_m or 0.0, 0.0, 0.0)
+        return GpsFix(self.t_s - self.fix_age_s, r, (0.0, 7600.0, 0.0))
 
     def semi_major_axis_m(self) -> float | None:
         return self.sma_m
@@ -268,7 +275,7 @@ def test_nominal_mission_reaches_reentry_with_the_causes_in_order(tmp_path: Path
     n_refresh = (len(got) - len(NOMINAL) - 1) // 2
     assert n_refresh >= 1
     assert got == NOMINAL + refresh * n_refresh + [
-        (got[-1][0], "REENTRY", "re-entry: semi-major axis below the re-entry level")]
+        (got[-1][0], "REENTRY", "re-entry: GPS altitude at the de-orbit altitude")]
     t = {e.target: e.time_s for e in reversed(rig.log.transitions())}
     assert t["ANTENNA"] - t["WAIT"] == pytest.approx(rig.cfg.post_deploy_wait_s, abs=DT_S)
     assert rig.sat.dipole == (0.0, 0.0, 0.0), "torquers off after the booms settled"
@@ -523,6 +530,50 @@ def test_lost_uplink_returns_to_autonomous_operation() -> None:
     rig.sat.uplink.append(GroundCommand(CommandKind.REFRESH_GUIDANCE))
     rig.run_for(DT_S)
     assert len(rig.events("uplink_regained")) == 1 and not rig.machine.state.uplink_lost
+
+
+def _geodetic_point_m(lat_deg: float, altitude_m: float) -> tuple[float, float, float]:
+    """WGS-84 geodetic latitude and altitude to a position (longitude 30 deg), written out independently."""
+    a, f = 6378137.0, 1.0 / 298.257223563
+    e2 = f * (2.0 - f)
+    lat, lon = math.radians(lat_deg), math.radians(30.0)
+    n = a / math.sqrt(1.0 - e2 * math.sin(lat) ** 2)
+    return ((n + altitude_m) * math.cos(lat) * math.cos(lon), (n + altitude_m) * math.cos(lat) * math.sin(lon),
+            (n * (1.0 - e2) + altitude_m) * math.sin(lat))
+
+
+@pytest.mark.parametrize("lat_deg", [-90.0, -51.6, 0.0, 0.0001, 30.0, 51.6, 89.9999, 90.0])
+@pytest.mark.parametrize("altitude_m", [0.0, 90e3, 120e3, 400e3, 35_786e3])
+def test_geodetic_altitude_inverts_the_ellipsoid(lat_deg: float, altitude_m: float) -> None:
+    from deorbit.fsw.geodesy import geodetic_latitude_altitude
+
+    lat, h = geodetic_latitude_altitude(_geodetic_point_m(lat_deg, altitude_m))
+    assert h == pytest.approx(altitude_m, abs=1e-3)
+    assert math.degrees(lat) == pytest.approx(lat_deg, abs=1e-9)
+
+
+def test_reentry_is_judged_on_the_gps_altitude_and_on_the_sma_only_without_a_recent_fix() -> None:
+    # below 130 km the osculating semi-major axis reads far below the altitude: tracking goes on
+    rig = _tracking_rig()
+    rig.sat.decay_m_s, rig.sat.sma_m = 0.0, EARTH_M + 80e3
+    rig.sat.fix_r_m = _geodetic_point_m(51.6, 121e3)  # 6489 km from the centre: 111 km above the equator's radius
+    rig.run_for(300.0)
+    assert rig.machine.phase is Phase.TRACKING
+    rig.sat.fix_r_m = _geodetic_point_m(51.6, 119.9e3)
+    rig.run_for(DT_S)
+    assert rig.machine.phase is Phase.REENTRY
+    assert transitions(rig)[-1] == ("TRACKING", "REENTRY", "re-entry: GPS altitude at the de-orbit altitude")
+    # without a fix (none, or one older than fix_max_age_s) the semi-major axis decides
+    for age in (None, rig.cfg.fix_max_age_s + DT_S):
+        rig = _tracking_rig()
+        rig.sat.decay_m_s, rig.sat.sma_m, rig.sat.fix_age_s = 0.0, EARTH_M + 121e3, age
+        rig.sat.fix_r_m = _geodetic_point_m(0.0, 60e3)  # ignored: no fix, or too old
+        rig.run_for(300.0)
+        assert rig.machine.phase is Phase.TRACKING
+        rig.sat.sma_m = EARTH_M + 119e3
+        rig.run_for(DT_S)
+        assert transitions(rig)[-1] == ("TRACKING", "REENTRY",
+                                        "re-entry: no GPS fix, semi-major axis below the re-entry level")
 
 
 def test_reentry_from_safe() -> None:

@@ -177,6 +177,10 @@ def test_targeting_segment_re_enters_near_the_target_with_the_tracker_in_the_loo
     assert s["guidances_generated"] >= 1
     r = s["reentry_120km"]
     assert r["phase_at_crossing"] == "TRACKING"
+    # REENTRY on the GPS fix's altitude (GPS noise included), within one control step of the 120 km crossing
+    reentry = [e for e in kinds(res.events, "transition") if e["to"] == "REENTRY"]
+    assert reentry and reentry[0]["cause"] == "re-entry: GPS altitude at the de-orbit altitude"
+    assert abs(reentry[0]["time_s"] - r["t_days"] * DAY_S) <= 60.0 + 1e-6
     assert s["tracking_error_km_at_120km"] < 25.0
     assert r["miss_target_km"] < 100.0
     assert 0.0 < s["success_score_percent"] <= 100.0

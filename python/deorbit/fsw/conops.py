@@ -34,6 +34,7 @@ from deorbit.fsw.conops_tables import (
     BOOM_QUANTUM_M,
     COMMAND_RULES,
     DAY_S,
+    DEORBIT_ALTITUDE_M,
     DEPLOYER_PHASES,
     EARTH_EQUATORIAL_RADIUS_M,
     FAULT_REACTIONS,
@@ -61,6 +62,7 @@ from deorbit.fsw.conops_tables import (
     Snapshot,
     Transition,
 )
+from deorbit.fsw.geodesy import geodetic_altitude_m
 from deorbit.fsw.hardware import (
     BOOM_COUNT,
     BoomFault,
@@ -77,7 +79,7 @@ from deorbit.fsw.watchdog import Event, EventLog, Heartbeat, RetainedState, rese
 
 __all__ = [
     "ACTIVE_PHASES", "BOOM_FLAG_FAULTS", "BOOM_FULL_LENGTH_M", "BOOM_QUANTUM_M", "COMMAND_RULES", "DAY_S",
-    "DEPLOYER_PHASES", "EARTH_EQUATORIAL_RADIUS_M", "FAULT_REACTIONS", "GNC_MODULES", "HOUR_S", "LOADS_SHED",
+    "DEORBIT_ALTITUDE_M", "DEPLOYER_PHASES", "EARTH_EQUATORIAL_RADIUS_M", "FAULT_REACTIONS", "GNC_MODULES", "HOUR_S", "LOADS_SHED",
     "LOADS_WANTED", "MINUTE_S", "MODE_PROFILES", "PHASE_MODULES", "PRE_BEACON_PHASES", "RPM_RAD_S",
     "TRANSITIONS", "ZERO_DIPOLE_A_M2", "CommandRule", "ConopsConfig", "ConopsMachine", "Fault", "Guard",
     "ModeProfile", "OperatingMode", "Phase", "Reaction", "SafeReason", "Services", "Snapshot", "Transition",
@@ -225,7 +227,18 @@ class ConopsMachine:
         rate = hw.attitude.body_rate_rad_s()
         return Snapshot(now_s, hw.battery.state_of_charge(), hw.battery.voltage_V(), hw.inhibits.released(),
                         hw.antenna.deployed(), math.sqrt(sum(w * w for w in rate)), hw.orbit.semi_major_axis_m(),
-                        tuple(hw.booms.status(i) for i in range(BOOM_COUNT)))
+                        tuple(hw.booms.status(i) for i in range(BOOM_COUNT)), self._fix_altitude_m(now_s))
+
+    def _fix_altitude_m(self, now_s: float) -> float | None:
+        """Geodetic altitude of the GPS fix if there is a recent one that is above the ground, else None."""
+        fix = self.hw.gps.fix()
+        if fix is None or not now_s - self.config.fix_max_age_s <= fix.time_s <= now_s:
+            return None
+        try:
+            altitude = geodetic_altitude_m(fix.r_gcrf_m)
+        except ValueError:
+            return None
+        return altitude if altitude >= 0.0 else None
 
     # -- the step --------------------------------------------------------------------------------------
 

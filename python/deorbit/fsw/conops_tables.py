@@ -46,6 +46,8 @@ HOUR_S = 3600.0
 DAY_S = 86400.0
 RPM_RAD_S = 2.0 * math.pi / MINUTE_S
 EARTH_EQUATORIAL_RADIUS_M = 6378137.0
+DEORBIT_ALTITUDE_M = 120e3
+"""The de-orbit altitude of the P2 guidance (its re-entry point is the 120 km crossing)."""
 BOOM_FULL_LENGTH_M = 3.7
 """Full deployment of one D3 boom (D3 paper §2)."""
 BOOM_QUANTUM_M = 0.02
@@ -101,7 +103,14 @@ class ConopsConfig:
 
     guidance_start_sma_m: float
     """Targeting horizon: the semi-major axis just high enough to reach any latitude below the inclination."""
-    reentry_sma_m: float = EARTH_EQUATORIAL_RADIUS_M + 120e3
+    reentry_altitude_m: float = DEORBIT_ALTITUDE_M
+    """REENTRY (tracking stops) at this geodetic altitude of the GPS fix: the guidance's de-orbit altitude."""
+    reentry_sma_m: float = EARTH_EQUATORIAL_RADIUS_M + DEORBIT_ALTITUDE_M
+    """Without a GPS fix only: REENTRY at this semi-major axis. Below about 130 km the osculating value falls
+    much faster than the altitude (it reads about 80 km above the equatorial radius at a 120 km crossing), so
+    this fallback stops early; it is there for a spacecraft whose GPS is off or silent."""
+    fix_max_age_s: float = 10 * MINUTE_S
+    """A GPS fix older than this is no fix (re-entry then falls back on the semi-major axis)."""
     post_deploy_wait_s: float = 30 * MINUTE_S
     antenna_min_soc: float = 0.50
     antenna_retry_s: float = 10 * MINUTE_S
@@ -146,6 +155,8 @@ class Snapshot:
     rate_rad_s: float
     sma_m: float | None
     booms: tuple[BoomStatus, ...]
+    altitude_m: float | None = None
+    """Geodetic (WGS-84) altitude of a recent, plausible GPS fix; None without one."""
 
 
 @dataclass
@@ -334,10 +345,19 @@ def _safe_recovered(m: ConopsMachine, x: Snapshot, battery: bool) -> bool:
     return battery or x.now_s - m.state.phase_entered_s >= m.config.safe_hold_s
 
 
+def _reentry_by_altitude(m: ConopsMachine, x: Snapshot) -> bool:
+    return x.altitude_m is not None and x.altitude_m <= m.config.reentry_altitude_m
+
+
+def _reentry_by_sma(m: ConopsMachine, x: Snapshot) -> bool:
+    return x.altitude_m is None and x.sma_m is not None and x.sma_m <= m.config.reentry_sma_m
+
+
 TRANSITIONS: tuple[Transition, ...] = (
-    Transition((*ACTIVE_PHASES, Phase.SAFE), Phase.REENTRY,
-               lambda m, x: x.sma_m is not None and x.sma_m <= m.config.reentry_sma_m,
-               "SMA at re-entry", "re-entry: semi-major axis below the re-entry level", protective=True),
+    Transition((*ACTIVE_PHASES, Phase.SAFE), Phase.REENTRY, _reentry_by_altitude, "GPS altitude at re-entry",
+               "re-entry: GPS altitude at the de-orbit altitude", protective=True),
+    Transition((*ACTIVE_PHASES, Phase.SAFE), Phase.REENTRY, _reentry_by_sma, "no fix: SMA at re-entry",
+               "re-entry: no GPS fix, semi-major axis below the re-entry level", protective=True),
     Transition(ACTIVE_PHASES, Phase.SAFE, _battery_critical, "battery critical",
                "battery critical (charge or voltage)", protective=True, safe_reason=SafeReason.BATTERY),
     Transition(ACTIVE_PHASES, Phase.SAFE, lambda m, x: m.safe_request is not None, "fault reaction",

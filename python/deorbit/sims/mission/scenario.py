@@ -74,12 +74,11 @@ class ConopsSpec(Strict):
     post_deploy_wait_min: float = Field(30.0, ge=0.0, le=24.0 * 60)
     settle_min: float = Field(30.0, ge=0.0, le=24.0 * 60)
     uplink_lost_days: float = Field(7.0, gt=0.0, le=365.0)
-    reentry_altitude_km: float = Field(
-        60.0, ge=0.0, le=200.0,
-        description="REENTRY (tracking stops) at this semi-major axis above the equatorial radius: below 130 km "
-                    "the decay makes the osculating value fall much faster than the altitude (at a 120 km "
-                    "geodetic crossing it reads about 80 km), so this is low enough for the tracking to hold "
-                    "through the guidance's 120 km crossing")
+    reentry_altitude_km: float | None = Field(
+        None, ge=80.0, le=200.0,
+        description="REENTRY (tracking stops) at this geodetic altitude of the GPS fix (without a fix: this "
+                    "semi-major axis above the equatorial radius); default the guidance's de-orbit altitude "
+                    "(guidance.deorbit_altitude_km)")
 
 
 class PowerSpec(Strict):

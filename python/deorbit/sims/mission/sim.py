@@ -170,8 +170,9 @@ class MissionSimulation:
         self.gnc = MissionGnc(self.p2cfg, lambda: self.controller, scn.dart.bdot_gain, m.attitude_step_s,
                               scn.dart.max_dipole_A_m2, self.gps.fix)
         c = scn.conops
+        reentry_km = c.reentry_altitude_km if c.reentry_altitude_km is not None else scn.guidance.deorbit_altitude_km
         self.conops = ConopsConfig(guidance_start_sma_m=R_EQ_M + self.horizon_m,
-                                   reentry_sma_m=R_EQ_M + c.reentry_altitude_km * KM,
+                                   reentry_altitude_m=reentry_km * KM, reentry_sma_m=R_EQ_M + reentry_km * KM,
                                    post_deploy_wait_s=c.post_deploy_wait_min * MINUTE_S,
                                    settle_s=c.settle_min * MINUTE_S,
                                    guidance_refresh_s=c.guidance_refresh_hours * 3600.0,
@@ -503,7 +504,9 @@ class MissionSimulation:
             if wall_limit_s is not None and time.perf_counter() - started > wall_limit_s:
                 break
             dt = min(self._step_s(phase), end_s - t)
+            motor_j0 = self.motors.energy_J
             cb_mean, _ = self._advance_hardware(t, dt)
+            rec.motor_J[phase.name] = rec.motor_J.get(phase.name, 0.0) + self.motors.energy_J - motor_j0
             before = self.orbit.crossing()
             sample = self.orbit.advance(dt, cb_mean)
             if before is None and self.orbit.crossing() is not None:
@@ -547,6 +550,8 @@ class Recorder:
         self.shed_s = 0.0
         self.last_t = 0.0
         self.cb_max = 0.0
+        self.motor_J: dict[str, float] = {}
+        """Boom-motor energy drawn in each phase."""
 
     def row(self, t: float, sample: dict[str, Any], phase: Phase) -> None:
         sim = self.sim
@@ -679,6 +684,10 @@ class Recorder:
             "max_tracking_error_km": (max_track_err_m / KM) if tracked else None,
             "min_battery_soc": self.min_soc,
             "load_shedding_s": self.shed_s,
+            "boom_motor_energy_Wh_by_phase": {k: v / hw.WH_J for k, v in sorted(self.motor_J.items())},
+            "tracking_motor_mean_W": (self.motor_J.get(Phase.TRACKING.name, 0.0) / durations[Phase.TRACKING.name]
+                                      if durations.get(Phase.TRACKING.name) else None),
+            "boom_motor_on_s": [sim.controller.motor_on_s(i) for i in range(BOOM_COUNT)],
             "booms_excluded": [i for i in range(BOOM_COUNT) if state.boom_excluded[i]],
             "boom_lengths_m": [sim.controller.status(i).reported_length_m for i in range(BOOM_COUNT)],
             "cb_max_m2_kg": self.cb_max, "cb_full_deployment_m2_kg": cb_full,
