@@ -409,15 +409,12 @@ impl Recorder<D3Plant, D3Fsw> for D3Recorder {
     }
 }
 
-/// Runs the D3 attitude simulation. `progress(fraction)` returning false cancels.
-pub fn simulate_d3_attitude(
-    cfg: &D3AttitudeConfig,
-    progress: &mut dyn FnMut(f64) -> bool,
-) -> Result<D3Result> {
-    cfg.validate()?;
+/// The plant and its initial state for a configuration: orbit, initial attitude (given, or aligned
+/// with the air-relative velocity) and rate, the dart at its initial boom lengths, the environment
+/// over `span_s`. Errors when the initial rate turns the body too far in one integration step.
+pub(crate) fn initial_plant(cfg: &D3AttitudeConfig, span_s: f64) -> Result<(D3Plant, D3State)> {
     let sim = &cfg.simulation;
-    let ctl = &cfg.control;
-    let h = ctl.period_s / sim.substeps as f64;
+    let h = cfg.control.period_s / sim.substeps as f64;
     let w0 = Vector3::from(cfg.attitude.rate_rad_s);
     if w0.norm() * h > MAX_ROTATION_PER_STEP_RAD {
         return Err(invalid(
@@ -430,7 +427,7 @@ pub fn simulate_d3_attitude(
         ));
     }
     let epoch0 = cfg.orbit.epoch;
-    let end = epoch0.plus_seconds(sim.duration_s);
+    let end = epoch0.plus_seconds(span_s.max(h));
     let env = Arc::new(Environment::build(&cfg.environment, &epoch0, &end)?);
     let field = env
         .magnetic_field
@@ -457,8 +454,8 @@ pub fn simulate_d3_attitude(
     y0.fixed_rows_mut::<3>(3).copy_from(&v0);
     y0.fixed_rows_mut::<4>(6).copy_from(&q0);
     y0.fixed_rows_mut::<3>(10).copy_from(&h0);
-    let mut plant = D3Plant {
-        env: env.clone(),
+    let plant = D3Plant {
+        env,
         field,
         frame,
         epoch0,
@@ -471,6 +468,18 @@ pub fn simulate_d3_attitude(
         dcm_now: dcm0,
         rho_now: 0.0,
     };
+    Ok((plant, y0))
+}
+
+/// Runs the D3 attitude simulation. `progress(fraction)` returning false cancels.
+pub fn simulate_d3_attitude(
+    cfg: &D3AttitudeConfig,
+    progress: &mut dyn FnMut(f64) -> bool,
+) -> Result<D3Result> {
+    cfg.validate()?;
+    let sim = &cfg.simulation;
+    let ctl = &cfg.control;
+    let (mut plant, y0) = initial_plant(cfg, sim.duration_s)?;
     let torquers = Magnetorquers::new(ctl.max_dipole_A_m2)?;
     let mut fsw = D3Fsw {
         bdot: BDot::new(ctl.bdot_gain, ctl.period_s, torquers)?,
@@ -508,7 +517,7 @@ pub fn simulate_d3_attitude(
         duration_s: sim.duration_s,
         progress_every_cycles: ((sim.duration_s / ctl.period_s) as u64 / 200).max(1),
     };
-    let initial_rate = w0.norm();
+    let initial_rate = Vector3::from(cfg.attitude.rate_rad_s).norm();
     let out = run_sampled_loop(&mut plant, &mut fsw, &mut rec, &timeline, y0, progress)?;
     rec.push(out.t_s, &out.y, &out.command, &plant);
     let final_rate = body_rate(&plant.dart, &out.y).norm();

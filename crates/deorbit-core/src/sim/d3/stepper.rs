@@ -3,19 +3,14 @@
 //! and advances the dart's orbit and attitude through it (the same plant and RK4 step as the
 //! `d3_attitude` run), then reads the ideal gyro and magnetometer.
 
-use crate::constants::OMEGA_EARTH_RAD_S;
 use crate::error::{invalid, Result};
-use crate::gnc::attitude::{dcm_body_gcrf, quat_normalize};
+use crate::gnc::attitude::dcm_body_gcrf;
 use crate::sim::d3::config::D3AttitudeConfig;
-use crate::sim::d3::run::{
-    body_rate, vec3, velocity_aligned_quat, D3Input, D3Plant, D3State, MAX_ROTATION_PER_STEP_RAD,
-};
-use crate::sim::environment::Environment;
+use crate::sim::d3::run::{body_rate, initial_plant, vec3, D3Input, D3Plant, D3State};
 use crate::sim::sampled::{Plant, StepEnd};
-use crate::spacecraft::dart::{Dart, N_BOOMS};
+use crate::spacecraft::dart::N_BOOMS;
 use crate::Vector3;
 use nalgebra::Vector4;
-use std::sync::Arc;
 
 /// What the sensors read after an advance (ideal gyro and magnetometer, body axes).
 #[allow(non_snake_case)]
@@ -42,61 +37,7 @@ impl AttitudeStepper {
     pub fn new(cfg: &D3AttitudeConfig, span_s: f64) -> Result<AttitudeStepper> {
         cfg.validate()?;
         let step_s = cfg.control.period_s / cfg.simulation.substeps as f64;
-        let w0 = Vector3::from(cfg.attitude.rate_rad_s);
-        if w0.norm() * step_s > MAX_ROTATION_PER_STEP_RAD {
-            return Err(invalid(
-                "simulation.substeps",
-                format!(
-                    "the initial rate {:.3} rad/s turns the body {:.2} rad per step (at most {MAX_ROTATION_PER_STEP_RAD})",
-                    w0.norm(),
-                    w0.norm() * step_s
-                ),
-            ));
-        }
-        let epoch0 = cfg.orbit.epoch;
-        let env = Arc::new(Environment::build(
-            &cfg.environment,
-            &epoch0,
-            &epoch0.plus_seconds(span_s.max(step_s)),
-        )?);
-        let field = env
-            .magnetic_field
-            .clone()
-            .ok_or_else(|| invalid("environment.magnetic_field", "is required"))?;
-        let model = Dart::new(cfg.dart.clone())?;
-        let dart = model.state(&cfg.booms.initial_lengths_m)?;
-        let (r0, v0) = (cfg.orbit.r(), cfg.orbit.v());
-        let mut frame = env.frame();
-        let dcm0 = frame.dcm_itrf_gcrf(&epoch0);
-        let b0 = dcm0.transpose() * field.field_itrf_T(&epoch0, &(dcm0 * r0));
-        let q0 = match cfg.attitude.quaternion {
-            Some(q) => quat_normalize(&Vector4::from(q))?,
-            None => velocity_aligned_quat(
-                &r0,
-                &(v0 - Vector3::z().cross(&r0) * OMEGA_EARTH_RAD_S),
-                cfg.attitude.velocity_offset_rad,
-            )?,
-        };
-        let h0 = dart.mass.inertia_kg_m2() * w0;
-        let mut y = D3State::zeros();
-        y.fixed_rows_mut::<3>(0).copy_from(&r0);
-        y.fixed_rows_mut::<3>(3).copy_from(&v0);
-        y.fixed_rows_mut::<4>(6).copy_from(&q0);
-        y.fixed_rows_mut::<3>(10).copy_from(&h0);
-        let plant = D3Plant {
-            env,
-            field,
-            frame,
-            epoch0,
-            model,
-            dart,
-            speed_m_s: cfg.booms.speed_m_s,
-            aero: cfg.simulation.aero_torque,
-            gg: cfg.simulation.gravity_gradient,
-            b_now: b0,
-            dcm_now: dcm0,
-            rho_now: 0.0,
-        };
+        let (plant, y) = initial_plant(cfg, span_s)?;
         Ok(AttitudeStepper {
             plant,
             y,

@@ -13,19 +13,18 @@ use crate::environment::space_weather::Interpolation;
 use crate::error::{invalid, Result};
 use crate::frames::geodetic::geodetic_from_itrf;
 use crate::frames::{KeplerElements, TerrestrialFrame};
-use crate::gnc::ekf::{Ekf, Transition};
 use crate::gnc::guidance::targeting::{
     geodetic_ground_point, great_circle_distance_m, GroundPoint,
 };
 use crate::gnc::relative::GuidanceFrame;
 use crate::gnc::schweighart_sedwick::{GuidancePoint, SsModel};
-use crate::gnc::tracking::LqrTracker;
 use crate::integrate::{integrate, AdaptiveOptions, Direction, Event};
 use crate::sim::environment::{EnvironmentConfig, SpaceWeatherConfig};
 use crate::sim::p2::config::{position_atol_m, DensityErrorKind, Knowledge, P2Config};
 use crate::sim::p2::guidance::{
     profile_schedule, CbSegment, GuidanceGenerator, GuidanceResult, GuidanceSettings,
 };
+use crate::sim::p2::tracker::Tracker;
 use crate::sim::propagate::{PropagationRequest, Propagator, PropagatorSettings};
 use crate::sim::sampled::{
     run_sampled_loop, Controller, Phase, Plant, Recorder, StepEnd, Timeline,
@@ -504,11 +503,12 @@ struct FlightSoftware<'a> {
     cfg: &'a P2Config,
     track: GuidanceTrack,
     tracks_done: Vec<GuidanceTrack>,
-    ekf: Ekf,
-    lqr: LqrTracker,
+    /// The EKF + LQR along the current track.
+    tracker: Tracker,
     device: DragDevice,
     rng: Rng,
-    last: Option<(f64, SsModel, f64, f64)>,
+    /// The mean C_b the device gave over the last control step (the EKF's known input).
+    applied_cb: f64,
     next_check_s: f64,
     saturated_since: Option<f64>,
     refreshes: usize,
@@ -603,15 +603,7 @@ impl FlightSoftware<'_> {
         self.saturated_since = None;
         // The estimate is now relative to the new guidance, which starts at the navigation state;
         // the covariance and the density-error estimate carry over.
-        let p0 = self.ekf.covariance().clone();
-        let eps = self.ekf.density_error();
-        let mut fresh = Ekf::new(cfg.navigation.ekf_settings(), &Vector4::zeros(), Some(p0))?;
-        if let Some(e) = eps {
-            fresh.set_density_error(e);
-        }
-        self.ekf = fresh;
-        self.last = None;
-        self.lqr = LqrTracker::new(cfg.tracking_settings())?;
+        self.tracker = Tracker::new(cfg, Some(&self.tracker))?;
         Ok(())
     }
 }
@@ -638,44 +630,17 @@ impl Controller<TruthPlant> for FlightSoftware<'_> {
                 ..Default::default()
             });
         };
-        let frame = GuidanceFrame::new(&self.track.r[k], &self.track.v[k])?;
-        let rel = frame.relative(&r_m, &v_m);
-        let z = rel.in_plane();
-        let model = ss_model(&self.track, k)?;
-        if let Some((t_prev, m_prev, cbg_prev, cbs_prev)) = &self.last {
-            let dt = t - t_prev;
-            if dt > 0.0 {
-                self.ekf.predict(
-                    m_prev,
-                    &Transition::KnownInput,
-                    *cbg_prev,
-                    *cbs_prev,
-                    dt,
-                    None,
-                )?;
-            }
-        }
-        self.ekf.update(&z)?;
-        let x = self.ekf.in_plane();
-        let eps = self.ekf.density_error().unwrap_or(0.0);
-        if self.lqr.needs_update(t) {
-            self.lqr.update_gain(t, &model)?;
-        }
-        let cb_guid = self.track.cb[k];
-        let (raw, _) = self.lqr.command(cb_guid, &x)?;
-        // With a density estimate, the drag the spacecraft feels is (1 + ε) C_b ρ: divide it out.
-        let (lo, hi) = (self.cfg.device.cb_min(), self.cfg.device.cb_max());
-        let unclipped = (cb_guid - (self.lqr.gain().expect("set").k * x)[0]) / (1.0 + eps).max(0.1);
-        let cb_cmd = if self.ekf.density_error().is_some() {
-            unclipped.clamp(lo, hi)
-        } else {
-            raw
-        };
-        let saturated = cb_cmd <= lo || cb_cmd >= hi;
+        let tc = self
+            .tracker
+            .command_on(&self.track, t, &r_m, &v_m, self.applied_cb)?;
+        let (cb_guid, cb_cmd, saturated) =
+            (tc.cb_guidance_m2_kg, tc.cb_command_m2_kg, tc.saturated);
+        let x = Vector4::from(tc.estimate);
+        let eps = tc.density_error_est;
         self.device.command_cb(cb_cmd);
         let st = self.device.step(h);
         self.motor_on_s += st.motor_on_s;
-        self.last = Some((t, model, cb_guid, st.mean_cb_m2_kg));
+        self.applied_cb = st.mean_cb_m2_kg;
         self.saturated_since = if saturated {
             self.saturated_since.or(Some(t))
         } else {
@@ -685,6 +650,8 @@ impl Controller<TruthPlant> for FlightSoftware<'_> {
             .saturated_since
             .is_some_and(|s0| t - s0 >= self.cfg.refresh.saturation_s);
         if self.cfg.refresh.enabled && lost && t >= self.next_check_s {
+            let frame = GuidanceFrame::new(&self.track.r[k], &self.track.v[k])?;
+            let rel = frame.relative(&r_m, &v_m);
             let (r_nav, v_nav) = frame.absolute(
                 &crate::gnc::relative::RelativeState::from_in_plane(&x, rel.dr_m.z, rel.dv_m_s.z),
             );
@@ -1023,11 +990,10 @@ pub fn run_p2(cfg: &P2Config, progress: &mut dyn FnMut(f64) -> bool) -> Result<P
         cfg,
         track,
         tracks_done: Vec::new(),
-        ekf: Ekf::new(cfg.navigation.ekf_settings(), &Vector4::zeros(), None)?,
-        lqr: LqrTracker::new(cfg.tracking_settings())?,
+        tracker: Tracker::new(cfg, None)?,
         device,
         rng: Rng::derive(cfg.simulation.seed, 0x6B5),
-        last: None,
+        applied_cb: cb0,
         next_check_s: 0.0,
         saturated_since: None,
         refreshes: 0,
