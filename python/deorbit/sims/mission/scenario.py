@@ -19,18 +19,7 @@ from typing import Annotated, Literal
 from pydantic import Field, model_validator
 
 from deorbit.scenario.base import Strict, field_error
-from deorbit.sims.p2.scenario import (
-    P2Device,
-    P2Guidance,
-    P2Navigation,
-    P2Orbit,
-    P2Refresh,
-    P2Scenario,
-    P2Simulation,
-    P2Target,
-    P2Tracking,
-    P2Truth,
-)
+from deorbit.sims.p2.scenario import P2Output, P2Scenario, P2Sections
 
 PHASES = ("DEPLOYED", "WAIT", "ANTENNA", "BEACON", "DETUMBLE", "BOOM_DEPLOY", "MAX_DRAG_DECAY", "GUIDANCE",
           "TRACKING", "REENTRY", "SAFE")
@@ -141,24 +130,12 @@ class GroundSpec(Strict):
     hk_period_s: float = Field(1.0, gt=0.0, le=60.0, description="--ground: housekeeping every this (wall)")
 
 
-class MissionOutput(Strict):
-    format: Literal["parquet", "csv"] = "parquet"
-    plots: bool = True
+class MissionScenario(P2Sections):
+    """The mission: the P2 sections (its targeting, checked as a p2 scenario's) and the rest of the mission."""
 
-
-class MissionScenario(Strict):
     kind: Literal["mission"] = "mission"
     name: str = "mission"
     description: str = ""
-    orbit: P2Orbit = P2Orbit()
-    target: P2Target = P2Target()
-    device: P2Device = P2Device()
-    guidance: P2Guidance = P2Guidance()
-    truth: P2Truth = P2Truth()
-    tracking: P2Tracking = P2Tracking()
-    navigation: P2Navigation = P2Navigation()
-    refresh: P2Refresh = P2Refresh()
-    simulation: P2Simulation = P2Simulation()
     mission: MissionSpec = MissionSpec()
     conops: ConopsSpec = ConopsSpec()
     power: PowerSpec = PowerSpec()
@@ -166,24 +143,14 @@ class MissionScenario(Strict):
     faults: list[FaultSpec] = Field(default_factory=list, max_length=32)
     commands: list[CommandSpec] = Field(default_factory=list, max_length=256)
     ground: GroundSpec = GroundSpec()
-    output: MissionOutput = MissionOutput()
-
-    @property
-    def epoch(self) -> str:
-        return self.orbit.start_epoch()
+    output: P2Output = P2Output()
 
     def p2(self) -> P2Scenario:
-        """The P2 part as a p2 scenario (its checks, its translation to the core)."""
-        return P2Scenario(orbit=self.orbit, target=self.target, device=self.device, guidance=self.guidance,
-                          truth=self.truth, tracking=self.tracking, navigation=self.navigation,
-                          refresh=self.refresh, simulation=self.simulation)
+        """The P2 part as a p2 scenario (its translation to the core)."""
+        return P2Scenario(**self.p2_sections())
 
     @model_validator(mode="after")
     def _consistent(self) -> MissionScenario:
-        try:
-            self.p2()
-        except ValueError as exc:  # the p2 checks name their field below the p2 sections
-            raise field_error("orbit", str(exc).splitlines()[-1]) from None
         if self.orbit.altitude_km is not None and self.orbit.altitude_km >= self.mission.deploy_altitude_km:
             raise field_error("orbit.altitude_km", f"the targeting horizon {self.orbit.altitude_km} km must be "
                               f"below mission.deploy_altitude_km = {self.mission.deploy_altitude_km} km")

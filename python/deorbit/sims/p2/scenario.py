@@ -10,7 +10,7 @@ from __future__ import annotations
 import datetime as _dt
 import math
 from functools import cache
-from typing import Any, Literal
+from typing import Any, Literal, Self
 
 from pydantic import Field, field_validator, model_validator
 
@@ -326,10 +326,10 @@ class P2Output(Strict):
     plots: bool = True
 
 
-class P2Scenario(Strict):
-    kind: Literal["p2"] = "p2"
-    name: str = "p2"
-    description: str = ""
+class P2Sections(Strict):
+    """The sections a P2 simulation reads, with their cross-section checks: a ``p2`` scenario is these and
+    its output; a ``mission`` scenario carries them for its targeting."""
+
     orbit: P2Orbit = P2Orbit()
     target: P2Target = P2Target()
     device: P2Device = P2Device()
@@ -339,15 +339,18 @@ class P2Scenario(Strict):
     navigation: P2Navigation = P2Navigation()
     refresh: P2Refresh = P2Refresh()
     simulation: P2Simulation = P2Simulation()
-    output: P2Output = P2Output()
 
     @property
     def epoch(self) -> str:
         """The run's start (ISO UTC)."""
         return self.orbit.start_epoch()
 
+    def p2_sections(self) -> dict[str, Any]:
+        """The P2 sections by name (to build a p2 scenario from another that carries them)."""
+        return {name: getattr(self, name) for name in P2Sections.model_fields}
+
     @model_validator(mode="after")
-    def _physical(self) -> P2Scenario:
+    def _physical(self) -> Self:
         inc = self.orbit.inclination_deg
         reach = min(inc, 180.0 - inc) - TARGET_REACH_MARGIN_DEG
         if not abs(self.target.lat_deg) < reach:
@@ -377,4 +380,11 @@ class P2Scenario(Strict):
         return self
 
 
-__all__ = ["P2Scenario", "epoch_datetime", "p2_default", "p2_defaults", "utc_after"]
+class P2Scenario(P2Sections):
+    kind: Literal["p2"] = "p2"
+    name: str = "p2"
+    description: str = ""
+    output: P2Output = P2Output()
+
+
+__all__ = ["P2Scenario", "P2Sections", "epoch_datetime", "p2_default", "p2_defaults", "utc_after"]
