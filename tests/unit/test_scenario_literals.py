@@ -2,7 +2,9 @@
 
 The fields and their values are read from the kinds' pydantic models (recursively), so a value added to a
 model is exercised without touching this file. Each case changes one field of the kind's first shipped
-scenario and runs the kind's job for a short time (p1: 0.002 days, orbit: 0.01 days, p2: from 200 km).
+scenario and runs the kind's job for a short time (p1: 0.002 days, orbit: 0.01 days, p2: from 200 km,
+mission: its first 0.02 days). The P2 sections a mission carries are the p2 kind's, exercised there (a short
+mission never reaches its targeting).
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ DURATION_DAYS: dict[str, float | None] = {
     "p2": None,
     "d3_faults": 0.002,
     "d3_attitude": 0.002,
+    "mission": 0.02,
 }
 # p2 has no duration: its run lasts until re-entry, so it starts low (a few hours of lifetime)
 SHORT_RUN: dict[str, dict[str, Any]] = {
@@ -75,10 +78,20 @@ def _set(data: dict[str, Any], path: str, value: Any) -> None:
     data[leaf] = value
 
 
+def _covered_elsewhere(kind: SimKind, path: str) -> bool:
+    """A mission's P2 sections: their values run under the p2 kind."""
+    if kind.name != "mission":
+        return False
+    from deorbit.sims.p2.scenario import P2Sections
+
+    return path.split(".")[0] in P2Sections.model_fields
+
+
 CASES = [
     pytest.param(kind, path, value, id=f"{kind.name}-{path}={value}")
     for kind in KINDS
     for path, values in literal_fields(kind.scenario_model)
+    if not _covered_elsewhere(kind, path)
     for value in values
 ]
 
