@@ -31,21 +31,11 @@ STEP_TIMEOUT_S = 20.0
 TARGET = (28.5, -80.5)
 
 
-def _wait(predicate, what: str, timeout_s: float = STEP_TIMEOUT_S):
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(0.2)
-    pytest.fail(f"timed out waiting for {what}")
-
-
 def test_mission_against_yamcs_takes_commands_and_is_archived(tmp_path):
     from deorbit.sims.mission.ground import GroundSession
     from deorbit.sims.mission.scenario import MissionScenario
     from deorbit.sims.mission.sim import MissionSimulation
-    from test_yamcs_e2e import _alive, _start_ground
+    from test_yamcs_e2e import _alive, _start_ground, _wait
 
     tm_port, tc_port = free_port(socket.SOCK_DGRAM), free_port(socket.SOCK_DGRAM)
     ground, url, jvm_pid, _ = _start_ground(tm_port, tc_port)
@@ -79,10 +69,10 @@ def test_mission_against_yamcs_takes_commands_and_is_archived(tmp_path):
         assert (sim.machine.state.target_latitude_deg, sim.machine.state.target_longitude_deg) == TARGET
         assert operator.send(link.request_telemetry([HkSet.GUIDANCE]), STEP_TIMEOUT_S) == ("completion", "ok")
         lat = _wait(lambda: operator.parameter_history("/D3/guidance/target_latitude_deg"),
-                    "the guidance report in the archive")
+                    "the guidance report in the archive", STEP_TIMEOUT_S)
         assert math.isclose(lat[0]["value"], TARGET[0], rel_tol=1e-5)
         soc = _wait(lambda: operator.parameter_history("/D3/power/battery_charge_percent", limit=5),
-                    "the battery charge in the archive")
+                    "the battery charge in the archive", STEP_TIMEOUT_S)
         assert 0.0 < soc[0]["value"] <= 100.0
         del sim
         box["sim_in_use"] = False
