@@ -426,6 +426,35 @@ pub(crate) struct TruthPlant {
     pub(crate) h_next: Option<f64>,
 }
 
+impl TruthPlant {
+    /// The truth plant of a configuration from `epoch0` in `env`, with the density error `error`
+    /// on the drag the boom commands.
+    pub(crate) fn new(
+        cfg: &P2Config,
+        env: &Arc<crate::sim::environment::Environment>,
+        epoch0: Epoch,
+        error: SinusoidalDensityError,
+    ) -> TruthPlant {
+        let forces = (
+            GravityForce::default(),
+            PerturbedDrag {
+                drag: DragForce::new(BallisticSource::Commanded),
+                error,
+            },
+        );
+        TruthPlant {
+            dynamics: OrbitDynamics::new(epoch0, env.clone(), forces),
+            frame: env.frame(),
+            rtol: cfg.simulation.rtol,
+            atol: cfg.simulation.atol_m,
+            eval_alt_m: cfg.guidance.settings.deorbit_altitude_m,
+            final_alt_m: cfg.simulation.final_altitude_m,
+            crossing: None,
+            h_next: None,
+        }
+    }
+}
+
 impl Plant for TruthPlant {
     type State = OrbitState;
     type Input = f64;
@@ -963,23 +992,7 @@ pub fn run_p2(cfg: &P2Config, progress: &mut dyn FnMut(f64) -> bool) -> Result<P
         &epoch.plus_seconds(cfg.guidance.settings.max_horizon_s + DAY_S),
     )?);
     let err = density_error(cfg);
-    let forces = (
-        GravityForce::default(),
-        PerturbedDrag {
-            drag: DragForce::new(BallisticSource::Commanded),
-            error: err.clone(),
-        },
-    );
-    let mut plant = TruthPlant {
-        dynamics: OrbitDynamics::new(epoch, truth_env.clone(), forces),
-        frame: truth_env.frame(),
-        rtol: cfg.simulation.rtol,
-        atol: cfg.simulation.atol_m,
-        eval_alt_m: cfg.guidance.settings.deorbit_altitude_m,
-        final_alt_m: cfg.simulation.final_altitude_m,
-        crossing: None,
-        h_next: None,
-    };
+    let mut plant = TruthPlant::new(cfg, &truth_env, epoch, err.clone());
     let cb0 = track.cb[0];
     let device = DragDevice::new(
         cfg.device.clone(),

@@ -10,8 +10,8 @@
 
 use crate::constants::MU_EARTH_M3_S2;
 use crate::dynamics::ballistic::BallisticSchedule;
-use crate::dynamics::forces::{geodetic_altitude_at_m, BallisticSource, DragForce, GravityForce};
-use crate::dynamics::orbit::{OrbitDynamics, OrbitState};
+use crate::dynamics::forces::geodetic_altitude_at_m;
+use crate::dynamics::orbit::OrbitState;
 use crate::error::{invalid, Result};
 use crate::frames::{KeplerElements, TerrestrialFrame};
 use crate::gnc::guidance::targeting::{
@@ -22,7 +22,7 @@ use crate::sim::p2::config::P2Config;
 use crate::sim::p2::guidance::{GuidanceResult, Target};
 use crate::sim::p2::run::{
     circular_state, density_error, generate, guidance_environment, guidance_propagator, replay,
-    GuidanceTrack, PerturbedDrag, SinusoidalDensityError, TruthPlant,
+    GuidanceTrack, SinusoidalDensityError, TruthPlant,
 };
 use crate::sim::propagate::{PropagationRequest, Propagator, PropagatorSettings};
 use crate::sim::sampled::{Plant, StepEnd};
@@ -95,23 +95,7 @@ impl OrbitStepper {
         let end = epoch0.plus_seconds(span_s);
         let env = Arc::new(Environment::build(&cfg.truth.environment, &epoch0, &end)?);
         let error = density_error(cfg);
-        let forces = (
-            GravityForce::default(),
-            PerturbedDrag {
-                drag: DragForce::new(BallisticSource::Commanded),
-                error: error.clone(),
-            },
-        );
-        let plant = TruthPlant {
-            dynamics: OrbitDynamics::new(epoch0, env.clone(), forces),
-            frame: env.frame(),
-            rtol: cfg.simulation.rtol,
-            atol: cfg.simulation.atol_m,
-            eval_alt_m: cfg.guidance.settings.deorbit_altitude_m,
-            final_alt_m: cfg.simulation.final_altitude_m,
-            crossing: None,
-            h_next: None,
-        };
+        let plant = TruthPlant::new(cfg, &env, epoch0, error.clone());
         let (r0, v0) = circular_state(cfg, altitude_m)?;
         let settings = PropagatorSettings {
             environment: guidance_environment(cfg, &epoch0)?,
