@@ -17,7 +17,7 @@ import pytest
 from deorbit.errors import InputError
 from deorbit.fsw.ids import HkSet
 from deorbit.ground.commands import GroundLink
-from deorbit.ground.yamcs import YamcsOperator, find_java, free_port
+from deorbit.ground.yamcs import GroundStationError, YamcsOperator, find_java, free_port
 
 try:
     find_java()
@@ -65,9 +65,20 @@ def test_mission_against_yamcs_takes_commands_and_is_archived(tmp_path):
               and box["sim"].machine.phase.name != "DEPLOYED", "the power-on", 60.0)
         box["sim_in_use"] = True
         sim = box["sim"]
-        assert operator.send(link.set_deorbit_target(*TARGET), STEP_TIMEOUT_S) == ("completion", "ok")
+
+        def send(packet: bytes) -> tuple[str, str]:
+            try:
+                return operator.send(packet, STEP_TIMEOUT_S)
+            except GroundStationError as exc:  # what the spacecraft side saw, for the report
+                m = box["sim"]
+                raise AssertionError(
+                    f"{exc}; mission running: {runner.is_alive()}, at {m.clock.now_s:.0f} s of "
+                    f"{scn.mission.max_days * 86400.0:.0f} s, phase {m.machine.phase.name}, telecommands "
+                    f"from Yamcs so far {m.ground.from_yamcs}, last events {m.sim_events[-3:]}") from None
+
+        assert send(link.set_deorbit_target(*TARGET)) == ("completion", "ok")
         assert (sim.machine.state.target_latitude_deg, sim.machine.state.target_longitude_deg) == TARGET
-        assert operator.send(link.request_telemetry([HkSet.GUIDANCE]), STEP_TIMEOUT_S) == ("completion", "ok")
+        assert send(link.request_telemetry([HkSet.GUIDANCE])) == ("completion", "ok")
         lat = _wait(lambda: operator.parameter_history("/D3/guidance/target_latitude_deg"),
                     "the guidance report in the archive", STEP_TIMEOUT_S)
         assert math.isclose(lat[0]["value"], TARGET[0], rel_tol=1e-5)

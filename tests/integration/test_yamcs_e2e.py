@@ -30,7 +30,7 @@ from deorbit.fsw.router import Outcome, Router
 from deorbit.fsw.udp_link import SpacecraftLink
 from deorbit.ground.commands import GroundLink, request_id_of_tc
 from deorbit.ground.telemetry import HousekeepingMessage, VerificationReport, decode_telemetry
-from deorbit.ground.yamcs import YamcsOperator, find_java, free_port
+from deorbit.ground.yamcs import GroundStationError, YamcsOperator, find_java, free_port
 from deorbit.ground.yamcs_mdb import COMMAND_NAME
 
 KEY = bytes(range(32))
@@ -80,13 +80,19 @@ class Spacecraft:
 
 
 def _wait(predicate, what: str, timeout_s: float = STEP_TIMEOUT_S):
+    """Polls ``predicate`` until it is truthy; a failed archive read (Yamcs answers some made while it
+    archives with HTTP 500) is tried again, as the operator's verification wait does."""
     deadline = time.monotonic() + timeout_s
+    last_error = None
     while time.monotonic() < deadline:
-        value = predicate()
+        try:
+            value = predicate()
+        except GroundStationError as exc:
+            last_error, value = exc, None
         if value:
             return value
         time.sleep(0.2)
-    pytest.fail(f"timed out waiting for {what}")
+    pytest.fail(f"timed out waiting for {what}" + (f" (the last failed poll: {last_error})" if last_error else ""))
 
 
 def _alive(pid: int) -> bool:

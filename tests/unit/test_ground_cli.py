@@ -1,10 +1,12 @@
-"""`deorbit ground ...` without a running Yamcs: clear errors, never a traceback."""
+"""`deorbit ground ...` without a running Yamcs: clear errors, never a traceback; the verification wait."""
 
 from __future__ import annotations
 
 import sys
 
+import pytest
 from deorbit.cli import main
+from deorbit.ground.yamcs import GroundStationError
 
 
 def test_ground_up_without_the_extra_names_it(monkeypatch, capsys):
@@ -49,3 +51,39 @@ def test_unknown_set_name(tmp_path, capsys):
 def test_ground_up_refuses_equal_ports(capsys):
     assert main(["ground", "up", "--tm-port", "20000", "--tc-port", "20000"]) == 2
     assert "the ports must differ" in capsys.readouterr().err
+
+
+def test_a_report_with_the_on_board_time_of_the_one_before_is_still_found():
+    """Two telecommands handled within one tick of the on-board clock (a simulated spacecraft's clock stands
+    still during a step) get verification reports of equal time: the second is told from the first by what it
+    is, and an older report of the same request id (a restarted count) is not taken for a new one."""
+    from deorbit.ground.yamcs import YamcsOperator
+
+    archive: dict[str, list[dict]] = {"/D3/completion_ok_request_id": [{"value": 7, "time_unix_s": 61.0}]}
+    operator = YamcsOperator("http://127.0.0.1:1/")
+    operator.parameter_history = lambda name, limit=100: list(archive.get(name, []))[:limit]
+    mark = operator.verification_mark()
+    archive["/D3/completion_ok_request_id"].insert(0, {"value": 8, "time_unix_s": 61.0})  # same tick
+    assert operator.wait_verification(8, 1.0, mark) == ("completion", "ok")
+    mark = operator.verification_mark()
+    with pytest.raises(GroundStationError, match="0x00000007"):  # only the old report of request id 7
+        operator.wait_verification(7, 0.3, mark)
+
+
+def test_a_failed_poll_is_tried_again_until_the_deadline():
+    from deorbit.ground.yamcs import YamcsOperator
+
+    calls = {"n": 0}
+
+    def history(name, limit=100):
+        calls["n"] += 1
+        if calls["n"] == 1:
+            raise GroundStationError("Yamcs refused GET ...: HTTP 500")
+        return [{"value": 9, "time_unix_s": 5.0}] if name == "/D3/completion_ok_request_id" else []
+
+    operator = YamcsOperator("http://127.0.0.1:1/")
+    operator.parameter_history = history
+    assert operator.wait_verification(9, 2.0) == ("completion", "ok")
+    operator.parameter_history = lambda name, limit=100: (_ for _ in ()).throw(GroundStationError("HTTP 500"))
+    with pytest.raises(GroundStationError, match="the last failed poll: HTTP 500"):
+        operator.wait_verification(9, 0.3)

@@ -267,3 +267,25 @@ def test_bad_input_is_named_at_its_field():
         MissionScenario(mission={"deploy_altitude_km": 5000.0})
     with pytest.raises(ValidationError, match="commands.0.phase"):
         early(commands=[{"command": "set_target", "phase": "LAUNCH"}])
+
+
+def test_ground_pacer_never_catches_up_after_a_slow_step():
+    """`--ground` slows the mission to at most `time_scale`: a step that took long (a busy machine) is not made
+    up by running the following steps unslowed, which would end the mission before the operator's commands."""
+    from deorbit.sims.mission.ground import Pacer
+
+    now = [0.0]
+    slept: list[float] = []
+
+    def sleep(s: float) -> None:
+        slept.append(s)
+        now[0] += s
+
+    pace = Pacer(200.0, clock=lambda: now[0], sleep=sleep)
+    now[0] += 30.0  # a first step of 10 mission s that took 30 s of wall time
+    pace(10.0, 10.0)
+    assert slept == []
+    for k in range(5):  # then fast steps of 20 mission s each: each is slowed to 0.1 s of wall time
+        now[0] += 0.01
+        pace(30.0 + 20.0 * k, 20.0)
+    assert slept == pytest.approx([0.09] * 5)

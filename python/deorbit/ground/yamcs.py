@@ -316,6 +316,18 @@ class GroundStation:
         self.stop()
 
 
+VERIFICATION_WINDOW = 50
+"""How many of the newest archived values of each verification parameter are looked at."""
+
+
+@dataclass(frozen=True)
+class VerificationMark:
+    """The verification reports archived before a telecommand was released: (parameter, request id,
+    on-board time) of each, from :meth:`YamcsOperator.verification_mark`."""
+
+    seen: frozenset[tuple[str, int, float]]
+
+
 class YamcsOperator:
     """Minimal Yamcs HTTP client (standard library only): release telecommands, read telemetry."""
 
@@ -372,35 +384,51 @@ class YamcsOperator:
                                 ("completion", "/D3/completion_failed_request_id", "/D3/completion_error"),
                                 ("acceptance", "/D3/acceptance_failed_request_id", "/D3/acceptance_error"))
 
-    def verification_mark(self) -> float:
-        """On-board time of the newest verification report archived so far (-inf if none): pass it to
-        :meth:`wait_verification` so that an older report of an equal request id is not taken for the
-        new one (request ids repeat: the CCSDS count is 14 bits and restarts with each ``GroundLink``)."""
-        newest = float("-inf")
+    def verification_mark(self) -> VerificationMark:
+        """The verification reports archived so far: pass it to :meth:`wait_verification` so that an older
+        report of an equal request id is not taken for the new one (request ids repeat: the CCSDS count is 14
+        bits and restarts with each ``GroundLink``). Reports are told apart by what they are, not by their
+        on-board time only: two telecommands handled within one tick of the on-board clock (a simulated
+        spacecraft's clock stands still during a step) carry equal times."""
+        seen = set()
         for _stage, id_param, _code in self._VERIFICATION_PARAMETERS:
-            for row in self.parameter_history(id_param, limit=1):
-                newest = max(newest, row["time_unix_s"])
-        return newest
+            for row in self.parameter_history(id_param, limit=VERIFICATION_WINDOW):
+                seen.add((id_param, row["value"], row["time_unix_s"]))
+        return VerificationMark(frozenset(seen))
 
     def wait_verification(self, request_id: int, timeout_s: float = 10.0,
-                          after_unix_s: float = float("-inf")) -> tuple[str, str]:
-        """(stage, outcome) of a telecommand once its completion or its refusal is reported (newer than
-        ``after_unix_s``), e.g. ``("completion", "ok")`` or ``("acceptance", "SEQUENCE_NOT_NEWER")``;
-        :class:`GroundStationError` on timeout."""
+                          after: VerificationMark | None = None) -> tuple[str, str]:
+        """(stage, outcome) of a telecommand once its completion or its refusal is reported (one not in
+        ``after``, taken before the release), e.g. ``("completion", "ok")`` or
+        ``("acceptance", "SEQUENCE_NOT_NEWER")``; :class:`GroundStationError` on timeout."""
+        seen = after.seen if after is not None else frozenset()
         deadline = time.monotonic() + timeout_s
+        last_error: GroundStationError | None = None
         while time.monotonic() < deadline:
-            for stage, id_param, code_param in self._VERIFICATION_PARAMETERS:
-                rows = self.parameter_history(id_param, limit=50)
-                match = [r for r in rows if r["value"] == request_id and r["time_unix_s"] > after_unix_s]
-                if match:
-                    if code_param is None:
-                        return stage, "ok"
-                    codes = [c for c in self.parameter_history(code_param, limit=50)
-                             if c["time_unix_s"] == match[-1]["time_unix_s"]]
-                    return stage, str(codes[0]["value"]) if codes else "failed"
+            try:
+                found = self._find_verification(request_id, seen)
+            except GroundStationError as exc:  # a failed poll (Yamcs answers some archive reads made while
+                last_error = exc  # it archives with HTTP 500) is tried again until the deadline
+                found = None
+            if found is not None:
+                return found
             time.sleep(POLL_INTERVAL_S)
         raise GroundStationError(f"no verification report for request id 0x{request_id:08X} "
-                                 f"within {timeout_s:g} s")
+                                 f"within {timeout_s:g} s"
+                                 + (f" (the last failed poll: {last_error})" if last_error else ""))
+
+    def _find_verification(self, request_id: int, seen: frozenset) -> tuple[str, str] | None:
+        for stage, id_param, code_param in self._VERIFICATION_PARAMETERS:
+            rows = self.parameter_history(id_param, limit=VERIFICATION_WINDOW)
+            match = [r for r in rows if r["value"] == request_id
+                     and (id_param, r["value"], r["time_unix_s"]) not in seen]
+            if match:
+                if code_param is None:
+                    return stage, "ok"
+                codes = [c for c in self.parameter_history(code_param, limit=VERIFICATION_WINDOW)
+                         if c["time_unix_s"] == match[-1]["time_unix_s"]]
+                return stage, str(codes[0]["value"]) if codes else "failed"
+        return None
 
     def send(self, packet: bytes, timeout_s: float = 10.0, comment: str | None = None) -> tuple[str, str]:
         """Release a telecommand and wait for its verification (see :meth:`wait_verification`)."""

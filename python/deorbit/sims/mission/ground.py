@@ -46,6 +46,25 @@ class LockedRouter:
         return self.sim.unix_now()
 
 
+class Pacer:
+    """``pace(t_s, dt_s)`` for :meth:`MissionSimulation.run`: each step of ``dt_s`` mission seconds takes at
+    least ``dt_s / time_scale`` seconds of wall time. A step that took longer (a busy machine, a computation) is
+    not made up by running the next ones faster: the mission never goes faster than ``time_scale``, so that a
+    command sent from the ground after a slow stretch still finds the mission where the operator saw it."""
+
+    def __init__(self, time_scale: float, clock: Any = time.monotonic, sleep: Any = time.sleep) -> None:
+        self.time_scale = time_scale
+        self.clock = clock
+        self.sleep = sleep
+        self.last = clock()
+
+    def __call__(self, t_s: float, dt_s: float) -> None:
+        wait = self.last + dt_s / self.time_scale - self.clock()
+        if wait > 0.0:
+            self.sleep(wait)
+        self.last = self.clock()
+
+
 @dataclass
 class GroundSession:
     scn: MissionScenario
@@ -85,15 +104,8 @@ class GroundSession:
         g = self.scn.ground
         self.link = SpacecraftLink(LockedRouter(sim), self.tm_port, tc_port=self.tc_port, housekeeping=housekeeping,
                                    hk_period_s=g.hk_period_s)
-        started = time.monotonic()
-
-        def pace(t_s: float, dt_s: float) -> None:
-            ahead = t_s / g.time_scale - (time.monotonic() - started)
-            if ahead > 0.0:
-                time.sleep(ahead)
-
         with self.link:
-            result = sim.run(pace=pace)
+            result = sim.run(pace=Pacer(g.time_scale))
             time.sleep(2.0 * g.hk_period_s)  # the last housekeeping round goes out
         result.summary["ground"] = {"url": self.url, "tm_port": self.tm_port, "tc_port": self.tc_port,
                                     "time_scale": g.time_scale, "telecommands_from_yamcs": sim.ground.from_yamcs,
