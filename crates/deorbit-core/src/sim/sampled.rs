@@ -41,6 +41,12 @@ pub trait Controller<P: Plant> {
     fn input(&self, command: &Self::Command, phase: usize) -> P::Input;
     /// Bookkeeping after a step of length `dt_s` of phase `phase` (e.g. engine on-time).
     fn after_step(&mut self, _command: &Self::Command, _phase: usize, _dt_s: f64) {}
+    /// An end the controller decides as it goes (e.g. some time after the re-entry of the
+    /// guidance it follows now), checked after every sample; the timeline's duration stays the
+    /// bound. None: the timeline's duration alone.
+    fn end_s(&self) -> Option<f64> {
+        None
+    }
 }
 
 /// Sees the loop at every sample instant (before the sample's command takes effect).
@@ -155,7 +161,7 @@ pub fn run_sampled_loop<P: Plant, C: Controller<P>, R: Recorder<P, C>>(
         }
         cycles += 1;
         command = controller.sample(t, &y, plant)?;
-        if t >= timeline.duration_s - 1e-9 {
+        if t >= timeline.duration_s - 1e-9 || controller.end_s().is_some_and(|e| t >= e - 1e-9) {
             break;
         }
     }
@@ -241,6 +247,63 @@ mod tests {
             duration_s,
             progress_every_cycles: 1,
         }
+    }
+
+    /// Toward whose end moves later once it has seen t = 10 s (a refreshed guidance that
+    /// re-enters later than the one before).
+    struct MovingEnd {
+        inner: Toward,
+        end_s: f64,
+    }
+
+    impl Controller<Integrator> for MovingEnd {
+        type Command = f64;
+        fn sample(&mut self, t: f64, y: &f64, p: &Integrator) -> Result<f64> {
+            if t >= 10.0 {
+                self.end_s = 22.0;
+            }
+            self.inner.sample(t, y, p)
+        }
+        fn input(&self, c: &f64, phase: usize) -> f64 {
+            self.inner.input(c, phase)
+        }
+        fn end_s(&self) -> Option<f64> {
+            Some(self.end_s)
+        }
+    }
+
+    #[test]
+    fn the_controller_end_moves_within_the_timeline() {
+        let run = |bound: f64| {
+            let mut ctl = MovingEnd {
+                inner: Toward {
+                    set: 1e9,
+                    on_time_s: 0.0,
+                    samples: vec![],
+                },
+                end_s: 12.0,
+            };
+            let out = run_sampled_loop(
+                &mut Integrator { stop: 1e9 },
+                &mut ctl,
+                &mut NoLog,
+                &timeline(bound),
+                0.0,
+                &mut |_| true,
+            )
+            .unwrap();
+            (out.t_s, out.cycles)
+        };
+        // The end moved from 12 s to 22 s at the sample of t = 10 s: the loop stops at the first
+        // sample at or after 22 s (cycles of 5 s), not at 12 s...
+        assert_eq!(run(100.0), (25.0, 5));
+        // ...and never past the timeline's duration.
+        assert_eq!(run(15.0), (15.0, 3));
+    }
+
+    struct NoLog;
+    impl Recorder<Integrator, MovingEnd> for NoLog {
+        fn at_sample(&mut self, _t: f64, _y: &f64, _c: &f64, _p: &Integrator) {}
     }
 
     #[test]

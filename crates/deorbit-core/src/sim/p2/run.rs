@@ -527,6 +527,10 @@ struct Command {
     saturated: bool,
 }
 
+/// How long the closed loop goes on past the re-entry of the guidance in force (a spacecraft
+/// that is late still reaches its final altitude; one that never comes down ends here).
+const AFTER_REENTRY_S: f64 = 10.0 * DAY_S;
+
 /// The flight software: GPS, EKF, LQR, the deployer, and the guidance refresh.
 struct FlightSoftware<'a> {
     cfg: &'a P2Config,
@@ -701,6 +705,12 @@ impl Controller<TruthPlant> for FlightSoftware<'_> {
     fn input(&self, command: &Command, _phase: usize) -> f64 {
         command.cb_mean
     }
+
+    /// `AFTER_REENTRY_S` after the re-entry of the guidance tracked now: a refresh that moves
+    /// the re-entry later moves the end with it.
+    fn end_s(&self) -> Option<f64> {
+        Some(self.track.t0_s + self.track.result.reentry_s + AFTER_REENTRY_S)
+    }
 }
 
 /// The recorded closed-loop series (one row per control step).
@@ -803,6 +813,9 @@ impl Controller<TruthPlant> for Recording<'_, '_> {
     }
     fn input(&self, command: &Command, phase: usize) -> f64 {
         self.fsw.input(command, phase)
+    }
+    fn end_s(&self) -> Option<f64> {
+        self.fsw.end_s()
     }
 }
 
@@ -1022,7 +1035,10 @@ pub fn run_p2(cfg: &P2Config, progress: &mut dyn FnMut(f64) -> bool) -> Result<P
         epoch,
         error: err,
     };
-    let duration = guidance.reentry_s + 10.0 * DAY_S;
+    // The loop ends AFTER_REENTRY_S after the re-entry of the guidance in force (the flight
+    // software's `end_s`); this bounds it whatever the refreshes do (each re-enters within the
+    // guidance horizon of its own generation, before the first's re-entry).
+    let duration = guidance.reentry_s + cfg.guidance.settings.max_horizon_s + AFTER_REENTRY_S;
     let timeline = Timeline {
         phases: vec![Phase {
             duration_s: h,
