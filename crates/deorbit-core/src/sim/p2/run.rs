@@ -1036,8 +1036,8 @@ pub fn run_p2(cfg: &P2Config, progress: &mut dyn FnMut(f64) -> bool) -> Result<P
         error: err,
     };
     // The loop ends AFTER_REENTRY_S after the re-entry of the guidance in force (the flight
-    // software's `end_s`); this bounds it whatever the refreshes do (each re-enters within the
-    // guidance horizon of its own generation, before the first's re-entry).
+    // software's `end_s`). This bounds the work whatever the refreshes do: a refresh made before
+    // the first guidance's re-entry re-enters within the guidance horizon of that.
     let duration = guidance.reentry_s + cfg.guidance.settings.max_horizon_s + AFTER_REENTRY_S;
     let timeline = Timeline {
         phases: vec![Phase {
