@@ -257,6 +257,17 @@ pub(crate) struct GuidanceTrack {
 }
 
 impl GuidanceTrack {
+    /// Where the replayed track crosses the de-orbit altitude: (t from the run start, lat, lon),
+    /// else the generator's own prediction.
+    pub(crate) fn reentry(&self) -> (f64, f64, f64) {
+        let g = &self.result;
+        self.reentry.unwrap_or((
+            self.t0_s + g.reentry_s,
+            g.reentry_lat_rad,
+            g.reentry_lon_rad,
+        ))
+    }
+
     pub(crate) fn index(&self, t_s: f64) -> Option<usize> {
         let k = ((t_s - self.t0_s) / self.step_s).round();
         (k >= 0.0 && (k as usize) < self.r.len()).then_some(k as usize)
@@ -568,7 +579,7 @@ impl FlightSoftware<'_> {
     fn maybe_refresh(&mut self, t: f64, r_nav: &Vector3, v_nav: &Vector3) -> Result<()> {
         let cfg = self.cfg;
         let g = &self.track.result;
-        let remaining = self.track.t0_s + g.reentry_s - t;
+        let remaining = self.track.reentry().0 - t;
         if remaining < cfg.refresh.min_lifetime_s {
             self.next_check_s = f64::INFINITY;
             return Ok(());
@@ -709,7 +720,7 @@ impl Controller<TruthPlant> for FlightSoftware<'_> {
     /// `AFTER_REENTRY_S` after the re-entry of the guidance tracked now: a refresh that moves
     /// the re-entry later moves the end with it.
     fn end_s(&self) -> Option<f64> {
-        Some(self.track.t0_s + self.track.result.reentry_s + AFTER_REENTRY_S)
+        Some(self.track.reentry().0 + AFTER_REENTRY_S)
     }
 }
 
@@ -1073,12 +1084,7 @@ pub fn run_p2(cfg: &P2Config, progress: &mut dyn FnMut(f64) -> bool) -> Result<P
     summary.refreshes = fsw.refreshes;
     summary.refresh_checks = fsw.checks;
     summary.refresh_compute_s = fsw.guidance_compute_s;
-    let fg = &final_track.result;
-    let (fg_t, fg_lat, fg_lon) = final_track.reentry.unwrap_or((
-        final_track.t0_s + fg.reentry_s,
-        fg.reentry_lat_rad,
-        fg.reentry_lon_rad,
-    ));
+    let (fg_t, fg_lat, fg_lon) = final_track.reentry();
     summary.final_guidance_reentry_s = fg_t;
     summary.final_guidance_reentry_lat_rad = fg_lat;
     summary.final_guidance_reentry_lon_rad = fg_lon;

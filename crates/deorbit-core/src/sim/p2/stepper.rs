@@ -303,12 +303,7 @@ impl Guidance {
     /// Where the replayed track crosses the de-orbit altitude: (t, lat, lon), else the
     /// generator's own prediction.
     pub fn reentry(&self) -> (f64, f64, f64) {
-        let g = &self.track.result;
-        self.track.reentry.unwrap_or((
-            self.track.t0_s + g.reentry_s,
-            g.reentry_lat_rad,
-            g.reentry_lon_rad,
-        ))
+        self.track.reentry()
     }
 
     /// Distance from the track's re-entry point to the target, m.
