@@ -100,6 +100,58 @@ pub struct Coefficients {
     pub pdm: [[f64; 10]; 8],
     /// Average node temperatures of the lower atmosphere.
     pub pavgm: [f64; 10],
+    /// The eleven upper-expansion sets (`pt`, `ps`, `pd[0..9]`) side by side, for evaluating them
+    /// together (see [`UpperBatch`]).
+    pub upper_batch: Box<UpperBatch>,
+}
+
+/// Number of lanes of [`UpperBatch`]: the eleven upper-expansion sets and one unused (zero) lane,
+/// so that the lanes fill whole SIMD registers of 2 and 4 doubles.
+pub const LANES: usize = 12;
+/// Lane of the exospheric-temperature set `pt`.
+pub const LANE_PT: usize = 0;
+/// Lane of the lower-boundary gradient set `ps`.
+pub const LANE_PS: usize = 1;
+
+/// Lane of the boundary-density set `pd[k]` (k = 0..9; `pd[3]` is the lower-boundary temperature).
+pub const fn lane_pd(k: usize) -> usize {
+    2 + k
+}
+
+/// The upper-expansion parameter sets stored lane-major: `p[k][lane]` is parameter k of the set in
+/// `lane`, and `c[k][lane]`, `s[k][lane]` the cosine and sine of its phase k (1 and 0 where k is not
+/// a phase). One pass over the lanes then evaluates every set with the same operations, which the
+/// compiler turns into SIMD arithmetic; each lane's operations are exactly those of one set.
+#[derive(Clone, Debug)]
+pub struct UpperBatch {
+    pub p: [[f64; LANES]; UPPER_LEN],
+    pub c: [[f64; LANES]; UPPER_LEN],
+    pub s: [[f64; LANES]; UPPER_LEN],
+    /// For each lane, the first lane with the same daily-activity parameters (p43, p44), so that
+    /// the activity function is evaluated once per distinct pair.
+    pub daily_first: [usize; LANES],
+}
+
+impl UpperBatch {
+    fn new(sets: &[&ParamSet]) -> Box<UpperBatch> {
+        let mut b = Box::new(UpperBatch {
+            p: [[0.0; LANES]; UPPER_LEN],
+            c: [[1.0; LANES]; UPPER_LEN],
+            s: [[0.0; LANES]; UPPER_LEN],
+            daily_first: [0; LANES],
+        });
+        for (j, set) in sets.iter().enumerate() {
+            for k in 0..UPPER_LEN {
+                b.p[k][j] = set.p[k];
+                (b.c[k][j], b.s[k][j]) = set.ph.cs[k];
+            }
+        }
+        for j in 0..LANES {
+            let key = |i: usize| (b.p[43][i], b.p[44][i]);
+            b.daily_first[j] = (0..j).find(|&i| key(i) == key(j)).unwrap_or(j);
+        }
+        b
+    }
 }
 
 /// The parsed tables (parsed once; the shipped file is known good, a failure is a build defect).
@@ -143,10 +195,17 @@ pub fn parse_coefficients(text: &str) -> Result<Coefficients> {
     ptm2.copy_from_slice(&ptm[..10]);
     let mut pavgm2 = [0.0; 10];
     pavgm2.copy_from_slice(&pavgm);
+    let pt = ParamSet::new(pt, UPPER_PHASES);
+    let pd = rows(&pd, UPPER_LEN, UPPER_PHASES);
+    let ps = ParamSet::new(ps, UPPER_PHASES);
+    let mut lanes = vec![&pt, &ps];
+    lanes.extend(pd.iter());
+    let upper_batch = UpperBatch::new(&lanes);
     Ok(Coefficients {
-        pt: ParamSet::new(pt, UPPER_PHASES),
-        pd: rows(&pd, UPPER_LEN, UPPER_PHASES),
-        ps: ParamSet::new(ps, UPPER_PHASES),
+        pt,
+        pd,
+        ps,
+        upper_batch,
         pdl: pdl2,
         ptl: rows(&ptl, LOWER_LEN, LOWER_PHASES),
         pma: rows(&pma, LOWER_LEN, LOWER_PHASES),

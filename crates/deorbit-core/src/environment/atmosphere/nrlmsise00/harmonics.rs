@@ -6,7 +6,7 @@
 //! [`Context`]; each parameter set then costs only arithmetic. Phase-shifted cosines
 //! `cos(w·(x − p_k))` use the pre-evaluated (cos, sin) of `w·p_k` stored with the tables.
 
-use super::data::{ParamSet, DGTR, DR, HR, SR};
+use super::data::{lane_pd, ParamSet, UpperBatch, DGTR, DR, HR, LANES, LANE_PS, LANE_PT, SR};
 
 /// Switch vector of the model, already split into the "main effect" (`sw`) and the
 /// "cross term" (`swc`) factors. Index 0 is unused (units are always SI here).
@@ -177,20 +177,20 @@ impl Context {
 }
 
 /// Magnetic-activity function of the daily Ap (paper eq. A24a, daily form).
-fn daily_activity(p: &[f64], ap: f64) -> f64 {
+fn daily_activity(p43: f64, p44: f64, ap: f64) -> f64 {
     let apd = ap - 4.0;
-    let k = if p[43] < 0.0 { 1.0e-5 } else { p[43] };
-    apd + (p[44] - 1.0) * (apd + ((-k * apd).exp() - 1.0) / k)
+    let k = if p43 < 0.0 { 1.0e-5 } else { p43 };
+    apd + (p44 - 1.0) * (apd + ((-k * apd).exp() - 1.0) / k)
 }
 
 /// Magnetic-activity function of the 3-hourly Ap history (paper eqs. A24a–d): an exponentially
 /// weighted sum of the individual and averaged 3-hour values.
-fn history_activity(p: &[f64], lat_deg: f64, aph: &[f64; 7]) -> f64 {
-    let decay = (-10800.0 * p[51].abs() / (1.0 + p[138] * (45.0 - lat_deg.abs())))
+fn history_activity([p24, p25, p51, p138]: [f64; 4], lat_deg: f64, aph: &[f64; 7]) -> f64 {
+    let decay = (-10800.0 * p51.abs() / (1.0 + p138 * (45.0 - lat_deg.abs())))
         .exp()
         .min(0.99999);
-    let k = p[24].max(1.0e-4);
-    let g = |a: f64| a - 4.0 + (p[25] - 1.0) * (a - 4.0 + ((-k * (a - 4.0)).exp() - 1.0) / k);
+    let k = p24.max(1.0e-4);
+    let g = |a: f64| a - 4.0 + (p25 - 1.0) * (a - 4.0 + ((-k * (a - 4.0)).exp() - 1.0) / k);
     let e = decay;
     let (e2, e3, e4) = (e * e, e * e * e, e * e * e * e);
     let e8 = e4 * e4;
@@ -206,7 +206,9 @@ fn history_activity(p: &[f64], lat_deg: f64, aph: &[f64; 7]) -> f64 {
 }
 
 /// Upper-atmosphere expansion G(L) of one parameter set; returns `p[30] + Σ sw·term`.
-/// Updates `act` with this set's activity function, as the model does.
+/// Updates `act` with this set's activity function, as the model does. The model evaluates all
+/// sets at once with [`upper_all`]; this one-set form is the reference it is tested against.
+#[cfg(test)]
 pub fn upper(set: &ParamSet, ctx: &Context, act: &mut Activity) -> f64 {
     let p = &set.p[..];
     let l = &ctx.leg;
@@ -259,7 +261,8 @@ pub fn upper(set: &ParamSet, ctx: &Context, act: &mut Activity) -> f64 {
     let mut have_history = false;
     if history_mode {
         if p[51] != 0.0 {
-            act.history = history_activity(p, ctx.lat_deg, &ctx.ap_history);
+            act.history =
+                history_activity([p[24], p[25], p[51], p[138]], ctx.lat_deg, &ctx.ap_history);
             have_history = true;
             t[8] = act.history
                 * (p[50]
@@ -272,7 +275,7 @@ pub fn upper(set: &ParamSet, ctx: &Context, act: &mut Activity) -> f64 {
         }
     } else {
         if act.daily_key != (p[43], p[44]) {
-            act.daily = daily_activity(p, ctx.ap);
+            act.daily = daily_activity(p[43], p[44], ctx.ap);
             act.daily_key = (p[43], p[44]);
         }
         if sw[9] != 0.0 {
@@ -363,6 +366,324 @@ pub fn upper(set: &ParamSet, ctx: &Context, act: &mut Activity) -> f64 {
     p[30] + weighted_sum(&t, &sw)
 }
 
+/// The upper expansions of all eleven sets, and the activity functions the lower expansions see.
+#[derive(Clone, Copy, Debug)]
+pub struct UpperValues {
+    /// G(L) of each lane (see [`LANE_PT`], [`LANE_PS`], [`lane_pd`]).
+    pub g: [f64; LANES],
+    /// The activity after the temperature sets (`pt`, `ps`, `pd[3]`), as the model's sequence of
+    /// evaluations leaves it for the lower-thermosphere nodes.
+    pub after_temperatures: Activity,
+    /// The activity after every set (for the middle atmosphere).
+    pub after_all: Activity,
+}
+
+/// The order in which the model evaluates the upper sets (temperatures, then the species from
+/// N2), which decides the activity function the lower expansions reuse.
+const TEMPERATURE_LANES: [usize; 3] = [LANE_PT, LANE_PS, lane_pd(3)];
+const SPECIES_LANES: [usize; 8] = [
+    lane_pd(2),
+    lane_pd(0),
+    lane_pd(1),
+    lane_pd(4),
+    lane_pd(5),
+    lane_pd(6),
+    lane_pd(7),
+    lane_pd(8),
+];
+
+/// G(L) of every upper set at once (bit for bit what [`upper`] gives for each), plus the activity
+/// functions the sequential evaluation would leave behind. `with_pt` / `with_ps`: whether the
+/// model evaluates the exospheric-temperature and gradient sets at this height (it skips them
+/// low down, which matters only for the history-mode activity it carries on).
+#[allow(clippy::needless_range_loop)] // lanes index several arrays at once
+pub fn upper_all(b: &UpperBatch, ctx: &Context, with_pt: bool, with_ps: bool) -> UpperValues {
+    let history_mode = ctx.sw.sw[9] == -1.0;
+    let mut daily = [0.0; LANES];
+    let mut hist = [0.0; LANES];
+    if history_mode {
+        for j in 0..LANES {
+            if b.p[51][j] != 0.0 {
+                let q = [b.p[24][j], b.p[25][j], b.p[51][j], b.p[138][j]];
+                hist[j] = history_activity(q, ctx.lat_deg, &ctx.ap_history);
+            }
+        }
+    } else {
+        for j in 0..LANES {
+            let first = b.daily_first[j];
+            daily[j] = if first < j {
+                daily[first]
+            } else {
+                daily_activity(b.p[43][j], b.p[44][j], ctx.ap)
+            };
+        }
+    }
+    let mut g = [0.0; LANES];
+    upper_lanes(b, ctx, &daily, &hist, &mut g);
+
+    // The activity as the one-set evaluations in the model's order would leave it: the daily
+    // form is the last set's; the history form the last set's that has one (p51 ≠ 0).
+    let carry = |act: &mut Activity, j: usize| {
+        if history_mode {
+            if b.p[51][j] != 0.0 {
+                act.history = hist[j];
+            }
+        } else {
+            act.daily = daily[j];
+            act.daily_key = (b.p[43][j], b.p[44][j]);
+        }
+    };
+    let mut act = Activity::default();
+    for j in TEMPERATURE_LANES {
+        if (j == LANE_PT && !with_pt) || (j == LANE_PS && !with_ps) {
+            continue;
+        }
+        carry(&mut act, j);
+    }
+    let after_temperatures = act;
+    for j in SPECIES_LANES {
+        carry(&mut act, j);
+    }
+    UpperValues {
+        g,
+        after_temperatures,
+        after_all: act,
+    }
+}
+
+/// Chooses the widest SIMD form of [`upper_lanes_body`] this processor runs.
+fn upper_lanes(
+    b: &UpperBatch,
+    ctx: &Context,
+    daily: &[f64; LANES],
+    hist: &[f64; LANES],
+    g: &mut [f64; LANES],
+) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor was just found to support AVX2, the only requirement of
+            // `upper_lanes_avx2` (it is the same safe code compiled with AVX2 enabled; no fused
+            // multiply-add, so every lane still rounds exactly as the scalar form does).
+            unsafe { upper_lanes_avx2(b, ctx, daily, hist, g) };
+            return;
+        }
+    }
+    upper_lanes_body(b, ctx, daily, hist, g);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn upper_lanes_avx2(
+    b: &UpperBatch,
+    ctx: &Context,
+    daily: &[f64; LANES],
+    hist: &[f64; LANES],
+    g: &mut [f64; LANES],
+) {
+    upper_lanes_body(b, ctx, daily, hist, g);
+}
+
+/// [`upper`] for every lane, written lane by lane so that each loop vectorises: every expression is
+/// the one-set expression with `p[k]` read from the lane, in the same order of operations.
+#[inline(always)]
+fn upper_lanes_body(
+    b: &UpperBatch,
+    ctx: &Context,
+    daily: &[f64; LANES],
+    hist: &[f64; LANES],
+    g: &mut [f64; LANES],
+) {
+    let l = &ctx.leg;
+    let sw = &ctx.sw.sw;
+    let swc = &ctx.sw.swc;
+    let (df, dfa) = (ctx.df, ctx.dfa);
+    let pp = &b.p;
+    // cos(x − p_k) from (cos x, sin x) and the lane's (cos p_k, sin p_k)
+    let shift = |a: (f64, f64), k: usize, j: usize| a.0 * b.c[k][j] + a.1 * b.s[k][j];
+    let mut t = [[0.0; LANES]; 14];
+    let mut cd14 = [0.0; LANES];
+    let mut asym = [0.0; LANES];
+    let mut f2 = [0.0; LANES];
+
+    for j in 0..LANES {
+        let p = |k: usize| pp[k][j];
+        let cd32 = shift(ctx.yr[0], 31, j);
+        let cd18 = shift(ctx.yr[1], 17, j);
+        let c14 = shift(ctx.yr[0], 13, j);
+        let cd39 = shift(ctx.yr[1], 38, j);
+        // Solar flux.
+        let flux = p(19) * df + p(20) * df * df;
+        t[0][j] =
+            p(19) * df * (1.0 + p(59) * dfa) + p(20) * df * df + p(21) * dfa + p(29) * dfa * dfa;
+        let f1 = 1.0 + (p(47) * dfa + flux) * swc[1];
+        f2[j] = 1.0 + (p(49) * dfa + flux) * swc[1];
+        // Time independent, annual and semi-annual.
+        t[1][j] = (p(1) * l[0][2] + p(2) * l[0][4] + p(22) * l[0][6])
+            + p(14) * l[0][2] * dfa * swc[1]
+            + p(26) * l[0][1];
+        t[2][j] = p(18) * cd32;
+        t[3][j] = (p(15) + p(16) * l[0][2]) * cd18;
+        t[4][j] = f1 * (p(9) * l[0][1] + p(10) * l[0][3]) * c14;
+        t[5][j] = p(37) * l[0][1] * cd39;
+        cd14[j] = c14;
+        asym[j] = c14 * swc[5];
+    }
+    // Tides.
+    if sw[7] != 0.0 {
+        let (c1, s1) = ctx.local_time(1);
+        for j in 0..LANES {
+            let p = |k: usize| pp[k][j];
+            let a = p(3) * l[1][1] + p(4) * l[1][3] + p(27) * l[1][5] + p(11) * l[1][2] * asym[j];
+            let bb = p(6) * l[1][1] + p(7) * l[1][3] + p(28) * l[1][5] + p(12) * l[1][2] * asym[j];
+            t[6][j] = f2[j] * (a * c1 + bb * s1);
+        }
+    }
+    if sw[8] != 0.0 {
+        let (c2, s2) = ctx.local_time(2);
+        for j in 0..LANES {
+            let p = |k: usize| pp[k][j];
+            let a =
+                p(5) * l[2][2] + p(41) * l[2][4] + (p(23) * l[2][3] + p(35) * l[2][5]) * asym[j];
+            let bb =
+                p(8) * l[2][2] + p(42) * l[2][4] + (p(33) * l[2][3] + p(36) * l[2][5]) * asym[j];
+            t[7][j] = f2[j] * (a * c2 + bb * s2);
+        }
+    }
+    if sw[14] != 0.0 {
+        let (c3, s3) = ctx.local_time(3);
+        for j in 0..LANES {
+            let p = |k: usize| pp[k][j];
+            let a = p(39) * l[3][3] + (p(93) * l[3][4] + p(46) * l[3][6]) * asym[j];
+            let bb = p(40) * l[3][3] + (p(94) * l[3][4] + p(48) * l[3][6]) * asym[j];
+            t[13][j] = f2[j] * (a * s3 + bb * c3);
+        }
+    }
+    // Geomagnetic activity.
+    let history_mode = sw[9] == -1.0;
+    let lt1 = ctx.local_time(1);
+    if history_mode {
+        for j in 0..LANES {
+            let p = |k: usize| pp[k][j];
+            let v = hist[j]
+                * (p(50)
+                    + p(96) * l[0][2]
+                    + p(54) * l[0][4]
+                    + (p(125) * l[0][1] + p(126) * l[0][3] + p(127) * l[0][5]) * asym[j]
+                    + (p(128) * l[1][1] + p(129) * l[1][3] + p(130) * l[1][5])
+                        * swc[7]
+                        * shift(lt1, 131, j));
+            t[8][j] = if p(51) != 0.0 { v } else { 0.0 };
+        }
+    } else if sw[9] != 0.0 {
+        for j in 0..LANES {
+            let p = |k: usize| pp[k][j];
+            t[8][j] = daily[j]
+                * (p(32)
+                    + p(45) * l[0][2]
+                    + p(34) * l[0][4]
+                    + (p(100) * l[0][1] + p(101) * l[0][3] + p(102) * l[0][5]) * asym[j]
+                    + (p(121) * l[1][1] + p(122) * l[1][3] + p(123) * l[1][5])
+                        * swc[7]
+                        * shift(lt1, 124, j));
+        }
+    }
+    // Longitude and UT.
+    if sw[10] != 0.0 {
+        let (clon, slon) = ctx.lon[0];
+        if sw[11] != 0.0 {
+            for j in 0..LANES {
+                let p = |k: usize| pp[k][j];
+                let a = p(64) * l[1][2]
+                    + p(65) * l[1][4]
+                    + p(66) * l[1][6]
+                    + p(103) * l[1][1]
+                    + p(104) * l[1][3]
+                    + p(105) * l[1][5]
+                    + swc[5] * (p(109) * l[1][1] + p(110) * l[1][3] + p(111) * l[1][5]) * cd14[j];
+                let bb = p(90) * l[1][2]
+                    + p(91) * l[1][4]
+                    + p(92) * l[1][6]
+                    + p(106) * l[1][1]
+                    + p(107) * l[1][3]
+                    + p(108) * l[1][5]
+                    + swc[5] * (p(112) * l[1][1] + p(113) * l[1][3] + p(114) * l[1][5]) * cd14[j];
+                t[10][j] = (1.0 + p(80) * dfa * swc[1]) * (a * clon + bb * slon);
+            }
+        }
+        if sw[12] != 0.0 {
+            let (cb, sb) = ctx.lon[1];
+            for j in 0..LANES {
+                let p = |k: usize| pp[k][j];
+                let ut = (1.0 + p(95) * l[0][1])
+                    * (1.0 + p(81) * dfa * swc[1])
+                    * (1.0 + p(119) * l[0][1] * swc[5] * cd14[j])
+                    * ((p(68) * l[0][1] + p(69) * l[0][3] + p(70) * l[0][5])
+                        * shift(ctx.ut, 71, j));
+                // cos(SR·(sec − p79) + 2·longitude)
+                let ca = shift(ctx.ut, 79, j);
+                let sa = ctx.ut.1 * b.c[79][j] - ctx.ut.0 * b.s[79][j];
+                let wave = ca * cb - sa * sb;
+                t[11][j] = ut
+                    + swc[11]
+                        * (p(76) * l[2][3] + p(77) * l[2][5] + p(78) * l[2][7])
+                        * wave
+                        * (1.0 + p(137) * dfa * swc[1]);
+            }
+        }
+        if sw[13] != 0.0 {
+            let lon1 = ctx.lon[0];
+            if history_mode {
+                for j in 0..LANES {
+                    let p = |k: usize| pp[k][j];
+                    let a = hist[j];
+                    let v = a
+                        * swc[11]
+                        * (1.0 + p(132) * l[0][1])
+                        * ((p(52) * l[1][2] + p(98) * l[1][4] + p(67) * l[1][6])
+                            * shift(lon1, 97, j))
+                        + a * swc[11]
+                            * swc[5]
+                            * (p(133) * l[1][1] + p(134) * l[1][3] + p(135) * l[1][5])
+                            * cd14[j]
+                            * shift(lon1, 136, j)
+                        + a * swc[12]
+                            * (p(55) * l[0][1] + p(56) * l[0][3] + p(57) * l[0][5])
+                            * shift(ctx.ut, 58, j);
+                    t[12][j] = if p(51) != 0.0 { v } else { 0.0 };
+                }
+            } else {
+                for j in 0..LANES {
+                    let p = |k: usize| pp[k][j];
+                    let a = daily[j];
+                    t[12][j] = a
+                        * swc[11]
+                        * (1.0 + p(120) * l[0][1])
+                        * ((p(60) * l[1][2] + p(61) * l[1][4] + p(62) * l[1][6])
+                            * shift(lon1, 63, j))
+                        + a * swc[11]
+                            * swc[5]
+                            * (p(115) * l[1][1] + p(116) * l[1][3] + p(117) * l[1][5])
+                            * cd14[j]
+                            * shift(lon1, 118, j)
+                        + a * swc[12]
+                            * (p(83) * l[0][1] + p(84) * l[0][3] + p(85) * l[0][5])
+                            * shift(ctx.ut, 75, j);
+                }
+            }
+        }
+    }
+    // p30 + Σ |sw[i+1]|·t[i], summed in the one-set order.
+    let w: [f64; 14] = std::array::from_fn(|i| sw[i + 1].abs());
+    for j in 0..LANES {
+        let mut acc = -0.0;
+        for (i, ti) in t.iter().enumerate() {
+            acc += w[i] * ti[j];
+        }
+        g[j] = pp[30][j] + acc;
+    }
+}
+
 /// Σ |sw[i+1]|·t[i].
 #[inline]
 fn weighted_sum(t: &[f64; 14], sw: &[f64; 24]) -> f64 {
@@ -436,4 +757,92 @@ pub fn lower(set: &ParamSet, ctx: &Context, act: &Activity) -> f64 {
         t[10] = seasonal * (a * clon + b * slon);
     }
     weighted_sum(&t, &sw)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::data::coefficients;
+    use super::*;
+
+    /// The sets in the order the model evaluates them, with their lanes.
+    fn sequence(with_pt: bool, with_ps: bool) -> Vec<(usize, &'static ParamSet)> {
+        let c = coefficients();
+        let mut out = Vec::new();
+        if with_pt {
+            out.push((LANE_PT, &c.pt));
+        }
+        if with_ps {
+            out.push((LANE_PS, &c.ps));
+        }
+        out.push((lane_pd(3), &c.pd[3]));
+        for k in [2, 0, 1, 4, 5, 6, 7, 8] {
+            out.push((lane_pd(k), &c.pd[k]));
+        }
+        out
+    }
+
+    #[test]
+    fn all_sets_at_once_equal_the_one_set_form_bit_for_bit() {
+        let c = coefficients();
+        let history = [4.0, 56.0, 12.0, 300.0, 7.0, 15.0, 80.0];
+        let mut switch_sets = vec![[1; 24]];
+        for off in [7, 8, 9, 10, 11, 12, 13, 14] {
+            let mut v = [1; 24];
+            v[off] = 0;
+            switch_sets.push(v);
+        }
+        let mut hist = [1; 24];
+        hist[9] = -1;
+        switch_sets.push(hist);
+        let mut cross = [1; 24];
+        cross[5] = 2;
+        cross[11] = 2;
+        switch_sets.push(cross);
+        let mut n = 0;
+        for values in switch_sets {
+            let sw = SwitchFactors::from_values(&values);
+            for i in 0..40 {
+                let x = i as f64;
+                let ctx = Context::new(
+                    1.0 + (x * 37.3) % 365.0,
+                    (x * 7919.0) % 86400.0,
+                    -89.0 + (x * 41.7) % 178.0,
+                    -180.0 + (x * 97.1) % 360.0,
+                    (x * 5.3) % 24.0,
+                    70.0 + (x * 13.0) % 200.0,
+                    65.0 + (x * 29.0) % 250.0,
+                    (x * 11.0) % 300.0,
+                    history,
+                    sw,
+                );
+                for (with_pt, with_ps) in [(true, true), (false, true), (false, false)] {
+                    let batch = upper_all(&c.upper_batch, &ctx, with_pt, with_ps);
+                    let mut act = Activity::default();
+                    for (step, (lane, set)) in sequence(with_pt, with_ps).into_iter().enumerate() {
+                        let g = upper(set, &ctx, &mut act);
+                        assert_eq!(
+                            g.to_bits(),
+                            batch.g[lane].to_bits(),
+                            "lane {lane}, case {i}"
+                        );
+                        let temperatures = usize::from(with_pt) + usize::from(with_ps) + 1;
+                        if step + 1 == temperatures {
+                            let a = batch.after_temperatures;
+                            assert_eq!(
+                                (act.daily.to_bits(), act.history.to_bits()),
+                                (a.daily.to_bits(), a.history.to_bits())
+                            );
+                        }
+                        n += 1;
+                    }
+                    let a = batch.after_all;
+                    assert_eq!(
+                        (act.daily.to_bits(), act.history.to_bits()),
+                        (a.daily.to_bits(), a.history.to_bits())
+                    );
+                }
+            }
+        }
+        assert!(n > 1000);
+    }
 }

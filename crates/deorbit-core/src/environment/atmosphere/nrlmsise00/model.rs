@@ -2,8 +2,8 @@
 //! the thermosphere above 72.5 km ("gts7") and the mesosphere–troposphere extension below
 //! ("gtd7"). Follows Picone, Hedin & Drob (2002) and the published reference releases.
 
-use super::data::{coefficients, Coefficients, DGTR};
-use super::harmonics::{lower, upper, Activity, Context};
+use super::data::{coefficients, lane_pd, Coefficients, DGTR, LANE_PS, LANE_PT};
+use super::harmonics::{lower, upper_all, Activity, Context};
 use std::cell::Cell;
 
 use super::profile::{blend, chem, chem2, Gravity, NodeProfile, ThermoPoint, Thermosphere};
@@ -177,22 +177,27 @@ fn thermosphere(c: &Coefficients, ctx: &Context, grav: &Gravity, z: f64) -> Uppe
     let ptm = &c.ptm;
     let pdl = &c.pdl;
     let pdm = &c.pdm;
-    let mut act = Activity::default();
     let za = pdl[1][15];
     let zn1 = [za, 110.0, 100.0, 90.0, Z_MESO_TOP];
+    // Every upper expansion at once; the exospheric temperature and its gradient only count
+    // above za and 72.5 km.
+    let (with_pt, with_ps) = (z > za, z > Z_MESO_TOP);
+    let up = upper_all(&c.upper_batch, ctx, with_pt, with_ps);
+    let g = &up.g;
 
     // Exospheric temperature, lower-boundary gradient and temperature.
-    let tinf = if z > za {
-        ptm[0] * c.pt.p[0] * (1.0 + sw[16] * upper(&c.pt, ctx, &mut act))
+    let tinf = if with_pt {
+        ptm[0] * c.pt.p[0] * (1.0 + sw[16] * g[LANE_PT])
     } else {
         ptm[0] * c.pt.p[0]
     };
-    let g0 = if z > Z_MESO_TOP {
-        ptm[3] * c.ps.p[0] * (1.0 + sw[19] * upper(&c.ps, ctx, &mut act))
+    let g0 = if with_ps {
+        ptm[3] * c.ps.p[0] * (1.0 + sw[19] * g[LANE_PS])
     } else {
         ptm[3] * c.ps.p[0]
     };
-    let tlb = ptm[1] * (1.0 + sw[17] * upper(&c.pd[3], ctx, &mut act)) * c.pd[3].p[0];
+    let tlb = ptm[1] * (1.0 + sw[17] * g[lane_pd(3)]) * c.pd[3].p[0];
+    let act = up.after_temperatures;
     let s = g0 / (tinf - tlb);
 
     // Lower-thermosphere node temperatures (their variations matter only below 300 km).
@@ -234,8 +239,8 @@ fn thermosphere(c: &Coefficients, ctx: &Context, grav: &Gravity, z: f64) -> Uppe
     let flux_ratio = 1.0 + sw[1] * pdl[0][23] * (ctx.dfa);
 
     // Boundary density of a species from its expansion.
-    let boundary = |sp: &Species, act: &mut Activity| {
-        let g = sw[21] * upper(&c.pd[sp.pd], ctx, act);
+    let boundary = |sp: &Species| {
+        let g = sw[21] * g[lane_pd(sp.pd)];
         pdm[sp.pdm][0] * g.exp() * c.pd[sp.pd].p[0]
     };
     // Mixed density at the turbopause height zh (relative to the boundary), and at z.
@@ -261,7 +266,7 @@ fn thermosphere(c: &Coefficients, ctx: &Context, grav: &Gravity, z: f64) -> Uppe
 
     let mut d = [0.0; 9];
     // N2 first: its mixed density b28 anchors the other species' mixing ratios.
-    let db28 = boundary(&N2, &mut act);
+    let db28 = boundary(&N2);
     d[2] = th.density(&here, db28, N2.mass, N2.alpha);
     let zh28 = pdm[2][2] * zhf;
     let b28 = th.density(&th.point(grav, zh28), db28, N2.mass - xmm, N2.alpha - 1.0);
@@ -270,7 +275,7 @@ fn thermosphere(c: &Coefficients, ctx: &Context, grav: &Gravity, z: f64) -> Uppe
         d[2] = blend(d[2], dm28, zhm, xmm, N2.mass);
     }
 
-    let db04 = boundary(&HE, &mut act);
+    let db04 = boundary(&HE);
     d[0] = th.density(&here, db04, HE.mass, HE.alpha);
     if mixing && z < 200.0 {
         let (b04, dm04) = mixed_at(db04, &HE, pdm[0][2]);
@@ -279,7 +284,7 @@ fn thermosphere(c: &Coefficients, ctx: &Context, grav: &Gravity, z: f64) -> Uppe
         d[0] *= chem(z, rl, pdm[0][5] * pdl[1][1], pdm[0][4] * pdl[1][0]);
     }
 
-    let db16 = boundary(&O, &mut act);
+    let db16 = boundary(&O);
     d[1] = th.density(&here, db16, O.mass, O.alpha);
     if mixing && z <= 300.0 {
         let (_, dm16) = mixed_at(db16, &O, pdm[1][2]);
@@ -300,7 +305,7 @@ fn thermosphere(c: &Coefficients, ctx: &Context, grav: &Gravity, z: f64) -> Uppe
         );
     }
 
-    let db32 = boundary(&O2, &mut act);
+    let db32 = boundary(&O2);
     d[3] = th.density(&here, db32, O2.mass, O2.alpha);
     if mixing {
         if z <= 250.0 {
@@ -320,7 +325,7 @@ fn thermosphere(c: &Coefficients, ctx: &Context, grav: &Gravity, z: f64) -> Uppe
         );
     }
 
-    let db40 = boundary(&AR, &mut act);
+    let db40 = boundary(&AR);
     d[4] = th.density(&here, db40, AR.mass, AR.alpha);
     if mixing && z <= 240.0 {
         let (b40, dm40) = mixed_at(db40, &AR, pdm[4][2]);
@@ -329,7 +334,7 @@ fn thermosphere(c: &Coefficients, ctx: &Context, grav: &Gravity, z: f64) -> Uppe
         d[4] *= chem(z, rl, pdm[4][5] * pdl[1][9], pdm[4][4] * pdl[1][8]);
     }
 
-    let db01 = boundary(&H, &mut act);
+    let db01 = boundary(&H);
     d[6] = th.density(&here, db01, H.mass, H.alpha);
     if mixing && z <= 320.0 {
         let (b01, dm01) = mixed_at(db01, &H, pdm[5][2]);
@@ -344,7 +349,7 @@ fn thermosphere(c: &Coefficients, ctx: &Context, grav: &Gravity, z: f64) -> Uppe
         );
     }
 
-    let db14 = boundary(&N, &mut act);
+    let db14 = boundary(&N);
     d[7] = th.density(&here, db14, N.mass, N.alpha);
     if mixing && z <= 450.0 {
         let (b14, dm14) = mixed_at(db14, &N, pdm[6][2]);
@@ -360,7 +365,7 @@ fn thermosphere(c: &Coefficients, ctx: &Context, grav: &Gravity, z: f64) -> Uppe
     }
 
     // Anomalous (hot) oxygen: isothermal at tho with a chapman-like shape above zmho.
-    let db16h = boundary(&HOT_O, &mut act);
+    let db16h = boundary(&HOT_O);
     let tho = pdm[7][9] * pdl[0][6];
     let hot = Thermosphere::new(grav, tho, tho, s, zlb, &zn1, &tn1, tgn1_bottom);
     let dd = hot.density(&hot.point(grav, z), db16h, HOT_O.mass, HOT_O.alpha);
@@ -378,6 +383,6 @@ fn thermosphere(c: &Coefficients, ctx: &Context, grav: &Gravity, z: f64) -> Uppe
         dm28,
         t_bottom: tn1[4],
         tg_bottom: tgn1_bottom,
-        act,
+        act: up.after_all,
     }
 }
