@@ -1,83 +1,142 @@
-"""P2 guidance generation beside the 14-day reference propagation, measured in the same process, alternating.
+"""P2 guidance generation beside reference propagations, measured in the same run, alternating.
 
-    python benchmarks/p2_guidance.py [--reps 3]
+    python benchmarks/p2_guidance.py [--reps 3] [--baseline DIR]
 
 The machine is shared and its speed changes several-fold over a day, so a guidance time alone says little: this
-script times, in turn, the reference propagation of BENCHMARKS.md (14 days, J2 + NRLMSISE-00, rtol 2e-11, CPU
-time) and the guidance of the shipped `scenarios/p2/targeting.toml` for three targets (the core's own
-`guidance_compute_s`: the guidance alone, without the start-altitude search; and the CPU time of the whole call),
-`--reps` times, and keeps the minimum of each. It prints one JSON object: both figures, the guidance in units of
-the reference, and what that ratio means on the machine of the reference figure at the top of BENCHMARKS.md
-(`reference_table_s`).
+script times, in turn and each in a fresh subprocess (CPU time, the minimum over `--reps`):
+
+* the 14-day reference propagation of BENCHMARKS.md (J2 + NRLMSISE-00, rtol 2e-11);
+* the issue's yardstick, one 17-day J2 + NRLMSISE-00 propagation to 120 km (405 km circular, 51.6°,
+  C_b = 0.1095 m²/kg, F10.7 = F10.7a = 150, Ap = 4, rtol 1e-10: the guidance's first propagation of the
+  shipped case, ending at 17.5 days);
+* the guidance of the shipped `scenarios/p2/targeting.toml` for three targets (the core's own
+  `guidance_compute_s`: the guidance alone, without the start-altitude search).
+
+With `--baseline DIR` (the `python/` directory of another checkout whose native module is built, e.g. the
+commit before a speed-up) the two propagations also run with that build, alternating with ours: the guidance is
+then also given in units of the *baseline's* 17-day propagation, the yardstick the issue's target was set against
+("≤ 2 s, where one 17-day propagation takes ≈ 0.3 s"). Prints one JSON object.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import math
-import time
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-DAY_S = 86400.0
 TARGETS = ((30.0, 45.0), (-40.0, 120.0), (10.0, -70.0))
 """The shipped target and two others (south, west): three different solves."""
 REFERENCE_TABLE_S = 0.150
 """The 14-day reference propagation's CPU time in the first table of BENCHMARKS.md (a quiet machine)."""
+ISSUE_YARDSTICK_S = 0.3
+"""The issue's figure for one 17-day propagation to 120 km, against which its ≤ 2 s target is set."""
+ISSUE_TARGET_S = 2.0
 
-
-def reference_s() -> float:
-    import deorbit
-    from deorbit import _native
-
-    r, v = _native.elements_to_state(6778.137e3, 0.0, math.radians(51.6), 0.0, 0.0, 0.0)
-    kw = {"gravity": "j2", "atmosphere": "nrlmsise00", "f107": 150.0, "f107a": 150.0, "ap": 4.0, "cd": 2.2,
-          "area_m2": 0.05, "mass_kg": 2.6, "output_step_s": 14 * DAY_S, "rtol": 2e-11, "atol_m": 2e-5}
+CASE = r"""
+import json, math, sys, time
+import deorbit
+from deorbit import _native
+DAY_S = 86400.0
+case = sys.argv[1]
+if case in ("reference_14d", "yardstick_17d"):
+    if case == "reference_14d":
+        r, v = _native.elements_to_state(6778.137e3, 0.0, math.radians(51.6), 0.0, 0.0, 0.0)
+        kw = dict(cd=2.2, area_m2=0.05, mass_kg=2.6, rtol=2e-11, atol_m=2e-5, output_step_s=14 * DAY_S)
+        span = 14 * DAY_S
+    else:
+        r, v = _native.elements_to_state(6378.137e3 + 405e3, 0.0, math.radians(51.6), 0.3, 0.0, 0.2)
+        # C_b = cd·A/(2m) = 0.1095 m²/kg
+        kw = dict(cd=2.2, area_m2=2 * 0.1095 / 2.2, mass_kg=1.0, rtol=1e-10, atol_m=1e-4,
+                  output_step_s=20 * DAY_S, stop_altitude_km=120.0)
+        span = 20 * DAY_S
+    kw.update(gravity="j2", atmosphere="nrlmsise00", f107=150.0, f107a=150.0, ap=4.0)
+    deorbit.propagate("2018-01-01T00:00:00Z", r, v, 3600.0, **kw)  # warm the tables and frames
     t0 = time.process_time()
-    deorbit.propagate("2018-01-01T00:00:00Z", r, v, 14 * DAY_S, **kw)
-    return time.process_time() - t0
-
-
-def guidance(lat: float, lon: float) -> dict:
+    res = deorbit.propagate("2018-01-01T00:00:00Z", r, v, span, **kw)
+    cpu = time.process_time() - t0
+    out = {"cpu_s": cpu, "final": list(res["final_state"][:6]), "reentry_s": res["reentry_time_s"]}
+else:
     from deorbit.scenario import load_scenario
     from deorbit.sims.p2.job import simulate, with_overrides
-
-    scn = with_overrides(load_scenario(ROOT / "scenarios" / "p2" / "targeting.toml"), None, lat, lon)
-    t0 = time.process_time()
-    res = simulate(scn, base_dir=str(ROOT / "scenarios" / "p2"), closed_loop=False)
-    cpu = time.process_time() - t0
+    root, lat, lon = sys.argv[2], float(sys.argv[3]), float(sys.argv[4])
+    scn = with_overrides(load_scenario(root + "/scenarios/p2/targeting.toml"), None, lat, lon)
+    res = simulate(scn, base_dir=root + "/scenarios/p2", closed_loop=False)
     s = res["summary"]
-    return {"guidance_s": s["guidance_compute_s"], "call_cpu_s": cpu, "propagations": s["guidance_propagations"],
-            "error_km": s["guidance_error_m"] / 1e3}
+    out = {"cpu_s": s["guidance_compute_s"], "propagations": s["guidance_propagations"],
+           "error_km": s["guidance_error_m"] / 1e3}
+print(json.dumps(out))
+"""
+
+
+def run(pythonpath: str | None, *args: str) -> dict:
+    env = dict(os.environ)
+    if pythonpath:
+        env["PYTHONPATH"] = pythonpath + os.pathsep + env.get("PYTHONPATH", "")
+    out = subprocess.run([sys.executable, "-c", CASE, *args], capture_output=True, text=True, check=True,
+                         cwd="/tmp", env=env, timeout=900)
+    return json.loads(out.stdout.strip().splitlines()[-1])
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--reps", type=int, default=3)
+    ap.add_argument("--baseline", help="python/ directory of another built checkout (the yardstick's build)")
     args = ap.parse_args()
-    reference_s()  # warm the caches (coefficient tables, frames)
-    refs: list[float] = []
-    best: dict[tuple[float, float], dict] = {}
+    builds = {"ours": str(ROOT / "python")}
+    if args.baseline:
+        builds["baseline"] = str(Path(args.baseline).resolve())
+    best: dict[str, dict] = {}
+
+    def keep(key: str, res: dict) -> None:
+        if key not in best or res["cpu_s"] < best[key]["cpu_s"]:
+            best[key] = res
+
     for _ in range(args.reps):
-        refs.append(reference_s())
-        for target in TARGETS:
-            g = guidance(*target)
-            if target not in best or g["guidance_s"] < best[target]["guidance_s"]:
-                best[target] = g
-    ref = min(refs)
-    cases = [{"target_lat_deg": t[0], "target_lon_deg": t[1], **g, "guidance_over_reference": g["guidance_s"] / ref}
-             for t, g in best.items()]
-    mean_ratio = sum(c["guidance_over_reference"] for c in cases) / len(cases)
-    print(json.dumps({
+        for name, path in builds.items():
+            for case in ("reference_14d", "yardstick_17d"):
+                keep(f"{name}/{case}", run(path, case))
+        for lat, lon in TARGETS:
+            keep(f"guidance/{lat}/{lon}", run(builds["ours"], "guidance", str(ROOT), str(lat), str(lon)))
+    ref = best["ours/reference_14d"]["cpu_s"]
+    yard = best["ours/yardstick_17d"]["cpu_s"]
+    cases = []
+    for lat, lon in TARGETS:
+        g = best[f"guidance/{lat}/{lon}"]
+        cases.append({"target_lat_deg": lat, "target_lon_deg": lon, "guidance_s": g["cpu_s"],
+                      "propagations": g["propagations"], "error_km": g["error_km"],
+                      "guidance_over_reference_14d": g["cpu_s"] / ref, "guidance_over_yardstick_17d": g["cpu_s"] / yard})
+    mean_g = sum(c["guidance_s"] for c in cases) / len(cases)
+    out = {
         "reference_14d_cpu_s": ref,
-        "reference_14d_cpu_s_all": refs,
+        "yardstick_17d_cpu_s": yard,
+        "yardstick_17d_reentry_days": best["ours/yardstick_17d"]["reentry_s"] / 86400.0,
         "cases": cases,
-        "guidance_s_mean": sum(c["guidance_s"] for c in cases) / len(cases),
-        "guidance_over_reference_mean": mean_ratio,
+        "guidance_s_mean": mean_g,
+        "guidance_over_reference_14d_mean": mean_g / ref,
         "reference_table_s": REFERENCE_TABLE_S,
-        "guidance_s_at_reference_table_speed": mean_ratio * REFERENCE_TABLE_S,
-    }, indent=2))
+    }
+    if "baseline" in builds:
+        b_ref = best["baseline/reference_14d"]["cpu_s"]
+        b_yard = best["baseline/yardstick_17d"]["cpu_s"]
+        same = best["baseline/yardstick_17d"]["final"] == best["ours/yardstick_17d"]["final"]
+        out.update({
+            "baseline_reference_14d_cpu_s": b_ref,
+            "baseline_yardstick_17d_cpu_s": b_yard,
+            "propagation_speedup_14d": b_ref / ref,
+            "propagation_speedup_17d": b_yard / yard,
+            "final_states_identical": same and (
+                best["baseline/reference_14d"]["final"] == best["ours/reference_14d"]["final"]),
+            "guidance_over_baseline_yardstick_mean": mean_g / b_yard,
+            # the issue's target (≤ 2 s where its yardstick takes 0.3 s), in its own units
+            "issue_target_in_yardsticks": ISSUE_TARGET_S / ISSUE_YARDSTICK_S,
+            "guidance_s_at_issue_yardstick": mean_g / b_yard * ISSUE_YARDSTICK_S,
+            "guidance_s_at_reference_table_speed": mean_g / b_ref * REFERENCE_TABLE_S,
+        })
+    print(json.dumps(out, indent=2))
 
 
 if __name__ == "__main__":

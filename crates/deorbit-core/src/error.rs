@@ -28,15 +28,22 @@ pub fn invalid(field: impl Into<String>, message: impl Into<String>) -> DeorbitE
 }
 
 /// Returns `Err(InvalidInput)` unless `lo <= value <= hi` and `value` is finite.
+#[inline]
 pub fn check_range(field: &str, value: f64, lo: f64, hi: f64) -> Result<f64> {
     if value.is_finite() && value >= lo && value <= hi {
         Ok(value)
     } else {
-        Err(invalid(
-            field,
-            format!("must be between {lo} and {hi}, got {value}"),
-        ))
+        Err(out_of_range(field, value, lo, hi))
     }
+}
+
+#[cold]
+#[inline(never)]
+fn out_of_range(field: &str, value: f64, lo: f64, hi: f64) -> DeorbitError {
+    invalid(
+        field,
+        format!("must be between {lo} and {hi}, got {value}"),
+    )
 }
 
 /// Returns `Err(InvalidInput)` unless `value` is finite and strictly positive.

@@ -54,16 +54,12 @@ fn leap_table() -> &'static [(i64, f64)] {
 
 /// TAI − UTC (s) in force on the UTC day `mjd_utc`.
 pub fn tai_minus_utc_s(mjd_utc: i64) -> f64 {
-    let table = leap_table();
-    let mut v = 10.0;
-    for &(mjd, dat) in table {
-        if mjd_utc >= mjd {
-            v = dat;
-        } else {
-            break;
-        }
-    }
-    v
+    // The table is in date order and most epochs are recent: search from the end.
+    leap_table()
+        .iter()
+        .rev()
+        .find(|&&(mjd, _)| mjd_utc >= mjd)
+        .map_or(10.0, |&(_, dat)| dat)
 }
 
 fn is_leap_year(y: i64) -> bool {

@@ -33,6 +33,42 @@ fn r3(theta: f64) -> Matrix3 {
     Matrix3::new(c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0)
 }
 
+/// Earth rotation angle (IAU 2000, rad in [0, 2π)) of the two-part UT1 Julian date: the formula
+/// of SOFA's `era00`, evaluated bit for bit as it does, without its three calls of the floating
+/// remainder (each costs ≈ 100 instructions, and the orbit propagators ask for this angle at every
+/// right-hand side). Both remainders by 1 are exact as `x − trunc(x)`; the remainder by 2π is
+/// `a − n·2π` rounded once (a fused multiply–add), which is exact because the true remainder is
+/// representable, with n corrected by one where the rounded quotient picked the wrong integer.
+fn earth_rotation_angle(dj1: f64, dj2: f64) -> f64 {
+    use std::f64::consts::TAU;
+    let (d1, d2) = if dj1 < dj2 { (dj1, dj2) } else { (dj2, dj1) };
+    let t = d1 + (d2 - 2_451_545.0);
+    let frac = |x: f64| x - x.trunc();
+    let f = frac(d1) + frac(d2);
+    let a = TAU * (f + 0.7790572732640 + 0.00273781191135448 * t);
+    if !a.is_finite() {
+        return f64::NAN;
+    }
+    // fmod(a, 2π): same sign as a, magnitude below 2π
+    let n = (a / TAU).trunc();
+    let mut w = (-n).mul_add(TAU, a);
+    if a >= 0.0 {
+        if w < 0.0 {
+            w += TAU;
+        } else if w >= TAU {
+            w -= TAU;
+        }
+    } else if w > 0.0 {
+        w -= TAU;
+    } else if w <= -TAU {
+        w += TAU;
+    }
+    if w < 0.0 {
+        w += TAU;
+    }
+    w
+}
+
 /// R3(θ) · m, written out (cheaper than a full product).
 fn r3_times(theta: f64, m: &Matrix3) -> Matrix3 {
     let (s, c) = theta.sin_cos();
@@ -282,7 +318,7 @@ impl TerrestrialFrame {
         }
         let (q, w, dat) = self.q_and_w(t);
         let (u1, u2) = self.ut1_jd(epoch, t, dat);
-        let era = sofars::erst::era00(u1, u2);
+        let era = earth_rotation_angle(u1, u2);
         w * r3_times(era, &q)
     }
 
@@ -324,6 +360,27 @@ pub fn rotation_angle_between(a: &Matrix3, b: &Matrix3) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn earth_rotation_angle_is_sofa_era00_bit_for_bit() {
+        let mut n = 0;
+        for k in 0..200_000 {
+            // 1950–2100 in irregular steps, both argument orders and splits
+            let day = -18_000.0 + k as f64 * 0.273_137_9;
+            for (d1, d2) in [
+                (2_451_545.0, day),
+                (2_451_545.0 + day.floor(), day - day.floor()),
+                (day - day.floor(), 2_451_545.0 + day.floor()),
+                (2_400_000.5, day + 51_544.5),
+            ] {
+                let ours = earth_rotation_angle(d1, d2);
+                let sofa = sofars::erst::era00(d1, d2);
+                assert_eq!(ours.to_bits(), sofa.to_bits(), "{d1} + {d2}: {ours} vs {sofa}");
+                n += 1;
+            }
+        }
+        assert_eq!(n, 800_000);
+    }
 
     fn orthonormality_error(m: &Matrix3) -> f64 {
         (m * m.transpose() - Matrix3::identity()).abs().max() + (m.determinant() - 1.0).abs()

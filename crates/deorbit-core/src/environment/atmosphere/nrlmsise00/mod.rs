@@ -144,7 +144,9 @@ impl Nrlmsise00 {
             (_, 0) => [0.0; 7],
             (Some(a), _) => {
                 for (i, v) in a.iter().enumerate() {
-                    check_range(&format!("ap_array[{i}]"), *v, 0.0, 1000.0)?;
+                    if !(v.is_finite() && (0.0..=1000.0).contains(v)) {
+                        check_range(&format!("ap_array[{i}]"), *v, 0.0, 1000.0)?;
+                    }
                 }
                 factors.sw[9] = -1.0;
                 factors.swc[9] = -1.0;

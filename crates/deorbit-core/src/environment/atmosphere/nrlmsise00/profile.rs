@@ -223,7 +223,8 @@ impl NodeProfile {
 }
 
 /// Thermosphere profile: Bates temperature above the joining height `za`, spline nodes below.
-#[derive(Clone, Copy, Debug)]
+/// The spline is built on the first point below `za` (many evaluations never need it).
+#[derive(Clone, Debug)]
 pub struct Thermosphere {
     pub tinf: f64,
     pub tlb: f64,
@@ -235,8 +236,14 @@ pub struct Thermosphere {
     pub za: f64,
     /// Gravity at the lower boundary.
     g_lb: f64,
-    /// Spline nodes below `za` (top node = Bates temperature at `za`).
-    nodes: NodeProfile,
+    grav: Gravity,
+    /// Node heights and temperatures (the top one replaced by the Bates temperature at `za`) and
+    /// the end gradients, from which the spline nodes below `za` are built when first needed.
+    zn: [f64; 5],
+    tn: [f64; 5],
+    tg_top: f64,
+    tg_bottom: f64,
+    nodes: std::cell::OnceCell<NodeProfile>,
 }
 
 /// One evaluation height of a [`Thermosphere`].
@@ -284,7 +291,6 @@ impl Thermosphere {
         let dta = (tinf - ta) * s * (ratio * ratio);
         let mut t = *tn;
         t[0] = ta;
-        let nodes = NodeProfile::new(grav, zn, &t, dta, tg_bottom);
         let r = 1.0 + zlb / grav.re;
         Thermosphere {
             tinf,
@@ -293,8 +299,26 @@ impl Thermosphere {
             zlb,
             za,
             g_lb: grav.gsurf / (r * r),
-            nodes,
+            grav: *grav,
+            zn: *zn,
+            tn: t,
+            tg_top: dta,
+            tg_bottom,
+            nodes: std::cell::OnceCell::new(),
         }
+    }
+
+    /// The spline-node profile below `za`.
+    fn nodes(&self) -> &NodeProfile {
+        self.nodes.get_or_init(|| {
+            NodeProfile::new(
+                &self.grav,
+                &self.zn,
+                &self.tn,
+                self.tg_top,
+                self.tg_bottom,
+            )
+        })
     }
 
     pub fn point(&self, grav: &Gravity, alt: f64) -> ThermoPoint {
@@ -302,7 +326,7 @@ impl Thermosphere {
         let zg2 = grav.zeta(z, self.zlb);
         let tt = self.tinf - (self.tinf - self.tlb) * (-self.s * zg2).exp();
         let below = if alt < self.za {
-            Some(self.nodes.point(grav, alt, true))
+            Some(self.nodes().point(grav, alt, true))
         } else {
             None
         };
@@ -326,7 +350,7 @@ impl Thermosphere {
         let dens = dlb * ((1.0 + alpha + gamma) * pt.ln_ratio + hydro).exp();
         match &pt.below {
             None => dens,
-            Some(b) => dens * self.nodes.density_factor(b, xm, alpha),
+            Some(b) => dens * self.nodes().density_factor(b, xm, alpha),
         }
     }
 }
