@@ -40,10 +40,7 @@ pub fn check_range(field: &str, value: f64, lo: f64, hi: f64) -> Result<f64> {
 #[cold]
 #[inline(never)]
 fn out_of_range(field: &str, value: f64, lo: f64, hi: f64) -> DeorbitError {
-    invalid(
-        field,
-        format!("must be between {lo} and {hi}, got {value}"),
-    )
+    invalid(field, format!("must be between {lo} and {hi}, got {value}"))
 }
 
 /// Returns `Err(InvalidInput)` unless `value` is finite and strictly positive.

@@ -375,7 +375,11 @@ mod tests {
             ] {
                 let ours = earth_rotation_angle(d1, d2);
                 let sofa = sofars::erst::era00(d1, d2);
-                assert_eq!(ours.to_bits(), sofa.to_bits(), "{d1} + {d2}: {ours} vs {sofa}");
+                assert_eq!(
+                    ours.to_bits(),
+                    sofa.to_bits(),
+                    "{d1} + {d2}: {ours} vs {sofa}"
+                );
                 n += 1;
             }
         }

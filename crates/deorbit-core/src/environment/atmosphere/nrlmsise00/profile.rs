@@ -311,13 +311,7 @@ impl Thermosphere {
     /// The spline-node profile below `za`.
     fn nodes(&self) -> &NodeProfile {
         self.nodes.get_or_init(|| {
-            NodeProfile::new(
-                &self.grav,
-                &self.zn,
-                &self.tn,
-                self.tg_top,
-                self.tg_bottom,
-            )
+            NodeProfile::new(&self.grav, &self.zn, &self.tn, self.tg_top, self.tg_bottom)
         })
     }
 
