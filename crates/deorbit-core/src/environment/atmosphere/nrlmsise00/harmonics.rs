@@ -396,28 +396,9 @@ const SPECIES_LANES: [usize; 8] = [
 /// functions the sequential evaluation would leave behind. `with_pt` / `with_ps`: whether the
 /// model evaluates the exospheric-temperature and gradient sets at this height (it skips them
 /// low down, which matters only for the history-mode activity it carries on).
-#[allow(clippy::needless_range_loop)] // lanes index several arrays at once
 pub fn upper_all(b: &UpperBatch, ctx: &Context, with_pt: bool, with_ps: bool) -> UpperValues {
     let history_mode = ctx.sw.sw[9] == -1.0;
-    let mut daily = [0.0; LANES];
-    let mut hist = [0.0; LANES];
-    if history_mode {
-        for j in 0..LANES {
-            if b.p[51][j] != 0.0 {
-                let q = [b.p[24][j], b.p[25][j], b.p[51][j], b.p[138][j]];
-                hist[j] = history_activity(q, ctx.lat_deg, &ctx.ap_history);
-            }
-        }
-    } else {
-        for j in 0..LANES {
-            let first = b.daily_first[j];
-            daily[j] = if first < j {
-                daily[first]
-            } else {
-                daily_activity(b.p[43][j], b.p[44][j], ctx.ap)
-            };
-        }
-    }
+    let (daily, hist) = activity_lanes(b, ctx);
     let mut g = [0.0; LANES];
     upper_lanes(b, ctx, &daily, &hist, &mut g);
 
@@ -449,6 +430,32 @@ pub fn upper_all(b: &UpperBatch, ctx: &Context, with_pt: bool, with_ps: bool) ->
         after_temperatures,
         after_all: act,
     }
+}
+
+/// Each lane's activity function: the daily form (one evaluation per distinct (p43, p44)), or in
+/// Ap-history mode the history form of the lanes that have one (p51 ≠ 0); the other is zero.
+#[allow(clippy::needless_range_loop)] // lanes index several arrays at once
+fn activity_lanes(b: &UpperBatch, ctx: &Context) -> ([f64; LANES], [f64; LANES]) {
+    let mut daily = [0.0; LANES];
+    let mut hist = [0.0; LANES];
+    if ctx.sw.sw[9] == -1.0 {
+        for j in 0..LANES {
+            if b.p[51][j] != 0.0 {
+                let q = [b.p[24][j], b.p[25][j], b.p[51][j], b.p[138][j]];
+                hist[j] = history_activity(q, ctx.lat_deg, &ctx.ap_history);
+            }
+        }
+    } else {
+        for j in 0..LANES {
+            let first = b.daily_first[j];
+            daily[j] = if first < j {
+                daily[first]
+            } else {
+                daily_activity(b.p[43][j], b.p[44][j], ctx.ap)
+            };
+        }
+    }
+    (daily, hist)
 }
 
 /// Chooses the widest SIMD form of [`upper_lanes_body`] this processor runs.
@@ -817,6 +824,11 @@ mod tests {
                 );
                 for (with_pt, with_ps) in [(true, true), (false, true), (false, false)] {
                     let batch = upper_all(&c.upper_batch, &ctx, with_pt, with_ps);
+                    // the portable form (the one used without AVX2) gives the same lanes
+                    let (daily, hist) = activity_lanes(&c.upper_batch, &ctx);
+                    let mut portable = [0.0; LANES];
+                    upper_lanes_body(&c.upper_batch, &ctx, &daily, &hist, &mut portable);
+                    assert_eq!(portable.map(f64::to_bits), batch.g.map(f64::to_bits));
                     let mut act = Activity::default();
                     for (step, (lane, set)) in sequence(with_pt, with_ps).into_iter().enumerate() {
                         let g = upper(set, &ctx, &mut act);
