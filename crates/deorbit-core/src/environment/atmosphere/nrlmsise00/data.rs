@@ -105,8 +105,8 @@ pub struct Coefficients {
     pub upper_batch: Box<UpperBatch>,
 }
 
-/// Number of lanes of [`UpperBatch`]: the eleven upper-expansion sets and one unused (zero) lane,
-/// so that the lanes fill whole SIMD registers of 2 and 4 doubles.
+/// Number of lanes of [`UpperBatch`]: the eleven upper-expansion sets and one spare lane, so that
+/// the lanes fill whole SIMD registers of 2 and 4 doubles.
 pub const LANES: usize = 12;
 /// Lane of the exospheric-temperature set `pt`.
 pub const LANE_PT: usize = 0;
@@ -140,7 +140,10 @@ impl UpperBatch {
             s: [[0.0; LANES]; UPPER_LEN],
             daily_first: [0; LANES],
         });
-        for (j, set) in sets.iter().enumerate() {
+        // the spare lane repeats the last set (its result is never read; it keeps every lane finite)
+        let last = sets[sets.len() - 1];
+        for j in 0..LANES {
+            let set = sets.get(j).copied().unwrap_or(last);
             for k in 0..UPPER_LEN {
                 b.p[k][j] = set.p[k];
                 (b.c[k][j], b.s[k][j]) = set.ph.cs[k];

@@ -829,6 +829,7 @@ mod tests {
                     let mut portable = [0.0; LANES];
                     upper_lanes_body(&c.upper_batch, &ctx, &daily, &hist, &mut portable);
                     assert_eq!(portable.map(f64::to_bits), batch.g.map(f64::to_bits));
+                    assert!(batch.g.iter().all(|g| g.is_finite()), "{:?}", batch.g);
                     let mut act = Activity::default();
                     for (step, (lane, set)) in sequence(with_pt, with_ps).into_iter().enumerate() {
                         let g = upper(set, &ctx, &mut act);
