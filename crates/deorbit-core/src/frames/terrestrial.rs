@@ -107,7 +107,7 @@ pub fn dcm_itrf_gcrf(epoch: &Epoch, eop: Option<&EarthOrientation>) -> Matrix3 {
 pub fn dcm_itrf_gcrf_with(epoch: &Epoch, eop: &EopValues) -> Matrix3 {
     let (tt1, tt2) = epoch.jd(TimeScale::Tt);
     let (u1, u2) = epoch.jd(TimeScale::Utc);
-    let era = sofars::erst::era00(u1, u2 + eop.ut1_minus_utc_s / DAY_S);
+    let era = earth_rotation_angle(u1, u2 + eop.ut1_minus_utc_s / DAY_S);
     w_matrix(tt1, tt2, eop.xp_rad, eop.yp_rad) * r3_times(era, &q_matrix(tt1, tt2))
 }
 
