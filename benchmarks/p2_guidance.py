@@ -5,10 +5,10 @@
 The machine is shared and its speed changes several-fold over a day, so a guidance time alone says little: this
 script times, in turn and each in a fresh subprocess (CPU time, the minimum over `--reps`):
 
-* the 14-day reference propagation of BENCHMARKS.md (J2 + NRLMSISE-00, rtol 2e-11);
-* the issue's yardstick, one 17-day J2 + NRLMSISE-00 propagation to 120 km (405 km circular, 51.6°,
-  C_b = 0.1095 m²/kg, F10.7 = F10.7a = 150, Ap = 4, rtol 1e-10: the guidance's first propagation of the
-  shipped case, ending at 17.5 days);
+* the 14-day reference propagation of BENCHMARKS.md (`cases.REFERENCE_14D`: J2 + NRLMSISE-00, rtol 2e-11);
+* the issue's yardstick, one 17-day J2 + NRLMSISE-00 propagation to 120 km (`cases.YARDSTICK_17D`: 405 km
+  circular, 51.6°, C_b = 0.1095 m²/kg, F10.7 = F10.7a = 150, Ap = 4, rtol 1e-10: the guidance's first
+  propagation of the shipped case, ending at 17.5 days);
 * the guidance of the shipped `scenarios/p2/targeting.toml` for three targets (the core's own
   `guidance_compute_s`: the guidance alone, without the start-altitude search).
 
@@ -37,32 +37,16 @@ ISSUE_YARDSTICK_S = 0.3
 ISSUE_TARGET_S = 2.0
 
 CASE = r"""
-import json, math, sys, time
-import deorbit
-from deorbit import _native
-DAY_S = 86400.0
-case = sys.argv[1]
+import json, sys
+sys.path.insert(0, sys.argv[1])  # benchmarks/, for cases.py
+case = sys.argv[2]
 if case in ("reference_14d", "yardstick_17d"):
-    if case == "reference_14d":
-        r, v = _native.elements_to_state(6778.137e3, 0.0, math.radians(51.6), 0.0, 0.0, 0.0)
-        kw = dict(cd=2.2, area_m2=0.05, mass_kg=2.6, rtol=2e-11, atol_m=2e-5, output_step_s=14 * DAY_S)
-        span = 14 * DAY_S
-    else:
-        r, v = _native.elements_to_state(6378.137e3 + 405e3, 0.0, math.radians(51.6), 0.3, 0.0, 0.2)
-        # C_b = cd·A/(2m) = 0.1095 m²/kg
-        kw = dict(cd=2.2, area_m2=2 * 0.1095 / 2.2, mass_kg=1.0, rtol=1e-10, atol_m=1e-4,
-                  output_step_s=20 * DAY_S, stop_altitude_km=120.0)
-        span = 20 * DAY_S
-    kw.update(gravity="j2", atmosphere="nrlmsise00", f107=150.0, f107a=150.0, ap=4.0)
-    deorbit.propagate("2018-01-01T00:00:00Z", r, v, 3600.0, **kw)  # warm the tables and frames
-    t0 = time.process_time()
-    res = deorbit.propagate("2018-01-01T00:00:00Z", r, v, span, **kw)
-    cpu = time.process_time() - t0
-    out = {"cpu_s": cpu, "final": list(res["final_state"][:6]), "reentry_s": res["reentry_time_s"]}
+    import cases
+    out = cases.timed_propagation(cases.REFERENCE_14D if case == "reference_14d" else cases.YARDSTICK_17D)
 else:
     from deorbit.scenario import load_scenario
     from deorbit.sims.p2.job import simulate, with_overrides
-    root, lat, lon = sys.argv[2], float(sys.argv[3]), float(sys.argv[4])
+    root, lat, lon = sys.argv[3], float(sys.argv[4]), float(sys.argv[5])
     scn = with_overrides(load_scenario(root + "/scenarios/p2/targeting.toml"), None, lat, lon)
     res = simulate(scn, base_dir=root + "/scenarios/p2", closed_loop=False)
     s = res["summary"]
@@ -76,7 +60,7 @@ def run(pythonpath: str | None, *args: str) -> dict:
     env = dict(os.environ)
     if pythonpath:
         env["PYTHONPATH"] = pythonpath + os.pathsep + env.get("PYTHONPATH", "")
-    out = subprocess.run([sys.executable, "-c", CASE, *args], capture_output=True, text=True, check=True,
+    out = subprocess.run([sys.executable, "-c", CASE, str(ROOT / "benchmarks"), *args], capture_output=True, text=True, check=True,
                          cwd="/tmp", env=env, timeout=900)
     return json.loads(out.stdout.strip().splitlines()[-1])
 

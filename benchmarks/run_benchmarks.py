@@ -23,6 +23,7 @@ import tempfile
 import time
 from pathlib import Path
 
+import cases  # benchmarks/cases.py: the reference propagations
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -53,23 +54,14 @@ def model_costs() -> dict:
 
 def propagation_14d(reps: int) -> dict:
     import deorbit
-    from deorbit import _native
 
-    r, v = _native.elements_to_state(6778.137e3, 0.0, math.radians(51.6), 0.0, 0.0, 0.0)
-    kw = {
-        "gravity": "j2",
-        "atmosphere": "nrlmsise00",
-        "f107": 150.0,
-        "f107a": 150.0,
-        "ap": 4.0,
-        "cd": 2.2,
-        "area_m2": 0.05,
-        "mass_kg": 2.6,
-        "output_step_s": 14 * DAY_S,
-    }
+    case = cases.REFERENCE_14D
+    r, v = cases.initial_state(case)
+    # the case without its tolerance: this scan is what chose it
+    kw = {k: val for k, val in case["kw"].items() if k not in ("rtol", "atol_m")}
 
     def final(rtol):
-        res = deorbit.propagate("2018-01-01T00:00:00Z", r, v, 14 * DAY_S, rtol=rtol, atol_m=rtol * 1e6, **kw)
+        res = deorbit.propagate(cases.EPOCH, r, v, case["span_s"], rtol=rtol, atol_m=rtol * 1e6, **kw)
         return np.array(res["final_state"][:3]), res
 
     rows = []

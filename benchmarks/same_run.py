@@ -19,25 +19,17 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 CASE = r"""
-import json, math, sys, time
-import deorbit
-from deorbit import _native
-DAY_S = 86400.0
-case = sys.argv[1]
+import json, sys, time
+sys.path.insert(0, sys.argv[1])  # benchmarks/, for cases.py
+case = sys.argv[2]
 if case == "propagation":
-    r, v = _native.elements_to_state(6778.137e3, 0.0, math.radians(51.6), 0.0, 0.0, 0.0)
-    kw = dict(gravity="j2", atmosphere="nrlmsise00", f107=150.0, f107a=150.0, ap=4.0, cd=2.2,
-              area_m2=0.05, mass_kg=2.6, output_step_s=14 * DAY_S, rtol=2e-11, atol_m=2e-5)
-    deorbit.propagate("2018-01-01T00:00:00Z", r, v, 3600.0, **kw)  # warm caches
-    t0 = time.process_time()
-    res = deorbit.propagate("2018-01-01T00:00:00Z", r, v, 14 * DAY_S, **kw)
-    cpu = time.process_time() - t0
-    out = {"cpu_s": cpu, "final": list(res["final_state"][:6]), "steps": res["n_steps"]}
+    import cases
+    out = cases.timed_propagation(cases.REFERENCE_14D)
 else:
     from deorbit.scenario import load_scenario
     import deorbit.p1 as p1
-    scn = load_scenario(sys.argv[2])
-    days = float(sys.argv[3])
+    scn = load_scenario(sys.argv[3])
+    days = float(sys.argv[4])
     scn = scn.model_copy(update={"simulation": scn.simulation.model_copy(update={"duration_days": days})})
     t0 = time.process_time()
     s = p1.simulate(scn)["summary"]
@@ -50,7 +42,7 @@ print(json.dumps(out))
 
 def run(python: str, *args: str) -> dict:
     out = subprocess.run(
-        [python, "-c", CASE, *args], capture_output=True, text=True, check=True, cwd="/tmp", timeout=600
+        [python, "-c", CASE, str(ROOT / "benchmarks"), *args], capture_output=True, text=True, check=True, cwd="/tmp", timeout=600
     )
     return json.loads(out.stdout.strip().splitlines()[-1])
 
