@@ -198,14 +198,14 @@ def test_a_command_refused_by_the_mode_changes_no_state():
     fsw = Onboard(MemoryStore())
     link = GroundLink(KEY)
     fsw.step()
-    assert [m.success for m in fsw.send(link.change_mode(Mode.BARE_BONES))] == [True, True]
+    assert [m.success for m in fsw.send(link.change_mode(Mode.BARE_BONES))] == [True, True, True]
     assert fsw.machine.mode is OperatingMode.BARE_BONES
     before = fsw.machine.state.to_record()
     events_before = len(fsw.log.events)
     stage, success, code = outcome(fsw.send(link.set_deorbit_target(28.5, -80.6)))
     assert (stage, success, code) == ("acceptance", False, ErrorCode.NOT_ALLOWED_IN_MODE)
     after = fsw.machine.state.to_record()
-    assert after.pop("replay_last_accepted") == before.pop("replay_last_accepted") + 1
+    assert after.pop("replay_last_accepted")["ground"] == before.pop("replay_last_accepted")["ground"] + 1
     assert after == before
     assert len(fsw.log.events) == events_before
     assert fsw.machine.state.target_latitude_deg is None
@@ -244,7 +244,7 @@ def test_a_command_captured_before_a_reset_is_refused_after_it(storage: str, tmp
     assert outcome(fsw.send(captured_mode))[1] is True
     assert outcome(fsw.send(captured_target))[1] is True
     saved = store.load()
-    assert saved is not None and saved["replay_last_accepted"] == 2 and saved["replay_window"] == 16
+    assert saved is not None and saved["replay_last_accepted"]["ground"] == 2 and saved["replay_window"] == 16
     # the ground changes its mind, then the processor resets
     assert outcome(fsw.send(link.change_mode(Mode.NORMAL)))[1] is True
     old_router = fsw.software.router
@@ -258,10 +258,10 @@ def test_a_command_captured_before_a_reset_is_refused_after_it(storage: str, tmp
     # the ground's next command still goes through, and is retained in turn
     assert outcome(fsw.send(link.set_deorbit_target(-10.0, 5.0)))[1] is True
     assert fsw.machine.state.target_latitude_deg == -10.0
-    assert store.load()["replay_last_accepted"] == 4  # type: ignore[index]
+    assert store.load()["replay_last_accepted"]["ground"] == 4  # type: ignore[index]
     if storage == "file":  # a second software instance booting from the same file sees the same
         reread = FileStore(tmp_path / "retained.json").load()
-        assert reread is not None and reread["replay_last_accepted"] == 4
+        assert reread is not None and reread["replay_last_accepted"]["ground"] == 4
 
 
 def test_every_accepted_command_is_uplink_contact_and_refused_ones_are_not():
@@ -274,7 +274,7 @@ def test_every_accepted_command_is_uplink_contact_and_refused_ones_are_not():
     lost = lambda: [e for e in fsw.log.events if e.kind == "fault" and e.cause == "uplink_lost"]
 
     def executed(raw: bytes) -> bool:
-        return [m.success for m in fsw.send(raw) if isinstance(m, VerificationReport)] == [True, True]
+        return [m.success for m in fsw.send(raw) if isinstance(m, VerificationReport)] == [True, True, True]
 
     sent = []
     for _ in range(8):  # 8 x 300 s: four uplink-loss limits of nothing but telemetry requests

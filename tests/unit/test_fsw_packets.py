@@ -22,6 +22,7 @@ from deorbit.fsw.housekeeping import (
     DeployerHk,
     ErrorsHk,
     GuidanceHk,
+    LinkHk,
     NavigationHk,
     PowerHk,
     pack_hk,
@@ -193,6 +194,7 @@ HK_SAMPLES = [
     ErrorsHk((int(ErrorCode.DEPLOYER_STALL), int(ErrorCode.GPS_NO_FIX)),
              ((int(ErrorCode.BAD_MAC), 3), (int(ErrorCode.SEQUENCE_NOT_NEWER), 70_000))),
     GuidanceHk(0, 12, 3, 1_800_003_600, 0.125, -33.25, 151.125, -33.5, 151.0, 1_801_000_000),
+    LinkHk(17, 4_000_000_000, 21, 3, 0xDEADBEEF),
 ]
 
 

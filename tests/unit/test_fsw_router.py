@@ -117,7 +117,7 @@ def test_accepted_command_is_verified_and_executed():
     router, craft = make_router()
     raw = GroundLink(KEY).set_deorbit_target(28.5, -80.6)
     messages = decode_all(router.handle(raw))
-    assert [(m.stage, m.success) for m in messages] == [("acceptance", True), ("completion", True)]
+    assert [(m.stage, m.success) for m in messages] == [("acceptance", True), ("start", True), ("completion", True)]
     assert {m.request_id for m in messages} == {request_id_of_tc(raw)}
     assert craft.target == (28.5, -80.6)
     assert router.replay.last_accepted == 1
@@ -126,9 +126,10 @@ def test_accepted_command_is_verified_and_executed():
 def test_completion_failure_from_the_handler():
     router, craft = make_router()
     messages = decode_all(router.handle(GroundLink(KEY).set_deorbit_target(60.0, 0.0)))
-    assert [(m.stage, m.success) for m in messages[:2]] == [("acceptance", True), ("completion", False)]
-    assert messages[1].code == ErrorCode.TARGET_UNREACHABLE
-    assert messages[2].report.event_id == EventId.COMMAND_FAILED
+    assert [(m.stage, m.success) for m in messages[:3]] == [("acceptance", True), ("start", True),
+                                                            ("completion", False)]
+    assert messages[2].code == ErrorCode.TARGET_UNREACHABLE
+    assert messages[3].report.event_id == EventId.COMMAND_FAILED
     assert craft.target is None and router.refused_counts[ErrorCode.TARGET_UNREACHABLE] == 1
 
 
@@ -140,7 +141,7 @@ def test_a_crashing_handler_is_a_completion_failure():
 
     router.register(cmd.UpdateBdotGain, broken)
     messages = decode_all(router.handle(GroundLink(KEY).update_bdot_gain(1e5)))
-    assert messages[1].code == ErrorCode.HANDLER_FAULT and not messages[1].success
+    assert messages[2].code == ErrorCode.HANDLER_FAULT and not messages[2].success
 
 
 def test_software_upload_end_to_end():
@@ -155,12 +156,12 @@ def test_software_upload_end_to_end():
     bad = link.upload_software(bytes([image[0] ^ 1]) + image[1:], image_id=5)
     good = link.upload_software(image, image_id=5)
     for raw in [bad[0], *good[1:-1]]:
-        assert decode_all(router.handle(raw))[1].success
+        assert decode_all(router.handle(raw))[2].success
     messages = decode_all(router.handle(good[-1]))
-    assert (messages[1].stage, messages[1].success, messages[1].code) == (
+    assert (messages[2].stage, messages[2].success, messages[2].code) == (
         "completion", False, ErrorCode.IMAGE_CHECKSUM_MISMATCH)
     late = link.upload_software(image, image_id=6)
-    assert decode_all(router.handle(late[2]))[1].code == ErrorCode.IMAGE_CHUNK_OUT_OF_ORDER
+    assert decode_all(router.handle(late[2]))[2].code == ErrorCode.IMAGE_CHUNK_OUT_OF_ORDER
     assert 5 not in craft.images
 
 

@@ -47,9 +47,9 @@ def test_a_command_is_executed_and_reported(ground):
     router.register(SetDeorbitTarget, lambda c: targets.append((c.latitude_deg, c.longitude_deg)))
     with SpacecraftLink(router, ground.getsockname()[1], hk_period_s=60.0, include_errors=False) as link:
         ground.sendto(GroundLink(KEY).set_deorbit_target(10.0, 20.0), ("127.0.0.1", link.tc_port))
-        got = _collect(ground, lambda g: len(_reports(g)) >= 2)
+        got = _collect(ground, lambda g: len(_reports(g)) >= 3)
     assert targets == [(10.0, 20.0)]
-    assert _reports(got) == [("acceptance", True, None), ("completion", True, None)]
+    assert _reports(got) == [("acceptance", True, None), ("start", True, None), ("completion", True, None)]
     assert link.received == 1
 
 

@@ -34,11 +34,12 @@ def test_send_refuses_an_out_of_range_argument_before_using_a_sequence_number(tm
 def test_send_to_no_yamcs_says_so(tmp_path, capsys):
     key = tmp_path / "key.hex"
     key.write_text("00" * 32)
-    rc = main(["ground", "send", "--url", "http://127.0.0.1:9/", "--key-file", str(key), "--no-wait",
-               "change-mode", "debug"])
+    seq = tmp_path / "seq.json"
+    rc = main(["ground", "send", "--url", "http://127.0.0.1:9/", "--key-file", str(key), "--sequence-file", str(seq),
+               "--no-wait", "change-mode", "debug"])
     assert rc == 2
     assert "not reachable" in capsys.readouterr().err
-    assert (tmp_path / "key.hex.seq").read_text().strip() == '{"next_sequence": 2}'
+    assert not seq.exists()  # nothing was released: no number spent
 
 
 def test_unknown_set_name(tmp_path, capsys):
@@ -53,21 +54,25 @@ def test_ground_up_refuses_equal_ports(capsys):
     assert "the ports must differ" in capsys.readouterr().err
 
 
-def test_a_report_with_the_on_board_time_of_the_one_before_is_still_found():
-    """Two telecommands handled within one tick of the on-board clock (a simulated spacecraft's clock stands
-    still during a step) get verification reports of equal time: the second is told from the first by what it
-    is, and an older report of the same request id (a restarted count) is not taken for a new one."""
-    from deorbit.ground.yamcs import YamcsOperator
+def _row(value, t, received=None):
+    return {"value": value, "time_unix_s": t, "received_unix_s": t if received is None else received}
 
-    archive: dict[str, list[dict]] = {"/D3/completion_ok_request_id": [{"value": 7, "time_unix_s": 61.0}]}
+
+def test_reports_are_matched_by_request_id_and_received_after_the_release():
+    """Two telecommands handled within one tick of the on-board clock get reports of equal on-board time: each
+    is found by its request id; an older report of an equal id (received before the release) is not taken."""
+    from deorbit.ground.yamcs import VerificationTimeout, YamcsOperator
+
+    archive: dict[str, list[dict]] = {"/D3/completion_ok_request_id": [_row(7, 61.0, received=100.0)]}
     operator = YamcsOperator("http://127.0.0.1:1/")
     operator.parameter_history = lambda name, limit=100: list(archive.get(name, []))[:limit]
-    mark = operator.verification_mark()
-    archive["/D3/completion_ok_request_id"].insert(0, {"value": 8, "time_unix_s": 61.0})  # same tick
-    assert operator.wait_verification(8, 1.0, mark) == ("completion", "ok")
-    mark = operator.verification_mark()
-    with pytest.raises(GroundStationError, match="0x00000007"):  # only the old report of request id 7
-        operator.wait_verification(7, 0.3, mark)
+    archive["/D3/completion_ok_request_id"].insert(0, _row(8, 61.0, received=200.0))  # same on-board tick
+    assert operator.wait_verification(8, 1.0, released_unix_s=150.0) == ("completion", "ok")
+    assert operator.wait_verification(7, 1.0) == ("completion", "ok")  # by id alone
+    archive["/D3/acceptance_ok_request_id"] = [_row(7, 62.0, received=300.0)]
+    with pytest.raises(VerificationTimeout, match="0x00000007.*accepted on board, no completion yet") as late:
+        operator.wait_verification(7, 0.3, released_unix_s=250.0)
+    assert late.value.stage == "acceptance" and late.value.request_id == 7
 
 
 def test_a_failed_poll_is_tried_again_until_the_deadline():
@@ -79,7 +84,7 @@ def test_a_failed_poll_is_tried_again_until_the_deadline():
         calls["n"] += 1
         if calls["n"] == 1:
             raise GroundStationError("Yamcs refused GET ...: HTTP 500")
-        return [{"value": 9, "time_unix_s": 5.0}] if name == "/D3/completion_ok_request_id" else []
+        return [_row(9, 5.0)] if name == "/D3/completion_ok_request_id" else []
 
     operator = YamcsOperator("http://127.0.0.1:1/")
     operator.parameter_history = history
@@ -87,3 +92,123 @@ def test_a_failed_poll_is_tried_again_until_the_deadline():
     operator.parameter_history = lambda name, limit=100: (_ for _ in ()).throw(GroundStationError("HTTP 500"))
     with pytest.raises(GroundStationError, match="the last failed poll: HTTP 500"):
         operator.wait_verification(9, 0.3)
+
+
+@pytest.mark.parametrize("address", ["notaurl", "http://[::1", "", "ftp://127.0.0.1/", "http://127.0.0.1:99999/",
+                                     "http:// 127.0.0.1/"])
+@pytest.mark.parametrize("command", ["send", "tm", "mission"])
+def test_a_bad_address_is_refused_naming_the_flag(address, command, tmp_path, capsys):
+    key = tmp_path / "key.hex"
+    key.write_text("00" * 32)
+    argv = {"send": ["ground", "send", "--url", address, "--key-file", str(key), "change-mode", "debug"],
+            "tm": ["ground", "tm", "/D3/power/battery_voltage_V", "--url", address],
+            "mission": ["mission", "scenarios/d3/mission.toml", "-o", str(tmp_path / "out"), "--ground",
+                        "--ground-url", address]}[command]
+    with pytest.raises(SystemExit) as done:
+        main(argv)
+    assert done.value.code == 2
+    err = capsys.readouterr().err
+    assert ("--url" in err or "--ground-url" in err) and "allowed: an http:// address" in err
+    assert "Traceback" not in err and not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("name", ["☃", "/D3/power/", "/D3//x", "a b", "/D3/x?y=1"])
+def test_a_bad_parameter_name_is_refused(name, capsys):
+    with pytest.raises(SystemExit) as done:
+        main(["ground", "tm", name])
+    assert done.value.code == 2 and "is not a parameter name" in capsys.readouterr().err
+
+
+@pytest.fixture
+def not_yamcs():
+    """A loopback HTTP server that is not Yamcs: it answers every GET with ``body`` (set by the test)."""
+    import http.server
+    import threading
+
+    class Handler(http.server.BaseHTTPRequestHandler):
+        body = b""
+
+        def do_GET(self):  # noqa: N802 - the stdlib's name
+            self.send_response(200)
+            self.end_headers()
+            self.wfile.write(Handler.body)
+
+        def log_message(self, *args):
+            pass
+
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), Handler)
+    thread = threading.Thread(target=server.serve_forever, daemon=True)
+    thread.start()
+    yield Handler, f"http://127.0.0.1:{server.server_address[1]}/"
+    server.shutdown()
+    server.server_close()
+
+
+@pytest.mark.parametrize("body", [b"<html><body>hello</body></html>", b"[1, 2, 3]", b"\xff\xfe\x00",
+                                  b'{"parameter": [{"engValue": 5}]}', b'{"parameter": 3}'])
+def test_a_server_that_is_not_yamcs_is_named(not_yamcs, body, tmp_path, capsys):
+    handler, address = not_yamcs
+    handler.body = body
+    assert main(["ground", "tm", "/D3/power/battery_voltage_V", "--url", address]) == 2
+    err = capsys.readouterr().err
+    assert "is it a Yamcs" in err and "Traceback" not in err
+    key = tmp_path / "key.hex"
+    key.write_text("00" * 32)
+    assert main(["ground", "send", "--url", address, "--key-file", str(key), "--sequence-file",
+                 str(tmp_path / "s"), "change-mode", "debug"]) == 2
+    assert "is it a Yamcs" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("content", [b"\x00\x01\x02\xff" * 10, "☃".encode() * 20, b"00" * 8])
+def test_a_binary_or_short_key_file_is_refused(content, tmp_path, capsys):
+    key = tmp_path / "key.bin"
+    key.write_bytes(content)
+    assert main(["ground", "send", "--key-file", str(key), "change-mode", "debug"]) == 2
+    err = capsys.readouterr().err
+    assert "--key-file" in err and "Traceback" not in err
+
+
+def test_an_endless_key_file_is_read_bounded(capsys):
+    assert main(["ground", "send", "--key-file", "/dev/zero", "change-mode", "debug"]) == 2
+    assert "larger than 4096 bytes" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("text", ['{"next_sequence": 1e400}', '{"next_sequence": "5"}', '{"next_sequence": 1.5}',
+                                  '{"next_sequence": true}', '{"next_sequence": 0}', '{"next_sequence": NaN}',
+                                  "[" * 100_000, '{"other": 1}', "x" * 5000])
+def test_a_bad_sequence_file_is_refused_naming_the_flag(text, tmp_path, capsys):
+    key = tmp_path / "key.hex"
+    key.write_text("00" * 32)
+    seq = tmp_path / "seq.json"
+    seq.write_text(text)
+    assert main(["ground", "send", "--url", "http://127.0.0.1:9/", "--key-file", str(key), "--sequence-file",
+                 str(seq), "change-mode", "debug"]) == 2
+    err = capsys.readouterr().err
+    assert "--sequence-file" in err and "next_sequence" in err and "Traceback" not in err
+
+
+def test_the_sequence_follows_the_spacecrafts_counter(tmp_path):
+    """The number used: the file's, unless the link telemetry shows the spacecraft past it (or the file
+    beyond its window: a new run)."""
+    from deorbit.ground.cli import _next_sequence
+
+    class Operator:
+        value: int | None = None
+
+        def latest(self, name):
+            assert name == "/D3/link/last_sequence_ground"
+            return None if self.value is None else {"value": self.value}
+
+    seq, op = tmp_path / "seq", Operator()
+    assert _next_sequence(op, seq) == (1, "")
+    seq.write_text('{"next_sequence": 10}')
+    assert _next_sequence(op, seq) == (10, "")
+    op.value = 3
+    assert _next_sequence(op, seq) == (10, "")
+    op.value = 12
+    assert _next_sequence(op, seq)[0] == 13
+    op.value = 0
+    number, note = _next_sequence(op, seq)
+    seq.write_text('{"next_sequence": 100}')
+    number, note = _next_sequence(op, seq)
+    assert number == 1 and "a new mission run" in note

@@ -6,6 +6,7 @@ pydantic, the native core) is imported by the command when it runs.
 
 from __future__ import annotations
 
+import sys
 from typing import Any
 
 
@@ -21,6 +22,12 @@ def _port(text: str) -> int:
     return port(text)
 
 
+def _url(text: str) -> str:
+    from deorbit.ground.cli import url
+
+    return url(text)
+
+
 def add_mission(sub) -> None:
     p = sub.add_parser("mission", help="the D3 mission, ISS deployment to re-entry, flight software in the loop")
     p.add_argument("scenario", help="mission TOML file, e.g. scenarios/d3/mission.toml")
@@ -28,7 +35,7 @@ def add_mission(sub) -> None:
     p.add_argument("--ground", action="store_true",
                    help="run against a Yamcs started with `deorbit ground up` (telemetry over UDP, telecommands "
                         "from Yamcs; mission time slowed by the scenario's ground.time_scale)")
-    p.add_argument("--ground-url", default=None, help="Yamcs address (default http://127.0.0.1:8090/)")
+    p.add_argument("--ground-url", type=_url, default=None, help="Yamcs address (default http://127.0.0.1:8090/)")
     p.add_argument("--tm-port", type=_port, default=None, help="Yamcs telemetry UDP port (default: ground up's)")
     p.add_argument("--tc-port", type=_port, default=None, help="the spacecraft's telecommand UDP port "
                    "(default: ground up's)")
@@ -63,4 +70,9 @@ def _cmd_mission(args) -> int:
         print(_dumps(summary))
     else:
         print(format_summary(summary) + f"\nwritten to {args.out}")
+    if summary.get("interrupted"):
+        from deorbit.cli import EXIT_INTERRUPTED
+
+        print("deorbit: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
     return 0

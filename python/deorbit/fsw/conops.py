@@ -74,7 +74,7 @@ from deorbit.fsw.hardware import (
     Load,
     RetainedStore,
 )
-from deorbit.fsw.ids import ErrorCode
+from deorbit.fsw.ids import SOURCES, ErrorCode
 from deorbit.fsw.watchdog import Event, EventLog, Heartbeat, RetainedState, reset_loop_tripped
 
 __all__ = [
@@ -167,11 +167,17 @@ class ConopsMachine:
         ``NOT_ALLOWED_IN_MODE``. Reads the state only; a refused command changes nothing here."""
         return None if command_allowed(command_type, self.mode, self.phase) else ErrorCode.NOT_ALLOWED_IN_MODE
 
-    def record_sequence(self, sequence: int) -> None:
-        """Keeps the router's newly committed anti-replay number in the retained state, saved at once
-        (before the command runs), so that the router rebuilt after a reset refuses a replay of it."""
-        self.state.replay_last_accepted = int(sequence)
+    def record_sequence(self, source_id: int, sequence: int) -> None:
+        """Keeps the router's newly committed anti-replay number of a telecommand source in the retained
+        state, saved at once (before the command runs), so that the router rebuilt after a reset refuses a
+        replay of it."""
+        self.state.replay_last_accepted = {**self.state.replay_last_accepted, SOURCES[source_id]: int(sequence)}
         self._save()
+
+    def replay_counters(self) -> dict[int, int]:
+        """The retained last accepted number of every source, by PUS source id (what a router starts from)."""
+        saved = self.state.replay_last_accepted
+        return {source: int(saved.get(name, 0)) for source, name in SOURCES.items()}
 
     def uplink_contact(self, now_s: float, what: str = "ground command received") -> None:
         """An authenticated, accepted telecommand arrived (any kind): restarts the uplink-loss timer, clears

@@ -131,6 +131,22 @@ class GuidanceHk(HkSetBase):
 
 
 @dataclass(frozen=True)
+class LinkHk(HkSetBase):
+    """The telecommand link as the router sees it: the last accepted anti-replay sequence number of each
+    source (:data:`deorbit.fsw.ids.SOURCES`), the commands accepted and refused since boot, and the id of
+    the simulated run (0 when none; tells the runs of one ground archive apart)."""
+
+    SET_ID = HkSet.LINK
+    FIELDS = (("last_sequence_ground", "I", 1), ("last_sequence_schedule", "I", 1), ("commands_accepted", "I", 1),
+              ("commands_refused", "I", 1), ("run_id", "I", 1))
+    last_sequence_ground: int
+    last_sequence_schedule: int
+    commands_accepted: int
+    commands_refused: int
+    run_id: int
+
+
+@dataclass(frozen=True)
 class ErrorsHk:
     """Active error codes and refused-command counters by reason.
 
@@ -166,9 +182,11 @@ class ErrorsHk:
         return dict(self.refused_counts).get(int(code), 0)
 
 
-HkSample = PowerHk | DeployerHk | AdcsHk | NavigationHk | GuidanceHk | ErrorsHk
+HkSample = PowerHk | DeployerHk | AdcsHk | NavigationHk | GuidanceHk | ErrorsHk | LinkHk
 SET_TYPES: dict[HkSet, type] = {t.SET_ID: t for t in (PowerHk, DeployerHk, AdcsHk, NavigationHk, ErrorsHk,
-                                                     GuidanceHk)}
+                                                     GuidanceHk, LinkHk)}
+ROUTER_SETS = frozenset({HkSet.ERRORS, HkSet.LINK})
+"""Sets the router fills itself (the rest come from the spacecraft's devices)."""
 
 
 def pack_hk(sample: HkSample) -> bytes:

@@ -22,7 +22,13 @@ APID_CDH = 0x0D3
 """APID of the command & data handling application (telecommands to it, telemetry from it)."""
 
 GROUND_SOURCE_ID = 0x0001
-"""PUS source id the ground station puts in every telecommand."""
+"""PUS source id of the operator's telecommands (``deorbit ground send``, Yamcs)."""
+SCHEDULE_SOURCE_ID = 0x0002
+"""PUS source id of the time-tagged telecommands a mission scenario sends (its ``[[commands]]``)."""
+SOURCES: dict[int, str] = {GROUND_SOURCE_ID: "ground", SCHEDULE_SOURCE_ID: "schedule"}
+"""The telecommand sources the flight software accepts, by PUS source id. Each has its own anti-replay
+counter (and its own 14-bit CCSDS count, so its own request ids): the two cannot refuse each other's
+commands."""
 
 SERVICE_VERIFICATION = 1
 SERVICE_HOUSEKEEPING = 3
@@ -75,6 +81,7 @@ class HkSet(enum.IntEnum):
     NAVIGATION = 4
     ERRORS = 5
     GUIDANCE = 6
+    LINK = 7
 
 
 class EventId(enum.IntEnum):
@@ -116,6 +123,7 @@ class ErrorCode(enum.IntEnum):
     BAD_MAC = 0x010A
     SEQUENCE_NOT_NEWER = 0x010B
     SEQUENCE_TOO_FAR_AHEAD = 0x010C
+    UNKNOWN_SOURCE = 0x010D
     UNKNOWN_SERVICE = 0x0201
     UNKNOWN_SUBTYPE = 0x0202
     UNKNOWN_FUNCTION = 0x0203
@@ -126,6 +134,7 @@ class ErrorCode(enum.IntEnum):
     IMAGE_CHECKSUM_MISMATCH = 0x0208
     IMAGE_CHUNK_OUT_OF_ORDER = 0x0209
     HANDLER_FAULT = 0x020A
+    NOT_IMPLEMENTED = 0x020B
     DEPLOYER_STALL = 0x0301
     ENCODER_NO_COUNTS = 0x0302
     ENCODER_DEAD = 0x0303
@@ -150,6 +159,7 @@ _DESCRIPTIONS: dict[ErrorCode, str] = {
     ErrorCode.BAD_MAC: "message authentication code does not verify",
     ErrorCode.SEQUENCE_NOT_NEWER: "anti-replay: sequence number not newer than the last accepted (replay)",
     ErrorCode.SEQUENCE_TOO_FAR_AHEAD: "anti-replay: sequence number beyond the acceptance window",
+    ErrorCode.UNKNOWN_SOURCE: "PUS source id is not one of the link's telecommand sources",
     ErrorCode.UNKNOWN_SERVICE: "PUS service not implemented",
     ErrorCode.UNKNOWN_SUBTYPE: "PUS message subtype not implemented for this service",
     ErrorCode.UNKNOWN_FUNCTION: "function id not defined",
@@ -160,6 +170,7 @@ _DESCRIPTIONS: dict[ErrorCode, str] = {
     ErrorCode.IMAGE_CHECKSUM_MISMATCH: "uploaded software image does not match its CRC-32",
     ErrorCode.IMAGE_CHUNK_OUT_OF_ORDER: "software chunk index or count inconsistent with the upload",
     ErrorCode.HANDLER_FAULT: "the command handler failed unexpectedly",
+    ErrorCode.NOT_IMPLEMENTED: "function defined by the link but not implemented by this flight software",
     ErrorCode.DEPLOYER_STALL: "deployer motor stall-current spike (jam or motor failure)",
     ErrorCode.ENCODER_NO_COUNTS: "motor running without encoder counts (boom lost encoder contact)",
     ErrorCode.ENCODER_DEAD: "encoder silent: boom length estimated from motor run time",

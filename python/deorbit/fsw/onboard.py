@@ -4,8 +4,9 @@
 calls after a reset: it boots :class:`~deorbit.fsw.conops.ConopsMachine` from the retained state, then
 builds the :class:`~deorbit.fsw.router.Router` from the same record, with
 
-* the anti-replay state restored (``replay_last_accepted``, ``replay_window``), so a telecommand captured
-  before the reset and replayed after it is refused with ``SEQUENCE_NOT_NEWER``;
+* the anti-replay state restored (``replay_last_accepted``, one counter per telecommand source, and
+  ``replay_window``), so a telecommand captured before the reset and replayed after it is refused with
+  ``SEQUENCE_NOT_NEWER``;
 * every newly committed sequence number written back to the retained state before the command runs
   (:meth:`ConopsMachine.record_sequence`);
 * the machine's mode gate (:meth:`ConopsMachine.command_refusal`, the data of ``COMMAND_RULES``);
@@ -54,8 +55,9 @@ class FlightSoftware:
         state = machine.state
         if state.reset_count == 0:  # cold start: no retained record, the window is configuration
             state.replay_window = DEFAULT_WINDOW if window is None else window
-            machine.record_sequence(state.replay_last_accepted)
-        router = Router(keys, window=state.replay_window, last_accepted=state.replay_last_accepted, clock=clock,
+            for source, last in machine.replay_counters().items():
+                machine.record_sequence(source, last)
+        router = Router(keys, window=state.replay_window, last_accepted=machine.replay_counters(), clock=clock,
                         mode_gate=machine.command_refusal, on_sequence_committed=machine.record_sequence)
         software = cls(machine, router, now_s)
         router.on_accepted = software._uplink_contact

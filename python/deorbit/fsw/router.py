@@ -4,11 +4,14 @@ Checks, in order (the first failure refuses the packet with that :class:`ErrorCo
 
 1. framing (:func:`deorbit.fsw.packets.parse_frame`): size, primary header, telecommand type, APID,
    length field against the bytes received, PUS-C version, CRC-16;
-2. authentication: known SPI, MAC (constant-time compare), anti-replay window; only then is the
-   sequence number committed (and handed to ``on_sequence_committed``, which keeps it in the retained
-   state so that it survives a reset), so a forged or corrupted packet never moves the window;
-3. content: service, subtype, function id known and a handler registered, arguments decode to exactly
-   the command's layout and are in range;
+2. authentication: known SPI, MAC (constant-time compare), a known source id (the PUS source id of
+   :data:`~deorbit.fsw.ids.SOURCES`), the anti-replay window of that source; only then is the sequence
+   number committed (and handed to ``on_sequence_committed``, which keeps it in the retained state so that
+   it survives a reset), so a forged or corrupted packet never moves the window. Each source has its own
+   window: the operator's commands and a mission's scheduled ones cannot refuse each other's numbers;
+3. content: service, subtype, function id defined (``UNKNOWN_FUNCTION`` otherwise) and a handler registered
+   (``NOT_IMPLEMENTED`` otherwise: a command the link defines but this software does not run), arguments
+   decode to exactly the command's layout and are in range;
 4. mode gate: ``mode_gate(command_type)`` (given by whoever owns the operating mode and the phase, e.g.
    :meth:`deorbit.fsw.conops.ConopsMachine.command_refusal`) returns None to allow the command or the
    code to refuse it with (``NOT_ALLOWED_IN_MODE``). The commands of
@@ -21,8 +24,8 @@ that would allow it). The ground sends a new command, with a new number, when it
 
 A refused packet yields an acceptance-failure report TM[1,2] and a COMMAND_REFUSED event TM[5,x], and
 is counted by reason. An accepted one is reported to ``on_accepted`` (uplink contact, whatever the
-command), yields TM[1,1], runs its handler, then TM[1,7] or TM[1,8] (+ a
-COMMAND_FAILED event) and whatever telemetry the handler returned. Reports are always sent, whatever
+command), yields TM[1,1], then TM[1,3] (start of execution) as its handler starts, then TM[1,7] or
+TM[1,8] (+ a COMMAND_FAILED event) and whatever telemetry the handler returned. Reports are always sent, whatever
 the PUS acknowledgement flags ask: the mission acknowledges every command. :meth:`Router.handle` never
 raises.
 """
@@ -35,6 +38,7 @@ import time
 from collections import Counter
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 from spacepackets.ecss.pus_1_verification import MessageSubtype
 from spacepackets.ecss.req_id import RequestId
@@ -42,9 +46,11 @@ from spacepackets.ecss.req_id import RequestId
 from deorbit.fsw._codec import ArgumentError
 from deorbit.fsw.auth import DEFAULT_WINDOW, ReplayWindow, check_key, mac_matches
 from deorbit.fsw.commands import FUNCTIONS, RECOVERY_COMMANDS, Command, RequestTelemetry
-from deorbit.fsw.housekeeping import ErrorsHk, HkSample
+from deorbit.fsw.housekeeping import ROUTER_SETS, ErrorsHk, HkSample, LinkHk
 from deorbit.fsw.ids import (
     APID_CDH,
+    GROUND_SOURCE_ID,
+    SCHEDULE_SOURCE_ID,
     SERVICE_FUNCTION,
     SERVICE_HOUSEKEEPING,
     SUBTYPE_HK_ONE_SHOT,
@@ -53,6 +59,7 @@ from deorbit.fsw.ids import (
     EventId,
     HkSet,
     Severity,
+    SOURCES,
 )
 from deorbit.fsw.packets import (
     FUNCTION_ID_FORMAT,
@@ -92,8 +99,9 @@ class Outcome:
 Handler = Callable[[Command], Outcome | None]
 ModeGate = Callable[[type[Command]], ErrorCode | None]
 """Says whether a command type may run now: None (allowed) or the refusal code."""
-SequenceSink = Callable[[int], None]
-"""Told every committed anti-replay sequence number (to keep it across resets); may raise to veto."""
+SequenceSink = Callable[[int, int], None]
+"""Told every committed anti-replay (source id, sequence number) (to keep it across resets); may raise to
+veto."""
 AcceptanceSink = Callable[[type[Command]], None]
 """Told the type of every command accepted (TM[1,1] sent), before it runs: proof of uplink contact."""
 
@@ -101,19 +109,23 @@ AcceptanceSink = Callable[[type[Command]], None]
 class Router:
     """Verifies, authenticates and dispatches telecommands; see the module docstring."""
 
-    def __init__(self, keys: Mapping[int, bytes], *, window: int = DEFAULT_WINDOW, last_accepted: int = 0,
-                 apid: int = APID_CDH, clock: Callable[[], float] = time.time, mode_gate: ModeGate | None = None,
+    def __init__(self, keys: Mapping[int, bytes], *, window: int = DEFAULT_WINDOW,
+                 last_accepted: int | Mapping[int, int] = 0, apid: int = APID_CDH,
+                 clock: Callable[[], float] = time.time, mode_gate: ModeGate | None = None,
                  on_sequence_committed: SequenceSink | None = None,
                  on_accepted: AcceptanceSink | None = None) -> None:
         """``window`` and ``last_accepted`` restore the anti-replay state (from the retained record after a
-        reset); ``on_sequence_committed(sequence)`` is called right after each commit, before the command
-        runs, so that the new number is saved first. If it raises, the command is refused (HANDLER_FAULT)
+        reset): one number for every source, or {source id: number}; ``on_sequence_committed(source,
+        sequence)`` is called right after each commit, before the command runs, so that the new number is
+        saved first. If it raises, the command is refused (HANDLER_FAULT)
         and not executed: a command whose number might be forgotten by a reset must not take effect.
         ``on_accepted(command_type)`` is told every command that passed all the checks (authentic, new, well
         formed, allowed), whatever its handler then does; a refused packet is never reported to it. If it
         raises, the command still runs (the report is bookkeeping, not a check)."""
         self._keys = {int(spi): check_key(k) for spi, k in keys.items()}
-        self.replay = ReplayWindow(window, last_accepted)
+        last = last_accepted if isinstance(last_accepted, Mapping) else dict.fromkeys(SOURCES, last_accepted)
+        self.windows = {source: ReplayWindow(window, int(last.get(source, 0))) for source in SOURCES}
+        """Anti-replay window of each telecommand source (PUS source id)."""
         self.mode_gate = mode_gate
         self.on_sequence_committed = on_sequence_committed
         self.on_accepted = on_accepted
@@ -125,6 +137,13 @@ class Router:
         """Commands refused at acceptance or failed at completion, by reason."""
         self.accepted_count = 0
         self.active_faults: set[int] = set()
+        self.run_id = 0
+        """Id of the simulated run, reported in the link set (0: none)."""
+
+    @property
+    def replay(self) -> ReplayWindow:
+        """The operator's (ground source's) anti-replay window."""
+        return self.windows[GROUND_SOURCE_ID]
 
     def register(self, command_type: type[Command], handler: Handler) -> None:
         self._handlers[command_type] = handler
@@ -150,6 +169,15 @@ class Router:
         counts = tuple(sorted((int(c), min(n, COUNTER_MAX)) for c, n in self.refused_counts.items()))
         return ErrorsHk(tuple(sorted(self.active_faults)), counts)
 
+    def link_sample(self) -> LinkHk:
+        refused = sum(self.refused_counts.values())
+        return LinkHk(self.windows[GROUND_SOURCE_ID].last_accepted, self.windows[SCHEDULE_SOURCE_ID].last_accepted,
+                      min(self.accepted_count, COUNTER_MAX), min(refused, COUNTER_MAX), self.run_id)
+
+    def router_sample(self, set_id: HkSet) -> Any:
+        """The sample of a set the router fills itself (:data:`~deorbit.fsw.housekeeping.ROUTER_SETS`)."""
+        return self.errors_sample() if set_id == HkSet.ERRORS else self.link_sample()
+
     # -- internals -------------------------------------------------------------------------------
 
     def _handle(self, raw: bytes) -> list[bytes]:
@@ -163,14 +191,17 @@ class Router:
             return self._refuse(ErrorCode.UNKNOWN_KEY, request_id)
         if not mac_matches(key, frame.covered, frame.mac):
             return self._refuse(ErrorCode.BAD_MAC, request_id)
-        verdict = self.replay.classify(frame.sequence)
+        window = self.windows.get(frame.tc.source_id)
+        if window is None:
+            return self._refuse(ErrorCode.UNKNOWN_SOURCE, request_id)
+        verdict = window.classify(frame.sequence)
         if verdict != "ok":
             code = ErrorCode.SEQUENCE_NOT_NEWER if verdict == "not_newer" else ErrorCode.SEQUENCE_TOO_FAR_AHEAD
             return self._refuse(code, request_id)
-        self.replay.commit(frame.sequence)
+        window.commit(frame.sequence)
         try:
             if self.on_sequence_committed is not None:
-                self.on_sequence_committed(frame.sequence)
+                self.on_sequence_committed(frame.tc.source_id, frame.sequence)
         except Exception:  # noqa: BLE001 - not saved: refuse rather than run a command a reset could replay
             return self._refuse(ErrorCode.HANDLER_FAULT, request_id)
         try:
@@ -204,8 +235,10 @@ class Router:
                 raise FrameRefused(ErrorCode.MALFORMED_ARGUMENTS)
             (function_id,) = struct.unpack_from(FUNCTION_ID_FORMAT, body)
             command_type = FUNCTIONS.get(function_id)
-            if command_type is None or command_type not in self._handlers:
+            if command_type is None:
                 raise FrameRefused(ErrorCode.UNKNOWN_FUNCTION)
+            if command_type not in self._handlers:
+                raise FrameRefused(ErrorCode.NOT_IMPLEMENTED)
             return command_type, body[struct.calcsize(FUNCTION_ID_FORMAT):]
         if service == SERVICE_HOUSEKEEPING:
             if subtype != SUBTYPE_HK_ONE_SHOT:
@@ -219,17 +252,18 @@ class Router:
         if self.on_accepted is not None:
             with contextlib.suppress(Exception):  # bookkeeping: it must not fail a command already accepted
                 self.on_accepted(type(command))
-        out = [self.tm.verification(MessageSubtype.TM_ACCEPTANCE_SUCCESS, request_id, now)]
+        out = [self.tm.verification(MessageSubtype.TM_ACCEPTANCE_SUCCESS, request_id, now),
+               self.tm.verification(MessageSubtype.TM_START_SUCCESS, request_id, now)]
         extra: list[tuple[float, HkSample]] = []
         if isinstance(command, RequestTelemetry):
-            extra = [(now, self.errors_sample()) for q in command.requests if q.set_id == HkSet.ERRORS]
-            rest = tuple(q for q in command.requests if q.set_id != HkSet.ERRORS)
+            extra = [(now, self.router_sample(q.set_id)) for q in command.requests if q.set_id in ROUTER_SETS]
+            rest = tuple(q for q in command.requests if q.set_id not in ROUTER_SETS)
             if not rest:
                 return self._complete(out, Outcome(housekeeping=extra), request_id)
             command = RequestTelemetry(rest)
         handler = self._handlers.get(type(command))
         if handler is None:
-            return self._fail(out, ErrorCode.UNKNOWN_FUNCTION, request_id, 0)
+            return self._fail(out, ErrorCode.NOT_IMPLEMENTED, request_id, 0)
         try:
             outcome = handler(command) or Outcome()
         except CommandFailed as failure:

@@ -34,7 +34,7 @@ class SpacecraftLink:
     """UDP radio stand-in around a :class:`Router`; ``start()`` / ``stop()`` or ``with``.
 
     ``housekeeping()`` returns the samples to send every ``hk_period_s`` (sample time = the router's
-    clock); with ``include_errors`` the router's own errors set is added to each round.
+    clock); with ``include_errors`` the router's own sets (errors, link) are added to each round.
     """
 
     def __init__(self, router: Router, ground_tm_port: int, *, tc_port: int = 0, host: str = LOOPBACK,
@@ -89,7 +89,7 @@ class SpacecraftLink:
     def housekeeping_round(self) -> list[bytes]:
         samples: list[HkSample] = list(self.housekeeping()) if self.housekeeping is not None else []
         if self.include_errors:
-            samples.append(self.router.errors_sample())
+            samples += [self.router.errors_sample(), self.router.link_sample()]
         now = self.router.clock()
         return [self.router.tm.housekeeping(s, now) for s in samples]
 

@@ -26,9 +26,10 @@ from typing import Protocol
 
 from deorbit.fsw.auth import DEFAULT_WINDOW
 
-RECORD_VERSION = 2
+RECORD_VERSION = 3
 """Layout version of the retained-state record (bumped when a field changes meaning or is added;
-2: the anti-replay fields). :meth:`RetainedState.from_record` refuses a record of any other version."""
+2: the anti-replay fields; 3: one anti-replay counter per telecommand source).
+:meth:`RetainedState.from_record` refuses a record of any other version."""
 
 DEFAULT_DEADLINES_S: dict[str, float] = {
     "cdh": 120.0,  # command & data handling: the main loop itself
@@ -81,8 +82,9 @@ class RetainedState:
     fault_counts: dict[str, int] = field(default_factory=dict)
     reset_count: int = 0
     reset_times_s: list[float] = field(default_factory=list)
-    replay_last_accepted: int = 0
-    """Last telecommand sequence number the router committed (anti-replay; saved before the command runs)."""
+    replay_last_accepted: dict[str, int] = field(default_factory=dict)
+    """Last telecommand sequence number the router committed, by source name (``deorbit.fsw.ids.SOURCES``;
+    anti-replay; saved before the command runs; a source absent has accepted nothing yet)."""
     replay_window: int = DEFAULT_WINDOW
     """Width of the anti-replay acceptance window the router was built with."""
     version: int = RECORD_VERSION

@@ -9,12 +9,13 @@ The telemetry decoder is :func:`deorbit.ground.telemetry.decode_telemetry` (re-e
 
 from __future__ import annotations
 
+import os
 import zlib
 from collections.abc import Iterable, Sequence
 
 from deorbit.errors import InputError
 from deorbit.fsw._codec import ArgumentError
-from deorbit.fsw.auth import SEQUENCE_MAX, check_key
+from deorbit.fsw.auth import MIN_KEY_LEN, SEQUENCE_MAX, check_key
 from deorbit.fsw.commands import (
     ALL_BOOMS_MASK,
     MAX_CHUNK_BYTES,
@@ -35,11 +36,11 @@ from deorbit.fsw.commands import (
     UploadSpaceWeather,
 )
 from deorbit.fsw.ids import APID_CDH, GROUND_SOURCE_ID, HkSet, Mode, ResetKind
-from deorbit.fsw.packets import build_telecommand
+from deorbit.fsw.packets import CCSDS_SEQ_MODULO, build_telecommand
 from deorbit.ground.telemetry import TelemetryError, decode_telemetry, to_dict
 
-__all__ = ["CommandArgumentError", "GroundLink", "LinkError", "TelemetryError", "decode_telemetry",
-           "request_id_of_tc", "to_dict"]
+__all__ = ["CommandArgumentError", "GroundLink", "LinkError", "TelemetryError", "ccsds_count_of",
+           "decode_telemetry", "read_key_file", "request_id_of_tc", "to_dict"]
 
 
 class CommandArgumentError(InputError):
@@ -55,9 +56,47 @@ class LinkError(InputError):
     """The link cannot encode any more commands (sequence numbers exhausted) or is misconfigured."""
 
 
+def ccsds_count_of(sequence: int) -> int:
+    """The 14-bit CCSDS sequence count of the telecommand with this anti-replay number: the number modulo
+    2^14, so that the request ids (which carry the count) of one source repeat only after 16 384 commands
+    and are unique across calls of ``deorbit ground send`` (the number is kept in a file)."""
+    return sequence % CCSDS_SEQ_MODULO
+
+
 def request_id_of_tc(raw: bytes) -> int:
     """The PUS request id (first four bytes) that verification reports of this telecommand carry."""
     return int.from_bytes(raw[:4], "big")
+
+
+MAX_KEY_FILE_BYTES = 4096
+"""A key file is a few lines of hex digits (and ``#`` comments); anything larger is not one (read bounded)."""
+
+
+def read_key_file(path: str | os.PathLike, what: str = "--key-file") -> bytes:
+    """The shared link key of a key file: hex digits (whitespace ignored), lines starting with ``#`` are
+    comments. :class:`InputError` naming ``what`` for a missing, oversized, binary or malformed file."""
+    try:
+        with open(path, "rb") as fh:
+            data = fh.read(MAX_KEY_FILE_BYTES + 1)
+    except OSError as err:
+        raise InputError(f"{what}: cannot read {str(path)!r}: {err.strerror or err}") from None
+    if len(data) > MAX_KEY_FILE_BYTES:
+        raise InputError(f"{what}: {str(path)!r} is larger than {MAX_KEY_FILE_BYTES} bytes; a key file holds hex "
+                         "digits only (at least 32 of them)")
+    try:
+        text = data.decode("ascii")
+    except UnicodeDecodeError:
+        raise InputError(f"{what}: {str(path)!r} is not text; a key file holds hex digits only") from None
+    digits = "".join(w for line in text.splitlines() if not line.lstrip().startswith("#") for w in line.split())
+    try:
+        key = bytes.fromhex(digits)
+    except ValueError:
+        raise InputError(f"{what}: {str(path)!r} must hold hex digits only (and # comment lines)") from None
+    try:
+        return check_key(key)
+    except ValueError:
+        raise InputError(f"{what}: {str(path)!r} holds {len(key)} bytes; a key has at least {MIN_KEY_LEN} "
+                         f"({2 * MIN_KEY_LEN} hex digits)") from None
 
 
 class GroundLink:
@@ -77,17 +116,15 @@ class GroundLink:
         self.next_sequence = next_sequence
         self.apid = apid
         self.source_id = source_id
-        self._ccsds_count = 0
 
     def encode(self, command: Command) -> bytes:
         """Validate ``command`` and return the packet; raises :class:`CommandArgumentError`."""
         self._validate(command)
         if self.next_sequence > SEQUENCE_MAX:
             raise LinkError("anti-replay sequence numbers exhausted: rekey the link")
-        raw = build_telecommand(command, self._key, self.key_id, self.next_sequence, self._ccsds_count,
-                                self.apid, self.source_id)
+        raw = build_telecommand(command, self._key, self.key_id, self.next_sequence,
+                                ccsds_count_of(self.next_sequence), self.apid, self.source_id)
         self.next_sequence += 1
-        self._ccsds_count += 1
         return raw
 
     # -- one helper per paper command --------------------------------------------------------------

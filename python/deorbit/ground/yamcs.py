@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import math
 import os
 import re
 import secrets
@@ -318,51 +319,86 @@ class GroundStation:
 
 VERIFICATION_WINDOW = 50
 """How many of the newest archived values of each verification parameter are looked at."""
+MAX_RESPONSE_BYTES = 64 * 2**20
+"""A Yamcs answer larger than this is not read (a server that is not Yamcs, or a runaway archive query)."""
 
 
-@dataclass(frozen=True)
-class VerificationMark:
-    """The verification reports archived before a telecommand was released: (parameter, request id,
-    on-board time) of each, from :meth:`YamcsOperator.verification_mark`."""
+class VerificationTimeout(GroundStationError):
+    """A released telecommand got no final verification report in time; ``stage`` is the last stage
+    reported for it (None: no report at all), ``request_id`` its request id."""
 
-    seen: frozenset[tuple[str, int, float]]
+    def __init__(self, message: str, request_id: int, stage: str | None) -> None:
+        super().__init__(message)
+        self.request_id = request_id
+        self.stage = stage
 
 
 class YamcsOperator:
     """Minimal Yamcs HTTP client (standard library only): release telecommands, read telemetry."""
 
     def __init__(self, url: str, instance: str = INSTANCE, processor: str = "realtime") -> None:
+        self.url = url
         self.base = url.rstrip("/") + "/api"
         self.instance = instance
         self.processor = processor
 
     def _request(self, method: str, path: str, body: dict | None = None, query: dict | None = None) -> dict:
-        url = self.base + path + ("?" + urllib.parse.urlencode(query) if query else "")
+        """One HTTP exchange; the answer must be a JSON object. :class:`GroundStationError` (one sentence
+        naming the address) for anything else: not reachable, no answer in time, refused, not Yamcs."""
+        import http.client
+
+        url = self.base + urllib.parse.quote(path, safe="/:-_.~") + ("?" + urllib.parse.urlencode(query)
+                                                                    if query else "")
         data = None if body is None else json.dumps(body).encode()
-        req = urllib.request.Request(url, data=data, method=method, headers={"Content-Type": "application/json"})
+        where = f"the Yamcs address {self.url!r}"
         try:
+            req = urllib.request.Request(url, data=data, method=method,
+                                         headers={"Content-Type": "application/json"})
             with urllib.request.urlopen(req, timeout=HTTP_TIMEOUT_S) as resp:
-                text = resp.read().decode()
+                raw = resp.read(MAX_RESPONSE_BYTES + 1)
         except urllib.error.HTTPError as err:
-            detail = err.read().decode(errors="replace")
-            with contextlib.suppress(ValueError, KeyError):
-                detail = json.loads(detail)["msg"]
-            raise GroundStationError(f"Yamcs refused {method} {path}: HTTP {err.code}: {detail}") from None
+            try:
+                detail = json.loads(err.read(4096).decode(errors="replace"))["msg"]
+            except (ValueError, KeyError, TypeError, OSError):
+                raise GroundStationError(f"{where} answered {method} {path} with HTTP {err.code} and no Yamcs "
+                                         "error message: is it a Yamcs (`deorbit ground up`)?") from None
+            raise GroundStationError(f"Yamcs refused {method} {path}: HTTP {err.code}: "
+                                     f"{' '.join(str(detail).split())[:300]}") from None
         except urllib.error.URLError as err:
-            raise GroundStationError(f"Yamcs is not reachable at {self.base}: {err.reason}") from None
-        return json.loads(text) if text else {}
+            raise GroundStationError(f"Yamcs is not reachable at {self.url!r}: {err.reason}") from None
+        except TimeoutError:
+            raise GroundStationError(f"{where} did not answer within {HTTP_TIMEOUT_S:g} s") from None
+        except (http.client.HTTPException, OSError, ValueError) as err:
+            raise GroundStationError(f"{where} gave no usable HTTP answer ({type(err).__name__}: {err})") from None
+        if len(raw) > MAX_RESPONSE_BYTES:
+            raise GroundStationError(f"{where} answered with more than {MAX_RESPONSE_BYTES // 2**20} MiB: "
+                                     "is it a Yamcs?")
+        if not raw:
+            return {}
+        try:
+            found = json.loads(raw.decode("utf-8"))
+        except (ValueError, UnicodeDecodeError, RecursionError):
+            raise GroundStationError(f"{where} answered with something that is not JSON: is it a Yamcs "
+                                     "(`deorbit ground up`)?") from None
+        if not isinstance(found, dict):
+            raise GroundStationError(f"{where} answered with a JSON {type(found).__name__}, not Yamcs's "
+                                     "object: is it a Yamcs (`deorbit ground up`)?")
+        return found
 
     def instance_state(self) -> str:
         return str(self._request("GET", f"/instances/{self.instance}").get("state", ""))
 
     def link_names(self) -> list[str]:
-        return [link["name"] for link in self._request("GET", f"/links/{self.instance}").get("links", [])]
+        links = self._request("GET", f"/links/{self.instance}").get("links", [])
+        return [str(link.get("name")) for link in links if isinstance(link, dict)] if isinstance(links, list) else []
 
     def release(self, packet: bytes, comment: str | None = None) -> dict:
-        """Issue ``/D3/AUTHENTICATED_TC`` with the packet bytes; returns Yamcs's command record."""
+        """Issue ``/D3/AUTHENTICATED_TC`` with the packet bytes (and its sequence count, with which Yamcs's
+        verifiers match the reports); returns Yamcs's command record."""
         from deorbit.ground.yamcs_mdb import COMMAND_NAME
 
-        body: dict = {"args": {"packet": packet.hex()}, "origin": "deorbit"}
+        header = int.from_bytes(packet[:4].ljust(4, b"\0"), "big")  # the request id (its count: the low 14 bits)
+        body: dict = {"args": {"packet": packet.hex(), "seq_count": header & 0x3FFF}, "origin": "deorbit"}
         if comment:
             body["comment"] = comment
         return self._request("POST", f"/processors/{self.instance}/{self.processor}/commands{COMMAND_NAME}", body)
@@ -373,68 +409,78 @@ class YamcsOperator:
         if start_unix_s is not None:
             query["start"] = _iso(start_unix_s)
         found = self._request("GET", f"/archive/{self.instance}/parameters{name}", query=query)
-        return [_value_row(p) for p in found.get("parameter", [])]
+        rows = found.get("parameter", [])
+        if not isinstance(rows, list):
+            raise GroundStationError(f"the answer of {self.url!r} for {name} is not a list of values: is it a Yamcs?")
+        return [_value_row(p, self.url) for p in rows]
 
     def latest(self, name: str) -> dict | None:
         """The processor's current value of a parameter (None before the first sample)."""
         found = self._request("GET", f"/processors/{self.instance}/{self.processor}/parameters{name}")
-        return _value_row(found) if "engValue" in found else None
+        return _value_row(found, self.url) if "engValue" in found else None
 
     _VERIFICATION_PARAMETERS = (("completion", "/D3/completion_ok_request_id", None),
                                 ("completion", "/D3/completion_failed_request_id", "/D3/completion_error"),
                                 ("acceptance", "/D3/acceptance_failed_request_id", "/D3/acceptance_error"))
-
-    def verification_mark(self) -> VerificationMark:
-        """The verification reports archived so far: pass it to :meth:`wait_verification` so that an older
-        report of an equal request id is not taken for the new one (request ids repeat: the CCSDS count is 14
-        bits and restarts with each ``GroundLink``). Reports are told apart by what they are, not by their
-        on-board time only: two telecommands handled within one tick of the on-board clock (a simulated
-        spacecraft's clock stands still during a step) carry equal times."""
-        seen = set()
-        for _stage, id_param, _code in self._VERIFICATION_PARAMETERS:
-            for row in self.parameter_history(id_param, limit=VERIFICATION_WINDOW):
-                seen.add((id_param, row["value"], row["time_unix_s"]))
-        return VerificationMark(frozenset(seen))
+    _PROGRESS_PARAMETERS = (("start", "/D3/start_ok_request_id"), ("acceptance", "/D3/acceptance_ok_request_id"))
 
     def wait_verification(self, request_id: int, timeout_s: float = 10.0,
-                          after: VerificationMark | None = None) -> tuple[str, str]:
-        """(stage, outcome) of a telecommand once its completion or its refusal is reported (one not in
-        ``after``, taken before the release), e.g. ``("completion", "ok")`` or
-        ``("acceptance", "SEQUENCE_NOT_NEWER")``; :class:`GroundStationError` on timeout."""
-        seen = after.seen if after is not None else frozenset()
+                          released_unix_s: float | None = None) -> tuple[str, str]:
+        """(stage, outcome) of a telecommand once its completion or its refusal is reported, e.g.
+        ``("completion", "ok")`` or ``("acceptance", "SEQUENCE_NOT_NEWER")``, matched by request id alone
+        (a source's request ids are unique: its CCSDS count is its anti-replay number modulo 2^14, and every
+        run has its own archive); with ``released_unix_s`` (the wall-clock time of the release), only reports
+        Yamcs received after it count, so that even a repeated id (a link restarted at sequence 1) is not
+        taken for an older command's. :class:`VerificationTimeout` (with the last stage reported) on timeout."""
+        after = -math.inf if released_unix_s is None else released_unix_s
         deadline = time.monotonic() + timeout_s
         last_error: GroundStationError | None = None
-        while time.monotonic() < deadline:
+        while True:
             try:
-                found = self._find_verification(request_id, seen)
+                found = self._find_verification(request_id, after)
             except GroundStationError as exc:  # a failed poll (Yamcs answers some archive reads made while
-                last_error = exc  # it archives with HTTP 500) is tried again until the deadline
-                found = None
+                last_error, found = exc, None  # it archives with HTTP 500) is tried again until the deadline
             if found is not None:
                 return found
+            if time.monotonic() >= deadline:
+                break
             time.sleep(POLL_INTERVAL_S)
-        raise GroundStationError(f"no verification report for request id 0x{request_id:08X} "
-                                 f"within {timeout_s:g} s"
-                                 + (f" (the last failed poll: {last_error})" if last_error else ""))
+        stage = None
+        with contextlib.suppress(GroundStationError):
+            stage = self._progress(request_id, after)
+        known = {None: "no report of it at all (is `deorbit mission ... --ground` running?)",
+                 "acceptance": "it was accepted on board, no completion yet",
+                 "start": "it was accepted and started on board, no completion yet"}[stage]
+        raise VerificationTimeout(f"no completion or refusal report for request id 0x{request_id:08X} within "
+                                  f"{timeout_s:g} s: {known}; it may still complete (watch "
+                                  "`deorbit ground tm /D3/completion_ok_request_id`)"
+                                  + (f"; the last failed poll: {last_error}" if last_error else ""),
+                                  request_id, stage)
 
-    def _find_verification(self, request_id: int, seen: frozenset) -> tuple[str, str] | None:
+    def _find_verification(self, request_id: int, after: float) -> tuple[str, str] | None:
         for stage, id_param, code_param in self._VERIFICATION_PARAMETERS:
             rows = self.parameter_history(id_param, limit=VERIFICATION_WINDOW)
-            match = [r for r in rows if r["value"] == request_id
-                     and (id_param, r["value"], r["time_unix_s"]) not in seen]
+            match = [r for r in rows if r["value"] == request_id and r["received_unix_s"] >= after]
             if match:
                 if code_param is None:
                     return stage, "ok"
                 codes = [c for c in self.parameter_history(code_param, limit=VERIFICATION_WINDOW)
-                         if c["time_unix_s"] == match[-1]["time_unix_s"]]
+                         if c["time_unix_s"] == match[0]["time_unix_s"]]
                 return stage, str(codes[0]["value"]) if codes else "failed"
+        return None
+
+    def _progress(self, request_id: int, after: float) -> str | None:
+        for stage, id_param in self._PROGRESS_PARAMETERS:
+            if any(r["value"] == request_id and r["received_unix_s"] >= after
+                   for r in self.parameter_history(id_param, limit=VERIFICATION_WINDOW)):
+                return stage
         return None
 
     def send(self, packet: bytes, timeout_s: float = 10.0, comment: str | None = None) -> tuple[str, str]:
         """Release a telecommand and wait for its verification (see :meth:`wait_verification`)."""
-        mark = self.verification_mark()
+        released = time.time()
         self.release(packet, comment)
-        return self.wait_verification(int.from_bytes(packet[:4], "big"), timeout_s, mark)
+        return self.wait_verification(int.from_bytes(packet[:4], "big"), timeout_s, released)
 
 
 def _iso(t_unix_s: float) -> str:
@@ -459,6 +505,14 @@ def _parse_iso(text: str) -> float:
     return datetime.datetime.fromisoformat(text).timestamp()
 
 
-def _value_row(p: dict) -> dict:
-    return {"time_unix_s": _parse_iso(p["generationTime"]), "value": _plain_value(p.get("engValue", {})),
-            "raw": _plain_value(p.get("rawValue", {}))}
+def _value_row(p: object, url: str = "") -> dict:
+    try:
+        assert isinstance(p, dict)
+        eng, raw = p.get("engValue", {}), p.get("rawValue", {})
+        assert isinstance(eng, dict) and isinstance(raw, dict)
+        t = _parse_iso(p["generationTime"])
+        received = _parse_iso(p["acquisitionTime"]) if "acquisitionTime" in p else t
+        return {"time_unix_s": t, "value": _plain_value(eng), "raw": _plain_value(raw), "received_unix_s": received}
+    except (AssertionError, KeyError, TypeError, ValueError):
+        raise GroundStationError(f"{url!r} answered with a parameter value Yamcs would not send: is it a "
+                                 "Yamcs?") from None

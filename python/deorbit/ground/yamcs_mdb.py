@@ -59,6 +59,34 @@ ERRORS_ACTIVE_DECODED = 8
 ERRORS_REFUSED_DECODED = 16
 """(reason, count) pairs of the errors set decoded into parameters (``refused_reason_0 ...``)."""
 COMMAND_NAME = f"/{SPACE_SYSTEM}/AUTHENTICATED_TC"
+LAST_SEQUENCE_GROUND = f"/{SPACE_SYSTEM}/link/last_sequence_ground"
+"""The spacecraft's last accepted anti-replay number of the operator's commands (link set)."""
+RUN_ID = f"/{SPACE_SYSTEM}/link/run_id"
+VERIFICATION_REPORTS = (  # (container, subtype, parameters: request id first)
+    ("acceptance_success", 1, ("acceptance_ok_request_id",)),
+    ("acceptance_failure", 2, ("acceptance_failed_request_id", "acceptance_error")),
+    ("start_success", 3, ("start_ok_request_id",)),
+    ("start_failure", 4, ("start_failed_request_id", "start_error")),
+    ("completion_success", 7, ("completion_ok_request_id",)),
+    ("completion_failure", 8, ("completion_failed_request_id", "completion_error")),
+)
+"""The TM[1,x] reports of the link (the flight router sends 1, 2, 3, 7 and 8)."""
+_REQUEST_ID_FIELDS = (  # the request id of a verification report, field by field (ECSS-E-ST-70-41C 5.4.11.2.2)
+    ("verified_tc_header", 5, "version, type and secondary-header flag of the telecommand concerned"),
+    ("verified_tc_apid", 11, "APID of the telecommand concerned"),
+    ("verified_tc_seq_flags", 2, "sequence flags of the telecommand concerned"),
+    ("verified_tc_seq_count", 14, "CCSDS sequence count of the telecommand concerned"),
+)
+VERIFIERS = (  # (XTCE verifier, Yamcs stage, PUS success subtype, error-code parameter, time to stop checking)
+    ("AcceptedVerifier", 1, "acceptance_error", "PT120S", "commandRelease"),
+    ("ExecutionVerifier", 3, "start_error", "PT30S", "timeLastVerifierPassed"),
+    ("CompleteVerifier", 7, "completion_error", "PT120S", "timeLastVerifierPassed"),
+)
+"""Yamcs's own matching of the PUS service 1 reports to the command it released (shown in its command
+history): ``org.yamcs.pus.Pus1Verifier`` compares the sequence count of the report's request id with the
+command's ``seq_count`` argument (not sent: :meth:`deorbit.ground.yamcs.YamcsOperator.release` sets it from
+the packet), the report's request-id APID with its own (one APID carries both directions), and its subtype
+with the stage's (success) and the next (failure)."""
 BITS_PER_BYTE = 8
 _VECTOR_AXES = ("x", "y", "z")
 
@@ -211,14 +239,7 @@ def _headers(b: _Builder) -> None:
         ("cds_ms_of_day", 32, "milliseconds of the day"),
     ]
     for name, bits, text in bit_fields:
-        type_name = f"bits{bits}"
-        if type_name not in b._known:
-            b._known.add(type_name)
-            t = ET.SubElement(b.types, "IntegerParameterType", name=type_name, signed="false",
-                              sizeInBits=str(_engineering_bits(bits)))
-            _unit_set(t, None)
-            ET.SubElement(t, "IntegerDataEncoding", sizeInBits=str(bits), encoding="unsigned")
-        b.parameter(name, type_name, text)
+        b.parameter(name, _bits_type(b, bits), text)
     assert sum(bits for _, bits, _ in bit_fields[-3:]) == TIMESTAMP_LEN * BITS_PER_BYTE
     b.parameter("packet_crc", b.scalar_type("H", None), "packet error control (CRC-16)")
     _container(b.containers, "frame", None, [],
@@ -226,23 +247,43 @@ def _headers(b: _Builder) -> None:
                description="every D3 telemetry packet as forwarded by the ground front-end")
 
 
+def _bits_type(b: _Builder, bits: int) -> str:
+    type_name = f"bits{bits}"
+    if type_name not in b._known:
+        b._known.add(type_name)
+        t = ET.SubElement(b.types, "IntegerParameterType", name=type_name, signed="false",
+                          sizeInBits=str(_engineering_bits(bits)))
+        _unit_set(t, None)
+        ET.SubElement(t, "IntegerDataEncoding", sizeInBits=str(bits), encoding="unsigned")
+    return type_name
+
+
 def _verification_and_events(b: _Builder) -> None:
     code_t = b.enum_type(ErrorCode, 16)
     u32 = b.scalar_type("I", None)
-    reports = [  # (container, subtype, parameters)
-        ("acceptance_success", 1, ["acceptance_ok_request_id"]),
-        ("acceptance_failure", 2, ["acceptance_failed_request_id", "acceptance_error"]),
-        ("completion_success", 7, ["completion_ok_request_id"]),
-        ("completion_failure", 8, ["completion_failed_request_id", "completion_error"]),
-    ]
-    for container, subtype, names in reports:
+    for name, bits, text in _REQUEST_ID_FIELDS:
+        b.parameter(name, _bits_type(b, bits), text)
+    for _, subtype, names in VERIFICATION_REPORTS:
         for name in names:
             b.parameter(name, code_t if name.endswith("_error") else u32,
                         "error code" if name.endswith("_error") else
                         "request id (first four bytes) of the telecommand concerned")
-        _container(b.containers, container, ROOT_CONTAINER,
-                   [("ccsds_apid", APID_CDH), ("pus_service", SERVICE_VERIFICATION), ("pus_subtype", subtype)],
-                   names + ["packet_crc"], description=f"TM[{SERVICE_VERIFICATION},{subtype}]")
+    for container, subtype, names in VERIFICATION_REPORTS:
+        c = ET.SubElement(b.containers, "SequenceContainer", name=container,
+                          shortDescription=f"TM[{SERVICE_VERIFICATION},{subtype}]")
+        entries = ET.SubElement(c, "EntryList")
+        ET.SubElement(entries, "ParameterRefEntry", parameterRef=names[0])
+        for k, (field, _, _) in enumerate(_REQUEST_ID_FIELDS):  # the same 32 bits again, field by field
+            e = ET.SubElement(entries, "ParameterRefEntry", parameterRef=field)
+            if k == 0:
+                loc = ET.SubElement(e, "LocationInContainerInBits", referenceLocation="previousEntry")
+                ET.SubElement(loc, "FixedValue").text = str(-32)
+        for name in [*names[1:], "packet_crc"]:
+            ET.SubElement(entries, "ParameterRefEntry", parameterRef=name)
+        base = ET.SubElement(c, "BaseContainer", containerRef=ROOT_CONTAINER)
+        holder = ET.SubElement(ET.SubElement(base, "RestrictionCriteria"), "ComparisonList")
+        for ref, value in (("ccsds_apid", APID_CDH), ("pus_service", SERVICE_VERIFICATION), ("pus_subtype", subtype)):
+            ET.SubElement(holder, "Comparison", parameterRef=ref, value=str(value), useCalibratedValue="false")
     event_t = b.enum_type(EventId, 16)
     b.parameter("event_id", event_t)
     b.parameter("event_code", code_t)
@@ -341,10 +382,31 @@ def _commands(root: ET.Element) -> None:
         "The argument is the complete CCSDS space packet (primary header, PUS-C header, security header, "
         "function id and arguments, HMAC, CRC-16), sent unchanged. Build it with "
         "deorbit.ground.commands.GroundLink or `deorbit ground send`.")
+    t = ET.SubElement(types, "IntegerArgumentType", name="seq_count_t", signed="true", sizeInBits="32")
+    ET.SubElement(t, "UnitSet")
+    ET.SubElement(t, "IntegerDataEncoding", sizeInBits="32", encoding="twosComplement")
+    ET.SubElement(ET.SubElement(t, "ValidRangeSet"), "ValidRange", minInclusive="0",
+                  maxInclusive=str(2**14 - 1))
     args = ET.SubElement(mc, "ArgumentList")
     ET.SubElement(args, "Argument", name="packet", argumentTypeRef="space_packet_t")
+    ET.SubElement(args, "Argument", name="seq_count", argumentTypeRef="seq_count_t",
+                  shortDescription="CCSDS sequence count of the packet (not sent: Yamcs matches the verification "
+                                   "reports with it)")
     cc = ET.SubElement(mc, "CommandContainer", name="AUTHENTICATED_TC")
     ET.SubElement(ET.SubElement(cc, "EntryList"), "ArgumentRefEntry", argumentRef="packet")
+    verifiers = ET.SubElement(mc, "VerifierSet")
+    for tag, stage, error_param, stop, relative_to in VERIFIERS:
+        v = ET.SubElement(verifiers, tag)
+        algo = ET.SubElement(v, "CustomAlgorithm", name=f"verify_{tag.removesuffix('Verifier').lower()}")
+        ET.SubElement(algo, "AlgorithmText", language="java").text = (
+            f'org.yamcs.pus.Pus1Verifier({{stage: {stage}, template: "failed: {{errorCode}}"}})')
+        inputs = ET.SubElement(algo, "InputSet")
+        for ref, name in ((f"/{SPACE_SYSTEM}/ccsds_apid", "sentApid"), ("/yamcs/cmd/arg/seq_count", "sentSeq"),
+                          (f"/{SPACE_SYSTEM}/verified_tc_apid", "rcvdApid"),
+                          (f"/{SPACE_SYSTEM}/verified_tc_seq_count", "rcvdSeq"),
+                          (f"/{SPACE_SYSTEM}/pus_subtype", "subtype"), (f"/{SPACE_SYSTEM}/{error_param}", "errorCode")):
+            ET.SubElement(inputs, "InputParameterInstanceRef", parameterRef=ref, inputName=name)
+        ET.SubElement(v, "CheckWindow", timeToStopChecking=stop, timeWindowIsRelativeTo=relative_to)
 
 
 def generate() -> str:

@@ -70,6 +70,7 @@
           <Enumeration value="266" label="BAD_MAC" />
           <Enumeration value="267" label="SEQUENCE_NOT_NEWER" />
           <Enumeration value="268" label="SEQUENCE_TOO_FAR_AHEAD" />
+          <Enumeration value="269" label="UNKNOWN_SOURCE" />
           <Enumeration value="513" label="UNKNOWN_SERVICE" />
           <Enumeration value="514" label="UNKNOWN_SUBTYPE" />
           <Enumeration value="515" label="UNKNOWN_FUNCTION" />
@@ -80,6 +81,7 @@
           <Enumeration value="520" label="IMAGE_CHECKSUM_MISMATCH" />
           <Enumeration value="521" label="IMAGE_CHUNK_OUT_OF_ORDER" />
           <Enumeration value="522" label="HANDLER_FAULT" />
+          <Enumeration value="523" label="NOT_IMPLEMENTED" />
           <Enumeration value="769" label="DEPLOYER_STALL" />
           <Enumeration value="770" label="ENCODER_NO_COUNTS" />
           <Enumeration value="771" label="ENCODER_DEAD" />
@@ -90,6 +92,10 @@
           <Enumeration value="776" label="BOOT_FROM_BACKUP" />
         </EnumerationList>
       </EnumeratedParameterType>
+      <IntegerParameterType name="bits5" signed="false" sizeInBits="32">
+        <UnitSet />
+        <IntegerDataEncoding sizeInBits="5" encoding="unsigned" />
+      </IntegerParameterType>
       <EnumeratedParameterType name="event_id_t">
         <UnitSet />
         <IntegerDataEncoding sizeInBits="16" encoding="unsigned" />
@@ -110,6 +116,7 @@
           <Enumeration value="4" label="NAVIGATION" />
           <Enumeration value="5" label="ERRORS" />
           <Enumeration value="6" label="GUIDANCE" />
+          <Enumeration value="7" label="LINK" />
         </EnumerationList>
       </EnumeratedParameterType>
     </ParameterTypeSet>
@@ -133,9 +140,16 @@
       <Parameter name="cds_day" parameterTypeRef="bits16" shortDescription="days since 1958-01-01" />
       <Parameter name="cds_ms_of_day" parameterTypeRef="bits32" shortDescription="milliseconds of the day" />
       <Parameter name="packet_crc" parameterTypeRef="uint16" shortDescription="packet error control (CRC-16)" />
+      <Parameter name="verified_tc_header" parameterTypeRef="bits5" shortDescription="version, type and secondary-header flag of the telecommand concerned" />
+      <Parameter name="verified_tc_apid" parameterTypeRef="bits11" shortDescription="APID of the telecommand concerned" />
+      <Parameter name="verified_tc_seq_flags" parameterTypeRef="bits2" shortDescription="sequence flags of the telecommand concerned" />
+      <Parameter name="verified_tc_seq_count" parameterTypeRef="bits14" shortDescription="CCSDS sequence count of the telecommand concerned" />
       <Parameter name="acceptance_ok_request_id" parameterTypeRef="uint32" shortDescription="request id (first four bytes) of the telecommand concerned" />
       <Parameter name="acceptance_failed_request_id" parameterTypeRef="uint32" shortDescription="request id (first four bytes) of the telecommand concerned" />
       <Parameter name="acceptance_error" parameterTypeRef="error_code_t" shortDescription="error code" />
+      <Parameter name="start_ok_request_id" parameterTypeRef="uint32" shortDescription="request id (first four bytes) of the telecommand concerned" />
+      <Parameter name="start_failed_request_id" parameterTypeRef="uint32" shortDescription="request id (first four bytes) of the telecommand concerned" />
+      <Parameter name="start_error" parameterTypeRef="error_code_t" shortDescription="error code" />
       <Parameter name="completion_ok_request_id" parameterTypeRef="uint32" shortDescription="request id (first four bytes) of the telecommand concerned" />
       <Parameter name="completion_failed_request_id" parameterTypeRef="uint32" shortDescription="request id (first four bytes) of the telecommand concerned" />
       <Parameter name="completion_error" parameterTypeRef="error_code_t" shortDescription="error code" />
@@ -171,6 +185,14 @@
       <SequenceContainer name="acceptance_success" shortDescription="TM[1,1]">
         <EntryList>
           <ParameterRefEntry parameterRef="acceptance_ok_request_id" />
+          <ParameterRefEntry parameterRef="verified_tc_header">
+            <LocationInContainerInBits referenceLocation="previousEntry">
+              <FixedValue>-32</FixedValue>
+            </LocationInContainerInBits>
+          </ParameterRefEntry>
+          <ParameterRefEntry parameterRef="verified_tc_apid" />
+          <ParameterRefEntry parameterRef="verified_tc_seq_flags" />
+          <ParameterRefEntry parameterRef="verified_tc_seq_count" />
           <ParameterRefEntry parameterRef="packet_crc" />
         </EntryList>
         <BaseContainer containerRef="/D3/frame">
@@ -186,6 +208,14 @@
       <SequenceContainer name="acceptance_failure" shortDescription="TM[1,2]">
         <EntryList>
           <ParameterRefEntry parameterRef="acceptance_failed_request_id" />
+          <ParameterRefEntry parameterRef="verified_tc_header">
+            <LocationInContainerInBits referenceLocation="previousEntry">
+              <FixedValue>-32</FixedValue>
+            </LocationInContainerInBits>
+          </ParameterRefEntry>
+          <ParameterRefEntry parameterRef="verified_tc_apid" />
+          <ParameterRefEntry parameterRef="verified_tc_seq_flags" />
+          <ParameterRefEntry parameterRef="verified_tc_seq_count" />
           <ParameterRefEntry parameterRef="acceptance_error" />
           <ParameterRefEntry parameterRef="packet_crc" />
         </EntryList>
@@ -199,9 +229,64 @@
           </RestrictionCriteria>
         </BaseContainer>
       </SequenceContainer>
+      <SequenceContainer name="start_success" shortDescription="TM[1,3]">
+        <EntryList>
+          <ParameterRefEntry parameterRef="start_ok_request_id" />
+          <ParameterRefEntry parameterRef="verified_tc_header">
+            <LocationInContainerInBits referenceLocation="previousEntry">
+              <FixedValue>-32</FixedValue>
+            </LocationInContainerInBits>
+          </ParameterRefEntry>
+          <ParameterRefEntry parameterRef="verified_tc_apid" />
+          <ParameterRefEntry parameterRef="verified_tc_seq_flags" />
+          <ParameterRefEntry parameterRef="verified_tc_seq_count" />
+          <ParameterRefEntry parameterRef="packet_crc" />
+        </EntryList>
+        <BaseContainer containerRef="/D3/frame">
+          <RestrictionCriteria>
+            <ComparisonList>
+              <Comparison parameterRef="ccsds_apid" value="211" useCalibratedValue="false" />
+              <Comparison parameterRef="pus_service" value="1" useCalibratedValue="false" />
+              <Comparison parameterRef="pus_subtype" value="3" useCalibratedValue="false" />
+            </ComparisonList>
+          </RestrictionCriteria>
+        </BaseContainer>
+      </SequenceContainer>
+      <SequenceContainer name="start_failure" shortDescription="TM[1,4]">
+        <EntryList>
+          <ParameterRefEntry parameterRef="start_failed_request_id" />
+          <ParameterRefEntry parameterRef="verified_tc_header">
+            <LocationInContainerInBits referenceLocation="previousEntry">
+              <FixedValue>-32</FixedValue>
+            </LocationInContainerInBits>
+          </ParameterRefEntry>
+          <ParameterRefEntry parameterRef="verified_tc_apid" />
+          <ParameterRefEntry parameterRef="verified_tc_seq_flags" />
+          <ParameterRefEntry parameterRef="verified_tc_seq_count" />
+          <ParameterRefEntry parameterRef="start_error" />
+          <ParameterRefEntry parameterRef="packet_crc" />
+        </EntryList>
+        <BaseContainer containerRef="/D3/frame">
+          <RestrictionCriteria>
+            <ComparisonList>
+              <Comparison parameterRef="ccsds_apid" value="211" useCalibratedValue="false" />
+              <Comparison parameterRef="pus_service" value="1" useCalibratedValue="false" />
+              <Comparison parameterRef="pus_subtype" value="4" useCalibratedValue="false" />
+            </ComparisonList>
+          </RestrictionCriteria>
+        </BaseContainer>
+      </SequenceContainer>
       <SequenceContainer name="completion_success" shortDescription="TM[1,7]">
         <EntryList>
           <ParameterRefEntry parameterRef="completion_ok_request_id" />
+          <ParameterRefEntry parameterRef="verified_tc_header">
+            <LocationInContainerInBits referenceLocation="previousEntry">
+              <FixedValue>-32</FixedValue>
+            </LocationInContainerInBits>
+          </ParameterRefEntry>
+          <ParameterRefEntry parameterRef="verified_tc_apid" />
+          <ParameterRefEntry parameterRef="verified_tc_seq_flags" />
+          <ParameterRefEntry parameterRef="verified_tc_seq_count" />
           <ParameterRefEntry parameterRef="packet_crc" />
         </EntryList>
         <BaseContainer containerRef="/D3/frame">
@@ -217,6 +302,14 @@
       <SequenceContainer name="completion_failure" shortDescription="TM[1,8]">
         <EntryList>
           <ParameterRefEntry parameterRef="completion_failed_request_id" />
+          <ParameterRefEntry parameterRef="verified_tc_header">
+            <LocationInContainerInBits referenceLocation="previousEntry">
+              <FixedValue>-32</FixedValue>
+            </LocationInContainerInBits>
+          </ParameterRefEntry>
+          <ParameterRefEntry parameterRef="verified_tc_apid" />
+          <ParameterRefEntry parameterRef="verified_tc_seq_flags" />
+          <ParameterRefEntry parameterRef="verified_tc_seq_count" />
           <ParameterRefEntry parameterRef="completion_error" />
           <ParameterRefEntry parameterRef="packet_crc" />
         </EntryList>
@@ -324,18 +417,70 @@
         <UnitSet />
         <BinaryDataEncoding />
       </BinaryArgumentType>
+      <IntegerArgumentType name="seq_count_t" signed="true" sizeInBits="32">
+        <UnitSet />
+        <IntegerDataEncoding sizeInBits="32" encoding="twosComplement" />
+        <ValidRangeSet>
+          <ValidRange minInclusive="0" maxInclusive="16383" />
+        </ValidRangeSet>
+      </IntegerArgumentType>
     </ArgumentTypeSet>
     <MetaCommandSet>
       <MetaCommand name="AUTHENTICATED_TC" shortDescription="release one authenticated D3 telecommand (built by GroundLink)">
         <LongDescription>The argument is the complete CCSDS space packet (primary header, PUS-C header, security header, function id and arguments, HMAC, CRC-16), sent unchanged. Build it with deorbit.ground.commands.GroundLink or `deorbit ground send`.</LongDescription>
         <ArgumentList>
           <Argument name="packet" argumentTypeRef="space_packet_t" />
+          <Argument name="seq_count" argumentTypeRef="seq_count_t" shortDescription="CCSDS sequence count of the packet (not sent: Yamcs matches the verification reports with it)" />
         </ArgumentList>
         <CommandContainer name="AUTHENTICATED_TC">
           <EntryList>
             <ArgumentRefEntry argumentRef="packet" />
           </EntryList>
         </CommandContainer>
+        <VerifierSet>
+          <AcceptedVerifier>
+            <CustomAlgorithm name="verify_accepted">
+              <AlgorithmText language="java">org.yamcs.pus.Pus1Verifier({stage: 1, template: "failed: {errorCode}"})</AlgorithmText>
+              <InputSet>
+                <InputParameterInstanceRef parameterRef="/D3/ccsds_apid" inputName="sentApid" />
+                <InputParameterInstanceRef parameterRef="/yamcs/cmd/arg/seq_count" inputName="sentSeq" />
+                <InputParameterInstanceRef parameterRef="/D3/verified_tc_apid" inputName="rcvdApid" />
+                <InputParameterInstanceRef parameterRef="/D3/verified_tc_seq_count" inputName="rcvdSeq" />
+                <InputParameterInstanceRef parameterRef="/D3/pus_subtype" inputName="subtype" />
+                <InputParameterInstanceRef parameterRef="/D3/acceptance_error" inputName="errorCode" />
+              </InputSet>
+            </CustomAlgorithm>
+            <CheckWindow timeToStopChecking="PT120S" timeWindowIsRelativeTo="commandRelease" />
+          </AcceptedVerifier>
+          <ExecutionVerifier>
+            <CustomAlgorithm name="verify_execution">
+              <AlgorithmText language="java">org.yamcs.pus.Pus1Verifier({stage: 3, template: "failed: {errorCode}"})</AlgorithmText>
+              <InputSet>
+                <InputParameterInstanceRef parameterRef="/D3/ccsds_apid" inputName="sentApid" />
+                <InputParameterInstanceRef parameterRef="/yamcs/cmd/arg/seq_count" inputName="sentSeq" />
+                <InputParameterInstanceRef parameterRef="/D3/verified_tc_apid" inputName="rcvdApid" />
+                <InputParameterInstanceRef parameterRef="/D3/verified_tc_seq_count" inputName="rcvdSeq" />
+                <InputParameterInstanceRef parameterRef="/D3/pus_subtype" inputName="subtype" />
+                <InputParameterInstanceRef parameterRef="/D3/start_error" inputName="errorCode" />
+              </InputSet>
+            </CustomAlgorithm>
+            <CheckWindow timeToStopChecking="PT30S" timeWindowIsRelativeTo="timeLastVerifierPassed" />
+          </ExecutionVerifier>
+          <CompleteVerifier>
+            <CustomAlgorithm name="verify_complete">
+              <AlgorithmText language="java">org.yamcs.pus.Pus1Verifier({stage: 7, template: "failed: {errorCode}"})</AlgorithmText>
+              <InputSet>
+                <InputParameterInstanceRef parameterRef="/D3/ccsds_apid" inputName="sentApid" />
+                <InputParameterInstanceRef parameterRef="/yamcs/cmd/arg/seq_count" inputName="sentSeq" />
+                <InputParameterInstanceRef parameterRef="/D3/verified_tc_apid" inputName="rcvdApid" />
+                <InputParameterInstanceRef parameterRef="/D3/verified_tc_seq_count" inputName="rcvdSeq" />
+                <InputParameterInstanceRef parameterRef="/D3/pus_subtype" inputName="subtype" />
+                <InputParameterInstanceRef parameterRef="/D3/completion_error" inputName="errorCode" />
+              </InputSet>
+            </CustomAlgorithm>
+            <CheckWindow timeToStopChecking="PT120S" timeWindowIsRelativeTo="timeLastVerifierPassed" />
+          </CompleteVerifier>
+        </VerifierSet>
       </MetaCommand>
     </MetaCommandSet>
   </CommandMetaData>
@@ -591,6 +736,7 @@
             <Enumeration value="266" label="BAD_MAC" />
             <Enumeration value="267" label="SEQUENCE_NOT_NEWER" />
             <Enumeration value="268" label="SEQUENCE_TOO_FAR_AHEAD" />
+            <Enumeration value="269" label="UNKNOWN_SOURCE" />
             <Enumeration value="513" label="UNKNOWN_SERVICE" />
             <Enumeration value="514" label="UNKNOWN_SUBTYPE" />
             <Enumeration value="515" label="UNKNOWN_FUNCTION" />
@@ -601,6 +747,7 @@
             <Enumeration value="520" label="IMAGE_CHECKSUM_MISMATCH" />
             <Enumeration value="521" label="IMAGE_CHUNK_OUT_OF_ORDER" />
             <Enumeration value="522" label="HANDLER_FAULT" />
+            <Enumeration value="523" label="NOT_IMPLEMENTED" />
             <Enumeration value="769" label="DEPLOYER_STALL" />
             <Enumeration value="770" label="ENCODER_NO_COUNTS" />
             <Enumeration value="771" label="ENCODER_DEAD" />
@@ -944,6 +1091,40 @@
           <BaseContainer containerRef="/D3/housekeeping">
             <RestrictionCriteria>
               <Comparison parameterRef="/D3/hk_set_id" value="6" useCalibratedValue="false" />
+            </RestrictionCriteria>
+          </BaseContainer>
+        </SequenceContainer>
+      </ContainerSet>
+    </TelemetryMetaData>
+  </SpaceSystem>
+  <SpaceSystem name="link">
+    <TelemetryMetaData>
+      <ParameterTypeSet>
+        <IntegerParameterType name="uint32" signed="false" sizeInBits="32">
+          <UnitSet />
+          <IntegerDataEncoding sizeInBits="32" encoding="unsigned" />
+        </IntegerParameterType>
+      </ParameterTypeSet>
+      <ParameterSet>
+        <Parameter name="last_sequence_ground" parameterTypeRef="uint32" />
+        <Parameter name="last_sequence_schedule" parameterTypeRef="uint32" />
+        <Parameter name="commands_accepted" parameterTypeRef="uint32" />
+        <Parameter name="commands_refused" parameterTypeRef="uint32" />
+        <Parameter name="run_id" parameterTypeRef="uint32" />
+      </ParameterSet>
+      <ContainerSet>
+        <SequenceContainer name="report" shortDescription="The telecommand link as the router sees it: the last accepted anti-replay sequence number of each">
+          <EntryList>
+            <ParameterRefEntry parameterRef="last_sequence_ground" />
+            <ParameterRefEntry parameterRef="last_sequence_schedule" />
+            <ParameterRefEntry parameterRef="commands_accepted" />
+            <ParameterRefEntry parameterRef="commands_refused" />
+            <ParameterRefEntry parameterRef="run_id" />
+            <ParameterRefEntry parameterRef="/D3/packet_crc" />
+          </EntryList>
+          <BaseContainer containerRef="/D3/housekeeping">
+            <RestrictionCriteria>
+              <Comparison parameterRef="/D3/hk_set_id" value="7" useCalibratedValue="false" />
             </RestrictionCriteria>
           </BaseContainer>
         </SequenceContainer>

@@ -30,13 +30,21 @@ class LockedRouter:
         return self.sim.supervisor.software.router
 
     def handle(self, raw: bytes) -> list[bytes]:
+        """The router's reply; the command and its outcome are counted and logged (events.jsonl,
+        ``source: "simulator"``, kind ``ground_telecommand``) as the simulator's ground side saw them."""
         with self.sim.lock:
-            self.sim.ground.from_yamcs += 1
-            return self._router.handle(raw)
+            replies = self._router.handle(raw)
+            what, outcome = self.sim.ground.from_ground(raw, replies)
+            self.sim._sim_event(self.sim.clock.now_s, "ground_telecommand", what, outcome)
+            return replies
 
     def errors_sample(self) -> Any:
         with self.sim.lock:
             return self._router.errors_sample()
+
+    def link_sample(self) -> Any:
+        with self.sim.lock:
+            return self._router.link_sample()
 
     @property
     def tm(self) -> Any:
@@ -95,7 +103,6 @@ class GroundSession:
         from deorbit.fsw.udp_link import SpacecraftLink
 
         sim.lock = threading.RLock()
-        sim.ground.from_yamcs = 0
 
         def housekeeping() -> list[Any]:
             with sim.lock:
@@ -106,10 +113,12 @@ class GroundSession:
                                    hk_period_s=g.hk_period_s)
         with self.link:
             result = sim.run(pace=Pacer(g.time_scale))
-            time.sleep(2.0 * g.hk_period_s)  # the last housekeeping round goes out
+            if not result.summary["interrupted"]:  # after Ctrl-C, stop at once
+                time.sleep(2.0 * g.hk_period_s)  # the last housekeeping round goes out
         result.summary["ground"] = {"url": self.url, "tm_port": self.tm_port, "tc_port": self.tc_port,
                                     "time_scale": g.time_scale, "telecommands_from_yamcs": sim.ground.from_yamcs,
-                                    "telemetry_packets_sent": self.link.sent_count}
+                                    "outcomes": dict(sorted(sim.ground.ground_outcomes.items())),
+                                    "run_id": sim.run_id, "telemetry_packets_sent": self.link.sent_count}
         self.link = None  # it holds the simulation (whose core objects belong to this thread)
         sim.lock = None
         return result

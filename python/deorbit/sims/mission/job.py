@@ -34,7 +34,8 @@ def run(
 ) -> dict[str, Any]:
     """Runs the mission and writes its files into ``out_dir``; returns the summary. ``duration_days`` caps
     ``mission.max_days``; ``ground`` (a :class:`deorbit.sims.mission.ground.GroundSession`) runs it against
-    Yamcs."""
+    Yamcs. After Ctrl-C the files hold what was simulated until then (no plots) and the summary says
+    ``interrupted: true``."""
     from deorbit.progress import progress_bar
     from deorbit.sims.mission.sim import MissionSimulation
 
@@ -59,7 +60,7 @@ def run(
     write_events(out_dir / "events.jsonl", result.events)
     write_json(out_dir / "guidances.json", {"guidances": result.guidances})
     summary = dict(result.summary, telemetry_file=table.name, events_file="events.jsonl")
-    if scn.output.plots if plots is None else plots:
+    if (scn.output.plots if plots is None else plots) and not summary["interrupted"]:  # Ctrl-C: no slow plots
         from deorbit.sims.mission.plots import mission_plots
 
         names = sorted(summary["phase_codes"], key=summary["phase_codes"].get)
@@ -86,6 +87,13 @@ def format_summary(s: dict[str, Any]) -> str:
     c = s["commands"]
     lines.append(f"telecommands: {c['sent']} sent, {c['executed']} executed, {sum(c['refused'].values())} refused, "
                  f"{c['failed']} failed, {c['lost_in_outage']} lost; min battery {100 * s['min_battery_soc']:.0f} %")
+    g = s.get("ground_commands") or {}
+    if g.get("received"):
+        lines.append(f"ground telecommands (from Yamcs): {g['received']} received: "
+                     + ", ".join(f"{k} x{v}" for k, v in g["outcomes"].items()))
+    if s.get("interrupted"):
+        lines.append(f"interrupted (Ctrl-C) after {s['mission_elapsed_days']:.2f} days: the files hold what was "
+                     "simulated until then")
     return "\n".join(lines)
 
 

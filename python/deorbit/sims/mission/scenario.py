@@ -115,8 +115,8 @@ class CommandSpec(When):
     f107_avg81_sfu: float = Field(70.0, ge=50.0, le=400.0)
     ap: float = Field(4.0, ge=0.0, le=400.0)
     mode: Literal["normal", "debug", "bare_bones"] = "normal"
-    sets: list[Literal["power", "deployer", "adcs", "navigation", "errors", "guidance"]] = Field(
-        default_factory=lambda: ["power", "guidance"], min_length=1, max_length=6)
+    sets: list[Literal["power", "deployer", "adcs", "navigation", "errors", "guidance", "link"]] = Field(
+        default_factory=lambda: ["power", "guidance"], min_length=1, max_length=7)
     gain: float = Field(2.0e4, gt=0.0, le=1e9, description="update_bdot_gain, A m^2 per T/s")
     replay: bool = Field(False, description="send the previous packet again (it must be refused)")
     every_s: float | None = Field(None, ge=60.0, le=MAX_AFTER_S, description="repeat with this period")
@@ -125,9 +125,32 @@ class CommandSpec(When):
 class GroundSpec(Strict):
     time_scale: float = Field(3600.0, ge=1.0, le=1e7,
                               description="--ground: mission seconds per wall-clock second (at most)")
-    key_hex: str = Field("00112233445566778899aabbccddeeff", min_length=32, max_length=128,
-                         pattern="^[0-9a-fA-F]+$", description="the shared telecommand key (test key)")
+    key_file: str | None = Field(None, min_length=1, max_length=4096,
+                                 description="the shared telecommand key: a file of hex digits, relative to the "
+                                             "scenario file (the one `deorbit ground send --key-file` is given)")
+    key_hex: str | None = Field(None, min_length=32, max_length=128, pattern="^[0-9a-fA-F]+$",
+                                description="the key itself, instead of key_file; with neither, a random key "
+                                            "of the run (its own commands work, the ground cannot command)")
     hk_period_s: float = Field(1.0, gt=0.0, le=60.0, description="--ground: housekeeping every this (wall)")
+
+    @model_validator(mode="after")
+    def _one_key(self) -> GroundSpec:
+        if self.key_file is not None and self.key_hex is not None:
+            raise field_error("ground.key_hex", "give ground.key_file or ground.key_hex, not both")
+        return self
+
+    def key(self, base_dir: str | None) -> bytes | None:
+        """The link key (None: none given); a key file is read relative to ``base_dir``."""
+        if self.key_hex is not None:
+            return bytes.fromhex(self.key_hex)
+        if self.key_file is None:
+            return None
+        import os
+
+        from deorbit.ground.commands import read_key_file
+
+        path = self.key_file if base_dir is None else os.path.join(base_dir, os.path.expanduser(self.key_file))
+        return read_key_file(path, "ground.key_file")
 
 
 class MissionScenario(P2Sections):

@@ -203,3 +203,19 @@ class MissionGnc:
 
     def set_bdot_gain(self, gain: float) -> None:
         self._bdot.gain = gain
+
+    def set_lqr_weights(self, q_diag: Sequence[float], r: float) -> None:
+        """UPDATE_LQR_WEIGHTS: the weights of every tracker from now on; the one tracking now is rebuilt with
+        them (its filter state carried over), so the gain is recomputed at once. Raises ValueError (the
+        previous weights are kept) when the core cannot compute a gain from them."""
+        from deorbit import _native
+
+        weights = {"q_diag": [float(q) for q in q_diag], "r": float(r)}
+        if self.tracker is not None and self.tracked is not None:
+            config = copy.deepcopy(self.tracked.config)
+            config["tracking"].update(weights)
+            self.tracker = _native.MissionTracker(config, self.tracker)  # raises before anything changes
+            self.tracked.config["tracking"].update(weights)
+        self.config["tracking"].update(weights)
+        for record in self.profiles.values():
+            record.config["tracking"].update(weights)

@@ -13,10 +13,11 @@ and go through the router (authenticated); the telemetry it returns is decoded o
 
 from __future__ import annotations
 
+import contextlib
 import datetime as _dt
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -26,13 +27,15 @@ from deorbit.fsw.commands import (
     ResetMicrocontroller,
     SpaceWeatherSample,
     UpdateBdotGain,
+    UpdateLqrWeights,
     UploadSpaceWeather,
 )
 from deorbit.fsw.conops import ConopsConfig, Phase, Services
 from deorbit.fsw.deployer import DeployerController
 from deorbit.fsw.hardware import BOOM_COUNT, Hardware, Load, MotorDrive
 from deorbit.fsw.housekeeping import AdcsHk, DeployerHk, GuidanceHk, NavigationHk, PowerHk
-from deorbit.fsw.ids import HkSet, Mode
+from deorbit.fsw.housekeeping import ROUTER_SETS
+from deorbit.fsw.ids import SCHEDULE_SOURCE_ID, HkSet, Mode
 from deorbit.fsw.onboard import FlightSoftware
 from deorbit.fsw.router import Outcome
 from deorbit.fsw.watchdog import DEFAULT_DEADLINES_S, Event, EventLog, MemoryStore, Supervisor
@@ -51,8 +54,10 @@ IDLE_STEP_S = 1.0
 SPI = 1
 """The security parameter index of the mission key."""
 NO_SEGMENT = 0xFFFF
+KEY_BYTES = 32
+"""Size of the random link key of a run whose scenario names none."""
 _HK_SET = {"power": HkSet.POWER, "deployer": HkSet.DEPLOYER, "adcs": HkSet.ADCS, "navigation": HkSet.NAVIGATION,
-           "errors": HkSet.ERRORS, "guidance": HkSet.GUIDANCE}
+           "errors": HkSet.ERRORS, "guidance": HkSet.GUIDANCE, "link": HkSet.LINK}
 PHASE_CODES = {p.name: i for i, p in enumerate(Phase)}
 MODE_CODES = {"NORMAL": 0, "DEBUG": 1, "BARE_BONES": 2}
 PASSIVE_PHASES = {Phase.MAX_DRAG_DECAY, Phase.GUIDANCE, Phase.TRACKING, Phase.REENTRY}
@@ -89,7 +94,7 @@ class GroundSide:
     def __init__(self, key: bytes) -> None:
         from deorbit.ground.commands import GroundLink
 
-        self.link = GroundLink(key, key_id=SPI)
+        self.link = GroundLink(key, key_id=SPI, source_id=SCHEDULE_SOURCE_ID)
         self.sent = 0
         self.executed = 0
         self.failed = 0
@@ -97,11 +102,14 @@ class GroundSide:
         self.lost = 0
         self.from_yamcs = 0
         """--ground: telecommands received from Yamcs."""
+        self.ground_outcomes: dict[str, int] = {}
+        """--ground: the outcomes of the telecommands received from Yamcs ("executed", "refused: CODE", ...)."""
         self.last_packet: bytes | None = None
         self.housekeeping = 0
 
-    def read(self, packets: list[bytes]) -> tuple[str, str]:
-        """Decodes the router's reply to one telecommand: (outcome, detail)."""
+    def read(self, packets: list[bytes], count: bool = True) -> tuple[str, str]:
+        """Decodes the router's reply to one telecommand: (outcome, detail); ``count``: add it to the
+        scenario's command counters (not for the operator's commands, counted apart)."""
         from deorbit.ground.telemetry import HousekeepingMessage, VerificationReport, decode_telemetry
 
         outcome, detail = "no reply", ""
@@ -112,26 +120,83 @@ class GroundSide:
                 detail = f"undecodable telemetry: {exc}"
                 continue
             if isinstance(msg, HousekeepingMessage):
-                self.housekeeping += 1
+                self.housekeeping += count
             elif isinstance(msg, VerificationReport):
                 code = None if msg.code is None else getattr(msg.code, "name", str(msg.code))
                 if msg.stage == "acceptance" and not msg.success:
                     outcome, detail = "refused", str(code)
-                    self.refused[str(code)] = self.refused.get(str(code), 0) + 1
+                    if count:
+                        self.refused[str(code)] = self.refused.get(str(code), 0) + 1
                 elif msg.stage == "completion":
                     outcome, detail = ("executed", "") if msg.success else ("failed", str(code))
-                    if msg.success:
+                    if count and msg.success:
                         self.executed += 1
-                    else:
+                    elif count:
                         self.failed += 1
         return outcome, detail
+
+    def from_ground(self, raw: bytes, replies: list[bytes]) -> tuple[str, str]:
+        """--ground: one telecommand from Yamcs and the router's reply: (what it was, outcome), counted."""
+        outcome, detail = self.read(replies, count=False)
+        text = outcome + (f": {detail}" if detail else "")
+        self.from_yamcs += 1
+        self.ground_outcomes[text] = self.ground_outcomes.get(text, 0) + 1
+        return describe_telecommand(raw), text
+
+
+def describe_telecommand(raw: bytes) -> str:
+    """Name, source and sequence number of a received telecommand, as far as its bytes tell (nothing is
+    trusted: this is for the log)."""
+    import struct
+
+    from deorbit.fsw.commands import FUNCTIONS
+    from deorbit.fsw.ids import SERVICE_FUNCTION, SOURCES
+    from deorbit.fsw.packets import FUNCTION_ID_FORMAT, FrameRefused, parse_frame
+
+    try:
+        frame = parse_frame(bytes(raw))
+    except (FrameRefused, ValueError, struct.error):
+        return f"unreadable packet ({len(raw)} bytes)"
+    name = f"TC[{frame.tc.service},{frame.tc.message_subtype}]"
+    if frame.tc.service == SERVICE_FUNCTION and len(frame.body) >= struct.calcsize(FUNCTION_ID_FORMAT):
+        (fid,) = struct.unpack_from(FUNCTION_ID_FORMAT, frame.body)
+        name = FUNCTIONS[fid].__name__ if fid in FUNCTIONS else f"function {fid}"
+    elif frame.tc.service == RequestTelemetry.SERVICE:
+        name = RequestTelemetry.__name__
+    source = SOURCES.get(frame.tc.source_id, f"source {frame.tc.source_id}")
+    return f"{name} ({source} sequence {frame.sequence})"
+
+
+@contextlib.contextmanager
+def _deferred_interrupt() -> Iterator[Callable[[], bool]]:
+    """Ctrl-C (SIGINT) during the loop ends it at the end of the step under way (so that what was
+    simulated is consistent and can be written); a second Ctrl-C interrupts at once. Outside the main
+    thread (where no handler can be installed) Ctrl-C is left as it is."""
+    import signal
+    import threading
+
+    hits: list[int] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield lambda: False
+        return
+
+    def _on_sigint(signum: int, frame: Any) -> None:
+        hits.append(signum)
+        if len(hits) > 1:
+            raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGINT, _on_sigint)
+    try:
+        yield lambda: bool(hits)
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 class MissionSimulation:
     """One mission run (see the module docs). ``run()`` returns the telemetry rows, events and summary."""
 
     def __init__(self, scn: MissionScenario, base_dir: str | None = None,
-                 progress: Callable[[float], Any] | None = None) -> None:
+                 progress: Callable[[float], Any] | None = None, run_id: int | None = None) -> None:
         from deorbit import _native
         from deorbit.sims.p2.config import core_config
 
@@ -177,7 +242,11 @@ class MissionSimulation:
                                    settle_s=c.settle_min * MINUTE_S,
                                    guidance_refresh_s=c.guidance_refresh_hours * 3600.0,
                                    uplink_lost_s=c.uplink_lost_days * DAY_S)
-        self.key = bytes.fromhex(scn.ground.key_hex)
+        import secrets
+
+        self.key = scn.ground.key(base_dir) or secrets.token_bytes(KEY_BYTES)
+        self.run_id = run_id if run_id is not None else secrets.randbelow(2**32 - 1) + 1
+        """Id of this run (in the link telemetry set and the summary; tells runs of one archive apart)."""
         self.store = MemoryStore()
         self.log = EventLog()
         self.sim_events: list[Event] = []
@@ -185,6 +254,7 @@ class MissionSimulation:
         self.space_weather: list[dict[str, float]] = []
         self._reset_requested: str | None = None
         self._pending_gain: float | None = None
+        self._pending_lqr: tuple[tuple[float, ...], float] | None = None
         self._locked: set[str] = set()
         """Modules locked up by an injection (until the next reset)."""
         self.software: FlightSoftware | None = None
@@ -224,9 +294,11 @@ class MissionSimulation:
         self.gnc.on_reset()
         services = Services(guidance=self.gnc, tracking=self.gnc, detumble=self.gnc)
         handlers = {UploadSpaceWeather: self._on_space_weather, RequestTelemetry: self._on_request_telemetry,
-                    UpdateBdotGain: self._on_bdot_gain, ResetMicrocontroller: self._on_reset_command}
+                    UpdateBdotGain: self._on_bdot_gain, UpdateLqrWeights: self._on_lqr_weights,
+                    ResetMicrocontroller: self._on_reset_command}
         self.software = FlightSoftware.boot(self.hw, services, self.conops, self.store, {SPI: self.key}, now_s,
                                             cause, heartbeat, self.log, handlers=handlers, clock=self.unix_now)
+        self.software.router.run_id = self.run_id
         return self.software
 
     def unix_now(self) -> float:
@@ -250,6 +322,11 @@ class MissionSimulation:
         self._pending_gain = float(command.gain_A_m2_s_per_T)
         return None
 
+    def _on_lqr_weights(self, command: Any) -> Outcome | None:
+        # like the B-dot gain: applied by the loop at its next step (on the simulation's thread)
+        self._pending_lqr = (tuple(command.q_diag), float(command.r))
+        return None
+
     def _on_reset_command(self, command: Any) -> Outcome | None:
         self._reset_requested = "ground command: reset microcontroller"
         return None
@@ -258,7 +335,7 @@ class MissionSimulation:
 
     def housekeeping(self, set_ids: set[int] | None = None) -> list[Any]:
         """The housekeeping sets (all but errors, which the router fills) from the spacecraft's state."""
-        want = set_ids or {int(s) for s in HkSet if s is not HkSet.ERRORS}
+        want = set_ids or {int(s) for s in HkSet if s not in ROUTER_SETS}
         out: list[Any] = []
         st = [self.controller.status(i) for i in range(BOOM_COUNT)]
         if HkSet.POWER in want:
@@ -470,6 +547,11 @@ class MissionSimulation:
             pace: Callable[[float, float], None] | None = None) -> MissionResult:
         """Runs to the final altitude or ``mission.max_days``. ``pace(t_s, dt_s)`` (the ``--ground``
         driver) is called after each step to slow the mission down."""
+        with _deferred_interrupt() as interrupted:
+            return self._run(wall_limit_s, pace, interrupted)
+
+    def _run(self, wall_limit_s: float | None, pace: Callable[[float, float], None] | None,
+             interrupted: Callable[[], bool]) -> MissionResult:
         started = time.perf_counter()
         scn, m = self.scn, self.scn.mission
         end_s = m.max_days * DAY_S
@@ -503,6 +585,8 @@ class MissionSimulation:
                 break
             if wall_limit_s is not None and time.perf_counter() - started > wall_limit_s:
                 break
+            if interrupted():
+                break
             dt = min(self._step_s(phase), end_s - t)
             motor_j0 = self.motors.energy_J
             cb_mean, _ = self._advance_hardware(t, dt)
@@ -514,17 +598,29 @@ class MissionSimulation:
             t = sample["t_s"]
             if self.nav.value is not None and self.nav.value - self.conops.reentry_sma_m < 30 * KM:
                 self.nav.update_s = min(self.nav.update_s, scn.simulation.control_step_s)
-            if pace is not None:
+            if pace is not None and not interrupted():
                 pace(t, dt)
             if self.progress is not None:
                 self.progress(max(t / end_s, (first_alt - sample["altitude_m"]) / (first_alt - final_alt)))
+        if interrupted() and rec.last_t < t:  # the state at the last step taken (the next step did not start)
+            rec.row(t, sample, self.machine.phase, force=True)
         wall = time.perf_counter() - started
-        return rec.finish(t, sample, wall, crossing_phase, max_track_err)
+        result = rec.finish(t, sample, wall, crossing_phase, max_track_err)
+        result.summary["interrupted"] = interrupted()
+        return result
 
     def _fsw_step(self, t: float) -> None:
         if self._pending_gain is not None:
             self.gnc.set_bdot_gain(self._pending_gain)
             self._pending_gain = None
+        if self._pending_lqr is not None:
+            (q_diag, r), self._pending_lqr = self._pending_lqr, None
+            try:
+                self.gnc.set_lqr_weights(q_diag, r)
+                detail = f"LQR weights Q = {list(q_diag)}, R = {r:g} in use"
+            except Exception as exc:  # noqa: BLE001 - the core refuses weights it cannot make a gain of
+                detail = f"LQR weights refused by the tracker, previous ones kept: {exc}"
+            self._sim_event(t, "lqr_weights", "ground command", detail)
         self.supervisor.step(t)
         self._send_commands(t)
         if self._reset_requested is not None:
@@ -553,7 +649,7 @@ class Recorder:
         self.motor_J: dict[str, float] = {}
         """Boom-motor energy drawn in each phase."""
 
-    def row(self, t: float, sample: dict[str, Any], phase: Phase) -> None:
+    def row(self, t: float, sample: dict[str, Any], phase: Phase, force: bool = False) -> None:
         sim = self.sim
         machine = sim.machine
         soc = sim.battery.state_of_charge()
@@ -562,7 +658,7 @@ class Recorder:
             self.shed_s += t - self.last_t
         self.last_t = t
         self.cb_max = max(self.cb_max, sim.cb_actual)
-        if t < self.next_t and phase.name == self.last_phase and not sample["stopped"]:
+        if t < self.next_t and phase.name == self.last_phase and not sample["stopped"] and not force:
             return
         self.next_t = t + sim.scn.mission.telemetry_step_s
         self.last_phase = phase.name
@@ -694,7 +790,10 @@ class Recorder:
             "commands": {"sent": g.sent, "executed": g.executed, "failed": g.failed,
                          "refused": dict(sorted(g.refused.items())), "lost_in_outage": g.lost,
                          "housekeeping_reports": g.housekeeping},
-            "anti_replay_last_accepted": state.replay_last_accepted,
+            "ground_commands": {"received": g.from_yamcs, "outcomes": dict(sorted(g.ground_outcomes.items()))},
+            "anti_replay_last_accepted": dict(sorted(state.replay_last_accepted.items())),
+            "run_id": sim.run_id,
+            "interrupted": False,
             "beacons": sim.radio.beacons,
             "injections": [{"kind": i.spec.kind, "phase": i.spec.phase, "after_s": i.spec.after_s,
                             "done": i.done, "at_days": None if i.due_s is None else i.due_s / DAY_S}
