@@ -29,6 +29,7 @@ pytestmark = pytest.mark.skipif(JAVA_MISSING is not None, reason=f"Yamcs needs J
 
 STEP_TIMEOUT_S = 20.0
 TARGET = (28.5, -80.5)
+KEY_HEX = "00112233445566778899aabbccddeeff"
 
 
 def test_mission_against_yamcs_takes_commands_and_is_archived(tmp_path):
@@ -44,7 +45,7 @@ def test_mission_against_yamcs_takes_commands_and_is_archived(tmp_path):
             name="ground", orbit={"lifetime_days": 2.0}, truth={"density_error": "none"},
             mission={"deploy_altitude_km": 300.0, "max_days": 0.06},
             conops={"post_deploy_wait_min": 5.0, "settle_min": 5.0},
-            ground={"time_scale": 200.0, "hk_period_s": 0.5},
+            ground={"time_scale": 200.0, "hk_period_s": 0.5, "key_hex": KEY_HEX},
         )
         session = GroundSession.from_args(scn, url=url, tm_port=tm_port, tc_port=tc_port)
         box: dict = {}
@@ -60,7 +61,7 @@ def test_mission_against_yamcs_takes_commands_and_is_archived(tmp_path):
         runner = threading.Thread(target=fly, daemon=True)
         runner.start()
         operator = YamcsOperator(url)
-        link = GroundLink(bytes.fromhex(scn.ground.key_hex))
+        link = GroundLink(bytes.fromhex(KEY_HEX))
         _wait(lambda: "sim" in box and box["sim"].software is not None
               and box["sim"].machine.phase.name != "DEPLOYED", "the power-on", 60.0)
         box["sim_in_use"] = True
@@ -91,6 +92,13 @@ def test_mission_against_yamcs_takes_commands_and_is_archived(tmp_path):
         assert not runner.is_alive(), "the mission segment did not finish"
         summary = box["result"].summary
         assert summary["ground"]["telecommands_from_yamcs"] == 2
+        assert summary["ground"]["outcomes"] == {"executed": 2}
+        logged = [e for e in box["result"].events if e["kind"] == "ground_telecommand"]
+        assert [(e["cause"].split()[0], e["detail"]) for e in logged] == [
+            ("SetDeorbitTarget", "executed"), ("RequestTelemetry", "executed")]
+        # the archive now holds this run: a second run against it is refused before anything is computed
+        with pytest.raises(InputError, match="already holds the telemetry of run"):
+            GroundSession.from_args(scn, url=url, tm_port=tm_port, tc_port=tc_port)
         assert summary["ground"]["telemetry_packets_sent"] > 10
         # the mission was slowed to the time scale: at least its mission time over the scale in wall time
         assert summary["wall_time_s"] >= summary["mission_elapsed_days"] * 86400.0 / 200.0 * 0.9

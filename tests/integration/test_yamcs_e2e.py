@@ -104,6 +104,16 @@ def _alive(pid: int) -> bool:
         return f.read().split(")")[-1].split()[0] != "Z"
 
 
+def _command_history(url: str) -> list[dict]:
+    """Yamcs's command history, oldest first: each command's attributes by name (string values)."""
+    import json
+    import urllib.request
+
+    with urllib.request.urlopen(url + "api/archive/d3/commands?order=asc", timeout=10) as resp:
+        found = json.load(resp).get("commands", [])
+    return [{a["name"]: a["value"].get("stringValue") for a in c.get("attr", [])} for c in found]
+
+
 def _start_ground(tm_port: int, tc_port: int) -> tuple[subprocess.Popen, str, int, float]:
     http_port = free_port()
     t0 = time.monotonic()
@@ -139,11 +149,11 @@ def test_commands_from_yamcs_reach_the_spacecraft_and_telemetry_is_archived():
 
         # 1. "set target" through the official Yamcs client library
         set_target = uplink.set_deorbit_target(TARGET_LAT_DEG, TARGET_LON_DEG)
-        mark = operator.verification_mark()
         processor = YamcsClient(url.removeprefix("http://").rstrip("/")).get_processor("d3", "realtime")
-        processor.issue_command(COMMAND_NAME, args={"packet": set_target})
+        processor.issue_command(COMMAND_NAME, args={"packet": set_target,
+                                                    "seq_count": request_id_of_tc(set_target) & 0x3FFF})
         _wait(lambda: sc.target == (TARGET_LAT_DEG, TARGET_LON_DEG), "the spacecraft to take the new target")
-        assert operator.wait_verification(request_id_of_tc(set_target), STEP_TIMEOUT_S, mark) == ("completion", "ok")
+        assert operator.wait_verification(request_id_of_tc(set_target), STEP_TIMEOUT_S) == ("completion", "ok")
 
         # 2. "request telemetry" through the HTTP API; the guidance report carries the new target
         request = uplink.request_telemetry([HkSet.GUIDANCE])
@@ -152,7 +162,15 @@ def test_commands_from_yamcs_reach_the_spacecraft_and_telemetry_is_archived():
 
         # the spacecraft sent acceptance and completion reports for both commands
         reports = [m for m in map(decode_telemetry, list(link.sent)) if isinstance(m, VerificationReport)]
-        assert [(r.stage, r.success) for r in reports] == [("acceptance", True), ("completion", True)] * 2
+        assert [(r.stage, r.success) for r in reports] == [("acceptance", True), ("start", True),
+                                                            ("completion", True)] * 2
+        # and Yamcs matched them to the two commands (its verifiers): acceptance, start, completion
+        stages = ("Verifier_Accepted_Status", "Verifier_Execution_Status", "Verifier_Complete_Status",
+                  "CommandComplete_Status")
+        history = _wait(lambda: [c for c in _command_history(url) if c.get("CommandComplete_Status")][1:] and
+                        [c for c in _command_history(url) if c.get("CommandComplete_Status")],
+                        "both commands completed in Yamcs's command history", STEP_TIMEOUT_S)
+        assert [[c[k] for k in stages] for c in history] == [["OK"] * 4] * 2
 
         # 3. Yamcs archived the telemetry as named parameters at their on-board time tags
         guidance = _wait(lambda: operator.parameter_history("/D3/guidance/target_latitude_deg"),
@@ -175,6 +193,10 @@ def test_commands_from_yamcs_reach_the_spacecraft_and_telemetry_is_archived():
         # 4. a replayed command is refused on board, and Yamcs shows why
         assert operator.send(set_target, STEP_TIMEOUT_S) == ("acceptance", "SEQUENCE_NOT_NEWER")
         assert sc.executed == ["set_target", "request_telemetry"]
+        refused = _wait(lambda: [c for c in _command_history(url) if c.get("CommandComplete_Status") == "NOK"],
+                        "the refusal in Yamcs's command history", STEP_TIMEOUT_S)
+        assert refused[0]["Verifier_Accepted_Status"] == "NOK"
+        assert refused[0]["CommandComplete_Message"] == "failed: SEQUENCE_NOT_NEWER"
     finally:
         link.stop()
         ground.send_signal(signal.SIGINT)  # Ctrl-C, by the process id

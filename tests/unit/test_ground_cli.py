@@ -54,25 +54,62 @@ def test_ground_up_refuses_equal_ports(capsys):
     assert "the ports must differ" in capsys.readouterr().err
 
 
-def _row(value, t, received=None):
-    return {"value": value, "time_unix_s": t, "received_unix_s": t if received is None else received}
+def _row(value, t):
+    return {"value": value, "time_unix_s": t}
 
 
-def test_reports_are_matched_by_request_id_and_received_after_the_release():
-    """Two telecommands handled within one tick of the on-board clock get reports of equal on-board time: each
-    is found by its request id; an older report of an equal id (received before the release) is not taken."""
+def test_reports_are_matched_by_request_id_alone():
+    """Two telecommands handled within one tick of the on-board clock get reports of equal on-board time:
+    each is found by its request id; a command accepted but not completed in time says so."""
     from deorbit.ground.yamcs import VerificationTimeout, YamcsOperator
 
-    archive: dict[str, list[dict]] = {"/D3/completion_ok_request_id": [_row(7, 61.0, received=100.0)]}
+    archive: dict[str, list[dict]] = {"/D3/completion_ok_request_id": [_row(7, 61.0)]}
     operator = YamcsOperator("http://127.0.0.1:1/")
     operator.parameter_history = lambda name, limit=100: list(archive.get(name, []))[:limit]
-    archive["/D3/completion_ok_request_id"].insert(0, _row(8, 61.0, received=200.0))  # same on-board tick
-    assert operator.wait_verification(8, 1.0, released_unix_s=150.0) == ("completion", "ok")
-    assert operator.wait_verification(7, 1.0) == ("completion", "ok")  # by id alone
-    archive["/D3/acceptance_ok_request_id"] = [_row(7, 62.0, received=300.0)]
-    with pytest.raises(VerificationTimeout, match="0x00000007.*accepted on board, no completion yet") as late:
-        operator.wait_verification(7, 0.3, released_unix_s=250.0)
-    assert late.value.stage == "acceptance" and late.value.request_id == 7
+    archive["/D3/completion_ok_request_id"].insert(0, _row(8, 61.0))  # same on-board tick
+    assert operator.wait_verification(8, 1.0) == ("completion", "ok")
+    assert operator.wait_verification(7, 1.0) == ("completion", "ok")
+    archive["/D3/acceptance_ok_request_id"] = [_row(9, 62.0)]
+    with pytest.raises(VerificationTimeout, match="0x00000009.*accepted on board, no completion yet") as late:
+        operator.wait_verification(9, 0.3)
+    assert late.value.stage == "acceptance" and late.value.request_id == 9
+
+
+def test_a_command_is_followed_in_yamcss_command_history():
+    """`ground send` waits on Yamcs's own matching (its verifiers) of the command it released."""
+    from deorbit.ground.yamcs import VerificationTimeout, YamcsOperator
+
+    operator = YamcsOperator("http://127.0.0.1:1/")
+    records = {"a": {"Verifier_Accepted_Status": "OK", "Verifier_Execution_Status": "OK",
+                     "Verifier_Complete_Status": "OK", "CommandComplete_Status": "OK"},
+               "b": {"Verifier_Accepted_Status": "NOK", "CommandComplete_Status": "NOK",
+                     "CommandComplete_Message": "failed: SEQUENCE_NOT_NEWER"},
+               "c": {"Verifier_Accepted_Status": "OK", "Verifier_Execution_Status": "OK"},
+               "d": {}}
+    operator.command_status = lambda command_id: records[command_id]
+    assert operator.wait_command("a", 1, 1.0) == ("completion", "ok")
+    assert operator.wait_command("b", 2, 1.0) == ("acceptance", "SEQUENCE_NOT_NEWER")
+    with pytest.raises(VerificationTimeout, match="accepted and started on board, no completion yet"):
+        operator.wait_command("c", 3, 0.3)
+    with pytest.raises(VerificationTimeout, match="no report of it at all") as late:
+        operator.wait_command("d", 4, 0.3)
+    assert late.value.stage is None
+
+
+def test_a_command_not_verified_in_time_exits_with_its_own_status(tmp_path, monkeypatch, capsys):
+    from deorbit.ground import yamcs
+
+    monkeypatch.setattr(yamcs.YamcsOperator, "latest", lambda self, name: None)
+    monkeypatch.setattr(yamcs.YamcsOperator, "release", lambda self, packet, comment=None: {"id": "x-1"})
+    monkeypatch.setattr(yamcs.YamcsOperator, "command_status", lambda self, command_id: {})
+    key = tmp_path / "key.hex"
+    key.write_text("# a comment\n" + "00" * 32)
+    rc = main(["ground", "send", "--key-file", str(key), "--sequence-file", str(tmp_path / "seq"),
+               "--timeout-s", "0.3", "set-target", "10", "20"])
+    out = capsys.readouterr()
+    assert rc == 3 and "released set-target as Yamcs command x-1, sequence 1" in out.out
+    assert "no report of it at all" in out.err
+    assert (tmp_path / "seq").read_text().strip() == '{"next_sequence": 2}'  # spent
 
 
 def test_a_failed_poll_is_tried_again_until_the_deadline():
@@ -128,7 +165,7 @@ def not_yamcs():
     class Handler(http.server.BaseHTTPRequestHandler):
         body = b""
 
-        def do_GET(self):  # noqa: N802 - the stdlib's name
+        def do_GET(self):
             self.send_response(200)
             self.end_headers()
             self.wfile.write(Handler.body)

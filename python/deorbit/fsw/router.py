@@ -53,13 +53,13 @@ from deorbit.fsw.ids import (
     SCHEDULE_SOURCE_ID,
     SERVICE_FUNCTION,
     SERVICE_HOUSEKEEPING,
+    SOURCES,
     SUBTYPE_HK_ONE_SHOT,
     SUBTYPE_PERFORM_FUNCTION,
     ErrorCode,
     EventId,
     HkSet,
     Severity,
-    SOURCES,
 )
 from deorbit.fsw.packets import (
     FUNCTION_ID_FORMAT,

@@ -300,7 +300,6 @@ def _cmd_send(args) -> int:
     packet = _build(args, link)
     # the number is spent before the packet leaves: a lost packet is never re-sent with the same number
     _write_sequence(seq_path, link.next_sequence)
-    released = time.time()
     record = operator.release(packet, comment=f"deorbit ground send {args.tc}")
     request_id = request_id_of_tc(packet)
     print(f"released {args.tc} as Yamcs command {record.get('id', '?')}, sequence {sequence}, "
@@ -308,7 +307,7 @@ def _cmd_send(args) -> int:
     if args.no_wait:
         return 0
     try:
-        stage, outcome = operator.wait_verification(request_id, args.timeout_s, released)
+        stage, outcome = operator.wait_command(str(record.get("id", "")), request_id, args.timeout_s)
     except VerificationTimeout as late:
         print(f"not verified: {late}", file=sys.stderr)
         return EXIT_NOT_VERIFIED

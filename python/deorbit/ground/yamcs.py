@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import contextlib
 import json
-import math
 import os
 import re
 import secrets
@@ -57,6 +56,36 @@ _CONFIG_DIR = Path(__file__).with_name("yamcs_config")
 _PR_SET_PDEATHSIG = 1
 _CDS_OFFSET = 13
 """Byte offset of the CDS time field in a PUS-C TM packet (6 primary + 7 secondary-header bytes)."""
+
+
+TEMP_PREFIX = "deorbit-yamcs-"
+OWNER_FILE = "owner.pid"
+"""In a temporary data directory: the id of the process that made it (a directory whose process is gone is
+stale: left by a ``kill -9``, removed at the next start)."""
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # someone else's process: alive
+        return True
+    return True
+
+
+def remove_stale_data_dirs(parent: str | os.PathLike | None = None) -> list[Path]:
+    """Removes the temporary data directories of ground stations whose process is gone; returns them."""
+    removed = []
+    for folder in Path(parent or tempfile.gettempdir()).glob(TEMP_PREFIX + "*"):
+        try:
+            pid = int((folder / OWNER_FILE).read_text(encoding="utf-8").strip())
+        except (OSError, ValueError):
+            continue  # not ours, or being made now
+        if pid != os.getpid() and not _alive(pid):
+            shutil.rmtree(folder, ignore_errors=True)
+            removed.append(folder)
+    return removed
 
 
 class GroundStationError(DeorbitError):
@@ -227,7 +256,11 @@ class GroundStation:
             ports = StationPorts(ports.http, ports.tm, ports.tc, free_port(socket.SOCK_DGRAM))
         self.ports = ports
         self._temporary = data_dir is None
-        self.data_dir = Path(tempfile.mkdtemp(prefix="deorbit-yamcs-") if data_dir is None else data_dir).resolve()
+        if data_dir is None:
+            remove_stale_data_dirs()
+        self.data_dir = Path(tempfile.mkdtemp(prefix=TEMP_PREFIX) if data_dir is None else data_dir).resolve()
+        if self._temporary:
+            (self.data_dir / OWNER_FILE).write_text(f"{os.getpid()}\n", encoding="utf-8")
         self.process: subprocess.Popen | None = None
         self.front_end: TelemetryFrontEnd | None = None
         self.start_time_s = float("nan")
@@ -424,20 +457,17 @@ class YamcsOperator:
                                 ("acceptance", "/D3/acceptance_failed_request_id", "/D3/acceptance_error"))
     _PROGRESS_PARAMETERS = (("start", "/D3/start_ok_request_id"), ("acceptance", "/D3/acceptance_ok_request_id"))
 
-    def wait_verification(self, request_id: int, timeout_s: float = 10.0,
-                          released_unix_s: float | None = None) -> tuple[str, str]:
+    def wait_verification(self, request_id: int, timeout_s: float = 10.0) -> tuple[str, str]:
         """(stage, outcome) of a telecommand once its completion or its refusal is reported, e.g.
         ``("completion", "ok")`` or ``("acceptance", "SEQUENCE_NOT_NEWER")``, matched by request id alone
         (a source's request ids are unique: its CCSDS count is its anti-replay number modulo 2^14, and every
-        run has its own archive); with ``released_unix_s`` (the wall-clock time of the release), only reports
-        Yamcs received after it count, so that even a repeated id (a link restarted at sequence 1) is not
-        taken for an older command's. :class:`VerificationTimeout` (with the last stage reported) on timeout."""
-        after = -math.inf if released_unix_s is None else released_unix_s
+        run has its own archive). For a command released here, :meth:`wait_command` (Yamcs's own matching,
+        from the release on) is the one to use. :class:`VerificationTimeout` (with the last stage reported)."""
         deadline = time.monotonic() + timeout_s
         last_error: GroundStationError | None = None
         while True:
             try:
-                found = self._find_verification(request_id, after)
+                found = self._find_verification(request_id)
             except GroundStationError as exc:  # a failed poll (Yamcs answers some archive reads made while
                 last_error, found = exc, None  # it archives with HTTP 500) is tried again until the deadline
             if found is not None:
@@ -447,7 +477,7 @@ class YamcsOperator:
             time.sleep(POLL_INTERVAL_S)
         stage = None
         with contextlib.suppress(GroundStationError):
-            stage = self._progress(request_id, after)
+            stage = self._progress(request_id)
         known = {None: "no report of it at all (is `deorbit mission ... --ground` running?)",
                  "acceptance": "it was accepted on board, no completion yet",
                  "start": "it was accepted and started on board, no completion yet"}[stage]
@@ -457,10 +487,10 @@ class YamcsOperator:
                                   + (f"; the last failed poll: {last_error}" if last_error else ""),
                                   request_id, stage)
 
-    def _find_verification(self, request_id: int, after: float) -> tuple[str, str] | None:
+    def _find_verification(self, request_id: int) -> tuple[str, str] | None:
         for stage, id_param, code_param in self._VERIFICATION_PARAMETERS:
             rows = self.parameter_history(id_param, limit=VERIFICATION_WINDOW)
-            match = [r for r in rows if r["value"] == request_id and r["received_unix_s"] >= after]
+            match = [r for r in rows if r["value"] == request_id]
             if match:
                 if code_param is None:
                     return stage, "ok"
@@ -469,18 +499,64 @@ class YamcsOperator:
                 return stage, str(codes[0]["value"]) if codes else "failed"
         return None
 
-    def _progress(self, request_id: int, after: float) -> str | None:
+    def _progress(self, request_id: int) -> str | None:
         for stage, id_param in self._PROGRESS_PARAMETERS:
-            if any(r["value"] == request_id and r["received_unix_s"] >= after
-                   for r in self.parameter_history(id_param, limit=VERIFICATION_WINDOW)):
+            if any(r["value"] == request_id for r in self.parameter_history(id_param, limit=VERIFICATION_WINDOW)):
                 return stage
         return None
 
+    _STAGES = (("acceptance", "Verifier_Accepted"), ("start", "Verifier_Execution"),
+               ("completion", "Verifier_Complete"))
+    """Yamcs's verifier of each PUS stage (the mission database's VerifierSet)."""
+
+    def command_status(self, command_id: str) -> dict[str, str]:
+        """The attributes of a command in Yamcs's command history (string values), by name."""
+        found = self._request("GET", f"/archive/{self.instance}/commands/{command_id}")
+        attrs = found.get("attr", [])
+        if not isinstance(attrs, list):
+            raise GroundStationError(f"the answer of {self.url!r} for command {command_id} is not a command record")
+        return {str(a.get("name")): str((a.get("value") or {}).get("stringValue", ""))
+                for a in attrs if isinstance(a, dict) and isinstance(a.get("value"), dict)}
+
+    def wait_command(self, command_id: str, request_id: int, timeout_s: float = 10.0) -> tuple[str, str]:
+        """(stage, outcome) of a command released here, as Yamcs's verifiers matched the spacecraft's service 1
+        reports to it (by its sequence count, from its release on; shown in the command history):
+        ``("completion", "ok")``, or the stage that failed and its error code, e.g. ``("acceptance",
+        "SEQUENCE_NOT_NEWER")``. :class:`VerificationTimeout` (with the last stage passed) on timeout."""
+        deadline = time.monotonic() + timeout_s
+        status: dict[str, str] = {}
+        last_error: GroundStationError | None = None
+        while True:
+            try:
+                status = self.command_status(command_id)
+            except GroundStationError as exc:  # the record may not be archived yet; tried again
+                last_error = exc
+            done = status.get("CommandComplete_Status")
+            if done == "OK":
+                return "completion", "ok"
+            if done == "NOK":
+                stage = next((name for name, key in self._STAGES if status.get(f"{key}_Status") == "NOK"),
+                             "completion")
+                message = status.get("CommandComplete_Message", "")
+                return stage, message.removeprefix("failed: ") or "failed"
+            if time.monotonic() >= deadline:
+                break
+            time.sleep(POLL_INTERVAL_S)
+        passed = [name for name, key in self._STAGES if status.get(f"{key}_Status") == "OK"]
+        stage = passed[-1] if passed else None
+        known = {None: "no report of it at all (is `deorbit mission ... --ground` running?)",
+                 "acceptance": "it was accepted on board, no completion yet",
+                 "start": "it was accepted and started on board, no completion yet"}[stage]
+        raise VerificationTimeout(f"no completion or refusal of Yamcs command {command_id} (request id "
+                                  f"0x{request_id:08X}) within {timeout_s:g} s: {known}; it may still complete "
+                                  "(Yamcs's command history shows it)"
+                                  + (f"; the last failed poll: {last_error}" if last_error and not status else ""),
+                                  request_id, stage)
+
     def send(self, packet: bytes, timeout_s: float = 10.0, comment: str | None = None) -> tuple[str, str]:
-        """Release a telecommand and wait for its verification (see :meth:`wait_verification`)."""
-        released = time.time()
-        self.release(packet, comment)
-        return self.wait_verification(int.from_bytes(packet[:4], "big"), timeout_s, released)
+        """Release a telecommand and wait for its verification (see :meth:`wait_command`)."""
+        record = self.release(packet, comment)
+        return self.wait_command(str(record.get("id", "")), int.from_bytes(packet[:4], "big"), timeout_s)
 
 
 def _iso(t_unix_s: float) -> str:
@@ -510,9 +586,7 @@ def _value_row(p: object, url: str = "") -> dict:
         assert isinstance(p, dict)
         eng, raw = p.get("engValue", {}), p.get("rawValue", {})
         assert isinstance(eng, dict) and isinstance(raw, dict)
-        t = _parse_iso(p["generationTime"])
-        received = _parse_iso(p["acquisitionTime"]) if "acquisitionTime" in p else t
-        return {"time_unix_s": t, "value": _plain_value(eng), "raw": _plain_value(raw), "received_unix_s": received}
+        return {"time_unix_s": _parse_iso(p["generationTime"]), "value": _plain_value(eng), "raw": _plain_value(raw)}
     except (AssertionError, KeyError, TypeError, ValueError):
         raise GroundStationError(f"{url!r} answered with a parameter value Yamcs would not send: is it a "
                                  "Yamcs?") from None

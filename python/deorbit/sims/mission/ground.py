@@ -85,10 +85,12 @@ class GroundSession:
     @classmethod
     def from_args(cls, scn: MissionScenario, url: str | None = None, tm_port: int | None = None,
                   tc_port: int | None = None) -> GroundSession:
-        """Checks that a Yamcs answers at ``url`` (before anything is computed)."""
+        """Checks that a Yamcs answers at ``url`` and that its archive holds no other run (before anything is
+        computed)."""
         from deorbit.errors import InputError
         from deorbit.ground import ports
         from deorbit.ground.yamcs import GroundStationError, YamcsOperator
+        from deorbit.ground.yamcs_mdb import RUN_ID
 
         url = url or f"http://127.0.0.1:{ports.DEFAULT_HTTP_PORT}/"
         try:
@@ -97,6 +99,14 @@ class GroundSession:
             raise InputError(f"--ground: {exc}; start the ground station first with `deorbit ground up`") from None
         if state.upper() != "RUNNING":
             raise InputError(f"--ground: the Yamcs instance at {url} is {state or 'not running'}")
+        try:
+            earlier = YamcsOperator(url).parameter_history(RUN_ID, limit=1)
+        except GroundStationError as exc:
+            raise InputError(f"--ground: {exc}") from None
+        if earlier:  # one run per archive: reports, request ids and on-board times of two runs would mix
+            raise InputError(f"--ground: the Yamcs archive at {url} already holds the telemetry of run "
+                             f"{earlier[0]['value']}; every run gets its own archive: stop `deorbit ground up` "
+                             "(Ctrl-C) and start it again (its archive is temporary unless --data-dir names one)")
         return cls(scn, url, tm_port or ports.DEFAULT_TM_PORT, tc_port or ports.DEFAULT_TC_PORT)
 
     def run(self, sim: Any) -> Any:

@@ -33,8 +33,7 @@ from deorbit.fsw.commands import (
 from deorbit.fsw.conops import ConopsConfig, Phase, Services
 from deorbit.fsw.deployer import DeployerController
 from deorbit.fsw.hardware import BOOM_COUNT, Hardware, Load, MotorDrive
-from deorbit.fsw.housekeeping import AdcsHk, DeployerHk, GuidanceHk, NavigationHk, PowerHk
-from deorbit.fsw.housekeeping import ROUTER_SETS
+from deorbit.fsw.housekeeping import ROUTER_SETS, AdcsHk, DeployerHk, GuidanceHk, NavigationHk, PowerHk
 from deorbit.fsw.ids import SCHEDULE_SOURCE_ID, HkSet, Mode
 from deorbit.fsw.onboard import FlightSoftware
 from deorbit.fsw.router import Outcome
