@@ -5,7 +5,7 @@ router behind the UDP link; made-up but plausible values), sends one authenticat
 Yamcs, then renders the web interface with a headless Chromium driven over the DevTools protocol (the
 ``websocket-client`` package comes with ``yamcs-client``)::
 
-    apt-get install chromium-headless-shell        # Debian 12
+    apt-get install chromium-headless-shell        # Debian 12 (or: apt-get install chromium)
     python scripts/yamcs_screenshot.py [--out docs/images]
 
 Writes ``yamcs_power.png`` and ``yamcs_guidance.png``; stops Yamcs and the browser when done (about 30 s).
@@ -21,6 +21,7 @@ import shutil
 import signal
 import socket
 import subprocess
+import tempfile
 import time
 import urllib.request
 from pathlib import Path
@@ -58,7 +59,10 @@ def _capture(pages: list[tuple[str, Path]]) -> None:
     if browser is None:
         raise SystemExit(f"no headless browser found (tried {', '.join(BROWSERS)})")
     port = free_port()
-    proc = subprocess.Popen([browser, "--no-sandbox", "--disable-gpu", "--hide-scrollbars",
+    profile = tempfile.mkdtemp(prefix="deorbit-chromium-")  # a full Chromium refuses DevTools on its default one
+    headless = [] if Path(browser).name == "chromium-headless-shell" else ["--headless"]  # a full one needs it
+    proc = subprocess.Popen([browser, *headless, "--no-sandbox", "--disable-gpu", "--hide-scrollbars",
+                             "--no-first-run", f"--user-data-dir={profile}",
                              f"--window-size={WINDOW[0]},{WINDOW[1]}", f"--remote-debugging-port={port}",
                              "about:blank"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                             start_new_session=True)  # its own process group: the wrapper script's child too
@@ -95,6 +99,7 @@ def _capture(pages: list[tuple[str, Path]]) -> None:
     finally:
         os.killpg(proc.pid, signal.SIGTERM)
         proc.wait(timeout=10)
+        shutil.rmtree(profile, ignore_errors=True)
 
 
 def main() -> None:

@@ -42,7 +42,7 @@ pytestmark = pytest.mark.skipif(JAVA_MISSING is not None, reason=f"Yamcs needs J
 def documented_sequence() -> list[list[str]]:
     """The command lines of the marked block of docs/operations.md."""
     text = (ROOT / "docs" / "operations.md").read_text(encoding="utf-8")
-    block = re.search(re.escape(MARK) + r"\s*```sh\n(.*?)```", text, re.S)
+    block = re.search(re.escape(MARK) + r"\s*```sh\n(.*?)```", text, re.DOTALL)
     assert block, f"docs/operations.md has no {MARK} block"
     return [shlex.split(line) for line in block.group(1).splitlines() if line.strip()]
 
@@ -112,7 +112,7 @@ def test_the_documented_ground_sequence_completes(tmp_path):
         operator = YamcsOperator(url)
         _wait(lambda: operator.parameter_history(RUN_ID, limit=1), "the mission's telemetry in Yamcs",
               TELEMETRY_TIMEOUT_S)
-        done = subprocess.run(_deorbit(send), cwd=work, env=env, capture_output=True, text=True,
+        done = subprocess.run(_deorbit(send), check=False, cwd=work, env=env, capture_output=True, text=True,
                               timeout=STOP_TIMEOUT_S)
         assert done.returncode == 0, done.stdout + done.stderr
         assert done.stdout.splitlines()[-1] == "completion: ok"

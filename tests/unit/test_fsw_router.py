@@ -378,3 +378,41 @@ def test_non_bytes_input_is_refused_not_raised(junk):
     (report, _event) = decode_all(router.handle(junk))  # type: ignore[arg-type]
     assert (report.stage, report.success) == ("acceptance", False)
     assert craft.executed == []
+
+
+def test_each_source_has_its_own_anti_replay_counter():
+    """The operator's commands and a scenario's scheduled ones cannot refuse each other's numbers."""
+    from deorbit.fsw.ids import GROUND_SOURCE_ID, SCHEDULE_SOURCE_ID
+
+    router, craft = make_router()
+    schedule = GroundLink(KEY, source_id=SCHEDULE_SOURCE_ID)
+    ground = GroundLink(KEY, source_id=GROUND_SOURCE_ID)
+    def completed(raw: bytes) -> bool:
+        reports = [m for m in decode_all(router.handle(raw)) if isinstance(m, VerificationReport)]
+        return reports[-1].stage == "completion" and reports[-1].success
+
+    for _ in range(5):
+        assert completed(schedule.change_mode(Mode.NORMAL))
+    assert completed(ground.change_mode(Mode.DEBUG))  # sequence 1: still new
+    assert (router.windows[GROUND_SOURCE_ID].last_accepted, router.windows[SCHEDULE_SOURCE_ID].last_accepted) == (1, 5)
+    link = router.link_sample()
+    assert (link.last_sequence_ground, link.last_sequence_schedule, link.commands_accepted) == (1, 5, 6)
+    assert_refused(router, craft, GroundLink(KEY, source_id=7).change_mode(Mode.NORMAL), ErrorCode.UNKNOWN_SOURCE)
+
+
+def test_request_ids_follow_the_sequence_number():
+    link = GroundLink(KEY, next_sequence=16_383)
+    ids = [request_id_of_tc(link.change_mode(Mode.NORMAL)) for _ in range(3)]
+    assert [i & 0x3FFF for i in ids] == [16_383, 0, 1]  # the 14-bit count is the number modulo 2^14
+    assert len({request_id_of_tc(GroundLink(KEY, next_sequence=n).change_mode(Mode.NORMAL)) for n in range(1, 200)}) \
+        == 199
+
+
+def test_a_defined_function_without_a_handler_is_not_implemented():
+    router = Router({1: KEY}, clock=lambda: T0_UNIX_S)
+    link = GroundLink(KEY)
+    messages = decode_all(router.handle(link.update_lqr_weights((1.0, 1.0, 1.0, 1.0), 1.0)))
+    assert (messages[0].stage, messages[0].success, messages[0].code) == ("acceptance", False,
+                                                                          ErrorCode.NOT_IMPLEMENTED)
+    messages = decode_all(router.handle(forged(8, 1, 99, b"")))  # an id the link does not define
+    assert messages[0].code == ErrorCode.UNKNOWN_FUNCTION

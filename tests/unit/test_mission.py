@@ -289,3 +289,47 @@ def test_ground_pacer_never_catches_up_after_a_slow_step():
         now[0] += 0.01
         pace(30.0 + 20.0 * k, 20.0)
     assert slept == pytest.approx([0.09] * 5)
+
+
+def test_ctrl_c_ends_the_run_at_a_step_and_keeps_what_was_simulated(tmp_path):
+    """SIGINT during the loop: the run stops at the end of the step under way, its rows are consistent and
+    its summary says interrupted; the job writes them (no plots)."""
+    import os
+    import signal
+
+    from deorbit.sims.mission import job
+
+    calls = {"n": 0}
+
+    def progress(_fraction: float) -> None:
+        calls["n"] += 1
+        if calls["n"] == 200:
+            os.kill(os.getpid(), signal.SIGINT)
+
+    res = MissionSimulation(early(), progress=progress).run()
+    s = res.summary
+    assert s["interrupted"] is True and 0.0 < s["mission_elapsed_days"] < EARLY["mission"]["max_days"]
+    assert len({len(v) for v in res.rows.values()}) == 1  # every column has every row
+    assert res.rows["t_s"][-1] == pytest.approx(s["mission_elapsed_days"] * DAY_S)
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # the handler is put back
+    assert MissionSimulation(early()).run(wall_limit_s=0.0).summary["interrupted"] is False
+
+    real = MissionSimulation
+
+    class Interrupted(real):
+        def __init__(self, *args, **kwargs):
+            super().__init__(*args, **{**kwargs, "progress": progress})
+
+    calls["n"] = 0
+    orig = job.__dict__.get("MissionSimulation")
+    import deorbit.sims.mission.sim as sim_module
+
+    sim_module.MissionSimulation = Interrupted
+    try:
+        summary = job.run(early(output={"plots": True, "format": "csv"}), tmp_path, progress=False)
+    finally:
+        sim_module.MissionSimulation = real
+    assert orig is None and summary["interrupted"] is True
+    written = json.loads((tmp_path / "summary.json").read_text())
+    assert written["interrupted"] is True and (tmp_path / "telemetry.csv").exists()
+    assert not list(tmp_path.glob("*.png"))  # no plots after Ctrl-C

@@ -601,7 +601,7 @@ class MissionSimulation:
                 pace(t, dt)
             if self.progress is not None:
                 self.progress(max(t / end_s, (first_alt - sample["altitude_m"]) / (first_alt - final_alt)))
-        if interrupted() and rec.last_t < t:  # the state at the last step taken (the next step did not start)
+        if interrupted() and rec.rows["t_s"] and rec.rows["t_s"][-1] < t:  # the state where it stopped
             rec.row(t, sample, self.machine.phase, force=True)
         wall = time.perf_counter() - started
         result = rec.finish(t, sample, wall, crossing_phase, max_track_err)
