@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 
 import pytest
@@ -249,3 +250,21 @@ def test_the_sequence_follows_the_spacecrafts_counter(tmp_path):
     seq.write_text('{"next_sequence": 100}')
     number, note = _next_sequence(op, seq)
     assert number == 1 and "a new mission run" in note
+
+
+def test_a_temporary_data_dir_left_by_a_killed_station_is_removed_at_the_next_start(tmp_path):
+    """`kill -9` of `deorbit ground up` leaves its temporary directory: the next start removes it (its owner
+    process is gone), and leaves those of live stations and directories that are not ours."""
+    import subprocess
+
+    from deorbit.ground.yamcs import OWNER_FILE, TEMP_PREFIX, remove_stale_data_dirs
+
+    gone = subprocess.Popen([sys.executable, "-c", "pass"])
+    gone.wait()
+    stale, live, foreign = (tmp_path / f"{TEMP_PREFIX}{n}" for n in ("a", "b", "c"))
+    for folder, pid in ((stale, gone.pid), (live, os.getpid()), (foreign, None)):
+        (folder / "archive").mkdir(parents=True)
+        if pid is not None:
+            (folder / OWNER_FILE).write_text(f"{pid}\n")
+    assert remove_stale_data_dirs(tmp_path) == [stale]
+    assert not stale.exists() and live.exists() and foreign.exists()

@@ -333,3 +333,22 @@ def test_ctrl_c_ends_the_run_at_a_step_and_keeps_what_was_simulated(tmp_path):
     written = json.loads((tmp_path / "summary.json").read_text())
     assert written["interrupted"] is True and (tmp_path / "telemetry.csv").exists()
     assert not list(tmp_path.glob("*.png"))  # no plots after Ctrl-C
+
+
+def test_ground_pacer_stops_waiting_on_ctrl_c():
+    """A long paced wait (an hour's step at 3600x is a second) ends at the next slice once Ctrl-C is seen."""
+    from deorbit.sims.mission.ground import SLICE_S, Pacer
+
+    now = [0.0]
+    slept: list[float] = []
+
+    def sleep(s: float) -> None:
+        slept.append(s)
+        now[0] += s
+
+    pace = Pacer(3600.0, clock=lambda: now[0], sleep=sleep)
+    pace(0.0, 3600.0, lambda: False)
+    assert sum(slept) == pytest.approx(1.0) and max(slept) <= SLICE_S
+    slept.clear()
+    pace(3600.0, 3600.0, lambda: len(slept) >= 2)  # Ctrl-C after two slices
+    assert len(slept) == 2 and sum(slept) <= 2 * SLICE_S

@@ -8,3 +8,5 @@ DEFAULT_TM_PORT = 10015
 """UDP port where the ground station receives telemetry from the spacecraft."""
 DEFAULT_TC_PORT = 10025
 """UDP port where the spacecraft receives telecommands (Yamcs sends them there)."""
+INSTANCE = "d3"
+"""The Yamcs instance of the D3 ground station."""

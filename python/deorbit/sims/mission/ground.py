@@ -54,6 +54,10 @@ class LockedRouter:
         return self.sim.unix_now()
 
 
+SLICE_S = 0.05
+"""The longest sleep of :class:`Pacer` between two looks at Ctrl-C."""
+
+
 class Pacer:
     """``pace(t_s, dt_s)`` for :meth:`MissionSimulation.run`: each step of ``dt_s`` mission seconds takes at
     least ``dt_s / time_scale`` seconds of wall time. A step that took longer (a busy machine, a computation) is
@@ -66,10 +70,14 @@ class Pacer:
         self.sleep = sleep
         self.last = clock()
 
-    def __call__(self, t_s: float, dt_s: float) -> None:
-        wait = self.last + dt_s / self.time_scale - self.clock()
-        if wait > 0.0:
-            self.sleep(wait)
+    def __call__(self, t_s: float, dt_s: float, interrupted: Any = None) -> None:
+        """Waits out the step; with ``interrupted`` (a callable), in slices of at most ``SLICE_S``, returning
+        as soon as it says so (Ctrl-C ends a long wait at once)."""
+        until = self.last + dt_s / self.time_scale
+        while (wait := until - self.clock()) > 0.0:
+            if interrupted is not None and interrupted():
+                break
+            self.sleep(wait if interrupted is None else min(wait, SLICE_S))
         self.last = self.clock()
 
 

@@ -13,11 +13,10 @@ and go through the router (authenticated); the telemetry it returns is decoded o
 
 from __future__ import annotations
 
-import contextlib
 import datetime as _dt
 import math
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -34,13 +33,14 @@ from deorbit.fsw.conops import ConopsConfig, Phase, Services
 from deorbit.fsw.deployer import DeployerController
 from deorbit.fsw.hardware import BOOM_COUNT, Hardware, Load, MotorDrive
 from deorbit.fsw.housekeeping import ROUTER_SETS, AdcsHk, DeployerHk, GuidanceHk, NavigationHk, PowerHk
-from deorbit.fsw.ids import SCHEDULE_SOURCE_ID, HkSet, Mode
+from deorbit.fsw.ids import HkSet, Mode
 from deorbit.fsw.onboard import FlightSoftware
 from deorbit.fsw.router import Outcome
 from deorbit.fsw.watchdog import DEFAULT_DEADLINES_S, Event, EventLog, MemoryStore, Supervisor
 from deorbit.sims.mission import hardware as hw
 from deorbit.sims.mission.scenario import CommandSpec, FaultSpec, MissionScenario
 from deorbit.sims.mission.services import BoomMap, MissionGnc
+from deorbit.sims.mission.uplink import SPI, GroundSide, deferred_interrupt
 from deorbit.sims.units import DAY_S
 
 R_EQ_M = 6378137.0
@@ -50,8 +50,6 @@ NT_PER_T = 1e9
 DEG_PER_RAD = 180.0 / math.pi
 IDLE_STEP_S = 1.0
 """The longest step the core deployer takes (idle motors are not stepped further)."""
-SPI = 1
-"""The security parameter index of the mission key."""
 NO_SEGMENT = 0xFFFF
 KEY_BYTES = 32
 """Size of the random link key of a run whose scenario names none."""
@@ -85,110 +83,6 @@ class MissionResult:
     events: list[dict[str, Any]]
     summary: dict[str, Any]
     guidances: list[dict[str, Any]] = field(default_factory=list)
-
-
-class GroundSide:
-    """What the ground segment sends and sees: the encoder and the decoded verification reports."""
-
-    def __init__(self, key: bytes) -> None:
-        from deorbit.ground.commands import GroundLink
-
-        self.link = GroundLink(key, key_id=SPI, source_id=SCHEDULE_SOURCE_ID)
-        self.sent = 0
-        self.executed = 0
-        self.failed = 0
-        self.refused: dict[str, int] = {}
-        self.lost = 0
-        self.from_yamcs = 0
-        """--ground: telecommands received from Yamcs."""
-        self.ground_outcomes: dict[str, int] = {}
-        """--ground: the outcomes of the telecommands received from Yamcs ("executed", "refused: CODE", ...)."""
-        self.last_packet: bytes | None = None
-        self.housekeeping = 0
-
-    def read(self, packets: list[bytes], count: bool = True) -> tuple[str, str]:
-        """Decodes the router's reply to one telecommand: (outcome, detail); ``count``: add it to the
-        scenario's command counters (not for the operator's commands, counted apart)."""
-        from deorbit.ground.telemetry import HousekeepingMessage, VerificationReport, decode_telemetry
-
-        outcome, detail = "no reply", ""
-        for raw in packets:
-            try:
-                msg = decode_telemetry(raw)
-            except Exception as exc:  # noqa: BLE001 - a bad TM is reported, not fatal
-                detail = f"undecodable telemetry: {exc}"
-                continue
-            if isinstance(msg, HousekeepingMessage):
-                self.housekeeping += count
-            elif isinstance(msg, VerificationReport):
-                code = None if msg.code is None else getattr(msg.code, "name", str(msg.code))
-                if msg.stage == "acceptance" and not msg.success:
-                    outcome, detail = "refused", str(code)
-                    if count:
-                        self.refused[str(code)] = self.refused.get(str(code), 0) + 1
-                elif msg.stage == "completion":
-                    outcome, detail = ("executed", "") if msg.success else ("failed", str(code))
-                    if count and msg.success:
-                        self.executed += 1
-                    elif count:
-                        self.failed += 1
-        return outcome, detail
-
-    def from_ground(self, raw: bytes, replies: list[bytes]) -> tuple[str, str]:
-        """--ground: one telecommand from Yamcs and the router's reply: (what it was, outcome), counted."""
-        outcome, detail = self.read(replies, count=False)
-        text = outcome + (f": {detail}" if detail else "")
-        self.from_yamcs += 1
-        self.ground_outcomes[text] = self.ground_outcomes.get(text, 0) + 1
-        return describe_telecommand(raw), text
-
-
-def describe_telecommand(raw: bytes) -> str:
-    """Name, source and sequence number of a received telecommand, as far as its bytes tell (nothing is
-    trusted: this is for the log)."""
-    import struct
-
-    from deorbit.fsw.commands import FUNCTIONS
-    from deorbit.fsw.ids import SERVICE_FUNCTION, SOURCES
-    from deorbit.fsw.packets import FUNCTION_ID_FORMAT, FrameRefused, parse_frame
-
-    try:
-        frame = parse_frame(bytes(raw))
-    except (FrameRefused, ValueError, struct.error):
-        return f"unreadable packet ({len(raw)} bytes)"
-    name = f"TC[{frame.tc.service},{frame.tc.message_subtype}]"
-    if frame.tc.service == SERVICE_FUNCTION and len(frame.body) >= struct.calcsize(FUNCTION_ID_FORMAT):
-        (fid,) = struct.unpack_from(FUNCTION_ID_FORMAT, frame.body)
-        name = FUNCTIONS[fid].__name__ if fid in FUNCTIONS else f"function {fid}"
-    elif frame.tc.service == RequestTelemetry.SERVICE:
-        name = RequestTelemetry.__name__
-    source = SOURCES.get(frame.tc.source_id, f"source {frame.tc.source_id}")
-    return f"{name} ({source} sequence {frame.sequence})"
-
-
-@contextlib.contextmanager
-def _deferred_interrupt() -> Iterator[Callable[[], bool]]:
-    """Ctrl-C (SIGINT) during the loop ends it at the end of the step under way (so that what was
-    simulated is consistent and can be written); a second Ctrl-C interrupts at once. Outside the main
-    thread (where no handler can be installed) Ctrl-C is left as it is."""
-    import signal
-    import threading
-
-    hits: list[int] = []
-    if threading.current_thread() is not threading.main_thread():
-        yield lambda: False
-        return
-
-    def _on_sigint(signum: int, frame: Any) -> None:
-        hits.append(signum)
-        if len(hits) > 1:
-            raise KeyboardInterrupt
-
-    previous = signal.signal(signal.SIGINT, _on_sigint)
-    try:
-        yield lambda: bool(hits)
-    finally:
-        signal.signal(signal.SIGINT, previous)
 
 
 class MissionSimulation:
@@ -543,13 +437,15 @@ class MissionSimulation:
         return self.boom_map.c0 + self.boom_map.c1 * sum(lengths) / len(lengths)
 
     def run(self, wall_limit_s: float | None = None,
-            pace: Callable[[float, float], None] | None = None) -> MissionResult:
-        """Runs to the final altitude or ``mission.max_days``. ``pace(t_s, dt_s)`` (the ``--ground``
-        driver) is called after each step to slow the mission down."""
-        with _deferred_interrupt() as interrupted:
+            pace: Callable[[float, float, Callable[[], bool]], None] | None = None) -> MissionResult:
+        """Runs to the final altitude or ``mission.max_days``. ``pace(t_s, dt_s, interrupted)`` (the
+        ``--ground`` driver) is called after each step to slow the mission down (``interrupted()``: Ctrl-C
+        was pressed; stop waiting). After Ctrl-C the run ends at the step under way; the summary says
+        ``interrupted``."""
+        with deferred_interrupt() as interrupted:
             return self._run(wall_limit_s, pace, interrupted)
 
-    def _run(self, wall_limit_s: float | None, pace: Callable[[float, float], None] | None,
+    def _run(self, wall_limit_s: float | None, pace: Callable[[float, float, Callable[[], bool]], None] | None,
              interrupted: Callable[[], bool]) -> MissionResult:
         started = time.perf_counter()
         scn, m = self.scn, self.scn.mission
@@ -598,7 +494,7 @@ class MissionSimulation:
             if self.nav.value is not None and self.nav.value - self.conops.reentry_sma_m < 30 * KM:
                 self.nav.update_s = min(self.nav.update_s, scn.simulation.control_step_s)
             if pace is not None and not interrupted():
-                pace(t, dt)
+                pace(t, dt, interrupted)
             if self.progress is not None:
                 self.progress(max(t / end_s, (first_alt - sample["altitude_m"]) / (first_alt - final_alt)))
         if interrupted() and rec.rows["t_s"] and rec.rows["t_s"][-1] < t:  # the state where it stopped
