@@ -1,7 +1,7 @@
 """The ground sequence of docs/operations.md ("Sending a command"), run exactly as written: `deorbit ground up`,
 `deorbit mission scenarios/d3/mission.toml -o runs/ground --ground`, `deorbit ground send --key-file
-scenarios/d3/dev-link.key set-target ...`, which must complete on board. The mission is then ended with Ctrl-C
-(SIGINT, by its process id): exit 130 and what was simulated in its output, `interrupted: true`, the ground
+scenarios/d3/dev-link.key set-target ...`, which must complete on board, and the Python example after it. The
+mission is then ended with Ctrl-C (SIGINT, by its process id): exit 130 and what was simulated in its output, `interrupted: true`, the ground
 command logged with its outcome. The lines use the default ports: the test is skipped when one is taken."""
 
 from __future__ import annotations
@@ -26,6 +26,7 @@ from deorbit.ground.yamcs_mdb import RUN_ID
 
 ROOT = Path(__file__).resolve().parents[2]
 MARK = "<!-- ground-sequence -->"
+PYTHON_MARK = "<!-- ground-python -->"
 START_TIMEOUT_S = 180.0
 TELEMETRY_TIMEOUT_S = 180.0
 STOP_TIMEOUT_S = 60.0
@@ -39,16 +40,22 @@ except InputError as err:
 pytestmark = pytest.mark.skipif(JAVA_MISSING is not None, reason=f"Yamcs needs Java 17: {JAVA_MISSING}")
 
 
+def _block(mark: str, language: str) -> str:
+    text = (ROOT / "docs" / "operations.md").read_text(encoding="utf-8")
+    block = re.search(re.escape(mark) + r"\s*```" + language + r"\n(.*?)```", text, re.DOTALL)
+    assert block, f"docs/operations.md has no {mark} block"
+    return block.group(1)
+
+
 def documented_sequence() -> list[list[str]]:
     """The command lines of the marked block of docs/operations.md."""
-    text = (ROOT / "docs" / "operations.md").read_text(encoding="utf-8")
-    block = re.search(re.escape(MARK) + r"\s*```sh\n(.*?)```", text, re.DOTALL)
-    assert block, f"docs/operations.md has no {MARK} block"
-    return [shlex.split(line) for line in block.group(1).splitlines() if line.strip()]
+    return [shlex.split(line) for line in _block(MARK, "sh").splitlines() if line.strip()]
 
 
 def _port_free(port: int, kind: int) -> bool:
     with socket.socket(socket.AF_INET, kind) as s:
+        if kind == socket.SOCK_STREAM:  # as a server binds (a connection of the last run may be in TIME_WAIT)
+            s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         try:
             s.bind(("127.0.0.1", port))
         except OSError:
@@ -117,6 +124,10 @@ def test_the_documented_ground_sequence_completes(tmp_path):
         assert done.returncode == 0, done.stdout + done.stderr
         assert done.stdout.splitlines()[-1] == "completion: ok"
         assert "released set-target as Yamcs command" in done.stdout
+        # the Python example that follows it, as written
+        example = subprocess.run([sys.executable, "-c", _block(PYTHON_MARK, "python")], check=False, cwd=work,
+                                 env=env, capture_output=True, text=True, timeout=STOP_TIMEOUT_S)
+        assert example.returncode == 0 and example.stdout.split() == ["completion", "ok"], example.stderr
         # Ctrl-C of the mission: exit 130, what was simulated so far written, the command in its log
         rc = _stop(flight)
         err = flight.stderr.read()
@@ -124,11 +135,11 @@ def test_the_documented_ground_sequence_completes(tmp_path):
         out = work / mission[mission.index("-o") + 1]
         summary = json.loads((out / "summary.json").read_text())
         assert summary["interrupted"] is True and 0.0 < summary["mission_elapsed_days"]
-        assert summary["ground_commands"] == {"received": 1, "outcomes": {"executed": 1}}
+        assert summary["ground_commands"] == {"received": 2, "outcomes": {"executed": 2}}
         events = [json.loads(line) for line in (out / "events.jsonl").read_text().splitlines()]
         logged = [e for e in events if e["kind"] == "ground_telecommand"]
-        assert len(logged) == 1 and logged[0]["cause"].startswith("SetDeorbitTarget (ground sequence 1)")
-        assert logged[0]["detail"] == "executed"
+        assert [(e["cause"], e["detail"]) for e in logged] == [
+            ("SetDeorbitTarget (ground sequence 1)", "executed"), ("RequestTelemetry (ground sequence 2)", "executed")]
         assert (out / summary["telemetry_file"]).exists()
     finally:
         if flight is not None and flight.poll() is None:

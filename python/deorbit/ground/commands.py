@@ -99,6 +99,15 @@ def read_key_file(path: str | os.PathLike, what: str = "--key-file") -> bytes:
                          f"({2 * MIN_KEY_LEN} hex digits)") from None
 
 
+def _hk_set(value: HkSet | int | str) -> HkSet:
+    try:
+        return HkSet[value.upper()] if isinstance(value, str) else HkSet(value)
+    except (KeyError, ValueError):
+        allowed = ", ".join(s.name.lower() for s in HkSet)
+        raise CommandArgumentError(f"set = {value!r} is not a housekeeping set; allowed: {allowed}", "set",
+                                   allowed) from None
+
+
 class GroundLink:
     """Builds authenticated telecommands; each successful ``encode`` uses one sequence number."""
 
@@ -166,8 +175,9 @@ class GroundLink:
         rows = tuple(p if isinstance(p, BoomSetpoint) else BoomSetpoint(*p) for p in setpoints)
         return self.encode(ManualBoomProfile(epoch_unix_s, boom_mask, rows))
 
-    def request_telemetry(self, requests: Sequence[HkRequest | HkSet]) -> bytes:
-        rows = tuple(q if isinstance(q, HkRequest) else HkRequest(HkSet(q)) for q in requests)
+    def request_telemetry(self, requests: Sequence[HkRequest | HkSet | str]) -> bytes:
+        """One-shot reports of housekeeping sets, given as requests, set ids or names (``"power"``, ...)."""
+        rows = tuple(q if isinstance(q, HkRequest) else HkRequest(_hk_set(q)) for q in requests)
         return self.encode(RequestTelemetry(rows))
 
     def update_bdot_gain(self, gain_A_m2_s_per_T: float) -> bytes:
