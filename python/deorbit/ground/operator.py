@@ -17,6 +17,9 @@ from deorbit.errors import DeorbitError
 from deorbit.ground.ports import INSTANCE
 
 HTTP_TIMEOUT_S = 10.0
+_OPENER = urllib.request.build_opener(urllib.request.ProxyHandler({}))
+"""Yamcs is asked directly, never through an HTTP proxy of the environment (``http_proxy``): the ground
+station is on loopback."""
 POLL_INTERVAL_S = 0.25
 
 
@@ -61,7 +64,7 @@ class YamcsOperator:
         try:
             req = urllib.request.Request(url, data=data, method=method,
                                          headers={"Content-Type": "application/json"})
-            with urllib.request.urlopen(req, timeout=HTTP_TIMEOUT_S) as resp:
+            with _OPENER.open(req, timeout=HTTP_TIMEOUT_S) as resp:
                 raw = resp.read(MAX_RESPONSE_BYTES + 1)
         except urllib.error.HTTPError as err:
             try:
