@@ -86,3 +86,33 @@ def test_annotation_carries_the_packets_own_time_tag():
 def test_annotation_falls_back_to_reception_time_for_a_garbled_packet():
     out = annotate(b"\x01\x02", 0, received_unix_s=12.5)
     assert struct.unpack_from(yamcs_mdb.ANNOTATION_FORMAT, out) == (12_500, 0)
+
+
+def test_every_stage_has_a_verifier_on_parameters_that_exist():
+    """Acceptance, start and completion are verified by Yamcs from the service 1 reports: each verifier's
+    inputs are parameters of the database (or the command's own argument), and the stages it checks are the
+    subtypes the flight router sends."""
+    from deorbit.fsw.router import Router
+
+    root = _root()
+    names = {f"/{yamcs_mdb.SPACE_SYSTEM}/{p.get('name')}" for p in root.iter(f"{{{yamcs_mdb.XTCE_NS}}}Parameter")}
+    command = next(root.iter(f"{{{yamcs_mdb.XTCE_NS}}}MetaCommand"))
+    args = {f"/yamcs/cmd/arg/{a.get('name')}" for a in command.iter(f"{{{yamcs_mdb.XTCE_NS}}}Argument")}
+    verifiers = list(command.find("x:VerifierSet", NS))
+    assert [v.tag.split("}")[1] for v in verifiers] == ["AcceptedVerifier", "ExecutionVerifier", "CompleteVerifier"]
+    for verifier in verifiers:
+        refs = [i.get("parameterRef") for i in verifier.iter(f"{{{yamcs_mdb.XTCE_NS}}}InputParameterInstanceRef")]
+        assert refs and all(r in names or r in args for r in refs), refs
+        # error codes: a parameter of a container of the failure report of that stage
+        assert any(r.endswith("_error") for r in refs)
+    # the router's verification reports of an accepted command are the stages' success subtypes
+    from deorbit.fsw.commands import ChangeMode
+    from deorbit.ground.commands import GroundLink
+    from spacepackets.ecss.tm import PusTm
+
+    router = Router({1: bytes(16)})
+    router.register(ChangeMode, lambda c: None)
+    packets = router.handle(GroundLink(bytes(16)).change_mode(0))
+    subtypes = [PusTm.unpack(p, timestamp_len=7).message_subtype for p in packets
+                if PusTm.unpack(p, timestamp_len=7).service == 1]
+    assert subtypes == [stage for _, stage, _, _, _ in yamcs_mdb.VERIFIERS]
