@@ -17,7 +17,7 @@ from deorbit.fsw.housekeeping import ErrorsHk, GuidanceHk, PowerHk
 from deorbit.fsw.ids import ErrorCode, EventId, HkSet, Mode, Severity
 from deorbit.fsw.packets import EventReport, TmFactory, build_telecommand
 from deorbit.fsw.router import CommandFailed, Outcome, Router
-from deorbit.ground.commands import GroundLink, request_id_of_tc
+from deorbit.ground.commands import GroundLink, LinkError, request_id_of_tc
 from deorbit.ground.telemetry import EventMessage, HousekeepingMessage, VerificationReport, decode_telemetry
 from fsw_support import crc16_ccitt
 
@@ -397,7 +397,11 @@ def test_each_source_has_its_own_anti_replay_counter():
     assert (router.windows[GROUND_SOURCE_ID].last_accepted, router.windows[SCHEDULE_SOURCE_ID].last_accepted) == (1, 5)
     link = router.link_sample()
     assert (link.last_sequence_ground, link.last_sequence_schedule, link.commands_accepted) == (1, 5, 6)
-    assert_refused(router, craft, GroundLink(KEY, source_id=7).change_mode(Mode.NORMAL), ErrorCode.UNKNOWN_SOURCE)
+    unknown = build_telecommand(cmd.ChangeMode(Mode.NORMAL), KEY, 1, 1, 1, source_id=7)  # authentic, no such source
+    assert_refused(router, craft, unknown, ErrorCode.UNKNOWN_SOURCE)
+    for bad in ({"next_sequence": True}, {"next_sequence": 1.5}, {"key_id": "1"}, {"source_id": 7}):
+        with pytest.raises(LinkError, match=next(iter(bad))):
+            GroundLink(KEY, **bad)
 
 
 def test_request_ids_follow_the_sequence_number():

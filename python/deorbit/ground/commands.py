@@ -35,7 +35,7 @@ from deorbit.fsw.commands import (
     UpdateLqrWeights,
     UploadSpaceWeather,
 )
-from deorbit.fsw.ids import APID_CDH, GROUND_SOURCE_ID, HkSet, Mode, ResetKind
+from deorbit.fsw.ids import APID_CDH, GROUND_SOURCE_ID, SOURCES, HkSet, Mode, ResetKind
 from deorbit.fsw.packets import CCSDS_SEQ_MODULO, build_telecommand
 from deorbit.ground.telemetry import TelemetryError, decode_telemetry, to_dict
 
@@ -117,10 +117,14 @@ class GroundLink:
             self._key = check_key(key)
         except ValueError as err:
             raise LinkError(str(err)) from None
-        if not 0 <= key_id <= 0xFFFF:
-            raise LinkError(f"key_id = {key_id} is not allowed; allowed: integer in [0, 65535]")
-        if not 1 <= next_sequence <= SEQUENCE_MAX:
-            raise LinkError(f"next_sequence = {next_sequence} is not allowed; allowed: [1, {SEQUENCE_MAX}]")
+        if type(key_id) is not int or not 0 <= key_id <= 0xFFFF:  # not True, 1.5 or "1"
+            raise LinkError(f"key_id = {key_id!r} is not allowed; allowed: integer in [0, 65535]")
+        if type(next_sequence) is not int or not 1 <= next_sequence <= SEQUENCE_MAX:
+            raise LinkError(f"next_sequence = {next_sequence!r} is not allowed; allowed: integer in "
+                            f"[1, {SEQUENCE_MAX}]")
+        if source_id not in SOURCES:
+            raise LinkError(f"source_id = {source_id!r} is not allowed; allowed: "
+                            + ", ".join(f"{k} ({v})" for k, v in SOURCES.items()))
         self.key_id = key_id
         self.next_sequence = next_sequence
         self.apid = apid

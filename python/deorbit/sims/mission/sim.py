@@ -221,7 +221,8 @@ class MissionSimulation:
         return None
 
     def _on_reset_command(self, command: Any) -> Outcome | None:
-        self._reset_requested = "ground command: reset microcontroller"
+        # both kinds restart the software from the retained state (the watchdog's power cycle included)
+        self._reset_requested = f"ground command: reset microcontroller ({command.kind.name.lower()})"
         return None
 
     # -- housekeeping ----------------------------------------------------------------------------------
