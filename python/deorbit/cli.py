@@ -189,6 +189,9 @@ def _cmd_run(args) -> int:
         duration_days=args.duration_days,
     )
     print(_dumps(summary))
+    if summary.get("interrupted"):  # a mission stopped by Ctrl-C wrote what it had simulated
+        print("deorbit: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
     return 0
 
 
