@@ -1,5 +1,5 @@
 """The ground sequence of docs/operations.md ("Sending a command"), run exactly as written: `deorbit ground up`,
-`deorbit mission scenarios/d3/mission.toml -o runs/ground --ground`, `deorbit ground send --key-file
+`deorbit mission scenarios/d3/mission.toml -o out/ground --ground`, `deorbit ground send --key-file
 scenarios/d3/dev-link.key set-target ...`, which must complete on board, and the Python example after it. The
 mission is then ended with Ctrl-C (SIGINT, by its process id): exit 130 and what was simulated in its output, `interrupted: true`, the ground
 command logged with its outcome. The lines use the default ports: the test is skipped when one is taken."""
