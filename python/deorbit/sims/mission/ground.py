@@ -115,6 +115,11 @@ class GroundSession:
             raise InputError(f"--ground: the Yamcs archive at {url} already holds the telemetry of run "
                              f"{earlier[0]['value']}; every run gets its own archive: stop `deorbit ground up` "
                              "(Ctrl-C) and start it again (its archive is temporary unless --data-dir names one)")
+        if scn.ground.key_file is None and scn.ground.key_hex is None:
+            import warnings
+
+            warnings.warn("the scenario names no [ground] key_file: it flies with a random key, so telecommands "
+                          "from Yamcs will be refused (BAD_MAC); see scenarios/d3/mission.toml", stacklevel=2)
         return cls(scn, url, tm_port or ports.DEFAULT_TM_PORT, tc_port or ports.DEFAULT_TC_PORT)
 
     def run(self, sim: Any) -> Any:
