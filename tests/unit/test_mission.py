@@ -352,3 +352,50 @@ def test_ground_pacer_stops_waiting_on_ctrl_c():
     slept.clear()
     pace(3600.0, 3600.0, lambda: len(slept) >= 2)  # Ctrl-C after two slices
     assert len(slept) == 2 and sum(slept) <= 2 * SLICE_S
+
+
+def test_every_command_the_cli_offers_is_handled_by_the_missions_software():
+    """`deorbit ground send` offers set-target, request-telemetry, change-mode, reset, bdot-gain and lqr-weights:
+    the mission's flight software completes each; follow guidance (defined by the link, not offered) is
+    NOT_IMPLEMENTED, not UNKNOWN_FUNCTION."""
+    from deorbit.fsw.ids import ErrorCode, Mode, ResetKind
+    from deorbit.ground.commands import GroundLink
+    from deorbit.ground.telemetry import VerificationReport, decode_telemetry
+
+    sim = MissionSimulation(early(ground={"key_hex": "00112233445566778899aabbccddeeff"}))
+    sim.run()
+    link = GroundLink(sim.key)
+
+    def outcome(packet: bytes) -> tuple[str, object]:
+        reports = [m for m in map(decode_telemetry, sim.supervisor.software.handle(packet))
+                   if isinstance(m, VerificationReport)]
+        return reports[-1].stage, reports[-1].code
+
+    weights = ((2.0, 2.0, 3.0, 3.0), 5.0)
+    for packet in (link.set_deorbit_target(10.0, 20.0), link.request_telemetry(["link", "power"]),
+                   link.change_mode(Mode.DEBUG), link.update_bdot_gain(1e4), link.update_lqr_weights(*weights),
+                   link.reset_microcontroller(ResetKind.WATCHDOG)):
+        assert outcome(packet) == ("completion", None)
+    sim._fsw_step(sim.clock.now_s)  # the loop applies the gains and the reset at its next step
+    assert sim.gnc.config["tracking"]["q_diag"] == list(weights[0]) and sim.gnc.config["tracking"]["r"] == 5.0
+    assert any(e.kind == "lqr_weights" and "in use" in e.detail for e in sim.sim_events)
+    assert sim.machine.state.reset_count == 1
+    assert outcome(link.follow_guidance(int(sim.unix_now()), [(0.0, 3600.0, 0.05)])) == (
+        "acceptance", ErrorCode.NOT_IMPLEMENTED)
+    link_hk = sim.supervisor.software.router.link_sample()
+    assert link_hk.last_sequence_ground == link.next_sequence - 1 and link_hk.run_id == sim.run_id != 0
+
+
+def test_new_lqr_weights_rebuild_the_tracker_in_use(targeting):
+    """UPDATE_LQR_WEIGHTS while tracking: the tracker in use is rebuilt with them (its gain recomputed), the
+    guidance's config takes them; weights the core cannot make a gain of leave everything as it was."""
+    sim, _ = targeting
+    gnc = sim.gnc
+    assert gnc.tracker is not None and gnc.tracked is not None  # the segment ended in the tracking
+    before = gnc.tracker
+    gnc.set_lqr_weights((4.0, 4.0, 1.0, 1.0), 2.0)
+    assert gnc.tracker is not before and gnc.tracked.config["tracking"]["r"] == 2.0
+    kept = gnc.tracker
+    with pytest.raises(Exception):  # noqa: B017 - the core's own error type for a gain it cannot compute
+        gnc.set_lqr_weights((0.0, 0.0, 0.0, 0.0), -1.0)
+    assert gnc.tracker is kept and gnc.tracked.config["tracking"]["r"] == 2.0
