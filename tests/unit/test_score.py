@@ -172,7 +172,7 @@ def test_outcome_from_dirs(tmp_path):
     with pytest.raises(InputError, match="score one mission at a time"):
         sc.outcome_from_dirs([run, run])
     (empty / "summary.json").write_text(json.dumps({"kind": "orbit"}))
-    with pytest.raises(InputError, match="not a p2 or d3_attitude run summary"):
+    with pytest.raises(InputError, match="not a p2, mission or d3_attitude run summary"):
         sc.outcome_from_dirs([empty])
 
 
@@ -187,8 +187,14 @@ def test_d3_attitude_runs_give_the_attitude_items(tmp_path):
     """A detumble run (started tumbling) gives the rate items; a passive run (started slow) only its
     alignment errors, not a detumble it never did."""
     detumble = _attitude_run(tmp_path / "detumble", initial_rate_rpm=2.9, detumbled=True, final_rate_rpm=0.05)
-    passive = _attitude_run(tmp_path / "passive", initial_rate_rpm=0.03, detumbled=True, final_rate_rpm=0.01,
-                            velocity_alignment_error_deg=5.4, nadir_error_deg=16.0)
+    passive = _attitude_run(
+        tmp_path / "passive",
+        initial_rate_rpm=0.03,
+        detumbled=True,
+        final_rate_rpm=0.01,
+        velocity_alignment_error_deg=5.4,
+        nadir_error_deg=16.0,
+    )
     o = sc.outcome_from_dirs([detumble, passive])
     assert o.detumbled_below_1rpm is True
     assert (o.velocity_alignment_error_deg, o.nadir_error_deg) == (5.4, 16.0)
@@ -199,3 +205,128 @@ def test_d3_attitude_runs_give_the_attitude_items(tmp_path):
     twice = _attitude_run(tmp_path / "again", initial_rate_rpm=3.0, detumbled=False, final_rate_rpm=1.2)
     with pytest.raises(InputError, match="given twice"):
         sc.outcome_from_dirs([detumble, twice])
+
+
+def _dir_with(tmp_path, name, text, file="summary.json"):
+    folder = tmp_path / name
+    folder.mkdir()
+    (folder / file).write_text(text)
+    return folder
+
+
+@pytest.mark.parametrize(
+    ("p2_change", "field"),
+    [
+        ({"reentry_days": "5"}, "reentry_days"),
+        ({"reentry_days": -1.0}, "reentry_days"),
+        ({"deorbited": "no"}, "deorbited"),
+        ({"deorbited": 0.5}, "deorbited"),
+        ({"deorbited": 1}, "deorbited"),
+        ({"miss_target_km_at_90km": float("nan")}, "miss_target_km_at_90km"),
+        ({"max_position_error_km": float("inf")}, "max_position_error_km"),
+    ],
+)
+def test_nonsense_in_a_p2_summary_is_refused_naming_the_field(p2_change, field):
+    with pytest.raises(InputError, match=f"invalid {field}"):
+        sc.outcome_from_results({**P2, **p2_change}, D3)
+
+
+@pytest.mark.parametrize(
+    ("d3_change", "field"),
+    [
+        ({"deorbit_interval_days": [10.0, 1.0]}, "deorbit_interval_days"),
+        ({"deorbit_interval_days": [float("nan"), 10.0]}, "deorbit_interval_days"),
+        ({"deorbit_interval_days": [1.0, True]}, "deorbit_interval_days"),
+        ({"deorbit_interval_days": [-1.0, 10.0]}, "deorbit_interval_days"),
+        ({"final_rate_rpm": -0.5}, "final_rate_rpm"),
+        ({"final_rate_rpm": float("nan")}, "final_rate_rpm"),
+        ({"detumbled": 1}, "detumbled"),
+        ({"cb_max_achieved_m2_kg": -0.1}, "cb_max_achieved_m2_kg"),
+    ],
+)
+def test_nonsense_in_d3_results_is_refused_naming_the_field(d3_change, field):
+    with pytest.raises(InputError, match=f"invalid {field}"):
+        sc.outcome_from_results(P2, {**D3, **d3_change})
+
+
+def test_results_files_are_bounded_and_never_trusted(tmp_path):
+    deep = _dir_with(tmp_path, "deep", "[" * 100_000 + "]" * 100_000, file="d3_results.json")
+    with pytest.raises(InputError, match="nested deeper"):
+        sc.outcome_from_dirs([deep])
+    deep_obj = _dir_with(
+        tmp_path, "deepobj", '{"a": ' * 100_000 + "1" + "}" * 100_000, file="d3_results.json"
+    )
+    with pytest.raises(InputError, match="nested deeper"):
+        sc.outcome_from_dirs([deep_obj])
+    nan = _dir_with(tmp_path, "nan", '{"kind": "p2", "deorbited": true, "reentry_days": NaN}')
+    with pytest.raises(InputError, match="NaN"):
+        sc.outcome_from_dirs([nan])
+    with pytest.raises(InputError, match="must be true, false or None"):
+        sc.score(sc.MissionOutcome(detumbled_below_1rpm=0.5))  # type: ignore[arg-type]
+
+
+def test_a_detumble_run_that_deploys_the_booms_scores_the_cb_item(tmp_path):
+    """Fully out (3.7 of 3.7 m, from stowed): 25 %; a passive run that starts deployed gives no C_b."""
+    deployed = _attitude_run(
+        tmp_path / "detumble",
+        initial_rate_rpm=2.9,
+        detumbled=True,
+        final_rate_rpm=0.05,
+        boom_length_max_m=3.7,
+        initial_mean_boom_length_m=0.0,
+        max_mean_boom_length_m=3.7,
+    )
+    passive = _attitude_run(
+        tmp_path / "passive",
+        initial_rate_rpm=0.03,
+        boom_length_max_m=3.7,
+        initial_mean_boom_length_m=3.7,
+        max_mean_boom_length_m=3.7,
+        velocity_alignment_error_deg=5.0,
+    )
+    o = sc.outcome_from_dirs([deployed, passive])
+    assert o.cb_max_m2_kg == pytest.approx(o.cb_expected_m2_kg, rel=1e-12) and o.cb_expected_m2_kg > 0.2
+    assert sc.score(o)["objectives"][0]["items"][0]["score_pct"] == sc.CB_WEIGHT_PCT
+    half = _attitude_run(
+        tmp_path / "half",
+        initial_rate_rpm=2.9,
+        boom_length_max_m=3.7,
+        initial_mean_boom_length_m=0.0,
+        max_mean_boom_length_m=1.85,
+    )
+    assert sc.score(sc.outcome_from_dirs([half]))["objectives"][0]["items"][0]["score_pct"] == 0.0
+    assert sc.outcome_from_dirs([passive]).cb_max_m2_kg is None
+
+
+def test_a_mission_directory_is_scored_and_completed_by_attitude_runs(tmp_path):
+    outcome = {
+        **DEPLOYED,
+        "detumbled_below_1rpm": True,
+        "velocity_alignment_error_deg": None,
+        "nadir_error_deg": None,
+        "tracking_error_km": 3.0,
+        "target_error_km_at_90km": 12.0,
+        "tracking_held_to_120km": True,
+        "tracking_held_to_90km": True,
+    }
+    mission = _dir_with(tmp_path, "mission", json.dumps({"kind": "mission", "score_outcome": outcome}))
+    alone = sc.score(sc.outcome_from_dirs([mission]))
+    assert alone["total_pct"] == 30.0 + 5.0 + 20.0 + 30.0  # the alignment items are not simulated there
+    passive = _attitude_run(
+        tmp_path / "passive", initial_rate_rpm=0.03, velocity_alignment_error_deg=5.0, nadir_error_deg=10.0
+    )
+    assert sc.score(sc.outcome_from_dirs([mission, passive]))["total_pct"] == 100.0
+    detumble = _attitude_run(tmp_path / "detumble", initial_rate_rpm=2.9, detumbled=True)
+    with pytest.raises(InputError, match="detumbled_below_1rpm given twice"):
+        sc.outcome_from_dirs([mission, detumble])
+    old = _dir_with(tmp_path, "old", json.dumps({"kind": "mission"}))
+    with pytest.raises(InputError, match="run the mission again"):
+        sc.outcome_from_dirs([old])
+    bad = _dir_with(
+        tmp_path, "bad", json.dumps({"kind": "mission", "score_outcome": {**outcome, "cb_max_m2_kg": "x"}})
+    )
+    with pytest.raises(InputError, match="invalid cb_max_m2_kg"):
+        sc.outcome_from_dirs([bad])
+    p2 = _dir_with(tmp_path, "p2", json.dumps(P2))
+    with pytest.raises(InputError, match="score one mission at a time"):
+        sc.outcome_from_dirs([mission, p2])

@@ -117,6 +117,11 @@ def window_stats(t_s: np.ndarray, x: np.ndarray, window: list[float] | None) -> 
     return {"mean": float(xs.mean()), "max": float(xs.max()), "last": float(xs[-1])}
 
 
+def _max_mean_length(cols: dict[str, Any]) -> float:
+    lengths = np.asarray(cols["boom_lengths_m"], dtype=float)
+    return float(lengths.mean(axis=1).max()) if lengths.size else float("nan")
+
+
 def summary_dict(
     scn: D3AttitudeScenario, res: dict[str, Any], compute_s: float | None = None
 ) -> dict[str, Any]:
@@ -138,6 +143,10 @@ def summary_dict(
         "torquer_on_time_s": s["torquer_on_time_s"],
         "deploy_command_s": s["deploy_command_s"],
         "final_boom_lengths_m": list(s["final_lengths_m"]),
+        # the mission score's C_b items (deorbit.analysis.score): how far the booms went out, mean of the four
+        "boom_length_max_m": scn.dart.boom_length_max_m,
+        "initial_mean_boom_length_m": float(np.mean(scn.booms.initial_lengths_m)),
+        "max_mean_boom_length_m": _max_mean_length(cols),
         "end_time_s": s["end_time_s"],
     }
     for name, key, window in (

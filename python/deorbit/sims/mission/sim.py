@@ -700,6 +700,7 @@ class Recorder:
                             "done": i.done, "at_days": None if i.due_s is None else i.due_s / DAY_S}
                            for i in sim.faults],
             "score": scored,
+            "score_outcome": {k: v for k, v in vars(outcome).items() if k != "notes"},  # `deorbit score` reads it
             "phase_codes": PHASE_CODES,
         }
         return MissionResult(self.rows, self.events(), summary, guidances)
