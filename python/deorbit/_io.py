@@ -1,10 +1,20 @@
 """Output files and directories that appear whole or not at all.
 
-A file is written to a temporary sibling (``.<name>.tmp-<pid>-<random>``) and renamed into place; a run's
-output directory is written as a temporary sibling directory and moved into place by
-:func:`staged_output_dir`, after :func:`check_output_dir` has checked (before any computation) that it can
-be. A crash or kill at any moment leaves the previous state or the complete result; the temporary siblings
-a killed process left behind are removed by the next run writing the same output.
+A file is written to a temporary sibling (``.<name>.tmp-<pid>-<random>``) and renamed into place. A run's
+output directory (``-o DIR`` of every command that writes one) is checked before any computation
+(:func:`check_output_dir`), written as a temporary sibling directory that is made only when the first
+output file is written (an interruption, a kill or an out-of-memory exit during the computation leaves
+nothing), and moved into place by :func:`staged_output_dir`:
+
+* a new or empty ``DIR``, or one holding a previous deorbit result, is replaced as a whole (the old
+  result's files never stay beside the new ones); a previous result is a directory of regular files
+  only, all of a result's types (:data:`RESULT_SUFFIXES`) with a ``summary.json`` among them, or all
+  named in :data:`RESULT_FILES`;
+* any other non-empty ``DIR`` is refused before the computation: a result never mixes with other files;
+* ``DIR`` a symbolic link to a directory: the directory it points to is the one replaced (the link stays).
+
+A crash or kill at any moment leaves the previous state or the complete result; the temporary siblings a
+killed process left behind are removed by the next run writing the same output.
 """
 
 from __future__ import annotations
@@ -157,21 +167,56 @@ def check_output_file(path: str | os.PathLike[str], what: str = "--out") -> Path
     return target
 
 
+RESULT_SUFFIXES = frozenset({".json", ".jsonl", ".csv", ".parquet", ".png", ".txt", ".log"})
+"""The types of the files a result directory holds (summary, tables, events, plots, logs)."""
+_FOREIGN_SHOWN = 3
+
+
+def _resolve_link(target: Path, what: str) -> Path:
+    """``target`` itself, or the directory a symbolic link ``target`` points to."""
+    if not target.is_symlink():
+        return target
+    real = Path(os.path.realpath(target))
+    if not real.exists():
+        raise InputError(f"invalid {what}: {target} is a symbolic link to {real}, which does not exist")
+    return real
+
+
+def _entries(directory: Path) -> list[os.DirEntry[str]]:
+    return [e for e in os.scandir(directory) if not e.name.startswith(_INNER_STAGE)]
+
+
+def is_previous_result(directory: Path) -> bool:
+    """An existing directory a new result may replace as a whole: empty, or regular files only, either all
+    of :data:`RESULT_FILES` or a ``summary.json`` and files of the types in :data:`RESULT_SUFFIXES`."""
+    entries = _entries(directory)
+    names = {e.name for e in entries}
+    if not all(e.is_file(follow_symlinks=False) for e in entries):
+        return False
+    typed = all(os.path.splitext(n)[1] in RESULT_SUFFIXES and not n.startswith(".") for n in names)
+    return names <= RESULT_FILES or ("summary.json" in names and typed)
+
+
 def check_output_dir(path: str | os.PathLike[str], what: str = "--out") -> Path:
-    """Checks, before any computation, that a run's output directory ``path`` can be written: it is a
-    directory or can be made one, files can be created there, and no output file name is taken by a
-    directory. Returns the absolute path."""
-    target = Path(os.path.abspath(path))
+    """Checks, before any computation, that a run's output directory ``path`` can be written: new, or an
+    existing directory that is empty or holds a previous result (replaced as a whole), where files can be
+    created. A symbolic link stands for the directory it points to. Returns the absolute path (the link's
+    target for a link)."""
+    target = _resolve_link(Path(os.path.abspath(path)), what)
     if os.path.lexists(target):
         if not target.is_dir():
             raise InputError(f"invalid {what}: {target} is an existing file, not a directory")
-        for name in sorted(RESULT_FILES):
-            p = target / name
-            if os.path.lexists(p) and (p.is_dir() or not p.is_file()):
-                raise InputError(
-                    f"invalid {what}: {p} is a directory (or not a regular file); a run writes a file "
-                    "of that name there: move it away"
-                )
+        try:
+            previous = is_previous_result(target)
+            names = sorted(e.name for e in _entries(target))
+        except OSError as exc:
+            raise InputError(f"invalid {what}: cannot read {target}: {_why_not(exc)}") from None
+        if not previous:
+            shown = ", ".join(names[:_FOREIGN_SHOWN]) + (", ..." if len(names) > _FOREIGN_SHOWN else "")
+            raise InputError(
+                f"invalid {what}: {target} is not empty and holds no deorbit result ({shown}); a result "
+                "replaces its directory as a whole: give a new or empty directory"
+            )
         _writable_dir(target, what)
     else:
         _check_parent_chain(target, what)
@@ -205,51 +250,86 @@ def _exchange(a: Path, b: Path) -> bool:
     return rc == 0
 
 
-def _commit(stage: Path, target: Path, inner: bool) -> None:
-    """Puts the complete result in ``stage`` at ``target``."""
-    if not inner and not os.path.lexists(target):
-        os.rename(stage, target)
-        return
-    new_names = {p.name for p in stage.iterdir()}
-    old = [] if inner else list(target.iterdir())
-    previous_result = all(
-        p.is_file() and not p.is_symlink() and (p.name in new_names or p.name in RESULT_FILES) for p in old
-    )
-    if not inner and previous_result and not _holds_cwd(target):
-        # only a previous result (or nothing) is there: swap the directories, then drop the old one
-        with contextlib.suppress(OSError):
-            os.chmod(stage, target.stat().st_mode & 0o7777)
-        if _exchange(stage, target):
-            shutil.rmtree(stage, ignore_errors=True)
-            return
-    # other files live there too: move the new files in one by one (each atomically), summary last
+def _remove(entry: Path) -> None:
+    if entry.is_dir() and not entry.is_symlink():
+        shutil.rmtree(entry)
+    else:
+        entry.unlink()
+
+
+def _replace_in_place(stage: Path, target: Path) -> None:
+    """The target cannot be swapped (it holds the working directory, or its parent is not writable): the
+    previous result's files go, then the new ones move in one by one (each atomically), summary last."""
+    for entry in _entries(target):
+        p = Path(entry.path)
+        if p != stage:
+            _remove(p)
     for p in sorted(stage.iterdir(), key=lambda p: (p.name == "summary.json", p.name)):
         os.replace(p, target / p.name)
     shutil.rmtree(stage, ignore_errors=True)
 
 
+def _commit(stage: Path, target: Path, inner: bool, what: str) -> None:
+    """Puts the complete result in ``stage`` at ``target``, replacing what was there as a whole."""
+    if os.path.lexists(target) and not is_previous_result(target):  # other files appeared during the run
+        raise InputError(
+            f"invalid {what}: {target} now holds other files than a deorbit result: nothing written"
+        )
+    if inner:
+        _replace_in_place(stage, target)
+        return
+    if not os.path.lexists(target):
+        os.rename(stage, target)
+        return
+    if _holds_cwd(target):
+        _replace_in_place(stage, target)
+        return
+    with contextlib.suppress(OSError):
+        os.chmod(stage, target.stat().st_mode & 0o7777)
+    if _exchange(stage, target):
+        shutil.rmtree(stage, ignore_errors=True)  # the old result, now under the temporary name
+        return
+    old = Path(tempfile.mkdtemp(prefix=_tmp_prefix(target.name), dir=target.parent))
+    os.rename(target, old / "old")  # no atomic swap here: move the old result aside, the new one in
+    try:
+        os.rename(stage, target)
+    except BaseException:
+        os.rename(old / "old", target)
+        raise
+    finally:
+        shutil.rmtree(old, ignore_errors=True)
+
+
+def _reserve(parent: Path, prefix: str) -> Path:
+    """A temporary directory name of this process in ``parent``, not created: the run makes it when it
+    writes its first file (its writers make their parent directories)."""
+    stage = Path(tempfile.mkdtemp(prefix=prefix, dir=parent))
+    stage.rmdir()
+    return stage
+
+
 @contextlib.contextmanager
 def staged_output_dir(path: str | os.PathLike[str], what: str = "--out") -> Iterator[Path]:
     """Checks that the output directory ``path`` can be written (raising :class:`InputError` before
-    anything is computed), yields a temporary directory to write the result into, and on success moves
-    the result into place: the whole directory at once when ``path`` is new, empty or holds only a
-    previous result, else file by file (``summary.json`` last). On an error or Ctrl-C nothing changes."""
+    anything is computed), yields the path of a temporary directory to write the result into (made by the
+    first write), and on success puts the result at ``path`` as a whole (see the module's docstring). On
+    an error or Ctrl-C nothing changes."""
     target = check_output_dir(path, what)
     parent = target.parent
     parent.mkdir(parents=True, exist_ok=True)
     clean_stale(parent, target.name)
     inner = False
     try:
-        stage = Path(tempfile.mkdtemp(prefix=_tmp_prefix(target.name), dir=parent))
+        stage = _reserve(parent, _tmp_prefix(target.name))
     except OSError:  # the parent is not writable but the directory is: stage inside it
         target.mkdir(exist_ok=True)
         clean_stale(target, "deorbit")
-        stage = Path(tempfile.mkdtemp(prefix=f"{_INNER_STAGE}{os.getpid()}-", dir=target))
+        stage = _reserve(target, f"{_INNER_STAGE}{os.getpid()}-")
         inner = True
     try:
-        os.chmod(stage, 0o777 & ~_UMASK)  # mkdtemp makes 0700; give the directory the usual permissions
         yield stage
-        _commit(stage, target, inner)
+        stage.mkdir(mode=0o777, exist_ok=True)
+        _commit(stage, target, inner, what)
     except BaseException:
         shutil.rmtree(stage, ignore_errors=True)
         raise

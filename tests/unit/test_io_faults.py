@@ -62,7 +62,7 @@ def test_output_dir_not_writable(capsys):
 def test_summary_json_that_is_a_directory(tmp_path, capsys):
     (tmp_path / "out" / "summary.json").mkdir(parents=True)
     rc, _, err = cli(capsys, "run", ORBIT, "-o", str(tmp_path / "out"), *QUICK)
-    assert rc == 2 and "summary.json is a directory" in error_line(err)
+    assert rc == 2 and "holds no deorbit result (summary.json)" in error_line(err)
 
 
 def test_output_checked_before_computing(tmp_path, capsys, monkeypatch):
@@ -115,13 +115,59 @@ def test_result_appears_whole_and_replaces_a_previous_one(tmp_path, capsys):
     assert siblings(out) == []
 
 
-def test_foreign_files_in_the_output_dir_are_kept(tmp_path, capsys):
+def test_a_directory_holding_other_files_is_refused_before_computing(tmp_path, capsys, monkeypatch):
+    from deorbit.sims.orbit import job
+
     out = tmp_path / "out"
     out.mkdir()
-    (out / "notes.txt").write_text("mine")
+    (out / "notes.md").write_text("mine")
+    (out / "data").mkdir()
+    monkeypatch.setattr(job, "simulate", lambda *a, **k: pytest.fail("computed before the check"))
+    rc, _, err = cli(capsys, "run", ORBIT, "-o", str(out), *QUICK)
+    assert rc == 2 and "holds no deorbit result (data, notes.md)" in error_line(err)
+    assert sorted(p.name for p in out.iterdir()) == ["data", "notes.md"] and siblings(out) == []
+
+
+def test_a_previous_result_is_replaced_as_a_whole(tmp_path, capsys):
+    """A run with plots, then one without: none of the first run's files stays beside the second's."""
+    out = tmp_path / "out"
+    out.mkdir()
+    for name in ("summary.json", "guidance.json", "ground_track.png", "events.jsonl"):
+        (out / name).write_text("{}")  # a previous result of another kind
     rc, _, _ = cli(capsys, "run", ORBIT, "-o", str(out), *QUICK)
-    assert rc == 0 and (out / "notes.txt").read_text() == "mine" and (out / "summary.json").is_file()
-    assert [p.name for p in out.iterdir() if p.name.startswith(".")] == [] and siblings(out) == []
+    assert rc == 0 and sorted(p.name for p in out.iterdir()) == ["summary.json", "trajectory.parquet"]
+    assert siblings(out) == []
+
+
+def test_a_symlink_to_a_previous_result_keeps_the_link_and_replaces_its_target(tmp_path, capsys):
+    real, link = tmp_path / "runs" / "first", tmp_path / "latest"
+    assert cli(capsys, "run", ORBIT, "-o", str(real), "--format", "csv", *QUICK)[0] == 0
+    link.symlink_to(real, target_is_directory=True)
+    rc, _, _ = cli(capsys, "run", ORBIT, "-o", str(link), *QUICK)
+    assert rc == 0 and link.is_symlink() and link.resolve() == real.resolve()
+    assert sorted(p.name for p in real.iterdir()) == ["summary.json", "trajectory.parquet"]
+    assert siblings(link) == [] and siblings(real) == []
+    (tmp_path / "dangling").symlink_to(tmp_path / "nowhere")
+    rc, _, err = cli(capsys, "run", ORBIT, "-o", str(tmp_path / "dangling"), *QUICK)
+    assert rc == 2 and "symbolic link" in error_line(err) and "does not exist" in error_line(err)
+
+
+def test_no_staging_directory_exists_while_computing(tmp_path, capsys, monkeypatch):
+    """The temporary directory is made by the first file written, after the computation: a process killed
+    or out of memory while computing leaves nothing behind."""
+    from deorbit.sims.orbit import job
+
+    out = tmp_path / "out"
+    seen: list[list[str]] = []
+    real = job.simulate
+
+    def spy(*a, **k):
+        seen.append(sorted(p.name for p in tmp_path.iterdir()))
+        return real(*a, **k)
+
+    monkeypatch.setattr(job, "simulate", spy)
+    assert cli(capsys, "run", ORBIT, "-o", str(out), *QUICK)[0] == 0
+    assert seen == [[]] and sorted(p.name for p in tmp_path.iterdir()) == ["out"]
 
 
 @pytest.mark.parametrize("fault", [OSError(errno.ENOSPC, "No space left on device"), KeyboardInterrupt()])
@@ -173,12 +219,10 @@ def test_a_kill_during_a_run_leaves_no_output(tmp_path):
     )
     import time
 
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and not any(p.name.startswith(".out.tmp-") for p in tmp_path.iterdir()):
-        time.sleep(0.05)
+    time.sleep(2.0)  # started and computing (the run takes ~20 s): nothing is written yet
     proc.kill()
     proc.wait()
-    assert not out.exists()
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_propagate_out_that_is_a_directory_or_unwritable(tmp_path, capsys):
