@@ -128,3 +128,58 @@ def test_run_closes_the_loop_and_tracks_the_guidance(tmp_path: Path):
     assert data.size > 10 and np.all(np.diff(data["t_s"]) > 0)
     assert data["altitude_km"][-1] < data["altitude_km"][0]
     assert (out / "fig09_tracking.png").exists()
+    _check_the_final_crossing(summary, data)
+
+
+WGS84_A_M = 6378137.0
+WGS84_F = 1.0 / 298.257223563
+MEAN_EARTH_RADIUS_M = 6371008.8
+CONTROL_STEP_S = 60.0
+
+
+def _ecef_m(lat_deg: float, lon_deg: float, alt_km: float) -> np.ndarray:
+    """WGS-84 geodetic to Earth-fixed Cartesian (written here, independently of the core)."""
+    lat, lon, h = np.radians(lat_deg), np.radians(lon_deg), alt_km * 1000.0
+    e2 = WGS84_F * (2.0 - WGS84_F)
+    n = WGS84_A_M / np.sqrt(1.0 - e2 * np.sin(lat) ** 2)
+    return np.array(
+        [
+            (n + h) * np.cos(lat) * np.cos(lon),
+            (n + h) * np.cos(lat) * np.sin(lon),
+            (n * (1 - e2) + h) * np.sin(lat),
+        ]
+    )
+
+
+def _haversine_m(lat1: float, lon1: float, lat2: float, lon2: float) -> float:
+    a1, o1, a2, o2 = np.radians([lat1, lon1, lat2, lon2])
+    h = np.sin((a2 - a1) / 2) ** 2 + np.cos(a1) * np.cos(a2) * np.sin((o2 - o1) / 2) ** 2
+    return float(2.0 * MEAN_EARTH_RADIUS_M * np.arcsin(np.sqrt(h)))
+
+
+def _check_the_final_crossing(summary: dict, data: np.ndarray) -> None:
+    """The run ends at its 90 km crossing, inside the last control step (not at the step's end), and the
+    90 km figures are those of that instant: the same-time error recomputed here from the last row's
+    geodetic positions of spacecraft and guidance, the miss from its ground point."""
+    t = data["t_s"]
+    end_s = summary["end_days"] * 86400.0
+    assert t[-1] == pytest.approx(end_s, abs=1e-3)
+    assert 0.0 < t[-1] - t[-2] < CONTROL_STEP_S  # the crossing falls inside a step, not on its end
+    assert data["altitude_km"][-1] == pytest.approx(summary["final_altitude_km"], abs=1e-3)
+    last = data[-1]
+    sc = _ecef_m(last["lat_deg"], last["lon_deg"], last["altitude_km"])
+    guid = _ecef_m(last["guidance_lat_deg"], last["guidance_lon_deg"], last["guidance_altitude_km"])
+    same_time_m = float(np.linalg.norm(sc - guid))
+    assert summary["position_error_km_at_90km_same_time"] * 1000.0 == pytest.approx(same_time_m, abs=1.0)
+    assert float(np.linalg.norm([last["dx_m"], last["dy_m"], last["dz_m"]])) == pytest.approx(
+        same_time_m, abs=1.0
+    )
+    miss_m = _haversine_m(
+        last["lat_deg"], last["lon_deg"], summary["target_lat_deg"], summary["target_lon_deg"]
+    )
+    assert summary["miss_target_km_at_90km"] * 1000.0 == pytest.approx(miss_m, abs=1.0)
+    # the largest error while tracked: the samples up to the 120 km crossing, recomputed from the series
+    tracked = data["t_s"] <= summary["reentry_days"] * 86400.0
+    dr_km = np.sqrt(data["dx_m"] ** 2 + data["dy_m"] ** 2 + data["dz_m"] ** 2) / 1000.0
+    assert summary["max_position_error_km_to_120km"] == pytest.approx(dr_km[tracked].max(), rel=1e-6)
+    assert summary["max_position_error_km"] == pytest.approx(dr_km.max(), rel=1e-6)

@@ -14,7 +14,8 @@ use crate::error::{invalid, DeorbitError, Result};
 pub enum StepEnd<S> {
     /// The step ran to its end.
     Continue(S),
-    /// A stop condition was met inside the step at `t_s`; `y` is the state the plant keeps.
+    /// A stop condition was met inside the step at `t_s`; `y` is the state the plant keeps
+    /// (its state at `t_s`). The loop ends there: its outcome's time is `t_s`, not the step's end.
     Stop { t_s: f64, y: S },
 }
 
@@ -101,7 +102,8 @@ impl Timeline {
 /// How the loop ended.
 #[derive(Clone, Debug)]
 pub struct LoopOutcome<S, C> {
-    /// Time and state at the end (at the stop, or after the last cycle).
+    /// Time and state at the end: at the stop (the crossing time the plant reported, inside
+    /// the step), or after the last cycle.
     pub t_s: f64,
     pub y: S,
     /// When a stop condition ended the run.
@@ -148,7 +150,7 @@ pub fn run_sampled_loop<P: Plant, C: Controller<P>, R: Recorder<P, C>>(
                     StepEnd::Stop { t_s, y: y_new } => {
                         controller.after_step(&command, p, t_s - t);
                         return Ok(LoopOutcome {
-                            t_s: t + h,
+                            t_s,
                             y: y_new,
                             stopped_at_s: Some(t_s),
                             command,
@@ -192,7 +194,7 @@ mod tests {
             let y1 = y + u * h;
             if y1 >= self.stop && *u > 0.0 {
                 let t_s = t + (self.stop - y) / u;
-                return Ok(StepEnd::Stop { t_s, y: y1 });
+                return Ok(StepEnd::Stop { t_s, y: self.stop });
             }
             Ok(StepEnd::Continue(y1))
         }
@@ -354,9 +356,13 @@ mod tests {
             &mut |_| true,
         )
         .unwrap();
-        // 4 in cycle 0, then 1 more in the first step of cycle 1 (t = 5 → 6)
+        // 4 in cycle 0, then 1 more in the first step of cycle 1 (t = 5 → 6 of a step 5 → 7)
         assert_eq!(out.stopped_at_s, Some(6.0));
         assert!((ctl.on_time_s - 5.0).abs() < 1e-12);
+        // the run ends at the crossing (6 s) with the state there, not at the step's end (7 s)
+        assert_eq!(out.t_s, 6.0);
+        assert_eq!(out.y, 5.0);
+        assert_eq!(out.steps, 4);
     }
 
     #[test]

@@ -134,8 +134,8 @@ def series_columns(series: dict[str, Any]) -> dict[str, np.ndarray]:
         "boom_length_m",
     ):
         cols[name] = np.asarray(series[name], dtype=float)
-    cols["motor_on"] = np.asarray(series["motor_on"], dtype=np.int8)
-    cols["saturated"] = np.asarray(series["saturated"], dtype=np.int8)
+    cols["motor_on"] = np.asarray(series["motor_on"], dtype=bool)  # the boom moved after this sample
+    cols["saturated"] = np.asarray(series["saturated"], dtype=bool)
     cols.update(state_columns(np.asarray(series["r_gcrf_m"]), np.asarray(series["v_gcrf_m_s"])))
     return cols
 
@@ -207,8 +207,9 @@ def summary_dict(
         "tracking_error_km_at_90km": _km(s.get("tracking_error_m_at_final_altitude")),
         "position_error_km_at_90km_same_time": _km(s.get("position_error_m_at_final_altitude_same_time")),
         "miss_target_km_at_90km": _km(s.get("final_altitude_miss_target_m")),
-        "max_position_error_km": _km(max_pos),
-        "motor_on_fraction": s.get("motor_on_fraction"),
+        "max_position_error_km": _km(max_pos),  # the whole run, the fall below 120 km included
+        "max_position_error_km_to_120km": _km(s.get("max_position_error_m_tracked")),  # while tracked
+        "motor_on_fraction": s.get("motor_on_fraction"),  # on-time / flight time (not the motor_on column)
         "motor_on_h": None if s.get("motor_on_s") is None else s["motor_on_s"] / HOUR_S,
         "end_days": s["end_s"] / DAY_S,
         "cycles": s.get("cycles"),

@@ -876,7 +876,14 @@ pub struct P2Summary {
     /// Ground distance from the spacecraft's crossing of the final altitude to the target (the
     /// mission's success criterion is scored there).
     pub final_altitude_miss_target_m: Option<f64>,
+    /// The largest distance from the guidance over the whole run, the uncontrolled fall below
+    /// the de-orbit altitude included.
     pub max_position_error_m: f64,
+    /// The largest distance from the guidance while the loop tracks it: samples up to the
+    /// spacecraft's de-orbit-altitude crossing (the whole run when it has none).
+    pub max_position_error_m_tracked: f64,
+    /// The deployer's on-time over the flight time (`motor_on` in the series marks the samples
+    /// whose following step had any boom motion, a different count).
     pub motor_on_fraction: f64,
     pub motor_on_s: f64,
     pub end_s: f64,
@@ -975,6 +982,7 @@ pub fn run_p2(cfg: &P2Config, progress: &mut dyn FnMut(f64) -> bool) -> Result<P
         guidance_propagations: guidance.propagations,
         guidance_compute_s,
         max_position_error_m: f64::NAN,
+        max_position_error_m_tracked: f64::NAN,
         ..Default::default()
     };
     if !closed {
@@ -1071,6 +1079,11 @@ pub fn run_p2(cfg: &P2Config, progress: &mut dyn FnMut(f64) -> bool) -> Result<P
         &mut |f| progress(g_share + scale * (f * duration / expected).min(1.0)),
     )?;
     let fsw = ctl.fsw;
+    if outcome.stopped_at_s.is_some() {
+        // The last row of the series: the spacecraft at its final-altitude crossing (the loop's
+        // end time is the crossing's, inside the last control step) beside the guidance then.
+        rec.record(outcome.t_s, &outcome.y, &outcome.command, &fsw);
+    }
     summary.past_guidance = fsw.past_guidance;
     // Metrics.
     let mut frame = truth_env.frame();
@@ -1112,8 +1125,8 @@ pub fn run_p2(cfg: &P2Config, progress: &mut dyn FnMut(f64) -> bool) -> Result<P
         summary.tracking_error_m_at_deorbit_altitude = gpos(tc).map(|(rg, _)| (r - rg).norm());
     }
     if summary.deorbited {
-        // Near the end the two fall steeply and a few seconds of timing are tens of km at the
-        // same instant: compare where each crosses the final altitude instead.
+        // Both at the spacecraft's crossing time (`outcome.t_s` is the crossing, inside the last
+        // control step), and where each crosses the final altitude (each at its own time).
         let y = outcome.y;
         let r = Vector3::new(y[0], y[1], y[2]);
         summary.position_error_m_at_final_altitude_same_time =
@@ -1125,12 +1138,18 @@ pub fn run_p2(cfg: &P2Config, progress: &mut dyn FnMut(f64) -> bool) -> Result<P
         summary.final_altitude_miss_target_m = Some(great_circle_distance_m(&p, &target));
     }
     let s = &rec.series;
-    summary.max_position_error_m = s
-        .dr_m
-        .iter()
-        .map(|d| Vector3::from(*d).norm())
-        .filter(|x| x.is_finite())
-        .fold(0.0, f64::max);
+    let tracked_until_s = summary.reentry_s.unwrap_or(f64::INFINITY);
+    let max_norm = |until_s: f64| {
+        s.t_s
+            .iter()
+            .zip(&s.dr_m)
+            .filter(|(t, _)| **t <= until_s)
+            .map(|(_, d)| Vector3::from(*d).norm())
+            .filter(|x| x.is_finite())
+            .fold(0.0, f64::max)
+    };
+    summary.max_position_error_m = max_norm(f64::INFINITY);
+    summary.max_position_error_m_tracked = max_norm(tracked_until_s);
     // The planned profile with the refreshes spliced in.
     let mut cb_profile: Vec<CbSegment> = Vec::new();
     let all: Vec<&GuidanceTrack> = fsw.tracks_done.iter().chain([&fsw.track]).collect();
