@@ -187,11 +187,12 @@ def plot_histograms(
         ax.set_xlabel(labels.get(name, name))
         ax.set_ylabel("runs")
         ax.set_title(f"{name} (n = {values.size})", fontsize=9)
+        ax.ticklabel_format(axis="x", useOffset=False)  # the values themselves, never "1e-7 + 1"
         ax.grid(alpha=0.3)
     if not chosen:
         axes[0, 0].text(0.5, 0.5, "no numeric metrics", ha="center", va="center")
     fig.suptitle(f"Monte Carlo: {ok.num_rows} successful runs", fontsize=10)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0.0, 0.0, 1.0, 1.0 - 0.35 / (3.4 * rows)))  # leave the title its own band
     from deorbit._io import atomic_path
 
     try:

@@ -572,16 +572,16 @@ class Recorder:
         values = {
             "t_s": t, "t_days": t / DAY_S, "phase": phase.name, "phase_code": PHASE_CODES[phase.name],
             "mode": machine.state.operating_mode, "mode_code": MODE_CODES[machine.state.operating_mode],
-            "soc": soc, "battery_voltage_V": sim.battery.voltage_V(), "shedding": float(machine.state.shedding),
+            "soc": soc, "battery_voltage_V": sim.battery.voltage_V(), "shedding": bool(machine.state.shedding),
             "rate_deg_s": math.sqrt(sum(w * w for w in sim.attitude.rate)) * DEG_PER_RAD,
             "cb_actual_m2_kg": sim.cb_actual, "cb_command_m2_kg": cmd.get("cb_command_m2_kg", math.nan),
             "cb_guidance_m2_kg": cmd.get("cb_guidance_m2_kg", math.nan),
             "altitude_km": sample["altitude_m"] / KM, "lat_deg": sample["lat_deg"], "lon_deg": sample["lon_deg"],
             "nav_sma_km": (sim.nav.value / KM) if sim.nav.value is not None else math.nan,
             "density_error": sample["density_error"], "density_error_est": cmd.get("density_error_est", math.nan),
-            "resets": machine.state.reset_count, "gps_on": float(on[Load.GPS]),
-            "torquers_on": float(on[Load.TORQUERS]), "motors_on": float(on[Load.BOOM_MOTORS]),
-            "downlink_on": float(on[Load.DOWNLINK]),
+            "resets": machine.state.reset_count, "gps_on": bool(on[Load.GPS]),
+            "torquers_on": bool(on[Load.TORQUERS]), "motors_on": bool(on[Load.BOOM_MOTORS]),
+            "downlink_on": bool(on[Load.DOWNLINK]),
         }
         for i in range(BOOM_COUNT):
             values[f"boom{i}_m"] = st[i].reported_length_m
@@ -595,6 +595,8 @@ class Recorder:
         for e in sim:
             e.pop("seq")
         merged = sorted(fsw + sim, key=lambda e: (e["time_s"], e["source"] != "fsw", e.get("seq", 0)))
+        for e in merged:  # beside the mission time, the UTC (leap seconds not counted, as in the summary)
+            e["utc"] = _utc(self.sim.epoch_unix + e["time_s"])
         return merged
 
     def finish(self, t_end: float, sample: dict[str, Any], wall_s: float, crossing_phase: str | None,

@@ -16,20 +16,26 @@ import numpy as np
 
 from deorbit.mapdata import break_at_jumps, draw_coastlines, lon_near
 from deorbit.plots import _plt, _save
+from deorbit.sims.p2.plots_tracking import cb_profile_plot, tracking_plot
 from deorbit.sims.units import HOUR_S
 
 GUIDANCE_STOP_KM = 25.0
 """The guidance stops seeking a better solution once its de-orbit point is this close to the target
 (Omar & Bevilacqua 2019, Monte Carlo results with their Fig 8)."""
 GROUND_TRACK_SPAN_S = 2.0 * HOUR_S
+TRACK_STEP_S = 5.0
+"""The drawn ground track's step (the series' is the control step)."""
 MEAN_EARTH_RADIUS_KM = 6371.0088
 KM_PER_DEG = np.pi * MEAN_EARTH_RADIUS_KM / 180.0
 M_PER_KM = 1000.0
 PERCENT = 100.0
-MIN_ZOOM_HALF_DEG = 6.0
+MIN_ZOOM_HALF_DEG = 0.15
+"""Half-height of the window around the target at least (≈ 17 km): points km apart stay apart."""
+ZOOM_SPREAD_FACTOR = 1.2
+ANTIMERIDIAN_MARGIN_DEG = 60.0
+"""A target this close to ±180° gets a world map centred on 180°, else the usual -180..180."""
 WORLD_TICK_DEG = 60.0
 MAX_COS_LAT_ASPECT = 0.2  # cos(lat) floor for the zoom's aspect ratio near the poles
-RUG_HEIGHT = 0.05  # motor-on rug, fraction of the axes height
 KIND_COLORS = {"initial": "C0", "inner": "C1", "step": "C2", "final": "C3"}
 
 
@@ -108,79 +114,39 @@ def p2_plots(
     return paths
 
 
-def _cb_bounds(ax, summary: Mapping[str, Any] | None) -> None:
-    for key, lab in (("cb_min_m2_kg", "device min"), ("cb_max_m2_kg", "device max")):
-        v = _num(summary, key)
-        if np.isfinite(v):
-            ax.axhline(v, color="k", lw=0.7, ls=":", label=f"{lab} {v:.4g}")
+def _catmull_rom(t: np.ndarray, y: np.ndarray, tq: np.ndarray) -> np.ndarray:
+    """Cubic Hermite interpolation of y(t) at tq, slopes by central differences (one-sided at the ends)."""
+    slope = np.gradient(y, t, axis=0)
+    k = np.clip(np.searchsorted(t, tq, side="right") - 1, 0, t.size - 2)
+    h = t[k + 1] - t[k]
+    s = ((tq - t[k]) / h)[:, None]
+    h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2
+    return h00 * y[k] + h10 * h[:, None] * slope[k] + h01 * y[k + 1] + h11 * h[:, None] * slope[k + 1]
 
 
-def tracking_plot(cols: Mapping[str, Any], summary: Mapping[str, Any] | None, path: Path, title: str) -> Path:
-    """Fig 9 analogue: position error vs the guidance (LVLH components and norm, with the navigation
-    estimate), the ballistic coefficient (guidance, commanded, actual, device bounds) and, where given,
-    the density error the tracker compensates."""
-    plt = _plt()
-    h = _col(cols, "t_s") / HOUR_S
-    dots = _dots(h.size)
-    density = _col(cols, "density_error")
-    with_density = density is not None and np.any(np.isfinite(density))
-    ratios = [2.0, 2.0, 1.0] if with_density else [2.0, 2.0]
-    fig, axs = plt.subplots(
-        len(ratios),
-        1,
-        figsize=(8, 6.6 if with_density else 5.6),
-        sharex=True,
-        gridspec_kw={"height_ratios": ratios},
-    )
-    ax = axs[0]
-    comps = {k: _col(cols, f"d{k}_m") for k in "xyz"}
-    present = [c for c in comps.values() if c is not None]
-    if present:
-        norm_km = np.sqrt(sum(c**2 for c in present)) / M_PER_KM
-        ax.plot(h, norm_km, color="k", lw=1.0, label="|δr|", **dots)
-    names = {"x": "δx radial", "y": "δy along-track", "z": "δz cross-track"}
-    for (k, c), color in zip(comps.items(), ("C0", "C1", "C2")):
-        if c is not None:
-            ax.plot(h, c / M_PER_KM, color=color, lw=0.5, alpha=0.8, label=names[k], **dots)
-        est = _col(cols, f"est_d{k}_m")
-        if est is not None:
-            ax.plot(
-                h,
-                est / M_PER_KM,
-                color=color,
-                lw=0.7,
-                ls="--",
-                label=f"{names[k].split()[0]} estimate",
-                **dots,
-            )
-    ax.set_ylabel("position − guidance (km)")
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    err = _num(summary, "tracking_error_km_at_120km")
-    tail = f"\ntracking error at 120 km altitude: {err:.2f} km" if np.isfinite(err) else ""
-    ax.set_title(_title(title, f"position error and ballistic coefficient (P2 Fig 9){tail}"))
-
-    ax = axs[1]
-    for key, lab, color, lw in (
-        ("cb_guidance_m2_kg", "guidance", "k", 1.0),
-        ("cb_command_m2_kg", "commanded", "C1", 0.5),
-        ("cb_actual_m2_kg", "actual", "C0", 0.8),
-    ):
-        c = _col(cols, key)
-        if c is not None:
-            ax.step(h, c, where="post", color=color, lw=lw, label=lab, **dots)
-    _cb_bounds(ax, summary)
-    ax.set_ylabel("C_b = C_D A / (2m) (m²/kg)")
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    if with_density:
-        axs[2].plot(h, PERCENT * density, color="C4", lw=0.6, **dots)
-        axs[2].set_ylabel("density error (%)")
-    axs[-1].set_xlabel("time from start (h)")
-    return _save(fig, path)
+def densify_track(
+    t_s: np.ndarray, lat_deg: np.ndarray, lon_deg: np.ndarray, step_s: float = TRACK_STEP_S
+) -> tuple[np.ndarray, np.ndarray]:
+    """A ground track sampled every control step, drawn every ``step_s``: the points as unit vectors,
+    interpolated by cubic Hermite in time, so the line passes where the spacecraft does between samples (a
+    straight chord between samples minutes apart misses the crossing points by km). Samples with NaN and
+    tracks too short are returned as given."""
+    t, lat, lon = (np.asarray(a, dtype=float) for a in (t_s, lat_deg, lon_deg))
+    ok = np.isfinite(t) & np.isfinite(lat) & np.isfinite(lon)
+    if not ok.all() or t.size < 3 or np.any(np.diff(t) <= 0):
+        return lat, lon
+    la, lo = np.radians(lat), np.radians(lon)
+    u = np.column_stack([np.cos(la) * np.cos(lo), np.cos(la) * np.sin(lo), np.sin(la)])
+    tq = np.union1d(np.arange(t[0], t[-1], step_s), t)
+    v = _catmull_rom(t, u, tq)
+    v /= np.linalg.norm(v, axis=1)[:, None]
+    return np.degrees(np.arcsin(np.clip(v[:, 2], -1.0, 1.0))), np.degrees(np.arctan2(v[:, 1], v[:, 0]))
 
 
 def _lon_label(x: float, _pos=None) -> str:
     """Tick label of a longitude shifted past ±180 (200 reads -160)."""
-    return f"{float(lon_near(x, 0.0)):g}"
+    v = float(lon_near(x, 0.0))
+    return f"{180.0 if v == -180.0 and x > 0 else v:g}"  # the right edge of a -180..180 map reads 180
 
 
 def zoom_window(
@@ -193,7 +159,7 @@ def zoom_window(
     lon_mid = 0.5 * (lons.min() + lons.max())
     cos_lat = max(np.cos(np.radians(lat_c)), MAX_COS_LAT_ASPECT)
     extent = max((lons.max() - lons.min()) * cos_lat, lats.max() - lats.min())
-    half = max(MIN_ZOOM_HALF_DEG, 0.75 * extent + 1.0)
+    half = max(MIN_ZOOM_HALF_DEG, ZOOM_SPREAD_FACTOR * extent)
     lat_range = (max(-90.0, lat_c - half), min(90.0, lat_c + half))
     lon_half = min(180.0, half / cos_lat)
     return (lon_mid - lon_half, lon_mid + lon_half), lat_range
@@ -230,9 +196,8 @@ def ground_track_plot(
         ):
             lat, lon = _col(cols, f"{key}lat_deg"), _col(cols, f"{key}lon_deg")
             if lat is not None and lon is not None:
-                tracks.append(
-                    (lat[last], lon[last], f"{lab} (last {GROUND_TRACK_SPAN_S / HOUR_S:g} h)", style)
-                )
+                dlat, dlon = densify_track(t[last], lat[last], lon[last])
+                tracks.append((dlat, dlon, f"{lab} (last {GROUND_TRACK_SPAN_S / HOUR_S:g} h)", style))
     points = [p for p in (target, predicted, actual) if p is not None]
     if not points and tracks:
         ok = np.isfinite(tracks[0][0]) & np.isfinite(tracks[0][1])
@@ -258,7 +223,8 @@ def ground_track_plot(
         marks.append((actual, lab, {"marker": "x", "color": "C0", "s": 60}))
 
     fig, axs = plt.subplots(1, 2, figsize=(12, 4.8), gridspec_kw={"width_ratios": [1.6, 1.0]})
-    world = ((lon_c - 180.0, lon_c + 180.0), (-90.0, 90.0))
+    world_c = 180.0 if abs(float(lon_near(lon_c, 0.0))) > 180.0 - ANTIMERIDIAN_MARGIN_DEG else 0.0
+    world = ((world_c - 180.0, world_c + 180.0), (-90.0, 90.0))
     zoom = zoom_window(points, lon_c) if points else world
     for ax, (lon_range, lat_range) in zip(axs, (world, zoom)):
         center = 0.5 * (lon_range[0] + lon_range[1])
@@ -279,7 +245,7 @@ def ground_track_plot(
         ax.set_aspect(1.0 / max(np.cos(np.radians(mid_lat)), MAX_COS_LAT_ASPECT), adjustable="box")
     if points:
         (x0, x1), (y0, y1) = zoom
-        shift = float(lon_near(0.5 * (x0 + x1), lon_c)) - 0.5 * (x0 + x1)
+        shift = float(lon_near(0.5 * (x0 + x1), world_c)) - 0.5 * (x0 + x1)
         axs[0].add_patch(plt.Rectangle((x0 + shift, y0), x1 - x0, y1 - y0, fill=False, ec="k", lw=0.6))
         _scale_bar(axs[1], *zoom)
     if tracks or marks:
@@ -297,73 +263,6 @@ def ground_track_plot(
     return _save(fig, path)
 
 
-def _profile_xy(profile: Sequence[Mapping[str, Any]]) -> tuple[np.ndarray, np.ndarray]:
-    """Corner points (hours, C_b) of a piecewise-constant profile; NaN between segments that do not touch."""
-    xs: list[float] = []
-    ys: list[float] = []
-    for seg in sorted(profile, key=lambda s: _num(s, "start_s")):
-        a, b, cb = _num(seg, "start_s") / HOUR_S, _num(seg, "end_s") / HOUR_S, _num(seg, "cb_m2_kg")
-        if xs and abs(a - xs[-1]) > 1e-9:
-            xs.append(np.nan)
-            ys.append(np.nan)
-        xs += [a, b]
-        ys += [cb, cb]
-    return np.array(xs), np.array(ys)
-
-
-def cb_profile_plot(
-    cols: Mapping[str, Any] | None,
-    guidance: Mapping[str, Any] | None,
-    summary: Mapping[str, Any] | None,
-    path: Path,
-    title: str,
-) -> Path:
-    """The guidance's piecewise-constant C_b profile, the actual C_b, the boom length (second axis) and
-    the motor-on times as a rug along the bottom."""
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(8, 3.8))
-    xs, ys = _profile_xy((guidance or {}).get("cb_profile") or [])
-    if xs.size:
-        ax.plot(
-            xs,
-            ys,
-            color="k",
-            lw=1.0,
-            label=f"guidance profile ({np.count_nonzero(np.isfinite(xs)) // 2} segments)",
-        )
-    h = _col(cols, "t_s")
-    tail = ""
-    if h is not None:
-        h = h / HOUR_S
-        dots = _dots(h.size)
-        cb = _col(cols, "cb_actual_m2_kg")
-        if cb is not None:
-            ax.step(h, cb, where="post", color="C0", lw=0.6, label="actual", **dots)
-        motor = _col(cols, "motor_on")
-        if motor is not None and motor.size:
-            on = np.nan_to_num(motor) > 0.5
-            # one tick per motor-on sample: a bar where they run together, still visible when brief
-            rug = ax.get_xaxis_transform()
-            ax.vlines(h[on], 0.0, RUG_HEIGHT, transform=rug, color="C3", lw=0.6, label="motor on")
-            tail = f"; motors on {PERCENT * on.mean():.1f} % of samples"
-        boom = _col(cols, "boom_length_m")
-        if boom is not None:
-            ax2 = ax.twinx()
-            ax2.grid(False)
-            ax2.step(h, boom, where="post", color="C2", lw=0.6, label="boom length", **dots)
-            ax2.set_ylabel("boom length (m)", color="C2")
-            ax2.tick_params(axis="y", colors="C2")
-    _cb_bounds(ax, summary)
-    if not xs.size and h is None:
-        ax.text(0.5, 0.5, "no C_b profile", transform=ax.transAxes, ha="center", va="center")
-    else:
-        ax.legend(fontsize=7, loc="upper left")
-    ax.set_xlabel("time from start (h)")
-    ax.set_ylabel("C_b (m²/kg)")
-    ax.set_title(_title(title, f"guidance ballistic-coefficient profile and D3 boom{tail}"))
-    return _save(fig, path)
-
-
 def convergence_plot(guidance: Mapping[str, Any] | None, path: Path, title: str) -> Path:
     """Distance of each guidance solve's de-orbit point from the target (log scale), coloured by the kind
     of solve, with the 25 km stop threshold; crosses where a trajectory below it was replayed as a time
@@ -371,7 +270,7 @@ def convergence_plot(guidance: Mapping[str, Any] | None, path: Path, title: str)
     ``iteration`` number where those increase, else the solve's place in the list."""
     plt = _plt()
     its = list((guidance or {}).get("iterations") or [])
-    fig, ax = plt.subplots(figsize=(7, 3.8))
+    fig, ax = plt.subplots(figsize=(7.5, 4.2))
     ax.axhline(GUIDANCE_STOP_KM, color="C3", lw=0.8, ls="--", label=f"{GUIDANCE_STOP_KM:g} km stop threshold")
     err = np.array([_num(it, "error_km") for it in its])
     n_bad = int(np.count_nonzero(~np.isfinite(err)))
@@ -385,27 +284,44 @@ def convergence_plot(guidance: Mapping[str, Any] | None, path: Path, title: str)
         kinds = [str(it.get("kind", "?")) for it in its]
         for kind in dict.fromkeys(kinds):
             sel = np.array([k == kind for k in kinds])
-            ax.scatter(x[sel], y[sel], color=KIND_COLORS.get(kind, "C7"), s=22, zorder=3, label=kind)
+            ax.scatter(x[sel], y[sel], color=KIND_COLORS.get(kind, "C7"), s=44, zorder=3, label=kind)
         replay = np.array([_num(it, "schedule_error_km") for it in its])
         shown = np.isfinite(replay)
         if np.any(shown):
-            ax.scatter(x[shown], np.maximum(replay[shown], floor), marker="x", color="k", s=28, zorder=4,
-                       label="profile replayed as a time schedule (judges the stop)")
+            ax.scatter(
+                x[shown],
+                np.maximum(replay[shown], floor),
+                marker="x",
+                color="k",
+                s=20,
+                zorder=4,
+                label="profile replayed as a time schedule (judges the stop)",
+            )
         epoch = np.array([_num(it, "epoch_offset_h") for it in its])
         if np.any(np.isfinite(epoch)):
             ax2 = ax.twinx()
             ax2.grid(False)
             ax2.step(x, epoch, where="post", color="0.4", lw=0.6, ls=":")
-            ax2.set_ylabel("solve start (h from run start)", color="0.4")
+            ax2.set_ylabel("solve start (h from run start, dotted)", color="0.4")
+            ax.set_zorder(ax2.get_zorder() + 1)  # the points above the second axis's line
+            ax.patch.set_visible(False)
         ax.set_yscale("log")
+        low = np.nanmin(
+            np.concatenate([y, np.where(shown, np.maximum(replay, floor), np.nan), [GUIDANCE_STOP_KM]])
+        )
+        high = np.nanmax(np.concatenate([y, [GUIDANCE_STOP_KM]]))
+        ax.set_ylim(0.5 * low, 2.0 * high)  # every point inside the frame, the last one included
+        ax.set_xlim(float(np.nanmin(x)) - 0.5, float(np.nanmax(x)) + 0.5)
         ax.set_xlabel("guidance iteration" if x is numbers else "guidance solve (in order)")
     else:
         ax.text(0.5, 0.5, "no guidance iterations", transform=ax.transAxes, ha="center", va="center")
         ax.set_xlabel("guidance iteration")
     ax.set_ylabel("de-orbit point − target (km)")
-    ax.legend(fontsize=7, loc="upper right")
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=3)
     tail = f" ({n_bad} without an error value)" if n_bad else ""
-    ax.set_title(_title(title, f"guidance convergence, {len(its)} solves{tail}"))
+    props = _num(guidance, "propagations")
+    count = f"{len(its)} solves" + (f" ({props:.0f} propagations in all)" if np.isfinite(props) else "")
+    ax.set_title(_title(title, f"guidance convergence, {count}{tail}"))
     return _save(fig, path)
 
 
