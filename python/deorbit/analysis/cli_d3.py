@@ -52,6 +52,9 @@ def add_link(sub) -> None:
     p.add_argument("--elevation-deg", type=_finite, help="override geometry.elevation_deg (0 to 90)")
     p.add_argument("--elevation-mask-deg", type=_finite, help="override station.elevation_mask_deg (0 to 90)")
     p.add_argument("--no-passes", action="store_true", help="the budget only (no orbit propagation)")
+    p.add_argument(
+        "-o", "--out", metavar="DIR", help="also write summary.json and the link margin over the passes"
+    )
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(func=_cmd_link)
 
@@ -69,7 +72,7 @@ def _cmd_link(args) -> int:
     )
     if args.no_passes:
         scn = scn.model_copy(update={"passes": scn.passes.model_copy(update={"enabled": False})})
-    out = run_link(scn)
+    out = _with_outputs(args.out, lambda: run_link(scn), lambda res, d: _link_files(scn, res, d))
     head = (
         f"{out['name']}: {out['rf_power_W']:g} W at {out['frequency_MHz']:g} MHz, {out['altitude_km']:g} km, "
         f"elevation {out['elevation_deg']:g} deg: range {out['slant_range_km']:.1f} km, path loss "
@@ -95,6 +98,31 @@ def _cmd_link(args) -> int:
     return 0
 
 
+def _with_outputs(out_dir, compute, write):
+    """``compute()``; with ``-o DIR`` its files written by ``write(result, stage)`` into DIR as a whole (the
+    directory checked before computing)."""
+    if not out_dir:
+        return compute()
+    from deorbit._io import staged_output_dir
+
+    with staged_output_dir(out_dir, "-o/--out") as stage:
+        result = compute()
+        write(result, stage)
+    return result
+
+
+def _link_files(scn, result, stage) -> None:
+    from deorbit.analysis.link_plots import write_link_outputs
+
+    write_link_outputs(scn, result, stage)
+
+
+def _thermal_files(table, stage) -> None:
+    from deorbit.analysis.thermal_plots import write_thermal_outputs
+
+    write_thermal_outputs(table, stage)
+
+
 def add_thermal(sub) -> None:
     p = sub.add_parser("thermal", help="D3: equilibrium temperatures of the booms (hot and cold cases)")
     p.add_argument("--altitude-km", type=_finite, default=400.0, help="orbit altitude, > 0 (default: 400)")
@@ -105,6 +133,9 @@ def add_thermal(sub) -> None:
         type=_finite,
         default=237.0,
         help="Earth infrared exitance, 0 to 1000 W/m^2 (default: 237)",
+    )
+    p.add_argument(
+        "-o", "--out", metavar="DIR", help="also write summary.json and the boom temperature figure"
     )
     p.add_argument("--json", action="store_true", help="print the table as JSON")
     p.set_defaults(func=_cmd_thermal)
@@ -124,7 +155,9 @@ def _cmd_thermal(args) -> int:
         raise InputError(
             f"--earth-ir-W-m2 must be between 0 and {THERMAL_MAX_EARTH_IR_W_M2:g} W/m^2, got {args.earth_ir_W_m2:g}"
         )
-    table = thermal_table(args.altitude_km, args.albedo, args.earth_ir_W_m2)
+    table = _with_outputs(
+        args.out, lambda: thermal_table(args.altitude_km, args.albedo, args.earth_ir_W_m2), _thermal_files
+    )
     _print(table, args.json, format_table(table))
     return 0
 
