@@ -146,6 +146,7 @@ def plot_histograms(
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import MaxNLocator
 
     kind = find_kind(read_manifest(out_dir)["kind"])
     first = list(kind.histograms_first) if kind is not None else []
@@ -188,6 +189,7 @@ def plot_histograms(
         ax.set_ylabel("runs")
         ax.set_title(f"{name} (n = {values.size})", fontsize=9)
         ax.ticklabel_format(axis="x", useOffset=False)  # the values themselves, never "1e-7 + 1"
+        ax.xaxis.set_major_locator(MaxNLocator(nbins=4))  # long plain labels need room
         ax.grid(alpha=0.3)
     if not chosen:
         axes[0, 0].text(0.5, 0.5, "no numeric metrics", ha="center", va="center")
