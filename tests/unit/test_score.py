@@ -330,3 +330,19 @@ def test_a_mission_directory_is_scored_and_completed_by_attitude_runs(tmp_path):
     p2 = _dir_with(tmp_path, "p2", json.dumps(P2))
     with pytest.raises(InputError, match="score one mission at a time"):
         sc.outcome_from_dirs([mission, p2])
+
+
+def test_score_writes_its_summary_and_figure(tmp_path):
+    from deorbit.cli import main
+
+    run = _dir_with(tmp_path, "run", json.dumps(P2))
+    out = tmp_path / "score"
+    assert main(["score", str(run), "-o", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert (
+        summary["kind"] == "score"
+        and summary["total_pct"] == sc.score(sc.outcome_from_dirs([run]))["total_pct"]
+    )
+    assert (out / "score.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert main(["score", str(tmp_path / "nowhere"), "-o", str(tmp_path / "never")]) == 2
+    assert not (tmp_path / "never").exists()

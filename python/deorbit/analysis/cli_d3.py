@@ -117,6 +117,12 @@ def _link_files(scn, result, stage) -> None:
     write_link_outputs(scn, result, stage)
 
 
+def _score_files(result, stage) -> None:
+    from deorbit.analysis.score_plots import write_score_outputs
+
+    write_score_outputs(result, stage)
+
+
 def _thermal_files(table, stage) -> None:
     from deorbit.analysis.thermal_plots import write_thermal_outputs
 
@@ -175,6 +181,7 @@ def add_score(sub) -> None:
         action="store_true",
         help="score '< 1 RPM' at the printed 3 %% (the attitude objective then sums to 18 %%, not 20 %%)",
     )
+    p.add_argument("-o", "--out", metavar="DIR", help="also write summary.json and the score figure")
     p.add_argument("--json", action="store_true", help="print the score as JSON")
     p.set_defaults(func=_cmd_score)
 
@@ -188,10 +195,14 @@ def _cmd_score(args) -> int:
         score,
     )
 
-    outcome = outcome_from_dirs(args.dirs)
-    result = score(
-        outcome, rpm_weight_pct=RPM_WEIGHT_AS_PRINTED_PCT if args.rpm_as_printed else RPM_WEIGHT_PCT
-    )
-    result["dirs"] = list(args.dirs)
+    def compute():
+        outcome = outcome_from_dirs(args.dirs)
+        result = score(
+            outcome, rpm_weight_pct=RPM_WEIGHT_AS_PRINTED_PCT if args.rpm_as_printed else RPM_WEIGHT_PCT
+        )
+        result["dirs"] = list(args.dirs)
+        return result
+
+    result = _with_outputs(args.out, compute, _score_files)
     _print(result, args.json, format_score(result))
     return 0
