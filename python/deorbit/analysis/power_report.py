@@ -25,11 +25,14 @@ def plot_fig18(series: dict[str, Any], summary: dict[str, Any], path: Path) -> P
     ax1.set_ylabel("power (W)")
     ax1.set_title(
         f"{summary['name']}: orbit average {summary['orbit_average_power_W']:.2f} W, "
-        f"eclipse {summary['eclipse_fraction']:.2f} ({summary['eclipse_model']}), beta {summary['beta_deg']:.1f} deg"
+        f"eclipse fraction {summary['eclipse_fraction']:.2f} ({summary['eclipse_model']}), "
+        f"beta {round(summary['beta_deg'], 1) + 0.0:.1f} deg",  # never "-0.0"
+        fontsize=9,
     )
-    ax1.legend(fontsize=7, ncol=4, loc="upper right")
+    ax1.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # outside the data
     ax2.plot(hours, 100.0 * series["soc"], color="tab:green")
-    ax2.axhline(50.0, color="tab:red", lw=0.6, ls=":")
+    ax2.axhline(50.0, color="tab:red", lw=0.6, ls=":", label="50 %")
+    ax2.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax2.set_ylabel("state of charge (%)")
     ax2.set_xlabel("time (h)")
     return _save(fig, path)
