@@ -38,7 +38,9 @@ def deployer_plot(cols: Mapping[str, np.ndarray], summary: Mapping[str, Any], pa
     if any(m[0] is not None for m in marks):
         axs[1].legend(fontsize=8)
     code = summary.get("detected_code") or "none detected"
-    fig.suptitle(f"{title}: fault {summary.get('fault_kind')} ({code})")
+    kind = summary.get("fault_kind")
+    what = "no fault injected" if kind in (None, "none") else f"fault {kind} injected"
+    fig.suptitle(f"{title}: {what}; detected: {code}" if title else f"{what}; detected: {code}")
     return _save(fig, path)
 
 
