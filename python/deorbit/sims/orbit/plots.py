@@ -9,6 +9,7 @@ import numpy as np
 
 from deorbit.plots import _plt, _save
 from deorbit.scenario.base import R_EARTH_EQ_KM
+from deorbit.sims.p1.plots import _period_s, orbit_mean
 from deorbit.sims.units import DAY_S
 
 
@@ -26,12 +27,20 @@ def orbit_plots(cols: Mapping[str, np.ndarray], out_dir: Path, title: str = "") 
     paths.append(_save(fig, out_dir / "altitude.png"))
 
     fig, ax = plt.subplots(figsize=(7, 3.6))
-    ax.plot(d, cols["apogee_altitude_km"], lw=1.0, label="apogee")
-    ax.plot(d, cols["perigee_altitude_km"], lw=1.0, label="perigee")
-    ax.plot(d, cols["semi_major_axis_km"] - R_EARTH_EQ_KM, lw=0.8, ls="--", label="a − R_E")
+    # the osculating values swing every orbit (J2): drawn faint, their orbit means bold
+    t_s = np.asarray(cols["t_s"], dtype=float)
+    period = _period_s(cols["semi_major_axis_km"])
+    for key, lab, color, ls in (
+        ("apogee_altitude_km", "apogee", "C0", "-"),
+        ("perigee_altitude_km", "perigee", "C1", "-"),
+        ("semi_major_axis_km", "a − R_E", "C2", "--"),
+    ):
+        x = np.asarray(cols[key], dtype=float) - (R_EARTH_EQ_KM if key == "semi_major_axis_km" else 0.0)
+        ax.plot(d, x, lw=0.4, color=color, alpha=0.25, label=f"{lab} (osculating)")
+        ax.plot(d, orbit_mean(t_s, x, period), lw=1.3, color=color, ls=ls, label=f"{lab} (orbit mean)")
     ax.set_xlabel("time (days)")
     ax.set_ylabel("altitude above R_E (km)")
-    ax.legend()
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.set_title(f"{title}: perigee and apogee")
     paths.append(_save(fig, out_dir / "perigee_apogee.png"))
 
