@@ -242,11 +242,17 @@ impl P1Plant {
         if alt_new <= self.stop_altitude_m {
             let w =
                 ((self.alt_now - self.stop_altitude_m) / (self.alt_now - alt_new)).clamp(0.0, 1.0);
-            self.alt_now = alt_new;
+            // the state at the crossing (t + w h), linear within the step, as the loop expects
+            let mut y_stop = y + (y_new - y) * w;
+            if sys.mode == AttitudeMode::Full {
+                let qn = y_stop.fixed_rows::<4>(6).normalize();
+                y_stop.fixed_rows_mut::<4>(6).copy_from(&qn);
+            }
+            self.alt_now = geodetic_altitude_m(&vec3(&y_stop, 0), &pole_gcrf(&dcm_end));
             self.b_now = b_end;
             return Ok(StepEnd::Stop {
                 t_s: t + w * h,
-                y: y_new,
+                y: y_stop,
             });
         }
         if sys.mode == AttitudeMode::Full {
