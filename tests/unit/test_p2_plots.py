@@ -206,3 +206,37 @@ def test_fig08_histograms_drop_missing_values(tmp_path):
     )
     assert out == tmp_path / "f8.png" and out.stat().st_size > 1000
     assert p2.fig08_histograms([None, float("nan")], [2.0], tmp_path / "edge.png", title="edge").exists()
+
+
+def test_the_tracking_scale_ignores_the_fall_after_control_ends():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from deorbit.sims.p2 import plots_tracking as pt
+
+    h = np.linspace(0.0, 10.0, 101)
+    err = np.where(h <= 9.0, 0.2 * np.sin(h), 0.0)
+    err[-1] = 5.0  # the spike of the uncontrolled fall
+    fig, ax = plt.subplots()
+    note = pt._tracking_limits(ax, h, [err], 9.0)
+    lo, hi = ax.get_ylim()
+    assert hi < 1.0 and lo > -1.0 and "5.00 km" in note
+    assert pt._tracking_limits(ax, h, [err], float("nan")) == ""  # no crossing: every sample counts
+    assert ax.get_ylim()[1] > 5.0
+    plt.close(fig)
+
+
+def test_the_zoom_window_keeps_points_km_apart_apart_and_the_track_passes_its_samples():
+    pts = [(30.0, 45.0), (29.89, 44.88), (29.93, 44.92)]  # ≈ 17, 11, 6 km apart
+    _, (y0, y1) = p2.zoom_window(pts, 45.0)
+    assert (y1 - y0) * p2.KM_PER_DEG < 80.0  # a window of tens of km, not a thousand
+    t = np.arange(0.0, 600.0, 60.0)
+    lat, lon = 10.0 + 0.2 * t / 60.0, 20.0 + 0.3 * t / 60.0
+    dlat, dlon = p2.densify_track(t, lat, lon)
+    assert dlat.size > 5 * t.size
+    for la, lo in zip(lat, lon):  # every sample is on the drawn line
+        assert np.min(np.hypot(dlat - la, dlon - lo)) < 1e-9
+    assert (
+        p2._lon_label(180.0) == "180" and p2._lon_label(-180.0) == "-180" and p2._lon_label(200.0) == "-160"
+    )
