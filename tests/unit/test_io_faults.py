@@ -210,18 +210,29 @@ def test_a_killed_run_leaves_nothing_and_its_temporary_files_go_at_the_next_run(
 
 
 def test_a_kill_during_a_run_leaves_no_output(tmp_path):
-    out = tmp_path / "out"
+    """Killed (SIGKILL: no clean-up runs, as after an out-of-memory kill) while computing: nothing at all is
+    left, not even an empty staging directory. The computation is held until the kill, so no timing."""
+    out, computing = tmp_path / "out", tmp_path.parent / f"{tmp_path.name}.computing"
+    held = (
+        "import sys, time, pathlib; from deorbit.sims.p1 import job; "
+        f"job.simulate = lambda *a, **k: (pathlib.Path({str(computing)!r}).touch(), time.sleep(600)); "
+        "from deorbit.cli import main; sys.exit(main(sys.argv[1:]))"
+    )
     proc = subprocess.Popen(
-        [sys.executable, "-m", "deorbit.cli", "run", P1, "-o", str(out), "--duration-days", "2", "--quiet"],
+        [sys.executable, "-c", held, "run", P1, "-o", str(out), "--quiet"],
         cwd=ROOT,
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
     )
     import time
 
-    time.sleep(2.0)  # started and computing (the run takes ~20 s): nothing is written yet
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not computing.exists():
+        time.sleep(0.05)
+    assert computing.exists(), "the run never started computing"
     proc.kill()
     proc.wait()
+    computing.unlink()
     assert list(tmp_path.iterdir()) == []
 
 
