@@ -36,6 +36,8 @@ RUNS: dict[str, list[str]] = {
     "p1_electrospray": ["run", "scenarios/p1/electrospray.toml", "--no-plots", "--quiet"],
     "p1_electrospray_ideal": ["run", "scenarios/p1/electrospray_ideal.toml", "--no-plots", "--quiet"],
     "mission": ["mission", "scenarios/d3/mission.toml", "--no-plots", "--quiet"],
+    "link": ["link", "scenarios/d3/link.toml"],
+    "thermal": ["thermal"],
 }
 """The named runs: a `deorbit` command line, its output directory appended."""
 
@@ -82,6 +84,17 @@ QUOTES: list[tuple[str, str, str]] = [
     (MISSION, "mission", "{commands[housekeeping_reports]} housekeeping reports"),
     (MISSION, "mission", ("{commands[sent]} sent, {commands[executed]} executed, {refused_total} refused, "
      "{commands[lost_in_outage]} lost")),
+    # D3 analyses: deorbit link scenarios/d3/link.toml, deorbit thermal (400 km)
+    (VALIDATION, "link", ("range {slant_range_km:.0f} km, path loss {path_loss_dB:.2f} dB (435 MHz), T_sys "
+     "{system_noise_temperature_K:.0f} K")),
+    (VALIDATION, "link", "Eb/N0 = SNR = **{eb_n0_dB:.1f} dB**, BER **{ber_txt}**"),
+    (VALIDATION, "link", "margin {margin_txt} dB against BER 1e−5"),
+    (VALIDATION, "link", ("sees {n_passes} passes above 5°, {contact_min:.0f} min in all, the longest "
+     "{longest_min:.1f} min (peak {longest_peak_deg:.0f}°)")),
+    (VALIDATION, "thermal", "hot case **{steel_hot:.0f} °C** (400 km)"),
+    (VALIDATION, "thermal", ("hot **{black_hot:.0f} °C**, cold **{black_cold} °C** (face-on to the Earth in "
+     "eclipse), **{black_edge} °C** edge-on (400 km)")),
+    (VALIDATION, "thermal", "hot {anodised_hot:.0f} °C, cold {anodised_cold} °C"),
 ]  # fmt: skip
 """(document, run, template): the template filled from the run's summary (plus :func:`derived`)."""
 
@@ -95,7 +108,36 @@ def derived(run: str, s: dict[str, Any]) -> dict[str, Any]:
         out["min_battery_soc_pct"] = 100.0 * s["min_battery_soc"]
         out["refused_total"] = sum(s["commands"]["refused"].values())
         out["shed_h"] = s["load_shedding_s"] / 3600.0
+    _analysis(run, s, out)
     return out
+
+
+def _minus(x: float, spec: str) -> str:
+    """A number as the docs print it: a typographic minus."""
+    return format(x, spec).replace("-", "−")
+
+
+def _sci(x: float) -> str:
+    """1.4e−2 (one decimal, the exponent without padding), as the docs print a BER."""
+    mantissa, exponent = f"{x:.1e}".split("e")
+    return f"{mantissa}e{_minus(int(exponent), 'd')}"
+
+
+def _analysis(run: str, s: dict[str, Any], out: dict[str, Any]) -> None:
+    if run == "link":
+        out["ber_txt"] = _sci(s["ber"])
+        out["margin_txt"] = _minus(s["margin_dB"], ".1f")
+        out["contact_min"] = s["contact_s"] / 60.0
+        longest = max(s["passes"], key=lambda p: p["duration_s"])
+        out["longest_min"] = longest["duration_s"] / 60.0
+        out["longest_peak_deg"] = longest["max_elevation_deg"]
+    if run == "thermal":
+        for row in s["rows"]:
+            key = row["coating"].split()[0 if not row["coating"].startswith("untreated") else 2]
+            key = {"316": "steel"}.get(key, key)
+            out[f"{key}_hot"] = row["hot_C"]
+            out[f"{key}_cold"] = _minus(row["cold_C"], ".0f")
+            out[f"{key}_edge"] = _minus(row["cold_edge_on_C"], ".0f")
 
 
 def render(run: str, template: str, summary: dict[str, Any]) -> str:
