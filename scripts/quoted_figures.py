@@ -38,6 +38,8 @@ RUNS: dict[str, list[str]] = {
     "mission": ["mission", "scenarios/d3/mission.toml", "--no-plots", "--quiet"],
     "link": ["link", "scenarios/d3/link.toml"],
     "thermal": ["thermal"],
+    "power_worst": ["power", "scenarios/d3/power_worst.toml"],
+    "power_best": ["power", "scenarios/d3/power_best.toml"],
 }
 """The named runs: a `deorbit` command line, its output directory appended."""
 
@@ -95,6 +97,15 @@ QUOTES: list[tuple[str, str, str]] = [
     (VALIDATION, "thermal", ("hot **{black_hot:.0f} °C**, cold **{black_cold} °C** (face-on to the Earth in "
      "eclipse), **{black_edge} °C** edge-on (400 km)")),
     (VALIDATION, "thermal", "hot {anodised_hot:.0f} °C, cold {anodised_cold} °C"),
+    # D3 power: deorbit power scenarios/d3/power_worst.toml / power_best.toml
+    (VALIDATION, "power_worst", "**{period_s:.1f} s** (Kepler"),
+    (VALIDATION, "power_worst", "**{panel_py_W:.3f} W, {panel_py_J:.0f} J**"),
+    (VALIDATION, "power_worst", "**{orbit_average_power_W:.3f} W, {energy_txt} J**; conical shadow"),
+    (VALIDATION, "power_worst", "**{eclipse_fraction:.3f}** (2a/2π)"),
+    (VALIDATION, "power_worst", "margin **{margin_txt} W** against Table 1"),
+    (VALIDATION, "power_worst", "longest gap **{gap_min:.1f} min** (worst, the eclipse)"),
+    (VALIDATION, "power_best", "**{orbit_average_power_W:.3f} W** at the shipped epoch"),
+    (VALIDATION, "power_best", "{gap_min:.1f} min (best)"),
 ]  # fmt: skip
 """(document, run, template): the template filled from the run's summary (plus :func:`derived`)."""
 
@@ -131,6 +142,12 @@ def _analysis(run: str, s: dict[str, Any], out: dict[str, Any]) -> None:
         longest = max(s["passes"], key=lambda p: p["duration_s"])
         out["longest_min"] = longest["duration_s"] / 60.0
         out["longest_peak_deg"] = longest["max_elevation_deg"]
+    if run.startswith("power"):
+        out["panel_py_W"] = s["per_panel"]["+y"]["orbit_average_power_W"]
+        out["panel_py_J"] = s["per_panel"]["+y"]["energy_per_orbit_J"]
+        out["energy_txt"] = f"{s['energy_per_orbit_J']:,.0f}"
+        out["margin_txt"] = _minus(s["margin_W"], ".3f")
+        out["gap_min"] = s["longest_generation_gap_s"] / 60.0
     if run == "thermal":
         for row in s["rows"]:
             key = row["coating"].split()[0 if not row["coating"].startswith("untreated") else 2]
