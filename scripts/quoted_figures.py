@@ -40,6 +40,9 @@ RUNS: dict[str, list[str]] = {
     "thermal": ["thermal"],
     "power_worst": ["power", "scenarios/d3/power_worst.toml"],
     "power_best": ["power", "scenarios/d3/power_best.toml"],
+    "d3_detumble": ["run", "scenarios/d3/detumble.toml", "--no-plots", "--quiet"],
+    "d3_passive": ["run", "scenarios/d3/passive.toml", "--no-plots", "--quiet"],
+    "d3_deployer": ["run", "scenarios/d3/deployer.toml", "--no-plots", "--quiet"],
 }
 """The named runs: a `deorbit` command line, its output directory appended."""
 
@@ -106,6 +109,17 @@ QUOTES: list[tuple[str, str, str]] = [
     (VALIDATION, "power_worst", "longest gap **{gap_min:.1f} min** (worst, the eclipse)"),
     (VALIDATION, "power_best", "**{orbit_average_power_W:.3f} W** at the shipped epoch"),
     (VALIDATION, "power_best", "{gap_min:.1f} min (best)"),
+    # D3 deployer and dart attitude: the shipped deployer, detumble and passive runs
+    (VALIDATION, "d3_deployer", "the shipped run ends **{command_error_mm:.1f} mm** from its 2 m command"),
+    (VALIDATION, "d3_deployer", "**{deploy_power_W_mean:.3f} W** deploying"),
+    (VALIDATION, "d3_deployer", "**{stall_power_W_max:.2f} W** stalled"),
+    (VALIDATION, "d3_deployer", "the shipped full deployment and retraction to 2 m: {motor_on_s:.0f} s"),
+    (VALIDATION, "d3_detumble", "**below 1 RPM after {detumble_time_s:.0f} s**"),
+    (VALIDATION, "d3_detumble", "**{final_rate_rpm:.3f} RPM** at 2 h"),
+    (VALIDATION, "d3_detumble", "torquer energy **{torquer_energy_J:.0f} J** over 2 h"),
+    (VALIDATION, "d3_passive", ("error **mean {velocity_error_deg_mean:.1f}°, max {velocity_error_deg_max:.1f}°** "
+     "over 1.5–2 h")),
+    (VALIDATION, "d3_passive", "**mean {nadir_error_deg_mean:.1f}°, max {nadir_error_deg_max:.1f}°** over 6–8 h"),
 ]  # fmt: skip
 """(document, run, template): the template filled from the run's summary (plus :func:`derived`)."""
 
@@ -148,6 +162,8 @@ def _analysis(run: str, s: dict[str, Any], out: dict[str, Any]) -> None:
         out["energy_txt"] = f"{s['energy_per_orbit_J']:,.0f}"
         out["margin_txt"] = _minus(s["margin_W"], ".3f")
         out["gap_min"] = s["longest_generation_gap_s"] / 60.0
+    if run == "d3_deployer":
+        out["command_error_mm"] = abs(s["final_command_error_m"]) * 1000.0
     if run == "thermal":
         for row in s["rows"]:
             key = row["coating"].split()[0 if not row["coating"].startswith("untreated") else 2]
