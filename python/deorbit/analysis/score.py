@@ -18,10 +18,8 @@ examples of the paper (60 % and 95 %) need the full 20 %; so "< 1 RPM" is taken 
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 CB_WEIGHT_PCT = 25.0
@@ -77,6 +75,22 @@ class MissionOutcome:
     notes: tuple[str, ...] = field(default=())
 
 
+OUTCOME_FLAGS = (
+    "deorbited_in_interval",
+    "detumbled_below_1rpm",
+    "tracking_held_to_120km",
+    "tracking_held_to_90km",
+)
+OUTCOME_NUMBERS = (
+    "cb_max_m2_kg",
+    "cb_expected_m2_kg",
+    "velocity_alignment_error_deg",
+    "nadir_error_deg",
+    "tracking_error_km",
+    "target_error_km_at_90km",
+)
+
+
 def _check(outcome: MissionOutcome) -> None:
     from deorbit.errors import InputError
 
@@ -91,6 +105,10 @@ def _check(outcome: MissionOutcome) -> None:
         value = getattr(outcome, name)
         if value is not None and not (math.isfinite(value) and value >= 0.0):
             raise InputError(f"invalid {name}: must be a finite number >= 0, got {value}")
+    for name in OUTCOME_FLAGS:
+        value = getattr(outcome, name)
+        if value is not None and not isinstance(value, bool):
+            raise InputError(f"invalid {name}: must be true, false or None, got {value!r}")
     if outcome.tracking_held_to_90km and outcome.tracking_held_to_120km is False:
         raise InputError("invalid tracking_held_to_90km: true needs tracking_held_to_120km true as well")
 
@@ -214,160 +232,6 @@ def score(
     return {"objectives": out, "total_pct": sum(x["score_pct"] for x in out), "notes": list(o.notes)}
 
 
-def _read_json(path: Path) -> dict[str, Any]:
-    from deorbit.errors import InputError
-
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise InputError(f"cannot read {path}: {exc}") from None
-    if not isinstance(data, dict):
-        raise InputError(f"{path}: expected a JSON object")
-    return data
-
-
-def _number(data: dict[str, Any], key: str, source: Path) -> float | None:
-    from deorbit.errors import InputError
-
-    value = data.get(key)
-    if value is None:
-        return None
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise InputError(f"{source}: invalid {key}: must be a number, got {value!r}")
-    return float(value)
-
-
-def outcome_from_results(
-    p2_summary: dict[str, Any] | None,
-    d3_results: dict[str, Any] | None,
-    sources: tuple[str, str] = ("", ""),
-) -> MissionOutcome:
-    """The outcome of a mission from a P2 run's summary and/or a D3 results record (see ``D3_KEYS``)."""
-    from deorbit.errors import InputError
-
-    p2, d3 = p2_summary or {}, d3_results or {}
-    src_p2, src_d3 = (Path(s) for s in sources)
-    notes: list[str] = []
-    if p2_summary is None:
-        notes.append("no p2 run summary: the targeting items are scored 0")
-    if d3_results is None:
-        notes.append(f"no {D3_RESULTS_FILE}: the attitude and measured-C_b items are scored 0")
-    unknown = sorted(set(d3) - set(D3_KEYS))
-    if unknown:
-        raise InputError(f"{src_d3}: unknown key(s) {', '.join(unknown)}; allowed: {', '.join(D3_KEYS)}")
-    cb_expected = _number(d3, "cb_expected_m2_kg", src_d3)
-    if cb_expected is None:
-        cb_expected = _number(p2, "cb_max_m2_kg", src_p2)
-    in_interval: bool | None = None
-    if "deorbited" in p2:
-        in_interval = bool(p2["deorbited"])
-        window = d3.get("deorbit_interval_days")
-        if window is not None:
-            if not (
-                isinstance(window, list)
-                and len(window) == 2
-                and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in window)
-            ):
-                raise InputError(f"{src_d3}: invalid deorbit_interval_days: must be [first_day, last_day]")
-            days = p2.get("reentry_days")
-            in_interval = in_interval and days is not None and window[0] <= days <= window[1]
-        else:
-            notes.append("de-orbit interval: taken as the P2 run's horizon (no deorbit_interval_days)")
-    detumbled = d3.get("detumbled")
-    rate = _number(d3, "final_rate_rpm", src_d3)
-    if detumbled is not None and not isinstance(detumbled, bool):
-        raise InputError(f"{src_d3}: invalid detumbled: must be true or false, got {detumbled!r}")
-    if detumbled is None and rate is not None:
-        detumbled = rate < RPM_LIMIT
-    tracking = _number(p2, "max_position_error_km", src_p2)
-    if tracking is None and _number(p2, "tracking_error_km_at_120km", src_p2) is not None:
-        tracking = _number(p2, "tracking_error_km_at_120km", src_p2)
-        notes.append("tracking error: max_position_error_km absent, the 120 km value used")
-    held120: bool | None = None
-    held90: bool | None = None
-    if p2_summary is not None:
-        held120 = p2.get("tracking_error_km_at_120km") is not None
-        held90 = p2.get("tracking_error_km_at_90km") is not None
-    lost = _number(d3, "tracking_lost_altitude_km", src_d3)
-    if lost is not None:
-        held120, held90 = lost <= TRACKING_HIGH_KM, lost <= TRACKING_LOW_KM
-    return MissionOutcome(
-        cb_max_m2_kg=_number(d3, "cb_max_achieved_m2_kg", src_d3),
-        cb_expected_m2_kg=cb_expected,
-        deorbited_in_interval=in_interval,
-        detumbled_below_1rpm=detumbled,
-        velocity_alignment_error_deg=_number(d3, "velocity_alignment_error_deg", src_d3),
-        nadir_error_deg=_number(d3, "nadir_error_deg", src_d3),
-        tracking_error_km=tracking,
-        target_error_km_at_90km=_number(p2, "miss_target_km_at_90km", src_p2),
-        tracking_held_to_120km=held120,
-        tracking_held_to_90km=held90,
-        notes=tuple(notes),
-    )
-
-
-D3_ATTITUDE_KIND = "d3_attitude"
-D3_ATTITUDE_KEYS = ("velocity_alignment_error_deg", "nadir_error_deg")
-"""What a d3_attitude run summary gives the score; ``detumbled`` and ``final_rate_rpm`` too, but only from a
-run that started tumbling (at or above 1 RPM): a passive run starting slow says nothing about the detumble."""
-
-
-def d3_results_from_attitude(summary: dict[str, Any]) -> dict[str, Any]:
-    """The D3 results keys a ``d3_attitude`` run summary supplies (its non-null values only)."""
-    keys = list(D3_ATTITUDE_KEYS)
-    initial = summary.get("initial_rate_rpm")
-    if isinstance(initial, int | float) and initial >= RPM_LIMIT:
-        keys += ["detumbled", "final_rate_rpm"]
-    return {k: summary[k] for k in keys if summary.get(k) is not None}
-
-
-def outcome_from_dirs(dirs: list[str | Path]) -> MissionOutcome:
-    """One mission described by result directories: at most one P2 ``summary.json`` (of a p2 run); the D3
-    results from a ``d3_results.json`` and/or ``d3_attitude`` run directories (detumble, passive), each key
-    from one place only."""
-    from deorbit.errors import InputError
-
-    p2: tuple[Path, dict[str, Any]] | None = None
-    d3: dict[str, Any] = {}
-    d3_from: dict[str, Path] = {}
-    d3_sources: list[str] = []
-    for d in map(Path, dirs):
-        if not d.is_dir():
-            raise InputError(f"invalid RESULTS_DIR {d}: not a directory")
-        hits = [d / name for name in (P2_SUMMARY_FILE, D3_RESULTS_FILE) if (d / name).is_file()]
-        if not hits:
-            raise InputError(
-                f"invalid RESULTS_DIR {d}: neither {P2_SUMMARY_FILE} nor {D3_RESULTS_FILE} in it"
-            )
-        for path in hits:
-            data = _read_json(path)
-            if path.name == P2_SUMMARY_FILE and data.get("kind") == D3_ATTITUDE_KIND:
-                part = d3_results_from_attitude(data)
-            elif path.name == P2_SUMMARY_FILE:
-                if data.get("kind") != "p2":
-                    raise InputError(
-                        f"{path}: not a p2 or {D3_ATTITUDE_KIND} run summary (kind {data.get('kind')!r})"
-                    )
-                if p2 is not None:
-                    raise InputError(f"two p2 run summaries ({p2[0]}, {path}): score one mission at a time")
-                p2 = (path, data)
-                continue
-            else:
-                part = data
-            for key, value in part.items():
-                if key in d3:
-                    raise InputError(
-                        f"{key} given twice ({d3_from[key]}, {path}): score one mission at a time"
-                    )
-                d3[key], d3_from[key] = value, path
-            d3_sources.append(str(path))
-    return outcome_from_results(
-        None if p2 is None else p2[1],
-        d3 if d3_sources else None,
-        sources=(str(p2[0]) if p2 else "", ", ".join(d3_sources)),
-    )
-
-
 def format_score(result: dict[str, Any]) -> str:
     """The score as text: one line per item, each objective's sum and the total."""
     lines = []
@@ -379,3 +243,29 @@ def format_score(result: dict[str, Any]) -> str:
     lines += [f"note: {n}" for n in result["notes"]]
     lines.append(f"total: {result['total_pct']:g} %")
     return "\n".join(lines)
+
+
+_MOVED = frozenset(
+    {
+        "MAX_RESULT_FILE_BYTES",
+        "MAX_JSON_DEPTH",
+        "BOOM_MOVE_TOLERANCE_M",
+        "MISSION_KIND",
+        "MISSION_OUTCOME_KEY",
+        "outcome_from_results",
+        "D3_ATTITUDE_KIND",
+        "D3_ATTITUDE_KEYS",
+        "d3_results_from_attitude",
+        "outcome_from_dirs",
+    }
+)
+"""Reading results files and directories lives in :mod:`deorbit.analysis.score_inputs`; its public names
+are reached from here as before."""
+
+
+def __getattr__(name: str):
+    if name in _MOVED:
+        from deorbit.analysis import score_inputs
+
+        return getattr(score_inputs, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
