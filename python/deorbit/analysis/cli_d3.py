@@ -9,8 +9,8 @@ from __future__ import annotations
 
 from typing import Any
 
-THERMAL_MAX_ALTITUDE_KM = 40_000.0
-THERMAL_MAX_EARTH_IR_W_M2 = 1000.0
+THERMAL_MAX_ALTITUDE_KM = 40_000.0  # (= deorbit.analysis.thermal.MAX_ALTITUDE_KM; a test checks)
+THERMAL_MAX_EARTH_IR_W_M2 = 1000.0  # (= deorbit.analysis.thermal.MAX_EARTH_IR_W_M2)
 
 
 def _finite(text: str) -> float:

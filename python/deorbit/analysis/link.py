@@ -23,9 +23,10 @@ import math
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import Field, ValidationError
+from pydantic import Field, ValidationError, model_validator
 
-from deorbit.scenario.base import R_EARTH_EQ_KM, WGS84_F, EpochStr, Strict
+from deorbit._input import ArgumentError, check_number
+from deorbit.scenario.base import R_EARTH_EQ_KM, WGS84_F, EpochStr, Strict, field_error
 from deorbit.sims.units import DAY_S, HOUR_S
 
 SPEED_OF_LIGHT_M_S = 299_792_458.0
@@ -39,6 +40,11 @@ JD_MJD_OFFSET = 2_400_000.5
 JD_J2000 = 2_451_545.0
 ERA_AT_J2000_TURNS = 0.7790572732640
 ERA_TURNS_PER_UT1_DAY = 1.00273781191135448
+MIN_BUDGET_ALTITUDE_KM = 100.0
+"""The lowest budget point: the Karman line (no orbit is flown lower)."""
+MAX_EB_N0_DB = 300.0
+"""|Eb/N0| beyond which 10^(x/10) leaves the floating-point range (the BER is then 0 or 1/2)."""
+MODULATIONS = ("gmsk", "bpsk", "dpsk", "noncoherent_fsk")
 
 
 class LinkRadio(Strict):
@@ -70,9 +76,21 @@ class LinkNoise(Strict):
     )
     receiver_noise_figure_dB: float = Field(2.0, ge=0.0, le=30.0)
 
+    @model_validator(mode="after")
+    def _some_noise(self) -> LinkNoise:
+        if self.antenna_temperature_K <= 0.0 and self.receiver_noise_figure_dB <= 0.0:
+            raise field_error(
+                "antenna_temperature_K",
+                "the system noise temperature is 0 K with receiver_noise_figure_dB = 0 (a noiseless "
+                "receiver); give an antenna temperature > 0 K or a noise figure > 0 dB",
+            )
+        return self
+
 
 class LinkGeometry(Strict):
-    altitude_km: float = Field(600.0, gt=0.0, le=40_000.0, description="circular orbit of the budget point")
+    altitude_km: float = Field(
+        600.0, ge=MIN_BUDGET_ALTITUDE_KM, le=40_000.0, description="circular orbit of the budget point"
+    )
     elevation_deg: float = Field(5.0, ge=0.0, le=90.0, description="elevation of the budget point")
 
 
@@ -113,6 +131,9 @@ class LinkScenario(Strict):
 def slant_range_km(altitude_km: float, elevation_deg: float, earth_radius_km: float = R_EARTH_EQ_KM) -> float:
     """Distance from a station on a spherical Earth to a spacecraft at ``altitude_km`` seen at
     ``elevation_deg`` (law of cosines in the triangle Earth centre - station - spacecraft)."""
+    check_number("altitude_km", altitude_km, 0.0, 1.0e6, lo_open=True, unit="km")
+    check_number("elevation_deg", elevation_deg, 0.0, 90.0, unit="deg")
+    check_number("earth_radius_km", earth_radius_km, 0.0, 1.0e6, lo_open=True, unit="km")
     el = math.radians(elevation_deg)
     r_orbit = earth_radius_km + altitude_km
     return math.sqrt(r_orbit**2 - (earth_radius_km * math.cos(el)) ** 2) - earth_radius_km * math.sin(el)
@@ -120,17 +141,22 @@ def slant_range_km(altitude_km: float, elevation_deg: float, earth_radius_km: fl
 
 def free_space_path_loss_dB(range_km: float, frequency_MHz: float) -> float:
     """20 log10(4 pi d f / c)."""
+    check_number("range_km", range_km, 0.0, 1.0e12, lo_open=True, unit="km")
+    check_number("frequency_MHz", frequency_MHz, 0.0, 1.0e9, lo_open=True, unit="MHz")
     d_m = range_km * M_PER_KM
     f_hz = frequency_MHz * HZ_PER_MHZ
     return 20.0 * math.log10(4.0 * math.pi * d_m * f_hz / SPEED_OF_LIGHT_M_S)
 
 
 def to_dB(ratio: float) -> float:
+    check_number("ratio", ratio, 0.0, lo_open=True)
     return 10.0 * math.log10(ratio)
 
 
 def system_noise_temperature_K(antenna_temperature_K: float, noise_figure_dB: float) -> float:
     """Antenna temperature plus the receiver's noise temperature T0 (F - 1)."""
+    check_number("antenna_temperature_K", antenna_temperature_K, 0.0, 1.0e9, unit="K")
+    check_number("noise_figure_dB", noise_figure_dB, 0.0, 300.0, unit="dB")
     return antenna_temperature_K + REFERENCE_TEMPERATURE_K * (10.0 ** (noise_figure_dB / 10.0) - 1.0)
 
 
@@ -144,6 +170,10 @@ def bit_error_rate(eb_n0_dB: float, modulation: str = "gmsk", gmsk_alpha: float 
 
     gmsk: Q(sqrt(2 alpha Eb/N0)) (coherent detection; alpha = 0.68 for BT = 0.3, alpha = 1 is MSK);
     bpsk: Q(sqrt(2 Eb/N0)); dpsk: exp(-Eb/N0)/2; noncoherent_fsk: exp(-Eb/(2 N0))/2."""
+    check_number("eb_n0_dB", eb_n0_dB, -MAX_EB_N0_DB, MAX_EB_N0_DB, unit="dB")
+    check_number("gmsk_alpha", gmsk_alpha, 0.0, 1.0, lo_open=True)
+    if modulation not in MODULATIONS:
+        raise ArgumentError(f"invalid modulation: must be one of {', '.join(MODULATIONS)}, got {modulation!r}")
     g = 10.0 ** (eb_n0_dB / 10.0)
     if modulation == "gmsk":
         return q_function(math.sqrt(2.0 * gmsk_alpha * g))
@@ -153,11 +183,12 @@ def bit_error_rate(eb_n0_dB: float, modulation: str = "gmsk", gmsk_alpha: float 
         return 0.5 * math.exp(-g)
     if modulation == "noncoherent_fsk":
         return 0.5 * math.exp(-0.5 * g)
-    raise ValueError(f"unknown modulation {modulation!r}")
+    raise AssertionError(modulation)  # (checked above)
 
 
 def required_eb_n0_dB(ber: float, modulation: str = "gmsk", gmsk_alpha: float = 0.68) -> float:
     """The Eb/N0 at which :func:`bit_error_rate` equals ``ber`` (bisection; the BER falls monotonically)."""
+    check_number("ber", ber, 0.0, MAX_BER, lo_open=True, hi_open=True)
     lo, hi = -20.0, 40.0
     for _ in range(200):
         mid = 0.5 * (lo + hi)

@@ -191,13 +191,22 @@ def load_power(path: str | Path) -> PowerScenario:
 
     data = read_toml(path)
     try:
-        return PowerScenario.model_validate(data)
+        scn = PowerScenario.model_validate(data)
     except ValidationError as exc:
         text = _format_errors(exc, str(path))
         lines = text.splitlines()
         if len(lines) == 2:  # one problem: one line
             text = f"{path}: {lines[1].strip()}"
         raise ScenarioError(text) from None
+    if scn.budget is not None:  # a relative budget file lies beside the scenario, as every other file
+        budget = Path(scn.budget)
+        if not budget.is_absolute():
+            scn = scn.model_copy(update={"budget": str(Path(path).parent / budget)})
+        try:
+            load_budget(scn.budget)  # (checked before anything is computed or written)
+        except ScenarioError as exc:
+            raise ScenarioError(f"{path}: invalid budget: {exc}") from None
+    return scn
 
 
 # -------------------------------------------------------------------------------------------- geometry

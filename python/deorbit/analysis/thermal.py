@@ -23,6 +23,8 @@ import math
 from dataclasses import asdict, dataclass
 from typing import Any
 
+from deorbit._input import check_number
+
 STEFAN_BOLTZMANN_W_M2_K4 = 5.670374419e-8
 SOLAR_FLUX_W_M2 = 1361.0
 """Total solar irradiance at 1 au."""
@@ -34,6 +36,9 @@ R_EARTH_KM = 6378.137
 ZERO_C_K = 273.15
 DEFAULT_ALTITUDE_KM = 400.0
 """The ISS-deployment orbit that the paper's power analysis also uses."""
+MAX_ALTITUDE_KM = 40_000.0
+MAX_EARTH_IR_W_M2 = 1000.0
+MAX_SOLAR_FLUX_W_M2 = 1.0e5
 
 
 @dataclass(frozen=True)
@@ -56,8 +61,9 @@ def earth_view_factor(
 ) -> float:
     """View factor from one face of a flat plate at ``altitude_km`` to the Earth (a sphere), the face's
     normal ``nadir_angle_deg`` from the nadir."""
-    if altitude_km <= 0.0:
-        raise ValueError(f"altitude_km must be > 0, got {altitude_km}")
+    check_number("altitude_km", altitude_km, 0.0, MAX_ALTITUDE_KM, lo_open=True, unit="km")
+    check_number("nadir_angle_deg", nadir_angle_deg, -360.0, 360.0, unit="deg")
+    check_number("earth_radius_km", earth_radius_km, 0.0, 1.0e6, lo_open=True, unit="km")
     h = (earth_radius_km + altitude_km) / earth_radius_km
     beta = math.radians(nadir_angle_deg)
     half_angle = math.asin(1.0 / h)  # of the Earth's disc seen from the plate
@@ -93,8 +99,10 @@ def equilibrium_temperature_K(
     """Equilibrium temperature of a flat strip. Its "lower" face's normal is ``nadir_angle_deg`` from the
     nadir, the "upper" face points the other way and takes the sun at ``sun_incidence_deg``. ``faces = 2``:
     both faces absorb and radiate; ``faces = 1``: only the upper face does (the other insulated)."""
-    if not (alpha > 0.0 and epsilon > 0.0):
-        raise ValueError(f"alpha and epsilon must be > 0, got {alpha}, {epsilon}")
+    check_number("alpha", alpha, 0.0, 1.0, lo_open=True)
+    check_number("epsilon", epsilon, 0.0, 1.0, lo_open=True)
+    check_number("sun_incidence_deg", sun_incidence_deg, -360.0, 360.0, unit="deg")
+    _check_environment(albedo, earth_ir_W_m2, solar_flux_W_m2)
     if faces not in (1, 2):
         raise ValueError(f"faces must be 1 or 2, got {faces}")
     f_lower = earth_view_factor(altitude_km, nadir_angle_deg)
@@ -106,6 +114,12 @@ def equilibrium_temperature_K(
             alpha * solar_flux_W_m2 * (max(0.0, math.cos(math.radians(sun_incidence_deg))) + albedo * f_earth)
         )
     return (absorbed / (faces * epsilon * STEFAN_BOLTZMANN_W_M2_K4)) ** 0.25
+
+
+def _check_environment(albedo: float, earth_ir_W_m2: float, solar_flux_W_m2: float) -> None:
+    check_number("albedo", albedo, 0.0, 1.0)
+    check_number("earth_ir_W_m2", earth_ir_W_m2, 0.0, MAX_EARTH_IR_W_M2, unit="W/m^2")
+    check_number("solar_flux_W_m2", solar_flux_W_m2, 0.0, MAX_SOLAR_FLUX_W_M2, unit="W/m^2")
 
 
 CASES = {
@@ -135,6 +149,8 @@ def thermal_table(
     coatings: tuple[Coating, ...] = COATINGS,
 ) -> dict[str, Any]:
     """The hot and cold equilibrium temperatures (deg C) of each coating, with the inputs."""
+    check_number("altitude_km", altitude_km, 0.0, MAX_ALTITUDE_KM, lo_open=True, unit="km")
+    _check_environment(albedo, earth_ir_W_m2, SOLAR_FLUX_W_M2)
     rows = []
     for c in coatings:
         t = {

@@ -337,15 +337,10 @@ def _apply_overrides(base: dict[str, Any], overrides: dict[str, Any], base_name:
 
 def load_campaign(path: str | Path) -> CampaignSpec:
     """Read and validate a campaign TOML file and its base scenario; raise :class:`CampaignError`."""
+    from deorbit._input import read_bounded_text
+
     campaign_path = Path(path)
-    try:
-        campaign_text = campaign_path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise CampaignError(f"cannot read campaign file {str(campaign_path)!r}: {exc.strerror}") from exc
-    except UnicodeDecodeError as exc:
-        raise CampaignError(
-            f"campaign file {str(campaign_path)!r} is not UTF-8 text (byte {exc.start}): is it a TOML file?"
-        ) from exc
+    campaign_text = read_bounded_text(campaign_path, "campaign file", error=CampaignError)
     raw = _parse_toml(campaign_text, f"campaign file {str(campaign_path)!r}")
     base_name = raw.get("base")
     if not isinstance(base_name, str) or not base_name:
@@ -355,17 +350,9 @@ def load_campaign(path: str | Path) -> CampaignSpec:
         )
     base_path = campaign_path.parent / base_name
     try:
-        base_text = base_path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise CampaignError(
-            f"campaign file {str(campaign_path)!r}: cannot read base scenario {str(base_path)!r}: "
-            f"{exc.strerror}"
-        ) from exc
-    except UnicodeDecodeError as exc:
-        raise CampaignError(
-            f"campaign file {str(campaign_path)!r}: base scenario {str(base_path)!r} is not UTF-8 text "
-            f"(byte {exc.start})"
-        ) from exc
+        base_text = read_bounded_text(base_path, "base scenario", error=CampaignError)
+    except CampaignError as exc:
+        raise CampaignError(f"campaign file {str(campaign_path)!r}: {exc}") from None
     return CampaignSpec.from_texts(campaign_text, base_text, str(campaign_path.resolve()))
 
 

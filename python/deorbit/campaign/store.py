@@ -119,14 +119,15 @@ def read_manifest(out_dir: str | Path) -> dict[str, Any]:
     if not Path(out_dir).is_dir():
         what = "does not exist" if not Path(out_dir).exists() else "is not a directory"
         raise CampaignError(f"{str(out_dir)!r} is not a campaign directory (it {what})")
+    if not path.exists() and not path.is_symlink():
+        raise CampaignError(f"{str(out_dir)!r} is not a campaign directory (no {MANIFEST})")
+    if path.is_dir():
+        raise CampaignError(f"{where!r} is a directory, not a campaign manifest")
+    from deorbit._input import read_bounded_bytes
+
+    raw = read_bounded_bytes(path, "campaign manifest", error=CampaignError)  # (size bounded first)
     try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise CampaignError(f"{str(out_dir)!r} is not a campaign directory (no {MANIFEST})") from None
-    except IsADirectoryError:
-        raise CampaignError(f"{where!r} is a directory, not a campaign manifest") from None
-    except OSError as exc:
-        raise CampaignError(f"cannot read {where!r}: {exc.strerror or exc}") from exc
+        text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
         raise CampaignError(f"{where!r} is damaged: not UTF-8 text (byte {exc.start})") from exc
     try:

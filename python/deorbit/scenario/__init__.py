@@ -196,22 +196,11 @@ def scenario_problems(data: dict[str, Any], source: str = "scenario") -> list[st
 
 
 def read_text(path: str | Path, what: str = "file") -> str:
-    """The UTF-8 text of a user's file; a missing, unreadable or binary file raises
-    :class:`ScenarioError` naming it."""
-    p = Path(path)
-    try:
-        data = p.read_bytes()
-    except IsADirectoryError:
-        raise ScenarioError(f"cannot read {what} {p}: it is a directory") from None
-    except OSError as exc:
-        raise ScenarioError(f"cannot read {what} {p}: {exc.strerror or exc}") from None
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        line = data[: exc.start].count(b"\n") + 1
-        raise ScenarioError(
-            f"{p}: not UTF-8 text (byte 0x{data[exc.start]:02x} on line {line}); save the {what} as UTF-8"
-        ) from None
+    """The UTF-8 text of a user's file, its size bounded first (:mod:`deorbit._input`); a missing,
+    unreadable, oversized or binary file raises :class:`ScenarioError` naming it."""
+    from deorbit._input import read_bounded_text
+
+    return read_bounded_text(path, what, error=ScenarioError)
 
 
 def read_toml(path: str | Path) -> dict[str, Any]:
@@ -221,6 +210,8 @@ def read_toml(path: str | Path) -> dict[str, Any]:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{p}: not valid TOML: {exc}") from None
+    except RecursionError:
+        raise ScenarioError(f"{p}: not valid TOML: arrays or tables nested too deeply") from None
 
 
 def load_scenario(
