@@ -82,6 +82,7 @@ def floquet_analysis(
     wx_grid_rad_s: Sequence[float],
     n_samples: int = ...,
     rtol: float = ...,
+    progress: Callable[[float], Any] | None = ...,
 ) -> dict[str, Any]: ...
 
 class DeployerTelemetry:

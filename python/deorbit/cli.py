@@ -374,6 +374,16 @@ def _cmd_propagate(args) -> int:
 
     scn = _propagate_scenario(args)
     if args.out:
+        from pathlib import Path
+
+        from deorbit.errors import InputError
+
+        suffix = Path(args.out).suffix
+        if suffix and suffix.lower() != ".csv":
+            raise InputError(
+                f"invalid --out {args.out!r}: propagate writes CSV; name a .csv file (or none: "
+                f"--out traj writes traj.csv), not {suffix}"
+            )
         check_output_file(_with_suffix(args.out, ".csv"), "--out")
     res, _ = simulate(scn)
     if args.out:
@@ -443,6 +453,8 @@ def _add_env(sub) -> None:
 def _cmd_field(args) -> int:
     from deorbit import _native
 
+    _check_env_args(args)
+
     n, e, d = _native.field_ned_nT(args.model, args.date, args.lat_deg, args.lon_deg, args.alt_km)
     out = {
         "model": args.model,
@@ -458,8 +470,31 @@ def _cmd_field(args) -> int:
     return 0
 
 
+def _check_env_args(args) -> None:
+    """The date and the indices of `env density` / `env field` checked whatever the model reads (a model
+    that ignores them must not accept nonsense): the date as an ISO epoch, the indices in the core's
+    ranges."""
+    from deorbit import _native
+    from deorbit.errors import InputError
+    from deorbit.schema import limits
+
+    try:
+        _native.check_epoch(args.date)
+    except InputError as exc:
+        raise InputError(f"invalid --date: {str(exc).removeprefix('invalid epoch: ')}") from None
+    for name in ("f107", "f107a", "ap"):
+        value = getattr(args, name, None)
+        if value is None:
+            continue
+        lo, hi, _open, _unit = limits()[f"environment.{name}"]
+        if not lo <= value <= hi:
+            raise InputError(f"--{name} must be >= {lo:g} and <= {hi:g}, got {value:g}")
+
+
 def _cmd_density(args) -> int:
     from deorbit import _native
+
+    _check_env_args(args)
 
     rho = _native.density_kg_m3(
         args.model, args.alt_km, args.lat_deg, args.lon_deg, args.date, args.f107, args.f107a, args.ap
@@ -500,6 +535,7 @@ def _add_floquet(sub) -> None:
         help="A_r as printed in P1 (eq 11) or with first-principles signs (docs/models.md#p1-sign-variants)",
     )
     p.add_argument("--json", action="store_true")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_floquet)
 
 
@@ -514,7 +550,7 @@ def _cmd_floquet(args) -> int:
     grid = wx_grid_deg_s(args.wx_min_deg_s, args.wx_max_deg_s, args.wx_step_deg_s)
     variants = ("as_printed", "first_principles") if args.variant == "both" else (args.variant,)
     with staged_output_dir(args.out, "-o/--out") if args.out else contextlib.nullcontext() as out_dir:
-        summary = run_floquet(scn, out_dir, grid, variants)
+        summary = run_floquet(scn, out_dir, grid, variants, progress=not args.quiet)
     if args.json:
         print(_dumps(summary, indent=None))
     else:
@@ -741,6 +777,18 @@ def _write_crash_log(argv: Sequence[str]) -> str | None:
     return None
 
 
+def _os_error_text(exc: OSError) -> str:
+    """An operating-system error in words that say what failed: a time-out or a refused connection is
+    not a write."""
+    where = f" {exc.filename}" if exc.filename else ""
+    reason = exc.strerror or str(exc) or type(exc).__name__
+    if isinstance(exc, TimeoutError):
+        return f"timed out{where}: no answer in time ({reason})"
+    if isinstance(exc, ConnectionError):
+        return f"connection failed{where}: {reason}"
+    return f"cannot write{where}: {reason}"
+
+
 def _one_line(text: str, limit: int = 300) -> str:
     line = " ".join(str(text).split())
     return line if len(line) <= limit else line[: limit - 3] + "..."
@@ -779,8 +827,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             os.dup2(devnull, sys.stdout.fileno())
         return EXIT_INTERNAL
     except OSError as exc:  # a file system refusal met while writing (disk full, permissions changed)
-        where = f" {exc.filename}" if exc.filename else ""
-        print(f"deorbit: error: cannot write{where}: {exc.strerror or exc}", file=sys.stderr)
+        print(f"deorbit: error: {_os_error_text(exc)}", file=sys.stderr)
         return EXIT_USAGE
     except MemoryError:
         print(

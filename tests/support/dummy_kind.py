@@ -4,7 +4,7 @@ part of the package.
 
 Metrics are simple functions of the scenario's numbers and the seed. An optional table ``[dummy]`` in the
 scenario controls test behaviour: ``sleep_s`` (seconds per run), ``fail_path`` + ``fail_above`` (raise when
-the value at that dotted path exceeds the threshold), ``deorbit_days`` (nominal deorbit time).
+the value at that dotted path exceeds the threshold), ``deorbit_days`` (nominal deorbit time), ``ignore_sigint`` (the worker ignores Ctrl-C, as a long native call does).
 """
 
 from __future__ import annotations
@@ -42,6 +42,10 @@ def _numbers(node: Any) -> list[float]:
 def run(scenario: dict[str, Any], seed: int) -> dict[str, Any]:
     """Flat metrics of a fake simulation."""
     options = scenario.get("dummy", {})
+    if options.get("ignore_sigint"):  # as a run inside the native core does: Ctrl-C waits for its end
+        import signal
+
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
     sleep_s = float(options.get("sleep_s", 0.0))
     if sleep_s > 0.0:
         time.sleep(sleep_s)

@@ -4,6 +4,7 @@ recomputed. Campaigns of the test-only dummy kind, run serially (each takes well
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shutil
@@ -506,3 +507,35 @@ def test_ctrl_c_on_local_processes_exits_130_and_keeps_finished_chunks(tmp_path)
     report = resume_campaign(out, backend="serial", progress=False)
     assert report.complete and report.finished_before == len(kept)
     assert all((out / "runs" / name).read_bytes() == data for name, data in kept.items())
+
+
+def test_ctrl_c_stops_workers_busy_in_a_long_run_at_once(tmp_path):
+    """Workers inside a run that does not see Ctrl-C (a p2 run in the core takes tens of seconds) are
+    stopped, not waited for: the command exits 130 long before the run would end, and no process of it
+    is left behind (it printed "interrupted" and kept running for 54 s before)."""
+    campaign = write_campaign(tmp_path, runs=4, dummy="sleep_s = 60.0\nignore_sigint = true")
+    out = tmp_path / "out"
+    code = (
+        f"import sys\nsys.path.insert(0, {str(TESTS)!r})\n"
+        "from support.dummy_kind import register\nregister()\n"
+        "from deorbit.cli import main\n"
+        f"sys.exit(main(['campaign', 'run', {str(campaign)!r}, '-o', {str(out)!r}, '--workers', '2', "
+        "'--chunk-size', '1', '--quiet']))\n"
+    )
+    child = subprocess.Popen(
+        [sys.executable, "-c", code], env=python_path_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+        text=True, start_new_session=True,
+    )
+    try:
+        time.sleep(3.0)  # (the workers are spawned and inside their first run)
+        assert child.poll() is None, child.stderr.read() if child.stderr else ""
+        os.killpg(child.pid, signal.SIGINT)
+        _, err = child.communicate(timeout=30)  # (the runs would take 60 s)
+    finally:
+        if child.poll() is None:
+            child.kill()
+    assert child.returncode == 130 and "deorbit: interrupted" in err and "Traceback" not in err, err
+    time.sleep(0.5)
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(child.pid, 0)  # raises if no process of the group is left
+        pytest.fail("a worker process outlived the interrupted campaign")

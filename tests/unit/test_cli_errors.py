@@ -16,7 +16,7 @@ BAD = [
     ),
     (
         ["env", "field", "--lat-deg", "10", "--lon-deg", "0", "--alt-km", "400", "--date", "2018-02-30"],
-        "epoch",
+        "--date",
     ),
     (
         ["env", "field", "--lat-deg", "10", "--lon-deg", "0", "--alt-km", "400", "--date", "2040-01-01"],

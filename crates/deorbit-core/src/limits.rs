@@ -108,7 +108,8 @@ pub const LIMITS: &[Limit] = &[
     closed("guidance.drag_work_rtol", 1.0e-14, 1.0e-2, ""),
     closed("guidance.inner_iterations", 0.0, 20.0, ""),
     closed("guidance.max_solves", 1.0, 500.0, ""),
-    positive("guidance.record_step_s", HOUR_S, "s"),
+    // (1 s: the guidance records its trajectories every record_step_s; see MAX_RECORDED_SAMPLES)
+    closed("guidance.record_step_s", 1.0, HOUR_S, "s"),
     positive("guidance.max_horizon_s", 365.0 * DAY_S, "s"),
     closed("guidance.min_band_s", 0.0, 30.0 * DAY_S, "s"),
     closed("guidance.spread", 0.0, 10.0, ""),
@@ -122,12 +123,22 @@ pub const LIMITS: &[Limit] = &[
     closed("p2.simulation.final_altitude_m", 60.0e3, 300.0e3, "m"),
     positive("p2.refresh.threshold_m", 1.0e7, "m"),
     positive("p2.refresh.check_interval_s", 30.0 * DAY_S, "s"),
+    // counts derived from a user's numbers, bounded before anything is allocated: the samples a
+    // guidance prediction records (guidance.max_horizon_s / guidance.record_step_s, about 60 bytes
+    // each), the points of an analysis sweep (D3 stability altitudes, P1 Floquet spin rates), the
+    // steps of a d3_faults run (simulation.duration_s / control.step_s, one Python record a step)
+    closed("count.guidance_recorded_samples", 1.0, 2.0e6, ""),
+    closed("count.sweep_points", 1.0, 100_001.0, ""),
+    closed("count.deployer_steps", 1.0, 2.0e6, ""),
     // orbit propagation
     positive("propagation.duration_s", 36_525.0 * DAY_S, "s"),
     closed("propagation.rtol", 1.0e-14, 1.0e-3, ""),
     positive("propagation.atol_m", 1.0e3, "m"),
     positive("propagation.output_step_s", 36_525.0 * DAY_S, "s"),
 ];
+
+/// The number of latitude degrees a geodetic latitude may span (±90).
+pub const MAX_LATITUDE_DEG: f64 = 90.0;
 
 /// The limit of `key`. Panics on an unknown key: keys are compile-time constants of the core,
 /// and a test walks every use.
@@ -157,7 +168,7 @@ impl Limit {
         };
         let lo = if self.lo_open { ">" } else { ">=" };
         let what = if value.is_finite() {
-            format!("got {value}")
+            format!("got {}", compact(value))
         } else {
             "it must be finite".to_string()
         };
@@ -168,9 +179,41 @@ impl Limit {
     }
 }
 
+/// `x` as a message shows it: plain digits in [1e-4, 1e16), else in exponent form (`1e300`, not
+/// three hundred digits).
+pub fn compact(x: f64) -> String {
+    if x == 0.0 || (1.0e-4..1.0e16).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
 /// Checks `value` against the limit of `key`.
 pub fn check(key: &str, value: f64) -> Result<f64> {
     limit(key).check_named(key, value)
+}
+
+/// Checks `value` against the limit of `key`, naming the field `field` in the error.
+pub fn check_named_as(key: &str, field: &str, value: f64) -> Result<f64> {
+    limit(key).check_named(field, value)
+}
+
+/// Checks a geodetic latitude and longitude in degrees (`field` names the point).
+pub fn check_lat_lon_deg(field: &str, lat_deg: f64, lon_deg: f64) -> Result<()> {
+    if !(lat_deg.is_finite() && lat_deg.abs() <= MAX_LATITUDE_DEG) {
+        return Err(invalid(
+            &format!("{field}.lat_deg"),
+            format!("must be >= -90 and <= 90 deg; got {lat_deg}"),
+        ));
+    }
+    if !(lon_deg.is_finite() && lon_deg.abs() <= 360.0) {
+        return Err(invalid(
+            &format!("{field}.lon_deg"),
+            format!("must be >= -360 and <= 360 deg; got {lon_deg}"),
+        ));
+    }
+    Ok(())
 }
 
 /// Checks every component of a vector against the limit of `key`.
@@ -205,5 +248,9 @@ mod tests {
         assert!(e.contains("spacecraft.cd") && e.contains("finite"), "{e}");
         let e = check("spacecraft.mass_kg", 2000.0).unwrap_err().to_string();
         assert!(e.contains("<= 1000 kg") && e.contains("got 2000"), "{e}");
+        let e = check("spacecraft.mass_kg", 1e300).unwrap_err().to_string();
+        assert!(e.ends_with("got 1e300"), "{e}");
+        assert_eq!(compact(-2.5e-7), "-2.5e-7");
+        assert_eq!(compact(0.5), "0.5");
     }
 }

@@ -164,6 +164,23 @@ impl Epoch {
             ));
         }
         let mjd = mjd_from_calendar(year, month, day);
+        if second >= 60.0 {
+            // Only the last minute of a UTC day that ends with a leap second has a 61st second.
+            let leap_day = scale == TimeScale::Utc
+                && hour == 23
+                && minute == 59
+                && tai_minus_utc_s(mjd + 1) - tai_minus_utc_s(mjd) >= 1.0;
+            if !leap_day {
+                return Err(invalid(
+                    "second",
+                    format!(
+                        "must be < 60 (no leap second at {year}-{month:02}-{day:02} \
+                         {hour:02}:{minute:02} {}), got {second}",
+                        format!("{scale:?}").to_uppercase()
+                    ),
+                ));
+            }
+        }
         let sod = hour as f64 * HOUR_S + minute as f64 * 60.0 + second;
         let tai_sec = match scale {
             TimeScale::Utc => sod + tai_minus_utc_s(mjd),
@@ -397,6 +414,24 @@ mod tests {
         let a = Epoch::from_iso("2016-12-31T23:59:59Z").unwrap();
         let b = Epoch::from_iso("2017-01-01T00:00:00Z").unwrap();
         assert!((b - a - 2.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_61st_second_only_where_the_table_has_a_leap_second() {
+        let leap = Epoch::from_iso("2016-12-31T23:59:60.5Z").unwrap();
+        let next = Epoch::from_iso("2017-01-01T00:00:00Z").unwrap();
+        assert!((next - leap - 0.5).abs() < 1e-9);
+        for text in [
+            "2018-06-30T23:59:60.5Z",  // no leap second that day
+            "2016-12-31T23:58:60Z",    // not the day's last minute
+            "2016-12-31T23:59:60 TAI", // TAI has no leap seconds
+        ] {
+            let e = Epoch::from_iso(text).unwrap_err().to_string();
+            assert!(
+                e.contains("epoch") && e.contains("must be < 60"),
+                "{text}: {e}"
+            );
+        }
     }
 
     #[test]

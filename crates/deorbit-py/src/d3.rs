@@ -22,6 +22,11 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+/// Sanity bounds of the aerodynamic-torque arguments: the density at sea level is 1.2 kg/m³, and no
+/// orbit is faster than escape at the surface (11.2 km/s).
+const MAX_DENSITY_KG_M3: f64 = 10.0;
+const MAX_SPEED_M_S: f64 = 2.0e4;
+
 fn dart_state(lengths_m: [f64; N_BOOMS], dart: Option<&Bound<'_, PyAny>>) -> PyResult<DartState> {
     let cfg: DartConfig = match dart {
         Some(d) => pythonize::depythonize(d).map_err(|e| config_error("dart config", e))?,
@@ -75,6 +80,20 @@ fn d3_aero_force_torque(
     density_kg_m3: f64,
     dart: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<([f64; 3], [f64; 3])> {
+    if !(density_kg_m3.is_finite() && (0.0..=MAX_DENSITY_KG_M3).contains(&density_kg_m3)) {
+        return Err(to_py(invalid(
+            "density_kg_m3",
+            format!("must be >= 0 and <= {MAX_DENSITY_KG_M3} kg/m3; got {density_kg_m3}"),
+        )));
+    }
+    for (i, v) in v_rel_body_m_s.iter().enumerate() {
+        if !(v.is_finite() && v.abs() <= MAX_SPEED_M_S) {
+            return Err(to_py(invalid(
+                format!("v_rel_body_m_s[{i}]"),
+                format!("must be >= -{MAX_SPEED_M_S} and <= {MAX_SPEED_M_S} m/s; got {v}"),
+            )));
+        }
+    }
     let s = dart_state(lengths_m, dart)?;
     let (f, t) = s.aero_force_torque_body(&Vector3::from(v_rel_body_m_s), density_kg_m3);
     Ok((f.into(), t.into()))
@@ -116,6 +135,30 @@ fn d3_stability<'py>(
         lengths_m.unwrap_or([deorbit_core::spacecraft::drag_device::D3_BOOM_LENGTH_M; N_BOOMS]),
         dart,
     )?;
+    let most = deorbit_core::limits::limit("count.sweep_points").hi;
+    if altitudes_km.is_empty() || altitudes_km.len() as f64 > most {
+        return Err(to_py(invalid(
+            "altitudes_km",
+            format!(
+                "must hold 1 to {most} altitudes, got {}",
+                altitudes_km.len()
+            ),
+        )));
+    }
+    for (name, v) in [("lo_km", lo_km), ("hi_km", hi_km)] {
+        if !(v.is_finite() && v > 0.0 && v <= 1000.0) {
+            return Err(to_py(invalid(
+                name,
+                format!("must be > 0 and <= 1000 km; got {v}"),
+            )));
+        }
+    }
+    if lo_km >= hi_km {
+        return Err(to_py(invalid(
+            "lo_km",
+            format!("must be below hi_km ({hi_km} km); got {lo_km}"),
+        )));
+    }
     for h in &altitudes_km {
         if !(h.is_finite() && *h > 0.0 && *h <= 1000.0) {
             return Err(to_py(invalid(

@@ -19,7 +19,7 @@ use pyo3::types::PyDict;
 /// the b_x(t) samples used.
 #[pyfunction]
 #[pyo3(signature = (*, j_xx_kg_m2, j_yy_kg_m2, j_zz_kg_m2, k1, k2, variant, a_m, inc_rad, raan_rad, epoch,
-                    field, wx_grid_rad_s, n_samples=512, rtol=1e-10))]
+                    field, wx_grid_rad_s, n_samples=512, rtol=1e-10, progress=None))]
 #[allow(clippy::too_many_arguments)]
 fn floquet_analysis<'py>(
     py: Python<'py>,
@@ -37,6 +37,7 @@ fn floquet_analysis<'py>(
     wx_grid_rad_s: Vec<f64>,
     n_samples: usize,
     rtol: f64,
+    progress: Option<PyObject>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let e = Epoch::from_iso(epoch).map_err(to_py)?;
     let variant = match variant {
@@ -55,6 +56,13 @@ fn floquet_analysis<'py>(
             "needs at least one finite spin rate",
         )));
     }
+    let most = deorbit_core::limits::limit("count.sweep_points").hi;
+    if wx_grid_rad_s.len() as f64 > most {
+        return Err(to_py(invalid(
+            "wx grid",
+            format!("at most {most} spin rates, got {}", wx_grid_rad_s.len()),
+        )));
+    }
     let model =
         build_magnetic_field(FieldModel::from_tag(field).map_err(to_py)?, &e).map_err(to_py)?;
     let period = circular_period_s(a_m).map_err(to_py)?;
@@ -71,8 +79,8 @@ fn floquet_analysis<'py>(
         field_magnitude_along_frozen_orbit(model.as_ref(), &e, a_m, inc_rad, raan_rad, n_samples)
             .map_err(to_py)?;
     let signal = PeriodicSignal::from_samples(period, &samples).map_err(to_py)?;
-    // Ctrl-C is checked between grid points
-    let res = run_with_progress(py, None, |cb| {
+    // Ctrl-C is checked between grid points; `progress(fraction)` is called as they finish
+    let res = run_with_progress(py, progress, |cb| {
         floquet_sweep_with(&cfg, &signal, &wx_grid_rad_s, cb)
     })?;
     let d = PyDict::new(py);

@@ -6,8 +6,10 @@
 
 use crate::errors::{config_error, to_py};
 use crate::p2::config_from_dict;
+use deorbit_core::error::invalid;
 use deorbit_core::gnc::bdot::BDot;
 use deorbit_core::gnc::guidance::targeting::{great_circle_distance_m, GroundPoint};
+use deorbit_core::limits;
 use deorbit_core::sim::d3::stepper::AttitudeStepper;
 use deorbit_core::sim::d3::D3AttitudeConfig;
 use deorbit_core::sim::p2::run::start_altitude_m;
@@ -15,6 +17,7 @@ use deorbit_core::sim::p2::stepper::{
     cb_from_boom_lengths, Guidance, OrbitSample, OrbitStepper, Tracker,
 };
 use deorbit_core::sim::p2::Target;
+use deorbit_core::spacecraft::dart::N_BOOMS;
 use deorbit_core::spacecraft::drag_device::DragDeviceConfig;
 use deorbit_core::spacecraft::Magnetorquers;
 use deorbit_core::Vector3;
@@ -127,6 +130,7 @@ impl PyMissionGuidance {
         target_lon_deg: f64,
     ) -> PyResult<Self> {
         let cfg = config_from_dict(config)?;
+        limits::check_lat_lon_deg("target", target_lat_deg, target_lon_deg).map_err(to_py)?;
         let target = Target {
             lat_rad: target_lat_deg.to_radians(),
             lon_rad: target_lon_deg.to_radians(),
@@ -321,6 +325,28 @@ fn cb_from_boom_lengths_m2_kg(
         None => DragDeviceConfig::default(),
     };
     d.validate().map_err(to_py)?;
+    if lengths_m.len() != N_BOOMS {
+        return Err(to_py(invalid(
+            "lengths_m",
+            format!(
+                "must hold the {N_BOOMS} boom lengths, got {}",
+                lengths_m.len()
+            ),
+        )));
+    }
+    for (i, l) in lengths_m.iter().enumerate() {
+        limits::check_named_as("drag_device.boom_length_m", &format!("lengths_m[{i}]"), *l)
+            .map_err(to_py)?;
+        if *l > d.boom_length_max_m {
+            return Err(to_py(invalid(
+                format!("lengths_m[{i}]"),
+                format!(
+                    "must be <= the device's boom_length_max_m {} m; got {l}",
+                    d.boom_length_max_m
+                ),
+            )));
+        }
+    }
     Ok(cb_from_boom_lengths(&d, &lengths_m))
 }
 
@@ -334,12 +360,17 @@ fn p2_start_altitude_m(py: Python<'_>, config: &Bound<'_, PyAny>) -> PyResult<f6
 
 /// Great-circle distance between two geodetic points (deg) on the mean Earth sphere, m.
 #[pyfunction]
-fn ground_distance_m(lat1_deg: f64, lon1_deg: f64, lat2_deg: f64, lon2_deg: f64) -> f64 {
+fn ground_distance_m(lat1_deg: f64, lon1_deg: f64, lat2_deg: f64, lon2_deg: f64) -> PyResult<f64> {
+    limits::check_lat_lon_deg("point1", lat1_deg, lon1_deg).map_err(to_py)?;
+    limits::check_lat_lon_deg("point2", lat2_deg, lon2_deg).map_err(to_py)?;
     let p = |lat: f64, lon: f64| GroundPoint {
         lat_rad: lat.to_radians(),
         lon_rad: lon.to_radians(),
     };
-    great_circle_distance_m(&p(lat1_deg, lon1_deg), &p(lat2_deg, lon2_deg))
+    Ok(great_circle_distance_m(
+        &p(lat1_deg, lon1_deg),
+        &p(lat2_deg, lon2_deg),
+    ))
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -48,6 +48,11 @@ def _cmd_mission(args) -> int:
     from deorbit.sims.mission.job import format_summary, run
 
     scn = load_scenario(args.scenario, kinds=("mission",), purpose="mission")
+    if args.duration_days is not None:  # checked (and applied) before anything is started or written
+        from deorbit.runner import with_duration
+
+        scn, _applied = with_duration(scn, args.duration_days, source=args.scenario)
+        args.duration_days = None
     ground: Any = None
     if args.ground:
         from deorbit.sims.mission.ground import GroundSession

@@ -13,6 +13,7 @@ import numpy as np
 from deorbit import _native
 from deorbit._io import write_json, write_table
 from deorbit.errors import InputError
+from deorbit.schema import limits
 
 VARIANTS = ("as_printed", "first_principles")
 
@@ -34,8 +35,12 @@ def wx_grid_deg_s(wx_min: float, wx_max: float, step: float) -> np.ndarray:
     if not (math.isfinite(step) and step > 0):
         raise InputError(f"invalid --wx-step-deg-s: must be > 0, got {step}")
     n = round((wx_max - wx_min) / step) + 1
-    if n > 100_001:
-        raise InputError(f"invalid --wx-step-deg-s: {n} grid points; at most 100001 allowed")
+    most = int(limits()["count.sweep_points"][1])
+    if n > most:
+        raise InputError(
+            f"invalid --wx-step-deg-s: {step:g} deg/s from {wx_min:g} to {wx_max:g} deg/s is {n} grid "
+            f"points; at most {most} (a step of at least {(wx_max - wx_min) / (most - 1):.3g} deg/s)"
+        )
     return wx_min + step * np.arange(n)
 
 
@@ -62,9 +67,16 @@ def orbit_plane(orbit: Any) -> tuple[float, float, float]:
 
 
 def analyse(
-    scn: Any, wx_deg_s: np.ndarray, variants: tuple[str, ...] = ("as_printed",), n_samples: int = 512
+    scn: Any,
+    wx_deg_s: np.ndarray,
+    variants: tuple[str, ...] = ("as_printed",),
+    n_samples: int = 512,
+    progress: bool = False,
 ) -> dict[str, Any]:
-    """Runs the sweep for each variant. `scn` is a P1Scenario."""
+    """Runs the sweep for each variant (with a progress bar on stderr if ``progress``). `scn` is a
+    P1Scenario."""
+    from deorbit.progress import progress_bar
+
     j = scn.spacecraft.inertia_kg_m2
     a_m, inc_rad, raan_rad = orbit_plane(scn.orbit)
     common = {
@@ -84,7 +96,8 @@ def analyse(
     out: dict[str, Any] = {"wx_deg_s": np.asarray(wx_deg_s), "variants": {}}
     for v in variants:
         try:
-            res = _native.floquet_analysis(variant=v, **common)
+            with progress_bar(f"floquet {v}", progress) as cb:
+                res = _native.floquet_analysis(variant=v, progress=cb, **common)
         except InputError as exc:
             if "wx_rad_s" not in str(exc):
                 raise
@@ -105,9 +118,14 @@ def analyse(
 
 
 def run_floquet(
-    scn: Any, out_dir: Path | None, wx_deg_s: np.ndarray, variants: tuple[str, ...], plots: bool = True
+    scn: Any,
+    out_dir: Path | None,
+    wx_deg_s: np.ndarray,
+    variants: tuple[str, ...],
+    plots: bool = True,
+    progress: bool = False,
 ) -> dict[str, Any]:
-    res = analyse(scn, wx_deg_s, variants)
+    res = analyse(scn, wx_deg_s, variants, progress=progress)
     primary = res["variants"][variants[0]]
     summary: dict[str, Any] = {
         "scenario": scn.name,

@@ -8,6 +8,7 @@ anything. Results do not depend on the backend: every run's inputs derive from i
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import math
 import multiprocessing
@@ -19,6 +20,7 @@ import socket
 import subprocess
 import tempfile
 import threading
+import time
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -33,6 +35,7 @@ _SCHEDULER_KEYS = ("host", "dashboard_address")
 _SUBMIT_CHECK_TIMEOUT_S = 60.0
 SCHEDULER_CONNECT_TIMEOUT_S = 10.0  # an unreachable --scheduler fails after this long
 WORKERS_PER_CORE = 4  # local worker processes allowed per CPU core (each holds a whole simulation)
+WORKER_STOP_TIMEOUT_S = 0.5  # after Ctrl-C, a worker still alive this long after SIGTERM is killed
 DASK_IN_FLIGHT = 1024  # chunks submitted to a Dask scheduler ahead of their results
 _SCHEDULER_SCHEMES = ("tcp", "tls", "ucx", "inproc", "ws", "wss")
 _HOST_PORT = re.compile(r"^(?:tcp://)?(\[[0-9A-Fa-f:.]+\]|[^:/\[\]]+):(\d+)/?$")
@@ -83,6 +86,23 @@ class SerialBackend:
         return {"name": self.name}
 
 
+def stop_workers(pool: ProcessPoolExecutor, timeout_s: float = WORKER_STOP_TIMEOUT_S) -> None:
+    """Terminates the worker processes of ``pool`` (killing any still alive after ``timeout_s``) and
+    shuts the pool down without waiting for its tasks."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    for proc in processes:
+        with contextlib.suppress(OSError, ValueError, AttributeError):
+            proc.terminate()
+    pool.shutdown(wait=False, cancel_futures=True)
+    deadline = time.monotonic() + timeout_s
+    for proc in processes:
+        with contextlib.suppress(OSError, ValueError, AttributeError, AssertionError):
+            proc.join(max(0.0, deadline - time.monotonic()))
+            if proc.is_alive():
+                proc.kill()
+                proc.join(timeout_s)
+
+
 class LocalBackend:
     """A pool of local worker processes (spawned, so no state leaks from the parent)."""
 
@@ -97,10 +117,17 @@ class LocalBackend:
         self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=context)
         return self
 
-    def __exit__(self, *exc: object) -> None:
-        if self._pool is not None:
-            self._pool.shutdown(wait=True, cancel_futures=True)
-            self._pool = None
+    def __exit__(self, exc_type: object, *exc: object) -> None:
+        pool, self._pool = self._pool, None
+        if pool is None:
+            return
+        if exc_type is None:
+            pool.shutdown(wait=True, cancel_futures=True)
+            return
+        # Interrupted (Ctrl-C) or failed: the runs in flight are abandoned (their chunks are not saved, a
+        # resume reruns them), so the workers are stopped now rather than waited for (a p2 run takes
+        # tens of seconds), and nothing is left running after the command exits.
+        stop_workers(pool)
 
     def execute(self, fn: Callable[[Any], Any], tasks: Iterable[Any]) -> Iterator[Any]:
         assert self._pool is not None, "use the backend as a context manager"

@@ -104,6 +104,11 @@ class Normal(_DispersionBase):
         return self
 
 
+MAX_TRUNCATION_STD = 30.0
+"""The farthest a truncated normal's interval may lie from its mean, in standard deviations (the normal's
+tail probability, 5e-198 there, still has full precision; beyond about 37 std it underflows)."""
+
+
 class TruncatedNormal(_DispersionBase):
     """δ ~ N(mean, std²) restricted to [low, high]."""
 
@@ -121,6 +126,13 @@ class TruncatedNormal(_DispersionBase):
             raise ValueError(f"truncated_normal needs std > 0, got {self.std}")
         if not self.low < self.high:
             raise ValueError(f"truncated_normal needs low < high, got low={self.low}, high={self.high}")
+        gap = max(self.low - self.mean, self.mean - self.high, 0.0) / self.std
+        if gap > MAX_TRUNCATION_STD:
+            raise ValueError(
+                f"truncated_normal's [low, high] = [{self.low:g}, {self.high:g}] lies {gap:.3g} std from the "
+                f"mean {self.mean:g}; at most {MAX_TRUNCATION_STD:g} std (farther, the normal's probability "
+                "underflows and every draw would be the nearer bound): use a uniform over [low, high]"
+            )
         return self
 
 
@@ -303,6 +315,8 @@ class CampaignSpec:
                 "that selects the simulation run for each sample"
             )
         _apply_overrides(base, file.overrides, file.base)
+        if file.overrides:
+            _check_overridden(base, file.overrides, file.base)
         plan = tuple(_plan(i, d, base) for i, d in enumerate(file.dispersion))
         seen: dict[ParameterPath, PlannedDispersion] = {}
         for item in plan:
@@ -313,6 +327,17 @@ class CampaignSpec:
                     )
             seen[item.path] = item
         return cls(file, campaign_text, base_text, base, kind, plan, campaign_path)
+
+
+def _check_overridden(base: dict[str, Any], overrides: dict[str, Any], base_name: str) -> None:
+    """The base scenario with the overrides applied, validated as a scenario file: an override is checked
+    even where a dispersion then replaces it."""
+    from deorbit.scenario import scenario_problems
+
+    problems = scenario_problems(base, source=f"base scenario {base_name!r} with the overrides")
+    if problems:
+        given = ", ".join(f"{k} = {v!r}" for k, v in overrides.items())
+        raise CampaignError(f"overrides ({given}): {problems[0]}")
 
 
 def _apply_overrides(base: dict[str, Any], overrides: dict[str, Any], base_name: str) -> None:

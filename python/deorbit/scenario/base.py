@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from typing import Annotated, Literal
+from typing import Annotated, Literal, Self
 
 from pydantic import (
     AfterValidator,
@@ -39,6 +39,11 @@ def field_error(field: str, message: str) -> PydanticCustomError:
     """An error about ``field`` (a dotted path below the model that raises it), in the user's words; the
     scenario loader prints it at ``<model path>.<field>``."""
     return PydanticCustomError(FIELD_ERROR, "{field}: {message}", {"field": field, "message": message})
+
+
+MIN_SIN_FLIGHT_ANGLE = 1.0e-9
+"""A Cartesian start's velocity must make at least this sine of an angle with its position (else the
+trajectory is a radial line, whose orbital elements are undefined)."""
 
 
 def _annotation_kinds(annotation: object) -> set[type]:
@@ -199,6 +204,13 @@ class OrbitSpec(Strict):
                 f"the start is {altitude_km:.0f} km above the ground; at most {MAX_ALTITUDE_KM:g} km",
             )
         speed = math.sqrt(sum(c * c for c in v))
+        h = [r[1] * v[2] - r[2] * v[1], r[2] * v[0] - r[0] * v[2], r[0] * v[1] - r[1] * v[0]]
+        if math.sqrt(sum(c * c for c in h)) <= MIN_SIN_FLIGHT_ANGLE * radius_m * speed or speed == 0.0:
+            raise field_error(
+                "v_gcrf_m_s",
+                f"the velocity is {'zero' if speed == 0.0 else 'along r_gcrf_m'}: a straight radial fall "
+                "has no orbital plane or elements; give a velocity with a component across r_gcrf_m",
+            )
         escape = math.sqrt(2.0 * MU_EARTH_M3_S2 / radius_m)
         if speed >= escape:
             raise field_error(
@@ -268,6 +280,18 @@ class SpaceWeatherFields(Strict):
     space_weather_file: str | None = Field(None, description="a CSSI-format table; default: the shipped one")
     interpolation: Tags("interpolation") = "step"
     ap_history: bool = False
+
+    @model_validator(mode="after")
+    def _file_needs_a_table(self) -> Self:
+        if self.space_weather_file is not None and self.space_weather == "constant":
+            raise field_error(
+                "space_weather_file",
+                "is given but space_weather = 'constant' uses f107, f107a and ap instead; set "
+                "space_weather = 'table' to read the file, or remove space_weather_file",
+            )
+        if self.space_weather_file is not None and not self.space_weather_file.strip():
+            raise field_error("space_weather_file", "is empty; name a CSSI table, or remove the field")
+        return self
 
     def space_weather_config(self, base_dir: str | None = None) -> dict:
         """The core's space-weather configuration (`kind` constant or table)."""

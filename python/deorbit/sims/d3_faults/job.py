@@ -10,7 +10,6 @@ show (``exposure_s``); the latency from the onset itself is reported beside it.
 
 from __future__ import annotations
 
-import itertools
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,7 +21,7 @@ from deorbit._io import write_json, write_table
 from deorbit.fsw.deployer import DeployerControlConfig, DeployerController, Detection
 from deorbit.fsw.hardware import BoomFault, MotorDrive
 from deorbit.fsw.ids import ErrorCode
-from deorbit.sims.d3_faults.scenario import D3FaultsScenario
+from deorbit.sims.d3_faults.scenario import PROFILE_SPEED_M_S, D3FaultsScenario  # noqa: F401 (re-exported)
 from deorbit.sims.units import DAY_S
 
 EXPECTED_CODE: dict[str, ErrorCode] = {
@@ -41,8 +40,6 @@ LATENCY_LIMIT_S: dict[str, float] = {
 """The latest acceptable detection after the exposure: the stall debounce (0.1 s) plus margin; the count
 timeout (2 s) plus a count interval; three half-rate counts (6.6 mm each) at the slowest boom speed (0.77 cm/s):
 2.6 s."""
-PROFILE_SPEED_M_S = 0.005
-"""Half the nominal boom speed: the default run length allows every move twice its nominal time."""
 DEPLOYER_BOOM = 0
 _KEEPS_BOOM = BoomFault.ENCODER_DEAD
 """The only fault after which the boom is still driven (on the run-time estimate)."""
@@ -122,9 +119,7 @@ def control_config(scn: D3FaultsScenario) -> DeployerControlConfig:
 
 
 def default_duration_s(scn: D3FaultsScenario) -> float:
-    lengths = [scn.deployer.initial_length_m, *scn.profile.lengths_m]
-    travel = sum(abs(b - a) for a, b in itertools.pairwise(lengths))
-    return travel / PROFILE_SPEED_M_S + scn.profile.hold_s * len(scn.profile.lengths_m) + 60.0
+    return scn.default_duration_s()
 
 
 def _fault_spec(scn: D3FaultsScenario) -> tuple[dict[str, Any], float] | None:
@@ -158,6 +153,7 @@ def simulate(scn: D3FaultsScenario, duration_s: float | None = None) -> D3Run:
     motors = SimMotors(dep)
     ctrl = DeployerController(motors, control_config(scn))
     dt = scn.control.step_s
+    scn.check_steps(duration_s, "--duration-days")
     limit = duration_s or scn.simulation.duration_s or default_duration_s(scn)
     run = D3Run(rolling_radius_m=dep.rolling_radius_m)
     names = ("t_s", "length_m", "estimate_m", "command_m", "current_A", "power_W", "counts", "direction",

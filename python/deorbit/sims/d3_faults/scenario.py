@@ -7,6 +7,7 @@ controller's thresholds (:mod:`deorbit.fsw.deployer`).
 
 from __future__ import annotations
 
+import itertools
 from typing import Literal
 
 from pydantic import Field, field_validator, model_validator
@@ -17,6 +18,8 @@ D3_BOOM_LENGTH_M = 3.7
 """The boom strips are 3.7 m long."""
 MAX_PROFILE_MOVES = 50
 MAX_DURATION_S = 86_400.0
+PROFILE_SPEED_M_S = 0.005
+"""The deployment speed a run's default length is planned for (half the nominal 1 cm/s)."""
 
 FaultKind = Literal["none", "jam", "encoder_contact_lost", "encoder_dead", "encoder_channel"]
 FAULT_KINDS: tuple[str, ...] = ("jam", "encoder_contact_lost", "encoder_dead", "encoder_channel")
@@ -111,6 +114,38 @@ class D3FaultsScenario(Strict):
     control: D3Control = D3Control()
     simulation: D3Simulation = D3Simulation()
     output: D3Output = D3Output()
+
+    def default_duration_s(self) -> float:
+        """The longest run when ``simulation.duration_s`` is absent: the profile at the controller's
+        planning speed, its holds, and a minute."""
+        lengths = [self.deployer.initial_length_m, *self.profile.lengths_m]
+        travel = sum(abs(b - a) for a, b in itertools.pairwise(lengths))
+        return travel / PROFILE_SPEED_M_S + self.profile.hold_s * len(self.profile.lengths_m) + 60.0
+
+    def check_steps(self, duration_s: float | None = None, what: str = "simulation.duration_s") -> None:
+        """Refuses a run of more steps (duration / control.step_s) than the core's limit allows."""
+        from deorbit.errors import ScenarioError
+        from deorbit.schema import limits
+
+        limit_s = duration_s or self.simulation.duration_s or self.default_duration_s()
+        n = limit_s / self.control.step_s
+        most = limits()["count.deployer_steps"][1]
+        if n > most:
+            raise ScenarioError(
+                f"invalid control.step_s: {self.control.step_s:g} s over {what} = {limit_s:g} s is "
+                f"{n:.3g} steps; at most {most:,.0f} (raise control.step_s to at least "
+                f"{limit_s / most:.3g} s or shorten the run)"
+            )
+
+    @model_validator(mode="after")
+    def _bounded(self) -> D3FaultsScenario:
+        from deorbit.errors import ScenarioError
+
+        try:
+            self.check_steps()
+        except ScenarioError as exc:
+            raise field_error("control.step_s", str(exc).split(": ", 1)[1]) from None
+        return self
 
     @model_validator(mode="after")
     def _reachable(self) -> D3FaultsScenario:

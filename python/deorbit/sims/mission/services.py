@@ -183,7 +183,8 @@ class MissionGnc:
         booms = self.booms()
         reported = [booms.status(i).reported_length_m for i in range(BOOM_COUNT)]
         prev = self._prev_lengths or reported
-        mean = [0.5 * (a + b) for a, b in zip(prev, reported, strict=True)]
+        lmax = self.config["device"]["boom_length_max_m"]  # (an encoder may read past either end)
+        mean = [min(max(0.5 * (a + b), 0.0), lmax) for a, b in zip(prev, reported, strict=True)]
         cb_actual = _native.cb_from_boom_lengths_m2_kg(mean, self.config["device"])
         self._prev_lengths = reported
         fix = self.gps_fix()

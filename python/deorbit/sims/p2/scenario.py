@@ -185,6 +185,19 @@ class P2Guidance(Strict):
             raise ValueError(f"must be > {lo:g} and <= {hi:g} days, or inf (no cap)")
         return v
 
+    @model_validator(mode="after")
+    def _recorded_samples(self) -> Self:
+        n = self.max_horizon_days * DAY_S / self.record_step_s
+        most = _limit("count.guidance_recorded_samples")[1]
+        if n > most:
+            raise field_error(
+                "record_step_s",
+                f"{self.record_step_s:g} s over max_horizon_days = {self.max_horizon_days:g} records "
+                f"{n:.3g} samples a prediction; at most {most:,.0f} (raise record_step_s to at least "
+                f"{self.max_horizon_days * DAY_S / most:.3g} s or shorten max_horizon_days)",
+            )
+        return self
+
     def max_lifetime_change_s(self) -> float | None:
         d = self.max_lifetime_change_days
         return None if math.isinf(d) else d * DAY_S

@@ -218,10 +218,17 @@ pub fn start_altitude_m(cfg: &P2Config) -> Result<f64> {
             return Ok(h1);
         }
         let slope = (l1 - l0) / (h1 - h0);
-        if !(slope.is_finite() && slope > 0.0) {
+        let h2 = if slope.is_finite() && slope > 0.0 {
+            (h1 + (goal - l1) / slope).clamp(150.0e3, 1000.0e3)
+        } else {
+            // Both lifetimes past the horizon (a lifetime of a day or less: both start points
+            // are too high) or both too short: walk towards the goal instead.
+            let walk = if l1 > goal { -30.0e3 } else { 30.0e3 };
+            (h1 + walk).clamp(150.0e3, 1000.0e3)
+        };
+        if h2 == h1 {
             break;
         }
-        let h2 = (h1 + (goal - l1) / slope).clamp(150.0e3, 1000.0e3);
         (h0, l0) = (h1, l1);
         h1 = h2;
         l1 = life(h1)?.ln();

@@ -91,6 +91,7 @@ impl OrbitStepper {
                 format!("must be > 0, got {span_s}"),
             ));
         }
+        crate::limits::check_named_as("p2.orbit.altitude_m", "mission.altitude_m", altitude_m)?;
         let epoch0 = cfg.orbit.epoch;
         let end = epoch0.plus_seconds(span_s);
         let env = Arc::new(Environment::build(&cfg.truth.environment, &epoch0, &end)?);
