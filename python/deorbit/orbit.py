@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import Any
 
@@ -11,6 +12,8 @@ import numpy as np
 from deorbit import _native
 
 R_EARTH_EQ_M = 6378137.0
+MIN_RADIUS_M = 6_356_752.0
+"""A start nearer the centre than the polar radius is inside the Earth."""
 
 
 def propagate(
@@ -44,6 +47,18 @@ def propagate(
     with arrays ``t_s``, ``r_gcrf_m`` (N×3), ``v_gcrf_m_s``, ``drag_work_J_kg``, ``altitude_m``
     (geodetic), and ``reentry_time_s`` (None unless the stop altitude was crossed).
     """
+    from deorbit._input import ArgumentError, check_number
+
+    for name, vector, most, unit in (("r_gcrf_m", r_gcrf_m, 1.0e9, "m"), ("v_gcrf_m_s", v_gcrf_m_s, 1.0e5, "m/s")):
+        if len(vector) != 3:
+            raise ArgumentError(f"invalid {name}: must hold 3 components, got {len(vector)}")
+        for i, x in enumerate(vector):
+            check_number(f"{name}[{i}]", x, -most, most, unit=unit)
+    if math.hypot(*map(float, r_gcrf_m)) < MIN_RADIUS_M:
+        raise ArgumentError(
+            f"invalid r_gcrf_m: {math.hypot(*map(float, r_gcrf_m)):g} m from the Earth's centre is below its "
+            f"surface (at least {MIN_RADIUS_M:g} m)"
+        )
     return _native.propagate(
         epoch,
         list(map(float, r_gcrf_m)),

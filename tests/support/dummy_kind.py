@@ -4,7 +4,8 @@ part of the package.
 
 Metrics are simple functions of the scenario's numbers and the seed. An optional table ``[dummy]`` in the
 scenario controls test behaviour: ``sleep_s`` (seconds per run), ``fail_path`` + ``fail_above`` (raise when
-the value at that dotted path exceeds the threshold), ``deorbit_days`` (nominal deorbit time), ``ignore_sigint`` (the worker ignores Ctrl-C, as a long native call does).
+the value at that dotted path exceeds the threshold), ``deorbit_days`` (nominal deorbit time), ``ignore_sigint`` (the worker ignores Ctrl-C, as a long native call does), ``mark_dir`` (a file per
+worker appears there when its run starts).
 """
 
 from __future__ import annotations
@@ -46,6 +47,10 @@ def run(scenario: dict[str, Any], seed: int) -> dict[str, Any]:
         import signal
 
         signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if "mark_dir" in options:  # tells a test that a run has started (one file per worker process)
+        import os
+
+        Path(options["mark_dir"], str(os.getpid())).touch()
     sleep_s = float(options.get("sleep_s", 0.0))
     if sleep_s > 0.0:
         time.sleep(sleep_s)

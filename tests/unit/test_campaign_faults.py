@@ -513,7 +513,11 @@ def test_ctrl_c_stops_workers_busy_in_a_long_run_at_once(tmp_path):
     """Workers inside a run that does not see Ctrl-C (a p2 run in the core takes tens of seconds) are
     stopped, not waited for: the command exits 130 long before the run would end, and no process of it
     is left behind (it printed "interrupted" and kept running for 54 s before)."""
-    campaign = write_campaign(tmp_path, runs=4, dummy="sleep_s = 60.0\nignore_sigint = true")
+    marks = tmp_path / "marks"
+    marks.mkdir()
+    campaign = write_campaign(
+        tmp_path, runs=4, dummy=f"sleep_s = 60.0\nignore_sigint = true\nmark_dir = {str(marks)!r}"
+    )
     out = tmp_path / "out"
     code = (
         f"import sys\nsys.path.insert(0, {str(TESTS)!r})\n"
@@ -527,15 +531,35 @@ def test_ctrl_c_stops_workers_busy_in_a_long_run_at_once(tmp_path):
         text=True, start_new_session=True,
     )
     try:
-        time.sleep(3.0)  # (the workers are spawned and inside their first run)
-        assert child.poll() is None, child.stderr.read() if child.stderr else ""
+        deadline = time.monotonic() + 120.0
+        while not any(marks.iterdir()):  # (until a worker is inside its first run)
+            assert child.poll() is None, child.stderr.read() if child.stderr else ""
+            assert time.monotonic() < deadline, "no run started"
+            time.sleep(0.05)
+        time.sleep(0.2)
         os.killpg(child.pid, signal.SIGINT)
         _, err = child.communicate(timeout=30)  # (the runs would take 60 s)
     finally:
         if child.poll() is None:
             child.kill()
     assert child.returncode == 130 and "deorbit: interrupted" in err and "Traceback" not in err, err
-    time.sleep(0.5)
-    with contextlib.suppress(ProcessLookupError):
-        os.killpg(child.pid, 0)  # raises if no process of the group is left
-        pytest.fail("a worker process outlived the interrupted campaign")
+    left = _group_members(child.pid)
+    deadline = time.monotonic() + 5.0  # (the multiprocessing resource tracker exits once it sees EOF)
+    while left and time.monotonic() < deadline:
+        time.sleep(0.1)
+        left = _group_members(child.pid)
+    assert not left, f"processes outlived the interrupted campaign: {left}"
+
+
+def _group_members(pgid: int) -> list[str]:
+    """The command lines of the live processes in process group ``pgid`` (Linux /proc)."""
+    out = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        with contextlib.suppress(OSError, IndexError, ValueError):
+            stat = (entry / "stat").read_text()
+            fields = stat.rsplit(")", 1)[1].split()
+            if int(fields[2]) == pgid and fields[0] != "Z":
+                out.append((entry / "cmdline").read_bytes().replace(b"\0", b" ").decode()[:120])
+    return out

@@ -64,7 +64,7 @@ CALLS: dict[str, dict[str, Any]] = {  # "module:function" -> a valid call (keywo
                              "alt_km": 400.0},
     "_native:elements_to_state": {"a_m": 6_778_137.0, "e": 0.001, "i_rad": 0.9, "raan_rad": 0.1,
                                   "argp_rad": 0.2, "ta_rad": 0.3},
-    "_native:state_to_elements": {"r_gcrf_m": R0, "v_gcrf_m_s": V0},
+    "_native:state_to_elements": {"r": R0, "v": V0},
     "_native:true_from_mean_anomaly": {"e": 0.1, "m_rad": 1.0},
     "_native:d3_velocity_aligned_quaternion": {"r_gcrf_m": R0, "v_gcrf_m_s": V0, "offset_rad": 0.0},
 }
@@ -156,6 +156,7 @@ NATIVE_ELSEWHERE = {  # native functions whose numbers come from a validated sce
     "illuminated_fraction": "arrays (the power analysis)",
     "sun_position_gcrf_m": "arrays",
     "elements_series": "arrays", "energy_sma_series": "arrays",
+    "p1_simulate": "a validated P1 scenario's configuration",
 }
 
 
@@ -202,7 +203,7 @@ def test_a_non_finite_argument_is_refused_naming_it(key, arg, index, value):
 
 def _names(text: str, arg: str) -> bool:
     """The message names the argument (or, for the core's configurations, its field)."""
-    words = {arg, arg.replace("_deg", "").replace("_km", "").replace("_rad", ""), "lengths_m", "boom_lengths_m"}
+    words = {arg, arg.replace("_", "-"), "lengths_m", "boom_lengths_m"}
     return any(w and w in text for w in words) or ("epoch" in text and arg == "date")
 
 
@@ -222,8 +223,8 @@ def test_any_finite_argument_gives_a_finite_result_or_an_error_naming_it(key, ar
 @pytest.mark.parametrize(
     "call,words",
     [
-        (lambda n: n.ground_distance_m(math.nan, 0.0, 0.0, 0.0), "point1.lat_deg"),
-        (lambda n: n.ground_distance_m(100.0, 0.0, 0.0, 0.0), "point1.lat_deg"),
+        (lambda n: n.ground_distance_m(math.nan, 0.0, 0.0, 0.0), "lat1_deg"),
+        (lambda n: n.ground_distance_m(100.0, 0.0, 0.0, 0.0), "lat1_deg"),
         (lambda n: n.cb_from_boom_lengths_m2_kg([5.0] * 4), "lengths_m[0]"),
         (lambda n: n.cb_from_boom_lengths_m2_kg([1.0, 1.0]), "4 boom lengths"),
         (lambda n: n.d3_aero_force_torque(BOOMS, [0.0, 0.0, 7600.0], math.nan), "density_kg_m3"),

@@ -41,7 +41,7 @@ BASES: dict[tuple[str, ...], list[str]] = {
     ("power",): ["power", str(SCENARIOS / "d3/power_worst.toml"), "-o", OUT, "--json"],
     ("link",): ["link", str(SCENARIOS / "d3/link.toml"), "--no-passes", "--json"],
     ("thermal",): ["thermal", "--json"],
-    ("mission",): ["mission", str(SCENARIOS / "d3/mission.toml"), "-o", OUT, "--no-plots", "--quiet"],
+    ("mission",): ["mission", str(SCENARIOS / "d3/mission.toml"), "-o", OUT, "--no-plots", "--quiet", "--json"],
 }
 FLAG_BASES = {  # (command, option) -> a base of its own (the option needs another kind)
     (("run",), "--target-lat-deg"): ["run", P2, "-o", OUT, "--no-plots", "--quiet"],

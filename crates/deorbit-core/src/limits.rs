@@ -92,8 +92,10 @@ pub const LIMITS: &[Limit] = &[
     positive("drag_device.device_area_m2", 100.0, "m2"),
     closed("drag_device.boom_length_m", 0.0, D3_BOOM_LENGTH_M, "m"),
     positive("drag_device.boom_length_max_m", D3_BOOM_LENGTH_M, "m"),
-    positive("drag_device.quantum_m", 1.0, "m"),
-    positive("drag_device.boom_speed_m_s", 1.0, "m/s"),
+    // (0.1 mm and 0.1 mm/s: a full stroke is then 37 000 quanta and 10 h; smaller values make the
+    // guidance's counts and times overflow, e.g. a 1e-300 m/s boom gave NaN guidance altitudes)
+    closed("drag_device.quantum_m", 1.0e-4, 1.0, "m"),
+    closed("drag_device.boom_speed_m_s", 1.0e-4, 1.0, "m/s"),
     closed("drag_device.deadband_m", 0.0, 1.0, "m"),
     // drag re-entry guidance (P2)
     positive("guidance.step_s", 30.0 * DAY_S, "s"),
@@ -129,6 +131,8 @@ pub const LIMITS: &[Limit] = &[
     // steps of a d3_faults run (simulation.duration_s / control.step_s, one Python record a step)
     closed("count.guidance_recorded_samples", 1.0, 2.0e6, ""),
     closed("count.sweep_points", 1.0, 100_001.0, ""),
+    // (a Floquet point integrates the monodromy matrix over an orbit: 25 ms at 0 deg/s, more when faster)
+    closed("count.floquet_points", 1.0, 2001.0, ""),
     closed("count.deployer_steps", 1.0, 2.0e6, ""),
     // orbit propagation
     positive("propagation.duration_s", 36_525.0 * DAY_S, "s"),
@@ -199,18 +203,66 @@ pub fn check_named_as(key: &str, field: &str, value: f64) -> Result<f64> {
     limit(key).check_named(field, value)
 }
 
-/// Checks a geodetic latitude and longitude in degrees (`field` names the point).
-pub fn check_lat_lon_deg(field: &str, lat_deg: f64, lon_deg: f64) -> Result<()> {
+/// Checks a geodetic latitude and longitude in degrees (`lat_field`, `lon_field` name them).
+pub fn check_lat_lon_deg(
+    lat_field: &str,
+    lat_deg: f64,
+    lon_field: &str,
+    lon_deg: f64,
+) -> Result<()> {
     if !(lat_deg.is_finite() && lat_deg.abs() <= MAX_LATITUDE_DEG) {
         return Err(invalid(
-            &format!("{field}.lat_deg"),
-            format!("must be >= -90 and <= 90 deg; got {lat_deg}"),
+            lat_field,
+            format!("must be >= -90 and <= 90 deg; got {}", compact(lat_deg)),
         ));
     }
     if !(lon_deg.is_finite() && lon_deg.abs() <= 360.0) {
         return Err(invalid(
-            &format!("{field}.lon_deg"),
-            format!("must be >= -360 and <= 360 deg; got {lon_deg}"),
+            lon_field,
+            format!("must be >= -360 and <= 360 deg; got {}", compact(lon_deg)),
+        ));
+    }
+    Ok(())
+}
+
+/// The largest position (m from the Earth's centre) and speed (m/s) a state given to a public
+/// function may have: beyond the Moon, and ten times the escape speed at the surface.
+pub const MAX_STATE_RADIUS_M: f64 = 1.0e9;
+pub const MAX_STATE_SPEED_M_S: f64 = 1.0e5;
+
+/// Checks that every component of `v` is finite and within ±`max_abs` (`unit` for the message).
+pub fn check_vector(field: &str, v: &[f64], max_abs: f64, unit: &str) -> Result<()> {
+    for (i, x) in v.iter().enumerate() {
+        if !(x.is_finite() && x.abs() <= max_abs) {
+            return Err(invalid(
+                format!("{field}[{i}]"),
+                format!(
+                    "must be finite and within ±{} {unit}; got {}",
+                    compact(max_abs),
+                    compact(*x)
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Checks a Cartesian state: finite, bounded, a position away from the centre and a velocity
+/// with a component across it (else the trajectory is a radial line without an orbital plane).
+pub fn check_state(r_field: &str, r: &[f64; 3], v_field: &str, v: &[f64; 3]) -> Result<()> {
+    check_vector(r_field, r, MAX_STATE_RADIUS_M, "m")?;
+    check_vector(v_field, v, MAX_STATE_SPEED_M_S, "m/s")?;
+    let (rv, vv) = (crate::Vector3::from(*r), crate::Vector3::from(*v));
+    if rv.norm() < 1.0 {
+        return Err(invalid(
+            r_field,
+            "must be away from the Earth's centre (|r| >= 1 m)",
+        ));
+    }
+    if rv.cross(&vv).norm() <= 1.0e-9 * rv.norm() * vv.norm() || vv.norm() == 0.0 {
+        return Err(invalid(
+            v_field,
+            "is zero or along the position: a radial line has no orbital plane",
         ));
     }
     Ok(())

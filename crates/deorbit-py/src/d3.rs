@@ -208,6 +208,14 @@ fn d3_velocity_aligned_quaternion(
     v_gcrf_m_s: [f64; 3],
     offset_rad: f64,
 ) -> PyResult<[f64; 4]> {
+    deorbit_core::limits::check_state("r_gcrf_m", &r_gcrf_m, "v_gcrf_m_s", &v_gcrf_m_s)
+        .map_err(to_py)?;
+    if !(offset_rad.is_finite() && offset_rad.abs() <= 100.0) {
+        return Err(to_py(invalid(
+            "offset_rad",
+            format!("must be finite and within ±100 rad; got {offset_rad}"),
+        )));
+    }
     let q = velocity_aligned_quat(
         &Vector3::from(r_gcrf_m),
         &Vector3::from(v_gcrf_m_s),

@@ -56,7 +56,7 @@ fn floquet_analysis<'py>(
             "needs at least one finite spin rate",
         )));
     }
-    let most = deorbit_core::limits::limit("count.sweep_points").hi;
+    let most = deorbit_core::limits::limit("count.floquet_points").hi;
     if wx_grid_rad_s.len() as f64 > most {
         return Err(to_py(invalid(
             "wx grid",

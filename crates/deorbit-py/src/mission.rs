@@ -130,7 +130,13 @@ impl PyMissionGuidance {
         target_lon_deg: f64,
     ) -> PyResult<Self> {
         let cfg = config_from_dict(config)?;
-        limits::check_lat_lon_deg("target", target_lat_deg, target_lon_deg).map_err(to_py)?;
+        limits::check_lat_lon_deg(
+            "target_lat_deg",
+            target_lat_deg,
+            "target_lon_deg",
+            target_lon_deg,
+        )
+        .map_err(to_py)?;
         let target = Target {
             lat_rad: target_lat_deg.to_radians(),
             lon_rad: target_lon_deg.to_radians(),
@@ -361,8 +367,8 @@ fn p2_start_altitude_m(py: Python<'_>, config: &Bound<'_, PyAny>) -> PyResult<f6
 /// Great-circle distance between two geodetic points (deg) on the mean Earth sphere, m.
 #[pyfunction]
 fn ground_distance_m(lat1_deg: f64, lon1_deg: f64, lat2_deg: f64, lon2_deg: f64) -> PyResult<f64> {
-    limits::check_lat_lon_deg("point1", lat1_deg, lon1_deg).map_err(to_py)?;
-    limits::check_lat_lon_deg("point2", lat2_deg, lon2_deg).map_err(to_py)?;
+    limits::check_lat_lon_deg("lat1_deg", lat1_deg, "lon1_deg", lon1_deg).map_err(to_py)?;
+    limits::check_lat_lon_deg("lat2_deg", lat2_deg, "lon2_deg", lon2_deg).map_err(to_py)?;
     let p = |lat: f64, lon: f64| GroundPoint {
         lat_rad: lat.to_radians(),
         lon_rad: lon.to_radians(),

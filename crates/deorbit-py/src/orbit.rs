@@ -21,6 +21,12 @@ use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+/// The largest angle accepted (rad): a thousand turns (beyond, the angle has lost digits).
+const MAX_ANOMALY_RAD: f64 = 2000.0 * std::f64::consts::PI;
+/// The semi-major axes a public conversion accepts (m): 1 km (any orbit is larger) to 1e12 m.
+const MIN_SEMI_MAJOR_AXIS_M: f64 = 1.0e3;
+const MAX_SEMI_MAJOR_AXIS_M: f64 = 1.0e12;
+
 /// Keplerian elements (a_m, e, i, raan, argp, ta in rad) -> (r, v) in the same inertial frame.
 #[pyfunction]
 fn elements_to_state(
@@ -31,6 +37,28 @@ fn elements_to_state(
     argp_rad: f64,
     ta_rad: f64,
 ) -> PyResult<([f64; 3], [f64; 3])> {
+    if !(a_m.is_finite() && (MIN_SEMI_MAJOR_AXIS_M..=MAX_SEMI_MAJOR_AXIS_M).contains(&a_m)) {
+        return Err(to_py(invalid(
+            "a_m",
+            format!(
+                "must be >= {MIN_SEMI_MAJOR_AXIS_M} and <= {MAX_SEMI_MAJOR_AXIS_M:e} m; got {}",
+                deorbit_core::limits::compact(a_m)
+            ),
+        )));
+    }
+    for (name, x) in [
+        ("i_rad", i_rad),
+        ("raan_rad", raan_rad),
+        ("argp_rad", argp_rad),
+        ("ta_rad", ta_rad),
+    ] {
+        if !(x.is_finite() && x.abs() <= MAX_ANOMALY_RAD) {
+            return Err(to_py(invalid(
+                name,
+                format!("must be finite and within ±{MAX_ANOMALY_RAD} rad; got {x}"),
+            )));
+        }
+    }
     let el = KeplerElements {
         a_m,
         e,
@@ -46,6 +74,7 @@ fn elements_to_state(
 /// State -> osculating elements (a_m, e, i, raan, argp, ta) in rad.
 #[pyfunction]
 fn state_to_elements(r: [f64; 3], v: [f64; 3]) -> PyResult<(f64, f64, f64, f64, f64, f64)> {
+    deorbit_core::limits::check_state("r", &r, "v", &v).map_err(to_py)?;
     let el = KeplerElements::from_state(&Vector3::from(r), &Vector3::from(v), MU_EARTH_M3_S2)
         .map_err(to_py)?;
     Ok((el.a_m, el.e, el.i_rad, el.raan_rad, el.argp_rad, el.ta_rad))
@@ -58,6 +87,12 @@ fn true_from_mean_anomaly(e: f64, m_rad: f64) -> PyResult<f64> {
         return Err(to_py(invalid(
             "eccentricity",
             format!("must be in [0, 1), got {e}"),
+        )));
+    }
+    if !(m_rad.is_finite() && m_rad.abs() <= MAX_ANOMALY_RAD) {
+        return Err(to_py(invalid(
+            "m_rad",
+            format!("must be finite and within ±{MAX_ANOMALY_RAD} rad; got {m_rad}"),
         )));
     }
     let el = KeplerElements {

@@ -19,6 +19,10 @@ from deorbit import _native
 PAPER_STABILITY_ALTITUDE_KM = 700.0
 """The paper's figure (§2)."""
 DEFAULT_ALTITUDES_KM = tuple(float(h) for h in range(300, 1001, 25))
+CHUNK_ALTITUDES = 200
+"""Altitudes per core call (a few tenths of a second): Ctrl-C is seen between calls."""
+CROSSOVER_RANGE_KM = (200.0, 1000.0)
+"""Where the crossover altitude is searched (the core's defaults)."""
 
 
 def stability_altitude(
@@ -33,16 +37,35 @@ def stability_altitude(
     """Peak torques over ``altitudes_km`` and the crossover altitude (km; None outside 200-1000 km).
 
     ``atmosphere``: ``us76`` (the standard atmosphere), ``exponential`` or ``nrlmsise00`` (with the constant
-    indices ``f107``, ``f107a``, ``ap``). ``lengths_m``: the four boom lengths (default: fully deployed)."""
-    res = _native.d3_stability(
-        list(altitudes_km),
-        atmosphere=atmosphere,
-        epoch=epoch,
-        f107=f107,
-        f107a=f107a,
-        ap=ap,
-        lengths_m=None if lengths_m is None else list(lengths_m),
-    )
+    indices ``f107``, ``f107a``, ``ap``). ``lengths_m``: the four boom lengths (default: fully deployed).
+
+    The altitudes are computed in chunks of CHUNK_ALTITUDES, so Ctrl-C is seen between chunks (the core
+    refuses more than its ``count.sweep_points`` altitudes)."""
+    altitudes = list(altitudes_km)
+    from deorbit.schema import limits
+
+    most = int(limits()["count.sweep_points"][1])
+    chunks = [altitudes[i : i + CHUNK_ALTITUDES] for i in range(0, len(altitudes), CHUNK_ALTITUDES)]
+    if len(altitudes) > most or not altitudes:
+        chunks = [altitudes]  # (refused by the core, with its message)
+    parts = []
+    for chunk in chunks:
+        parts.append(
+            _native.d3_stability(
+                chunk,
+                atmosphere=atmosphere,
+                epoch=epoch,
+                f107=f107,
+                f107a=f107a,
+                ap=ap,
+                lengths_m=None if lengths_m is None else list(lengths_m),
+                lo_km=CROSSOVER_RANGE_KM[0],
+                hi_km=CROSSOVER_RANGE_KM[1],
+            )
+        )
+    res = parts[0]
+    for key in ("altitudes_km", "density_kg_m3", "aero_peak_N_m", "gravity_gradient_peak_N_m"):
+        res[key] = np.concatenate([p[key] for p in parts])
     res["atmosphere"] = atmosphere
     return res
 

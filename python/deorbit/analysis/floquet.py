@@ -35,7 +35,7 @@ def wx_grid_deg_s(wx_min: float, wx_max: float, step: float) -> np.ndarray:
     if not (math.isfinite(step) and step > 0):
         raise InputError(f"invalid --wx-step-deg-s: must be > 0, got {step}")
     n = round((wx_max - wx_min) / step) + 1
-    most = int(limits()["count.sweep_points"][1])
+    most = int(limits()["count.floquet_points"][1])
     if n > most:
         raise InputError(
             f"invalid --wx-step-deg-s: {step:g} deg/s from {wx_min:g} to {wx_max:g} deg/s is {n} grid "

@@ -242,6 +242,9 @@ def budget(scn: LinkScenario, range_km: float | None = None) -> dict[str, Any]:
 
 def station_itrf_m(lat_deg: float, lon_deg: float, altitude_m: float) -> tuple[list[float], list[float]]:
     """The station's Earth-fixed position on the WGS-84 ellipsoid and its local vertical (unit vector)."""
+    check_number("lat_deg", lat_deg, -90.0, 90.0, unit="deg")
+    check_number("lon_deg", lon_deg, -360.0, 360.0, unit="deg")
+    check_number("altitude_m", altitude_m, -1.0e4, 1.0e8, unit="m")
     lat, lon = math.radians(lat_deg), math.radians(lon_deg)
     a_m = R_EARTH_EQ_KM * M_PER_KM
     e2 = WGS84_F * (2.0 - WGS84_F)

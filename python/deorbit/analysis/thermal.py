@@ -39,6 +39,8 @@ DEFAULT_ALTITUDE_KM = 400.0
 MAX_ALTITUDE_KM = 40_000.0
 MAX_EARTH_IR_W_M2 = 1000.0
 MAX_SOLAR_FLUX_W_M2 = 1.0e5
+MIN_EMISSIVITY = 0.01
+"""Polished gold, among the lowest emissivities of a real surface, is 0.02."""
 
 
 @dataclass(frozen=True)
@@ -100,7 +102,7 @@ def equilibrium_temperature_K(
     nadir, the "upper" face points the other way and takes the sun at ``sun_incidence_deg``. ``faces = 2``:
     both faces absorb and radiate; ``faces = 1``: only the upper face does (the other insulated)."""
     check_number("alpha", alpha, 0.0, 1.0, lo_open=True)
-    check_number("epsilon", epsilon, 0.0, 1.0, lo_open=True)
+    check_number("epsilon", epsilon, MIN_EMISSIVITY, 1.0)
     check_number("sun_incidence_deg", sun_incidence_deg, -360.0, 360.0, unit="deg")
     _check_environment(albedo, earth_ir_W_m2, solar_flux_W_m2)
     if faces not in (1, 2):

@@ -334,10 +334,11 @@ def _check_overridden(base: dict[str, Any], overrides: dict[str, Any], base_name
     even where a dispersion then replaces it."""
     from deorbit.scenario import scenario_problems
 
-    problems = scenario_problems(base, source=f"base scenario {base_name!r} with the overrides")
+    problems = scenario_problems(base, source=f"base scenario {base_name!r}")
     if problems:
         given = ", ".join(f"{k} = {v!r}" for k, v in overrides.items())
-        raise CampaignError(f"overrides ({given}): {problems[0]}")
+        lines = [line.strip() for line in problems[0].split("\n")[1:]] or [problems[0]]
+        raise CampaignError(f"overrides ({given}) of base scenario {base_name!r}: {'; '.join(lines)}")
 
 
 def _apply_overrides(base: dict[str, Any], overrides: dict[str, Any], base_name: str) -> None:

@@ -8,6 +8,7 @@ controller's thresholds (:mod:`deorbit.fsw.deployer`).
 from __future__ import annotations
 
 import itertools
+from functools import cache
 from typing import Literal
 
 from pydantic import Field, field_validator, model_validator
@@ -26,6 +27,16 @@ FAULT_KINDS: tuple[str, ...] = ("jam", "encoder_contact_lost", "encoder_dead", "
 """The injectable faults (the software-visible rows of D3 paper Table 3)."""
 
 
+@cache
+def min_supply_voltage_V() -> float:
+    """The lowest voltage at which the core's deployer motor starts: its stall torque k V / R equals the
+    running load (the motor constants are the core's, from the paper's power figures)."""
+    from deorbit import _native
+
+    d = _native.deployer_defaults()
+    return d["load_torque_N_m"] * d["winding_resistance_ohm"] / d["motor_constant_V_s_rad"]
+
+
 class D3Deployer(Strict):
     """The deployer's values a scenario may change (the motor constants follow from the paper's power
     figures at the supply voltage)."""
@@ -37,6 +48,17 @@ class D3Deployer(Strict):
     rolling_radius_tolerance_percent: float = Field(
         0.4, ge=0.0, le=10.0, description="bound of the encoder wheel's rolling-radius error"
     )
+
+    @model_validator(mode="after")
+    def _starts(self) -> D3Deployer:
+        v_min = min_supply_voltage_V()
+        if self.supply_voltage_V <= v_min:
+            raise field_error(
+                "supply_voltage_V",
+                f"must be > {v_min:.3g} V, got {self.supply_voltage_V:g} V: at or below it the motor's stall "
+                "torque (k V / R) does not exceed its running load, and it never starts",
+            )
+        return self
 
     @model_validator(mode="after")
     def _stroke(self) -> D3Deployer:
