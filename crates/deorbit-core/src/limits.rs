@@ -229,6 +229,8 @@ pub fn check_lat_lon_deg(
 /// function may have: beyond the Moon, and ten times the escape speed at the surface.
 pub const MAX_STATE_RADIUS_M: f64 = 1.0e9;
 pub const MAX_STATE_SPEED_M_S: f64 = 1.0e5;
+/// The smallest speed (m/s) of such a state (slower, its direction is lost to rounding).
+pub const MIN_STATE_SPEED_M_S: f64 = 1.0e-6;
 
 /// Checks that every component of `v` is finite and within ±`max_abs` (`unit` for the message).
 pub fn check_vector(field: &str, v: &[f64], max_abs: f64, unit: &str) -> Result<()> {
@@ -259,10 +261,13 @@ pub fn check_state(r_field: &str, r: &[f64; 3], v_field: &str, v: &[f64; 3]) -> 
             "must be away from the Earth's centre (|r| >= 1 m)",
         ));
     }
-    if rv.cross(&vv).norm() <= 1.0e-9 * rv.norm() * vv.norm() || vv.norm() == 0.0 {
+    if vv.norm() < MIN_STATE_SPEED_M_S || rv.cross(&vv).norm() <= 1.0e-9 * rv.norm() * vv.norm() {
         return Err(invalid(
             v_field,
-            "is zero or along the position: a radial line has no orbital plane",
+            format!(
+                "is zero (below {MIN_STATE_SPEED_M_S} m/s) or along the position: a radial line has \
+                 no orbital plane"
+            ),
         ));
     }
     Ok(())

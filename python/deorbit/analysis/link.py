@@ -43,7 +43,7 @@ ERA_TURNS_PER_UT1_DAY = 1.00273781191135448
 MIN_BUDGET_ALTITUDE_KM = 100.0
 """The lowest budget point: the Karman line (no orbit is flown lower)."""
 MAX_EB_N0_DB = 300.0
-"""|Eb/N0| beyond which 10^(x/10) leaves the floating-point range (the BER is then 0 or 1/2)."""
+"""Eb/N0 above which 10^(x/10) is held (it would overflow; the BER is 0 long before)."""
 MODULATIONS = ("gmsk", "bpsk", "dpsk", "noncoherent_fsk")
 
 
@@ -170,11 +170,11 @@ def bit_error_rate(eb_n0_dB: float, modulation: str = "gmsk", gmsk_alpha: float 
 
     gmsk: Q(sqrt(2 alpha Eb/N0)) (coherent detection; alpha = 0.68 for BT = 0.3, alpha = 1 is MSK);
     bpsk: Q(sqrt(2 Eb/N0)); dpsk: exp(-Eb/N0)/2; noncoherent_fsk: exp(-Eb/(2 N0))/2."""
-    check_number("eb_n0_dB", eb_n0_dB, -MAX_EB_N0_DB, MAX_EB_N0_DB, unit="dB")
+    check_number("eb_n0_dB", eb_n0_dB, unit="dB")
     check_number("gmsk_alpha", gmsk_alpha, 0.0, 1.0, lo_open=True)
     if modulation not in MODULATIONS:
         raise ArgumentError(f"invalid modulation: must be one of {', '.join(MODULATIONS)}, got {modulation!r}")
-    g = 10.0 ** (eb_n0_dB / 10.0)
+    g = 10.0 ** (min(eb_n0_dB, MAX_EB_N0_DB) / 10.0)  # (the BER is 0 long before the power overflows)
     if modulation == "gmsk":
         return q_function(math.sqrt(2.0 * gmsk_alpha * g))
     if modulation == "bpsk":

@@ -41,6 +41,8 @@ def field_error(field: str, message: str) -> PydanticCustomError:
     return PydanticCustomError(FIELD_ERROR, "{field}: {message}", {"field": field, "message": message})
 
 
+MIN_SPEED_M_S = 1.0e-6
+"""A Cartesian start slower than this is taken as at rest (its direction is lost to rounding)."""
 MIN_SIN_FLIGHT_ANGLE = 1.0e-9
 """A Cartesian start's velocity must make at least this sine of an angle with its position (else the
 trajectory is a radial line, whose orbital elements are undefined)."""
@@ -115,12 +117,13 @@ MAX_AREA_TO_MASS_M2_KG = 100.0
 that of a spacecraft and the integrator's step underflows."""
 
 
-def area_to_mass_problem(area_m2: float, mass_kg: float) -> str | None:
-    """Why a drag area and a mass cannot belong to one spacecraft (or None)."""
+def area_to_mass_problem(area_m2: float, mass_kg: float, area_field: str = "area_m2") -> str | None:
+    """Why a drag area and a mass cannot belong to one spacecraft (or None); ``area_field`` names where the
+    area comes from."""
     if area_m2 <= MAX_AREA_TO_MASS_M2_KG * mass_kg:
         return None
     return (
-        f"{mass_kg:g} kg is too light for a drag area of {area_m2:g} m^2: at most "
+        f"{mass_kg:g} kg is too light for a drag area ({area_field}) of {area_m2:g} m^2: at most "
         f"{MAX_AREA_TO_MASS_M2_KG:g} m^2 per kg (a drag sail is about 1)"
     )
 
@@ -205,10 +208,10 @@ class OrbitSpec(Strict):
             )
         speed = math.sqrt(sum(c * c for c in v))
         h = [r[1] * v[2] - r[2] * v[1], r[2] * v[0] - r[0] * v[2], r[0] * v[1] - r[1] * v[0]]
-        if math.sqrt(sum(c * c for c in h)) <= MIN_SIN_FLIGHT_ANGLE * radius_m * speed or speed == 0.0:
+        if speed < MIN_SPEED_M_S or math.sqrt(sum(c * c for c in h)) <= MIN_SIN_FLIGHT_ANGLE * radius_m * speed:
             raise field_error(
                 "v_gcrf_m_s",
-                f"the velocity is {'zero' if speed == 0.0 else 'along r_gcrf_m'}: a straight radial fall "
+                f"the velocity is {'zero' if speed < MIN_SPEED_M_S else 'along r_gcrf_m'}: a straight radial fall "
                 "has no orbital plane or elements; give a velocity with a component across r_gcrf_m",
             )
         escape = math.sqrt(2.0 * MU_EARTH_M3_S2 / radius_m)

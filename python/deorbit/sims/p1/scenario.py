@@ -92,7 +92,8 @@ class P1Spacecraft(Strict):
             if self.drag_area == "constant"
             else math.sqrt((y * z) ** 2 + (x * z) ** 2 + (x * y) ** 2)
         )  # the largest projected area of the box
-        problem = area_to_mass_problem(area, self.mass_kg)
+        where = "constant_area_m2" if self.drag_area == "constant" else "the largest face of dims_m"
+        problem = area_to_mass_problem(area, self.mass_kg, where)
         if problem:
             raise field_error("mass_kg", problem)
         return self
