@@ -92,8 +92,10 @@ pub const LIMITS: &[Limit] = &[
     positive("drag_device.device_area_m2", 100.0, "m2"),
     closed("drag_device.boom_length_m", 0.0, D3_BOOM_LENGTH_M, "m"),
     positive("drag_device.boom_length_max_m", D3_BOOM_LENGTH_M, "m"),
-    positive("drag_device.quantum_m", 1.0, "m"),
-    positive("drag_device.boom_speed_m_s", 1.0, "m/s"),
+    // (0.1 mm and 0.1 mm/s: a full stroke is then 37 000 quanta and 10 h; smaller values make the
+    // guidance's counts and times overflow, e.g. a 1e-300 m/s boom gave NaN guidance altitudes)
+    closed("drag_device.quantum_m", 1.0e-4, 1.0, "m"),
+    closed("drag_device.boom_speed_m_s", 1.0e-4, 1.0, "m/s"),
     closed("drag_device.deadband_m", 0.0, 1.0, "m"),
     // drag re-entry guidance (P2)
     positive("guidance.step_s", 30.0 * DAY_S, "s"),
@@ -108,7 +110,8 @@ pub const LIMITS: &[Limit] = &[
     closed("guidance.drag_work_rtol", 1.0e-14, 1.0e-2, ""),
     closed("guidance.inner_iterations", 0.0, 20.0, ""),
     closed("guidance.max_solves", 1.0, 500.0, ""),
-    positive("guidance.record_step_s", HOUR_S, "s"),
+    // (1 s: the guidance records its trajectories every record_step_s; see MAX_RECORDED_SAMPLES)
+    closed("guidance.record_step_s", 1.0, HOUR_S, "s"),
     positive("guidance.max_horizon_s", 365.0 * DAY_S, "s"),
     closed("guidance.min_band_s", 0.0, 30.0 * DAY_S, "s"),
     closed("guidance.spread", 0.0, 10.0, ""),
@@ -122,12 +125,24 @@ pub const LIMITS: &[Limit] = &[
     closed("p2.simulation.final_altitude_m", 60.0e3, 300.0e3, "m"),
     positive("p2.refresh.threshold_m", 1.0e7, "m"),
     positive("p2.refresh.check_interval_s", 30.0 * DAY_S, "s"),
+    // counts derived from a user's numbers, bounded before anything is allocated: the samples a
+    // guidance prediction records (guidance.max_horizon_s / guidance.record_step_s, about 60 bytes
+    // each), the points of an analysis sweep (D3 stability altitudes, P1 Floquet spin rates), the
+    // steps of a d3_faults run (simulation.duration_s / control.step_s, one Python record a step)
+    closed("count.guidance_recorded_samples", 1.0, 2.0e6, ""),
+    closed("count.sweep_points", 1.0, 100_001.0, ""),
+    // (a Floquet point integrates the monodromy matrix over an orbit: 25 ms at 0 deg/s, more when faster)
+    closed("count.floquet_points", 1.0, 2001.0, ""),
+    closed("count.deployer_steps", 1.0, 2.0e6, ""),
     // orbit propagation
     positive("propagation.duration_s", 36_525.0 * DAY_S, "s"),
     closed("propagation.rtol", 1.0e-14, 1.0e-3, ""),
     positive("propagation.atol_m", 1.0e3, "m"),
     positive("propagation.output_step_s", 36_525.0 * DAY_S, "s"),
 ];
+
+/// The number of latitude degrees a geodetic latitude may span (±90).
+pub const MAX_LATITUDE_DEG: f64 = 90.0;
 
 /// The limit of `key`. Panics on an unknown key: keys are compile-time constants of the core,
 /// and a test walks every use.
@@ -157,7 +172,7 @@ impl Limit {
         };
         let lo = if self.lo_open { ">" } else { ">=" };
         let what = if value.is_finite() {
-            format!("got {value}")
+            format!("got {}", compact(value))
         } else {
             "it must be finite".to_string()
         };
@@ -168,9 +183,94 @@ impl Limit {
     }
 }
 
+/// `x` as a message shows it: plain digits in [1e-4, 1e16), else in exponent form (`1e300`, not
+/// three hundred digits).
+pub fn compact(x: f64) -> String {
+    if x == 0.0 || (1.0e-4..1.0e16).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
 /// Checks `value` against the limit of `key`.
 pub fn check(key: &str, value: f64) -> Result<f64> {
     limit(key).check_named(key, value)
+}
+
+/// Checks `value` against the limit of `key`, naming the field `field` in the error.
+pub fn check_named_as(key: &str, field: &str, value: f64) -> Result<f64> {
+    limit(key).check_named(field, value)
+}
+
+/// Checks a geodetic latitude and longitude in degrees (`lat_field`, `lon_field` name them).
+pub fn check_lat_lon_deg(
+    lat_field: &str,
+    lat_deg: f64,
+    lon_field: &str,
+    lon_deg: f64,
+) -> Result<()> {
+    if !(lat_deg.is_finite() && lat_deg.abs() <= MAX_LATITUDE_DEG) {
+        return Err(invalid(
+            lat_field,
+            format!("must be >= -90 and <= 90 deg; got {}", compact(lat_deg)),
+        ));
+    }
+    if !(lon_deg.is_finite() && lon_deg.abs() <= 360.0) {
+        return Err(invalid(
+            lon_field,
+            format!("must be >= -360 and <= 360 deg; got {}", compact(lon_deg)),
+        ));
+    }
+    Ok(())
+}
+
+/// The largest position (m from the Earth's centre) and speed (m/s) a state given to a public
+/// function may have: beyond the Moon, and ten times the escape speed at the surface.
+pub const MAX_STATE_RADIUS_M: f64 = 1.0e9;
+pub const MAX_STATE_SPEED_M_S: f64 = 1.0e5;
+/// The smallest speed (m/s) of such a state (slower, its direction is lost to rounding).
+pub const MIN_STATE_SPEED_M_S: f64 = 1.0e-6;
+
+/// Checks that every component of `v` is finite and within ±`max_abs` (`unit` for the message).
+pub fn check_vector(field: &str, v: &[f64], max_abs: f64, unit: &str) -> Result<()> {
+    for (i, x) in v.iter().enumerate() {
+        if !(x.is_finite() && x.abs() <= max_abs) {
+            return Err(invalid(
+                format!("{field}[{i}]"),
+                format!(
+                    "must be finite and within ±{} {unit}; got {}",
+                    compact(max_abs),
+                    compact(*x)
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Checks a Cartesian state: finite, bounded, a position away from the centre and a velocity
+/// with a component across it (else the trajectory is a radial line without an orbital plane).
+pub fn check_state(r_field: &str, r: &[f64; 3], v_field: &str, v: &[f64; 3]) -> Result<()> {
+    check_vector(r_field, r, MAX_STATE_RADIUS_M, "m")?;
+    check_vector(v_field, v, MAX_STATE_SPEED_M_S, "m/s")?;
+    let (rv, vv) = (crate::Vector3::from(*r), crate::Vector3::from(*v));
+    if rv.norm() < 1.0 {
+        return Err(invalid(
+            r_field,
+            "must be away from the Earth's centre (|r| >= 1 m)",
+        ));
+    }
+    if vv.norm() < MIN_STATE_SPEED_M_S || rv.cross(&vv).norm() <= 1.0e-9 * rv.norm() * vv.norm() {
+        return Err(invalid(
+            v_field,
+            format!(
+                "is zero (below {MIN_STATE_SPEED_M_S} m/s) or along the position: a radial line has \
+                 no orbital plane"
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// Checks every component of a vector against the limit of `key`.
@@ -205,5 +305,9 @@ mod tests {
         assert!(e.contains("spacecraft.cd") && e.contains("finite"), "{e}");
         let e = check("spacecraft.mass_kg", 2000.0).unwrap_err().to_string();
         assert!(e.contains("<= 1000 kg") && e.contains("got 2000"), "{e}");
+        let e = check("spacecraft.mass_kg", 1e300).unwrap_err().to_string();
+        assert!(e.ends_with("got 1e300"), "{e}");
+        assert_eq!(compact(-2.5e-7), "-2.5e-7");
+        assert_eq!(compact(0.5), "0.5");
     }
 }

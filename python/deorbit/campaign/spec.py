@@ -104,6 +104,11 @@ class Normal(_DispersionBase):
         return self
 
 
+MAX_TRUNCATION_STD = 30.0
+"""The farthest a truncated normal's interval may lie from its mean, in standard deviations (the normal's
+tail probability, 5e-198 there, still has full precision; beyond about 37 std it underflows)."""
+
+
 class TruncatedNormal(_DispersionBase):
     """δ ~ N(mean, std²) restricted to [low, high]."""
 
@@ -121,6 +126,13 @@ class TruncatedNormal(_DispersionBase):
             raise ValueError(f"truncated_normal needs std > 0, got {self.std}")
         if not self.low < self.high:
             raise ValueError(f"truncated_normal needs low < high, got low={self.low}, high={self.high}")
+        gap = max(self.low - self.mean, self.mean - self.high, 0.0) / self.std
+        if gap > MAX_TRUNCATION_STD:
+            raise ValueError(
+                f"truncated_normal's [low, high] = [{self.low:g}, {self.high:g}] lies {gap:.3g} std from the "
+                f"mean {self.mean:g}; at most {MAX_TRUNCATION_STD:g} std (farther, the normal's probability "
+                "underflows and every draw would be the nearer bound): use a uniform over [low, high]"
+            )
         return self
 
 
@@ -303,6 +315,8 @@ class CampaignSpec:
                 "that selects the simulation run for each sample"
             )
         _apply_overrides(base, file.overrides, file.base)
+        if file.overrides:
+            _check_overridden(base, file.overrides, file.base)
         plan = tuple(_plan(i, d, base) for i, d in enumerate(file.dispersion))
         seen: dict[ParameterPath, PlannedDispersion] = {}
         for item in plan:
@@ -313,6 +327,18 @@ class CampaignSpec:
                     )
             seen[item.path] = item
         return cls(file, campaign_text, base_text, base, kind, plan, campaign_path)
+
+
+def _check_overridden(base: dict[str, Any], overrides: dict[str, Any], base_name: str) -> None:
+    """The base scenario with the overrides applied, validated as a scenario file: an override is checked
+    even where a dispersion then replaces it."""
+    from deorbit.scenario import scenario_problems
+
+    problems = scenario_problems(base, source=f"base scenario {base_name!r}")
+    if problems:
+        given = ", ".join(f"{k} = {v!r}" for k, v in overrides.items())
+        lines = [line.strip() for line in problems[0].split("\n")[1:]] or [problems[0]]
+        raise CampaignError(f"overrides ({given}) of base scenario {base_name!r}: {'; '.join(lines)}")
 
 
 def _apply_overrides(base: dict[str, Any], overrides: dict[str, Any], base_name: str) -> None:
@@ -337,15 +363,10 @@ def _apply_overrides(base: dict[str, Any], overrides: dict[str, Any], base_name:
 
 def load_campaign(path: str | Path) -> CampaignSpec:
     """Read and validate a campaign TOML file and its base scenario; raise :class:`CampaignError`."""
+    from deorbit._input import read_bounded_text
+
     campaign_path = Path(path)
-    try:
-        campaign_text = campaign_path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise CampaignError(f"cannot read campaign file {str(campaign_path)!r}: {exc.strerror}") from exc
-    except UnicodeDecodeError as exc:
-        raise CampaignError(
-            f"campaign file {str(campaign_path)!r} is not UTF-8 text (byte {exc.start}): is it a TOML file?"
-        ) from exc
+    campaign_text = read_bounded_text(campaign_path, "campaign file", error=CampaignError)
     raw = _parse_toml(campaign_text, f"campaign file {str(campaign_path)!r}")
     base_name = raw.get("base")
     if not isinstance(base_name, str) or not base_name:
@@ -355,17 +376,9 @@ def load_campaign(path: str | Path) -> CampaignSpec:
         )
     base_path = campaign_path.parent / base_name
     try:
-        base_text = base_path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise CampaignError(
-            f"campaign file {str(campaign_path)!r}: cannot read base scenario {str(base_path)!r}: "
-            f"{exc.strerror}"
-        ) from exc
-    except UnicodeDecodeError as exc:
-        raise CampaignError(
-            f"campaign file {str(campaign_path)!r}: base scenario {str(base_path)!r} is not UTF-8 text "
-            f"(byte {exc.start})"
-        ) from exc
+        base_text = read_bounded_text(base_path, "base scenario", error=CampaignError)
+    except CampaignError as exc:
+        raise CampaignError(f"campaign file {str(campaign_path)!r}: {exc}") from None
     return CampaignSpec.from_texts(campaign_text, base_text, str(campaign_path.resolve()))
 
 

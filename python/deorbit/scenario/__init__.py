@@ -28,7 +28,28 @@ DEFAULT_KIND = "orbit"
 
 
 _UNITS = (  # field-name suffix -> unit, longest first
+    ("_deg_s", "deg/s"),
     ("_rad_s", "rad/s"),
+    ("_bit_s", "bit/s"),
+    ("_per_sqrt_s", "1/sqrt(s)"),
+    ("_W_m2", "W/m^2"),
+    ("_m2_kg", "m^2/kg"),
+    ("_N_m", "N m"),
+    ("_MHz", "MHz"),
+    ("_Hz", "Hz"),
+    ("_dBi", "dBi"),
+    ("_dB", "dB"),
+    ("_Wh", "Wh"),
+    ("_mW", "mW"),
+    ("_mA", "mA"),
+    ("_uT", "uT"),
+    ("_percent", "%"),
+    ("_minutes", "min"),
+    ("_hours", "h"),
+    ("_W", "W"),
+    ("_V", "V"),
+    ("_K", "K"),
+    ("_A", "A"),
     ("_m_s", "m/s"),
     ("_A_m2", "A m^2"),
     ("_kg_m2", "kg m^2"),
@@ -196,22 +217,11 @@ def scenario_problems(data: dict[str, Any], source: str = "scenario") -> list[st
 
 
 def read_text(path: str | Path, what: str = "file") -> str:
-    """The UTF-8 text of a user's file; a missing, unreadable or binary file raises
-    :class:`ScenarioError` naming it."""
-    p = Path(path)
-    try:
-        data = p.read_bytes()
-    except IsADirectoryError:
-        raise ScenarioError(f"cannot read {what} {p}: it is a directory") from None
-    except OSError as exc:
-        raise ScenarioError(f"cannot read {what} {p}: {exc.strerror or exc}") from None
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        line = data[: exc.start].count(b"\n") + 1
-        raise ScenarioError(
-            f"{p}: not UTF-8 text (byte 0x{data[exc.start]:02x} on line {line}); save the {what} as UTF-8"
-        ) from None
+    """The UTF-8 text of a user's file, its size bounded first (:mod:`deorbit._input`); a missing,
+    unreadable, oversized or binary file raises :class:`ScenarioError` naming it."""
+    from deorbit._input import read_bounded_text
+
+    return read_bounded_text(path, what, error=ScenarioError)
 
 
 def read_toml(path: str | Path) -> dict[str, Any]:
@@ -221,6 +231,8 @@ def read_toml(path: str | Path) -> dict[str, Any]:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{p}: not valid TOML: {exc}") from None
+    except RecursionError:
+        raise ScenarioError(f"{p}: not valid TOML: arrays or tables nested too deeply") from None
 
 
 def load_scenario(

@@ -7,6 +7,8 @@ controller's thresholds (:mod:`deorbit.fsw.deployer`).
 
 from __future__ import annotations
 
+import itertools
+from functools import cache
 from typing import Literal
 
 from pydantic import Field, field_validator, model_validator
@@ -17,10 +19,22 @@ D3_BOOM_LENGTH_M = 3.7
 """The boom strips are 3.7 m long."""
 MAX_PROFILE_MOVES = 50
 MAX_DURATION_S = 86_400.0
+PROFILE_SPEED_M_S = 0.005
+"""The deployment speed a run's default length is planned for (half the nominal 1 cm/s)."""
 
 FaultKind = Literal["none", "jam", "encoder_contact_lost", "encoder_dead", "encoder_channel"]
 FAULT_KINDS: tuple[str, ...] = ("jam", "encoder_contact_lost", "encoder_dead", "encoder_channel")
 """The injectable faults (the software-visible rows of D3 paper Table 3)."""
+
+
+@cache
+def min_supply_voltage_V() -> float:
+    """The lowest voltage at which the core's deployer motor starts: its stall torque k V / R equals the
+    running load (the motor constants are the core's, from the paper's power figures)."""
+    from deorbit import _native
+
+    d = _native.deployer_defaults()
+    return d["load_torque_N_m"] * d["winding_resistance_ohm"] / d["motor_constant_V_s_rad"]
 
 
 class D3Deployer(Strict):
@@ -34,6 +48,17 @@ class D3Deployer(Strict):
     rolling_radius_tolerance_percent: float = Field(
         0.4, ge=0.0, le=10.0, description="bound of the encoder wheel's rolling-radius error"
     )
+
+    @model_validator(mode="after")
+    def _starts(self) -> D3Deployer:
+        v_min = min_supply_voltage_V()
+        if self.supply_voltage_V <= v_min:
+            raise field_error(
+                "supply_voltage_V",
+                f"must be > {v_min:.3g} V, got {self.supply_voltage_V:g} V: at or below it the motor's stall "
+                "torque (k V / R) does not exceed its running load, and it never starts",
+            )
+        return self
 
     @model_validator(mode="after")
     def _stroke(self) -> D3Deployer:
@@ -111,6 +136,38 @@ class D3FaultsScenario(Strict):
     control: D3Control = D3Control()
     simulation: D3Simulation = D3Simulation()
     output: D3Output = D3Output()
+
+    def default_duration_s(self) -> float:
+        """The longest run when ``simulation.duration_s`` is absent: the profile at the controller's
+        planning speed, its holds, and a minute."""
+        lengths = [self.deployer.initial_length_m, *self.profile.lengths_m]
+        travel = sum(abs(b - a) for a, b in itertools.pairwise(lengths))
+        return travel / PROFILE_SPEED_M_S + self.profile.hold_s * len(self.profile.lengths_m) + 60.0
+
+    def check_steps(self, duration_s: float | None = None, what: str = "simulation.duration_s") -> None:
+        """Refuses a run of more steps (duration / control.step_s) than the core's limit allows."""
+        from deorbit.errors import ScenarioError
+        from deorbit.schema import limits
+
+        limit_s = duration_s or self.simulation.duration_s or self.default_duration_s()
+        n = limit_s / self.control.step_s
+        most = limits()["count.deployer_steps"][1]
+        if n > most:
+            raise ScenarioError(
+                f"invalid control.step_s: {self.control.step_s:g} s over {what} = {limit_s:g} s is "
+                f"{n:.3g} steps; at most {most:,.0f} (raise control.step_s to at least "
+                f"{limit_s / most:.3g} s or shorten the run)"
+            )
+
+    @model_validator(mode="after")
+    def _bounded(self) -> D3FaultsScenario:
+        from deorbit.errors import ScenarioError
+
+        try:
+            self.check_steps()
+        except ScenarioError as exc:
+            raise field_error("control.step_s", str(exc).split(": ", 1)[1]) from None
+        return self
 
     @model_validator(mode="after")
     def _reachable(self) -> D3FaultsScenario:
