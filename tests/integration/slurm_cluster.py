@@ -1,6 +1,7 @@
 """A throw-away single-node SLURM cluster on loopback, for tests (Debian, run as root).
 
-``install_packages()`` installs the Debian packages when a command is missing; ``SlurmCluster.start()``
+``unavailable()`` says why no cluster can run here (the Debian packages are installed by ``.ci/run``,
+never by the tests); ``SlurmCluster.start()``
 writes a munge key and a ``slurm.conf`` under a new temporary folder, starts ``munged``, ``slurmctld`` and
 ``slurmd`` bound to 127.0.0.1 on free ports, and waits until the node is idle; ``stop()`` cancels every job,
 stops the daemons by their recorded process ids and removes the folder. Every wait has a timeout. Client
@@ -22,8 +23,6 @@ from pathlib import Path
 PACKAGES = ("slurmctld", "slurmd", "slurm-client", "munge")
 COMMANDS = ("munged", "mungekey", "slurmctld", "slurmd", "sbatch", "squeue", "scancel", "sinfo")
 PARTITION = "deorbit"
-APT_TIMEOUT_S = 300.0
-APT_LOCK_TIMEOUT_S = 60.0
 START_TIMEOUT_S = 60.0
 STOP_TIMEOUT_S = 30.0
 COMMAND_TIMEOUT_S = 20.0
@@ -35,36 +34,16 @@ def missing_commands() -> list[str]:
     return [c for c in COMMANDS if shutil.which(c) is None and not Path("/usr/sbin", c).exists()]
 
 
-def install_packages() -> str | None:
-    """Installs the SLURM and munge packages if a command is missing; returns why not, or None if usable."""
-    if not missing_commands():
-        return None
-    if shutil.which("apt-get") is None:
-        return f"SLURM commands {missing_commands()} are missing and there is no apt-get to install them"
-    if os.geteuid() != 0:
-        return f"SLURM commands {missing_commands()} are missing and installing them needs root"
-    env = dict(os.environ, DEBIAN_FRONTEND="noninteractive")
-    apt = ["apt-get", "-qq", "-o", f"DPkg::Lock::Timeout={APT_LOCK_TIMEOUT_S:.0f}"]
-    # without manual pages the man-db trigger takes 1 s instead of 14 s; the tests read no manual
-    skip_docs = [
-        a for d in ("man", "doc") for a in ("-o", f"DPkg::Options::=--path-exclude=/usr/share/{d}/*")
-    ]
-    steps = (
-        [*apt, "update"],
-        [*apt, *skip_docs, "install", "-y", "--no-install-recommends", *PACKAGES],
-    )
-    for command in steps:
-        try:
-            done = subprocess.run(
-                command, env=env, capture_output=True, text=True, timeout=APT_TIMEOUT_S, check=False
-            )
-        except subprocess.TimeoutExpired:
-            return f"{' '.join(command)} took more than {APT_TIMEOUT_S:.0f} s (no Debian mirror?)"
-        if done.returncode != 0:
-            tail = (done.stderr or done.stdout).strip().splitlines()[-3:]
-            return f"{' '.join(command)} failed ({done.returncode}): {' | '.join(tail)}"
+def unavailable() -> str | None:
+    """Why no throw-away cluster can run here (None if it can). Nothing is installed: `.ci/run` installs
+    the Debian packages, as it installs Java for the Yamcs test."""
     if missing_commands():
-        return f"the packages {PACKAGES} installed but {missing_commands()} are still missing"
+        return (
+            f"the SLURM commands {missing_commands()} are not installed (`.ci/run` installs them: "
+            f"apt-get install {' '.join(PACKAGES)})"
+        )
+    if os.geteuid() != 0:
+        return "the throw-away SLURM cluster runs its daemons as root, and this is not root"
     return None
 
 

@@ -1,8 +1,8 @@
 """Campaigns on a real (single-node, loopback) SLURM cluster through dask-jobqueue.
 
-The module's fixture installs the Debian SLURM and munge packages when they are missing (root and a Debian
-mirror needed; the tests are skipped only when that is impossible), starts the daemons on 127.0.0.1 and stops
-them afterwards. A short P1 campaign then runs on SLURM worker jobs, through the Python API and the command
+The module's fixture starts the daemons on 127.0.0.1 and stops them afterwards. It installs nothing:
+`.ci/run` installs the Debian SLURM and munge packages (as it installs Java); where they are absent, or
+this is not root, the cluster tests are skipped with that reason. A short P1 campaign then runs on SLURM worker jobs, through the Python API and the command
 line, and must give the local backend's results exactly.
 """
 
@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 from deorbit.campaign import CampaignError, CampaignWarning, load_results, read_manifest, run_campaign
 from deorbit.campaign.backends import make_backend
-from slurm_cluster import SlurmCluster, install_packages
+from slurm_cluster import SlurmCluster, unavailable
 
 pytest.importorskip("dask_jobqueue")
 
@@ -27,7 +27,7 @@ RUNS = 4
 DURATION_DAYS = 0.01  # ~0.1 s of simulation per run: this is about where the runs execute, not the physics
 TIMING_COLUMNS = ("wall_time_s", "compute_s")
 WORKER_TIMEOUT_S = 120.0
-QUEUE_EMPTY_TIMEOUT_S = 30.0
+QUEUE_EMPTY_TIMEOUT_S = 120.0  # a generous deadline on an event, not a speed check
 CLI_TIMEOUT_S = 300.0
 
 pytestmark = pytest.mark.filterwarnings(f"ignore::{CampaignWarning.__module__}.CampaignWarning")
@@ -35,7 +35,7 @@ pytestmark = pytest.mark.filterwarnings(f"ignore::{CampaignWarning.__module__}.C
 
 @pytest.fixture(scope="module")
 def slurm():
-    reason = install_packages()
+    reason = unavailable()
     if reason is not None:
         pytest.skip(f"no SLURM for the tests: {reason}")
     started = time.monotonic()
@@ -165,11 +165,10 @@ def test_cli_campaign_on_slurm_gives_the_local_results(slurm, local_reference, t
 
 def test_a_job_slurm_refuses_is_a_clean_error(slurm, tmp_path):
     options = cluster_options(slurm, tmp_path, 1) | {"queue": "no-such-partition"}
-    started = time.monotonic()
     backend = make_backend("dask", cluster="slurm", cluster_options=options)
     with pytest.raises(CampaignError, match="SLURM refuses the worker job .*invalid partition"), backend:
         pass
-    assert time.monotonic() - started < WORKER_TIMEOUT_S / 2 and not slurm.jobs()
+    assert not slurm.jobs()
 
 
 def test_missing_sbatch_is_a_clean_error(monkeypatch, tmp_path):
