@@ -303,11 +303,24 @@ def write_table(
     import pyarrow.parquet as pq
 
     target = target.with_suffix(".parquet")
-    table = pa.table({k: np.asarray(v) for k, v in columns.items()})
+    table = pa.Table.from_arrays([_arrow_array(v) for v in columns.values()], names=list(columns))
     if metadata:
         table = table.replace_schema_metadata(
             {**(table.schema.metadata or {}), **{k: str(v) for k, v in metadata.items()}}
         )
     with atomic_path(target) as tmp:
-        pq.write_table(table, tmp)
+        # plain encoding: float samples rarely repeat, and dictionary pages cost 5x the write time
+        pq.write_table(table, tmp, use_dictionary=False)
     return target
+
+
+def _arrow_array(values: Any) -> Any:
+    """A pyarrow array of a 1-D column; fixed-width numbers are wrapped without copying or converting,
+    and without pyarrow's `pa.array` path, which imports pandas (≈ 0.3 s) when it is installed."""
+    import pyarrow as pa
+
+    a = np.asarray(values)
+    if a.ndim == 1 and a.dtype.kind in "iuf" and a.dtype.isnative:
+        a = np.ascontiguousarray(a)
+        return pa.Array.from_buffers(pa.from_numpy_dtype(a.dtype), len(a), [None, pa.py_buffer(a)])
+    return pa.array(a)

@@ -80,3 +80,33 @@ def test_unknown_attribute_is_an_attribute_error():
 
     with pytest.raises(AttributeError, match="no_such_name"):
         deorbit.no_such_name  # noqa: B018
+
+
+_P1_RUN = """
+import contextlib, io, pathlib, sys, tempfile
+from deorbit.cli import main
+out = pathlib.Path(tempfile.mkdtemp()) / "out"
+with contextlib.redirect_stdout(io.StringIO()):
+    rc = main(["run", {scenario!r}, "-o", str(out), "--no-plots", "--quiet", "--duration-days", "0.01"])
+assert rc in (0, None), rc
+assert (out / "timeseries.parquet").exists()
+kinds = sorted(m for m in sys.modules if m.startswith("deorbit.sims.") and m.count(".") == 2)
+print(json.dumps(kinds))
+"""
+
+
+def test_a_p1_run_without_plots_imports_no_plotting_no_pandas_and_no_other_kind():
+    """The work around a run's computation (benchmarks/overhead.py): no matplotlib without plots, no
+    pandas (pyarrow imports it from `pa.array`/`pa.table` when it is installed), and only the run's own
+    simulation kind."""
+    from pathlib import Path
+
+    scenario = str(Path(__file__).resolve().parents[2] / "scenarios" / "p1" / "electrospray.toml")
+    code = _PROBE.format(snippet=_P1_RUN.format(scenario=scenario), heavy=(*HEAVY, "pandas"))
+    out = subprocess.run(
+        [sys.executable, "-c", code], check=False, capture_output=True, text=True, timeout=300
+    )
+    assert out.returncode == 0, out.stderr
+    kinds, heavy = (json.loads(line) for line in out.stdout.strip().splitlines()[-2:])
+    assert heavy == ["numpy", "pyarrow", "pydantic"]
+    assert kinds == ["deorbit.sims.p1", "deorbit.sims.registry", "deorbit.sims.units"]

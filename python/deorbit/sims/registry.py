@@ -100,13 +100,31 @@ def _registry() -> dict[str, SimKind]:
     if not _builtins_loaded:
         _builtins_loaded = True  # first: a kind package may look kinds up while it is imported
         try:
+            builtins = {}
             for module_name in BUILTIN_KINDS:
                 kind = importlib.import_module(module_name).KIND
-                _KINDS.setdefault(kind.name, kind)
+                builtins.setdefault(kind.name, kind)
         except BaseException:
             _builtins_loaded = False
             raise
+        # built-ins first, in their order (one may already be here, looked up alone by find_kind)
+        others = {k: v for k, v in _KINDS.items() if k not in builtins}
+        _KINDS.clear()
+        _KINDS.update(builtins)
+        _KINDS.update(others)
     return _KINDS
+
+
+def _builtin_alone(name: str) -> SimKind | None:
+    """The built-in kind called ``name`` imported alone (its package is ``deorbit.sims.<name>``), before
+    the whole registry is loaded: a run of one kind does not import every kind's scenario model."""
+    module_name = f"deorbit.sims.{name}"
+    if _builtins_loaded or module_name not in BUILTIN_KINDS:
+        return None
+    kind = importlib.import_module(module_name).KIND
+    if kind.name != name:
+        return None
+    return _KINDS.setdefault(name, kind)
 
 
 def register_kind(kind: SimKind, replace: bool = False) -> SimKind | None:
@@ -128,7 +146,9 @@ def unregister_kind(name: str) -> SimKind | None:
 
 def find_kind(name: str) -> SimKind | None:
     """The kind called ``name``, or ``None``."""
-    return _registry().get(name)
+    if not _builtins_loaded and name in _KINDS:
+        return _KINDS[name]
+    return _builtin_alone(name) or _registry().get(name)
 
 
 def get_kind(name: str) -> SimKind:
