@@ -12,6 +12,19 @@ class InputError(DeorbitError): ...
 class DataError(DeorbitError): ...
 class IntegrationError(DeorbitError): ...
 
+class LimitError(InputError):
+    """A value outside its interval, as data (an `InputError` of the core also has `field`, `reason`)."""
+
+    field: str
+    reason: str
+    value: float
+    lo: float
+    hi: float
+    lo_open: bool
+    unit: str
+    quantity: str
+    limit: str
+
 def check_epoch(text: str) -> tuple[str, float, float]: ...
 def field_ned_nT(
     model: str, date: str, lat_deg: float, lon_deg: float, alt_km: float

@@ -259,14 +259,43 @@ def test_file_content_messages(tmp_path, content, words):
         scenario_from_dict(read_toml(f), source=str(f))
 
 
-def test_the_core_messages_are_translated_to_the_scenarios_words():
-    from deorbit.sims.p1.job import user_message
+def _p1_core_error(monkeypatch, section: str, key: str, value: Any):
+    """The error of the core itself for one bad value of its P1 config (past the scenario model)."""
+    from deorbit.errors import InputError
+    from deorbit.scenario import load_scenario
+    from deorbit.sims.p1 import job
 
-    assert user_message("invalid simulation.duration_s: must be > 0 and <= 315360000 s; got -86400") == (
-        "invalid simulation.duration_days: must be > 0 and <= 3650 days; got -1"
-    )
-    assert user_message("invalid sensors.magnetometer_bias_T: must be in [-0.0001, 0.0001] T; got 0.5") == (
-        "invalid sensors.magnetometer_bias_nT: must be in [-100000, 100000] nT; got 5e+08"
-    )
-    assert "attitude.initial_error_deg" in user_message("invalid attitude.initial_error_rad: got 4 rad")
-    assert user_message("something else entirely") == "something else entirely"
+    def bad_config(*args, **kwargs):
+        config = core_config(*args, **kwargs)
+        config[section][key] = value
+        return config
+
+    from deorbit.sims.p1.config import core_config
+
+    monkeypatch.setattr(job, "core_config", bad_config)
+    scn = load_scenario(SCENARIOS / "p1" / "electrospray.toml")
+    with pytest.raises(InputError) as info:
+        job.simulate(scn, duration_days=0.001)
+    return info.value
+
+
+@pytest.mark.parametrize(
+    ("section", "key", "value", "expected"),
+    [
+        ("simulation", "duration_s", -86400.0, "invalid simulation.duration_days: must be > 0 and <= 3650 days; got -1"),
+        (
+            "sensors",
+            "magnetometer_bias_T",
+            [0.5, 0.0, 0.0],
+            "invalid sensors.magnetometer_bias_nT: must be >= -100000 and <= 100000 nT; got 5e+08",
+        ),
+        ("attitude", "initial_error_rad", 4.0, "invalid attitude.initial_error_deg: must be >= 0 and <= 180 deg"),
+        ("simulation", "substeps_measure", 0, "invalid simulation.substeps_measure: must be >= 1 and <= 1000"),
+    ],
+)
+def test_the_core_errors_are_told_in_the_scenarios_words(monkeypatch, section, key, value, expected):
+    exc = _p1_core_error(monkeypatch, section, key, value)
+    assert str(exc).startswith(expected)
+    assert exc.core_field == f"{section}.{key}" and exc.field == expected.split()[1][:-1]
+
+

@@ -88,7 +88,8 @@ def test_class_members_match(name):
     if issubclass(cls, BaseException):
         bases = [ast.unparse(b) for b in node.bases]
         assert bases == [cls.__base__.__name__], f"{name} derives from {cls.__base__.__name__}"
-        assert public(dir(cls)) - EXCEPTION_MEMBERS == public(members)
+        instance_attributes = {k for k, v in members.items() if isinstance(v, ast.AnnAssign)}
+        assert public(dir(cls)) - EXCEPTION_MEMBERS == public(members) - instance_attributes
         return
     assert public(dir(cls)) == public(members), f"members of {name}"
     init = members.get("__init__")

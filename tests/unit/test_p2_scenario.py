@@ -10,7 +10,7 @@ from deorbit import _native
 from deorbit.errors import InputError, ScenarioError
 from deorbit.scenario import scenario_from_dict
 from deorbit.sims.p2.config import core_config
-from deorbit.sims.p2.job import summary_dict, user_message, with_overrides
+from deorbit.sims.p2.job import summary_dict, with_overrides
 from deorbit.sims.p2.scenario import P2Scenario, utc_after
 
 
@@ -152,18 +152,48 @@ def test_duration_override_is_the_lifetime():
         with_overrides(scn, duration_days=-3.0)
 
 
-def test_core_messages_are_in_the_files_words():
-    assert user_message("invalid p2.orbit.altitude_m: must be >= 130000 m, got 100000") == (
-        "invalid orbit.altitude_km: must be >= 130 km, got 100"
-    )
-    # the core already wrote days: not converted a second time
-    assert "1.00 days" in user_message(
-        "invalid p2.orbit.lifetime_s: no start altitude gives a lifetime of 1.00 days"
-    )
-    assert (
-        user_message("invalid drag_device.cd: must be <= 10, got 11")
-        == "invalid device.cd: must be <= 10, got 11"
-    )
+def _p2_core_error(section: str, key: str, value: Any) -> InputError:
+    """The core's own error for one bad value of the P2 config (past the scenario model), in the file's
+    words."""
+    from deorbit.sims.fields import call_core
+    from deorbit.sims.p2.config import FIELDS
+
+    config = core_config(_scn(orbit={"altitude_km": 330.0}), closed_loop=False)
+    config[section][key] = value
+    with pytest.raises(InputError) as info:
+        call_core(FIELDS, _native.p2_guidance, config, None)
+    return info.value
+
+
+@pytest.mark.parametrize(
+    ("section", "key", "value", "expected"),
+    [
+        ("orbit", "altitude_m", 100e3, "invalid orbit.altitude_km: must be >= 130 and <= 2000 km; got 100"),
+        ("device", "cd", 11.0, "invalid device.cd: must be >= 0 and <= 10; got 11"),
+        # a limit shared by several fields names the field, not the limit
+        ("simulation", "rtol", 1.0, "invalid simulation.rtol: must be >= 1e-14 and <= 0.001; got 1"),
+        ("guidance", "rtol", 1.0, "invalid guidance.rtol: must be >= 1e-14 and <= 0.001; got 1"),
+        ("refresh", "min_lifetime_s", -86400.0, "invalid refresh.min_lifetime_days: must be >= 0 and <= 365 days"),
+        ("refresh", "saturation_s", 0.0, "invalid refresh.saturation_hours: must be > 0 and <= 720 h; got 0"),
+        ("navigation", "lambda", 0.5, "invalid navigation.covariance_inflation: must be finite and >= 1"),
+    ],
+)
+def test_core_errors_are_in_the_files_words(section, key, value, expected):
+    exc = _p2_core_error(section, key, value)
+    assert str(exc).startswith(expected), str(exc)
+    assert exc.core_field == f"{section}.{key}"
+
+
+def test_a_limit_error_carries_its_interval_as_data():
+    from deorbit.errors import LimitError
+
+    with pytest.raises(LimitError) as info:
+        config = core_config(_scn(orbit={"altitude_km": 330.0}), closed_loop=False)
+        config["orbit"]["altitude_m"] = 100e3
+        _native.p2_guidance(config, None)
+    e = info.value
+    assert (e.field, e.value, e.lo, e.hi, e.lo_open) == ("orbit.altitude_m", 100e3, 130e3, 2000e3, False)
+    assert (e.unit, e.quantity, e.limit) == ("m", "length", "p2.orbit.altitude_m")
 
 
 def test_a_core_refusal_is_an_input_error_in_the_files_words():

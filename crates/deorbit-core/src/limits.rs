@@ -3,7 +3,7 @@
 //! Python scenario models take their bounds from here (converted to the file's units).
 
 use crate::constants::{DAY_S, HOUR_S};
-use crate::error::{invalid, Result};
+use crate::error::{out_of_bound, quantity_of, Bound, Result};
 use crate::spacecraft::drag_device::D3_BOOM_LENGTH_M;
 
 /// Closed or half-open interval of a numeric field.
@@ -161,11 +161,27 @@ impl Limit {
         } else {
             "it must be finite".to_string()
         };
-        Err(invalid(
+        let bound = Bound {
+            value,
+            lo: self.lo,
+            hi: self.hi,
+            lo_open: self.lo_open,
+            unit: self.unit,
+            quantity: quantity_of(self.unit),
+            limit: self.key,
+        };
+        Err(out_of_bound(
             field,
             format!("must be {lo} {} and <= {}{unit}; {what}", self.lo, self.hi),
+            bound,
         ))
     }
+}
+
+/// Checks `value`, held at `field` of a configuration, against the limit of `key` (a limit
+/// shared by several fields: the error names the field, not the limit).
+pub fn check_at(field: &str, key: &str, value: f64) -> Result<f64> {
+    limit(key).check_named(field, value)
 }
 
 /// Checks `value` against the limit of `key`.

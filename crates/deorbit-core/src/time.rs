@@ -219,7 +219,7 @@ impl Epoch {
             }
         }
         Epoch::from_calendar(scale, year, month, day, h, mi, sec).map_err(|e| match e {
-            DeorbitError::InvalidInput { field, message } => {
+            DeorbitError::InvalidInput { field, message, .. } => {
                 invalid("epoch", format!("'{text}': {field} {message}"))
             }
             other => other,

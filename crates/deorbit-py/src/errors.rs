@@ -29,11 +29,52 @@ create_exception!(
     "The numerical integration failed."
 );
 
+create_exception!(
+    _native,
+    LimitError,
+    InputError,
+    "A value is outside its interval; `value`, `lo`, `hi`, `lo_open`, `unit` (SI), `quantity` and \
+     `limit` (the limits table's key, '' if none) hold it as data."
+);
+
+/// The core's error as a Python exception. Every input error carries `field` (the path in the
+/// core's configuration) and `reason` (what is allowed, in the core's words and SI units); a
+/// `LimitError` also carries the interval as data, so that the Python layer can say it in the
+/// scenario's names and units without reading the sentence.
 pub fn to_py(e: CoreError) -> PyErr {
-    match &e {
-        CoreError::InvalidInput { .. } => InputError::new_err(e.to_string()),
-        CoreError::Data(_) => DataError::new_err(e.to_string()),
-        CoreError::Integration(_) => IntegrationError::new_err(e.to_string()),
+    let text = e.to_string();
+    match e {
+        CoreError::InvalidInput {
+            field,
+            message,
+            bound,
+        } => Python::with_gil(|py| {
+            let err = match &bound {
+                Some(_) => LimitError::new_err(text),
+                None => InputError::new_err(text),
+            };
+            let value = err.value(py);
+            let set = || -> PyResult<()> {
+                value.setattr("field", field)?;
+                value.setattr("reason", message)?;
+                if let Some(b) = bound {
+                    value.setattr("value", b.value)?;
+                    value.setattr("lo", b.lo)?;
+                    value.setattr("hi", b.hi)?;
+                    value.setattr("lo_open", b.lo_open)?;
+                    value.setattr("unit", b.unit)?;
+                    value.setattr("quantity", b.quantity)?;
+                    value.setattr("limit", b.limit)?;
+                }
+                Ok(())
+            };
+            match set() {
+                Ok(()) => err,
+                Err(e) => e,
+            }
+        }),
+        CoreError::Data(_) => DataError::new_err(text),
+        CoreError::Integration(_) => IntegrationError::new_err(text),
     }
 }
 
@@ -48,5 +89,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InputError", py.get_type::<InputError>())?;
     m.add("DataError", py.get_type::<DataError>())?;
     m.add("IntegrationError", py.get_type::<IntegrationError>())?;
+    m.add("LimitError", py.get_type::<LimitError>())?;
     Ok(())
 }

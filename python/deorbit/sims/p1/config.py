@@ -9,11 +9,30 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from deorbit.sims.fields import Field, FieldMap
 from deorbit.sims.p1.scenario import P1Scenario
 from deorbit.sims.units import DAY_S, HOUR_S
 
 NT = 1e-9
 MN = 1e-3
+
+FIELDS = FieldMap(
+    {
+        # the core's field (SI): the scenario's field, the factor from its unit to SI, its unit
+        "simulation.duration_s": Field("simulation.duration_days", DAY_S, "days"),
+        "simulation.stop_altitude_m": Field("simulation.stop_altitude_km", 1000.0, "km"),
+        "simulation.sample_interval_s": Field("output.sample_interval_s", 1.0, "s"),
+        "sensors.magnetometer_bias_T": Field("sensors.magnetometer_bias_nT", NT, "nT"),
+        "sensors.magnetometer_noise_T": Field("sensors.magnetometer_noise_nT", NT, "nT"),
+        "attitude.initial_error_rad": Field("attitude.initial_error_deg", math.pi / 180.0, "deg"),
+        "thruster.thrust_N": Field("thruster.thrust_mN", MN, "mN"),
+        "thruster.lifetime_s": Field("thruster.lifetime_limit_h", HOUR_S, "h"),
+        "control.detumble_until_rad_s": Field("control.detumble_until_rate_rad_s"),
+        "spacecraft.gravity_gradient_torque": Field("environment.gravity_gradient"),
+    }
+)
+"""The one map between the P1 scenario and the core's `P1Config`: `core_config` converts through it and
+`deorbit.sims.p1.job.simulate` tells the core's input errors in the scenario's names and units with it."""
 
 
 def core_config(
@@ -46,7 +65,7 @@ def core_config(
         },
         "attitude": {
             "mode": att.mode,
-            "initial_error_rad": math.radians(att.initial_error_deg or 0.0),
+            "initial_error_rad": FIELDS.si("attitude.initial_error_rad", att.initial_error_deg or 0.0),
             "quaternion": att.quaternion,
             "rate_rad_s": list(att.rate_rad_s),
         },
@@ -62,15 +81,15 @@ def core_config(
         },
         "thruster": {
             "engine": thr.engine,
-            "thrust_N": None if thr.thrust_mN is None else thr.thrust_mN * MN,
+            "thrust_N": FIELDS.si("thruster.thrust_N", thr.thrust_mN),
             "isp_s": thr.isp_s,
             "thrust_model": thr.thrust_model,
             "propellant_depletion": thr.propellant_depletion,
-            "lifetime_s": None if thr.lifetime_limit_h is None else thr.lifetime_limit_h * HOUR_S,
+            "lifetime_s": FIELDS.si("thruster.lifetime_s", thr.lifetime_limit_h),
         },
         "sensors": {
-            "magnetometer_noise_T": sen.magnetometer_noise_nT * NT,
-            "magnetometer_bias_T": [b * NT for b in sen.magnetometer_bias_nT],
+            "magnetometer_noise_T": FIELDS.si("sensors.magnetometer_noise_T", sen.magnetometer_noise_nT),
+            "magnetometer_bias_T": FIELDS.each_si("sensors.magnetometer_bias_T", sen.magnetometer_bias_nT),
             "gyro_noise_rad_s": sen.gyro_noise_rad_s,
             "gyro_bias_rad_s": list(sen.gyro_bias_rad_s),
             "gps_position_noise_m": sen.gps_position_noise_m,
@@ -85,14 +104,14 @@ def core_config(
             "use_eop": env.use_eop,
         },
         "simulation": {
-            "duration_s": days * DAY_S,
-            "stop_altitude_m": sim.stop_altitude_km * 1000.0,
+            "duration_s": FIELDS.si("simulation.duration_s", days),
+            "stop_altitude_m": FIELDS.si("simulation.stop_altitude_m", sim.stop_altitude_km),
             "substeps_torquer": sim.substeps_torquer,
             "substeps_measure": sim.substeps_measure,
-            "sample_interval_s": scn.output.sample_interval_s,
+            "sample_interval_s": FIELDS.si("simulation.sample_interval_s", scn.output.sample_interval_s),
             "seed": scn.seed,
         },
     }
 
 
-__all__ = ["core_config"]
+__all__ = ["FIELDS", "core_config"]

@@ -3,8 +3,6 @@ core simulation (scenario -> config -> core -> files, plots, summary)."""
 
 from __future__ import annotations
 
-import math
-import re
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -14,46 +12,10 @@ import numpy as np
 
 from deorbit import _native
 from deorbit._io import write_json, write_table
-from deorbit.errors import InputError
-from deorbit.sims.p1.config import core_config
+from deorbit.sims.fields import call_core
+from deorbit.sims.p1.config import FIELDS, core_config
 from deorbit.sims.p1.scenario import P1Scenario
 from deorbit.sims.units import DAY_S, HOUR_S
-
-CORE_FIELDS: dict[str, tuple[str, float, str, str]] = {
-    # the core's field (SI): (the scenario's field, scale SI -> its unit, SI unit, its unit)
-    "simulation.duration_s": ("simulation.duration_days", 1.0 / DAY_S, "s", "days"),
-    "simulation.stop_altitude_m": ("simulation.stop_altitude_km", 1e-3, "m", "km"),
-    "simulation.sample_interval_s": ("output.sample_interval_s", 1.0, "s", "s"),
-    "simulation.substeps": ("simulation.substeps_torquer/substeps_measure", 1.0, "", ""),
-    "sensors.magnetometer_bias_T": ("sensors.magnetometer_bias_nT", 1e9, "T", "nT"),
-    "sensors.magnetometer_noise_T": ("sensors.magnetometer_noise_nT", 1e9, "T", "nT"),
-    "magnetometer.bias_T": ("sensors.magnetometer_bias_nT", 1e9, "T", "nT"),
-    "magnetometer.noise_T": ("sensors.magnetometer_noise_nT", 1e9, "T", "nT"),
-    "attitude.initial_error_rad": ("attitude.initial_error_deg", 180.0 / math.pi, "rad", "deg"),
-    "thruster.thrust_N": ("thruster.thrust_mN", 1e3, "N", "mN"),
-    "thruster.lifetime_s": ("thruster.lifetime_limit_h", 1.0 / HOUR_S, "s", "h"),
-    "control.detumble_until_rad_s": ("control.detumble_until_rate_rad_s", 1.0, "rad/s", "rad/s"),
-    "spacecraft.gravity_gradient_torque": ("environment.gravity_gradient", 1.0, "", ""),
-}
-"""Where a field of the core's configuration comes from in the scenario file, for the core's messages
-(the scenario model checks these first; the core's check is the safety net)."""
-
-_NUMBER = re.compile(r"-?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
-
-
-def user_message(message: str) -> str:
-    """A message of the core in the scenario's field names and units."""
-    for key, (field, scale, si_unit, unit) in CORE_FIELDS.items():
-        at = message.find(key)
-        if at < 0 or (message[at + len(key) : at + len(key) + 1].isalnum()):
-            continue
-        head, tail = message[:at], message[at + len(key) :]
-        if scale != 1.0:
-            tail = _NUMBER.sub(lambda m, k=scale: f"{float(m.group()) * k:.6g}", tail)
-        if si_unit and si_unit != unit:
-            tail = re.sub(rf"(?<=[\d\])]) {re.escape(si_unit)}\b", f" {unit}", tail)
-        return f"{head}{field}{tail}"
-    return message
 
 
 def simulate(
@@ -64,15 +26,9 @@ def simulate(
 ) -> dict[str, Any]:
     """Runs the core simulation; returns {'series': {...arrays}, 'summary': {...}}. A relative
     `environment.space_weather_file` is read from `base_dir` (default: the working directory). The core's
-    input errors are raised in the scenario's field names and units."""
+    input errors are raised in the scenario's field names and units (`FIELDS`)."""
     config = core_config(scn, duration_days, base_dir)
-    try:
-        return _native.p1_simulate(config, progress)
-    except InputError as exc:
-        translated = user_message(str(exc))
-        if translated == str(exc):
-            raise
-        raise type(exc)(translated) from None
+    return call_core(FIELDS, _native.p1_simulate, config, progress)
 
 
 def series_columns(series: dict[str, np.ndarray], epoch: str) -> dict[str, np.ndarray]:
@@ -175,4 +131,4 @@ def run(
     return summary
 
 
-__all__ = ["CORE_FIELDS", "run", "series_columns", "simulate", "summary_dict", "user_message"]
+__all__ = ["run", "series_columns", "simulate", "summary_dict"]

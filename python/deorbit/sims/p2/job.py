@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import csv
 import math
-import re
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -15,8 +14,8 @@ from typing import Any
 import numpy as np
 
 from deorbit._io import atomic_path, write_json, write_table
-from deorbit.errors import InputError
-from deorbit.sims.p2.config import core_config
+from deorbit.sims.fields import call_core
+from deorbit.sims.p2.config import FIELDS, core_config
 from deorbit.sims.p2.scenario import P2Scenario, utc_after
 from deorbit.sims.units import DAY_S, HOUR_S
 
@@ -24,67 +23,6 @@ KM_PER_M = 1e-3
 DEG_PER_RAD = 180.0 / math.pi
 TARGET_FLAGS = {"target.lat_deg": "--target-lat-deg", "target.lon_deg": "--target-lon-deg"}
 """The command-line flags that override the target."""
-
-CORE_FIELDS: dict[str, tuple[str, float, str, str]] = {
-    # the core's field (SI): (the scenario's field, scale SI -> its unit, SI unit, its unit)
-    "p2.orbit.inclination_rad": ("orbit.inclination_deg", DEG_PER_RAD, "rad", "deg"),
-    "p2.orbit.altitude_m": ("orbit.altitude_km", KM_PER_M, "m", "km"),
-    "p2.orbit.lifetime_s": ("orbit.lifetime_days", 1.0 / DAY_S, "s", "days"),
-    "target.latitude_rad": ("target.lat_deg", DEG_PER_RAD, "rad", "deg"),
-    "target.longitude_rad": ("target.lon_deg", DEG_PER_RAD, "rad", "deg"),
-    "guidance.step_s": ("guidance.step_hours", 1.0 / HOUR_S, "s", "h"),
-    "guidance.stop_error_m": ("guidance.stop_error_km", KM_PER_M, "m", "km"),
-    "guidance.min_lifetime_s": ("guidance.min_lifetime_days", 1.0 / DAY_S, "s", "days"),
-    "guidance.terminal_altitude_m": ("guidance.terminal_altitude_km", KM_PER_M, "m", "km"),
-    "guidance.deorbit_altitude_m": ("guidance.deorbit_altitude_km", KM_PER_M, "m", "km"),
-    "guidance.max_lifetime_change_s": ("guidance.max_lifetime_change_days", 1.0 / DAY_S, "s", "days"),
-    "guidance.max_horizon_s": ("guidance.max_horizon_days", 1.0 / DAY_S, "s", "days"),
-    "guidance.min_band_s": ("guidance.min_band_hours", 1.0 / HOUR_S, "s", "h"),
-    "truth.density_error.periods_s": ("truth.periods_days", 1.0 / DAY_S, "s", "days"),
-    "truth.density_error.phases_rad": ("truth.phases_deg", DEG_PER_RAD, "rad", "deg"),
-    "truth.density_error.amplitudes": ("truth.amplitudes", 1.0, "", ""),
-    "truth.density_error": ("truth.density_error", 1.0, "", ""),
-    "p2.simulation.control_step_s": ("simulation.control_step_s", 1.0, "s", "s"),
-    "p2.simulation.final_altitude_m": ("simulation.final_altitude_km", KM_PER_M, "m", "km"),
-    "p2.refresh.threshold_m": ("refresh.threshold_km", KM_PER_M, "m", "km"),
-    "p2.refresh.check_interval_s": ("refresh.check_hours", 1.0 / HOUR_S, "s", "h"),
-    "drag_device.": ("device.", 1.0, "", ""),
-    "ekf.lambda": ("navigation.covariance_inflation", 1.0, "", ""),
-}
-"""Where a field of the core's configuration comes from in the scenario file, for the core's messages
-(the scenario model checks these first; the core's check is the safety net)."""
-
-_QUANTITY = re.compile(r"(-?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)(?:( )([A-Za-z/^0-9]+))?")
-
-
-def _convert(m: re.Match[str], scale: float, si_unit: str, unit: str) -> str:
-    """A number of a core message in the scenario's unit; one the core already gave in another unit (``1.00
-    days``) is left alone."""
-    number, space, word = m.group(1), m.group(2) or "", m.group(3) or ""
-    if word and word != si_unit and word[0].isalpha():
-        return m.group(0)
-    text = f"{float(number) * scale:.6g}"
-    if word == si_unit and si_unit:
-        return f"{text}{space}{unit}"
-    return f"{text}{space}{word}"
-
-
-def user_message(message: str) -> str:
-    """A message of the core in the scenario's field names and units."""
-    found = []
-    for key in CORE_FIELDS:
-        at = message.find(key)
-        if at >= 0 and (key.endswith(".") or not message[at + len(key) : at + len(key) + 1].isalnum()):
-            found.append((at, -len(key), key))
-    if found:  # the field named first is the one the message is about
-        at, _, key = min(found)  # (the longest key at a place: the most specific)
-        field, scale, si_unit, unit = CORE_FIELDS[key]
-        head, tail = message[:at], message[at + len(key) :]
-        if scale != 1.0 or si_unit != unit:
-            tail = _QUANTITY.sub(lambda m, k=scale, a=si_unit, b=unit: _convert(m, k, a, b), tail)
-        return f"{head}{field}{tail}"
-    return message
-
 
 def simulate(
     scn: P2Scenario,
@@ -98,13 +36,7 @@ def simulate(
 
     config = core_config(scn, base_dir, closed_loop=closed_loop)
     call = _native.p2_run if closed_loop else _native.p2_guidance
-    try:
-        return call(config, progress)
-    except InputError as exc:
-        translated = user_message(str(exc))
-        if translated == str(exc):
-            raise
-        raise type(exc)(translated) from None
+    return call_core(FIELDS, call, config, progress)
 
 
 def series_columns(series: dict[str, Any]) -> dict[str, np.ndarray]:
@@ -367,7 +299,6 @@ def guidance(
 
 
 __all__ = [
-    "CORE_FIELDS",
     "cb_bounds_m2_kg",
     "guidance",
     "guidance_dict",
@@ -375,7 +306,6 @@ __all__ = [
     "series_columns",
     "simulate",
     "summary_dict",
-    "user_message",
     "with_overrides",
     "write_cb_profile",
 ]

@@ -212,9 +212,15 @@ impl D3AttitudeConfig {
         let b = &self.booms;
         let lengths = |field: &str, l: &[f64; N_BOOMS]| {
             dart.check_lengths(l).map_err(|e| match e {
-                crate::DeorbitError::InvalidInput { field: f, message } => {
-                    invalid(f.replace("dart.boom_lengths_m", field), message)
-                }
+                crate::DeorbitError::InvalidInput {
+                    field: f,
+                    message,
+                    bound,
+                } => crate::DeorbitError::InvalidInput {
+                    field: f.replace("dart.boom_lengths_m", field),
+                    message,
+                    bound,
+                },
                 other => other,
             })
         };

@@ -5,7 +5,7 @@
 
 use crate::environment::magnetic::FieldModel;
 use crate::error::{invalid, Result};
-use crate::limits::{check, check_each};
+use crate::limits::{check, check_at, check_each};
 use crate::sim::config::{check_sample_count, InitialState};
 use crate::sim::environment::EnvironmentConfig;
 use crate::spacecraft::{DragArea, Geometry, MassProperties, ThrustModel, Thruster};
@@ -378,8 +378,17 @@ impl P1Config {
         let sim = &self.simulation;
         check("simulation.duration_s", sim.duration_s)?;
         check("simulation.stop_altitude_m", sim.stop_altitude_m)?;
-        check("simulation.substeps", sim.substeps_torquer as f64)?;
-        check("simulation.substeps", sim.substeps_measure as f64)?;
+        let substeps = "simulation.substeps";
+        check_at(
+            "simulation.substeps_torquer",
+            substeps,
+            sim.substeps_torquer as f64,
+        )?;
+        check_at(
+            "simulation.substeps_measure",
+            substeps,
+            sim.substeps_measure as f64,
+        )?;
         check("simulation.sample_interval_s", sim.sample_interval_s)?;
         check_sample_count(
             "simulation.sample_interval_s",

@@ -3,10 +3,10 @@
 //! simulation. Plain data (SI units), read by the bindings through serde.
 
 use crate::constants::{DAY_S, HOUR_S};
-use crate::error::{invalid, Result};
+use crate::error::{invalid, out_of_bound, quantity_of, Bound, Result};
 use crate::gnc::ekf::{DensityErrorSettings, EkfSettings};
 use crate::gnc::tracking::TrackingSettings;
-use crate::limits::check;
+use crate::limits::{check, check_at, limit};
 use crate::sim::environment::{EnvironmentConfig, SpaceWeatherConfig};
 use crate::sim::p2::guidance::{GuidanceSettings, Target};
 use crate::spacecraft::drag_device::DragDeviceConfig;
@@ -296,46 +296,79 @@ impl Default for Target {
     }
 }
 
+/// Where the EKF's settings come from in the P2 configuration (for its errors).
+const EKF_FIELDS: [(&str, &str); 6] = [
+    ("ekf.sigma_pos_m", "navigation.gps_sigma_pos_m"),
+    ("ekf.sigma_vel_m_s", "navigation.gps_sigma_vel_m_s"),
+    (
+        "ekf.accel_noise_fraction",
+        "navigation.accel_noise_fraction",
+    ),
+    ("ekf.lambda", "navigation.lambda"),
+    ("ekf.density_error.sigma0", "navigation.density_sigma0"),
+    (
+        "ekf.density_error.random_walk_per_sqrt_s",
+        "navigation.density_random_walk_per_sqrt_s",
+    ),
+];
+
 impl P2Config {
     /// Checks every value (the error names the field); builds nothing.
     pub fn validate(&self) -> Result<()> {
         let o = &self.orbit;
-        check("p2.orbit.inclination_rad", o.inclination_rad)?;
+        check_at(
+            "orbit.inclination_rad",
+            "p2.orbit.inclination_rad",
+            o.inclination_rad,
+        )?;
         for (k, v) in [
-            ("p2.orbit.raan_rad", o.raan_rad),
-            ("p2.orbit.arg_latitude_rad", o.arg_latitude_rad),
+            ("orbit.raan_rad", o.raan_rad),
+            ("orbit.arg_latitude_rad", o.arg_latitude_rad),
         ] {
             if !v.is_finite() {
                 return Err(invalid(k, "must be finite"));
             }
         }
         if let Some(h) = o.altitude_m {
-            check("p2.orbit.altitude_m", h)?;
+            check_at("orbit.altitude_m", "p2.orbit.altitude_m", h)?;
         }
-        check("p2.orbit.lifetime_s", o.lifetime_s)?;
+        check_at("orbit.lifetime_s", "p2.orbit.lifetime_s", o.lifetime_s)?;
         let t = &self.target;
-        if !(t.lat_rad.is_finite()
-            && t.lat_rad.abs()
-                < o.inclination_rad
-                    .min(std::f64::consts::PI - o.inclination_rad))
-        {
-            return Err(invalid(
-                "target.latitude_rad",
+        let reach = o
+            .inclination_rad
+            .min(std::f64::consts::PI - o.inclination_rad);
+        if !(t.lat_rad.is_finite() && t.lat_rad.abs() < reach) {
+            let bound = Bound {
+                value: t.lat_rad,
+                lo: -reach,
+                hi: reach,
+                lo_open: true,
+                unit: "rad",
+                quantity: quantity_of("rad"),
+                limit: "",
+            };
+            return Err(out_of_bound(
+                "target.lat_rad",
                 format!(
-                    "must be finite and below the inclination's reach ({:.3} rad); got {}",
-                    o.inclination_rad
-                        .min(std::f64::consts::PI - o.inclination_rad),
+                    "must be finite and below the inclination's reach ({reach:.3} rad); got {}",
                     t.lat_rad
                 ),
+                bound,
             ));
         }
         if !t.lon_rad.is_finite() {
-            return Err(invalid("target.longitude_rad", "must be finite"));
+            return Err(invalid("target.lon_rad", "must be finite"));
         }
-        self.device.validate()?;
+        self.device
+            .validate()
+            .map_err(|e| e.renamed("drag_device.", "device."))?;
         self.guidance.settings.validate()?;
-        check("propagation.rtol", self.guidance.rtol)?;
-        check("propagation.atol_m", self.guidance.atol_m)?;
+        check_at("guidance.rtol", "propagation.rtol", self.guidance.rtol)?;
+        check_at(
+            "guidance.atol_m",
+            "propagation.atol_m",
+            self.guidance.atol_m,
+        )?;
         self.truth.environment.space_weather.validate()?;
         let d = &self.truth.density_error;
         if d.kind == DensityErrorKind::Sinusoids {
@@ -367,27 +400,54 @@ impl P2Config {
             }
         }
         self.tracking_settings().validate()?;
-        self.navigation.ekf_settings().validate()?;
+        self.navigation
+            .ekf_settings()
+            .validate()
+            .map_err(|e| EKF_FIELDS.iter().fold(e, |e, (a, b)| e.renamed(a, b)))?;
         let s = &self.simulation;
-        check("p2.simulation.control_step_s", s.control_step_s)?;
-        check("p2.simulation.final_altitude_m", s.final_altitude_m)?;
-        if s.final_altitude_m > self.guidance.settings.deorbit_altitude_m {
-            return Err(invalid(
-                "p2.simulation.final_altitude_m",
+        let final_key = "p2.simulation.final_altitude_m";
+        check_at(
+            "simulation.control_step_s",
+            "p2.simulation.control_step_s",
+            s.control_step_s,
+        )?;
+        check_at("simulation.final_altitude_m", final_key, s.final_altitude_m)?;
+        let deorbit_m = self.guidance.settings.deorbit_altitude_m;
+        if s.final_altitude_m > deorbit_m {
+            let bound = Bound {
+                value: s.final_altitude_m,
+                lo: limit(final_key).lo,
+                hi: deorbit_m,
+                lo_open: false,
+                unit: "m",
+                quantity: quantity_of("m"),
+                limit: "",
+            };
+            return Err(out_of_bound(
+                "simulation.final_altitude_m",
                 format!(
-                    "must not be above guidance.deorbit_altitude_m ({} m); got {} m",
-                    self.guidance.settings.deorbit_altitude_m, s.final_altitude_m
+                    "must not be above guidance.deorbit_altitude_m ({deorbit_m} m); got {} m",
+                    s.final_altitude_m
                 ),
+                bound,
             ));
         }
-        check("propagation.rtol", s.rtol)?;
-        check("propagation.atol_m", s.atol_m)?;
+        check_at("simulation.rtol", "propagation.rtol", s.rtol)?;
+        check_at("simulation.atol_m", "propagation.atol_m", s.atol_m)?;
         let r = &self.refresh;
-        check("p2.refresh.threshold_m", r.threshold_m)?;
-        check("p2.refresh.check_interval_s", r.check_interval_s)?;
-        check("p2.refresh.check_interval_s", r.saturation_s)
-            .map_err(|_| invalid("p2.refresh.saturation_s", "must be > 0 and <= 30 days"))?;
-        check("guidance.min_lifetime_s", r.min_lifetime_s)?;
+        check_at(
+            "refresh.threshold_m",
+            "p2.refresh.threshold_m",
+            r.threshold_m,
+        )?;
+        let interval = "p2.refresh.check_interval_s";
+        check_at("refresh.check_interval_s", interval, r.check_interval_s)?;
+        check_at("refresh.saturation_s", interval, r.saturation_s)?;
+        check_at(
+            "refresh.min_lifetime_s",
+            "guidance.min_lifetime_s",
+            r.min_lifetime_s,
+        )?;
         Ok(())
     }
 

@@ -366,12 +366,12 @@ impl<'a> GuidanceGenerator<'a> {
             .with_density_margin(settings.tracking_density_margin)?;
         if !(target.lat_rad.is_finite() && target.lat_rad.abs() <= std::f64::consts::FRAC_PI_2) {
             return Err(invalid(
-                "target.latitude_rad",
+                "target.lat_rad",
                 format!("must be in [-pi/2, pi/2]; got {}", target.lat_rad),
             ));
         }
         if !target.lon_rad.is_finite() {
-            return Err(invalid("target.longitude_rad", "must be finite"));
+            return Err(invalid("target.lon_rad", "must be finite"));
         }
         let cb_mid = 0.5 * (cb_range.0 + cb_range.1);
         let cb_term = settings.terminal_cb_m2_kg.unwrap_or(cb_mid);

@@ -1,0 +1,79 @@
+"""The one map per kind between the scenario and the core's configuration (`deorbit.sims.fields`): every
+entry names a real scenario field and a real core field, its factor is its unit's, and a core error is
+told through it without reading the core's sentence."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import pytest
+from conftest import SCENARIOS
+from deorbit.errors import InputError
+from deorbit.scenario import load_scenario
+from deorbit.sims.fields import Field, FieldMap
+from deorbit.sims.units import DAY_S, HOUR_S
+from pydantic import BaseModel
+
+UNIT_TO_SI = {"days": DAY_S, "h": HOUR_S, "min": 60.0, "s": 1.0, "km": 1000.0, "deg": math.pi / 180.0}
+UNIT_TO_SI |= {"nT": 1e-9, "mN": 1e-3, "": 1.0}
+ALIASES = {"p2.orbit.lifetime_s"}  # core messages naming a limit key instead of a config path
+
+
+def kinds() -> list[tuple[str, FieldMap, Any, dict]]:
+    from deorbit.sims.p1.config import FIELDS as P1
+    from deorbit.sims.p1.config import core_config as p1_config
+    from deorbit.sims.p2.config import FIELDS as P2
+    from deorbit.sims.p2.config import core_config as p2_config
+
+    p1 = load_scenario(SCENARIOS / "p1" / "electrospray.toml")
+    p2 = load_scenario(SCENARIOS / "p2" / "targeting.toml")
+    return [("p1", P1, p1, p1_config(p1)), ("p2", P2, p2, p2_config(p2))]
+
+
+def has_path(node: Any, path: str) -> bool:
+    for part in path.split("."):
+        if isinstance(node, BaseModel):
+            if part not in type(node).model_fields:
+                return False
+            node = getattr(node, part)
+        elif isinstance(node, dict):
+            if part not in node:
+                return False
+            node = node[part]
+        else:
+            return False
+    return True
+
+
+@pytest.mark.parametrize("kind", [0, 1], ids=["p1", "p2"])
+def test_every_entry_names_real_fields_with_its_units_factor(kind):
+    name, fields, scn, config = kinds()[kind]
+    for core, f in fields._fields.items():
+        if core.endswith("."):
+            continue
+        assert core in ALIASES or has_path(config, core), f"{name}: no core field {core}"
+        assert has_path(scn, f.path), f"{name}: no scenario field {f.path} (for {core})"
+        assert f.to_si == UNIT_TO_SI[f.unit], f"{name}: {core} -> {f.path}: factor of {f.unit!r}"
+
+
+def test_a_core_error_is_told_from_its_data():
+    fields = FieldMap({"orbit.altitude_m": Field("orbit.altitude_km", 1000.0, "km")})
+    exc = InputError("the core's sentence, never read")
+    exc.field, exc.reason = "orbit.altitude_m", "ignored for a bound"
+    exc.value, exc.lo, exc.hi, exc.lo_open, exc.unit = 1.0e5, 1.3e5, 2.0e6, False, "m"
+    told = fields.user_error(exc)
+    assert str(told) == "invalid orbit.altitude_km: must be >= 130 and <= 2000 km; got 100"
+    assert type(told) is InputError and told.field == "orbit.altitude_km" and told.value == 1.0e5
+    plain = InputError("x")
+    plain.field, plain.reason = "device.cd", "must be finite"
+    assert str(fields.user_error(plain)) == "invalid device.cd: must be finite"
+    python_error = InputError("raised by Python, no field")
+    assert fields.user_error(python_error) is python_error
+
+
+def test_sections_and_indices_are_mapped():
+    fields = FieldMap({"drag_device.": Field("device."), "truth.periods_s": Field("truth.periods_days", DAY_S)})
+    assert fields.field_of("drag_device.cd").path == "device.cd"
+    assert fields.field_of("truth.periods_s[2]").path == "truth.periods_days[2]"
+    assert fields.field_of("simulation.rtol").path == "simulation.rtol"
