@@ -52,6 +52,25 @@ def bounds(key: str, scale: float = 1.0) -> dict[str, float]:
     return {("gt" if lo_open else "ge"): _round(lo * scale), "le": _round(hi * scale)}
 
 
+def boom_length_m() -> float:
+    """The length of the D3 boom strips (the core's `D3_BOOM_LENGTH_M`: no boom can be longer)."""
+    return limits()["drag_device.boom_length_max_m"][1]
+
+
+@cache
+def d3_attitude_defaults() -> dict[str, Any]:
+    """The core's defaults of every D3 attitude configuration section (SI units)."""
+    return _native.d3_attitude_defaults()
+
+
+def d3_default(path: str) -> Any:
+    """A D3 attitude default by dotted path (``"control.bdot_gain"``), SI."""
+    value: Any = d3_attitude_defaults()
+    for part in path.split("."):
+        value = value[part]
+    return value
+
+
 @cache
 def p1_defaults() -> dict[str, Any]:
     """The core's defaults of every P1 configuration section (SI units)."""

@@ -61,6 +61,8 @@ pub const LIMITS: &[Limit] = &[
     closed("control.k1", 0.0, 1.0e6, ""),
     closed("control.k2", 0.0, 1.0e8, ""),
     closed("control.bdot_gain", 0.0, 1.0e12, "A m2 s/T"),
+    // the D3 dart's B-dot on its small torquers (the mission and the D3 attitude run)
+    closed("d3.control.bdot_gain", 0.0, 1.0e9, "A m2 s/T"),
     closed("control.detumble_until_rad_s", 0.0, 10.0, "rad/s"),
     positive("control.torquer_on_s", 600.0, "s"),
     positive("control.measure_s", 600.0, "s"),

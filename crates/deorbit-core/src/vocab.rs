@@ -95,6 +95,9 @@ pub fn vocabulary() -> Vec<(&'static str, Vec<&'static str>)> {
     use crate::gnc::guidance::targeting::LongitudeRate;
     use crate::integrate::Method;
     use crate::sim::p1::{AttitudeMode, ControlLaw};
+    use crate::sim::p2::config::{DensityErrorKind, Knowledge};
+    use crate::sim::p2::GuidanceMethod;
+    use crate::spacecraft::deployer::DEPLOYER_FAULT_KINDS;
     use crate::spacecraft::{DragArea, ThrustModel, THRUSTER_TAGS};
     let mut engines: Vec<&'static str> = THRUSTER_TAGS.to_vec();
     engines.push("custom");
@@ -111,6 +114,10 @@ pub fn vocabulary() -> Vec<(&'static str, Vec<&'static str>)> {
         (AttitudeMode::FIELD, AttitudeMode::TAGS.to_vec()),
         (DragArea::FIELD, DragArea::TAGS.to_vec()),
         (LongitudeRate::FIELD, LongitudeRate::TAGS.to_vec()),
+        (GuidanceMethod::FIELD, GuidanceMethod::TAGS.to_vec()),
+        (Knowledge::FIELD, Knowledge::TAGS.to_vec()),
+        (DensityErrorKind::FIELD, DensityErrorKind::TAGS.to_vec()),
+        ("deployer_fault", DEPLOYER_FAULT_KINDS.to_vec()),
     ]
 }
 

@@ -23,7 +23,7 @@ from typing import Any, Literal
 from pydantic import Field, ValidationError, model_validator
 
 from deorbit.scenario.base import MU_EARTH_M3_S2, R_EARTH_EQ_KM, EpochStr, Strict, field_error
-from deorbit.sims.units import HOUR_S
+from deorbit.sims.units import DAY_S, HOUR_S
 
 M_PER_KM = 1000.0
 J_PER_WH = 3600.0
@@ -47,7 +47,7 @@ class BudgetComponent(Strict):
     base_mW: float = Field(0.0, ge=0.0, description="drawn continuously")
     burst_mW: float = Field(0.0, ge=0.0, description="drawn on top of base_mW during a burst")
     burst_duty: float = Field(0.0, ge=0.0, le=1.0)
-    burst_period_s: float = Field(86_400.0, gt=0.0)
+    burst_period_s: float = Field(DAY_S, gt=0.0)
     sheddable: bool = False
     sheddable_burst: bool = False
 

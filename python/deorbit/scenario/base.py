@@ -17,6 +17,7 @@ from pydantic import (
 from pydantic_core import PydanticCustomError
 
 from deorbit.schema import Tags, bounds
+from deorbit.sims.units import DAY_S
 
 R_EARTH_EQ_KM = 6378.137
 R_EARTH_POLAR_KM = 6356.752314245
@@ -309,7 +310,7 @@ class EnvironmentSpec(SpaceWeatherFields):
 
 class OutputSpec(Strict):
     format: Literal["parquet", "csv"] = "parquet"
-    sample_interval_s: float = Field(60.0, gt=0.0, le=86400.0)
+    sample_interval_s: float = Field(60.0, gt=0.0, le=DAY_S)
     plots: bool = True
 
 

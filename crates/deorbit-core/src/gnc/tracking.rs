@@ -197,7 +197,7 @@ impl LqrTracker {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::constants::R_EARTH_EQ_M;
+    use crate::constants::{DAY_S, R_EARTH_EQ_M};
     use crate::gnc::schweighart_sedwick::GuidancePoint;
     use crate::linalg::eigenvalues;
 
@@ -300,7 +300,7 @@ mod tests {
             let mut x = Vector4::new(0.0, dy0, 0.0, 0.0);
             let mut settle_s = None;
             let mut saturated = 0;
-            let steps = (2.0 * 86_400.0 / dt) as usize;
+            let steps = (2.0 * DAY_S / dt) as usize;
             let mut peak = 0.0f64;
             for i in 0..steps {
                 let (cb, sat) = commanded_cb(cb_guid, &g.k, &x, s.cb_min_m2_kg, s.cb_max_m2_kg);

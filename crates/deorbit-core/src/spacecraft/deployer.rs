@@ -118,6 +118,15 @@ impl MotorCommand {
     }
 }
 
+/// The `kind` tags of [`DeployerFault`] (its serde form), for the vocabulary; a test checks that
+/// they are the enum's.
+pub const DEPLOYER_FAULT_KINDS: [&str; 4] = [
+    "jam",
+    "encoder_contact_lost",
+    "encoder_dead",
+    "encoder_channel",
+];
+
 /// An injectable deployer fault (the software-visible rows of D3 paper Table 3).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]

@@ -207,3 +207,25 @@ fn bad_input_names_the_field() {
     let e = dep.inject_fault(DeployerFault::Jam, -1.0).unwrap_err();
     assert!(e.to_string().contains("deployer.fault_onset_s"));
 }
+
+#[test]
+fn the_fault_kinds_of_the_vocabulary_are_the_enums_tags() {
+    let faults = [
+        DeployerFault::Jam,
+        DeployerFault::EncoderContactLost,
+        DeployerFault::EncoderDead,
+        DeployerFault::EncoderChannel {
+            reported: Direction::Deploy,
+        },
+    ];
+    let kinds: Vec<String> = faults
+        .iter()
+        .map(|f| {
+            serde_json::to_value(f).unwrap()["kind"]
+                .as_str()
+                .unwrap()
+                .to_string()
+        })
+        .collect();
+    assert_eq!(kinds, DEPLOYER_FAULT_KINDS);
+}

@@ -22,11 +22,12 @@ from deorbit.scenario.base import (
     field_error,
     sample_count_problem,
 )
-from deorbit.schema import Tags
+from deorbit.schema import Tags, boom_length_m, bounds, d3_default
+from deorbit.sims.units import DAY_S
 
-D3_BOOM_LENGTH_M = 3.7
-"""The boom strips are 3.7 m long: no boom can be longer."""
-MAX_DURATION_S = 10.0 * 86_400.0
+D3_BOOM_LENGTH_M = boom_length_m()
+"""The boom strips' length (the core's): no boom can be longer."""
+MAX_DURATION_S = 10.0 * DAY_S
 MAX_RATE_DEG_S = 180.0
 MAX_SCHEDULE = 50
 RPM_DEG_S = 6.0
@@ -95,7 +96,9 @@ class D3Booms(Strict):
 
 class D3ControlSpec(Strict):
     bdot: bool = True
-    bdot_gain: float = Field(2.0e4, ge=0.0, le=1e9, description="A m^2 per T/s")
+    bdot_gain: float = Field(
+        d3_default("control.bdot_gain"), **bounds("d3.control.bdot_gain"), description="A m^2 per T/s"
+    )
     max_dipole_A_m2: float = Field(0.2, gt=0.0, le=100.0, description="per axis (our assumption)")
     period_s: float = Field(1.0, ge=1e-3, le=600.0)
     torquers_off_after_s: float | None = Field(None, ge=0.0, le=MAX_DURATION_S)
@@ -132,7 +135,7 @@ class D3Metrics(Strict):
 
 
 class D3Output(OutputSpec):
-    sample_interval_s: float = Field(10.0, gt=0.0, le=86400.0)
+    sample_interval_s: float = Field(10.0, gt=0.0, le=DAY_S)
 
 
 class D3AttitudeScenario(EpochMixin):

@@ -12,14 +12,17 @@ from typing import Literal
 from pydantic import Field, field_validator, model_validator
 
 from deorbit.scenario.base import Strict, field_error
+from deorbit.schema import boom_length_m, tags
+from deorbit.sims.units import DAY_S
 
-D3_BOOM_LENGTH_M = 3.7
-"""The boom strips are 3.7 m long."""
+D3_BOOM_LENGTH_M = boom_length_m()
+"""The boom strips' length (the core's)."""
 MAX_PROFILE_MOVES = 50
-MAX_DURATION_S = 86_400.0
+MAX_DURATION_S = DAY_S
 
-FaultKind = Literal["none", "jam", "encoder_contact_lost", "encoder_dead", "encoder_channel"]
-FAULT_KINDS: tuple[str, ...] = ("jam", "encoder_contact_lost", "encoder_dead", "encoder_channel")
+FAULT_KINDS: tuple[str, ...] = tags("deployer_fault")
+"""The core deployer's fault kinds (`DeployerFault`, exported by the vocabulary)."""
+FaultKind = Literal[("none", *FAULT_KINDS)]  # type: ignore[valid-type]
 """The injectable faults (the software-visible rows of D3 paper Table 3)."""
 
 

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from deorbit.plots import _plt, _save
+from deorbit.sims.units import DAY_S
 
 
 def mission_plots(cols: Mapping[str, np.ndarray], events: Sequence[Mapping[str, Any]], phase_names: Sequence[str],
@@ -23,7 +24,7 @@ def mission_plots(cols: Mapping[str, np.ndarray], events: Sequence[Mapping[str, 
     axs[0].set_yticks(range(len(phase_names)), phase_names, fontsize=7)
     for e in events:
         if e["kind"] in ("fault", "reset", "injection"):
-            axs[0].axvline(e["time_s"] / 86400.0, color="r" if e["kind"] != "injection" else "m", lw=0.6,
+            axs[0].axvline(e["time_s"] / DAY_S, color="r" if e["kind"] != "injection" else "m", lw=0.6,
                            alpha=0.6)
     axs[0].set_ylabel("phase")
     axs[0].set_title("phase (red: faults and resets, magenta: injections)", fontsize=8)

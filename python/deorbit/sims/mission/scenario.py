@@ -18,17 +18,19 @@ from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
 
+from deorbit.fsw.conops_tables import OperatingMode, Phase
 from deorbit.scenario.base import Strict, field_error
+from deorbit.schema import bounds, d3_default
 from deorbit.sims.p2.scenario import P2Output, P2Scenario, P2Sections
+from deorbit.sims.units import DAY_S
 
-PHASES = ("DEPLOYED", "WAIT", "ANTENNA", "BEACON", "DETUMBLE", "BOOM_DEPLOY", "MAX_DRAG_DECAY", "GUIDANCE",
-          "TRACKING", "REENTRY", "SAFE")
-"""The flight software's phases (deorbit.fsw.conops_tables.Phase; repeated here so that reading a scenario
-does not import the flight software)."""
-PhaseName = Literal["DEPLOYED", "WAIT", "ANTENNA", "BEACON", "DETUMBLE", "BOOM_DEPLOY", "MAX_DRAG_DECAY",
-                    "GUIDANCE", "TRACKING", "REENTRY", "SAFE"]
+PHASES: tuple[str, ...] = tuple(p.name for p in Phase)
+"""The flight software's phases (deorbit.fsw.conops_tables.Phase, the one list)."""
+PhaseName = Literal[PHASES]  # type: ignore[valid-type]
+MODES: tuple[str, ...] = tuple(m.value for m in OperatingMode)
+"""The flight software's operating modes (deorbit.fsw.conops_tables.OperatingMode)."""
 MAX_MISSION_DAYS = 730.0
-MAX_AFTER_S = MAX_MISSION_DAYS * 86_400.0
+MAX_AFTER_S = MAX_MISSION_DAYS * DAY_S
 RATE_LIMIT_DEG_S = 30.0
 BOOM_COUNT = 4
 
@@ -46,13 +48,13 @@ class MissionSpec(Strict):
     attitude_step_s: float = Field(1.0, ge=0.1, le=10.0,
                                    description="flight-software step while the attitude matters (B-dot period)")
     wait_step_s: float = Field(60.0, ge=1.0, le=600.0, description="step during the waits and SAFE")
-    decay_step_s: float = Field(3600.0, ge=60.0, le=86_400.0,
+    decay_step_s: float = Field(3600.0, ge=60.0, le=DAY_S,
                                 description="step of the maximum-drag decay (orbit propagated in chunks)")
     deployer_step_s: float = Field(0.2, ge=0.01, le=0.5,
                                    description="deployer control step while a motor runs (the stall debounce is 0.1 s)")
-    nav_update_s: float = Field(600.0, ge=60.0, le=86_400.0,
+    nav_update_s: float = Field(600.0, ge=60.0, le=DAY_S,
                                 description="how often the onboard mean semi-major axis is recomputed")
-    telemetry_step_s: float = Field(60.0, ge=1.0, le=86_400.0,
+    telemetry_step_s: float = Field(60.0, ge=1.0, le=DAY_S,
                                     description="at most one telemetry row this often (plus every transition)")
 
 
@@ -87,7 +89,8 @@ class PowerSpec(Strict):
 
 
 class DartSpec(Strict):
-    bdot_gain: float = Field(2.0e4, ge=0.0, le=1e9, description="A m^2 per T/s")
+    bdot_gain: float = Field(d3_default("control.bdot_gain"), **bounds("d3.control.bdot_gain"),
+                             description="A m^2 per T/s")
     max_dipole_A_m2: float = Field(0.2, gt=0.0, le=100.0)
 
 
@@ -114,10 +117,11 @@ class CommandSpec(When):
     f107_sfu: float = Field(70.0, ge=50.0, le=400.0)
     f107_avg81_sfu: float = Field(70.0, ge=50.0, le=400.0)
     ap: float = Field(4.0, ge=0.0, le=400.0)
-    mode: Literal["normal", "debug", "bare_bones"] = "normal"
+    mode: Literal[MODES] = "normal"  # type: ignore[valid-type]
     sets: list[Literal["power", "deployer", "adcs", "navigation", "errors", "guidance"]] = Field(
         default_factory=lambda: ["power", "guidance"], min_length=1, max_length=6)
-    gain: float = Field(2.0e4, gt=0.0, le=1e9, description="update_bdot_gain, A m^2 per T/s")
+    gain: float = Field(d3_default("control.bdot_gain"), gt=0.0, le=bounds("d3.control.bdot_gain")["le"],
+                        description="update_bdot_gain, A m^2 per T/s")
     replay: bool = Field(False, description="send the previous packet again (it must be refused)")
     every_s: float | None = Field(None, ge=60.0, le=MAX_AFTER_S, description="repeat with this period")
 

@@ -122,7 +122,7 @@ class P2Device(Strict):
 
 
 class P2Guidance(Strict):
-    method: Literal["joint", "paper"] = p2_default("guidance.method")
+    method: Tags("guidance.method") = p2_default("guidance.method")
     longitude_rate: LongitudeRate = p2_default("guidance.longitude_rate")
     inner_iterations: int = Field(
         p2_default("guidance.inner_iterations"), **bounds("guidance.inner_iterations")
@@ -163,7 +163,7 @@ class P2Guidance(Strict):
         description="cap on the change of the predicted lifetime per solve; inf: no cap",
     )
     drag_work_enforcement: bool = p2_default("guidance.drag_work_enforcement")
-    knowledge: Literal["same", "frozen_indices"] = p2_default("guidance.knowledge")
+    knowledge: Tags("knowledge") = p2_default("guidance.knowledge")
     rtol: float = Field(p2_default("guidance.rtol"), **bounds("propagation.rtol"))
     atol_m: float = Field(p2_default("guidance.atol_m"), **bounds("propagation.atol_m"))
     drag_work_rtol: float = Field(p2_default("guidance.drag_work_rtol"), **bounds("guidance.drag_work_rtol"))
@@ -205,7 +205,7 @@ class P2Truth(SpaceWeatherFields):
     gravity: Gravity = p2_default("truth.environment.gravity")
     atmosphere: Atmosphere = p2_default("truth.environment.atmosphere")
     use_eop: bool = p2_default("truth.environment.use_eop")
-    density_error: Literal["sinusoids", "none"] = p2_default("truth.density_error.kind")
+    density_error: Tags("density_error") = p2_default("truth.density_error.kind")
     amplitudes: list[float] = Field(
         default_factory=lambda: p2_default("truth.density_error.amplitudes"),
         max_length=16,

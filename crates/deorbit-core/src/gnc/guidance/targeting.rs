@@ -504,7 +504,7 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::constants::OMEGA_EARTH_RAD_S;
+    use crate::constants::{DAY_S, OMEGA_EARTH_RAD_S};
     use crate::gnc::guidance::phase::{predict, OldTrajectory};
     use crate::gnc::guidance::test_support::synthetic_old;
     use proptest::prelude::*;
@@ -648,7 +648,7 @@ mod tests {
         ) {
             let i = 51.6 * DEG;
             let (n, raan_rate) = (1.15e-3, -1.0e-6);
-            let dt = days * 86400.0;
+            let dt = days * DAY_S;
             let old = OldArrival {
                 u0_rad: u0,
                 raan0_rad: 1.0,
@@ -657,7 +657,7 @@ mod tests {
                 inclination_rad: i,
                 total: Amounts { dt_s: dt, du_rad: n * dt, draan_rad: raan_rate * dt },
             };
-            let window = window_d * 86400.0;
+            let window = window_d * DAY_S;
             let spread = 2;
             let cands = joint_candidates(&old, lat * DEG, lon, window, spread).unwrap();
             // One arrival per sidereal-ish day and pass inside the window, 2·spread + 1 counts each.

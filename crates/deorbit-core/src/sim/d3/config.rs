@@ -242,7 +242,7 @@ impl D3AttitudeConfig {
             lengths(&format!("booms.schedule[{i}].lengths_m"), &c.lengths_m)?;
         }
         let c = &self.control;
-        check_range("control.bdot_gain", c.bdot_gain, 0.0, 1e9)?;
+        crate::limits::check_at("control.bdot_gain", "d3.control.bdot_gain", c.bdot_gain)?;
         check_positive("control.max_dipole_A_m2", c.max_dipole_A_m2)?;
         check_range("control.period_s", c.period_s, 1e-3, 600.0)?;
         if let Some(t) = c.torquers_off_after_s {
