@@ -5,6 +5,7 @@ pub mod config;
 pub mod guidance;
 pub mod run;
 pub mod stepper;
+pub mod track;
 pub mod tracker;
 
 pub use guidance::{

@@ -21,9 +21,10 @@ use crate::sim::environment::Environment;
 use crate::sim::p2::config::P2Config;
 use crate::sim::p2::guidance::{GuidanceResult, Target};
 use crate::sim::p2::run::{
-    circular_state, density_error, generate, guidance_environment, guidance_propagator, replay,
-    GuidanceTrack, SinusoidalDensityError, TruthPlant,
+    circular_state, density_error, generate, guidance_environment, guidance_propagator,
+    SinusoidalDensityError, TruthPlant,
 };
+use crate::sim::p2::track::{replay, GuidanceTrack};
 use crate::sim::propagate::{PropagationRequest, Propagator, PropagatorSettings};
 use crate::sim::sampled::{Plant, StepEnd};
 use crate::spacecraft::drag_device::DragDeviceConfig;

@@ -10,7 +10,7 @@ use crate::gnc::relative::GuidanceFrame;
 use crate::gnc::schweighart_sedwick::SsModel;
 use crate::gnc::tracking::LqrTracker;
 use crate::sim::p2::config::P2Config;
-use crate::sim::p2::run::{ss_model, GuidanceTrack};
+use crate::sim::p2::track::{ss_model, GuidanceTrack};
 use crate::Vector3;
 use nalgebra::Vector4;
 
