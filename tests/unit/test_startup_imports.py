@@ -90,7 +90,8 @@ with contextlib.redirect_stdout(io.StringIO()):
     rc = main(["run", {scenario!r}, "-o", str(out), "--no-plots", "--quiet", "--duration-days", "0.01"])
 assert rc in (0, None), rc
 assert (out / "timeseries.parquet").exists()
-kinds = sorted(m for m in sys.modules if m.startswith("deorbit.sims.") and m.count(".") == 2)
+from deorbit.sims.registry import BUILTIN_KINDS
+kinds = sorted(m for m in sys.modules if m in BUILTIN_KINDS)
 print(json.dumps(kinds))
 """
 
@@ -109,4 +110,4 @@ def test_a_p1_run_without_plots_imports_no_plotting_no_pandas_and_no_other_kind(
     assert out.returncode == 0, out.stderr
     kinds, heavy = (json.loads(line) for line in out.stdout.strip().splitlines()[-2:])
     assert heavy == ["numpy", "pyarrow", "pydantic"]
-    assert kinds == ["deorbit.sims.p1", "deorbit.sims.registry", "deorbit.sims.units"]
+    assert kinds == ["deorbit.sims.p1"]
