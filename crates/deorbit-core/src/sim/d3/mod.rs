@@ -3,6 +3,7 @@
 //! altitude below which the dart is aerodynamically stable (docs/models.md#d3-dart-attitude).
 
 pub mod config;
+pub mod forces;
 pub mod run;
 pub mod stability;
 pub mod stepper;

@@ -16,7 +16,9 @@
 //! between the step's start and end.
 
 use crate::constants::OMEGA_EARTH_RAD_S;
-use crate::dynamics::forces::{geodetic_altitude_m, pole_gcrf};
+use crate::dynamics::forces::{
+    geodetic_altitude_m, pole_gcrf, Actuation, ForceInput, ForceModel, GravityForce, MagneticTorque,
+};
 use crate::environment::magnetic::MagneticField;
 use crate::error::{invalid, DeorbitError, Result};
 use crate::frames::TerrestrialFrame;
@@ -27,6 +29,7 @@ use crate::gnc::attitude::{
 use crate::gnc::bdot::BDot;
 use crate::integrate::{rk4_step, OdeSystem};
 use crate::sim::d3::config::D3AttitudeConfig;
+use crate::sim::d3::forces::DartDrag;
 use crate::sim::environment::Environment;
 use crate::sim::sampled::{
     run_sampled_loop, Controller, Phase, Plant, Recorder, StepEnd, Timeline,
@@ -127,6 +130,7 @@ struct D3Dynamics<'a> {
     dart: &'a DartState,
     rho_kg_m3: f64,
     t_start: f64,
+    epoch_start: Epoch,
     h: f64,
     b_start_gcrf_T: Vector3,
     b_end_gcrf_T: Vector3,
@@ -147,19 +151,40 @@ impl OdeSystem<D3_STATE_DIM> for D3Dynamics<'_> {
         let w = self.dart.mass.inertia_inv() * h_b;
         let frac = ((t - self.t_start) / self.h).clamp(0.0, 1.0);
         let b = self.b_start_gcrf_T * (1.0 - frac) + self.b_end_gcrf_T * frac;
-        let v_rel = v - self.omega_earth_gcrf.cross(&r);
-        let (f_aero, t_aero) = self
-            .dart
-            .aero_force_torque_body(&(a_bg * v_rel), self.rho_kg_m3);
-        let mut tau = self.dipole_A_m2.cross(&(a_bg * b));
-        if self.aero {
-            tau += t_aero;
-        }
-        if self.gg {
-            tau += gravity_gradient_torque_body_N_m(&(a_bg * r), self.dart.mass.inertia_kg_m2());
-        }
-        let acc = self.env.gravity.acceleration(&r, &self.pole_gcrf)
-            + a_bg.transpose() * f_aero / self.dart.mass.mass_kg();
+        // On the force/torque seam, summed in this order (m × b, facet drag, gravity and its
+        // gradient torque): the order of the sums the inline code had, so the run is unchanged.
+        let actuation = Actuation {
+            dipole_body_A_m2: self.dipole_A_m2,
+            ..Default::default()
+        };
+        let input = ForceInput {
+            t_s: t,
+            epoch: self.epoch_start.plus_seconds(t - self.t_start),
+            r_gcrf_m: r,
+            v_gcrf_m_s: v,
+            r_itrf_m: Vector3::zeros(), // no force of this set reads it (the density is held)
+            pole_gcrf: self.pole_gcrf,
+            omega_earth_gcrf: self.omega_earth_gcrf,
+            mass_kg: self.dart.mass.mass_kg(),
+            dcm_body_gcrf: Some(&a_bg),
+            inertia_kg_m2: Some(self.dart.mass.inertia_kg_m2()),
+            b_gcrf_T: Some(b),
+            actuation: &actuation,
+            env: self.env,
+        };
+        let forces = (
+            MagneticTorque,
+            DartDrag {
+                dart: self.dart,
+                rho_kg_m3: self.rho_kg_m3,
+                torque: self.aero,
+            },
+            GravityForce {
+                gradient_torque: self.gg,
+            },
+        );
+        let wrench = forces.evaluate(&input);
+        let (acc, tau) = (wrench.accel_gcrf_m_s2, wrench.torque_body_N_m);
         let qd = quat_derivative(&q, &w);
         let hd = tau - w.cross(&h_b);
         let mut out = D3State::zeros();
@@ -241,6 +266,7 @@ impl Plant for D3Plant {
             dart: &self.dart,
             rho_kg_m3: self.rho_now,
             t_start: t,
+            epoch_start,
             h,
             b_start_gcrf_T: self.b_now,
             b_end_gcrf_T: b_end,
