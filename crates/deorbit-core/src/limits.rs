@@ -3,7 +3,7 @@
 //! Python scenario models take their bounds from here (converted to the file's units).
 
 use crate::constants::{DAY_S, HOUR_S};
-use crate::error::{invalid, Result};
+use crate::error::{invalid, out_of_bound, quantity_of, Bound, Result};
 use crate::spacecraft::drag_device::D3_BOOM_LENGTH_M;
 
 /// Closed or half-open interval of a numeric field.
@@ -61,6 +61,8 @@ pub const LIMITS: &[Limit] = &[
     closed("control.k1", 0.0, 1.0e6, ""),
     closed("control.k2", 0.0, 1.0e8, ""),
     closed("control.bdot_gain", 0.0, 1.0e12, "A m2 s/T"),
+    // the D3 dart's B-dot on its small torquers (the mission and the D3 attitude run)
+    closed("d3.control.bdot_gain", 0.0, 1.0e9, "A m2 s/T"),
     closed("control.detumble_until_rad_s", 0.0, 10.0, "rad/s"),
     positive("control.torquer_on_s", 600.0, "s"),
     positive("control.measure_s", 600.0, "s"),
@@ -176,9 +178,19 @@ impl Limit {
         } else {
             "it must be finite".to_string()
         };
-        Err(invalid(
+        let bound = Bound {
+            value,
+            lo: self.lo,
+            hi: self.hi,
+            lo_open: self.lo_open,
+            unit: self.unit,
+            quantity: quantity_of(self.unit),
+            limit: self.key,
+        };
+        Err(out_of_bound(
             field,
             format!("must be {lo} {} and <= {}{unit}; {what}", self.lo, self.hi),
+            bound,
         ))
     }
 }
@@ -191,6 +203,12 @@ pub fn compact(x: f64) -> String {
     } else {
         format!("{x:e}")
     }
+}
+
+/// Checks `value`, held at `field` of a configuration, against the limit of `key` (a limit
+/// shared by several fields: the error names the field, not the limit).
+pub fn check_at(field: &str, key: &str, value: f64) -> Result<f64> {
+    limit(key).check_named(field, value)
 }
 
 /// Checks `value` against the limit of `key`.
