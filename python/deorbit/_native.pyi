@@ -62,6 +62,30 @@ def propagate(
     atol_m: float = ...,
     use_eop: bool = ...,
 ) -> dict[str, Any]: ...
+def teme_to_gcrf(
+    epoch: str, r_teme_m: Sequence[float], v_teme_m_s: Sequence[float], *, use_eop: bool = ...
+) -> tuple[tuple[float, float, float], tuple[float, float, float]]: ...
+def teme_to_itrf(
+    epoch: str, r_teme_m: Sequence[float], v_teme_m_s: Sequence[float], *, use_eop: bool = ...
+) -> tuple[tuple[float, float, float], tuple[float, float, float]]: ...
+def predict_decay(
+    epoch: str,
+    r_gcrf_m: Sequence[float],
+    v_gcrf_m_s: Sequence[float],
+    *,
+    ballistic_coefficient_m2_kg: float,
+    density_scale: float = ...,
+    space_weather_text: str | None = ...,
+    method: str = ...,
+    reentry_altitude_m: float = ...,
+    max_duration_s: float = ...,
+    record_step_s: float | None = ...,
+    handover_margin_m: float | None = ...,
+    averaged_rtol: float | None = ...,
+    averaged_max_step_s: float | None = ...,
+    averaged_nodes: int | None = ...,
+    progress: Callable[[float], Any] | None = ...,
+) -> dict[str, Any]: ...
 def p1_simulate(config: dict[str, Any], progress: Callable[[float], Any] | None = ...) -> dict[str, Any]: ...
 def p1_defaults() -> dict[str, Any]: ...
 def vocabulary() -> dict[str, list[str]]: ...

@@ -17,6 +17,7 @@ pub mod error;
 pub mod frames;
 pub mod gnc;
 pub mod integrate;
+pub mod lifetime;
 pub mod limits;
 pub mod linalg;
 pub mod sim;

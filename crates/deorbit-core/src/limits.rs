@@ -127,6 +127,15 @@ pub const LIMITS: &[Limit] = &[
     closed("propagation.rtol", 1.0e-14, 1.0e-3, ""),
     positive("propagation.atol_m", 1.0e3, "m"),
     positive("propagation.output_step_s", 36_525.0 * DAY_S, "s"),
+    // lifetime prediction (issue 20; C_b here is C_d A / m)
+    positive("lifetime.ballistic_coefficient_m2_kg", 100.0, "m2/kg"),
+    positive("lifetime.density_scale", 20.0, ""),
+    closed("lifetime.reentry_altitude_m", 60.0e3, 300.0e3, "m"),
+    positive("lifetime.max_duration_s", 200.0 * 365.25 * DAY_S, "s"),
+    positive("lifetime.record_step_s", 3660.0 * DAY_S, "s"),
+    closed("lifetime.handover_margin_m", 0.0, 500.0e3, "m"),
+    closed("lifetime.averaged_rtol", 1.0e-12, 1.0e-3, ""),
+    closed("lifetime.averaged_max_step_s", HOUR_S, 365.0 * DAY_S, "s"),
 ];
 
 /// The limit of `key`. Panics on an unknown key: keys are compile-time constants of the core,

@@ -12,6 +12,7 @@ mod deployer;
 mod env;
 mod errors;
 mod floquet;
+mod lifetime;
 mod mission;
 mod orbit;
 mod p1;
@@ -30,6 +31,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     d3data::register(m)?;
     orbit::register(m)?;
     floquet::register(m)?;
+    lifetime::register(m)?;
     p1::register(m)?;
     p2::register(m)?;
     d3::register(m)?;

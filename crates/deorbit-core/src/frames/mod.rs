@@ -1,5 +1,5 @@
 //! Reference frames: GCRF <-> ITRF (IAU 2006/2000A via `sofars`, optional EOP), WGS-84 geodetic,
-//! the two LVLH conventions (P1 and P2), RSW, and Keplerian elements.
+//! the two LVLH conventions (P1 and P2), RSW, Keplerian elements, and TEME (SGP4 output) -> ITRF/GCRF.
 //!
 //! The signatures below are the contract other modules code against (see docs/models.md#frames).
 
@@ -7,6 +7,7 @@ pub mod elements;
 pub mod eop;
 pub mod geodetic;
 pub mod lvlh;
+pub mod teme;
 pub mod terrestrial;
 
 pub use elements::{

@@ -196,6 +196,24 @@ impl Propagator {
         })
     }
 
+    /// A propagator over an environment built by the caller (for instance one whose
+    /// space-weather source or density scale the caller set); `settings` gives the integrator
+    /// and the index-jump interval (its environment part is not rebuilt).
+    pub fn with_environment(
+        settings: &PropagatorSettings,
+        env: Arc<Environment>,
+    ) -> Result<Propagator> {
+        check("propagation.rtol", settings.rtol)?;
+        check("propagation.atol_m", settings.atol_m)?;
+        Ok(Propagator {
+            dynamics_frame: Some(env.frame()),
+            event_frame: env.frame(),
+            sample_frame: env.frame(),
+            env,
+            settings: settings.clone(),
+        })
+    }
+
     pub fn environment(&self) -> &Arc<Environment> {
         &self.env
     }

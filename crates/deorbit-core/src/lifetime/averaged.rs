@@ -1,0 +1,345 @@
+//! The orbit-averaged equations (ISO 27852 method 2): the secular rates of the mean elements
+//! `[a, e_x, e_y, i, Ω]` under J2 (first-order secular terms) and drag, the drag rates averaged
+//! over one revolution by quadrature of NRLMSISE-00 around the mean ring
+//! (docs/models.md#orbit-averaged-propagator).
+//!
+//! * Nodes: N points equally spaced in eccentric anomaly E (the trapezoidal rule, exponentially
+//!   convergent for a smooth periodic integrand), weighted by dt/dE ∝ 1 − e cos E. N grows with
+//!   the perigee–apogee height difference a·e (the density varies as exp(−Δh/H) around the orbit).
+//! * Each node: position and velocity on the mean ellipse, the position moved radially by the
+//!   J2 short-period offset fitted at the start ([`RadialOffset`]), the density at its geodetic
+//!   height, latitude, longitude and local time (the ring is taken at one instant: all nodes use
+//!   the Earth orientation and indices of the evaluation time), drag in the co-rotating
+//!   atmosphere `a = −C_b ρ |v∞| v∞` in the radial / along-track / normal components R, S, W.
+//! * Gauss's equations: da/dt = (2a²/h)(e sin ν R + (p/r) S);
+//!   de_x/dt = (p sin u R + ((p + r) cos u + r e_x) S)/h; de_y/dt = (−p cos u R + ((p + r) sin u
+//!   + r e_y) S)/h; di/dt = r cos u W / h. (The W terms of Ω, e_x, e_y, of order ω⊕/n · i-change,
+//!   are left out.)
+//! * J2 secular: dΩ/dt = −(3/2) n J2 (R/p)² cos i; dω/dt = (3/4) n J2 (R/p)² (5 cos² i − 1),
+//!   turning the eccentricity vector.
+
+use crate::constants::{DAY_S, J2, MU_EARTH_M3_S2, OMEGA_EARTH_RAD_S, R_EARTH_EQ_M};
+use crate::dynamics::forces::{geodetic_altitude_m, pole_gcrf};
+use crate::environment::atmosphere::Atmosphere;
+use crate::environment::space_weather::SpaceWeather;
+use crate::frames::terrestrial::dcm_itrf_gcrf_with;
+use crate::frames::EarthOrientation;
+use crate::integrate::OdeSystem;
+use crate::lifetime::mean::{MeanElements, RadialOffset};
+use crate::time::{Epoch, TimeScale};
+use crate::Matrix3;
+use nalgebra::SVector;
+use std::sync::Arc;
+
+/// Dimension of the averaged state.
+pub const AVERAGED_DIM: usize = 5;
+pub type AveragedState = SVector<f64, AVERAGED_DIM>;
+
+/// The integrator's state is `[a/R_eq, e_x, e_y, i, Ω]` (all of order one).
+pub fn to_state(el: &MeanElements) -> AveragedState {
+    AveragedState::from_column_slice(&[el.a_m / R_EARTH_EQ_M, el.ex, el.ey, el.i_rad, el.raan_rad])
+}
+
+pub fn from_state(y: &AveragedState) -> MeanElements {
+    MeanElements {
+        a_m: y[0] * R_EARTH_EQ_M,
+        ex: y[1],
+        ey: y[2],
+        i_rad: y[3],
+        raan_rad: y[4],
+    }
+}
+
+/// Quadrature nodes for an orbit of semi-major axis `a_m` and eccentricity `e`: 16 for a
+/// near-circular orbit, 4 more per 25 km of a·e (the density's scale height is 25–70 km in
+/// LEO), at most 96.
+pub fn node_count(a_m: f64, e: f64) -> usize {
+    let extra = (a_m * e / 25.0e3).ceil().max(0.0) as usize;
+    (16 + 4 * extra).min(96)
+}
+
+/// Spacing of the Earth-orientation nodes of the averaged propagator (s).
+pub const SLOW_FRAME_SPACING_S: f64 = 10.0 * DAY_S;
+
+/// ITRF <- GCRF for steps of days: the full rotation at nodes [`SLOW_FRAME_SPACING_S`] apart,
+/// turned in between by the Earth rotation angle's change. Precession–nutation and polar motion
+/// are then held for up to 10 days (< 3e-6 rad, under 20 m at the orbit: nothing for a density),
+/// where the cached frame of the numerical propagator would evaluate two nutation nodes at
+/// every averaged evaluation.
+#[derive(Clone, Debug)]
+pub struct SlowFrame {
+    node: Option<(i64, Matrix3, f64)>,
+}
+
+impl SlowFrame {
+    pub fn new() -> SlowFrame {
+        SlowFrame { node: None }
+    }
+
+    fn era(epoch: &Epoch, dut1_s: f64) -> f64 {
+        let (u1, u2) = epoch.jd(TimeScale::Utc);
+        sofars::erst::era00(u1, u2 + dut1_s / DAY_S)
+    }
+
+    /// ITRF <- GCRF at `epoch`.
+    pub fn dcm_itrf_gcrf(&mut self, epoch: &Epoch) -> Matrix3 {
+        let t = epoch.tai_seconds_j2000();
+        let k = (t / SLOW_FRAME_SPACING_S).floor() as i64;
+        let eop = EarthOrientation::shipped();
+        let (m0, era0) = match self.node {
+            Some((held, m, era)) if held == k => (m, era),
+            _ => {
+                let e0 = Epoch::from_tai_seconds_j2000(k as f64 * SLOW_FRAME_SPACING_S);
+                let values = eop.at_mjd_utc(e0.mjd_utc());
+                let m = dcm_itrf_gcrf_with(&e0, &values);
+                let era = Self::era(&e0, values.ut1_minus_utc_s);
+                self.node = Some((k, m, era));
+                (m, era)
+            }
+        };
+        let dut1 = eop.at_mjd_utc(epoch.mjd_utc()).ut1_minus_utc_s;
+        let (s, c) = (Self::era(epoch, dut1) - era0).sin_cos();
+        let mut out = m0;
+        for j in 0..3 {
+            out[(0, j)] = c * m0[(0, j)] + s * m0[(1, j)];
+            out[(1, j)] = -s * m0[(0, j)] + c * m0[(1, j)];
+        }
+        out
+    }
+}
+
+impl Default for SlowFrame {
+    fn default() -> Self {
+        SlowFrame::new()
+    }
+}
+
+/// The averaged system.
+pub struct AveragedDynamics {
+    pub epoch0: Epoch,
+    pub atmosphere: Arc<dyn Atmosphere>,
+    pub space_weather: Arc<dyn SpaceWeather>,
+    pub frame: SlowFrame,
+    /// GCRF <- F (the frame of the mean elements).
+    pub dcm_gcrf_f: Matrix3,
+    /// Drag C_b as the force model uses it, C_d A / (2m), times the density scale.
+    pub cb_m2_kg: f64,
+    pub radial_offset: RadialOffset,
+    /// Density evaluations made (for the benchmark).
+    pub n_density_evals: usize,
+    /// Node count override (tests of the quadrature).
+    pub nodes: Option<usize>,
+    /// (sin E, cos E) of the current nodes.
+    pub unit_circle: Vec<(f64, f64)>,
+}
+
+impl AveragedDynamics {
+    /// The averaged rates d[a, e_x, e_y, i, Ω]/dt (SI) at time `t` (s since the epoch).
+    pub fn rates(&mut self, t: f64, el: &MeanElements) -> [f64; 5] {
+        let mu = MU_EARTH_M3_S2;
+        let a = el.a_m;
+        let e = el.e();
+        if !(a.is_finite() && a > 0.0 && e < 1.0) {
+            return [0.0; 5];
+        }
+        let n = (mu / (a * a * a)).sqrt();
+        let p = a * (1.0 - e * e);
+        let h = (mu * p).sqrt();
+        let ci = el.i_rad.cos();
+        let k = 1.5 * n * J2 * (R_EARTH_EQ_M / p).powi(2);
+        let raan_dot = -k * ci;
+        let argp_dot = 0.5 * k * (5.0 * ci * ci - 1.0);
+        let mut rates = [0.0, -el.ey * argp_dot, el.ex * argp_dot, 0.0, raan_dot];
+        if self.cb_m2_kg <= 0.0 {
+            return rates;
+        }
+        let epoch = self.epoch0.plus_seconds(t);
+        let dcm_itrf_gcrf = self.frame.dcm_itrf_gcrf(&epoch);
+        let pole = pole_gcrf(&dcm_itrf_gcrf);
+        let omega = pole * OMEGA_EARTH_RAD_S;
+        let sw = self.space_weather.at(&epoch);
+        let (n_hat, q_hat, h_hat) = el.plane();
+        // perifocal axes: P toward perigee, Q 90° ahead
+        let (s_w, c_w) = if e > 0.0 {
+            (el.ey / e, el.ex / e)
+        } else {
+            (0.0, 1.0)
+        };
+        let p_hat = n_hat * c_w + q_hat * s_w;
+        let qq_hat = q_hat * c_w - n_hat * s_w;
+        let b = (1.0 - e * e).sqrt();
+        let nodes = self.nodes.unwrap_or_else(|| node_count(a, e)).max(4);
+        if self.unit_circle.len() != nodes {
+            self.unit_circle = (0..nodes)
+                .map(|j| (std::f64::consts::TAU * (j as f64 + 0.5) / nodes as f64).sin_cos())
+                .collect();
+        }
+        // GCRF and ITRF images of the perifocal axes and of the orbit normal
+        let (p_g, q_g, h_g) = (
+            self.dcm_gcrf_f * p_hat,
+            self.dcm_gcrf_f * qq_hat,
+            self.dcm_gcrf_f * h_hat,
+        );
+        let (n_g, qn_g) = (self.dcm_gcrf_f * n_hat, self.dcm_gcrf_f * q_hat);
+        let mut acc = [0.0; 4];
+        let mut wsum = 0.0;
+        for &(se, ce) in &self.unit_circle {
+            let weight = 1.0 - e * ce;
+            // position and velocity on the ring (GCRF)
+            let r_g = p_g * (a * (ce - e)) + q_g * (a * b * se);
+            let speed = n * a / weight;
+            let v_g = (p_g * (-se) + q_g * (b * ce)) * speed;
+            let r_ring = a * weight;
+            let (xn, yn) = (r_g.dot(&n_g), r_g.dot(&qn_g));
+            let (cu, su) = (xn / r_ring, yn / r_ring);
+            let offset = self
+                .radial_offset
+                .at_cos_sin_2u(cu * cu - su * su, 2.0 * su * cu, a);
+            let r_true = r_g * (1.0 + offset / r_ring);
+            let alt = geodetic_altitude_m(&r_true, &pole);
+            let rho = self
+                .atmosphere
+                .density_kg_m3(&epoch, &(dcm_itrf_gcrf * r_true), alt, &sw);
+            self.n_density_evals += 1;
+            wsum += weight;
+            if rho <= 0.0 {
+                continue;
+            }
+            let v_rel = v_g - omega.cross(&r_true);
+            let acc_g = v_rel * (-self.cb_m2_kg * rho * v_rel.norm());
+            let r_hat = r_g / r_ring;
+            let s_hat = h_g.cross(&r_hat);
+            let (rr, ss, ww) = (acc_g.dot(&r_hat), acc_g.dot(&s_hat), acc_g.dot(&h_g));
+            let e_sin_nu = el.ex * su - el.ey * cu;
+            acc[0] += weight * (2.0 * a * a / h) * (e_sin_nu * rr + p / r_ring * ss);
+            acc[1] += weight * (p * su * rr + ((p + r_ring) * cu + r_ring * el.ex) * ss) / h;
+            acc[2] += weight * (-p * cu * rr + ((p + r_ring) * su + r_ring * el.ey) * ss) / h;
+            acc[3] += weight * r_ring * cu * ww / h;
+        }
+        if wsum > 0.0 {
+            for (rate, sum) in rates.iter_mut().zip(acc) {
+                *rate += sum / wsum;
+            }
+        }
+        rates
+    }
+}
+
+impl OdeSystem<AVERAGED_DIM> for AveragedDynamics {
+    fn derivative(&mut self, t: f64, y: &AveragedState) -> AveragedState {
+        let r = self.rates(t, &from_state(y));
+        AveragedState::from_column_slice(&[r[0] / R_EARTH_EQ_M, r[1], r[2], r[3], r[4]])
+    }
+}
+
+/// The mean apogee radius falling to a level (the hand-over to the numerical propagator), or
+/// the mean perigee radius falling to another.
+pub struct HandoverEvent {
+    pub radius_m: f64,
+    pub perigee: bool,
+}
+
+impl crate::integrate::Event<AVERAGED_DIM> for HandoverEvent {
+    fn value(&mut self, _t: f64, y: &AveragedState) -> f64 {
+        let el = from_state(y);
+        let r = if self.perigee {
+            el.perigee_radius_m()
+        } else {
+            el.apogee_radius_m()
+        };
+        r - self.radius_m
+    }
+    fn direction(&self) -> crate::integrate::Direction {
+        crate::integrate::Direction::Falling
+    }
+    fn terminal(&self) -> bool {
+        true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::environment::atmosphere::Nrlmsise00;
+    use crate::environment::space_weather::{Interpolation, TableSpaceWeather};
+    use proptest::prelude::*;
+
+    fn dynamics(cb: f64) -> AveragedDynamics {
+        AveragedDynamics {
+            epoch0: Epoch::from_iso("2019-06-01T00:00:00Z").unwrap(),
+            atmosphere: Arc::new(Nrlmsise00::new().with_continuous_doy(true)),
+            space_weather: Arc::new(TableSpaceWeather::shipped(Interpolation::Cubic, false)),
+            frame: SlowFrame::new(),
+            dcm_gcrf_f: Matrix3::identity(),
+            cb_m2_kg: cb,
+            radial_offset: RadialOffset::default(),
+            n_density_evals: 0,
+            nodes: None,
+            unit_circle: Vec::new(),
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        /// Drag alone never raises the mean semi-major axis (the orbit's energy): da/dt ≤ 0, and
+        /// without drag a, e and i have no secular rate.
+        #[test]
+        fn drag_never_raises_the_semi_major_axis(
+            alt_km in 150.0..900.0f64, e in 0.0..0.05f64, w in 0.0..6.28f64, i in 0.0..3.1f64,
+            raan in 0.0..6.28f64, t_days in 0.0..3000.0f64, cb in 1e-4..0.1f64,
+        ) {
+            let a = R_EARTH_EQ_M + alt_km * 1e3;
+            prop_assume!(a * (1.0 - e) > R_EARTH_EQ_M + 100e3);
+            let el = MeanElements { a_m: a, ex: e * w.cos(), ey: e * w.sin(), i_rad: i, raan_rad: raan };
+            let mut d = dynamics(cb);
+            let r = d.rates(t_days * 86_400.0, &el);
+            prop_assert!(r.iter().all(|x| x.is_finite()));
+            prop_assert!(r[0] <= 0.0, "da/dt = {}", r[0]);
+            let mut free = dynamics(0.0);
+            let r0 = free.rates(t_days * 86_400.0, &el);
+            prop_assert!(r0[0] == 0.0 && r0[3] == 0.0);
+            // J2 turns the eccentricity vector without changing its length
+            prop_assert!((el.ex * r0[1] + el.ey * r0[2]).abs() < 1e-18);
+        }
+    }
+
+    #[test]
+    fn the_quadrature_has_converged_at_the_default_node_count() {
+        // the drag rate of a with the default nodes against 4× as many (e = 0 and 0.05)
+        for (alt_km, e) in [(400.0, 0.0), (450.0, 0.01), (700.0, 0.05)] {
+            let a = R_EARTH_EQ_M + alt_km * 1e3;
+            let el = MeanElements {
+                a_m: a,
+                ex: e,
+                ey: 0.0,
+                i_rad: 0.9,
+                raan_rad: 0.3,
+            };
+            let mut d = dynamics(0.01);
+            let n = node_count(a, e);
+            let coarse = d.rates(1e6, &el)[0];
+            d.nodes = Some(4 * n);
+            let fine = d.rates(1e6, &el)[0];
+            let rel = (coarse / fine - 1.0).abs();
+            assert!(
+                rel < 2e-3,
+                "{alt_km} km, e {e}: {n} nodes {coarse:e}, {} nodes {fine:e}",
+                4 * n
+            );
+        }
+    }
+
+    #[test]
+    fn the_slow_frame_follows_the_full_rotation() {
+        let e0 = Epoch::from_iso("2021-02-03T04:05:06Z").unwrap();
+        let mut slow = SlowFrame::new();
+        let mut worst: f64 = 0.0;
+        for k in 0..200 {
+            let e = e0.plus_seconds(k as f64 * 4321.7);
+            let full = crate::frames::dcm_itrf_gcrf(&e, Some(EarthOrientation::shipped()));
+            let angle = crate::frames::rotation_angle_between(&slow.dcm_itrf_gcrf(&e), &full);
+            worst = worst.max(angle);
+        }
+        assert!(worst < 5e-6, "{worst:e} rad");
+    }
+}

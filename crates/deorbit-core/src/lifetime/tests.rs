@@ -1,0 +1,112 @@
+//! The averaged propagator against the numerical one on short lifetimes (days to weeks, so the
+//! reference is cheap), and input checks. Tolerance: 2 % of the lifetime (the goal of 1 % is
+//! checked over 300–800 km by scripts/lifetime_methods_table.py, docs/VALIDATION.md).
+
+use super::*;
+use crate::constants::MU_EARTH_M3_S2;
+use crate::frames::KeplerElements;
+use crate::time::Epoch;
+use crate::Vector3;
+
+fn state(alt_km: f64, e: f64) -> (Vector3, Vector3) {
+    KeplerElements {
+        a_m: crate::constants::R_EARTH_EQ_M + alt_km * 1e3,
+        e,
+        i_rad: 51.6f64.to_radians(),
+        raan_rad: 0.4,
+        argp_rad: 1.0,
+        ta_rad: 0.2,
+    }
+    .to_state(MU_EARTH_M3_S2)
+    .unwrap()
+}
+
+fn lifetime_days(alt_km: f64, e: f64, cb: f64, method: DecayMethod) -> DecayOutcome {
+    let epoch = Epoch::from_iso("2019-03-01T00:00:00Z").unwrap();
+    let (r, v) = state(alt_km, e);
+    let mut cfg = DecayConfig::new(epoch, r, v, cb);
+    cfg.method = method;
+    cfg.max_duration_s = 2.0 * 365.25 * DAY_S;
+    predict_decay(&cfg, &mut |_| true).unwrap()
+}
+
+#[test]
+fn averaged_lifetime_agrees_with_the_numerical_one_on_short_cases() {
+    for (alt_km, e, cb) in [(280.0, 0.0, 0.05), (330.0, 0.01, 0.1)] {
+        let avg = lifetime_days(alt_km, e, cb, DecayMethod::Averaged);
+        let num = lifetime_days(alt_km, e, cb, DecayMethod::Numerical);
+        assert_eq!(avg.method, DecayMethod::Averaged);
+        assert!(avg.averaged_steps > 3 && avg.handover_time_s.is_some());
+        let (la, ln) = (avg.reentry_time_s.unwrap(), num.reentry_time_s.unwrap());
+        let rel = la / ln - 1.0;
+        eprintln!(
+            "{alt_km} km e {e} C_b {cb}: averaged {:.3} d, numerical {:.3} d ({:+.2} %)",
+            la / DAY_S,
+            ln / DAY_S,
+            100.0 * rel
+        );
+        assert!(ln > 2.0 * DAY_S && ln < 60.0 * DAY_S, "{} d", ln / DAY_S);
+        assert!(rel.abs() < 0.02, "{:+.2} %", 100.0 * rel);
+        // the mean semi-major axis never rises under drag
+        for w in avg.mean_altitude_km.windows(2) {
+            assert!(w[1] <= w[0] + 1e-6, "{} -> {}", w[0], w[1]);
+        }
+        assert!(avg.t_s.windows(2).all(|w| w[1] > w[0]));
+    }
+}
+
+#[test]
+fn a_long_lifetime_is_not_an_error_and_auto_picks_by_lifetime() {
+    let epoch = Epoch::from_iso("2019-03-01T00:00:00Z").unwrap();
+    let (r, v) = state(700.0, 0.001);
+    let mut cfg = DecayConfig::new(epoch, r, v, 0.01);
+    cfg.max_duration_s = 30.0 * DAY_S;
+    let out = predict_decay(&cfg, &mut |_| true).unwrap();
+    assert!(!out.reentered && out.reentry_time_s.is_none());
+    assert_eq!(out.method, DecayMethod::Averaged);
+    assert!(!out.horizon_limited_by_table);
+    assert!((out.t_s.last().unwrap() - 30.0 * DAY_S).abs() < 1.0);
+    // a lifetime of days: auto reports the numerical propagator
+    let auto = lifetime_days(280.0, 0.0, 0.05, DecayMethod::Auto);
+    assert_eq!(auto.method, DecayMethod::Numerical);
+    // past the table's end the horizon is cut, and said
+    cfg.max_duration_s = 150.0 * 365.25 * DAY_S;
+    cfg.ballistic_coefficient_m2_kg = 1e-4;
+    cfg.record_step_s = Some(365.25 * DAY_S);
+    cfg.method = DecayMethod::Averaged;
+    let far = predict_decay(&cfg, &mut |_| true).unwrap();
+    assert!(!far.reentered && far.horizon_limited_by_table);
+    assert!(far.horizon_s < cfg.max_duration_s);
+    assert!(far.t_s.len() > 50 && far.t_s.len() < 120);
+}
+
+#[test]
+fn bad_inputs_name_their_field_and_cancellation_stops() {
+    let epoch = Epoch::from_iso("2019-03-01T00:00:00Z").unwrap();
+    let (r, v) = state(500.0, 0.0);
+    let base = DecayConfig::new(epoch, r, v, 0.02);
+    let err = |f: &dyn Fn(&mut DecayConfig)| {
+        let mut c = base.clone();
+        f(&mut c);
+        predict_decay(&c, &mut |_| true).unwrap_err().to_string()
+    };
+    assert!(err(&|c| c.ballistic_coefficient_m2_kg = f64::NAN).contains("ballistic_coefficient"));
+    assert!(err(&|c| c.ballistic_coefficient_m2_kg = 0.0).contains("ballistic_coefficient"));
+    assert!(err(&|c| c.density_scale = -1.0).contains("density_scale"));
+    assert!(err(&|c| c.reentry_altitude_m = 10.0).contains("reentry_altitude_m"));
+    assert!(err(&|c| c.max_duration_s = 0.0).contains("max_duration_s"));
+    assert!(err(&|c| c.record_step_s = Some(-1.0)).contains("record_step_s"));
+    assert!(err(&|c| c.v0_gcrf_m_s *= 2.0).contains("v_gcrf_m_s"));
+    assert!(err(&|c| c.r0_gcrf_m = Vector3::new(1.0, 0.0, 0.0)).contains("r_gcrf_m"));
+    let low = |c: &mut DecayConfig| {
+        c.r0_gcrf_m *= (crate::constants::R_EARTH_EQ_M + 250e3) / c.r0_gcrf_m.norm();
+        c.reentry_altitude_m = 280.0e3;
+    };
+    assert!(err(&low).contains("below the initial"));
+    let e = err(&|c| c.epoch = Epoch::from_iso("1940-01-01T00:00:00Z").unwrap());
+    assert!(e.contains("epoch"), "{e}");
+    let mut c = base.clone();
+    c.method = DecayMethod::Numerical;
+    let e = predict_decay(&c, &mut |_| false).unwrap_err().to_string();
+    assert!(e.contains("cancelled"), "{e}");
+}

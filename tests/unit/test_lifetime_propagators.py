@@ -1,0 +1,99 @@
+"""predict_decay (deorbit.lifetime.propagators): the averaged against the numerical propagator on a short
+lifetime (days, so the numerical reference is cheap; tolerance 2 % of the lifetime, the 1 % goal is checked
+over 300-800 km by scripts/lifetime_methods_table.py), the result's shape, and errors naming the argument."""
+
+from __future__ import annotations
+
+from datetime import timedelta, timezone
+
+import numpy as np
+import pytest
+
+from deorbit import _native
+from deorbit.errors import InputError
+from deorbit.lifetime.propagators import DecayResult, predict_decay
+
+EPOCH = "2019-03-01T00:00:00Z"
+R_EQ_KM = 6378.137
+
+
+def _state(alt_km: float, e: float = 0.0) -> tuple[list[float], list[float]]:
+    r, v = _native.elements_to_state((R_EQ_KM + alt_km) * 1e3, e, np.radians(51.6), 0.4, 1.0, 0.2)
+    return list(r), list(v)
+
+
+@pytest.fixture(scope="module")
+def short_case() -> dict[str, DecayResult]:
+    r, v = _state(280.0)
+    return {
+        m: predict_decay(EPOCH, r, v, ballistic_coefficient_m2_kg=0.05, method=m, max_years=1.0)
+        for m in ("averaged", "numerical", "auto")
+    }
+
+
+def test_averaged_agrees_with_numerical_on_a_short_lifetime(short_case: dict[str, DecayResult]) -> None:
+    avg, num = short_case["averaged"], short_case["numerical"]
+    assert avg.method == "averaged" and num.method == "numerical"
+    assert avg.reentered and num.reentered
+    assert avg.lifetime_days is not None and num.lifetime_days is not None
+    assert 2.0 < num.lifetime_days < 60.0
+    assert abs(avg.lifetime_days / num.lifetime_days - 1.0) < 0.02
+    # the rule of method="auto": a lifetime under 30 days goes to the numerical propagator
+    assert short_case["auto"].method == "numerical"
+    assert short_case["auto"].lifetime_days == pytest.approx(num.lifetime_days, rel=1e-12)
+
+
+def test_result_series_are_consistent(short_case: dict[str, DecayResult]) -> None:
+    for res in short_case.values():
+        n = len(res.t_days)
+        assert n >= 3 and all(len(x) == n for x in (res.mean_altitude_km, res.perigee_km, res.apogee_km))
+        assert np.all(np.diff(res.t_days) > 0) and res.t_days[0] == 0.0
+        assert res.t_days[-1] == pytest.approx(res.lifetime_days, abs=1e-9)
+        assert np.all(res.perigee_km <= res.mean_altitude_km + 1e-9)
+        assert np.all(res.apogee_km >= res.mean_altitude_km - 1e-9)
+        # energy (mean semi-major axis) never rises under drag
+        assert np.all(np.diff(res.mean_altitude_km) <= 1e-6)
+        assert res.reentry_utc is not None and res.reentry_utc.tzinfo == timezone.utc
+        start = res.reentry_utc - timedelta(days=res.lifetime_days)
+        assert start.isoformat().startswith("2019-03-01T00:00:00")
+        assert res.compute_s > 0.0
+
+
+def test_a_lifetime_past_max_years_is_not_an_error() -> None:
+    r, v = _state(650.0)
+    res = predict_decay(EPOCH, r, v, ballistic_coefficient_m2_kg=0.01, max_years=0.1, record_step_days=5.0)
+    assert not res.reentered and res.reentry_utc is None and res.lifetime_days is None
+    assert res.method == "averaged"
+    assert np.allclose(np.diff(res.t_days)[:-1], 5.0)
+    assert res.t_days[-1] == pytest.approx(0.1 * 365.25, abs=1e-6)
+    assert np.all(np.isfinite(res.mean_altitude_km))
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        ({"ballistic_coefficient_m2_kg": 0.0}, "ballistic_coefficient_m2_kg"),
+        ({"ballistic_coefficient_m2_kg": float("nan")}, "ballistic_coefficient_m2_kg"),
+        ({"density_scale": -1.0}, "density_scale"),
+        ({"method": "fast"}, "method"),
+        ({"reentry_altitude_km": 20.0}, "reentry_altitude_km"),
+        ({"max_years": 0.0}, "max_years"),
+        ({"record_step_days": 0.0}, "record_step_days"),
+        ({"space_weather_file": "/nonexistent/sw.txt"}, "space_weather_file"),
+    ],
+)
+def test_bad_inputs_name_the_argument(kwargs: dict, name: str) -> None:
+    r, v = _state(500.0)
+    args = {"ballistic_coefficient_m2_kg": 0.02, **kwargs}
+    with pytest.raises(InputError, match=name):
+        predict_decay(EPOCH, r, v, **args)
+
+
+def test_bad_states_and_epochs_are_refused() -> None:
+    r, v = _state(500.0)
+    with pytest.raises(InputError, match="r_gcrf_m"):
+        predict_decay(EPOCH, r[:2], v, ballistic_coefficient_m2_kg=0.02)
+    with pytest.raises(InputError, match="v_gcrf_m_s"):
+        predict_decay(EPOCH, r, [2 * x for x in v], ballistic_coefficient_m2_kg=0.02)
+    with pytest.raises(InputError, match="epoch"):
+        predict_decay("1940-01-01T00:00:00Z", r, v, ballistic_coefficient_m2_kg=0.02)
