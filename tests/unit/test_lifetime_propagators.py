@@ -47,7 +47,7 @@ def test_result_series_are_consistent(short_case: dict[str, DecayResult]) -> Non
     for res in short_case.values():
         n = len(res.t_days)
         assert n >= 3 and all(len(x) == n for x in (res.mean_altitude_km, res.perigee_km, res.apogee_km))
-        assert np.all(np.diff(res.t_days) > 0) and res.t_days[0] == 0.0
+        assert np.all(np.diff(res.t_days) > 0) and 0.0 <= res.t_days[0] < 0.07  # within the first revolution
         assert res.t_days[-1] == pytest.approx(res.lifetime_days, abs=1e-9)
         assert np.all(res.perigee_km <= res.mean_altitude_km + 1e-9)
         assert np.all(res.apogee_km >= res.mean_altitude_km - 1e-9)

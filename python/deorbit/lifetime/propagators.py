@@ -7,8 +7,9 @@
   altitude;
 * ``method="averaged"``: mean elements ``[a, e cos ω, e sin ω, i, Ω]`` with the J2 secular rates and the drag
   rates averaged over each revolution by quadrature of NRLMSISE-00 around the orbit, integrated with adaptive
-  steps of days (DOPRI5), started from the mean of one numerical revolution and handed over to the numerical
-  propagator when the mean apogee falls to 60 km above the re-entry altitude (the last revolutions);
+  steps of days (DOPRI5, rtol 3e-7), started from the mean of one numerical revolution and handed over to the
+  numerical propagator for the last revolutions: when the mean apogee falls to 40 km above the re-entry
+  altitude, the mean perigee to 10 km above it, or the mean semi-major axis falls more than 6 km per revolution;
 * ``method="auto"`` (the rule): the averaged propagator; where it predicts a lifetime below 30 days, the
   numerical one is run instead and reported (it then costs under a few seconds, and nothing is gained by
   averaging).
@@ -50,7 +51,7 @@ class DecayResult:
     reentry_utc: datetime | None
     lifetime_days: float | None
     method: str  # the method actually used
-    t_days: np.ndarray  # days since the epoch
+    t_days: np.ndarray  # days since the epoch (from the first revolution: one row per mean of a revolution or step)
     mean_altitude_km: np.ndarray  # mean semi-major axis minus the equatorial radius
     perigee_km: np.ndarray
     apogee_km: np.ndarray
@@ -109,7 +110,7 @@ def predict_decay(
     included; default: the shipped one). `method`: ``"auto"`` (the averaged propagator, or the numerical one
     where the averaged lifetime is below 30 days), ``"averaged"`` or ``"numerical"``. A lifetime beyond
     `max_years` (or beyond the end of the table) is ``reentered=False``. `record_step_days` spaces the returned
-    series (None: one row per averaged step or numerical revolution). `handover_margin_km` (default 60): the
+    series (None: one row per averaged step or numerical revolution). `handover_margin_km` (default 40): the
     averaged propagator hands over to the numerical one when the mean apogee is this far above the re-entry
     altitude. `progress(fraction)` is called now and then (return value ignored); Ctrl-C cancels.
 

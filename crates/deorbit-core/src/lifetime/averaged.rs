@@ -50,12 +50,14 @@ pub fn from_state(y: &AveragedState) -> MeanElements {
     }
 }
 
-/// Quadrature nodes for an orbit of semi-major axis `a_m` and eccentricity `e`: 16 for a
-/// near-circular orbit, 4 more per 25 km of a·e (the density's scale height is 25–70 km in
-/// LEO), at most 96.
+/// Quadrature nodes for an orbit of semi-major axis `a_m` and eccentricity `e`: 12 for a
+/// near-circular orbit (the density then varies around it with the day–night bulge and the
+/// latitude, a few harmonics of the argument of latitude), 4 more per 25 km of a·e (the density
+/// falls as exp(−Δh/H) with H = 25–70 km in LEO, so the perigee peak needs harmonics up to about
+/// a·e/H · 2), at most 96.
 pub fn node_count(a_m: f64, e: f64) -> usize {
-    let extra = (a_m * e / 25.0e3).ceil().max(0.0) as usize;
-    (16 + 4 * extra).min(96)
+    let extra = (a_m * e / 25.0e3).floor().max(0.0) as usize;
+    (12 + 4 * extra).min(96)
 }
 
 /// Spacing of the Earth-orientation nodes of the averaged propagator (s).

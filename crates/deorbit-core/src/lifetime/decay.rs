@@ -13,8 +13,8 @@ use crate::integrate::{integrate, AdaptiveOptions, Event, Method};
 use crate::lifetime::averaged::{self, AveragedDynamics, HandoverEvent};
 use crate::lifetime::mean::{altitudes_km, average_revolution, dcm_gcrf_f, MeanElements};
 use crate::lifetime::{
-    DecayMethod, AUTO_NUMERICAL_BELOW_S, DEFAULT_HANDOVER_MARGIN_M, HANDOVER_PERIGEE_MARGIN_M,
-    SAMPLES_PER_REVOLUTION,
+    DecayMethod, AUTO_NUMERICAL_BELOW_S, DEFAULT_HANDOVER_MARGIN_M,
+    HANDOVER_DECAY_PER_REVOLUTION_M, HANDOVER_PERIGEE_MARGIN_M, SAMPLES_PER_REVOLUTION,
 };
 use crate::limits::limit;
 use crate::sim::environment::{check_space_weather_coverage, Environment, EnvironmentConfig};
@@ -67,7 +67,7 @@ impl DecayConfig {
             max_duration_s: 100.0 * 365.25 * DAY_S,
             record_step_s: None,
             handover_margin_m: DEFAULT_HANDOVER_MARGIN_M,
-            averaged_rtol: 1.0e-7,
+            averaged_rtol: 3.0e-7,
             averaged_max_step_s: 30.0 * DAY_S,
             averaged_nodes: None,
         }
@@ -277,8 +277,11 @@ impl Context {
     }
 
     fn period_s(r: &Vector3, v: &Vector3) -> f64 {
-        let a = 1.0 / (2.0 / r.norm() - v.norm_squared() / MU_EARTH_M3_S2);
-        std::f64::consts::TAU * (a.max(R_EARTH_EQ_M * 0.5).powi(3) / MU_EARTH_M3_S2).sqrt()
+        Self::period_of_a(1.0 / (2.0 / r.norm() - v.norm_squared() / MU_EARTH_M3_S2))
+    }
+
+    fn period_of_a(a_m: f64) -> f64 {
+        std::f64::consts::TAU * (a_m.max(R_EARTH_EQ_M * 0.5).powi(3) / MU_EARTH_M3_S2).sqrt()
     }
 
     /// Numerical propagation from (t0, r, v) for at most `duration_s`, stopping at the re-entry
@@ -551,6 +554,7 @@ fn run_averaged(
     let horizon = ctx.horizon_s;
     let mut records: Vec<(f64, MeanElements)> = Vec::new();
     let mut cancelled = false;
+    let mut fast_decay = false;
     let mut n = 0u64;
     let outcome = integrate(
         &mut dynamics,
@@ -560,7 +564,15 @@ fn run_averaged(
         &opts,
         &mut events,
         &mut |seg| {
-            records.push((seg.t1, averaged::from_state(&seg.eval(seg.t1))));
+            let (y0, y1) = (seg.eval(seg.t0), seg.eval(seg.t1));
+            let el1 = averaged::from_state(&y1);
+            records.push((seg.t1, el1));
+            let decay_per_rev = (y0[0] - y1[0]) * R_EARTH_EQ_M / (seg.t1 - seg.t0).max(1.0)
+                * Context::period_of_a(el1.a_m);
+            if decay_per_rev > HANDOVER_DECAY_PER_REVOLUTION_M {
+                fast_decay = true;
+                return false;
+            }
             n += 1;
             if n.is_multiple_of(20) && !progress(seg.t1 / horizon) {
                 cancelled = true;
@@ -580,7 +592,7 @@ fn run_averaged(
     out.averaged_density_evals = dynamics.n_density_evals;
     let el_h = averaged::from_state(&outcome.y);
     out.push(outcome.t, &el_h);
-    if outcome.terminated_by.is_none() {
+    if outcome.terminated_by.is_none() && !fast_decay {
         // the horizon ended first: still in orbit
         return Ok(out);
     }
@@ -590,8 +602,10 @@ fn run_averaged(
     let rates = dynamics.rates(t_h, &el_h);
     let mut guess = el_h;
     let dcm = ctx.dcm_gcrf_f;
+    // start at the ascending node: the osculating-minus-mean offsets (J2 short-period terms)
+    // depend on the argument of latitude, which must stay put while e_x, e_y are corrected
     let to_gcrf = |el: &MeanElements| {
-        let (r, v) = el.state_at(0.0);
+        let (r, v) = el.state_at(el.eccentric_anomaly_at_latitude_argument(0.0));
         (dcm * r, dcm * v)
     };
     for _ in 0..2 {

@@ -61,6 +61,14 @@ impl MeanElements {
         (r, v)
     }
 
+    /// The eccentric anomaly of the point at argument of latitude `u`.
+    pub fn eccentric_anomaly_at_latitude_argument(&self, u: f64) -> f64 {
+        let e = self.e().min(0.99);
+        let argp = if e > 0.0 { self.ey.atan2(self.ex) } else { 0.0 };
+        let nu = u - argp;
+        ((1.0 - e * e).sqrt() * nu.sin()).atan2(e + nu.cos())
+    }
+
     /// Osculating elements of a state (frame F), and its argument of latitude (rad).
     pub fn from_state(r: &Vector3, v: &Vector3) -> Result<(MeanElements, f64)> {
         let mu = MU_EARTH_M3_S2;
@@ -223,6 +231,9 @@ mod tests {
             assert!((back.i_rad - el.i_rad).abs() < 1e-12);
             assert!((back.raan_rad - el.raan_rad).abs() < 1e-12);
             assert!((el.radius_at_latitude_argument(u) - r.norm()).abs() < 1e-6);
+            let back_e = el.eccentric_anomaly_at_latitude_argument(u);
+            let d = (back_e - k as f64 * 0.8).rem_euclid(TAU);
+            assert!(d.min(TAU - d) < 1e-9, "{back_e} vs {}", k as f64 * 0.8);
         }
     }
 }

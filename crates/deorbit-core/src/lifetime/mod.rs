@@ -33,7 +33,11 @@ crate::tagged_enum! {
 /// `method = auto` runs the numerical propagator when the averaged lifetime is shorter than this.
 pub const AUTO_NUMERICAL_BELOW_S: f64 = 30.0 * DAY_S;
 /// Default hand-over: when the mean apogee falls this far above the re-entry altitude.
-pub const DEFAULT_HANDOVER_MARGIN_M: f64 = 60.0e3;
+pub const DEFAULT_HANDOVER_MARGIN_M: f64 = 40.0e3;
+/// Hand-over also after an averaged step in which the mean semi-major axis fell faster than this
+/// per revolution (the averaging assumes the orbit changes little over one revolution; the
+/// density's scale height is 25–30 km at 150–200 km).
+pub const HANDOVER_DECAY_PER_REVOLUTION_M: f64 = 6.0e3;
 /// Hand-over also when the mean perigee falls this far above the re-entry altitude.
 pub const HANDOVER_PERIGEE_MARGIN_M: f64 = 10.0e3;
 /// Samples per revolution of the numerical propagator when its orbit is averaged.
