@@ -16,7 +16,7 @@ import os
 import subprocess
 import time
 from concurrent.futures import ProcessPoolExecutor
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np
@@ -25,8 +25,8 @@ ROOT = Path(__file__).resolve().parents[1]
 EPOCH = "2024-01-01T00:00:00Z"
 R_EQ_M = 6_378_137.0
 # (mean altitude km, eccentricity, C_d A / m in m2/kg): 51.6 deg, shipped CSSI table (observed + predicted)
-CASE_25Y = (600.0, 0.001, 0.009)
-CASE_5Y = (500.0, 0.001, 0.03)
+CASE_25Y = (600.0, 0.001, 0.015)
+CASE_5Y = (500.0, 0.001, 0.010)
 
 
 def _state(alt_km: float, e: float) -> tuple[list[float], list[float]]:
@@ -69,10 +69,10 @@ def main() -> None:
         lifetimes = [x for part in pool.map(_batch_worker, chunks) for x in part]
     wall = time.perf_counter() - t0
     done = [x for x in lifetimes if x is not None]
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, check=False,
                             text=True).stdout.strip()
     print(json.dumps({
-        "date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+        "date": datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"),
         "commit": commit,
         "cpus": os.cpu_count(),
         "case_25y": {"state": CASE_25Y, "lifetime_years": life25 / 365.25 if life25 else None,

@@ -14,7 +14,7 @@ import argparse
 import subprocess
 import time
 from concurrent.futures import ProcessPoolExecutor
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np
@@ -55,9 +55,9 @@ def main() -> None:
     args = ap.parse_args()
     with ProcessPoolExecutor(args.processes) as pool:
         rows = list(pool.map(run_case, CASES))
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, check=False,
                             text=True).stdout.strip()
-    date = datetime.now(timezone.utc).strftime("%Y-%m-%d")
+    date = datetime.now(UTC).strftime("%Y-%m-%d")
     lines = [
         f"`python scripts/lifetime_methods_table.py`, commit {commit}, {date}.",
         "",
@@ -79,8 +79,8 @@ def main() -> None:
             f"{row['numerical_cpu_s']:.2f} / {row['averaged_cpu_s']:.3f} |"
         )
     if diffs:
-        lines += ["", f"Largest |difference| {max(diffs):.2f} %, median {float(np.median(diffs)):.2f} % "
-                      f"({len(diffs)} cases)."]
+        summary = f"Largest |difference| {max(diffs):.2f} %, median {float(np.median(diffs)):.2f} % ({len(diffs)} cases)."
+        lines += ["", summary]
     text = "\n".join(lines)
     print(text)
     if args.out:

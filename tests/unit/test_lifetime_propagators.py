@@ -4,11 +4,10 @@ over 300-800 km by scripts/lifetime_methods_table.py), the result's shape, and e
 
 from __future__ import annotations
 
-from datetime import timedelta, timezone
+from datetime import UTC, timedelta
 
 import numpy as np
 import pytest
-
 from deorbit import _native
 from deorbit.errors import InputError
 from deorbit.lifetime.propagators import DecayResult, predict_decay
@@ -53,7 +52,7 @@ def test_result_series_are_consistent(short_case: dict[str, DecayResult]) -> Non
         assert np.all(res.apogee_km >= res.mean_altitude_km - 1e-9)
         # energy (mean semi-major axis) never rises under drag
         assert np.all(np.diff(res.mean_altitude_km) <= 1e-6)
-        assert res.reentry_utc is not None and res.reentry_utc.tzinfo == timezone.utc
+        assert res.reentry_utc is not None and res.reentry_utc.tzinfo == UTC
         start = res.reentry_utc - timedelta(days=res.lifetime_days)
         assert start.isoformat().startswith("2019-03-01T00:00:00")
         assert res.compute_s > 0.0

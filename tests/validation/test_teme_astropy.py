@@ -18,7 +18,6 @@ from astropy import units as u
 from astropy.coordinates import GCRS, ITRS, TEME, CartesianDifferential, CartesianRepresentation
 from astropy.time import Time
 from astropy.utils import iers
-
 from deorbit.lifetime.teme import teme_to_gcrf, teme_to_itrf
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]

@@ -23,19 +23,19 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from datetime import datetime, timedelta, timezone
+from datetime import UTC, datetime, timedelta
 from pathlib import Path
-from typing import Any, Callable, Sequence
+from typing import Any
 
 import numpy as np
-
 from deorbit import _native
 from deorbit.errors import InputError
 from deorbit.lifetime.teme import _epoch_text
 from deorbit.schema import limits
 
-__all__ = ["DecayResult", "METHODS", "predict_decay"]
+__all__ = ["METHODS", "DecayResult", "predict_decay"]
 
 DAY_S = 86_400.0
 YEAR_S = 365.25 * DAY_S
@@ -85,7 +85,7 @@ def _check(key: str, name: str, value: float, si_per_unit: float, unit: str) -> 
 def _as_datetime(epoch_text: str) -> datetime:
     text = epoch_text.strip().replace("Z", "+00:00").replace("z", "+00:00")
     dt = datetime.fromisoformat(text)
-    return dt.replace(tzinfo=timezone.utc) if dt.tzinfo is None else dt.astimezone(timezone.utc)
+    return dt.replace(tzinfo=UTC) if dt.tzinfo is None else dt.astimezone(UTC)
 
 
 def predict_decay(

@@ -9,10 +9,9 @@ Earth-orientation table (docs/models.md#teme). Positions in m, velocities in m/s
 from __future__ import annotations
 
 from collections.abc import Sequence
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 
 import numpy as np
-
 from deorbit import _native
 from deorbit.errors import InputError
 
@@ -23,7 +22,7 @@ def _epoch_text(epoch_utc: str | datetime, name: str = "epoch_utc") -> str:
     """An ISO UTC string of a str or datetime (a naive datetime is taken as UTC)."""
     if isinstance(epoch_utc, datetime):
         if epoch_utc.tzinfo is not None:
-            epoch_utc = epoch_utc.astimezone(timezone.utc).replace(tzinfo=None)
+            epoch_utc = epoch_utc.astimezone(UTC).replace(tzinfo=None)
         return epoch_utc.strftime("%Y-%m-%dT%H:%M:%S.%fZ")
     if not isinstance(epoch_utc, str):
         raise InputError(f"invalid {name}: expected an ISO UTC string or a datetime, got {epoch_utc!r}")
