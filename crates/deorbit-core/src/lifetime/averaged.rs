@@ -12,9 +12,9 @@
 //!   the Earth orientation and indices of the evaluation time), drag in the co-rotating
 //!   atmosphere `a = −C_b ρ |v∞| v∞` in the radial / along-track / normal components R, S, W.
 //! * Gauss's equations: da/dt = (2a²/h)(e sin ν R + (p/r) S);
-//!   de_x/dt = (p sin u R + ((p + r) cos u + r e_x) S)/h; de_y/dt = (−p cos u R + ((p + r) sin u
-//!   + r e_y) S)/h; di/dt = r cos u W / h. (The W terms of Ω, e_x, e_y, of order ω⊕/n · i-change,
-//!   are left out.)
+//!   de_x/dt = (p sin u R + ((p + r) cos u + r e_x) S)/h;
+//!   de_y/dt = (−p cos u R + ((p + r) sin u + r e_y) S)/h; di/dt = r cos u W / h. (The W terms of
+//!   Ω, e_x, e_y, of order ω⊕/n times the change of i, are left out.)
 //! * J2 secular: dΩ/dt = −(3/2) n J2 (R/p)² cos i; dω/dt = (3/4) n J2 (R/p)² (5 cos² i − 1),
 //!   turning the eccentricity vector.
 
@@ -35,18 +35,26 @@ use std::sync::Arc;
 pub const AVERAGED_DIM: usize = 5;
 pub type AveragedState = SVector<f64, AVERAGED_DIM>;
 
-/// The integrator's state is `[a/R_eq, e_x, e_y, i, Ω]` (all of order one).
+/// Scale of each component of the integrator's state `[a/R_eq, e_x, e_y, i, Ω]`: the error
+/// control applies one tolerance to the scaled state, so these set what it means per element.
+/// The semi-major axis decides the lifetime; e_x, e_y (which J2 turns by degrees a day), i and Ω
+/// only set where the ring is, and a looser tolerance there (10× on e and i: 1e-6, ≈ 7 m of
+/// perigee height at the default tolerance 1e-7; 100× on Ω: 1e-5 rad of local time) lets the
+/// steps grow.
+pub const STATE_SCALE: [f64; AVERAGED_DIM] = [1.0 / R_EARTH_EQ_M, 0.1, 0.1, 0.1, 0.01];
+
 pub fn to_state(el: &MeanElements) -> AveragedState {
-    AveragedState::from_column_slice(&[el.a_m / R_EARTH_EQ_M, el.ex, el.ey, el.i_rad, el.raan_rad])
+    let v = [el.a_m, el.ex, el.ey, el.i_rad, el.raan_rad];
+    AveragedState::from_fn(|k, _| v[k] * STATE_SCALE[k])
 }
 
 pub fn from_state(y: &AveragedState) -> MeanElements {
     MeanElements {
-        a_m: y[0] * R_EARTH_EQ_M,
-        ex: y[1],
-        ey: y[2],
-        i_rad: y[3],
-        raan_rad: y[4],
+        a_m: y[0] / STATE_SCALE[0],
+        ex: y[1] / STATE_SCALE[1],
+        ey: y[2] / STATE_SCALE[2],
+        i_rad: y[3] / STATE_SCALE[3],
+        raan_rad: y[4] / STATE_SCALE[4],
     }
 }
 
@@ -230,7 +238,7 @@ impl AveragedDynamics {
 impl OdeSystem<AVERAGED_DIM> for AveragedDynamics {
     fn derivative(&mut self, t: f64, y: &AveragedState) -> AveragedState {
         let r = self.rates(t, &from_state(y));
-        AveragedState::from_column_slice(&[r[0] / R_EARTH_EQ_M, r[1], r[2], r[3], r[4]])
+        AveragedState::from_fn(|k, _| r[k] * STATE_SCALE[k])
     }
 }
 

@@ -45,7 +45,8 @@ pub struct DecayConfig {
     /// Hand-over to the numerical propagator when the mean apogee is this far above the
     /// re-entry altitude.
     pub handover_margin_m: f64,
-    /// Relative tolerance of the averaged integration (DOPRI5 on `[a/R_eq, e_x, e_y, i, Ω]`).
+    /// Tolerance of the averaged integration (DOPRI5 on the scaled state of
+    /// [`averaged::STATE_SCALE`]; relative in a).
     pub averaged_rtol: f64,
     /// Longest averaged step (s).
     pub averaged_max_step_s: f64,
@@ -67,7 +68,7 @@ impl DecayConfig {
             max_duration_s: 100.0 * 365.25 * DAY_S,
             record_step_s: None,
             handover_margin_m: DEFAULT_HANDOVER_MARGIN_M,
-            averaged_rtol: 3.0e-7,
+            averaged_rtol: 1.0e-7,
             averaged_max_step_s: 30.0 * DAY_S,
             averaged_nodes: None,
         }
@@ -567,7 +568,8 @@ fn run_averaged(
             let (y0, y1) = (seg.eval(seg.t0), seg.eval(seg.t1));
             let el1 = averaged::from_state(&y1);
             records.push((seg.t1, el1));
-            let decay_per_rev = (y0[0] - y1[0]) * R_EARTH_EQ_M / (seg.t1 - seg.t0).max(1.0)
+            let decay_per_rev = (averaged::from_state(&y0).a_m - el1.a_m)
+                / (seg.t1 - seg.t0).max(1.0)
                 * Context::period_of_a(el1.a_m);
             if decay_per_rev > HANDOVER_DECAY_PER_REVOLUTION_M {
                 fast_decay = true;
