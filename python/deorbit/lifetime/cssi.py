@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -98,15 +99,21 @@ def date_of_mjd(mjd: int) -> tuple[int, int, int]:
 
 
 def read_table(path: str, what: str = "space-weather file") -> CssiRows:
-    """Parse a CSSI file; errors name the file, the line and the column."""
+    """Parse a CSSI file; errors name the file, the line and the column. A file read before (same
+    path, size and modification time) is not parsed again."""
     try:
-        size = os.path.getsize(path)
+        st = os.stat(path)
     except OSError as exc:
         raise DataError(f"{what} {path}: {exc.strerror or exc}") from None
-    if size > MAX_TABLE_BYTES:
-        raise DataError(f"{what} {path}: {size} bytes, more than the {MAX_TABLE_BYTES} allowed")
+    if st.st_size > MAX_TABLE_BYTES:
+        raise DataError(f"{what} {path}: {st.st_size} bytes, more than the {MAX_TABLE_BYTES} allowed")
+    return _read_table(os.path.abspath(path), st.st_size, st.st_mtime_ns, what, path)
+
+
+@lru_cache(maxsize=4)
+def _read_table(abspath: str, _size: int, _mtime_ns: int, what: str, path: str) -> CssiRows:
     try:
-        with open(path, encoding="utf-8") as fh:
+        with open(abspath, encoding="utf-8") as fh:
             text = fh.read()
     except (OSError, UnicodeDecodeError) as exc:
         raise DataError(f"{what} {path}: cannot be read as UTF-8 text ({exc})") from None

@@ -29,8 +29,16 @@ SCALE_WINDOW_MONTHS = 36
 SCALE_PRIOR_MONTHS = 12
 #: Bounds of the amplitude scale.
 SCALE_RANGE = (0.25, 4.0)
+#: Leads (months) at which the ensemble spread is calibrated, every this many months of each cycle, to
+#: this coverage of the 5–95 % band.
+SPREAD_LEADS_MONTHS = (6, 12, 24, 36, 60, 120, 240)
+CALIBRATION_STEP_MONTHS = 6
+COVERAGE_TARGET = 0.90
+MIN_CALIBRATION_CASES = 5
+#: The ensemble's own half-width is taken as at least this when it is stretched (sfu).
+MIN_HALF_WIDTH_SFU = 1.0
 #: Alignments tried per analogue (months added to the phase): the spread of cycle shapes about a phase.
-DEFAULT_PHASE_SHIFTS_MONTHS = (-6, 0, 6)
+DEFAULT_PHASE_SHIFTS_MONTHS = (-12, -6, 0, 6, 12)
 
 
 def month_of_mjd(mjd: np.ndarray) -> np.ndarray:
@@ -113,10 +121,69 @@ class CycleForecast:
     floor_f107: float  # the quiet-Sun floor: the lowest level of the history
     scales: np.ndarray  # amplitude scale of each member
     analogues: tuple[int, ...]  # the minimum month each member's analogue starts at
+    spread: np.ndarray | None = None  # calibrated band half-width per lead month, sfu (None: not calibrated)
 
 
 class NoCycleError(ValueError):
     """The history holds no complete solar cycle (two confirmed minima)."""
+
+
+@dataclass(frozen=True)
+class Library:
+    """Monthly means and levels of a history, and its complete cycles (minimum-to-minimum index pairs)."""
+
+    first_month: int
+    f107_month: np.ndarray
+    ap_month: np.ndarray
+    f107_level: np.ndarray
+    ap_level: np.ndarray
+    minima: tuple[int, ...]  # indices into the monthly arrays
+    segments: tuple[tuple[int, int], ...]
+
+    @staticmethod
+    def from_daily(first_mjd: int, f107_daily: np.ndarray, ap_daily: np.ndarray) -> Library:
+        m0, f_month = monthly_means(first_mjd, f107_daily)
+        _, a_month = monthly_means(first_mjd, ap_daily)
+        f_level = smooth13(f_month)
+        minima = tuple(find_minima(f_level))
+        segs = tuple(itertools.pairwise(minima))
+        return Library(m0, f_month, a_month, f_level, smooth13(a_month), minima, segs)
+
+    def without(self, segment: int) -> Library:
+        """The same history with one cycle left out (for cross-validation)."""
+        segs = tuple(s for k, s in enumerate(self.segments) if k != segment)
+        return Library(
+            self.first_month,
+            self.f107_month,
+            self.ap_month,
+            self.f107_level,
+            self.ap_level,
+            self.minima,
+            segs,
+        )
+
+    def walk(self, start_seg: int, offset: int, length: int) -> tuple[np.ndarray, int]:
+        """Month indices of `length` months read from `offset` months after the minimum of segment
+        `start_seg`, on through the following segments (wrapping around), and how many of them lie in
+        the first segment visited."""
+        segs = self.segments
+        idx: list[int] = []
+        seg, pos, first_len = start_seg, offset, -1
+        while pos < 0:  # a negative shift starts in the segment before
+            seg = (seg - 1) % len(segs)
+            pos += segs[seg][1] - segs[seg][0]
+        while len(idx) < length:
+            a, b = segs[seg]
+            if pos < b - a:
+                take = min(b - a - pos, length - len(idx))
+                idx.extend(range(a + pos, a + pos + take))
+                if first_len < 0:
+                    first_len = take
+                pos = 0
+            else:
+                pos -= b - a
+            seg = (seg + 1) % len(segs)
+        return np.asarray(idx, dtype=np.int64), max(first_len, 0)
 
 
 def forecast_cycles(
@@ -126,70 +193,106 @@ def forecast_cycles(
     n_months: int,
     *,
     phase_shifts_months: tuple[int, ...] = DEFAULT_PHASE_SHIFTS_MONTHS,
+    calibrate: bool = True,
 ) -> CycleForecast:
     """Forecast the monthly levels after the last complete month of a daily history (which must end at
     the epoch: nothing later is given, so nothing later can be used)."""
-    m0, f_month = monthly_means(first_mjd, f107_daily)
-    _, a_month = monthly_means(first_mjd, ap_daily)
-    f_level, a_level = smooth13(f_month), smooth13(a_month)
-    minima = find_minima(f_level)
-    if len(minima) < 2:
+    lib = Library.from_daily(first_mjd, f107_daily, ap_daily)
+    if len(lib.segments) < 1:
         raise NoCycleError("fewer than two solar-cycle minima in the history")
-    first = f_month.size  # index (from m0) of the first forecast month
-    floor = float(np.nanmin(f_level))
-    segments = list(itertools.pairwise(minima))
-    excess = np.concatenate([f_level[a:b] - floor for a, b in segments])
+    first = lib.f107_month.size
+    spread = spread_factors(lib, n_months, phase_shifts_months) if calibrate else None
+    return forecast_from_library(
+        lib,
+        lib.f107_month,
+        first,
+        first - lib.minima[-1],
+        n_months,
+        phase_shifts_months=phase_shifts_months,
+        spread=spread,
+    )
+
+
+def spread_factors(
+    lib: Library, n_months: int, phase_shifts_months: tuple[int, ...], blind: tuple[int, int] | None = None
+) -> np.ndarray | None:
+    """Half-width (sfu) per lead month that the 5–95 % band must have to hold 90 % of the
+    leave-one-cycle-out hindcasts of the library's own cycles. None when the library has fewer than
+    two cycles (nothing to calibrate on). Truths in the month range `blind` are not looked at."""
+    if len(lib.segments) < 2:
+        return None
+    leads = np.asarray([x for x in SPREAD_LEADS_MONTHS if x < n_months] or [n_months - 1])
+    errors: list[list[float]] = [[] for _ in leads]
+    for j, (a, b) in enumerate(lib.segments):
+        loo = lib.without(j)
+        for t in range(a + CALIBRATION_STEP_MONTHS, b, CALIBRATION_STEP_MONTHS):
+            fc = forecast_from_library(
+                loo, lib.f107_month, t, t - a, int(leads[-1]) + 1, phase_shifts_months=phase_shifts_months
+            )
+            for i, lead in enumerate(leads):
+                seen = blind is None or not (blind[0] <= t + lead < blind[1])
+                if seen and t + lead < lib.f107_level.size and np.isfinite(lib.f107_level[t + lead]):
+                    errors[i].append(abs(lib.f107_level[t + lead] - _band(fc, int(lead))[0]))
+    q = np.array(
+        [np.quantile(r, COVERAGE_TARGET) if len(r) >= MIN_CALIBRATION_CASES else np.nan for r in errors]
+    )
+    ok = np.isfinite(q)
+    if not ok.any():
+        return None
+    return np.interp(np.arange(n_months), leads[ok], q[ok])
+
+
+def forecast_from_library(
+    lib: Library,
+    f107_month: np.ndarray,
+    first: int,
+    phase: int,
+    n_months: int,
+    *,
+    phase_shifts_months: tuple[int, ...] = DEFAULT_PHASE_SHIFTS_MONTHS,
+    spread: np.ndarray | None = None,
+) -> CycleForecast:
+    """The ensemble for the months from index `first` on, `phase` months after the current cycle's
+    minimum, with the current cycle's monthly means `f107_month[:first]` and the analogues of `lib`."""
+    segs = lib.segments
+    f_level = lib.f107_level
+    floor = float(min(np.min(f_level[a:b]) for a, b in segs))
+    excess = np.concatenate([f_level[a:b] - floor for a, b in segs])
     prior = SCALE_PRIOR_MONTHS * float(np.mean(excess))
-    phase = first - minima[-1]
-
-    def walk(start_seg: int, offset: int, length: int) -> tuple[np.ndarray, int]:
-        """History indices of `length` months read from `offset` months after the minimum of segment
-        `start_seg`, through the following segments (wrapping), and the count of leading months in the
-        first segment visited."""
-        idx: list[int] = []
-        seg, pos, first_len = start_seg, offset, -1
-        while pos < 0:  # a negative shift starts in the previous segment
-            seg = (seg - 1) % len(segments)
-            pos += segments[seg][1] - segments[seg][0]
-        while len(idx) < length:
-            a, b = segments[seg]
-            if pos < b - a:
-                take = min(b - a - pos, length - len(idx))
-                idx.extend(range(a + pos, a + pos + take))
-                if first_len < 0:
-                    first_len = take
-                pos = 0
-            else:
-                pos -= b - a
-            seg = (seg + 1) % len(segments)
-        return np.asarray(idx, dtype=np.int64), max(first_len, 0)
-
     window = min(SCALE_WINDOW_MONTHS, phase)
     members_f, members_a, scales, starts = [], [], [], []
-    for k in range(len(segments)):
+    for k in range(len(segs)):
         for shift in phase_shifts_months:
             s = 1.0
             if window > 0:
-                past, _ = walk(k, phase - window + shift, window)
-                y = f_month[first - window : first] - floor
-                x = f_month[past] - floor
+                past, _ = lib.walk(k, phase - window + shift, window)
+                y = f107_month[first - window : first] - floor
+                x = lib.f107_month[past] - floor
                 s = float(np.clip((y.sum() + prior) / (x.sum() + prior), *SCALE_RANGE))
-            idx, n_cur = walk(k, phase + shift, n_months)
+            idx, n_cur = lib.walk(k, phase + shift, n_months)
             scale = np.ones(n_months)
             scale[:n_cur] = s
             members_f.append(floor + scale * (f_level[idx] - floor))
-            members_a.append(a_level[idx])
+            members_a.append(lib.ap_level[idx])
             scales.append(s)
-            starts.append(m0 + segments[k][0])
+            starts.append(lib.first_month + segs[k][0])
+    f107 = np.asarray(members_f)
+    if spread is not None:
+        # Stretch the members about their median so that the band's half-width is at least `spread`.
+        med = np.median(f107, axis=0)
+        half = 0.5 * (np.percentile(f107, 95, axis=0) - np.percentile(f107, 5, axis=0))
+        kappa = np.maximum(1.0, spread[: f107.shape[1]] / np.maximum(half, MIN_HALF_WIDTH_SFU))
+        f107 = np.maximum(floor, med + kappa[None, :] * (f107 - med))
     return CycleForecast(
-        first_month=m0 + first,
-        f107=np.asarray(members_f),
+        first_month=lib.first_month + first,
+        f107=f107,
         ap=np.asarray(members_a),
-        minima_months=tuple(m0 + m for m in minima),
+        minima_months=tuple(lib.first_month + m for m in lib.minima),
         phase_months=phase,
         floor_f107=floor,
         scales=np.asarray(scales),
         analogues=tuple(starts),
+        spread=spread,
     )
 
 
@@ -247,12 +350,111 @@ def daily_forecast(history: np.ndarray, level: np.ndarray, *, floor: float = 0.0
 
 __all__ = [
     "CycleForecast",
+    "Library",
     "NoCycleError",
     "daily_forecast",
     "find_minima",
     "forecast_cycles",
+    "forecast_from_library",
+    "hindcast_records",
     "mjd_of_month_start",
     "month_of_mjd",
     "monthly_means",
+    "skill_summary",
     "smooth13",
 ]
+
+
+def _band(fc: CycleForecast, lead: int) -> tuple[float, float, float]:
+    col = fc.f107[:, lead]
+    return float(np.median(col)), float(np.percentile(col, 5)), float(np.percentile(col, 95))
+
+
+def hindcast_records(
+    first_mjd: int,
+    f107_daily: np.ndarray,
+    ap_daily: np.ndarray,
+    *,
+    scheme: str,
+    leads_months: tuple[int, ...],
+    step_months: int = 6,
+    first_month: int | None = None,
+    phase_shifts_months: tuple[int, ...] = DEFAULT_PHASE_SHIFTS_MONTHS,
+) -> list[dict]:
+    """Forecasts of the 13-month smoothed F10.7 against what followed, one record per (epoch, lead)
+    (as-of epochs from `first_month`, a month index, when given).
+
+    ``scheme="as-of"``: at every `step_months`-th month the history is cut there and everything (minima,
+    library, scale) comes from the cut history, as in a prediction. ``scheme="leave-one-out"``: each
+    complete cycle of the whole history in turn is forecast from the other cycles, from every
+    `step_months`-th month of it. The truth is the level of the whole history. Persistence (the mean of
+    the last 12 monthly means) is recorded as a baseline."""
+    full = Library.from_daily(first_mjd, f107_daily, ap_daily)
+    truth = full.f107_level
+    n = max(leads_months) + 1
+    mjd = first_mjd + np.arange(f107_daily.size)
+    out: list[dict] = []
+
+    def record(fc: CycleForecast, t: int, cycle: int) -> None:
+        persist = float(np.mean(full.f107_month[t - 12 : t]))
+        for lead in leads_months:
+            if t + lead < truth.size and np.isfinite(truth[t + lead]):
+                med, lo, hi = _band(fc, lead)
+                out.append(
+                    {
+                        "month": full.first_month + t,
+                        "cycle": cycle,
+                        "lead": lead,
+                        "phase": fc.phase_months,
+                        "truth": float(truth[t + lead]),
+                        "median": med,
+                        "p05": lo,
+                        "p95": hi,
+                        "persistence": persist,
+                    }
+                )
+
+    if scheme == "as-of":
+        t0 = full.minima[1] + 24 if first_month is None else max(0, first_month - full.first_month)
+        for t in range(t0, full.f107_month.size, step_months):
+            cut = mjd < int(mjd_of_month_start(full.first_month + t))
+            try:
+                fc = forecast_cycles(
+                    first_mjd, f107_daily[cut], ap_daily[cut], n, phase_shifts_months=phase_shifts_months
+                )
+            except NoCycleError:
+                continue
+            cycle = int(np.searchsorted(np.asarray(full.minima), t, side="right")) - 1
+            record(fc, t, cycle)
+    elif scheme == "leave-one-out":
+        for j, (a, b) in enumerate(full.segments):
+            lib = full.without(j)
+            spread = spread_factors(lib, n, phase_shifts_months, blind=(a, b))
+            for t in range(a + step_months, b, step_months):
+                fc = forecast_from_library(
+                    lib, full.f107_month, t, t - a, n, phase_shifts_months=phase_shifts_months, spread=spread
+                )
+                record(fc, t, j)
+    else:
+        raise ValueError(f"unknown scheme {scheme!r}")
+    return out
+
+
+def skill_summary(records: list[dict], lead: int) -> dict[str, float]:
+    """Median absolute error of the median and of persistence (sfu, and % of the truth), coverage of the
+    5–95 % band and its median half-width, over the records of one lead."""
+    r = [x for x in records if x["lead"] == lead]
+    if not r:
+        return {"n": 0}
+    truth = np.array([x["truth"] for x in r])
+    med = np.array([x["median"] for x in r])
+    lo, hi = np.array([x["p05"] for x in r]), np.array([x["p95"] for x in r])
+    per = np.array([x["persistence"] for x in r])
+    return {
+        "n": len(r),
+        "median_abs_err_sfu": float(np.median(np.abs(med - truth))),
+        "median_abs_err_pct": float(np.median(np.abs(med - truth) / truth) * 100),
+        "persistence_abs_err_sfu": float(np.median(np.abs(per - truth))),
+        "coverage": float(np.mean((lo <= truth) & (truth <= hi))),
+        "half_width_sfu": float(np.median((hi - lo) / 2)),
+    }

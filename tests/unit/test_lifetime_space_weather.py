@@ -1,0 +1,287 @@
+"""The --space-weather modes of the lifetime prediction (deorbit.lifetime.space_weather)."""
+
+from __future__ import annotations
+
+import math
+from datetime import UTC, datetime
+
+import deorbit
+import numpy as np
+import pytest
+from deorbit._native import elements_to_state
+from deorbit.errors import DataError, InputError
+from deorbit.lifetime import cssi, solar_cycle
+from deorbit.lifetime.space_weather import SHIPPED_TABLE, space_weather_source
+
+EPOCH = datetime(2023, 6, 1, 6, 0, tzinfo=UTC)
+EPOCH_DAY = cssi.mjd_of_date(2023, 6, 1)
+R_E_M = 6378137.0
+
+
+@pytest.fixture(scope="module")
+def shipped():
+    return cssi.read_table(str(SHIPPED_TABLE))
+
+
+def _cut_table(tmp_path, last_mjd: int, name: str) -> str:
+    """The shipped table with every row dated after `last_mjd` removed (predictions too)."""
+    out = []
+    section = None
+    for line in SHIPPED_TABLE.read_text().splitlines():
+        if line.startswith("BEGIN "):
+            section = line[6:].strip()
+        elif line.startswith("END "):
+            section = None
+        elif section is not None and line.strip() and not line.startswith("#"):
+            y, m, d = (int(t) for t in line.split()[:3])
+            if section != "OBSERVED" or cssi.mjd_of_date(y, m, d) > last_mjd:
+                continue
+        out.append(line)
+    p = tmp_path / name
+    p.write_text("\n".join(out) + "\n")
+    return str(p)
+
+
+def _drag_run(
+    text: str, epoch: str = "2023-06-01T06:00:00Z", days: float = 2.0, interpolation: str = "cubic"
+) -> np.ndarray:
+    r, v = elements_to_state(R_E_M + 350e3, 0.001, math.radians(97.5), 0.3, 0.0, 0.0)
+    res = deorbit.propagate(
+        epoch,
+        r,
+        v,
+        days * 86400.0,
+        atmosphere="nrlmsise00",
+        space_weather_text=text,
+        interpolation=interpolation,
+        ap_history=True,
+        area_m2=0.05,
+        mass_kg=2.0,
+        output_step_s=3600.0,
+    )
+    return np.asarray(res["r_gcrf_m"])
+
+
+def test_as_of_is_bit_identical_with_the_table_cut_at_the_epoch(tmp_path):
+    kw = {"horizon_years": 3.0, "cache_dir": tmp_path / "cache"}
+    full = space_weather_source("as-of", EPOCH, **kw)
+    # cut after the epoch's day (its row holds hours after the epoch) and cut before it
+    cut_day = space_weather_source(
+        "as-of", EPOCH, observed_path=_cut_table(tmp_path, EPOCH_DAY, "a.txt"), **kw
+    )
+    cut_prev = space_weather_source(
+        "as-of", EPOCH, observed_path=_cut_table(tmp_path, EPOCH_DAY - 1, "b.txt"), **kw
+    )
+    assert full.n_members == cut_day.n_members == cut_prev.n_members > 10
+    for member in (None, 0, full.n_members - 1):
+        assert full.table_text(member) == cut_day.table_text(member) == cut_prev.table_text(member)
+    assert full.label == cut_prev.label
+    a = _drag_run(full.table_text())
+    with open(cut_prev.table_path()) as fh:
+        b = _drag_run(fh.read())
+    assert np.array_equal(a, b)
+    # ...and the rule has teeth: the observed table after the epoch gives another prediction
+    obs = space_weather_source("observed", EPOCH, **kw)
+    assert not np.array_equal(a, _drag_run(obs.table_text()))
+
+
+def test_as_of_tables_parse_in_the_core_and_hold_the_observed_indices(shipped, tmp_path):
+    src = space_weather_source("as-of", EPOCH, horizon_years=2.0, cache_dir=tmp_path)
+    rows = cssi.read_table(src.table_path(1))
+    obs = rows.rows("OBSERVED")
+    assert rows.mjd[obs[-1]] == EPOCH_DAY - 1
+    assert rows.rows("DAILY_PREDICTED").size > 150 and rows.rows("MONTHLY_PREDICTED").size > 12
+    ref = {int(m): shipped.values[i] for i, m in enumerate(shipped.mjd) if shipped.section[i] == 0}
+    cols = list(range(14, 23)) + [30]  # 3-hourly ap, Ap, observed F10.7
+    for i in obs:
+        want = ref[int(rows.mjd[i])]
+        assert np.array_equal(rows.values[i, cols], want[cols])
+        if rows.mjd[i] < EPOCH_DAY - 41:  # centred means whose window ends before the epoch
+            assert rows.values[i, 31] == want[31]
+    # the core reads it: a run that starts 100 days before the epoch sees exactly the shipped indices
+    # (as published, "step"; the cubic curves are the same up to rounding in the day count, which
+    # starts at a table's first row)
+    start, ship = "2023-02-20T00:00:00Z", SHIPPED_TABLE.read_text()
+    mine = src.table_text(1)
+    assert np.array_equal(_drag_run(mine, start, 1.0, "step"), _drag_run(ship, start, 1.0, "step"))
+    assert np.abs(_drag_run(mine, start, 1.0) - _drag_run(ship, start, 1.0)).max() < 1e-3
+    fc = rows.values[rows.section != 0]
+    assert np.all(fc[:, 30] > 50.0) and np.all(fc[:, 30] < 400.0) and np.all(fc[:, 22] >= 0.0)
+    # the recomputed centred mean of the last observed day is the mean of observed and forecast days
+    last = obs[-1]
+    window = rows.values[last - 40 : last + 41, 30]
+    assert abs(rows.values[last, 31] - window.mean()) < 0.06
+
+
+def test_forecast_band_holds_held_out_cycles(shipped):
+    """As-of hindcasts of cycles 24 and 25 (two years ahead, from every 18th month): the 5–95 % band
+    holds at least 70 % of the 13-month smoothed truths, and the median beats persistence."""
+    obs = shipped.rows("OBSERVED")
+    recs = solar_cycle.hindcast_records(
+        int(shipped.mjd[obs[0]]),
+        shipped.values[obs, 30],
+        shipped.values[obs, 22],
+        scheme="as-of",
+        leads_months=(24,),
+        step_months=18,
+        first_month=2009 * 12,
+    )
+    s = solar_cycle.skill_summary(recs, 24)
+    assert s["n"] >= 8
+    assert s["coverage"] >= 0.7
+    assert s["median_abs_err_sfu"] < s["persistence_abs_err_sfu"]
+    assert 10.0 < s["half_width_sfu"] < 120.0  # a band, not the whole range of F10.7
+
+
+def test_constant_observed_and_file_modes(tmp_path):
+    const = space_weather_source(
+        "constant", EPOCH, horizon_years=1.0, f107=150, f107a=140.5, ap=4.5, cache_dir=tmp_path
+    )
+    direct = deorbit.propagate(
+        "2023-06-01T06:00:00Z",
+        *elements_to_state(R_E_M + 350e3, 0.001, 1.7, 0.3, 0.0, 0.0),
+        86400.0,
+        atmosphere="nrlmsise00",
+        f107=150,
+        f107a=140.5,
+        ap=4.5,
+        area_m2=0.05,
+        mass_kg=2.0,
+        output_step_s=3600.0,
+    )
+    with open(const.table_path()) as fh:
+        text = fh.read()
+    via = deorbit.propagate(
+        "2023-06-01T06:00:00Z",
+        *elements_to_state(R_E_M + 350e3, 0.001, 1.7, 0.3, 0.0, 0.0),
+        86400.0,
+        atmosphere="nrlmsise00",
+        space_weather_text=text,
+        area_m2=0.05,
+        mass_kg=2.0,
+        output_step_s=3600.0,
+    )
+    assert np.array_equal(direct["r_gcrf_m"], via["r_gcrf_m"])
+    assert const.n_members == 1 and const.table_path(0) == const.table_path()
+    obs = space_weather_source("observed", EPOCH, horizon_years=100.0, cache_dir=tmp_path)
+    assert "repeated after 2096-10-31" in obs.label
+    rows = cssi.read_table(obs.table_path())
+    assert rows.mjd.max() >= cssi.mjd_of_date(2123, 6, 1)
+    user = space_weather_source(f"file:{SHIPPED_TABLE}", EPOCH, horizon_years=10.0, cache_dir=tmp_path)
+    assert np.array_equal(
+        cssi.read_table(user.table_path()).values, cssi.read_table(str(SHIPPED_TABLE)).values
+    )
+    s = obs.series()
+    assert s["date"][0] <= np.datetime64("2023-06-01") and np.isnan(s["f107_median"][0])
+
+
+def test_cache_names_are_content_hashes(tmp_path):
+    a = space_weather_source(
+        "constant", EPOCH, horizon_years=1.0, f107=100, f107a=100, ap=5, cache_dir=tmp_path
+    )
+    b = space_weather_source(
+        "constant", EPOCH, horizon_years=1.0, f107=100, f107a=100, ap=5, cache_dir=tmp_path
+    )
+    c = space_weather_source(
+        "constant", EPOCH, horizon_years=1.0, f107=101, f107a=100, ap=5, cache_dir=tmp_path
+    )
+    assert a.table_path() == b.table_path() != c.table_path()
+    assert len(list(tmp_path.glob("sw-*.txt"))) == 2 and not list(tmp_path.glob(".sw-*"))
+
+
+@pytest.mark.parametrize(
+    ("mode", "kw", "match"),
+    [
+        ("forecast", {}, "--space-weather 'forecast'"),
+        ("constant", {"f107": 150, "f107a": 150}, "--ap is required"),
+        ("constant", {"f107": float("nan"), "f107a": 150, "ap": 4}, "--f107 nan"),
+        ("constant", {"f107": 150, "f107a": -1, "ap": 4}, "--f107a -1"),
+        ("constant", {"f107": 150, "f107a": 150, "ap": 500}, "--ap 500"),
+        ("as-of", {"f107": 150}, "--f107: only with --space-weather constant"),
+        ("as-of", {"horizon_years": -1.0}, "horizon"),
+        ("file", {}, "no PATH"),
+    ],
+)
+def test_bad_modes_and_values_name_the_field(mode, kw, match, tmp_path):
+    kw = {"horizon_years": 1.0, **kw}
+    with pytest.raises(InputError, match=match):
+        space_weather_source(mode, EPOCH, cache_dir=tmp_path, **kw)
+
+
+def test_epochs_outside_the_table(tmp_path):
+    with pytest.raises(InputError, match="invalid epoch 1950-01-01: before the observed"):
+        space_weather_source("as-of", "1950-01-01T00:00:00Z", horizon_years=1.0, cache_dir=tmp_path)
+    with pytest.raises(InputError, match="invalid epoch 2030-01-01: more than 366 days after"):
+        space_weather_source("as-of", "2030-01-01T00:00:00Z", horizon_years=1.0, cache_dir=tmp_path)
+    with pytest.raises(DataError, match="no complete solar cycle"):
+        space_weather_source("as-of", "1970-01-01T00:00:00Z", horizon_years=1.0, cache_dir=tmp_path)
+    with pytest.raises(InputError, match="outside the observed"):
+        space_weather_source("observed", "1900-01-01T00:00:00Z", horizon_years=1.0, cache_dir=tmp_path)
+    with pytest.raises(InputError, match="ISO 8601"):
+        space_weather_source("observed", "June 2023", horizon_years=1.0, cache_dir=tmp_path)
+    src = space_weather_source(
+        "constant", EPOCH, horizon_years=1.0, f107=1, f107a=1, ap=1, cache_dir=tmp_path
+    )
+    with pytest.raises(InputError, match="member 1"):
+        src.table_path(1)
+
+
+ROW = "2026 03 13 2626 17 33 40 23 43 17 23 30 57 267  18  27   9  32   6   9  15  67  23 1.1 5  83 118.9 0 125.4 141.3 120.3 127.1 145.2"
+
+
+@pytest.mark.parametrize(
+    ("body", "match"),
+    [
+        (ROW[:60], "line 3: expected 33 columns, found 17"),
+        (ROW.replace("120.3", "-20.3"), r"column 31 \(F10.7 observed\) must be finite and >= 0, got -20.3"),
+        (ROW.replace("120.3", "nan"), r"column 31 \(F10.7 observed\) must be finite"),
+        (ROW.replace(" 23 1.1", " xx 1.1"), r"column 23 \(Ap\) `xx` is not a number"),
+        (ROW.replace("2026 03 13", "2026 13 13"), "bad date 2026-13-13"),
+        (ROW + "\n" + ROW, "is not after the row before it"),
+    ],
+)
+def test_malformed_files_name_file_line_and_column(body, match, tmp_path):
+    p = tmp_path / "sw.txt"
+    p.write_text(f"DATATYPE CssiSpaceWeather\nBEGIN OBSERVED\n{body}\nEND OBSERVED\n")
+    with pytest.raises(DataError, match=match) as err:
+        space_weather_source(f"file:{p}", EPOCH, horizon_years=1.0, cache_dir=tmp_path)
+    assert str(p) in str(err.value)
+
+
+def test_unreadable_large_empty_or_uncovering_files(tmp_path, monkeypatch):
+    with pytest.raises(DataError, match="No such file"):
+        space_weather_source(f"file:{tmp_path / 'none.txt'}", EPOCH, horizon_years=1.0)
+    p = tmp_path / "bin.txt"
+    p.write_bytes(b"\xff\xfe\x00")
+    with pytest.raises(DataError, match="UTF-8"):
+        space_weather_source(f"file:{p}", EPOCH, horizon_years=1.0)
+    p.write_text("hello\n")
+    with pytest.raises(DataError, match="no OBSERVED or PREDICTED rows"):
+        space_weather_source(f"file:{p}", EPOCH, horizon_years=1.0)
+    monkeypatch.setattr(cssi, "MAX_TABLE_BYTES", 100)
+    with pytest.raises(DataError, match="more than the 100 allowed"):
+        space_weather_source(f"file:{SHIPPED_TABLE}", EPOCH, horizon_years=1.0)
+    monkeypatch.undo()
+    p.write_text(f"BEGIN OBSERVED\n{ROW}\nEND OBSERVED\n")
+    with pytest.raises(InputError, match="invalid epoch 2023-06-01: outside the file"):
+        space_weather_source(f"file:{p}", EPOCH, horizon_years=1.0, cache_dir=tmp_path)
+
+
+def test_plot_helper_draws_observed_median_and_band(tmp_path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from deorbit.lifetime import plot_space_weather
+
+    src = space_weather_source("as-of", EPOCH, horizon_years=2.0, cache_dir=tmp_path)
+    fig, (a1, a2) = plt.subplots(2, 1)
+    plot_space_weather(src, a1, a2)
+    labels = [t.get_text() for t in a1.get_legend().get_texts()]
+    assert labels == ["observed", "forecast 5–95 %", "forecast median"]
+    s = src.series()
+    later = ~np.isnan(s["f107_median"])
+    assert np.all(s["f107_p05"][later] <= s["f107_median"][later] + 1e-9)
+    assert np.all(s["f107_median"][later] <= s["f107_p95"][later] + 1e-9)
+    assert np.all(np.isnan(s["f107_observed"][later]))
+    plt.close(fig)
