@@ -91,7 +91,9 @@ def as_of_source(rows: cssi.CssiRows, t_mjd: float, end_day: int, cache: Path, s
     minima = ", ".join(f"{m // 12}-{m % 12 + 1:02d}" for m in cyc.minima_months)
     label = (
         f"as-of {_iso_day(day)} (observed to {_iso_day(e)}; persistence and 27-day recurrence, then a "
-        f"{n}-member ensemble of past solar cycles, phase {cyc.phase_months / 12:.1f} yr)"
+        f"{n}-member ensemble of past solar cycles, phase {cyc.phase_months / 12:.1f} yr"
+        + ("" if cyc.spread is not None else "; band not calibrated: only one past cycle")
+        + ")"
     )
     header = [
         f"deorbit as-of space weather at {_iso_day(day)}: observed rows up to {_iso_day(e)}, forecast after.",

@@ -296,8 +296,10 @@ def forecast_from_library(
     )
 
 
-#: Days over which the offset between the recent 81-day mean and the cycle level fades out.
-LEVEL_BLEND_DAYS = 81
+#: Days over which the offset between the recent 81-day mean and the cycle level fades out (chosen by
+#: scripts/solar_cycle_skill.py from 81, 243, 365 and 730 days: 81 is worse than persistence after 3 weeks,
+#: 365 and 730 are alike).
+LEVEL_BLEND_DAYS = 365
 #: Solar rotations (27 days each) over which the 27-day recurrence is carried.
 RECURRENCE_ROTATIONS = 3
 #: Days of history used to estimate the recurrence and persistence correlations (one cycle).
@@ -325,7 +327,7 @@ def daily_forecast(history: np.ndarray, level: np.ndarray, *, floor: float = 0.0
     forecast cycle `level` on the same days (members × days).
 
     The level is joined to the recent past by the offset of the last 81-day mean from it, fading out
-    linearly over 81 days; on top rides the departure of each day from its trailing 81-day mean,
+    linearly over a year; on top rides the departure of each day from its trailing 81-day mean,
     carried forward by persistence (lag-1 correlation, decaying as its power) and by the 27-day
     recurrence (lag-27 correlation, one power per rotation, for three rotations), both correlations
     estimated from the history's last cycle."""
