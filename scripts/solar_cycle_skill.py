@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 from deorbit.lifetime import cssi
 from deorbit.lifetime import solar_cycle as sc
-from deorbit.lifetime.space_weather import SHIPPED_TABLE
+from deorbit.lifetime.space_weather import shipped_rows
 
 LEADS_MONTHS = (6, 12, 24, 36, 60, 120)
 CYCLE_NAMES = {1964: 20, 1976: 21, 1986: 22, 1996: 23, 2008: 24, 2019: 25}
@@ -33,7 +33,7 @@ DAILY_LEADS = (1, 3, 7, 14, 27, 45, 90, 180, 365)
 
 
 def _history():
-    rows = cssi.read_table(str(SHIPPED_TABLE))
+    rows = shipped_rows()
     obs = rows.rows("OBSERVED")
     return int(rows.mjd[obs[0]]), rows.values[obs, 30], rows.values[obs, 22]
 
@@ -108,7 +108,7 @@ def main(argv: list[str] | None = None) -> int:
     lib = sc.Library.from_daily(first, f107, apd)
     minima = tuple(lib.first_month + m for m in lib.minima)
     lines = [
-        f"Observed history {cssi.date_of_mjd(first)} on, {f107.size} days; table {SHIPPED_TABLE.name}.",
+        f"Observed history {cssi.date_of_mjd(first)} on, {f107.size} days; shipped table data/space_weather/SpaceWeather-All-v1.2.txt.",
         "",
     ]
     for scheme in ("as-of", "leave-one-out"):

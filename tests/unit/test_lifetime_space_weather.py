@@ -3,31 +3,50 @@
 from __future__ import annotations
 
 import math
+import os
 from datetime import UTC, datetime
+from pathlib import Path
 
 import deorbit
 import numpy as np
 import pytest
 from deorbit._native import elements_to_state
 from deorbit.errors import DataError, InputError
-from deorbit.lifetime import cssi, solar_cycle
-from deorbit.lifetime.space_weather import SHIPPED_TABLE, space_weather_source
+from deorbit.lifetime import cssi, solar_cycle, space_weather
+from deorbit.lifetime.space_weather import shipped_rows, shipped_table_text, space_weather_source
 
 EPOCH = datetime(2023, 6, 1, 6, 0, tzinfo=UTC)
 EPOCH_DAY = cssi.mjd_of_date(2023, 6, 1)
 R_E_M = 6378137.0
+REPO_TABLE = Path(__file__).resolve().parents[2] / "data" / "space_weather" / "SpaceWeather-All-v1.2.txt"
 
 
 @pytest.fixture(scope="module")
 def shipped():
-    return cssi.read_table(str(SHIPPED_TABLE))
+    return shipped_rows()
+
+
+@pytest.fixture(scope="module")
+def as_of(tmp_path_factory):
+    return space_weather_source("as-of", EPOCH, horizon_years=3.0, cache_dir=tmp_path_factory.mktemp("as_of"))
+
+
+@pytest.fixture(scope="module")
+def shipped_file(tmp_path_factory):
+    p = tmp_path_factory.mktemp("shipped") / "SpaceWeather.txt"
+    p.write_text(shipped_table_text())
+    return str(p)
+
+
+def test_the_shipped_text_is_the_data_file():
+    assert shipped_table_text() == REPO_TABLE.read_text()
 
 
 def _cut_table(tmp_path, last_mjd: int, name: str) -> str:
     """The shipped table with every row dated after `last_mjd` removed (predictions too)."""
     out = []
     section = None
-    for line in SHIPPED_TABLE.read_text().splitlines():
+    for line in shipped_table_text().splitlines():
         if line.startswith("BEGIN "):
             section = line[6:].strip()
         elif line.startswith("END "):
@@ -62,9 +81,9 @@ def _drag_run(
     return np.asarray(res["r_gcrf_m"])
 
 
-def test_as_of_is_bit_identical_with_the_table_cut_at_the_epoch(tmp_path):
+def test_as_of_is_bit_identical_with_the_table_cut_at_the_epoch(as_of, tmp_path):
     kw = {"horizon_years": 3.0, "cache_dir": tmp_path / "cache"}
-    full = space_weather_source("as-of", EPOCH, **kw)
+    full = as_of
     # cut after the epoch's day (its row holds hours after the epoch) and cut before it
     cut_day = space_weather_source(
         "as-of", EPOCH, observed_path=_cut_table(tmp_path, EPOCH_DAY, "a.txt"), **kw
@@ -85,8 +104,8 @@ def test_as_of_is_bit_identical_with_the_table_cut_at_the_epoch(tmp_path):
     assert not np.array_equal(a, _drag_run(obs.table_text()))
 
 
-def test_as_of_tables_parse_in_the_core_and_hold_the_observed_indices(shipped, tmp_path):
-    src = space_weather_source("as-of", EPOCH, horizon_years=2.0, cache_dir=tmp_path)
+def test_as_of_tables_parse_in_the_core_and_hold_the_observed_indices(as_of, shipped):
+    src = as_of
     rows = cssi.read_table(src.table_path(1))
     obs = rows.rows("OBSERVED")
     assert rows.mjd[obs[-1]] == EPOCH_DAY - 1
@@ -101,7 +120,7 @@ def test_as_of_tables_parse_in_the_core_and_hold_the_observed_indices(shipped, t
     # the core reads it: a run that starts 100 days before the epoch sees exactly the shipped indices
     # (as published, "step"; the cubic curves are the same up to rounding in the day count, which
     # starts at a table's first row)
-    start, ship = "2023-02-20T00:00:00Z", SHIPPED_TABLE.read_text()
+    start, ship = "2023-02-20T00:00:00Z", shipped_table_text()
     mine = src.table_text(1)
     assert np.array_equal(_drag_run(mine, start, 1.0, "step"), _drag_run(ship, start, 1.0, "step"))
     assert np.abs(_drag_run(mine, start, 1.0) - _drag_run(ship, start, 1.0)).max() < 1e-3
@@ -133,7 +152,7 @@ def test_forecast_band_holds_held_out_cycles(shipped):
     assert 10.0 < s["half_width_sfu"] < 120.0  # a band, not the whole range of F10.7
 
 
-def test_constant_observed_and_file_modes(tmp_path):
+def test_constant_observed_and_file_modes(tmp_path, shipped_file, shipped):
     const = space_weather_source(
         "constant", EPOCH, horizon_years=1.0, f107=150, f107a=140.5, ap=4.5, cache_dir=tmp_path
     )
@@ -167,26 +186,29 @@ def test_constant_observed_and_file_modes(tmp_path):
     assert "repeated after 2096-10-31" in obs.label
     rows = cssi.read_table(obs.table_path())
     assert rows.mjd.max() >= cssi.mjd_of_date(2123, 6, 1)
-    user = space_weather_source(f"file:{SHIPPED_TABLE}", EPOCH, horizon_years=10.0, cache_dir=tmp_path)
-    assert np.array_equal(
-        cssi.read_table(user.table_path()).values, cssi.read_table(str(SHIPPED_TABLE)).values
-    )
+    user = space_weather_source(f"file:{shipped_file}", EPOCH, horizon_years=10.0, cache_dir=tmp_path)
+    assert np.array_equal(cssi.read_table(user.table_path()).values, shipped.values)
     s = obs.series()
     assert s["date"][0] <= np.datetime64("2023-06-01") and np.isnan(s["f107_median"][0])
 
 
-def test_cache_names_are_content_hashes(tmp_path):
-    a = space_weather_source(
-        "constant", EPOCH, horizon_years=1.0, f107=100, f107a=100, ap=5, cache_dir=tmp_path
+def _constant(tmp_path, f107: float):
+    return space_weather_source(
+        "constant", EPOCH, horizon_years=1.0, f107=f107, f107a=100, ap=5, cache_dir=tmp_path
     )
-    b = space_weather_source(
-        "constant", EPOCH, horizon_years=1.0, f107=100, f107a=100, ap=5, cache_dir=tmp_path
-    )
-    c = space_weather_source(
-        "constant", EPOCH, horizon_years=1.0, f107=101, f107a=100, ap=5, cache_dir=tmp_path
-    )
+
+
+def test_cache_names_are_content_hashes_and_old_files_go(tmp_path, monkeypatch):
+    a, b, c = _constant(tmp_path, 100), _constant(tmp_path, 100), _constant(tmp_path, 101)
     assert a.table_path() == b.table_path() != c.table_path()
     assert len(list(tmp_path.glob("sw-*.txt"))) == 2 and not list(tmp_path.glob(".sw-*"))
+    old = Path(a.table_path())
+    os.utime(old, (old.stat().st_mtime - 8 * 86400,) * 2)  # unused for eight days
+    _constant(tmp_path, 102).table_path()
+    assert not old.exists() and Path(c.table_path()).exists()
+    monkeypatch.setattr(space_weather, "CACHE_MAX_BYTES", 1)  # only the newest table stays
+    newest = _constant(tmp_path, 103).table_path()
+    assert [str(p) for p in tmp_path.glob("sw-*.txt")] == [newest]
 
 
 @pytest.mark.parametrize(
@@ -248,7 +270,7 @@ def test_malformed_files_name_file_line_and_column(body, match, tmp_path):
     assert str(p) in str(err.value)
 
 
-def test_unreadable_large_empty_or_uncovering_files(tmp_path, monkeypatch):
+def test_unreadable_large_empty_or_uncovering_files(tmp_path, monkeypatch, shipped_file):
     with pytest.raises(DataError, match="No such file"):
         space_weather_source(f"file:{tmp_path / 'none.txt'}", EPOCH, horizon_years=1.0)
     p = tmp_path / "bin.txt"
@@ -260,21 +282,25 @@ def test_unreadable_large_empty_or_uncovering_files(tmp_path, monkeypatch):
         space_weather_source(f"file:{p}", EPOCH, horizon_years=1.0)
     monkeypatch.setattr(cssi, "MAX_TABLE_BYTES", 100)
     with pytest.raises(DataError, match="more than the 100 allowed"):
-        space_weather_source(f"file:{SHIPPED_TABLE}", EPOCH, horizon_years=1.0)
+        space_weather_source(f"file:{shipped_file}", EPOCH, horizon_years=1.0)
     monkeypatch.undo()
+    gap = ROW.replace("2026 03 13", "2026 05 13")
+    p.write_text(f"BEGIN OBSERVED\n{ROW}\n{gap}\nEND OBSERVED\n")
+    with pytest.raises(DataError, match="more than 31 days missing after 2026-03-13"):
+        space_weather_source(f"file:{p}", "2026-03-20T00:00:00Z", horizon_years=1.0, cache_dir=tmp_path)
     p.write_text(f"BEGIN OBSERVED\n{ROW}\nEND OBSERVED\n")
     with pytest.raises(InputError, match="invalid epoch 2023-06-01: outside the file"):
         space_weather_source(f"file:{p}", EPOCH, horizon_years=1.0, cache_dir=tmp_path)
 
 
-def test_plot_helper_draws_observed_median_and_band(tmp_path):
+def test_plot_helper_draws_observed_median_and_band(as_of):
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from deorbit.lifetime import plot_space_weather
 
-    src = space_weather_source("as-of", EPOCH, horizon_years=2.0, cache_dir=tmp_path)
+    src = as_of
     fig, (a1, a2) = plt.subplots(2, 1)
     plot_space_weather(src, a1, a2)
     labels = [t.get_text() for t in a1.get_legend().get_texts()]

@@ -18,6 +18,7 @@ mod p1;
 mod p2;
 mod progress;
 mod sun;
+mod swdata;
 mod vocab;
 
 #[pymodule]
@@ -28,6 +29,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     env::register(m)?;
     sun::register(m)?;
     d3data::register(m)?;
+    swdata::register(m)?;
     orbit::register(m)?;
     floquet::register(m)?;
     p1::register(m)?;

@@ -24,16 +24,17 @@ import os
 import tempfile
 import time
 from datetime import UTC, datetime
+from functools import lru_cache
+from numbers import Real
 from pathlib import Path
 
 import numpy as np
 
-from deorbit.errors import InputError
+from deorbit.errors import DataError, InputError
 from deorbit.lifetime import cssi
 from deorbit.lifetime import solar_cycle as sc
 
 MODES = ("as-of", "observed", "file:PATH", "constant")
-SHIPPED_TABLE = Path(__file__).resolve().parents[3] / "data" / "space_weather" / "SpaceWeather-All-v1.2.txt"
 #: Observed days written before the epoch (the core needs 3; plots and short back-steps use more).
 HISTORY_DAYS = 120
 #: Days of the forecast written as daily rows (the rest as monthly rows, as CSSI does).
@@ -42,6 +43,10 @@ DAILY_FORECAST_DAYS = 180
 REPEAT_MONTHS = 132
 MAX_HORIZON_YEARS = 300.0
 CACHE_MAX_AGE_S = 7 * 86400.0
+#: The cache is trimmed (oldest first) to this size when a table is written.
+CACHE_MAX_BYTES = 2 * 1024**3
+#: A table may miss at most this many days in a row (the core's rule: the previous day holds).
+MAX_GAP_DAYS = 31
 _MJD0 = datetime(1858, 11, 17, tzinfo=UTC)
 _F107_OBS, _CTR81_OBS, _LST81_OBS, _F107_ADJ, _AP = 30, 31, 32, 26, 22
 
@@ -62,6 +67,18 @@ def _utc_mjd(at: datetime | str) -> float:
 def _iso_day(mjd: int) -> str:
     y, m, d = cssi.date_of_mjd(int(mjd))
     return f"{y:04d}-{m:02d}-{d:02d}"
+
+
+def shipped_table_text() -> str:
+    """The shipped CSSI table (data/space_weather/SpaceWeather-All-v1.2.txt), as compiled into the core."""
+    from deorbit import _native
+
+    return _native.shipped_space_weather_text()
+
+
+@lru_cache(maxsize=1)
+def shipped_rows() -> cssi.CssiRows:
+    return cssi.parse_table(shipped_table_text(), "shipped space-weather table")
 
 
 def default_cache_dir() -> Path:
@@ -85,13 +102,29 @@ def write_cached(text: str, cache_dir: Path) -> str:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
-    for old in cache_dir.glob("sw-*.txt"):
-        try:
-            if now - old.stat().st_mtime > CACHE_MAX_AGE_S:
-                old.unlink()
-        except OSError:
-            pass
+    _trim_cache(cache_dir, now, keep=path)
     return str(path)
+
+
+def _trim_cache(cache_dir: Path, now: float, keep: Path) -> None:
+    """Remove tables unused for a week, then the oldest until the cache is under its size bound."""
+    files = []
+    for f in cache_dir.glob("sw-*.txt"):
+        try:
+            st = f.stat()
+        except OSError:
+            continue
+        if f != keep and now - st.st_mtime > CACHE_MAX_AGE_S:
+            f.unlink(missing_ok=True)
+        else:
+            files.append((st.st_mtime, st.st_size, f))
+    total = sum(size for _, size, _ in files)
+    for _, size, f in sorted(files):
+        if total <= CACHE_MAX_BYTES:
+            break
+        if f != keep:
+            f.unlink(missing_ok=True)
+            total -= size
 
 
 class SpaceWeatherSource:
@@ -146,7 +179,7 @@ def space_weather_source(
         mode, path = "file", mode[5:]
     if mode not in ("as-of", "observed", "constant", "file"):
         raise InputError(f"invalid --space-weather {mode!r}: expected one of {', '.join(MODES)}")
-    if not (isinstance(horizon_years, int | float) and 0.0 < horizon_years <= MAX_HORIZON_YEARS):
+    if not (isinstance(horizon_years, Real) and 0.0 < horizon_years <= MAX_HORIZON_YEARS):
         raise InputError(
             f"invalid horizon {horizon_years!r} years: expected more than 0 and at most {MAX_HORIZON_YEARS:g}"
         )
@@ -166,7 +199,10 @@ def space_weather_source(
             raise InputError("invalid --space-weather file:PATH: no PATH given")
         rows = cssi.read_table(path, "--space-weather file")
         return _whole_table("file", f"file {path}", rows, day, end_day, cache)
-    rows = cssi.read_table(observed_path or str(SHIPPED_TABLE), "observed space-weather table")
+    if observed_path is None:
+        rows = shipped_rows()
+    else:
+        rows = cssi.read_table(observed_path, "observed space-weather table")
     if mode == "observed":
         return _whole_table("observed", "observed (shipped table)", rows, day, end_day, cache)
     from deorbit.lifetime.as_of import as_of_source
@@ -187,7 +223,7 @@ def _constant(day, end_day, f107, f107a, ap, cache) -> SpaceWeatherSource:
         lo, hi, _, _ = lim[key]
         if v is None:
             raise InputError(f"invalid --space-weather constant: {flag} is required")
-        if not (isinstance(v, int | float) and math.isfinite(v) and lo <= v <= hi):
+        if not (isinstance(v, Real) and not isinstance(v, bool) and math.isfinite(v) and lo <= v <= hi):
             raise InputError(f"invalid {flag} {v!r}: expected a number from {lo:g} to {hi:g}")
         vals[flag] = float(v)
     f, fa, a = vals["--f107"], vals["--f107a"], vals["--ap"]
@@ -228,7 +264,7 @@ def _series(dates, f_obs, a_obs, f_med, a_med, f_lo=None, f_hi=None, a_lo=None, 
     }
 
 
-def _daily(rows: cssi.CssiRows) -> tuple[int, np.ndarray]:
+def _daily(rows: cssi.CssiRows, where: str) -> tuple[int, np.ndarray]:
     """(first MJD, (days, 33) values) of a table, every day filled as the core fills it."""
     first, last = int(rows.mjd.min()), int(rows.mjd.max())
     monthly = rows.rows("MONTHLY_PREDICTED")
@@ -242,14 +278,22 @@ def _daily(rows: cssi.CssiRows) -> tuple[int, np.ndarray]:
         out[rows.mjd[i] - first : min(end, rows.mjd[i] + 31) - first] = rows.values[i]
     daily = np.flatnonzero(rows.section != cssi.SECTIONS.index("MONTHLY_PREDICTED"))
     out[rows.mjd[daily] - first] = rows.values[daily]
+    gap = 0
     for j in range(1, out.shape[0]):
         if np.isnan(out[j, 0]):
+            gap += 1
+            if gap > MAX_GAP_DAYS:
+                raise DataError(
+                    f"{where}: more than {MAX_GAP_DAYS} days missing after {_iso_day(first + j - gap)}"
+                )
             out[j] = out[j - 1]
+        else:
+            gap = 0
     return first, out
 
 
 def _whole_table(mode, label, rows, day, end_day, cache) -> SpaceWeatherSource:
-    first, vals = _daily(rows)
+    first, vals = _daily(rows, label)
     last = first + vals.shape[0] - 1
     if not (first + 3 <= day <= last):
         raise InputError(
@@ -335,4 +379,4 @@ def plot_space_weather(source: SpaceWeatherSource, ax_f107, ax_ap) -> None:
     ax_f107.legend(loc="upper right", fontsize="small")
 
 
-__all__ = ["MODES", "SpaceWeatherSource", "plot_space_weather", "space_weather_source"]
+__all__ = ["MODES", "SpaceWeatherSource", "plot_space_weather", "shipped_table_text", "space_weather_source"]

@@ -21,7 +21,9 @@ use crate::constants::DAY_S;
 use crate::error::{invalid, DeorbitError, Result};
 use crate::time::{mjd_from_calendar, Epoch};
 
-const SHIPPED_TEXT: &str = include_str!("../../../../data/space_weather/SpaceWeather-All-v1.2.txt");
+/// The shipped table as text (the bindings hand it to Python, so that an installed wheel carries it).
+pub const SHIPPED_TEXT: &str =
+    include_str!("../../../../data/space_weather/SpaceWeather-All-v1.2.txt");
 
 /// Days of history the indices need before an epoch (Ap up to 57 h back, F10.7 of the day before).
 const HISTORY_DAYS: i64 = 3;
