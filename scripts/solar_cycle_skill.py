@@ -13,7 +13,10 @@ observed table (data/space_weather/SpaceWeather-All-v1.2.txt) and prints markdow
    means), coverage of the 5–95 % band and its median half-width;
 2. the as-of figures per target cycle;
 3. the daily F10.7 and Ap of the first weeks (persistence + 27-day recurrence on the cycle level) against
-   persistence of the last observed day, at leads of 1 to 45 days.
+   persistence of the last observed day, at leads of 1 day to a year.
+
+``--plot FILE.png`` also draws the as-of forecasts made at the start of 2001, 2011, 2016 and 2022 (median
+and 5–95 % band, ten years ahead) over the observed monthly means and their 13-month smoothed level.
 """
 
 from __future__ import annotations
@@ -100,9 +103,47 @@ def _daily_table(first_mjd: int, f107: np.ndarray, ap: np.ndarray) -> list[str]:
     return out
 
 
+PLOT_EPOCHS = (2001, 2011, 2016, 2022)
+
+
+def plot(first_mjd: int, f107: np.ndarray, ap: np.ndarray, path: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    lib = sc.Library.from_daily(first_mjd, f107, ap)
+    years = lambda m: m / 12.0 + 1 / 24.0  # month index -> decimal year, mid-month
+    fig, axes = plt.subplots(len(PLOT_EPOCHS), 1, figsize=(8, 2.4 * len(PLOT_EPOCHS)), sharex=True)
+    months = lib.first_month + np.arange(lib.f107_month.size)
+    for ax, year in zip(axes, PLOT_EPOCHS, strict=True):
+        cut = first_mjd + np.arange(f107.size) < cssi.mjd_of_date(year, 1, 1)
+        fc = sc.forecast_cycles(first_mjd, f107[cut], ap[cut], 120)
+        t = years(fc.first_month + np.arange(120))
+        ax.plot(years(months), lib.f107_month, color="0.75", lw=0.6, label="observed monthly mean")
+        ax.plot(years(months), lib.f107_level, color="0.2", lw=1.0, label="13-month smoothed")
+        ax.fill_between(
+            t, *np.percentile(fc.f107, [5, 95], axis=0), color="C0", alpha=0.25, lw=0, label="5–95 %"
+        )
+        ax.plot(t, np.median(fc.f107, axis=0), color="C0", lw=1.2, label="forecast median")
+        ax.axvline(year, color="C3", lw=0.8)
+        ax.set_ylabel("F10.7 (sfu)")
+        ax.set_title(
+            f"as-of {year}-01-01: {fc.f107.shape[0]} members, phase {fc.phase_months / 12:.1f} yr",
+            fontsize="small",
+        )
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(fontsize="x-small", ncol=4, loc="upper right")
+    axes[-1].set_xlim(1995, 2034)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("-o", "--output", help="also write the tables to this markdown file")
+    ap.add_argument("--plot", help="draw four as-of forecasts into this PNG file")
     args = ap.parse_args(argv)
     first, f107, apd = _history()
     lib = sc.Library.from_daily(first, f107, apd)
@@ -127,6 +168,8 @@ def main(argv: list[str] | None = None) -> int:
     print(text)
     if args.output:
         Path(args.output).write_text(text + "\n")
+    if args.plot:
+        plot(first, f107, apd, args.plot)
     return 0
 
 

@@ -204,7 +204,8 @@ def space_weather_source(
     else:
         rows = cssi.read_table(observed_path, "observed space-weather table")
     if mode == "observed":
-        return _whole_table("observed", "observed (shipped table)", rows, day, end_day, cache)
+        what = "shipped table" if observed_path is None else observed_path
+        return _whole_table("observed", f"observed ({what})", rows, day, end_day, cache)
     from deorbit.lifetime.as_of import as_of_source
 
     return as_of_source(rows, t, end_day, cache, phase_shifts_months)
@@ -301,15 +302,13 @@ def _whole_table(mode, label, rows, day, end_day, cache) -> SpaceWeatherSource:
         )
     obs = rows.rows("OBSERVED")
     last_obs = int(rows.mjd[obs].max()) if obs.size else first - 1
-    text = "\n".join(_raw_lines(rows)) + "\n"
+    header = [f"deorbit space weather: {label}"]
+    extra = ""
     if end_day > last:
         extra = _repeat_tail(first, vals, end_day)
-        text = (
-            cssi.table_text(["continued past its end by repeating its last 11 years (deorbit)"], {})
-            + text
-            + extra
-        )
+        header.append(f"continued after {_iso_day(last)} by repeating its last 11 years of monthly means")
         label += f", its last 11 years repeated after {_iso_day(last)}"
+    text = cssi.table_text(header, {}) + "\n".join(_raw_lines(rows)) + "\n" + extra
     if mode == "observed" and end_day > last_obs:
         label += f"; observed to {_iso_day(last_obs)}, the table's predictions after"
     dates = np.arange(first, min(end_day, last) + 1)
