@@ -132,6 +132,23 @@ def test_as_of_tables_parse_in_the_core_and_hold_the_observed_indices(as_of, shi
     assert abs(rows.values[last, 31] - window.mean()) < 0.06
 
 
+def test_centred_means_come_from_the_daily_values(shipped, tmp_path):
+    """Near the table's end CelesTrak's centred column is not the mean of the observed days; the as-of
+    table's is, for every observed row (with the forecast for the last 40)."""
+    src = space_weather_source("as-of", "2026-03-01T00:00:00Z", horizon_years=1.0, cache_dir=tmp_path)
+    rows = cssi.read_table(src.table_path())
+    published = {
+        int(m): v for m, v, sec in zip(shipped.mjd, shipped.values, shipped.section, strict=True) if sec == 0
+    }
+    differs = 0
+    for i in rows.rows("OBSERVED")[:-40]:
+        d = int(rows.mjd[i])
+        mean = np.mean([published[d + k][30] for k in range(-40, 41)])
+        assert abs(rows.values[i, 31] - mean) <= 0.05 + 1e-9
+        differs += abs(rows.values[i, 31] - published[d][31]) > 0.05
+    assert differs > 10  # the published column differs there: the test looks at rows where it matters
+
+
 def test_forecast_band_holds_held_out_cycles(shipped):
     """As-of hindcasts of cycles 24 and 25 (two years ahead, from every 18th month): the 5–95 % band
     holds at least 70 % of the 13-month smoothed truths, and the median beats persistence."""

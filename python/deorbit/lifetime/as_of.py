@@ -99,7 +99,7 @@ def as_of_source(rows: cssi.CssiRows, t_mjd: float, end_day: int, cache: Path, s
         f"deorbit as-of space weather at {_iso_day(day)}: observed rows up to {_iso_day(e)}, forecast after.",
         f"Cycle minima found in the history: {minima}; phase {cyc.phase_months} months.",
         "Forecast rows: Kp from ap by the standard table; Cp, C9 and ISN not forecast (0).",
-        "Centred 81-day means of the last 40 observed days use the forecast for their future half.",
+        "Centred 81-day means of observed rows formed from the daily values; the last 40 use the forecast.",
     ]
     ctx = (rows, keep, e, f_hist, adj_hist, days, end_day, header)
 
@@ -145,10 +145,12 @@ def _table(ctx, f_fc: np.ndarray, a_fc: np.ndarray, what: str) -> str:
     ctr, ctr_adj = _centred81(f_all), _centred81(adj_all)
     lst, lst_adj = _trailing81(f_all), _trailing81(adj_all)
     h = f_hist.size
-    observed = []
-    for j in range(max(0, h - HISTORY_DAYS), h):
-        line = rows.lines[keep[j]]
-        observed.append(line if j < h - CENTRED_HALF_DAYS else cssi.with_centred(line, ctr[j], ctr_adj[j]))
+    # Every observed row's centred means are formed here from the daily values: for the last 40 days
+    # with the forecast, before that from observed days only (the same as CelesTrak's column except in
+    # its last months, where that column was computed otherwise; docs/models.md).
+    observed = [
+        cssi.with_centred(rows.lines[keep[j]], ctr[j], ctr_adj[j]) for j in range(max(0, h - HISTORY_DAYS), h)
+    ]
     last_daily_month = int(sc.month_of_mjd(np.array([e + DAILY_FORECAST_DAYS]))[0])
     daily_end = int(sc.mjd_of_month_start(last_daily_month + 1))  # first day of the monthly rows
     daily, monthly = [], []
