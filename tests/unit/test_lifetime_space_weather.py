@@ -226,6 +226,10 @@ def test_cache_names_are_content_hashes_and_old_files_go(tmp_path, monkeypatch):
     monkeypatch.setattr(space_weather, "CACHE_MAX_BYTES", 1)  # only the newest table stays
     newest = _constant(tmp_path, 103).table_path()
     assert [str(p) for p in tmp_path.glob("sw-*.txt")] == [newest]
+    blocked = tmp_path / "file"
+    blocked.write_text("")
+    with pytest.raises(DataError, match="space-weather cache directory"):
+        _constant(blocked / "sub", 104).table_path()
 
 
 @pytest.mark.parametrize(

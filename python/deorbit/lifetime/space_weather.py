@@ -146,7 +146,13 @@ class SpaceWeatherSource:
     def table_path(self, member: int | None = None) -> str:
         """A CSSI file for the core (written on first use, into the cache directory)."""
         if member not in self._paths:
-            self._paths[member] = write_cached(self.table_text(member), self._cache_dir)
+            text = self.table_text(member)
+            try:
+                self._paths[member] = write_cached(text, self._cache_dir)
+            except OSError as exc:
+                raise DataError(
+                    f"space-weather cache directory {self._cache_dir}: {exc.strerror or exc}"
+                ) from None
         return self._paths[member]
 
     def series(self) -> dict[str, np.ndarray]:
