@@ -206,7 +206,9 @@ def test_constant_observed_and_file_modes(tmp_path, shipped_file, shipped):
     user = space_weather_source(f"file:{shipped_file}", EPOCH, horizon_years=10.0, cache_dir=tmp_path)
     assert np.array_equal(cssi.read_table(user.table_path()).values, shipped.values)
     s = obs.series()
-    assert s["date"][0] <= np.datetime64("2023-06-01") and np.isnan(s["f107_median"][0])
+    assert s["date"][0] == np.datetime64("2021-06-01") and np.isnan(s["f107_median"][0])
+    assert np.datetime64("2123-06-01") <= s["date"][-1] <= np.datetime64("2123-06-05")  # the horizon
+    assert np.all(np.isfinite(s["f107_median"][s["date"] >= np.datetime64("2023-06-01")]))
 
 
 def _constant(tmp_path, f107: float):

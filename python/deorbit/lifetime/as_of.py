@@ -16,6 +16,7 @@ from deorbit.lifetime.space_weather import (
     _F107_OBS,
     DAILY_FORECAST_DAYS,
     HISTORY_DAYS,
+    PLOT_HISTORY_DAYS,
     SpaceWeatherSource,
     _iso_day,
     _series,
@@ -26,8 +27,6 @@ from deorbit.lifetime.space_weather import (
 MAX_STALE_DAYS = 366
 #: Half-width of the centred mean (days).
 CENTRED_HALF_DAYS = 40
-#: Days of observed history drawn in the plots.
-PLOT_HISTORY_DAYS = 730
 
 
 def _centred81(x: np.ndarray) -> np.ndarray:

@@ -42,6 +42,8 @@ DAILY_FORECAST_DAYS = 180
 #: Length of the stretch repeated to continue a table past its end (one mean solar cycle).
 REPEAT_MONTHS = 132
 MAX_HORIZON_YEARS = 300.0
+#: Days before the epoch that `series()` holds (for plots).
+PLOT_HISTORY_DAYS = 730
 CACHE_MAX_AGE_S = 7 * 86400.0
 #: The cache is trimmed (oldest first) to this size when a table is written.
 CACHE_MAX_BYTES = 2 * 1024**3
@@ -311,14 +313,16 @@ def _whole_table(mode, label, rows, day, end_day, cache) -> SpaceWeatherSource:
     header = [f"deorbit space weather: {label}"]
     extra = ""
     if end_day > last:
-        extra = _repeat_tail(first, vals, end_day)
+        extra, more = _repeat_tail(first, vals, end_day)
+        vals = np.concatenate([vals, more])
         header.append(f"continued after {_iso_day(last)} by repeating its last 11 years of monthly means")
         label += f", its last 11 years repeated after {_iso_day(last)}"
     text = cssi.table_text(header, {}) + "\n".join(_raw_lines(rows)) + "\n" + extra
     if mode == "observed" and end_day > last_obs:
         label += f"; observed to {_iso_day(last_obs)}, the table's predictions after"
-    dates = np.arange(first, min(end_day, last) + 1)
-    v = vals[: dates.size]
+    lo = max(first, day - PLOT_HISTORY_DAYS)
+    dates = np.arange(lo, min(end_day, first + vals.shape[0] - 1) + 1)
+    v = vals[lo - first : lo - first + dates.size]
     is_obs = dates <= last_obs
     f, a = v[:, _F107_OBS], v[:, _AP]
     after = dates >= day
@@ -345,28 +349,35 @@ def _raw_lines(rows: cssi.CssiRows) -> list[str]:
     return out
 
 
-def _repeat_tail(first: int, vals: np.ndarray, end_day: int) -> str:
-    """A second MONTHLY_PREDICTED section that repeats the table's last 11 years of monthly means."""
+def _repeat_tail(first: int, vals: np.ndarray, end_day: int) -> tuple[str, np.ndarray]:
+    """A second MONTHLY_PREDICTED section that repeats the table's last 11 years of monthly means, and
+    its values day by day (as the core fills them) from the day after the table's last."""
     mjd = first + np.arange(vals.shape[0])
     months = sc.month_of_mjd(mjd)
     full = np.unique(months)[1:-1] if np.unique(months).size > 2 else np.unique(months)
     means = np.array([vals[months == m].mean(axis=0) for m in full[-REPEAT_MONTHS:]])
-    out = []
+    out, daily = [], []
     m = int(months[-1]) + 1
     k = 0
-    while sc.mjd_of_month_start(m) <= end_day + 31:
+    while (start := int(sc.mjd_of_month_start(m))) <= end_day + 31:
         v = means[k % means.shape[0]]
         out.append(
             cssi.format_row(
-                int(sc.mjd_of_month_start(m)),
+                start,
                 np.full(8, v[_AP]),
                 v[_AP],
                 (v[_F107_OBS], v[_CTR81_OBS], v[_LST81_OBS]),
                 (v[_F107_ADJ], v[28], v[29]),
             )
         )
+        daily.append(np.repeat(v[None, :], int(sc.mjd_of_month_start(m + 1)) - start, axis=0))
         m, k = m + 1, k + 1
-    return "\n".join(["BEGIN MONTHLY_PREDICTED", *out, "END MONTHLY_PREDICTED"]) + "\n"
+    days = np.concatenate(daily)
+    gap = int(sc.mjd_of_month_start(int(months[-1]) + 1)) - (
+        first + vals.shape[0]
+    )  # days the last value holds
+    days = np.concatenate([np.repeat(vals[-1:], gap, axis=0), days])
+    return "\n".join(["BEGIN MONTHLY_PREDICTED", *out, "END MONTHLY_PREDICTED"]) + "\n", days
 
 
 def plot_space_weather(source: SpaceWeatherSource, ax_f107, ax_ap) -> None:
