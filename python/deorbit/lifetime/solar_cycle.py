@@ -232,7 +232,7 @@ def spread_factors(
             for i, lead in enumerate(leads):
                 seen = blind is None or not (blind[0] <= t + lead < blind[1])
                 if seen and t + lead < lib.f107_level.size and np.isfinite(lib.f107_level[t + lead]):
-                    errors[i].append(abs(lib.f107_level[t + lead] - _band(fc, int(lead))[0]))
+                    errors[i].append(abs(lib.f107_level[t + lead] - float(np.median(fc.f107[:, int(lead)]))))
     q = np.array(
         [np.quantile(r, COVERAGE_TARGET) if len(r) >= MIN_CALIBRATION_CASES else np.nan for r in errors]
     )
