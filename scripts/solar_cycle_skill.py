@@ -10,7 +10,8 @@ observed table (data/space_weather/SpaceWeather-All-v1.2.txt) and prints markdow
    * ``leave-one-out``: each of cycles 20–24 in turn is forecast from the other four (its own months are
      never looked at, also not by the calibration);
    median absolute error of the median (sfu and % of the truth), of persistence (the last 12 monthly
-   means), coverage of the 5–95 % band and its median half-width;
+   means), coverage of the 5–95 % band and its median half-width; the same errors for the 13-month
+   smoothed Ap (the members' Ap is their analogue's: its climatology by cycle phase);
 2. the as-of figures per target cycle;
 3. the daily F10.7 and Ap of the first weeks (persistence + 27-day recurrence on the cycle level) against
    persistence of the last observed day, at leads of 1 day to a year.
@@ -43,15 +44,19 @@ def _history():
 
 def _lead_table(records: list[dict]) -> list[str]:
     out = [
-        "| lead (months) | n | median abs. error (sfu) | (% of truth) | persistence (sfu) | 5–95 % coverage | half-width (sfu) |",
-        "|---:|---:|---:|---:|---:|---:|---:|",
+        (
+            "| lead (months) | n | median abs. error (sfu) | (% of truth) | persistence (sfu) | 5–95 % coverage "
+            "| half-width (sfu) | Ap error | Ap persistence |"
+        ),
+        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for lead in LEADS_MONTHS:
         s = sc.skill_summary(records, lead)
         if s["n"]:
             out.append(
                 f"| {lead} | {s['n']} | {s['median_abs_err_sfu']:.1f} | {s['median_abs_err_pct']:.1f} | "
-                f"{s['persistence_abs_err_sfu']:.1f} | {s['coverage']:.2f} | {s['half_width_sfu']:.1f} |"
+                f"{s['persistence_abs_err_sfu']:.1f} | {s['coverage']:.2f} | {s['half_width_sfu']:.1f} | "
+                f"{s['ap_median_abs_err']:.1f} | {s['ap_persistence_abs_err']:.1f} |"
             )
     return out
 

@@ -399,8 +399,13 @@ def hindcast_records(
 
     def record(fc: CycleForecast, t: int, cycle: int) -> None:
         persist = float(np.mean(full.f107_month[t - 12 : t]))
+        ap_persist = float(np.mean(full.ap_month[t - 12 : t]))
         for lead in leads_months:
-            if t + lead < truth.size and np.isfinite(truth[t + lead]):
+            if (
+                t + lead < truth.size
+                and np.isfinite(truth[t + lead])
+                and np.isfinite(full.ap_level[t + lead])
+            ):
                 med, lo, hi = _band(fc, lead)
                 out.append(
                     {
@@ -413,6 +418,9 @@ def hindcast_records(
                         "p05": lo,
                         "p95": hi,
                         "persistence": persist,
+                        "ap_truth": float(full.ap_level[t + lead]),
+                        "ap_median": float(np.median(fc.ap[:, lead])),
+                        "ap_persistence": ap_persist,
                     }
                 )
 
@@ -444,7 +452,8 @@ def hindcast_records(
 
 def skill_summary(records: list[dict], lead: int) -> dict[str, float]:
     """Median absolute error of the median and of persistence (sfu, and % of the truth), coverage of the
-    5–95 % band and its median half-width, over the records of one lead."""
+    5–95 % band and its median half-width, and the median absolute errors of the smoothed Ap (ensemble
+    median and persistence), over the records of one lead."""
     r = [x for x in records if x["lead"] == lead]
     if not r:
         return {"n": 0}
@@ -459,4 +468,6 @@ def skill_summary(records: list[dict], lead: int) -> dict[str, float]:
         "persistence_abs_err_sfu": float(np.median(np.abs(per - truth))),
         "coverage": float(np.mean((lo <= truth) & (truth <= hi))),
         "half_width_sfu": float(np.median((hi - lo) / 2)),
+        "ap_median_abs_err": float(np.median([abs(x["ap_median"] - x["ap_truth"]) for x in r])),
+        "ap_persistence_abs_err": float(np.median([abs(x["ap_persistence"] - x["ap_truth"]) for x in r])),
     }
