@@ -25,6 +25,9 @@ MINIMUM_HALF_WINDOW_MONTHS = 48
 MINIMUM_CONFIRM_MONTHS = 12
 #: Months of the current cycle compared with each analogue to scale it.
 SCALE_WINDOW_MONTHS = 36
+#: Months of Ap compared with each analogue's to scale its Ap (for the whole forecast: geomagnetic
+#: activity drifts over decades, cycles 20–22 were more active than 23–25).
+AP_SCALE_WINDOW_MONTHS = 36
 #: Weight of the prior scale 1, in months of an average cycle's excess over the floor.
 SCALE_PRIOR_MONTHS = 12
 #: Bounds of the amplitude scale.
@@ -210,6 +213,7 @@ def forecast_cycles(
         n_months,
         phase_shifts_months=phase_shifts_months,
         spread=spread,
+        ap_month=lib.ap_month,
     )
 
 
@@ -251,15 +255,18 @@ def forecast_from_library(
     *,
     phase_shifts_months: tuple[int, ...] = DEFAULT_PHASE_SHIFTS_MONTHS,
     spread: np.ndarray | None = None,
+    ap_month: np.ndarray | None = None,
 ) -> CycleForecast:
     """The ensemble for the months from index `first` on, `phase` months after the current cycle's
-    minimum, with the current cycle's monthly means `f107_month[:first]` and the analogues of `lib`."""
+    minimum, with the current cycle's monthly means `f107_month[:first]` (and `ap_month[:first]`, which
+    scale the analogues' Ap to the recent level when given) and the analogues of `lib`."""
     segs = lib.segments
     f_level = lib.f107_level
     floor = float(min(np.min(f_level[a:b]) for a, b in segs))
     excess = np.concatenate([f_level[a:b] - floor for a, b in segs])
     prior = SCALE_PRIOR_MONTHS * float(np.mean(excess))
     window = min(SCALE_WINDOW_MONTHS, phase)
+    ap_prior = SCALE_PRIOR_MONTHS * float(np.mean(np.concatenate([lib.ap_level[a:b] for a, b in segs])))
     members_f, members_a, scales, starts = [], [], [], []
     for k in range(len(segs)):
         for shift in phase_shifts_months:
@@ -273,7 +280,12 @@ def forecast_from_library(
             scale = np.ones(n_months)
             scale[:n_cur] = s
             members_f.append(floor + scale * (f_level[idx] - floor))
-            members_a.append(lib.ap_level[idx])
+            s_ap = 1.0
+            if ap_month is not None and first >= AP_SCALE_WINDOW_MONTHS:
+                past_ap, _ = lib.walk(k, phase - AP_SCALE_WINDOW_MONTHS + shift, AP_SCALE_WINDOW_MONTHS)
+                y_ap, x_ap = ap_month[first - AP_SCALE_WINDOW_MONTHS : first], lib.ap_month[past_ap]
+                s_ap = float(np.clip((y_ap.sum() + ap_prior) / (x_ap.sum() + ap_prior), *SCALE_RANGE))
+            members_a.append(s_ap * lib.ap_level[idx])
             scales.append(s)
             starts.append(lib.first_month + segs[k][0])
     f107 = np.asarray(members_f)
@@ -442,7 +454,14 @@ def hindcast_records(
             spread = spread_factors(lib, n, phase_shifts_months, blind=(a, b))
             for t in range(a + step_months, b, step_months):
                 fc = forecast_from_library(
-                    lib, full.f107_month, t, t - a, n, phase_shifts_months=phase_shifts_months, spread=spread
+                    lib,
+                    full.f107_month,
+                    t,
+                    t - a,
+                    n,
+                    phase_shifts_months=phase_shifts_months,
+                    spread=spread,
+                    ap_month=full.ap_month,
                 )
                 record(fc, t, j)
     else:
