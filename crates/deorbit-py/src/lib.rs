@@ -19,6 +19,7 @@ mod p1;
 mod p2;
 mod progress;
 mod sun;
+mod swdata;
 mod vocab;
 
 #[pymodule]
@@ -29,6 +30,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     env::register(m)?;
     sun::register(m)?;
     d3data::register(m)?;
+    swdata::register(m)?;
     orbit::register(m)?;
     floquet::register(m)?;
     lifetime::register(m)?;
