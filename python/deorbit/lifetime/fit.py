@@ -1,0 +1,413 @@
+"""The ballistic coefficient fitted to the decay of the mean semi-major axis (energy-dissipation method).
+
+The observable of a set is its **orbit-averaged osculating semi-major axis** ā: the mean of the osculating
+semi-major axis (the core's two-body elements of SGP4's TEME state; a rotation to GCRF leaves it unchanged)
+over one SGP4 period centred on the set's epoch, at :data:`SAMPLES_PER_REV` equally spaced instants. The
+model's ā is the same mean at the same instants of our numerical propagation (Cowell, J4 zonal gravity,
+NRLMSISE-00 in the co-rotating atmosphere, the space-weather table of the prediction), started from the first
+set's SGP4 state. Both sides are therefore the same quantity (not SGP4's Kozai/Brouwer mean motion turned
+into a semi-major axis, which differs from it by kilometres); see docs/models.md.
+
+The fitted parameters are the ballistic coefficient C_b = C_d A / m and an offset of ā (the first set's own
+error). The fit is a Gauss-Newton least squares with a finite-difference sensitivity; the user's C_d A / m,
+when given, is a prior with :data:`PRIOR_SIGMA_REL`. Sets are rejected, with the reason, when SGP4 cannot
+evaluate them, when they lie before a manoeuvre (ā rising beyond the noise and staying up), or when their
+residual exceeds :data:`OUTLIER_SIGMAS` robust standard deviations. The 1σ is the covariance scaled by the
+residuals' variance, widened for their lag-1 autocorrelation. With a single set, C_b comes from SGP4's B*
+with :data:`BSTAR_SIGMA_REL`, and the result says so.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass, field
+from datetime import datetime, timedelta
+from typing import Any
+
+import numpy as np
+
+from deorbit import _native
+from deorbit.errors import InputError
+from deorbit.lifetime.tle import SGP4_ERRORS, ElementSet, TrackingHistory, iso
+from deorbit.orbit import R_EARTH_EQ_M
+
+LOG = logging.getLogger("deorbit.lifetime")
+
+SAMPLES_PER_REV = 32
+"""Instants per revolution of the orbit average (equal on the observed and the model side)."""
+MODEL_STEP_S = 30.0
+"""Sampling of the model's trajectory; the averaging instants are interpolated linearly in it (≈ 5 m in ā)."""
+RHO0_BSTAR_KG_M2_ER = 0.15696615
+"""SGP4's reference density parameter: B* = C_b ρ0 / 2 with ρ0 in kg/m²/ER (Hoots & Roehrich 1980)."""
+BSTAR_SIGMA_REL = 0.5
+"""1σ of a C_b taken from B* alone: B* absorbs SGP4's own density model, so it is a first guess only."""
+PRIOR_SIGMA_REL = 0.3
+"""1σ of the user's C_d A / m used as the prior (the mean area of a tumbling body and C_d are uncertain)."""
+OUTLIER_SIGMAS = 5.0
+"""Residuals beyond this many robust standard deviations (1.4826 MAD) reject their set."""
+OUTLIER_FLOOR_KM = 0.05
+"""No set is rejected as an outlier for a residual below this (a fit better than the TLEs' own noise)."""
+MANOEUVRE_SIGMAS = 6.0
+"""A rise of ā, from the median of the sets before to the median of those after, beyond this many noise
+standard deviations (and :data:`MANOEUVRE_FLOOR_KM`) marks a manoeuvre; drag alone only lowers ā."""
+MANOEUVRE_FLOOR_KM = 0.3
+MIN_SPAN_DAYS = 2.0
+MAX_SPAN_DAYS = 60.0
+GRAVITY = "j4"
+MAX_ITERATIONS = 6
+CB_TOLERANCE_REL = 1e-3
+
+
+@dataclass(frozen=True)
+class Rejected:
+    line: int
+    epoch_utc: str
+    reason: str
+
+
+@dataclass(frozen=True)
+class FitResult:
+    """The fitted ballistic coefficient, its 1σ, and what the fit used and rejected."""
+
+    ballistic_coefficient_m2_kg: float
+    sigma_m2_kg: float
+    method: str  # "decay fit" | "B* first guess"
+    note: str
+    span_days: float
+    sets_used: int
+    rejected: tuple[Rejected, ...]
+    rms_km: float | None
+    prior_m2_kg: float | None
+    # series for the plots (days relative to the prediction epoch; mean altitude = ā - R_eq)
+    t_days: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0))
+    observed_km: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0))
+    model_km: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0))
+    used: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0, dtype=bool))
+
+    @property
+    def sets_rejected(self) -> int:
+        return len(self.rejected)
+
+    def summary(self) -> dict[str, Any]:
+        return {
+            "method": self.method,
+            "note": self.note,
+            "ballistic_coefficient_m2_kg": self.ballistic_coefficient_m2_kg,
+            "ballistic_coefficient_sigma_m2_kg": self.sigma_m2_kg,
+            "prior_m2_kg": self.prior_m2_kg,
+            "span_days": self.span_days,
+            "sets_used": self.sets_used,
+            "sets_rejected": self.sets_rejected,
+            "rms_km": self.rms_km,
+            "rejected": [vars(r) for r in self.rejected],
+        }
+
+
+def bstar_ballistic_coefficient(es: ElementSet) -> float:
+    """C_b = 2 B* / ρ0 (m²/kg) of an element set; B* ≤ 0 gives no usable value (``nan``)."""
+    b = es.bstar_per_er
+    return 2.0 * b / RHO0_BSTAR_KG_M2_ER if b > 0 else math.nan
+
+
+def _offsets(period_s: float) -> np.ndarray:
+    return (np.arange(SAMPLES_PER_REV) + 0.5) / SAMPLES_PER_REV * period_s - 0.5 * period_s
+
+
+def observed_mean_sma(sets: list[ElementSet]) -> tuple[np.ndarray, np.ndarray]:
+    """ā (m) of each set from SGP4 over its own period, and the SGP4 error code met (0: none)."""
+    from deorbit.lifetime.tle import jd_pair
+
+    abar = np.full(len(sets), np.nan)
+    codes = np.zeros(len(sets), dtype=int)
+    for k, es in enumerate(sets):
+        period = 2.0 * math.pi / (float(es.satrec.no_kozai) / 60.0)  # type: ignore[attr-defined]
+        jd, fr = jd_pair(es.epoch_utc)
+        frs = fr + _offsets(period) / 86400.0
+        err, r_km, v_km_s = es.satrec.sgp4_array(np.full(frs.size, jd), frs)  # type: ignore[attr-defined]
+        bad = np.asarray(err) != 0
+        if bad.any():
+            codes[k] = int(np.asarray(err)[bad][0])
+            continue
+        el = _native.elements_series(np.asarray(r_km) * 1e3, np.asarray(v_km_s) * 1e3)
+        abar[k] = float(np.mean(el["a_m"]))
+    return abar, codes
+
+
+@dataclass
+class _Problem:
+    """One fit: the sets in the window, their observed ā, the model's start state and the propagation."""
+
+    sets: list[ElementSet]
+    abar_obs_m: np.ndarray
+    start: ElementSet
+    space_weather_file: str | None
+    end_utc: datetime
+
+    def model(self, cb: float) -> np.ndarray:
+        """The model's ā (m) at every set, propagated from the start set with C_b = ``cb``."""
+        from deorbit.lifetime.teme import teme_to_gcrf
+        from deorbit.orbit import propagate
+
+        es = self.start
+        period = 2.0 * math.pi / (float(es.satrec.no_kozai) / 60.0)  # type: ignore[attr-defined]
+        t0 = es.epoch_utc - timedelta(seconds=period)
+        r_teme, v_teme = es.teme_state(t0)
+        r, v = teme_to_gcrf(t0, r_teme, v_teme)
+        duration = (self.end_utc - t0).total_seconds() + period
+        text = None
+        if self.space_weather_file:
+            with open(self.space_weather_file, encoding="utf-8") as f:
+                text = f.read()
+        res = propagate(
+            iso(t0),
+            list(r),
+            list(v),
+            duration,
+            gravity=GRAVITY,
+            atmosphere="nrlmsise00",
+            space_weather_text=text,
+            cd=1.0,
+            area_m2=cb,
+            mass_kg=1.0,
+            output_step_s=MODEL_STEP_S,
+            rtol=1e-10,
+            atol_m=1e-4,
+        )
+        t = np.asarray(res["t_s"])
+        a = _native.elements_series(np.asarray(res["r_gcrf_m"]), np.asarray(res["v_gcrf_m_s"]))["a_m"]
+        out = np.full(len(self.sets), np.nan)
+        for k, s in enumerate(self.sets):
+            p = 2.0 * math.pi / (float(s.satrec.no_kozai) / 60.0)  # type: ignore[attr-defined]
+            tk = (s.epoch_utc - t0).total_seconds() + _offsets(p)
+            if tk[-1] <= t[-1]:
+                out[k] = float(np.mean(np.interp(tk, t, a)))
+        return out
+
+
+def _robust_sigma(x: np.ndarray) -> float:
+    return 1.4826 * float(np.median(np.abs(x - np.median(x)))) if x.size else 0.0
+
+
+def _lag1(x: np.ndarray) -> float:
+    if x.size < 4:
+        return 0.0
+    x = x - x.mean()
+    den = float(np.dot(x, x))
+    return 0.0 if den == 0 else float(np.dot(x[:-1], x[1:]) / den)
+
+
+def _auto_span_days(t_days: np.ndarray, abar_m: np.ndarray, reentry_altitude_km: float) -> float:
+    """The fit span: a third of the remaining lifetime the recent decay rate suggests, within the bounds."""
+    recent = t_days >= t_days[-1] - 30.0
+    if recent.sum() < 3 or np.ptp(t_days[recent]) <= 0:
+        return MAX_SPAN_DAYS
+    rate = np.polyfit(t_days[recent], abar_m[recent], 1)[0]  # m/day (negative when decaying)
+    height = abar_m[-1] - R_EARTH_EQ_M - reentry_altitude_km * 1e3
+    if rate >= 0 or height <= 0:
+        return MAX_SPAN_DAYS
+    return float(np.clip(height / -rate / 3.0, MIN_SPAN_DAYS, MAX_SPAN_DAYS))
+
+
+def _manoeuvre_cut(abar: np.ndarray) -> tuple[int, float]:
+    """Index of the first set after the last manoeuvre in the window (0: none) and ā's rise there (m)."""
+    if abar.size < 6:
+        return 0, 0.0
+    noise = _robust_sigma(np.diff(abar, 2)) / math.sqrt(6.0)  # second differences: the decay drops out
+    threshold = max(MANOEUVRE_SIGMAS * noise, MANOEUVRE_FLOOR_KM * 1e3)
+    cut, jump = 0, 0.0
+    for k in range(3, abar.size - 2):
+        rise = float(np.median(abar[k : k + 3]) - np.median(abar[k - 3 : k]))
+        if rise > threshold:
+            cut, jump = k, rise
+    return cut, jump
+
+
+def fit_ballistic_coefficient(
+    history: TrackingHistory,
+    at_utc: datetime,
+    *,
+    space_weather_file: str | None = None,
+    prior_m2_kg: float | None = None,
+    span_days: float | None = None,
+    reentry_altitude_km: float = 120.0,
+) -> FitResult:
+    """Fits C_b to the sets of ``history`` at or before ``at_utc`` (see the module's description)."""
+    hist = history.up_to(at_utc)
+    sets = list(hist.sets)
+    rejected: list[Rejected] = []
+    if span_days is not None and not (MIN_SPAN_DAYS / 4 <= span_days <= 3650.0):
+        raise InputError(f"invalid fit span {span_days:g} days: allowed {MIN_SPAN_DAYS / 4:g} to 3650 days")
+    # the observable of every set in the widest window considered
+    widest = span_days if span_days is not None else MAX_SPAN_DAYS
+    sets = [s for s in sets if (at_utc - s.epoch_utc).total_seconds() <= widest * 86400.0] or sets[-1:]
+    abar, codes = observed_mean_sma(sets)
+    for s, c in zip(sets, codes, strict=True):
+        if c:
+            rejected.append(_reject(s, f"SGP4 cannot evaluate it over its revolution (error {c}: {SGP4_ERRORS.get(c)})"))
+    keep = codes == 0
+    sets = [s for s, k in zip(sets, keep, strict=True) if k]
+    abar = abar[keep]
+    if not sets:
+        raise InputError(f"{hist.path}: no element set before {iso(at_utc)} can be evaluated by SGP4")
+    t_days = np.array([(s.epoch_utc - at_utc).total_seconds() / 86400.0 for s in sets])
+    if len(sets) == 1:
+        return _first_guess(sets[0], prior_m2_kg, abar, t_days, rejected)
+    span = span_days if span_days is not None else _auto_span_days(t_days, abar, reentry_altitude_km)
+    inside = t_days >= -span
+    if inside.sum() < 2:  # at least the last two sets
+        inside[-2:] = True
+    sets = [s for s, k in zip(sets, inside, strict=True) if k]
+    abar, t_days = abar[inside], t_days[inside]
+    cut, rise = _manoeuvre_cut(abar)
+    if cut:
+        rise /= 1e3
+        for s in sets[:cut]:
+            rejected.append(_reject(s, f"before a manoeuvre near {iso(sets[cut].epoch_utc)} (ā rose {rise:.2f} km)"))
+        sets, abar, t_days = sets[cut:], abar[cut:], t_days[cut:]
+    if len(sets) == 1:
+        return _first_guess(sets[0], prior_m2_kg, abar, t_days, rejected)
+    return _least_squares(sets, abar, t_days, at_utc, space_weather_file, prior_m2_kg, rejected)
+
+
+def _reject(s: ElementSet, reason: str) -> Rejected:
+    LOG.info("element set at line %d (%s) rejected: %s", s.line, iso(s.epoch_utc), reason)
+    return Rejected(s.line, iso(s.epoch_utc), reason)
+
+
+def _first_guess(
+    s: ElementSet, prior: float | None, abar: np.ndarray, t_days: np.ndarray, rejected: list[Rejected]
+) -> FitResult:
+    cb = bstar_ballistic_coefficient(s)
+    if prior is not None:
+        note = "a single usable element set: C_b is the user's C_d A / m, with its prior uncertainty"
+        value, sigma, method = prior, PRIOR_SIGMA_REL * prior, "prior only"
+    elif math.isfinite(cb):
+        note = (
+            f"a single usable element set: C_b is a first guess from B* = {s.bstar_per_er:.4e} 1/ER "
+            f"with a wide {BSTAR_SIGMA_REL:.0%} (1σ) uncertainty"
+        )
+        value, sigma, method = cb, BSTAR_SIGMA_REL * cb, "B* first guess"
+    else:
+        raise InputError(
+            f"element set at line {s.line}: a single set with B* = {s.bstar_per_er:g} gives no ballistic "
+            "coefficient; give --mass-kg, --area-m2 and --cd"
+        )
+    LOG.warning(note)
+    alt = (abar - R_EARTH_EQ_M) / 1e3
+    return FitResult(value, sigma, method, note, 0.0, 1, tuple(rejected), None, prior, t_days, alt, alt.copy(),
+                     np.ones(1, dtype=bool))
+
+
+def _least_squares(
+    sets: list[ElementSet],
+    abar: np.ndarray,
+    t_days: np.ndarray,
+    at_utc: datetime,
+    space_weather_file: str | None,
+    prior: float | None,
+    rejected: list[Rejected],
+) -> FitResult:
+    guess = prior if prior is not None else bstar_ballistic_coefficient(sets[-1])
+    if not math.isfinite(guess) or guess <= 0:
+        guess = 0.01
+    used = np.ones(len(sets), dtype=bool)
+    cb, sens = guess, None
+    for _ in range(4):  # rejection passes (the sensitivity of the first pass is kept)
+        start = sets[int(np.argmax(used))]
+        prob = _Problem(sets, abar, start, space_weather_file, at_utc)
+        cb, offset, sens, model = _solve(prob, used, cb, prior, sens)
+        resid = abar - model - offset
+        sigma = _robust_sigma(resid[used])
+        limit = max(OUTLIER_SIGMAS * sigma, OUTLIER_FLOOR_KM * 1e3)
+        new = used & (np.abs(resid) > limit) & np.isfinite(resid)
+        if not new.any() or used.sum() - new.sum() < 2:
+            break
+        for k in np.flatnonzero(new):
+            rejected.append(_reject(sets[k], f"outlier: residual {resid[k] / 1e3:+.3f} km, over {limit / 1e3:.3f} km"))
+        used &= ~new
+    n = int(used.sum())
+    r = resid[used]
+    rms = float(np.sqrt(np.mean(r * r)))
+    jac = np.column_stack([np.ones(n), sens[used]])
+    s2 = float(np.dot(r, r)) / max(n - 2, 1)
+    info = jac.T @ jac / max(s2, 1e-6)
+    if prior is not None:
+        info[1, 1] += 1.0 / (PRIOR_SIGMA_REL * prior) ** 2
+    cov = np.linalg.pinv(info)
+    rho = min(max(_lag1(r), 0.0), 0.95)
+    sigma_cb = math.sqrt(max(cov[1, 1], 0.0) * (1.0 + rho) / (1.0 - rho))
+    span = float(t_days[used][-1] - t_days[used][0])
+    note = f"fit of the mean semi-major-axis decay over {span:.1f} days, {n} sets"
+    if n < 4:
+        note += " (few sets: the 1σ is uncertain)"
+    return FitResult(
+        cb,
+        sigma_cb,
+        "decay fit",
+        note,
+        span,
+        n,
+        tuple(rejected),
+        rms / 1e3,
+        prior,
+        t_days,
+        (abar - R_EARTH_EQ_M) / 1e3,
+        (model + offset - R_EARTH_EQ_M) / 1e3,
+        used,
+    )
+
+
+def _solve(
+    prob: _Problem, used: np.ndarray, cb: float, prior: float | None, sens: np.ndarray | None
+) -> tuple[float, float, np.ndarray, np.ndarray]:
+    """Gauss-Newton on (offset, C_b): the sensitivity by a forward difference (unless given), then chord
+    iterations until C_b changes by less than :data:`CB_TOLERANCE_REL`."""
+    obs = prob.abar_obs_m
+    model = prob.model(cb)
+    if sens is None:  # first: scale C_b by the ratio of observed to modelled decay (drag ∝ C_b), twice at most
+        for _ in range(2):
+            ok = used & np.isfinite(model)
+            first, last = np.flatnonzero(ok)[[0, -1]]
+            d_obs, d_model = obs[first] - obs[last], model[first] - model[last]
+            if not (d_obs > 0 and d_model > 0) or abs(d_obs / d_model - 1.0) < 0.02:
+                break
+            cb *= float(np.clip(d_obs / d_model, 0.1, 10.0))
+            model = prob.model(cb)
+        h = 0.05
+        sens = (prob.model(cb * (1 + h)) - model) / (cb * h)  # m per (m²/kg)
+    offset = 0.0
+    for _ in range(MAX_ITERATIONS):
+        ok = used & np.isfinite(model) & np.isfinite(sens)
+        jac = np.column_stack([np.ones(int(ok.sum())), sens[ok]])
+        rhs = obs[ok] - model[ok]
+        a = jac.T @ jac
+        b = jac.T @ rhs
+        if prior is not None:  # weights 1/s² for the sets (s from the unweighted step), 1/σ_p² for the prior
+            x = np.linalg.lstsq(jac, rhs, rcond=None)[0]
+            s2 = max(float(np.mean((rhs - jac @ x) ** 2)), 1e-2)
+            a = a / s2
+            b = b / s2
+            a[1, 1] += 1.0 / (PRIOR_SIGMA_REL * prior) ** 2
+            b[1] += (prior - cb) / (PRIOR_SIGMA_REL * prior) ** 2
+        offset, step = np.linalg.solve(a + 1e-12 * np.eye(2), b)
+        new_cb = max(cb + float(step), 0.2 * cb)
+        if abs(new_cb - cb) <= CB_TOLERANCE_REL * cb:
+            cb = new_cb
+            break
+        cb = new_cb
+        model = prob.model(cb)
+    ok = np.isfinite(model)
+    offset = float(np.mean((obs - model)[used & ok]))
+    return cb, offset, sens, model
+
+
+__all__ = [
+    "BSTAR_SIGMA_REL",
+    "PRIOR_SIGMA_REL",
+    "FitResult",
+    "Rejected",
+    "bstar_ballistic_coefficient",
+    "fit_ballistic_coefficient",
+    "observed_mean_sma",
+]

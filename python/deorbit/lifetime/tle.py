@@ -1,0 +1,317 @@
+"""Tracking data: a history of SGP4 element sets of one object, read from TLE / 3LE files or CCSDS OMM
+(:mod:`deorbit.lifetime.omm`), and evaluated with the `sgp4` package (Vallado's SGP4, MIT licence).
+
+Every problem in a file is one :class:`TrackingDataError` naming the file and the line: a line of the wrong
+length, a checksum error, a line 2 that does not follow its line 1, two objects mixed in one file, epochs out
+of time order, a set SGP4 cannot evaluate. Blank lines and name lines (3LE, with or without the ``0 `` prefix)
+are accepted; an element set repeated verbatim is dropped (and counted).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field
+from datetime import UTC, datetime, timedelta
+from pathlib import Path
+
+import numpy as np
+
+from deorbit.errors import InputError
+
+MAX_FILE_BYTES = 64 * 1024 * 1024
+"""The largest tracking file read (64 MiB ≈ 450 000 element sets): larger is refused before it is read."""
+TLE_LINE_CHARS = 69
+SGP4_ERRORS = {
+    1: "mean eccentricity out of [0, 1)",
+    2: "mean motion below zero",
+    3: "perturbed eccentricity out of [0, 1]",
+    4: "semi-latus rectum below zero",
+    5: "the orbit has decayed (radius below one Earth radius)",
+    6: "the orbit has decayed",
+}
+_JD_UNIX = 2440587.5
+_DAY_S = 86400.0
+
+
+class TrackingDataError(InputError):
+    """A tracking-data file (TLE, 3LE, OMM) that cannot be used; the message names the file and line."""
+
+
+def utc(value: str | datetime) -> datetime:
+    """A timezone-aware UTC datetime from an ISO text (``Z`` or an offset; naive means UTC) or a datetime."""
+    if isinstance(value, datetime):
+        return value.replace(tzinfo=UTC) if value.tzinfo is None else value.astimezone(UTC)
+    text = str(value).strip()
+    try:
+        parsed = datetime.fromisoformat(text.replace("Z", "+00:00").replace("z", "+00:00"))
+    except ValueError:
+        raise InputError(f"invalid UTC time {text!r}: expected ISO 8601, e.g. 2023-06-01T12:00:00Z") from None
+    return parsed.replace(tzinfo=UTC) if parsed.tzinfo is None else parsed.astimezone(UTC)
+
+
+def iso(t: datetime) -> str:
+    """``2023-06-01T12:00:00.000Z`` (milliseconds)."""
+    return t.astimezone(UTC).strftime("%Y-%m-%dT%H:%M:%S.%f")[:-3] + "Z"
+
+
+def jd_pair(t: datetime) -> tuple[float, float]:
+    """Julian date of ``t`` (UTC) split as SGP4 takes it: whole part + .5, and the fraction of the day."""
+    days = (t - datetime(1970, 1, 1, tzinfo=UTC)) / timedelta(days=1)
+    whole = math.floor(days)
+    return _JD_UNIX + whole, days - whole
+
+
+@dataclass(frozen=True)
+class ElementSet:
+    """One SGP4 element set: its epoch, the `sgp4` satellite record, and where it came from."""
+
+    epoch_utc: datetime
+    satrec: object = field(repr=False)
+    object_id: str
+    line: int
+    name: str | None = None
+
+    @property
+    def bstar_per_er(self) -> float:
+        return float(self.satrec.bstar)  # type: ignore[attr-defined]
+
+    @property
+    def mean_motion_rev_day(self) -> float:
+        return float(self.satrec.no_kozai) * 1440.0 / (2.0 * math.pi)  # type: ignore[attr-defined]
+
+    def teme_states(self, t_utc: np.ndarray | list[datetime]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """SGP4 states at the given UTC times: r (N×3, m), v (N×3, m/s) in TEME, and SGP4's error codes."""
+        pairs = np.array([jd_pair(t) for t in t_utc], dtype=float).reshape(-1, 2)
+        err, r_km, v_km_s = self.satrec.sgp4_array(pairs[:, 0], pairs[:, 1])  # type: ignore[attr-defined]
+        return np.asarray(r_km) * 1e3, np.asarray(v_km_s) * 1e3, np.asarray(err)
+
+    def teme_state(self, t_utc: datetime) -> tuple[np.ndarray, np.ndarray]:
+        """The SGP4 state at ``t_utc`` (TEME, m and m/s); :class:`TrackingDataError` if SGP4 fails there."""
+        r, v, err = self.teme_states([t_utc])
+        if err[0] != 0:
+            raise TrackingDataError(
+                f"{self.where}: SGP4 cannot evaluate this element set at {iso(t_utc)} "
+                f"(error {int(err[0])}: {SGP4_ERRORS.get(int(err[0]), 'unknown')})"
+            )
+        return r[0], v[0]
+
+    @property
+    def where(self) -> str:
+        return f"element set at line {self.line} (epoch {iso(self.epoch_utc)})"
+
+
+@dataclass(frozen=True)
+class TrackingHistory:
+    """The element sets of one object in time order (strictly increasing epochs)."""
+
+    path: str
+    object_id: str
+    sets: tuple[ElementSet, ...]
+    name: str | None = None
+    duplicates_dropped: int = 0
+
+    def __len__(self) -> int:
+        return len(self.sets)
+
+    @property
+    def epochs(self) -> list[datetime]:
+        return [s.epoch_utc for s in self.sets]
+
+    def up_to(self, at_utc: datetime) -> TrackingHistory:
+        """The sets with epoch at or before ``at_utc``; :class:`TrackingDataError` if there is none."""
+        kept = tuple(s for s in self.sets if s.epoch_utc <= at_utc)
+        if not kept:
+            raise TrackingDataError(
+                f"{self.path}: no element set at or before {iso(at_utc)} (the first set, line "
+                f"{self.sets[0].line}, has epoch {iso(self.sets[0].epoch_utc)})"
+            )
+        return TrackingHistory(self.path, self.object_id, kept, self.name, self.duplicates_dropped)
+
+    def latest(self) -> ElementSet:
+        return self.sets[-1]
+
+
+def read_text_bounded(path: str | os.PathLike[str], what: str = "--tle") -> str:
+    """The file's text, refusing (before reading) a missing file, a non-file, or one above
+    :data:`MAX_FILE_BYTES`; the text must be ASCII/UTF-8."""
+    p = Path(path)
+    try:
+        st = p.stat()
+    except OSError as exc:
+        raise TrackingDataError(f"{what} {str(p)!r}: cannot read it: {exc.strerror or exc}") from None
+    if not p.is_file():
+        raise TrackingDataError(f"{what} {str(p)!r} is not a file")
+    if st.st_size > MAX_FILE_BYTES:
+        raise TrackingDataError(
+            f"{what} {str(p)!r} has {st.st_size:,} bytes; at most {MAX_FILE_BYTES:,} are read "
+            "(split the history or keep the sets the prediction needs)"
+        )
+    with open(p, "rb") as f:
+        raw = f.read(MAX_FILE_BYTES + 1)
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw[: exc.start].count(b"\n") + 1
+        raise TrackingDataError(f"{p}: line {line}: not ASCII/UTF-8 text (byte {exc.start})") from None
+
+
+def tle_checksum(line: str) -> int:
+    """The TLE checksum of a line: the sum of its first 68 characters' digits, minus signs counting 1, mod 10."""
+    return sum(int(c) if c.isdigit() else (1 if c == "-" else 0) for c in line[:68]) % 10
+
+
+def _check_line(path: str, number: int, text: str, which: str) -> None:
+    if len(text) != TLE_LINE_CHARS:
+        raise TrackingDataError(
+            f"{path}: line {number}: TLE line {which} must have {TLE_LINE_CHARS} characters, "
+            f"this one has {len(text)}"
+        )
+    last = text[68]
+    if not last.isdigit():
+        raise TrackingDataError(f"{path}: line {number}: the checksum (column 69) must be a digit, got {last!r}")
+    if tle_checksum(text) != int(last):
+        raise TrackingDataError(
+            f"{path}: line {number}: checksum error: column 69 says {last}, the line's characters give "
+            f"{tle_checksum(text)}"
+        )
+
+
+def _set_from_lines(path: str, n1: int, l1: str, l2: str, name: str | None) -> ElementSet:
+    from sgp4.api import Satrec
+
+    try:
+        sat = Satrec.twoline2rv(l1, l2)
+    except (ValueError, IndexError) as exc:
+        raise TrackingDataError(f"{path}: line {n1}: not a valid element set ({exc})") from None
+    if sat.error != 0:
+        raise TrackingDataError(
+            f"{path}: line {n1}: SGP4 rejects this element set "
+            f"(error {sat.error}: {SGP4_ERRORS.get(sat.error, 'unknown')})"
+        )
+    return element_set(sat, l1[2:7].strip(), n1, name)
+
+
+def element_set(sat: object, object_id: str, line: int, name: str | None) -> ElementSet:
+    """An :class:`ElementSet` of an initialised `sgp4` record (epoch rounded to the microsecond)."""
+    jd = float(sat.jdsatepoch) - _JD_UNIX  # type: ignore[attr-defined]
+    days = jd + float(sat.jdsatepochF)  # type: ignore[attr-defined]
+    epoch = datetime(1970, 1, 1, tzinfo=UTC) + timedelta(microseconds=round(days * _DAY_S * 1e6))
+    return ElementSet(epoch, sat, object_id, line, name)
+
+
+def parse_tle_text(text: str, path: str) -> list[tuple[str, ElementSet, str]]:
+    """The element sets of a TLE/3LE text, each with its two lines joined (to spot verbatim repeats)."""
+    out: list[tuple[str, ElementSet, str]] = []
+    lines = text.splitlines()
+    name: tuple[int, str] | None = None
+    i = 0
+    while i < len(lines):
+        number, raw = i + 1, lines[i].rstrip()
+        i += 1
+        if not raw.strip():
+            if name is not None:
+                raise TrackingDataError(f"{path}: line {name[0]}: name line {name[1]!r} is not followed by a set")
+            continue
+        if raw.startswith("2 "):
+            raise TrackingDataError(f"{path}: line {number}: a TLE line 2 without the line 1 before it")
+        if not raw.startswith("1 "):
+            if name is not None:
+                raise TrackingDataError(
+                    f"{path}: line {number}: expected line 1 of an element set after the name line "
+                    f"{name[0]}, got {raw[:40]!r}"
+                )
+            name = (number, raw[2:].strip() if raw.startswith("0 ") else raw.strip())
+            continue
+        _check_line(path, number, raw, "1")
+        if i >= len(lines) or not lines[i].rstrip().startswith("2 "):
+            raise TrackingDataError(f"{path}: line {number}: TLE line 1 is not followed by its line 2")
+        l2 = lines[i].rstrip()
+        i += 1
+        _check_line(path, number + 1, l2, "2")
+        if l2[2:7] != raw[2:7]:
+            raise TrackingDataError(
+                f"{path}: line {number + 1}: line 2 is of object {l2[2:7].strip()}, its line 1 of "
+                f"{raw[2:7].strip()}"
+            )
+        es = _set_from_lines(path, number, raw, l2, name[1] if name else None)
+        out.append((raw + "\n" + l2, es, es.object_id))
+        name = None
+    if name is not None:
+        raise TrackingDataError(f"{path}: line {name[0]}: name line {name[1]!r} is not followed by a set")
+    return out
+
+
+def history_from_sets(path: str, parsed: list[tuple[str, ElementSet, str]], what: str = "element set") -> TrackingHistory:
+    """One object's history in time order: checks one object and increasing epochs; drops a set that repeats
+    the previous one's epoch and elements (republished, perhaps formatted differently)."""
+    if not parsed:
+        raise TrackingDataError(f"{path}: no {what} in the file")
+    first = parsed[0][1]
+    kept: list[ElementSet] = []
+    last_key = None
+    dropped = 0
+    for _, es, obj in parsed:
+        key = _values(es)
+        if obj != first.object_id:
+            raise TrackingDataError(
+                f"{path}: line {es.line}: {what} of object {obj} in a file of object {first.object_id} "
+                f"(line {first.line}): one object per file"
+            )
+        if kept:
+            prev = kept[-1]
+            if key == last_key:  # the same set published again (perhaps formatted differently)
+                dropped += 1
+                continue
+            if es.epoch_utc <= prev.epoch_utc:
+                if es.epoch_utc == prev.epoch_utc:
+                    raise TrackingDataError(
+                        f"{path}: line {es.line}: a second, different {what} with the epoch of line {prev.line} "
+                        f"({iso(es.epoch_utc)}): keep one of them"
+                    )
+                raise TrackingDataError(
+                    f"{path}: line {es.line}: epoch {iso(es.epoch_utc)} is before the epoch of the previous "
+                    f"{what} (line {prev.line}, {iso(prev.epoch_utc)}): sets must be in time order"
+                )
+        kept.append(es)
+        last_key = key
+    names = [es.name for es in kept if es.name]
+    return TrackingHistory(path, first.object_id, tuple(kept), names[-1] if names else None, dropped)
+
+
+def _values(es: ElementSet) -> tuple[float, ...]:
+    r = es.satrec
+    return (r.jdsatepoch, r.jdsatepochF, r.ecco, r.inclo, r.nodeo, r.argpo, r.mo, r.no_kozai, r.bstar)  # type: ignore[attr-defined]
+
+
+def read_tracking(path: str | os.PathLike[str], what: str = "--tle") -> TrackingHistory:
+    """Reads a TLE/3LE or CCSDS OMM (KVN or XML) file into one object's :class:`TrackingHistory`."""
+    text = read_text_bounded(path, what)
+    p = str(path)
+    head = text.lstrip()[:4096]
+    if head.startswith("<"):
+        from deorbit.lifetime.omm import parse_omm_xml
+
+        return history_from_sets(p, parse_omm_xml(text, p), "OMM")
+    if "CCSDS_OMM_VERS" in head:
+        from deorbit.lifetime.omm import parse_omm_kvn
+
+        return history_from_sets(p, parse_omm_kvn(text, p), "OMM")
+    return history_from_sets(p, parse_tle_text(text, p))
+
+
+__all__ = [
+    "MAX_FILE_BYTES",
+    "ElementSet",
+    "TrackingDataError",
+    "TrackingHistory",
+    "element_set",
+    "history_from_sets",
+    "iso",
+    "jd_pair",
+    "parse_tle_text",
+    "read_text_bounded",
+    "read_tracking",
+    "tle_checksum",
+    "utc",
+]
