@@ -13,6 +13,7 @@ on first use.
 from __future__ import annotations
 
 __all__ = [
+    "KIND",
     "ElementSet",
     "FitResult",
     "SpaceWeatherSource",
@@ -27,6 +28,7 @@ __all__ = [
 ]
 
 _LAZY = {
+    "KIND": "deorbit.lifetime.kind",
     "ElementSet": "deorbit.lifetime.tle",
     "TrackingDataError": "deorbit.lifetime.tle",
     "TrackingHistory": "deorbit.lifetime.tle",

@@ -57,6 +57,7 @@ MAX_SPAN_DAYS = 60.0
 GRAVITY = "j4"
 MAX_ITERATIONS = 6
 CB_TOLERANCE_REL = 1e-3
+ROOT_TOLERANCE = 2e-3
 
 
 @dataclass(frozen=True)
@@ -312,11 +313,11 @@ def _least_squares(
     if not math.isfinite(guess) or guess <= 0:
         guess = 0.01
     used = np.ones(len(sets), dtype=bool)
-    cb, sens = guess, None
-    for _ in range(4):  # rejection passes (the sensitivity of the first pass is kept)
+    cb = guess
+    for _ in range(4):  # rejection passes
         start = sets[int(np.argmax(used))]
         prob = _Problem(sets, abar, start, space_weather_file, at_utc)
-        cb, offset, sens, model = _solve(prob, used, cb, prior, sens)
+        cb, offset, sens, model = _solve(prob, used, cb, prior)
         resid = abar - model - offset
         sigma = _robust_sigma(resid[used])
         limit = max(OUTLIER_SIGMAS * sigma, OUTLIER_FLOOR_KM * 1e3)
@@ -359,47 +360,77 @@ def _least_squares(
 
 
 def _solve(
-    prob: _Problem, used: np.ndarray, cb: float, prior: float | None, sens: np.ndarray | None
+    prob: _Problem, used: np.ndarray, cb: float, prior: float | None
 ) -> tuple[float, float, np.ndarray, np.ndarray]:
-    """Gauss-Newton on (offset, C_b): the sensitivity by a forward difference (unless given), then chord
-    iterations until C_b changes by less than :data:`CB_TOLERANCE_REL`."""
+    """C_b and the offset: first C_b whose decay from the first to the last used set equals the observed one
+    (a root in log C_b, bracketed, by the Illinois method: the decay is monotonic in C_b but far from linear
+    near re-entry), then one Gauss-Newton step of the full least squares (with the prior) from there, kept if
+    it lowers the cost. Returns C_b, the offset, the sensitivity dā/dC_b (m per m²/kg) and the model's ā."""
     obs = prob.abar_obs_m
-    model = prob.model(cb)
-    if sens is None:  # first: scale C_b by the ratio of observed to modelled decay (drag ∝ C_b), twice at most
-        for _ in range(2):
-            ok = used & np.isfinite(model)
-            first, last = np.flatnonzero(ok)[[0, -1]]
-            d_obs, d_model = obs[first] - obs[last], model[first] - model[last]
-            if not (d_obs > 0 and d_model > 0) or abs(d_obs / d_model - 1.0) < 0.02:
+    idx = np.flatnonzero(used)
+    i0, i1 = idx[0], idx[-1]
+    d_obs = obs[i0] - obs[i1]
+    cache: dict[float, np.ndarray] = {}
+
+    def model(c: float) -> np.ndarray:
+        if c not in cache:
+            cache[c] = prob.model(c)
+        return cache[c]
+
+    def g(x: float) -> float:  # relative excess of the model's decay over the observed one, at C_b = e^x
+        m = model(math.exp(x))
+        return 1.0 if not np.isfinite(m[i1]) else float((m[i0] - m[i1]) / d_obs - 1.0)
+
+    if d_obs > 0:
+        xa, ga = math.log(cb), g(math.log(cb))
+        xb, gb = xa, ga
+        for _ in range(8):  # bracket the root
+            if abs(ga) < ROOT_TOLERANCE or ga * gb < 0:
                 break
-            cb *= float(np.clip(d_obs / d_model, 0.1, 10.0))
-            model = prob.model(cb)
-        h = 0.05
-        sens = (prob.model(cb * (1 + h)) - model) / (cb * h)  # m per (m²/kg)
-    offset = 0.0
-    for _ in range(MAX_ITERATIONS):
-        ok = used & np.isfinite(model) & np.isfinite(sens)
-        jac = np.column_stack([np.ones(int(ok.sum())), sens[ok]])
-        rhs = obs[ok] - model[ok]
-        a = jac.T @ jac
-        b = jac.T @ rhs
-        if prior is not None:  # weights 1/s² for the sets (s from the unweighted step), 1/σ_p² for the prior
-            x = np.linalg.lstsq(jac, rhs, rcond=None)[0]
-            s2 = max(float(np.mean((rhs - jac @ x) ** 2)), 1e-2)
-            a = a / s2
-            b = b / s2
-            a[1, 1] += 1.0 / (PRIOR_SIGMA_REL * prior) ** 2
-            b[1] += (prior - cb) / (PRIOR_SIGMA_REL * prior) ** 2
-        offset, step = np.linalg.solve(a + 1e-12 * np.eye(2), b)
-        new_cb = max(cb + float(step), 0.2 * cb)
-        if abs(new_cb - cb) <= CB_TOLERANCE_REL * cb:
-            cb = new_cb
-            break
-        cb = new_cb
-        model = prob.model(cb)
-    ok = np.isfinite(model)
-    offset = float(np.mean((obs - model)[used & ok]))
-    return cb, offset, sens, model
+            factor = float(np.clip(1.0 / (1.0 + gb), 1.3, 10.0)) if gb < 0 else float(np.clip(1.0 / (1.0 + gb), 0.1, 0.77))
+            xb, gb = xb + math.log(factor), g(xb + math.log(factor))
+            if ga * gb > 0:
+                xa, ga = xb, gb
+        side = 0
+        for _ in range(MAX_ITERATIONS * 2):
+            if abs(ga) < ROOT_TOLERANCE or abs(gb) < ROOT_TOLERANCE or ga * gb > 0 or abs(xb - xa) < 1e-4:
+                break
+            xc = xb - gb * (xb - xa) / (gb - ga)
+            gc = g(xc)
+            if gc * gb < 0:
+                xa, ga = xb, gb
+                side = 0
+            else:  # Illinois: halve the retained end's value when it is kept twice
+                ga *= 0.5 if side == 1 else 1.0
+                side = 1
+            xb, gb = xc, gc
+        cb = math.exp(xb if abs(gb) <= abs(ga) else xa)
+    m0 = model(cb)
+    h = 0.02 if np.isfinite(model(cb * 1.02)[i1]) else -0.02
+    sens = (model(cb * (1 + h)) - m0) / (cb * h)
+    ok = used & np.isfinite(m0) & np.isfinite(sens)
+
+    def cost(m: np.ndarray) -> float:  # the residuals' sum of squares about their mean (the offset)
+        r = (obs - m)[ok]
+        return float(np.sum((r - np.mean(r)) ** 2))
+
+    jac = np.column_stack([np.ones(int(ok.sum())), sens[ok]])
+    rhs = (obs - m0)[ok]
+    a, b = jac.T @ jac, jac.T @ rhs
+    if prior is not None:  # weights 1/s² for the sets, 1/σ_p² for the prior
+        x = np.linalg.lstsq(jac, rhs, rcond=None)[0]
+        s2 = max(float(np.mean((rhs - jac @ x) ** 2)), 1e-2)
+        a, b = a / s2, b / s2
+        a[1, 1] += 1.0 / (PRIOR_SIGMA_REL * prior) ** 2
+        b[1] += (prior - cb) / (PRIOR_SIGMA_REL * prior) ** 2
+    step = float(np.linalg.solve(a + 1e-12 * np.eye(2), b)[1])
+    new = float(np.clip(cb + step, 0.5 * cb, 2.0 * cb))
+    if abs(new - cb) > CB_TOLERANCE_REL * cb:
+        m1 = model(new)
+        if np.isfinite(m1[ok]).all() and (prior is not None or cost(m1) < cost(m0)):
+            cb, m0 = new, m1
+    offset = float(np.mean((obs - m0)[ok]))
+    return cb, offset, sens, m0
 
 
 __all__ = [

@@ -30,6 +30,7 @@ BUILTIN_KINDS = (
     "deorbit.sims.d3_faults",
     "deorbit.sims.d3_attitude",
     "deorbit.sims.mission",
+    "deorbit.lifetime",
 )
 """Packages whose ``KIND`` is registered on the first lookup, in this order."""
 

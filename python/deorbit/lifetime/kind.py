@@ -1,0 +1,16 @@
+"""The scenario kind ``lifetime`` (registered through ``deorbit.lifetime.KIND``)."""
+
+from deorbit.lifetime.scenario import LifetimeScenario
+from deorbit.sims.registry import SimKind
+
+KIND = SimKind(
+    name="lifetime",
+    scenario_model=LifetimeScenario,
+    job="deorbit.lifetime.job:run",
+    campaign_runner="deorbit.lifetime.campaign:run",
+    campaign_validators=("deorbit.lifetime.campaign:validate",),
+    histograms_first=("lifetime_days",),
+    metric_labels={"lifetime_days": "orbital lifetime [days]"},
+)
+
+__all__ = ["KIND"]
