@@ -701,6 +701,7 @@ _EXTRA_COMMANDS: list = [
     _add_score,
     _add_ground,
     _add_mission,
+    lambda sub: __import__("deorbit.lifetime.cli", fromlist=["add_parsers"]).add_parsers(sub),
 ]
 
 

@@ -1,0 +1,261 @@
+"""`deorbit lifetime` and `deorbit hindcast`: the parsers and handlers (registered by :func:`add_parsers`).
+
+Only the standard library is imported here at the top (the CLI lists every sub-command at start-up)."""
+
+from __future__ import annotations
+
+FLAGS = {
+    "tle": "--tle",
+    "at": "--at",
+    "epoch": "--epoch",
+    "orbit": "--elements",
+    "orbit.semi_major_axis_km": "--elements A_KM",
+    "orbit.eccentricity": "--elements E",
+    "orbit.inclination_deg": "--elements I_DEG",
+    "orbit.raan_deg": "--elements RAAN_DEG",
+    "orbit.argp_deg": "--elements ARGP_DEG",
+    "orbit.true_anomaly_deg": "--elements TA_DEG",
+    "mass_kg": "--mass-kg",
+    "area_m2": "--area-m2",
+    "cd": "--cd",
+    "space_weather": "--space-weather",
+    "f107": "--f107",
+    "f107a": "--f107a",
+    "ap": "--ap",
+    "method": "--method",
+    "runs": "--runs",
+    "seed": "--seed",
+    "max_years": "--max-years",
+    "reentry_altitude_km": "--reentry-altitude-km",
+    "fit_span_days": "--fit-span-days",
+}
+"""Where each field of the lifetime scenario comes from on the command line."""
+
+
+def _common(p, finite_float) -> None:
+    p.add_argument("--mass-kg", type=finite_float, help="mass (with --area-m2, --cd: the prior C_d A / m)")
+    p.add_argument("--area-m2", type=finite_float, help="mean drag area")
+    p.add_argument("--cd", type=finite_float, help="drag coefficient")
+    p.add_argument(
+        "--space-weather",
+        default="as-of",
+        metavar="MODE",
+        help="as-of (default: nothing after the epoch), observed, file:PATH (CSSI table), constant",
+    )
+    p.add_argument("--f107", type=finite_float, help="constant F10.7 (with --space-weather constant)")
+    p.add_argument("--f107a", type=finite_float, help="constant 81-day F10.7 mean")
+    p.add_argument("--ap", type=finite_float, help="constant Ap")
+    p.add_argument("--method", choices=["auto", "averaged", "numerical"], default="auto")
+    p.add_argument("--seed", type=int, default=0, help="campaign seed of the runs")
+    p.add_argument("--max-years", type=finite_float, default=100.0, help="horizon (default 100 years)")
+    p.add_argument("--reentry-altitude-km", type=finite_float, default=120.0)
+    p.add_argument("--fit-span-days", type=finite_float, help="fit window (default: from the decay rate)")
+    p.add_argument("--workers", type=int, help="local worker processes for the runs (default: all cores)")
+    p.add_argument("-o", "--out", help="output directory")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.add_argument("--quiet", action="store_true", help="no progress")
+
+
+def add_parsers(sub) -> None:
+    """Adds `lifetime` and `hindcast` to the `deorbit` sub-commands."""
+    from deorbit.cli import finite_float
+
+    p = sub.add_parser("lifetime", help="orbital lifetime and re-entry window from tracking data (TLE/OMM)")
+    p.add_argument("--tle", help="TLE/3LE or CCSDS OMM (KVN/XML) history of one object")
+    p.add_argument("--at", help="prediction epoch, UTC (default: the last element set's epoch)")
+    p.add_argument("--epoch", help="epoch (UTC) of --elements, in place of --tle")
+    p.add_argument(
+        "--elements",
+        nargs=6,
+        type=finite_float,
+        metavar=("A_KM", "E", "I_DEG", "RAAN_DEG", "ARGP_DEG", "TA_DEG"),
+        help="osculating GCRF elements at --epoch (as `deorbit propagate`)",
+    )
+    p.add_argument("--runs", type=int, default=100, help="runs for the re-entry window (default 100)")
+    p.add_argument("--no-plots", action="store_true", help="skip the plots")
+    _common(p, finite_float)
+    p.set_defaults(func=cmd_lifetime)
+
+    h = sub.add_parser("hindcast", help="predictions cut at horizons before a known re-entry, and their errors")
+    h.add_argument("--tle", required=True, help="TLE/3LE or OMM history up to the re-entry")
+    h.add_argument("--reentry-utc", required=True, help="the observed re-entry epoch (UTC)")
+    h.add_argument(
+        "--horizons-days", default="720,365,180,90,30,10,3", help="days before re-entry, comma-separated"
+    )
+    h.add_argument("--runs", type=int, default=50, help="runs per prediction (default 50)")
+    _common(h, finite_float)
+    h.set_defaults(func=cmd_hindcast)
+
+
+def scenario_from_args(args, hindcast: bool = False):
+    """The command line as a lifetime scenario, validated like a scenario file (messages name the flags)."""
+    from pydantic import ValidationError
+
+    from deorbit.errors import InputError
+    from deorbit.lifetime.scenario import LifetimeScenario
+    from deorbit.scenario import _flag_errors, _format_errors
+
+    data = {
+        "name": "lifetime",
+        "space_weather": args.space_weather,
+        "method": args.method,
+        "runs": args.runs,
+        "seed": args.seed,
+        "max_years": args.max_years,
+        "reentry_altitude_km": args.reentry_altitude_km,
+    }
+    for name in ("mass_kg", "area_m2", "cd", "f107", "f107a", "ap", "fit_span_days"):
+        if getattr(args, name) is not None:
+            data[name] = getattr(args, name)
+    if hindcast:
+        data["tle"] = args.tle
+    else:
+        if args.tle is not None and (args.elements is not None or args.epoch is not None):
+            raise InputError("invalid --tle: give --tle, or --epoch with --elements, not both")
+        if args.tle is not None:
+            data["tle"] = args.tle
+            if args.at is not None:
+                data["at"] = args.at
+        elif args.elements is not None or args.epoch is not None:
+            if args.elements is None or args.epoch is None:
+                raise InputError("invalid --elements: give --epoch and --elements together (or --tle)")
+            if args.at is not None:
+                raise InputError("invalid --at: with --elements the prediction epoch is --epoch")
+            a, e, i, raan, argp, ta = args.elements
+            data["epoch"] = args.epoch
+            data["orbit"] = {"semi_major_axis_km": a, "eccentricity": e, "inclination_deg": i,
+                             "raan_deg": raan, "argp_deg": argp, "true_anomaly_deg": ta}
+        else:
+            raise InputError("invalid input: give --tle FILE, or --epoch UTC with --elements")
+    if data.get("epoch") is not None:
+        from deorbit.lifetime.tle import utc
+
+        utc(data["epoch"])
+    if data.get("at") is not None:
+        from deorbit.lifetime.tle import utc
+
+        utc(data["at"])
+    try:
+        return LifetimeScenario.model_validate(data)
+    except ValidationError as exc:
+        lines = _flag_errors(exc, FLAGS)
+        raise InputError("; ".join(lines) if lines else _format_errors(exc, "deorbit lifetime")) from None
+
+
+def _text(summary: dict) -> str:
+    s = summary
+    head = f"{s.get('object_name') or s.get('object_id') or s['name']}: prediction at {s['at_utc']}"
+    if s["lifetime_days"] is None:
+        life = f"lifetime {s['lifetime']}"
+    else:
+        life = f"re-entry {s['reentry_utc']} ({s['lifetime_days']:.2f} days)"
+        if s["reentry_utc_p05"]:
+            p95 = s["reentry_utc_p95"] or f"beyond {s['max_years']:g} years"
+            life += f", 5-95 %: {s['reentry_utc_p05']} .. {p95}"
+    fit = (
+        f"C_b {s['ballistic_coefficient_m2_kg']:.4g} ± {s['ballistic_coefficient_sigma_m2_kg']:.2g} m²/kg "
+        f"({s['fit_note']})"
+    )
+    return "\n".join([head, life, fit, f"space weather: {s['space_weather']}; method {s['method']}; "
+                      f"{s['runs']} runs; {s['compute_s']:.1f} s"])
+
+
+def cmd_lifetime(args) -> int:
+    from deorbit.errors import InputError
+
+    scn = scenario_from_args(args)
+    if args.workers is not None and args.workers < 1:
+        raise InputError(f"invalid --workers {args.workers}: at least 1")
+    progress = not args.quiet
+    if args.out:
+        from deorbit._io import staged_output_dir
+        from deorbit.lifetime.job import predict_lifetime, write_outputs
+
+        with staged_output_dir(args.out) as stage:
+            pred = predict_lifetime(scn, runs_dir=stage / "runs" if scn.runs > 1 else None, progress=progress,
+                                    workers=args.workers)
+            summary = write_outputs(pred, stage, plots=not args.no_plots)
+    else:
+        from deorbit.lifetime.job import predict_lifetime
+
+        summary = predict_lifetime(scn, progress=progress, workers=args.workers).summary
+    print(_dumps(summary) if args.json else _text(summary))
+    return 0
+
+
+def _dumps(x) -> str:
+    from deorbit.cli import _dumps as dumps
+
+    return dumps(x)
+
+
+def cmd_hindcast(args) -> int:
+    from deorbit.lifetime.hindcast import hindcast, parse_horizons
+    from deorbit.lifetime.tle import utc
+
+    horizons = parse_horizons(args.horizons_days)
+    truth = utc(args.reentry_utc)
+    scn = scenario_from_args(args, hindcast=True)  # checks every option once, before any work
+    opts = scn.model_dump(exclude={"kind", "name", "description", "tle", "at", "epoch", "orbit"}, exclude_none=True)
+    progress = not args.quiet
+    if args.out:
+        from deorbit._io import staged_output_dir, write_json
+
+        with staged_output_dir(args.out) as stage:
+            result = hindcast(args.tle, truth, horizons, options=opts, out_dir=stage, progress=progress,
+                              workers=args.workers)
+            write_json(stage / "hindcast.json", result)
+            _write_csv(stage / "hindcast.csv", result["rows"])
+    else:
+        result = hindcast(args.tle, truth, horizons, options=opts, progress=progress, workers=args.workers)
+    if args.json:
+        print(_dumps(result))
+    else:
+        print(table_text(result))
+    return 0
+
+
+def _write_csv(path, rows) -> None:
+    import csv
+
+    from deorbit.lifetime.hindcast import HINDCAST_COLUMNS
+
+    with open(path, "w", newline="", encoding="utf-8") as f:
+        w = csv.DictWriter(f, fieldnames=list(HINDCAST_COLUMNS))
+        w.writeheader()
+        for row in rows:
+            w.writerow({k: row.get(k) for k in HINDCAST_COLUMNS})
+
+
+def table_text(result: dict) -> str:
+    """The hindcast as a Markdown table, with its statistics."""
+    lines = [
+        "| horizon [d] | cut (UTC) | predicted re-entry | error [d] | error [%] | 5–95 % [d] | holds | half-width [%] |",
+        "|---:|---|---|---:|---:|---|:---:|---:|",
+    ]
+
+    def f(x, fmt):
+        return "–" if x is None else format(x, fmt)
+
+    for r in result["rows"]:
+        if r["status"] != "ok":
+            lines.append(f"| {r['horizon_days']:g} | {r['at_utc'][:16]} | no element set before the cut | | | | | |")
+            continue
+        window = f"{f(r['p05_days'], '.2f')} – {f(r['p95_days'], '.2f')}"
+        held = "–" if r["window_holds_truth"] is None else ("yes" if r["window_holds_truth"] else "no")
+        lines.append(
+            f"| {r['horizon_days']:g} | {r['at_utc'][:16]} | {(r['predicted_reentry_utc'] or 'beyond horizon')[:16]} | "
+            f"{f(r['error_days'], '+.2f')} | {f(r['error_pct'], '+.1f')} | {window} | {held} | "
+            f"{f(r['half_width_pct'], '.1f')} |"
+        )
+    st = result["stats"]
+    lines.append("")
+    lines.append(
+        f"{st['predictions']} predictions: median |error| {f(st['median_abs_error_pct'], '.1f')} % of the remaining "
+        f"lifetime; window holds the truth in {f(None if st['share_window_holds_truth'] is None else 100 * st['share_window_holds_truth'], '.0f')} %; "
+        f"median half-width {f(st['median_half_width_pct'], '.1f')} %"
+    )
+    return "\n".join(lines)
+
+
+__all__ = ["FLAGS", "add_parsers", "cmd_hindcast", "cmd_lifetime", "scenario_from_args", "table_text"]
