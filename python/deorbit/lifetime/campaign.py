@@ -13,11 +13,15 @@ from typing import Any
 
 
 @functools.lru_cache(maxsize=8)
-def _source(mode: str, at: str, horizon_years: float, f107: float | None, f107a: float | None, ap: float | None) -> Any:
+def _source(
+    mode: str, at: str, horizon_years: float, f107: float | None, f107a: float | None, ap: float | None
+) -> Any:
     from deorbit.lifetime.space_weather import space_weather_source
 
     path = mode[5:] if mode.startswith("file:") else None
-    return space_weather_source(mode, at, horizon_years=horizon_years, f107=f107, f107a=f107a, ap=ap, path=path)
+    return space_weather_source(
+        mode, at, horizon_years=horizon_years, f107=f107, f107a=f107a, ap=ap, path=path
+    )
 
 
 def run(scenario: dict[str, Any], seed: int) -> dict[str, Any]:
@@ -33,8 +37,15 @@ def run(scenario: dict[str, Any], seed: int) -> dict[str, Any]:
     at = utc(scn.epoch)  # type: ignore[arg-type]
     source = _source(scn.space_weather, iso(at), scn.max_years + 1.0, scn.f107, scn.f107a, scn.ap)
     r, v = scn.orbit.state()
-    res = decay(scn, at, r, v, scn.ballistic_coefficient_m2_kg, source.table_path(scn.space_weather_member),
-                scn.density_scale)
+    res = decay(
+        scn,
+        at,
+        r,
+        v,
+        scn.ballistic_coefficient_m2_kg,
+        source.table_path(scn.space_weather_member),
+        scn.density_scale,
+    )
     return {
         "reentered": bool(res.reentered),
         "lifetime_days": float(res.lifetime_days) if res.reentered else None,

@@ -76,7 +76,9 @@ def add_parsers(sub) -> None:
     _common(p, finite_float)
     p.set_defaults(func=cmd_lifetime)
 
-    h = sub.add_parser("hindcast", help="predictions cut at horizons before a known re-entry, and their errors")
+    h = sub.add_parser(
+        "hindcast", help="predictions cut at horizons before a known re-entry, and their errors"
+    )
     h.add_argument("--tle", required=True, help="TLE/3LE or OMM history up to the re-entry")
     h.add_argument("--reentry-utc", required=True, help="the observed re-entry epoch (UTC)")
     h.add_argument(
@@ -123,8 +125,14 @@ def scenario_from_args(args, hindcast: bool = False):
                 raise InputError("invalid --at: with --elements the prediction epoch is --epoch")
             a, e, i, raan, argp, ta = args.elements
             data["epoch"] = args.epoch
-            data["orbit"] = {"semi_major_axis_km": a, "eccentricity": e, "inclination_deg": i,
-                             "raan_deg": raan, "argp_deg": argp, "true_anomaly_deg": ta}
+            data["orbit"] = {
+                "semi_major_axis_km": a,
+                "eccentricity": e,
+                "inclination_deg": i,
+                "raan_deg": raan,
+                "argp_deg": argp,
+                "true_anomaly_deg": ta,
+            }
         else:
             raise InputError("invalid input: give --tle FILE, or --epoch UTC with --elements")
     if data.get("epoch") is not None:
@@ -156,8 +164,17 @@ def _text(summary: dict) -> str:
         f"C_b {s['ballistic_coefficient_m2_kg']:.4g} ± {s['ballistic_coefficient_sigma_m2_kg']:.2g} m²/kg "
         f"({s['fit_note']})"
     )
-    return "\n".join([head, life, fit, f"space weather: {s['space_weather']}; method {s['method']}; "
-                      f"{s['runs']} runs; {s['compute_s']:.1f} s"])
+    return "\n".join(
+        [
+            head,
+            life,
+            fit,
+            (
+                f"space weather: {s['space_weather']}; method {s['method']}; "
+                f"{s['runs']} runs; {s['compute_s']:.1f} s"
+            ),
+        ]
+    )
 
 
 def cmd_lifetime(args) -> int:
@@ -172,8 +189,12 @@ def cmd_lifetime(args) -> int:
         from deorbit.lifetime.job import predict_lifetime, write_outputs
 
         with staged_output_dir(args.out) as stage:
-            pred = predict_lifetime(scn, runs_dir=stage / "runs" if scn.runs > 1 else None, progress=progress,
-                                    workers=args.workers)
+            pred = predict_lifetime(
+                scn,
+                runs_dir=stage / "runs" if scn.runs > 1 else None,
+                progress=progress,
+                workers=args.workers,
+            )
             summary = write_outputs(pred, stage, plots=not args.no_plots)
     else:
         from deorbit.lifetime.job import predict_lifetime
@@ -196,14 +217,23 @@ def cmd_hindcast(args) -> int:
     horizons = parse_horizons(args.horizons_days)
     truth = utc(args.reentry_utc)
     scn = scenario_from_args(args, hindcast=True)  # checks every option once, before any work
-    opts = scn.model_dump(exclude={"kind", "name", "description", "tle", "at", "epoch", "orbit"}, exclude_none=True)
+    opts = scn.model_dump(
+        exclude={"kind", "name", "description", "tle", "at", "epoch", "orbit"}, exclude_none=True
+    )
     progress = not args.quiet
     if args.out:
         from deorbit._io import staged_output_dir, write_json
 
         with staged_output_dir(args.out) as stage:
-            result = hindcast(args.tle, truth, horizons, options=opts, out_dir=stage, progress=progress,
-                              workers=args.workers)
+            result = hindcast(
+                args.tle,
+                truth,
+                horizons,
+                options=opts,
+                out_dir=stage,
+                progress=progress,
+                workers=args.workers,
+            )
             write_json(stage / "hindcast.json", result)
             _write_csv(stage / "hindcast.csv", result["rows"])
     else:
@@ -239,7 +269,9 @@ def table_text(result: dict) -> str:
 
     for r in result["rows"]:
         if r["status"] != "ok":
-            lines.append(f"| {r['horizon_days']:g} | {r['at_utc'][:16]} | no element set before the cut | | | | | |")
+            lines.append(
+                f"| {r['horizon_days']:g} | {r['at_utc'][:16]} | no element set before the cut | | | | | |"
+            )
             continue
         window = f"{f(r['p05_days'], '.2f')} – {f(r['p95_days'], '.2f')}"
         held = "–" if r["window_holds_truth"] is None else ("yes" if r["window_holds_truth"] else "no")

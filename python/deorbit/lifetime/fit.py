@@ -245,7 +245,9 @@ def fit_ballistic_coefficient(
     abar, codes = observed_mean_sma(sets)
     for s, c in zip(sets, codes, strict=True):
         if c:
-            rejected.append(_reject(s, f"SGP4 cannot evaluate it over its revolution (error {c}: {SGP4_ERRORS.get(c)})"))
+            rejected.append(
+                _reject(s, f"SGP4 cannot evaluate it over its revolution (error {c}: {SGP4_ERRORS.get(c)})")
+            )
     keep = codes == 0
     sets = [s for s, k in zip(sets, keep, strict=True) if k]
     abar = abar[keep]
@@ -264,7 +266,9 @@ def fit_ballistic_coefficient(
     if cut:
         rise /= 1e3
         for s in sets[:cut]:
-            rejected.append(_reject(s, f"before a manoeuvre near {iso(sets[cut].epoch_utc)} (ā rose {rise:.2f} km)"))
+            rejected.append(
+                _reject(s, f"before a manoeuvre near {iso(sets[cut].epoch_utc)} (ā rose {rise:.2f} km)")
+            )
         sets, abar, t_days = sets[cut:], abar[cut:], t_days[cut:]
     if len(sets) == 1:
         return _first_guess(sets[0], prior_m2_kg, abar, t_days, rejected)
@@ -296,8 +300,21 @@ def _first_guess(
         )
     LOG.warning(note)
     alt = (abar - R_EARTH_EQ_M) / 1e3
-    return FitResult(value, sigma, method, note, 0.0, 1, tuple(rejected), None, prior, t_days, alt, alt.copy(),
-                     np.ones(1, dtype=bool))
+    return FitResult(
+        value,
+        sigma,
+        method,
+        note,
+        0.0,
+        1,
+        tuple(rejected),
+        None,
+        prior,
+        t_days,
+        alt,
+        alt.copy(),
+        np.ones(1, dtype=bool),
+    )
 
 
 def _least_squares(
@@ -325,7 +342,9 @@ def _least_squares(
         if not new.any() or used.sum() - new.sum() < 2:
             break
         for k in np.flatnonzero(new):
-            rejected.append(_reject(sets[k], f"outlier: residual {resid[k] / 1e3:+.3f} km, over {limit / 1e3:.3f} km"))
+            rejected.append(
+                _reject(sets[k], f"outlier: residual {resid[k] / 1e3:+.3f} km, over {limit / 1e3:.3f} km")
+            )
         used &= ~new
     n = int(used.sum())
     r = resid[used]
@@ -387,7 +406,11 @@ def _solve(
         for _ in range(8):  # bracket the root
             if abs(ga) < ROOT_TOLERANCE or ga * gb < 0:
                 break
-            factor = float(np.clip(1.0 / (1.0 + gb), 1.3, 10.0)) if gb < 0 else float(np.clip(1.0 / (1.0 + gb), 0.1, 0.77))
+            factor = (
+                float(np.clip(1.0 / (1.0 + gb), 1.3, 10.0))
+                if gb < 0
+                else float(np.clip(1.0 / (1.0 + gb), 0.1, 0.77))
+            )
             xb, gb = xb + math.log(factor), g(xb + math.log(factor))
             if ga * gb > 0:
                 xa, ga = xb, gb

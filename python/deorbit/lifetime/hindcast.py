@@ -50,7 +50,9 @@ def parse_horizons(text: str, flag: str = "--horizons-days") -> list[float]:
         try:
             value = float(part)
         except ValueError:
-            raise InputError(f"invalid {flag} {text!r}: expected numbers of days separated by commas") from None
+            raise InputError(
+                f"invalid {flag} {text!r}: expected numbers of days separated by commas"
+            ) from None
         if not (math.isfinite(value) and 0 < value <= 36525):
             raise InputError(f"invalid {flag} {part.strip()!r}: each horizon must be > 0 and ≤ 36525 days")
         out.append(value)
@@ -78,7 +80,9 @@ def hindcast(
     truth = utc(reentry_utc)
     hist = read_tracking(tle, "--tle")
     if truth <= hist.sets[0].epoch_utc:
-        raise InputError(f"--reentry-utc {iso(truth)} is not after the first element set ({iso(hist.sets[0].epoch_utc)})")
+        raise InputError(
+            f"--reentry-utc {iso(truth)} is not after the first element set ({iso(hist.sets[0].epoch_utc)})"
+        )
     rows = []
     opts = dict(options or {})
     for h in horizons_days:
@@ -95,7 +99,9 @@ def hindcast(
             print(f"hindcast: {h:g} days before re-entry (cut at {iso(at)})", file=sys.stderr)
         scn = LifetimeScenario(tle=tle, at=iso(at), name=f"hindcast {h:g} d", **opts)
         sub = None if out_dir is None else Path(out_dir) / f"h{h:g}d"
-        pred = predict_lifetime(scn, runs_dir=None if sub is None else sub / "runs", progress=progress, workers=workers)
+        pred = predict_lifetime(
+            scn, runs_dir=None if sub is None else sub / "runs", progress=progress, workers=workers
+        )
         if sub is not None:
             write_outputs(pred, sub, plots=False)
         s = pred.summary
@@ -109,7 +115,9 @@ def hindcast(
             error_pct=None if life is None else 100.0 * (life - h) / h,
             p05_days=p05,
             p95_days=p95,
-            window_holds_truth=None if p05 is None else bool(p05 <= h <= (p95 if p95 is not None else math.inf)),
+            window_holds_truth=None
+            if p05 is None
+            else bool(p05 <= h <= (p95 if p95 is not None else math.inf)),
             half_width_days=None if p05 is None or p95 is None else 0.5 * (p95 - p05),
             ballistic_coefficient_m2_kg=s["ballistic_coefficient_m2_kg"],
             ballistic_coefficient_sigma_m2_kg=s["ballistic_coefficient_sigma_m2_kg"],

@@ -78,7 +78,9 @@ def space_weather_for(scn: LifetimeScenario, at: datetime, base_dir: str | None)
     )
 
 
-def initial_state(scn: LifetimeScenario, base_dir: str | None) -> tuple[datetime, list, list, TrackingHistory | None]:
+def initial_state(
+    scn: LifetimeScenario, base_dir: str | None
+) -> tuple[datetime, list, list, TrackingHistory | None]:
     """The prediction epoch and GCRF state (SGP4 of the last set at or before it, or the given orbit)."""
     if scn.orbit is not None:
         r, v = scn.orbit.state()
@@ -94,7 +96,9 @@ def initial_state(scn: LifetimeScenario, base_dir: str | None) -> tuple[datetime
     return at, [float(x) for x in r], [float(x) for x in v], hist
 
 
-def decay(scn: LifetimeScenario, at: datetime, r: list, v: list, cb: float, table: str, density: float = 1.0) -> Any:
+def decay(
+    scn: LifetimeScenario, at: datetime, r: list, v: list, cb: float, table: str, density: float = 1.0
+) -> Any:
     from deorbit.lifetime.propagators import predict_decay
 
     return predict_decay(
@@ -153,14 +157,18 @@ def predict_lifetime(
     return Prediction(summary, fit, nominal, band, rows, source, hist)
 
 
-def _base_scenario(scn: LifetimeScenario, at: datetime, r: list, v: list, cb: float, source: Any) -> dict[str, Any]:
+def _base_scenario(
+    scn: LifetimeScenario, at: datetime, r: list, v: list, cb: float, source: Any
+) -> dict[str, Any]:
     base: dict[str, Any] = {
         "kind": "lifetime",
         "name": f"{scn.name} runs",
         "epoch": iso(at),
         "orbit": {"r_gcrf_m": r, "v_gcrf_m_s": v},
         "ballistic_coefficient_m2_kg": cb,
-        "space_weather": scn.space_weather if not scn.space_weather.startswith("file:") else source_mode(source),
+        "space_weather": scn.space_weather
+        if not scn.space_weather.startswith("file:")
+        else source_mode(source),
         "method": scn.method,
         "runs": 1,
         "max_years": scn.max_years,
@@ -180,8 +188,16 @@ def source_mode(source: Any) -> str:
 
 
 def _campaign(
-    scn: LifetimeScenario, at: datetime, r: list, v: list, cb: float, sigma: float, source: Any,
-    runs_dir: str | Path | None, progress: bool, workers: int | None,
+    scn: LifetimeScenario,
+    at: datetime,
+    r: list,
+    v: list,
+    cb: float,
+    sigma: float,
+    source: Any,
+    runs_dir: str | Path | None,
+    progress: bool,
+    workers: int | None,
 ) -> list[dict[str, Any]]:
     from deorbit.campaign import load_results, run_campaign
     from deorbit.lifetime.toml_text import toml_text
@@ -190,16 +206,47 @@ def _campaign(
     disp: list[dict[str, Any]] = []
     if sigma > 0:
         low = -min(3.0 * sigma, 0.9 * cb)
-        disp.append({"label": "C_b", "path": "ballistic_coefficient_m2_kg", "distribution": "truncated_normal",
-                     "mean": 0.0, "std": sigma, "low": low, "high": 3.0 * sigma, "apply": "additive"})
-    disp.append({"label": "density error", "path": "density_scale", "distribution": "truncated_normal", "mean": 0.0,
-                 "std": DENSITY_SIGMA_REL, "low": -3 * DENSITY_SIGMA_REL, "high": 3 * DENSITY_SIGMA_REL,
-                 "apply": "multiplicative"})
+        disp.append(
+            {
+                "label": "C_b",
+                "path": "ballistic_coefficient_m2_kg",
+                "distribution": "truncated_normal",
+                "mean": 0.0,
+                "std": sigma,
+                "low": low,
+                "high": 3.0 * sigma,
+                "apply": "additive",
+            }
+        )
+    disp.append(
+        {
+            "label": "density error",
+            "path": "density_scale",
+            "distribution": "truncated_normal",
+            "mean": 0.0,
+            "std": DENSITY_SIGMA_REL,
+            "low": -3 * DENSITY_SIGMA_REL,
+            "high": 3 * DENSITY_SIGMA_REL,
+            "apply": "multiplicative",
+        }
+    )
     if source.n_members > 1:
-        disp.append({"label": "forecast member", "path": "space_weather_member", "distribution": "choice",
-                     "values": list(range(source.n_members)), "apply": "replace"})
-    campaign = {"base": "base.toml", "runs": scn.runs, "seed": scn.seed,
-                "description": f"lifetime runs of {scn.name} at {iso(at)}", "dispersion": disp}
+        disp.append(
+            {
+                "label": "forecast member",
+                "path": "space_weather_member",
+                "distribution": "choice",
+                "values": list(range(source.n_members)),
+                "apply": "replace",
+            }
+        )
+    campaign = {
+        "base": "base.toml",
+        "runs": scn.runs,
+        "seed": scn.seed,
+        "description": f"lifetime runs of {scn.name} at {iso(at)}",
+        "dispersion": disp,
+    }
     with tempfile.TemporaryDirectory(prefix="deorbit-lifetime-") as tmp:
         spec_dir = Path(tmp)
         (spec_dir / "base.toml").write_text(toml_text(base), encoding="utf-8")
@@ -218,7 +265,9 @@ def _quantile_utc(at: datetime, days: np.ndarray, q: float) -> float | None:
     return value if math.isfinite(value) else None
 
 
-def _band(scn: LifetimeScenario, at: datetime, r: list, v: list, source: Any, rows: list[dict[str, Any]]) -> tuple[Any, Any] | None:
+def _band(
+    scn: LifetimeScenario, at: datetime, r: list, v: list, source: Any, rows: list[dict[str, Any]]
+) -> tuple[Any, Any] | None:
     """The decay curves of the runs nearest the 5 % and 95 % re-entry quantiles, run again."""
     ok = [row for row in rows if row.get("status") == "ok"]
     if len(ok) < 2:
@@ -227,16 +276,36 @@ def _band(scn: LifetimeScenario, at: datetime, r: list, v: list, source: Any, ro
     picks = []
     for q in (0.05, 0.95):
         target = np.quantile(days, q, method="nearest")
-        k = int(np.argmin(np.abs(np.where(np.isfinite(days), days, 1e12) - (target if np.isfinite(target) else 1e12))))
+        k = int(
+            np.argmin(
+                np.abs(np.where(np.isfinite(days), days, 1e12) - (target if np.isfinite(target) else 1e12))
+            )
+        )
         row = ok[k]
-        picks.append(decay(scn, at, r, v, row["ballistic_coefficient_m2_kg"],
-                           source.table_path(row.get("space_weather_member")), row["density_scale"]))
+        picks.append(
+            decay(
+                scn,
+                at,
+                r,
+                v,
+                row["ballistic_coefficient_m2_kg"],
+                source.table_path(row.get("space_weather_member")),
+                row["density_scale"],
+            )
+        )
     return picks[0], picks[1]
 
 
 def _summary(
-    scn: LifetimeScenario, at: datetime, fit: Any, cb: float, sigma: float, nominal: Any,
-    rows: list[dict[str, Any]], source: Any, hist: TrackingHistory | None,
+    scn: LifetimeScenario,
+    at: datetime,
+    fit: Any,
+    cb: float,
+    sigma: float,
+    nominal: Any,
+    rows: list[dict[str, Any]],
+    source: Any,
+    hist: TrackingHistory | None,
 ) -> dict[str, Any]:
     ok = [row for row in rows if row.get("status") == "ok"]
     if ok:
@@ -314,8 +383,12 @@ def write_outputs(pred: Prediction, out_dir: Path, fmt: str = "csv", plots: bool
         }
         files.append(write_table(out_dir / "fit", cols, fmt).name)
     n = pred.nominal
-    cols = {"t_days": np.asarray(n.t_days), "mean_altitude_km": np.asarray(n.mean_altitude_km),
-            "perigee_km": np.asarray(n.perigee_km), "apogee_km": np.asarray(n.apogee_km)}
+    cols = {
+        "t_days": np.asarray(n.t_days),
+        "mean_altitude_km": np.asarray(n.mean_altitude_km),
+        "perigee_km": np.asarray(n.perigee_km),
+        "apogee_km": np.asarray(n.apogee_km),
+    }
     files.append(write_table(out_dir / "decay", cols, fmt).name)
     summary = dict(pred.summary)
     summary["files"] = files
@@ -343,8 +416,9 @@ def run(
         scn = scn.model_copy(update={"max_years": min(duration_days / YEAR_DAYS, scn.max_years)})
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    pred = predict_lifetime(scn, base_dir=base_dir, runs_dir=out_dir / "runs" if scn.runs > 1 else None,
-                            progress=progress)
+    pred = predict_lifetime(
+        scn, base_dir=base_dir, runs_dir=out_dir / "runs" if scn.runs > 1 else None, progress=progress
+    )
     return write_outputs(pred, out_dir, fmt or "csv", True if plots is None else plots)
 
 

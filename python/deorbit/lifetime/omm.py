@@ -58,7 +58,9 @@ def _element_set(path: str, fields: Fields) -> tuple[str, ElementSet, str]:
     start = fields["__start__"][1]
     for name in REQUIRED:
         if name not in fields:
-            raise TrackingDataError(f"{path}: line {start}: the OMM has no {name} (SGP4 mean elements needed)")
+            raise TrackingDataError(
+                f"{path}: line {start}: the OMM has no {name} (SGP4 mean elements needed)"
+            )
     for name, allowed in _EXPECTED.items():
         if name in fields and fields[name][0].upper() not in allowed:
             raise TrackingDataError(
@@ -74,7 +76,9 @@ def _element_set(path: str, fields: Fields) -> tuple[str, ElementSet, str]:
     nddot = _number(path, fields, "MEAN_MOTION_DDOT", 0.0)
     norad_text, norad_line = fields["NORAD_CAT_ID"]
     if not (num["NORAD_CAT_ID"] >= 0 and num["NORAD_CAT_ID"] == int(num["NORAD_CAT_ID"])):
-        raise TrackingDataError(f"{path}: line {norad_line}: NORAD_CAT_ID must be a whole number, got {norad_text!r}")
+        raise TrackingDataError(
+            f"{path}: line {norad_line}: NORAD_CAT_ID must be a whole number, got {norad_text!r}"
+        )
     for name, low, high in (("ECCENTRICITY", 0.0, 1.0), ("MEAN_MOTION", 0.0, 20.0)):
         if not low <= num[name] < high:
             raise TrackingDataError(
@@ -176,7 +180,9 @@ def parse_omm_xml(text: str, path: str) -> list[tuple[str, ElementSet, str]]:
     try:
         parser.Parse(text, True)
     except expat.ExpatError as exc:
-        raise TrackingDataError(f"{path}: line {exc.lineno}: not well-formed XML ({expat.ErrorString(exc.code)})") from None
+        raise TrackingDataError(
+            f"{path}: line {exc.lineno}: not well-formed XML ({expat.ErrorString(exc.code)})"
+        ) from None
     messages = [m for m in messages if any(k in m for k in REQUIRED)]
     return [_element_set(path, fields) for fields in messages]
 

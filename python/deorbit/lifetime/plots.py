@@ -31,13 +31,26 @@ def lifetime_plots(pred: Any, out_dir: Path) -> list[str]:
     fit = pred.fit
     if fit is not None and fit.t_days.size:
         used = fit.used
-        ax.plot(_dates(at, fit.t_days[used]), fit.observed_km[used], ".", ms=3, color="k", label="element sets (ā − R_E)")
+        ax.plot(
+            _dates(at, fit.t_days[used]),
+            fit.observed_km[used],
+            ".",
+            ms=3,
+            color="k",
+            label="element sets (ā − R_E)",
+        )
         if (~used).any():
-            ax.plot(_dates(at, fit.t_days[~used]), fit.observed_km[~used], "x", color="r", label="rejected sets")
+            ax.plot(
+                _dates(at, fit.t_days[~used]), fit.observed_km[~used], "x", color="r", label="rejected sets"
+            )
         if fit.method == "decay fit":
-            ax.plot(_dates(at, fit.t_days[used]), fit.model_km[used], "-", color="tab:blue", label="fitted model")
+            ax.plot(
+                _dates(at, fit.t_days[used]), fit.model_km[used], "-", color="tab:blue", label="fitted model"
+            )
     nom = pred.nominal
-    ax.plot(_dates(at, nom.t_days), nom.mean_altitude_km, "-", color="tab:orange", label="prediction (nominal)")
+    ax.plot(
+        _dates(at, nom.t_days), nom.mean_altitude_km, "-", color="tab:orange", label="prediction (nominal)"
+    )
     if pred.band is not None:
         lo, hi = pred.band
         for res, style in ((lo, "--"), (hi, "--")):
@@ -45,8 +58,14 @@ def lifetime_plots(pred: Any, out_dir: Path) -> list[str]:
         grid = np.linspace(0.0, max(float(lo.t_days[-1]), float(hi.t_days[-1])), 400)
         y_lo = np.interp(grid, lo.t_days, lo.mean_altitude_km, right=np.nan)
         y_hi = np.interp(grid, hi.t_days, hi.mean_altitude_km, right=np.nan)
-        ax.fill_between(_dates(at, grid), np.fmin(y_lo, y_hi), np.fmax(y_lo, y_hi), color="tab:orange", alpha=0.2,
-                        label="5–95 % runs")
+        ax.fill_between(
+            _dates(at, grid),
+            np.fmin(y_lo, y_hi),
+            np.fmax(y_lo, y_hi),
+            color="tab:orange",
+            alpha=0.2,
+            label="5–95 % runs",
+        )
     s = pred.summary
     for key, style in (("reentry_utc", "-"), ("reentry_utc_p05", ":"), ("reentry_utc_p95", ":")):
         if s.get(key):
@@ -75,7 +94,13 @@ def lifetime_plots(pred: Any, out_dir: Path) -> list[str]:
     names.append("space_weather.png")
 
     fig, ax = plt.subplots(figsize=(8, 4.5))
-    days = np.array([r["lifetime_days"] for r in pred.runs if r.get("status") == "ok" and r.get("lifetime_days") is not None])
+    days = np.array(
+        [
+            r["lifetime_days"]
+            for r in pred.runs
+            if r.get("status") == "ok" and r.get("lifetime_days") is not None
+        ]
+    )
     if days.size:
         ax.hist(_dates(at, days), bins=min(40, max(5, days.size // 3)), color="tab:blue", alpha=0.8)
         for key in ("reentry_utc_p05", "reentry_utc", "reentry_utc_p95"):
@@ -95,17 +120,27 @@ def lifetime_plots(pred: Any, out_dir: Path) -> list[str]:
     fig, ax = plt.subplots(figsize=(8, 4.5))
     if fit is not None and fit.t_days.size and fit.method == "decay fit":
         res = (fit.observed_km - fit.model_km) * 1e3
-        ax.plot(fit.t_days[fit.used], res[fit.used], ".", color="k", label=f"used (rms {fit.rms_km * 1e3:.0f} m)")
+        ax.plot(
+            fit.t_days[fit.used], res[fit.used], ".", color="k", label=f"used (rms {fit.rms_km * 1e3:.0f} m)"
+        )
         if (~fit.used).any():
             ax.plot(fit.t_days[~fit.used], res[~fit.used], "x", color="r", label="rejected")
         ax.axhline(0, color="grey", lw=0.8)
         ax.legend(fontsize=8)
     else:
-        ax.text(0.5, 0.5, "no fit (a single element set or no tracking data)", transform=ax.transAxes, ha="center")
+        ax.text(
+            0.5, 0.5, "no fit (a single element set or no tracking data)", transform=ax.transAxes, ha="center"
+        )
     ax.set_xlabel("days before the prediction epoch")
     ax.set_ylabel("ā observed − fitted [m]")
-    ax.set_title(f"{title}: fit residuals" + (f", C_b = {fit.ballistic_coefficient_m2_kg:.4g} ± "
-                                              f"{fit.sigma_m2_kg:.2g} m²/kg" if fit is not None else ""))
+    ax.set_title(
+        f"{title}: fit residuals"
+        + (
+            f", C_b = {fit.ballistic_coefficient_m2_kg:.4g} ± {fit.sigma_m2_kg:.2g} m²/kg"
+            if fit is not None
+            else ""
+        )
+    )
     fig.tight_layout()
     fig.savefig(out_dir / "fit_residuals.png", dpi=110)
     plt.close(fig)

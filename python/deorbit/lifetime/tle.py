@@ -169,7 +169,9 @@ def _check_line(path: str, number: int, text: str, which: str) -> None:
         )
     last = text[68]
     if not last.isdigit():
-        raise TrackingDataError(f"{path}: line {number}: the checksum (column 69) must be a digit, got {last!r}")
+        raise TrackingDataError(
+            f"{path}: line {number}: the checksum (column 69) must be a digit, got {last!r}"
+        )
     if tle_checksum(text) != int(last):
         raise TrackingDataError(
             f"{path}: line {number}: checksum error: column 69 says {last}, the line's characters give "
@@ -211,7 +213,9 @@ def parse_tle_text(text: str, path: str) -> list[tuple[str, ElementSet, str]]:
         i += 1
         if not raw.strip():
             if name is not None:
-                raise TrackingDataError(f"{path}: line {name[0]}: name line {name[1]!r} is not followed by a set")
+                raise TrackingDataError(
+                    f"{path}: line {name[0]}: name line {name[1]!r} is not followed by a set"
+                )
             continue
         if raw.startswith("2 "):
             raise TrackingDataError(f"{path}: line {number}: a TLE line 2 without the line 1 before it")
@@ -242,7 +246,9 @@ def parse_tle_text(text: str, path: str) -> list[tuple[str, ElementSet, str]]:
     return out
 
 
-def history_from_sets(path: str, parsed: list[tuple[str, ElementSet, str]], what: str = "element set") -> TrackingHistory:
+def history_from_sets(
+    path: str, parsed: list[tuple[str, ElementSet, str]], what: str = "element set"
+) -> TrackingHistory:
     """One object's history in time order: checks one object and increasing epochs; drops a set that repeats
     the previous one's epoch and elements (republished, perhaps formatted differently)."""
     if not parsed:
