@@ -56,6 +56,7 @@ MIN_SPAN_DAYS = 2.0
 MAX_SPAN_DAYS = 60.0
 GRAVITY = "j4"
 MAX_ITERATIONS = 6
+MAX_REJECTION_PASSES = 3
 CB_TOLERANCE_REL = 1e-3
 ROOT_TOLERANCE = 2e-3
 
@@ -198,6 +199,24 @@ def _lag1(x: np.ndarray) -> float:
     return 0.0 if den == 0 else float(np.dot(x[:-1], x[1:]) / den)
 
 
+def _screen(t: np.ndarray, abar: np.ndarray) -> np.ndarray:
+    """Sets kept by a robust screen: a cubic in time fitted to ā, the worst set dropped while its residual
+    exceeds :data:`OUTLIER_SIGMAS` robust standard deviations (and the floor), a fifth of the sets at most."""
+    keep = np.ones(abar.size, dtype=bool)
+    if abar.size < 8:
+        return keep
+    x = (t - t.mean()) / max(float(np.ptp(t)), 1e-9)
+    for _ in range(abar.size // 5):
+        coef = np.polyfit(x[keep], abar[keep], 3)
+        resid = abar - np.polyval(coef, x)
+        limit = max(OUTLIER_SIGMAS * _robust_sigma(resid[keep]), OUTLIER_FLOOR_KM * 1e3)
+        worst = int(np.argmax(np.where(keep, np.abs(resid), -1.0)))
+        if abs(resid[worst]) <= limit:
+            break
+        keep[worst] = False
+    return keep
+
+
 def _auto_span_days(t_days: np.ndarray, abar_m: np.ndarray, reentry_altitude_km: float) -> float:
     """The fit span: a third of the remaining lifetime the recent decay rate suggests, within the bounds."""
     recent = t_days >= t_days[-1] - 30.0
@@ -221,6 +240,9 @@ def _manoeuvre_cut(abar: np.ndarray) -> tuple[int, float]:
         rise = float(np.median(abar[k : k + 3]) - np.median(abar[k - 3 : k]))
         if rise > threshold:
             cut, jump = k, rise
+    if cut:  # the medians see the step from a neighbour too: it is where ā itself rises most
+        near = np.arange(max(1, cut - 2), min(abar.size, cut + 2))
+        cut = int(near[np.argmax(abar[near] - abar[near - 1])])
     return cut, jump
 
 
@@ -329,23 +351,23 @@ def _least_squares(
     guess = prior if prior is not None else bstar_ballistic_coefficient(sets[-1])
     if not math.isfinite(guess) or guess <= 0:
         guess = 0.01
-    used = np.ones(len(sets), dtype=bool)
+    used = _screen(t_days, abar)
+    for k in np.flatnonzero(~used):
+        rejected.append(_reject(sets[k], "outlier: off the smooth decay of the other sets (cubic screen)"))
     cb = guess
-    for _ in range(4):  # rejection passes
+    for _ in range(MAX_REJECTION_PASSES + 1):  # model fits, rejecting the worst outlier after each
         start = sets[int(np.argmax(used))]
         prob = _Problem(sets, abar, start, space_weather_file, at_utc)
         cb, offset, sens, model = _solve(prob, used, cb, prior)
         resid = abar - model - offset
-        sigma = _robust_sigma(resid[used])
-        limit = max(OUTLIER_SIGMAS * sigma, OUTLIER_FLOOR_KM * 1e3)
-        new = used & (np.abs(resid) > limit) & np.isfinite(resid)
-        if not new.any() or used.sum() - new.sum() < 2:
+        limit = max(OUTLIER_SIGMAS * _robust_sigma(resid[used]), OUTLIER_FLOOR_KM * 1e3)
+        worst = int(np.argmax(np.where(used & np.isfinite(resid), np.abs(resid), -1.0)))
+        if abs(resid[worst]) <= limit or used.sum() <= 3:
             break
-        for k in np.flatnonzero(new):
-            rejected.append(
-                _reject(sets[k], f"outlier: residual {resid[k] / 1e3:+.3f} km, over {limit / 1e3:.3f} km")
-            )
-        used &= ~new
+        rejected.append(
+            _reject(sets[worst], f"outlier: residual {resid[worst] / 1e3:+.3f} km, over {limit / 1e3:.3f} km")
+        )
+        used[worst] = False
     n = int(used.sum())
     r = resid[used]
     rms = float(np.sqrt(np.mean(r * r)))

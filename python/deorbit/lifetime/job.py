@@ -367,7 +367,7 @@ def _summary(
     return out
 
 
-def write_outputs(pred: Prediction, out_dir: Path, fmt: str = "csv", plots: bool = True) -> dict[str, Any]:
+def write_outputs(pred: Prediction, out_dir: Path, fmt: str = "parquet", plots: bool = True) -> dict[str, Any]:
     from deorbit._io import write_json, write_table
 
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -419,7 +419,7 @@ def run(
     pred = predict_lifetime(
         scn, base_dir=base_dir, runs_dir=out_dir / "runs" if scn.runs > 1 else None, progress=progress
     )
-    return write_outputs(pred, out_dir, fmt or "csv", True if plots is None else plots)
+    return write_outputs(pred, out_dir, fmt or "parquet", True if plots is None else plots)
 
 
 __all__ = ["DENSITY_SIGMA_REL", "SUMMARY_KEYS", "Prediction", "predict_lifetime", "run", "write_outputs"]
