@@ -24,7 +24,7 @@ def lifetime_plots(pred: Any, out_dir: Path) -> list[str]:
     import matplotlib.pyplot as plt
 
     at = utc(pred.summary["at_utc"])
-    title = pred.summary.get("object_name") or pred.summary.get("name") or "lifetime"
+    title = pred.summary.get("object_name") or pred.summary.get("object_id") or pred.summary.get("name")
     names = []
 
     fig, ax = plt.subplots(figsize=(9, 5))
@@ -87,7 +87,15 @@ def lifetime_plots(pred: Any, out_dir: Path) -> list[str]:
         plot_space_weather(pred.source, a1, a2)
     except Exception as exc:  # noqa: BLE001 (a plot must not lose the prediction)
         a1.text(0.5, 0.5, f"no space-weather series: {exc}", transform=a1.transAxes, ha="center")
-    a1.set_title(f"space weather: {pred.source.label}", fontsize=9)
+    last = max(
+        [
+            float(x)
+            for x in (s.get("lifetime_days_p95"), s.get("lifetime_days"), nom.t_days[-1])
+            if x is not None
+        ]
+    )
+    a2.set_xlim(at - timedelta(days=max(60.0, 0.3 * last)), at + timedelta(days=1.1 * last + 5.0))
+    a1.set_title(f"space weather: {pred.source.label}", fontsize=8, wrap=True)
     fig.tight_layout()
     fig.savefig(out_dir / "space_weather.png", dpi=110)
     plt.close(fig)
