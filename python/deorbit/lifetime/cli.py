@@ -177,10 +177,24 @@ def _text(summary: dict) -> str:
     )
 
 
+def _log_to_stderr(progress: bool) -> None:
+    """The lifetime steps and every rejected element set (with its reason) on stderr, unless --quiet."""
+    import logging
+
+    log = logging.getLogger("deorbit.lifetime")
+    if progress and not log.handlers:
+        handler = logging.StreamHandler()
+        handler.setFormatter(logging.Formatter("deorbit: %(message)s"))
+        log.addHandler(handler)
+        log.setLevel(logging.INFO)
+        log.propagate = False
+
+
 def cmd_lifetime(args) -> int:
     from deorbit.errors import InputError
 
     scn = scenario_from_args(args)
+    _log_to_stderr(not args.quiet)
     if args.workers is not None and args.workers < 1:
         raise InputError(f"invalid --workers {args.workers}: at least 1")
     progress = not args.quiet
@@ -215,6 +229,7 @@ def cmd_hindcast(args) -> int:
     from deorbit.lifetime.tle import utc
 
     horizons = parse_horizons(args.horizons_days)
+    _log_to_stderr(not args.quiet)
     truth = utc(args.reentry_utc)
     scn = scenario_from_args(args, hindcast=True)  # checks every option once, before any work
     opts = scn.model_dump(

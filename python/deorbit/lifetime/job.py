@@ -7,6 +7,7 @@ directory (``runs/``) and the four plots.
 
 from __future__ import annotations
 
+import logging
 import math
 import tempfile
 import time
@@ -21,6 +22,7 @@ from deorbit.errors import InputError
 from deorbit.lifetime.scenario import LifetimeScenario
 from deorbit.lifetime.tle import TrackingHistory, iso, read_tracking, utc
 
+LOG = logging.getLogger("deorbit.lifetime")
 DENSITY_SIGMA_REL = 0.15
 """1σ of the density-model error sampled by the runs (a factor on NRLMSISE-00's density, cut at ±3σ): the
 error of empirical thermosphere models is of order 10-20 % (1σ) (Vallado & Finkleman 2014, §5); the fitted C_b
@@ -132,6 +134,7 @@ def predict_lifetime(
     prior = scn.prior_m2_kg()
     fit = None
     if hist is not None:
+        LOG.info("fitting C_b to the %d sets at or before %s", len(hist), iso(at))
         fit = fit_ballistic_coefficient(
             hist,
             at,
@@ -146,10 +149,12 @@ def predict_lifetime(
         sigma = scn.ballistic_coefficient_sigma_m2_kg
         if sigma is None:
             sigma = PRIOR_SIGMA_REL * cb
+    LOG.info("C_b %.4g ± %.2g m²/kg; propagating the nominal decay", cb, sigma)
     nominal = decay(scn, at, r, v, cb, source.table_path(scn.space_weather_member), scn.density_scale)
     rows: list[dict[str, Any]] = []
     band = None
     if scn.runs > 1:
+        LOG.info("%d runs (C_b, density error, forecast members) through the campaign engine", scn.runs)
         rows = _campaign(scn, at, r, v, cb, sigma, source, runs_dir, progress, workers)
         band = _band(scn, at, r, v, source, rows)
     summary = _summary(scn, at, fit, cb, sigma, nominal, rows, source, hist)
@@ -367,7 +372,9 @@ def _summary(
     return out
 
 
-def write_outputs(pred: Prediction, out_dir: Path, fmt: str = "parquet", plots: bool = True) -> dict[str, Any]:
+def write_outputs(
+    pred: Prediction, out_dir: Path, fmt: str = "parquet", plots: bool = True
+) -> dict[str, Any]:
     from deorbit._io import write_json, write_table
 
     out_dir.mkdir(parents=True, exist_ok=True)
