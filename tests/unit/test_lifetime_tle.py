@@ -41,6 +41,14 @@ def test_shipped_histories_read_in_time_order():
     assert epochs[-1] == utc("2024-01-06T11:57:18.313632Z")
 
 
+def test_delfi_n3xt_history_with_reformatted_repeats():
+    hist = read_tracking(ROOT / "data" / "tle" / "delfi-n3xt_39428.tle")
+    assert hist.object_id == "39428"
+    assert len(hist) + hist.duplicates_dropped == 7283  # the README's count; 566 repeats, some re-formatted
+    assert hist.duplicates_dropped == 566
+    assert hist.epochs[-1] == utc("2024-05-01T18:01:22.296000Z")
+
+
 def test_3le_names_blank_lines_and_repeats(tmp_path):
     p = _write(tmp_path, "x.tle", "", "0 DELFI-PQ", E1, E2, "", "DELFI-PQ", L1, L2, L1, L2, "")
     hist = read_tracking(p)
