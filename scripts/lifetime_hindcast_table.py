@@ -27,9 +27,16 @@ TLE = ROOT / "data" / "tle" / "delfi-pq_51074.tle"
 
 def _commit() -> str:
     try:
-        out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True)
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT,
-                               capture_output=True, text=True).stdout.strip()
+        out = subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"], check=False, cwd=ROOT, capture_output=True, text=True
+        )
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"],
+            check=False,
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+        ).stdout.strip()
         return out.stdout.strip() + ("+dirty" if dirty else "")
     except OSError:
         return "unknown"
@@ -51,18 +58,31 @@ def main() -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    print(f"# Delfi-PQ hindcast — commit {_commit()}, run {datetime.now(UTC):%Y-%m-%d %H:%M} UTC, "
-          f"{args.runs} runs per prediction, method {args.method}\n")
-    truth_scn = LifetimeScenario(tle=str(TLE), space_weather="observed", runs=max(args.runs, 20), seed=1,
-                                 method=args.method)
-    truth = predict_lifetime(truth_scn, progress=False, workers=args.workers).summary
-    print(f"Re-entry estimated from the last set ({truth['at_utc']}): {truth['reentry_utc']} "
-          f"(5-95 %: {truth['reentry_utc_p05']} .. {truth['reentry_utc_p95']}; C_b {truth['ballistic_coefficient_m2_kg']:.4g} m²/kg)\n")
+    backend = {"backend": "local", "workers": args.workers, "progress": False}
+    print(
+        f"# Delfi-PQ hindcast — commit {_commit()}, run {datetime.now(UTC):%Y-%m-%d %H:%M} UTC, "
+        f"{args.runs} runs per prediction, method {args.method}\n"
+    )
+    truth_scn = LifetimeScenario(
+        tle=str(TLE), space_weather="observed", runs=max(args.runs, 20), seed=1, method=args.method
+    )
+    truth = predict_lifetime(truth_scn, backend=backend).summary
+    print(
+        f"Re-entry estimated from the last set ({truth['at_utc']}): {truth['reentry_utc']} "
+        f"(5-95 %: {truth['reentry_utc_p05']} .. {truth['reentry_utc_p95']}; C_b {truth['ballistic_coefficient_m2_kg']:.4g} m²/kg)\n"
+    )
     opts = {"runs": args.runs, "seed": 20, "method": args.method}
     for mode in ("as-of", "observed"):
-        res = hindcast(str(TLE), truth["reentry_utc"], parse_horizons(args.horizons),
-                       options={**opts, "space_weather": mode}, progress=False, workers=args.workers)
-        res["truth_estimate"] = {k: truth[k] for k in ("at_utc", "reentry_utc", "reentry_utc_p05", "reentry_utc_p95")}
+        res = hindcast(
+            str(TLE),
+            truth["reentry_utc"],
+            parse_horizons(args.horizons),
+            options={**opts, "space_weather": mode},
+            backend=backend,
+        )
+        res["truth_estimate"] = {
+            k: truth[k] for k in ("at_utc", "reentry_utc", "reentry_utc_p05", "reentry_utc_p95")
+        }
         (out / f"hindcast_{mode}.json").write_text(json.dumps(res, indent=2, default=str))
         print(f"## space weather `{mode}`\n")
         print(table_text(res))

@@ -32,6 +32,18 @@ FLAGS = {
 """Where each field of the lifetime scenario comes from on the command line."""
 
 
+def _add_backend_args(p) -> None:
+    from deorbit.cli import _add_backend_args as add
+
+    add(p)
+
+
+def _backend(args) -> dict:
+    from deorbit.cli import _backend_kwargs
+
+    return _backend_kwargs(args)
+
+
 def _common(p, finite_float) -> None:
     p.add_argument("--mass-kg", type=finite_float, help="mass (with --area-m2, --cd: the prior C_d A / m)")
     p.add_argument("--area-m2", type=finite_float, help="mean drag area")
@@ -50,10 +62,9 @@ def _common(p, finite_float) -> None:
     p.add_argument("--max-years", type=finite_float, default=100.0, help="horizon (default 100 years)")
     p.add_argument("--reentry-altitude-km", type=finite_float, default=120.0)
     p.add_argument("--fit-span-days", type=finite_float, help="fit window (default: from the decay rate)")
-    p.add_argument("--workers", type=int, help="local worker processes for the runs (default: all cores)")
     p.add_argument("-o", "--out", help="output directory")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
-    p.add_argument("--quiet", action="store_true", help="no progress")
+    _add_backend_args(p)  # the runs' backend, as `deorbit campaign run` (--workers, --serial, Dask, --quiet)
 
 
 def add_parsers(sub) -> None:
@@ -191,29 +202,20 @@ def _log_to_stderr(progress: bool) -> None:
 
 
 def cmd_lifetime(args) -> int:
-    from deorbit.errors import InputError
-
     scn = scenario_from_args(args)
+    backend = _backend(args)
     _log_to_stderr(not args.quiet)
-    if args.workers is not None and args.workers < 1:
-        raise InputError(f"invalid --workers {args.workers}: at least 1")
-    progress = not args.quiet
     if args.out:
         from deorbit._io import staged_output_dir
         from deorbit.lifetime.job import predict_lifetime, write_outputs
 
         with staged_output_dir(args.out) as stage:
-            pred = predict_lifetime(
-                scn,
-                runs_dir=stage / "runs" if scn.runs > 1 else None,
-                progress=progress,
-                workers=args.workers,
-            )
+            pred = predict_lifetime(scn, runs_dir=stage / "runs" if scn.runs > 1 else None, backend=backend)
             summary = write_outputs(pred, stage, plots=not args.no_plots)
     else:
         from deorbit.lifetime.job import predict_lifetime
 
-        summary = predict_lifetime(scn, progress=progress, workers=args.workers).summary
+        summary = predict_lifetime(scn, backend=backend).summary
     print(_dumps(summary) if args.json else _text(summary))
     return 0
 
@@ -235,24 +237,16 @@ def cmd_hindcast(args) -> int:
     opts = scn.model_dump(
         exclude={"kind", "name", "description", "tle", "at", "epoch", "orbit"}, exclude_none=True
     )
-    progress = not args.quiet
+    backend = _backend(args)
     if args.out:
         from deorbit._io import staged_output_dir, write_json
 
         with staged_output_dir(args.out) as stage:
-            result = hindcast(
-                args.tle,
-                truth,
-                horizons,
-                options=opts,
-                out_dir=stage,
-                progress=progress,
-                workers=args.workers,
-            )
+            result = hindcast(args.tle, truth, horizons, options=opts, out_dir=stage, backend=backend)
             write_json(stage / "hindcast.json", result)
             _write_csv(stage / "hindcast.csv", result["rows"])
     else:
-        result = hindcast(args.tle, truth, horizons, options=opts, progress=progress, workers=args.workers)
+        result = hindcast(args.tle, truth, horizons, options=opts, backend=backend)
     if args.json:
         print(_dumps(result))
     else:

@@ -68,11 +68,11 @@ def hindcast(
     *,
     options: dict[str, Any] | None = None,
     out_dir: str | Path | None = None,
-    progress: bool = True,
-    workers: int | None = None,
+    backend: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
     """Predicts from every cut; returns ``{"rows": [...], "stats": {...}, ...}``. ``options`` are further
-    fields of the lifetime scenario (space_weather, runs, seed, method, mass_kg, area_m2, cd, ...)."""
+    fields of the lifetime scenario (space_weather, runs, seed, method, mass_kg, area_m2, cd, ...); ``backend``
+    the runs' campaign backend (keyword arguments of :func:`deorbit.campaign.run_campaign`)."""
     from deorbit.lifetime.job import predict_lifetime, write_outputs
     from deorbit.lifetime.scenario import LifetimeScenario
 
@@ -85,6 +85,7 @@ def hindcast(
         )
     rows = []
     opts = dict(options or {})
+    progress = (backend or {}).get("progress", True)
     for h in horizons_days:
         at = truth - timedelta(days=h)
         row: dict[str, Any] = dict.fromkeys(HINDCAST_COLUMNS)
@@ -99,9 +100,7 @@ def hindcast(
             print(f"hindcast: {h:g} days before re-entry (cut at {iso(at)})", file=sys.stderr)
         scn = LifetimeScenario(tle=tle, at=iso(at), name=f"hindcast {h:g} d", **opts)
         sub = None if out_dir is None else Path(out_dir) / f"h{h:g}d"
-        pred = predict_lifetime(
-            scn, runs_dir=None if sub is None else sub / "runs", progress=progress, workers=workers
-        )
+        pred = predict_lifetime(scn, runs_dir=None if sub is None else sub / "runs", backend=backend)
         if sub is not None:
             write_outputs(pred, sub, plots=False)
         s = pred.summary

@@ -121,11 +121,11 @@ def predict_lifetime(
     *,
     base_dir: str | None = None,
     runs_dir: str | Path | None = None,
-    progress: bool = True,
-    workers: int | None = None,
+    backend: dict[str, Any] | None = None,
 ) -> Prediction:
     """Fits, forecasts and propagates; ``scn.runs`` > 1 runs the dispersed runs through the campaign engine
-    into ``runs_dir`` (a temporary directory if None)."""
+    into ``runs_dir`` (a temporary directory if None) on ``backend`` (keyword arguments of
+    :func:`deorbit.campaign.run_campaign`: backend, workers, scheduler, cluster, progress, ...; default local)."""
     from deorbit.lifetime.fit import PRIOR_SIGMA_REL, fit_ballistic_coefficient
 
     t_start = time.perf_counter()
@@ -155,7 +155,7 @@ def predict_lifetime(
     band = None
     if scn.runs > 1:
         LOG.info("%d runs (C_b, density error, forecast members) through the campaign engine", scn.runs)
-        rows = _campaign(scn, at, r, v, cb, sigma, source, runs_dir, progress, workers)
+        rows = _campaign(scn, at, r, v, cb, sigma, source, runs_dir, backend or {})
         band = _band(scn, at, r, v, source, rows)
     summary = _summary(scn, at, fit, cb, sigma, nominal, rows, source, hist)
     summary["compute_s"] = time.perf_counter() - t_start
@@ -201,8 +201,7 @@ def _campaign(
     sigma: float,
     source: Any,
     runs_dir: str | Path | None,
-    progress: bool,
-    workers: int | None,
+    backend: dict[str, Any],
 ) -> list[dict[str, Any]]:
     from deorbit.campaign import load_results, run_campaign
     from deorbit.lifetime.toml_text import toml_text
@@ -257,7 +256,7 @@ def _campaign(
         (spec_dir / "base.toml").write_text(toml_text(base), encoding="utf-8")
         (spec_dir / "campaign.toml").write_text(toml_text(campaign), encoding="utf-8")
         out = Path(runs_dir) if runs_dir is not None else spec_dir / "runs"
-        run_campaign(spec_dir / "campaign.toml", out, backend="local", workers=workers, progress=progress)
+        run_campaign(spec_dir / "campaign.toml", out, **{"backend": "local", **backend})
         table = load_results(out)
     return table.to_pylist()
 
@@ -424,7 +423,10 @@ def run(
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     pred = predict_lifetime(
-        scn, base_dir=base_dir, runs_dir=out_dir / "runs" if scn.runs > 1 else None, progress=progress
+        scn,
+        base_dir=base_dir,
+        runs_dir=out_dir / "runs" if scn.runs > 1 else None,
+        backend={"progress": progress},
     )
     return write_outputs(pred, out_dir, fmt or "parquet", True if plots is None else plots)
 
