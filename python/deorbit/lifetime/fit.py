@@ -3,7 +3,7 @@
 The observable of a set is its **orbit-averaged osculating semi-major axis** ā: the mean of the osculating
 semi-major axis (the core's two-body elements of SGP4's TEME state; a rotation to GCRF leaves it unchanged)
 over one SGP4 period centred on the set's epoch, at :data:`SAMPLES_PER_REV` equally spaced instants. The
-model's ā is the same mean at the same instants of our numerical propagation (Cowell, J4 zonal gravity,
+model's ā is the same mean at the same instants of our numerical propagation (Cowell, J2 gravity,
 NRLMSISE-00 in the co-rotating atmosphere, the space-weather table of the prediction), started from the first
 set's SGP4 state. Both sides are therefore the same quantity (not SGP4's Kozai/Brouwer mean motion turned
 into a semi-major axis, which differs from it by kilometres); see docs/models.md.
@@ -54,7 +54,7 @@ standard deviations (and :data:`MANOEUVRE_FLOOR_KM`) marks a manoeuvre; drag alo
 MANOEUVRE_FLOOR_KM = 0.3
 MIN_SPAN_DAYS = 2.0
 MAX_SPAN_DAYS = 60.0
-GRAVITY = "j4"
+GRAVITY = "j2"  # as the prediction's numerical propagator (predict_decay): J2 about the true pole
 MAX_ITERATIONS = 6
 MAX_REJECTION_PASSES = 3
 CB_TOLERANCE_REL = 1e-3

@@ -325,6 +325,8 @@ def _summary(
         return None if d is None else iso(at + timedelta(days=d))
 
     horizon = f"beyond {scn.max_years:g} years (the horizon, --max-years)"
+    if getattr(nominal, "horizon_limited_by_table", False):
+        horizon = f"beyond {nominal.horizon_days / YEAR_DAYS:.3g} years (the end of the space-weather table)"
     out: dict[str, Any] = {
         "kind": "lifetime",
         "name": scn.name,

@@ -56,8 +56,8 @@ def lifetime_plots(pred: Any, out_dir: Path) -> list[str]:
         for res, style in ((lo, "--"), (hi, "--")):
             ax.plot(_dates(at, res.t_days), res.mean_altitude_km, style, color="tab:orange", lw=0.8)
         grid = np.linspace(0.0, max(float(lo.t_days[-1]), float(hi.t_days[-1])), 400)
-        y_lo = np.interp(grid, lo.t_days, lo.mean_altitude_km, right=np.nan)
-        y_hi = np.interp(grid, hi.t_days, hi.mean_altitude_km, right=np.nan)
+        y_lo = np.interp(grid, lo.t_days, lo.mean_altitude_km)  # after its re-entry: its last altitude
+        y_hi = np.interp(grid, hi.t_days, hi.mean_altitude_km)
         ax.fill_between(
             _dates(at, grid),
             np.fmin(y_lo, y_hi),
