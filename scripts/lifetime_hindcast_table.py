@@ -42,6 +42,41 @@ def _commit() -> str:
         return "unknown"
 
 
+N3XT = ROOT / "data" / "tle" / "delfi-n3xt_39428.tle"
+N3XT_CUTS = ("2016-05-01T00:00:00Z", "2019-05-01T00:00:00Z", "2022-05-01T00:00:00Z")
+
+
+def _n3xt(args, backend, out: Path) -> None:
+    """Delfi-n3Xt was still in orbit at its last set (2024-05-01): a prediction from an earlier cut is
+    consistent with that when its window (5 % quantile) lies after the last set."""
+    from deorbit.lifetime.job import predict_lifetime
+    from deorbit.lifetime.scenario import LifetimeScenario
+    from deorbit.lifetime.tle import read_tracking, utc
+
+    last = read_tracking(N3XT).latest().epoch_utc
+    print(f"## Delfi-n3Xt: still in orbit at its last set ({last:%Y-%m-%d})\n")
+    print("| cut | mode | C_b [m²/kg] | re-entry 5 % | median | 95 % | 5 % after the last set |")
+    print("|---|---|---:|---|---|---|:---:|")
+    rows = []
+    for cut in N3XT_CUTS:
+        for mode in ("as-of", "observed"):
+            scn = LifetimeScenario(
+                tle=str(N3XT), at=cut, space_weather=mode, runs=args.runs, seed=20, method=args.method
+            )
+            s = predict_lifetime(scn, backend=backend).summary
+            p05 = s["reentry_utc_p05"]
+            ok = p05 is None or utc(p05) > last
+            rows.append(s)
+            print(
+                f"| {cut[:10]} | {mode} | {s['ballistic_coefficient_m2_kg']:.4g} ± "
+                f"{s['ballistic_coefficient_sigma_m2_kg']:.2g} | {(p05 or 'beyond')[:10]} | "
+                f"{(s['reentry_utc'] or 'beyond')[:10]} | {(s['reentry_utc_p95'] or 'beyond')[:10]} | "
+                f"{'yes' if ok else 'no'} |"
+            )
+    (out / "n3xt.json").write_text(json.dumps(rows, indent=2, default=str))
+    print()
+
+
 def main() -> int:
     from deorbit.lifetime.cli import table_text
     from deorbit.lifetime.hindcast import hindcast, parse_horizons
@@ -54,6 +89,9 @@ def main() -> int:
     ap.add_argument("--horizons", default="720,365,180,90,30,10,3")
     ap.add_argument("--method", default="auto")
     ap.add_argument("-o", "--out", default="out/lifetime-hindcast")
+    ap.add_argument(
+        "--n3xt", action="store_true", help="also Delfi-n3Xt (still in orbit): predictions from cuts"
+    )
     args = ap.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -63,6 +101,9 @@ def main() -> int:
         f"# Delfi-PQ hindcast — commit {_commit()}, run {datetime.now(UTC):%Y-%m-%d %H:%M} UTC, "
         f"{args.runs} runs per prediction, method {args.method}\n"
     )
+    if args.n3xt_only:
+        _n3xt(args, backend, out)
+        return 0
     truth_scn = LifetimeScenario(
         tle=str(TLE), space_weather="observed", runs=max(args.runs, 20), seed=1, method=args.method
     )
@@ -87,6 +128,8 @@ def main() -> int:
         print(f"## space weather `{mode}`\n")
         print(table_text(res))
         print()
+    if args.n3xt:
+        _n3xt(args, backend, out)
     print(f"(total {time.perf_counter() - t0:.0f} s)")
     return 0
 
