@@ -92,6 +92,7 @@ def main() -> int:
     ap.add_argument(
         "--n3xt", action="store_true", help="also Delfi-n3Xt (still in orbit): predictions from cuts"
     )
+    ap.add_argument("--n3xt-only", action="store_true", help="only the Delfi-n3Xt part")
     args = ap.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
