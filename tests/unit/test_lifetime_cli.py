@@ -54,6 +54,15 @@ def test_lifetime_end_to_end(last_days, tmp_path):
         assert (out / name).stat().st_size > 10_000
     assert (out / "runs" / "manifest.json").exists()
     assert {"fit.parquet", "decay.parquet"} <= {f.name for f in out.iterdir()}
+    # the runs are a campaign like any other: a lost chunk is run again, identically, by `campaign resume`
+    from deorbit.campaign import load_results
+
+    before = [r["lifetime_days"] for r in load_results(out / "runs").to_pylist()]
+    min((out / "runs" / "runs").glob("chunk-*.parquet")).unlink()
+    p = run_cli("campaign", "resume", str(out / "runs"), "--serial", "--quiet")
+    assert p.returncode == 0, p.stderr
+    assert json.loads(p.stdout)["ran"] >= 1
+    assert [r["lifetime_days"] for r in load_results(out / "runs").to_pylist()] == before
 
 
 def test_elements_input_and_the_horizon(tmp_path):
