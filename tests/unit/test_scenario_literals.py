@@ -29,6 +29,7 @@ DURATION_DAYS: dict[str, float | None] = {
     "d3_faults": 0.002,
     "d3_attitude": 0.002,
     "mission": 0.02,
+    "lifetime": 0.05,
 }
 # p2 has no duration: its run lasts until re-entry, so it starts low (a few hours of lifetime)
 SHORT_RUN: dict[str, dict[str, Any]] = {
@@ -38,6 +39,7 @@ SHORT_RUN: dict[str, dict[str, Any]] = {
         "guidance.step_hours": 1.0,
         "refresh.min_lifetime_days": 0.05,
     },
+    "lifetime": {"runs": 1, "at": "2024-01-05T12:00:00Z"},  # one run, a short fit window
 }
 # values that are valid only with companion fields (the model says so in a validator, not in the annotation)
 COMPANIONS: dict[tuple[str, Any], dict[str, Any]] = {

@@ -417,11 +417,12 @@ def run(
     progress: bool = True,
     duration_days: float | None = None,
 ) -> dict[str, Any]:
-    """The `deorbit run` job of a lifetime scenario (``--duration-days`` sets ``max_years``)."""
+    """The `deorbit run` job of a lifetime scenario (``--duration-days`` sets ``max_years``, one day at least)."""
     if duration_days is not None:
         if not duration_days > 0:
             raise InputError(f"--duration-days must be > 0, got {duration_days:g}")
-        scn = scn.model_copy(update={"max_years": min(duration_days / YEAR_DAYS, scn.max_years)})
+        horizon_days = max(duration_days, 1.0)  # (at least the propagators' shortest horizon, a day)
+        scn = scn.model_copy(update={"max_years": min(horizon_days / YEAR_DAYS, scn.max_years)})
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     pred = predict_lifetime(
@@ -430,7 +431,9 @@ def run(
         runs_dir=out_dir / "runs" if scn.runs > 1 else None,
         backend={"progress": progress},
     )
-    return write_outputs(pred, out_dir, fmt or "parquet", True if plots is None else plots)
+    return write_outputs(
+        pred, out_dir, fmt or scn.output.format, scn.output.plots if plots is None else plots
+    )
 
 
 __all__ = ["DENSITY_SIGMA_REL", "SUMMARY_KEYS", "Prediction", "predict_lifetime", "run", "write_outputs"]

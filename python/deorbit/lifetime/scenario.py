@@ -17,6 +17,13 @@ from deorbit.scenario.base import OrbitSpec, Strict, field_error
 METHODS = ("auto", "averaged", "numerical")
 MAX_RUNS = 100_000
 MAX_YEARS = 300.0
+MIN_YEARS = 1.0 / 365.25
+"""The shortest horizon (one day): the propagators need a day of space weather after the epoch."""
+
+
+class LifetimeOutput(Strict):
+    format: Literal["parquet", "csv"] = "parquet"
+    plots: bool = True
 
 
 class LifetimeScenario(Strict):
@@ -41,9 +48,10 @@ class LifetimeScenario(Strict):
     method: Literal["auto", "averaged", "numerical"] = "auto"
     runs: int = Field(100, ge=1, le=MAX_RUNS)
     seed: int = Field(0, ge=0, le=(1 << 63) - 1)
-    max_years: float = Field(100.0, gt=0.0, le=MAX_YEARS)
+    max_years: float = Field(100.0, ge=MIN_YEARS, le=MAX_YEARS)
     reentry_altitude_km: float = Field(120.0, ge=60.0, le=200.0)
     fit_span_days: float | None = Field(None, gt=0.0, le=3650.0)
+    output: LifetimeOutput = LifetimeOutput()
 
     @model_validator(mode="after")
     def _one_source(self) -> LifetimeScenario:
@@ -78,4 +86,4 @@ class LifetimeScenario(Strict):
         return None
 
 
-__all__ = ["METHODS", "LifetimeScenario"]
+__all__ = ["METHODS", "LifetimeOutput", "LifetimeScenario"]
