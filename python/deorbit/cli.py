@@ -691,6 +691,12 @@ def _add_mission(sub) -> None:
     add_mission(sub)
 
 
+def _add_report(sub) -> None:
+    from deorbit.report.cli import add_report
+
+    add_report(sub)
+
+
 _EXTRA_COMMANDS: list = [
     _add_floquet,
     _add_campaign,
@@ -701,6 +707,7 @@ _EXTRA_COMMANDS: list = [
     _add_score,
     _add_ground,
     _add_mission,
+    _add_report,
 ]
 
 
