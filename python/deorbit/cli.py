@@ -691,12 +691,6 @@ def _add_mission(sub) -> None:
     add_mission(sub)
 
 
-def _add_report(sub) -> None:
-    from deorbit.report.cli import add_report
-
-    add_report(sub)
-
-
 _EXTRA_COMMANDS: list = [
     _add_floquet,
     _add_campaign,
@@ -707,7 +701,8 @@ _EXTRA_COMMANDS: list = [
     _add_score,
     _add_ground,
     _add_mission,
-    _add_report,
+    lambda sub: __import__("deorbit.lifetime.cli", fromlist=["add_parsers"]).add_parsers(sub),
+    lambda sub: __import__("deorbit.report.cli", fromlist=["add_report"]).add_report(sub),
 ]
 
 
