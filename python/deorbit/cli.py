@@ -703,6 +703,7 @@ _EXTRA_COMMANDS: list = [
     _add_mission,
     lambda sub: __import__("deorbit.lifetime.cli", fromlist=["add_parsers"]).add_parsers(sub),
     lambda sub: __import__("deorbit.report.cli", fromlist=["add_report"]).add_report(sub),
+    lambda sub: __import__("deorbit.compliance.cli", fromlist=["add_compliance"]).add_compliance(sub),
 ]
 
 

@@ -29,6 +29,7 @@ DURATION_DAYS: dict[str, float | None] = {
     "d3_faults": 0.002,
     "d3_attitude": 0.002,
     "mission": 0.02,
+    "compliance": 0.01,  # (max_years: no re-entry, the rules and files still made)
 }
 # p2 has no duration: its run lasts until re-entry, so it starts low (a few hours of lifetime)
 SHORT_RUN: dict[str, dict[str, Any]] = {
@@ -38,10 +39,14 @@ SHORT_RUN: dict[str, dict[str, Any]] = {
         "guidance.step_hours": 1.0,
         "refresh.min_lifetime_days": 0.05,
     },
+    "compliance": {"runs": 2},
 }
 # values that are valid only with companion fields (the model says so in a validator, not in the annotation)
 COMPANIONS: dict[tuple[str, Any], dict[str, Any]] = {
     ("thruster.engine", "custom"): {"thruster.thrust_mN": 1.8, "thruster.isp_s": 1000.0},
+    ("disposal", "none"): {"device_area_m2": None},
+    ("disposal", "thrust"): {"device_area_m2": None, "thrust_time_days": 1.0},
+    ("solve_for", "thrust-time"): {"device_area_m2": None, "disposal": "thrust"},
 }
 
 
@@ -126,4 +131,5 @@ def test_every_allowed_value_runs(kind: SimKind, path: str, value: Any, tmp_path
     assert summary["kind"] == kind.name
     written = [p.name for p in tmp_path.iterdir()]
     assert "summary.json" in written
-    assert any(name.endswith(f".{scn.output.format}") for name in written), written
+    if hasattr(scn, "output"):  # (kinds without an output section write their own formats)
+        assert any(name.endswith(f".{scn.output.format}") for name in written), written

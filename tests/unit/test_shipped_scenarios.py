@@ -17,7 +17,7 @@ ALL = sorted(
     if "montecarlo" not in p.name and read_toml(p).get("kind") not in ANALYSIS_KINDS
     and "base" not in read_toml(p)  # a campaign file (scenarios/d3/faults.toml): its test runs it
 )
-SIM_KINDS = ("orbit", "p1", "p2", "d3_faults", "d3_attitude", "mission", "lifetime")
+SIM_KINDS = ("orbit", "p1", "p2", "d3_faults", "d3_attitude", "mission", "lifetime", "compliance")
 
 
 def _toml_value(v) -> str:

@@ -50,6 +50,14 @@ def _with_units(text: str) -> str:
     return "\n".join(out) + "\n"
 
 
+def _flux_prediction(mode: str) -> str:
+    """SOLAR_FLUX_PREDICTION: how the indices after the epoch were obtained."""
+    if mode.startswith("file:"):
+        return "PREDICTED (user forecast file)"
+    return {"as-of": "PREDICTED (as-of forecast)", "observed": "OBSERVED (hindcast)",
+            "constant": "CONSTANT"}.get(mode, "PREDICTED")
+
+
 def rdm_text(summary: dict[str, Any], *, object_name: str | None = None, message_id: str | None = None,
              creation_date: str | None = None) -> str:
     """The KVN text of the RDM of a lifetime (or compliance) summary (``deorbit.lifetime`` keys)."""
@@ -73,7 +81,7 @@ def rdm_text(summary: dict[str, Any], *, object_name: str | None = None, message
         object_name=str(name), international_designator=str(summary.get("international_designator") or "UNKNOWN"),
         epoch_tzero=at, controlled_reentry="NO", center_name="EARTH", time_system="UTC",
         gravity_model="J2 (zonal)", atmospheric_model="NRLMSISE-00",
-        solar_flux_prediction="PREDICTED" if mode in ("as-of", "") or mode.startswith("file:") else "STRATIFIED",
+        solar_flux_prediction=_flux_prediction(mode),
         reentry_uncertainty_method="STOCHASTIC" if summary.get("runs", 1) > 1 else "NONE",
         drag_parameters_source="FIT" if summary.get("fit_sets_used") else "GIVEN",
         comment=[f"deorbit {summary.get('method', '')} propagator; space weather: {summary.get('space_weather', '')}"],
@@ -96,7 +104,9 @@ def rdm_text(summary: dict[str, Any], *, object_name: str | None = None, message
     cb = summary.get("ballistic_coefficient_m2_kg")
     if cb:
         sc.ballistic_coeff = 1.0 / float(cb)
-    comments = [f"runs {summary.get('runs')}; window = 5-95 % of the runs"]
+    comments = [(f"runs {summary.get('runs')}; window = 5-95 % of the runs; C_b = C_d A / m = {cb} m**2/kg, "
+                f"1 sigma {summary.get('ballistic_coefficient_sigma_m2_kg')}; density error 1 sigma "
+                f"{summary.get('density_sigma_rel')} (relative)")]
     data = n.RdmData(atmospheric_reentry_parameters=arp, spacecraft_parameters=sc if cb else None,
                      comment=comments)
     msg = n.Rdm(header=header, segment=n.RdmSegment(metadata=meta, data=data))

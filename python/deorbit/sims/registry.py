@@ -31,6 +31,7 @@ BUILTIN_KINDS = (
     "deorbit.sims.d3_attitude",
     "deorbit.sims.mission",
     "deorbit.lifetime",
+    "deorbit.compliance",
 )
 """Packages whose ``KIND`` is registered on the first lookup, in this order."""
 

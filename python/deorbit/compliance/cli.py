@@ -1,0 +1,118 @@
+"""`deorbit compliance`: the parser and handler (standard library only at the top: the CLI lists every
+sub-command at start-up)."""
+
+from __future__ import annotations
+
+FLAGS = {
+    "end_of_mission": "--end-of-mission",
+    "disposal": "--disposal",
+    "disposal_epoch": "--disposal-epoch",
+    "device_area_m2": "--device-area-m2",
+    "thruster": "--thruster",
+    "thrust_time_days": "--thrust-days",
+    "solve_for": "--solve-for",
+    "oem_days": "--oem-days",
+    "mass_kg": "--mass-kg",
+}
+
+
+def add_compliance(sub) -> None:
+    from deorbit.cli import finite_float
+    from deorbit.lifetime.cli import _common
+
+    p = sub.add_parser(
+        "compliance", help="disposal rules (FCC 5 y, ESA 5 y at 0.9, IADC/ISO 25 y): verdicts, probabilities, "
+        "margins; RDM, OEM, CZML and an HTML report"
+    )
+    p.add_argument("--tle", help="TLE/3LE or CCSDS OMM (KVN/XML) history of one object")
+    p.add_argument("--at", help="prediction epoch, UTC (default: the last element set's epoch)")
+    p.add_argument("--epoch", help="epoch (UTC) of --elements, in place of --tle")
+    p.add_argument("--elements", nargs=6, type=finite_float,
+                   metavar=("A_KM", "E", "I_DEG", "RAAN_DEG", "ARGP_DEG", "TA_DEG"),
+                   help="osculating GCRF elements at --epoch (as `deorbit propagate`)")
+    p.add_argument("--runs", type=int, default=100, help="runs for the probabilities (default 100)")
+    p.add_argument("--end-of-mission", help="end of the mission, UTC (default: the prediction epoch)")
+    p.add_argument("--disposal", choices=["none", "drag-device", "thrust"], default="none")
+    p.add_argument("--disposal-epoch", help="start of the disposal, UTC (default: the end of the mission)")
+    p.add_argument("--device-area-m2", type=finite_float,
+                   help="deployed drag-device area (default: the P2 device's C_b map at full deployment)")
+    p.add_argument("--thruster", default="electrospray", help="P1 catalogue engine (thrust disposal)")
+    p.add_argument("--thrust-days", type=finite_float, help="thrust arc in days (thrust disposal)")
+    p.add_argument("--solve-for", choices=["none", "area", "thrust-time"], default="none",
+                   help="the smallest deployed area / thrust time that meets each rule")
+    p.add_argument("--oem-days", type=finite_float, default=1.0, help="span of the OEM/CZML trajectory (days)")
+    p.add_argument("--no-plots", action="store_true", help="skip the plots")
+    _common(p, finite_float)
+    p.set_defaults(func=cmd_compliance)
+
+
+def scenario_from_args(args):
+    from pydantic import ValidationError
+
+    from deorbit.compliance.scenario import ComplianceScenario
+    from deorbit.errors import InputError
+    from deorbit.lifetime.cli import FLAGS as LIFETIME_FLAGS
+    from deorbit.lifetime.cli import scenario_from_args as lifetime_from_args
+    from deorbit.scenario import _flag_errors, _format_errors
+
+    data = lifetime_from_args(args).model_dump(exclude_none=True)
+    data.update({"kind": "compliance", "name": "compliance", "disposal": args.disposal, "thruster": args.thruster,
+                 "solve_for": args.solve_for, "oem_days": args.oem_days})
+    for name, flag in (("end_of_mission", "end_of_mission"), ("disposal_epoch", "disposal_epoch"),
+                       ("device_area_m2", "device_area_m2"), ("thrust_time_days", "thrust_days")):
+        if getattr(args, flag) is not None:
+            data[name] = getattr(args, flag)
+    from deorbit.lifetime.tle import utc
+
+    for name in ("end_of_mission", "disposal_epoch"):
+        if name in data:
+            utc(data[name])
+    try:
+        return ComplianceScenario.model_validate(data)
+    except ValidationError as exc:
+        lines = _flag_errors(exc, {**LIFETIME_FLAGS, **FLAGS})
+        raise InputError("; ".join(lines) if lines else _format_errors(exc, "deorbit compliance")) from None
+
+
+def text(summary: dict) -> str:
+    s = summary
+    lines = [(f"{s.get('object_name') or s.get('object_id') or s['name']}: prediction at {s['at_utc']}, "
+             f"end of mission {s['end_of_mission_utc']}, disposal {s['disposal']['kind']}")]
+    if s["lifetime_days"] is None:
+        lines.append(f"no re-entry within the horizon ({s['max_years']:g} years)")
+    else:
+        lines.append(f"re-entry {s['reentry_utc']} (median, {s['lifetime_days']:.1f} days)"
+                     + (f", 5-95 %: {s['reentry_utc_p05']} .. {s['reentry_utc_p95']}" if s["reentry_utc_p05"] else ""))
+    for r in s["rules"]:
+        margin = "n/a" if r["margin_days"] is None else f"{r['margin_days']:+.0f} d"
+        lines.append(f"  {r['name']:<22} {r['limit_years']:>4g} y  P = {r['probability']:.3f} "
+                     f"(needs {r['required_probability']:g})  margin {margin:>9}  "
+                     + ("COMPLIANT" if r["compliant"] else "NOT COMPLIANT"))
+    for sol in s.get("solutions", []):
+        key = "area_m2" if "area_m2" in sol else "thrust_time_days"
+        value = "not reachable" if sol[key] is None else f"{sol[key]:.4g}"
+        lines.append(f"  smallest {key} for {sol['name']}: {value}")
+    return "\n".join(lines)
+
+
+def cmd_compliance(args) -> int:
+    from deorbit.cli import _dumps
+    from deorbit.errors import InputError
+
+    scn = scenario_from_args(args)
+    if args.workers is not None and args.workers < 1:
+        raise InputError(f"invalid --workers {args.workers}: at least 1")
+    progress = not args.quiet
+    from deorbit.compliance.job import assess, write_outputs
+
+    if args.out:
+        from deorbit._io import staged_output_dir
+
+        with staged_output_dir(args.out) as stage:
+            a = assess(scn, runs_dir=stage / "runs" if scn.runs > 1 else None, progress=progress,
+                       workers=args.workers)
+            summary = write_outputs(scn, a, stage, plots=not args.no_plots)
+    else:
+        summary = assess(scn, progress=progress, workers=args.workers).summary
+    print(_dumps(summary) if args.json else text(summary))
+    return 0
