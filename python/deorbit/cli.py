@@ -704,6 +704,7 @@ _EXTRA_COMMANDS: list = [
     lambda sub: __import__("deorbit.lifetime.cli", fromlist=["add_parsers"]).add_parsers(sub),
     lambda sub: __import__("deorbit.report.cli", fromlist=["add_report"]).add_report(sub),
     lambda sub: __import__("deorbit.compliance.cli", fromlist=["add_compliance"]).add_compliance(sub),
+    lambda sub: __import__("deorbit.exchange.cli", fromlist=["add_czml"]).add_czml(sub),
 ]
 
 

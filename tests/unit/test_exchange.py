@@ -144,3 +144,15 @@ def test_p2_czml_of_a_result_directory(tmp_path):
     g = np.array(by_id["guidance"]["polyline"]["positions"]["cartographicDegrees"]).reshape(-1, 3)
     assert np.array_equal(g[:, 1], cols["guidance_lat_deg"])
     assert by_id["target"]["position"]["cartographicDegrees"][:2] == [110.5, 20.5]
+
+
+def test_czml_command_writes_the_p2_file_and_refuses_other_kinds(tmp_path):
+    from conftest import run_cli
+
+    test_p2_czml_of_a_result_directory(tmp_path)
+    p = run_cli("czml", str(tmp_path), "-o", str(tmp_path / "x.czml"))
+    assert p.returncode == 0, p.stderr
+    assert {d["id"] for d in json.loads((tmp_path / "x.czml").read_text())} >= {"flown", "guidance", "target"}
+    (tmp_path / "summary.json").write_text(json.dumps({"kind": "orbit", "epoch": "2020-01-01T00:00:00Z"}))
+    p = run_cli("czml", str(tmp_path))
+    assert p.returncode == 2 and "a P2 result directory" in p.stderr and not (tmp_path / "p2.czml").exists()
