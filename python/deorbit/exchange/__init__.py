@@ -8,8 +8,22 @@ extension module, because the GPL-3.0 ``ccsds-ndm`` reader that the tests use in
 
 from __future__ import annotations
 
-from deorbit.exchange.czml import p2_czml, prediction_czml, write_czml
-from deorbit.exchange.oem import write_oem
-from deorbit.exchange.rdm import RDM_UNITS, rdm_text, write_rdm
-
 __all__ = ["RDM_UNITS", "p2_czml", "prediction_czml", "rdm_text", "write_czml", "write_oem", "write_rdm"]
+
+_LAZY = {  # loaded on first use: `deorbit.exchange.cli` is imported at every start of the command line
+    "p2_czml": "deorbit.exchange.czml",
+    "prediction_czml": "deorbit.exchange.czml",
+    "write_czml": "deorbit.exchange.czml",
+    "write_oem": "deorbit.exchange.oem",
+    "RDM_UNITS": "deorbit.exchange.rdm",
+    "rdm_text": "deorbit.exchange.rdm",
+    "write_rdm": "deorbit.exchange.rdm",
+}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
