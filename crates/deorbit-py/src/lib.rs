@@ -12,12 +12,14 @@ mod deployer;
 mod env;
 mod errors;
 mod floquet;
+mod lifetime;
 mod mission;
 mod orbit;
 mod p1;
 mod p2;
 mod progress;
 mod sun;
+mod swdata;
 mod vocab;
 
 #[pymodule]
@@ -28,8 +30,10 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     env::register(m)?;
     sun::register(m)?;
     d3data::register(m)?;
+    swdata::register(m)?;
     orbit::register(m)?;
     floquet::register(m)?;
+    lifetime::register(m)?;
     p1::register(m)?;
     p2::register(m)?;
     d3::register(m)?;

@@ -7,6 +7,7 @@ directory (``runs/``) and the four plots.
 
 from __future__ import annotations
 
+import logging
 import math
 import tempfile
 import time
@@ -21,6 +22,7 @@ from deorbit.errors import InputError
 from deorbit.lifetime.scenario import LifetimeScenario
 from deorbit.lifetime.tle import TrackingHistory, iso, read_tracking, utc
 
+LOG = logging.getLogger("deorbit.lifetime")
 DENSITY_SIGMA_REL = 0.15
 """1σ of the density-model error sampled by the runs (a factor on NRLMSISE-00's density, cut at ±3σ): the
 error of empirical thermosphere models is of order 10-20 % (1σ) (Vallado & Finkleman 2014, §5); the fitted C_b
@@ -119,11 +121,11 @@ def predict_lifetime(
     *,
     base_dir: str | None = None,
     runs_dir: str | Path | None = None,
-    progress: bool = True,
-    workers: int | None = None,
+    backend: dict[str, Any] | None = None,
 ) -> Prediction:
     """Fits, forecasts and propagates; ``scn.runs`` > 1 runs the dispersed runs through the campaign engine
-    into ``runs_dir`` (a temporary directory if None)."""
+    into ``runs_dir`` (a temporary directory if None) on ``backend`` (keyword arguments of
+    :func:`deorbit.campaign.run_campaign`: backend, workers, scheduler, cluster, progress, ...; default local)."""
     from deorbit.lifetime.fit import PRIOR_SIGMA_REL, fit_ballistic_coefficient
 
     t_start = time.perf_counter()
@@ -132,6 +134,7 @@ def predict_lifetime(
     prior = scn.prior_m2_kg()
     fit = None
     if hist is not None:
+        LOG.info("fitting C_b to the %d sets at or before %s", len(hist), iso(at))
         fit = fit_ballistic_coefficient(
             hist,
             at,
@@ -146,11 +149,13 @@ def predict_lifetime(
         sigma = scn.ballistic_coefficient_sigma_m2_kg
         if sigma is None:
             sigma = PRIOR_SIGMA_REL * cb
+    LOG.info("C_b %.4g ± %.2g m²/kg; propagating the nominal decay", cb, sigma)
     nominal = decay(scn, at, r, v, cb, source.table_path(scn.space_weather_member), scn.density_scale)
     rows: list[dict[str, Any]] = []
     band = None
     if scn.runs > 1:
-        rows = _campaign(scn, at, r, v, cb, sigma, source, runs_dir, progress, workers)
+        LOG.info("%d runs (C_b, density error, forecast members) through the campaign engine", scn.runs)
+        rows = _campaign(scn, at, r, v, cb, sigma, source, runs_dir, backend or {})
         band = _band(scn, at, r, v, source, rows)
     summary = _summary(scn, at, fit, cb, sigma, nominal, rows, source, hist)
     summary["compute_s"] = time.perf_counter() - t_start
@@ -196,8 +201,7 @@ def _campaign(
     sigma: float,
     source: Any,
     runs_dir: str | Path | None,
-    progress: bool,
-    workers: int | None,
+    backend: dict[str, Any],
 ) -> list[dict[str, Any]]:
     from deorbit.campaign import load_results, run_campaign
     from deorbit.lifetime.toml_text import toml_text
@@ -252,7 +256,7 @@ def _campaign(
         (spec_dir / "base.toml").write_text(toml_text(base), encoding="utf-8")
         (spec_dir / "campaign.toml").write_text(toml_text(campaign), encoding="utf-8")
         out = Path(runs_dir) if runs_dir is not None else spec_dir / "runs"
-        run_campaign(spec_dir / "campaign.toml", out, backend="local", workers=workers, progress=progress)
+        run_campaign(spec_dir / "campaign.toml", out, **{"backend": "local", **backend})
         table = load_results(out)
     return table.to_pylist()
 
@@ -367,7 +371,9 @@ def _summary(
     return out
 
 
-def write_outputs(pred: Prediction, out_dir: Path, fmt: str = "parquet", plots: bool = True) -> dict[str, Any]:
+def write_outputs(
+    pred: Prediction, out_dir: Path, fmt: str = "parquet", plots: bool = True
+) -> dict[str, Any]:
     from deorbit._io import write_json, write_table
 
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -417,7 +423,10 @@ def run(
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     pred = predict_lifetime(
-        scn, base_dir=base_dir, runs_dir=out_dir / "runs" if scn.runs > 1 else None, progress=progress
+        scn,
+        base_dir=base_dir,
+        runs_dir=out_dir / "runs" if scn.runs > 1 else None,
+        backend={"progress": progress},
     )
     return write_outputs(pred, out_dir, fmt or "parquet", True if plots is None else plots)
 

@@ -25,6 +25,9 @@ MINIMUM_HALF_WINDOW_MONTHS = 48
 MINIMUM_CONFIRM_MONTHS = 12
 #: Months of the current cycle compared with each analogue to scale it.
 SCALE_WINDOW_MONTHS = 36
+#: Months of Ap compared with each analogue's to scale its Ap (for the whole forecast: geomagnetic
+#: activity drifts over decades, cycles 20–22 were more active than 23–25).
+AP_SCALE_WINDOW_MONTHS = 36
 #: Weight of the prior scale 1, in months of an average cycle's excess over the floor.
 SCALE_PRIOR_MONTHS = 12
 #: Bounds of the amplitude scale.
@@ -210,6 +213,7 @@ def forecast_cycles(
         n_months,
         phase_shifts_months=phase_shifts_months,
         spread=spread,
+        ap_month=lib.ap_month,
     )
 
 
@@ -232,7 +236,7 @@ def spread_factors(
             for i, lead in enumerate(leads):
                 seen = blind is None or not (blind[0] <= t + lead < blind[1])
                 if seen and t + lead < lib.f107_level.size and np.isfinite(lib.f107_level[t + lead]):
-                    errors[i].append(abs(lib.f107_level[t + lead] - _band(fc, int(lead))[0]))
+                    errors[i].append(abs(lib.f107_level[t + lead] - float(np.median(fc.f107[:, int(lead)]))))
     q = np.array(
         [np.quantile(r, COVERAGE_TARGET) if len(r) >= MIN_CALIBRATION_CASES else np.nan for r in errors]
     )
@@ -251,15 +255,18 @@ def forecast_from_library(
     *,
     phase_shifts_months: tuple[int, ...] = DEFAULT_PHASE_SHIFTS_MONTHS,
     spread: np.ndarray | None = None,
+    ap_month: np.ndarray | None = None,
 ) -> CycleForecast:
     """The ensemble for the months from index `first` on, `phase` months after the current cycle's
-    minimum, with the current cycle's monthly means `f107_month[:first]` and the analogues of `lib`."""
+    minimum, with the current cycle's monthly means `f107_month[:first]` (and `ap_month[:first]`, which
+    scale the analogues' Ap to the recent level when given) and the analogues of `lib`."""
     segs = lib.segments
     f_level = lib.f107_level
     floor = float(min(np.min(f_level[a:b]) for a, b in segs))
     excess = np.concatenate([f_level[a:b] - floor for a, b in segs])
     prior = SCALE_PRIOR_MONTHS * float(np.mean(excess))
     window = min(SCALE_WINDOW_MONTHS, phase)
+    ap_prior = SCALE_PRIOR_MONTHS * float(np.mean(np.concatenate([lib.ap_level[a:b] for a, b in segs])))
     members_f, members_a, scales, starts = [], [], [], []
     for k in range(len(segs)):
         for shift in phase_shifts_months:
@@ -273,7 +280,12 @@ def forecast_from_library(
             scale = np.ones(n_months)
             scale[:n_cur] = s
             members_f.append(floor + scale * (f_level[idx] - floor))
-            members_a.append(lib.ap_level[idx])
+            s_ap = 1.0
+            if ap_month is not None and first >= AP_SCALE_WINDOW_MONTHS:
+                past_ap, _ = lib.walk(k, phase - AP_SCALE_WINDOW_MONTHS + shift, AP_SCALE_WINDOW_MONTHS)
+                y_ap, x_ap = ap_month[first - AP_SCALE_WINDOW_MONTHS : first], lib.ap_month[past_ap]
+                s_ap = float(np.clip((y_ap.sum() + ap_prior) / (x_ap.sum() + ap_prior), *SCALE_RANGE))
+            members_a.append(s_ap * lib.ap_level[idx])
             scales.append(s)
             starts.append(lib.first_month + segs[k][0])
     f107 = np.asarray(members_f)
@@ -399,8 +411,13 @@ def hindcast_records(
 
     def record(fc: CycleForecast, t: int, cycle: int) -> None:
         persist = float(np.mean(full.f107_month[t - 12 : t]))
+        ap_persist = float(np.mean(full.ap_month[t - 12 : t]))
         for lead in leads_months:
-            if t + lead < truth.size and np.isfinite(truth[t + lead]):
+            if (
+                t + lead < truth.size
+                and np.isfinite(truth[t + lead])
+                and np.isfinite(full.ap_level[t + lead])
+            ):
                 med, lo, hi = _band(fc, lead)
                 out.append(
                     {
@@ -413,6 +430,9 @@ def hindcast_records(
                         "p05": lo,
                         "p95": hi,
                         "persistence": persist,
+                        "ap_truth": float(full.ap_level[t + lead]),
+                        "ap_median": float(np.median(fc.ap[:, lead])),
+                        "ap_persistence": ap_persist,
                     }
                 )
 
@@ -434,7 +454,14 @@ def hindcast_records(
             spread = spread_factors(lib, n, phase_shifts_months, blind=(a, b))
             for t in range(a + step_months, b, step_months):
                 fc = forecast_from_library(
-                    lib, full.f107_month, t, t - a, n, phase_shifts_months=phase_shifts_months, spread=spread
+                    lib,
+                    full.f107_month,
+                    t,
+                    t - a,
+                    n,
+                    phase_shifts_months=phase_shifts_months,
+                    spread=spread,
+                    ap_month=full.ap_month,
                 )
                 record(fc, t, j)
     else:
@@ -444,7 +471,8 @@ def hindcast_records(
 
 def skill_summary(records: list[dict], lead: int) -> dict[str, float]:
     """Median absolute error of the median and of persistence (sfu, and % of the truth), coverage of the
-    5–95 % band and its median half-width, over the records of one lead."""
+    5–95 % band and its median half-width, and the median absolute errors of the smoothed Ap (ensemble
+    median and persistence), over the records of one lead."""
     r = [x for x in records if x["lead"] == lead]
     if not r:
         return {"n": 0}
@@ -459,4 +487,6 @@ def skill_summary(records: list[dict], lead: int) -> dict[str, float]:
         "persistence_abs_err_sfu": float(np.median(np.abs(per - truth))),
         "coverage": float(np.mean((lo <= truth) & (truth <= hi))),
         "half_width_sfu": float(np.median((hi - lo) / 2)),
+        "ap_median_abs_err": float(np.median([abs(x["ap_median"] - x["ap_truth"]) for x in r])),
+        "ap_persistence_abs_err": float(np.median([abs(x["ap_persistence"] - x["ap_truth"]) for x in r])),
     }
