@@ -68,6 +68,9 @@ class _FakeCase:
         self.scn = S()
         self.scn.solve_for = solve_for
 
+    def area_max_m2(self):
+        return 50.0
+
     def evaluate(self, size):
         self.calls += 1
         return None, 10.0 * YEAR_DAYS / size * self.spread, {}

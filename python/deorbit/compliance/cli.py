@@ -97,22 +97,20 @@ def text(summary: dict) -> str:
 
 def cmd_compliance(args) -> int:
     from deorbit.cli import _dumps
-    from deorbit.errors import InputError
+    from deorbit.compliance.job import assess, write_outputs
+    from deorbit.lifetime.cli import _backend, _log_to_stderr
 
     scn = scenario_from_args(args)
-    if args.workers is not None and args.workers < 1:
-        raise InputError(f"invalid --workers {args.workers}: at least 1")
-    progress = not args.quiet
-    from deorbit.compliance.job import assess, write_outputs
+    backend = _backend(args)
+    _log_to_stderr(not args.quiet)
 
     if args.out:
         from deorbit._io import staged_output_dir
 
         with staged_output_dir(args.out) as stage:
-            a = assess(scn, runs_dir=stage / "runs" if scn.runs > 1 else None, progress=progress,
-                       workers=args.workers)
+            a = assess(scn, runs_dir=stage / "runs" if scn.runs > 1 else None, backend=backend)
             summary = write_outputs(scn, a, stage, plots=not args.no_plots)
     else:
-        summary = assess(scn, progress=progress, workers=args.workers).summary
+        summary = assess(scn, backend=backend).summary
     print(_dumps(summary) if args.json else text(summary))
     return 0

@@ -58,10 +58,10 @@ def _days(pred: Any, offset_days: float) -> np.ndarray:
 class _Case:
     """The prediction after the disposal as a function of its size (area or thrust time)."""
 
-    def __init__(self, scn: ComplianceScenario, base_dir: str | None, progress: bool, workers: int | None):
+    def __init__(self, scn: ComplianceScenario, base_dir: str | None, backend: dict[str, Any]):
         from deorbit.lifetime.job import initial_state, predict_lifetime
 
-        self.scn, self.base_dir, self.progress, self.workers = scn, base_dir, progress, workers
+        self.scn, self.base_dir, self.backend = scn, base_dir, backend
         life = scn.lifetime_part()
         self.at, self.r, self.v, _ = initial_state(life, base_dir)
         self.eom = _utc(scn.end_of_mission) if scn.end_of_mission else self.at
@@ -69,7 +69,7 @@ class _Case:
         self.runs_dir: Path | None = None
         if scn.disposal == "none":
             return
-        self.base = predict_lifetime(life.model_copy(update={"runs": 1}), base_dir=base_dir, progress=False)
+        self.base = predict_lifetime(life.model_copy(update={"runs": 1}), base_dir=base_dir, backend=backend)
         s = self.base.summary
         self.cb, self.sigma_rel = s["ballistic_coefficient_m2_kg"], s["ballistic_coefficient_sigma_m2_kg"] / s[
             "ballistic_coefficient_m2_kg"]
@@ -108,10 +108,11 @@ class _Case:
         return math.sqrt(MU_EARTH_M3_S2) * (a_re**-0.5 - a0**-0.5) / self.decel / 86_400.0
 
     def area_max_m2(self) -> float:
-        """The largest area the solve tries: AREA_MAX_M2, or the area that brings C_b to the scenario's limit
-        of 1 m²/kg."""
+        """The largest area the solve tries: AREA_MAX_M2, or the area whose C_b, dispersed by the runs (up to
+        +3σ), stays within the scenario's limit of 1 m²/kg."""
         cd = self.scn.cd if self.scn.cd is not None else 2.2
-        return min(AREA_MAX_M2, 0.999 * (CB_MAX_M2_KG - self.cb) * self.scn.mass_kg / cd)
+        cb_limit = 0.999 * CB_MAX_M2_KG / (1.0 + 3.0 * self.sigma_rel)
+        return min(AREA_MAX_M2, (cb_limit - self.cb) * self.scn.mass_kg / cd)
 
     def scenario(self, size: float) -> tuple[Any, datetime, dict[str, Any]]:
         """The lifetime scenario after a disposal of ``size`` (m² of area or days of thrust)."""
@@ -166,8 +167,7 @@ class _Case:
             out = (None, np.full(max(self.scn.runs, 1), np.inf), {**info, "epoch": start})
             self.cache[size] = out
             return out
-        pred = predict_lifetime(life, base_dir=self.base_dir, runs_dir=runs_dir, progress=self.progress,
-                                workers=self.workers)
+        pred = predict_lifetime(life, base_dir=self.base_dir, runs_dir=runs_dir, backend=self.backend)
         out = (pred, _days(pred, (start - self.at) / DAY), {**info, "epoch": start})
         self.cache[size] = out
         return out
@@ -220,7 +220,7 @@ def _solve(case: _Case) -> tuple[float, list[dict[str, Any]]]:
 
 
 def assess(scn: ComplianceScenario, *, base_dir: str | None = None, runs_dir: Path | None = None,
-           progress: bool = True, workers: int | None = None) -> Assessment:
+           backend: dict[str, Any] | None = None) -> Assessment:
     """The compliance of ``scn``: the (disposed) prediction, the verdict of every rule and, with
     ``solve_for``, the smallest disposal meeting each rule."""
     import time
@@ -229,12 +229,12 @@ def assess(scn: ComplianceScenario, *, base_dir: str | None = None, runs_dir: Pa
     from deorbit.lifetime.tle import iso
 
     t0 = time.perf_counter()
-    case = _Case(scn, base_dir, progress, workers)
+    backend = backend or {}
+    case = _Case(scn, base_dir, backend)
     solutions = None
     disposal: dict[str, Any] = {"kind": "none"}
     if scn.disposal == "none":
-        pred = predict_lifetime(scn.lifetime_part(), base_dir=base_dir, runs_dir=runs_dir, progress=progress,
-                                workers=workers)
+        pred = predict_lifetime(scn.lifetime_part(), base_dir=base_dir, runs_dir=runs_dir, backend=backend)
         days = _days(pred, 0.0)
         start, r0, v0 = case.at, case.r, case.v
     else:
@@ -338,7 +338,7 @@ def trajectory(a: Assessment, scn: ComplianceScenario) -> tuple[np.ndarray, np.n
 
 def run(scn: ComplianceScenario, out_dir: Path, base_dir: str | None = None, fmt: str | None = None,
         plots: bool | None = None, progress: bool = True, duration_days: float | None = None,
-        workers: int | None = None) -> dict[str, Any]:
+        backend: dict[str, Any] | None = None) -> dict[str, Any]:
     """The `deorbit run` / `deorbit compliance` job (``--duration-days`` sets ``max_years``)."""
     if duration_days is not None:
         if not duration_days > 0:
@@ -346,8 +346,8 @@ def run(scn: ComplianceScenario, out_dir: Path, base_dir: str | None = None, fmt
         scn = scn.model_copy(update={"max_years": min(duration_days / _rules.YEAR_DAYS, scn.max_years)})
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    a = assess(scn, base_dir=base_dir, runs_dir=out_dir / "runs" if scn.runs > 1 else None, progress=progress,
-               workers=workers)
+    a = assess(scn, base_dir=base_dir, runs_dir=out_dir / "runs" if scn.runs > 1 else None,
+               backend=backend if backend is not None else {"progress": progress})
     return write_outputs(scn, a, out_dir, True if plots is None else plots, fmt or "parquet")
 
 
