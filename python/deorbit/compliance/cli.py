@@ -109,7 +109,7 @@ def cmd_compliance(args) -> int:
 
         with staged_output_dir(args.out) as stage:
             a = assess(scn, runs_dir=stage / "runs" if scn.runs > 1 else None, backend=backend)
-            summary = write_outputs(scn, a, stage, plots=not args.no_plots)
+            summary = write_outputs(scn, a, stage, plots=not args.no_plots, label=args.out)
     else:
         summary = assess(scn, backend=backend).summary
     print(_dumps(summary) if args.json else text(summary))

@@ -278,8 +278,9 @@ def assess(scn: ComplianceScenario, *, base_dir: str | None = None, runs_dir: Pa
 
 
 def write_outputs(scn: ComplianceScenario, a: Assessment, out_dir: Path, plots: bool = True,
-                  fmt: str = "parquet") -> dict[str, Any]:
-    """Writes the assessment's files into ``out_dir`` and returns the summary (as written)."""
+                  fmt: str = "parquet", label: str | None = None) -> dict[str, Any]:
+    """Writes the assessment's files into ``out_dir`` and returns the summary (as written); ``label``: the
+    output directory's name shown in the report (``out_dir`` may be a staged temporary one)."""
     from deorbit._io import write_json
     from deorbit.exchange import prediction_czml, write_czml, write_oem, write_rdm
     from deorbit.lifetime.job import write_outputs as write_lifetime
@@ -313,7 +314,7 @@ def write_outputs(scn: ComplianceScenario, a: Assessment, out_dir: Path, plots: 
     write_json(out_dir / "summary.json", summary)
     from deorbit.report import write_report
 
-    write_report(out_dir, out_dir / "report.html")
+    write_report(out_dir, out_dir / "report.html", label=label)
     return summary
 
 

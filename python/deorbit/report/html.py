@@ -149,8 +149,10 @@ def _load_summary(directory: Path) -> tuple[dict[str, Any], list[tuple[str, str]
     )
 
 
-def build_report(directory: str | Path, scenario_file: str | Path | None = None) -> tuple[str, dict[str, Any]]:
-    """The HTML text of the report of ``directory`` and the summary it shows."""
+def build_report(directory: str | Path, scenario_file: str | Path | None = None,
+                 label: str | None = None) -> tuple[str, dict[str, Any]]:
+    """The HTML text of the report of ``directory`` and the summary it shows (``label``: the directory's
+    name to show, default its path; a job writing into a staged directory gives the final one)."""
     from deorbit import __version__
 
     d = Path(directory)
@@ -165,7 +167,7 @@ def build_report(directory: str | Path, scenario_file: str | Path | None = None)
     kind = str(summary.get("kind", "result"))
     name = str(summary.get("name") or summary.get("scenario") or summary.get("object_name") or d.name)
     created = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
-    src = html.escape(str(d.resolve()))
+    src = html.escape(label if label is not None else str(d.resolve()))
     parts = [
         "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\">",
         _CSP,
@@ -203,13 +205,13 @@ def build_report(directory: str | Path, scenario_file: str | Path | None = None)
 
 
 def write_report(directory: str | Path, out: str | Path | None = None,
-                 scenario_file: str | Path | None = None) -> Path:
+                 scenario_file: str | Path | None = None, label: str | None = None) -> Path:
     """Writes the report of ``directory`` (atomically) to ``out`` (default ``DIR/report.html``)."""
     from deorbit._io import atomic_path, check_output_file
 
     target = Path(out) if out is not None else Path(directory) / "report.html"
     check_output_file(target, "-o/--out")
-    text, _ = build_report(directory, scenario_file)
+    text, _ = build_report(directory, scenario_file, label)
     with atomic_path(target) as tmp:
         tmp.write_text(text, encoding="utf-8")
     return target
