@@ -30,6 +30,7 @@ DURATION_DAYS: dict[str, float | None] = {
     "d3_attitude": 0.002,
     "mission": 0.02,
     "lifetime": 0.05,
+    "compliance": 0.01,  # (max_years: no re-entry, the rules and files still made)
 }
 # p2 has no duration: its run lasts until re-entry, so it starts low (a few hours of lifetime)
 SHORT_RUN: dict[str, dict[str, Any]] = {
@@ -40,10 +41,14 @@ SHORT_RUN: dict[str, dict[str, Any]] = {
         "refresh.min_lifetime_days": 0.05,
     },
     "lifetime": {"runs": 1, "at": "2024-01-05T12:00:00Z"},  # one run, a short fit window
+    "compliance": {"runs": 2},
 }
 # values that are valid only with companion fields (the model says so in a validator, not in the annotation)
 COMPANIONS: dict[tuple[str, Any], dict[str, Any]] = {
     ("thruster.engine", "custom"): {"thruster.thrust_mN": 1.8, "thruster.isp_s": 1000.0},
+    ("disposal", "none"): {"device_area_m2": None},
+    ("disposal", "thrust"): {"device_area_m2": None, "thrust_time_days": 1.0},
+    ("solve_for", "thrust-time"): {"device_area_m2": None, "disposal": "thrust"},
 }
 
 
@@ -128,4 +133,5 @@ def test_every_allowed_value_runs(kind: SimKind, path: str, value: Any, tmp_path
     assert summary["kind"] == kind.name
     written = [p.name for p in tmp_path.iterdir()]
     assert "summary.json" in written
-    assert any(name.endswith(f".{scn.output.format}") for name in written), written
+    if hasattr(scn, "output"):  # (kinds without an output section write their own formats)
+        assert any(name.endswith(f".{scn.output.format}") for name in written), written
