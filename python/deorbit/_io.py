@@ -316,11 +316,22 @@ def write_table(
 
 def _arrow_array(values: Any) -> Any:
     """A pyarrow array of a 1-D column; fixed-width numbers are wrapped without copying or converting,
-    and without pyarrow's `pa.array` path, which imports pandas (≈ 0.3 s) when it is installed."""
+    booleans and text are built from their buffers, all without pyarrow's `pa.array` path, which imports
+    pandas (≈ 0.3 s, and as much again when the interpreter exits) when it is installed."""
     import pyarrow as pa
 
     a = np.asarray(values)
     if a.ndim == 1 and a.dtype.kind in "iuf" and a.dtype.isnative:
         a = np.ascontiguousarray(a)
         return pa.Array.from_buffers(pa.from_numpy_dtype(a.dtype), len(a), [None, pa.py_buffer(a)])
+    if a.ndim == 1 and a.dtype.kind == "b":  # Arrow packs booleans eight to a byte, least significant first
+        bits = np.packbits(a.astype(np.uint8), bitorder="little")
+        return pa.Array.from_buffers(pa.bool_(), len(a), [None, pa.py_buffer(bits)])
+    if a.ndim == 1 and a.dtype.kind == "U":  # text (a mission's phase and mode): UTF-8 bytes and offsets
+        encoded = [s.encode("utf-8") for s in a.tolist()]
+        ends = np.cumsum([len(b) for b in encoded], dtype=np.int64)
+        if len(ends) == 0 or ends[-1] < 2**31:  # 32-bit offsets (Arrow's `string`, as pa.array gives)
+            offsets = np.concatenate([np.zeros(1, np.int32), ends.astype(np.int32)])
+            data = pa.py_buffer(b"".join(encoded))
+            return pa.Array.from_buffers(pa.string(), len(a), [None, pa.py_buffer(offsets), data])
     return pa.array(a)

@@ -45,10 +45,8 @@ def run(
         path = "mission.max_days"
         scn = with_updates(scn, {path: duration_days}, {path: "duration_days"})  # type: ignore[assignment]
     fmt = fmt or scn.output.format
-    if fmt == "parquet":  # the table code is loaded before the run (a text column imports pandas: about a
-        import pyarrow as pa  # second), so that after Ctrl-C the output is written at once
-
-        pa.table({"phase": np.asarray(["DEPLOYED"])})
+    if fmt == "parquet":  # the table code is loaded before the run, so that after Ctrl-C the output is
+        import pyarrow.parquet  # noqa: F401 (written at once)
     with progress_bar(f"mission {scn.name}", enabled=progress) as cb:
         sim = MissionSimulation(scn, base_dir=base_dir, progress=cb)
         if ground is not None:

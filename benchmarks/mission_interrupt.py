@@ -1,0 +1,113 @@
+"""Ctrl-C of a mission: how long from SIGINT to the output on disk and to the process's exit. Prints figures
+(nothing is asserted).
+
+    python benchmarks/mission_interrupt.py [--at 1.5 3 5 8 12] [--repeat 1] [--trace]
+                                           [--scenario scenarios/d3/mission.toml]
+
+Starts `deorbit mission SCENARIO -o DIR --quiet` (a fresh interpreter, as a user would), sends SIGINT after
+each of the ``--at`` delays (seconds from the start, so some land in the start-up and some in the run), and
+measures, from the signal: ``written`` (DIR/summary.json appears, i.e. the staged output moved into place,
+polled every 2 ms) and ``exit`` (the process ends). Also prints the exit status and the summary's
+``interrupted`` flag, and the median and the worst of each figure. With ``--trace``, the child runs with
+``-X importtime`` and the modules it imported after the signal are listed (what the teardown costs).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import signal
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+POLL_S = 0.002
+
+
+def trial(scenario: str, at_s: float, out: Path, trace: bool) -> dict:
+    argv = [
+        sys.executable,
+        *(["-X", "importtime"] if trace else []),
+        "-m",
+        "deorbit.cli",
+        "mission",
+        scenario,
+        "-o",
+        str(out),
+        "--quiet",
+    ]
+    started = time.perf_counter()
+    proc = subprocess.Popen(argv, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    while time.perf_counter() - started < at_s and proc.poll() is None:
+        time.sleep(POLL_S)
+    if proc.poll() is not None:
+        return {"at_s": at_s, "finished_before_signal": True}
+    signalled = time.perf_counter()
+    proc.send_signal(signal.SIGINT)
+    written = None
+    while proc.poll() is None:
+        if written is None and (out / "summary.json").exists():
+            written = time.perf_counter() - signalled
+        time.sleep(POLL_S)
+    exited = time.perf_counter() - signalled
+    if written is None and (out / "summary.json").exists():
+        written = exited
+    err = proc.stderr.read()
+    summary = json.loads((out / "summary.json").read_text()) if (out / "summary.json").exists() else {}
+    row = {
+        "at_s": at_s,
+        "rc": proc.returncode,
+        "written_s": written,
+        "exit_s": exited,
+        "interrupted": summary.get("interrupted"),
+        "elapsed_days": summary.get("mission_elapsed_days"),
+    }
+    if trace:
+        row["late_imports"] = [
+            line.split("|")[-1].strip()
+            for line in err.splitlines()
+            if line.startswith("import time:") and "|" in line
+        ][-15:]
+    return row
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--at", type=float, nargs="+", default=[1.5, 3.0, 5.0, 8.0, 12.0])
+    ap.add_argument("--repeat", type=int, default=1)
+    ap.add_argument("--scenario", default="scenarios/d3/mission.toml")
+    ap.add_argument("--trace", action="store_true")
+    args = ap.parse_args()
+    # the children get SIGINT's default action, as a command started from a terminal does (started in the
+    # background of a non-interactive shell, this script inherits SIGINT ignored, and so would they: an
+    # ignored SIGINT survives exec, a handled one is reset to the default)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for r in range(args.repeat):
+            for k, at_s in enumerate(args.at):
+                row = trial(args.scenario, at_s, Path(tmp) / f"run-{r}-{k}", args.trace)
+                rows.append(row)
+                print(json.dumps(row), flush=True)
+    done = [r for r in rows if not r.get("finished_before_signal")]
+    for key in ("written_s", "exit_s"):
+        values = [r[key] for r in done if r.get(key) is not None]
+        if values:
+            print(
+                f"{key}: n={len(values)} median {statistics.median(values):.3f} s, "
+                f"min {min(values):.3f} s, max {max(values):.3f} s"
+            )
+    statuses, flags = sorted({r["rc"] for r in done}), sorted({str(r["interrupted"]) for r in done})
+    print(
+        f"exit statuses {statuses}, interrupted flags {flags}; "
+        f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs"
+    )
+
+
+if __name__ == "__main__":
+    main()
