@@ -33,6 +33,7 @@ from support.doc_examples import (
     DocExampleError,
     check_command,
     check_synopsis,
+    inline_commands,
     is_synopsis,
     read_blocks,
 )
@@ -148,6 +149,15 @@ def test_doc_example(block: Block, checkout: Path):
         assert not block.markers, f"{block.where}: a marker above a block that is {NOT_EXAMPLES}"
 
 
+@pytest.mark.parametrize("path", DOCS, ids=[p.name for p in DOCS])
+def test_inline_commands_exist(path: Path):
+    """A command quoted in the text (`` `deorbit campaign resume DIR --repair` ``) names sub-commands and
+    flags that exist."""
+    parser = build_parser()
+    for words in inline_commands(path):
+        check_synopsis(words, parser)
+
+
 def test_the_documents_have_examples():
     kinds = [(b.path.name, b.is_python, b.is_shell) for b in BLOCKS]
     assert ("README.md", False, True) in kinds and ("campaigns.md", True, False) in kinds
@@ -163,6 +173,9 @@ def test_the_checks_refuse_what_the_cli_does_not_have():
         check_synopsis(shlex.split("deorbit propagate [--gravity point|j2|j9]"), parser)
     with pytest.raises(DocExampleError, match="refused by the parser"):
         check_command(shlex.split("deorbit env field --lat-deg 45 --lon-deg 10 --altitude 400"), build_parser)
+    with pytest.raises(DocExampleError, match="no sub-command"):
+        check_synopsis(shlex.split("deorbit ground send --key-file KEY set-targe 28.6 -80.6"), parser)
+    check_synopsis(shlex.split("deorbit ground send --key-file KEY set-target 28.6 -80.6"), parser)
     check_synopsis(shlex.split("deorbit run SCENARIO -o DIR [--format csv] [--duration-days D]"), parser)
     check_command(shlex.split("deorbit run scenarios/p1/electrospray.toml -o out/x --no-plots"), build_parser)
 
@@ -180,6 +193,10 @@ def test_markers_are_read_and_malformed_ones_refused(tmp_path):
     ]
     assert block.skip_reason(["deorbit", "ground", "up"]) == "needs Yamcs"
     assert block.skip_reason(["deorbit", "run", "a.toml"]) is None
+    doc.write_text(
+        "Run `deorbit campaign resume DIR --repair`, then ``deorbit``.\n```sh\ndeorbit run X\n```\n"
+    )
+    assert inline_commands(doc) == [["deorbit", "campaign", "resume", "DIR", "--repair"]]
     doc.write_text("<!-- doc-example: skip -->\n```python\npass\n```\n")
     with pytest.raises(DocExampleError, match="doc-example marker"):
         read_blocks(doc)

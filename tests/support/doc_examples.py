@@ -35,6 +35,8 @@ MARKER = re.compile(r"<!--\s*doc-example:\s*(?P<mode>\S+)(?P<what>[^(]*)\((?P<wh
 # synopsis tokens: placeholders (DIR, SCENARIO.toml, N, K=V, LINK_FILE) and the grammar of a usage line
 PLACEHOLDER = re.compile(r"^[A-Z][A-Z0-9_]*(\.[a-z]+)?$|^[A-Z]+=[A-Z]+$")
 SYNOPSIS_CHARS = re.compile(r"[\[\]|()]|\.\.\.")
+FENCED = re.compile(r"^(`{3,}|~{3,}).*?^\1", re.MULTILINE | re.DOTALL)
+INLINE_COMMAND = re.compile(r"(?<!`)`(deorbit(?: [^`]*)?)`(?!`)")
 
 
 class DocExampleError(AssertionError):
@@ -132,6 +134,12 @@ def read_blocks(path: Path) -> list[Block]:
     return blocks
 
 
+def inline_commands(path: Path) -> list[list[str]]:
+    """The ``deorbit`` commands quoted in the text of ``path`` (inline code spans, outside the fenced blocks)."""
+    prose = FENCED.sub("", path.read_text(encoding="utf-8"))
+    return [shlex.split(m.group(1)) for m in INLINE_COMMAND.finditer(prose)]
+
+
 def _marker(line: str, where: str) -> Marker:
     m = MARKER.search(line)
     if not m or m.group("mode") != "skip" or not m.group("why").strip():
@@ -164,11 +172,19 @@ def check_synopsis(words: list[str], parser: argparse.ArgumentParser) -> None:
     line = shlex.join(words)
     tokens = [t.strip("[]()") for t in words[1:]]
     tokens = [t for t in tokens if t and t not in ("|", "...")]
-    path = ["deorbit"]
-    while tokens and tokens[0] in _subparsers(parser):
-        parser = _subparsers(parser)[tokens[0]]
-        path.append(tokens.pop(0))
-    if _subparsers(parser):
+    path = ["deorbit"]  # options may come ahead of a sub-command (`ground send --key-file K set-target`)
+    while tokens and _subparsers(parser):
+        word = tokens[0]
+        if word in _subparsers(parser):
+            parser = _subparsers(parser)[tokens.pop(0)]
+            path.append(word)
+        elif word.startswith("-") and word.split("=", 1)[0] in _options(parser):
+            action = _options(parser)[tokens.pop(0).split("=", 1)[0]]
+            if action.nargs is None and "=" not in word and tokens:
+                tokens.pop(0)
+        else:
+            break
+    if _subparsers(parser) and tokens:
         raise DocExampleError(
             f"`{line}`: `{' '.join(path)}` has no sub-command {tokens[:1]}; it has "
             f"{sorted(_subparsers(parser))}"
