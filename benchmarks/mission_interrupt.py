@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import signal
 import statistics
 import subprocess
@@ -27,6 +28,65 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 POLL_S = 0.002
+
+
+# --during-guidance: the child sends itself SIGINT GUIDANCE_DELAY_S into its first guidance generation and
+# writes the time it did (the mission deployed just above the targeting horizon, so that guidance comes early)
+GUIDANCE_DELAY_S = 0.2
+_GUIDANCE_CHILD = f"""
+import os, signal, sys, threading, time
+from deorbit import _native
+real, fired = _native.MissionGuidance, []
+def first_generation(*a, **k):
+    def fire():
+        time.sleep({GUIDANCE_DELAY_S})
+        with open(sys.argv[3], "w") as f:
+            f.write(repr(time.time()))
+        os.kill(os.getpid(), signal.SIGINT)
+    if not fired:
+        fired.append(1)
+        threading.Thread(target=fire, daemon=True).start()
+    return real(*a, **k)
+_native.MissionGuidance = first_generation
+from deorbit.cli import main
+sys.exit(main(["mission", sys.argv[1], "-o", sys.argv[2], "--quiet"]))
+"""
+
+
+def guidance_trial(scenario: Path, out: Path) -> dict:
+    stamp = out.with_suffix(".sigint")
+    argv = [sys.executable, "-c", _GUIDANCE_CHILD, str(scenario), str(out), str(stamp)]
+    proc = subprocess.Popen(argv, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    written = None
+    while proc.poll() is None:
+        if written is None and (out / "summary.json").exists():
+            written = time.time()
+        time.sleep(POLL_S)
+    exited = time.time()
+    proc.stderr.read()
+    if not stamp.exists():
+        return {"during_guidance": True, "rc": proc.returncode, "no_generation": True}
+    signalled = float(stamp.read_text())
+    summary = json.loads((out / "summary.json").read_text()) if (out / "summary.json").exists() else {}
+    return {
+        "during_guidance": True,
+        "rc": proc.returncode,
+        "written_s": (written or exited) - signalled,
+        "exit_s": exited - signalled,
+        "interrupted": summary.get("interrupted"),
+        "elapsed_days": summary.get("mission_elapsed_days"),
+        "final_phase": summary.get("final_phase"),
+    }
+
+
+def early_guidance_scenario(scenario: str) -> Path:
+    """The scenario deployed at 310 km (just above its targeting horizon), beside the original's files."""
+    text = (ROOT / scenario).read_text(encoding="utf-8")
+    text, n = re.subn(r"(?m)^deploy_altitude_km = [0-9.]+", "deploy_altitude_km = 310.0", text)
+    assert n == 1, "the scenario has no deploy_altitude_km line"
+    path = (ROOT / scenario).parent / f".bench-early-guidance-{os.getpid()}.toml"
+    path.write_text(text, encoding="utf-8")
+    return path
 
 
 def trial(scenario: str, at_s: float, out: Path, trace: bool) -> dict:
@@ -78,10 +138,17 @@ def trial(scenario: str, at_s: float, out: Path, trace: bool) -> dict:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--at", type=float, nargs="+", default=[1.5, 3.0, 5.0, 8.0, 12.0])
+    ap.add_argument("--at", type=float, nargs="*", default=[1.5, 3.0, 5.0, 8.0, 12.0])
     ap.add_argument("--repeat", type=int, default=1)
     ap.add_argument("--scenario", default="scenarios/d3/mission.toml")
     ap.add_argument("--trace", action="store_true")
+    ap.add_argument(
+        "--during-guidance",
+        type=int,
+        default=0,
+        metavar="N",
+        help="also N trials with SIGINT during the first guidance generation",
+    )
     args = ap.parse_args()
     # the children get SIGINT's default action, as a command started from a terminal does (started in the
     # background of a non-interactive shell, this script inherits SIGINT ignored, and so would they: an
@@ -94,10 +161,25 @@ def main() -> None:
                 row = trial(args.scenario, at_s, Path(tmp) / f"run-{r}-{k}", args.trace)
                 rows.append(row)
                 print(json.dumps(row), flush=True)
-    done = [r for r in rows if not r.get("finished_before_signal")]
+        if args.during_guidance:
+            early = early_guidance_scenario(args.scenario)
+            try:
+                for r in range(args.during_guidance):
+                    row = guidance_trial(early, Path(tmp) / f"guidance-{r}")
+                    rows.append(row)
+                    print(json.dumps(row), flush=True)
+            finally:
+                early.unlink()
+    done = [r for r in rows if not r.get("finished_before_signal") and not r.get("no_generation")]
     for key in ("written_s", "exit_s"):
-        values = [r[key] for r in done if r.get(key) is not None]
-        if values:
+        for label, picked in (
+            ("in the run", [r for r in done if not r.get("during_guidance")]),
+            ("during a guidance generation", [r for r in done if r.get("during_guidance")]),
+        ):
+            values = [r[key] for r in picked if r.get(key) is not None]
+            if not values:
+                continue
+            print(f"{label}: ", end="")
             print(
                 f"{key}: n={len(values)} median {statistics.median(values):.3f} s, "
                 f"min {min(values):.3f} s, max {max(values):.3f} s"

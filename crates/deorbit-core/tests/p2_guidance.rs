@@ -9,7 +9,9 @@ use deorbit_core::environment::atmosphere::{Atmosphere, Us76};
 use deorbit_core::gnc::schweighart_sedwick::{GuidancePoint, SsModel};
 use deorbit_core::gnc::tracking::lqr_gain;
 use deorbit_core::sim::p2::config::{DensityErrorKind, P2Config};
-use deorbit_core::sim::p2::run::{circular_state, run_guidance};
+use deorbit_core::sim::p2::run::{
+    circular_state, run_guidance, start_altitude_m, start_altitude_m_with,
+};
 use deorbit_core::sim::propagate::StopReason;
 use deorbit_core::sim::{PropagationRequest, Propagator, PropagatorSettings};
 use deorbit_core::Vector3;
@@ -321,4 +323,26 @@ fn the_stop_is_judged_on_the_profile_replayed_as_a_time_schedule() {
         "{:?}",
         g.iterations
     );
+}
+
+#[test]
+fn the_start_altitude_search_asks_before_each_trial_and_stops_when_told() {
+    let cfg = quick_config();
+    let mut asked = Vec::new();
+    let h = start_altitude_m_with(&cfg, &mut |f| {
+        asked.push(f);
+        true
+    })
+    .unwrap();
+    assert_eq!(h, start_altitude_m(&cfg).unwrap());
+    assert!(asked.len() >= 2 && asked[0] == 0.0, "{asked:?}");
+    assert!(asked.windows(2).all(|w| w[0] < w[1]) && *asked.last().unwrap() < 1.0);
+    let mut calls = 0;
+    let err = start_altitude_m_with(&cfg, &mut |_| {
+        calls += 1;
+        calls < 2
+    })
+    .unwrap_err();
+    assert_eq!(calls, 2, "the search stops at the first refusal");
+    assert!(err.to_string().contains("cancelled"), "{err}");
 }

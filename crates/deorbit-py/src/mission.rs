@@ -6,11 +6,12 @@
 
 use crate::errors::{config_error, to_py};
 use crate::p2::config_from_dict;
+use crate::progress::run_with_progress;
 use deorbit_core::gnc::bdot::BDot;
 use deorbit_core::gnc::guidance::targeting::{great_circle_distance_m, GroundPoint};
 use deorbit_core::sim::d3::stepper::AttitudeStepper;
 use deorbit_core::sim::d3::D3AttitudeConfig;
-use deorbit_core::sim::p2::run::start_altitude_m;
+use deorbit_core::sim::p2::run::start_altitude_m_with;
 use deorbit_core::sim::p2::stepper::{
     cb_from_boom_lengths, Guidance, OrbitSample, OrbitStepper, Tracker,
 };
@@ -115,8 +116,11 @@ pub struct PyMissionGuidance {
 
 #[pymethods]
 impl PyMissionGuidance {
-    /// Generates a guidance at mission time `t_s` from a navigation fix to the target.
+    /// Generates a guidance at mission time `t_s` from a navigation fix to the target. `progress(fraction)`
+    /// is called during the generation; an exception it raises (or Ctrl-C) ends the generation.
     #[new]
+    #[pyo3(signature = (config, t_s, r, v, target_lat_deg, target_lon_deg, progress=None))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
         config: &Bound<'_, PyAny>,
@@ -125,15 +129,16 @@ impl PyMissionGuidance {
         v: V3,
         target_lat_deg: f64,
         target_lon_deg: f64,
+        progress: Option<PyObject>,
     ) -> PyResult<Self> {
         let cfg = config_from_dict(config)?;
         let target = Target {
             lat_rad: target_lat_deg.to_radians(),
             lon_rad: target_lon_deg.to_radians(),
         };
-        let inner = py
-            .allow_threads(|| Guidance::generate(&cfg, t_s, &vec(r), &vec(v), target))
-            .map_err(to_py)?;
+        let inner = run_with_progress(py, progress, |cb| {
+            Guidance::generate_with(&cfg, t_s, &vec(r), &vec(v), target, cb)
+        })?;
         Ok(PyMissionGuidance { inner })
     }
 
@@ -329,7 +334,8 @@ fn cb_from_boom_lengths_m2_kg(
 #[pyfunction]
 fn p2_start_altitude_m(py: Python<'_>, config: &Bound<'_, PyAny>) -> PyResult<f64> {
     let cfg = config_from_dict(config)?;
-    py.allow_threads(|| start_altitude_m(&cfg)).map_err(to_py)
+    // Ctrl-C is checked between the search's trial propagations (a mission's start, ~0.7 s under load)
+    run_with_progress(py, None, |progress| start_altitude_m_with(&cfg, progress))
 }
 
 /// Great-circle distance between two geodetic points (deg) on the mean Earth sphere, m.

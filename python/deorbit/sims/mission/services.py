@@ -72,6 +72,11 @@ def effective_device(device: dict[str, Any], excluded: dict[int, float]) -> dict
     return d
 
 
+class GenerationInterrupted(KeyboardInterrupt):
+    """A guidance generation stopped by Ctrl-C (not a failed attempt: the flight software never sees it; the
+    mission's run ends before the step under way)."""
+
+
 @dataclass
 class MissionGnc:
     """Guidance, tracking and detumble for one mission (one object, the three service roles)."""
@@ -94,6 +99,8 @@ class MissionGnc:
     generations: int = 0
     kept: int = 0
     guidance_compute_s: float = 0.0
+    interrupted: Callable[[], bool] | None = None
+    """True once Ctrl-C was pressed (set by the mission's run): a guidance generation under way then stops."""
 
     def __post_init__(self) -> None:
         self.full_map = BoomMap.of(self.config["device"])
@@ -144,7 +151,8 @@ class MissionGnc:
         cfg = self.config_now()
         fix = request.fix
         guidance = _native.MissionGuidance(cfg, fix.time_s, fix.r_gcrf_m, fix.v_gcrf_m_s,
-                                           request.target_latitude_deg, request.target_longitude_deg)
+                                           request.target_latitude_deg, request.target_longitude_deg,
+                                           progress=self._go_on)
         info = guidance.info()
         self.generations += 1
         self.guidance_compute_s += info["compute_s"]
@@ -160,6 +168,11 @@ class MissionGnc:
             return GuidanceResult(True, f"kept: the new guidance misses by {info['error_m'] / 1e3:.1f} km")
         self.profiles[request.profile_id] = GuidanceRecord(request.profile_id, guidance, info, cfg)
         return GuidanceResult(True, f"error {info['error_m'] / 1e3:.1f} km")
+
+    def _go_on(self, fraction: float) -> None:
+        """Called by the core during a generation (seconds of it): after Ctrl-C the generation stops."""
+        if self.interrupted is not None and self.interrupted():
+            raise GenerationInterrupted
 
     def excluded_changed(self, record: GuidanceRecord) -> bool:
         return record.config["device"] != effective_device(self.config["device"], self.excluded())

@@ -39,7 +39,7 @@ from deorbit.fsw.router import Outcome
 from deorbit.fsw.watchdog import DEFAULT_DEADLINES_S, Event, EventLog, MemoryStore, Supervisor
 from deorbit.sims.mission import hardware as hw
 from deorbit.sims.mission.scenario import CommandSpec, FaultSpec, MissionScenario
-from deorbit.sims.mission.services import BoomMap, MissionGnc
+from deorbit.sims.mission.services import BoomMap, GenerationInterrupted, MissionGnc
 from deorbit.sims.mission.uplink import SPI, GroundSide, deferred_interrupt
 from deorbit.sims.units import DAY_S
 
@@ -444,7 +444,11 @@ class MissionSimulation:
         was pressed; stop waiting). After Ctrl-C the run ends at the step under way; the summary says
         ``interrupted``."""
         with deferred_interrupt() as interrupted:
-            return self._run(wall_limit_s, pace, interrupted)
+            self.gnc.interrupted = interrupted
+            try:
+                return self._run(wall_limit_s, pace, interrupted)
+            finally:
+                self.gnc.interrupted = None
 
     def _run(self, wall_limit_s: float | None, pace: Callable[[float, float, Callable[[], bool]], None] | None,
              interrupted: Callable[[], bool]) -> MissionResult:
@@ -462,11 +466,14 @@ class MissionSimulation:
             self.clock.now_s = t
             self._schedule(t)
             self._inject_faults(t)
-            if self.lock is not None:
-                with self.lock:
+            try:
+                if self.lock is not None:
+                    with self.lock:
+                        self._fsw_step(t)
+                else:
                     self._fsw_step(t)
-            else:
-                self._fsw_step(t)
+            except GenerationInterrupted:  # Ctrl-C during a guidance generation: the run ends before this step
+                break
             self._schedule(t)
             phase = self.machine.phase
             if phase in PASSIVE_PHASES and self.attitude.plant is not None:

@@ -10,7 +10,7 @@ use crate::dynamics::forces::{
 };
 use crate::dynamics::orbit::{OrbitDynamics, OrbitState, ORBIT_STATE_DIM};
 use crate::environment::space_weather::Interpolation;
-use crate::error::{invalid, Result};
+use crate::error::{invalid, DeorbitError, Result};
 use crate::frames::geodetic::geodetic_from_itrf;
 use crate::frames::{KeplerElements, TerrestrialFrame};
 use crate::gnc::guidance::targeting::{
@@ -176,9 +176,18 @@ pub fn circular_state(cfg: &P2Config, altitude_m: f64) -> Result<(Vector3, Vecto
 /// 1e-10), and the propagations take about half as many steps.
 pub const START_ALTITUDE_RTOL: f64 = 1e-8;
 
+/// Trial propagations of the start-altitude search at most: the two first guesses and 20 secant steps.
+const START_ALTITUDE_MAX_TRIALS: u32 = 22;
+
 /// The start altitude whose lifetime to the de-orbit altitude at the middle of the C_b range
 /// is `cfg.orbit.lifetime_s` under the guidance's model (secant on ln lifetime, to 0.1 %).
 pub fn start_altitude_m(cfg: &P2Config) -> Result<f64> {
+    start_altitude_m_with(cfg, &mut |_| true)
+}
+
+/// [`start_altitude_m`], asking `progress(fraction)` before each trial propagation whether to go on: a
+/// `false` ends the search with an error (the bindings' Ctrl-C, so that a mission's start can be interrupted).
+pub fn start_altitude_m_with(cfg: &P2Config, progress: &mut dyn FnMut(f64) -> bool) -> Result<f64> {
     if let Some(h) = cfg.orbit.altitude_m {
         return Ok(h);
     }
@@ -194,7 +203,12 @@ pub fn start_altitude_m(cfg: &P2Config) -> Result<f64> {
     let cb = 0.5 * (cfg.device.cb_min() + cfg.device.cb_max());
     let target = cfg.orbit.lifetime_s;
     let horizon = (4.0 * target).min(cfg.guidance.settings.max_horizon_s);
+    let mut trials = 0_u32;
     let mut life = |h: f64| -> Result<f64> {
+        if !progress(f64::from(trials) / f64::from(START_ALTITUDE_MAX_TRIALS)) {
+            return Err(DeorbitError::Integration("cancelled".into()));
+        }
+        trials += 1;
         let (r, v) = circular_state(cfg, h)?;
         let res = prop.run(&PropagationRequest {
             epoch: cfg.orbit.epoch,
@@ -213,7 +227,7 @@ pub fn start_altitude_m(cfg: &P2Config) -> Result<f64> {
     let (mut h0, mut h1) = (300.0e3, 330.0e3);
     let (mut l0, mut l1) = (life(h0)?.ln(), life(h1)?.ln());
     let goal = target.ln();
-    for _ in 0..20 {
+    for _ in 0..START_ALTITUDE_MAX_TRIALS - 2 {
         if (l1 - goal).abs() < 1e-3 {
             return Ok(h1);
         }

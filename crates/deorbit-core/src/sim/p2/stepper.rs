@@ -268,12 +268,25 @@ impl Guidance {
         v: &Vector3,
         target: Target,
     ) -> Result<Guidance> {
+        Self::generate_with(cfg, t_s, r, v, target, &mut |_| true)
+    }
+
+    /// [`Guidance::generate`], asking `progress(fraction)` during the generation whether to go on (a
+    /// `false` ends it with an error: the bindings' Ctrl-C, so that a mission stops without waiting for it).
+    pub fn generate_with(
+        cfg: &P2Config,
+        t_s: f64,
+        r: &Vector3,
+        v: &Vector3,
+        target: Target,
+        progress: &mut dyn FnMut(f64) -> bool,
+    ) -> Result<Guidance> {
         let started = Instant::now();
         let mut c = cfg.clone();
         c.target = target;
         let epoch = cfg.orbit.epoch.plus_seconds(t_s);
         let mut prop = guidance_propagator(&c, &epoch)?;
-        let result = generate(&c, &mut prop, &epoch, r, v, &mut |_| true)?;
+        let result = generate(&c, &mut prop, &epoch, r, v, progress)?;
         let track = replay(
             &mut prop,
             &cfg.orbit.epoch,
