@@ -2,13 +2,15 @@
 (nothing is asserted).
 
     python benchmarks/mission_interrupt.py [--at 1.5 3 5 8 12] [--repeat 1] [--trace]
-                                           [--scenario scenarios/d3/mission.toml]
+                                           [--during-guidance N [--baseline]] [--scenario FILE]
 
 Starts `deorbit mission SCENARIO -o DIR --quiet` (a fresh interpreter, as a user would), sends SIGINT after
 each of the ``--at`` delays (seconds from the start, so some land in the start-up and some in the run), and
 measures, from the signal: ``written`` (DIR/summary.json appears, i.e. the staged output moved into place,
 polled every 2 ms) and ``exit`` (the process ends). Also prints the exit status and the summary's
-``interrupted`` flag, and the median and the worst of each figure. With ``--trace``, the child runs with
+``interrupted`` flag, and the median and the worst of each figure. ``--during-guidance N`` adds N trials with
+the signal 0.2 s into the first guidance generation (``--baseline``: each beside one whose generation cannot
+be stopped, as before the core asked its progress callback). With ``--trace``, the child runs with
 ``-X importtime`` and the modules it imported after the signal are listed (what the teardown costs).
 """
 
@@ -46,6 +48,8 @@ def first_generation(*a, **k):
     if not fired:
         fired.append(1)
         threading.Thread(target=fire, daemon=True).start()
+    if sys.argv[4] == "no-cancel":  # as before the generation could be stopped: its progress not given
+        k.pop("progress", None)
     return real(*a, **k)
 _native.MissionGuidance = first_generation
 from deorbit.cli import main
@@ -53,9 +57,10 @@ sys.exit(main(["mission", sys.argv[1], "-o", sys.argv[2], "--quiet"]))
 """
 
 
-def guidance_trial(scenario: Path, out: Path) -> dict:
+def guidance_trial(scenario: Path, out: Path, cancel: bool = True) -> dict:
     stamp = out.with_suffix(".sigint")
-    argv = [sys.executable, "-c", _GUIDANCE_CHILD, str(scenario), str(out), str(stamp)]
+    mode = "cancel" if cancel else "no-cancel"
+    argv = [sys.executable, "-c", _GUIDANCE_CHILD, str(scenario), str(out), str(stamp), mode]
     proc = subprocess.Popen(argv, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     written = None
     while proc.poll() is None:
@@ -65,11 +70,11 @@ def guidance_trial(scenario: Path, out: Path) -> dict:
     exited = time.time()
     proc.stderr.read()
     if not stamp.exists():
-        return {"during_guidance": True, "rc": proc.returncode, "no_generation": True}
+        return {"during_guidance": mode, "rc": proc.returncode, "no_generation": True}
     signalled = float(stamp.read_text())
     summary = json.loads((out / "summary.json").read_text()) if (out / "summary.json").exists() else {}
     return {
-        "during_guidance": True,
+        "during_guidance": mode,
         "rc": proc.returncode,
         "written_s": (written or exited) - signalled,
         "exit_s": exited - signalled,
@@ -149,6 +154,11 @@ def main() -> None:
         metavar="N",
         help="also N trials with SIGINT during the first guidance generation",
     )
+    ap.add_argument(
+        "--baseline",
+        action="store_true",
+        help="with --during-guidance, interleave trials whose generation cannot be stopped (as before)",
+    )
     args = ap.parse_args()
     # the children get SIGINT's default action, as a command started from a terminal does (started in the
     # background of a non-interactive shell, this script inherits SIGINT ignored, and so would they: an
@@ -165,16 +175,21 @@ def main() -> None:
             early = early_guidance_scenario(args.scenario)
             try:
                 for r in range(args.during_guidance):
-                    row = guidance_trial(early, Path(tmp) / f"guidance-{r}")
-                    rows.append(row)
-                    print(json.dumps(row), flush=True)
+                    for cancel in (True, False) if args.baseline else (True,):
+                        row = guidance_trial(early, Path(tmp) / f"guidance-{r}-{cancel}", cancel)
+                        rows.append(row)
+                        print(json.dumps(row), flush=True)
             finally:
                 early.unlink()
     done = [r for r in rows if not r.get("finished_before_signal") and not r.get("no_generation")]
     for key in ("written_s", "exit_s"):
         for label, picked in (
             ("in the run", [r for r in done if not r.get("during_guidance")]),
-            ("during a guidance generation", [r for r in done if r.get("during_guidance")]),
+            ("during a generation", [r for r in done if r.get("during_guidance") == "cancel"]),
+            (
+                "during a generation, not stoppable (before)",
+                [r for r in done if r.get("during_guidance") == "no-cancel"],
+            ),
         ):
             values = [r[key] for r in picked if r.get(key) is not None]
             if not values:
