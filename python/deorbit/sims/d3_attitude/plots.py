@@ -39,7 +39,8 @@ def d3_attitude_plots(
     ax.axhline(15.0, color="k", ls="--", lw=0.8, label="15 deg")
     ax.set_ylabel("pointing error (deg)")
     ax.set_xlabel("time (min)")
-    ax.set_ylim(0.0, 180.0)
+    peak = np.nanmax(np.r_[cols["velocity_error_deg"], cols["nadir_error_deg"], 15.0])
+    ax.set_ylim(0.0, min(180.0, 1.1 * float(peak)))
     ax.legend(loc="upper right", fontsize=8)
     ax.set_title(f"{title}: pointing errors")
     paths.append(_save(fig, out / "pointing_errors.png"))
@@ -59,11 +60,14 @@ def d3_attitude_plots(
         ("gravity_gradient_torque_N_m", "gravity gradient"),
         ("magnetic_torque_N_m", "torquers"),
     ):
-        ax.semilogy(t, np.maximum(cols[key], 1e-12), lw=0.8, label=lab)
-    ax.set_ylabel("torque (N m)")
+        tau = np.asarray(cols[key], dtype=float)
+        # a torque that is exactly zero (torquers switched off) has no place on a log axis: leave a gap
+        ax.semilogy(t, np.where(tau > 0.0, tau, np.nan), lw=0.8, label=lab)
+        off = bool(np.any(tau <= 0.0)) and key == "magnetic_torque_N_m"
+    ax.set_ylabel("torque magnitude |τ| (N m)")
     ax.set_xlabel("time (min)")
-    ax.legend(loc="lower right", fontsize=8)
-    ax.set_title(f"{title}: torques")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    ax.set_title(f"{title}: torques" + (" (no line: torquers off)" if off else ""))
     paths.append(_save(fig, out / "torques.png"))
     return paths
 

@@ -44,21 +44,26 @@ def orbit_plots(cols: Mapping[str, np.ndarray], out_dir: Path, title: str = "") 
     ax.set_title(f"{title}: perigee and apogee")
     paths.append(_save(fig, out_dir / "perigee_apogee.png"))
 
-    fig, axs = plt.subplots(2, 2, figsize=(8, 5), sharex=True)
+    fig, axs = plt.subplots(2, 2, figsize=(9, 5.5), sharex=True, layout="constrained")
     for ax, (key, label) in zip(
         axs.flat,
         [
             ("semi_major_axis_km", "a (km)"),
             ("eccentricity", "e"),
             ("inclination_deg", "i (deg)"),
-            ("raan_deg", "RAAN (deg)"),
+            ("raan_deg", "RAAN (deg, unwrapped)"),
         ],
     ):
-        ax.plot(d, cols[key], lw=0.7)
+        x = np.asarray(cols[key], dtype=float)
+        if key == "raan_deg":  # continuous through 0/360 deg instead of a jump across the panel
+            x = np.degrees(np.unwrap(np.radians(x)))
+        ax.plot(d, x, lw=0.4, color="C0", alpha=0.3, label="osculating")
+        ax.plot(d, orbit_mean(t_s, x, period), lw=1.2, color="C1", label="orbit mean")
         ax.set_ylabel(label)
+    axs[0, 0].legend(fontsize=7, loc="upper right")
     for ax in axs[1]:
         ax.set_xlabel("time (days)")
-    fig.suptitle(f"{title}: osculating elements")
+    fig.suptitle(f"{title}: osculating elements (J2 swings each orbit) and their orbit means")
     paths.append(_save(fig, out_dir / "elements.png"))
     return paths
 

@@ -84,9 +84,10 @@ def p1_plots(cols: Mapping[str, np.ndarray], out_dir: Path, title: str = "") -> 
 
     # Fig 7: quaternions
     fig, axs = plt.subplots(4, 1, figsize=(7, 6), sharex=True)
-    for k, ax in enumerate(axs):
+    for k, (ax, part) in enumerate(zip(axs, ("x", "y", "z", "scalar"))):
         ax.plot(d, cols[f"q{k + 1}"], lw=0.3)
-        ax.set_ylabel(f"q{k + 1}")
+        ax.set_ylabel(f"q{k + 1} ({part})")
+        ax.set_ylim(-1.05, 1.05)
     axs[-1].set_xlabel("time (days)")
     fig.suptitle(f"{title}: attitude quaternion, ECI to body (P1 Fig 7)")
     paths.append(_save(fig, out / "fig07_quaternions.png"))
@@ -121,8 +122,11 @@ def p1_plots(cols: Mapping[str, np.ndarray], out_dir: Path, title: str = "") -> 
     ax2.plot(h[span], cols["b_lvlh_x_nT"][span] / 1000.0, color="C1", lw=0.8, label="B_x LVLH")
     ax2.axhline(0.0, color="C1", lw=0.5, ls=":")
     ax.set_xlabel("time (h)")
-    ax.set_ylabel("thruster state")
+    ax.set_ylabel("thruster")
+    ax.set_yticks([0.0, 1.0], ["OFF", "ON"])
     ax2.set_ylabel("onboard B_x in LVLH (µT)")
+    lines = ax.get_legend_handles_labels()[0] + ax2.get_legend_handles_labels()[0]
+    ax.legend(lines, [ln.get_label() for ln in lines], loc="upper left", fontsize=8)
     ax.set_title(f"{title}: thruster activity (P1 Fig 10); duty {np.mean(cols['thruster_on']):.2f}")
     paths.append(_save(fig, out / "fig10_thruster_activity.png"))
     return paths
