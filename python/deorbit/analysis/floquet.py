@@ -137,15 +137,17 @@ def run_floquet(
             from deorbit.plots import _plt, _save
 
             plt = _plt()
-            fig, ax = plt.subplots(figsize=(7, 3.8))
+            fig, (ax, ax_log) = plt.subplots(2, 1, figsize=(7, 5.6), sharex=True)
             for v in variants:
-                ax.plot(
-                    res["wx_deg_s"], res["variants"][v]["max_real_exponent_per_s"], label=v.replace("_", " ")
-                )
+                lam = np.asarray(res["variants"][v]["max_real_exponent_per_s"], dtype=float)
+                ax.plot(res["wx_deg_s"], lam, label=v.replace("_", " "))
+                # near ±10 deg/s the as-printed exponent is ≈ −5e-5: on a linear axis it sits on the zero line
+                ax_log.semilogy(res["wx_deg_s"], np.where(lam < 0.0, -lam, np.nan))
             ax.axhline(0.0, color="k", lw=0.6)
-            ax.set_xlabel("ω_x (deg/s)")
             ax.set_ylabel("max Re(λ) (1/s)")
             ax.legend()
+            ax_log.set_xlabel("ω_x (deg/s)")
+            ax_log.set_ylabel("−max Re(λ) (1/s, log)\n(stability margin)")
             ax.set_title(f"{scn.name}: Floquet exponents of the reduced closed loop (P1 Fig 4)")
             _save(fig, out_dir / "fig04_floquet.png")
     return summary

@@ -21,7 +21,7 @@ def plot_fig18(series: dict[str, Any], summary: dict[str, Any], path: Path) -> P
         if summary["per_panel"][face]["max_power_W"] > 0.0:
             ax1.plot(hours, series[f"P_{face}_W"], lw=0.8, label=f"{face} panel")
     ax1.plot(hours, series["P_total_W"], color="k", lw=1.0, label="total")
-    ax1.plot(hours, series["load_W"], color="tab:red", lw=0.8, ls="--", label="load")
+    ax1.plot(hours, series["load_W"], color="0.45", lw=1.0, ls="--", label="load")
     ax1.set_ylabel("power (W)")
     ax1.set_title(
         f"{summary['name']}: orbit average {summary['orbit_average_power_W']:.2f} W, "

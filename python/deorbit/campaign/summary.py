@@ -190,6 +190,9 @@ def plot_histograms(
         ax.set_title(f"{name} (n = {values.size})", fontsize=9)
         ax.ticklabel_format(axis="x", useOffset=False)  # the values themselves, never "1e-7 + 1"
         ax.xaxis.set_major_locator(MaxNLocator(nbins=4))  # long plain labels need room
+        ax.yaxis.set_major_locator(MaxNLocator(integer=True))  # a count of runs
+        for label in ax.get_xticklabels():  # labels such as 1.000000150 would run into each other
+            label.set(rotation=20, ha="right", rotation_mode="anchor")
         ax.grid(alpha=0.3)
     if not chosen:
         axes[0, 0].text(0.5, 0.5, "no numeric metrics", ha="center", va="center")

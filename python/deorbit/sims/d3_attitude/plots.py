@@ -22,10 +22,10 @@ def d3_attitude_plots(
 
     fig, axs = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
     for a in "xyz":
-        axs[0].plot(t, cols[f"w{a}_deg_s"], lw=0.8, label=f"w_{a}")
+        axs[0].plot(t, cols[f"w{a}_deg_s"], lw=0.8, label=f"ω_{a}")
     axs[0].set_ylabel("body rate (deg/s)")
     axs[0].legend(loc="upper right", fontsize=8)
-    axs[1].semilogy(t, np.maximum(cols["rate_rpm"], 1e-6), lw=0.8, label="|w|")
+    axs[1].semilogy(t, np.maximum(cols["rate_rpm"], 1e-6), lw=0.8, label="|ω|")
     axs[1].axhline(threshold_rpm, color="k", ls="--", lw=0.8, label=f"{threshold_rpm:g} RPM")
     axs[1].set_ylabel("rate (RPM)")
     axs[1].set_xlabel("time (min)")

@@ -85,7 +85,7 @@ def mission_plots(
     axs[1].plot(t, cols["cb_guidance_m2_kg"], lw=1.3, color="k", zorder=4, label="C_b of the guidance")
     axs[1].set_ylabel("C_b (m$^2$/kg)")
     axs[1].set_xlabel("mission elapsed time (days)")
-    axs[1].legend(loc="upper left", fontsize=7)
+    axs[1].legend(loc="center left", fontsize=7)  # below the full-deployment plateau
     fig.suptitle(f"{title}: altitude and ballistic coefficient")
     paths.append(_save(fig, out / "altitude_cb.png"))
     return paths

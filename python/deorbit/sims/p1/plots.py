@@ -42,7 +42,7 @@ def p1_plots(cols: Mapping[str, np.ndarray], out_dir: Path, title: str = "") -> 
     paths: list[Path] = []
 
     # Fig 3: tracking error
-    fig, axs = plt.subplots(1, 2, figsize=(9, 3.4))
+    fig, axs = plt.subplots(1, 2, figsize=(9, 3.6), layout="constrained")
     early = h <= min(12.0, h[-1])
     axs[0].plot(h[early], cols["tracking_error_deg"][early], lw=0.8)
     axs[0].set_xlabel("time (h)")
@@ -68,7 +68,7 @@ def p1_plots(cols: Mapping[str, np.ndarray], out_dir: Path, title: str = "") -> 
     paths.append(_save(fig, out / "fig05_perigee_apogee.png"))
 
     # Fig 6: semi-major axis
-    fig, axs = plt.subplots(1, 2, figsize=(9, 3.4))
+    fig, axs = plt.subplots(1, 2, figsize=(9, 3.6), layout="constrained")
     axs[0].plot(d, cols["semi_major_axis_km"], lw=0.4, color="0.6", label="osculating")
     axs[0].plot(d, cols["energy_semi_major_axis_km"], lw=0.9, label="from energy (J2 incl.)")
     axs[0].set_xlabel("time (days)")
@@ -78,7 +78,7 @@ def p1_plots(cols: Mapping[str, np.ndarray], out_dir: Path, title: str = "") -> 
     axs[1].plot(h[zoom], cols["semi_major_axis_km"][zoom], lw=0.5, color="0.6", label="osculating")
     axs[1].plot(h[zoom], cols["energy_semi_major_axis_km"][zoom], lw=1.0, label="from energy")
     axs[1].set_xlabel("time (h)")
-    axs[1].set_title("first 12 h: staircase (thrust on half of each orbit)")
+    axs[1].set_title("first 12 h: staircase (thrust on half of each orbit)", fontsize=9)
     fig.suptitle(f"{title}: semi-major axis (P1 Fig 6)")
     paths.append(_save(fig, out / "fig06_semi_major_axis.png"))
 
@@ -103,7 +103,7 @@ def p1_plots(cols: Mapping[str, np.ndarray], out_dir: Path, title: str = "") -> 
     paths.append(_save(fig, out / "fig08_body_rates.png"))
 
     # Fig 9: dipoles
-    fig, axs = plt.subplots(1, 2, figsize=(9, 3.4))
+    fig, axs = plt.subplots(1, 2, figsize=(9, 3.6), layout="constrained")
     for k, lab in zip(("mx_A_m2", "my_A_m2", "mz_A_m2"), ("m_x", "m_y", "m_z")):
         axs[0].plot(h[early], cols[k][early], lw=0.7, label=lab)
         axs[1].plot(d, cols[k], lw=0.3, label=lab)
