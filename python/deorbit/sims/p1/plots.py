@@ -42,7 +42,7 @@ def p1_plots(cols: Mapping[str, np.ndarray], out_dir: Path, title: str = "") -> 
     paths: list[Path] = []
 
     # Fig 3: tracking error
-    fig, axs = plt.subplots(1, 2, figsize=(9, 3.4))
+    fig, axs = plt.subplots(1, 2, figsize=(9, 3.6), layout="constrained")
     early = h <= min(12.0, h[-1])
     axs[0].plot(h[early], cols["tracking_error_deg"][early], lw=0.8)
     axs[0].set_xlabel("time (h)")
@@ -68,7 +68,7 @@ def p1_plots(cols: Mapping[str, np.ndarray], out_dir: Path, title: str = "") -> 
     paths.append(_save(fig, out / "fig05_perigee_apogee.png"))
 
     # Fig 6: semi-major axis
-    fig, axs = plt.subplots(1, 2, figsize=(9, 3.4))
+    fig, axs = plt.subplots(1, 2, figsize=(9, 3.6), layout="constrained")
     axs[0].plot(d, cols["semi_major_axis_km"], lw=0.4, color="0.6", label="osculating")
     axs[0].plot(d, cols["energy_semi_major_axis_km"], lw=0.9, label="from energy (J2 incl.)")
     axs[0].set_xlabel("time (days)")
@@ -78,15 +78,16 @@ def p1_plots(cols: Mapping[str, np.ndarray], out_dir: Path, title: str = "") -> 
     axs[1].plot(h[zoom], cols["semi_major_axis_km"][zoom], lw=0.5, color="0.6", label="osculating")
     axs[1].plot(h[zoom], cols["energy_semi_major_axis_km"][zoom], lw=1.0, label="from energy")
     axs[1].set_xlabel("time (h)")
-    axs[1].set_title("first 12 h: staircase (thrust on half of each orbit)")
+    axs[1].set_title("first 12 h: staircase (thrust on half of each orbit)", fontsize=9)
     fig.suptitle(f"{title}: semi-major axis (P1 Fig 6)")
     paths.append(_save(fig, out / "fig06_semi_major_axis.png"))
 
     # Fig 7: quaternions
     fig, axs = plt.subplots(4, 1, figsize=(7, 6), sharex=True)
-    for k, ax in enumerate(axs):
+    for k, (ax, part) in enumerate(zip(axs, ("x", "y", "z", "scalar"))):
         ax.plot(d, cols[f"q{k + 1}"], lw=0.3)
-        ax.set_ylabel(f"q{k + 1}")
+        ax.set_ylabel(f"q{k + 1} ({part})")
+        ax.set_ylim(-1.05, 1.05)
     axs[-1].set_xlabel("time (days)")
     fig.suptitle(f"{title}: attitude quaternion, ECI to body (P1 Fig 7)")
     paths.append(_save(fig, out / "fig07_quaternions.png"))
@@ -102,7 +103,7 @@ def p1_plots(cols: Mapping[str, np.ndarray], out_dir: Path, title: str = "") -> 
     paths.append(_save(fig, out / "fig08_body_rates.png"))
 
     # Fig 9: dipoles
-    fig, axs = plt.subplots(1, 2, figsize=(9, 3.4))
+    fig, axs = plt.subplots(1, 2, figsize=(9, 3.6), layout="constrained")
     for k, lab in zip(("mx_A_m2", "my_A_m2", "mz_A_m2"), ("m_x", "m_y", "m_z")):
         axs[0].plot(h[early], cols[k][early], lw=0.7, label=lab)
         axs[1].plot(d, cols[k], lw=0.3, label=lab)
@@ -121,8 +122,11 @@ def p1_plots(cols: Mapping[str, np.ndarray], out_dir: Path, title: str = "") -> 
     ax2.plot(h[span], cols["b_lvlh_x_nT"][span] / 1000.0, color="C1", lw=0.8, label="B_x LVLH")
     ax2.axhline(0.0, color="C1", lw=0.5, ls=":")
     ax.set_xlabel("time (h)")
-    ax.set_ylabel("thruster state")
+    ax.set_ylabel("thruster")
+    ax.set_yticks([0.0, 1.0], ["OFF", "ON"])
     ax2.set_ylabel("onboard B_x in LVLH (µT)")
+    lines = ax.get_legend_handles_labels()[0] + ax2.get_legend_handles_labels()[0]
+    ax.legend(lines, [ln.get_label() for ln in lines], loc="upper left", fontsize=8)
     ax.set_title(f"{title}: thruster activity (P1 Fig 10); duty {np.mean(cols['thruster_on']):.2f}")
     paths.append(_save(fig, out / "fig10_thruster_activity.png"))
     return paths
