@@ -30,6 +30,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
 from deorbit import _native
 from deorbit.errors import InputError
 from deorbit.lifetime.teme import _epoch_text
