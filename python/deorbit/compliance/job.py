@@ -353,7 +353,7 @@ def run(scn: ComplianceScenario, out_dir: Path, base_dir: str | None = None, fmt
     out_dir.mkdir(parents=True, exist_ok=True)
     a = assess(scn, base_dir=base_dir, runs_dir=out_dir / "runs" if scn.runs > 1 else None,
                backend=backend if backend is not None else {"progress": progress})
-    return write_outputs(scn, a, out_dir, True if plots is None else plots, fmt or "parquet")
+    return write_outputs(scn, a, out_dir, scn.output.plots if plots is None else plots, fmt or scn.output.format)
 
 
 __all__ = ["Assessment", "assess", "run", "trajectory", "write_outputs"]
