@@ -316,7 +316,7 @@ def _propagate_scenario(args):
     from pydantic import ValidationError
 
     from deorbit.errors import InputError
-    from deorbit.scenario import _flag_errors, _format_errors
+    from deorbit.scenario import flag_errors, format_errors
     from deorbit.sims.orbit.scenario import OrbitScenario
 
     if args.elements is not None:
@@ -363,8 +363,8 @@ def _propagate_scenario(args):
     try:
         return OrbitScenario.model_validate(data)
     except ValidationError as exc:
-        lines = _flag_errors(exc, _PROPAGATE_FLAGS)
-        raise InputError("; ".join(lines) if lines else _format_errors(exc, "propagate")) from None
+        lines = flag_errors(exc, _PROPAGATE_FLAGS)
+        raise InputError("; ".join(lines) if lines else format_errors(exc, "propagate")) from None
 
 
 def _cmd_propagate(args) -> int:

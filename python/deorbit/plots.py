@@ -6,7 +6,8 @@ from __future__ import annotations
 from pathlib import Path
 
 
-def _plt():
+def pyplot():
+    """matplotlib's pyplot on the Agg backend, with the house style."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -16,7 +17,8 @@ def _plt():
     return plt
 
 
-def _save(fig, path: Path) -> Path:
+def save_figure(fig, path: Path) -> Path:
+    """Writes ``fig`` as a PNG at ``path`` atomically, closes it and returns ``path``."""
     from deorbit._io import atomic_path
 
     with atomic_path(path) as tmp:

@@ -40,8 +40,8 @@ def limits() -> dict[str, tuple[float, float, bool, str]]:
     return dict(_native.limits())
 
 
-def _round(x: float) -> float:
-    # a unit conversion must not turn 1e-4 T into 100000.00000000001 nT
+def round_bound(x: float) -> float:
+    """``x`` to 12 significant digits: a unit conversion must not turn 1e-4 T into 100000.00000000001 nT."""
     return float(f"{x:.12g}") if math.isfinite(x) else x
 
 
@@ -49,7 +49,7 @@ def bounds(key: str, scale: float = 1.0) -> dict[str, float]:
     """pydantic ``Field`` bounds of the core limit `key`, in units of `scale` per SI unit (e.g. 1e9 for
     a field in nT whose core value is in T)."""
     lo, hi, lo_open, _unit = limits()[key]
-    return {("gt" if lo_open else "ge"): _round(lo * scale), "le": _round(hi * scale)}
+    return {("gt" if lo_open else "ge"): round_bound(lo * scale), "le": round_bound(hi * scale)}
 
 
 def boom_length_m() -> float:
@@ -83,10 +83,10 @@ def p1_default(path: str, scale: float = 1.0) -> Any:
     for part in path.split("."):
         value = value[part]
     if isinstance(value, float):
-        return _round(value * scale)
+        return round_bound(value * scale)
     if isinstance(value, list) and all(isinstance(v, float) for v in value):
-        return [_round(v * scale) for v in value]
+        return [round_bound(v * scale) for v in value]
     return value
 
 
-__all__ = ["Tags", "bounds", "limits", "p1_default", "p1_defaults", "tags", "vocabulary"]
+__all__ = ["Tags", "bounds", "limits", "p1_default", "p1_defaults", "round_bound", "tags", "vocabulary"]

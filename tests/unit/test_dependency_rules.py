@@ -17,19 +17,17 @@ ROOT = Path(__file__).resolve().parents[2]
 PACKAGE = ROOT / "python" / "deorbit"
 
 KNOWN_PRIVATE_IMPORTS = {
-    # (importing package, imported module, name): shared plotting helpers, the scenario error formatters and
-    # the CLI's JSON dump, used by the kinds' and analyses' commands until each owns its subcommand
-    ("sims", "deorbit.plots", "_plt"),
-    ("sims", "deorbit.plots", "_save"),
-    ("analysis", "deorbit.plots", "_plt"),
-    ("analysis", "deorbit.plots", "_save"),
-    ("analysis", "deorbit.scenario", "_format_errors"),
-    ("analysis", "deorbit.scenario", "_flag_errors"),
+    # (importing package, imported module, name): the CLI's shared helpers, used by the kinds' and analyses'
+    # commands until each owns its subcommand
     ("analysis", "deorbit.cli", "_dumps"),
     ("analysis", "deorbit.ground.cli", "_port"),
-    ("cli", "deorbit.scenario", "_flag_errors"),
-    ("cli", "deorbit.scenario", "_format_errors"),
-    ("sims", "deorbit.schema", "_round"),
+    ("compliance", "deorbit.cli", "_dumps"),
+    ("compliance", "deorbit.lifetime.cli", "_backend"),
+    ("compliance", "deorbit.lifetime.cli", "_common"),
+    ("compliance", "deorbit.lifetime.cli", "_log_to_stderr"),
+    ("lifetime", "deorbit.cli", "_add_backend_args"),
+    ("lifetime", "deorbit.cli", "_backend_kwargs"),
+    ("lifetime", "deorbit.cli", "_dumps"),
 }
 
 

@@ -52,14 +52,14 @@ MODELS = _models()
 
 def _validate(kind: str, data: dict) -> None:
     """Validates ``data`` as the file of ``kind`` would be (ScenarioError on a problem)."""
-    from deorbit.scenario import _format_errors, scenario_from_dict
+    from deorbit.scenario import format_errors, scenario_from_dict
     from pydantic import ValidationError
 
     if kind in ("power", "link"):
         try:
             MODELS[kind].model_validate(data)
         except ValidationError as exc:
-            raise ScenarioError(_format_errors(exc, "fuzz.toml")) from None
+            raise ScenarioError(format_errors(exc, "fuzz.toml")) from None
         return
     scenario_from_dict(data, source="fuzz.toml")
 

@@ -89,9 +89,9 @@ def _crossover(res: dict[str, Any]) -> dict[str, Any]:
 
 def plot_stability(res: dict[str, Any], path: Path) -> Path:
     """Both peak torques against altitude, with the crossover and the paper's 700 km."""
-    from deorbit.plots import _plt, _save
+    from deorbit.plots import pyplot, save_figure
 
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6, 3.8))
     h = np.asarray(res["altitudes_km"])
     ax.semilogy(h, res["aero_peak_N_m"], label="peak aerodynamic restoring")
@@ -103,7 +103,7 @@ def plot_stability(res: dict[str, Any], path: Path) -> Path:
     ax.set_ylabel("torque (N m)")
     ax.legend(fontsize=8)
     ax.set_title(f"D3 dart, four booms out ({res['atmosphere']})")
-    return _save(fig, Path(path))
+    return save_figure(fig, Path(path))
 
 
 __all__ = ["PAPER_STABILITY_ALTITUDE_KM", "plot_stability", "stability_altitude", "stability_table"]

@@ -152,9 +152,9 @@ def run_floquet(
         write_table(out_dir / "floquet", cols, "csv")
         write_json(out_dir / "floquet.json", summary)
         if plots:
-            from deorbit.plots import _plt, _save
+            from deorbit.plots import pyplot, save_figure
 
-            plt = _plt()
+            plt = pyplot()
             fig, (ax, ax_log) = plt.subplots(2, 1, figsize=(7, 5.6), sharex=True)
             for v in variants:
                 lam = np.asarray(res["variants"][v]["max_real_exponent_per_s"], dtype=float)
@@ -167,5 +167,5 @@ def run_floquet(
             ax_log.set_xlabel("ω_x (deg/s)")
             ax_log.set_ylabel("−max Re(λ) (1/s, log)\n(stability margin)")
             ax.set_title(f"{scn.name}: Floquet exponents of the reduced closed loop (P1 Fig 4)")
-            _save(fig, out_dir / "fig04_floquet.png")
+            save_figure(fig, out_dir / "fig04_floquet.png")
     return summary

@@ -393,13 +393,13 @@ def load_link(path: str | Path, overrides: dict[str, float | None] | None = None
     """Reads and validates a link file; ``overrides`` ({dotted field: value}, None = keep) are checked
     like the file (the message names the command-line flag). Problems raise ScenarioError."""
     from deorbit.errors import ScenarioError
-    from deorbit.scenario import _flag_errors, _format_errors, read_toml
+    from deorbit.scenario import flag_errors, format_errors, read_toml
 
     data = read_toml(path)
     try:
         scn = LinkScenario.model_validate(data)
     except ValidationError as exc:
-        text = _format_errors(exc, str(path))
+        text = format_errors(exc, str(path))
         lines = text.splitlines()
         if len(lines) == 2:  # one problem: one line
             text = f"{path}: {lines[1].strip()}"
@@ -414,7 +414,7 @@ def load_link(path: str | Path, overrides: dict[str, float | None] | None = None
     try:
         return LinkScenario.model_validate(dumped)
     except ValidationError as exc:
-        lines = _flag_errors(exc, _FLAGS) or _format_errors(exc, str(path)).splitlines()[1:]
+        lines = flag_errors(exc, _FLAGS) or format_errors(exc, str(path)).splitlines()[1:]
         raise ScenarioError("; ".join(line.strip() for line in lines)) from None
 
 

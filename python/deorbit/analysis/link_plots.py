@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from deorbit.plots import _plt, _save
+from deorbit.plots import pyplot, save_figure
 
 MINUTE_S = 60.0
 LINK_FIGURE = "link_passes.png"
@@ -60,7 +60,7 @@ def link_pass_plot(scn: Any, path: Path, title: str = "") -> Path:
     AOS; the pass with the highest elevation drawn bold, the budget point's margin as a reference line."""
     from deorbit.analysis.link import budget
 
-    plt = _plt()
+    plt = pyplot()
     series = pass_series(scn)
     t, el, rng = series["t_s"], series["elevation_deg"], series["range_km"]
     passes = series["passes"]
@@ -104,7 +104,7 @@ def link_pass_plot(scn: Any, path: Path, title: str = "") -> Path:
         f"{len(passes)} passes in {scn.passes.duration_h:g} h"
     )
     axs[0].set_title(f"{title}: {head}" if title else head, fontsize=9)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def write_link_outputs(scn: Any, result: dict[str, Any], out_dir: Path) -> list[Path]:

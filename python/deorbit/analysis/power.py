@@ -92,7 +92,7 @@ class Budget(Strict):
 def load_budget(path: str | Path | None = None) -> Budget:
     """The shipped Table 1/Table 2 budget (compiled into the bindings), or the TOML file at ``path``."""
     from deorbit.errors import ScenarioError
-    from deorbit.scenario import _format_errors
+    from deorbit.scenario import format_errors
 
     if path is None:
         from deorbit import _native
@@ -105,7 +105,7 @@ def load_budget(path: str | Path | None = None) -> Budget:
     try:
         return Budget.model_validate(data)
     except ValidationError as exc:
-        raise ScenarioError(_format_errors(exc, where)) from None
+        raise ScenarioError(format_errors(exc, where)) from None
 
 
 # ------------------------------------------------------------------------------------------- the scenario
@@ -187,13 +187,13 @@ class PowerScenario(Strict):
 def load_power(path: str | Path) -> PowerScenario:
     """Reads and validates a power file (problems raise ScenarioError naming the field)."""
     from deorbit.errors import ScenarioError
-    from deorbit.scenario import _format_errors, read_toml
+    from deorbit.scenario import format_errors, read_toml
 
     data = read_toml(path)
     try:
         scn = PowerScenario.model_validate(data)
     except ValidationError as exc:
-        text = _format_errors(exc, str(path))
+        text = format_errors(exc, str(path))
         lines = text.splitlines()
         if len(lines) == 2:  # one problem: one line
             text = f"{path}: {lines[1].strip()}"

@@ -12,9 +12,9 @@ from deorbit.sims.units import HOUR_S
 
 def plot_fig18(series: dict[str, Any], summary: dict[str, Any], path: Path) -> Path:
     """The Fig 18 analogue: generation per panel and in total, and the state of charge, over the run."""
-    from deorbit.plots import _plt, _save
+    from deorbit.plots import pyplot, save_figure
 
-    plt = _plt()
+    plt = pyplot()
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8.0, 6.0), sharex=True)
     hours = series["t_s"] / HOUR_S
     for face in FACES:
@@ -35,7 +35,7 @@ def plot_fig18(series: dict[str, Any], summary: dict[str, Any], path: Path) -> P
     ax2.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax2.set_ylabel("state of charge (%)")
     ax2.set_xlabel("time (h)")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def write_outputs(result: dict[str, Any], out_dir: str | Path, csv_step_s: float) -> dict[str, Any]:

@@ -8,14 +8,14 @@ from typing import Any
 
 import numpy as np
 
-from deorbit.plots import _plt, _save
+from deorbit.plots import pyplot, save_figure
 
 SCORE_FIGURE = "score.png"
 
 
 def score_plot(result: dict[str, Any], path: Path, title: str = "") -> Path:
     """Horizontal bars: an item's weight (outline) and its score (filled), objectives in colour."""
-    plt = _plt()
+    plt = pyplot()
     labels: list[str] = []
     weights: list[float] = []
     scores: list[float] = []
@@ -46,7 +46,7 @@ def score_plot(result: dict[str, Any], path: Path, title: str = "") -> Path:
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     head = f"D3 mission success score: {result['total_pct']:g} %"
     ax.set_title(f"{title}: {head}" if title else head, fontsize=9)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def write_score_outputs(result: dict[str, Any], out_dir: Path) -> list[Path]:

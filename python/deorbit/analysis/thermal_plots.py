@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from deorbit.plots import _plt, _save
+from deorbit.plots import pyplot, save_figure
 
 THERMAL_FIGURE = "boom_temperatures.png"
 INCIDENCE_STEP_DEG = 1.0
@@ -23,7 +23,7 @@ def boom_temperature_plot(table: dict[str, Any], path: Path, title: str = "") ->
     """Sunlit temperature vs sun incidence (deg C) per coating, and the eclipse cases as bars."""
     from deorbit.analysis.thermal import COATINGS, ZERO_C_K, equilibrium_temperature_K
 
-    plt = _plt()
+    plt = pyplot()
     kw = {
         "altitude_km": table["altitude_km"],
         "albedo": table["albedo"],
@@ -69,7 +69,7 @@ def boom_temperature_plot(table: dict[str, Any], path: Path, title: str = "") ->
         f"{table['earth_ir_W_m2']:g} W/m², S {table['solar_flux_W_m2']:g} W/m², two-sided strip)"
     )
     fig.suptitle(f"{title}: {head}" if title else head, fontsize=9)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def write_thermal_outputs(table: dict[str, Any], out_dir: Path) -> list[Path]:

@@ -53,7 +53,7 @@ def scenario_from_args(args):
     from deorbit.errors import InputError
     from deorbit.lifetime.cli import FLAGS as LIFETIME_FLAGS
     from deorbit.lifetime.cli import scenario_from_args as lifetime_from_args
-    from deorbit.scenario import _flag_errors, _format_errors
+    from deorbit.scenario import flag_errors, format_errors
 
     data = lifetime_from_args(args).model_dump(exclude_none=True)
     data.update({"kind": "compliance", "name": "compliance", "disposal": args.disposal, "thruster": args.thruster,
@@ -70,8 +70,8 @@ def scenario_from_args(args):
     try:
         return ComplianceScenario.model_validate(data)
     except ValidationError as exc:
-        lines = _flag_errors(exc, {**LIFETIME_FLAGS, **FLAGS})
-        raise InputError("; ".join(lines) if lines else _format_errors(exc, "deorbit compliance")) from None
+        lines = flag_errors(exc, {**LIFETIME_FLAGS, **FLAGS})
+        raise InputError("; ".join(lines) if lines else format_errors(exc, "deorbit compliance")) from None
 
 
 def text(summary: dict) -> str:

@@ -15,9 +15,9 @@ WORLD = ((-180.0, 180.0), (-90.0, 90.0))
 def footprint_plot(track: Any, out_path: Path, title: str = "") -> Path:
     """Writes the footprint map of a :class:`~deorbit.exchange.groundtrack.WindowTrack` to ``out_path``."""
     from deorbit.mapdata import break_at_jumps, draw_coastlines
-    from deorbit.plots import _plt, _save
+    from deorbit.plots import pyplot, save_figure
 
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(9.0, 4.8))
     draw_coastlines(ax, *WORLD)
     x, y = break_at_jumps(np.asarray(track.lon_deg), np.asarray(track.lat_deg))
@@ -34,7 +34,7 @@ def footprint_plot(track: Any, out_path: Path, title: str = "") -> Path:
     span = track.end_days - track.start_days
     ax.set_title(title or f"re-entry window footprint ({span:.2f} days between 5 % and 95 %)", fontsize=9)
     ax.legend(loc="lower left", fontsize=7)
-    return _save(fig, Path(out_path))
+    return save_figure(fig, Path(out_path))
 
 
 __all__ = ["footprint_plot"]

@@ -106,7 +106,7 @@ def scenario_from_args(args, hindcast: bool = False):
 
     from deorbit.errors import InputError
     from deorbit.lifetime.scenario import LifetimeScenario
-    from deorbit.scenario import _flag_errors, _format_errors
+    from deorbit.scenario import flag_errors, format_errors
 
     data = {
         "name": "lifetime",
@@ -157,8 +157,8 @@ def scenario_from_args(args, hindcast: bool = False):
     try:
         return LifetimeScenario.model_validate(data)
     except ValidationError as exc:
-        lines = _flag_errors(exc, FLAGS)
-        raise InputError("; ".join(lines) if lines else _format_errors(exc, "deorbit lifetime")) from None
+        lines = flag_errors(exc, FLAGS)
+        raise InputError("; ".join(lines) if lines else format_errors(exc, "deorbit lifetime")) from None
 
 
 def _text(summary: dict) -> str:

@@ -125,7 +125,8 @@ def error_message(err: dict[str, Any], field: str) -> str:
     return msg.removeprefix("Value error, ")
 
 
-def _format_errors(exc: ValidationError, source: str) -> str:
+def format_errors(exc: ValidationError, source: str) -> str:
+    """A validation error as ``"<source>: N problem(s)"`` and one indented line per bad field."""
     lines = [f"{source}: {exc.error_count()} problem(s)"]
     for err in exc.errors():
         loc = [str(p) for p in err["loc"]]
@@ -150,10 +151,10 @@ def scenario_from_dict(data: dict[str, Any], source: str = "scenario") -> BaseMo
     try:
         return kind.scenario_model.model_validate(data)
     except ValidationError as exc:
-        raise ScenarioError(_format_errors(exc, source)) from None
+        raise ScenarioError(format_errors(exc, source)) from None
 
 
-def _flag_errors(exc: ValidationError, flags: dict[str, str]) -> list[str] | None:
+def flag_errors(exc: ValidationError, flags: dict[str, str]) -> list[str] | None:
     """The errors as ``"<flag> <message>"`` when every one is at a field set by a command-line flag."""
     out = []
     for err in exc.errors():
@@ -197,14 +198,14 @@ def with_updates(
     try:
         return type(scn).model_validate(data)
     except ValidationError as exc:
-        lines = _flag_errors(exc, flags or {})
+        lines = flag_errors(exc, flags or {})
         if lines is not None:
             raise ScenarioError("; ".join(lines)) from None
         given = ", ".join(f"{(flags or {}).get(k, k)} {_number(v)}" for k, v in updates.items())
-        problems = _format_errors(exc, source).splitlines()[1:]
+        problems = format_errors(exc, source).splitlines()[1:]
         if len(problems) == 1:  # the new value broke a check of another field: one line naming both
             raise ScenarioError(f"invalid {given}: {problems[0].strip()}") from None
-        raise ScenarioError(_format_errors(exc, f"{source} with {given}")) from None
+        raise ScenarioError(format_errors(exc, f"{source} with {given}")) from None
 
 
 def scenario_problems(data: dict[str, Any], source: str = "scenario") -> list[str]:
@@ -265,6 +266,8 @@ __all__ = [
     "DEFAULT_KIND",
     "OrbitScenario",
     "P1Scenario",
+    "flag_errors",
+    "format_errors",
     "load_scenario",
     "read_text",
     "read_toml",

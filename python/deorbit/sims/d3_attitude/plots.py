@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from deorbit.plots import _plt, _save
+from deorbit.plots import pyplot, save_figure
 
 MIN_S = 60.0
 
@@ -15,7 +15,7 @@ MIN_S = 60.0
 def d3_attitude_plots(
     cols: Mapping[str, np.ndarray], out_dir: Path, title: str = "", threshold_rpm: float = 1.0
 ) -> list[Path]:
-    plt = _plt()
+    plt = pyplot()
     out = Path(out_dir)
     t = np.asarray(cols["t_s"]) / MIN_S
     paths: list[Path] = []
@@ -31,7 +31,7 @@ def d3_attitude_plots(
     axs[1].set_xlabel("time (min)")
     axs[1].legend(loc="upper right", fontsize=8)
     fig.suptitle(f"{title}: body rates")
-    paths.append(_save(fig, out / "rates.png"))
+    paths.append(save_figure(fig, out / "rates.png"))
 
     fig, ax = plt.subplots(figsize=(7, 3.6))
     ax.plot(t, cols["velocity_error_deg"], lw=0.8, label="+z to velocity")
@@ -43,7 +43,7 @@ def d3_attitude_plots(
     ax.set_ylim(0.0, min(180.0, 1.1 * float(peak)))
     ax.legend(loc="upper right", fontsize=8)
     ax.set_title(f"{title}: pointing errors")
-    paths.append(_save(fig, out / "pointing_errors.png"))
+    paths.append(save_figure(fig, out / "pointing_errors.png"))
 
     fig, ax = plt.subplots(figsize=(7, 3.2))
     for n, lab in (("px", "+x"), ("py", "+y"), ("mx", "-x"), ("my", "-y")):
@@ -52,7 +52,7 @@ def d3_attitude_plots(
     ax.set_xlabel("time (min)")
     ax.legend(loc="lower right", fontsize=8)
     ax.set_title(f"{title}: boom lengths")
-    paths.append(_save(fig, out / "boom_lengths.png"))
+    paths.append(save_figure(fig, out / "boom_lengths.png"))
 
     fig, ax = plt.subplots(figsize=(7, 3.4))
     for key, lab in (
@@ -68,7 +68,7 @@ def d3_attitude_plots(
     ax.set_xlabel("time (min)")
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     ax.set_title(f"{title}: torques" + (" (no line: torquers off)" if off else ""))
-    paths.append(_save(fig, out / "torques.png"))
+    paths.append(save_figure(fig, out / "torques.png"))
     return paths
 
 

@@ -9,14 +9,14 @@ from typing import Any
 
 import numpy as np
 
-from deorbit.plots import _plt, _save
+from deorbit.plots import pyplot, save_figure
 
 MA_PER_A = 1e3
 
 
 def deployer_plot(cols: Mapping[str, np.ndarray], summary: Mapping[str, Any], path: Path, title: str = "") -> Path:
     """Writes the three-panel plot to ``path``; returns it."""
-    plt = _plt()
+    plt = pyplot()
     t = np.asarray(cols["t_s"])
     fig, axs = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
     axs[0].plot(t, cols["length_m"], lw=1.2, label="true length")
@@ -41,7 +41,7 @@ def deployer_plot(cols: Mapping[str, np.ndarray], summary: Mapping[str, Any], pa
     kind = summary.get("fault_kind")
     what = "no fault injected" if kind in (None, "none") else f"fault {kind} injected"
     fig.suptitle(f"{title}: {what}; detected: {code}" if title else f"{what}; detected: {code}")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 __all__ = ["deployer_plot"]

@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from deorbit.plots import _plt, _save
+from deorbit.plots import pyplot, save_figure
 from deorbit.sims.units import DAY_S
 
 EVENT_STYLES = {
@@ -32,7 +32,7 @@ def mission_plots(
     out_dir: Path,
     title: str = "",
 ) -> list[Path]:
-    plt = _plt()
+    plt = pyplot()
     out = Path(out_dir)
     t = np.asarray(cols["t_days"])
     paths: list[Path] = []
@@ -75,7 +75,7 @@ def mission_plots(
     axs[2].set_ylabel("loads on")
     axs[2].set_xlabel("mission elapsed time (days)")
     fig.suptitle(f"{title}: mission timeline" if title else "mission timeline")
-    paths.append(_save(fig, out / "timeline.png"))
+    paths.append(save_figure(fig, out / "timeline.png"))
 
     fig, axs = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
     axs[0].plot(t, cols["altitude_km"], lw=0.9)
@@ -87,5 +87,5 @@ def mission_plots(
     axs[1].set_xlabel("mission elapsed time (days)")
     axs[1].legend(loc="center left", fontsize=7)  # below the full-deployment plateau
     fig.suptitle(f"{title}: altitude and ballistic coefficient")
-    paths.append(_save(fig, out / "altitude_cb.png"))
+    paths.append(save_figure(fig, out / "altitude_cb.png"))
     return paths

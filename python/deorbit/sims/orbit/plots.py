@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from deorbit.plots import _plt, _save
+from deorbit.plots import pyplot, save_figure
 from deorbit.scenario.base import R_EARTH_EQ_KM
 from deorbit.sims.p1.plots import _period_s, orbit_mean
 from deorbit.sims.units import DAY_S
@@ -15,7 +15,7 @@ from deorbit.sims.units import DAY_S
 
 def orbit_plots(cols: Mapping[str, np.ndarray], out_dir: Path, title: str = "") -> list[Path]:
     """Writes altitude.png, perigee_apogee.png and elements.png into ``out_dir``; returns their paths."""
-    plt = _plt()
+    plt = pyplot()
     out_dir = Path(out_dir)
     d = np.asarray(cols["t_s"]) / DAY_S
     paths = []
@@ -24,7 +24,7 @@ def orbit_plots(cols: Mapping[str, np.ndarray], out_dir: Path, title: str = "") 
     ax.set_xlabel("time (days)")
     ax.set_ylabel("altitude (km)")
     ax.set_title(f"{title}: altitude")
-    paths.append(_save(fig, out_dir / "altitude.png"))
+    paths.append(save_figure(fig, out_dir / "altitude.png"))
 
     fig, ax = plt.subplots(figsize=(7, 3.6))
     # the osculating values swing every orbit (J2): drawn faint, their orbit means bold
@@ -42,7 +42,7 @@ def orbit_plots(cols: Mapping[str, np.ndarray], out_dir: Path, title: str = "") 
     ax.set_ylabel("altitude above R_E (km)")
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.set_title(f"{title}: perigee and apogee")
-    paths.append(_save(fig, out_dir / "perigee_apogee.png"))
+    paths.append(save_figure(fig, out_dir / "perigee_apogee.png"))
 
     fig, axs = plt.subplots(2, 2, figsize=(9, 5.5), sharex=True, layout="constrained")
     for ax, (key, label) in zip(
@@ -64,7 +64,7 @@ def orbit_plots(cols: Mapping[str, np.ndarray], out_dir: Path, title: str = "") 
     for ax in axs[1]:
         ax.set_xlabel("time (days)")
     fig.suptitle(f"{title}: osculating elements (J2 swings each orbit) and their orbit means")
-    paths.append(_save(fig, out_dir / "elements.png"))
+    paths.append(save_figure(fig, out_dir / "elements.png"))
     return paths
 
 

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from deorbit.plots import _plt, _save
+from deorbit.plots import pyplot, save_figure
 from deorbit.scenario.base import MU_EARTH_M3_S2
 from deorbit.sims.units import DAY_S, HOUR_S
 
@@ -34,7 +34,7 @@ def orbit_mean(t_s: np.ndarray, x: np.ndarray, period_s: np.ndarray) -> np.ndarr
 
 
 def p1_plots(cols: Mapping[str, np.ndarray], out_dir: Path, title: str = "") -> list[Path]:
-    plt = _plt()
+    plt = pyplot()
     out = Path(out_dir)
     t = np.asarray(cols["t_s"])
     d = t / DAY_S
@@ -52,7 +52,7 @@ def p1_plots(cols: Mapping[str, np.ndarray], out_dir: Path, title: str = "") -> 
     axs[1].set_xlabel("time (days)")
     axs[1].set_title("whole run")
     fig.suptitle(f"{title}: field-tracking error (P1 Fig 3)")
-    paths.append(_save(fig, out / "fig03_tracking_error.png"))
+    paths.append(save_figure(fig, out / "fig03_tracking_error.png"))
 
     # Fig 5: perigee / apogee, osculating (J2 short-period band) and averaged over one orbit
     fig, ax = plt.subplots(figsize=(7, 3.6))
@@ -65,7 +65,7 @@ def p1_plots(cols: Mapping[str, np.ndarray], out_dir: Path, title: str = "") -> 
     ax.set_ylabel("altitude above R_E (km)")
     ax.legend()
     ax.set_title(f"{title}: perigee and apogee (P1 Fig 5)")
-    paths.append(_save(fig, out / "fig05_perigee_apogee.png"))
+    paths.append(save_figure(fig, out / "fig05_perigee_apogee.png"))
 
     # Fig 6: semi-major axis
     fig, axs = plt.subplots(1, 2, figsize=(9, 3.6), layout="constrained")
@@ -80,7 +80,7 @@ def p1_plots(cols: Mapping[str, np.ndarray], out_dir: Path, title: str = "") -> 
     axs[1].set_xlabel("time (h)")
     axs[1].set_title("first 12 h: staircase (thrust on half of each orbit)", fontsize=9)
     fig.suptitle(f"{title}: semi-major axis (P1 Fig 6)")
-    paths.append(_save(fig, out / "fig06_semi_major_axis.png"))
+    paths.append(save_figure(fig, out / "fig06_semi_major_axis.png"))
 
     # Fig 7: quaternions
     fig, axs = plt.subplots(4, 1, figsize=(7, 6), sharex=True)
@@ -90,7 +90,7 @@ def p1_plots(cols: Mapping[str, np.ndarray], out_dir: Path, title: str = "") -> 
         ax.set_ylim(-1.05, 1.05)
     axs[-1].set_xlabel("time (days)")
     fig.suptitle(f"{title}: attitude quaternion, ECI to body (P1 Fig 7)")
-    paths.append(_save(fig, out / "fig07_quaternions.png"))
+    paths.append(save_figure(fig, out / "fig07_quaternions.png"))
 
     # Fig 8: body rates
     fig, ax = plt.subplots(figsize=(7, 3.6))
@@ -100,7 +100,7 @@ def p1_plots(cols: Mapping[str, np.ndarray], out_dir: Path, title: str = "") -> 
     ax.set_ylabel("body rate (deg/s)")
     ax.legend()
     ax.set_title(f"{title}: body rates (P1 Fig 8)")
-    paths.append(_save(fig, out / "fig08_body_rates.png"))
+    paths.append(save_figure(fig, out / "fig08_body_rates.png"))
 
     # Fig 9: dipoles
     fig, axs = plt.subplots(1, 2, figsize=(9, 3.6), layout="constrained")
@@ -112,7 +112,7 @@ def p1_plots(cols: Mapping[str, np.ndarray], out_dir: Path, title: str = "") -> 
     axs[0].legend()
     axs[1].set_xlabel("time (days)")
     fig.suptitle(f"{title}: magnetorquer dipoles (P1 Fig 9)")
-    paths.append(_save(fig, out / "fig09_dipoles.png"))
+    paths.append(save_figure(fig, out / "fig09_dipoles.png"))
 
     # Fig 10: thruster activity over a few orbits
     fig, ax = plt.subplots(figsize=(7, 3.6))
@@ -128,5 +128,5 @@ def p1_plots(cols: Mapping[str, np.ndarray], out_dir: Path, title: str = "") -> 
     lines = ax.get_legend_handles_labels()[0] + ax2.get_legend_handles_labels()[0]
     ax.legend(lines, [ln.get_label() for ln in lines], loc="upper left", fontsize=8)
     ax.set_title(f"{title}: thruster activity (P1 Fig 10); duty {np.mean(cols['thruster_on']):.2f}")
-    paths.append(_save(fig, out / "fig10_thruster_activity.png"))
+    paths.append(save_figure(fig, out / "fig10_thruster_activity.png"))
     return paths

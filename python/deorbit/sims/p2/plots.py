@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from deorbit.mapdata import break_at_jumps, draw_coastlines, lon_near
-from deorbit.plots import _plt, _save
+from deorbit.plots import pyplot, save_figure
 from deorbit.sims.p2.plots_tracking import cb_profile_plot, tracking_plot
 from deorbit.sims.units import HOUR_S
 
@@ -182,7 +182,7 @@ def ground_track_plot(
     """The last orbits of the spacecraft and the guidance over coastlines (whole Earth, centred on the
     target) and a window around the target, the guidance's predicted and the actual re-entry points,
     with their great-circle distances in the legend and a scale bar."""
-    plt = _plt()
+    plt = pyplot()
     from matplotlib.ticker import FuncFormatter, MultipleLocator
 
     target, predicted, actual = (_point(summary, p) for p in ("target", "guidance_reentry", "reentry"))
@@ -260,7 +260,7 @@ def ground_track_plot(
     tail = f"; guidance error {g_err:.1f} km" if np.isfinite(g_err) else ""
     axs[0].set_title(_title(title, f"ground track near re-entry{tail}"))
     axs[1].set_title("around the target")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def convergence_plot(guidance: Mapping[str, Any] | None, path: Path, title: str) -> Path:
@@ -268,7 +268,7 @@ def convergence_plot(guidance: Mapping[str, Any] | None, path: Path, title: str)
     of solve, with the 25 km stop threshold; crosses where a trajectory below it was replayed as a time
     schedule (that replay decides the stop); the solve's start epoch on a second axis. x is the
     ``iteration`` number where those increase, else the solve's place in the list."""
-    plt = _plt()
+    plt = pyplot()
     its = list((guidance or {}).get("iterations") or [])
     fig, ax = plt.subplots(figsize=(7.5, 4.2))
     ax.axhline(GUIDANCE_STOP_KM, color="C3", lw=0.8, ls="--", label=f"{GUIDANCE_STOP_KM:g} km stop threshold")
@@ -322,7 +322,7 @@ def convergence_plot(guidance: Mapping[str, Any] | None, path: Path, title: str)
     props = _num(guidance, "propagations")
     count = f"{len(its)} solves" + (f" ({props:.0f} propagations in all)" if np.isfinite(props) else "")
     ax.set_title(_title(title, f"guidance convergence, {count}{tail}"))
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def finite_values(values: Sequence[float | None] | np.ndarray | None) -> tuple[np.ndarray, int]:
@@ -342,7 +342,7 @@ def fig08_histograms(
     """P2 Fig 8 analogue: histograms of the Monte Carlo guidance errors (with the 25 km stop threshold)
     and of the final tracking errors at 120 km geodetic altitude; mean and standard deviation in the
     titles, None/NaN values dropped and counted."""
-    plt = _plt()
+    plt = pyplot()
     fig, axs = plt.subplots(1, 2, figsize=(10, 3.8))
     for ax, values, name, threshold in (
         (axs[0], guidance_error_km, "guidance error", GUIDANCE_STOP_KM),
@@ -365,4 +365,4 @@ def fig08_histograms(
         ax.set_xlabel(f"{name} (km)")
         ax.set_ylabel("runs")
     fig.suptitle(_title(title, "Monte Carlo guidance and tracking errors (P2 Fig 8)"), y=1.04)
-    return _save(fig, Path(out_path))
+    return save_figure(fig, Path(out_path))

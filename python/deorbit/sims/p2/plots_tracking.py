@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from deorbit.plots import _plt, _save
+from deorbit.plots import pyplot, save_figure
 from deorbit.sims.units import DAY_S, HOUR_S
 
 M_PER_KM = 1000.0
@@ -99,7 +99,7 @@ def tracking_plot(cols: Mapping[str, Any], summary: Mapping[str, Any] | None, pa
     """Fig 9 analogue: position error vs the guidance (LVLH components and norm, with the navigation
     estimate), the ballistic coefficient (guidance, commanded, actual, device bounds) and, where given,
     the density error the tracker compensates beside the filter's estimate of it."""
-    plt = _plt()
+    plt = pyplot()
     h = _col(cols, "t_s") / HOUR_S
     dots = _dots(h.size)
     t_end = control_end_h(summary)
@@ -175,7 +175,7 @@ def tracking_plot(cols: Mapping[str, Any], summary: Mapping[str, Any] | None, pa
         ax.set_ylabel("density error (%)")
         ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     axs[-1].set_xlabel("time from start (h)")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def _profile_xy(profile) -> tuple[np.ndarray, np.ndarray]:
@@ -202,7 +202,7 @@ def cb_profile_plot(
     """The guidance's piecewise-constant C_b profile with the actual C_b (top) and, below, the boom length
     with the samples after which the boom moved; the title gives the deployer's on-time over the flight
     time (the summary's ``motor_on_fraction``), legends outside the data."""
-    plt = _plt()
+    plt = pyplot()
     h = _col(cols, "t_s")
     boom = _col(cols, "boom_length_m")
     with_boom = h is not None and boom is not None
@@ -243,7 +243,7 @@ def cb_profile_plot(
         ax.set_ylabel("boom length (m)")
         ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     axs[-1].set_xlabel("time from start (h)")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 __all__ = ["cb_profile_plot", "control_end_h", "device_bounds", "tracking_plot"]

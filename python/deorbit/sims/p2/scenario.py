@@ -15,7 +15,7 @@ from typing import Any, Literal, Self
 from pydantic import Field, field_validator, model_validator
 
 from deorbit.scenario.base import EpochStr, SpaceWeatherFields, Strict, field_error
-from deorbit.schema import Tags, _round, bounds
+from deorbit.schema import Tags, bounds, round_bound
 from deorbit.sims.units import DAY_S, HOUR_S
 
 DEG_PER_RAD = 180.0 / math.pi
@@ -40,9 +40,9 @@ def p2_default(path: str, scale: float = 1.0) -> Any:
     for part in path.split("."):
         value = value[part]
     if isinstance(value, float):
-        return _round(value * scale)
+        return round_bound(value * scale)
     if isinstance(value, (list, tuple)) and all(isinstance(v, float) for v in value):
-        return [_round(v * scale) for v in value]
+        return [round_bound(v * scale) for v in value]
     return value
 
 
