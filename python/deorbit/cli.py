@@ -166,10 +166,10 @@ def _target_overrides(args) -> dict:
 def _load_p2(path: str, purpose: str, args):
     """The p2 scenario at ``path`` with the command line's target overrides, validated like the file."""
     from deorbit.scenario import load_scenario
-    from deorbit.sims.p2.job import with_overrides
+    from deorbit.sims.overrides import with_overrides
 
     scn = load_scenario(path, kinds=("p2",), purpose=purpose)
-    return with_overrides(scn, None, **_target_overrides(args))
+    return with_overrides(scn, _target_overrides(args), source=path)
 
 
 def _cmd_run(args) -> int:
@@ -177,9 +177,6 @@ def _cmd_run(args) -> int:
 
     from deorbit.runner import run_scenario_file
 
-    if args.target_lat_deg is not None or args.target_lon_deg is not None:
-        print(_dumps(_run_p2_target(args)))
-        return 0
     summary = run_scenario_file(
         args.scenario,
         Path(args.out),
@@ -187,32 +184,13 @@ def _cmd_run(args) -> int:
         plots=not args.no_plots,
         progress=not args.quiet,
         duration_days=args.duration_days,
+        overrides=_target_overrides(args),
     )
     print(_dumps(summary))
     if summary.get("interrupted"):  # a mission stopped by Ctrl-C wrote what it had simulated
         print("deorbit: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     return 0
-
-
-def _run_p2_target(args) -> dict:
-    """`deorbit run` of a p2 scenario with a target override (checked before any output is written)."""
-    from pathlib import Path
-
-    from deorbit._io import staged_output_dir
-    from deorbit.sims.p2.job import run
-
-    scn = _load_p2(args.scenario, "--target-lat-deg/--target-lon-deg", args)
-    with staged_output_dir(args.out) as stage:
-        return run(
-            scn,
-            stage,
-            base_dir=str(Path(args.scenario).resolve().parent),
-            fmt=args.format,
-            plots=not args.no_plots,
-            progress=not args.quiet,
-            duration_days=args.duration_days,
-        )
 
 
 def _add_guidance(sub) -> None:

@@ -199,12 +199,12 @@ def test_p1_messages_in_the_files_words(path, value, words):
 @FAST
 @given(days=st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-(10**6), 10**6)))
 def test_duration_override_is_checked_like_the_file(days):
-    from deorbit.runner import with_duration
+    from deorbit.sims.overrides import with_duration
 
     for kind in ("orbit", "p1"):
         scn = scenario_from_dict(copy.deepcopy(SHIPPED[kind]))
         try:
-            new, applied = with_duration(scn, float(days))
+            new = with_duration(scn, float(days))
         except DeorbitError as exc:
             text = str(exc)
             assert text.startswith(("--duration-days must be", "invalid --duration-days ")), text
@@ -212,13 +212,12 @@ def test_duration_override_is_checked_like_the_file(days):
             if math.isfinite(days) and text.startswith("--duration-days must be"):
                 assert float(text.rsplit("got ", 1)[1]) == days, text  # in days, as given
             continue
-        assert applied
         section = new.simulation if kind == "p1" else new.propagation
         assert section.duration_days == float(days) and days > 0
 
 
 def test_duration_override_message_is_in_days():
-    from deorbit.runner import with_duration
+    from deorbit.sims.overrides import with_duration
 
     scn = scenario_from_dict(copy.deepcopy(SHIPPED["p1"]))
     with pytest.raises(DeorbitError, match=r"^--duration-days must be > 0 days, got -1$"):

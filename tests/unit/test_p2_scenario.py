@@ -9,8 +9,9 @@ import pytest
 from deorbit import _native
 from deorbit.errors import InputError, ScenarioError
 from deorbit.scenario import scenario_from_dict
+from deorbit.sims.overrides import with_overrides as apply_overrides
 from deorbit.sims.p2.config import core_config
-from deorbit.sims.p2.job import summary_dict, with_overrides
+from deorbit.sims.p2.job import summary_dict
 from deorbit.sims.p2.scenario import P2Scenario, utc_after
 
 
@@ -143,6 +144,10 @@ def test_target_overrides_are_validated_like_the_file():
         with_overrides(scn, target_lat_deg=70.0)
     with pytest.raises(ScenarioError, match="--target-lon-deg"):
         with_overrides(scn, target_lon_deg=400.0)
+
+
+def with_overrides(scn, **values):
+    return apply_overrides(scn, values)
 
 
 def test_duration_override_is_the_lifetime():

@@ -56,10 +56,9 @@ def _cmd_mission(args) -> int:
 
     scn = load_scenario(args.scenario, kinds=("mission",), purpose="mission")
     if args.duration_days is not None:  # checked (and applied) before anything is started or written
-        from deorbit.runner import with_duration
+        from deorbit.sims.overrides import with_duration
 
-        scn, _applied = with_duration(scn, args.duration_days, source=args.scenario)
-        args.duration_days = None
+        scn = with_duration(scn, args.duration_days, source=args.scenario)
     ground: Any = None
     if args.ground:
         from deorbit.sims.mission.ground import GroundSession
@@ -67,7 +66,7 @@ def _cmd_mission(args) -> int:
         ground = GroundSession.from_args(scn, url=args.ground_url, tm_port=args.tm_port, tc_port=args.tc_port)
     with staged_output_dir(args.out) as stage:
         summary = run(scn, stage, base_dir=str(Path(args.scenario).resolve().parent), fmt=args.format,
-                      plots=not args.no_plots, progress=not args.quiet, duration_days=args.duration_days,
+                      plots=not args.no_plots, progress=not args.quiet,
                       ground=ground)
     if args.json:
         from deorbit.cli import _dumps

@@ -37,9 +37,6 @@ SOLVE_ITERATIONS = 12
 """Bisections in log of the sized quantity: its bracket [min, max] narrowed to a factor (max/min)^(1/4096),
 about 0.3 % for the area and 0.4 % for the thrust time."""
 OEM_STEP_S = 60.0
-MIN_HORIZON_DAYS = 2.0
-"""Shortest horizon a `--duration-days` gives: the lifetime propagators refuse a space-weather table that ends
-less than a day after the epoch (i20core's check), which a shorter horizon makes."""
 
 
 @dataclass
@@ -341,14 +338,10 @@ def trajectory(a: Assessment, scn: ComplianceScenario) -> tuple[np.ndarray, np.n
 
 
 def run(scn: ComplianceScenario, out_dir: Path, base_dir: str | None = None, fmt: str | None = None,
-        plots: bool | None = None, progress: bool = True, duration_days: float | None = None,
+        plots: bool | None = None, progress: bool = True,
         backend: dict[str, Any] | None = None) -> dict[str, Any]:
-    """The `deorbit run` / `deorbit compliance` job (``--duration-days`` sets ``max_years``)."""
-    if duration_days is not None:
-        if not duration_days > 0:
-            raise InputError(f"--duration-days must be > 0, got {duration_days:g}")
-        horizon_days = max(duration_days, MIN_HORIZON_DAYS)
-        scn = scn.model_copy(update={"max_years": min(horizon_days / _rules.YEAR_DAYS, scn.max_years)})
+    """The `deorbit run` / `deorbit compliance` job (``--duration-days`` shortens ``max_years``: the kind's
+    duration field)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     a = assess(scn, base_dir=base_dir, runs_dir=out_dir / "runs" if scn.runs > 1 else None,

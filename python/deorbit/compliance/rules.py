@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-YEAR_DAYS = 365.25
+from deorbit.sims.units import YEAR_DAYS
 
 
 @dataclass(frozen=True)

@@ -18,9 +18,9 @@ from typing import Any
 
 import numpy as np
 
-from deorbit.errors import InputError
 from deorbit.lifetime.scenario import LifetimeScenario
 from deorbit.lifetime.tle import TrackingHistory, iso, read_tracking, utc
+from deorbit.sims.units import YEAR_DAYS
 
 LOG = logging.getLogger("deorbit.lifetime")
 DENSITY_SIGMA_REL = 0.15
@@ -28,7 +28,6 @@ DENSITY_SIGMA_REL = 0.15
 error of empirical thermosphere models is of order 10-20 % (1σ) (Vallado & Finkleman 2014, §5); the fitted C_b
 absorbs the mean error of the fit window, so this stands for its change over the prediction. Chosen a priori,
 not adjusted to the hindcasts."""
-YEAR_DAYS = 365.25
 SUMMARY_KEYS = (
     "at_utc",
     "reentry_utc",
@@ -415,14 +414,9 @@ def run(
     fmt: str | None = None,
     plots: bool | None = None,
     progress: bool = True,
-    duration_days: float | None = None,
 ) -> dict[str, Any]:
-    """The `deorbit run` job of a lifetime scenario (``--duration-days`` sets ``max_years``, one day at least)."""
-    if duration_days is not None:
-        if not duration_days > 0:
-            raise InputError(f"--duration-days must be > 0, got {duration_days:g}")
-        horizon_days = max(duration_days, 1.0)  # (at least the propagators' shortest horizon, a day)
-        scn = scn.model_copy(update={"max_years": min(horizon_days / YEAR_DAYS, scn.max_years)})
+    """The `deorbit run` job of a lifetime scenario (``--duration-days`` shortens ``max_years``, to one day
+    at least: the kind's duration field)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     pred = predict_lifetime(

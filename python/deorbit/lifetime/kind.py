@@ -1,7 +1,7 @@
 """The scenario kind ``lifetime`` (registered through ``deorbit.lifetime.KIND``)."""
 
 from deorbit.lifetime.scenario import LifetimeScenario
-from deorbit.sims.registry import SimKind
+from deorbit.sims.registry import DurationField, SimKind
 
 KIND = SimKind(
     name="lifetime",
@@ -11,6 +11,7 @@ KIND = SimKind(
     campaign_validators=("deorbit.lifetime.campaign:validate",),
     histograms_first=("lifetime_days",),
     metric_labels={"lifetime_days": "orbital lifetime [days]"},
+    duration=DurationField("max_years", unit="years", at_least_days=1.0, shortens_only=True),
 )
 
 __all__ = ["KIND"]

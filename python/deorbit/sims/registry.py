@@ -36,12 +36,36 @@ BUILTIN_KINDS = (
 """Packages whose ``KIND`` is registered on the first lookup, in this order."""
 
 
+DURATION_UNITS = frozenset({"days", "s", "years"})
+
+
+@dataclass(frozen=True)
+class DurationField:
+    """Where a kind's scenario keeps its duration.
+
+    * ``path``: the dotted field path (``simulation.duration_days``, ``max_years``, ...);
+    * ``unit``: the field's unit, ``"days"``, ``"s"`` or ``"years"`` (Julian);
+    * ``clears``: fields set to None with it (p2: the start altitude, computed from the lifetime);
+    * ``at_least_days``: the override is raised to this (the shortest horizon the kind can run);
+    * ``shortens_only``: the override only shortens the scenario's own duration (a horizon, not a span).
+    """
+
+    path: str
+    unit: str = "days"
+    clears: tuple[str, ...] = ()
+    at_least_days: float = 0.0
+    shortens_only: bool = False
+
+
 @dataclass(frozen=True)
 class SimKind:
     """Everything deorbit knows about one simulation kind.
 
-    * ``job``: ``job(scn, out_dir, base_dir, fmt, plots, progress, duration_days) -> summary dict`` runs a
-      validated scenario and writes its files into ``out_dir`` (call it through :meth:`run`).
+    * ``job``: ``job(scn, out_dir, base_dir, fmt, plots, progress) -> summary dict`` runs a validated
+      scenario and writes its files into ``out_dir`` (call it through :meth:`run`).
+    * ``duration``: where the scenario keeps its duration (:class:`DurationField`), for ``--duration-days``;
+      ``overrides``: the other command-line overrides the kind takes (``target_lat_deg`` ... -> dotted field
+      path); both applied by :func:`deorbit.sims.overrides.with_overrides`, the one override path.
     * ``campaign_runner``: ``"module:function"`` of ``runner(scenario: dict, seed: int) -> dict`` (flat
       metrics of one dispersed run, no files); ``None``: the kind has no campaigns.
     * ``campaign_validators``: ``validator(scenario: dict) -> list[str] | None`` run on every dispersed
@@ -60,8 +84,12 @@ class SimKind:
     campaign_summary: Hook | None = None
     histograms_first: tuple[str, ...] = ()
     metric_labels: Mapping[str, str] = field(default_factory=dict)
+    duration: DurationField | None = None
+    overrides: Mapping[str, str] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
+        if self.duration is not None and self.duration.unit not in DURATION_UNITS:
+            raise InputError(f"kind {self.name!r}: duration unit must be one of {sorted(DURATION_UNITS)}")
         if not isinstance(self.name, str) or not self.name:
             raise InputError("a simulation kind needs a non-empty string name")
         if not (isinstance(self.scenario_model, type) and issubclass(self.scenario_model, BaseModel)):
@@ -77,7 +105,12 @@ class SimKind:
         progress: bool = True,
         duration_days: float | None = None,
     ) -> dict[str, Any]:
-        """Runs the job of this kind on a validated scenario; returns its summary."""
+        """Runs the job of this kind on a validated scenario (with ``duration_days`` as its duration,
+        checked like the file); returns its summary."""
+        if duration_days is not None:
+            from deorbit.sims.overrides import with_duration
+
+            scn = with_duration(scn, duration_days)
         return load_hook(self.job)(
             scn,
             Path(out_dir),
@@ -85,7 +118,6 @@ class SimKind:
             fmt=fmt,
             plots=plots,
             progress=progress,
-            duration_days=duration_days,
         )
 
     def summary_hook(self) -> Callable[..., Any] | None:
@@ -200,6 +232,7 @@ def load_hook(hook: Hook) -> Callable[..., Any]:
 
 __all__ = [
     "BUILTIN_KINDS",
+    "DurationField",
     "Hook",
     "SimKind",
     "find_kind",

@@ -6,12 +6,13 @@ Importing this package loads only the scenario model; the rest loads when used.
 """
 
 from deorbit.sims.d3_attitude.scenario import D3AttitudeScenario
-from deorbit.sims.registry import SimKind
+from deorbit.sims.registry import DurationField, SimKind
 
 KIND = SimKind(
     name="d3_attitude",
     scenario_model=D3AttitudeScenario,
     job="deorbit.sims.d3_attitude.job:run",
+    duration=DurationField("simulation.duration_s", unit="s"),
 )
 
 __all__ = ["KIND", "D3AttitudeScenario"]

@@ -14,7 +14,6 @@ import numpy as np
 from deorbit import _native
 from deorbit._io import write_json, write_table
 from deorbit.sims.d3_attitude.scenario import RPM_DEG_S, D3AttitudeScenario
-from deorbit.sims.units import DAY_S
 
 RAD_S_PER_RPM = 2.0 * math.pi / 60.0
 
@@ -176,16 +175,10 @@ def run(
     fmt: str | None = None,
     plots: bool | None = None,
     progress: bool = True,
-    duration_days: float | None = None,
 ) -> dict[str, Any]:
     """The `deorbit run` job of a d3_attitude scenario: time series, summary.json, plots; returns the summary."""
     from deorbit.progress import progress_bar
 
-    if duration_days is not None:  # validated like the file, then part of the scenario
-        from deorbit.scenario import with_updates
-
-        path = "simulation.duration_s"
-        scn = with_updates(scn, {path: duration_days * DAY_S}, {path: "duration_days"})  # type: ignore[assignment]
     t0 = time.perf_counter()
     with progress_bar(f"d3_attitude {scn.name}", enabled=progress) as cb:
         res = simulate(scn, progress=cb, base_dir=base_dir)

@@ -7,7 +7,7 @@ package loads only the scenario model; the rest loads when used.
 """
 
 from deorbit.sims.d3_faults.scenario import D3FaultsScenario
-from deorbit.sims.registry import SimKind
+from deorbit.sims.registry import DurationField, SimKind
 
 KIND = SimKind(
     name="d3_faults",
@@ -18,6 +18,7 @@ KIND = SimKind(
     campaign_summary="deorbit.sims.d3_faults.campaign:summarize_runs",
     histograms_first=("detection_latency_s",),
     metric_labels={"detection_latency_s": "detection latency [s]"},
+    duration=DurationField("simulation.duration_s", unit="s"),
 )
 
 __all__ = ["KIND", "D3FaultsScenario"]

@@ -22,7 +22,6 @@ from deorbit.fsw.deployer import DeployerControlConfig, DeployerController, Dete
 from deorbit.fsw.hardware import BoomFault, MotorDrive
 from deorbit.fsw.ids import ErrorCode
 from deorbit.sims.d3_faults.scenario import PROFILE_SPEED_M_S, D3FaultsScenario  # noqa: F401 (re-exported)
-from deorbit.sims.units import DAY_S
 
 EXPECTED_CODE: dict[str, ErrorCode] = {
     "jam": ErrorCode.DEPLOYER_STALL,
@@ -260,14 +259,13 @@ def run(
     fmt: str | None = None,
     plots: bool | None = None,
     progress: bool = True,
-    duration_days: float | None = None,
 ) -> dict[str, Any]:
-    """The `deorbit run` job: time series, summary.json, plots; returns the summary. ``duration_days`` caps
-    the run (the profile usually ends first); ``base_dir`` and ``progress`` are not used (no input files,
-    a run takes seconds)."""
+    """The `deorbit run` job: time series, summary.json, plots; returns the summary (``simulation.duration_s``
+    caps the run; the profile usually ends first). ``base_dir`` and ``progress`` are not used (no input
+    files, a run takes seconds)."""
     del base_dir, progress
     t0 = time.perf_counter()
-    res = simulate(scn, None if duration_days is None else duration_days * DAY_S)
+    res = simulate(scn)
     wall = time.perf_counter() - t0
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)

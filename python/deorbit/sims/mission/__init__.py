@@ -7,12 +7,13 @@ flight-software interfaces), ``services`` (guidance, tracking and detumble over 
 """
 
 from deorbit.sims.mission.scenario import MissionScenario
-from deorbit.sims.registry import SimKind
+from deorbit.sims.registry import DurationField, SimKind
 
 KIND = SimKind(
     name="mission",
     scenario_model=MissionScenario,
     job="deorbit.sims.mission.job:run",
+    duration=DurationField("mission.max_days"),
 )
 
 __all__ = ["KIND", "MissionScenario"]

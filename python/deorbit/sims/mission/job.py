@@ -29,21 +29,15 @@ def run(
     fmt: str | None = None,
     plots: bool | None = None,
     progress: bool = True,
-    duration_days: float | None = None,
     ground: Any = None,
 ) -> dict[str, Any]:
-    """Runs the mission and writes its files into ``out_dir``; returns the summary. ``duration_days`` caps
-    ``mission.max_days``; ``ground`` (a :class:`deorbit.sims.mission.ground.GroundSession`) runs it against
+    """Runs the mission and writes its files into ``out_dir``; returns the summary (``mission.max_days``
+    ends it at the latest; ``--duration-days`` sets it through the kind's duration field). ``ground`` (a :class:`deorbit.sims.mission.ground.GroundSession`) runs it against
     Yamcs. After Ctrl-C the files hold what was simulated until then (no plots) and the summary says
     ``interrupted: true``."""
     from deorbit.progress import progress_bar
     from deorbit.sims.mission.sim import MissionSimulation
 
-    if duration_days is not None:
-        from deorbit.scenario import with_updates
-
-        path = "mission.max_days"
-        scn = with_updates(scn, {path: duration_days}, {path: "duration_days"})  # type: ignore[assignment]
     fmt = fmt or scn.output.format
     if fmt == "parquet":  # the table code is loaded before the run, so that after Ctrl-C the output is
         import pyarrow.parquet  # noqa: F401 (written at once)

@@ -6,7 +6,7 @@ Importing this package loads only the scenario model; the rest loads when used.
 """
 
 from deorbit.sims.orbit.scenario import OrbitScenario
-from deorbit.sims.registry import SimKind
+from deorbit.sims.registry import DurationField, SimKind
 
 KIND = SimKind(
     name="orbit",
@@ -17,6 +17,7 @@ KIND = SimKind(
     campaign_summary="deorbit.sims.orbit.campaign:summarize_runs",
     histograms_first=("lifetime_days",),
     metric_labels={"lifetime_days": "orbital lifetime [days]"},
+    duration=DurationField("propagation.duration_days"),
 )
 
 __all__ = ["KIND", "OrbitScenario"]

@@ -15,14 +15,6 @@ from deorbit.sims.orbit.scenario import OrbitScenario
 from deorbit.sims.units import DAY_S
 
 
-def with_duration(scn: OrbitScenario, duration_days: float) -> OrbitScenario:
-    """The scenario with another propagation duration, validated like the file."""
-    from deorbit.scenario import with_updates
-
-    path = "propagation.duration_days"
-    return with_updates(scn, {path: duration_days}, {path: "duration_days"})  # type: ignore[return-value]
-
-
 def simulate(scn: OrbitScenario, base_dir: str | None = None) -> tuple[dict[str, Any], float]:
     """Propagates the scenario; returns the propagator's result and the wall time (s). A relative
     ``environment.space_weather_file`` is read from ``base_dir`` (default: the working directory)."""
@@ -94,13 +86,10 @@ def run(
     fmt: str | None = None,
     plots: bool | None = None,
     progress: bool = True,
-    duration_days: float | None = None,
 ) -> dict[str, Any]:
     """The `deorbit run` job of an orbit scenario: trajectory, summary.json, plots; returns the summary.
     (The propagation is one quick core call: ``progress`` is accepted and unused.)"""
     del progress
-    if duration_days is not None:
-        scn = with_duration(scn, duration_days)
     res, wall = simulate(scn, base_dir)
     cols = trajectory_columns(res)
     out_dir = Path(out_dir)
@@ -120,4 +109,4 @@ def run(
     return summary
 
 
-__all__ = ["run", "simulate", "summary_dict", "with_duration"]
+__all__ = ["run", "simulate", "summary_dict"]

@@ -6,7 +6,7 @@ Importing this package loads only the scenario model; the rest loads when used.
 """
 
 from deorbit.sims.p1.scenario import P1Scenario
-from deorbit.sims.registry import SimKind
+from deorbit.sims.registry import DurationField, SimKind
 
 KIND = SimKind(
     name="p1",
@@ -17,6 +17,7 @@ KIND = SimKind(
     campaign_summary="deorbit.sims.p1.campaign:summarize_runs",
     histograms_first=("deorbit_time_days",),
     metric_labels={"deorbit_time_days": "deorbit time [days]"},
+    duration=DurationField("simulation.duration_days"),
 )
 
 __all__ = ["KIND", "P1Scenario"]

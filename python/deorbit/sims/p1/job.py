@@ -97,20 +97,13 @@ def run(
     fmt: str | None = None,
     plots: bool | None = None,
     progress: bool = True,
-    duration_days: float | None = None,
 ) -> dict[str, Any]:
     """The `deorbit run` job of a P1 scenario: time series, summary.json, plots; returns the summary."""
     from deorbit.progress import progress_bar
 
-    if duration_days is not None:  # validated like the file, then part of the scenario
-        from deorbit.scenario import with_updates
-
-        path = "simulation.duration_days"
-        scn = with_updates(scn, {path: duration_days}, {path: "duration_days"})  # type: ignore[assignment]
-        duration_days = None
     t0 = time.perf_counter()
     with progress_bar(f"p1 {scn.name}", enabled=progress) as cb:
-        res = simulate(scn, progress=cb, duration_days=duration_days, base_dir=base_dir)
+        res = simulate(scn, progress=cb, base_dir=base_dir)
     wall = time.perf_counter() - t0
     cols = series_columns(res["series"], scn.epoch)
     out_dir = Path(out_dir)

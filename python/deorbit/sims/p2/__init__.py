@@ -6,7 +6,7 @@ Carlo runner and statistics). Importing this package loads only the scenario mod
 """
 
 from deorbit.sims.p2.scenario import P2Scenario
-from deorbit.sims.registry import SimKind
+from deorbit.sims.registry import DurationField, SimKind
 
 KIND = SimKind(
     name="p2",
@@ -20,6 +20,8 @@ KIND = SimKind(
         "guidance_error_km": "guidance error [km]",
         "tracking_error_km_at_120km": "tracking error at 120 km [km]",
     },
+    duration=DurationField("orbit.lifetime_days", clears=("orbit.altitude_km",)),  # the start altitude follows
+    overrides={"target_lat_deg": "target.lat_deg", "target_lon_deg": "target.lon_deg"},
 )
 
 __all__ = ["KIND", "P2Scenario"]

@@ -21,8 +21,7 @@ from deorbit.sims.units import DAY_S, HOUR_S
 
 KM_PER_M = 1e-3
 DEG_PER_RAD = 180.0 / math.pi
-TARGET_FLAGS = {"target.lat_deg": "--target-lat-deg", "target.lon_deg": "--target-lon-deg"}
-"""The command-line flags that override the target."""
+
 
 def simulate(
     scn: P2Scenario,
@@ -197,31 +196,6 @@ def write_cb_profile(path: Path, epoch: str, profile: list[dict[str, float]]) ->
     return Path(path)
 
 
-def with_overrides(
-    scn: P2Scenario,
-    duration_days: float | None = None,
-    target_lat_deg: float | None = None,
-    target_lon_deg: float | None = None,
-) -> P2Scenario:
-    """The scenario with the command line's overrides, validated like the file: the target, and
-    ``duration_days`` as the orbit's lifetime (the start altitude is then computed from it)."""
-    from deorbit.scenario import with_updates
-
-    updates: dict[str, Any] = {}
-    flags = dict(TARGET_FLAGS)
-    if target_lat_deg is not None:
-        updates["target.lat_deg"] = target_lat_deg
-    if target_lon_deg is not None:
-        updates["target.lon_deg"] = target_lon_deg
-    if duration_days is not None:
-        updates["orbit.lifetime_days"] = duration_days
-        updates["orbit.altitude_km"] = None
-        flags["orbit.lifetime_days"] = "--duration-days"
-    if not updates:
-        return scn
-    return with_updates(scn, updates, flags)  # type: ignore[return-value]
-
-
 def _job(
     scn: P2Scenario,
     out_dir: Path,
@@ -273,14 +247,10 @@ def run(
     fmt: str | None = None,
     plots: bool | None = None,
     progress: bool = True,
-    duration_days: float | None = None,
-    target_lat_deg: float | None = None,
-    target_lon_deg: float | None = None,
 ) -> dict[str, Any]:
     """The `deorbit run` job of a P2 scenario: guidance, closed loop, time series, cb_profile.csv,
-    guidance.json, summary.json, plots; returns the summary. ``duration_days`` overrides the orbit's
-    lifetime (the start altitude is computed from it)."""
-    scn = with_overrides(scn, duration_days, target_lat_deg, target_lon_deg)
+    guidance.json, summary.json, plots; returns the summary. (``--duration-days`` sets the orbit's
+    lifetime, the start altitude computed from it: the kind's duration field.)"""
     return _job(scn, out_dir, True, base_dir, fmt, plots, progress)
 
 
@@ -290,12 +260,9 @@ def guidance(
     base_dir: str | None = None,
     plots: bool | None = None,
     progress: bool = True,
-    target_lat_deg: float | None = None,
-    target_lon_deg: float | None = None,
 ) -> dict[str, Any]:
     """The `deorbit guidance` job: the guidance alone (cb_profile.csv, guidance.json, summary.json,
     plots); returns the summary."""
-    scn = with_overrides(scn, None, target_lat_deg, target_lon_deg)
     return _job(scn, out_dir, False, base_dir, None, plots, progress)
 
 
@@ -307,6 +274,5 @@ __all__ = [
     "series_columns",
     "simulate",
     "summary_dict",
-    "with_overrides",
     "write_cb_profile",
 ]
