@@ -193,7 +193,7 @@ def test_run_duration_override_words(tmp_path, value, words):
 
 
 def test_json_on_stdout_has_no_nan():
-    from deorbit.cli import _dumps
+    from deorbit.cli_helpers import dumps
 
-    text = _dumps({"a": math.nan, "b": [1.0, math.inf, (2.0, -math.inf)], "c": {"d": 3}})
+    text = dumps({"a": math.nan, "b": [1.0, math.inf, (2.0, -math.inf)], "c": {"d": 3}})
     assert strict_json(text) == {"a": None, "b": [1.0, None, [2.0, None]], "c": {"d": 3}}

@@ -16,19 +16,11 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 PACKAGE = ROOT / "python" / "deorbit"
 
-KNOWN_PRIVATE_IMPORTS = {
-    # (importing package, imported module, name): the CLI's shared helpers, used by the kinds' and analyses'
-    # commands until each owns its subcommand
-    ("analysis", "deorbit.cli", "_dumps"),
-    ("analysis", "deorbit.ground.cli", "_port"),
-    ("compliance", "deorbit.cli", "_dumps"),
-    ("compliance", "deorbit.lifetime.cli", "_backend"),
-    ("compliance", "deorbit.lifetime.cli", "_common"),
-    ("compliance", "deorbit.lifetime.cli", "_log_to_stderr"),
-    ("lifetime", "deorbit.cli", "_add_backend_args"),
-    ("lifetime", "deorbit.cli", "_backend_kwargs"),
-    ("lifetime", "deorbit.cli", "_dumps"),
-}
+KNOWN_PRIVATE_IMPORTS: set[tuple[str, str, str]] = set()
+"""(importing package, imported module, name) of the private names still imported across packages: the debts
+to pay. Empty: the commands share what they need through `deorbit.cli_helpers`, the plots through
+`deorbit.plots.pyplot`/`save_figure`, the scenario messages through `deorbit.scenario.format_errors`/
+`flag_errors`."""
 
 
 def module_name(path: Path) -> str:

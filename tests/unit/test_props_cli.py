@@ -50,6 +50,11 @@ FLAG_BASES = {  # (command, option) -> a base of its own (the option needs anoth
 EXCLUDED = {  # command -> where its options are covered instead
     ("score",): "tests/unit/test_score.py (its inputs are result directories)",
     ("ground",): "tests/unit/test_ground_cli.py (the Yamcs ground station)",
+    ("lifetime",): "tests/unit/test_lifetime_cli.py (its inputs are tracking-data files)",
+    ("hindcast",): "tests/unit/test_lifetime_cli.py (its inputs are tracking-data files)",
+    ("compliance",): "tests/unit/test_compliance_cli.py (its inputs are tracking-data files)",
+    ("report",): "tests/unit/test_report.py (its input is a result directory)",
+    ("czml",): "tests/unit/test_exchange.py (its input is a P2 result directory)",
 }
 BASE_REFUSAL = {  # command -> what its base ends with once every option has passed
     ("campaign", "resume"): "is not a campaign directory",

@@ -58,6 +58,38 @@ def test_quick_commands_are_light(argv):
     assert heavy_imported(_RUN_CLI.format(argv=argv)) == []
 
 
+_COMMAND_MODULES = """
+import contextlib, io, json, sys
+from deorbit.cli import COMMANDS, main
+with contextlib.redirect_stdout(io.StringIO()):
+    try:
+        main({argv!r})
+    except SystemExit:
+        pass
+modules = sorted({{c.add.partition(":")[0] for c in COMMANDS}} - {{"deorbit.cli"}})
+print(json.dumps([m for m in modules if m in sys.modules]))
+"""
+
+
+@pytest.mark.parametrize(
+    ("argv", "expected"),
+    [(["--help"], []), (["--version"], []), (["guidance", "--help"], ["deorbit.sims.p2.cli"])],
+    ids=["help", "version", "guidance-help"],
+)
+def test_only_the_named_command_module_is_imported(argv, expected):
+    """`deorbit --help` lists every command from the table without importing any command's module; a
+    command imports its own module alone."""
+    out = subprocess.run(
+        [sys.executable, "-c", _COMMAND_MODULES.format(argv=argv)],
+        check=False,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout.strip().splitlines()[-1]) == expected
+
+
 def test_public_api_still_loads_on_use():
     # The lazy names resolve to the real objects, and using them does pull the heavy stack in,
     # which also shows that the probe above can see numpy and pydantic when they are imported.
@@ -90,16 +122,19 @@ with contextlib.redirect_stdout(io.StringIO()):
     rc = main(["run", {scenario!r}, "-o", str(out), "--no-plots", "--quiet", "--duration-days", "0.01"])
 assert rc in (0, None), rc
 assert (out / "timeseries.parquet").exists()
+from deorbit.cli import COMMANDS
 from deorbit.sims.registry import BUILTIN_KINDS
 kinds = sorted(m for m in sys.modules if m in BUILTIN_KINDS)
+commands = sorted({{c.add.partition(":")[0] for c in COMMANDS}} - {{"deorbit.cli"}})
+assert not [m for m in commands if m in sys.modules], [m for m in commands if m in sys.modules]
 print(json.dumps(kinds))
 """
 
 
 def test_a_p1_run_without_plots_imports_no_plotting_no_pandas_and_no_other_kind():
     """The work around a run's computation (benchmarks/overhead.py): no matplotlib without plots, no
-    pandas (pyarrow imports it from `pa.array`/`pa.table` when it is installed), and only the run's own
-    simulation kind."""
+    pandas (pyarrow imports it from `pa.array`/`pa.table` when it is installed), only the run's own
+    simulation kind and no other command's module."""
     from pathlib import Path
 
     scenario = str(Path(__file__).resolve().parents[2] / "scenarios" / "p1" / "electrospray.toml")

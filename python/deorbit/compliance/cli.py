@@ -1,7 +1,9 @@
-"""`deorbit compliance`: the parser and handler (standard library only at the top: the CLI lists every
-sub-command at start-up)."""
+"""`deorbit compliance`: the parser and handler (standard library and the shared CLI helpers only at the top;
+registered in :data:`deorbit.cli.COMMANDS`)."""
 
 from __future__ import annotations
+
+from deorbit.cli_helpers import backend_kwargs, dumps, finite_float
 
 FLAGS = {
     "end_of_mission": "--end-of-mission",
@@ -16,14 +18,9 @@ FLAGS = {
 }
 
 
-def add_compliance(sub) -> None:
-    from deorbit.cli import finite_float
-    from deorbit.lifetime.cli import _common
+def add_compliance(p) -> None:
+    from deorbit.lifetime.cli import add_common_args
 
-    p = sub.add_parser(
-        "compliance", help="disposal rules (FCC 5 y, ESA 5 y at 0.9, IADC/ISO 25 y): verdicts, probabilities, "
-        "margins; RDM, OEM, CZML and an HTML report"
-    )
     p.add_argument("--tle", help="TLE/3LE or CCSDS OMM (KVN/XML) history of one object")
     p.add_argument("--at", help="prediction epoch, UTC (default: the last element set's epoch)")
     p.add_argument("--epoch", help="epoch (UTC) of --elements, in place of --tle")
@@ -42,7 +39,7 @@ def add_compliance(sub) -> None:
                    help="the smallest deployed area / thrust time that meets each rule")
     p.add_argument("--oem-days", type=finite_float, default=1.0, help="span of the OEM/CZML trajectory (days)")
     p.add_argument("--no-plots", action="store_true", help="skip the plots")
-    _common(p, finite_float)
+    add_common_args(p)
     p.set_defaults(func=cmd_compliance)
 
 
@@ -96,13 +93,12 @@ def text(summary: dict) -> str:
 
 
 def cmd_compliance(args) -> int:
-    from deorbit.cli import _dumps
     from deorbit.compliance.job import assess, write_outputs
-    from deorbit.lifetime.cli import _backend, _log_to_stderr
+    from deorbit.lifetime.cli import log_to_stderr
 
     scn = scenario_from_args(args)
-    backend = _backend(args)
-    _log_to_stderr(not args.quiet)
+    backend = backend_kwargs(args)
+    log_to_stderr(not args.quiet)
 
     if args.out:
         from deorbit._io import staged_output_dir
@@ -112,5 +108,5 @@ def cmd_compliance(args) -> int:
             summary = write_outputs(scn, a, stage, plots=not args.no_plots, label=args.out)
     else:
         summary = assess(scn, backend=backend).summary
-    print(_dumps(summary) if args.json else text(summary))
+    print(dumps(summary) if args.json else text(summary))
     return 0

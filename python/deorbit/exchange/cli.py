@@ -4,8 +4,7 @@ Standard library only at the top (parsers are built at every start)."""
 from __future__ import annotations
 
 
-def add_czml(sub) -> None:
-    p = sub.add_parser("czml", help="CZML (Cesium) of a P2 result directory: flown track, guidance, target")
+def add_czml(p) -> None:
     p.add_argument("dir", help="a P2 result directory (summary.json of kind p2 and its timeseries)")
     p.add_argument("-o", "--out", help="the CZML file to write (default: DIR/p2.czml)")
     p.set_defaults(func=_cmd_czml)

@@ -1,6 +1,6 @@
 """The `deorbit ground ...` commands: run the Yamcs ground station, send a telecommand, read telemetry.
 
-Standard library only at the top (the parsers are built at every start of `deorbit`).
+Standard library only at the top (and the shared CLI helpers). Registered in :data:`deorbit.cli.COMMANDS`.
 """
 
 from __future__ import annotations
@@ -11,6 +11,8 @@ import signal
 import sys
 import time
 from pathlib import Path
+
+from deorbit.cli_helpers import finite_float, port
 
 DEFAULT_URL = "http://127.0.0.1:8090/"
 VERIFICATION_TIMEOUT_S = 10.0
@@ -23,24 +25,6 @@ EXIT_NOT_VERIFIED = 3
 """`ground send`: released, but no verification report came within --timeout-s (the command may still run)."""
 _WATCH_INTERVAL_S = 0.5
 _PARAMETER_CHARS = frozenset("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-./")
-
-
-def _finite(text: str) -> float:
-    from deorbit.cli import finite_float
-
-    return finite_float(text)
-
-
-def _port(text: str) -> int:
-    import argparse
-
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
-    if not 1 <= value <= 65535:
-        raise argparse.ArgumentTypeError(f"must be a port number in [1, 65535], got {value}")
-    return value
 
 
 def url(text: str) -> str:
@@ -76,7 +60,7 @@ def _key_id(text: str) -> int:
 def _timeout(text: str) -> float:
     import argparse
 
-    value = _finite(text)
+    value = finite_float(text)
     if not 0.0 < value <= MAX_TIMEOUT_S:
         raise argparse.ArgumentTypeError(f"must be in (0, {MAX_TIMEOUT_S:g}] s, got {value:g}")
     return value
@@ -114,18 +98,17 @@ def default_sequence_file(key: bytes) -> Path:
     return Path(base) / "deorbit" / f"link-{hashlib.sha256(key).hexdigest()[:16]}.seq"
 
 
-def add_ground(sub) -> None:
+def add_ground(p) -> None:
     from deorbit.ground import ports as d
 
-    p = sub.add_parser("ground", help="the Yamcs ground station: start it, send telecommands, read telemetry")
     gsub = p.add_subparsers(dest="ground_command", metavar="{up,send,tm}", required=True)
 
     up = gsub.add_parser("up", help="start Yamcs with the D3 mission database on loopback (until Ctrl-C)")
-    up.add_argument("--port", type=_port, default=d.DEFAULT_HTTP_PORT,
+    up.add_argument("--port", type=port, default=d.DEFAULT_HTTP_PORT,
                     help=f"Yamcs web and HTTP API port (default {d.DEFAULT_HTTP_PORT})")
-    up.add_argument("--tm-port", type=_port, default=d.DEFAULT_TM_PORT,
+    up.add_argument("--tm-port", type=port, default=d.DEFAULT_TM_PORT,
                     help=f"UDP port receiving telemetry from the spacecraft (default {d.DEFAULT_TM_PORT})")
-    up.add_argument("--tc-port", type=_port, default=d.DEFAULT_TC_PORT,
+    up.add_argument("--tc-port", type=port, default=d.DEFAULT_TC_PORT,
                     help=f"spacecraft UDP port telecommands are sent to (default {d.DEFAULT_TC_PORT})")
     up.add_argument("--data-dir", help="keep the configuration, archive and yamcs.log here "
                     "(default: a temporary directory, removed at exit)")
@@ -146,8 +129,8 @@ def add_ground(sub) -> None:
     send.add_argument("--no-wait", action="store_true", help="do not wait for the completion report")
     csub = send.add_subparsers(dest="tc", metavar="COMMAND", required=True)
     c = csub.add_parser("set-target", help="SET_DEORBIT_TARGET latitude longitude (deg, geodetic)")
-    c.add_argument("latitude_deg", type=_finite)
-    c.add_argument("longitude_deg", type=_finite)
+    c.add_argument("latitude_deg", type=finite_float)
+    c.add_argument("longitude_deg", type=finite_float)
     c = csub.add_parser("request-telemetry", help="TC[3,27] one-shot report of housekeeping sets")
     c.add_argument("sets", nargs="+", help="power, deployer, adcs, navigation, errors, guidance, link")
     c = csub.add_parser("change-mode", help="CHANGE_MODE normal|debug|bare_bones")
@@ -155,9 +138,9 @@ def add_ground(sub) -> None:
     c = csub.add_parser("reset", help="RESET_MICROCONTROLLER (software restart)")
     c.add_argument("--watchdog", action="store_true", help="power cycle through the watchdog instead")
     c = csub.add_parser("bdot-gain", help="UPDATE_BDOT_GAIN k (A m^2 s / T)")
-    c.add_argument("gain", type=_finite)
+    c.add_argument("gain", type=finite_float)
     c = csub.add_parser("lqr-weights", help="UPDATE_LQR_WEIGHTS q1 q2 q3 q4 r (the tracker's LQR weights)")
-    c.add_argument("weights", type=_finite, nargs=5, metavar="W")
+    c.add_argument("weights", type=finite_float, nargs=5, metavar="W")
     send.set_defaults(func=_cmd_send)
 
     tm = gsub.add_parser("tm", help="archived values of a parameter, e.g. /D3/power/battery_voltage_V or "

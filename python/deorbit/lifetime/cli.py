@@ -1,8 +1,10 @@
-"""`deorbit lifetime` and `deorbit hindcast`: the parsers and handlers (registered by :func:`add_parsers`).
+"""`deorbit lifetime` and `deorbit hindcast`: the parsers and handlers (`add_lifetime`, `add_hindcast`).
 
-Only the standard library is imported here at the top (the CLI lists every sub-command at start-up)."""
+Only the standard library (and the shared CLI helpers) at the top: registered in :data:`deorbit.cli.COMMANDS`."""
 
 from __future__ import annotations
+
+from deorbit.cli_helpers import add_backend_args, backend_kwargs, dumps, finite_float
 
 FLAGS = {
     "tle": "--tle",
@@ -32,19 +34,9 @@ FLAGS = {
 """Where each field of the lifetime scenario comes from on the command line."""
 
 
-def _add_backend_args(p) -> None:
-    from deorbit.cli import _add_backend_args as add
-
-    add(p)
-
-
-def _backend(args) -> dict:
-    from deorbit.cli import _backend_kwargs
-
-    return _backend_kwargs(args)
-
-
-def _common(p, finite_float) -> None:
+def add_common_args(p) -> None:
+    """The options `lifetime`, `hindcast` and `compliance` share (spacecraft, space weather, method, horizon,
+    outputs and the runs' backend)."""
     p.add_argument("--mass-kg", type=finite_float, help="mass (with --area-m2, --cd: the prior C_d A / m)")
     p.add_argument("--area-m2", type=finite_float, help="mean drag area")
     p.add_argument("--cd", type=finite_float, help="drag coefficient")
@@ -64,14 +56,11 @@ def _common(p, finite_float) -> None:
     p.add_argument("--fit-span-days", type=finite_float, help="fit window (default: from the decay rate)")
     p.add_argument("-o", "--out", help="output directory")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
-    _add_backend_args(p)  # the runs' backend, as `deorbit campaign run` (--workers, --serial, Dask, --quiet)
+    add_backend_args(p)  # the runs' backend, as `deorbit campaign run` (--workers, --serial, Dask, --quiet)
 
 
-def add_parsers(sub) -> None:
-    """Adds `lifetime` and `hindcast` to the `deorbit` sub-commands."""
-    from deorbit.cli import finite_float
-
-    p = sub.add_parser("lifetime", help="orbital lifetime and re-entry window from tracking data (TLE/OMM)")
+def add_lifetime(p) -> None:
+    """`deorbit lifetime` (registered in :data:`deorbit.cli.COMMANDS`)."""
     p.add_argument("--tle", help="TLE/3LE or CCSDS OMM (KVN/XML) history of one object")
     p.add_argument("--at", help="prediction epoch, UTC (default: the last element set's epoch)")
     p.add_argument("--epoch", help="epoch (UTC) of --elements, in place of --tle")
@@ -84,19 +73,19 @@ def add_parsers(sub) -> None:
     )
     p.add_argument("--runs", type=int, default=100, help="runs for the re-entry window (default 100)")
     p.add_argument("--no-plots", action="store_true", help="skip the plots")
-    _common(p, finite_float)
+    add_common_args(p)
     p.set_defaults(func=cmd_lifetime)
 
-    h = sub.add_parser(
-        "hindcast", help="predictions cut at horizons before a known re-entry, and their errors"
-    )
+
+def add_hindcast(h) -> None:
+    """`deorbit hindcast` (registered in :data:`deorbit.cli.COMMANDS`)."""
     h.add_argument("--tle", required=True, help="TLE/3LE or OMM history up to the re-entry")
     h.add_argument("--reentry-utc", required=True, help="the observed re-entry epoch (UTC)")
     h.add_argument(
         "--horizons-days", default="720,365,180,90,30,10,3", help="days before re-entry, comma-separated"
     )
     h.add_argument("--runs", type=int, default=50, help="runs per prediction (default 50)")
-    _common(h, finite_float)
+    add_common_args(h)
     h.set_defaults(func=cmd_hindcast)
 
 
@@ -188,7 +177,7 @@ def _text(summary: dict) -> str:
     )
 
 
-def _log_to_stderr(progress: bool) -> None:
+def log_to_stderr(progress: bool) -> None:
     """The lifetime steps and every rejected element set (with its reason) on stderr, unless --quiet."""
     import logging
 
@@ -203,8 +192,8 @@ def _log_to_stderr(progress: bool) -> None:
 
 def cmd_lifetime(args) -> int:
     scn = scenario_from_args(args)
-    backend = _backend(args)
-    _log_to_stderr(not args.quiet)
+    backend = backend_kwargs(args)
+    log_to_stderr(not args.quiet)
     if args.out:
         from deorbit._io import staged_output_dir
         from deorbit.lifetime.job import predict_lifetime, write_outputs
@@ -221,7 +210,6 @@ def cmd_lifetime(args) -> int:
 
 
 def _dumps(x) -> str:
-    from deorbit.cli import _dumps as dumps
 
     return dumps(x)
 
@@ -231,13 +219,13 @@ def cmd_hindcast(args) -> int:
     from deorbit.lifetime.tle import utc
 
     horizons = parse_horizons(args.horizons_days)
-    _log_to_stderr(not args.quiet)
+    log_to_stderr(not args.quiet)
     truth = utc(args.reentry_utc)
     scn = scenario_from_args(args, hindcast=True)  # checks every option once, before any work
     opts = scn.model_dump(
         exclude={"kind", "name", "description", "tle", "at", "epoch", "orbit"}, exclude_none=True
     )
-    backend = _backend(args)
+    backend = backend_kwargs(args)
     if args.out:
         from deorbit._io import staged_output_dir, write_json
 
@@ -299,4 +287,14 @@ def table_text(result: dict) -> str:
     return "\n".join(lines)
 
 
-__all__ = ["FLAGS", "add_parsers", "cmd_hindcast", "cmd_lifetime", "scenario_from_args", "table_text"]
+__all__ = [
+    "FLAGS",
+    "add_common_args",
+    "add_hindcast",
+    "add_lifetime",
+    "cmd_hindcast",
+    "cmd_lifetime",
+    "log_to_stderr",
+    "scenario_from_args",
+    "table_text",
+]

@@ -3,8 +3,7 @@
 from __future__ import annotations
 
 
-def add_report(sub) -> None:
-    p = sub.add_parser("report", help="one self-contained HTML report of a result or campaign directory")
+def add_report(p) -> None:
     p.add_argument("dir", help="a result directory (summary.json) or a campaign directory (manifest.json)")
     p.add_argument("-o", "--out", help="the HTML file to write (default: DIR/report.html)")
     p.add_argument("--scenario", help="the scenario file the run came from, shown in the report")

@@ -72,6 +72,8 @@ class SimKind:
       scenario before any run starts (returning problems or raising ``CampaignError``).
     * ``campaign_summary``: ``summary(ok_table, summary, deadline_days) -> dict`` of kind-specific statistics
       over the successful runs (a ``pyarrow.Table``), stored under the kind's name in ``summarize``.
+    * ``campaign_figures``: ``figures(campaign_dir) -> {summary key: file}`` draws the kind's own figures of
+      a campaign directory for `deorbit campaign summary` (besides the histograms).
     * ``histograms_first``: metrics drawn first (in this order) by ``plot_histograms``; ``metric_labels``:
       axis labels of metrics (default: the metric's name).
     """
@@ -82,6 +84,7 @@ class SimKind:
     campaign_runner: str | None = None
     campaign_validators: tuple[Hook, ...] = ()
     campaign_summary: Hook | None = None
+    campaign_figures: Hook | None = None
     histograms_first: tuple[str, ...] = ()
     metric_labels: Mapping[str, str] = field(default_factory=dict)
     duration: DurationField | None = None

@@ -15,6 +15,7 @@ KIND = SimKind(
     campaign_runner="deorbit.sims.p2.campaign:run",
     campaign_validators=("deorbit.sims.p2.campaign:validate",),
     campaign_summary="deorbit.sims.p2.campaign:summarize_runs",
+    campaign_figures="deorbit.sims.p2.campaign:campaign_figures",
     histograms_first=("guidance_error_km", "tracking_error_km_at_120km"),
     metric_labels={
         "guidance_error_km": "guidance error [km]",

@@ -134,4 +134,9 @@ def plot_fig08(out_dir: str | Path, title: str = "") -> Path:
     )
 
 
-__all__ = ["FIG08_FILE", "plot_fig08", "run", "summarize_runs", "validate"]
+def campaign_figures(out_dir: str | Path) -> dict[str, str]:
+    """The kind's figures of `deorbit campaign summary` (the ``campaign_figures`` hook): Fig 8."""
+    return {"fig08_file": str(plot_fig08(out_dir))}
+
+
+__all__ = ["FIG08_FILE", "campaign_figures", "plot_fig08", "run", "summarize_runs", "validate"]

@@ -1,7 +1,8 @@
-"""The `deorbit mission` command: the whole D3 mission with the flight software in the loop (docs/mission.md).
+"""`deorbit mission`: the mission kind's command, the whole D3 mission with the flight software in the loop
+(docs/mission.md). Registered in :data:`deorbit.cli.COMMANDS`.
 
-Only the standard library at the top: the parser is built at every start of `deorbit`; the simulation (numpy,
-pydantic, the native core) is imported by the command when it runs.
+Only the standard library (and the shared CLI helpers) at the top; the simulation (numpy, pydantic, the native
+core) is imported by the command when it runs.
 """
 
 from __future__ import annotations
@@ -9,37 +10,21 @@ from __future__ import annotations
 import sys
 from typing import Any
 
-
-def _finite(text: str) -> float:
-    from deorbit.cli import finite_float
-
-    return finite_float(text)
+from deorbit.cli_helpers import EXIT_INTERRUPTED, add_duration_arg, dumps, overrides, port
+from deorbit.ground.cli import url
 
 
-def _port(text: str) -> int:
-    from deorbit.ground.cli import _port as port
-
-    return port(text)
-
-
-def _url(text: str) -> str:
-    from deorbit.ground.cli import url
-
-    return url(text)
-
-
-def add_mission(sub) -> None:
-    p = sub.add_parser("mission", help="the D3 mission, ISS deployment to re-entry, flight software in the loop")
+def add_mission(p) -> None:
     p.add_argument("scenario", help="mission TOML file, e.g. scenarios/d3/mission.toml")
     p.add_argument("-o", "--out", required=True, metavar="DIR", help="output directory")
     p.add_argument("--ground", action="store_true",
                    help="run against a Yamcs started with `deorbit ground up` (telemetry over UDP, telecommands "
                         "from Yamcs; mission time slowed by the scenario's ground.time_scale)")
-    p.add_argument("--ground-url", type=_url, default=None, help="Yamcs address (default http://127.0.0.1:8090/)")
-    p.add_argument("--tm-port", type=_port, default=None, help="Yamcs telemetry UDP port (default: ground up's)")
-    p.add_argument("--tc-port", type=_port, default=None, help="the spacecraft's telecommand UDP port "
+    p.add_argument("--ground-url", type=url, default=None, help="Yamcs address (default http://127.0.0.1:8090/)")
+    p.add_argument("--tm-port", type=port, default=None, help="Yamcs telemetry UDP port (default: ground up's)")
+    p.add_argument("--tc-port", type=port, default=None, help="the spacecraft's telecommand UDP port "
                    "(default: ground up's)")
-    p.add_argument("--duration-days", type=_finite, default=None, help="stop after this many days at the latest")
+    add_duration_arg(p, help="stop after this many days at the latest")
     p.add_argument("--format", choices=("parquet", "csv"), default=None, help="telemetry file format")
     p.add_argument("--no-plots", action="store_true", help="skip the plots")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -53,12 +38,10 @@ def _cmd_mission(args) -> int:
     from deorbit._io import staged_output_dir
     from deorbit.scenario import load_scenario
     from deorbit.sims.mission.job import format_summary, run
+    from deorbit.sims.overrides import with_overrides
 
     scn = load_scenario(args.scenario, kinds=("mission",), purpose="mission")
-    if args.duration_days is not None:  # checked (and applied) before anything is started or written
-        from deorbit.sims.overrides import with_duration
-
-        scn = with_duration(scn, args.duration_days, source=args.scenario)
+    scn = with_overrides(scn, overrides(args), source=args.scenario)  # checked before anything is started
     ground: Any = None
     if args.ground:
         from deorbit.sims.mission.ground import GroundSession
@@ -69,14 +52,13 @@ def _cmd_mission(args) -> int:
                       plots=not args.no_plots, progress=not args.quiet,
                       ground=ground)
     if args.json:
-        from deorbit.cli import _dumps
-
-        print(_dumps(summary))
+        print(dumps(summary))
     else:
         print(format_summary(summary) + f"\nwritten to {args.out}")
     if summary.get("interrupted"):
-        from deorbit.cli import EXIT_INTERRUPTED
-
         print("deorbit: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     return 0
+
+
+__all__ = ["add_mission"]
