@@ -33,7 +33,8 @@ MAX_SCHEDULE = 50
 RPM_DEG_S = 6.0
 """One revolution per minute in deg/s."""
 
-BoomLength = Annotated[float, Field(ge=0.0, le=D3_BOOM_LENGTH_M)]
+BoomLength = Annotated[float, Field(**bounds("drag_device.boom_length_m"))]
+"""A boom's deployed length, in the core's range (0 to the strip length)."""
 Rate = Annotated[float, Field(ge=-MAX_RATE_DEG_S, le=MAX_RATE_DEG_S)]
 Edge = Annotated[float, Field(ge=1e-3, le=10.0)]
 
@@ -44,7 +45,7 @@ class D3Dart(Strict):
     bus_dims_m: list[Edge] = Field(default_factory=lambda: [0.1, 0.1, 0.225], min_length=3, max_length=3)
     bus_mass_kg: float = Field(2.232, gt=0.0, le=100.0, description="everything but the four strips")
     boom_mass_kg: float = Field(0.095, ge=0.0, le=10.0, description="one full strip")
-    boom_length_max_m: float = Field(D3_BOOM_LENGTH_M, gt=0.0, le=D3_BOOM_LENGTH_M)
+    boom_length_max_m: float = Field(D3_BOOM_LENGTH_M, **bounds("drag_device.boom_length_max_m"))
     boom_width_m: float = Field(0.04, gt=0.0, le=1.0)
     boom_angle_deg: float = Field(20.0, ge=-90.0, le=90.0, description="sweep from the x-y face toward -z")
     boom_root_radius_m: float = Field(0.05, ge=0.0, le=10.0)

@@ -14,7 +14,7 @@ from typing import Literal
 from pydantic import Field, field_validator, model_validator
 
 from deorbit.scenario.base import Strict, field_error
-from deorbit.schema import boom_length_m, tags
+from deorbit.schema import boom_length_m, bounds, tags
 from deorbit.sims.units import DAY_S
 
 D3_BOOM_LENGTH_M = boom_length_m()
@@ -45,8 +45,8 @@ class D3Deployer(Strict):
     figures at the supply voltage)."""
 
     supply_voltage_V: float = Field(8.2, gt=0.0, le=50.0, description="battery voltage at the H-bridge")
-    boom_length_max_m: float = Field(D3_BOOM_LENGTH_M, gt=0.0, le=D3_BOOM_LENGTH_M)
-    initial_length_m: float = Field(0.0, ge=0.0, le=D3_BOOM_LENGTH_M)
+    boom_length_max_m: float = Field(D3_BOOM_LENGTH_M, **bounds("drag_device.boom_length_max_m"))
+    initial_length_m: float = Field(0.0, **bounds("drag_device.boom_length_m"))
     current_noise_mA: float = Field(2.0, ge=0.0, le=1000.0, description="1-sigma current-sense noise")
     rolling_radius_tolerance_percent: float = Field(
         0.4, ge=0.0, le=10.0, description="bound of the encoder wheel's rolling-radius error"

@@ -18,6 +18,7 @@ from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
 
+from deorbit.fsw import commands as tc
 from deorbit.fsw.conops_tables import OperatingMode, Phase
 from deorbit.scenario.base import Strict, field_error
 from deorbit.schema import bounds, d3_default
@@ -38,7 +39,7 @@ Rate = Annotated[float, Field(ge=-RATE_LIMIT_DEG_S, le=RATE_LIMIT_DEG_S)]
 
 
 class MissionSpec(Strict):
-    deploy_altitude_km: float = Field(400.0, ge=150.0, le=1000.0,
+    deploy_altitude_km: float = Field(400.0, **bounds("p2.orbit.altitude_m", 1e-3),
                                       description="circular altitude of the ISS deployment")
     tumble_rate_deg_s: list[Rate] = Field(default_factory=lambda: [3.0, -3.0, 2.0], min_length=3, max_length=3,
                                           description="body rate after the deployment")
@@ -112,15 +113,16 @@ class FaultSpec(When):
 class CommandSpec(When):
     command: Literal["set_target", "upload_space_weather", "change_mode", "request_telemetry",
                      "update_bdot_gain", "reset"]
-    latitude_deg: float = Field(0.0, ge=-90.0, le=90.0)
-    longitude_deg: float = Field(0.0, ge=-180.0, le=180.0)
-    f107_sfu: float = Field(70.0, ge=50.0, le=400.0)
-    f107_avg81_sfu: float = Field(70.0, ge=50.0, le=400.0)
-    ap: float = Field(4.0, ge=0.0, le=400.0)
+    # (the ranges of a telecommand's arguments are the flight software's, which checks them on board)
+    latitude_deg: float = Field(0.0, ge=-tc.LATITUDE_MAX_DEG, le=tc.LATITUDE_MAX_DEG)
+    longitude_deg: float = Field(0.0, ge=-tc.LONGITUDE_MAX_DEG, le=tc.LONGITUDE_MAX_DEG)
+    f107_sfu: float = Field(70.0, ge=tc.F107_MIN_SFU, le=tc.F107_MAX_SFU)
+    f107_avg81_sfu: float = Field(70.0, ge=tc.F107_MIN_SFU, le=tc.F107_MAX_SFU)
+    ap: float = Field(4.0, ge=tc.AP_MIN, le=tc.AP_MAX)
     mode: Literal[MODES] = "normal"  # type: ignore[valid-type]
     sets: list[Literal["power", "deployer", "adcs", "navigation", "errors", "guidance", "link"]] = Field(
         default_factory=lambda: ["power", "guidance"], min_length=1, max_length=7)
-    gain: float = Field(d3_default("control.bdot_gain"), gt=0.0, le=bounds("d3.control.bdot_gain")["le"],
+    gain: float = Field(d3_default("control.bdot_gain"), gt=0.0, le=tc.BDOT_GAIN_MAX,
                         description="update_bdot_gain, A m^2 per T/s")
     replay: bool = Field(False, description="send the previous packet again (it must be refused)")
     every_s: float | None = Field(None, ge=60.0, le=MAX_AFTER_S, description="repeat with this period")
