@@ -4,7 +4,9 @@ import of a module, function-level ones included):
 * the flight software (`deorbit.fsw`) imports nothing else of deorbit: it runs without the simulator;
 * the core crate depends on no Python binding crate;
 * no package imports another package's private (`_name`) objects, except the known cases listed here,
-  which are debts to pay (a new one fails; a paid one must leave the list).
+  which are debts to pay (a new one fails; a paid one must leave the list);
+* the command modules listed in `deorbit.cli.COMMANDS` never import `deorbit.cli` (what they share is in
+  `deorbit.cli_helpers`, which imports no command), so the command line has no import cycle.
 """
 
 from __future__ import annotations
@@ -87,6 +89,18 @@ def test_no_package_imports_private_names_of_another_but_the_known_ones():
     assert not new, f"private names imported across packages: {new}"
     paid = sorted(KNOWN_PRIVATE_IMPORTS - found)
     assert not paid, f"no longer imported; remove from KNOWN_PRIVATE_IMPORTS: {paid}"
+
+
+def test_no_command_module_imports_the_command_line_assembler():
+    from deorbit.cli import COMMANDS
+
+    modules = {c.add.partition(":")[0] for c in COMMANDS} - {"deorbit.cli"}
+    assert len(modules) >= 10
+    by_name = {module_name(p): p for p in sources()}
+    bad = sorted(m for m in modules if any(i == "deorbit.cli" for i, _ in imports(by_name[m])))
+    assert bad == [], f"command modules importing deorbit.cli (use deorbit.cli_helpers): {bad}"
+    helpers = {i for i, _ in imports(PACKAGE / "cli_helpers.py") if i.startswith("deorbit")}
+    assert not helpers & (modules | {"deorbit.cli"}), helpers
 
 
 def test_the_import_reader_sees_relative_and_function_level_imports(tmp_path):
