@@ -86,3 +86,57 @@ def test_compatibility_names():
         ).kind
         == "orbit"
     )  # the default kind
+
+
+def _field(model, path: str):
+    """The pydantic field at the dotted ``path`` of ``model`` (a section's model followed through its
+    annotation), or None."""
+    import typing
+
+    info = None
+    for part in path.split("."):
+        if model is None or part not in getattr(model, "model_fields", {}):
+            return None
+        info = model.model_fields[part]
+        candidates = [info.annotation, *typing.get_args(info.annotation)]
+        model = next((c for c in candidates if isinstance(c, type) and hasattr(c, "model_fields")), None)
+    return info
+
+
+def test_every_builtin_kind_declares_real_override_fields_and_hooks():
+    """Each built-in kind says where --duration-days goes (a numeric field of its scenario, in a known
+    unit), its other overrides name real fields, and its hooks import."""
+    from deorbit.sims import kinds
+    from deorbit.sims.overrides import OVERRIDE_FLAGS
+    from deorbit.sims.registry import DURATION_UNITS, load_hook
+
+    builtin = [k for k in kinds() if not k.name.startswith("test_")]
+    assert {k.name for k in builtin} >= {"orbit", "p1", "p2", "d3_attitude", "d3_faults", "mission", "lifetime"}
+    for kind in builtin:
+        assert kind.duration is not None, kind.name
+        assert kind.duration.unit in DURATION_UNITS
+        for path in (kind.duration.path, *kind.duration.clears, *kind.overrides.values()):
+            assert _field(kind.scenario_model, path) is not None, (kind.name, path)
+        assert set(kind.overrides) <= set(OVERRIDE_FLAGS) - {"duration_days"}, kind.name
+        for hook in (kind.job, kind.campaign_summary, kind.campaign_figures):
+            if hook is not None:
+                assert callable(load_hook(hook)), (kind.name, hook)
+    assert callable(load_hook(get_kind("p2").campaign_figures))
+
+
+def test_a_duration_override_goes_to_the_declared_field_in_its_unit():
+    from deorbit.sims.overrides import with_duration
+
+    d3 = load_scenario(Path(__file__).resolve().parents[2] / "scenarios" / "d3" / "detumble.toml")
+    assert with_duration(d3, 0.5).simulation.duration_s == 0.5 * 86_400.0
+    with pytest.raises(InputError, match=r"^--duration-days must be <= 10 days, got 20$"):
+        with_duration(d3, 20.0)
+    unknown = SimKind(name="test_no_duration", scenario_model=P1Scenario, job="x:y")
+    register_kind(unknown, replace=True)
+    try:
+        p1 = load_scenario(Path(__file__).resolve().parents[2] / "scenarios" / "p1" / "electrospray.toml")
+        no_duration = p1.model_copy(update={"kind": "test_no_duration"})
+        with pytest.raises(InputError, match=r"^invalid --duration-days: a test_no_duration scenario has no duration"):
+            with_duration(no_duration, 1.0)
+    finally:
+        unregister_kind("test_no_duration")

@@ -106,8 +106,7 @@ def with_overrides(scn: BaseModel, values: dict[str, float | None], source: str 
         flag = OVERRIDE_FLAGS[name]
         if name == "duration_days":
             if kind.duration is None:
-                missing.append(name)
-                continue
+                raise InputError(f"invalid {flag}: a {scn.kind} scenario has no duration (its kind declares none)")
             updates[kind.duration.path] = _duration_value(scn, kind.duration, value)
             flags[kind.duration.path] = flag
             for path in kind.duration.clears:
@@ -118,9 +117,7 @@ def with_overrides(scn: BaseModel, values: dict[str, float | None], source: str 
         else:
             missing.append(name)
     if missing:
-        having = sorted(
-            k.name for k in kinds() if all(n in k.overrides or (n == "duration_days" and k.duration) for n in missing)
-        )
+        having = sorted(k.name for k in kinds() if all(n in k.overrides for n in missing))
         flag_text = "/".join(OVERRIDE_FLAGS[n] for n in missing)
         raise InputError(
             f"{source}: invalid kind: {flag_text} needs a {' or '.join(having) or 'other'} scenario, got {scn.kind!r}"
