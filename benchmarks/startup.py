@@ -6,6 +6,7 @@ Runs, in interleaved rounds so that background load hits each command alike, fre
 
 * `python -c pass` (the floor: interpreter and site start-up on this machine),
 * `deorbit --version`,
+* `deorbit --help` (every command listed from the command table, none of their modules imported),
 * `deorbit env field --lat-deg 45 --lon-deg 10 --alt-km 400 --date 2018-01-01 --json`,
 
 and prints the median and minimum wall time of each, each command's median minus the floor's, and the
@@ -15,7 +16,7 @@ Whether Python may cache bytecode is inherited from the environment (PYTHONDONTW
 with it set every run recompiles the package's own modules); `--bytecode-cache DIR` lets the children
 cache it under DIR instead (PYTHONPYCACHEPREFIX), as an installed package would.
 
-`--baseline DIR` also runs both commands with DIR first on PYTHONPATH (e.g. an older checkout's
+`--baseline DIR` also runs the deorbit commands with DIR first on PYTHONPATH (e.g. an older checkout's
 `python/` folder with the native module copied in), interleaved with the others, for a fair before/after.
 `--detail` also times, inside one fresh interpreter, `import deorbit`, `import deorbit.cli`, building the
 parser for the field command and the first and second IGRF queries; `--top K` lists the K slowest imports
@@ -35,7 +36,7 @@ from pathlib import Path
 
 FIELD_ARGS = ["env", "field", "--lat-deg", "45", "--lon-deg", "10", "--alt-km", "400"]
 FIELD_ARGS += ["--date", "2018-01-01", "--json"]
-BUDGET_S = 0.15  # the start-up target for both commands on the development machine
+BUDGET_S = 0.15  # the start-up target for each deorbit command on the development machine
 MS_PER_S = 1000.0
 
 _DETAIL = """
@@ -128,7 +129,7 @@ def main() -> None:
     ap.add_argument("-n", type=int, default=21, help="runs per command (default 21)")
     ap.add_argument("--detail", action="store_true", help="also time the in-process pieces")
     ap.add_argument("--top", type=int, default=0, metavar="K", help="also list the K slowest imports")
-    ap.add_argument("--baseline", metavar="DIR", help="also run both commands with DIR first on PYTHONPATH")
+    ap.add_argument("--baseline", metavar="DIR", help="also run the deorbit commands with DIR first on PYTHONPATH")
     ap.add_argument("--bytecode-cache", metavar="DIR", help="let the children cache bytecode under DIR")
     args = ap.parse_args()
 
@@ -140,6 +141,7 @@ def main() -> None:
     commands = {
         "python -c pass": ([sys.executable, "-c", "pass"], env),
         "deorbit --version": ([*deorbit, "--version"], env),
+        "deorbit --help": ([*deorbit, "--help"], env),
         "deorbit env field ... --json": ([*deorbit, *FIELD_ARGS], env),
     }
     if args.baseline:
@@ -148,6 +150,7 @@ def main() -> None:
             "PYTHONPATH": os.pathsep.join(filter(None, [args.baseline, env.get("PYTHONPATH")])),
         }
         commands["baseline: deorbit --version"] = ([*deorbit, "--version"], base_env)
+        commands["baseline: deorbit --help"] = ([*deorbit, "--help"], base_env)
         commands["baseline: deorbit env field"] = ([*deorbit, *FIELD_ARGS], base_env)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"python {sys.version.split()[0]}, {os.cpu_count()} CPUs, load average {load:.2f}")
