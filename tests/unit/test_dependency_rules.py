@@ -4,7 +4,9 @@ import of a module, function-level ones included):
 * the flight software (`deorbit.fsw`) imports nothing else of deorbit: it runs without the simulator;
 * the core crate depends on no Python binding crate;
 * no package imports another package's private (`_name`) objects, except the known cases listed here,
-  which are debts to pay (a new one fails; a paid one must leave the list).
+  which are debts to pay (a new one fails; a paid one must leave the list);
+* the command modules listed in `deorbit.cli.COMMANDS` never import `deorbit.cli` (what they share is in
+  `deorbit.cli_helpers`, which imports no command), so the command line has no import cycle.
 """
 
 from __future__ import annotations
@@ -16,21 +18,11 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 PACKAGE = ROOT / "python" / "deorbit"
 
-KNOWN_PRIVATE_IMPORTS = {
-    # (importing package, imported module, name): shared plotting helpers, the scenario error formatters and
-    # the CLI's JSON dump, used by the kinds' and analyses' commands until each owns its subcommand
-    ("sims", "deorbit.plots", "_plt"),
-    ("sims", "deorbit.plots", "_save"),
-    ("analysis", "deorbit.plots", "_plt"),
-    ("analysis", "deorbit.plots", "_save"),
-    ("analysis", "deorbit.scenario", "_format_errors"),
-    ("analysis", "deorbit.scenario", "_flag_errors"),
-    ("analysis", "deorbit.cli", "_dumps"),
-    ("analysis", "deorbit.ground.cli", "_port"),
-    ("cli", "deorbit.scenario", "_flag_errors"),
-    ("cli", "deorbit.scenario", "_format_errors"),
-    ("sims", "deorbit.schema", "_round"),
-}
+KNOWN_PRIVATE_IMPORTS: set[tuple[str, str, str]] = set()
+"""(importing package, imported module, name) of the private names still imported across packages: the debts
+to pay. Empty: the commands share what they need through `deorbit.cli_helpers`, the plots through
+`deorbit.plots.pyplot`/`save_figure`, the scenario messages through `deorbit.scenario.format_errors`/
+`flag_errors`."""
 
 
 def module_name(path: Path) -> str:
@@ -97,6 +89,18 @@ def test_no_package_imports_private_names_of_another_but_the_known_ones():
     assert not new, f"private names imported across packages: {new}"
     paid = sorted(KNOWN_PRIVATE_IMPORTS - found)
     assert not paid, f"no longer imported; remove from KNOWN_PRIVATE_IMPORTS: {paid}"
+
+
+def test_no_command_module_imports_the_command_line_assembler():
+    from deorbit.cli import COMMANDS
+
+    modules = {c.add.partition(":")[0] for c in COMMANDS} - {"deorbit.cli"}
+    assert len(modules) >= 10
+    by_name = {module_name(p): p for p in sources()}
+    bad = sorted(m for m in modules if any(i == "deorbit.cli" for i, _ in imports(by_name[m])))
+    assert bad == [], f"command modules importing deorbit.cli (use deorbit.cli_helpers): {bad}"
+    helpers = {i for i, _ in imports(PACKAGE / "cli_helpers.py") if i.startswith("deorbit")}
+    assert not helpers & (modules | {"deorbit.cli"}), helpers
 
 
 def test_the_import_reader_sees_relative_and_function_level_imports(tmp_path):
