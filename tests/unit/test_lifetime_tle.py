@@ -63,7 +63,7 @@ def test_3le_names_blank_lines_and_repeats(tmp_path):
         ((E1, E2[:-1] + "0"), 2, "checksum error"),
         ((E1[:60], E2), 1, "must have 69 characters, this one has 60"),
         ((E1, E2, OTHER1, OTHER2), 3, "one object per file"),
-        ((L1, L2, E1, E2), 3, "is before the epoch of the previous element set (line 1"),
+        ((E1, E2, L1, L2, E1, E2), 5, "is before the epoch of the previous element set (line 3"),
         ((E2,), 1, "line 2 without the line 1"),
         ((E1, "DELFI"), 1, "not followed by its line 2"),
         (("NAME", "OTHER NAME"), 2, "expected line 1 of an element set after the name line"),
@@ -93,14 +93,22 @@ def test_bad_tle_names_file_and_line(tmp_path, lines, line, words):
     assert words in msg
 
 
-def test_same_epoch_different_set_is_refused(tmp_path):
+def test_same_epoch_reissued_set_supersedes(tmp_path):
+    """A set re-issued with the previous one's epoch and other elements (as in the CZ-5B history) replaces it."""
     changed = E2[:28] + "1" + E2[29:-1]  # another eccentricity
     changed += str(tle_checksum(changed))
-    p = _write(tmp_path, "dup.tle", E1, E2, E1, changed)
-    with pytest.raises(
-        TrackingDataError, match=r"line 3: a second, different element set with the epoch of line 1"
-    ):
-        read_tracking(p)
+    p = _write(tmp_path, "dup.tle", E1, E2, E1, changed, L1, L2)
+    hist = read_tracking(p)
+    assert len(hist) == 2 and hist.superseded == 1 and hist.duplicates_dropped == 0
+    assert [s.line for s in hist.sets] == [3, 5]
+    assert hist.sets[0].satrec.ecco == pytest.approx(float("0." + changed[26:33]))
+
+
+def test_real_cz5b_history_with_reissued_sets():
+    """The shipped CZ-5B Y1 history holds a re-issue (two sets with epoch 20127.97163262)."""
+    hist = read_tracking(ROOT / "data" / "tle" / "cz5b-y1_45601.tle")
+    assert len(hist) == 32 and hist.superseded == 1
+    assert all(b > a for a, b in itertools.pairwise(hist.epochs))
 
 
 def test_no_set_at_or_before_the_epoch(tmp_path):
@@ -208,13 +216,15 @@ def test_kvn_errors_name_the_line(tmp_path):
         read_tracking(p)
 
 
-def test_two_omms_out_of_order(tmp_path):
+def test_omms_out_of_order(tmp_path):
     later = KVN
     earlier = KVN.replace("EPOCH = 2024-01-06T11:57:18.313632", "EPOCH = 2024-01-05T21:15:41.771232")
     p = tmp_path / "two.kvn"
     p.write_text(later + earlier)
+    assert read_tracking(p).reversed_order  # newest first: read backwards
+    p.write_text(earlier + later + earlier)
     with pytest.raises(
-        TrackingDataError, match=r"two.kvn: line 26: epoch 2024-01-05T21:15:41.771Z is before"
+        TrackingDataError, match=r"two.kvn: line 51: epoch 2024-01-05T21:15:41.771Z is before"
     ):
         read_tracking(p)
 

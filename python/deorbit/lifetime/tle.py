@@ -3,12 +3,18 @@
 
 Every problem in a file is one :class:`TrackingDataError` naming the file and the line: a line of the wrong
 length, a checksum error, a line 2 that does not follow its line 1, two objects mixed in one file, epochs out
-of time order, a set SGP4 cannot evaluate. Blank lines and name lines (3LE, with or without the ``0 `` prefix)
-are accepted; an element set repeated verbatim is dropped (and counted).
+of time order. What real archives contain is accepted: blank lines and name lines (3LE, with or without the
+``0 `` prefix), CRLF line ends, blanks around a line, a UTF-8 byte-order mark; an element set repeated verbatim
+is dropped (and counted); a set re-issued with the epoch of the previous one but other elements replaces it
+(the later publication supersedes; counted and logged); a whole file in reverse time order (newest first, as
+some catalogue queries give it) is read backwards; a set SGP4 rejects at its own epoch (e.g. a decayed orbit
+after the last good set) is skipped with the reason logged, unless no set is left.
 """
 
 from __future__ import annotations
 
+import itertools
+import logging
 import math
 import os
 from dataclasses import dataclass, field
@@ -31,6 +37,7 @@ SGP4_ERRORS = {
     6: "the orbit has decayed",
 }
 _JD_UNIX = 2440587.5
+LOG = logging.getLogger("deorbit.lifetime")
 _DAY_S = 86400.0
 
 
@@ -110,6 +117,12 @@ class TrackingHistory:
     sets: tuple[ElementSet, ...]
     name: str | None = None
     duplicates_dropped: int = 0
+    superseded: int = 0
+    """Sets replaced by a later publication with the same epoch and other elements."""
+    skipped: tuple[tuple[int, str], ...] = ()
+    """(line, reason) of the sets SGP4 rejects at their own epoch."""
+    reversed_order: bool = False
+    """The file listed its sets newest first."""
 
     def __len__(self) -> int:
         return len(self.sets)
@@ -126,7 +139,16 @@ class TrackingHistory:
                 f"{self.path}: no element set at or before {iso(at_utc)} (the first set, line "
                 f"{self.sets[0].line}, has epoch {iso(self.sets[0].epoch_utc)})"
             )
-        return TrackingHistory(self.path, self.object_id, kept, self.name, self.duplicates_dropped)
+        return TrackingHistory(
+            self.path,
+            self.object_id,
+            kept,
+            self.name,
+            self.duplicates_dropped,
+            self.superseded,
+            self.skipped,
+            self.reversed_order,
+        )
 
     def latest(self) -> ElementSet:
         return self.sets[-1]
@@ -150,7 +172,7 @@ def read_text_bounded(path: str | os.PathLike[str], what: str = "--tle") -> str:
     with open(p, "rb") as f:
         raw = f.read(MAX_FILE_BYTES + 1)
     try:
-        return raw.decode("utf-8")
+        return raw.decode("utf-8-sig")  # a byte-order mark, if any, is dropped
     except UnicodeDecodeError as exc:
         line = raw[: exc.start].count(b"\n") + 1
         raise TrackingDataError(f"{p}: line {line}: not ASCII/UTF-8 text (byte {exc.start})") from None
@@ -179,6 +201,10 @@ def _check_line(path: str, number: int, text: str, which: str) -> None:
         )
 
 
+class _Rejected(TrackingDataError):
+    """An element set SGP4 rejects at its own epoch (skipped by :func:`read_tracking`)."""
+
+
 def _set_from_lines(path: str, n1: int, l1: str, l2: str, name: str | None) -> ElementSet:
     from sgp4.api import Satrec
 
@@ -187,7 +213,7 @@ def _set_from_lines(path: str, n1: int, l1: str, l2: str, name: str | None) -> E
     except (ValueError, IndexError) as exc:
         raise TrackingDataError(f"{path}: line {n1}: not a valid element set ({exc})") from None
     if sat.error != 0:
-        raise TrackingDataError(
+        raise _Rejected(
             f"{path}: line {n1}: SGP4 rejects this element set "
             f"(error {sat.error}: {SGP4_ERRORS.get(sat.error, 'unknown')})"
         )
@@ -202,14 +228,17 @@ def element_set(sat: object, object_id: str, line: int, name: str | None) -> Ele
     return ElementSet(epoch, sat, object_id, line, name)
 
 
-def parse_tle_text(text: str, path: str) -> list[tuple[str, ElementSet, str]]:
-    """The element sets of a TLE/3LE text, each with its two lines joined (to spot verbatim repeats)."""
+def parse_tle_text(
+    text: str, path: str, skipped: list[tuple[int, str]] | None = None
+) -> list[tuple[str, ElementSet, str]]:
+    """The element sets of a TLE/3LE text, each with its two lines joined (to spot verbatim repeats). A set
+    SGP4 rejects is an error, or, when ``skipped`` is a list, appended to it as (line, message) and left out."""
     out: list[tuple[str, ElementSet, str]] = []
-    lines = text.splitlines()
+    lines = text.splitlines()  # \n, \r\n and \r alike
     name: tuple[int, str] | None = None
     i = 0
     while i < len(lines):
-        number, raw = i + 1, lines[i].rstrip()
+        number, raw = i + 1, lines[i].strip()
         i += 1
         if not raw.strip():
             if name is not None:
@@ -228,9 +257,9 @@ def parse_tle_text(text: str, path: str) -> list[tuple[str, ElementSet, str]]:
             name = (number, raw[2:].strip() if raw.startswith("0 ") else raw.strip())
             continue
         _check_line(path, number, raw, "1")
-        if i >= len(lines) or not lines[i].rstrip().startswith("2 "):
+        if i >= len(lines) or not lines[i].strip().startswith("2 "):
             raise TrackingDataError(f"{path}: line {number}: TLE line 1 is not followed by its line 2")
-        l2 = lines[i].rstrip()
+        l2 = lines[i].strip()
         i += 1
         _check_line(path, number + 1, l2, "2")
         if l2[2:7] != raw[2:7]:
@@ -238,7 +267,15 @@ def parse_tle_text(text: str, path: str) -> list[tuple[str, ElementSet, str]]:
                 f"{path}: line {number + 1}: line 2 is of object {l2[2:7].strip()}, its line 1 of "
                 f"{raw[2:7].strip()}"
             )
-        es = _set_from_lines(path, number, raw, l2, name[1] if name else None)
+        try:
+            es = _set_from_lines(path, number, raw, l2, name[1] if name else None)
+        except _Rejected as exc:
+            if skipped is None:
+                raise
+            LOG.warning("%s: skipped", exc)
+            skipped.append((number, str(exc)))
+            name = None
+            continue
         out.append((raw + "\n" + l2, es, es.object_id))
         name = None
     if name is not None:
@@ -247,34 +284,61 @@ def parse_tle_text(text: str, path: str) -> list[tuple[str, ElementSet, str]]:
 
 
 def history_from_sets(
-    path: str, parsed: list[tuple[str, ElementSet, str]], what: str = "element set"
+    path: str,
+    parsed: list[tuple[str, ElementSet, str]],
+    what: str = "element set",
+    skipped: list[tuple[int, str]] | None = None,
 ) -> TrackingHistory:
     """One object's history in time order: checks one object and increasing epochs; drops a set that repeats
-    the previous one's epoch and elements (republished, perhaps formatted differently)."""
+    the previous one's epoch and elements (republished, perhaps formatted differently); a set with the
+    previous one's epoch and other elements replaces it (a re-issue); a file entirely newest-first is read
+    backwards."""
     if not parsed:
+        if skipped:
+            raise TrackingDataError(
+                f"{path}: no usable {what}: SGP4 rejects every one (first: {skipped[0][1]})"
+            )
         raise TrackingDataError(f"{path}: no {what} in the file")
     first = parsed[0][1]
-    kept: list[ElementSet] = []
-    last_key = None
-    dropped = 0
     for _, es, obj in parsed:
-        key = _values(es)
         if obj != first.object_id:
             raise TrackingDataError(
                 f"{path}: line {es.line}: {what} of object {obj} in a file of object {first.object_id} "
                 f"(line {first.line}): one object per file"
             )
+    epochs = [es.epoch_utc for _, es, _ in parsed]
+    backwards = (
+        len(epochs) > 1 and epochs[-1] < epochs[0] and all(b <= a for a, b in itertools.pairwise(epochs))
+    )
+    if backwards:
+        LOG.info("%s: the sets are newest first; read in time order", path)
+        # the latest publication of an epoch stays the one read last among equal epochs
+        parsed = [parsed[k] for k in sorted(range(len(parsed)), key=lambda k: (epochs[k], -k))]
+    kept: list[ElementSet] = []
+    last_key = None
+    dropped = superseded = 0
+    for _, es, _obj in parsed:
+        key = _values(es)
         if kept:
             prev = kept[-1]
             if key == last_key:  # the same set published again (perhaps formatted differently)
                 dropped += 1
                 continue
-            if es.epoch_utc <= prev.epoch_utc:
-                if es.epoch_utc == prev.epoch_utc:
-                    raise TrackingDataError(
-                        f"{path}: line {es.line}: a second, different {what} with the epoch of line {prev.line} "
-                        f"({iso(es.epoch_utc)}): keep one of them"
-                    )
+            if es.epoch_utc == prev.epoch_utc:  # re-issued with other elements: the later one supersedes
+                LOG.info(
+                    "%s: line %d re-issues the %s of line %d (epoch %s) with other elements: line %d used",
+                    path,
+                    es.line,
+                    what,
+                    prev.line,
+                    iso(es.epoch_utc),
+                    es.line,
+                )
+                kept[-1] = es
+                last_key = key
+                superseded += 1
+                continue
+            if es.epoch_utc < prev.epoch_utc:
                 raise TrackingDataError(
                     f"{path}: line {es.line}: epoch {iso(es.epoch_utc)} is before the epoch of the previous "
                     f"{what} (line {prev.line}, {iso(prev.epoch_utc)}): sets must be in time order"
@@ -282,7 +346,16 @@ def history_from_sets(
         kept.append(es)
         last_key = key
     names = [es.name for es in kept if es.name]
-    return TrackingHistory(path, first.object_id, tuple(kept), names[-1] if names else None, dropped)
+    return TrackingHistory(
+        path,
+        first.object_id,
+        tuple(kept),
+        names[-1] if names else None,
+        dropped,
+        superseded,
+        tuple(skipped or ()),
+        backwards,
+    )
 
 
 def _values(es: ElementSet) -> tuple[float, ...]:
@@ -303,7 +376,8 @@ def read_tracking(path: str | os.PathLike[str], what: str = "--tle") -> Tracking
         from deorbit.lifetime.omm import parse_omm_kvn
 
         return history_from_sets(p, parse_omm_kvn(text, p), "OMM")
-    return history_from_sets(p, parse_tle_text(text, p))
+    skipped: list[tuple[int, str]] = []
+    return history_from_sets(p, parse_tle_text(text, p, skipped), skipped=skipped)
 
 
 __all__ = [
