@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import logging
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from datetime import datetime, timedelta
 from typing import Any
 
@@ -48,10 +48,20 @@ OUTLIER_SIGMAS = 5.0
 """Residuals beyond this many robust standard deviations (1.4826 MAD) reject their set."""
 OUTLIER_FLOOR_KM = 0.05
 """No set is rejected as an outlier for a residual below this (a fit better than the TLEs' own noise)."""
+GUESS_RANGE_M2_KG = (1e-4, 0.5)
+"""The root search for C_b starts from B* (or the prior) clipped to this range: B* of decaying objects can be
+orders of magnitude off (it absorbs SGP4's own density error); the search then brackets the root."""
+FEW_SETS = 6
+"""Below this many sets the residuals' variance is no estimate of the noise: the 1σ is computed with
+:data:`OUTLIER_FLOOR_KM` per set at least (two sets fit C_b and the offset exactly, with no residual)."""
 MANOEUVRE_SIGMAS = 6.0
 """A rise of ā, from the median of the sets before to the median of those after, beyond this many noise
 standard deviations (and :data:`MANOEUVRE_FLOOR_KM`) marks a manoeuvre; drag alone only lowers ā."""
 MANOEUVRE_FLOOR_KM = 0.3
+MAX_FIT_SETS = 400
+"""At most this many sets enter a fit: a denser window (many sets a day in the last days, or a long archive
+with a short span) is thinned to sets evenly spread in time, the latest always kept; more sets of the same
+decay add little but cost a propagation lookup and an SGP4 average each."""
 MIN_SPAN_DAYS = 2.0
 MAX_SPAN_DAYS = 60.0
 GRAVITY = "j2"  # as the prediction's numerical propagator (predict_decay): J2 about the true pole
@@ -264,6 +274,7 @@ def fit_ballistic_coefficient(
     # the observable of every set in the widest window considered
     widest = span_days if span_days is not None else MAX_SPAN_DAYS
     sets = [s for s in sets if (at_utc - s.epoch_utc).total_seconds() <= widest * 86400.0] or sets[-1:]
+    sets, thinned = _thin(sets)
     abar, codes = observed_mean_sma(sets)
     for s, c in zip(sets, codes, strict=True):
         if c:
@@ -294,7 +305,23 @@ def fit_ballistic_coefficient(
         sets, abar, t_days = sets[cut:], abar[cut:], t_days[cut:]
     if len(sets) == 1:
         return _first_guess(sets[0], prior_m2_kg, abar, t_days, rejected)
-    return _least_squares(sets, abar, t_days, at_utc, space_weather_file, prior_m2_kg, rejected)
+    out = _least_squares(sets, abar, t_days, at_utc, space_weather_file, prior_m2_kg, rejected)
+    if thinned:
+        out = replace(out, note=out.note + f" (thinned from {thinned + len(sets)} sets in the window)")
+    return out
+
+
+def _thin(sets: list[ElementSet]) -> tuple[list[ElementSet], int]:
+    """At most :data:`MAX_FIT_SETS` sets, the nearest to evenly spaced instants (the last kept); and how many
+    were left out."""
+    if len(sets) <= MAX_FIT_SETS:
+        return sets, 0
+    t = np.array([(s.epoch_utc - sets[0].epoch_utc).total_seconds() for s in sets])
+    targets = np.linspace(t[0], t[-1], MAX_FIT_SETS)
+    idx = np.clip(np.searchsorted(t, targets), 0, len(sets) - 1)
+    keep = sorted(set(idx.tolist()) | {len(sets) - 1})
+    LOG.info("%d sets in the fit window: %d kept, evenly spread in time", len(sets), len(keep))
+    return [sets[k] for k in keep], len(sets) - len(keep)
 
 
 def _reject(s: ElementSet, reason: str) -> Rejected:
@@ -351,6 +378,7 @@ def _least_squares(
     guess = prior if prior is not None else bstar_ballistic_coefficient(sets[-1])
     if not math.isfinite(guess) or guess <= 0:
         guess = 0.01
+    guess = min(max(guess, GUESS_RANGE_M2_KG[0]), GUESS_RANGE_M2_KG[1])  # a wild B* only starts the search
     used = _screen(t_days, abar)
     for k in np.flatnonzero(~used):
         rejected.append(_reject(sets[k], "outlier: off the smooth decay of the other sets (cubic screen)"))
@@ -373,6 +401,8 @@ def _least_squares(
     rms = float(np.sqrt(np.mean(r * r)))
     jac = np.column_stack([np.ones(n), sens[used]])
     s2 = float(np.dot(r, r)) / max(n - 2, 1)
+    if n < FEW_SETS:  # two or three residuals say nothing of the noise: the TLEs' own noise is the floor
+        s2 = max(s2, (OUTLIER_FLOOR_KM * 1e3) ** 2)
     info = jac.T @ jac / max(s2, 1e-6)
     if prior is not None:
         info[1, 1] += 1.0 / (PRIOR_SIGMA_REL * prior) ** 2
@@ -381,8 +411,8 @@ def _least_squares(
     sigma_cb = math.sqrt(max(cov[1, 1], 0.0) * (1.0 + rho) / (1.0 - rho))
     span = float(t_days[used][-1] - t_days[used][0])
     note = f"fit of the mean semi-major-axis decay over {span:.1f} days, {n} sets"
-    if n < 4:
-        note += " (few sets: the 1σ is uncertain)"
+    if n < FEW_SETS:
+        note += f" (few sets: the 1σ assumes {OUTLIER_FLOOR_KM * 1e3:.0f} m of noise in each set's ā)"
     return FitResult(
         cb,
         sigma_cb,

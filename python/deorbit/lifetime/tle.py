@@ -180,7 +180,8 @@ def read_text_bounded(path: str | os.PathLike[str], what: str = "--tle") -> str:
 
 def tle_checksum(line: str) -> int:
     """The TLE checksum of a line: the sum of its first 68 characters' digits, minus signs counting 1, mod 10."""
-    return sum(int(c) if c.isdigit() else (1 if c == "-" else 0) for c in line[:68]) % 10
+    head = line[:68]  # counted per character class in C (a 10k-set archive is 20k lines)
+    return (sum(d * head.count(str(d)) for d in range(1, 10)) + head.count("-")) % 10
 
 
 def _check_line(path: str, number: int, text: str, which: str) -> None:
