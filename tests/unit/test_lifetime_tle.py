@@ -49,6 +49,25 @@ def test_delfi_n3xt_history_with_reformatted_repeats():
     assert hist.epochs[-1] == utc("2024-05-01T18:01:22.296000Z")
 
 
+@pytest.mark.parametrize(
+    ("name", "object_id", "sets", "last"),
+    [
+        ("delfi-c3_32789.tle", "32789", 312, "2023-11-12T14:34:00.637248Z"),
+        ("cz5b-y2_48275.tle", "48275", 32, "2021-05-08T20:34:12.100800Z"),
+        ("cz5b-y1_45601.tle", "45601", 32, "2020-05-11T13:31:00.765984Z"),
+    ],
+)
+def test_added_real_decays_read_in_time_order(name, object_id, sets, last):
+    """The histories of data/PROVENANCE.md: one object each, strictly increasing epochs, the final sets low."""
+    hist = read_tracking(ROOT / "data" / "tle" / name)
+    assert hist.object_id == object_id and len(hist) == sets
+    assert all(b > a for a, b in itertools.pairwise(hist.epochs))
+    assert hist.epochs[-1] == utc(last)
+    n = hist.latest().mean_motion_rev_day
+    a_km = (398600.4418 / (n * 2 * np.pi / 86400) ** 2) ** (1 / 3)
+    assert a_km - 6378.137 < 250.0  # the last set's mean altitude: within two days of re-entry
+
+
 def test_3le_names_blank_lines_and_repeats(tmp_path):
     p = _write(tmp_path, "x.tle", "", "0 DELFI-PQ", E1, E2, "", "DELFI-PQ", L1, L2, L1, L2, "")
     hist = read_tracking(p)
