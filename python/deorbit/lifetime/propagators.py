@@ -52,9 +52,7 @@ class DecayResult:
     reentry_utc: datetime | None
     lifetime_days: float | None
     method: str  # the method actually used
-    t_days: (
-        np.ndarray
-    )  # days since the epoch (from the first revolution: one row per mean of a revolution or step)
+    t_days: np.ndarray  # days since the epoch (from the first revolution: one row per mean of a revolution or step)
     mean_altitude_km: np.ndarray  # mean semi-major axis minus the equatorial radius
     perigee_km: np.ndarray
     apogee_km: np.ndarray
@@ -127,26 +125,18 @@ def predict_decay(
     for name, arr in (("r_gcrf_m", r), ("v_gcrf_m_s", v)):
         if arr.shape != (3,) or not np.all(np.isfinite(arr)):
             raise InputError(f"invalid {name}: expected 3 finite components, got {arr.tolist()!r}")
-    cb = _check(
-        "lifetime.ballistic_coefficient_m2_kg",
-        "ballistic_coefficient_m2_kg",
-        ballistic_coefficient_m2_kg,
-        1.0,
-        " m2/kg",
-    )
+    cb = _check("lifetime.ballistic_coefficient_m2_kg", "ballistic_coefficient_m2_kg",
+                ballistic_coefficient_m2_kg, 1.0, " m2/kg")
     scale = _check("lifetime.density_scale", "density_scale", density_scale, 1.0, "")
     h_km = _check("lifetime.reentry_altitude_m", "reentry_altitude_km", reentry_altitude_km, 1e3, " km")
     years = _check("lifetime.max_duration_s", "max_years", max_years, YEAR_S, " years")
     step_s = None
     if record_step_days is not None:
-        step_s = DAY_S * _check(
-            "lifetime.record_step_s", "record_step_days", record_step_days, DAY_S, " days"
-        )
+        step_s = DAY_S * _check("lifetime.record_step_s", "record_step_days", record_step_days, DAY_S, " days")
     margin_m = None
     if handover_margin_km is not None:
-        margin_m = 1e3 * _check(
-            "lifetime.handover_margin_m", "handover_margin_km", handover_margin_km, 1e3, " km"
-        )
+        margin_m = 1e3 * _check("lifetime.handover_margin_m", "handover_margin_km", handover_margin_km, 1e3,
+                                " km")
     text = None
     if space_weather_file is not None:
         try:
@@ -155,18 +145,10 @@ def predict_decay(
             raise InputError(f"invalid space_weather_file: cannot read {space_weather_file}: {e}") from None
     t0 = time.perf_counter()
     out = _native.predict_decay(
-        epoch,
-        r.tolist(),
-        v.tolist(),
-        ballistic_coefficient_m2_kg=cb,
-        density_scale=scale,
-        space_weather_text=text,
-        method=method,
-        reentry_altitude_m=h_km * 1e3,
-        max_duration_s=years * YEAR_S,
-        record_step_s=step_s,
-        handover_margin_m=margin_m,
-        progress=progress,
+        epoch, r.tolist(), v.tolist(),
+        ballistic_coefficient_m2_kg=cb, density_scale=scale, space_weather_text=text, method=method,
+        reentry_altitude_m=h_km * 1e3, max_duration_s=years * YEAR_S, record_step_s=step_s,
+        handover_margin_m=margin_m, progress=progress,
     )
     compute_s = time.perf_counter() - t0
     t_reentry = out["reentry_time_s"]

@@ -46,9 +46,7 @@ def teme_to_gcrf(
 ) -> tuple[np.ndarray, np.ndarray]:
     """A TEME state in GCRF: ``(r_gcrf_m, v_gcrf_m_s)``."""
     r, v = _native.teme_to_gcrf(
-        _epoch_text(epoch_utc),
-        _vector("r_teme_m", r_teme_m),
-        _vector("v_teme_m_s", v_teme_m_s),
+        _epoch_text(epoch_utc), _vector("r_teme_m", r_teme_m), _vector("v_teme_m_s", v_teme_m_s),
         use_eop=use_eop,
     )
     return np.array(r), np.array(v)
@@ -63,9 +61,7 @@ def teme_to_itrf(
 ) -> tuple[np.ndarray, np.ndarray]:
     """A TEME state in ITRF (Earth-fixed velocity): ``(r_itrf_m, v_itrf_m_s)``."""
     r, v = _native.teme_to_itrf(
-        _epoch_text(epoch_utc),
-        _vector("r_teme_m", r_teme_m),
-        _vector("v_teme_m_s", v_teme_m_s),
+        _epoch_text(epoch_utc), _vector("r_teme_m", r_teme_m), _vector("v_teme_m_s", v_teme_m_s),
         use_eop=use_eop,
     )
     return np.array(r), np.array(v)
