@@ -141,3 +141,13 @@ def test_bad_archive_exits_2_naming_file_and_line(tmp_path):
     assert p.returncode == 2
     assert f"{bad}: line 7: epoch" in p.stderr
     assert len(p.stderr.strip().splitlines()) == 1
+
+
+def test_at_long_after_the_last_set_names_file_and_line():
+    """--at two weeks after CZ-5B Y2 came down: SGP4 cannot carry the last set there; exit 2, file and line."""
+    p = run_cli("lifetime", "--tle", str(CZ5B_Y2), "--at", "2021-05-20T00:00:00Z", "--runs", "1", "--quiet")
+    assert p.returncode == 2
+    msg = p.stderr.strip()
+    assert len(msg.splitlines()) == 1
+    assert f"{CZ5B_Y2}: --at 2021-05-20T00:00:00.000Z is 11.14 days after the last element set" in msg
+    assert "line 63" in msg and "SGP4 cannot evaluate" in msg

@@ -20,7 +20,7 @@ import numpy as np
 
 from deorbit.errors import InputError
 from deorbit.lifetime.scenario import LifetimeScenario
-from deorbit.lifetime.tle import TrackingHistory, iso, read_tracking, utc
+from deorbit.lifetime.tle import TrackingDataError, TrackingHistory, iso, read_tracking, utc
 
 LOG = logging.getLogger("deorbit.lifetime")
 DENSITY_SIGMA_REL = 0.15
@@ -93,7 +93,13 @@ def initial_state(
     at = utc(scn.at) if scn.at is not None else hist.latest().epoch_utc
     hist = hist.up_to(at)
     es = hist.latest()
-    r_teme, v_teme = es.teme_state(at)
+    try:
+        r_teme, v_teme = es.teme_state(at)
+    except TrackingDataError as exc:
+        days = (at - es.epoch_utc).total_seconds() / 86400.0
+        raise TrackingDataError(
+            f"{hist.path}: --at {iso(at)} is {days:.2f} days after the last element set before it; {exc}"
+        ) from None
     r, v = teme_to_gcrf(at, r_teme, v_teme)
     return at, [float(x) for x in r], [float(x) for x in v], hist
 
