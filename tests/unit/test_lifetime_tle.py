@@ -265,3 +265,17 @@ def test_xml_errors(tmp_path):
 
 def test_omm_module_names():
     assert "BSTAR" in omm_mod.REQUIRED
+
+
+def test_omm_sgp4_rejected_message_is_skipped(tmp_path):
+    """An OMM whose orbit SGP4 finds inside the Earth (mean motion 17.5 rev/day) is skipped, as in a TLE file."""
+    bad = KVN.replace("EPOCH = 2024-01-06T11:57:18.313632", "EPOCH = 2024-01-07T11:57:18.313632").replace(
+        "MEAN_MOTION = 16.43820293", "MEAN_MOTION = 17.50000000"
+    )
+    p = tmp_path / "skip.kvn"
+    p.write_text(KVN + bad)
+    hist = read_tracking(p)
+    assert len(hist) == 1 and len(hist.skipped) == 1 and hist.skipped[0][0] == 26
+    p.write_text(bad)
+    with pytest.raises(TrackingDataError, match=r"skip.kvn: no usable OMM: SGP4 rejects every one"):
+        read_tracking(p)

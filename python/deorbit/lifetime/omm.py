@@ -15,7 +15,7 @@ import math
 import re
 from datetime import UTC, datetime
 
-from deorbit.lifetime.tle import ElementSet, TrackingDataError, element_set, utc
+from deorbit.lifetime.tle import LOG, ElementSet, TrackingDataError, _Rejected, element_set, utc
 
 REQUIRED = (
     "EPOCH",
@@ -102,14 +102,16 @@ def _element_set(path: str, fields: Fields) -> tuple[str, ElementSet, str]:
         num["RA_OF_ASC_NODE"] * deg,
     )
     if sat.error != 0:
-        raise TrackingDataError(f"{path}: line {start}: SGP4 rejects this OMM (error {sat.error})")
+        raise _Rejected(f"{path}: line {start}: SGP4 rejects this OMM (error {sat.error})")
     name = fields.get("OBJECT_NAME", ("", 0))[0] or None
     es = element_set(sat, str(int(num["NORAD_CAT_ID"])), start, name)
     key = repr(sorted((k, v[0]) for k, v in fields.items() if k != "__start__"))
     return key, es, es.object_id
 
 
-def parse_omm_kvn(text: str, path: str) -> list[tuple[str, ElementSet, str]]:
+def parse_omm_kvn(
+    text: str, path: str, skipped: list[tuple[int, str]] | None = None
+) -> list[tuple[str, ElementSet, str]]:
     """The element sets of a KVN file of one or more OMMs."""
     messages: list[Fields] = []
     current: Fields | None = None
@@ -133,10 +135,29 @@ def parse_omm_kvn(text: str, path: str) -> list[tuple[str, ElementSet, str]]:
                 f"{path}: line {number}: {key} given twice in one OMM (also line {current[key][1]})"
             )
         current[key] = (value, number)
-    return [_element_set(path, fields) for fields in messages]
+    return _usable(path, messages, skipped)
 
 
-def parse_omm_xml(text: str, path: str) -> list[tuple[str, ElementSet, str]]:
+def _usable(
+    path: str, messages: list, skipped: list[tuple[int, str]] | None
+) -> list[tuple[str, ElementSet, str]]:
+    """The element sets of the messages; one SGP4 rejects is an error, or, when ``skipped`` is a list,
+    appended to it (line, message) and left out."""
+    out = []
+    for fields in messages:
+        try:
+            out.append(_element_set(path, fields))
+        except _Rejected as exc:
+            if skipped is None:
+                raise
+            LOG.warning("%s: skipped", exc)
+            skipped.append((int(fields["__start__"][1]), str(exc)))
+    return out
+
+
+def parse_omm_xml(
+    text: str, path: str, skipped: list[tuple[int, str]] | None = None
+) -> list[tuple[str, ElementSet, str]]:
     """The element sets of an XML file of OMMs (``<omm>`` or ``<segment>`` elements, namespaces ignored)."""
     from xml.parsers import expat
 
@@ -184,7 +205,7 @@ def parse_omm_xml(text: str, path: str) -> list[tuple[str, ElementSet, str]]:
             f"{path}: line {exc.lineno}: not well-formed XML ({expat.ErrorString(exc.code)})"
         ) from None
     messages = [m for m in messages if any(k in m for k in REQUIRED)]
-    return [_element_set(path, fields) for fields in messages]
+    return _usable(path, messages, skipped)
 
 
 __all__ = ["REQUIRED", "parse_omm_kvn", "parse_omm_xml"]

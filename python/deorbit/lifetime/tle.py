@@ -369,15 +369,15 @@ def read_tracking(path: str | os.PathLike[str], what: str = "--tle") -> Tracking
     text = read_text_bounded(path, what)
     p = str(path)
     head = text.lstrip()[:4096]
+    skipped: list[tuple[int, str]] = []
     if head.startswith("<"):
         from deorbit.lifetime.omm import parse_omm_xml
 
-        return history_from_sets(p, parse_omm_xml(text, p), "OMM")
+        return history_from_sets(p, parse_omm_xml(text, p, skipped), "OMM", skipped)
     if "CCSDS_OMM_VERS" in head:
         from deorbit.lifetime.omm import parse_omm_kvn
 
-        return history_from_sets(p, parse_omm_kvn(text, p), "OMM")
-    skipped: list[tuple[int, str]] = []
+        return history_from_sets(p, parse_omm_kvn(text, p, skipped), "OMM", skipped)
     return history_from_sets(p, parse_tle_text(text, p, skipped), skipped=skipped)
 
 
