@@ -151,27 +151,3 @@ def test_at_long_after_the_last_set_names_file_and_line():
     assert len(msg.splitlines()) == 1
     assert f"{CZ5B_Y2}: --at 2021-05-20T00:00:00.000Z is 11.14 days after the last element set" in msg
     assert "line 63" in msg and "SGP4 cannot evaluate" in msg
-
-
-@pytest.mark.parametrize(("horizon", "lo", "hi"), [(90, 60, 150), (30, 20, 50), (10, 6, 25)])
-def test_remaining_life_estimate_that_sizes_the_window(horizon, lo, hi):
-    """The exponential-atmosphere estimate from the last 30 days' decay rate, on the real Delfi-C3 history cut
-    `horizon` days before its re-entry: the right order (the window is a third of it); the linear
-    extrapolation it replaced was 4-8 times too long there."""
-    from datetime import timedelta
-
-    from deorbit.lifetime.fit import observed_mean_sma, remaining_life_days
-    from deorbit.lifetime.tle import utc
-    from deorbit.orbit import R_EARTH_EQ_M
-
-    hist = read_tracking(ROOT / "data" / "tle" / "delfi-c3_32789.tle")
-    at = utc("2023-11-13T20:39:00Z") - timedelta(days=horizon)
-    sets = [s for s in hist.up_to(at).sets if (at - s.epoch_utc).days < 30]
-    abar, codes = observed_mean_sma(sets)
-    t = np.array([(s.epoch_utc - at).total_seconds() / 86400.0 for s in sets])[codes == 0]
-    abar = abar[codes == 0]
-    rate = np.polyfit(t, abar, 1)[0]
-    alt = (abar[-1] - R_EARTH_EQ_M) / 1e3
-    life = remaining_life_days(float(rate), float(alt), 120.0)
-    assert lo < life < hi
-    assert (alt - 120.0) * 1e3 / -rate > 3.5 * horizon  # the linear extrapolation

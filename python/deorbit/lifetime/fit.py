@@ -227,42 +227,21 @@ def _screen(t: np.ndarray, abar: np.ndarray) -> np.ndarray:
     return keep
 
 
-SPAN_SCALE_HEIGHT_WEATHER = (150.0, 150.0, 15.0)
-"""F10.7, its 81-day mean and Ap of the nominal NRLMSISE-00 scale height that sizes the fit window (a fixed
-mid-cycle value: the window's length must not depend on indices after the prediction epoch)."""
-
-
-def density_scale_height_km(alt_km: float) -> float:
-    """The density scale height H = -ρ / (dρ/dh) of NRLMSISE-00 at ``alt_km`` (a 10 km centred difference, at
-    :data:`SPAN_SCALE_HEIGHT_WEATHER`, 0° latitude and longitude)."""
-    f107, f107a, ap = SPAN_SCALE_HEIGHT_WEATHER
-    lo = _native.density_kg_m3("nrlmsise00", alt_km - 5.0, f107=f107, f107a=f107a, ap=ap)
-    hi = _native.density_kg_m3("nrlmsise00", alt_km + 5.0, f107=f107, f107a=f107a, ap=ap)
-    return 10.0 / math.log(lo / hi)
-
-
-def remaining_life_days(rate_m_day: float, alt_km: float, reentry_altitude_km: float) -> float:
-    """The remaining lifetime an exponential atmosphere gives for a decay rate of ``rate_m_day`` (< 0) at the
-    mean altitude ``alt_km``: with ρ ∝ exp(-h/H) the rate scales as ρ, so falling by Δh takes
-    H/|ȧ| (1 - exp(-Δh/H)) (King-Hele 1987, *Satellite Orbits in an Atmosphere*, ch. 4, the circular-orbit
-    case). A linear extrapolation, Δh/|ȧ|, is 4-8 times too long above 250 km."""
-    h = density_scale_height_km(max(alt_km, reentry_altitude_km + 5.0)) * 1e3
-    dh = (alt_km - reentry_altitude_km) * 1e3
-    return h / -rate_m_day * -math.expm1(-dh / h)
-
-
 def _auto_span_days(t_days: np.ndarray, abar_m: np.ndarray, reentry_altitude_km: float) -> float:
-    """The fit span: a third of the remaining lifetime that the decay rate of the last 30 days suggests
-    (:func:`remaining_life_days`), within the bounds."""
+    """The fit span: a third of the remaining lifetime the recent decay rate suggests, within the bounds.
+
+    The estimate is the linear extrapolation of the last 30 days' rate, which is 4-8 times too long above
+    250 km (the rate grows as the orbit sinks), so in effect the window is 55-60 days down to the last few
+    weeks. A window of a third of an exponential-atmosphere estimate was tried and is worse on the real decays
+    (docs/VALIDATION.md): the longer window averages the density's day-to-day error out of C_b."""
     recent = t_days >= t_days[-1] - 30.0
     if recent.sum() < 3 or np.ptp(t_days[recent]) <= 0:
         return MAX_SPAN_DAYS
     rate = np.polyfit(t_days[recent], abar_m[recent], 1)[0]  # m/day (negative when decaying)
-    alt_km = (abar_m[-1] - R_EARTH_EQ_M) / 1e3
-    if rate >= 0 or alt_km <= reentry_altitude_km:
+    height = abar_m[-1] - R_EARTH_EQ_M - reentry_altitude_km * 1e3
+    if rate >= 0 or height <= 0:
         return MAX_SPAN_DAYS
-    life = remaining_life_days(float(rate), float(alt_km), reentry_altitude_km)
-    return float(np.clip(life / 3.0, MIN_SPAN_DAYS, MAX_SPAN_DAYS))
+    return float(np.clip(height / -rate / 3.0, MIN_SPAN_DAYS, MAX_SPAN_DAYS))
 
 
 def _manoeuvre_cut(abar: np.ndarray) -> tuple[int, float]:
