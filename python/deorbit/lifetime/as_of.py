@@ -100,7 +100,9 @@ def as_of_source(rows: cssi.CssiRows, t_mjd: float, end_day: int, cache: Path, s
         "Forecast rows: Kp from ap by the standard table; Cp, C9 and ISN not forecast (0).",
         "Centred 81-day means of observed rows formed from the daily values; the last 40 use the forecast.",
     ]
-    ctx = (rows, keep, e, f_hist, adj_hist, days, end_day, header)
+    # (Sun–Earth distance)² of every forecast day, shared by the median's and every member's table
+    ratio = np.array([cssi.distance_factor(int(d)) for d in days])
+    ctx = (rows, keep, e, f_hist, adj_hist, days, end_day, header, ratio)
 
     def text(member: int | None) -> str:
         if member is None:
@@ -137,8 +139,7 @@ def as_of_source(rows: cssi.CssiRows, t_mjd: float, end_day: int, cache: Path, s
 
 
 def _table(ctx, f_fc: np.ndarray, a_fc: np.ndarray, what: str) -> str:
-    rows, keep, e, f_hist, adj_hist, days, end_day, header = ctx
-    ratio = np.array([cssi.distance_factor(int(d)) for d in days])
+    rows, keep, e, f_hist, adj_hist, days, end_day, header, ratio = ctx
     f_all = np.concatenate([f_hist, f_fc])
     adj_all = np.concatenate([adj_hist, f_fc * ratio])
     ctr, ctr_adj = _centred81(f_all), _centred81(adj_all)
@@ -164,22 +165,31 @@ def _table(ctx, f_fc: np.ndarray, a_fc: np.ndarray, what: str) -> str:
                 (adj_all[j], ctr_adj[j], lst_adj[j]),
             )
         )
-    m = last_daily_month + 1
-    while (start := int(sc.mjd_of_month_start(m))) <= end_day:
-        stop = int(sc.mjd_of_month_start(m + 1))
-        k = slice(start - e - 1, stop - e - 1)
-        j = slice(h + start - e - 1, h + stop - e - 1)
-        ap = float(a_fc[k].mean())
-        monthly.append(
-            cssi.format_row(
-                start,
-                np.full(8, ap),
-                ap,
-                (f_fc[k].mean(), ctr[j].mean(), lst[j].mean()),
-                (adj_all[j].mean(), ctr_adj[j].mean(), lst_adj[j].mean()),
+    # monthly rows: the means of the daily values over each calendar month up to the one holding end_day
+    last_month = int(sc.month_of_mjd(np.array([end_day]))[0])
+    months = np.arange(last_daily_month + 1, last_month + 1)
+    if months.size:
+        bounds = sc.mjd_of_month_start(np.concatenate([months, [months[-1] + 1]]))
+        starts, stops = bounds[:-1], bounds[1:]
+        cut = starts - e - 1  # day offsets of the months' first days (forecast index)
+        n_days = stops - starts
+
+        def means(x: np.ndarray, offset: int) -> np.ndarray:
+            return np.add.reduceat(x[cut[0] + offset : cut[-1] + n_days[-1] + offset], cut - cut[0]) / n_days
+
+        cols = [means(a_fc, 0), means(f_fc, 0), means(ctr, h), means(lst, h), means(adj_all, h),
+                means(ctr_adj, h), means(lst_adj, h)]
+        for k, start in enumerate(starts):
+            ap = float(cols[0][k])
+            monthly.append(
+                cssi.format_row(
+                    int(start),
+                    np.full(8, ap),
+                    ap,
+                    (cols[1][k], cols[2][k], cols[3][k]),
+                    (cols[4][k], cols[5][k], cols[6][k]),
+                )
             )
-        )
-        m += 1
     return cssi.table_text(
         header + [f"This table: {what}."],
         {"OBSERVED": observed, "DAILY_PREDICTED": daily, "MONTHLY_PREDICTED": monthly},

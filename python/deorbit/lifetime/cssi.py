@@ -121,11 +121,15 @@ def _read_table(abspath: str, _size: int, _mtime_ns: int, what: str, path: str) 
 
 
 def parse_table(text: str, where: str) -> CssiRows:
+    fast = _parse_table_fast(text)
+    if fast is not None:
+        return fast
+    return _parse_table_checked(text, where)
+
+
+def _data_lines(text: str):
+    """(line number, stripped line, raw line, section index) of every data row."""
     section = -1
-    mjd: list[int] = []
-    values: list[list[float]] = []
-    sections: list[int] = []
-    lines: list[str] = []
     for no, raw in enumerate(text.splitlines(), start=1):
         line = raw.strip()
         if line.startswith("BEGIN "):
@@ -136,6 +140,47 @@ def parse_table(text: str, where: str) -> CssiRows:
             section = -1
         if section < 0 or not line or line.startswith("#"):
             continue
+        yield no, line, raw, section
+
+
+def _parse_table_fast(text: str) -> CssiRows | None:
+    """The table converted in bulk (numpy), or None where any row breaks a rule: the row-by-row parse then
+    finds it and names the line (the same values where every row is good)."""
+    rows = list(_data_lines(text))
+    if not rows:
+        return None
+    tokens = [line.split()[:N_COLUMNS] for _, line, _, _ in rows]
+    if min(len(t) for t in tokens) < N_COLUMNS:
+        return None
+    if not all(x.isdigit() for t in tokens for x in t[:5]):  # the integer columns: digits only
+        return None
+    try:
+        values = np.array([x for t in tokens for x in t], dtype=float).reshape(len(tokens), N_COLUMNS)
+    except ValueError:
+        return None
+    ints = values[:, :5].astype(np.int64)
+    if not (np.isfinite(values).all() and (values >= 0.0).all()):
+        return None
+    month, day = ints[:, 1], ints[:, 2]
+    if not ((month >= 1) & (month <= 12) & (day >= 1) & (day <= 31)).all():
+        return None
+    y = ints[:, 0]
+    a = (14 - month) // 12
+    yy, mm = y + 4800 - a, month + 12 * a - 3
+    mjd = day + (153 * mm + 2) // 5 + 365 * yy + yy // 4 - yy // 100 + yy // 400 - 32045 - 2400001
+    section = np.array([r[3] for r in rows])
+    same = section[1:] == section[:-1]
+    if (same & (np.diff(mjd) <= 0)).any():
+        return None
+    return CssiRows(mjd.astype(np.int64), values, section, [raw.rstrip("\n") for _, _, raw, _ in rows])
+
+
+def _parse_table_checked(text: str, where: str) -> CssiRows:
+    mjd: list[int] = []
+    values: list[list[float]] = []
+    sections: list[int] = []
+    lines: list[str] = []
+    for no, line, raw, section in _data_lines(text):
         row = _parse_row(line, f"{where}: line {no}")
         day = mjd_of_date(int(row[0]), int(row[1]), int(row[2]))
         if mjd and section == sections[-1] and day <= mjd[-1]:
@@ -168,6 +213,7 @@ def _parse_row(line: str, where: str) -> list[float]:
     return out
 
 
+@lru_cache(maxsize=4096)
 def kp10_of_ap(ap: float) -> int:
     """Kp × 10 (CSSI convention, thirds rounded) of the Kp level whose ap is nearest to `ap`."""
     k = min(range(len(_AP_OF_KP)), key=lambda i: abs(_AP_OF_KP[i] - ap))

@@ -22,7 +22,6 @@ use crate::constants::{DAY_S, J2, MU_EARTH_M3_S2, OMEGA_EARTH_RAD_S, R_EARTH_EQ_
 use crate::dynamics::forces::{geodetic_altitude_m, pole_gcrf};
 use crate::environment::atmosphere::Atmosphere;
 use crate::environment::space_weather::SpaceWeather;
-use crate::frames::terrestrial::dcm_itrf_gcrf_with;
 use crate::frames::EarthOrientation;
 use crate::integrate::OdeSystem;
 use crate::lifetime::mean::{MeanElements, RadialOffset};
@@ -76,9 +75,50 @@ pub const SLOW_FRAME_SPACING_S: f64 = 10.0 * DAY_S;
 /// are then held for up to 10 days (< 3e-6 rad, under 20 m at the orbit: nothing for a density),
 /// where the cached frame of the numerical propagator would evaluate two nutation nodes at
 /// every averaged evaluation.
+///
+/// The nodes lie at fixed instants (multiples of the spacing in TAI seconds since J2000), so their
+/// values depend on nothing else: they are kept in a process-wide table ([`slow_frame_node`]) that
+/// every prediction shares (the stages of one adaptive step of weeks straddle several nodes, and
+/// the runs of a campaign visit the same ones), besides the node the frame last used.
 #[derive(Clone, Debug)]
 pub struct SlowFrame {
     node: Option<(i64, Matrix3, f64)>,
+}
+
+/// Most nodes kept by [`slow_frame_node`] (10 days apart: 2700 years; under 10 MB).
+const SLOW_FRAME_NODES_MAX: usize = 100_000;
+
+/// The rotation ITRF <- GCRF and the Earth rotation angle at node `k` (TAI k·spacing after J2000),
+/// computed once per process (IAU 2000B nutation).
+fn slow_frame_node(k: i64) -> (Matrix3, f64) {
+    use std::collections::HashMap;
+    use std::sync::{Mutex, OnceLock};
+    static NODES: OnceLock<Mutex<HashMap<i64, (Matrix3, f64)>>> = OnceLock::new();
+    let table = NODES.get_or_init(|| Mutex::new(HashMap::new()));
+    if let Ok(nodes) = table.lock() {
+        if let Some(v) = nodes.get(&k) {
+            return *v;
+        }
+    }
+    let e0 = Epoch::from_tai_seconds_j2000(k as f64 * SLOW_FRAME_SPACING_S);
+    let values = EarthOrientation::shipped().at_mjd_utc(e0.mjd_utc());
+    let era = SlowFrame::era(&e0, values.ut1_minus_utc_s);
+    // W R3(ERA) Q with the IAU 2000B nutation (77 terms, within 1 mas of 2006/2000A: 5e-9 rad,
+    // nothing beside the 3e-6 rad of holding the node), a twentieth of the cost of the full series
+    let (tt1, tt2) = e0.jd(TimeScale::Tt);
+    let (x, y, s) = sofars::pnp::xys00b(tt1, tt2);
+    let rc2i = sofars::pnp::c2ixys(x, y, s);
+    let rpom = sofars::pnp::pom00(values.xp_rad, values.yp_rad, sofars::pnp::sp00(tt1, tt2));
+    let a = sofars::pnp::c2tcio(&rc2i, era, &rpom);
+    let m = Matrix3::new(
+        a[0][0], a[0][1], a[0][2], a[1][0], a[1][1], a[1][2], a[2][0], a[2][1], a[2][2],
+    );
+    if let Ok(mut nodes) = table.lock() {
+        if nodes.len() < SLOW_FRAME_NODES_MAX {
+            nodes.insert(k, (m, era));
+        }
+    }
+    (m, era)
 }
 
 impl SlowFrame {
@@ -99,10 +139,7 @@ impl SlowFrame {
         let (m0, era0) = match self.node {
             Some((held, m, era)) if held == k => (m, era),
             _ => {
-                let e0 = Epoch::from_tai_seconds_j2000(k as f64 * SLOW_FRAME_SPACING_S);
-                let values = eop.at_mjd_utc(e0.mjd_utc());
-                let m = dcm_itrf_gcrf_with(&e0, &values);
-                let era = Self::era(&e0, values.ut1_minus_utc_s);
+                let (m, era) = slow_frame_node(k);
                 self.node = Some((k, m, era));
                 (m, era)
             }

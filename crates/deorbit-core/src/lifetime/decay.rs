@@ -177,23 +177,37 @@ impl DecayOutcome {
     }
 }
 
-/// Parsed user tables, by content (a campaign reuses a few tables many times).
+/// Parsed user tables, by content (a campaign reuses a few tables many times: the forecast
+/// ensemble's members). Keyed by a hash and the length of the text, confirmed by comparing it.
 fn table_of(text: &Option<String>) -> Result<Arc<CssiTable>> {
+    use std::hash::{Hash, Hasher};
     let Some(text) = text else {
         return Ok(CssiTable::shipped_arc());
     };
-    static CACHE: Mutex<Vec<(String, Arc<CssiTable>)>> = Mutex::new(Vec::new());
-    if let Ok(cache) = CACHE.lock() {
-        if let Some((_, t)) = cache.iter().find(|(k, _)| k == text) {
-            return Ok(t.clone());
+    type Entry = (u64, Arc<str>, Arc<CssiTable>);
+    static CACHE: Mutex<Vec<Entry>> = Mutex::new(Vec::new());
+    const CAPACITY: usize = 64;
+    let mut hasher = std::collections::hash_map::DefaultHasher::new();
+    text.hash(&mut hasher);
+    let key = hasher.finish();
+    if let Ok(mut cache) = CACHE.lock() {
+        if let Some(j) = cache
+            .iter()
+            .position(|(h, k, _)| *h == key && **k == **text)
+        {
+            // most recently used last
+            let entry = cache.remove(j);
+            let table = entry.2.clone();
+            cache.push(entry);
+            return Ok(table);
         }
     }
     let table = Arc::new(CssiTable::parse(text)?);
     if let Ok(mut cache) = CACHE.lock() {
-        if cache.len() >= 8 {
+        if cache.len() >= CAPACITY {
             cache.remove(0);
         }
-        cache.push((text.clone(), table.clone()));
+        cache.push((key, Arc::from(text.as_str()), table.clone()));
     }
     Ok(table)
 }
