@@ -334,3 +334,23 @@ def test_plot_helper_draws_observed_median_and_band(as_of):
     assert np.all(s["f107_median"][later] <= s["f107_p95"][later] + 1e-9)
     assert np.all(np.isnan(s["f107_observed"][later]))
     plt.close(fig)
+
+
+def test_bulk_parse_equals_the_row_by_row_parse(as_of):
+    """The numpy parse of a good table gives exactly the row-by-row parse; a table it cannot take whole (here a
+    fractional day) goes to the row-by-row parse, whose error names the line."""
+    for text in (shipped_table_text(), as_of.table_text(None), as_of.table_text(1)):
+        fast = cssi._parse_table_fast(text)
+        assert fast is not None
+        slow = cssi._parse_table_checked(text, "t")
+        assert np.array_equal(fast.mjd, slow.mjd) and fast.mjd.dtype == slow.mjd.dtype
+        assert np.array_equal(fast.values, slow.values)
+        assert np.array_equal(fast.section, slow.section)
+        assert fast.lines == slow.lines
+    lines = as_of.table_text(None).splitlines()
+    k = next(i for i, line in enumerate(lines) if line.startswith("BEGIN DAILY")) + 2
+    lines[k] = lines[k][:8] + "1.5" + lines[k][10:]
+    bad = "\n".join(lines) + "\n"
+    assert cssi._parse_table_fast(bad) is None
+    with pytest.raises(DataError, match=f"line {k + 1}"):
+        cssi.parse_table(bad, "t")

@@ -177,8 +177,15 @@ def _table(ctx, f_fc: np.ndarray, a_fc: np.ndarray, what: str) -> str:
         def means(x: np.ndarray, offset: int) -> np.ndarray:
             return np.add.reduceat(x[cut[0] + offset : cut[-1] + n_days[-1] + offset], cut - cut[0]) / n_days
 
-        cols = [means(a_fc, 0), means(f_fc, 0), means(ctr, h), means(lst, h), means(adj_all, h),
-                means(ctr_adj, h), means(lst_adj, h)]
+        cols = [
+            means(a_fc, 0),
+            means(f_fc, 0),
+            means(ctr, h),
+            means(lst, h),
+            means(adj_all, h),
+            means(ctr_adj, h),
+            means(lst_adj, h),
+        ]
         for k, start in enumerate(starts):
             ap = float(cols[0][k])
             monthly.append(

@@ -89,13 +89,33 @@ def initial_state(
         return utc(scn.epoch), list(r), list(v), None  # type: ignore[arg-type]
     from deorbit.lifetime.teme import teme_to_gcrf
 
-    hist = read_tracking(_resolve(scn.tle, base_dir), "--tle")  # type: ignore[arg-type]
+    hist = _read_tracking_once(_resolve(scn.tle, base_dir))
     at = utc(scn.at) if scn.at is not None else hist.latest().epoch_utc
     hist = hist.up_to(at)
     es = hist.latest()
     r_teme, v_teme = es.teme_state(at)
     r, v = teme_to_gcrf(at, r_teme, v_teme)
     return at, [float(x) for x in r], [float(x) for x in v], hist
+
+
+_HISTORIES: dict[tuple[str, int, int], TrackingHistory] = {}
+
+
+def _read_tracking_once(path: str) -> TrackingHistory:
+    """:func:`read_tracking` of ``path``, parsed once per process while the file is unchanged (same size and
+    modification time): a compliance assessment reads the history for its epoch and again for the fit."""
+    import os
+
+    try:
+        st = os.stat(path)
+    except OSError:
+        return read_tracking(path, "--tle")  # its error names the file
+    key = (os.path.abspath(path), st.st_size, st.st_mtime_ns)
+    if key not in _HISTORIES:
+        if len(_HISTORIES) >= 4:
+            _HISTORIES.pop(next(iter(_HISTORIES)))
+        _HISTORIES[key] = read_tracking(path, "--tle")
+    return _HISTORIES[key]
 
 
 def decay(
