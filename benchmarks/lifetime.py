@@ -55,7 +55,9 @@ def main() -> None:
     ap.add_argument("--runs", type=int, default=1000)
     ap.add_argument("--processes", type=int, default=2)
     args = ap.parse_args()
-    _predict(CASE_25Y)  # first call: tables parsed, caches filled
+    # first call: the shipped tables parsed, the averaged propagator's Earth-orientation nodes computed (kept for
+    # the process, as in a campaign's worker); reported apart as the cold figure
+    cold, _ = _predict(CASE_25Y)
     times, life25 = [], None
     for _ in range(args.reps):
         cpu, life25 = _predict(CASE_25Y)
@@ -76,7 +78,7 @@ def main() -> None:
         "commit": commit,
         "cpus": os.cpu_count(),
         "case_25y": {"state": CASE_25Y, "lifetime_years": life25 / 365.25 if life25 else None,
-                     "cpu_s_best": min(times), "cpu_s_all": times},
+                     "cpu_s_best": min(times), "cpu_s_all": times, "cpu_s_first_call": cold},
         "case_5y": {"state": CASE_5Y, "lifetime_years": life5 / 365.25 if life5 else None, "cpu_s": cpu5},
         "batch": {"runs": args.runs, "processes": args.processes, "wall_s": wall,
                   "reentered": len(done),
