@@ -377,6 +377,23 @@ mod tests {
     }
 
     #[test]
+    fn shared_nodes_give_the_same_rotation_in_any_order() {
+        // the process-wide nodes: a frame that visits other nodes in between (as a step's stages
+        // and other predictions do) returns bit-identical rotations
+        let e0 = Epoch::from_iso("2031-07-08T09:10:11Z").unwrap();
+        let times: Vec<Epoch> = (0..12)
+            .map(|k| e0.plus_seconds(k as f64 * 3.7 * DAY_S))
+            .collect();
+        let mut first = SlowFrame::new();
+        let forward: Vec<Matrix3> = times.iter().map(|e| first.dcm_itrf_gcrf(e)).collect();
+        let mut second = SlowFrame::new();
+        for (k, e) in times.iter().enumerate().rev() {
+            assert_eq!(second.dcm_itrf_gcrf(e), forward[k]);
+            assert_eq!(second.dcm_itrf_gcrf(&times[0]), forward[0]);
+        }
+    }
+
+    #[test]
     fn the_slow_frame_follows_the_full_rotation() {
         let e0 = Epoch::from_iso("2021-02-03T04:05:06Z").unwrap();
         let mut slow = SlowFrame::new();
