@@ -295,8 +295,8 @@ mod tests {
         /// without drag a, e and i have no secular rate.
         #[test]
         fn drag_never_raises_the_semi_major_axis(
-            alt_km in 150.0..900.0f64, e in 0.0..0.05f64, w in 0.0..6.28f64, i in 0.0..3.1f64,
-            raan in 0.0..6.28f64, t_days in 0.0..3000.0f64, cb in 1e-4..0.1f64,
+            alt_km in 150.0..900.0f64, e in 0.0..0.05f64, w in 0.0..std::f64::consts::TAU, i in 0.0..3.1f64,
+            raan in 0.0..std::f64::consts::TAU, t_days in 0.0..3000.0f64, cb in 1e-4..0.1f64,
         ) {
             let a = R_EARTH_EQ_M + alt_km * 1e3;
             prop_assume!(a * (1.0 - e) > R_EARTH_EQ_M + 100e3);
