@@ -110,23 +110,25 @@ pub struct PropagationResult {
     pub n_evals: usize,
 }
 
-/// Geodetic altitude crossing (falling) of `stop_alt_m`.
-struct AltitudeEvent<'a> {
-    stop_alt_m: f64,
-    epoch0: Epoch,
-    frame: &'a mut TerrestrialFrame,
+/// Falling crossing of the geodetic altitude `alt_m` (t from `epoch0`), ending the integration
+/// if `terminal`: the propagator's stop altitude and the P2 truth's de-orbit and final altitudes.
+pub(crate) struct AltitudeCrossing<'a> {
+    pub(crate) alt_m: f64,
+    pub(crate) epoch0: Epoch,
+    pub(crate) frame: &'a mut TerrestrialFrame,
+    pub(crate) terminal: bool,
 }
 
-impl Event<ORBIT_STATE_DIM> for AltitudeEvent<'_> {
+impl Event<ORBIT_STATE_DIM> for AltitudeCrossing<'_> {
     fn value(&mut self, t: f64, y: &OrbitState) -> f64 {
         let e = self.epoch0.plus_seconds(t);
-        geodetic_altitude_at_m(self.frame, &e, &Vector3::new(y[0], y[1], y[2])) - self.stop_alt_m
+        geodetic_altitude_at_m(self.frame, &e, &Vector3::new(y[0], y[1], y[2])) - self.alt_m
     }
     fn direction(&self) -> Direction {
         Direction::Falling
     }
     fn terminal(&self) -> bool {
-        true
+        self.terminal
     }
 }
 
@@ -368,10 +370,11 @@ impl Propagator {
             }
             surface_hit.is_none() && on_step(seg)
         };
-        let mut stop_event = req.stop_altitude_m.map(|h| AltitudeEvent {
-            stop_alt_m: h,
+        let mut stop_event = req.stop_altitude_m.map(|h| AltitudeCrossing {
+            alt_m: h,
             epoch0,
             frame: &mut self.event_frame,
+            terminal: true,
         });
         let mut work_event = req
             .stop_drag_work_J_kg

@@ -2,11 +2,16 @@
 //! generation ([`guidance`]) on the propagator seam (docs/models.md#guidance-generation).
 
 pub mod config;
+pub mod flight;
 pub mod guidance;
+pub mod metrics;
+pub mod recorder;
 pub mod run;
+pub mod start;
 pub mod stepper;
 pub mod track;
 pub mod tracker;
+pub mod truth;
 
 pub use guidance::{
     CbSegment, GuidanceGenerator, GuidanceMethod, GuidanceResult, GuidanceSettings, IterationLog,

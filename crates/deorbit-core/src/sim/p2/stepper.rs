@@ -4,8 +4,8 @@
 //! with the flight software in the loop: the tracker's C_b becomes boom lengths, the booms are
 //! driven by the deployer models, and the C_b the booms really give is what the truth flies.
 //!
-//! Everything here is built from the closed-loop run's own parts (`run.rs`: the truth plant,
-//! guidance generation, the replay, the Schweighart–Sedwick model at a track sample) and the GNC
+//! Everything here is built from the closed-loop run's own parts (`truth.rs`: the truth plant,
+//! `start.rs`: guidance generation, `track.rs`: the replay, the Schweighart–Sedwick model at a track sample) and the GNC
 //! blocks (`gnc::ekf`, `gnc::tracking`); only the order in which they are called is the caller's.
 
 use crate::constants::MU_EARTH_M3_S2;
@@ -20,11 +20,9 @@ use crate::gnc::guidance::targeting::{
 use crate::sim::environment::Environment;
 use crate::sim::p2::config::P2Config;
 use crate::sim::p2::guidance::{GuidanceResult, Target};
-use crate::sim::p2::run::{
-    circular_state, density_error, generate, guidance_environment, guidance_propagator,
-    SinusoidalDensityError, TruthPlant,
-};
+use crate::sim::p2::start::{circular_state, generate, guidance_environment, guidance_propagator};
 use crate::sim::p2::track::{replay, GuidanceTrack};
+use crate::sim::p2::truth::{density_error, SinusoidalDensityError, TruthPlant};
 use crate::sim::propagate::{PropagationRequest, Propagator, PropagatorSettings};
 use crate::sim::sampled::{Plant, StepEnd};
 use crate::spacecraft::drag_device::DragDeviceConfig;
