@@ -7,18 +7,15 @@
 use crate::errors::{config_error, to_py};
 use crate::p2::config_from_dict;
 use crate::progress::run_with_progress;
-use deorbit_core::error::invalid;
 use deorbit_core::gnc::bdot::BDot;
 use deorbit_core::gnc::guidance::targeting::{great_circle_distance_m, GroundPoint};
 use deorbit_core::limits;
-use deorbit_core::sim::d3::stepper::AttitudeStepper;
 use deorbit_core::sim::d3::D3AttitudeConfig;
-use deorbit_core::sim::p2::run::start_altitude_m_with;
-use deorbit_core::sim::p2::stepper::{
-    cb_from_boom_lengths, Guidance, OrbitSample, OrbitStepper, Tracker,
+use deorbit_core::sim::mission::{
+    checked_cb_from_boom_lengths, AttitudeStepper, Guidance, OrbitSample, OrbitStepper, Tracker,
 };
+use deorbit_core::sim::p2::run::start_altitude_m_with;
 use deorbit_core::sim::p2::Target;
-use deorbit_core::spacecraft::dart::N_BOOMS;
 use deorbit_core::spacecraft::drag_device::DragDeviceConfig;
 use deorbit_core::spacecraft::Magnetorquers;
 use deorbit_core::Vector3;
@@ -103,6 +100,35 @@ impl PyMissionOrbit {
         self.inner
             .mean_sma_m(t_s, &vec(r), &vec(v), cb_m2_kg)
             .map_err(to_py)
+    }
+
+    /// The truth's crossings scored as the P2 closed loop scores them, against the target
+    /// (degrees, both or neither) and the guidance in force: `{"deorbit_altitude": ...,
+    /// "final_altitude": ...}`, each None until crossed, else `{t_s, lat_rad, lon_rad,
+    /// miss_target_m, miss_guidance_m, tracking_error_m}`.
+    #[pyo3(signature = (guidance=None, target_lat_deg=None, target_lon_deg=None))]
+    fn reentry_metrics<'py>(
+        &mut self,
+        py: Python<'py>,
+        guidance: Option<PyRef<'_, PyMissionGuidance>>,
+        target_lat_deg: Option<f64>,
+        target_lon_deg: Option<f64>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let target = match (target_lat_deg, target_lon_deg) {
+            (Some(lat), Some(lon)) => {
+                limits::check_lat_lon_deg("target_lat_deg", lat, "target_lon_deg", lon)
+                    .map_err(to_py)?;
+                Some(Target {
+                    lat_rad: lat.to_radians(),
+                    lon_rad: lon.to_radians(),
+                })
+            }
+            _ => None,
+        };
+        let m = self
+            .inner
+            .reentry_metrics(guidance.as_ref().map(|g| &g.inner), target.as_ref());
+        pythonize::pythonize(py, &m).map_err(|e| config_error("reentry metrics", e))
     }
 
     #[getter]
@@ -313,14 +339,7 @@ impl PyBDotLaw {
 
     #[setter]
     fn set_gain(&mut self, gain: f64) -> PyResult<()> {
-        if !(gain.is_finite() && gain >= 0.0) {
-            return Err(config_error(
-                "bdot gain",
-                format!("must be >= 0, got {gain}"),
-            ));
-        }
-        self.inner.k = gain;
-        Ok(())
+        self.inner.set_gain(gain).map_err(to_py)
     }
 }
 
@@ -335,30 +354,7 @@ fn cb_from_boom_lengths_m2_kg(
         Some(x) => pythonize::depythonize(x).map_err(|e| config_error("drag device", e))?,
         None => DragDeviceConfig::default(),
     };
-    d.validate().map_err(to_py)?;
-    if lengths_m.len() != N_BOOMS {
-        return Err(to_py(invalid(
-            "lengths_m",
-            format!(
-                "must hold the {N_BOOMS} boom lengths, got {}",
-                lengths_m.len()
-            ),
-        )));
-    }
-    for (i, l) in lengths_m.iter().enumerate() {
-        limits::check_named_as("drag_device.boom_length_m", &format!("lengths_m[{i}]"), *l)
-            .map_err(to_py)?;
-        if *l > d.boom_length_max_m {
-            return Err(to_py(invalid(
-                format!("lengths_m[{i}]"),
-                format!(
-                    "must be <= the device's boom_length_max_m {} m; got {l}",
-                    d.boom_length_max_m
-                ),
-            )));
-        }
-    }
-    Ok(cb_from_boom_lengths(&d, &lengths_m))
+    checked_cb_from_boom_lengths(&d, &lengths_m).map_err(to_py)
 }
 
 /// The targeting horizon of a P2 configuration: `orbit.altitude_m` if set, else the circular

@@ -6,6 +6,16 @@ use crate::error::{check_positive, invalid, Result};
 use crate::spacecraft::magnetorquer::Magnetorquers;
 use crate::Vector3;
 
+fn check_gain(k: f64) -> Result<()> {
+    if !(k.is_finite() && k >= 0.0) {
+        return Err(invalid(
+            "bdot.k",
+            format!("must be finite and >= 0, got {k}"),
+        ));
+    }
+    Ok(())
+}
+
 /// B-dot controller with its finite-difference memory.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BDot {
@@ -20,12 +30,7 @@ pub struct BDot {
 impl BDot {
     /// Gain (finite, >= 0), sample interval (> 0) and the torquers that saturate the command.
     pub fn new(k: f64, dt_s: f64, torquers: Magnetorquers) -> Result<Self> {
-        if !(k.is_finite() && k >= 0.0) {
-            return Err(invalid(
-                "bdot.k",
-                format!("must be finite and >= 0, got {k}"),
-            ));
-        }
+        check_gain(k)?;
         check_positive("bdot.dt_s", dt_s)?;
         Ok(Self {
             k,
@@ -52,6 +57,13 @@ impl BDot {
         };
         self.prev_b_T = Some(*b_body_T);
         self.torquers.clip(&m)
+    }
+
+    /// A new gain (finite, >= 0; the memory is kept): a gain uplinked during the detumble.
+    pub fn set_gain(&mut self, k: f64) -> Result<()> {
+        check_gain(k)?;
+        self.k = k;
+        Ok(())
     }
 
     pub fn reset(&mut self) {

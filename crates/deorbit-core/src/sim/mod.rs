@@ -5,6 +5,7 @@
 pub mod config;
 pub mod d3;
 pub mod environment;
+pub mod mission;
 pub mod p1;
 pub mod p2;
 pub mod propagate;

@@ -619,23 +619,24 @@ class Recorder:
                      for pid, rec in sorted(sim.gnc.profiles.items())]
         first = next((g for g in guidances if g["kept_from"] is None), None)
         last = sim.gnc.tracked
+        # the crossings scored by the core as the P2 closed loop scores them (docs/mission.md)
+        metrics = sim.orbit.reentry_metrics(last.guidance if last is not None else None, *target)
         tracking_err_120 = None
         reentry: dict[str, Any] = {}
         if crossing is not None:
-            tc, lat, lon, rc = crossing
+            tc, lat, lon, _ = crossing
+            at120 = metrics["deorbit_altitude"]
             reentry = {"t_days": tc / DAY_S, "utc": _utc(sim.epoch_unix + tc), "lat_deg": lat, "lon_deg": lon,
                        "phase_at_crossing": crossing_phase}
             if target[0] is not None:
-                reentry["miss_target_km"] = _native.ground_distance_m(lat, lon, *target) / KM
+                reentry["miss_target_km"] = at120["miss_target_m"] / KM
             if last is not None:
-                pos = last.guidance.position_at(tc)
-                if pos is not None:
-                    tracking_err_120 = math.dist(rc, pos) / KM
-                reentry["miss_guidance_km"] = _native.ground_distance_m(
-                    lat, lon, last.info["reentry_lat_deg"], last.info["reentry_lon_deg"]) / KM
+                if at120["tracking_error_m"] is not None:
+                    tracking_err_120 = at120["tracking_error_m"] / KM
+                reentry["miss_guidance_km"] = at120["miss_guidance_m"] / KM
         miss90 = None
         if reentered and target[0] is not None:
-            miss90 = _native.ground_distance_m(sample["lat_deg"], sample["lon_deg"], *target) / KM
+            miss90 = metrics["final_altitude"]["miss_target_m"] / KM
         detumbled = any(e.source == Phase.DETUMBLE.name and e.target == Phase.BOOM_DEPLOY.name for e in transitions)
         held120 = crossing_phase in (Phase.TRACKING.name, Phase.GUIDANCE.name)
         held90 = reentered and machine.phase in (Phase.TRACKING, Phase.GUIDANCE)

@@ -6,7 +6,6 @@ pub mod config;
 pub mod forces;
 pub mod run;
 pub mod stability;
-pub mod stepper;
 
 pub use config::{BoomCommand, BoomPlan, D3Attitude, D3AttitudeConfig, D3Control, D3Simulation};
 pub use run::{simulate_d3_attitude, D3Result, D3Series, D3Summary};

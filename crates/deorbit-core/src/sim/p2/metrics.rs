@@ -15,6 +15,7 @@ use crate::sim::p2::track::GuidanceTrack;
 use crate::sim::p2::truth::TruthPlant;
 use crate::sim::propagate::Propagator;
 use crate::sim::sampled::LoopOutcome;
+use crate::time::Epoch;
 use crate::Vector3;
 use serde::Serialize;
 
@@ -124,6 +125,46 @@ impl P2Summary {
     }
 }
 
+/// The spacecraft's crossing of an altitude (at `t_s` from the run's epoch) against the target
+/// and the guidance track in force: the P2 summary's crossing figures and the mission's.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct CrossingMetrics {
+    pub t_s: f64,
+    pub lat_rad: f64,
+    pub lon_rad: f64,
+    /// Ground distance to the target.
+    pub miss_target_m: Option<f64>,
+    /// Ground distance to the guidance's own de-orbit point (its replay's crossing).
+    pub miss_guidance_m: Option<f64>,
+    /// Distance to the guidance's position at the same instant (inside the track).
+    pub tracking_error_m: Option<f64>,
+}
+
+/// [`CrossingMetrics`] of the spacecraft at `r` (GCRF) `t_s` after `epoch`.
+pub(crate) fn crossing_metrics(
+    frame: &mut TerrestrialFrame,
+    epoch: &Epoch,
+    t_s: f64,
+    r: &Vector3,
+    target: Option<&GroundPoint>,
+    track: Option<&GuidanceTrack>,
+) -> CrossingMetrics {
+    let p = geodetic_ground_point(frame, &epoch.plus_seconds(t_s), r);
+    CrossingMetrics {
+        t_s,
+        lat_rad: p.lat_rad,
+        lon_rad: p.lon_rad,
+        miss_target_m: target.map(|g| great_circle_distance_m(&p, g)),
+        miss_guidance_m: track.map(|tr| {
+            let (_, lat_rad, lon_rad) = tr.reentry();
+            great_circle_distance_m(&p, &GroundPoint { lat_rad, lon_rad })
+        }),
+        tracking_error_m: track
+            .and_then(|tr| tr.state_at(t_s))
+            .map(|(rg, _)| (r - rg).norm()),
+    }
+}
+
 /// The target of a configuration as a ground point.
 pub(crate) fn target_point(cfg: &P2Config) -> GroundPoint {
     GroundPoint {
@@ -152,7 +193,6 @@ pub(crate) fn closed_loop_metrics(
     let target = target_point(cfg);
     summary.past_guidance = fsw.past_guidance;
     let final_track = &fsw.track;
-    let gpos = |t: f64| final_track.state_at(t);
     summary.end_s = outcome.t_s;
     summary.cycles = outcome.cycles;
     summary.deorbited = outcome.stopped_at_s.is_some();
@@ -174,32 +214,32 @@ pub(crate) fn closed_loop_metrics(
     );
     if let Some((tc, yc)) = plant.crossing {
         let r = Vector3::new(yc[0], yc[1], yc[2]);
-        let p = geodetic_ground_point(&mut frame, &epoch.plus_seconds(tc), &r);
+        let c = crossing_metrics(&mut frame, &epoch, tc, &r, Some(&target), Some(final_track));
         summary.reentry_s = Some(tc);
-        summary.reentry_lat_rad = Some(p.lat_rad);
-        summary.reentry_lon_rad = Some(p.lon_rad);
-        summary.reentry_miss_target_m = Some(great_circle_distance_m(&p, &target));
-        summary.reentry_miss_guidance_m = Some(great_circle_distance_m(
-            &p,
-            &GroundPoint {
-                lat_rad: fg_lat,
-                lon_rad: fg_lon,
-            },
-        ));
-        summary.tracking_error_m_at_deorbit_altitude = gpos(tc).map(|(rg, _)| (r - rg).norm());
+        summary.reentry_lat_rad = Some(c.lat_rad);
+        summary.reentry_lon_rad = Some(c.lon_rad);
+        summary.reentry_miss_target_m = c.miss_target_m;
+        summary.reentry_miss_guidance_m = c.miss_guidance_m;
+        summary.tracking_error_m_at_deorbit_altitude = c.tracking_error_m;
     }
     if summary.deorbited {
         // Both at the spacecraft's crossing time (`outcome.t_s` is the crossing, inside the last
         // control step), and where each crosses the final altitude (each at its own time).
         let y = outcome.y;
         let r = Vector3::new(y[0], y[1], y[2]);
-        summary.position_error_m_at_final_altitude_same_time =
-            gpos(outcome.t_s).map(|(rg, _)| (r - rg).norm());
+        let c = crossing_metrics(
+            &mut frame,
+            &epoch,
+            outcome.t_s,
+            &r,
+            Some(&target),
+            Some(final_track),
+        );
+        summary.position_error_m_at_final_altitude_same_time = c.tracking_error_m;
         summary.tracking_error_m_at_final_altitude = final_track
             .crossing(prop, &epoch, cfg.simulation.final_altitude_m)
             .map(|(_, rg)| (r - rg).norm());
-        let p = geodetic_ground_point(&mut frame, &epoch.plus_seconds(outcome.t_s), &r);
-        summary.final_altitude_miss_target_m = Some(great_circle_distance_m(&p, &target));
+        summary.final_altitude_miss_target_m = c.miss_target_m;
     }
     let s = series;
     let tracked_until_s = summary.reentry_s.unwrap_or(f64::INFINITY);

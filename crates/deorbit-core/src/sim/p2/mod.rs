@@ -8,7 +8,6 @@ pub mod metrics;
 pub mod recorder;
 pub mod run;
 pub mod start;
-pub mod stepper;
 pub mod track;
 pub mod tracker;
 pub mod truth;

@@ -1,4 +1,4 @@
-//! The P2 pieces stepped from outside (docs/mission.md): the truth orbit advanced by chunks with
+//! The mission's P2 pieces stepped from outside (docs/mission.md): the truth orbit advanced by chunks with
 //! a commanded C_b, the GPS, the onboard mean semi-major axis, guidance generation with its
 //! replayed track, and the EKF + LQR tracker along a track. The mission simulation drives them
 //! with the flight software in the loop: the tracker's C_b becomes boom lengths, the booms are
@@ -18,8 +18,10 @@ use crate::gnc::guidance::targeting::{
     geodetic_ground_point, great_circle_distance_m, GroundPoint,
 };
 use crate::sim::environment::Environment;
+use crate::sim::mission::ReentryMetrics;
 use crate::sim::p2::config::P2Config;
 use crate::sim::p2::guidance::{GuidanceResult, Target};
+use crate::sim::p2::metrics::crossing_metrics;
 use crate::sim::p2::start::{circular_state, generate, guidance_environment, guidance_propagator};
 use crate::sim::p2::track::{replay, GuidanceTrack};
 use crate::sim::p2::truth::{density_error, SinusoidalDensityError, TruthPlant};
@@ -195,6 +197,39 @@ impl OrbitStepper {
         Some((t, g.lat_rad, g.lon_rad, r))
     }
 
+    /// The truth's crossings against `target` and `guidance` (the guidance in force), scored
+    /// by the P2 closed loop's [`crossing_metrics`].
+    pub fn reentry_metrics(
+        &mut self,
+        guidance: Option<&Guidance>,
+        target: Option<&Target>,
+    ) -> ReentryMetrics {
+        let target = target.map(|t| GroundPoint {
+            lat_rad: t.lat_rad,
+            lon_rad: t.lon_rad,
+        });
+        let track = guidance.map(|g| &g.track);
+        let deorbit_altitude = self.plant.crossing.map(|(t, y)| {
+            let r = Vector3::new(y[0], y[1], y[2]);
+            crossing_metrics(&mut self.frame, &self.epoch0, t, &r, target.as_ref(), track)
+        });
+        let final_altitude = self.stopped.then(|| {
+            let (r, _) = self.state();
+            crossing_metrics(
+                &mut self.frame,
+                &self.epoch0,
+                self.t_s,
+                &r,
+                target.as_ref(),
+                track,
+            )
+        });
+        ReentryMetrics {
+            deorbit_altitude,
+            final_altitude,
+        }
+    }
+
     /// The onboard mean semi-major axis of a navigation fix at `t_s`: the osculating Kepler
     /// value averaged over whole orbits of the guidance model flown from the fix with `cb_m2_kg`
     /// (removes the short-period J2 terms, ±10 km at these altitudes), taken back to the fix.
@@ -348,7 +383,7 @@ impl Guidance {
     }
 }
 
-pub use crate::sim::p2::tracker::{TrackCommand, Tracker};
+use crate::sim::p2::tracker::{TrackCommand, Tracker};
 
 impl Tracker {
     /// One control step at `t_s` with a GPS fix along `guidance`; `cb_actual_m2_kg` is the mean

@@ -1,4 +1,4 @@
-//! The D3 dart's attitude plant stepped from outside (docs/mission.md): the mission simulation
+//! The mission's D3 dart attitude plant stepped from outside (docs/mission.md): the mission simulation
 //! holds the flight software's torquer dipole and the booms' measured lengths over an interval
 //! and advances the dart's orbit and attitude through it (the same plant and RK4 step as the
 //! `d3_attitude` run), then reads the ideal gyro and magnetometer.
