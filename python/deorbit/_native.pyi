@@ -52,30 +52,7 @@ def state_to_elements(
 def true_from_mean_anomaly(e: float, m_rad: float) -> float: ...
 def elements_series(r: np.ndarray, v: np.ndarray) -> dict[str, np.ndarray]: ...
 def energy_sma_series(epoch: str, t_s: np.ndarray, r: np.ndarray, v: np.ndarray) -> np.ndarray: ...
-def propagate(
-    epoch: str,
-    r_gcrf_m: Sequence[float],
-    v_gcrf_m_s: Sequence[float],
-    duration_s: float,
-    *,
-    gravity: str = ...,
-    atmosphere: str = ...,
-    f107: float | None = ...,
-    f107a: float | None = ...,
-    ap: float | None = ...,
-    space_weather_text: str | None = ...,
-    interpolation: str = ...,
-    ap_history: bool = ...,
-    cd: float = ...,
-    area_m2: float = ...,
-    mass_kg: float = ...,
-    stop_altitude_km: float | None = ...,
-    output_step_s: float = ...,
-    method: str = ...,
-    rtol: float = ...,
-    atol_m: float = ...,
-    use_eop: bool = ...,
-) -> dict[str, Any]: ...
+def propagate(request: dict[str, Any]) -> dict[str, Any]: ...
 def teme_to_gcrf(
     epoch: str, r_teme_m: Sequence[float], v_teme_m_s: Sequence[float], *, use_eop: bool = ...
 ) -> tuple[tuple[float, float, float], tuple[float, float, float]]: ...

@@ -21,26 +21,15 @@ def propagate(
     r_gcrf_m: Sequence[float],
     v_gcrf_m_s: Sequence[float],
     duration_s: float,
-    *,
-    gravity: str = "j2",
-    atmosphere: str = "none",
-    f107: float | None = None,
-    f107a: float | None = None,
-    ap: float | None = None,
-    space_weather_text: str | None = None,
-    interpolation: str = "step",
-    ap_history: bool = False,
-    cd: float = 2.2,
-    area_m2: float = 0.0,
-    mass_kg: float = 1.0,
-    stop_altitude_km: float | None = None,
-    output_step_s: float = 60.0,
-    method: str = "dop853",
-    rtol: float = 1e-10,
-    atol_m: float = 1e-4,
-    use_eop: bool = True,
+    **options: Any,
 ) -> dict[str, Any]:
     """Cowell propagation in GCRF with point-mass/J2/J4 gravity and drag in a co-rotating atmosphere.
+
+    ``options`` (keywords) are the core's propagation options, with the core's defaults (``PropagationInput``
+    in ``crates/deorbit-core/src/sim/propagation_input.rs``): ``gravity`` ("j2"), ``atmosphere`` ("none"),
+    ``f107``/``f107a``/``ap``, ``space_weather_text``, ``interpolation`` ("step"), ``ap_history`` (False),
+    ``cd`` (2.2), ``area_m2`` (0), ``mass_kg`` (1), ``stop_altitude_km`` (None), ``output_step_s`` (60),
+    ``method`` ("dop853"), ``rtol`` (1e-10), ``atol_m`` (1e-4), ``use_eop`` (True); an unknown one is refused.
 
     Space weather: give ``f107``, ``f107a`` and ``ap`` for constant indices, or none of them for the
     shipped CSSI history table (or ``space_weather_text``, a table of the same format). Returns a dict
@@ -59,29 +48,13 @@ def propagate(
             f"invalid r_gcrf_m: {math.hypot(*map(float, r_gcrf_m)):g} m from the Earth's centre is below its "
             f"surface (at least {MIN_RADIUS_M:g} m)"
         )
-    return _native.propagate(
-        epoch,
-        list(map(float, r_gcrf_m)),
-        list(map(float, v_gcrf_m_s)),
-        float(duration_s),
-        gravity=gravity,
-        atmosphere=atmosphere,
-        f107=f107,
-        f107a=f107a,
-        ap=ap,
-        space_weather_text=space_weather_text,
-        interpolation=interpolation,
-        ap_history=ap_history,
-        cd=cd,
-        area_m2=area_m2,
-        mass_kg=mass_kg,
-        stop_altitude_km=stop_altitude_km,
-        output_step_s=output_step_s,
-        method=method,
-        rtol=rtol,
-        atol_m=atol_m,
-        use_eop=use_eop,
-    )
+    request = {
+        "epoch": epoch,
+        "r_gcrf_m": list(map(float, r_gcrf_m)),
+        "v_gcrf_m_s": list(map(float, v_gcrf_m_s)),
+        "duration_s": float(duration_s),
+    }
+    return _native.propagate({**options, **request})
 
 
 def state_columns(r_gcrf_m: np.ndarray, v_gcrf_m_s: np.ndarray) -> dict[str, np.ndarray]:

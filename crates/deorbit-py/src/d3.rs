@@ -261,19 +261,9 @@ fn d3_attitude_simulate<'py>(
     ] {
         series.set_item(k, PyArray1::from_slice(py, v))?;
     }
-    let m = &res.summary;
-    let summary = PyDict::new(py);
-    summary.set_item("detumbled", m.detumbled)?;
-    summary.set_item("detumble_time_s", m.detumble_time_s)?;
-    summary.set_item("initial_rate_rad_s", m.initial_rate_rad_s)?;
-    summary.set_item("final_rate_rad_s", m.final_rate_rad_s)?;
-    summary.set_item("torquer_energy_J", m.torquer_energy_J)?;
-    summary.set_item("torquer_on_time_s", m.torquer_on_time_s)?;
-    summary.set_item("deploy_command_s", m.deploy_command_s)?;
-    summary.set_item("final_lengths_m", m.final_lengths_m)?;
-    summary.set_item("end_time_s", m.end_time_s)?;
-    summary.set_item("cycles", m.cycles)?;
-    summary.set_item("steps", m.steps)?;
+    // the core's summary as it is (field names, SI)
+    let summary =
+        pythonize::pythonize(py, &res.summary).map_err(|e| config_error("d3 summary", e))?;
     let out = PyDict::new(py);
     out.set_item("series", series)?;
     out.set_item("summary", summary)?;

@@ -1,20 +1,15 @@
 //! Orbit propagation and element conversions.
 
-use crate::errors::to_py;
+use crate::errors::{config_error, to_py};
 use crate::progress::run_with_progress;
 use deorbit_core::analysis::series::{
     elements_series as core_elements_series, energy_semi_major_axis_series, ELEMENT_COLUMNS,
 };
 use deorbit_core::constants::MU_EARTH_M3_S2;
-use deorbit_core::dynamics::BallisticSchedule;
-use deorbit_core::environment::atmosphere::AtmosphereModel;
-use deorbit_core::environment::gravity::GravityModel;
-use deorbit_core::environment::space_weather::Interpolation;
 use deorbit_core::error::invalid;
 use deorbit_core::frames::KeplerElements;
-use deorbit_core::integrate::Method;
 use deorbit_core::sim::propagate::propagate_with;
-use deorbit_core::sim::{PropagationConfig, SpaceWeatherConfig as SpaceWeatherSpec};
+use deorbit_core::sim::propagation_input::PropagationInput;
 use deorbit_core::time::Epoch;
 use deorbit_core::Vector3;
 use numpy::{PyArray1, PyArray2};
@@ -106,79 +101,14 @@ fn true_from_mean_anomaly(e: f64, m_rad: f64) -> PyResult<f64> {
     Ok(el.with_mean_anomaly(m_rad).ta_rad)
 }
 
-/// Propagates an orbit. Returns a dict of numpy arrays and scalars.
+/// Propagates an orbit: `request` is the core's `PropagationInput` as a dict (epoch, r_gcrf_m,
+/// v_gcrf_m_s, duration_s and any options; the defaults and conversions are the core's). Returns a
+/// dict of numpy arrays and scalars.
 #[pyfunction]
-#[pyo3(signature = (
-    epoch, r_gcrf_m, v_gcrf_m_s, duration_s, *, gravity="j2", atmosphere="none",
-    f107=None, f107a=None, ap=None, space_weather_text=None, interpolation="step", ap_history=false,
-    cd=2.2, area_m2=0.0, mass_kg=1.0, stop_altitude_km=None, output_step_s=60.0,
-    method="dop853", rtol=1e-10, atol_m=1e-4, use_eop=true
-))]
-#[allow(clippy::too_many_arguments)]
-fn propagate<'py>(
-    py: Python<'py>,
-    epoch: &str,
-    r_gcrf_m: [f64; 3],
-    v_gcrf_m_s: [f64; 3],
-    duration_s: f64,
-    gravity: &str,
-    atmosphere: &str,
-    f107: Option<f64>,
-    f107a: Option<f64>,
-    ap: Option<f64>,
-    space_weather_text: Option<String>,
-    interpolation: &str,
-    ap_history: bool,
-    cd: f64,
-    area_m2: f64,
-    mass_kg: f64,
-    stop_altitude_km: Option<f64>,
-    output_step_s: f64,
-    method: &str,
-    rtol: f64,
-    atol_m: f64,
-    use_eop: bool,
-) -> PyResult<Bound<'py, PyDict>> {
-    let e = Epoch::from_iso(epoch).map_err(to_py)?;
-    let mut cfg = PropagationConfig::new(
-        e,
-        Vector3::from(r_gcrf_m),
-        Vector3::from(v_gcrf_m_s),
-        duration_s,
-    );
-    cfg.gravity = GravityModel::from_tag(gravity).map_err(to_py)?;
-    cfg.atmosphere = AtmosphereModel::from_tag(atmosphere).map_err(to_py)?;
-    let interp = Interpolation::from_tag(interpolation).map_err(to_py)?;
-    cfg.space_weather = match (f107, f107a, ap) {
-        (Some(a), Some(b), Some(c)) => SpaceWeatherSpec::Constant {
-            f107: a,
-            f107a: b,
-            ap: c,
-            continuous_time: false,
-        },
-        (None, None, None) => SpaceWeatherSpec::Table {
-            text: space_weather_text,
-            interpolation: interp,
-            ap_history,
-        },
-        _ => {
-            return Err(to_py(invalid(
-                "f107",
-                "give all of f107, f107a and ap, or none of them (table)",
-            )))
-        }
-    };
-    cfg.ballistic = if cfg.atmosphere == AtmosphereModel::None {
-        BallisticSchedule::None
-    } else {
-        BallisticSchedule::from_cd_area_mass(cd, area_m2, mass_kg).map_err(to_py)?
-    };
-    cfg.stop_altitude_m = stop_altitude_km.map(|h| h * 1000.0);
-    cfg.output_step_s = output_step_s;
-    cfg.method = Method::from_tag(method).map_err(to_py)?;
-    cfg.rtol = rtol;
-    cfg.atol_m = atol_m;
-    cfg.use_eop = use_eop;
+fn propagate<'py>(py: Python<'py>, request: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
+    let input: PropagationInput =
+        pythonize::depythonize(request).map_err(|e| config_error("propagation request", e))?;
+    let cfg = input.to_config().map_err(to_py)?;
     // Ctrl-C is checked (with the GIL) about every 200 integration steps
     let res = run_with_progress(py, None, |cb| {
         let mut n = 0u64;

@@ -58,29 +58,9 @@ fn p1_simulate<'py>(
     series.set_item("b_lvlh_x_T", PyArray1::from_slice(py, &s.b_lvlh_x_T))?;
     series.set_item("altitude_m", PyArray1::from_slice(py, &s.altitude_m))?;
     series.set_item("mass_kg", PyArray1::from_slice(py, &s.mass_kg))?;
-    let m = &res.summary;
-    let summary = PyDict::new(py);
-    summary.set_item("deorbited", m.deorbited)?;
-    summary.set_item("deorbit_time_s", m.deorbit_time_s)?;
-    summary.set_item("end_time_s", m.end_time_s)?;
-    summary.set_item("initial_perigee_altitude_m", m.initial_perigee_altitude_m)?;
-    summary.set_item("final_perigee_altitude_m", m.final_perigee_altitude_m)?;
-    summary.set_item("final_apogee_altitude_m", m.final_apogee_altitude_m)?;
-    summary.set_item("final_altitude_m", m.final_altitude_m)?;
-    summary.set_item(
-        "tracking_error_deg_median_after_1d",
-        m.tracking_error_deg_median_after_1d,
-    )?;
-    summary.set_item(
-        "tracking_error_deg_max_after_1d",
-        m.tracking_error_deg_max_after_1d,
-    )?;
-    summary.set_item("thruster_on_time_s", m.thruster_on_time_s)?;
-    summary.set_item("thruster_duty_fraction", m.thruster_duty_fraction)?;
-    summary.set_item("thruster_exhausted", m.thruster_exhausted)?;
-    summary.set_item("propellant_used_kg", m.propellant_used_kg)?;
-    summary.set_item("cycles", m.cycles)?;
-    summary.set_item("steps", m.steps)?;
+    // the core's summary as it is (field names, SI)
+    let summary =
+        pythonize::pythonize(py, &res.summary).map_err(|e| config_error("p1 summary", e))?;
     let out = PyDict::new(py);
     out.set_item("series", series)?;
     out.set_item("summary", summary)?;

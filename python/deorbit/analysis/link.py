@@ -358,7 +358,8 @@ def contact_windows(scn: LinkScenario) -> dict[str, Any]:
         math.radians(p.arg_latitude_deg),
     )
     res = _native.propagate(
-        p.epoch, r0, v0, p.duration_h * HOUR_S, gravity="j2", atmosphere="none", output_step_s=p.step_s
+        {"epoch": p.epoch, "r_gcrf_m": r0, "v_gcrf_m_s": v0, "duration_s": p.duration_h * HOUR_S,
+         "gravity": "j2", "atmosphere": "none", "output_step_s": p.step_s}
     )
     el, rng = elevations_deg(scn, mjd0, res["t_s"], res["r_gcrf_m"])
     passes = find_passes(res["t_s"], el, rng, scn.station.elevation_mask_deg)

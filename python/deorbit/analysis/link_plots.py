@@ -36,7 +36,8 @@ def pass_series(scn: Any) -> dict[str, Any]:
         math.radians(p.arg_latitude_deg),
     )
     res = _native.propagate(
-        p.epoch, r0, v0, p.duration_h * 3600.0, gravity="j2", atmosphere="none", output_step_s=p.step_s
+        {"epoch": p.epoch, "r_gcrf_m": r0, "v_gcrf_m_s": v0, "duration_s": p.duration_h * 3600.0,
+         "gravity": "j2", "atmosphere": "none", "output_step_s": p.step_s}
     )
     t = np.asarray(res["t_s"], dtype=float)
     el, rng = elevations_deg(scn, mjd0, t, res["r_gcrf_m"])

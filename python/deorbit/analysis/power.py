@@ -267,7 +267,8 @@ def _orbit_states(scn: PowerScenario, sun0, duration_s: float):
         v = a_m * n * (np.outer(-np.sin(u), p_hat) + np.outer(np.cos(u), q_hat))
         return t, r, v, raan, 2.0 * math.pi / n
     r0, v0 = _native.elements_to_state(a_m, 0.0, inc, raan, 0.0, u0)
-    res = _native.propagate(o.epoch, r0, v0, duration_s, gravity="j2", atmosphere="none", output_step_s=step)
+    res = _native.propagate({"epoch": o.epoch, "r_gcrf_m": r0, "v_gcrf_m_s": v0, "duration_s": duration_s,
+                             "gravity": "j2", "atmosphere": "none", "output_step_s": step})
     t, r, v = np.asarray(res["t_s"]), np.asarray(res["r_gcrf_m"]), np.asarray(res["v_gcrf_m_s"])
     return t, r, v, raan, _draconic_period_s(t, r, v, kepler_period_s(o.altitude_km))
 

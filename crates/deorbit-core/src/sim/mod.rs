@@ -9,6 +9,7 @@ pub mod mission;
 pub mod p1;
 pub mod p2;
 pub mod propagate;
+pub mod propagation_input;
 pub mod sampled;
 
 pub use config::InitialState;

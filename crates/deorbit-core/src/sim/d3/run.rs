@@ -72,7 +72,7 @@ pub struct D3Series {
 }
 
 /// Scalar results of a run.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize)]
 pub struct D3Summary {
     /// The rate is below the threshold at the end, and has been since `detumble_time_s`.
     pub detumbled: bool,

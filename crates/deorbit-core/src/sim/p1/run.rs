@@ -59,7 +59,7 @@ pub struct P1Series {
 }
 
 /// Scalar results of a run.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize)]
 pub struct P1Summary {
     pub deorbited: bool,
     pub deorbit_time_s: Option<f64>,
