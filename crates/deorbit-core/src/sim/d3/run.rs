@@ -15,7 +15,6 @@
 //! steps), the density (at the step start) and the dipole; the field is interpolated linearly
 //! between the step's start and end.
 
-use crate::constants::OMEGA_EARTH_RAD_S;
 use crate::dynamics::forces::{
     geodetic_altitude_m, pole_gcrf, Actuation, ForceInput, ForceModel, GravityForce, MagneticTorque,
 };
@@ -387,6 +386,8 @@ struct D3Recorder {
     series: D3Series,
     interval_s: f64,
     next_s: f64,
+    /// The truth's frame: its Earth rotation vector gives the air-relative velocity.
+    frame: TerrestrialFrame,
 }
 
 impl D3Recorder {
@@ -397,7 +398,8 @@ impl D3Recorder {
         let q = quat(y);
         let a_bg = dcm_body_gcrf(&q);
         let w = body_rate(&p.dart, y);
-        let v_rel = v - Vector3::z().cross(&r) * OMEGA_EARTH_RAD_S;
+        let omega_earth_gcrf = self.frame.omega_earth_gcrf(&p.epoch0.plus_seconds(t));
+        let v_rel = v - omega_earth_gcrf.cross(&r);
         let v_body = a_bg * v_rel;
         let nadir_body = a_bg * (-r.normalize());
         let axis = p.dart.min_inertia_axis();
@@ -470,7 +472,7 @@ pub(crate) fn initial_plant(cfg: &D3AttitudeConfig, span_s: f64) -> Result<(D3Pl
         Some(q) => quat_normalize(&Vector4::from(q))?,
         None => velocity_aligned_quat(
             &r0,
-            &(v0 - Vector3::z().cross(&r0) * OMEGA_EARTH_RAD_S),
+            &(v0 - frame.omega_earth_gcrf(&epoch0).cross(&r0)),
             cfg.attitude.velocity_offset_rad,
         )?,
     };
@@ -534,6 +536,7 @@ pub fn simulate_d3_attitude(
         series: D3Series::default(),
         interval_s: sim.sample_interval_s,
         next_s: 0.0,
+        frame: plant.env.frame(),
     };
     let timeline = Timeline {
         phases: vec![Phase {
