@@ -52,30 +52,7 @@ def state_to_elements(
 def true_from_mean_anomaly(e: float, m_rad: float) -> float: ...
 def elements_series(r: np.ndarray, v: np.ndarray) -> dict[str, np.ndarray]: ...
 def energy_sma_series(epoch: str, t_s: np.ndarray, r: np.ndarray, v: np.ndarray) -> np.ndarray: ...
-def propagate(
-    epoch: str,
-    r_gcrf_m: Sequence[float],
-    v_gcrf_m_s: Sequence[float],
-    duration_s: float,
-    *,
-    gravity: str = ...,
-    atmosphere: str = ...,
-    f107: float | None = ...,
-    f107a: float | None = ...,
-    ap: float | None = ...,
-    space_weather_text: str | None = ...,
-    interpolation: str = ...,
-    ap_history: bool = ...,
-    cd: float = ...,
-    area_m2: float = ...,
-    mass_kg: float = ...,
-    stop_altitude_km: float | None = ...,
-    output_step_s: float = ...,
-    method: str = ...,
-    rtol: float = ...,
-    atol_m: float = ...,
-    use_eop: bool = ...,
-) -> dict[str, Any]: ...
+def propagate(request: dict[str, Any]) -> dict[str, Any]: ...
 def teme_to_gcrf(
     epoch: str, r_teme_m: Sequence[float], v_teme_m_s: Sequence[float], *, use_eop: bool = ...
 ) -> tuple[tuple[float, float, float], tuple[float, float, float]]: ...
@@ -193,6 +170,8 @@ class MissionOrbit:
     def gps(self) -> tuple[_V3, _V3]: ...
     def crossing(self) -> tuple[float, float, float, _V3] | None: ...
     def mean_sma_m(self, t_s: float, r: _V3, v: _V3, cb_m2_kg: float) -> float: ...
+    def reentry_metrics(self, guidance: MissionGuidance | None = ..., target_lat_deg: float | None = ...,
+                        target_lon_deg: float | None = ...) -> dict[str, Any]: ...
     @property
     def t_s(self) -> float: ...
 

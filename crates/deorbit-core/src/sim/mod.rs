@@ -5,9 +5,11 @@
 pub mod config;
 pub mod d3;
 pub mod environment;
+pub mod mission;
 pub mod p1;
 pub mod p2;
 pub mod propagate;
+pub mod propagation_input;
 pub mod sampled;
 
 pub use config::InitialState;
