@@ -88,6 +88,30 @@ def read_bounded_text(
         ) from None
 
 
+def read_json_object(
+    path: str | Path,
+    what: str = "JSON file",
+    limit: int = MAX_INPUT_BYTES,
+    error: type[InputError] = InputError,
+) -> dict:
+    """The JSON object in a user's file (size bounded as :func:`read_bounded_bytes`); a file that is not
+    UTF-8, not JSON, nested too deeply or not an object raises ``error`` naming ``what`` and the path."""
+    import json
+
+    text = read_bounded_text(path, what, limit, error)
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise error(
+            f"cannot read {what} {path}: not valid JSON ({exc.msg} at line {exc.lineno}, column {exc.colno})"
+        ) from None
+    except RecursionError:
+        raise error(f"cannot read {what} {path}: its JSON is nested too deeply") from None
+    if not isinstance(data, dict):
+        raise error(f"cannot read {what} {path}: expected a JSON object, got a {type(data).__name__}")
+    return data
+
+
 def check_number(
     name: str,
     value: object,
@@ -121,4 +145,11 @@ def check_number(
     return x
 
 
-__all__ = ["MAX_INPUT_BYTES", "ArgumentError", "check_number", "read_bounded_bytes", "read_bounded_text"]
+__all__ = [
+    "MAX_INPUT_BYTES",
+    "ArgumentError",
+    "check_number",
+    "read_bounded_bytes",
+    "read_bounded_text",
+    "read_json_object",
+]

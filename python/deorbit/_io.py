@@ -154,10 +154,20 @@ def _check_parent_chain(target: Path, what: str) -> None:
 
 def check_output_file(path: str | os.PathLike[str], what: str = "--out") -> Path:
     """Checks, before any computation, that the file ``path`` can be written (atomically); returns it
-    as an absolute path."""
+    as an absolute path (the file a symbolic link points to, for a link). An existing device, pipe or
+    socket is refused: the atomic write would replace it with a file."""
     target = Path(os.path.abspath(path))
+    if target.is_symlink():  # a link stands for the file it points to (the link itself is kept)
+        real = Path(os.path.realpath(target))
+        if not real.exists():
+            raise InputError(f"invalid {what}: {target} is a symbolic link to {real}, which does not exist")
+        target = real
     if target.is_dir():
         raise InputError(f"invalid {what}: {target} is a directory; give a file name")
+    if os.path.lexists(target) and not target.is_file():
+        raise InputError(
+            f"invalid {what}: {target} is not a regular file (a device, pipe or socket); give a file name"
+        )
     if os.path.lexists(target) or target.parent.is_dir():
         if not target.parent.is_dir():
             raise InputError(f"invalid {what}: {target.parent} is not a directory")

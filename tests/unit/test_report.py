@@ -121,5 +121,5 @@ def test_report_errors_name_the_argument(tmp_path):
     assert rc.returncode == 2 and "no summary.json" in rc.stderr
     (tmp_path / "summary.json").write_text("{not json")
     rc = run_cli("report", str(tmp_path))
-    assert rc.returncode == 2 and "not a JSON file" in rc.stderr
+    assert rc.returncode == 2 and "not valid JSON" in rc.stderr
     assert not (tmp_path / "report.html").exists()

@@ -62,11 +62,6 @@ def scenario_from_args(args):
                        ("device_area_m2", "device_area_m2"), ("thrust_time_days", "thrust_days")):
         if getattr(args, flag) is not None:
             data[name] = getattr(args, flag)
-    from deorbit.lifetime.tle import utc
-
-    for name in ("end_of_mission", "disposal_epoch"):
-        if name in data:
-            utc(data[name])
     try:
         return ComplianceScenario.model_validate(data)
     except ValidationError as exc:
@@ -98,18 +93,19 @@ def text(summary: dict) -> str:
 def cmd_compliance(args) -> int:
     from deorbit.cli import _dumps
     from deorbit.compliance.job import assess, write_outputs
-    from deorbit.lifetime.cli import _backend, _log_to_stderr
+    from deorbit.lifetime.cli import _backend, _log_to_stderr, out_dir
 
     scn = scenario_from_args(args)
+    out = out_dir(args)
     backend = _backend(args)
     _log_to_stderr(not args.quiet)
 
-    if args.out:
+    if out is not None:
         from deorbit._io import staged_output_dir
 
-        with staged_output_dir(args.out) as stage:
+        with staged_output_dir(out) as stage:
             a = assess(scn, runs_dir=stage / "runs" if scn.runs > 1 else None, backend=backend)
-            summary = write_outputs(scn, a, stage, plots=not args.no_plots, label=args.out)
+            summary = write_outputs(scn, a, stage, plots=not args.no_plots, label=out)
     else:
         summary = assess(scn, backend=backend).summary
     print(_dumps(summary) if args.json else text(summary))

@@ -58,6 +58,22 @@ def _days(pred: Any, offset_days: float) -> np.ndarray:
     return _rules.reentry_days(pred.runs, nominal) + offset_days
 
 
+EPOCH_BEFORE_YEARS = 100.0
+"""How long before the prediction epoch an end of mission may lie (a mission that ended long ago)."""
+
+
+def _within_horizon(what: str, t: datetime, at: datetime, max_years: float) -> None:
+    """``t`` within [at - EPOCH_BEFORE_YEARS, at + max_years]: a deadline after the horizon cannot be judged."""
+    from deorbit.lifetime.tle import iso
+
+    years = (t - at) / timedelta(days=_rules.YEAR_DAYS)
+    if not -EPOCH_BEFORE_YEARS <= years <= max_years:
+        raise InputError(
+            f"invalid {what} {iso(t)}: must be at most {EPOCH_BEFORE_YEARS:g} years before the prediction epoch "
+            f"{iso(at)} and at most max_years (--max-years) = {max_years:g} years after it, got {years:+.4g} years"
+        )
+
+
 class _Case:
     """The prediction after the disposal as a function of its size (area or thrust time)."""
 
@@ -68,6 +84,7 @@ class _Case:
         life = scn.lifetime_part()
         self.at, self.r, self.v, _ = initial_state(life, base_dir)
         self.eom = _utc(scn.end_of_mission) if scn.end_of_mission else self.at
+        _within_horizon("end of mission (--end-of-mission, end_of_mission)", self.eom, self.at, scn.max_years)
         self.natural = None
         self.runs_dir: Path | None = None
         if scn.disposal == "none":
@@ -77,6 +94,7 @@ class _Case:
         self.cb, self.sigma_rel = s["ballistic_coefficient_m2_kg"], s["ballistic_coefficient_sigma_m2_kg"] / s[
             "ballistic_coefficient_m2_kg"]
         self.t_d = _utc(scn.disposal_epoch) if scn.disposal_epoch else self.eom
+        _within_horizon("disposal epoch (--disposal-epoch, disposal_epoch)", self.t_d, self.at, scn.max_years)
         if self.t_d < self.at:
             raise InputError(
                 f"invalid disposal epoch {self.t_d.isoformat()}: before the prediction epoch {self.at.isoformat()}"
@@ -127,6 +145,11 @@ class _Case:
         if scn.disposal == "drag-device":
             area = size if (scn.device_area_m2 is not None or scn.solve_for == "area") else None
             cb = device_cb_m2_kg(self.cb, area, scn.mass_kg, scn.cd)
+            if cb > CB_MAX_M2_KG:
+                raise InputError(
+                    f"invalid --device-area-m2 {area:g} (device_area_m2): with it C_d A / m is {cb:.4g} m²/kg, "
+                    f"above the {CB_MAX_M2_KG:g} m²/kg allowed; give a smaller area or the object's real mass"
+                )
             start, r, v = self.t_d, self.r_d, self.v_d
             info = {"kind": "drag-device", "start_utc": iso(start), "device_area_m2": area,
                     "device_model": "given area: C_b + C_d A / m" if area is not None else "P2 device C_b map, full",
@@ -159,14 +182,23 @@ class _Case:
         })
         return LifetimeScenario.model_validate(data), start, info
 
-    def evaluate(self, size: float, runs_dir: Path | None = None) -> tuple[Any, np.ndarray, dict[str, Any]]:
-        if size in self.cache and runs_dir is None:
+    def evaluate(self, size: float, runs_dir: Path | None = None,
+                 trial: bool = False) -> tuple[Any, np.ndarray, dict[str, Any]]:
+        """The prediction after a disposal of ``size``; ``trial``: a solve's trial (a disposal that ends after
+        the horizon is one that never re-enters within it), else the assessed case (such a disposal refused)."""
+        if size in self.cache and runs_dir is None and (trial or self.cache[size][0] is not None):
             return self.cache[size]
         from deorbit.lifetime.job import predict_lifetime
 
         life, start, info = self.scenario(size)
         offset = (start - self.at) / DAY
-        if runs_dir is None and offset >= self.scn.max_years * _rules.YEAR_DAYS:  # (a solve's trial only)
+        if offset >= self.scn.max_years * _rules.YEAR_DAYS:
+            if not trial:
+                raise InputError(
+                    f"invalid disposal: it ends {offset:.4g} days after the prediction epoch, at or after the "
+                    f"horizon (max_years, --max-years = {self.scn.max_years:g} years); give a longer horizon "
+                    "or an earlier or shorter disposal"
+                )
             out = (None, np.full(max(self.scn.runs, 1), np.inf), {**info, "epoch": start})
             self.cache[size] = out
             return out
@@ -199,7 +231,7 @@ def _solve(case: _Case) -> tuple[float, list[dict[str, Any]]]:
     for k, rule in enumerate(_rules.RULES):
 
         def ok(size: float, rule_k: int = k) -> bool:
-            return _rules.evaluate(case.at, case.eom, case.evaluate(size)[1])[rule_k]["compliant"]
+            return _rules.evaluate(case.at, case.eom, case.evaluate(size, trial=True)[1])[rule_k]["compliant"]
 
         if not ok(hi):
             solutions.append({"name": rule.name, unit: None, "reachable": False,
@@ -217,7 +249,7 @@ def _solve(case: _Case) -> tuple[float, list[dict[str, Any]]]:
                 a = m
         size = math.exp(b)
         solutions.append({"name": rule.name, unit: size, "reachable": True,
-                          "probability": _rules.evaluate(case.at, case.eom, case.evaluate(size)[1])[k]["probability"]})
+                          "probability": _rules.evaluate(case.at, case.eom, case.evaluate(size, trial=True)[1])[k]["probability"]})
     reachable = [s[unit] for s in solutions if s[unit] is not None]
     return (max(reachable) if reachable else hi), solutions
 

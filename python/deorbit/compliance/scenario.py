@@ -5,9 +5,9 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import Field, model_validator
+from pydantic import Field, field_validator, model_validator
 
-from deorbit.lifetime.scenario import LifetimeScenario
+from deorbit.lifetime.scenario import LifetimeScenario, utc_text
 from deorbit.scenario.base import field_error
 
 
@@ -25,6 +25,20 @@ class ComplianceScenario(LifetimeScenario):
     solve_for: Literal["none", "area", "thrust-time"] = "none"
     oem_days: float = Field(1.0, gt=0.0, le=30.0, description="span of the OEM/CZML trajectory from the start")
 
+    @field_validator("end_of_mission", "disposal_epoch")
+    @classmethod
+    def _utc(cls, value: str | None) -> str | None:
+        return utc_text(value)
+
+    @field_validator("thruster")
+    @classmethod
+    def _engine(cls, value: str) -> str:
+        from deorbit.compliance.disposal import thruster_engines
+
+        if value not in thruster_engines():
+            raise ValueError(f"allowed: {', '.join(thruster_engines())}; got {value!r}")
+        return value
+
     @model_validator(mode="after")
     def _disposal_fields(self) -> ComplianceScenario:
         if self.solve_for == "area" and self.disposal != "drag-device":
@@ -35,6 +49,10 @@ class ComplianceScenario(LifetimeScenario):
             raise field_error("mass_kg", "solving for the deployed area needs the object's mass_kg")
         if self.disposal == "thrust" and self.thrust_time_days is None and self.solve_for != "thrust-time":
             raise field_error("thrust_time_days", "a thrust disposal needs thrust_time_days (or solve_for)")
+        if self.thrust_time_days is not None and self.disposal != "thrust":
+            raise field_error("thrust_time_days", "only with disposal = 'thrust'")
+        if self.disposal_epoch is not None and self.disposal == "none":
+            raise field_error("disposal_epoch", "only with a disposal (disposal = 'drag-device' or 'thrust')")
         if self.device_area_m2 is not None and self.disposal != "drag-device":
             raise field_error("device_area_m2", "only with disposal = 'drag-device'")
         if self.device_area_m2 is not None and self.mass_kg is None:

@@ -21,8 +21,7 @@ def _cmd_czml(args) -> int:
     d = Path(args.dir)
     if not (d / "summary.json").is_file():
         raise InputError(f"invalid DIR {str(d)!r}: no summary.json there")
-    target = Path(args.out) if args.out else d / "p2.czml"
-    check_output_file(target, "-o/--out")
+    target = check_output_file(Path(args.out) if args.out else d / "p2.czml", "-o/--out")
     write_czml(target, p2_czml(d))
     print(target)
     return 0

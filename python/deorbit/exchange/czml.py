@@ -93,16 +93,23 @@ def prediction_czml(name: str, epoch: _dt.datetime, t_s: np.ndarray, r_gcrf_m: n
 def p2_czml(result_dir: str | Path) -> str:
     """The CZML of a P2 result directory: the flown track (time-tagged, with altitude), the guidance's
     predicted track and the target."""
-    import json
-
+    from deorbit._input import read_json_object
     from deorbit.errors import InputError
 
     d = Path(result_dir)
-    summary = json.loads((d / "summary.json").read_text(encoding="utf-8"))
+    summary = read_json_object(d / "summary.json", "summary")
     if summary.get("kind") != "p2":
         raise InputError(f"invalid DIR {str(d)!r}: a P2 result directory (kind 'p2'), got {summary.get('kind')!r}")
-    series = _read_series(d)
-    epoch = _dt.datetime.fromisoformat(str(summary["epoch"]))
+    try:
+        series = _read_series(d)
+    except Exception as exc:  # noqa: BLE001 (pyarrow's errors of a damaged table: ArrowInvalid, OSError)
+        raise InputError(f"invalid DIR {str(d)!r}: cannot read its timeseries ({type(exc).__name__}: {exc})") from None
+    try:
+        epoch = _dt.datetime.fromisoformat(str(summary["epoch"]))
+    except (KeyError, ValueError):
+        raise InputError(
+            f"invalid DIR {str(d)!r}: summary.json has no ISO 8601 epoch (got {summary.get('epoch')!r})"
+        ) from None
     if epoch.tzinfo is None:
         epoch = epoch.replace(tzinfo=_dt.UTC)
     c = _czml()

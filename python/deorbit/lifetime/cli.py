@@ -146,14 +146,6 @@ def scenario_from_args(args, hindcast: bool = False):
             }
         else:
             raise InputError("invalid input: give --tle FILE, or --epoch UTC with --elements")
-    if data.get("epoch") is not None:
-        from deorbit.lifetime.tle import utc
-
-        utc(data["epoch"])
-    if data.get("at") is not None:
-        from deorbit.lifetime.tle import utc
-
-        utc(data["at"])
     try:
         return LifetimeScenario.model_validate(data)
     except ValidationError as exc:
@@ -188,6 +180,15 @@ def _text(summary: dict) -> str:
     )
 
 
+def out_dir(args) -> str | None:
+    """The -o/--out directory, None when not given; an empty one is refused (not taken as "no output")."""
+    if args.out is not None and not str(args.out).strip():
+        from deorbit.errors import InputError
+
+        raise InputError("invalid -o/--out: empty; give the output directory")
+    return args.out
+
+
 def _log_to_stderr(progress: bool) -> None:
     """The lifetime steps and every rejected element set (with its reason) on stderr, unless --quiet."""
     import logging
@@ -203,13 +204,14 @@ def _log_to_stderr(progress: bool) -> None:
 
 def cmd_lifetime(args) -> int:
     scn = scenario_from_args(args)
+    out = out_dir(args)
     backend = _backend(args)
     _log_to_stderr(not args.quiet)
-    if args.out:
+    if out is not None:
         from deorbit._io import staged_output_dir
         from deorbit.lifetime.job import predict_lifetime, write_outputs
 
-        with staged_output_dir(args.out) as stage:
+        with staged_output_dir(out) as stage:
             pred = predict_lifetime(scn, runs_dir=stage / "runs" if scn.runs > 1 else None, backend=backend)
             summary = write_outputs(pred, stage, plots=not args.no_plots)
     else:
@@ -227,21 +229,27 @@ def _dumps(x) -> str:
 
 
 def cmd_hindcast(args) -> int:
+    from deorbit.errors import InputError
     from deorbit.lifetime.hindcast import hindcast, parse_horizons
+    from deorbit.lifetime.scenario import utc_text
     from deorbit.lifetime.tle import utc
 
     horizons = parse_horizons(args.horizons_days)
     _log_to_stderr(not args.quiet)
-    truth = utc(args.reentry_utc)
+    try:
+        truth = utc(utc_text(args.reentry_utc))
+    except ValueError as exc:
+        raise InputError(f"invalid --reentry-utc: {exc}") from None
     scn = scenario_from_args(args, hindcast=True)  # checks every option once, before any work
     opts = scn.model_dump(
         exclude={"kind", "name", "description", "tle", "at", "epoch", "orbit"}, exclude_none=True
     )
     backend = _backend(args)
-    if args.out:
+    out = out_dir(args)
+    if out is not None:
         from deorbit._io import staged_output_dir, write_json
 
-        with staged_output_dir(args.out) as stage:
+        with staged_output_dir(out) as stage:
             result = hindcast(args.tle, truth, horizons, options=opts, out_dir=stage, backend=backend)
             write_json(stage / "hindcast.json", result)
             _write_csv(stage / "hindcast.csv", result["rows"])

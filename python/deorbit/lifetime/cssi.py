@@ -112,11 +112,10 @@ def read_table(path: str, what: str = "space-weather file") -> CssiRows:
 
 @lru_cache(maxsize=4)
 def _read_table(abspath: str, _size: int, _mtime_ns: int, what: str, path: str) -> CssiRows:
-    try:
-        with open(abspath, encoding="utf-8") as fh:
-            text = fh.read()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise DataError(f"{what} {path}: cannot be read as UTF-8 text ({exc})") from None
+    from deorbit._input import read_bounded_text
+
+    # (bounded as it is read too: a device such as /dev/zero has no size to check beforehand)
+    text = read_bounded_text(abspath, what, MAX_TABLE_BYTES, DataError)
     return parse_table(text, f"{what} {path}")
 
 

@@ -159,8 +159,9 @@ class _Problem:
         duration = (self.end_utc - t0).total_seconds() + period
         text = None
         if self.space_weather_file:
-            with open(self.space_weather_file, encoding="utf-8") as f:
-                text = f.read()
+            from deorbit._input import read_bounded_text
+
+            text = read_bounded_text(self.space_weather_file, "space_weather_file")  # (size bounded first)
         res = propagate(
             iso(t0),
             list(r),

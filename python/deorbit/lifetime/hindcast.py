@@ -43,21 +43,36 @@ HINDCAST_COLUMNS = (
 )
 
 
+MAX_HORIZONS = 100
+"""The most horizons one hindcast takes (each is a prediction of its own, with its fit and runs)."""
+MIN_HORIZON_DAYS = 0.01
+"""The shortest horizon (about a quarter of an hour): the errors are given in % of it."""
+MAX_HORIZON_DAYS = 36525.0
+
+
 def parse_horizons(text: str, flag: str = "--horizons-days") -> list[float]:
-    """``"720,365,3"`` -> [720.0, 365.0, 3.0]; each finite and > 0."""
-    out = []
-    for part in str(text).split(","):
+    """``"720,365,3"`` -> [720.0, 365.0, 3.0]: at most MAX_HORIZONS different numbers of days, each from
+    MIN_HORIZON_DAYS to MAX_HORIZON_DAYS."""
+    parts = str(text).split(",")
+    if len(parts) > MAX_HORIZONS:
+        raise InputError(f"invalid {flag}: {len(parts)} horizons given; at most {MAX_HORIZONS} are allowed")
+    out: list[float] = []
+    for part in parts:
         try:
             value = float(part)
         except ValueError:
+            shown = text if len(text) <= 60 else text[:57] + "..."
             raise InputError(
-                f"invalid {flag} {text!r}: expected numbers of days separated by commas"
+                f"invalid {flag} {shown!r}: expected numbers of days separated by commas, e.g. 30,10,3"
             ) from None
-        if not (math.isfinite(value) and 0 < value <= 36525):
-            raise InputError(f"invalid {flag} {part.strip()!r}: each horizon must be > 0 and ≤ 36525 days")
+        if not (math.isfinite(value) and MIN_HORIZON_DAYS <= value <= MAX_HORIZON_DAYS):
+            raise InputError(
+                f"invalid {flag} {part.strip()!r}: each horizon must be from {MIN_HORIZON_DAYS:g} to "
+                f"{MAX_HORIZON_DAYS:g} days"
+            )
+        if value in out:
+            raise InputError(f"invalid {flag}: the horizon {value:g} days is given twice")
         out.append(value)
-    if not out:
-        raise InputError(f"invalid {flag}: no horizon given")
     return out
 
 
@@ -74,10 +89,18 @@ def hindcast(
     fields of the lifetime scenario (space_weather, runs, seed, method, mass_kg, area_m2, cd, ...); ``backend``
     the runs' campaign backend (keyword arguments of :func:`deorbit.campaign.run_campaign`)."""
     from deorbit.lifetime.job import predict_lifetime, write_outputs
-    from deorbit.lifetime.scenario import LifetimeScenario
+    from deorbit.lifetime.scenario import LifetimeScenario, utc_text
 
     t0 = time.perf_counter()
-    truth = utc(reentry_utc)
+    try:
+        truth = utc(utc_text(reentry_utc) if isinstance(reentry_utc, str) else reentry_utc)
+    except ValueError as exc:
+        raise InputError(f"invalid --reentry-utc: {exc}") from None
+    if isinstance(horizons_days, (str, bytes)) or not all(
+        isinstance(h, (int, float)) and not isinstance(h, bool) for h in horizons_days
+    ):
+        raise InputError(f"invalid horizons_days: expected a list of numbers of days, got {horizons_days!r}")
+    horizons_days = parse_horizons(",".join(repr(float(h)) for h in horizons_days), "horizons_days")
     hist = read_tracking(tle, "--tle")
     if truth <= hist.sets[0].epoch_utc:
         raise InputError(

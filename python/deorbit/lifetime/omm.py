@@ -28,6 +28,9 @@ REQUIRED = (
     "NORAD_CAT_ID",
     "BSTAR",
 )
+MAX_NORAD_CAT_ID = 999_999_999
+"""The largest catalogue number read (nine digits: CCSDS 502.0-B-3 gives NORAD_CAT_ID as an integer; SGP4 holds
+it in a C long)."""
 _EXPECTED = {"TIME_SYSTEM": ("UTC",), "REF_FRAME": ("TEME",), "MEAN_ELEMENT_THEORY": ("SGP4", "SGP/SGP4")}
 _EPOCH0 = datetime(1949, 12, 31, tzinfo=UTC)
 _NDOT_UNITS = 1036800.0 / math.pi  # rev/day² -> rad/min² as SGP4 takes them (SGP4.cpp)
@@ -75,9 +78,10 @@ def _element_set(path: str, fields: Fields) -> tuple[str, ElementSet, str]:
     ndot = _number(path, fields, "MEAN_MOTION_DOT", 0.0)
     nddot = _number(path, fields, "MEAN_MOTION_DDOT", 0.0)
     norad_text, norad_line = fields["NORAD_CAT_ID"]
-    if not (num["NORAD_CAT_ID"] >= 0 and num["NORAD_CAT_ID"] == int(num["NORAD_CAT_ID"])):
+    if not (0 <= num["NORAD_CAT_ID"] <= MAX_NORAD_CAT_ID and num["NORAD_CAT_ID"] == int(num["NORAD_CAT_ID"])):
         raise TrackingDataError(
-            f"{path}: line {norad_line}: NORAD_CAT_ID must be a whole number, got {norad_text!r}"
+            f"{path}: line {norad_line}: NORAD_CAT_ID must be a whole number from 0 to {MAX_NORAD_CAT_ID}, "
+            f"got {norad_text!r}"
         )
     for name, low, high in (("ECCENTRICITY", 0.0, 1.0), ("MEAN_MOTION", 0.0, 20.0)):
         if not low <= num[name] < high:

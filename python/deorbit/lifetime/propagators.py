@@ -139,10 +139,11 @@ def predict_decay(
                                 " km")
     text = None
     if space_weather_file is not None:
-        try:
-            text = Path(space_weather_file).read_text(encoding="ascii", errors="replace")
-        except OSError as e:
-            raise InputError(f"invalid space_weather_file: cannot read {space_weather_file}: {e}") from None
+        from deorbit._input import read_bounded_bytes
+
+        # (size bounded before it is read; bytes that are not ASCII replaced, as before)
+        raw = read_bounded_bytes(space_weather_file, "space_weather_file", error=InputError)
+        text = raw.decode("ascii", errors="replace")
     t0 = time.perf_counter()
     out = _native.predict_decay(
         epoch, r.tolist(), v.tolist(),

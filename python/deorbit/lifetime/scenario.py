@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import Field, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from deorbit.scenario.base import OrbitSpec, Strict, field_error
 
@@ -19,6 +19,23 @@ MAX_RUNS = 100_000
 MAX_YEARS = 300.0
 MIN_YEARS = 1.0 / 365.25
 """The shortest horizon (one day): the propagators need a day of space weather after the epoch."""
+FIRST_YEAR, LAST_YEAR = 1957, 2200
+"""The years an epoch may lie in: from the first satellite to well past the shipped space-weather tables."""
+
+
+def utc_text(value: str | None) -> str | None:
+    """A UTC epoch field checked where it is read (ISO 8601, year FIRST_YEAR-LAST_YEAR); the text is kept."""
+    if value is None:
+        return None
+    from deorbit.lifetime.tle import utc
+
+    try:
+        t = utc(value)
+    except Exception:  # noqa: BLE001 (InputError, or an offset pushing the date out of range)
+        raise ValueError(f"must be an ISO 8601 UTC time such as 2024-01-01T12:00:00Z, got {value!r}") from None
+    if not FIRST_YEAR <= t.year <= LAST_YEAR:
+        raise ValueError(f"must be in the years {FIRST_YEAR} to {LAST_YEAR}, got {value!r}")
+    return value
 
 
 class LifetimeOutput(Strict):
@@ -53,6 +70,11 @@ class LifetimeScenario(Strict):
     fit_span_days: float | None = Field(None, gt=0.0, le=3650.0)
     output: LifetimeOutput = LifetimeOutput()
 
+    @field_validator("at", "epoch")
+    @classmethod
+    def _utc(cls, value: str | None) -> str | None:
+        return utc_text(value)
+
     @model_validator(mode="after")
     def _one_source(self) -> LifetimeScenario:
         if (self.tle is None) == (self.orbit is None):
@@ -61,6 +83,17 @@ class LifetimeScenario(Strict):
             raise field_error("epoch", "an [orbit] needs its epoch (UTC)")
         if self.tle is not None and self.epoch is not None:
             raise field_error("epoch", "epoch goes with [orbit]; with tle, give the prediction epoch as at")
+        if self.orbit is not None and self.orbit.r_gcrf_m is None:
+            from deorbit.orbit import R_EARTH_EQ_M
+
+            size = "altitude_km" if self.orbit.altitude_km is not None else "semi_major_axis_km"
+            perigee_km = self.orbit.a_km() * (1.0 - self.orbit.eccentricity) - R_EARTH_EQ_M / 1000.0
+            if perigee_km <= self.reentry_altitude_km:
+                raise field_error(
+                    f"orbit.{size}",
+                    f"perigee altitude {perigee_km:.1f} km is not above the re-entry altitude "
+                    f"{self.reentry_altitude_km:g} km: nothing to predict",
+                )
         body = [n for n in ("mass_kg", "area_m2", "cd") if getattr(self, n) is not None]
         if body and len(body) < 3:
             missing = [n for n in ("mass_kg", "area_m2", "cd") if getattr(self, n) is None]

@@ -35,6 +35,9 @@ from deorbit.lifetime import cssi
 from deorbit.lifetime import solar_cycle as sc
 
 MODES = ("as-of", "observed", "file:PATH", "constant")
+CONSTANT_HISTORY_DAYS = 3660
+"""How far before the epoch a constant table reaches: the longest fit window (fit_span_days <= 3650) and a
+margin, so that the fit of a tracking history, which starts before the epoch, runs on the same indices."""
 #: Observed days written before the epoch (the core needs 3; plots and short back-steps use more).
 HISTORY_DAYS = 120
 #: Days of the forecast written as daily rows (the rest as monthly rows, as CSSI does).
@@ -236,7 +239,7 @@ def _constant(day, end_day, f107, f107a, ap, cache) -> SpaceWeatherSource:
             raise InputError(f"invalid {flag} {v!r}: expected a number from {lo:g} to {hi:g}")
         vals[flag] = float(v)
     f, fa, a = vals["--f107"], vals["--f107a"], vals["--ap"]
-    start = day - 4
+    start = day - 4 - CONSTANT_HISTORY_DAYS  # (the fit of a tracking history propagates from before the epoch)
     first_month = int(sc.month_of_mjd(np.array([start]))[0])
     last_month = int(sc.month_of_mjd(np.array([end_day]))[0])
     rows = []

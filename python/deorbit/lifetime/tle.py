@@ -191,6 +191,28 @@ def _set_from_lines(path: str, n1: int, l1: str, l2: str, name: str | None) -> E
             f"{path}: line {n1}: SGP4 rejects this element set "
             f"(error {sat.error}: {SGP4_ERRORS.get(sat.error, 'unknown')})"
         )
+    for line_no, field_name, cols, value in (
+        (n1, "the epoch's day of the year", "21-32", sat.epochdays),  # type: ignore[attr-defined]
+        (n1, "B*", "54-61", sat.bstar),  # type: ignore[attr-defined]
+        (n1, "the first derivative of the mean motion", "34-43", sat.ndot),  # type: ignore[attr-defined]
+        (n1 + 1, "the inclination", "9-16", sat.inclo),  # type: ignore[attr-defined]
+        (n1 + 1, "the right ascension of the node", "18-25", sat.nodeo),  # type: ignore[attr-defined]
+        (n1 + 1, "the argument of perigee", "35-42", sat.argpo),  # type: ignore[attr-defined]
+        (n1 + 1, "the mean anomaly", "44-51", sat.mo),  # type: ignore[attr-defined]
+        (n1 + 1, "the mean motion", "53-63", sat.no_kozai),  # type: ignore[attr-defined]
+    ):
+        if not math.isfinite(float(value)):
+            raise TrackingDataError(f"{path}: line {line_no}: {field_name} (columns {cols}) is not a number")
+    if not 1.0 <= float(sat.epochdays) < 367.0:  # type: ignore[attr-defined]
+        raise TrackingDataError(
+            f"{path}: line {n1}: the epoch's day of the year (columns 21-32) must be from 1 to 366.99999999, "
+            f"got {l1[20:32].strip()!r}"
+        )
+    if not 0.0 <= math.degrees(float(sat.inclo)) <= 180.0:  # type: ignore[attr-defined]
+        raise TrackingDataError(
+            f"{path}: line {n1 + 1}: the inclination (columns 9-16) must be from 0 to 180 degrees, "
+            f"got {l2[8:16].strip()!r}"
+        )
     return element_set(sat, l1[2:7].strip(), n1, name)
 
 

@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import base64
+import contextlib
 import datetime as _dt
 import html
-import json
 import math
+import os
 from pathlib import Path
 from typing import Any
 
+from deorbit._input import read_bounded_bytes, read_json_object
 from deorbit.errors import InputError
 
 IMAGE_TYPES = {".png": "image/png", ".svg": "image/svg+xml", ".jpg": "image/jpeg", ".jpeg": "image/jpeg"}
@@ -99,7 +101,7 @@ def _rule_table(rules: list[dict[str, Any]]) -> str:
         cells = []
         for c in cols:
             v = rule.get(c)
-            if c == "compliant":
+            if c == "compliant" and isinstance(v, bool):  # (anything else is shown as it is)
                 cls = "ok" if v else "fail"
                 cells.append(f'<td class="{cls}">{"COMPLIANT" if v else "NOT COMPLIANT"}</td>')
             else:
@@ -114,9 +116,14 @@ def _images(directory: Path) -> list[tuple[str, str]]:
     out = []
     for p in sorted(directory.rglob("*")):
         if p.is_file() and p.suffix.lower() in IMAGE_TYPES and not p.name.startswith("."):
-            data = base64.b64encode(p.read_bytes()).decode("ascii")
+            data = base64.b64encode(read_bounded_bytes(p, "plot")).decode("ascii")
             out.append((str(p.relative_to(directory)), f"data:{IMAGE_TYPES[p.suffix.lower()]};base64,{data}"))
     return out
+
+
+def _text_of(path: Path, what: str) -> str:
+    """A text file shown in the report (size bounded; bytes that are not UTF-8 shown as U+FFFD)."""
+    return read_bounded_bytes(path, what).decode("utf-8", errors="replace")
 
 
 def _load_summary(directory: Path) -> tuple[dict[str, Any], list[tuple[str, str]]]:
@@ -124,20 +131,15 @@ def _load_summary(directory: Path) -> tuple[dict[str, Any], list[tuple[str, str]
     scenarios: list[tuple[str, str]] = []
     for name in SCENARIO_NAMES:
         if (directory / name).is_file():
-            scenarios.append((name, (directory / name).read_text(encoding="utf-8", errors="replace")))
+            scenarios.append((name, _text_of(directory / name, "scenario file")))
     summary_path = directory / SUMMARY
-    if summary_path.is_file():
-        try:
-            summary = json.loads(summary_path.read_text(encoding="utf-8"))
-        except (ValueError, UnicodeDecodeError) as exc:
-            raise InputError(f"cannot read {summary_path}: not a JSON file ({exc})") from None
-        if not isinstance(summary, dict):
-            raise InputError(f"cannot read {summary_path}: expected a JSON object")
-        return summary, scenarios
-    if (directory / MANIFEST).is_file():  # a campaign directory
+    if os.path.lexists(summary_path):
+        return read_json_object(summary_path, "summary"), scenarios
+    if os.path.lexists(directory / MANIFEST):  # a campaign directory
         from deorbit.campaign import summarize
+        from deorbit.campaign.store import read_manifest
 
-        manifest = json.loads((directory / MANIFEST).read_text(encoding="utf-8"))
+        manifest = read_manifest(directory)
         for key, title in (("campaign_text", "campaign"), ("base_text", "base scenario")):
             if isinstance(manifest.get(key), str):
                 scenarios.append((title, manifest[key]))
@@ -161,9 +163,9 @@ def build_report(directory: str | Path, scenario_file: str | Path | None = None,
     summary, scenarios = _load_summary(d)
     if scenario_file is not None:
         p = Path(scenario_file)
-        if not p.is_file():
+        if not p.exists():
             raise InputError(f"invalid --scenario {str(p)!r}: no such file")
-        scenarios.insert(0, (p.name, p.read_text(encoding="utf-8", errors="replace")))
+        scenarios.insert(0, (p.name, _text_of(p, "--scenario file")))
     kind = str(summary.get("kind", "result"))
     name = str(summary.get("name") or summary.get("scenario") or summary.get("object_name") or d.name)
     created = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
@@ -209,8 +211,14 @@ def write_report(directory: str | Path, out: str | Path | None = None,
     """Writes the report of ``directory`` (atomically) to ``out`` (default ``DIR/report.html``)."""
     from deorbit._io import atomic_path, check_output_file
 
-    target = Path(out) if out is not None else Path(directory) / "report.html"
-    check_output_file(target, "-o/--out")
+    target = check_output_file(Path(out) if out is not None else Path(directory) / "report.html", "-o/--out")
+    inputs = [Path(directory) / n for n in (SUMMARY, MANIFEST, *SCENARIO_NAMES)]
+    if scenario_file is not None:
+        inputs.append(Path(scenario_file))
+    for p in inputs:
+        with contextlib.suppress(OSError):
+            if p.is_file() and target.exists() and os.path.samefile(p, target):
+                raise InputError(f"invalid -o/--out: {target} is the report's own input {p}; give another file")
     text, _ = build_report(directory, scenario_file, label)
     with atomic_path(target) as tmp:
         tmp.write_text(text, encoding="utf-8")
