@@ -77,8 +77,8 @@ def test_drag_device_disposal_shortens_the_lifetime(result, tmp_path):
         (["--solve-for", "area"], "solve_for"),
         (["--disposal", "thrust"], "--thrust-days"),
         (["--disposal", "drag-device", "--device-area-m2", "-1"], "--device-area-m2"),
-        (["--end-of-mission", "yesterday"], "invalid UTC time"),
-        (["--disposal", "thrust", "--thrust-days", "1", "--thruster", "warp"], "invalid --thruster"),
+        (["--end-of-mission", "yesterday"], "--end-of-mission must be an ISO 8601 UTC time"),
+        (["--disposal", "thrust", "--thrust-days", "1", "--thruster", "warp"], "--thruster allowed: electrospray"),
     ],
 )
 def test_bad_input_names_the_option(extra, message, tmp_path):

@@ -71,7 +71,7 @@ class _FakeCase:
     def area_max_m2(self):
         return 50.0
 
-    def evaluate(self, size):
+    def evaluate(self, size, trial=False):
         self.calls += 1
         return None, 10.0 * YEAR_DAYS / size * self.spread, {}
 

@@ -133,7 +133,7 @@ def test_elements_input_and_the_horizon(tmp_path):
             "no element set at or before 2020-01-01T00:00:00.000Z",
         ),
         (["--tle", "{tle}", "--space-weather", "sunny"], "--space-weather"),
-        (["--tle", "{tle}", "--at", "yesterday"], "invalid UTC time 'yesterday'"),
+        (["--tle", "{tle}", "--at", "yesterday"], "--at must be an ISO 8601 UTC time"),
         ([], "give --tle FILE, or --epoch UTC with --elements"),
     ],
     ids=["checksum", "both-inputs", "partial-body", "no-set-before", "bad-mode", "bad-at", "no-input"],

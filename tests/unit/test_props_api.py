@@ -28,6 +28,16 @@ API_MODULES = (
     "deorbit.analysis.floquet",
     "deorbit.analysis.d3_stability",
     "deorbit.timeutil",
+    "deorbit.lifetime.propagators",
+    "deorbit.lifetime.space_weather",
+    "deorbit.lifetime.fit",
+    "deorbit.lifetime.hindcast",
+    "deorbit.lifetime.tle",
+    "deorbit.lifetime.job",
+    "deorbit.compliance.rules",
+    "deorbit.compliance.disposal",
+    "deorbit.compliance.job",
+    "deorbit.report.html",
 )
 R0 = [6_778_137.0, 0.0, 0.0]
 V0 = [0.0, 7_668.0, 0.0]
@@ -67,6 +77,17 @@ CALLS: dict[str, dict[str, Any]] = {  # "module:function" -> a valid call (keywo
     "_native:state_to_elements": {"r": R0, "v": V0},
     "_native:true_from_mean_anomaly": {"e": 0.1, "m_rad": 1.0},
     "_native:d3_velocity_aligned_quaternion": {"r_gcrf_m": R0, "v_gcrf_m_s": V0, "offset_rad": 0.0},
+    "deorbit.lifetime.propagators:predict_decay": {"epoch_utc": "2024-01-01T00:00:00Z", "r_gcrf_m": R0,
+                                                  "v_gcrf_m_s": V0, "ballistic_coefficient_m2_kg": 0.02,
+                                                  "density_scale": 1.0, "reentry_altitude_km": 120.0,
+                                                  "max_years": 0.02},
+    "deorbit.lifetime.space_weather:space_weather_source": {"mode": "constant", "at_utc": "2024-01-01T00:00:00Z",
+                                                           "horizon_years": 0.1, "f107": 150.0, "f107a": 150.0,
+                                                           "ap": 15.0},
+    "deorbit.compliance.disposal:device_cb_m2_kg": {"fitted_cb": 0.02, "area_m2": 0.5, "mass_kg": 15.0, "cd": 2.2},
+    "deorbit.compliance.disposal:lowered_sma_m": {"a0_m": 7.0e6, "deceleration_m_s2": 1e-6, "thrust_s": 86400.0},
+    "deorbit.compliance.disposal:lowered_state": {"r_gcrf_m": R0, "v_gcrf_m_s": V0, "a_new_m": 6.7e6},
+    "deorbit.compliance.disposal:p2_device_cb_m2_kg": {},
 }
 NO_NUMBERS = {  # "module:function" -> why its arguments are not fuzzed here
     "deorbit.orbit:state_columns": "arrays of a result (columns for files)",
@@ -87,6 +108,30 @@ NO_NUMBERS = {  # "module:function" -> why its arguments are not fuzzed here
     "deorbit.analysis.d3_stability:stability_table": "fixed solar activities",
     "deorbit.analysis.d3_stability:plot_stability": "a result",
     "deorbit.timeutil:parse_epoch": "text (tests/unit/test_scenario_epoch.py)",
+    "deorbit.lifetime.space_weather:plot_space_weather": "a source and plot axes",
+    "deorbit.lifetime.space_weather:shipped_table_text": "no argument",
+    "deorbit.lifetime.fit:bstar_ballistic_coefficient": "an element set (its B* checked as it is read)",
+    "deorbit.lifetime.fit:observed_mean_sma": "element sets",
+    "deorbit.lifetime.fit:fit_ballistic_coefficient": "a tracking history (test_its_numbers_are_checked below)",
+    "deorbit.lifetime.hindcast:hindcast": "a file and horizons (tests/unit/test_bad_input_lifetime.py)",
+    "deorbit.lifetime.hindcast:hindcast_stats": "result rows",
+    "deorbit.lifetime.hindcast:parse_horizons": "text (tests/unit/test_bad_input_lifetime.py)",
+    "deorbit.lifetime.tle:element_set": "an sgp4 record", "deorbit.lifetime.tle:history_from_sets": "element sets",
+    "deorbit.lifetime.tle:iso": "a datetime", "deorbit.lifetime.tle:jd_pair": "a datetime",
+    "deorbit.lifetime.tle:parse_tle_text": "text (tests/unit/test_bad_input_lifetime.py)",
+    "deorbit.lifetime.tle:read_text_bounded": "a file", "deorbit.lifetime.tle:read_tracking": "a file",
+    "deorbit.lifetime.tle:tle_checksum": "a line of text", "deorbit.lifetime.tle:utc": "text or a datetime",
+    "deorbit.lifetime.job:predict_lifetime": "a validated LifetimeScenario (tests/unit/test_props_scenarios.py)",
+    "deorbit.lifetime.job:run": "a validated LifetimeScenario", "deorbit.lifetime.job:write_outputs": "a result",
+    "deorbit.compliance.rules:evaluate": "days may be inf (not re-entered): test_its_numbers_are_checked below",
+    "deorbit.compliance.rules:reentry_days": "result rows",
+    "deorbit.compliance.disposal:measure_p1_deceleration": "its numbers make a P1 scenario, validated as one",
+    "deorbit.compliance.job:assess": "a validated ComplianceScenario (tests/unit/test_props_scenarios.py)",
+    "deorbit.compliance.job:run": "a validated ComplianceScenario",
+    "deorbit.compliance.job:write_outputs": "a result", "deorbit.compliance.job:trajectory": "a result",
+    "deorbit.report.html:display_number": "shows any number, NaN included, as text",
+    "deorbit.report.html:headline_rows": "a summary", "deorbit.report.html:build_report": "a directory",
+    "deorbit.report.html:write_report": "a directory (tests/unit/test_bad_input_lifetime.py)",
 }
 NATIVE_FUZZED = {k.split(":")[1] for k in CALLS if k.startswith("_native:")}
 
@@ -157,6 +202,9 @@ NATIVE_ELSEWHERE = {  # native functions whose numbers come from a validated sce
     "sun_position_gcrf_m": "arrays",
     "elements_series": "arrays", "energy_sma_series": "arrays",
     "p1_simulate": "a validated P1 scenario's configuration",
+    "p2_run": "a validated P2 scenario's configuration", "p2_guidance": "a validated P2 scenario's configuration",
+    "predict_decay": "deorbit.lifetime.propagators.predict_decay (fuzzed above)",
+    "teme_to_gcrf": "arrays of SGP4 states (deorbit.lifetime.teme)", "teme_to_itrf": "arrays of SGP4 states",
 }
 
 
@@ -236,3 +284,25 @@ def test_the_examples_of_the_issue(call, words):
 
     with pytest.raises(DeorbitError, match=words.replace("[", r"\[").replace("]", r"\]")):
         call(_native)
+
+
+def test_its_numbers_are_checked():
+    """The lifetime fit and the rules' verdicts refuse non-finite numbers naming the argument (a rule's
+    re-entry time may be inf: the run did not re-enter within the horizon)."""
+    from datetime import UTC, datetime
+
+    from deorbit.compliance.rules import evaluate
+    from deorbit.lifetime.fit import fit_ballistic_coefficient
+    from deorbit.lifetime.tle import read_tracking
+
+    t = datetime(2024, 1, 1, tzinfo=UTC)
+    assert [v["compliant"] for v in evaluate(t, t, [10.0, math.inf])] == [True, False, False]
+    for days in ([math.nan], [-math.inf], [], "x"):
+        with pytest.raises(DeorbitError, match="invalid days"):
+            evaluate(t, t, days)
+    pq = read_tracking(Path(__file__).resolve().parents[2] / "data/tle/delfi-pq_51074.tle")
+    at = pq.latest().epoch_utc
+    for kwargs, name in (({"prior_m2_kg": math.nan}, "prior_m2_kg"), ({"prior_m2_kg": 5.0}, "prior_m2_kg"),
+                         ({"span_days": math.inf}, "span_days"), ({"reentry_altitude_km": -1.0}, "reentry_altitude_km")):
+        with pytest.raises(DeorbitError, match=name):
+            fit_ballistic_coefficient(pq, at, **kwargs)

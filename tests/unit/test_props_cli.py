@@ -20,6 +20,21 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from test_bad_input_cli import NASTY, assert_clear, run
 
+def _result_dir() -> str:
+    """A small result directory (summary.json only) for `report` and `czml` to read."""
+    import json
+    import tempfile
+
+    d = Path(tempfile.mkdtemp(prefix="deorbit-props-result-"))
+    (d / "summary.json").write_text(json.dumps({"kind": "lifetime", "name": "props", "lifetime_days": 3.5}))
+    return str(d)
+
+
+RESULT = _result_dir()
+LIFETIME_ARGS = ["--epoch", "2024-01-01T00:00:00Z", "--elements", "6778", "0.001", "51.6", "0", "0", "0",
+                 "--mass-kg", "3", "--area-m2", "0.03", "--cd", "2.2", "--runs", "1", "--max-years", "1",
+                 "--space-weather", "constant", "--f107", "150", "--f107a", "150", "--ap", "15", "--json",
+                 "--quiet"]
 FEW = settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow,
                                                                        HealthCheck.function_scoped_fixture])
 OUT = "{out}"  # replaced by a fresh directory per example
@@ -42,6 +57,14 @@ BASES: dict[tuple[str, ...], list[str]] = {
     ("link",): ["link", str(SCENARIOS / "d3/link.toml"), "--no-passes", "--json"],
     ("thermal",): ["thermal", "--json"],
     ("mission",): ["mission", str(SCENARIOS / "d3/mission.toml"), "-o", OUT, "--no-plots", "--quiet", "--json"],
+    ("lifetime",): ["lifetime", *LIFETIME_ARGS],
+    ("hindcast",): ["hindcast", "--tle", str(SCENARIOS.parent / "data/tle/delfi-pq_51074.tle"), "--reentry-utc",
+                    "2024-01-07T00:00:00Z", "--horizons-days", "3,1", "--runs", "1", "--max-years", "1",
+                    "--space-weather", "constant", "--f107", "150", "--f107a", "150", "--ap", "15", "--json",
+                    "--quiet"],
+    ("compliance",): ["compliance", *LIFETIME_ARGS, "--no-plots"],
+    ("report",): ["report", RESULT, "-o", OUT],
+    ("czml",): ["czml", RESULT, "-o", OUT],
 }
 FLAG_BASES = {  # (command, option) -> a base of its own (the option needs another kind)
     (("run",), "--target-lat-deg"): ["run", P2, "-o", OUT, "--no-plots", "--quiet"],
@@ -54,6 +77,7 @@ EXCLUDED = {  # command -> where its options are covered instead
 BASE_REFUSAL = {  # command -> what its base ends with once every option has passed
     ("campaign", "resume"): "is not a campaign directory",
     ("campaign", "summary"): "is not a campaign directory",
+    ("czml",): "a P2 result directory (kind 'p2')",
 }
 NOT_VALUES = {  # options that take no value, or a path/address whose handling is tested elsewhere
     "--help", "--json", "--quiet", "--no-plots", "--no-passes", "--serial", "--repair", "--ground",
@@ -84,6 +108,9 @@ STUBS = {  # command -> (module, attribute, stand-in) for the work that follows 
                  ("deorbit.analysis.power_report", "write_outputs", lambda *a, **k: {"stub": True}),
                  ("deorbit.analysis.power_report", "format_summary", lambda s: "stub")],
     ("mission",): [("deorbit.sims.mission.job", "run", lambda *a, **k: {"stub": True})],
+    ("lifetime",): [("deorbit.lifetime.job", "predict_lifetime", lambda *a, **k: SimpleNamespace(summary={}))],
+    ("hindcast",): [("deorbit.lifetime.hindcast", "hindcast", lambda *a, **k: {"rows": [], "stub": True})],
+    ("compliance",): [("deorbit.compliance.job", "assess", lambda *a, **k: SimpleNamespace(summary={}))],
 }
 
 

@@ -34,6 +34,8 @@ BASES = {  # kind -> the shipped scenario it is fuzzed from
     "mission": "d3/mission.toml",
     "power": "d3/power_worst.toml",
     "link": "d3/link.toml",
+    "lifetime": "lifetime/delfi_pq_last_days.toml",
+    "compliance": "compliance/d3_12u_700km.toml",
 }
 
 

@@ -57,11 +57,17 @@ def p2_device_cb_m2_kg() -> float:
 
 def device_cb_m2_kg(fitted_cb: float, area_m2: float | None, mass_kg: float | None, cd: float | None) -> float:
     """C_b with the device deployed: the P2 device's map, or the fitted C_b plus C_d A / m of a given area."""
+    from deorbit._input import check_number
+
     if area_m2 is None:
         return p2_device_cb_m2_kg()
     if mass_kg is None:
         raise InputError("invalid --device-area-m2: give the object's --mass-kg too (C_d A / m of the device)")
-    return fitted_cb + (cd if cd is not None else 2.2) * area_m2 / mass_kg
+    fitted_cb = check_number("fitted_cb", fitted_cb, 0.0, 1.0, lo_open=True, unit="m²/kg")
+    area_m2 = check_number("area_m2", area_m2, 0.0, 100.0, lo_open=True, unit="m²")
+    mass_kg = check_number("mass_kg", mass_kg, 0.0, 10_000.0, lo_open=True, unit="kg")
+    cd = 2.2 if cd is None else check_number("cd", cd, 0.0, 10.0, lo_open=True)
+    return fitted_cb + cd * area_m2 / mass_kg
 
 
 def thruster_engines() -> list[str]:
@@ -105,6 +111,11 @@ def measure_p1_deceleration(engine: str, altitude_km: float, inclination_deg: fl
 
 def lowered_sma_m(a0_m: float, deceleration_m_s2: float, thrust_s: float) -> float:
     """Semi-major axis after ``thrust_s`` of tangential deceleration (Gauss, near-circular, closed form)."""
+    from deorbit._input import check_number
+
+    a0_m = check_number("a0_m", a0_m, 6.4e6, 1e12, unit="m")
+    deceleration_m_s2 = check_number("deceleration_m_s2", deceleration_m_s2, 0.0, 1.0, unit="m/s²")
+    thrust_s = check_number("thrust_s", thrust_s, 0.0, 3650.0 * DAY_S, unit="s")
     return (a0_m**-0.5 + deceleration_m_s2 * thrust_s / math.sqrt(MU_EARTH_M3_S2)) ** -2
 
 
@@ -112,8 +123,15 @@ def lowered_state(r_gcrf_m, v_gcrf_m_s, a_new_m: float) -> tuple[list[float], li
     """The state with its semi-major axis replaced (shape and orientation kept; eccentricity capped so that
     the perigee stays above the surface)."""
     from deorbit import _native
+    from deorbit._input import check_number
 
-    _a, e, i, raan, argp, ta = _native.state_to_elements(list(r_gcrf_m), list(v_gcrf_m_s))
+    a_new_m = check_number("a_new_m", a_new_m, 6.4e6, 1e12, unit="m")
+    r = [check_number(f"r_gcrf_m[{k}]", x, -1e9, 1e9, unit="m") for k, x in enumerate(r_gcrf_m)]
+    v = [check_number(f"v_gcrf_m_s[{k}]", x, -1e5, 1e5, unit="m/s") for k, x in enumerate(v_gcrf_m_s)]
+    try:
+        _a, e, i, raan, argp, ta = _native.state_to_elements(r, v)
+    except InputError as exc:
+        raise InputError(f"invalid r_gcrf_m, v_gcrf_m_s: {exc}") from None
     r, v = _native.elements_to_state(a_new_m, min(e, 0.5 * (1.0 - 6.4e6 / a_new_m)) if a_new_m > 6.4e6 else e,
                                      i, raan, argp, ta)
     return list(r), list(v)

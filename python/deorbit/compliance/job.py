@@ -128,6 +128,10 @@ class _Case:
         a_re = R_EARTH_EQ_M + 1000.0 * self.scn.reentry_altitude_km
         return math.sqrt(MU_EARTH_M3_S2) * (a_re**-0.5 - a0**-0.5) / self.decel / 86_400.0
 
+    def days_left_in_horizon(self) -> float:
+        """Days from the start of the disposal to the end of the horizon (max_years after the prediction)."""
+        return self.scn.max_years * _rules.YEAR_DAYS - (self.t_d - self.at) / DAY
+
     def area_max_m2(self) -> float:
         """The largest area the solve tries: AREA_MAX_M2, or the area whose C_b, dispersed by the runs (up to
         +3σ), stays within the scenario's limit of 1 m²/kg."""
@@ -225,7 +229,13 @@ def _solve(case: _Case) -> tuple[float, list[dict[str, Any]]]:
     """The smallest size meeting each rule at its required probability (bisection in log size over the
     same runs: the campaign seed fixes every dispersion, so the re-entry times fall as the size grows)."""
     lo, hi = (AREA_MIN_M2, case.area_max_m2()) if case.scn.solve_for == "area" else (
-        THRUST_MIN_DAYS, min(THRUST_MAX_DAYS, THRUST_TO_REENTRY_SHARE * case.thrust_to_reentry_days()))
+        THRUST_MIN_DAYS, min(THRUST_MAX_DAYS, THRUST_TO_REENTRY_SHARE * case.thrust_to_reentry_days(),
+                             THRUST_TO_REENTRY_SHARE * case.days_left_in_horizon()))
+    if not hi > lo:
+        raise InputError(
+            f"invalid solve_for (--solve-for {case.scn.solve_for}): no size from {lo:g} to {hi:.3g} to try (the "
+            "thrust arc must end within the horizon, max_years (--max-years), and before the re-entry altitude)"
+        )
     unit = "area_m2" if case.scn.solve_for == "area" else "thrust_time_days"
     solutions = []
     for k, rule in enumerate(_rules.RULES):
@@ -385,7 +395,7 @@ def run(scn: ComplianceScenario, out_dir: Path, base_dir: str | None = None, fmt
     out_dir.mkdir(parents=True, exist_ok=True)
     a = assess(scn, base_dir=base_dir, runs_dir=out_dir / "runs" if scn.runs > 1 else None,
                backend=backend if backend is not None else {"progress": progress})
-    return write_outputs(scn, a, out_dir, True if plots is None else plots, fmt or "parquet")
+    return write_outputs(scn, a, out_dir, scn.output.plots if plots is None else plots, fmt or scn.output.format)
 
 
 __all__ = ["Assessment", "assess", "run", "trajectory", "write_outputs"]

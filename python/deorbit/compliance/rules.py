@@ -55,9 +55,16 @@ def reentry_days(rows: list[dict[str, Any]], nominal_days: float | None) -> np.n
 def evaluate(at: datetime, end_of_mission: datetime, days: np.ndarray,
              rules: tuple[Rule, ...] = RULES) -> list[dict[str, Any]]:
     """The verdict of each rule for the re-entry times ``days`` (after ``at``) of the runs."""
-    days = np.asarray(days, dtype=float)
+    from deorbit._input import ArgumentError
+
+    try:
+        days = np.asarray(days, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise ArgumentError(f"invalid days: expected numbers of days, got {days!r}") from None
     if days.size == 0:
-        raise ValueError("no runs to judge")
+        raise ArgumentError("invalid days: no runs to judge")
+    if np.isnan(days).any() or (days == -np.inf).any():
+        raise ArgumentError("invalid days: each must be a number of days or inf (not re-entered), not NaN or -inf")
     eom_days = (end_of_mission - at) / timedelta(days=1)
     out = []
     for rule in rules:

@@ -257,6 +257,13 @@ def fit_ballistic_coefficient(
     reentry_altitude_km: float = 120.0,
 ) -> FitResult:
     """Fits C_b to the sets of ``history`` at or before ``at_utc`` (see the module's description)."""
+    from deorbit._input import check_number
+
+    if prior_m2_kg is not None:
+        prior_m2_kg = check_number("prior_m2_kg", prior_m2_kg, 0.0, 1.0, lo_open=True, unit="m²/kg")
+    if span_days is not None:
+        span_days = check_number("span_days", span_days, MIN_SPAN_DAYS / 4, 3650.0, unit="days")
+    reentry_altitude_km = check_number("reentry_altitude_km", reentry_altitude_km, 60.0, 200.0, unit="km")
     hist = history.up_to(at_utc)
     sets = list(hist.sets)
     rejected: list[Rejected] = []

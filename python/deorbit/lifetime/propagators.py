@@ -125,11 +125,22 @@ def predict_decay(
     for name, arr in (("r_gcrf_m", r), ("v_gcrf_m_s", v)):
         if arr.shape != (3,) or not np.all(np.isfinite(arr)):
             raise InputError(f"invalid {name}: expected 3 finite components, got {arr.tolist()!r}")
+    from deorbit.scenario.base import MAX_SEMI_MAJOR_AXIS_KM, MU_EARTH_M3_S2
+
+    energy = 0.5 * float(v @ v) - MU_EARTH_M3_S2 / max(float(np.linalg.norm(r)), 1.0)
+    if not energy < -MU_EARTH_M3_S2 / (2e3 * MAX_SEMI_MAJOR_AXIS_KM):  # (an averaged step is a revolution)
+        what = "unbound" if energy >= 0 else f"a = {-MU_EARTH_M3_S2 / (2e3 * energy):.4g} km"
+        raise InputError(
+            f"invalid r_gcrf_m/v_gcrf_m_s: the orbit ({what}) must be bound with a semi-major axis of at most "
+            f"{MAX_SEMI_MAJOR_AXIS_KM:g} km"
+        )
     cb = _check("lifetime.ballistic_coefficient_m2_kg", "ballistic_coefficient_m2_kg",
                 ballistic_coefficient_m2_kg, 1.0, " m2/kg")
     scale = _check("lifetime.density_scale", "density_scale", density_scale, 1.0, "")
     h_km = _check("lifetime.reentry_altitude_m", "reentry_altitude_km", reentry_altitude_km, 1e3, " km")
     years = _check("lifetime.max_duration_s", "max_years", max_years, YEAR_S, " years")
+    if years * YEAR_S < DAY_S:  # (the core needs a day of space weather after the epoch)
+        raise InputError(f"invalid max_years: must be at least one day ({DAY_S / YEAR_S:.6g} years); got {max_years}")
     step_s = None
     if record_step_days is not None:
         step_s = DAY_S * _check("lifetime.record_step_s", "record_step_days", record_step_days, DAY_S, " days")

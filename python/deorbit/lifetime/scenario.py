@@ -16,7 +16,8 @@ from deorbit.scenario.base import OrbitSpec, Strict, field_error
 
 METHODS = ("auto", "averaged", "numerical")
 MAX_RUNS = 100_000
-MAX_YEARS = 300.0
+MAX_YEARS = 200.0
+"""The longest horizon: the core's limit of a decay (lifetime.max_duration_s, 200 years)."""
 MIN_YEARS = 1.0 / 365.25
 """The shortest horizon (one day): the propagators need a day of space weather after the epoch."""
 FIRST_YEAR, LAST_YEAR = 1957, 2200
@@ -67,7 +68,7 @@ class LifetimeScenario(Strict):
     seed: int = Field(0, ge=0, le=(1 << 63) - 1)
     max_years: float = Field(100.0, ge=MIN_YEARS, le=MAX_YEARS)
     reentry_altitude_km: float = Field(120.0, ge=60.0, le=200.0)
-    fit_span_days: float | None = Field(None, gt=0.0, le=3650.0)
+    fit_span_days: float | None = Field(None, ge=0.5, le=3650.0)  # (the fit's shortest window, a quarter of 2 days)
     output: LifetimeOutput = LifetimeOutput()
 
     @field_validator("at", "epoch")
@@ -77,8 +78,10 @@ class LifetimeScenario(Strict):
 
     @model_validator(mode="after")
     def _one_source(self) -> LifetimeScenario:
-        if (self.tle is None) == (self.orbit is None):
+        if self.tle is None and self.orbit is None:
             raise field_error("tle", "give either tle (a tracking-data file) or epoch with [orbit]")
+        if self.tle is not None and self.orbit is not None:
+            raise field_error("orbit", "give either tle (a tracking-data file) or epoch with [orbit], not both")
         if self.orbit is not None and self.epoch is None:
             raise field_error("epoch", "an [orbit] needs its epoch (UTC)")
         if self.tle is not None and self.epoch is not None:

@@ -192,7 +192,7 @@ def space_weather_source(
         raise InputError(f"invalid --space-weather {mode!r}: expected one of {', '.join(MODES)}")
     if not (isinstance(horizon_years, Real) and 0.0 < horizon_years <= MAX_HORIZON_YEARS):
         raise InputError(
-            f"invalid horizon {horizon_years!r} years: expected more than 0 and at most {MAX_HORIZON_YEARS:g}"
+            f"invalid horizon_years {horizon_years!r}: expected more than 0 and at most {MAX_HORIZON_YEARS:g} years"
         )
     t = _utc_mjd(at_utc)
     if not math.isfinite(t):
