@@ -20,6 +20,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from test_bad_input_cli import NASTY, assert_clear, run
 
+
 def _result_dir() -> str:
     """A small result directory (summary.json only) for `report` and `czml` to read."""
     import json
