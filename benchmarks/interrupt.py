@@ -13,12 +13,15 @@ sends SIGINT:
 * ``compliance``: `deorbit compliance` of the 12U at 700 km with a 0.5 m² drag device, 200 runs, the signal
   ``--into-runs`` seconds into the runs of the disposed case;
 * ``mission``: `deorbit mission scenarios/d3/mission.toml`, the signal ``--at`` seconds after the start
-  (benchmarks/mission_interrupt.py has the mission's own figures: output written vs exit).
+  (benchmarks/mission_interrupt.py has the mission's own figures: output written vs exit);
+* ``fit`` (not in the default set): `deorbit lifetime --tle data/tle/delfi-pq_51074.tle --at 2023-06-01
+  --runs 200`, the signal ``--at`` seconds after the start: in the reading of the history and the C_b fit.
 
 Measured from the signal: ``exit_s`` (the process has ended); and after it, the exit status (130, or -2
 where the signal came before Python's handler was installed) and ``left``: the entries of the folder other
 than the output (a staged ``.DIR.tmp-*`` left behind would show here) and whether ``DIR`` itself exists (it
-must not after an interrupted lifetime or compliance run: nothing half-written).
+must not after an interrupted lifetime or compliance run: nothing half-written; an interrupted mission writes
+its result so far, marked ``interrupted``, by design).
 """
 
 from __future__ import annotations
@@ -52,7 +55,13 @@ CASES = {
         "--disposal", "drag-device", "--device-area-m2", "0.5", "--no-plots", "--quiet",
     ],
     "mission": ["mission", "scenarios/d3/mission.toml", "--no-plots", "--quiet"],
+    "fit": [
+        "lifetime", "--tle", "data/tle/delfi-pq_51074.tle", "--at", "2023-06-01T00:00:00Z", "--runs", "200",
+        "--workers", "2", "--no-plots", "--quiet",
+    ],
 }
+TIMED = ("mission", "fit")
+"""The cases signalled ``--at`` seconds after the start (the others: ``--into-runs`` after their runs start)."""
 
 
 def _runs_started(folder: Path) -> bool:
@@ -65,7 +74,7 @@ def trial(case: str, folder: Path, delay_s: float) -> dict:
     argv = [sys.executable, "-m", "deorbit.cli", *CASES[case], "-o", str(out)]
     started = time.perf_counter()
     proc = subprocess.Popen(argv, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    if case == "mission":
+    if case in TIMED:
         while time.perf_counter() - started < delay_s and proc.poll() is None:
             time.sleep(POLL_S)
     else:
@@ -99,11 +108,12 @@ def trial(case: str, folder: Path, delay_s: float) -> dict:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--case", nargs="*", default=list(CASES), choices=list(CASES))
+    ap.add_argument("--case", nargs="*", default=["lifetime", "compliance", "mission"], choices=list(CASES))
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--into-runs", type=float, nargs="*", default=[0.5, 2.0],
                     help="lifetime/compliance: seconds after the runs have started")
-    ap.add_argument("--at", type=float, nargs="*", default=[3.0, 8.0], help="mission: seconds after the start")
+    ap.add_argument("--at", type=float, nargs="*", default=[3.0, 8.0],
+                    help="mission, fit: seconds after the start")
     args = ap.parse_args()
     # the children get SIGINT's default action, as a command started from a terminal does (see
     # benchmarks/mission_interrupt.py: a background shell would start them with SIGINT ignored)
@@ -111,7 +121,7 @@ def main() -> None:
     rows = []
     for r in range(args.repeat):
         for case in args.case:
-            for delay in args.at if case == "mission" else args.into_runs:
+            for delay in args.at if case in TIMED else args.into_runs:
                 with tempfile.TemporaryDirectory() as tmp:
                     row = trial(case, Path(tmp), delay)
                 row["repeat"] = r
