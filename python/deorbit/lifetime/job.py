@@ -89,7 +89,8 @@ def initial_state(
         return utc(scn.epoch), list(r), list(v), None  # type: ignore[arg-type]
     from deorbit.lifetime.teme import teme_to_gcrf
 
-    hist = read_tracking(_resolve(scn.tle, base_dir), "--tle")  # type: ignore[arg-type]
+    what = "--tle" if base_dir is None else "tle"  # (a scenario file's field, or the command line's flag)
+    hist = read_tracking(_resolve(scn.tle, base_dir), what)  # type: ignore[arg-type]
     at = utc(scn.at) if scn.at is not None else hist.latest().epoch_utc
     hist = hist.up_to(at)
     es = hist.latest()

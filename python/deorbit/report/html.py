@@ -21,6 +21,10 @@ SUMMARY = "summary.json"
 MAX_LIST_SHOWN = 8
 """A list in the summary with at most this many scalar items is shown in full; a longer one by its size."""
 SIGNIFICANT_DIGITS = 6
+MAX_FILES = 10_000
+"""The most files a report lists (a result directory holds tens; a campaign's, a file per chunk)."""
+MAX_IMAGE_BYTES = 64 * 1024 * 1024
+"""The most plot bytes a page embeds (a result's plots are a few MB)."""
 _CSP = (
     '<meta http-equiv="Content-Security-Policy" content="default-src \'none\'; img-src data:; '
     "style-src 'unsafe-inline'\">"
@@ -111,14 +115,34 @@ def _rule_table(rules: list[dict[str, Any]]) -> str:
     return f"<table><tr>{head}</tr>{''.join(body)}</table>"
 
 
-def _images(directory: Path) -> list[tuple[str, str]]:
-    """(relative name, data URI) of every image under the directory, in name order."""
-    out = []
-    for p in sorted(directory.rglob("*")):
-        if p.is_file() and p.suffix.lower() in IMAGE_TYPES and not p.name.startswith("."):
-            data = base64.b64encode(read_bounded_bytes(p, "plot")).decode("ascii")
-            out.append((str(p.relative_to(directory)), f"data:{IMAGE_TYPES[p.suffix.lower()]};base64,{data}"))
-    return out
+def _files(directory: Path) -> tuple[list[Path], bool]:
+    """The regular files under the directory (hidden ones left out), in name order: at most MAX_FILES; and
+    whether there were more."""
+    found: list[Path] = []
+    for p in directory.rglob("*"):
+        if p.is_file() and not p.name.startswith("."):
+            if len(found) == MAX_FILES:
+                return sorted(found), True
+            found.append(p)
+    return sorted(found), False
+
+
+def _images(directory: Path, files: list[Path]) -> tuple[list[tuple[str, str]], list[str]]:
+    """(relative name, data URI) of the images among ``files``, in name order, up to MAX_IMAGE_BYTES in all;
+    and the names of those left out beyond it."""
+    out, left = [], []
+    total = 0
+    for p in files:
+        if p.suffix.lower() in IMAGE_TYPES:
+            rel = str(p.relative_to(directory))
+            size = p.stat().st_size
+            if total + size > MAX_IMAGE_BYTES:
+                left.append(rel)
+                continue
+            raw = read_bounded_bytes(p, "plot", MAX_IMAGE_BYTES - total)
+            total += len(raw)
+            out.append((rel, f"data:{IMAGE_TYPES[p.suffix.lower()]};base64,{base64.b64encode(raw).decode('ascii')}"))
+    return out, left
 
 
 def _text_of(path: Path, what: str) -> str:
@@ -181,13 +205,20 @@ def build_report(directory: str | Path, scenario_file: str | Path | None = None,
     if isinstance(rules, list) and rules and all(isinstance(r, dict) for r in rules):
         parts += ["<h2>Rules</h2>", _rule_table(rules)]
     parts += ["<h2>Headline figures</h2>", _table(headline_rows(summary))]
-    images = _images(d)
+    files, more = _files(d)
+    images, left_out = _images(d, files)
     parts.append("<h2>Plots</h2>")
-    if not images:
+    if not images and not left_out:
         parts.append("<p>This directory holds no plot.</p>")
     for rel, uri in images:
         alt = html.escape(rel)
         parts.append(f'<figure><img src="{uri}" alt="{alt}"><figcaption>{alt}</figcaption></figure>')
+    if left_out:
+        parts.append(
+            f"<p>Not shown (the page holds at most {MAX_IMAGE_BYTES // (1024 * 1024)} MiB of plots): "
+            + ", ".join(html.escape(x) for x in left_out)
+            + "</p>"
+        )
     parts.append("<h2>Scenario</h2>")
     if not scenarios:
         parts.append(
@@ -196,12 +227,13 @@ def build_report(directory: str | Path, scenario_file: str | Path | None = None,
         )
     for title, text in scenarios:
         parts.append(f"<h3>{html.escape(title)}</h3><pre>{html.escape(text)}</pre>")
-    files = sorted(p for p in d.rglob("*") if p.is_file() and not p.name.startswith("."))
     parts.append("<h2>Files</h2><table><tr><th>file</th><th>bytes</th></tr>")
     parts += [
         f'<tr><td>{html.escape(str(p.relative_to(d)))}</td><td class="num">{p.stat().st_size}</td></tr>'
         for p in files
     ]
+    if more:
+        parts.append(f'<tr><td colspan="2">(the first {MAX_FILES} files only)</td></tr>')
     parts.append(f'</table><p class="meta">software: deorbit {html.escape(__version__)}</p></body></html>\n')
     return "".join(parts), summary
 
