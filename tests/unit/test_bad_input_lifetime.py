@@ -127,8 +127,10 @@ REFUSED = [
     (["lifetime", *EL, *BODY, "--max-years", "0.1", "--runs", "x", *CONST], "argument --runs"),
     (["hindcast", "--tle", "{F}/one.tle", "--reentry-utc", "2024-01-07", "--runs", "0", *CONST], "--runs"),
     (["compliance", *EL, *BODY, "--max-years", "0.1", "--runs", "100001", *CONST], "--runs must be <= 100000"),
-    (["lifetime", *EL, *BODY, "--runs", "1", "--max-years", "1e9", *CONST], "--max-years must be <= 300"),
+    (["lifetime", *EL, *BODY, "--runs", "1", "--max-years", "1e9", *CONST], "--max-years must be <= 200"),
     (["lifetime", *EL, *BODY, "--runs", "1", "--max-years", "0", *CONST], "--max-years must be >="),
+    (["lifetime", "--tle", "{F}/one.tle", *QUICK, *CONST, "--fit-span-days", "0.1"],
+     "--fit-span-days must be >= 0.5"),
     *[
         (["hindcast", "--tle", "{F}/one.tle", "--reentry-utc", "2024-01-07", *QUICK, *CONST, "--horizons-days",
           value], words)
@@ -282,3 +284,30 @@ def test_the_hindcast_api_bounds_its_horizons_and_names_them():
     for bad in ([float("nan")], [1.0, 1.0], list(range(1, MAX_HORIZONS + 2)), "1,2", [True]):
         with pytest.raises(InputError, match="horizons_days"):
             hindcast(str(PQ), "2024-01-07T00:00:00Z", bad)  # (refused before the file is read)
+
+
+@pytest.mark.parametrize(
+    "lines,words",
+    [
+        (['at = "garbage"'], "at: must be an ISO 8601 UTC time"),
+        (['tle = "missing.tle"'], "tle '"),
+        (['space_weather = "file:/dev/zero"'], "larger than the 64 MiB allowed"),
+        (["max_years = 250.0"], "max_years"),
+    ],
+)
+def test_a_lifetime_scenario_file_names_its_field(lines, words, files, tmp_path):
+    fields = {"tle": '"one.tle"', "runs": "1", "max_years": "0.1", "space_weather": '"constant"', "f107": "150.0",
+              "f107a": "150.0", "ap": "15.0"}
+    for line in lines:
+        key, value = (x.strip() for x in line.split("=", 1))
+        fields[key] = value
+    if fields["space_weather"] != '"constant"':
+        for k in ("f107", "f107a", "ap"):
+            del fields[k]
+    (tmp_path / "one.tle").write_text((files / "one.tle").read_text())
+    scenario = tmp_path / "s.toml"
+    scenario.write_text('kind = "lifetime"\n' + "".join(f"{k} = {v}\n" for k, v in fields.items()))
+    rc, out, err = run(["run", str(scenario), "-o", str(tmp_path / "out"), "--no-plots", "--quiet"])
+    assert rc == 2 and out == "" and "Traceback" not in err, err
+    assert words in err and len([x for x in err.splitlines() if "error" in x]) == 1, err
+    assert not (tmp_path / "out").exists()
