@@ -131,6 +131,8 @@ REFUSED = [
     (["lifetime", *EL, *BODY, "--runs", "1", "--max-years", "0", *CONST], "--max-years must be >="),
     (["lifetime", "--tle", "{F}/one.tle", *QUICK, *CONST, "--fit-span-days", "0.1"],
      "--fit-span-days must be >= 0.5"),
+    (["lifetime", "--tle", "{F}/one.tle", *QUICK, *CONST, "--mass-kg", "1", "--area-m2", "1e-300", "--cd", "2.2"],
+     "invalid --area-m2: C_d A / m = cd × area_m2 / mass_kg = 2.2e-300 m²/kg is below"),
     *[
         (["hindcast", "--tle", "{F}/one.tle", "--reentry-utc", "2024-01-07", *QUICK, *CONST, "--horizons-days",
           value], words)

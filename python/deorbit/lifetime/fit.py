@@ -260,7 +260,7 @@ def fit_ballistic_coefficient(
     from deorbit._input import check_number
 
     if prior_m2_kg is not None:
-        prior_m2_kg = check_number("prior_m2_kg", prior_m2_kg, 0.0, 1.0, lo_open=True, unit="m²/kg")
+        prior_m2_kg = check_number("prior_m2_kg", prior_m2_kg, 1e-7, 1.0, unit="m²/kg")  # (MIN_CB_M2_KG)
     if span_days is not None:
         span_days = check_number("span_days", span_days, MIN_SPAN_DAYS / 4, 3650.0, unit="days")
     reentry_altitude_km = check_number("reentry_altitude_km", reentry_altitude_km, 60.0, 200.0, unit="km")

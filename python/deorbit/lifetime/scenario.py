@@ -20,6 +20,9 @@ MAX_YEARS = 200.0
 """The longest horizon: the core's limit of a decay (lifetime.max_duration_s, 200 years)."""
 MIN_YEARS = 1.0 / 365.25
 """The shortest horizon (one day): the propagators need a day of space weather after the epoch."""
+MIN_CB_M2_KG = 1e-7
+"""The smallest C_d A / m taken (a tonne behind 0.05 mm²): below it drag is nil over any horizon, and the fit's
+prior (a 50 % 1σ of it) would vanish."""
 FIRST_YEAR, LAST_YEAR = 1957, 2200
 """The years an epoch may lie in: from the first satellite to well past the shipped space-weather tables."""
 
@@ -55,7 +58,7 @@ class LifetimeScenario(Strict):
     mass_kg: float | None = Field(None, gt=0.0, le=10000.0)
     area_m2: float | None = Field(None, gt=0.0, le=1000.0)
     cd: float | None = Field(None, gt=0.0, le=10.0)
-    ballistic_coefficient_m2_kg: float | None = Field(None, gt=0.0, le=1.0)
+    ballistic_coefficient_m2_kg: float | None = Field(None, ge=MIN_CB_M2_KG, le=1.0)
     ballistic_coefficient_sigma_m2_kg: float | None = Field(None, ge=0.0, le=1.0)
     space_weather: str = "as-of"
     f107: float | None = Field(None, ge=0.0, le=1000.0)
@@ -101,6 +104,12 @@ class LifetimeScenario(Strict):
         if body and len(body) < 3:
             missing = [n for n in ("mass_kg", "area_m2", "cd") if getattr(self, n) is None]
             raise field_error(missing[0], "give mass_kg, area_m2 and cd together (the prior C_d A / m)")
+        if len(body) == 3 and self.cd * self.area_m2 / self.mass_kg < MIN_CB_M2_KG:  # type: ignore[operator]
+            raise field_error(
+                "area_m2",
+                f"C_d A / m = cd × area_m2 / mass_kg = {self.cd * self.area_m2 / self.mass_kg:.3g} m²/kg is below "  # type: ignore[operator]
+                f"the {MIN_CB_M2_KG:g} m²/kg allowed",
+            )
         if self.orbit is not None and not body and self.ballistic_coefficient_m2_kg is None:
             raise field_error("mass_kg", "without tracking data, give mass_kg, area_m2 and cd")
         constant = [n for n in ("f107", "f107a", "ap") if getattr(self, n) is not None]
