@@ -62,6 +62,7 @@ def files(tmp_path_factory):
     )
     (d / "nan.omm").write_text(omm.format(mm="nan", norad="51074"))
     (d / "norad.omm").write_text(omm.format(mm="16.4", norad="1e300"))
+    (d / "incl.omm").write_text(omm.format(mm="16.4", norad="51074").replace("INCLINATION = 97.4", "INCLINATION = 1e300"))
     (d / "sw_bin.txt").write_bytes(bytes(range(128, 256)) * 4)
     (d / "sw_garbage.txt").write_text("hello\nworld\n")
     for name, text in {
@@ -101,6 +102,7 @@ REFUSED = [
     (["lifetime", "--tle", "{F}/reversed.tle", *QUICK, *CONST], "sets must be in time order"),
     (["lifetime", "--tle", "{F}/nan.omm", *QUICK, *CONST], "line 7: MEAN_MOTION must be finite"),
     (["lifetime", "--tle", "{F}/norad.omm", *QUICK, *CONST], "line 13: NORAD_CAT_ID must be a whole number"),
+    (["lifetime", "--tle", "{F}/incl.omm", *QUICK, *CONST], "line 9: INCLINATION must be from 0 to 180 degrees"),
     (["hindcast", "--tle", "{F}/norad.omm", "--reentry-utc", "2024-01-07", *QUICK, *CONST], "NORAD_CAT_ID"),
     # epochs: garbage, far past or future, before the first set
     (["lifetime", "--tle", "{F}/one.tle", "--at", "garbage", *QUICK, *CONST], "--at must be an ISO 8601 UTC"),

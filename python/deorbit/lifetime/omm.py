@@ -88,6 +88,13 @@ def _element_set(path: str, fields: Fields) -> tuple[str, ElementSet, str]:
             raise TrackingDataError(
                 f"{path}: line {fields[name][1]}: {name} must be in [{low:g}, {high:g}), got {fields[name][0]!r}"
             )
+    for name, low, high in (("INCLINATION", 0.0, 180.0), ("RA_OF_ASC_NODE", -360.0, 360.0),
+                            ("ARG_OF_PERICENTER", -360.0, 360.0), ("MEAN_ANOMALY", -360.0, 360.0)):
+        if not low <= num[name] <= high:
+            raise TrackingDataError(
+                f"{path}: line {fields[name][1]}: {name} must be from {low:g} to {high:g} degrees, "
+                f"got {fields[name][0]!r}"
+            )
     deg = math.pi / 180.0
     sat = Satrec()
     sat.sgp4init(
