@@ -127,7 +127,8 @@ def predict_decay(
             raise InputError(f"invalid {name}: expected 3 finite components, got {arr.tolist()!r}")
     from deorbit.scenario.base import MAX_SEMI_MAJOR_AXIS_KM, MU_EARTH_M3_S2
 
-    energy = 0.5 * float(v @ v) - MU_EARTH_M3_S2 / max(float(np.linalg.norm(r)), 1.0)
+    with np.errstate(over="ignore", invalid="ignore"):  # (a huge speed is an unbound orbit: inf energy)
+        energy = 0.5 * float(v @ v) - MU_EARTH_M3_S2 / max(float(np.linalg.norm(r)), 1.0)
     if not energy < -MU_EARTH_M3_S2 / (2e3 * MAX_SEMI_MAJOR_AXIS_KM):  # (an averaged step is a revolution)
         what = "unbound" if energy >= 0 else f"a = {-MU_EARTH_M3_S2 / (2e3 * energy):.4g} km"
         raise InputError(
