@@ -88,7 +88,8 @@ def initial_state(
         return utc(scn.epoch), list(r), list(v), None  # type: ignore[arg-type]
     from deorbit.lifetime.teme import teme_to_gcrf
 
-    hist = _read_tracking_once(_resolve(scn.tle, base_dir))
+    what = "--tle" if base_dir is None else "tle"  # (a scenario file's field, or the command line's flag)
+    hist = _read_tracking_once(_resolve(scn.tle, base_dir), what)  # type: ignore[arg-type]
     at = utc(scn.at) if scn.at is not None else hist.latest().epoch_utc
     hist = hist.up_to(at)
     es = hist.latest()
@@ -106,7 +107,7 @@ def initial_state(
 _HISTORIES: dict[tuple[str, int, int], TrackingHistory] = {}
 
 
-def _read_tracking_once(path: str) -> TrackingHistory:
+def _read_tracking_once(path: str, what: str = "--tle") -> TrackingHistory:
     """:func:`read_tracking` of ``path``, parsed once per process while the file is unchanged (same size and
     modification time): a compliance assessment reads the history for its epoch and again for the fit."""
     import os
@@ -114,12 +115,12 @@ def _read_tracking_once(path: str) -> TrackingHistory:
     try:
         st = os.stat(path)
     except OSError:
-        return read_tracking(path, "--tle")  # its error names the file
-    key = (os.path.abspath(path), st.st_size, st.st_mtime_ns)
+        return read_tracking(path, what)  # its error names the file
+    key = (os.path.abspath(path), st.st_size, st.st_mtime_ns, what)
     if key not in _HISTORIES:
         if len(_HISTORIES) >= 4:
             _HISTORIES.pop(next(iter(_HISTORIES)))
-        _HISTORIES[key] = read_tracking(path, "--tle")
+        _HISTORIES[key] = read_tracking(path, what)
     return _HISTORIES[key]
 
 

@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import base64
+import contextlib
 import datetime as _dt
 import html
-import json
 import math
+import os
 from pathlib import Path
 from typing import Any
 
+from deorbit._input import read_bounded_bytes, read_json_object
 from deorbit.errors import InputError
 
 IMAGE_TYPES = {".png": "image/png", ".svg": "image/svg+xml", ".jpg": "image/jpeg", ".jpeg": "image/jpeg"}
@@ -19,6 +21,10 @@ SUMMARY = "summary.json"
 MAX_LIST_SHOWN = 8
 """A list in the summary with at most this many scalar items is shown in full; a longer one by its size."""
 SIGNIFICANT_DIGITS = 6
+MAX_FILES = 10_000
+"""The most files a report lists (a result directory holds tens; a campaign's, a file per chunk)."""
+MAX_IMAGE_BYTES = 64 * 1024 * 1024
+"""The most plot bytes a page embeds (a result's plots are a few MB)."""
 _CSP = (
     '<meta http-equiv="Content-Security-Policy" content="default-src \'none\'; img-src data:; '
     "style-src 'unsafe-inline'\">"
@@ -99,7 +105,7 @@ def _rule_table(rules: list[dict[str, Any]]) -> str:
         cells = []
         for c in cols:
             v = rule.get(c)
-            if c == "compliant":
+            if c == "compliant" and isinstance(v, bool):  # (anything else is shown as it is)
                 cls = "ok" if v else "fail"
                 cells.append(f'<td class="{cls}">{"COMPLIANT" if v else "NOT COMPLIANT"}</td>')
             else:
@@ -109,14 +115,39 @@ def _rule_table(rules: list[dict[str, Any]]) -> str:
     return f"<table><tr>{head}</tr>{''.join(body)}</table>"
 
 
-def _images(directory: Path) -> list[tuple[str, str]]:
-    """(relative name, data URI) of every image under the directory, in name order."""
-    out = []
-    for p in sorted(directory.rglob("*")):
-        if p.is_file() and p.suffix.lower() in IMAGE_TYPES and not p.name.startswith("."):
-            data = base64.b64encode(p.read_bytes()).decode("ascii")
-            out.append((str(p.relative_to(directory)), f"data:{IMAGE_TYPES[p.suffix.lower()]};base64,{data}"))
-    return out
+def _files(directory: Path) -> tuple[list[Path], bool]:
+    """The regular files under the directory (hidden ones left out), in name order: at most MAX_FILES; and
+    whether there were more."""
+    found: list[Path] = []
+    for p in directory.rglob("*"):
+        if p.is_file() and not p.name.startswith("."):
+            if len(found) == MAX_FILES:
+                return sorted(found), True
+            found.append(p)
+    return sorted(found), False
+
+
+def _images(directory: Path, files: list[Path]) -> tuple[list[tuple[str, str]], list[str]]:
+    """(relative name, data URI) of the images among ``files``, in name order, up to MAX_IMAGE_BYTES in all;
+    and the names of those left out beyond it."""
+    out, left = [], []
+    total = 0
+    for p in files:
+        if p.suffix.lower() in IMAGE_TYPES:
+            rel = str(p.relative_to(directory))
+            size = p.stat().st_size
+            if total + size > MAX_IMAGE_BYTES:
+                left.append(rel)
+                continue
+            raw = read_bounded_bytes(p, "plot", MAX_IMAGE_BYTES - total)
+            total += len(raw)
+            out.append((rel, f"data:{IMAGE_TYPES[p.suffix.lower()]};base64,{base64.b64encode(raw).decode('ascii')}"))
+    return out, left
+
+
+def _text_of(path: Path, what: str) -> str:
+    """A text file shown in the report (size bounded; bytes that are not UTF-8 shown as U+FFFD)."""
+    return read_bounded_bytes(path, what).decode("utf-8", errors="replace")
 
 
 def _load_summary(directory: Path) -> tuple[dict[str, Any], list[tuple[str, str]]]:
@@ -124,20 +155,15 @@ def _load_summary(directory: Path) -> tuple[dict[str, Any], list[tuple[str, str]
     scenarios: list[tuple[str, str]] = []
     for name in SCENARIO_NAMES:
         if (directory / name).is_file():
-            scenarios.append((name, (directory / name).read_text(encoding="utf-8", errors="replace")))
+            scenarios.append((name, _text_of(directory / name, "scenario file")))
     summary_path = directory / SUMMARY
-    if summary_path.is_file():
-        try:
-            summary = json.loads(summary_path.read_text(encoding="utf-8"))
-        except (ValueError, UnicodeDecodeError) as exc:
-            raise InputError(f"cannot read {summary_path}: not a JSON file ({exc})") from None
-        if not isinstance(summary, dict):
-            raise InputError(f"cannot read {summary_path}: expected a JSON object")
-        return summary, scenarios
-    if (directory / MANIFEST).is_file():  # a campaign directory
+    if os.path.lexists(summary_path):
+        return read_json_object(summary_path, "summary"), scenarios
+    if os.path.lexists(directory / MANIFEST):  # a campaign directory
         from deorbit.campaign import summarize
+        from deorbit.campaign.store import read_manifest
 
-        manifest = json.loads((directory / MANIFEST).read_text(encoding="utf-8"))
+        manifest = read_manifest(directory)
         for key, title in (("campaign_text", "campaign"), ("base_text", "base scenario")):
             if isinstance(manifest.get(key), str):
                 scenarios.append((title, manifest[key]))
@@ -161,9 +187,9 @@ def build_report(directory: str | Path, scenario_file: str | Path | None = None,
     summary, scenarios = _load_summary(d)
     if scenario_file is not None:
         p = Path(scenario_file)
-        if not p.is_file():
+        if not p.exists():
             raise InputError(f"invalid --scenario {str(p)!r}: no such file")
-        scenarios.insert(0, (p.name, p.read_text(encoding="utf-8", errors="replace")))
+        scenarios.insert(0, (p.name, _text_of(p, "--scenario file")))
     kind = str(summary.get("kind", "result"))
     name = str(summary.get("name") or summary.get("scenario") or summary.get("object_name") or d.name)
     created = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
@@ -179,13 +205,20 @@ def build_report(directory: str | Path, scenario_file: str | Path | None = None,
     if isinstance(rules, list) and rules and all(isinstance(r, dict) for r in rules):
         parts += ["<h2>Rules</h2>", _rule_table(rules)]
     parts += ["<h2>Headline figures</h2>", _table(headline_rows(summary))]
-    images = _images(d)
+    files, more = _files(d)
+    images, left_out = _images(d, files)
     parts.append("<h2>Plots</h2>")
-    if not images:
+    if not images and not left_out:
         parts.append("<p>This directory holds no plot.</p>")
     for rel, uri in images:
         alt = html.escape(rel)
         parts.append(f'<figure><img src="{uri}" alt="{alt}"><figcaption>{alt}</figcaption></figure>')
+    if left_out:
+        parts.append(
+            f"<p>Not shown (the page holds at most {MAX_IMAGE_BYTES // (1024 * 1024)} MiB of plots): "
+            + ", ".join(html.escape(x) for x in left_out)
+            + "</p>"
+        )
     parts.append("<h2>Scenario</h2>")
     if not scenarios:
         parts.append(
@@ -194,12 +227,13 @@ def build_report(directory: str | Path, scenario_file: str | Path | None = None,
         )
     for title, text in scenarios:
         parts.append(f"<h3>{html.escape(title)}</h3><pre>{html.escape(text)}</pre>")
-    files = sorted(p for p in d.rglob("*") if p.is_file() and not p.name.startswith("."))
     parts.append("<h2>Files</h2><table><tr><th>file</th><th>bytes</th></tr>")
     parts += [
         f'<tr><td>{html.escape(str(p.relative_to(d)))}</td><td class="num">{p.stat().st_size}</td></tr>'
         for p in files
     ]
+    if more:
+        parts.append(f'<tr><td colspan="2">(the first {MAX_FILES} files only)</td></tr>')
     parts.append(f'</table><p class="meta">software: deorbit {html.escape(__version__)}</p></body></html>\n')
     return "".join(parts), summary
 
@@ -209,8 +243,14 @@ def write_report(directory: str | Path, out: str | Path | None = None,
     """Writes the report of ``directory`` (atomically) to ``out`` (default ``DIR/report.html``)."""
     from deorbit._io import atomic_path, check_output_file
 
-    target = Path(out) if out is not None else Path(directory) / "report.html"
-    check_output_file(target, "-o/--out")
+    target = check_output_file(Path(out) if out is not None else Path(directory) / "report.html", "-o/--out")
+    inputs = [Path(directory) / n for n in (SUMMARY, MANIFEST, *SCENARIO_NAMES)]
+    if scenario_file is not None:
+        inputs.append(Path(scenario_file))
+    for p in inputs:
+        with contextlib.suppress(OSError):
+            if p.is_file() and target.exists() and os.path.samefile(p, target):
+                raise InputError(f"invalid -o/--out: {target} is the report's own input {p}; give another file")
     text, _ = build_report(directory, scenario_file, label)
     with atomic_path(target) as tmp:
         tmp.write_text(text, encoding="utf-8")
