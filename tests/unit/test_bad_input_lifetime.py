@@ -53,7 +53,8 @@ def files(tmp_path_factory):
     for i in range(0, len(last), 2):
         if not sets or sets[-1] != last[i : i + 2]:
             sets.append(last[i : i + 2])
-    (d / "reversed.tle").write_text("\n".join(line for s in sets[::-1] for line in s) + "\n")
+    swapped = [sets[0], sets[2], sets[1], *sets[3:]]  # (a file entirely newest-first is read backwards)
+    (d / "out_of_order.tle").write_text("\n".join(line for s in swapped for line in s) + "\n")
     omm = (
         "CCSDS_OMM_VERS = 2.0\nOBJECT_NAME = X\nREF_FRAME = TEME\nTIME_SYSTEM = UTC\nMEAN_ELEMENT_THEORY = SGP4\n"
         "EPOCH = 2024-01-06T11:57:18.313\nMEAN_MOTION = {mm}\nECCENTRICITY = 0.0011803\nINCLINATION = 97.4\n"
@@ -99,7 +100,7 @@ REFUSED = [
     (["lifetime", "--tle", "{F}/day999.tle", *QUICK, *CONST], "line 1: the epoch's day of the year"),
     (["lifetime", "--tle", "{F}/day0.tle", *QUICK, *CONST], "must be from 1 to 366.99999999"),
     (["lifetime", "--tle", "{F}/mixed.tle", *QUICK, *CONST], "line 9: element set of object 51075"),
-    (["lifetime", "--tle", "{F}/reversed.tle", *QUICK, *CONST], "sets must be in time order"),
+    (["lifetime", "--tle", "{F}/out_of_order.tle", *QUICK, *CONST], "sets must be in time order"),
     (["lifetime", "--tle", "{F}/nan.omm", *QUICK, *CONST], "line 7: MEAN_MOTION must be finite"),
     (["lifetime", "--tle", "{F}/norad.omm", *QUICK, *CONST], "line 13: NORAD_CAT_ID must be a whole number"),
     (["lifetime", "--tle", "{F}/incl.omm", *QUICK, *CONST], "line 9: INCLINATION must be from 0 to 180 degrees"),
