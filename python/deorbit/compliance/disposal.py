@@ -26,13 +26,13 @@ import numpy as np
 
 from deorbit.errors import InputError
 from deorbit.scenario.base import MU_EARTH_M3_S2
+from deorbit.sims.units import DAY_S
 
 DISPOSALS = ("none", "drag-device", "thrust")
 BOOM_COUNT = 4
 P1_MEASURE_DAYS = 1.0
 """Length of the P1 run that measures the thruster's orbit-averaged deceleration (about 14 orbits: many
 duty cycles and field-tracker periods)."""
-DAY_S = 86_400.0
 P1_EPOCH = "2018-01-01T00:00:00Z"  # the P1 scenarios' epoch (IGRF-12 valid)
 
 

@@ -23,6 +23,7 @@ from deorbit.compliance.scenario import ComplianceScenario
 from deorbit.errors import InputError
 from deorbit.orbit import R_EARTH_EQ_M
 from deorbit.scenario.base import MU_EARTH_M3_S2
+from deorbit.sims.units import DAY_S
 
 DAY = timedelta(days=1)
 AREA_MAX_M2 = 50.0
@@ -123,7 +124,7 @@ class _Case:
 
         a0 = _native.state_to_elements(self.r_d, self.v_d)[0]
         a_re = R_EARTH_EQ_M + 1000.0 * self.scn.reentry_altitude_km
-        return math.sqrt(MU_EARTH_M3_S2) * (a_re**-0.5 - a0**-0.5) / self.decel / 86_400.0
+        return math.sqrt(MU_EARTH_M3_S2) * (a_re**-0.5 - a0**-0.5) / self.decel / DAY_S
 
     def days_left_in_horizon(self) -> float:
         """Days from the start of the disposal to the end of the horizon (max_years after the prediction)."""
@@ -163,7 +164,7 @@ class _Case:
                     f"altitude after {self.thrust_to_reentry_days():.1f} days; give a shorter arc"
                 )
             a0 = _native.state_to_elements(self.r_d, self.v_d)[0]
-            a1 = lowered_sma_m(a0, self.decel, size * 86_400.0)
+            a1 = lowered_sma_m(a0, self.decel, size * DAY_S)
             start = self.t_d + timedelta(days=size)
             r, v = lowered_state(self.r_d, self.v_d, a1) if size > 0 else (self.r_d, self.v_d)
             info = {"kind": "thrust", "start_utc": iso(self.t_d), "thrust_time_days": size,
@@ -371,7 +372,7 @@ def trajectory(a: Assessment, scn: ComplianceScenario) -> tuple[np.ndarray, np.n
     if a.summary.get("nominal_lifetime_days") is not None:
         span_days = min(span_days, float(a.summary["nominal_lifetime_days"]))
     res = propagate(
-        iso(a.start_utc), a.r_start, a.v_start, span_days * 86_400.0, atmosphere="nrlmsise00",
+        iso(a.start_utc), a.r_start, a.v_start, span_days * DAY_S, atmosphere="nrlmsise00",
         space_weather_text=Path(a.space_weather_table).read_text(encoding="utf-8"), cd=1.0,
         area_m2=float(a.summary["ballistic_coefficient_m2_kg"]), mass_kg=1.0,
         stop_altitude_km=float(scn.reentry_altitude_km), output_step_s=OEM_STEP_S,

@@ -20,9 +20,9 @@ import numpy as np
 
 from deorbit.orbit import R_EARTH_EQ_M
 from deorbit.scenario.base import MU_EARTH_M3_S2
+from deorbit.sims.units import DAY_S
 
 J2_EARTH = 1.0826266835531513e-3  # EGM2008 C20 (unnormalised), as the core's J2 gravity
-DAY_S = 86_400.0
 MAX_TRACK_POINTS = 20_000
 J2000_UTC = _dt.datetime(2000, 1, 1, 12, tzinfo=_dt.UTC)
 

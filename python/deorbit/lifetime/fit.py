@@ -31,6 +31,7 @@ from deorbit import _native
 from deorbit.errors import InputError
 from deorbit.lifetime.tle import SGP4_ERRORS, ElementSet, TrackingHistory, iso
 from deorbit.orbit import R_EARTH_EQ_M
+from deorbit.sims.units import DAY_S
 
 LOG = logging.getLogger("deorbit.lifetime")
 
@@ -135,7 +136,7 @@ def observed_mean_sma(sets: list[ElementSet]) -> tuple[np.ndarray, np.ndarray]:
     for k, es in enumerate(sets):
         period = 2.0 * math.pi / (float(es.satrec.no_kozai) / 60.0)  # type: ignore[attr-defined]
         jd, fr = jd_pair(es.epoch_utc)
-        frs = fr + _offsets(period) / 86400.0
+        frs = fr + _offsets(period) / DAY_S
         err, r_km, v_km_s = es.satrec.sgp4_array(np.full(frs.size, jd), frs)  # type: ignore[attr-defined]
         bad = np.asarray(err) != 0
         if bad.any():
@@ -286,7 +287,7 @@ def fit_ballistic_coefficient(
         raise InputError(f"invalid fit span {span_days:g} days: allowed {MIN_SPAN_DAYS / 4:g} to 3650 days")
     # the observable of every set in the widest window considered
     widest = span_days if span_days is not None else MAX_SPAN_DAYS
-    sets = [s for s in sets if (at_utc - s.epoch_utc).total_seconds() <= widest * 86400.0] or sets[-1:]
+    sets = [s for s in sets if (at_utc - s.epoch_utc).total_seconds() <= widest * DAY_S] or sets[-1:]
     sets, thinned = _thin(sets)
     abar, codes = observed_mean_sma(sets)
     for s, c in zip(sets, codes, strict=True):
@@ -299,7 +300,7 @@ def fit_ballistic_coefficient(
     abar = abar[keep]
     if not sets:
         raise InputError(f"{hist.path}: no element set before {iso(at_utc)} can be evaluated by SGP4")
-    t_days = np.array([(s.epoch_utc - at_utc).total_seconds() / 86400.0 for s in sets])
+    t_days = np.array([(s.epoch_utc - at_utc).total_seconds() / DAY_S for s in sets])
     if len(sets) == 1:
         return _first_guess(sets[0], prior_m2_kg, abar, t_days, rejected)
     span = span_days if span_days is not None else _auto_span_days(t_days, abar, reentry_altitude_km)

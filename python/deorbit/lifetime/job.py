@@ -20,7 +20,7 @@ import numpy as np
 
 from deorbit.lifetime.scenario import LifetimeScenario
 from deorbit.lifetime.tle import TrackingDataError, TrackingHistory, iso, read_tracking, utc
-from deorbit.sims.units import YEAR_DAYS
+from deorbit.sims.units import DAY_S, YEAR_DAYS
 
 LOG = logging.getLogger("deorbit.lifetime")
 DENSITY_SIGMA_REL = 0.15
@@ -96,7 +96,7 @@ def initial_state(
     try:
         r_teme, v_teme = es.teme_state(at)
     except TrackingDataError as exc:
-        days = (at - es.epoch_utc).total_seconds() / 86400.0
+        days = (at - es.epoch_utc).total_seconds() / DAY_S
         raise TrackingDataError(
             f"{hist.path}: --at {iso(at)} is {days:.2f} days after the last element set before it; {exc}"
         ) from None

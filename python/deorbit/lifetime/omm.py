@@ -16,6 +16,7 @@ import re
 from datetime import UTC, datetime
 
 from deorbit.lifetime.tle import LOG, ElementSet, TrackingDataError, _Rejected, element_set, utc
+from deorbit.sims.units import DAY_S
 
 REQUIRED = (
     "EPOCH",
@@ -101,7 +102,7 @@ def _element_set(path: str, fields: Fields) -> tuple[str, ElementSet, str]:
         WGS72,
         "i",
         int(num["NORAD_CAT_ID"]),
-        (epoch - _EPOCH0).total_seconds() / 86400.0,
+        (epoch - _EPOCH0).total_seconds() / DAY_S,
         num["BSTAR"],
         ndot / _NDOT_UNITS,
         nddot / _NDDOT_UNITS,

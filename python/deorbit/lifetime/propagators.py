@@ -35,10 +35,10 @@ from deorbit import _native
 from deorbit.errors import InputError
 from deorbit.lifetime.teme import _epoch_text
 from deorbit.schema import limits
+from deorbit.sims.units import DAY_S
 
 __all__ = ["METHODS", "DecayResult", "predict_decay"]
 
-DAY_S = 86_400.0
 YEAR_S = 365.25 * DAY_S
 #: The methods ``predict_decay`` accepts (the core's vocabulary of its ``method`` field).
 METHODS = ("auto", "averaged", "numerical")

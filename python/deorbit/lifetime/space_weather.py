@@ -33,6 +33,7 @@ import numpy as np
 from deorbit.errors import DataError, InputError
 from deorbit.lifetime import cssi
 from deorbit.lifetime import solar_cycle as sc
+from deorbit.sims.units import DAY_S
 
 MODES = ("as-of", "observed", "file:PATH", "constant")
 CONSTANT_HISTORY_DAYS = 3660
@@ -47,7 +48,7 @@ REPEAT_MONTHS = 132
 MAX_HORIZON_YEARS = 300.0
 #: Days before the epoch that `series()` holds (for plots).
 PLOT_HISTORY_DAYS = 730
-CACHE_MAX_AGE_S = 7 * 86400.0
+CACHE_MAX_AGE_S = 7 * DAY_S
 #: The cache is trimmed (oldest first) to this size when a table is written.
 CACHE_MAX_BYTES = 2 * 1024**3
 #: A table may miss at most this many days in a row (the core's rule: the previous day holds).
@@ -66,7 +67,7 @@ def _utc_mjd(at: datetime | str) -> float:
         raise InputError(f"invalid epoch {at!r}: expected a datetime")
     if at.tzinfo is None:
         at = at.replace(tzinfo=UTC)
-    return (at - _MJD0).total_seconds() / 86400.0
+    return (at - _MJD0).total_seconds() / DAY_S
 
 
 def _iso_day(mjd: int) -> str:

@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from deorbit.errors import InputError
+from deorbit.sims.units import DAY_S
 
 MAX_FILE_BYTES = 64 * 1024 * 1024
 """The largest tracking file read (64 MiB ≈ 450 000 element sets): larger is refused before it is read."""
@@ -38,7 +39,7 @@ SGP4_ERRORS = {
 }
 _JD_UNIX = 2440587.5
 LOG = logging.getLogger("deorbit.lifetime")
-_DAY_S = 86400.0
+_DAY_S = DAY_S
 
 
 class TrackingDataError(InputError):
