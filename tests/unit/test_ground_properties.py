@@ -8,6 +8,7 @@ import math
 import urllib.parse
 
 import pytest
+from deorbit.cli_helpers import port
 from deorbit.errors import InputError
 from deorbit.ground import cli
 from deorbit.ground.commands import read_key_file
@@ -47,7 +48,7 @@ def test_parameter(text):
 @settings(max_examples=150, deadline=None)
 @given(TEXT, st.sampled_from(["_timeout", "_limit", "_key_id", "_port"]))
 def test_numbers(text, parse):
-    value, err = _takes(getattr(cli, parse), text)
+    value, err = _takes(port if parse == "_port" else getattr(cli, parse), text)  # (--port: the shared parser)
     if err is None:
         bounds = {"_timeout": (0.0, cli.MAX_TIMEOUT_S), "_limit": (1, cli.MAX_TM_LIMIT), "_key_id": (0, 0xFFFF),
                   "_port": (1, 65535)}[parse]
