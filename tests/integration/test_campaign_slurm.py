@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -20,7 +21,11 @@ from deorbit.campaign import CampaignError, CampaignWarning, load_results, read_
 from deorbit.campaign.backends import make_backend
 from slurm_cluster import SlurmCluster, unavailable
 
+_SIGINT_BEFORE = signal.getsignal(signal.SIGINT)
 pytest.importorskip("dask_jobqueue")
+# its import replaces the process's SIGINT handler (see campaign.backends._import_job_queue): put back the one
+# pytest had, so that the Ctrl-C tests collected after this module see the default handler
+signal.signal(signal.SIGINT, _SIGINT_BEFORE)
 
 ROOT = Path(__file__).resolve().parents[2]
 RUNS = 4
