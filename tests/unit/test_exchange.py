@@ -106,6 +106,22 @@ def test_window_track_geometry(trajectory):
     assert np.all((track.lon_deg >= -180) & (track.lon_deg < 180))
 
 
+def test_window_track_reaches_the_95_percent_epoch_past_the_nominal_reentry(trajectory):
+    """The longest runs re-enter after the nominal decay curve ends: the track must go on to the 95 % epoch
+    (it used to stop at the nominal re-entry, drawing the 95 % point at the median's place)."""
+    _t, r, v = trajectory
+    days = np.linspace(0.0, 3.5, 36)  # the nominal re-enters at 3.5 days
+    alt = np.linspace(400.0, 120.0, 36)
+    track = window_track(EPOCH, r[0], v[0], days, alt, 3.0, 3.4, 4.0)
+    assert track.end_days == pytest.approx(4.0) and track.t_days[-1] == pytest.approx(4.0)
+    late = track.t_days > 3.5
+    assert late.sum() > 10
+    # the object keeps moving along its orbit there (not parked at the last point of the curve)
+    assert np.ptp(track.lat_deg[late]) > 10.0
+    full = window_track(EPOCH, r[0], v[0], np.append(days, 4.0), np.append(alt, 120.0), 3.0, 3.4, 4.0)
+    assert np.allclose(track.lat_deg, full.lat_deg) and np.allclose(track.lon_deg, full.lon_deg)
+
+
 def test_prediction_czml_times_and_positions_match_the_source(trajectory):
     t, r, v = trajectory
     days = np.linspace(0.0, 10.0, 101)

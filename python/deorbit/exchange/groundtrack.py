@@ -63,7 +63,12 @@ def window_track(epoch: _dt.datetime, r_gcrf_m, v_gcrf_m_s, decay_t_days, decay_
     def cumulative(rate: np.ndarray) -> np.ndarray:
         return np.concatenate([[0.0], np.cumsum(0.5 * (rate[1:] + rate[:-1]) * np.diff(td) * DAY_S)])
 
-    end_days = min(end_days, float(td[-1]))
+    if end_days > td[-1]:
+        # A run that lives longer than the nominal one re-enters after the nominal curve ends (the 95 %
+        # epoch is often past it): the track goes on at the curve's last (re-entry) altitude, its rates held,
+        # so that the 95 % point lies where the window ends, not at the nominal re-entry.
+        td = np.append(td, end_days)
+        raan_rate, u_rate = np.append(raan_rate, raan_rate[-1]), np.append(u_rate, u_rate[-1])
     start_days = min(max(start_days, float(td[0])), end_days)
     span_s = (end_days - start_days) * DAY_S
     step = max(step_s, span_s / MAX_TRACK_POINTS)
