@@ -167,8 +167,13 @@ def check_output_file(path: str | os.PathLike[str], what: str = "--out") -> Path
     return target
 
 
-RESULT_SUFFIXES = frozenset({".json", ".jsonl", ".csv", ".parquet", ".png", ".txt", ".log"})
-"""The types of the files a result directory holds (summary, tables, events, plots, logs)."""
+RESULT_SUFFIXES = frozenset({".json", ".jsonl", ".csv", ".parquet", ".png", ".txt", ".log", ".toml", ".html",
+                             ".rdm", ".oem", ".czml"})
+"""The types of the files a result directory holds (summary, tables, events, plots, logs, the scenario it
+came from, its report, the exchange messages of a lifetime or compliance run)."""
+RUNS_DIR = "runs"
+"""The one sub-directory a result may hold: the campaign of a lifetime or compliance prediction's runs
+(recognised by its manifest.json)."""
 _FOREIGN_SHOWN = 3
 
 
@@ -188,11 +193,18 @@ def _entries(directory: Path) -> list[os.DirEntry[str]]:
 
 def is_previous_result(directory: Path) -> bool:
     """An existing directory a new result may replace as a whole: empty, or regular files only, either all
-    of :data:`RESULT_FILES` or a ``summary.json`` and files of the types in :data:`RESULT_SUFFIXES`."""
+    of :data:`RESULT_FILES` or a ``summary.json`` and files of the types in :data:`RESULT_SUFFIXES` (then
+    also the :data:`RUNS_DIR` campaign of a lifetime or compliance prediction)."""
     entries = _entries(directory)
     names = {e.name for e in entries}
-    if not all(e.is_file(follow_symlinks=False) for e in entries):
+    runs = [e for e in entries if e.name == RUNS_DIR and e.is_dir(follow_symlinks=False)
+            and os.path.isfile(os.path.join(e.path, "manifest.json"))]
+    if not all(e.is_file(follow_symlinks=False) for e in entries if e not in runs):
         return False
+    if runs:
+        if "summary.json" not in names:
+            return False
+        names -= {RUNS_DIR}
     typed = all(os.path.splitext(n)[1] in RESULT_SUFFIXES and not n.startswith(".") for n in names)
     return names <= RESULT_FILES or ("summary.json" in names and typed)
 

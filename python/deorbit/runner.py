@@ -35,7 +35,7 @@ def run_scenario_file(
         values["duration_days"] = duration_days
     scn = with_overrides(scn, values, source=str(path))
     with staged_output_dir(out_dir) as stage:
-        return kind.run(
+        summary = kind.run(
             scn,
             stage,
             base_dir=str(Path(path).resolve().parent),
@@ -43,6 +43,26 @@ def run_scenario_file(
             plots=plots,
             progress=progress,
         )
+        keep_scenario(stage, path, values)
+        return summary
 
 
-__all__ = ["DURATION_FLAG", "run_scenario_file", "with_duration", "with_overrides"]
+SCENARIO_COPY = "scenario.toml"
+
+
+def keep_scenario(out_dir: Path, path: str | Path, overrides: dict[str, Any]) -> None:
+    """Keeps the scenario a run came from in its result directory (``scenario.toml``: the file's text under a
+    comment naming it and the command-line overrides; `deorbit report` shows it), unless the kind's job wrote
+    its own."""
+    target = Path(out_dir) / SCENARIO_COPY
+    if target.exists() or (Path(out_dir) / "inputs.toml").exists():
+        return
+    given = {k: v for k, v in overrides.items() if v is not None}
+    head = f"# scenario file: {Path(path).resolve()}\n"
+    if given:
+        head += "# command-line overrides: " + ", ".join(f"{k} = {v!r}" for k, v in sorted(given.items())) + "\n"
+    text = Path(path).read_text(encoding="utf-8", errors="replace")
+    target.write_text(head + text, encoding="utf-8")
+
+
+__all__ = ["DURATION_FLAG", "SCENARIO_COPY", "keep_scenario", "run_scenario_file", "with_duration", "with_overrides"]

@@ -108,10 +108,10 @@ def test_space_weather_file_not_utf8_or_missing(tmp_path, capsys):
 def test_result_appears_whole_and_replaces_a_previous_one(tmp_path, capsys):
     out = tmp_path / "out"
     rc, stdout, _ = cli(capsys, "run", ORBIT, "-o", str(out), *QUICK)
-    assert rc == 0 and sorted(p.name for p in out.iterdir()) == ["summary.json", "trajectory.parquet"]
+    assert rc == 0 and sorted(p.name for p in out.iterdir()) == ["scenario.toml", "summary.json", "trajectory.parquet"]
     assert json.loads((out / "summary.json").read_text())["name"] == json.loads(stdout)["name"]
     rc, _, _ = cli(capsys, "run", ORBIT, "-o", str(out), "--format", "csv", *QUICK)
-    assert rc == 0 and sorted(p.name for p in out.iterdir()) == ["summary.json", "trajectory.csv"]
+    assert rc == 0 and sorted(p.name for p in out.iterdir()) == ["scenario.toml", "summary.json", "trajectory.csv"]
     assert siblings(out) == []
 
 
@@ -135,8 +135,35 @@ def test_a_previous_result_is_replaced_as_a_whole(tmp_path, capsys):
     for name in ("summary.json", "guidance.json", "ground_track.png", "events.jsonl"):
         (out / name).write_text("{}")  # a previous result of another kind
     rc, _, _ = cli(capsys, "run", ORBIT, "-o", str(out), *QUICK)
-    assert rc == 0 and sorted(p.name for p in out.iterdir()) == ["summary.json", "trajectory.parquet"]
+    assert rc == 0 and sorted(p.name for p in out.iterdir()) == ["scenario.toml", "summary.json", "trajectory.parquet"]
     assert siblings(out) == []
+
+
+def test_a_compliance_result_with_its_runs_campaign_is_a_previous_result(tmp_path):
+    """A lifetime/compliance result (its RDM, OEM, CZML, scenario, report and the runs' campaign) may be
+    replaced by a rerun into the same -o (it used to be refused as not a deorbit result); a folder that
+    only looks like one is not."""
+    from deorbit._io import is_previous_result
+
+    out = tmp_path / "out"
+    (out / "runs" / "runs").mkdir(parents=True)
+    (out / "runs" / "manifest.json").write_text("{}")
+    (out / "runs" / "runs" / "chunk-000000.parquet").write_text("")
+    for name in ("summary.json", "reentry.rdm", "trajectory.oem", "prediction.czml", "scenario.toml",
+                 "report.html", "footprint.png", "decay.parquet"):
+        (out / name).write_text("x")
+    assert is_previous_result(out)
+    (out / "summary.json").unlink()
+    assert not is_previous_result(out)  # no summary: not ours
+    (out / "summary.json").write_text("{}")
+    (out / "runs" / "manifest.json").unlink()
+    assert not is_previous_result(out)  # a sub-directory that is not a campaign
+    (out / "runs" / "manifest.json").write_text("{}")
+    (out / "mine").mkdir()
+    assert not is_previous_result(out)
+    (out / "mine").rmdir()
+    (out / "notes.docx").write_text("x")
+    assert not is_previous_result(out)
 
 
 def test_a_symlink_to_a_previous_result_keeps_the_link_and_replaces_its_target(tmp_path, capsys):
@@ -145,7 +172,7 @@ def test_a_symlink_to_a_previous_result_keeps_the_link_and_replaces_its_target(t
     link.symlink_to(real, target_is_directory=True)
     rc, _, _ = cli(capsys, "run", ORBIT, "-o", str(link), *QUICK)
     assert rc == 0 and link.is_symlink() and link.resolve() == real.resolve()
-    assert sorted(p.name for p in real.iterdir()) == ["summary.json", "trajectory.parquet"]
+    assert sorted(p.name for p in real.iterdir()) == ["scenario.toml", "summary.json", "trajectory.parquet"]
     assert siblings(link) == [] and siblings(real) == []
     (tmp_path / "dangling").symlink_to(tmp_path / "nowhere")
     rc, _, err = cli(capsys, "run", ORBIT, "-o", str(tmp_path / "dangling"), *QUICK)

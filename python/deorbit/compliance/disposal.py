@@ -100,7 +100,8 @@ def measure_p1_deceleration(engine: str, altitude_km: float, inclination_deg: fl
     if not decel > 0:
         raise InputError(f"the P1 run of engine {engine!r} did not lower the orbit (da/dt = {slope:.3g} m/s)")
     return decel, {"engine": engine, "da_dt_km_per_day": slope * DAY_S / 1000.0, "deceleration_m_s2": decel,
-                   "duty_fraction": res["summary"].get("thruster_duty_fraction"), "p1_run_days": P1_MEASURE_DAYS}
+                   "duty_fraction": res["summary"].get("thruster_duty_fraction"), "run_days": P1_MEASURE_DAYS,
+                   "mass_kg": float(scn.spacecraft.mass_kg)}
 
 
 def lowered_sma_m(a0_m: float, deceleration_m_s2: float, thrust_s: float) -> float:
