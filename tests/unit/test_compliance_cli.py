@@ -85,3 +85,34 @@ def test_bad_input_names_the_option(extra, message, tmp_path):
     p = run_cli("compliance", *ORBIT, *BODY, "--runs", "1", *extra, "-o", str(tmp_path / "o"), "--quiet")
     assert p.returncode == 2 and message in p.stderr and "Traceback" not in p.stderr, p.stderr
     assert not (tmp_path / "o").exists()
+
+
+def test_a_lifetime_prediction_gets_the_rdm_oem_czml_and_footprint(tmp_path):
+    """The exchange files of a plain `deorbit lifetime` prediction (no disposal, no rules), written by the
+    same code as compliance's: the RDM's lifetime and window are the summary's, the OEM/CZML trajectory
+    starts at the prediction epoch from the initial state, the footprint's track spans the 5-95 % window."""
+    from deorbit import cli as _cli
+    from deorbit.compliance.job import write_lifetime_exchange
+    from deorbit.lifetime.cli import scenario_from_args
+    from deorbit.lifetime.job import initial_state, predict_lifetime
+
+    args = _cli.build_parser(["lifetime"]).parse_args(
+        ["lifetime", *ORBIT, *BODY, "--runs", "4", "--seed", "3"])
+    scn = scenario_from_args(args)
+    pred = predict_lifetime(scn, runs_dir=tmp_path / "runs", backend={"progress": False, "workers": 1})
+    files, plots = write_lifetime_exchange(pred, scn, tmp_path)
+    assert files == ["reentry.rdm", "trajectory.oem", "prediction.czml"] and plots == ["footprint.png"]
+    s = pred.summary
+    rdm = (tmp_path / "reentry.rdm").read_text()
+    assert f"ORBIT_LIFETIME       = {s['lifetime_days']!r} [d]" in rdm
+    assert f"ORBIT_LIFETIME_WINDOW_END = {s['lifetime_days_p95']!r} [d]" in rdm
+    assert f"ORBIT_LIFETIME_WINDOW_START = {s['lifetime_days_p05']!r} [d]" in rdm
+    czml = {p["id"]: p for p in json.loads((tmp_path / "prediction.czml").read_text())}
+    at, r0, _v0, _ = initial_state(scn, None)
+    pos = czml["trajectory"]["position"]
+    assert pos["epoch"].startswith(at.strftime("%Y-%m-%dT%H:%M:%S"))
+    first = pos["cartesian"][:4]
+    assert first[0] == 0.0 and first[1:] == pytest.approx(r0, abs=1e-3)
+    line = czml["reentry_window"]["polyline"]["positions"]["cartographicDegrees"]
+    assert len(line) >= 3 * 10
+    assert (tmp_path / "footprint.png").stat().st_size > 10_000

@@ -282,7 +282,6 @@ def write_outputs(scn: ComplianceScenario, a: Assessment, out_dir: Path, plots: 
     """Writes the assessment's files into ``out_dir`` and returns the summary (as written); ``label``: the
     output directory's name shown in the report (``out_dir`` may be a staged temporary one)."""
     from deorbit._io import write_json
-    from deorbit.exchange import prediction_czml, write_czml, write_oem, write_rdm
     from deorbit.lifetime.job import write_outputs as write_lifetime
     from deorbit.lifetime.toml_text import toml_text
 
@@ -291,24 +290,11 @@ def write_outputs(scn: ComplianceScenario, a: Assessment, out_dir: Path, plots: 
     summary = dict(a.summary)
     summary["files"] = list(lifetime_summary.get("files", []))
     summary["plots"] = list(lifetime_summary.get("plots", []))
-    name = str(summary.get("object_name") or summary.get("object_id") or scn.name)
-    if summary.get("lifetime_days") is not None:
-        write_rdm(out_dir / "reentry.rdm", summary, object_name=name)
-        summary["files"].append("reentry.rdm")
-    t, r, v = trajectory(a, scn)
-    if t.size >= 2:
-        write_oem(out_dir / "trajectory.oem", a.start_utc, t, r, v, object_name=name,
-                  object_id=str(summary.get("object_id") or "UNKNOWN"),
-                  comment=f"deorbit: predicted trajectory from {a.start_utc.isoformat()} (numerical, C_b "
-                          f"{summary['ballistic_coefficient_m2_kg']:.5g} m2/kg)")
-        write_czml(out_dir / "prediction.czml",
-                   prediction_czml(name, a.start_utc, t, r, a.track, summary.get("reentry_utc")))
-        summary["files"] += ["trajectory.oem", "prediction.czml"]
-    if plots and a.track is not None:
-        from deorbit.compliance.footprint import footprint_plot
-
-        footprint_plot(a.track, out_dir / "footprint.png", title=f"{name}: re-entry window footprint")
-        summary["plots"].append("footprint.png")
+    files, plot_files = exchange_outputs(summary, a, out_dir, oem_days=scn.oem_days,
+                                         reentry_altitude_km=scn.reentry_altitude_km, plots=plots,
+                                         fallback_name=scn.name)
+    summary["files"] += files
+    summary["plots"] += plot_files
     (out_dir / "scenario.toml").write_text(toml_text(scn.model_dump(exclude_none=True)), encoding="utf-8")
     summary["files"] += ["scenario.toml", "report.html"]
     write_json(out_dir / "summary.json", summary)
@@ -318,21 +304,77 @@ def write_outputs(scn: ComplianceScenario, a: Assessment, out_dir: Path, plots: 
     return summary
 
 
-def trajectory(a: Assessment, scn: ComplianceScenario) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def exchange_outputs(summary: dict[str, Any], a: Assessment, out_dir: Path, *, oem_days: float,
+                     reentry_altitude_km: float, plots: bool = True,
+                     fallback_name: str = "object") -> tuple[list[str], list[str]]:
+    """The exchange files of a prediction (``reentry.rdm``, ``trajectory.oem``, ``prediction.czml``) and the
+    footprint map, written into ``out_dir``; returns (files, plots) written. ``summary`` holds the lifetime
+    keys (``deorbit lifetime`` or ``compliance``)."""
+    from deorbit.exchange import prediction_czml, write_czml, write_oem, write_rdm
+
+    files: list[str] = []
+    plot_files: list[str] = []
+    name = str(summary.get("object_name") or summary.get("object_id") or summary.get("name") or fallback_name)
+    if summary.get("lifetime_days") is not None:
+        write_rdm(out_dir / "reentry.rdm", summary, object_name=name)
+        files.append("reentry.rdm")
+    t, r, v = trajectory(a, oem_days, reentry_altitude_km)
+    if t.size >= 2:
+        write_oem(out_dir / "trajectory.oem", a.start_utc, t, r, v, object_name=name,
+                  object_id=str(summary.get("object_id") or "UNKNOWN"),
+                  comment=f"deorbit: predicted trajectory from {a.start_utc.isoformat()} (numerical, C_b "
+                          f"{summary['ballistic_coefficient_m2_kg']:.5g} m2/kg)")
+        write_czml(out_dir / "prediction.czml",
+                   prediction_czml(name, a.start_utc, t, r, a.track, summary.get("reentry_utc")))
+        files += ["trajectory.oem", "prediction.czml"]
+    if plots and a.track is not None:
+        from deorbit.compliance.footprint import footprint_plot
+
+        footprint_plot(a.track, out_dir / "footprint.png", title=f"{name}: re-entry window footprint")
+        plot_files.append("footprint.png")
+    return files, plot_files
+
+
+def lifetime_assessment(pred: Any, start_utc: datetime, r0: list[float], v0: list[float]) -> Assessment:
+    """A lifetime prediction (no disposal, no rules) as an :class:`Assessment`, for :func:`exchange_outputs`:
+    ``start_utc``, ``r0``, ``v0`` are its epoch and initial GCRF state (``deorbit.lifetime.job.initial_state``)."""
+    s = pred.summary
+    track = None
+    p05, med, p95 = (s.get(k) for k in ("lifetime_days_p05", "lifetime_days", "lifetime_days_p95"))
+    if None not in (p05, med, p95) and pred.nominal.t_days.size > 1:
+        from deorbit.exchange.groundtrack import window_track
+
+        track = window_track(start_utc, r0, v0, pred.nominal.t_days, pred.nominal.mean_altitude_km, p05, med, p95)
+    return Assessment(dict(s), pred, start_utc, list(r0), list(v0), pred.source.table_path(None), track)
+
+
+def write_lifetime_exchange(pred: Any, scn: Any, out_dir: Path, base_dir: str | None = None,
+                            plots: bool = True) -> tuple[list[str], list[str]]:
+    """The RDM, OEM, CZML and footprint of a ``deorbit lifetime`` prediction ``pred`` of the lifetime
+    scenario ``scn`` (a one-day OEM/CZML trajectory, or to re-entry)."""
+    from deorbit.lifetime.job import initial_state
+
+    at, r0, v0, _ = initial_state(scn, base_dir)
+    a = lifetime_assessment(pred, at, r0, v0)
+    return exchange_outputs(dict(pred.summary), a, Path(out_dir), oem_days=1.0,
+                            reentry_altitude_km=scn.reentry_altitude_km, plots=plots, fallback_name=scn.name)
+
+
+def trajectory(a: Assessment, oem_days: float, reentry_altitude_km: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The predicted trajectory for the OEM and CZML: the core's numerical propagation from the start of the
     (disposed) prediction over ``oem_days`` (or to re-entry), with its C_b and the prediction's space
     weather (median forecast)."""
     from deorbit.lifetime.tle import iso
     from deorbit.orbit import propagate
 
-    span_days = scn.oem_days
+    span_days = oem_days
     if a.summary.get("nominal_lifetime_days") is not None:
         span_days = min(span_days, float(a.summary["nominal_lifetime_days"]))
     res = propagate(
         iso(a.start_utc), a.r_start, a.v_start, span_days * 86_400.0, atmosphere="nrlmsise00",
         space_weather_text=Path(a.space_weather_table).read_text(encoding="utf-8"), cd=1.0,
         area_m2=float(a.summary["ballistic_coefficient_m2_kg"]), mass_kg=1.0,
-        stop_altitude_km=float(scn.reentry_altitude_km), output_step_s=OEM_STEP_S,
+        stop_altitude_km=float(reentry_altitude_km), output_step_s=OEM_STEP_S,
     )
     return np.asarray(res["t_s"]), np.asarray(res["r_gcrf_m"]), np.asarray(res["v_gcrf_m_s"])
 
@@ -349,4 +391,5 @@ def run(scn: ComplianceScenario, out_dir: Path, base_dir: str | None = None, fmt
     return write_outputs(scn, a, out_dir, scn.output.plots if plots is None else plots, fmt or scn.output.format)
 
 
-__all__ = ["Assessment", "assess", "run", "trajectory", "write_outputs"]
+__all__ = ["Assessment", "assess", "exchange_outputs", "lifetime_assessment", "run", "trajectory",
+           "write_lifetime_exchange", "write_outputs"]
