@@ -112,6 +112,12 @@ def test_report_of_a_campaign_directory_shows_its_summary_and_texts(tmp_path):
     assert summary == {**summarize(tmp_path / "c"), "kind": summary["kind"]}
     assert "<h3>campaign</h3>" in text and "<h3>base scenario</h3>" in text and "[[dispersion]]" in text
     assert display_number(summary["orbit"]["max_lifetime_days"]) in text
+    # a campaign says so in its title; its statistics are tables (a row per metric), not flat rows
+    assert summary["kind"] == "campaign (orbit)" and "<h1>campaign (orbit):" in text
+    assert "<h2>metrics</h2>" in text and "metrics.lifetime_days.median" not in text
+    med = summary["metrics"]["lifetime_days"]["median"]
+    row = text[text.index("<th>lifetime_days</th>", text.index("<h2>metrics</h2>")):]
+    assert f'<td class="num">{display_number(med)}</td>' in row[: row.index("</tr>")]
 
 
 def test_report_errors_name_the_argument(tmp_path):
@@ -123,3 +129,14 @@ def test_report_errors_name_the_argument(tmp_path):
     rc = run_cli("report", str(tmp_path))
     assert rc.returncode == 2 and "not a JSON file" in rc.stderr
     assert not (tmp_path / "report.html").exists()
+
+
+def test_a_run_keeps_its_scenario_and_the_report_shows_it_without_being_told(orbit_dir):
+    """`deorbit run` keeps scenario.toml (the file's text, its path and the overrides), so that the report
+    of the directory alone shows the scenario the run came from."""
+    kept = (orbit_dir / "scenario.toml").read_text()
+    original = (ROOT / "scenarios/orbit/leo_400km_14d.toml").read_text()
+    assert kept.endswith(original) and "leo_400km_14d.toml" in kept.splitlines()[0]
+    assert "duration_days = 1.0" in kept.splitlines()[1]
+    text, _ = build_report(orbit_dir)
+    assert "<h3>scenario.toml</h3>" in text and "[spacecraft]" in text and "keeps no scenario file" not in text

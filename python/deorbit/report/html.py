@@ -30,10 +30,11 @@ padding:0 1em;color:#1b1f24;line-height:1.4}
 h1{font-size:1.6em;margin-bottom:.2em}h2{font-size:1.2em;border-bottom:1px solid #d0d7de;padding-bottom:.2em;
 margin-top:1.8em}
 table{border-collapse:collapse;font-size:.92em}td,th{border:1px solid #d0d7de;padding:.25em .6em;text-align:left;
-vertical-align:top}th{background:#f6f8fa}td.num{text-align:right;font-variant-numeric:tabular-nums}
+vertical-align:top}th{background:#f6f8fa}td.num{text-align:right;font-variant-numeric:tabular-nums;white-space:nowrap}
 .ok{color:#116329;font-weight:600}.fail{color:#a40e26;font-weight:600}.meta{color:#57606a;font-size:.9em}
 figure{margin:1em 0}figure img{max-width:100%;border:1px solid #d0d7de}figcaption{color:#57606a;font-size:.9em}
 pre{background:#f6f8fa;padding:.8em;overflow-x:auto;font-size:.85em}
+.wide{overflow-x:auto;max-width:100%}.wide table{font-size:.85em}
 """
 
 
@@ -79,9 +80,37 @@ def headline_rows(summary: dict[str, Any]) -> list[tuple[str, str]]:
                 rows.append((name, f"({len(value)} values)"))
 
     for key, value in summary.items():
-        if key != "rules":
+        if key != "rules" and key not in _stat_sections(summary):
             add(str(key), value, 0)
     return rows
+
+
+def _stat_sections(summary: dict[str, Any]) -> dict[str, dict[str, dict[str, Any]]]:
+    """The sections of the summary that are tables of statistics (a campaign's ``metrics``, ``inputs``): a
+    dict of at least two entries, each a dict of scalars; shown as one table each (a row per entry, a column
+    per statistic), not as hundreds of ``section.entry.statistic`` rows."""
+    out = {}
+    for key, value in summary.items():
+        if (isinstance(value, dict) and len(value) >= 2
+                and all(isinstance(v, dict) and v and all(_is_scalar(x) for x in v.values()) for v in value.values())):
+            out[str(key)] = value
+    return out
+
+
+def _stat_table(section: dict[str, dict[str, Any]]) -> str:
+    cols: list[str] = []
+    for entry in section.values():
+        cols += [c for c in entry if c not in cols]
+    head = "<tr><th></th>" + "".join(f"<th>{html.escape(c)}</th>" for c in cols) + "</tr>"
+    body = []
+    for name, entry in section.items():
+        cells = []
+        for c in cols:
+            v = entry.get(c)
+            cls = ' class="num"' if isinstance(v, int | float) and not isinstance(v, bool) else ""
+            cells.append(f"<td{cls}>{html.escape(_scalar_text(v)) if c in entry else ''}</td>")
+        body.append(f"<tr><th>{html.escape(name)}</th>{''.join(cells)}</tr>")
+    return f'<div class="wide"><table>{head}{"".join(body)}</table></div>'
 
 
 def _table(rows: list[tuple[str, str]]) -> str:
@@ -142,7 +171,7 @@ def _load_summary(directory: Path) -> tuple[dict[str, Any], list[tuple[str, str]
             if isinstance(manifest.get(key), str):
                 scenarios.append((title, manifest[key]))
         summary = dict(summarize(str(directory)))
-        summary.setdefault("kind", f"campaign ({manifest.get('kind', '?')})")
+        summary["kind"] = f"campaign ({summary.get('kind') or manifest.get('kind', '?')})"
         return summary, scenarios
     raise InputError(
         f"invalid DIR {str(directory)!r}: no {SUMMARY} (a run's result) or {MANIFEST} (a campaign) there"
@@ -179,6 +208,8 @@ def build_report(directory: str | Path, scenario_file: str | Path | None = None,
     if isinstance(rules, list) and rules and all(isinstance(r, dict) for r in rules):
         parts += ["<h2>Rules</h2>", _rule_table(rules)]
     parts += ["<h2>Headline figures</h2>", _table(headline_rows(summary))]
+    for key, section in _stat_sections(summary).items():
+        parts += [f"<h2>{html.escape(key)}</h2>", _stat_table(section)]
     images = _images(d)
     parts.append("<h2>Plots</h2>")
     if not images:

@@ -51,6 +51,9 @@ def _cmd_mission(args) -> int:
         summary = run(scn, stage, base_dir=str(Path(args.scenario).resolve().parent), fmt=args.format,
                       plots=not args.no_plots, progress=not args.quiet,
                       ground=ground)
+        from deorbit.runner import keep_scenario
+
+        keep_scenario(stage, args.scenario, overrides(args))  # shown by `deorbit report`
     if args.json:
         print(dumps(summary))
     else:
