@@ -145,7 +145,8 @@ def test_p2_czml_of_a_result_directory(tmp_path):
     t = np.arange(0.0, 600.0, 60.0)
     cols = {"t_s": t, "lat_deg": np.linspace(10, 20, t.size), "lon_deg": np.linspace(100, 110, t.size),
             "altitude_km": np.linspace(200, 100, t.size), "guidance_lat_deg": np.linspace(11, 21, t.size),
-            "guidance_lon_deg": np.linspace(101, 111, t.size)}
+            "guidance_lon_deg": np.linspace(101, 111, t.size), "guidance_altitude_km": np.linspace(201, 99, t.size)}
+    cols["guidance_lat_deg"][0] = np.nan  # no guidance at that sample: left out of its track
     import pyarrow as pa
     import pyarrow.parquet as pq
 
@@ -158,7 +159,12 @@ def test_p2_czml_of_a_result_directory(tmp_path):
     assert np.array_equal(flown[:, 0], t) and np.array_equal(flown[:, 1], cols["lon_deg"])
     assert np.array_equal(flown[:, 2], cols["lat_deg"]) and np.allclose(flown[:, 3], 1e3 * cols["altitude_km"])
     g = np.array(by_id["guidance"]["polyline"]["positions"]["cartographicDegrees"]).reshape(-1, 3)
-    assert np.array_equal(g[:, 1], cols["guidance_lat_deg"])
+    assert np.array_equal(g[:, 1], cols["guidance_lat_deg"][1:])
+    go = np.array(by_id["guidance_object"]["position"]["cartographicDegrees"]).reshape(-1, 4)
+    assert np.array_equal(go[:, 0], t[1:]) and np.array_equal(go[:, 1], cols["guidance_lon_deg"][1:])
+    assert np.array_equal(go[:, 2], cols["guidance_lat_deg"][1:])
+    assert np.allclose(go[:, 3], 1e3 * cols["guidance_altitude_km"][1:])
+    assert by_id["guidance_object"]["position"]["epoch"].startswith("2020-01-01T00:00:00")
     assert by_id["target"]["position"]["cartographicDegrees"][:2] == [110.5, 20.5]
 
 

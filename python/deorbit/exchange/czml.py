@@ -125,6 +125,20 @@ def p2_czml(result_dir: str | Path) -> str:
             ok = np.isfinite(series["guidance_lat_deg"]) & np.isfinite(series["guidance_lon_deg"])
             packets.append(_ground_line("guidance", f"{name}: guidance (predicted track)",
                                         series["guidance_lon_deg"][ok], series["guidance_lat_deg"][ok], GREEN, 2.0))
+            if "guidance_altitude_km" in series:  # the guidance's object itself, time-tagged as the flown one
+                ok &= np.isfinite(series["guidance_altitude_km"])
+                tg = t[ok]
+                if tg.size >= 2:
+                    packets.append(c.Packet(
+                        id="guidance_object", name=f"{name}: guidance (predicted position)",
+                        availability=TimeInterval(start=epoch + _dt.timedelta(seconds=float(tg[0])),
+                                                  end=epoch + _dt.timedelta(seconds=float(tg[-1]))),
+                        position=c.Position(epoch=epoch, cartographicDegrees=_interleave(
+                            tg, [series["guidance_lon_deg"][ok], series["guidance_lat_deg"][ok],
+                                 1000.0 * series["guidance_altitude_km"][ok]])),
+                        path=c.Path(show=True, width=1, leadTime=0, trailTime=1e7, material=_material(GREEN)),
+                        point=c.Point(pixelSize=5, color=c.Color(rgba=GREEN)),
+                    ))
     else:
         packets.append(_document_packet(name, epoch, epoch + _dt.timedelta(hours=1)))
     if summary.get("target_lat_deg") is not None:
@@ -146,7 +160,8 @@ def _read_series(d: Path) -> dict[str, np.ndarray] | None:
 
                 table = pc.read_csv(p)
             cols = {k: np.asarray(table.column(k).to_numpy(), dtype=float) for k in table.column_names
-                    if k in ("t_s", "lat_deg", "lon_deg", "altitude_km", "guidance_lat_deg", "guidance_lon_deg")}
+                    if k in ("t_s", "lat_deg", "lon_deg", "altitude_km", "guidance_lat_deg", "guidance_lon_deg",
+                             "guidance_altitude_km")}
             return cols if {"t_s", "lat_deg", "lon_deg", "altitude_km"} <= set(cols) else None
     return None
 
