@@ -118,3 +118,31 @@ def test_p2_device_full_deployment_cb():
     assert cb == max(values) == values[-1] and cb > 10 * values[0]
     m = BoomMap.of(device)
     assert cb == pytest.approx(m.c0 + m.c1 * m.length_max_m, rel=1e-12)
+
+
+def test_longest_thrust_arc_leaves_the_perigee_above_the_reentry_altitude():
+    """The thrust-time solve tries arcs up to 99 % of the one that reaches the floor: that orbit's perigee
+    (eccentricity kept) must stay THRUST_FLOOR_KM above the re-entry altitude (it used to aim the semi-major
+    axis at the re-entry altitude, so that the perigee of an eccentric orbit started below it and the
+    propagator refused the run)."""
+    from deorbit import _native
+    from deorbit.compliance.scenario import ComplianceScenario
+    from deorbit.orbit import R_EARTH_EQ_M
+
+    scn = ComplianceScenario.model_validate({
+        "kind": "compliance", "name": "t", "epoch": "2023-06-01T00:00:00Z", "mass_kg": 4.0, "area_m2": 0.03,
+        "cd": 2.2, "space_weather": "constant", "f107": 150.0, "f107a": 150.0, "ap": 15.0, "runs": 1,
+        "max_years": 5.0, "disposal": "thrust", "thrust_time_days": 1.0,
+        "orbit": {"altitude_km": 400.0, "eccentricity": 0.01, "inclination_deg": 97.5, "raan_deg": 0.0,
+                  "argp_deg": 0.0, "true_anomaly_deg": 0.0},
+    })
+    case = cjob._Case(scn, None, {"progress": False})
+    t_max = case.thrust_to_reentry_days()
+    a0, e = _native.state_to_elements(case.r_d, case.v_d)[:2]
+    a1 = lowered_sma_m(a0, case.decel, t_max * 86_400.0)
+    assert (a1 * (1 - e) - R_EARTH_EQ_M) / 1000.0 == pytest.approx(scn.reentry_altitude_km + cjob.THRUST_FLOOR_KM,
+                                                                   abs=1e-3)
+    life, _start, _info = case.scenario(cjob.THRUST_TO_REENTRY_SHARE * t_max)
+    r, v = life.orbit.state()
+    a, e1 = _native.state_to_elements(list(r), list(v))[:2]
+    assert a * (1 - e1) - R_EARTH_EQ_M > 1000.0 * scn.reentry_altitude_km

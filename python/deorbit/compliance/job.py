@@ -30,6 +30,10 @@ AREA_MAX_M2 = 50.0
 AREA_MIN_M2 = 1e-3
 THRUST_TO_REENTRY_SHARE = 0.99
 """The thrust-time solve tries arcs up to this share of the arc that reaches the re-entry altitude."""
+THRUST_FLOOR_KM = 10.0
+"""The lowest perigee a thrust arc may leave, above the re-entry altitude, so that the decay after it does not
+start at or below the altitude where it ends (the lowered orbit keeps its eccentricity: a perigee below the
+semi-major axis's altitude; above the ellipsoid the altitude is never lower than r - R_eq)."""
 CB_MAX_M2_KG = 1.0  # the lifetime scenario's upper bound of C_b
 THRUST_MAX_DAYS = 3650.0
 THRUST_MIN_DAYS = 0.01
@@ -100,11 +104,13 @@ class _Case:
         self.cache: dict[float, tuple[Any, np.ndarray, dict[str, Any]]] = {}
 
     def thrust_to_reentry_days(self) -> float:
-        """The thrust arc that lowers the orbit to the re-entry altitude (Gauss, closed form)."""
+        """The thrust arc that lowers the orbit until its perigee is THRUST_FLOOR_KM above the re-entry
+        altitude (Gauss, closed form): below that the decay would start at, or under, the altitude where it
+        ends (the propagators refuse it)."""
         from deorbit import _native
 
-        a0 = _native.state_to_elements(self.r_d, self.v_d)[0]
-        a_re = R_EARTH_EQ_M + 1000.0 * self.scn.reentry_altitude_km
+        a0, e = _native.state_to_elements(self.r_d, self.v_d)[:2]
+        a_re = (R_EARTH_EQ_M + 1000.0 * (self.scn.reentry_altitude_km + THRUST_FLOOR_KM)) / (1.0 - min(e, 0.5))
         return math.sqrt(MU_EARTH_M3_S2) * (a_re**-0.5 - a0**-0.5) / self.decel / 86_400.0
 
     def area_max_m2(self) -> float:
@@ -132,8 +138,9 @@ class _Case:
             cb = self.cb
             if size >= self.thrust_to_reentry_days():
                 raise InputError(
-                    f"invalid --thrust-days {size:g}: the thrust alone brings the orbit down to the re-entry "
-                    f"altitude after {self.thrust_to_reentry_days():.1f} days; give a shorter arc"
+                    f"invalid --thrust-days {size:g}: the thrust alone brings the perigee down to "
+                    f"{THRUST_FLOOR_KM:g} km above the re-entry altitude after {self.thrust_to_reentry_days():.2f} "
+                    "days; give a shorter arc"
                 )
             a0 = _native.state_to_elements(self.r_d, self.v_d)[0]
             a1 = lowered_sma_m(a0, self.decel, size * 86_400.0)
