@@ -35,6 +35,10 @@ def test_probability_is_the_share_of_runs_and_the_margin_the_required_quantile()
     # the end of the mission moves every deadline
     later = evaluate(AT, AT + timedelta(days=2 * YEAR_DAYS), days)
     assert later[1]["probability"] == pytest.approx(0.7)
+    # the deadline spelled as the summary's other epochs (UTC, 'Z'), the end of the mission plus the limit
+    from deorbit.lifetime.tle import utc
+
+    assert fcc["deadline_utc"].endswith("Z") and utc(fcc["deadline_utc"]) == AT + timedelta(days=5 * YEAR_DAYS)
 
 
 def test_runs_that_do_not_reenter_miss_every_deadline():

@@ -55,6 +55,8 @@ def reentry_days(rows: list[dict[str, Any]], nominal_days: float | None) -> np.n
 def evaluate(at: datetime, end_of_mission: datetime, days: np.ndarray,
              rules: tuple[Rule, ...] = RULES) -> list[dict[str, Any]]:
     """The verdict of each rule for the re-entry times ``days`` (after ``at``) of the runs."""
+    from deorbit.lifetime.tle import iso  # the summary's other epochs' spelling (2024-01-01T00:00:00.000Z)
+
     days = np.asarray(days, dtype=float)
     if days.size == 0:
         raise ValueError("no runs to judge")
@@ -73,7 +75,7 @@ def evaluate(at: datetime, end_of_mission: datetime, days: np.ndarray,
                 "required_probability": rule.required_probability,
                 "compliant": probability >= rule.required_probability,
                 "margin_days": margin,
-                "deadline_utc": (end_of_mission + timedelta(days=rule.limit_years * YEAR_DAYS)).isoformat(),
+                "deadline_utc": iso(end_of_mission + timedelta(days=rule.limit_years * YEAR_DAYS)),
                 "requirement": rule.source,
             }
         )
