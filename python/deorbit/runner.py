@@ -55,8 +55,8 @@ def keep_scenario(out_dir: Path, path: str | Path, overrides: dict[str, Any]) ->
     comment naming it and the command-line overrides; `deorbit report` shows it), unless the kind's job wrote
     its own."""
     target = Path(out_dir) / SCENARIO_COPY
-    if target.exists() or (Path(out_dir) / "inputs.toml").exists():
-        return
+    if not Path(out_dir).is_dir() or target.exists() or (Path(out_dir) / "inputs.toml").exists():
+        return  # (a job that wrote nothing, e.g. a mission refused before it started, keeps nothing)
     given = {k: v for k, v in overrides.items() if v is not None}
     head = f"# scenario file: {Path(path).resolve()}\n"
     if given:
