@@ -106,6 +106,22 @@ def test_window_track_geometry(trajectory):
     assert np.all((track.lon_deg >= -180) & (track.lon_deg < 180))
 
 
+def test_window_track_reaches_the_95_percent_epoch_past_the_nominal_reentry(trajectory):
+    """The longest runs re-enter after the nominal decay curve ends: the track must go on to the 95 % epoch
+    (it used to stop at the nominal re-entry, drawing the 95 % point at the median's place)."""
+    _t, r, v = trajectory
+    days = np.linspace(0.0, 3.5, 36)  # the nominal re-enters at 3.5 days
+    alt = np.linspace(400.0, 120.0, 36)
+    track = window_track(EPOCH, r[0], v[0], days, alt, 3.0, 3.4, 4.0)
+    assert track.end_days == pytest.approx(4.0) and track.t_days[-1] == pytest.approx(4.0)
+    late = track.t_days > 3.5
+    assert late.sum() > 10
+    # the object keeps moving along its orbit there (not parked at the last point of the curve)
+    assert np.ptp(track.lat_deg[late]) > 10.0
+    full = window_track(EPOCH, r[0], v[0], np.append(days, 4.0), np.append(alt, 120.0), 3.0, 3.4, 4.0)
+    assert np.allclose(track.lat_deg, full.lat_deg) and np.allclose(track.lon_deg, full.lon_deg)
+
+
 def test_prediction_czml_times_and_positions_match_the_source(trajectory):
     t, r, v = trajectory
     days = np.linspace(0.0, 10.0, 101)
@@ -129,7 +145,8 @@ def test_p2_czml_of_a_result_directory(tmp_path):
     t = np.arange(0.0, 600.0, 60.0)
     cols = {"t_s": t, "lat_deg": np.linspace(10, 20, t.size), "lon_deg": np.linspace(100, 110, t.size),
             "altitude_km": np.linspace(200, 100, t.size), "guidance_lat_deg": np.linspace(11, 21, t.size),
-            "guidance_lon_deg": np.linspace(101, 111, t.size)}
+            "guidance_lon_deg": np.linspace(101, 111, t.size), "guidance_altitude_km": np.linspace(201, 99, t.size)}
+    cols["guidance_lat_deg"][0] = np.nan  # no guidance at that sample: left out of its track
     import pyarrow as pa
     import pyarrow.parquet as pq
 
@@ -142,7 +159,12 @@ def test_p2_czml_of_a_result_directory(tmp_path):
     assert np.array_equal(flown[:, 0], t) and np.array_equal(flown[:, 1], cols["lon_deg"])
     assert np.array_equal(flown[:, 2], cols["lat_deg"]) and np.allclose(flown[:, 3], 1e3 * cols["altitude_km"])
     g = np.array(by_id["guidance"]["polyline"]["positions"]["cartographicDegrees"]).reshape(-1, 3)
-    assert np.array_equal(g[:, 1], cols["guidance_lat_deg"])
+    assert np.array_equal(g[:, 1], cols["guidance_lat_deg"][1:])
+    go = np.array(by_id["guidance_object"]["position"]["cartographicDegrees"]).reshape(-1, 4)
+    assert np.array_equal(go[:, 0], t[1:]) and np.array_equal(go[:, 1], cols["guidance_lon_deg"][1:])
+    assert np.array_equal(go[:, 2], cols["guidance_lat_deg"][1:])
+    assert np.allclose(go[:, 3], 1e3 * cols["guidance_altitude_km"][1:])
+    assert by_id["guidance_object"]["position"]["epoch"].startswith("2020-01-01T00:00:00")
     assert by_id["target"]["position"]["cartographicDegrees"][:2] == [110.5, 20.5]
 
 

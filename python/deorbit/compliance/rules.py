@@ -56,6 +56,7 @@ def evaluate(at: datetime, end_of_mission: datetime, days: np.ndarray,
              rules: tuple[Rule, ...] = RULES) -> list[dict[str, Any]]:
     """The verdict of each rule for the re-entry times ``days`` (after ``at``) of the runs."""
     from deorbit._input import ArgumentError
+    from deorbit.lifetime.tle import iso  # the summary's other epochs' spelling (2024-01-01T00:00:00.000Z)
 
     try:
         days = np.asarray(days, dtype=float).reshape(-1)
@@ -80,7 +81,7 @@ def evaluate(at: datetime, end_of_mission: datetime, days: np.ndarray,
                 "required_probability": rule.required_probability,
                 "compliant": probability >= rule.required_probability,
                 "margin_days": margin,
-                "deadline_utc": (end_of_mission + timedelta(days=rule.limit_years * YEAR_DAYS)).isoformat(),
+                "deadline_utc": iso(end_of_mission + timedelta(days=rule.limit_years * YEAR_DAYS)),
                 "requirement": rule.source,
             }
         )
