@@ -54,6 +54,11 @@ def test_lifetime_end_to_end(last_days, tmp_path):
         assert (out / name).stat().st_size > 10_000
     assert (out / "runs" / "manifest.json").exists()
     assert {"fit.parquet", "decay.parquet"} <= {f.name for f in out.iterdir()}
+    # the exchange files of issue 21 come with every prediction, as with `deorbit compliance`
+    assert {"reentry.rdm", "trajectory.oem", "prediction.czml"} <= set(on_disk["files"])
+    assert "footprint.png" in on_disk["plots"] and (out / "footprint.png").stat().st_size > 10_000
+    rdm = (out / "reentry.rdm").read_text()
+    assert "NOMINAL_REENTRY_EPOCH" in rdm and s["reentry_utc"].rstrip("Z") in rdm
     # the runs are a campaign like any other: a lost chunk is run again, identically, by `campaign resume`
     from deorbit.campaign import load_results
 

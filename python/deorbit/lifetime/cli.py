@@ -202,7 +202,7 @@ def cmd_lifetime(args) -> int:
 
         with staged_output_dir(out) as stage:
             pred = predict_lifetime(scn, runs_dir=stage / "runs" if scn.runs > 1 else None, backend=backend)
-            summary = write_outputs(pred, stage, plots=not args.no_plots)
+            summary = write_outputs(pred, stage, plots=not args.no_plots, scn=scn)
     else:
         from deorbit.lifetime.job import predict_lifetime
 

@@ -400,8 +400,15 @@ def _summary(
 
 
 def write_outputs(
-    pred: Prediction, out_dir: Path, fmt: str = "parquet", plots: bool = True
+    pred: Prediction,
+    out_dir: Path,
+    fmt: str = "parquet",
+    plots: bool = True,
+    scn: LifetimeScenario | None = None,
+    base_dir: str | None = None,
 ) -> dict[str, Any]:
+    """The tables, plots and summary of a prediction; with its scenario ``scn``, also the exchange files
+    (``reentry.rdm``, ``trajectory.oem``, ``prediction.czml``) and the footprint map of the re-entry window."""
     from deorbit._io import write_json, write_table
 
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -430,6 +437,13 @@ def write_outputs(
         from deorbit.lifetime.plots import lifetime_plots
 
         summary["plots"] = lifetime_plots(pred, out_dir)
+    if scn is not None:
+        from deorbit.compliance.job import write_lifetime_exchange
+
+        more_files, more_plots = write_lifetime_exchange(pred, scn, out_dir, base_dir, plots)
+        summary["files"] = files + list(more_files)
+        if plots:
+            summary["plots"] = list(summary["plots"]) + list(more_plots)
     write_json(out_dir / "summary.json", summary)
     return summary
 
@@ -453,7 +467,7 @@ def run(
         backend={"progress": progress},
     )
     return write_outputs(
-        pred, out_dir, fmt or scn.output.format, scn.output.plots if plots is None else plots
+        pred, out_dir, fmt or scn.output.format, scn.output.plots if plots is None else plots, scn, base_dir
     )
 
 
