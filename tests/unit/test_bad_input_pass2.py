@@ -223,3 +223,14 @@ def test_a_tiny_boom_speed_or_quantum_is_refused():
         data = _toml("p2/targeting.toml")
         data.setdefault("device", {})[field] = 1e-300
         _refused(data, f"device.{field}: must be >= 0.0001")
+
+
+@pytest.mark.parametrize("step", [1e-308, 5e-324, 1e-4])
+def test_a_floquet_step_too_small_for_the_grid_is_refused_not_overflowed(step):
+    """(found by the API harness: a 1e-308 deg/s step made the point count infinite before it was bounded)"""
+    from deorbit.analysis.floquet import wx_grid_deg_s
+    from deorbit.errors import InputError
+
+    with pytest.raises(InputError, match="--wx-step-deg-s.*at most 2001"):
+        wx_grid_deg_s(-1.0, 1.0, step)
+    assert len(wx_grid_deg_s(-1.0, 1.0, 0.001)) == 2001

@@ -59,6 +59,8 @@ def test_lifetime_end_to_end(last_days, tmp_path):
     assert "footprint.png" in on_disk["plots"] and (out / "footprint.png").stat().st_size > 10_000
     rdm = (out / "reentry.rdm").read_text()
     assert "NOMINAL_REENTRY_EPOCH" in rdm and s["reentry_utc"].rstrip("Z") in rdm
+    assert s["international_designator"] == "2022-002CU"  # from the TLE's 22002CU
+    assert "INTERNATIONAL_DESIGNATOR = 2022-002CU" in " ".join(rdm.split())
     # the runs are a campaign like any other: a lost chunk is run again, identically, by `campaign resume`
     from deorbit.campaign import load_results
 

@@ -34,12 +34,14 @@ def wx_grid_deg_s(wx_min: float, wx_max: float, step: float) -> np.ndarray:
             )
     if not (math.isfinite(step) and step > 0):
         raise InputError(f"invalid --wx-step-deg-s: must be > 0, got {step}")
-    n = round((wx_max - wx_min) / step) + 1
+    span = (wx_max - wx_min) / step  # (inf for a step of 1e-308: compared before it is rounded)
     most = int(limits()["count.floquet_points"][1])
+    n = round(span) + 1 if span < most else most + 1
     if n > most:
         raise InputError(
-            f"invalid --wx-step-deg-s: {step:g} deg/s from {wx_min:g} to {wx_max:g} deg/s is {n} grid "
-            f"points; at most {most} (a step of at least {(wx_max - wx_min) / (most - 1):.3g} deg/s)"
+            f"invalid --wx-step-deg-s: {step:g} deg/s from {wx_min:g} to {wx_max:g} deg/s is "
+            f"{n if span < most else f'more than {most}'} grid points; at most {most} (a step of at least "
+            f"{(wx_max - wx_min) / (most - 1):.3g} deg/s)"
         )
     return wx_min + step * np.arange(n)
 

@@ -358,6 +358,7 @@ def _summary(
         "name": scn.name,
         "object_id": hist.object_id if hist else None,
         "object_name": hist.name if hist else None,
+        "international_designator": hist.latest().international_designator if hist else None,
         "tracking_file": hist.path if hist else None,
         "at_utc": iso(at),
         "reentry_utc": when(med),

@@ -81,6 +81,16 @@ class ElementSet:
     name: str | None = None
 
     @property
+    def international_designator(self) -> str | None:
+        """COSPAR designator as the RDM spells it (``2022-002CU``) from the TLE's (``22002CU``); None when the
+        set has none (an OMM without OBJECT_ID, a blank field)."""
+        d = str(getattr(self.satrec, "intldesg", "") or "").strip()
+        if len(d) < 6 or not d[:5].isdigit() or not d[5:].isalpha():
+            return None
+        yy = int(d[:2])
+        return f"{1900 + yy if yy >= 57 else 2000 + yy}-{d[2:5]}{d[5:].upper()}"
+
+    @property
     def bstar_per_er(self) -> float:
         return float(self.satrec.bstar)  # type: ignore[attr-defined]
 
