@@ -171,7 +171,7 @@ REFUSED = [
     # compliance: disposal and solve combinations that cannot be met
     (["compliance", *EL, *BODY, *QUICK, *CONST, "--disposal", "thrust"], "invalid --thrust-days: a thrust"),
     (["compliance", *EL, *BODY, *QUICK, *CONST, "--disposal", "thrust", "--thrust-days", "3650"],
-     "the thrust alone brings the orbit down"),
+     "the thrust alone brings the perigee down"),
     (["compliance", *EL, *BODY, *QUICK, *CONST, "--disposal", "thrust", "--thruster", "custom",
       "--thrust-days", "1"], "--thruster allowed: electrospray"),
     (["compliance", *EL, *BODY, *QUICK, *CONST, "--thruster", "bogus"], "--thruster allowed"),

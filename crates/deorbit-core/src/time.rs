@@ -195,7 +195,10 @@ impl Epoch {
         let bad = || {
             invalid(
                 "epoch",
-                format!("'{text}' is not an ISO date; use YYYY-MM-DD or YYYY-MM-DDTHH:MM:SS[.fff][Z] (UTC)"),
+                format!(
+                    "'{}' is not an ISO date; use YYYY-MM-DD or YYYY-MM-DDTHH:MM:SS[.fff][Z] (UTC)",
+                    text.escape_debug()
+                ),
             )
         };
         let mut s = text.trim();
@@ -236,9 +239,10 @@ impl Epoch {
             }
         }
         Epoch::from_calendar(scale, year, month, day, h, mi, sec).map_err(|e| match e {
-            DeorbitError::InvalidInput { field, message, .. } => {
-                invalid("epoch", format!("'{text}': {field} {message}"))
-            }
+            DeorbitError::InvalidInput { field, message, .. } => invalid(
+                "epoch",
+                format!("'{}': {field} {message}", text.escape_debug()),
+            ),
             other => other,
         })
     }

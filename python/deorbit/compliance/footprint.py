@@ -9,8 +9,10 @@ from typing import Any
 
 import numpy as np
 
+from deorbit.sims.units import DAY_S
+
 WORLD = ((-180.0, 180.0), (-90.0, 90.0))
-DAY_S = 86_400.0
+
 WIDE_WINDOW_REVOLUTIONS = 15.0
 """Above this many revolutions between the 5 % and 95 % epochs (about a day in LEO) the map shows the band of
 latitudes the track covers, not its lines: they fill the band and no point along it is predictable."""
