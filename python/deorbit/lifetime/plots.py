@@ -114,7 +114,12 @@ def lifetime_plots(pred: Any, out_dir: Path) -> list[str]:
         for key in ("reentry_utc_p05", "reentry_utc", "reentry_utc_p95"):
             if s.get(key):
                 ax.axvline(utc(s[key]), color="tab:red", ls="-" if key == "reentry_utc" else ":")
-        fig.autofmt_xdate()
+        import matplotlib.dates as mdates
+
+        # hours or decades apart: at most 7 ticks, labelled without repeating the year on each
+        locator = mdates.AutoDateLocator(maxticks=7)
+        ax.xaxis.set_major_locator(locator)
+        ax.xaxis.set_major_formatter(mdates.ConciseDateFormatter(locator))
     else:
         ax.text(0.5, 0.5, "no runs re-entered (or --runs 1)", transform=ax.transAxes, ha="center")
     ax.set_xlabel("re-entry epoch (UTC)")
