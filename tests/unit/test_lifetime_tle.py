@@ -279,3 +279,15 @@ def test_omm_sgp4_rejected_message_is_skipped(tmp_path):
     p.write_text(bad)
     with pytest.raises(TrackingDataError, match=r"skip.kvn: no usable OMM: SGP4 rejects every one"):
         read_tracking(p)
+
+
+def test_a_leap_second_is_taken_on_its_day_and_refused_on_others():
+    from datetime import UTC, datetime
+
+    from deorbit.errors import InputError
+    from deorbit.lifetime.tle import utc
+
+    assert utc("2016-12-31T23:59:60Z") == datetime(2017, 1, 1, tzinfo=UTC)  # the instant that ends it
+    assert utc("2016-12-31T23:59:60.5Z") == datetime(2017, 1, 1, tzinfo=UTC)
+    with pytest.raises(InputError, match="has no leap second"):
+        utc("2017-06-30T23:59:60Z")

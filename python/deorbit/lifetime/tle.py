@@ -17,6 +17,7 @@ import itertools
 import logging
 import math
 import os
+import re
 from dataclasses import dataclass, field
 from datetime import UTC, datetime, timedelta
 from pathlib import Path
@@ -54,8 +55,33 @@ def utc(value: str | datetime) -> datetime:
     try:
         parsed = datetime.fromisoformat(text.replace("Z", "+00:00").replace("z", "+00:00"))
     except ValueError:
-        raise InputError(f"invalid UTC time {text!r}: expected ISO 8601, e.g. 2023-06-01T12:00:00Z") from None
+        leap = _leap_second(text)
+        if leap is None:
+            raise InputError(f"invalid UTC time {text!r}: expected ISO 8601, e.g. 2023-06-01T12:00:00Z") from None
+        return leap
     return parsed.replace(tzinfo=UTC) if parsed.tzinfo is None else parsed.astimezone(UTC)
+
+
+_LEAP = re.compile(r"^(\d{4}-\d{2}-\d{2}[T ]23:59:)60(\.\d+)?([Zz]|\+00:00)?$")
+
+
+def _leap_second(text: str) -> datetime | None:
+    """A leap second (``23:59:60[.fff]`` UTC on a day the core's leap-second table gives one) as the instant
+    that ends it, 00:00:00 of the next day: Python's datetime has no 61st second, and a lifetime is not
+    predicted to the second. None for any other text; InputError for a 61st second on a day without one."""
+    m = _LEAP.match(text)
+    if m is None:
+        return None
+    from deorbit import _native
+
+    try:
+        _native.check_epoch(text)  # the core knows the leap seconds: refuses 23:59:60 on other days
+    except Exception:  # noqa: BLE001 (its InputError: not a leap-second day)
+        raise InputError(
+            f"invalid UTC time {text!r}: {text[:10]} has no leap second (23:59:60 exists only on the days the "
+            "leap-second table gives one)"
+        ) from None
+    return datetime.fromisoformat(m.group(1) + "59+00:00") + timedelta(seconds=1)
 
 
 def iso(t: datetime) -> str:
