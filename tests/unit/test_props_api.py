@@ -98,6 +98,7 @@ NO_NUMBERS = {  # "module:function" -> why its arguments are not fuzzed here
     "deorbit.analysis.link:elevations_deg": "a scenario and result arrays",
     "deorbit.analysis.link:find_passes": "result arrays",
     "deorbit.analysis.link:contact_windows": "a validated LinkScenario",
+    "deorbit.analysis.link:pass_series": "a validated LinkScenario",
     "deorbit.analysis.link:load_link": "a file (tests/unit/test_props_scenarios.py)",
     "deorbit.analysis.link:run_link": "a validated LinkScenario",
     "deorbit.analysis.thermal:format_table": "a table",

@@ -341,9 +341,11 @@ def _utc(mjd0_utc: float, seconds: float) -> str:
     return t.strftime("%Y-%m-%dT%H:%M:%SZ")
 
 
-def contact_windows(scn: LinkScenario) -> dict[str, Any]:
-    """Propagates the scenario's circular orbit (J2, no drag) and lists its passes over the station, each
-    with the budget's SNR and BER at its closest range."""
+def pass_series(scn: LinkScenario) -> tuple[float, dict[str, Any]]:
+    """The scenario's circular orbit propagated (J2, no drag): the epoch's MJD (UTC) and the time (s from the
+    epoch), elevation (deg) and range (km) of every sample, with the passes above the station's mask."""
+    import numpy as np
+
     from deorbit import _native
 
     p = scn.passes
@@ -361,8 +363,18 @@ def contact_windows(scn: LinkScenario) -> dict[str, Any]:
         {"epoch": p.epoch, "r_gcrf_m": r0, "v_gcrf_m_s": v0, "duration_s": p.duration_h * HOUR_S,
          "gravity": "j2", "atmosphere": "none", "output_step_s": p.step_s}
     )
-    el, rng = elevations_deg(scn, mjd0, res["t_s"], res["r_gcrf_m"])
-    passes = find_passes(res["t_s"], el, rng, scn.station.elevation_mask_deg)
+    t = np.asarray(res["t_s"], dtype=float)
+    el, rng = elevations_deg(scn, mjd0, t, res["r_gcrf_m"])
+    passes = find_passes(t, el, rng, scn.station.elevation_mask_deg)
+    return mjd0, {"t_s": t, "elevation_deg": el, "range_km": rng, "passes": passes}
+
+
+def contact_windows(scn: LinkScenario) -> dict[str, Any]:
+    """Propagates the scenario's circular orbit (J2, no drag) and lists its passes over the station, each
+    with the budget's SNR and BER at its closest range."""
+    p = scn.passes
+    mjd0, series = pass_series(scn)
+    passes = series["passes"]
     for ps in passes:
         at_best = budget(scn, range_km=ps["min_range_km"])
         ps.update(

@@ -7,7 +7,6 @@ passes come from the same propagation as the contact windows (circular orbit, J2
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Any
 
@@ -21,32 +20,9 @@ LINK_FIGURE = "link_passes.png"
 
 def pass_series(scn: Any) -> dict[str, Any]:
     """Time (s from the epoch), elevation (deg) and range (km) of every sample, and the passes."""
-    from deorbit import _native
-    from deorbit.analysis.link import M_PER_KM, R_EARTH_EQ_KM, elevations_deg, find_passes
+    from deorbit.analysis.link import pass_series as link_pass_series
 
-    p = scn.passes
-    _, mjd0, _ = _native.check_epoch(p.epoch)
-    a_m = (R_EARTH_EQ_KM + p.altitude_km) * M_PER_KM
-    r0, v0 = _native.elements_to_state(
-        a_m,
-        0.0,
-        math.radians(p.inclination_deg),
-        math.radians(p.raan_deg),
-        0.0,
-        math.radians(p.arg_latitude_deg),
-    )
-    res = _native.propagate(
-        {"epoch": p.epoch, "r_gcrf_m": r0, "v_gcrf_m_s": v0, "duration_s": p.duration_h * 3600.0,
-         "gravity": "j2", "atmosphere": "none", "output_step_s": p.step_s}
-    )
-    t = np.asarray(res["t_s"], dtype=float)
-    el, rng = elevations_deg(scn, mjd0, t, res["r_gcrf_m"])
-    return {
-        "t_s": t,
-        "elevation_deg": el,
-        "range_km": rng,
-        "passes": find_passes(t, el, rng, scn.station.elevation_mask_deg),
-    }
+    return link_pass_series(scn)[1]
 
 
 def margin_dB(scn: Any, range_km: np.ndarray) -> np.ndarray:
