@@ -96,3 +96,11 @@ def test_bad_states_and_epochs_are_refused() -> None:
         predict_decay(EPOCH, r, [2 * x for x in v], ballistic_coefficient_m2_kg=0.02)
     with pytest.raises(InputError, match="epoch"):
         predict_decay("1940-01-01T00:00:00Z", r, v, ballistic_coefficient_m2_kg=0.02)
+
+
+def test_a_start_below_the_ground_is_refused_naming_the_position():
+    """(found by the API harness: the core's message named its own "orbit", not the argument)"""
+    from deorbit.errors import InputError
+
+    with pytest.raises(InputError, match=r"invalid r_gcrf_m: .*below the Earth's surface"):
+        predict_decay("2024-01-01T00:00:00Z", [6.0e6, 0.0, 0.0], [0.0, 7600.0, 0.0], ballistic_coefficient_m2_kg=0.01)

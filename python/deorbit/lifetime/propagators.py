@@ -157,12 +157,17 @@ def predict_decay(
         raw = read_bounded_bytes(space_weather_file, "space_weather_file", error=InputError)
         text = raw.decode("ascii", errors="replace")
     t0 = time.perf_counter()
-    out = _native.predict_decay(
-        epoch, r.tolist(), v.tolist(),
-        ballistic_coefficient_m2_kg=cb, density_scale=scale, space_weather_text=text, method=method,
-        reentry_altitude_m=h_km * 1e3, max_duration_s=years * YEAR_S, record_step_s=step_s,
-        handover_margin_m=margin_m, progress=progress,
-    )
+    try:
+        out = _native.predict_decay(
+            epoch, r.tolist(), v.tolist(),
+            ballistic_coefficient_m2_kg=cb, density_scale=scale, space_weather_text=text, method=method,
+            reentry_altitude_m=h_km * 1e3, max_duration_s=years * YEAR_S, record_step_s=step_s,
+            handover_margin_m=margin_m, progress=progress,
+        )
+    except InputError as exc:  # the core's "orbit" is this function's start state: named as its argument
+        if getattr(exc, "field", None) != "orbit":
+            raise
+        raise InputError(f"invalid r_gcrf_m: {getattr(exc, 'reason', None) or exc}") from None
     compute_s = time.perf_counter() - t0
     t_reentry = out["reentry_time_s"]
     reentry_utc = None
