@@ -207,13 +207,8 @@ def cmd_lifetime(args) -> int:
         from deorbit.lifetime.job import predict_lifetime
 
         summary = predict_lifetime(scn, backend=backend).summary
-    print(_dumps(summary) if args.json else _text(summary))
+    print(dumps(summary) if args.json else _text(summary))
     return 0
-
-
-def _dumps(x) -> str:
-
-    return dumps(x)
 
 
 def cmd_hindcast(args) -> int:
@@ -244,7 +239,7 @@ def cmd_hindcast(args) -> int:
     else:
         result = hindcast(args.tle, truth, horizons, options=opts, backend=backend)
     if args.json:
-        print(_dumps(result))
+        print(dumps(result))
     else:
         print(table_text(result))
     return 0
