@@ -557,3 +557,23 @@ def _group_members(pgid: int) -> list[str]:
             if int(fields[2]) == pgid and fields[0] != "Z":
                 out.append((entry / "cmdline").read_bytes().replace(b"\0", b" ").decode()[:120])
     return out
+
+
+@pytest.mark.parametrize("no_plots", [False, True])
+def test_a_campaign_that_completes_on_the_command_line_comes_with_its_figures(
+    finished, tmp_path, capsys, no_plots
+):
+    out = tmp_path / "cli"
+    extra = ["--no-plots"] if no_plots else []
+    code, _ = cli(capsys, "campaign", "run", str(finished[0]), "-o", str(out), "--serial", "--quiet", *extra)
+    assert code == 0
+    assert (out / "fig11_histograms.png").is_file() is not no_plots
+    # an interrupted campaign gets them from the resume that completes it
+    partial = tmp_path / "partial"
+    shutil.copytree(out, partial)
+    for chunk in chunk_files(partial)[:2]:
+        chunk.unlink()
+    (partial / "fig11_histograms.png").unlink(missing_ok=True)
+    code, _ = cli(capsys, "campaign", "resume", str(partial), "--serial", "--quiet", *extra)
+    assert code == 0 and len(load_results(partial)) == RUNS
+    assert (partial / "fig11_histograms.png").is_file() is not no_plots
