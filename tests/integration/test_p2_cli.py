@@ -91,6 +91,8 @@ def test_guidance_writes_a_profile_that_reaches_the_target(tmp_path: Path):
     pngs = {f.name for f in out.glob("*.png")}
     assert {"ground_track.png", "cb_profile.png", "guidance_convergence.png"} <= pngs
     assert not any(f.name.endswith(".tmp") for f in out.iterdir())
+    kept = (out / "scenario.toml").read_text()  # the scenario it came from, with the override, for the report
+    assert "target_lat_deg = 20.0" in kept and _scenario(tmp_path, 330.0).read_text() in kept
 
 
 def test_guidance_refuses_other_kinds_and_bad_targets(tmp_path: Path):

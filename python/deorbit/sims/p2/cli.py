@@ -19,12 +19,14 @@ def _cmd_guidance(args) -> int:
     from pathlib import Path
 
     from deorbit._io import staged_output_dir
+    from deorbit.runner import keep_scenario
     from deorbit.scenario import load_scenario
     from deorbit.sims.overrides import with_overrides
     from deorbit.sims.p2.job import guidance
 
     scn = load_scenario(args.scenario, kinds=("p2",), purpose="guidance")
-    scn = with_overrides(scn, overrides(args), source=args.scenario)  # checked before any output is written
+    values = overrides(args)
+    scn = with_overrides(scn, values, source=args.scenario)  # checked before any output is written
     with staged_output_dir(args.out) as stage:
         summary = guidance(
             scn,
@@ -33,6 +35,7 @@ def _cmd_guidance(args) -> int:
             plots=not args.no_plots,
             progress=not args.quiet,
         )
+        keep_scenario(stage, args.scenario, values)  # shown by `deorbit report`
     print(dumps(summary))
     return 0
 
