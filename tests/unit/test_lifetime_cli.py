@@ -102,6 +102,8 @@ def test_elements_input_and_the_horizon(tmp_path):
         "15",
         "--max-years",
         "0.01",
+        "-o",
+        str(tmp_path / "out"),
         "--json",
         "--quiet",
     )
@@ -112,6 +114,9 @@ def test_elements_input_and_the_horizon(tmp_path):
     assert "beyond 0.01 years" in s["lifetime"]
     assert s["ballistic_coefficient_m2_kg"] == pytest.approx(0.022)
     assert s["fit_method"] == "given"
+    # nothing was fitted: no residual figure (rather than an empty one)
+    assert "decay.png" in s["plots"] and "fit_residuals.png" not in s["plots"]
+    assert not (tmp_path / "out" / "fit_residuals.png").exists()
 
 
 @pytest.mark.parametrize(

@@ -17,7 +17,8 @@ def _dates(at: datetime, days: np.ndarray) -> list[datetime]:
 
 
 def lifetime_plots(pred: Any, out_dir: Path) -> list[str]:
-    """Writes decay.png, space_weather.png, reentry_histogram.png, fit_residuals.png; returns their names."""
+    """Writes decay.png, space_weather.png, reentry_histogram.png and, where the ballistic coefficient was fitted
+    to the element sets, fit_residuals.png; returns their names."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -130,30 +131,18 @@ def lifetime_plots(pred: Any, out_dir: Path) -> list[str]:
     plt.close(fig)
     names.append("reentry_histogram.png")
 
+    if fit is None or not fit.t_days.size or fit.method != "decay fit":
+        return names  # no fit (elements given, or a single element set): no residuals to draw
     fig, ax = plt.subplots(figsize=(8, 4.5))
-    if fit is not None and fit.t_days.size and fit.method == "decay fit":
-        res = (fit.observed_km - fit.model_km) * 1e3
-        ax.plot(
-            fit.t_days[fit.used], res[fit.used], ".", color="k", label=f"used (rms {fit.rms_km * 1e3:.0f} m)"
-        )
-        if (~fit.used).any():
-            ax.plot(fit.t_days[~fit.used], res[~fit.used], "x", color="r", label="rejected")
-        ax.axhline(0, color="grey", lw=0.8)
-        ax.legend(fontsize=8)
-    else:
-        ax.text(
-            0.5, 0.5, "no fit (a single element set or no tracking data)", transform=ax.transAxes, ha="center"
-        )
+    res = (fit.observed_km - fit.model_km) * 1e3
+    ax.plot(fit.t_days[fit.used], res[fit.used], ".", color="k", label=f"used (rms {fit.rms_km * 1e3:.0f} m)")
+    if (~fit.used).any():
+        ax.plot(fit.t_days[~fit.used], res[~fit.used], "x", color="r", label="rejected")
+    ax.axhline(0, color="grey", lw=0.8)
+    ax.legend(fontsize=8)
     ax.set_xlabel("days before the prediction epoch")
     ax.set_ylabel("ā observed − fitted [m]")
-    ax.set_title(
-        f"{title}: fit residuals"
-        + (
-            f", C_b = {fit.ballistic_coefficient_m2_kg:.4g} ± {fit.sigma_m2_kg:.2g} m²/kg"
-            if fit is not None
-            else ""
-        )
-    )
+    ax.set_title(f"{title}: fit residuals, C_b = {fit.ballistic_coefficient_m2_kg:.4g} ± {fit.sigma_m2_kg:.2g} m²/kg")
     fig.tight_layout()
     fig.savefig(out_dir / "fit_residuals.png", dpi=110)
     plt.close(fig)
