@@ -21,15 +21,16 @@ from __future__ import annotations
 
 import contextlib
 import json
+import math
 import os
 import shutil
+import sys
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
+from deorbit import _native
 from deorbit.errors import InputError
 
 RESULT_FILES = frozenset(
@@ -362,15 +363,17 @@ def _jsonable(x: Any) -> Any:
         return {k: _jsonable(v) for k, v in x.items()}
     if isinstance(x, (list, tuple)):
         return [_jsonable(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return _jsonable(x.tolist())
-    if isinstance(x, (np.floating,)):
-        x = float(x)
-    if isinstance(x, (np.integer,)):
-        return int(x)
-    if isinstance(x, (np.bool_,)):
-        return bool(x)
-    if isinstance(x, float) and not np.isfinite(x):
+    np = sys.modules.get("numpy")  # numpy values exist only where numpy was imported: never import it here
+    if np is not None:
+        if isinstance(x, np.ndarray):
+            return _jsonable(x.tolist())
+        if isinstance(x, (np.floating,)):
+            x = float(x)
+        if isinstance(x, (np.integer,)):
+            return int(x)
+        if isinstance(x, (np.bool_,)):
+            return bool(x)
+    if isinstance(x, float) and not math.isfinite(x):
         return None
     return x
 
@@ -382,13 +385,22 @@ def write_json(path: str | os.PathLike[str], data: dict[str, Any]) -> None:
 
 def write_table(
     path: str | os.PathLike[str],
-    columns: dict[str, np.ndarray],
+    columns: Mapping[str, Any],
     fmt: str = "parquet",
     metadata: dict[str, str] | None = None,
 ) -> Path:
-    """Writes equal-length 1-D columns as Parquet (default) or CSV. Returns the final path."""
+    """Writes equal-length 1-D columns (a :class:`deorbit._native.Columns`, or a mapping of name -> array)
+    as Parquet (default) or CSV. Returns the final path.
+
+    Parquet is written by the native writer (``crates/deorbit-io``: one row group, plain encoding,
+    Snappy, the schema metadata ``metadata``) from a ``Columns`` as it is, without numpy or pyarrow, or
+    from numpy columns of float64, int64, int32, int8, bool or text; a column of another type (uint8,
+    float32, objects, ...) sends the whole table through pyarrow instead (:func:`write_table_pyarrow`),
+    which reads back alike."""
     target = Path(path)
     if fmt == "csv":
+        import numpy as np
+
         target = target.with_suffix(".csv")
         names = list(columns)
         data = (
@@ -401,11 +413,47 @@ def write_table(
         return target
     if fmt != "parquet":
         raise ValueError(f"output format must be 'parquet' or 'csv', got {fmt!r}")
+    target = target.with_suffix(".parquet")
+    native = columns if isinstance(columns, _native.Columns) else _native_columns(columns)
+    if native is None:
+        return write_table_pyarrow(target, columns, metadata)
+    with atomic_path(target) as tmp:
+        _native.write_parquet(tmp, native, {k: str(v) for k, v in (metadata or {}).items()})
+    return target
+
+
+_NATIVE_KINDS = {("f", 8), ("i", 8), ("i", 4), ("i", 1), ("b", 1)}
+
+
+def _native_columns(columns: Mapping[str, Any]) -> _native.Columns | None:
+    """The numpy columns as a native table; None if one has a type the native writer does not take."""
+    import numpy as np
+
+    out = _native.Columns()
+    for name, values in columns.items():
+        a = np.asarray(values)
+        if a.ndim != 1:
+            return None
+        if a.dtype.kind == "U":
+            out.insert(name, a.tolist())
+        elif (a.dtype.kind, a.dtype.itemsize) in _NATIVE_KINDS and a.dtype.isnative:
+            out.insert(name, a)
+        else:
+            return None
+    return out
+
+
+def write_table_pyarrow(
+    path: str | os.PathLike[str], columns: Mapping[str, Any], metadata: dict[str, str] | None = None
+) -> Path:
+    """Writes equal-length 1-D columns as Parquet through pyarrow (plain encoding, Snappy); the way
+    every table was written before the native writer, kept for the column types that writer does not
+    take."""
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    target = target.with_suffix(".parquet")
-    table = pa.Table.from_arrays([_arrow_array(v) for v in columns.values()], names=list(columns))
+    target = Path(path).with_suffix(".parquet")
+    table = pa.Table.from_arrays([_arrow_array(columns[n]) for n in columns], names=list(columns))
     if metadata:
         table = table.replace_schema_metadata(
             {**(table.schema.metadata or {}), **{k: str(v) for k, v in metadata.items()}}
@@ -420,8 +468,8 @@ def _arrow_array(values: Any) -> Any:
     """A pyarrow array of a 1-D column; fixed-width numbers are wrapped without copying or converting,
     booleans and text are built from their buffers, all without pyarrow's `pa.array` path, which imports
     pandas (≈ 0.3 s, and as much again when the interpreter exits) when it is installed."""
+    import numpy as np
     import pyarrow as pa
-
     a = np.asarray(values)
     if a.ndim == 1 and a.dtype.kind in "iuf" and a.dtype.isnative:
         a = np.ascontiguousarray(a)

@@ -131,10 +131,11 @@ print(json.dumps(kinds))
 """
 
 
-def test_a_p1_run_without_plots_imports_no_plotting_no_pandas_and_no_other_kind():
+def test_a_p1_run_without_plots_imports_no_numpy_no_pyarrow_and_no_other_kind():
     """The work around a run's computation (benchmarks/overhead.py): no matplotlib without plots, no
-    pandas (pyarrow imports it from `pa.array`/`pa.table` when it is installed), only the run's own
-    simulation kind and no other command's module."""
+    numpy and no pyarrow (the series stay in the native `Columns`, the output columns are derived there
+    and the native writer writes the Parquet table), no pandas, only the run's own simulation kind and
+    no other command's module."""
     from pathlib import Path
 
     scenario = str(Path(__file__).resolve().parents[2] / "scenarios" / "p1" / "electrospray.toml")
@@ -144,5 +145,22 @@ def test_a_p1_run_without_plots_imports_no_plotting_no_pandas_and_no_other_kind(
     )
     assert out.returncode == 0, out.stderr
     kinds, heavy = (json.loads(line) for line in out.stdout.strip().splitlines()[-2:])
-    assert heavy == ["numpy", "pyarrow", "pydantic"]
+    assert heavy == ["pydantic"]
     assert kinds == ["deorbit.sims.p1"]
+
+
+def test_a_p1_run_with_plots_or_csv_still_loads_numpy():
+    """The probe sees numpy where the run does need it (plots, CSV): the light path above is not an
+    accident of the probe."""
+    from pathlib import Path
+
+    scenario = str(Path(__file__).resolve().parents[2] / "scenarios" / "p1" / "electrospray.toml")
+    snippet = _P1_RUN.format(scenario=scenario).replace('"--no-plots", ', '"--format", "csv", ')
+    snippet = snippet.replace("timeseries.parquet", "timeseries.csv")
+    code = _PROBE.format(snippet=snippet, heavy=HEAVY)
+    out = subprocess.run(
+        [sys.executable, "-c", code], check=False, capture_output=True, text=True, timeout=300
+    )
+    assert out.returncode == 0, out.stderr
+    heavy = json.loads(out.stdout.strip().splitlines()[-1])
+    assert {"numpy", "matplotlib"} <= set(heavy) and "pyarrow" not in heavy

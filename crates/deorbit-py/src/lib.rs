@@ -6,6 +6,7 @@
 use pyo3::prelude::*;
 
 mod arrays;
+mod columns;
 mod d3;
 mod d3data;
 mod deployer;
@@ -26,6 +27,7 @@ mod vocab;
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
+    columns::register(m)?;
     vocab::register(m)?;
     env::register(m)?;
     sun::register(m)?;

@@ -1,5 +1,6 @@
 //! Orbit propagation and element conversions.
 
+use crate::columns::{Col, Columns};
 use crate::errors::{config_error, to_py};
 use crate::progress::run_with_progress;
 use deorbit_core::analysis::series::{
@@ -148,6 +149,8 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(elements_series, m)?)?;
     m.add_function(wrap_pyfunction!(check_epoch, m)?)?;
     m.add_function(wrap_pyfunction!(energy_sma_series, m)?)?;
+    m.add_function(wrap_pyfunction!(elements_columns, m)?)?;
+    m.add_function(wrap_pyfunction!(energy_sma_columns, m)?)?;
     Ok(())
 }
 
@@ -203,4 +206,41 @@ pub fn energy_sma_series<'py>(
     let out = energy_semi_major_axis_series(&e0, &t, &rows3(&r, "r")?, &rows3(&v, "v")?)
         .map_err(to_py)?;
     Ok(PyArray1::from_vec(py, out))
+}
+
+/// `elements_series` of the (n, 3) series `r` and `v` of a `Columns` table, as a new `Columns`
+/// (a_m, e, i_rad, raan_rad, argp_rad, ta_rad, perigee_alt_m, apogee_alt_m); no numpy involved.
+#[pyfunction]
+#[pyo3(signature = (columns, r="r_gcrf_m", v="v_gcrf_m_s"))]
+pub fn elements_columns(columns: &Columns, r: &str, v: &str) -> PyResult<Columns> {
+    let table = core_elements_series(&columns.rows3(r)?, &columns.rows3(v)?).map_err(to_py)?;
+    let mut out = Columns::default();
+    for (k, name) in ELEMENT_COLUMNS.iter().enumerate() {
+        out.push(*name, Col::F64(table.iter().map(|row| row[k]).collect()))?;
+    }
+    Ok(out)
+}
+
+/// `energy_sma_series` of the columns `t`, `r`, `v` of a `Columns` table, as a new `Columns` of one
+/// column `energy_sma_m`.
+#[pyfunction]
+#[pyo3(signature = (columns, epoch, t="t_s", r="r_gcrf_m", v="v_gcrf_m_s"))]
+pub fn energy_sma_columns(
+    columns: &Columns,
+    epoch: &str,
+    t: &str,
+    r: &str,
+    v: &str,
+) -> PyResult<Columns> {
+    let e0 = Epoch::from_iso(epoch).map_err(to_py)?;
+    let a = energy_semi_major_axis_series(
+        &e0,
+        columns.f64s(t)?,
+        &columns.rows3(r)?,
+        &columns.rows3(v)?,
+    )
+    .map_err(to_py)?;
+    let mut out = Columns::default();
+    out.push("energy_sma_m", Col::F64(a))?;
+    Ok(out)
 }

@@ -1,11 +1,10 @@
 //! P1 simulation binding: the nested configuration (plain dicts mirroring `P1Config`, SI units)
-//! in, series arrays + summary dict out. Defaults and checks are the core's.
+//! in, the series as `Columns` (buffers kept in Rust, numpy arrays on demand) + summary dict out. Defaults and checks are the core's.
 
-use crate::arrays::rows;
+use crate::columns::{Col, Columns};
 use crate::errors::{config_error, to_py};
 use crate::progress::run_with_progress;
 use deorbit_core::sim::p1::{simulate_p1, P1Config};
-use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -41,28 +40,25 @@ fn p1_simulate<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let cfg = config_from_dict(config)?;
     let res = run_with_progress(py, progress, |cb| simulate_p1(&cfg, cb))?;
-    let s = &res.series;
-    let series = PyDict::new(py);
-    series.set_item("t_s", PyArray1::from_slice(py, &s.t_s))?;
-    series.set_item("r_gcrf_m", rows(py, &s.r_gcrf_m)?)?;
-    series.set_item("v_gcrf_m_s", rows(py, &s.v_gcrf_m_s)?)?;
-    series.set_item("quaternion", rows(py, &s.quaternion)?)?;
-    series.set_item("omega_body_rad_s", rows(py, &s.omega_body_rad_s)?)?;
-    series.set_item("dipole_A_m2", rows(py, &s.dipole_A_m2)?)?;
-    series.set_item("b_body_T", rows(py, &s.b_body_T)?)?;
-    series.set_item("thruster_on", PyArray1::from_vec(py, s.thruster_on.clone()))?;
-    series.set_item(
-        "tracking_error_deg",
-        PyArray1::from_slice(py, &s.tracking_error_deg),
-    )?;
-    series.set_item("b_lvlh_x_T", PyArray1::from_slice(py, &s.b_lvlh_x_T))?;
-    series.set_item("altitude_m", PyArray1::from_slice(py, &s.altitude_m))?;
-    series.set_item("mass_kg", PyArray1::from_slice(py, &s.mass_kg))?;
+    let s = res.series;
+    let mut series = Columns::default();
+    series.push("t_s", Col::F64(s.t_s))?;
+    series.push("r_gcrf_m", Col::rows(&s.r_gcrf_m))?;
+    series.push("v_gcrf_m_s", Col::rows(&s.v_gcrf_m_s))?;
+    series.push("quaternion", Col::rows(&s.quaternion))?;
+    series.push("omega_body_rad_s", Col::rows(&s.omega_body_rad_s))?;
+    series.push("dipole_A_m2", Col::rows(&s.dipole_A_m2))?;
+    series.push("b_body_T", Col::rows(&s.b_body_T))?;
+    series.push("thruster_on", Col::Bool(s.thruster_on))?;
+    series.push("tracking_error_deg", Col::F64(s.tracking_error_deg))?;
+    series.push("b_lvlh_x_T", Col::F64(s.b_lvlh_x_T))?;
+    series.push("altitude_m", Col::F64(s.altitude_m))?;
+    series.push("mass_kg", Col::F64(s.mass_kg))?;
     // the core's summary as it is (field names, SI)
     let summary =
         pythonize::pythonize(py, &res.summary).map_err(|e| config_error("p1 summary", e))?;
     let out = PyDict::new(py);
-    out.set_item("series", series)?;
+    out.set_item("series", Py::new(py, series)?)?;
     out.set_item("summary", summary)?;
     Ok(out)
 }

@@ -3,12 +3,11 @@ core simulation (scenario -> config -> core -> files, plots, summary)."""
 
 from __future__ import annotations
 
+import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
-
-import numpy as np
 
 from deorbit import _native
 from deorbit._io import write_json, write_table
@@ -31,30 +30,59 @@ def simulate(
     return call_core(FIELDS, _native.p1_simulate, config, progress)
 
 
-def series_columns(series: dict[str, np.ndarray], epoch: str) -> dict[str, np.ndarray]:
-    """Flat output columns of a P1 run (SI, plus nT/km/deg where named)."""
-    from deorbit.orbit import element_columns, state_columns
+_DEG = 180.0 / math.pi
+"""Degrees per radian, the factor of numpy's `degrees` (the same floats)."""
 
-    r = np.asarray(series["r_gcrf_m"])
-    v = np.asarray(series["v_gcrf_m_s"])
-    q = np.asarray(series["quaternion"])
-    w = np.asarray(series["omega_body_rad_s"])
-    m = np.asarray(series["dipole_A_m2"])
-    b = np.asarray(series["b_body_T"]) * 1e9
-    cols: dict[str, np.ndarray] = {"t_s": np.asarray(series["t_s"])}
-    cols.update({f"q{k + 1}": q[:, k] for k in range(4)})
-    cols.update({f"w{a}_rad_s": w[:, k] for k, a in enumerate("xyz")})
-    cols.update({f"m{a}_A_m2": m[:, k] for k, a in enumerate("xyz")})
-    cols.update({f"b{a}_body_nT": b[:, k] for k, a in enumerate("xyz")})
-    cols["thruster_on"] = np.asarray(series["thruster_on"], dtype=np.int8)
-    cols["b_lvlh_x_nT"] = np.asarray(series["b_lvlh_x_T"]) * 1e9
-    cols["tracking_error_deg"] = np.asarray(series["tracking_error_deg"])
-    cols["altitude_km"] = np.asarray(series["altitude_m"]) / 1000.0
-    cols.update(element_columns(r, v))
-    cols["energy_semi_major_axis_km"] = _native.energy_sma_series(epoch, cols["t_s"], r, v) / 1000.0
-    cols["mass_kg"] = np.asarray(series["mass_kg"])
-    cols.update(state_columns(r, v))
-    return cols
+
+def _col(name: str, source: str, k: int | None = None, *, times: float = 1.0, over: float = 1.0,
+         dtype: str | None = None) -> tuple[str, str, int | None, float, float, str | None]:
+    """One output column: ``source`` (its component ``k``) as ``x * times / over``."""
+    return (name, source, k, times, over, dtype)
+
+
+OUTPUT_LAYOUT = [
+    _col("t_s", "t_s"),
+    *(_col(f"q{k + 1}", "quaternion", k) for k in range(4)),
+    *(_col(f"w{a}_rad_s", "omega_body_rad_s", k) for k, a in enumerate("xyz")),
+    *(_col(f"m{a}_A_m2", "dipole_A_m2", k) for k, a in enumerate("xyz")),
+    *(_col(f"b{a}_body_nT", "b_body_T", k, times=1e9) for k, a in enumerate("xyz")),
+    _col("thruster_on", "thruster_on", dtype="int8"),
+    _col("b_lvlh_x_nT", "b_lvlh_x_T", times=1e9),
+    _col("tracking_error_deg", "tracking_error_deg"),
+    _col("altitude_km", "altitude_m", over=1000.0),
+    _col("semi_major_axis_km", "a_m", over=1000.0),
+    _col("eccentricity", "e"),
+    _col("inclination_deg", "i_rad", times=_DEG),
+    _col("raan_deg", "raan_rad", times=_DEG),
+    _col("argp_deg", "argp_rad", times=_DEG),
+    _col("perigee_altitude_km", "perigee_alt_m", over=1000.0),
+    _col("apogee_altitude_km", "apogee_alt_m", over=1000.0),
+    _col("energy_semi_major_axis_km", "energy_sma_m", over=1000.0),
+    _col("mass_kg", "mass_kg"),
+    *(_col(n, "r_gcrf_m", k) for k, n in enumerate(("x_m", "y_m", "z_m"))),
+    *(_col(n, "v_gcrf_m_s", k) for k, n in enumerate(("vx_m_s", "vy_m_s", "vz_m_s"))),
+]
+"""The columns of a P1 run's table (SI, plus nT/km/deg where named), in order, from the core's series
+and the osculating and energy elements computed from it (`_native.elements_columns`,
+`energy_sma_columns`)."""
+
+
+def series_columns(series: _native.Columns | Mapping[str, Any], epoch: str) -> _native.Columns:
+    """Flat output columns of a P1 run (:data:`OUTPUT_LAYOUT`), computed from the core's buffers
+    without numpy; ``cols[name]`` is a numpy array. ``series`` is `p1_simulate`'s (a mapping of numpy
+    arrays is taken too)."""
+    if not isinstance(series, _native.Columns):
+        import numpy as np
+
+        table = _native.Columns()
+        for name, values in series.items():
+            a = np.asarray(values)
+            table.insert(name, np.ascontiguousarray(a, dtype=float) if a.dtype.kind == "f" else a)
+        series = table
+    source = series.copy()
+    source.update(_native.elements_columns(series))
+    source.update(_native.energy_sma_columns(series, epoch))
+    return source.derive(OUTPUT_LAYOUT)
 
 
 def summary_dict(
@@ -124,4 +152,4 @@ def run(
     return summary
 
 
-__all__ = ["run", "series_columns", "simulate", "summary_dict"]
+__all__ = ["OUTPUT_LAYOUT", "run", "series_columns", "simulate", "summary_dict"]
