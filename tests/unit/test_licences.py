@@ -96,7 +96,7 @@ def test_the_installed_gpl_oracle_is_seen_as_gpl():
 def test_every_crate_of_the_lock_file_is_on_the_page():
     lock = (ROOT / "Cargo.lock").read_text(encoding="utf-8")
     crates = {canonical(n) for n in re.findall(r'^name = "([^"]+)"$', lock, flags=re.MULTILINE)}
-    crates -= {"deorbit-core", "deorbit-py"}
+    crates -= {"deorbit-core", "deorbit-io", "deorbit-py"}
     missing = sorted(crates - named_on_page())
     assert not missing, f"crates of Cargo.lock not listed in docs/licences.md: {missing}"
 

@@ -78,7 +78,7 @@ def test_p1_series_cross_as_columns_and_read_as_numpy(p1_run):
     assert n > 10 and len(series["t_s"]) == n
     assert series["r_gcrf_m"].shape == (n, 3) and series["quaternion"].shape == (n, 4)
     assert series["thruster_on"].dtype == np.bool_ and series.dtype("thruster_on") == "bool"
-    assert "t_s" in series and "nope" not in series and list(series)[0] == "t_s"
+    assert "t_s" in series and "nope" not in series and next(iter(series)) == "t_s"
     assert dict(series.items()).keys() == set(series.keys())
     with pytest.raises(KeyError, match="nope"):
         series["nope"]

@@ -131,8 +131,8 @@ pub fn write_parquet(
         .set_dictionary_enabled(false) // float samples rarely repeat: plain pages, as before
         .set_key_value_metadata((!kv.is_empty()).then_some(kv))
         .build();
-    let mut writer = SerializedFileWriter::new(file, Arc::new(schema), Arc::new(props))
-        .map_err(parquet_err)?;
+    let mut writer =
+        SerializedFileWriter::new(file, Arc::new(schema), Arc::new(props)).map_err(parquet_err)?;
     let mut group = writer.next_row_group().map_err(parquet_err)?;
     let present = vec![1i16; rows]; // every value is present: definition level 1
     for (_, col) in columns {
@@ -152,7 +152,9 @@ pub fn write_parquet(
             ColumnData::Bool(v) => column.typed::<BoolType>().write_batch(v, defs, None),
             ColumnData::Utf8(v) => {
                 let bytes: Vec<ByteArray> = v.iter().map(|s| ByteArray::from(s.as_str())).collect();
-                column.typed::<ByteArrayType>().write_batch(&bytes, defs, None)
+                column
+                    .typed::<ByteArrayType>()
+                    .write_batch(&bytes, defs, None)
             }
         };
         written.map_err(parquet_err)?;
@@ -174,16 +176,30 @@ mod tests {
         let path = dir.join("t.parquet");
         let a = [1.0, 2.0];
         let b = [1i64];
-        let err = write_parquet(&path, &[("a", ColumnData::F64(&a)), ("b", ColumnData::I64(&b))], &[]);
-        assert!(matches!(err, Err(TableError::Length { ref name, len: 1, rows: 2 }) if name == "b"));
-        let err = write_parquet(&path, &[("a", ColumnData::F64(&a)), ("a", ColumnData::F64(&a))], &[]);
+        let err = write_parquet(
+            &path,
+            &[("a", ColumnData::F64(&a)), ("b", ColumnData::I64(&b))],
+            &[],
+        );
+        assert!(
+            matches!(err, Err(TableError::Length { ref name, len: 1, rows: 2 }) if name == "b")
+        );
+        let err = write_parquet(
+            &path,
+            &[("a", ColumnData::F64(&a)), ("a", ColumnData::F64(&a))],
+            &[],
+        );
         assert!(matches!(err, Err(TableError::Duplicate(ref n)) if n == "a"));
         assert!(!path.exists());
         let text = ["x".to_string(), "é".to_string()];
         let flags = [true, false];
         write_parquet(
             &path,
-            &[("a", ColumnData::F64(&a)), ("s", ColumnData::Utf8(&text)), ("f", ColumnData::Bool(&flags))],
+            &[
+                ("a", ColumnData::F64(&a)),
+                ("s", ColumnData::Utf8(&text)),
+                ("f", ColumnData::Bool(&flags)),
+            ],
             &[("k".into(), "v".into())],
         )
         .unwrap();

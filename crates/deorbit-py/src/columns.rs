@@ -135,7 +135,10 @@ fn describe(values: &Bound<'_, PyAny>) -> String {
         .name()
         .map(|n| n.to_string())
         .unwrap_or_default();
-    match values.getattr("dtype").and_then(|d| d.str().map(|s| s.to_string())) {
+    match values
+        .getattr("dtype")
+        .and_then(|d| d.str().map(|s| s.to_string()))
+    {
         Ok(dtype) => format!("{kind} of {dtype}"),
         Err(_) => kind,
     }
@@ -184,10 +187,9 @@ impl Columns {
     /// A column of fixed-width rows (`r_gcrf_m`: (n, 3)) as rows.
     pub fn rows3(&self, name: &str) -> PyResult<Vec<[f64; 3]>> {
         match self.find(name)? {
-            Col::Rows { data, width: 3 } => Ok(data
-                .chunks_exact(3)
-                .map(|c| [c[0], c[1], c[2]])
-                .collect()),
+            Col::Rows { data, width: 3 } => {
+                Ok(data.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
+            }
             other => Err(PyValueError::new_err(format!(
                 "column {name:?} must be an (n, 3) float series, got {}",
                 shape(other)
