@@ -116,6 +116,8 @@ COLUMNS = {
     "flag8": np.array([0, 1, 1, 0, 1, -128, 127], dtype=np.int8),
     "flag": np.arange(7) % 3 == 0,
     "phase": np.asarray(["DEPLOYED", "", "Ünïcødé", "WAIT", "a" * 300, "B", "REENTRY"]),
+    "strided": np.arange(21.0).reshape(7, 3)[:, 1],  # a column of a series of rows, as the kinds slice them
+    "reversed": np.arange(7, dtype=np.int64)[::-1],
 }
 
 
@@ -127,10 +129,10 @@ def test_every_native_type_reads_back_as_pyarrow_wrote_it(tmp_path):
     assert pq.ParquetFile(ours).metadata.created_by.startswith("parquet-rs")
 
 
-def test_an_empty_table_and_a_table_without_metadata(tmp_path):
-    empty = {"t_s": np.zeros(0), "phase": np.asarray([], dtype=str)}
+@pytest.mark.parametrize("cols", [{"t_s": np.zeros(0), "phase": np.asarray([], dtype=str)}, {}], ids=["rows", "columns"])
+def test_an_empty_table_and_a_table_without_metadata(tmp_path, cols):
     assert_same_table(
-        pq.read_table(write_table(tmp_path / "a", empty)), pq.read_table(write_table_pyarrow(tmp_path / "b", empty))
+        pq.read_table(write_table(tmp_path / "a", cols)), pq.read_table(write_table_pyarrow(tmp_path / "b", cols))
     )
 
 
