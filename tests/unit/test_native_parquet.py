@@ -10,6 +10,7 @@ import pyarrow.parquet as pq
 import pytest
 from deorbit import _native
 from deorbit._io import write_table, write_table_pyarrow
+from deorbit.orbit import element_columns, state_columns
 from deorbit.scenario import load_scenario
 from deorbit.sims.p1.job import series_columns, simulate
 
@@ -17,7 +18,8 @@ METADATA = {"scenario": "electrospray", "epoch": "2018-01-01T00:00:00Z", "frame"
 
 
 def old_p1_columns(series, epoch: str) -> dict[str, np.ndarray]:
-    """The P1 output columns as numpy computed them before the native columns (the oracle)."""
+    """The P1 output columns as numpy computed them before the native columns, with the element and state
+    columns of the other kinds (`deorbit.orbit`): the oracle."""
     r = np.asarray(series["r_gcrf_m"])
     v = np.asarray(series["v_gcrf_m_s"])
     q = np.asarray(series["quaternion"])
@@ -33,22 +35,10 @@ def old_p1_columns(series, epoch: str) -> dict[str, np.ndarray]:
     cols["b_lvlh_x_nT"] = np.asarray(series["b_lvlh_x_T"]) * 1e9
     cols["tracking_error_deg"] = np.asarray(series["tracking_error_deg"])
     cols["altitude_km"] = np.asarray(series["altitude_m"]) / 1000.0
-    el = _native.elements_series(r, v)
-    cols.update(
-        {
-            "semi_major_axis_km": el["a_m"] / 1000.0,
-            "eccentricity": el["e"],
-            "inclination_deg": np.degrees(el["i_rad"]),
-            "raan_deg": np.degrees(el["raan_rad"]),
-            "argp_deg": np.degrees(el["argp_rad"]),
-            "perigee_altitude_km": el["perigee_alt_m"] / 1000.0,
-            "apogee_altitude_km": el["apogee_alt_m"] / 1000.0,
-        }
-    )
+    cols.update(element_columns(r, v))
     cols["energy_semi_major_axis_km"] = _native.energy_sma_series(epoch, cols["t_s"], r, v) / 1000.0
     cols["mass_kg"] = np.asarray(series["mass_kg"])
-    names = ("x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s")
-    cols.update(dict(zip(names, (r[:, 0], r[:, 1], r[:, 2], v[:, 0], v[:, 1], v[:, 2]), strict=True)))
+    cols.update(state_columns(r, v))
     return cols
 
 
