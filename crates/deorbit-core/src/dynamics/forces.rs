@@ -86,6 +86,15 @@ pub struct ForceInput<'a> {
     pub env: &'a Environment,
 }
 
+impl ForceInput<'_> {
+    /// Velocity relative to the atmosphere co-rotating with the Earth, v − ω⊕ × r (GCRF): the one
+    /// air-relative velocity of every drag force and every record of it.
+    #[inline]
+    pub fn v_air_gcrf_m_s(&self) -> Vector3 {
+        self.v_gcrf_m_s - self.omega_earth_gcrf.cross(&self.r_gcrf_m)
+    }
+}
+
 /// What one force model contributes.
 #[allow(non_snake_case)]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -235,8 +244,20 @@ impl DragForce {
         DragForce { source }
     }
 
+    /// The density the drag force uses at an instant (kg/m³; 0 without an atmosphere): the
+    /// environment's atmosphere at the geodetic altitude about the input's pole and at its ITRF
+    /// position, with the space weather at its epoch, times the density scale. A simulation that
+    /// holds the density over a step (the D3 dart) evaluates it here at the step's start.
     #[inline]
-    fn density(&self, x: &ForceInput, atm: &dyn crate::environment::atmosphere::Atmosphere) -> f64 {
+    pub fn density_at(x: &ForceInput) -> f64 {
+        match x.env.atmosphere.as_deref() {
+            Some(atm) => Self::density(x, atm),
+            None => 0.0,
+        }
+    }
+
+    #[inline]
+    fn density(x: &ForceInput, atm: &dyn crate::environment::atmosphere::Atmosphere) -> f64 {
         let alt = geodetic_altitude_m(&x.r_gcrf_m, &x.pole_gcrf);
         let sw = if atm.uses_space_weather() {
             x.env.space_weather.at(&x.epoch)
@@ -268,8 +289,8 @@ impl ForceModel for DragForce {
                 let Some(a_bg) = x.dcm_body_gcrf else {
                     return Wrench::default();
                 };
-                let rho = self.density(x, atm);
-                let v_rel = x.v_gcrf_m_s - x.omega_earth_gcrf.cross(&x.r_gcrf_m);
+                let rho = Self::density(x, atm);
+                let v_rel = x.v_air_gcrf_m_s();
                 let (f_body, tq) = geometry.aero_force_torque_body(&(a_bg * v_rel), rho, *cd);
                 let accel = a_bg.transpose() * f_body / x.mass_kg;
                 return Wrench {
@@ -283,8 +304,8 @@ impl ForceModel for DragForce {
         if cb <= 0.0 {
             return Wrench::default();
         }
-        let rho = self.density(x, atm);
-        let v_rel = x.v_gcrf_m_s - x.omega_earth_gcrf.cross(&x.r_gcrf_m);
+        let rho = Self::density(x, atm);
+        let v_rel = x.v_air_gcrf_m_s();
         let accel = v_rel * (-cb * rho * v_rel.norm());
         Wrench {
             accel_gcrf_m_s2: accel,
@@ -394,7 +415,7 @@ mod tests {
             BallisticSource::Schedule(BallisticSchedule::Constant(0.01)),
         ] {
             let w = DragForce::new(source).evaluate(&x);
-            let v_rel = x.v_gcrf_m_s - x.omega_earth_gcrf.cross(&x.r_gcrf_m);
+            let v_rel = x.v_air_gcrf_m_s();
             assert!(w.accel_gcrf_m_s2.normalize().dot(&v_rel.normalize()) < -1.0 + 1e-14);
             assert!(w.drag_power_W_kg < 0.0 && w.density_kg_m3 > 0.0);
             // |a| = C_b ρ v∞²

@@ -25,7 +25,7 @@ impl ForceModel for DartDrag<'_> {
         let Some(a_bg) = x.dcm_body_gcrf else {
             return Wrench::default();
         };
-        let v_rel = x.v_gcrf_m_s - x.omega_earth_gcrf.cross(&x.r_gcrf_m);
+        let v_rel = x.v_air_gcrf_m_s();
         let (f_aero, t_aero) = self
             .dart
             .aero_force_torque_body(&(a_bg * v_rel), self.rho_kg_m3);

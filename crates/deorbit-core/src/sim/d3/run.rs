@@ -16,14 +16,15 @@
 //! between the step's start and end.
 
 use crate::dynamics::forces::{
-    geodetic_altitude_m, pole_gcrf, Actuation, ForceInput, ForceModel, GravityForce, MagneticTorque,
+    geodetic_altitude_m, pole_gcrf, Actuation, DragForce, ForceInput, ForceModel, GravityForce,
+    MagneticTorque,
 };
 use crate::environment::magnetic::MagneticField;
 use crate::error::{invalid, DeorbitError, Result};
 use crate::frames::TerrestrialFrame;
 use crate::gnc::attitude::{
-    angle_between_rad, dcm_body_gcrf, gravity_gradient_torque_body_N_m, quat_compose,
-    quat_derivative, quat_from_axis_angle, quat_from_dcm, quat_normalize, Quat,
+    angle_between_rad, dcm_body_gcrf, quat_compose, quat_derivative, quat_from_axis_angle,
+    quat_from_dcm, quat_normalize, Quat,
 };
 use crate::gnc::bdot::BDot;
 use crate::integrate::{rk4_step, OdeSystem};
@@ -228,18 +229,34 @@ impl D3Plant {
         (dcm.transpose() * b_itrf, dcm)
     }
 
-    fn density(&self, t: f64, r: &Vector3) -> f64 {
-        let Some(atm) = self.env.atmosphere.as_deref() else {
-            return 0.0;
-        };
-        let e = self.epoch0.plus_seconds(t);
-        let alt = geodetic_altitude_m(r, &pole_gcrf(&self.dcm_now));
-        let sw = if atm.uses_space_weather() {
-            self.env.space_weather.at(&e)
-        } else {
-            Default::default()
-        };
-        atm.density_kg_m3(&e, &(self.dcm_now * r), alt, &sw) * self.env.density_scale
+    /// The force seam's input at time `t` for state `y`: the Earth orientation the plant holds
+    /// (`dcm_now`, the frame's at `t`), the frame's rotation vector `omega_earth_gcrf` at `t`, the
+    /// one environment, the field held by the plant. The held density of a step is
+    /// [`DragForce::density_at`] of this input at the step's start.
+    pub(crate) fn force_input<'a>(
+        &'a self,
+        t: f64,
+        y: &D3State,
+        omega_earth_gcrf: Vector3,
+        dcm_body_gcrf: Option<&'a Matrix3>,
+        actuation: &'a Actuation,
+    ) -> ForceInput<'a> {
+        let r = vec3(y, 0);
+        ForceInput {
+            t_s: t,
+            epoch: self.epoch0.plus_seconds(t),
+            r_gcrf_m: r,
+            v_gcrf_m_s: vec3(y, 3),
+            r_itrf_m: self.dcm_now * r,
+            pole_gcrf: pole_gcrf(&self.dcm_now),
+            omega_earth_gcrf,
+            mass_kg: self.dart.mass.mass_kg(),
+            dcm_body_gcrf,
+            inertia_kg_m2: Some(self.dart.mass.inertia_kg_m2()),
+            b_gcrf_T: Some(self.b_now),
+            actuation,
+            env: &self.env,
+        }
     }
 
     fn altitude_m(&self, r: &Vector3) -> f64 {
@@ -252,13 +269,21 @@ impl Plant for D3Plant {
     type Input = D3Input;
 
     fn step(&mut self, t: f64, y: &D3State, h: f64, u: &D3Input) -> Result<StepEnd<D3State>> {
-        let r = vec3(y, 0);
-        let v = vec3(y, 3);
         let epoch_start = self.epoch0.plus_seconds(t);
         let omega_earth_gcrf = self.frame.omega_earth_gcrf(&epoch_start);
-        self.rho_now = self.density(t, &r);
         let pole = pole_gcrf(&self.dcm_now);
-        let r_pred = r + v * h + self.env.gravity.acceleration(&r, &pole) * (0.5 * h * h);
+        // on the seam at the step's start: the held density (the drag force's) and the gravity
+        // of the predicted end position where the field is evaluated
+        let (rho, r_pred) = {
+            let still = Actuation::default();
+            let x0 = self.force_input(t, y, omega_earth_gcrf, None, &still);
+            let g = GravityForce::default().evaluate(&x0).accel_gcrf_m_s2;
+            (
+                DragForce::density_at(&x0),
+                x0.r_gcrf_m + x0.v_gcrf_m_s * h + g * (0.5 * h * h),
+            )
+        };
+        self.rho_now = rho;
         let (b_end, dcm_end) = self.field_at(t + h, &r_pred);
         let mut sys = D3Dynamics {
             env: &self.env,
@@ -398,16 +423,31 @@ impl D3Recorder {
         let q = quat(y);
         let a_bg = dcm_body_gcrf(&q);
         let w = body_rate(&p.dart, y);
+        // each torque on the seam, as the dynamics sums them, whether or not the run applies it
         let omega_earth_gcrf = self.frame.omega_earth_gcrf(&p.epoch0.plus_seconds(t));
-        let v_rel = v - omega_earth_gcrf.cross(&r);
-        let v_body = a_bg * v_rel;
+        let actuation = Actuation {
+            dipole_body_A_m2: c.dipole_A_m2,
+            ..Default::default()
+        };
+        let x = p.force_input(t, y, omega_earth_gcrf, Some(&a_bg), &actuation);
+        let v_body = a_bg * x.v_air_gcrf_m_s();
         let nadir_body = a_bg * (-r.normalize());
         let axis = p.dart.min_inertia_axis();
         let nadir_err = axis.dot(&nadir_body).abs().clamp(0.0, 1.0).acos();
-        let b_body = a_bg * p.b_now;
-        let rho = p.density(t, &r);
-        let (_, t_aero) = p.dart.aero_force_torque_body(&v_body, rho);
-        let t_gg = gravity_gradient_torque_body_N_m(&(a_bg * r), p.dart.mass.inertia_kg_m2());
+        let rho = DragForce::density_at(&x);
+        let t_aero = DartDrag {
+            dart: &p.dart,
+            rho_kg_m3: rho,
+            torque: true,
+        }
+        .evaluate(&x)
+        .torque_body_N_m;
+        let t_gg = GravityForce {
+            gradient_torque: true,
+        }
+        .evaluate(&x)
+        .torque_body_N_m;
+        let t_mag = MagneticTorque.evaluate(&x).torque_body_N_m;
         s.t_s.push(t);
         s.r_gcrf_m.push(r.into());
         s.v_gcrf_m_s.push(v.into());
@@ -422,8 +462,7 @@ impl D3Recorder {
         s.density_kg_m3.push(rho);
         s.aero_torque_N_m.push(t_aero.norm());
         s.gravity_gradient_torque_N_m.push(t_gg.norm());
-        s.magnetic_torque_N_m
-            .push(c.dipole_A_m2.cross(&b_body).norm());
+        s.magnetic_torque_N_m.push(t_mag.norm());
         s.torquer_power_W.push(c.power_W);
     }
 }
@@ -663,6 +702,52 @@ mod tests {
         // the booms grew and the spin slowed
         assert_eq!(res.summary.final_lengths_m, [1.0, 0.5, 1.0, 0.5]);
         assert!(res.summary.final_rate_rad_s < 0.5 * res.summary.initial_rate_rad_s);
+    }
+
+    #[test]
+    fn the_recorded_density_is_the_drag_force_s_of_the_one_environment() {
+        // the plant holds the density of the force seam (DragForce on the one environment, with
+        // the frame's Earth orientation)
+        let mut cfg = D3AttitudeConfig::new(iss_orbit());
+        cfg.environment.atmosphere = AtmosphereModel::Us76;
+        cfg.simulation.duration_s = 120.0;
+        let res = simulate_d3_attitude(&cfg, &mut |_| true).unwrap();
+        let s = &res.series;
+        let epoch0 = cfg.orbit.epoch;
+        let env =
+            Environment::build(&cfg.environment, &epoch0, &epoch0.plus_seconds(120.0)).unwrap();
+        let mut frame = env.frame();
+        let act = crate::dynamics::forces::Actuation {
+            cb_m2_kg: 1.0,
+            ..Default::default()
+        };
+        for k in [0, s.t_s.len() / 2, s.t_s.len() - 1] {
+            let e = epoch0.plus_seconds(s.t_s[k]);
+            let dcm = frame.dcm_itrf_gcrf(&e);
+            let r = Vector3::from(s.r_gcrf_m[k]);
+            let x = ForceInput {
+                t_s: s.t_s[k],
+                epoch: e,
+                r_gcrf_m: r,
+                v_gcrf_m_s: Vector3::from(s.v_gcrf_m_s[k]),
+                r_itrf_m: dcm * r,
+                pole_gcrf: pole_gcrf(&dcm),
+                omega_earth_gcrf: frame.omega_earth_gcrf(&e),
+                mass_kg: 1.0,
+                dcm_body_gcrf: None,
+                inertia_kg_m2: None,
+                b_gcrf_T: None,
+                actuation: &act,
+                env: &env,
+            };
+            let rho = crate::dynamics::forces::DragForce::new(
+                crate::dynamics::forces::BallisticSource::Commanded,
+            )
+            .evaluate(&x)
+            .density_kg_m3;
+            assert!(rho > 0.0);
+            assert_eq!(s.density_kg_m3[k], rho, "sample {k}");
+        }
     }
 
     #[test]
