@@ -138,3 +138,37 @@ def test_aerodynamic_stability_altitude_is_near_the_papers_700_km():
     assert msis == sorted(msis)  # higher solar activity, denser air, stable higher up
     assert abs(rows[0]["difference_from_paper_km"]) < 100.0
     assert PAPER_STABILITY_ALTITUDE_KM == 700.0
+
+
+def test_the_stability_sweep_takes_its_defaults_and_ranges_from_the_core():
+    import inspect
+
+    from deorbit.analysis import d3_stability
+    from deorbit.schema import limits
+
+    core = _native.d3_stability_defaults()
+    # the binding has no default of its own: an empty sweep is the core's defaults
+    empty = _native.d3_stability({})
+    full = _native.d3_stability(core)
+    assert empty["crossover_altitude_m"] == full["crossover_altitude_m"]
+    assert np.array_equal(empty["altitudes_m"], np.asarray(core["altitudes_m"]))
+    # nor has the Python wrapper: its signature's defaults are the core's
+    sig = inspect.signature(stability_altitude).parameters
+    for name in ("atmosphere", "epoch", "f107", "f107a", "ap"):
+        assert sig[name].default == core[name], name
+    assert [h * 1000.0 for h in d3_stability.DEFAULT_ALTITUDES_KM] == core["altitudes_m"]
+    # an altitude out of the core's range is refused naming the argument, its index and the bound in km
+    _lo, hi, _lo_open, unit = limits()["d3.stability.altitude_m"]
+    assert unit == "m"
+    with pytest.raises(InputError) as info:
+        stability_altitude(altitudes_km=[400.0, hi / 1000.0 + 1.0])
+    assert "altitudes_km[1]" in str(info.value) and f"<= {hi / 1000.0:g} km" in str(info.value), info.value
+    assert info.value.limit == "d3.stability.altitude_m"
+    # in a later chunk, at its index in the whole list
+    many = [400.0] * (d3_stability.CHUNK_ALTITUDES + 5)
+    many[-2] = -1.0
+    with pytest.raises(InputError) as info:
+        stability_altitude(altitudes_km=many)
+    assert info.value.field == f"altitudes_km[{len(many) - 2}]", info.value
+    with pytest.raises(InputError, match="lengths_m\\[2\\]"):
+        stability_altitude(lengths_m=[3.7, 3.7, 9.0, 3.7])

@@ -127,6 +127,15 @@ pub const LIMITS: &[Limit] = &[
     closed("p2.simulation.final_altitude_m", 60.0e3, 300.0e3, "m"),
     positive("p2.refresh.threshold_m", 1.0e7, "m"),
     positive("p2.refresh.check_interval_s", 30.0 * DAY_S, "s"),
+    // the D3 dart's public facet-model and attitude helpers: a density up to 10 kg/m3 (sea level
+    // is 1.2), an air-relative speed within ±20 km/s (no orbit is faster than escape at the
+    // surface, 11.2 km/s), a velocity-aligned attitude's offset within ±100 rad
+    closed("d3.aero.density_kg_m3", 0.0, 10.0, "kg/m3"),
+    closed("d3.aero.v_rel_m_s", -2.0e4, 2.0e4, "m/s"),
+    closed("d3.velocity_aligned.offset_rad", -100.0, 100.0, "rad"),
+    // the D3 stability analysis: its altitudes and crossover band, (0, 1000] km (the band the
+    // analysis sweeps; the paper's figure is 700 km)
+    positive("d3.stability.altitude_m", 1000.0e3, "m"),
     // counts derived from a user's numbers, bounded before anything is allocated: the samples a
     // guidance prediction records (guidance.max_horizon_s / guidance.record_step_s, about 60 bytes
     // each), the points of an analysis sweep (D3 stability altitudes, P1 Floquet spin rates), the
@@ -136,6 +145,16 @@ pub const LIMITS: &[Limit] = &[
     // (a Floquet point integrates the monodromy matrix over an orbit: 25 ms at 0 deg/s, more when faster)
     closed("count.floquet_points", 1.0, 2001.0, ""),
     closed("count.deployer_steps", 1.0, 2.0e6, ""),
+    // element conversions given from outside the core (`frames::elements`): a semi-major axis from
+    // 1 km (any orbit is larger) to 1e12 m, angles within a thousand turns (beyond, they have lost
+    // digits)
+    closed("elements.a_m", 1.0e3, 1.0e12, "m"),
+    closed(
+        "elements.angle_rad",
+        -2000.0 * std::f64::consts::PI,
+        2000.0 * std::f64::consts::PI,
+        "rad",
+    ),
     // orbit propagation
     positive("propagation.duration_s", 36_525.0 * DAY_S, "s"),
     closed("propagation.rtol", 1.0e-14, 1.0e-3, ""),

@@ -5,27 +5,17 @@
 use crate::arrays::rows;
 use crate::errors::{config_error, to_py};
 use crate::progress::run_with_progress;
-use deorbit_core::environment::atmosphere::AtmosphereModel;
-use deorbit_core::environment::space_weather::SpaceWeatherAt;
-use deorbit_core::error::invalid;
+use deorbit_core::limits::check_at;
 use deorbit_core::sim::d3::run::velocity_aligned_quat;
-use deorbit_core::sim::d3::stability::{
-    crossover_altitude_m, mean_density_kg_m3, peak_restoring_torque_per_q_m3, stability_point,
+use deorbit_core::sim::d3::stability::StabilityPoint;
+use deorbit_core::sim::d3::{
+    simulate_d3_attitude, D3AttitudeConfig, D3AttitudeDefaults, StabilitySweep,
 };
-use deorbit_core::sim::d3::{simulate_d3_attitude, D3AttitudeConfig};
-use deorbit_core::sim::environment::build_atmosphere;
-use deorbit_core::sim::InitialState;
 use deorbit_core::spacecraft::dart::{Dart, DartConfig, DartState, N_BOOMS};
-use deorbit_core::time::Epoch;
 use deorbit_core::Vector3;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-
-/// Sanity bounds of the aerodynamic-torque arguments: the density at sea level is 1.2 kg/m³, and no
-/// orbit is faster than escape at the surface (11.2 km/s).
-const MAX_DENSITY_KG_M3: f64 = 10.0;
-const MAX_SPEED_M_S: f64 = 2.0e4;
 
 fn dart_state(lengths_m: [f64; N_BOOMS], dart: Option<&Bound<'_, PyAny>>) -> PyResult<DartState> {
     let cfg: DartConfig = match dart {
@@ -36,18 +26,18 @@ fn dart_state(lengths_m: [f64; N_BOOMS], dart: Option<&Bound<'_, PyAny>>) -> PyR
     model.state(&lengths_m).map_err(to_py)
 }
 
-/// The defaults of every section but the orbit, as a nested dict.
+/// The defaults of every section but the orbit, as a nested dict (the core's).
 #[pyfunction]
 fn d3_attitude_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
-    let e = Epoch::from_iso("2018-01-01T00:00:00Z").map_err(to_py)?;
-    let cfg = D3AttitudeConfig::new(InitialState {
-        epoch: e,
-        r_gcrf_m: [0.0; 3],
-        v_gcrf_m_s: [0.0; 3],
-    });
-    let d = pythonize::pythonize(py, &cfg).map_err(|e| config_error("d3 defaults", e))?;
-    d.del_item("orbit")?;
-    Ok(d)
+    pythonize::pythonize(py, &D3AttitudeDefaults::default())
+        .map_err(|e| config_error("d3 defaults", e))
+}
+
+/// The defaults of the stability sweep (the core's `StabilitySweep`, SI), as a dict.
+#[pyfunction]
+fn d3_stability_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
+    pythonize::pythonize(py, &StabilitySweep::default())
+        .map_err(|e| config_error("d3 stability defaults", e))
 }
 
 /// Mass (kg), inertia about the CoM (kg m², body), CoM from the bus centre (m), principal moments
@@ -80,122 +70,42 @@ fn d3_aero_force_torque(
     density_kg_m3: f64,
     dart: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<([f64; 3], [f64; 3])> {
-    if !(density_kg_m3.is_finite() && (0.0..=MAX_DENSITY_KG_M3).contains(&density_kg_m3)) {
-        return Err(to_py(invalid(
-            "density_kg_m3",
-            format!("must be >= 0 and <= {MAX_DENSITY_KG_M3} kg/m3; got {density_kg_m3}"),
-        )));
-    }
+    check_at("density_kg_m3", "d3.aero.density_kg_m3", density_kg_m3).map_err(to_py)?;
     for (i, v) in v_rel_body_m_s.iter().enumerate() {
-        if !(v.is_finite() && v.abs() <= MAX_SPEED_M_S) {
-            return Err(to_py(invalid(
-                format!("v_rel_body_m_s[{i}]"),
-                format!("must be >= -{MAX_SPEED_M_S} and <= {MAX_SPEED_M_S} m/s; got {v}"),
-            )));
-        }
+        check_at(&format!("v_rel_body_m_s[{i}]"), "d3.aero.v_rel_m_s", *v).map_err(to_py)?;
     }
     let s = dart_state(lengths_m, dart)?;
     let (f, t) = s.aero_force_torque_body(&Vector3::from(v_rel_body_m_s), density_kg_m3);
     Ok((f.into(), t.into()))
 }
 
-/// Peak aerodynamic restoring and gravity-gradient torques over altitudes (km) and their crossover
-/// in [lo_km, hi_km]. `atmosphere`: us76, exponential or nrlmsise00 (constant indices, density
-/// averaged over latitudes and local times at `epoch`).
+/// The stability sweep: `config` is the core's `StabilitySweep` as a dict (SI; every key optional,
+/// the defaults and checks are the core's). Returns the peak torques at each altitude and their
+/// crossover (SI: m, rad, N m).
 #[pyfunction]
-#[pyo3(signature = (altitudes_km, atmosphere="us76", epoch="2018-06-01T00:00:00Z", f107=150.0, f107a=150.0, ap=4.0, lengths_m=None, lo_km=200.0, hi_km=1000.0, dart=None))]
-#[allow(clippy::too_many_arguments)]
-fn d3_stability<'py>(
-    py: Python<'py>,
-    altitudes_km: Vec<f64>,
-    atmosphere: &str,
-    epoch: &str,
-    f107: f64,
-    f107a: f64,
-    ap: f64,
-    lengths_m: Option<[f64; N_BOOMS]>,
-    lo_km: f64,
-    hi_km: f64,
-    dart: Option<&Bound<'py, PyAny>>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let model = AtmosphereModel::from_tag(atmosphere).map_err(to_py)?;
-    let atm = build_atmosphere(model, false)
-        .ok_or_else(|| to_py(invalid("atmosphere", "'none' has no density")))?;
-    let e = Epoch::from_iso(epoch).map_err(to_py)?;
-    for (name, v) in [("f107", f107), ("f107a", f107a), ("ap", ap)] {
-        deorbit_core::limits::check(&format!("environment.{name}"), v).map_err(to_py)?;
-    }
-    let sw = SpaceWeatherAt {
-        f107,
-        f107a,
-        ap_daily: ap,
-        ap_history: None,
-    };
-    let s = dart_state(
-        lengths_m.unwrap_or([deorbit_core::spacecraft::drag_device::D3_BOOM_LENGTH_M; N_BOOMS]),
-        dart,
-    )?;
-    let most = deorbit_core::limits::limit("count.sweep_points").hi;
-    if altitudes_km.is_empty() || altitudes_km.len() as f64 > most {
-        return Err(to_py(invalid(
-            "altitudes_km",
-            format!(
-                "must hold 1 to {most} altitudes, got {}",
-                altitudes_km.len()
-            ),
-        )));
-    }
-    for (name, v) in [("lo_km", lo_km), ("hi_km", hi_km)] {
-        if !(v.is_finite() && v > 0.0 && v <= 1000.0) {
-            return Err(to_py(invalid(
-                name,
-                format!("must be > 0 and <= 1000 km; got {v}"),
-            )));
-        }
-    }
-    if lo_km >= hi_km {
-        return Err(to_py(invalid(
-            "lo_km",
-            format!("must be below hi_km ({hi_km} km); got {lo_km}"),
-        )));
-    }
-    for h in &altitudes_km {
-        if !(h.is_finite() && *h > 0.0 && *h <= 1000.0) {
-            return Err(to_py(invalid(
-                "altitudes_km",
-                format!("each must be in (0, 1000] km, got {h}"),
-            )));
-        }
-    }
-    let mut rho = |h_m: f64| mean_density_kg_m3(atm.as_ref(), &e, &sw, h_m);
-    let points = altitudes_km
-        .iter()
-        .map(|h| Ok(stability_point(&s, h * 1000.0, rho(h * 1000.0)?)))
-        .collect::<deorbit_core::Result<Vec<_>>>()
-        .map_err(to_py)?;
-    let crossover =
-        crossover_altitude_m(&s, &mut rho, lo_km * 1000.0, hi_km * 1000.0).map_err(to_py)?;
-    let (alpha, per_q) = peak_restoring_torque_per_q_m3(&s);
+fn d3_stability<'py>(py: Python<'py>, config: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
+    let sweep: StabilitySweep =
+        pythonize::depythonize(config).map_err(|e| config_error("d3 stability sweep", e))?;
+    let res = sweep.run().map_err(to_py)?;
     let out = PyDict::new(py);
-    out.set_item("crossover_altitude_km", crossover.map(|h| h / 1000.0))?;
-    out.set_item("peak_alpha_deg", alpha.to_degrees())?;
-    out.set_item("peak_restoring_torque_per_q_m3", per_q)?;
-    out.set_item("altitudes_km", PyArray1::from_slice(py, &altitudes_km))?;
-    let col = |f: fn(&deorbit_core::sim::d3::stability::StabilityPoint) -> f64| {
-        points.iter().map(f).collect::<Vec<f64>>()
-    };
+    out.set_item("crossover_altitude_m", res.crossover_altitude_m)?;
+    out.set_item("peak_alpha_rad", res.peak_alpha_rad)?;
     out.set_item(
-        "density_kg_m3",
-        PyArray1::from_vec(py, col(|p| p.density_kg_m3)),
+        "peak_restoring_torque_per_q_m3",
+        res.peak_restoring_torque_per_q_m3,
     )?;
-    out.set_item(
-        "aero_peak_N_m",
-        PyArray1::from_vec(py, col(|p| p.aero_peak_N_m)),
-    )?;
-    out.set_item(
-        "gravity_gradient_peak_N_m",
-        PyArray1::from_vec(py, col(|p| p.gravity_gradient_peak_N_m)),
-    )?;
+    let col = |f: fn(&StabilityPoint) -> f64| res.points.iter().map(f).collect::<Vec<f64>>();
+    for (k, f) in [
+        (
+            "altitudes_m",
+            (|p| p.altitude_m) as fn(&StabilityPoint) -> f64,
+        ),
+        ("density_kg_m3", |p| p.density_kg_m3),
+        ("aero_peak_N_m", |p| p.aero_peak_N_m),
+        ("gravity_gradient_peak_N_m", |p| p.gravity_gradient_peak_N_m),
+    ] {
+        out.set_item(k, PyArray1::from_vec(py, col(f)))?;
+    }
     Ok(out)
 }
 
@@ -210,12 +120,7 @@ fn d3_velocity_aligned_quaternion(
 ) -> PyResult<[f64; 4]> {
     deorbit_core::limits::check_state("r_gcrf_m", &r_gcrf_m, "v_gcrf_m_s", &v_gcrf_m_s)
         .map_err(to_py)?;
-    if !(offset_rad.is_finite() && offset_rad.abs() <= 100.0) {
-        return Err(to_py(invalid(
-            "offset_rad",
-            format!("must be finite and within ±100 rad; got {offset_rad}"),
-        )));
-    }
+    check_at("offset_rad", "d3.velocity_aligned.offset_rad", offset_rad).map_err(to_py)?;
     let q = velocity_aligned_quat(
         &Vector3::from(r_gcrf_m),
         &Vector3::from(v_gcrf_m_s),
@@ -276,6 +181,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(d3_dart_properties, m)?)?;
     m.add_function(wrap_pyfunction!(d3_aero_force_torque, m)?)?;
     m.add_function(wrap_pyfunction!(d3_stability, m)?)?;
+    m.add_function(wrap_pyfunction!(d3_stability_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(d3_velocity_aligned_quaternion, m)?)?;
     Ok(())
 }

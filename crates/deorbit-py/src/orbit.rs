@@ -7,6 +7,7 @@ use deorbit_core::analysis::series::{
 };
 use deorbit_core::constants::MU_EARTH_M3_S2;
 use deorbit_core::error::invalid;
+use deorbit_core::frames::elements::true_from_mean_anomaly_checked;
 use deorbit_core::frames::KeplerElements;
 use deorbit_core::sim::propagate::propagate_with;
 use deorbit_core::sim::propagation_input::PropagationInput;
@@ -16,13 +17,8 @@ use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-/// The largest angle accepted (rad): a thousand turns (beyond, the angle has lost digits).
-const MAX_ANOMALY_RAD: f64 = 2000.0 * std::f64::consts::PI;
-/// The semi-major axes a public conversion accepts (m): 1 km (any orbit is larger) to 1e12 m.
-const MIN_SEMI_MAJOR_AXIS_M: f64 = 1.0e3;
-const MAX_SEMI_MAJOR_AXIS_M: f64 = 1.0e12;
-
-/// Keplerian elements (a_m, e, i, raan, argp, ta in rad) -> (r, v) in the same inertial frame.
+/// Keplerian elements (a_m, e, i, raan, argp, ta in rad) -> (r, v) in the same inertial frame
+/// (the bounds are the core's, `elements.a_m` and `elements.angle_rad`).
 #[pyfunction]
 fn elements_to_state(
     a_m: f64,
@@ -32,28 +28,6 @@ fn elements_to_state(
     argp_rad: f64,
     ta_rad: f64,
 ) -> PyResult<([f64; 3], [f64; 3])> {
-    if !(a_m.is_finite() && (MIN_SEMI_MAJOR_AXIS_M..=MAX_SEMI_MAJOR_AXIS_M).contains(&a_m)) {
-        return Err(to_py(invalid(
-            "a_m",
-            format!(
-                "must be >= {MIN_SEMI_MAJOR_AXIS_M} and <= {MAX_SEMI_MAJOR_AXIS_M:e} m; got {}",
-                deorbit_core::limits::compact(a_m)
-            ),
-        )));
-    }
-    for (name, x) in [
-        ("i_rad", i_rad),
-        ("raan_rad", raan_rad),
-        ("argp_rad", argp_rad),
-        ("ta_rad", ta_rad),
-    ] {
-        if !(x.is_finite() && x.abs() <= MAX_ANOMALY_RAD) {
-            return Err(to_py(invalid(
-                name,
-                format!("must be finite and within ±{MAX_ANOMALY_RAD} rad; got {x}"),
-            )));
-        }
-    }
     let el = KeplerElements {
         a_m,
         e,
@@ -62,7 +36,7 @@ fn elements_to_state(
         argp_rad,
         ta_rad,
     };
-    let (r, v) = el.to_state(MU_EARTH_M3_S2).map_err(to_py)?;
+    let (r, v) = el.to_state_checked(MU_EARTH_M3_S2).map_err(to_py)?;
     Ok(([r.x, r.y, r.z], [v.x, v.y, v.z]))
 }
 
@@ -78,27 +52,7 @@ fn state_to_elements(r: [f64; 3], v: [f64; 3]) -> PyResult<(f64, f64, f64, f64, 
 /// Converts mean to true anomaly for given e (rad).
 #[pyfunction]
 fn true_from_mean_anomaly(e: f64, m_rad: f64) -> PyResult<f64> {
-    if !(0.0..1.0).contains(&e) {
-        return Err(to_py(invalid(
-            "eccentricity",
-            format!("must be in [0, 1), got {e}"),
-        )));
-    }
-    if !(m_rad.is_finite() && m_rad.abs() <= MAX_ANOMALY_RAD) {
-        return Err(to_py(invalid(
-            "m_rad",
-            format!("must be finite and within ±{MAX_ANOMALY_RAD} rad; got {m_rad}"),
-        )));
-    }
-    let el = KeplerElements {
-        a_m: 7.0e6,
-        e,
-        i_rad: 0.0,
-        raan_rad: 0.0,
-        argp_rad: 0.0,
-        ta_rad: 0.0,
-    };
-    Ok(el.with_mean_anomaly(m_rad).ta_rad)
+    true_from_mean_anomaly_checked(e, m_rad).map_err(to_py)
 }
 
 /// Propagates an orbit: `request` is the core's `PropagationInput` as a dict (epoch, r_gcrf_m,

@@ -8,6 +8,7 @@ The density is the atmosphere model's, averaged over latitudes and local times a
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -15,29 +16,41 @@ from typing import Any
 import numpy as np
 
 from deorbit import _native
+from deorbit.errors import InputError
+from deorbit.sims.fields import Field, FieldMap, call_core
 
 PAPER_STABILITY_ALTITUDE_KM = 700.0
 """The paper's figure (§2)."""
-DEFAULT_ALTITUDES_KM = tuple(float(h) for h in range(300, 1001, 25))
+KM = 1000.0
+_DEFAULTS = _native.d3_stability_defaults()
+"""The core's defaults of the sweep (SI): every default below is read from it."""
+DEFAULT_ALTITUDES_KM = tuple(h / KM for h in _DEFAULTS["altitudes_m"])
 CHUNK_ALTITUDES = 200
 """Altitudes per core call (a few tenths of a second): Ctrl-C is seen between calls."""
-CROSSOVER_RANGE_KM = (200.0, 1000.0)
-"""Where the crossover altitude is searched (the core's defaults)."""
+FIELDS = FieldMap(
+    {
+        "altitudes_m": Field("altitudes_km", KM, "km"),
+        "crossover_band_m": Field("crossover_band_km", KM, "km"),
+    }
+)
+"""The sweep's arguments (km) <-> the core's `StabilitySweep` fields (m)."""
 
 
 def stability_altitude(
-    atmosphere: str = "us76",
-    epoch: str = "2018-06-01T00:00:00Z",
-    f107: float = 150.0,
-    f107a: float = 150.0,
-    ap: float = 4.0,
+    atmosphere: str = _DEFAULTS["atmosphere"],
+    epoch: str = _DEFAULTS["epoch"],
+    f107: float = _DEFAULTS["f107"],
+    f107a: float = _DEFAULTS["f107a"],
+    ap: float = _DEFAULTS["ap"],
     lengths_m: Sequence[float] | None = None,
     altitudes_km: Sequence[float] = DEFAULT_ALTITUDES_KM,
 ) -> dict[str, Any]:
-    """Peak torques over ``altitudes_km`` and the crossover altitude (km; None outside 200-1000 km).
+    """Peak torques over ``altitudes_km`` and the crossover altitude (km; None outside the core's crossover
+    band, 200-1000 km).
 
     ``atmosphere``: ``us76`` (the standard atmosphere), ``exponential`` or ``nrlmsise00`` (with the constant
     indices ``f107``, ``f107a``, ``ap``). ``lengths_m``: the four boom lengths (default: fully deployed).
+    The defaults and the ranges are the core's (`StabilitySweep`).
 
     The altitudes are computed in chunks of CHUNK_ALTITUDES, so Ctrl-C is seen between chunks (the core
     refuses more than its ``count.sweep_points`` altitudes)."""
@@ -48,26 +61,44 @@ def stability_altitude(
     chunks = [altitudes[i : i + CHUNK_ALTITUDES] for i in range(0, len(altitudes), CHUNK_ALTITUDES)]
     if len(altitudes) > most or not altitudes:
         chunks = [altitudes]  # (refused by the core, with its message)
+    sweep: dict[str, Any] = {"atmosphere": atmosphere, "epoch": epoch, "f107": f107, "f107a": f107a, "ap": ap}
+    if lengths_m is not None:
+        sweep["lengths_m"] = list(lengths_m)
     parts = []
-    for chunk in chunks:
-        parts.append(
-            _native.d3_stability(
-                chunk,
-                atmosphere=atmosphere,
-                epoch=epoch,
-                f107=f107,
-                f107a=f107a,
-                ap=ap,
-                lengths_m=None if lengths_m is None else list(lengths_m),
-                lo_km=CROSSOVER_RANGE_KM[0],
-                hi_km=CROSSOVER_RANGE_KM[1],
+    for k, chunk in enumerate(chunks):
+        try:
+            part = call_core(
+                FIELDS, _native.d3_stability, {**sweep, "altitudes_m": FIELDS.each_si("altitudes_m", chunk)}
             )
-        )
-    res = parts[0]
-    for key in ("altitudes_km", "density_kg_m3", "aero_peak_N_m", "gravity_gradient_peak_N_m"):
+        except InputError as exc:
+            raise _in_chunk(exc, k * CHUNK_ALTITUDES) from None
+        parts.append(part)
+    res: dict[str, Any] = {
+        "crossover_altitude_km": None
+        if parts[0]["crossover_altitude_m"] is None
+        else parts[0]["crossover_altitude_m"] / KM,
+        "peak_alpha_deg": math.degrees(parts[0]["peak_alpha_rad"]),
+        "peak_restoring_torque_per_q_m3": parts[0]["peak_restoring_torque_per_q_m3"],
+        "altitudes_km": np.asarray(altitudes, dtype=float),
+    }
+    for key in ("density_kg_m3", "aero_peak_N_m", "gravity_gradient_peak_N_m"):
         res[key] = np.concatenate([p[key] for p in parts])
     res["atmosphere"] = atmosphere
     return res
+
+
+def _in_chunk(exc: InputError, offset: int) -> InputError:
+    """``exc`` of a chunk's altitude ``altitudes_km[i]`` told at its index in the whole list."""
+    field = getattr(exc, "field", "")
+    if offset and field.startswith("altitudes_km["):
+        i = int(field[len("altitudes_km[") : -1])
+        text = str(exc).replace(field, f"altitudes_km[{i + offset}]", 1)
+        new = type(exc)(text)
+        for name, value in vars(exc).items():
+            setattr(new, name, value)
+        new.field = f"altitudes_km[{i + offset}]"
+        return new
+    return exc
 
 
 def stability_table(solar_f107: Sequence[float] = (70.0, 150.0, 250.0)) -> list[dict[str, Any]]:

@@ -63,6 +63,22 @@ pub fn eccentric_from_mean_anomaly(m_rad: f64, e: f64) -> f64 {
     wrap(big_e)
 }
 
+/// True anomaly in [0, 2π) of a mean anomaly `m_rad` given from outside the core: `e` in [0, 1)
+/// (`eccentricity`) and `m_rad` within `elements.angle_rad` (limits.rs) are checked.
+pub fn true_from_mean_anomaly_checked(e: f64, m_rad: f64) -> Result<f64> {
+    if !(0.0..1.0).contains(&e) {
+        return Err(invalid(
+            "eccentricity",
+            format!("must be in [0, 1), got {e}"),
+        ));
+    }
+    crate::limits::check_named_as("elements.angle_rad", "m_rad", m_rad)?;
+    Ok(true_from_eccentric_anomaly(
+        eccentric_from_mean_anomaly(m_rad, e),
+        e,
+    ))
+}
+
 /// Mean anomaly from the eccentric anomaly, in [0, 2π).
 pub fn mean_from_eccentric_anomaly(e_anom_rad: f64, e: f64) -> f64 {
     wrap(e_anom_rad - e * e_anom_rad.sin())
@@ -180,6 +196,22 @@ impl KeplerElements {
         Ok((rot * r_pqw, rot * v_pqw))
     }
 
+    /// [`KeplerElements::to_state`] of elements given from outside the core (a binding): the
+    /// semi-major axis and every angle are first checked against `elements.a_m` and
+    /// `elements.angle_rad` (limits.rs), each error naming its argument.
+    pub fn to_state_checked(&self, mu: f64) -> Result<(Vector3, Vector3)> {
+        crate::limits::check_named_as("elements.a_m", "a_m", self.a_m)?;
+        for (name, x) in [
+            ("i_rad", self.i_rad),
+            ("raan_rad", self.raan_rad),
+            ("argp_rad", self.argp_rad),
+            ("ta_rad", self.ta_rad),
+        ] {
+            crate::limits::check_named_as("elements.angle_rad", name, x)?;
+        }
+        self.to_state(mu)
+    }
+
     /// Mean anomaly from the true anomaly (elliptic).
     pub fn mean_anomaly_rad(&self) -> f64 {
         mean_from_eccentric_anomaly(eccentric_from_true_anomaly(self.ta_rad, self.e), self.e)
@@ -216,6 +248,63 @@ fn signed_angle(a: &Vector3, b: &Vector3, n: &Vector3) -> f64 {
 mod tests {
     use super::*;
     use crate::constants::MU_EARTH_M3_S2;
+
+    /// The field and the limit key of an out-of-bound error.
+    fn refused(e: crate::DeorbitError) -> (String, &'static str) {
+        match e {
+            crate::DeorbitError::InvalidInput {
+                field,
+                bound: Some(b),
+                ..
+            } => (field, b.limit),
+            other => panic!("not a bound error: {other}"),
+        }
+    }
+
+    #[test]
+    fn checked_conversions_take_their_bounds_from_the_limits() {
+        let el = KeplerElements {
+            a_m: 7.0e6,
+            e: 0.01,
+            i_rad: 0.9,
+            raan_rad: 0.1,
+            argp_rad: 0.2,
+            ta_rad: 0.3,
+        };
+        assert_eq!(
+            el.to_state_checked(MU_EARTH_M3_S2).unwrap(),
+            el.to_state(MU_EARTH_M3_S2).unwrap()
+        );
+        let a = crate::limits::limit("elements.a_m");
+        let small = KeplerElements {
+            a_m: 0.5 * a.lo,
+            ..el
+        };
+        assert_eq!(
+            refused(small.to_state_checked(MU_EARTH_M3_S2).unwrap_err()),
+            ("a_m".to_string(), "elements.a_m")
+        );
+        let turns = crate::limits::limit("elements.angle_rad").hi;
+        let spun = KeplerElements {
+            ta_rad: 1.5 * turns,
+            ..el
+        };
+        assert_eq!(
+            refused(spun.to_state_checked(MU_EARTH_M3_S2).unwrap_err()),
+            ("ta_rad".to_string(), "elements.angle_rad")
+        );
+        assert_eq!(
+            true_from_mean_anomaly_checked(0.1, 1.0).unwrap(),
+            KeplerElements { e: 0.1, ..el }
+                .with_mean_anomaly(1.0)
+                .ta_rad
+        );
+        assert_eq!(
+            refused(true_from_mean_anomaly_checked(0.1, -1.5 * turns).unwrap_err()),
+            ("m_rad".to_string(), "elements.angle_rad")
+        );
+        assert!(true_from_mean_anomaly_checked(1.0, 0.0).is_err());
+    }
 
     #[test]
     fn kepler_equation_vallado_example_2_1() {

@@ -157,6 +157,31 @@ pub struct D3AttitudeConfig {
     pub simulation: D3Simulation,
 }
 
+/// The defaults of every section of [`D3AttitudeConfig`] but the orbit (which has none): what
+/// the bindings export for the scenario models.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct D3AttitudeDefaults {
+    pub environment: EnvironmentConfig,
+    pub dart: DartConfig,
+    pub attitude: D3Attitude,
+    pub booms: BoomPlan,
+    pub control: D3Control,
+    pub simulation: D3Simulation,
+}
+
+impl Default for D3AttitudeDefaults {
+    fn default() -> Self {
+        D3AttitudeDefaults {
+            environment: default_environment(),
+            dart: DartConfig::default(),
+            attitude: D3Attitude::default(),
+            booms: BoomPlan::default(),
+            control: D3Control::default(),
+            simulation: D3Simulation::default(),
+        }
+    }
+}
+
 /// NRLMSISE-00 with constant moderate indices (F10.7 = 150) and IGRF-14.
 pub fn default_environment() -> EnvironmentConfig {
     EnvironmentConfig {
@@ -168,14 +193,15 @@ pub fn default_environment() -> EnvironmentConfig {
 
 impl D3AttitudeConfig {
     pub fn new(orbit: InitialState) -> Self {
+        let d = D3AttitudeDefaults::default();
         D3AttitudeConfig {
             orbit,
-            environment: default_environment(),
-            dart: DartConfig::default(),
-            attitude: D3Attitude::default(),
-            booms: BoomPlan::default(),
-            control: D3Control::default(),
-            simulation: D3Simulation::default(),
+            environment: d.environment,
+            dart: d.dart,
+            attitude: d.attitude,
+            booms: d.booms,
+            control: d.control,
+            simulation: d.simulation,
         }
     }
 

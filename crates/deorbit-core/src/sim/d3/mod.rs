@@ -7,5 +7,9 @@ pub mod forces;
 pub mod run;
 pub mod stability;
 
-pub use config::{BoomCommand, BoomPlan, D3Attitude, D3AttitudeConfig, D3Control, D3Simulation};
+pub use config::{
+    BoomCommand, BoomPlan, D3Attitude, D3AttitudeConfig, D3AttitudeDefaults, D3Control,
+    D3Simulation,
+};
 pub use run::{simulate_d3_attitude, D3Result, D3Series, D3Summary};
+pub use stability::{StabilitySweep, StabilitySweepResult};

@@ -12,13 +12,17 @@
 //! the epoch. The crossover is where T_aero = T_gg; both fall with altitude, T_aero far faster.
 
 use crate::constants::{MU_EARTH_M3_S2, R_EARTH_EQ_M};
-use crate::environment::atmosphere::Atmosphere;
+use crate::environment::atmosphere::{Atmosphere, AtmosphereModel};
 use crate::environment::space_weather::SpaceWeatherAt;
-use crate::error::{invalid, Result};
+use crate::error::{invalid, DeorbitError, Result};
 use crate::frames::geodetic::itrf_from_geodetic;
-use crate::spacecraft::dart::DartState;
+use crate::limits::{check_at, limit};
+use crate::sim::environment::build_atmosphere;
+use crate::spacecraft::dart::{Dart, DartConfig, DartState, N_BOOMS};
+use crate::spacecraft::drag_device::D3_BOOM_LENGTH_M;
 use crate::time::Epoch;
 use crate::Vector3;
+use serde::{Deserialize, Serialize};
 
 /// Angle-of-attack grid of the peak search (deg step).
 const ALPHA_STEP_DEG: f64 = 0.5;
@@ -131,6 +135,136 @@ pub fn crossover_altitude_m(
     Ok(Some(0.5 * (a + b)))
 }
 
+/// The stability sweep of an analysis (SI; the defaults and ranges are the core's): the peak
+/// torques at `altitudes_m` and their crossover in `crossover_band_m`, for the dart at
+/// `lengths_m` in `atmosphere` (NRLMSISE-00 with the constant indices at `epoch`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct StabilitySweep {
+    /// Default: 300 to 1000 km every 25 km.
+    pub altitudes_m: Vec<f64>,
+    /// `us76` (default), `exponential` or `nrlmsise00` (not `none`).
+    pub atmosphere: AtmosphereModel,
+    /// Where NRLMSISE-00 is evaluated (its local times and season).
+    #[serde(with = "crate::sim::config::epoch_iso")]
+    pub epoch: Epoch,
+    pub f107: f64,
+    pub f107a: f64,
+    pub ap: f64,
+    /// Boom lengths (m: +x, +y, −x, −y); default: fully deployed.
+    pub lengths_m: [f64; N_BOOMS],
+    /// Where the crossover is searched (m): [lo, hi], lo < hi.
+    pub crossover_band_m: [f64; 2],
+    pub dart: DartConfig,
+}
+
+impl Default for StabilitySweep {
+    fn default() -> Self {
+        StabilitySweep {
+            altitudes_m: (0..=28).map(|k| (300 + 25 * k) as f64 * 1000.0).collect(),
+            atmosphere: AtmosphereModel::Us76,
+            epoch: Epoch::from_iso("2018-06-01T00:00:00Z").expect("a valid epoch"),
+            f107: 150.0,
+            f107a: 150.0,
+            ap: 4.0,
+            lengths_m: [D3_BOOM_LENGTH_M; N_BOOMS],
+            crossover_band_m: [200.0e3, 1000.0e3],
+            dart: DartConfig::default(),
+        }
+    }
+}
+
+/// What a [`StabilitySweep`] finds (SI).
+#[derive(Clone, Debug, PartialEq)]
+pub struct StabilitySweepResult {
+    /// None when one torque dominates over the whole band.
+    pub crossover_altitude_m: Option<f64>,
+    pub peak_alpha_rad: f64,
+    pub peak_restoring_torque_per_q_m3: f64,
+    pub points: Vec<StabilityPoint>,
+}
+
+impl StabilitySweep {
+    /// Checks every field against limits.rs (`count.sweep_points`, `d3.stability.altitude_m`,
+    /// `environment.*`), each error naming the field; the dart and its lengths by the dart model.
+    pub fn validate(&self) -> Result<DartState> {
+        if self.atmosphere == AtmosphereModel::None {
+            return Err(invalid("atmosphere", "'none' has no density"));
+        }
+        for (name, v) in [("f107", self.f107), ("f107a", self.f107a), ("ap", self.ap)] {
+            check_at(name, &format!("environment.{name}"), v)?;
+        }
+        let dart = Dart::new(self.dart.clone())?
+            .state(&self.lengths_m)
+            .map_err(|e| match e {
+                DeorbitError::InvalidInput {
+                    field,
+                    message,
+                    bound,
+                } => DeorbitError::InvalidInput {
+                    field: field.replace("dart.boom_lengths_m", "lengths_m"),
+                    message,
+                    bound,
+                },
+                other => other,
+            })?;
+        let most = limit("count.sweep_points").hi;
+        let n = self.altitudes_m.len();
+        if n == 0 || n as f64 > most {
+            return Err(invalid(
+                "altitudes_m",
+                format!("must hold 1 to {most} altitudes, got {n}"),
+            ));
+        }
+        for (i, h) in self.crossover_band_m.iter().enumerate() {
+            check_at(
+                &format!("crossover_band_m[{i}]"),
+                "d3.stability.altitude_m",
+                *h,
+            )?;
+        }
+        let [lo, hi] = self.crossover_band_m;
+        if lo >= hi {
+            return Err(invalid(
+                "crossover_band_m[0]",
+                format!("must be below crossover_band_m[1] ({hi} m); got {lo}"),
+            ));
+        }
+        for (i, h) in self.altitudes_m.iter().enumerate() {
+            check_at(&format!("altitudes_m[{i}]"), "d3.stability.altitude_m", *h)?;
+        }
+        Ok(dart)
+    }
+
+    /// Validates and sweeps.
+    pub fn run(&self) -> Result<StabilitySweepResult> {
+        let dart = self.validate()?;
+        let atm = build_atmosphere(self.atmosphere, false)
+            .ok_or_else(|| invalid("atmosphere", "'none' has no density"))?;
+        let sw = SpaceWeatherAt {
+            f107: self.f107,
+            f107a: self.f107a,
+            ap_daily: self.ap,
+            ap_history: None,
+        };
+        let mut rho = |h_m: f64| mean_density_kg_m3(atm.as_ref(), &self.epoch, &sw, h_m);
+        let points = self
+            .altitudes_m
+            .iter()
+            .map(|h| Ok(stability_point(&dart, *h, rho(*h)?)))
+            .collect::<Result<Vec<_>>>()?;
+        let [lo, hi] = self.crossover_band_m;
+        let crossover = crossover_altitude_m(&dart, &mut rho, lo, hi)?;
+        let (alpha, per_q) = peak_restoring_torque_per_q_m3(&dart);
+        Ok(StabilitySweepResult {
+            crossover_altitude_m: crossover,
+            peak_alpha_rad: alpha,
+            peak_restoring_torque_per_q_m3: per_q,
+            points,
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -192,5 +326,43 @@ mod tests {
         };
         let (low, high) = (crossover(70.0), crossover(250.0));
         assert!(low > 450e3 && low < high && high < 850e3, "{low} {high}");
+    }
+
+    fn refused(sweep: &StabilitySweep) -> (String, Option<&'static str>) {
+        match sweep.run().unwrap_err() {
+            crate::DeorbitError::InvalidInput { field, bound, .. } => {
+                (field, bound.map(|b| b.limit))
+            }
+            other => panic!("{other}"),
+        }
+    }
+
+    #[test]
+    fn the_sweep_defaults_and_ranges_are_the_core_s() {
+        let d = StabilitySweep::default();
+        assert_eq!(d.altitudes_m.first(), Some(&300e3));
+        assert_eq!(d.altitudes_m.last(), Some(&1000e3));
+        let res = d.run().unwrap();
+        let h = res.crossover_altitude_m.unwrap();
+        assert!(h > 550e3 && h < 750e3, "{h}");
+        let top = limit("d3.stability.altitude_m").hi;
+        let mut bad = d.clone();
+        bad.altitudes_m[2] = top * 1.01;
+        assert_eq!(
+            refused(&bad),
+            ("altitudes_m[2]".into(), Some("d3.stability.altitude_m"))
+        );
+        let mut bad = d.clone();
+        bad.crossover_band_m = [500e3, 400e3];
+        assert_eq!(refused(&bad).0, "crossover_band_m[0]");
+        let mut bad = d.clone();
+        bad.f107a = f64::NAN;
+        assert_eq!(refused(&bad), ("f107a".into(), Some("environment.f107a")));
+        let mut bad = d.clone();
+        bad.lengths_m[1] = 5.0;
+        assert_eq!(refused(&bad).0, "lengths_m[1]");
+        let mut bad = d;
+        bad.altitudes_m.clear();
+        assert_eq!(refused(&bad).0, "altitudes_m");
     }
 }
