@@ -172,3 +172,38 @@ def test_the_stability_sweep_takes_its_defaults_and_ranges_from_the_core():
     assert info.value.field == f"altitudes_km[{len(many) - 2}]", info.value
     with pytest.raises(InputError, match="lengths_m\\[2\\]"):
         stability_altitude(lengths_m=[3.7, 3.7, 9.0, 3.7])
+
+
+D3_RANGES = [  # (scenario table, scenario field, core path, limit key, SI per scenario unit)
+    ("control", "period_s", "control.period_s", "d3.control.period_s", 1.0),
+    ("control", "max_dipole_A_m2", "control.max_dipole_A_m2", "d3.control.max_dipole_A_m2", 1.0),
+    ("control", "detumble_rate_rpm", "control.detumble_rate_rad_s", "d3.control.detumble_rate_rad_s", RAD_S_PER_RPM),
+    ("control", "full_dipole_power_W", "control.full_dipole_power_W", "d3.control.full_dipole_power_W", 1.0),
+    ("simulation", "duration_s", "simulation.duration_s", "d3.simulation.duration_s", 1.0),
+    ("booms", "speed_cm_s", "booms.speed_m_s", "d3.booms.speed_m_s", 0.01),
+    ("dart", "boom_width_m", "dart.boom_width_m", "dart.boom_width_m", 1.0),
+    ("dart", "boom_angle_deg", "dart.boom_angle_rad", "dart.boom_angle_rad", math.pi / 180.0),
+    ("dart", "bus_mass_kg", "dart.bus_mass_kg", "dart.bus_mass_kg", 1.0),
+    ("dart", "cd", "dart.cd", "dart.cd", 1.0),
+]
+
+
+@pytest.mark.parametrize(("table", "field", "core_path", "key", "to_si"), D3_RANGES)
+def test_a_d3_range_is_the_core_s_and_refused_naming_the_field_and_its_bound(table, field, core_path, key, to_si):
+    """One range (limits.rs): just above its top the scenario refuses the field, and the core refuses the
+    same value in SI naming its own field with the limit as data."""
+    from deorbit.errors import LimitError
+    from deorbit.schema import limits
+    from deorbit.sims.d3_attitude.job import core_config
+
+    _lo, hi, _lo_open, _unit = limits()[key]
+    over = hi * 1.01 / to_si
+    with pytest.raises(Exception, match=rf"{table}\.{field}: must be <= {hi / to_si:.6g}\b"):
+        scenario_from_dict(_short(DETUMBLE, **{table: {field: over}}))
+    cfg = core_config(scenario_from_dict(_short(DETUMBLE, simulation={"duration_s": 10.0})))
+    section, name = core_path.split(".")
+    cfg[section][name] = hi * 1.01
+    with pytest.raises(LimitError) as info:
+        _native.d3_attitude_simulate(cfg)
+    e = info.value
+    assert (e.field, e.limit, e.hi) == (core_path, key, hi), vars(e)

@@ -127,6 +127,48 @@ pub const LIMITS: &[Limit] = &[
     closed("p2.simulation.final_altitude_m", 60.0e3, 300.0e3, "m"),
     positive("p2.refresh.threshold_m", 1.0e7, "m"),
     positive("p2.refresh.check_interval_s", 30.0 * DAY_S, "s"),
+    // the D3 dart (`spacecraft::dart::DartConfig`): bus edges of 1 mm to 10 m, strips 0.1 mm to
+    // 1 m wide swept at most ±90° from the x–y face, up to 1000 facets a boom
+    closed("dart.bus_dims_m", 1.0e-3, 10.0, "m"),
+    positive("dart.bus_mass_kg", 100.0, "kg"),
+    closed("dart.boom_mass_kg", 0.0, 10.0, "kg"),
+    closed("dart.boom_width_m", 1.0e-4, 1.0, "m"),
+    closed(
+        "dart.boom_angle_rad",
+        -std::f64::consts::FRAC_PI_2,
+        std::f64::consts::FRAC_PI_2,
+        "rad",
+    ),
+    closed("dart.boom_root_radius_m", 0.0, 10.0, "m"),
+    closed("dart.cd", 0.0, 10.0, ""),
+    closed("dart.boom_segments", 1.0, 1000.0, ""),
+    // the D3 attitude run (`sim::d3::config`): at most ten days, a body rate within ±180°/s, an
+    // offset about body x within ±180°, commands and torquer cut-off within the longest run
+    positive("d3.simulation.duration_s", 10.0 * DAY_S, "s"),
+    closed("d3.simulation.substeps", 1.0, 10_000.0, ""),
+    closed("d3.time_s", 0.0, 10.0 * DAY_S, "s"),
+    closed(
+        "d3.attitude.rate_rad_s",
+        -std::f64::consts::PI,
+        std::f64::consts::PI,
+        "rad/s",
+    ),
+    closed(
+        "d3.attitude.velocity_offset_rad",
+        -std::f64::consts::PI,
+        std::f64::consts::PI,
+        "rad",
+    ),
+    closed("d3.booms.speed_m_s", 1.0e-6, 1.0, "m/s"),
+    positive("d3.control.max_dipole_A_m2", 100.0, "A m2"),
+    closed("d3.control.period_s", 1.0e-3, 600.0, "s"),
+    // (60 RPM)
+    positive(
+        "d3.control.detumble_rate_rad_s",
+        std::f64::consts::TAU,
+        "rad/s",
+    ),
+    closed("d3.control.full_dipole_power_W", 0.0, 100.0, "W"),
     // the D3 dart's public facet-model and attitude helpers: a density up to 10 kg/m3 (sea level
     // is 1.2), an air-relative speed within ±20 km/s (no orbit is faster than escape at the
     // surface, 11.2 km/s), a velocity-aligned attitude's offset within ±100 rad

@@ -25,7 +25,8 @@
 //! 4 cm wide strips); lift, shear and the facet velocity ω × c (≲ 1 cm/s against 7.7 km/s) are
 //! neglected.
 
-use crate::error::{check_positive, check_range, invalid, Result};
+use crate::error::{invalid, Result};
+use crate::limits::{check, check_at};
 use crate::spacecraft::drag_device::D3_BOOM_LENGTH_M;
 use crate::spacecraft::MassProperties;
 use crate::{Matrix3, Vector3};
@@ -156,31 +157,25 @@ impl Dart {
     pub fn new(config: DartConfig) -> Result<Self> {
         let c = &config;
         for (i, a) in ["x", "y", "z"].iter().enumerate() {
-            check_range(
+            check_at(
                 &format!("dart.bus_dims_m[{a}]"),
+                "dart.bus_dims_m",
                 c.bus_dims_m[i],
-                1e-3,
-                10.0,
             )?;
         }
-        check_positive("dart.bus_mass_kg", c.bus_mass_kg)?;
-        check_range("dart.boom_mass_kg", c.boom_mass_kg, 0.0, 100.0)?;
-        check_range("dart.boom_length_max_m", c.boom_length_max_m, 1e-3, 100.0)?;
-        check_range("dart.boom_width_m", c.boom_width_m, 1e-4, 1.0)?;
-        check_range(
-            "dart.boom_angle_rad",
-            c.boom_angle_rad,
-            -std::f64::consts::FRAC_PI_2,
-            std::f64::consts::FRAC_PI_2,
+        check("dart.bus_mass_kg", c.bus_mass_kg)?;
+        check("dart.boom_mass_kg", c.boom_mass_kg)?;
+        // the strips' length: that of the drag device, at most the 3.7 m strips
+        check_at(
+            "dart.boom_length_max_m",
+            "drag_device.boom_length_max_m",
+            c.boom_length_max_m,
         )?;
-        check_range("dart.boom_root_radius_m", c.boom_root_radius_m, 0.0, 10.0)?;
-        check_range("dart.cd", c.cd, 0.0, 10.0)?;
-        if !(1..=1000).contains(&c.boom_segments) {
-            return Err(invalid(
-                "dart.boom_segments",
-                format!("must be in 1..=1000, got {}", c.boom_segments),
-            ));
-        }
+        check("dart.boom_width_m", c.boom_width_m)?;
+        check("dart.boom_angle_rad", c.boom_angle_rad)?;
+        check("dart.boom_root_radius_m", c.boom_root_radius_m)?;
+        check("dart.cd", c.cd)?;
+        check("dart.boom_segments", c.boom_segments as f64)?;
         Ok(Dart { config })
     }
 

@@ -22,35 +22,41 @@ from deorbit.scenario.base import (
     field_error,
     sample_count_problem,
 )
-from deorbit.schema import Tags, boom_length_m, bounds, d3_default
-from deorbit.sims.units import DAY_S
+from deorbit.schema import Tags, boom_length_m, bounds, d3_default, limits
 
 D3_BOOM_LENGTH_M = boom_length_m()
 """The boom strips' length (the core's): no boom can be longer."""
-MAX_DURATION_S = 10.0 * DAY_S
-MAX_RATE_DEG_S = 180.0
+MAX_DURATION_S = limits()["d3.simulation.duration_s"][1]
+"""The longest run (the core's `d3.simulation.duration_s`)."""
 MAX_SCHEDULE = 50
 RPM_DEG_S = 6.0
 """One revolution per minute in deg/s."""
+DEG_PER_RAD = 180.0 / math.pi
+RPM_PER_RAD_S = 60.0 / (2.0 * math.pi)
+"""Every range below is the core's (limits.rs), converted to the field's unit with these."""
 
 BoomLength = Annotated[float, Field(**bounds("drag_device.boom_length_m"))]
 """A boom's deployed length, in the core's range (0 to the strip length)."""
-Rate = Annotated[float, Field(ge=-MAX_RATE_DEG_S, le=MAX_RATE_DEG_S)]
-Edge = Annotated[float, Field(ge=1e-3, le=10.0)]
+Rate = Annotated[float, Field(**bounds("d3.attitude.rate_rad_s", DEG_PER_RAD))]
+Edge = Annotated[float, Field(**bounds("dart.bus_dims_m"))]
 
 
 class D3Dart(Strict):
     """Geometry and mass of the dart (booms +x, +y, -x, -y, swept back toward -z)."""
 
     bus_dims_m: list[Edge] = Field(default_factory=lambda: [0.1, 0.1, 0.225], min_length=3, max_length=3)
-    bus_mass_kg: float = Field(2.232, gt=0.0, le=100.0, description="everything but the four strips")
-    boom_mass_kg: float = Field(0.095, ge=0.0, le=10.0, description="one full strip")
+    bus_mass_kg: float = Field(
+        2.232, **bounds("dart.bus_mass_kg"), description="everything but the four strips"
+    )
+    boom_mass_kg: float = Field(0.095, **bounds("dart.boom_mass_kg"), description="one full strip")
     boom_length_max_m: float = Field(D3_BOOM_LENGTH_M, **bounds("drag_device.boom_length_max_m"))
-    boom_width_m: float = Field(0.04, gt=0.0, le=1.0)
-    boom_angle_deg: float = Field(20.0, ge=-90.0, le=90.0, description="sweep from the x-y face toward -z")
-    boom_root_radius_m: float = Field(0.05, ge=0.0, le=10.0)
-    cd: float = Field(2.2, ge=0.0, le=10.0)
-    boom_segments: int = Field(20, ge=1, le=1000, description="facets per boom")
+    boom_width_m: float = Field(0.04, **bounds("dart.boom_width_m"))
+    boom_angle_deg: float = Field(
+        20.0, **bounds("dart.boom_angle_rad", DEG_PER_RAD), description="sweep from the x-y face toward -z"
+    )
+    boom_root_radius_m: float = Field(0.05, **bounds("dart.boom_root_radius_m"))
+    cd: float = Field(2.2, **bounds("dart.cd"))
+    boom_segments: int = Field(20, **bounds("dart.boom_segments"), description="facets per boom")
 
 
 class D3AttitudeSpec(Strict):
@@ -58,7 +64,9 @@ class D3AttitudeSpec(Strict):
         None, min_length=4, max_length=4, description="[q1 q2 q3 q4], scalar last, GCRF->body"
     )
     velocity_offset_deg: float = Field(
-        0.0, ge=-180.0, le=180.0, description="+z on the velocity, +y zenith, turned about body x"
+        0.0,
+        **bounds("d3.attitude.velocity_offset_rad", DEG_PER_RAD),
+        description="+z on the velocity, +y zenith, turned about body x",
     )
     rate_deg_s: list[Rate] = Field(default_factory=lambda: [0.0, 0.0, 0.0], min_length=3, max_length=3)
 
@@ -72,7 +80,7 @@ class D3AttitudeSpec(Strict):
 
 
 class BoomCommandSpec(Strict):
-    t_s: float = Field(ge=0.0, le=MAX_DURATION_S)
+    t_s: float = Field(**bounds("d3.time_s"))
     lengths_m: list[BoomLength] = Field(min_length=4, max_length=4)
 
 
@@ -80,7 +88,7 @@ class D3Booms(Strict):
     initial_lengths_m: list[BoomLength] = Field(
         default_factory=lambda: [0.0] * 4, min_length=4, max_length=4, description="+x, +y, -x, -y"
     )
-    speed_cm_s: float = Field(1.0, gt=0.0, le=100.0)
+    speed_cm_s: float = Field(1.0, **bounds("d3.booms.speed_m_s", 100.0))
     deploy_after_detumble: bool = False
     deploy_lengths_m: list[BoomLength] = Field(
         default_factory=lambda: [D3_BOOM_LENGTH_M] * 4, min_length=4, max_length=4
@@ -100,11 +108,15 @@ class D3ControlSpec(Strict):
     bdot_gain: float = Field(
         d3_default("control.bdot_gain"), **bounds("d3.control.bdot_gain"), description="A m^2 per T/s"
     )
-    max_dipole_A_m2: float = Field(0.2, gt=0.0, le=100.0, description="per axis (our assumption)")
-    period_s: float = Field(1.0, ge=1e-3, le=600.0)
-    torquers_off_after_s: float | None = Field(None, ge=0.0, le=MAX_DURATION_S)
-    detumble_rate_rpm: float = Field(1.0, gt=0.0, le=60.0)
-    full_dipole_power_W: float = Field(1.0 / 3.0, ge=0.0, le=100.0, description="one torquer at full dipole")
+    max_dipole_A_m2: float = Field(
+        0.2, **bounds("d3.control.max_dipole_A_m2"), description="per axis (our assumption)"
+    )
+    period_s: float = Field(1.0, **bounds("d3.control.period_s"))
+    torquers_off_after_s: float | None = Field(None, **bounds("d3.time_s"))
+    detumble_rate_rpm: float = Field(1.0, **bounds("d3.control.detumble_rate_rad_s", RPM_PER_RAD_S))
+    full_dipole_power_W: float = Field(
+        1.0 / 3.0, **bounds("d3.control.full_dipole_power_W"), description="one torquer at full dipole"
+    )
 
 
 class D3Environment(EnvironmentSpec):
@@ -113,8 +125,8 @@ class D3Environment(EnvironmentSpec):
 
 
 class D3SimulationSpec(Strict):
-    duration_s: float = Field(10_800.0, gt=0.0, le=MAX_DURATION_S)
-    substeps: int = Field(2, ge=1, le=10_000, description="RK4 steps per control period")
+    duration_s: float = Field(10_800.0, **bounds("d3.simulation.duration_s"))
+    substeps: int = Field(2, **bounds("d3.simulation.substeps"), description="RK4 steps per control period")
     aero_torque: bool = True
     gravity_gradient: bool = True
 
@@ -136,7 +148,7 @@ class D3Metrics(Strict):
 
 
 class D3Output(OutputSpec):
-    sample_interval_s: float = Field(10.0, gt=0.0, le=DAY_S)
+    sample_interval_s: float = Field(10.0, **bounds("simulation.sample_interval_s"))
 
 
 class D3AttitudeScenario(EpochMixin):

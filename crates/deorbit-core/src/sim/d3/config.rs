@@ -1,7 +1,8 @@
 //! Configuration of the D3 dart attitude simulation (SI; docs/models.md#d3-dart-attitude).
 
 use crate::environment::magnetic::FieldModel;
-use crate::error::{check_positive, check_range, invalid, Result};
+use crate::error::{invalid, Result};
+use crate::limits::check_at;
 use crate::sim::config::{check_sample_count, InitialState};
 use crate::sim::environment::{EnvironmentConfig, SpaceWeatherConfig};
 use crate::spacecraft::dart::{Dart, DartConfig, N_BOOMS};
@@ -226,14 +227,17 @@ impl D3AttitudeConfig {
                 ));
             }
         }
-        check_range(
+        check_at(
             "attitude.velocity_offset_rad",
+            "d3.attitude.velocity_offset_rad",
             a.velocity_offset_rad,
-            -std::f64::consts::PI,
-            std::f64::consts::PI,
         )?;
         for (i, w) in a.rate_rad_s.iter().enumerate() {
-            check_range(&format!("attitude.rate_rad_s[{i}]"), *w, -10.0, 10.0)?;
+            check_at(
+                &format!("attitude.rate_rad_s[{i}]"),
+                "d3.attitude.rate_rad_s",
+                *w,
+            )?;
         }
         let b = &self.booms;
         let lengths = |field: &str, l: &[f64; N_BOOMS]| {
@@ -252,14 +256,15 @@ impl D3AttitudeConfig {
         };
         lengths("booms.initial_lengths_m", &b.initial_lengths_m)?;
         lengths("booms.deploy_lengths_m", &b.deploy_lengths_m)?;
-        check_range("booms.speed_m_s", b.speed_m_s, 1e-6, 1.0)?;
+        check_at("booms.speed_m_s", "d3.booms.speed_m_s", b.speed_m_s)?;
         let mut t_prev = f64::NEG_INFINITY;
         for (i, c) in b.schedule.iter().enumerate() {
-            if !(c.t_s.is_finite() && c.t_s >= 0.0 && c.t_s >= t_prev) {
+            check_at(&format!("booms.schedule[{i}].t_s"), "d3.time_s", c.t_s)?;
+            if c.t_s < t_prev {
                 return Err(invalid(
                     format!("booms.schedule[{i}].t_s"),
                     format!(
-                        "must be >= 0 and not before the previous command, got {}",
+                        "must not be before the previous command ({t_prev} s), got {}",
                         c.t_s
                     ),
                 ));
@@ -268,28 +273,34 @@ impl D3AttitudeConfig {
             lengths(&format!("booms.schedule[{i}].lengths_m"), &c.lengths_m)?;
         }
         let c = &self.control;
-        crate::limits::check_at("control.bdot_gain", "d3.control.bdot_gain", c.bdot_gain)?;
-        check_positive("control.max_dipole_A_m2", c.max_dipole_A_m2)?;
-        check_range("control.period_s", c.period_s, 1e-3, 600.0)?;
+        check_at("control.bdot_gain", "d3.control.bdot_gain", c.bdot_gain)?;
+        for (field, v) in [
+            ("control.max_dipole_A_m2", c.max_dipole_A_m2),
+            ("control.period_s", c.period_s),
+            ("control.detumble_rate_rad_s", c.detumble_rate_rad_s),
+            ("control.full_dipole_power_W", c.full_dipole_power_W),
+        ] {
+            check_at(field, &format!("d3.{field}"), v)?;
+        }
         if let Some(t) = c.torquers_off_after_s {
-            check_range("control.torquers_off_after_s", t, 0.0, 1e9)?;
+            check_at("control.torquers_off_after_s", "d3.time_s", t)?;
         }
-        check_positive("control.detumble_rate_rad_s", c.detumble_rate_rad_s)?;
-        check_range(
-            "control.full_dipole_power_W",
-            c.full_dipole_power_W,
-            0.0,
-            100.0,
-        )?;
         let s = &self.simulation;
-        check_range("simulation.duration_s", s.duration_s, 1e-3, 1e8)?;
-        if !(1..=10_000).contains(&s.substeps) {
-            return Err(invalid(
-                "simulation.substeps",
-                format!("must be in 1..=10000, got {}", s.substeps),
-            ));
-        }
-        check_positive("simulation.sample_interval_s", s.sample_interval_s)?;
+        check_at(
+            "simulation.duration_s",
+            "d3.simulation.duration_s",
+            s.duration_s,
+        )?;
+        check_at(
+            "simulation.substeps",
+            "d3.simulation.substeps",
+            s.substeps as f64,
+        )?;
+        check_at(
+            "simulation.sample_interval_s",
+            "simulation.sample_interval_s",
+            s.sample_interval_s,
+        )?;
         check_sample_count(
             "simulation.sample_interval_s",
             s.duration_s,
