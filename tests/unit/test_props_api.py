@@ -202,6 +202,7 @@ NATIVE_ELSEWHERE = {  # native functions whose numbers come from a validated sce
     "propagate": "deorbit.orbit.propagate (fuzzed above)",
     "floquet_analysis": "deorbit.analysis.floquet (a validated scenario, a checked grid)",
     "d3_stability": "deorbit.analysis.d3_stability.stability_altitude",
+    "mission_score": "deorbit.analysis.score.score (a MissionOutcome; tests/unit/test_score.py)",
     "illuminated_fraction": "arrays (the power analysis)",
     "sun_position_gcrf_m": "arrays",
     "elements_series": "arrays", "energy_sma_series": "arrays",

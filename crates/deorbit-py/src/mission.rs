@@ -11,6 +11,7 @@ use deorbit_core::gnc::bdot::BDot;
 use deorbit_core::gnc::guidance::targeting::{great_circle_distance_m, GroundPoint};
 use deorbit_core::limits;
 use deorbit_core::sim::d3::D3AttitudeConfig;
+use deorbit_core::sim::mission::score;
 use deorbit_core::sim::mission::{
     checked_cb_from_boom_lengths, AttitudeStepper, Guidance, OrbitSample, OrbitStepper, Tracker,
 };
@@ -129,6 +130,18 @@ impl PyMissionOrbit {
             .inner
             .reentry_metrics(guidance.as_ref().map(|g| &g.inner), target.as_ref());
         pythonize::pythonize(py, &m).map_err(|e| config_error("reentry metrics", e))
+    }
+
+    /// Samples the tracking error now against `guidance` (m; None outside its track); the core
+    /// keeps the largest.
+    fn track_sample(&mut self, guidance: PyRef<'_, PyMissionGuidance>) -> Option<f64> {
+        self.inner.track_sample(&guidance.inner)
+    }
+
+    /// The largest tracking error of the samples so far (m; 0 before any).
+    #[getter]
+    fn max_tracking_error_m(&self) -> f64 {
+        self.inner.max_tracking_error().max_m
     }
 
     #[getter]
@@ -381,7 +394,55 @@ fn ground_distance_m(lat1_deg: f64, lon1_deg: f64, lat2_deg: f64, lon2_deg: f64)
     ))
 }
 
+/// The mission success score's numbers (the core's `sim::mission::score`): `outcome` is the core's
+/// `MissionOutcome` as a dict (km, deg; every key optional). Returns each item's score and the
+/// total (percent).
+#[pyfunction]
+#[pyo3(signature = (outcome, rpm_weight_pct=score::RPM_WEIGHT_PCT, cb_tolerance_fraction=score::CB_TOLERANCE_FRACTION))]
+fn mission_score<'py>(
+    py: Python<'py>,
+    outcome: &Bound<'py, PyAny>,
+    rpm_weight_pct: f64,
+    cb_tolerance_fraction: f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    let o: score::MissionOutcome =
+        pythonize::depythonize(outcome).map_err(|e| config_error("mission outcome", e))?;
+    let s = score::score(&o, rpm_weight_pct, cb_tolerance_fraction).map_err(to_py)?;
+    pythonize::pythonize(py, &s).map_err(|e| config_error("mission score", e))
+}
+
+/// The mission score's weights and thresholds (the core's constants, by name).
+#[pyfunction]
+fn mission_score_constants(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let out = PyDict::new(py);
+    for (k, v) in [
+        ("CB_WEIGHT_PCT", score::CB_WEIGHT_PCT),
+        ("INTERVAL_WEIGHT_PCT", score::INTERVAL_WEIGHT_PCT),
+        ("RPM_WEIGHT_PCT", score::RPM_WEIGHT_PCT),
+        (
+            "RPM_WEIGHT_AS_PRINTED_PCT",
+            score::RPM_WEIGHT_AS_PRINTED_PCT,
+        ),
+        ("VELOCITY_WEIGHT_PCT", score::VELOCITY_WEIGHT_PCT),
+        ("NADIR_WEIGHT_PCT", score::NADIR_WEIGHT_PCT),
+        ("ALIGNMENT_LIMIT_DEG", score::ALIGNMENT_LIMIT_DEG),
+        ("RDV_START_KM", score::RDV_START_KM),
+        ("RDV_STEP_KM", score::RDV_STEP_KM),
+        ("RDV_MAX_PCT", score::RDV_MAX_PCT),
+        ("TGT_START_KM", score::TGT_START_KM),
+        ("TGT_STEP_KM", score::TGT_STEP_KM),
+        ("TGT_MAX_PCT", score::TGT_MAX_PCT),
+        ("TRACKING_PENALTY_PCT", score::TRACKING_PENALTY_PCT),
+        ("CB_TOLERANCE_FRACTION", score::CB_TOLERANCE_FRACTION),
+    ] {
+        out.set_item(k, v)?;
+    }
+    Ok(out)
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(mission_score, m)?)?;
+    m.add_function(wrap_pyfunction!(mission_score_constants, m)?)?;
     m.add_function(wrap_pyfunction!(ground_distance_m, m)?)?;
     m.add_function(wrap_pyfunction!(p2_start_altitude_m, m)?)?;
     m.add_class::<PyMissionOrbit>()?;

@@ -18,25 +18,28 @@ examples of the paper (60 % and 95 %) need the full 20 %; so "< 1 RPM" is taken 
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any
 
-CB_WEIGHT_PCT = 25.0
-INTERVAL_WEIGHT_PCT = 5.0
-RPM_WEIGHT_PCT = 5.0
-RPM_WEIGHT_AS_PRINTED_PCT = 3.0
-VELOCITY_WEIGHT_PCT = 13.0
-NADIR_WEIGHT_PCT = 2.0
-ALIGNMENT_LIMIT_DEG = 15.0
-RDV_START_KM = 210.0
-RDV_STEP_KM = 10.0
-RDV_MAX_PCT = 20.0
-TGT_START_KM = 1900.0
-TGT_STEP_KM = 20.0
-TGT_MAX_PCT = 30.0
-TRACKING_PENALTY_PCT = 5.0
-CB_TOLERANCE_FRACTION = 0.05
+from deorbit import _native
+
+_CORE = _native.mission_score_constants()
+"""The weights and thresholds, the core's (`sim::mission::score`): the score's numbers are computed there."""
+CB_WEIGHT_PCT = _CORE["CB_WEIGHT_PCT"]
+INTERVAL_WEIGHT_PCT = _CORE["INTERVAL_WEIGHT_PCT"]
+RPM_WEIGHT_PCT = _CORE["RPM_WEIGHT_PCT"]
+RPM_WEIGHT_AS_PRINTED_PCT = _CORE["RPM_WEIGHT_AS_PRINTED_PCT"]
+VELOCITY_WEIGHT_PCT = _CORE["VELOCITY_WEIGHT_PCT"]
+NADIR_WEIGHT_PCT = _CORE["NADIR_WEIGHT_PCT"]
+ALIGNMENT_LIMIT_DEG = _CORE["ALIGNMENT_LIMIT_DEG"]
+RDV_START_KM = _CORE["RDV_START_KM"]
+RDV_STEP_KM = _CORE["RDV_STEP_KM"]
+RDV_MAX_PCT = _CORE["RDV_MAX_PCT"]
+TGT_START_KM = _CORE["TGT_START_KM"]
+TGT_STEP_KM = _CORE["TGT_STEP_KM"]
+TGT_MAX_PCT = _CORE["TGT_MAX_PCT"]
+TRACKING_PENALTY_PCT = _CORE["TRACKING_PENALTY_PCT"]
+CB_TOLERANCE_FRACTION = _CORE["CB_TOLERANCE_FRACTION"]
 """How close the largest C_b reached must be to the full-deployment value to count as "corresponds"."""
 RPM_LIMIT = 1.0
 TRACKING_HIGH_KM = 120.0
@@ -92,54 +95,55 @@ OUTCOME_NUMBERS = (
 
 
 def _check(outcome: MissionOutcome) -> None:
+    """The flags' types (a Python concern); the numbers are checked by the core."""
     from deorbit.errors import InputError
 
-    for name in (
-        "cb_max_m2_kg",
-        "cb_expected_m2_kg",
-        "velocity_alignment_error_deg",
-        "nadir_error_deg",
-        "tracking_error_km",
-        "target_error_km_at_90km",
-    ):
-        value = getattr(outcome, name)
-        if value is not None and not (math.isfinite(value) and value >= 0.0):
-            raise InputError(f"invalid {name}: must be a finite number >= 0, got {value}")
     for name in OUTCOME_FLAGS:
         value = getattr(outcome, name)
         if value is not None and not isinstance(value, bool):
             raise InputError(f"invalid {name}: must be true, false or None, got {value!r}")
-    if outcome.tracking_held_to_90km and outcome.tracking_held_to_120km is False:
-        raise InputError("invalid tracking_held_to_90km: true needs tracking_held_to_120km true as well")
+
+
+def _core_score(
+    outcome: MissionOutcome, rpm_weight_pct: float, cb_tolerance_fraction: float
+) -> dict[str, float]:
+    _check(outcome)
+    fields = {k: v for k, v in vars(outcome).items() if k != "notes"}
+    return _native.mission_score(fields, rpm_weight_pct, cb_tolerance_fraction)
 
 
 def rendezvous_pct(tracking_error_km: float) -> float:
-    """1 % per full 10 km below 210 km, between 0 and 20 %."""
-    steps = math.floor((RDV_START_KM - tracking_error_km) / RDV_STEP_KM)
-    return float(min(max(steps, 0), RDV_MAX_PCT))
+    """1 % per full 10 km below 210 km, between 0 and 20 % (the core's)."""
+    return _core_score(
+        MissionOutcome(tracking_error_km=tracking_error_km), RPM_WEIGHT_PCT, CB_TOLERANCE_FRACTION
+    )["rendezvous_pct"]
 
 
 def target_pct(target_error_km: float, held_to_120km: bool, held_to_90km: bool) -> float:
-    """1 % per full 20 km below 1900 km (at most 30 %), less 5 % per tracking altitude not reached, >= 0."""
-    steps = min(max(math.floor((TGT_START_KM - target_error_km) / TGT_STEP_KM), 0), TGT_MAX_PCT)
-    penalty = TRACKING_PENALTY_PCT * ((not held_to_120km) + (not held_to_90km))
-    return float(max(steps - penalty, 0.0))
+    """1 % per full 20 km below 1900 km (at most 30 %), less 5 % per tracking altitude not reached, >= 0 (the
+    core's)."""
+    o = MissionOutcome(  # (None for a 120 km not held: each altitude's penalty alone, as the paper's rule)
+        target_error_km_at_90km=target_error_km,
+        tracking_held_to_120km=True if held_to_120km else None,
+        tracking_held_to_90km=held_to_90km,
+    )
+    return _core_score(o, RPM_WEIGHT_PCT, CB_TOLERANCE_FRACTION)["target_pct"]
 
 
 def _item(name: str, weight: float, score: float, note: str = "") -> dict[str, Any]:
     return {"item": name, "weight_pct": weight, "score_pct": score, "note": note}
 
 
-def _flag(name: str, weight: float, value: bool | None, key: str) -> dict[str, Any]:
+def _flag(name: str, weight: float, value: bool | None, key: str, score: float) -> dict[str, Any]:
     if value is None:
-        return _item(name, weight, 0.0, f"not reported ({key}): scored 0")
-    return _item(name, weight, weight if value else 0.0)
+        return _item(name, weight, score, f"not reported ({key}): scored 0")
+    return _item(name, weight, score)
 
 
-def _within(name: str, weight: float, error_deg: float | None, key: str) -> dict[str, Any]:
+def _within(name: str, weight: float, error_deg: float | None, key: str, score: float) -> dict[str, Any]:
     if error_deg is None:
-        return _item(name, weight, 0.0, f"not reported ({key}): scored 0")
-    return _item(name, weight, weight if error_deg <= ALIGNMENT_LIMIT_DEG else 0.0, f"{error_deg:.3g} deg")
+        return _item(name, weight, score, f"not reported ({key}): scored 0")
+    return _item(name, weight, score, f"{error_deg:.3g} deg")
 
 
 def score(
@@ -147,44 +151,30 @@ def score(
     rpm_weight_pct: float = RPM_WEIGHT_PCT,
     cb_tolerance_fraction: float = CB_TOLERANCE_FRACTION,
 ) -> dict[str, Any]:
-    """Each objective's score (items, weights, notes) and the total, in percent."""
-    _check(outcome)
+    """Each objective's score (items, weights, notes) and the total, in percent: the numbers are the core's
+    (`_native.mission_score`), named and annotated here."""
+    pct = _core_score(outcome, rpm_weight_pct, cb_tolerance_fraction)
     o = outcome
     if o.cb_max_m2_kg is None or o.cb_expected_m2_kg is None:
         missing = "cb_max_m2_kg" if o.cb_max_m2_kg is None else "cb_expected_m2_kg"
-        cb = _item(
-            "max C_b matches full deployment", CB_WEIGHT_PCT, 0.0, f"not reported ({missing}): scored 0"
-        )
+        cb_note = f"not reported ({missing}): scored 0"
     else:
-        ok = abs(o.cb_max_m2_kg - o.cb_expected_m2_kg) <= cb_tolerance_fraction * o.cb_expected_m2_kg
-        cb = _item(
-            "max C_b matches full deployment",
-            CB_WEIGHT_PCT,
-            CB_WEIGHT_PCT if ok else 0.0,
-            f"{o.cb_max_m2_kg:.4g} vs {o.cb_expected_m2_kg:.4g} m^2/kg (tolerance {cb_tolerance_fraction:.0%})",
-        )
+        cb_note = f"{o.cb_max_m2_kg:.4g} vs {o.cb_expected_m2_kg:.4g} m^2/kg (tolerance {cb_tolerance_fraction:.0%})"
+    cb = _item("max C_b matches full deployment", CB_WEIGHT_PCT, pct["cb_pct"], cb_note)
     if o.tracking_error_km is None:
-        rdv = _item(
-            "tracking error below 210 km", RDV_MAX_PCT, 0.0, "not reported (tracking_error_km): scored 0"
-        )
+        rdv_note = "not reported (tracking_error_km): scored 0"
     else:
-        rdv = _item(
-            "tracking error below 210 km",
-            RDV_MAX_PCT,
-            rendezvous_pct(o.tracking_error_km),
-            f"{o.tracking_error_km:.4g} km",
-        )
+        rdv_note = f"{o.tracking_error_km:.4g} km"
+    rdv = _item("tracking error below 210 km", RDV_MAX_PCT, pct["rendezvous_pct"], rdv_note)
     if o.target_error_km_at_90km is None:
-        tgt = _item(
-            "target error at 90 km", TGT_MAX_PCT, 0.0, "not reported (target_error_km_at_90km): scored 0"
-        )
+        tgt_note = "not reported (target_error_km_at_90km): scored 0"
     else:
         held120, held90 = bool(o.tracking_held_to_120km), bool(o.tracking_held_to_90km)
-        note = f"{o.target_error_km_at_90km:.4g} km" + ("" if held120 else "; no tracking to 120 km: -5 %")
-        note += "" if held90 else "; no tracking to 90 km: -5 %"
-        tgt = _item(
-            "target error at 90 km", TGT_MAX_PCT, target_pct(o.target_error_km_at_90km, held120, held90), note
+        tgt_note = f"{o.target_error_km_at_90km:.4g} km" + (
+            "" if held120 else "; no tracking to 120 km: -5 %"
         )
+        tgt_note += "" if held90 else "; no tracking to 90 km: -5 %"
+    tgt = _item("target error at 90 km", TGT_MAX_PCT, pct["target_pct"], tgt_note)
     objectives = [
         (
             "D3 can modify the drag area",
@@ -195,6 +185,7 @@ def score(
                     INTERVAL_WEIGHT_PCT,
                     o.deorbited_in_interval,
                     "deorbited_in_interval",
+                    pct["interval_pct"],
                 ),
             ],
         ),
@@ -206,14 +197,22 @@ def score(
                     rpm_weight_pct,
                     o.detumbled_below_1rpm,
                     "detumbled_below_1rpm",
+                    pct["rpm_pct"],
                 ),
                 _within(
                     "velocity vector within 15 deg",
                     VELOCITY_WEIGHT_PCT,
                     o.velocity_alignment_error_deg,
                     "velocity_alignment_error_deg",
+                    pct["velocity_pct"],
                 ),
-                _within("nadir within 15 deg", NADIR_WEIGHT_PCT, o.nadir_error_deg, "nadir_error_deg"),
+                _within(
+                    "nadir within 15 deg",
+                    NADIR_WEIGHT_PCT,
+                    o.nadir_error_deg,
+                    "nadir_error_deg",
+                    pct["nadir_pct"],
+                ),
             ],
         ),
         ("rendezvous with a fictitious satellite", [rdv]),
@@ -229,7 +228,7 @@ def score(
                 "items": items,
             }
         )
-    return {"objectives": out, "total_pct": sum(x["score_pct"] for x in out), "notes": list(o.notes)}
+    return {"objectives": out, "total_pct": pct["total_pct"], "notes": list(o.notes)}
 
 
 def format_score(result: dict[str, Any]) -> str:

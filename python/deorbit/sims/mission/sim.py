@@ -461,7 +461,6 @@ class MissionSimulation:
         first_alt = sample["altitude_m"]
         final_alt = scn.simulation.final_altitude_km * KM
         crossing_phase: str | None = None
-        max_track_err = 0.0
         while True:
             self.clock.now_s = t
             self._schedule(t)
@@ -479,10 +478,7 @@ class MissionSimulation:
             if phase in PASSIVE_PHASES and self.attitude.plant is not None:
                 self.attitude.passive()
             if self.gnc.tracked is not None and phase is Phase.TRACKING:
-                pos = self.gnc.tracked.guidance.position_at(t)
-                if pos is not None:
-                    r = sample["r_gcrf_m"]
-                    max_track_err = max(max_track_err, math.dist(r, pos))
+                self.orbit.track_sample(self.gnc.tracked.guidance)  # the core keeps the largest
             rec.row(t, sample, phase)
             if sample["stopped"] or t >= end_s:
                 break
@@ -508,7 +504,7 @@ class MissionSimulation:
         if interrupted() and rec.rows["t_s"] and rec.rows["t_s"][-1] < t:  # the state where it stopped
             rec.row(t, sample, self.machine.phase, force=True)
         wall = time.perf_counter() - started
-        result = rec.finish(t, sample, wall, crossing_phase, max_track_err)
+        result = rec.finish(t, sample, wall, crossing_phase)
         result.summary["interrupted"] = interrupted()
         return result
 
@@ -598,12 +594,12 @@ class Recorder:
             e["utc"] = _utc(self.sim.epoch_unix + e["time_s"])
         return merged
 
-    def finish(self, t_end: float, sample: dict[str, Any], wall_s: float, crossing_phase: str | None,
-               max_track_err_m: float) -> MissionResult:
+    def finish(self, t_end: float, sample: dict[str, Any], wall_s: float, crossing_phase: str | None) -> MissionResult:
         from deorbit import _native
         from deorbit.analysis.score import MissionOutcome, score
 
         sim, scn = self.sim, self.sim.scn
+        max_track_err_m = sim.orbit.max_tracking_error_m  # over the TRACKING samples (the core's)
         machine = sim.machine
         state = machine.state
         transitions = [e for e in sim.log.events if e.kind == "transition"]

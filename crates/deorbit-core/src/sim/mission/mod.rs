@@ -7,8 +7,9 @@
 
 pub mod attitude;
 pub mod orbit;
+pub mod score;
 
-pub use crate::sim::p2::metrics::CrossingMetrics;
+pub use crate::sim::p2::metrics::{CrossingMetrics, MaxTrackingError};
 pub use crate::sim::p2::tracker::{TrackCommand, Tracker};
 pub use attitude::{AttitudeSample, AttitudeStepper};
 pub use orbit::{cb_from_boom_lengths, Guidance, OrbitSample, OrbitStepper};

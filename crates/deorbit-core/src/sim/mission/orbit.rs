@@ -21,7 +21,7 @@ use crate::sim::environment::Environment;
 use crate::sim::mission::ReentryMetrics;
 use crate::sim::p2::config::P2Config;
 use crate::sim::p2::guidance::{GuidanceResult, Target};
-use crate::sim::p2::metrics::crossing_metrics;
+use crate::sim::p2::metrics::{crossing_metrics, MaxTrackingError};
 use crate::sim::p2::start::{circular_state, generate, guidance_environment, guidance_propagator};
 use crate::sim::p2::track::{replay, GuidanceTrack};
 use crate::sim::p2::truth::{density_error, SinusoidalDensityError, TruthPlant};
@@ -79,6 +79,7 @@ pub struct OrbitStepper {
     stopped: bool,
     rng: Rng,
     onboard: Propagator,
+    tracking: MaxTrackingError,
 }
 
 impl OrbitStepper {
@@ -117,6 +118,7 @@ impl OrbitStepper {
             stopped: false,
             rng: Rng::derive(cfg.simulation.seed, 0x6B5),
             onboard,
+            tracking: MaxTrackingError::default(),
         })
     }
 
@@ -195,6 +197,18 @@ impl OrbitStepper {
         let r = Vector3::new(y[0], y[1], y[2]);
         let g = geodetic_ground_point(&mut self.frame, &self.epoch0.plus_seconds(t), &r);
         Some((t, g.lat_rad, g.lon_rad, r))
+    }
+
+    /// Samples the tracking error now: the truth's distance from `guidance`'s position at this
+    /// instant (None outside its track), kept in [`OrbitStepper::max_tracking_error`].
+    pub fn track_sample(&mut self, guidance: &Guidance) -> Option<f64> {
+        let (r, _) = self.state();
+        self.tracking.add(self.t_s, &r, &guidance.track)
+    }
+
+    /// The largest tracking error over the samples taken with [`OrbitStepper::track_sample`].
+    pub fn max_tracking_error(&self) -> MaxTrackingError {
+        self.tracking
     }
 
     /// The truth's crossings against `target` and `guidance` (the guidance in force), scored

@@ -165,6 +165,29 @@ pub(crate) fn crossing_metrics(
     }
 }
 
+/// The largest distance from the guidance over the samples a run tracks (GCRF positions at
+/// the same instant, inside the guidance's track): the mission's largest tracking error over its
+/// TRACKING samples, scored by the rendezvous objective.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct MaxTrackingError {
+    /// 0 before any sample inside a track.
+    pub max_m: f64,
+    /// The samples that fell inside the track.
+    pub samples: u64,
+}
+
+impl MaxTrackingError {
+    /// Adds the spacecraft at `r` (GCRF) `t_s` after the run's epoch against `track`; returns the
+    /// distance when `t_s` is inside the track.
+    pub(crate) fn add(&mut self, t_s: f64, r: &Vector3, track: &GuidanceTrack) -> Option<f64> {
+        let (rg, _) = track.state_at(t_s)?;
+        let d = (r - rg).norm();
+        self.max_m = self.max_m.max(d);
+        self.samples += 1;
+        Some(d)
+    }
+}
+
 /// The target of a configuration as a ground point.
 pub(crate) fn target_point(cfg: &P2Config) -> GroundPoint {
     GroundPoint {
