@@ -100,3 +100,31 @@ def test_bad_core_input_names_the_field():
         dep.step(0.1, "sideways")
     with pytest.raises(InputError, match="deployer fault"):
         dep.inject_fault({"kind": "screws_backed_out"}, 1.0)
+
+
+@pytest.mark.parametrize(
+    ("field", "core_field", "key", "to_si"),
+    [
+        ("supply_voltage_V", "supply_voltage_V", "deployer.supply_voltage_V", 1.0),
+        ("current_noise_mA", "current_noise_A", "deployer.current_noise_A", 1e-3),
+        ("rolling_radius_tolerance_percent", "rolling_radius_tolerance", "deployer.rolling_radius_tolerance", 0.01),
+    ],
+)
+def test_a_deployer_range_is_the_core_s_and_refused_naming_the_field_and_its_bound(field, core_field, key, to_si):
+    """One range (limits.rs): just above its top the scenario refuses the field, and the core's deployer
+    refuses the same value in SI naming its own field with the limit as data."""
+    from deorbit.errors import LimitError
+    from deorbit.scenario import read_toml
+    from deorbit.schema import limits
+
+    _lo, hi, _lo_open, _unit = limits()[key]
+    data = read_toml(DEPLOYER)
+    data.setdefault("deployer", {})[field] = hi * 1.01 / to_si
+    with pytest.raises(ScenarioError, match=rf"deployer\.{field}: must be <= {hi / to_si:.6g}\b"):
+        scenario_from_dict(data)
+    cfg = _native.deployer_defaults()
+    cfg[core_field] = hi * 1.01
+    with pytest.raises(LimitError) as info:
+        _native.Deployer(cfg)
+    e = info.value
+    assert (e.field, e.limit, e.hi) == (f"deployer.{core_field}", key, hi), vars(e)

@@ -169,6 +169,15 @@ pub const LIMITS: &[Limit] = &[
         "rad/s",
     ),
     closed("d3.control.full_dipole_power_W", 0.0, 100.0, "W"),
+    // the D3 boom deployer (`spacecraft::deployer::DeployerConfig`): a CubeSat bus voltage up to
+    // 50 V, a load torque up to 1 N m at the motor, a gear ratio 1 to 1e5, the encoder wheel's
+    // rolling-radius error up to 10 %, a current-sense noise up to 1 A (its length values are the
+    // drag device's, `drag_device.boom_length_m` / `boom_length_max_m`)
+    positive("deployer.supply_voltage_V", 50.0, "V"),
+    closed("deployer.load_torque_N_m", 0.0, 1.0, "N m"),
+    closed("deployer.gear_ratio", 1.0, 1.0e5, ""),
+    closed("deployer.rolling_radius_tolerance", 0.0, 0.1, ""),
+    closed("deployer.current_noise_A", 0.0, 1.0, "A"),
     // the D3 dart's public facet-model and attitude helpers: a density up to 10 kg/m3 (sea level
     // is 1.2), an air-relative speed within ±20 km/s (no orbit is faster than escape at the
     // surface, 11.2 km/s), a velocity-aligned attitude's offset within ±100 rad

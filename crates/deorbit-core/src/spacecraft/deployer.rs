@@ -50,6 +50,7 @@
 //! Deterministic: the rolling-radius error and the current-measurement noise come from the seed.
 
 use crate::error::{check_positive, check_range, invalid, Result};
+use crate::limits::{check, check_at};
 use crate::spacecraft::drag_device::D3_BOOM_LENGTH_M;
 use crate::spacecraft::rng::Rng;
 use serde::{Deserialize, Serialize};
@@ -198,7 +199,7 @@ impl DeployerConfig {
         stall_power_W: f64,
         boom_speed_m_s: f64,
     ) -> Result<Self> {
-        check_positive("deployer.supply_voltage_V", voltage_V)?;
+        check("deployer.supply_voltage_V", voltage_V)?;
         check_positive("deployer.deploy_power_W", deploy_power_W)?;
         check_positive("deployer.stall_power_W", stall_power_W)?;
         check_positive("deployer.boom_speed_m_s", boom_speed_m_s)?;
@@ -238,7 +239,7 @@ impl DeployerConfig {
 
     /// Checks every value; the error names the field (`deployer.<name>`).
     pub fn validate(&self) -> Result<()> {
-        check_positive("deployer.supply_voltage_V", self.supply_voltage_V)?;
+        check("deployer.supply_voltage_V", self.supply_voltage_V)?;
         check_positive(
             "deployer.winding_resistance_ohm",
             self.winding_resistance_ohm,
@@ -247,24 +248,30 @@ impl DeployerConfig {
             "deployer.motor_constant_V_s_rad",
             self.motor_constant_V_s_rad,
         )?;
-        check_range("deployer.load_torque_N_m", self.load_torque_N_m, 0.0, 1.0)?;
+        check("deployer.load_torque_N_m", self.load_torque_N_m)?;
         check_positive("deployer.rotor_inertia_kg_m2", self.rotor_inertia_kg_m2)?;
-        check_range("deployer.gear_ratio", self.gear_ratio, 1.0, 1.0e5)?;
+        check("deployer.gear_ratio", self.gear_ratio)?;
         check_positive("deployer.hub_radius_m", self.hub_radius_m)?;
         check_positive("deployer.tape_thickness_m", self.tape_thickness_m)?;
-        check_positive("deployer.boom_length_max_m", self.boom_length_max_m)?;
-        check_range(
+        check_at(
             "deployer.boom_length_max_m",
+            "drag_device.boom_length_max_m",
             self.boom_length_max_m,
-            0.0,
-            D3_BOOM_LENGTH_M,
         )?;
-        check_range(
+        check_at(
             "deployer.initial_length_m",
+            "drag_device.boom_length_m",
             self.initial_length_m,
-            0.0,
-            self.boom_length_max_m,
         )?;
+        if self.initial_length_m > self.boom_length_max_m {
+            return Err(invalid(
+                "deployer.initial_length_m",
+                format!(
+                    "must be <= deployer.boom_length_max_m = {} m; got {} m",
+                    self.boom_length_max_m, self.initial_length_m
+                ),
+            ));
+        }
         check_positive("deployer.wheel_radius_m", self.wheel_radius_m)?;
         if self.counts_per_rev == 0 {
             return Err(invalid(
@@ -272,13 +279,11 @@ impl DeployerConfig {
                 "must be at least 1, got 0",
             ));
         }
-        check_range(
+        check(
             "deployer.rolling_radius_tolerance",
             self.rolling_radius_tolerance,
-            0.0,
-            0.1,
         )?;
-        check_range("deployer.current_noise_A", self.current_noise_A, 0.0, 1.0)?;
+        check("deployer.current_noise_A", self.current_noise_A)?;
         let start_torque = self.motor_constant_V_s_rad * self.stall_current_A();
         if start_torque <= self.load_torque_N_m {
             return Err(invalid(

@@ -44,12 +44,18 @@ class D3Deployer(Strict):
     """The deployer's values a scenario may change (the motor constants follow from the paper's power
     figures at the supply voltage)."""
 
-    supply_voltage_V: float = Field(8.2, gt=0.0, le=50.0, description="battery voltage at the H-bridge")
+    supply_voltage_V: float = Field(
+        8.2, **bounds("deployer.supply_voltage_V"), description="battery voltage at the H-bridge"
+    )
     boom_length_max_m: float = Field(D3_BOOM_LENGTH_M, **bounds("drag_device.boom_length_max_m"))
     initial_length_m: float = Field(0.0, **bounds("drag_device.boom_length_m"))
-    current_noise_mA: float = Field(2.0, ge=0.0, le=1000.0, description="1-sigma current-sense noise")
+    current_noise_mA: float = Field(
+        2.0, **bounds("deployer.current_noise_A", 1000.0), description="1-sigma current-sense noise"
+    )
     rolling_radius_tolerance_percent: float = Field(
-        0.4, ge=0.0, le=10.0, description="bound of the encoder wheel's rolling-radius error"
+        0.4,
+        **bounds("deployer.rolling_radius_tolerance", 100.0),
+        description="bound of the encoder wheel's rolling-radius error",
     )
 
     @model_validator(mode="after")
