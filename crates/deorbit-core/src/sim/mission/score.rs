@@ -103,8 +103,7 @@ impl MissionOutcome {
 pub fn rendezvous_pct(tracking_error_km: f64) -> f64 {
     ((RDV_START_KM - tracking_error_km) / RDV_STEP_KM)
         .floor()
-        .max(0.0)
-        .min(RDV_MAX_PCT)
+        .clamp(0.0, RDV_MAX_PCT)
 }
 
 /// 1 % per full 20 km below 1900 km (at most 30 %), less 5 % per tracking altitude not reached,
@@ -112,8 +111,7 @@ pub fn rendezvous_pct(tracking_error_km: f64) -> f64 {
 pub fn target_pct(target_error_km: f64, held_to_120km: bool, held_to_90km: bool) -> f64 {
     let steps = ((TGT_START_KM - target_error_km) / TGT_STEP_KM)
         .floor()
-        .max(0.0)
-        .min(TGT_MAX_PCT);
+        .clamp(0.0, TGT_MAX_PCT);
     let penalty = TRACKING_PENALTY_PCT
         * (f64::from(u8::from(!held_to_120km)) + f64::from(u8::from(!held_to_90km)));
     (steps - penalty).max(0.0)
