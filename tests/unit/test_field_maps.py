@@ -16,11 +16,13 @@ from deorbit.sims.units import DAY_S, HOUR_S
 from pydantic import BaseModel
 
 UNIT_TO_SI = {"days": DAY_S, "h": HOUR_S, "min": 60.0, "s": 1.0, "km": 1000.0, "deg": math.pi / 180.0}
-UNIT_TO_SI |= {"nT": 1e-9, "mN": 1e-3, "": 1.0}
+UNIT_TO_SI |= {"nT": 1e-9, "mN": 1e-3, "": 1.0, "deg/s": math.pi / 180.0, "cm/s": 0.01, "RPM": 2.0 * math.pi / 60.0}
 ALIASES = {"p2.orbit.lifetime_s"}  # core messages naming a limit key instead of a config path
 
 
 def kinds() -> list[tuple[str, FieldMap, Any, dict]]:
+    from deorbit.sims.d3_attitude.job import FIELDS as D3
+    from deorbit.sims.d3_attitude.job import core_config as d3_config
     from deorbit.sims.p1.config import FIELDS as P1
     from deorbit.sims.p1.config import core_config as p1_config
     from deorbit.sims.p2.config import FIELDS as P2
@@ -28,7 +30,8 @@ def kinds() -> list[tuple[str, FieldMap, Any, dict]]:
 
     p1 = load_scenario(SCENARIOS / "p1" / "electrospray.toml")
     p2 = load_scenario(SCENARIOS / "p2" / "targeting.toml")
-    return [("p1", P1, p1, p1_config(p1)), ("p2", P2, p2, p2_config(p2))]
+    d3 = load_scenario(SCENARIOS / "d3" / "detumble.toml")
+    return [("p1", P1, p1, p1_config(p1)), ("p2", P2, p2, p2_config(p2)), ("d3_attitude", D3, d3, d3_config(d3))]
 
 
 def has_path(node: Any, path: str) -> bool:
@@ -46,7 +49,7 @@ def has_path(node: Any, path: str) -> bool:
     return True
 
 
-@pytest.mark.parametrize("kind", [0, 1], ids=["p1", "p2"])
+@pytest.mark.parametrize("kind", [0, 1, 2], ids=["p1", "p2", "d3_attitude"])
 def test_every_entry_names_real_fields_with_its_units_factor(kind):
     name, fields, scn, config = kinds()[kind]
     for core, f in fields._fields.items():
@@ -70,6 +73,24 @@ def test_a_core_error_is_told_from_its_data():
     assert str(fields.user_error(plain)) == "invalid device.cd: must be finite"
     python_error = InputError("raised by Python, no field")
     assert fields.user_error(python_error) is python_error
+
+
+def test_a_d3_core_error_is_told_in_the_scenario_s_names_and_units():
+    """A value only the core refuses (the scenario model is bypassed): the error names the scenario's field
+    and its bound in the scenario's unit."""
+    from deorbit.errors import LimitError
+    from deorbit.sims.d3_attitude import job
+
+    scn = load_scenario(SCENARIOS / "d3" / "detumble.toml")
+    bad = scn.model_copy(update={"booms": scn.booms.model_copy(update={"speed_cm_s": 500.0})})
+    with pytest.raises(LimitError) as info:
+        job.simulate(bad)
+    e = info.value
+    assert e.field == "booms.speed_cm_s" and e.core_field == "booms.speed_m_s", vars(e)
+    assert str(e) == "invalid booms.speed_cm_s: must be >= 0.0001 and <= 100 cm/s; got 500", str(e)
+    bad = scn.model_copy(update={"attitude": scn.attitude.model_copy(update={"rate_deg_s": [200.0, 0.0, 0.0]})})
+    with pytest.raises(LimitError, match=r"invalid attitude\.rate_deg_s\[0\]: must be >= -180 and <= 180 deg/s"):
+        job.simulate(bad)
 
 
 def test_sections_and_indices_are_mapped():

@@ -14,8 +14,23 @@ import numpy as np
 from deorbit import _native
 from deorbit._io import write_json, write_table
 from deorbit.sims.d3_attitude.scenario import RPM_DEG_S, D3AttitudeScenario
+from deorbit.sims.fields import Field, FieldMap, call_core
 
 RAD_S_PER_RPM = 2.0 * math.pi / 60.0
+RAD_PER_DEG = math.pi / 180.0
+
+FIELDS = FieldMap(
+    {
+        "dart.boom_angle_rad": Field("dart.boom_angle_deg", RAD_PER_DEG, "deg"),
+        "attitude.velocity_offset_rad": Field("attitude.velocity_offset_deg", RAD_PER_DEG, "deg"),
+        "attitude.rate_rad_s": Field("attitude.rate_deg_s", RAD_PER_DEG, "deg/s"),
+        "booms.speed_m_s": Field("booms.speed_cm_s", 0.01, "cm/s"),
+        "control.detumble_rate_rad_s": Field("control.detumble_rate_rpm", RAD_S_PER_RPM, "RPM"),
+        "simulation.sample_interval_s": Field("output.sample_interval_s", 1.0, "s"),
+    }
+)
+"""The core's D3 attitude fields whose scenario name or unit differs (the others are the scenario's own, SI):
+a core error is told through it in the scenario's names and units."""
 
 
 def core_config(scn: D3AttitudeScenario, base_dir: str | None = None) -> dict[str, Any]:
@@ -78,7 +93,7 @@ def simulate(
     scn: D3AttitudeScenario, progress: Callable[[float], Any] | None = None, base_dir: str | None = None
 ) -> dict[str, Any]:
     """Runs the core simulation; returns {'series': {...arrays}, 'summary': {...}} (SI)."""
-    return _native.d3_attitude_simulate(core_config(scn, base_dir), progress)
+    return call_core(FIELDS, _native.d3_attitude_simulate, core_config(scn, base_dir), progress)
 
 
 def series_columns(series: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
