@@ -27,13 +27,9 @@ _DEFAULTS = _native.d3_stability_defaults()
 DEFAULT_ALTITUDES_KM = tuple(h / KM for h in _DEFAULTS["altitudes_m"])
 CHUNK_ALTITUDES = 200
 """Altitudes per core call (a few tenths of a second): Ctrl-C is seen between calls."""
-FIELDS = FieldMap(
-    {
-        "altitudes_m": Field("altitudes_km", KM, "km"),
-        "crossover_band_m": Field("crossover_band_km", KM, "km"),
-    }
-)
-"""The sweep's arguments (km) <-> the core's `StabilitySweep` fields (m)."""
+FIELDS = FieldMap({"altitudes_m": Field("altitudes_km", KM, "km")})
+"""The sweep's arguments (km) <-> the core's `StabilitySweep` fields (m); the crossover band is the core's
+default (not an argument here)."""
 
 
 def stability_altitude(
