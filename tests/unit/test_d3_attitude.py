@@ -138,3 +138,72 @@ def test_aerodynamic_stability_altitude_is_near_the_papers_700_km():
     assert msis == sorted(msis)  # higher solar activity, denser air, stable higher up
     assert abs(rows[0]["difference_from_paper_km"]) < 100.0
     assert PAPER_STABILITY_ALTITUDE_KM == 700.0
+
+
+def test_the_stability_sweep_takes_its_defaults_and_ranges_from_the_core():
+    import inspect
+
+    from deorbit.analysis import d3_stability
+    from deorbit.schema import limits
+
+    core = _native.d3_stability_defaults()
+    # the binding has no default of its own: an empty sweep is the core's defaults
+    empty = _native.d3_stability({})
+    full = _native.d3_stability(core)
+    assert empty["crossover_altitude_m"] == full["crossover_altitude_m"]
+    assert np.array_equal(empty["altitudes_m"], np.asarray(core["altitudes_m"]))
+    # nor has the Python wrapper: its signature's defaults are the core's
+    sig = inspect.signature(stability_altitude).parameters
+    for name in ("atmosphere", "epoch", "f107", "f107a", "ap"):
+        assert sig[name].default == core[name], name
+    assert [h * 1000.0 for h in d3_stability.DEFAULT_ALTITUDES_KM] == core["altitudes_m"]
+    # an altitude out of the core's range is refused naming the argument, its index and the bound in km
+    _lo, hi, _lo_open, unit = limits()["d3.stability.altitude_m"]
+    assert unit == "m"
+    with pytest.raises(InputError) as info:
+        stability_altitude(altitudes_km=[400.0, hi / 1000.0 + 1.0])
+    assert "altitudes_km[1]" in str(info.value) and f"<= {hi / 1000.0:g} km" in str(info.value), info.value
+    assert info.value.limit == "d3.stability.altitude_m"
+    # in a later chunk, at its index in the whole list
+    many = [400.0] * (d3_stability.CHUNK_ALTITUDES + 5)
+    many[-2] = -1.0
+    with pytest.raises(InputError) as info:
+        stability_altitude(altitudes_km=many)
+    assert info.value.field == f"altitudes_km[{len(many) - 2}]", info.value
+    with pytest.raises(InputError, match="lengths_m\\[2\\]"):
+        stability_altitude(lengths_m=[3.7, 3.7, 9.0, 3.7])
+
+
+D3_RANGES = [  # (scenario table, scenario field, core path, limit key, SI per scenario unit)
+    ("control", "period_s", "control.period_s", "d3.control.period_s", 1.0),
+    ("control", "max_dipole_A_m2", "control.max_dipole_A_m2", "d3.control.max_dipole_A_m2", 1.0),
+    ("control", "detumble_rate_rpm", "control.detumble_rate_rad_s", "d3.control.detumble_rate_rad_s", RAD_S_PER_RPM),
+    ("control", "full_dipole_power_W", "control.full_dipole_power_W", "d3.control.full_dipole_power_W", 1.0),
+    ("simulation", "duration_s", "simulation.duration_s", "d3.simulation.duration_s", 1.0),
+    ("booms", "speed_cm_s", "booms.speed_m_s", "d3.booms.speed_m_s", 0.01),
+    ("dart", "boom_width_m", "dart.boom_width_m", "dart.boom_width_m", 1.0),
+    ("dart", "boom_angle_deg", "dart.boom_angle_rad", "dart.boom_angle_rad", math.pi / 180.0),
+    ("dart", "bus_mass_kg", "dart.bus_mass_kg", "dart.bus_mass_kg", 1.0),
+    ("dart", "cd", "dart.cd", "dart.cd", 1.0),
+]
+
+
+@pytest.mark.parametrize(("table", "field", "core_path", "key", "to_si"), D3_RANGES)
+def test_a_d3_range_is_the_core_s_and_refused_naming_the_field_and_its_bound(table, field, core_path, key, to_si):
+    """One range (limits.rs): just above its top the scenario refuses the field, and the core refuses the
+    same value in SI naming its own field with the limit as data."""
+    from deorbit.errors import LimitError
+    from deorbit.schema import limits
+    from deorbit.sims.d3_attitude.job import core_config
+
+    _lo, hi, _lo_open, _unit = limits()[key]
+    over = hi * 1.01 / to_si
+    with pytest.raises(Exception, match=rf"{table}\.{field}: must be <= {hi / to_si:.6g}\b"):
+        scenario_from_dict(_short(DETUMBLE, **{table: {field: over}}))
+    cfg = core_config(scenario_from_dict(_short(DETUMBLE, simulation={"duration_s": 10.0})))
+    section, name = core_path.split(".")
+    cfg[section][name] = hi * 1.01
+    with pytest.raises(LimitError) as info:
+        _native.d3_attitude_simulate(cfg)
+    e = info.value
+    assert (e.field, e.limit, e.hi) == (core_path, key, hi), vars(e)

@@ -127,6 +127,66 @@ pub const LIMITS: &[Limit] = &[
     closed("p2.simulation.final_altitude_m", 60.0e3, 300.0e3, "m"),
     positive("p2.refresh.threshold_m", 1.0e7, "m"),
     positive("p2.refresh.check_interval_s", 30.0 * DAY_S, "s"),
+    // the D3 dart (`spacecraft::dart::DartConfig`): bus edges of 1 mm to 10 m, strips 0.1 mm to
+    // 1 m wide swept at most ±90° from the x–y face, up to 1000 facets a boom
+    closed("dart.bus_dims_m", 1.0e-3, 10.0, "m"),
+    positive("dart.bus_mass_kg", 100.0, "kg"),
+    closed("dart.boom_mass_kg", 0.0, 10.0, "kg"),
+    closed("dart.boom_width_m", 1.0e-4, 1.0, "m"),
+    closed(
+        "dart.boom_angle_rad",
+        -std::f64::consts::FRAC_PI_2,
+        std::f64::consts::FRAC_PI_2,
+        "rad",
+    ),
+    closed("dart.boom_root_radius_m", 0.0, 10.0, "m"),
+    closed("dart.cd", 0.0, 10.0, ""),
+    closed("dart.boom_segments", 1.0, 1000.0, ""),
+    // the D3 attitude run (`sim::d3::config`): at most ten days, a body rate within ±180°/s, an
+    // offset about body x within ±180°, commands and torquer cut-off within the longest run
+    positive("d3.simulation.duration_s", 10.0 * DAY_S, "s"),
+    closed("d3.simulation.substeps", 1.0, 10_000.0, ""),
+    closed("d3.time_s", 0.0, 10.0 * DAY_S, "s"),
+    closed(
+        "d3.attitude.rate_rad_s",
+        -std::f64::consts::PI,
+        std::f64::consts::PI,
+        "rad/s",
+    ),
+    closed(
+        "d3.attitude.velocity_offset_rad",
+        -std::f64::consts::PI,
+        std::f64::consts::PI,
+        "rad",
+    ),
+    closed("d3.booms.speed_m_s", 1.0e-6, 1.0, "m/s"),
+    positive("d3.control.max_dipole_A_m2", 100.0, "A m2"),
+    closed("d3.control.period_s", 1.0e-3, 600.0, "s"),
+    // (60 RPM)
+    positive(
+        "d3.control.detumble_rate_rad_s",
+        std::f64::consts::TAU,
+        "rad/s",
+    ),
+    closed("d3.control.full_dipole_power_W", 0.0, 100.0, "W"),
+    // the D3 boom deployer (`spacecraft::deployer::DeployerConfig`): a CubeSat bus voltage up to
+    // 50 V, a load torque up to 1 N m at the motor, a gear ratio 1 to 1e5, the encoder wheel's
+    // rolling-radius error up to 10 %, a current-sense noise up to 1 A (its length values are the
+    // drag device's, `drag_device.boom_length_m` / `boom_length_max_m`)
+    positive("deployer.supply_voltage_V", 50.0, "V"),
+    closed("deployer.load_torque_N_m", 0.0, 1.0, "N m"),
+    closed("deployer.gear_ratio", 1.0, 1.0e5, ""),
+    closed("deployer.rolling_radius_tolerance", 0.0, 0.1, ""),
+    closed("deployer.current_noise_A", 0.0, 1.0, "A"),
+    // the D3 dart's public facet-model and attitude helpers: a density up to 10 kg/m3 (sea level
+    // is 1.2), an air-relative speed within ±20 km/s (no orbit is faster than escape at the
+    // surface, 11.2 km/s), a velocity-aligned attitude's offset within ±100 rad
+    closed("d3.aero.density_kg_m3", 0.0, 10.0, "kg/m3"),
+    closed("d3.aero.v_rel_m_s", -2.0e4, 2.0e4, "m/s"),
+    closed("d3.velocity_aligned.offset_rad", -100.0, 100.0, "rad"),
+    // the D3 stability analysis: its altitudes and crossover band, (0, 1000] km (the band the
+    // analysis sweeps; the paper's figure is 700 km)
+    positive("d3.stability.altitude_m", 1000.0e3, "m"),
     // counts derived from a user's numbers, bounded before anything is allocated: the samples a
     // guidance prediction records (guidance.max_horizon_s / guidance.record_step_s, about 60 bytes
     // each), the points of an analysis sweep (D3 stability altitudes, P1 Floquet spin rates), the
@@ -136,6 +196,16 @@ pub const LIMITS: &[Limit] = &[
     // (a Floquet point integrates the monodromy matrix over an orbit: 25 ms at 0 deg/s, more when faster)
     closed("count.floquet_points", 1.0, 2001.0, ""),
     closed("count.deployer_steps", 1.0, 2.0e6, ""),
+    // element conversions given from outside the core (`frames::elements`): a semi-major axis from
+    // 1 km (any orbit is larger) to 1e12 m, angles within a thousand turns (beyond, they have lost
+    // digits)
+    closed("elements.a_m", 1.0e3, 1.0e12, "m"),
+    closed(
+        "elements.angle_rad",
+        -2000.0 * std::f64::consts::PI,
+        2000.0 * std::f64::consts::PI,
+        "rad",
+    ),
     // orbit propagation
     positive("propagation.duration_s", 36_525.0 * DAY_S, "s"),
     closed("propagation.rtol", 1.0e-14, 1.0e-3, ""),
