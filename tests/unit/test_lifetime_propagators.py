@@ -104,3 +104,14 @@ def test_a_start_below_the_ground_is_refused_naming_the_position():
 
     with pytest.raises(InputError, match=r"invalid r_gcrf_m: .*below the Earth's surface"):
         predict_decay("2024-01-01T00:00:00Z", [6.0e6, 0.0, 0.0], [0.0, 7600.0, 0.0], ballistic_coefficient_m2_kg=0.01)
+
+
+@pytest.mark.parametrize("radius_m", [6378137.0, 6378137.0 + 100e3])
+def test_a_start_at_or_under_the_reentry_altitude_is_refused_naming_the_position(radius_m):
+    """(found by the API harness: a start on the ground, or above it but under the re-entry altitude, was
+    refused in the core's own words, `simulation.stop_altitude_m`)"""
+    from deorbit.errors import InputError
+
+    with pytest.raises(InputError, match=r"invalid r_gcrf_m: the start must lie above the re-entry altitude"):
+        predict_decay("2024-01-01T00:00:00Z", [radius_m, 0.0, 0.0], [0.0, 7800.0, 0.0],
+                      ballistic_coefficient_m2_kg=0.01)

@@ -165,7 +165,13 @@ def predict_decay(
             handover_margin_m=margin_m, progress=progress,
         )
     except InputError as exc:  # the core's "orbit" is this function's start state: named as its argument
-        if getattr(exc, "field", None) != "orbit":
+        field = getattr(exc, "field", None)
+        if field == "simulation.stop_altitude_m":  # a start at or below the re-entry altitude
+            raise InputError(
+                f"invalid r_gcrf_m: the start must lie above the re-entry altitude "
+                f"(reentry_altitude_km = {h_km:g}): {getattr(exc, 'reason', None) or exc}"
+            ) from None
+        if field != "orbit":
             raise
         raise InputError(f"invalid r_gcrf_m: {getattr(exc, 'reason', None) or exc}") from None
     compute_s = time.perf_counter() - t0
