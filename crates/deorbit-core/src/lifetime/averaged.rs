@@ -30,28 +30,44 @@ use crate::Matrix3;
 use nalgebra::SVector;
 use std::sync::Arc;
 
-/// Dimension of the averaged state.
-pub const AVERAGED_DIM: usize = 5;
+/// Dimension of the averaged state `[a, ξ, η, i, Ω, θ]`: the eccentricity vector is carried in a
+/// frame turned by θ, the argument of perigee J2 has added since the start, e_x + i e_y =
+/// (ξ + i η) e^{iθ} (see [`to_state`]).
+pub const AVERAGED_DIM: usize = 6;
 pub type AveragedState = SVector<f64, AVERAGED_DIM>;
 
-/// Scale of each component of the integrator's state `[a/R_eq, e_x, e_y, i, Ω]`: the error
+/// Scale of each component of the integrator's state `[a/R_eq, ξ, η, i, Ω, θ]`: the error
 /// control applies one tolerance to the scaled state, so these set what it means per element.
-/// The semi-major axis decides the lifetime; e_x, e_y (which J2 turns by degrees a day), i and Ω
-/// only set where the ring is, and a looser tolerance there (10× on e and i: 1e-6, ≈ 7 m of
-/// perigee height at the default tolerance 1e-7; 100× on Ω: 1e-5 rad of local time) lets the
+/// The semi-major axis decides the lifetime; ξ, η, i, Ω and θ only set where the ring is, and a
+/// looser tolerance there (10× on e and i: 1e-6, ≈ 7 m of perigee height at the default
+/// tolerance 1e-7; 100× on Ω and θ: 1e-5 rad of local time or of perigee direction) lets the
 /// steps grow.
-pub const STATE_SCALE: [f64; AVERAGED_DIM] = [1.0 / R_EARTH_EQ_M, 0.1, 0.1, 0.1, 0.01];
+pub const STATE_SCALE: [f64; AVERAGED_DIM] = [1.0 / R_EARTH_EQ_M, 0.1, 0.1, 0.1, 0.01, 0.01];
 
-pub fn to_state(el: &MeanElements) -> AveragedState {
-    let v = [el.a_m, el.ex, el.ey, el.i_rad, el.raan_rad];
+/// The integrator's state of `el` with the perigee turned by `theta` so far (θ = 0 at the start:
+/// ξ = e_x, η = e_y). J2 turns the eccentricity vector by degrees a day; in the turned frame only
+/// drag changes (ξ, η), and θ grows at the slowly varying rate ω̇, so the steps are not held to
+/// a fraction of the apsidal period by that turning (a change of variables, not an approximation).
+pub fn to_state_turned(el: &MeanElements, theta: f64) -> AveragedState {
+    let (s, c) = theta.sin_cos();
+    let (xi, eta) = (c * el.ex + s * el.ey, -s * el.ex + c * el.ey);
+    let v = [el.a_m, xi, eta, el.i_rad, el.raan_rad, theta];
     AveragedState::from_fn(|k, _| v[k] * STATE_SCALE[k])
 }
 
+/// The state at the start (θ = 0).
+pub fn to_state(el: &MeanElements) -> AveragedState {
+    to_state_turned(el, 0.0)
+}
+
+/// The mean elements of a state (the eccentricity vector turned back by θ).
 pub fn from_state(y: &AveragedState) -> MeanElements {
+    let (xi, eta) = (y[1] / STATE_SCALE[1], y[2] / STATE_SCALE[2]);
+    let (s, c) = (y[5] / STATE_SCALE[5]).sin_cos();
     MeanElements {
         a_m: y[0] / STATE_SCALE[0],
-        ex: y[1] / STATE_SCALE[1],
-        ey: y[2] / STATE_SCALE[2],
+        ex: c * xi - s * eta,
+        ey: s * xi + c * eta,
         i_rad: y[3] / STATE_SCALE[3],
         raan_rad: y[4] / STATE_SCALE[4],
     }
@@ -183,11 +199,20 @@ pub struct AveragedDynamics {
 impl AveragedDynamics {
     /// The averaged rates d[a, e_x, e_y, i, Ω]/dt (SI) at time `t` (s since the epoch).
     pub fn rates(&mut self, t: f64, el: &MeanElements) -> [f64; 5] {
+        let (mut r, argp_dot) = self.drag_rates(t, el);
+        r[1] -= el.ey * argp_dot;
+        r[2] += el.ex * argp_dot;
+        r
+    }
+
+    /// The drag rates d[a, e_x, e_y]/dt, di/dt, the J2 rate dΩ/dt (in that order), and apart from
+    /// them the J2 rate of the argument of perigee dω/dt, which turns (e_x, e_y).
+    pub fn drag_rates(&mut self, t: f64, el: &MeanElements) -> ([f64; 5], f64) {
         let mu = MU_EARTH_M3_S2;
         let a = el.a_m;
         let e = el.e();
         if !(a.is_finite() && a > 0.0 && e < 1.0) {
-            return [0.0; 5];
+            return ([0.0; 5], 0.0);
         }
         let n = (mu / (a * a * a)).sqrt();
         let p = a * (1.0 - e * e);
@@ -196,9 +221,9 @@ impl AveragedDynamics {
         let k = 1.5 * n * J2 * (R_EARTH_EQ_M / p).powi(2);
         let raan_dot = -k * ci;
         let argp_dot = 0.5 * k * (5.0 * ci * ci - 1.0);
-        let mut rates = [0.0, -el.ey * argp_dot, el.ex * argp_dot, 0.0, raan_dot];
+        let mut rates = [0.0, 0.0, 0.0, 0.0, raan_dot];
         if self.cb_m2_kg <= 0.0 {
-            return rates;
+            return (rates, argp_dot);
         }
         let epoch = self.epoch0.plus_seconds(t);
         let dcm_itrf_gcrf = self.frame.dcm_itrf_gcrf(&epoch);
@@ -268,14 +293,24 @@ impl AveragedDynamics {
                 *rate += sum / wsum;
             }
         }
-        rates
+        (rates, argp_dot)
     }
 }
 
 impl OdeSystem<AVERAGED_DIM> for AveragedDynamics {
     fn derivative(&mut self, t: f64, y: &AveragedState) -> AveragedState {
-        let r = self.rates(t, &from_state(y));
-        AveragedState::from_fn(|k, _| r[k] * STATE_SCALE[k])
+        let (r, argp_dot) = self.drag_rates(t, &from_state(y));
+        // the drag rates of (e_x, e_y) turned into the frame of (ξ, η)
+        let (s, c) = (y[5] / STATE_SCALE[5]).sin_cos();
+        let turned = [
+            r[0],
+            c * r[1] + s * r[2],
+            -s * r[1] + c * r[2],
+            r[3],
+            r[4],
+            argp_dot,
+        ];
+        AveragedState::from_fn(|k, _| turned[k] * STATE_SCALE[k])
     }
 }
 
