@@ -215,10 +215,17 @@ def read_text_bounded(path: str | os.PathLike[str], what: str = "--tle") -> str:
         raise TrackingDataError(f"{p}: line {line}: not ASCII/UTF-8 text (byte {exc.start})") from None
 
 
+# each byte's value in the checksum: a digit its own value, a minus sign 1, anything else 0
+_CHECKSUM_VALUE = bytes(
+    int(chr(b)) if chr(b).isdigit() else 1 if chr(b) == "-" else 0 for b in range(128)
+) + bytes(128)
+
+
 def tle_checksum(line: str) -> int:
     """The TLE checksum of a line: the sum of its first 68 characters' digits, minus signs counting 1, mod 10."""
-    head = line[:68]  # counted per character class in C (a 10k-set archive is 20k lines)
-    return (sum(d * head.count(str(d)) for d in range(1, 10)) + head.count("-")) % 10
+    # the characters mapped to their values in C (a 10k-set archive is 20k lines); a character beyond
+    # ASCII counts 0 (encoded as "?")
+    return sum(line[:68].encode("ascii", "replace").translate(_CHECKSUM_VALUE)) % 10
 
 
 def _check_line(path: str, number: int, text: str, which: str) -> None:
