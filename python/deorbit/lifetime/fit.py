@@ -38,6 +38,9 @@ LOG = logging.getLogger("deorbit.lifetime")
 SAMPLES_PER_REV = 32
 """Instants per revolution of the orbit average (equal on the observed and the model side)."""
 MODEL_STEP_S = 30.0
+MODEL_RTOL = 1e-9
+"""Tolerance of the model's numerical propagation (relative; 0.1 mm absolute in position). At 1e-9 instead of
+1e-10 the fitted C_b of the Delfi-n3Xt benchmark moves by 4e-6 m²/kg, 0.2 % of its 1σ (benchmarks/BENCHMARKS.md)."""
 """Sampling of the model's trajectory; the averaging instants are interpolated linearly in it (≈ 5 m in ā)."""
 RHO0_BSTAR_KG_M2_ER = 0.15696615
 """SGP4's reference density parameter: B* = C_b ρ0 / 2 with ρ0 in kg/m²/ER (Hoots & Roehrich 1980)."""
@@ -69,6 +72,8 @@ GRAVITY = "j2"  # as the prediction's numerical propagator (predict_decay): J2 a
 MAX_ITERATIONS = 6
 MAX_REJECTION_PASSES = 3
 CB_TOLERANCE_REL = 1e-3
+SENS_STEP_REL = (0.005, 0.05)
+"""Range of the relative C_b step of the finite-difference sensitivity taken from the root search's points."""
 ROOT_TOLERANCE = 2e-3
 
 
@@ -185,7 +190,7 @@ class _Problem:
             area_m2=cb,
             mass_kg=1.0,
             output_step_s=MODEL_STEP_S,
-            rtol=1e-10,
+            rtol=MODEL_RTOL,
             atol_m=1e-4,
         )
         t = np.asarray(res["t_s"])
@@ -495,8 +500,16 @@ def _solve(
             xb, gb = xc, gc
         cb = math.exp(xb if abs(gb) <= abs(ga) else xa)
     m0 = model(cb)
-    h = 0.02 if np.isfinite(model(cb * 1.02)[i1]) else -0.02
-    sens = (model(cb * (1 + h)) - m0) / (cb * h)
+    # the sensitivity by a finite difference: with the root search's nearest other C_b where it lies
+    # 0.5-5 % away (the secant's own pair, no extra propagation), else with C_b 2 % up (down if that
+    # re-enters)
+    near = [c for c in cache if SENS_STEP_REL[0] <= abs(c / cb - 1.0) <= SENS_STEP_REL[1]]
+    near = [c for c in near if np.isfinite(cache[c][i1])]
+    if near:
+        other = min(near, key=lambda c: abs(c / cb - 1.0))
+    else:
+        other = cb * (1.02 if np.isfinite(model(cb * 1.02)[i1]) else 0.98)
+    sens = (model(other) - m0) / (other - cb)
     ok = used & np.isfinite(m0) & np.isfinite(sens)
 
     def cost(m: np.ndarray) -> float:  # the residuals' sum of squares about their mean (the offset)
