@@ -219,6 +219,14 @@ def kp10_of_ap(ap: float) -> int:
     return _KP10[k]
 
 
+#: kp10_of_ap of the whole numbers 0..400 (the rows' rounded 3-hourly ap), looked up instead of searched
+_KP10_OF_INT_AP = tuple(kp10_of_ap(a) for a in range(_AP_OF_KP[-1] + 1))
+
+
+def _kp10_of_int(ap: int) -> int:
+    return _KP10_OF_INT_AP[ap] if 0 <= ap < len(_KP10_OF_INT_AP) else kp10_of_ap(ap)
+
+
 def distance_factor(mjd: int) -> float:
     """(Sun–Earth distance / 1 AU)²: adjusted F10.7 = observed × this (a two-term Kepler series)."""
     mean_anomaly = 2.0 * math.pi * (mjd - 51547.5 - 2.0) / 365.2596  # perihelion ≈ 3 January
@@ -234,26 +242,41 @@ def format_row(
     Kp comes from ap through the standard table; Cp, C9 and ISN are not forecast and are written 0."""
     y, m, d = date_of_mjd(mjd)
     n = mjd - _BARTELS_EPOCH_MJD
-    ap3i = [round(float(a)) for a in ap3]
-    kp = [kp10_of_ap(a) for a in ap3i]
+    ap3i = [round(a) for a in np.asarray(ap3, dtype=float).tolist()]
+    if ap3i.count(ap3i[0]) == len(ap3i):  # a forecast day: one value in all eight slots
+        k = _kp10_of_int(ap3i[0])
+        kp_text, kp_sum, ap_text = f"{k:3d}" * len(ap3i), k * len(ap3i), f"{ap3i[0]:4d}" * len(ap3i)
+    else:
+        kp = [_kp10_of_int(a) for a in ap3i]
+        kp_text, kp_sum, ap_text = "".join(f"{k:3d}" for k in kp), sum(kp), "".join(f"{a:4d}" for a in ap3i)
     apd = round(float(ap))
-    parts = [f"{y:4d} {m:02d} {d:02d}{n // 27 + 1:5d}{n % 27 + 1:3d}"]
-    parts += [f"{k:3d}" for k in kp] + [f"{sum(kp):4d}"] + [f"{a:4d}" for a in ap3i]
-    parts += [f"{apd:4d}{0.0:4.1f}{0:2d}{0:4d}{adj[0]:6.1f}{0:2d}{adj[1]:6.1f}{adj[2]:6.1f}"]
-    parts += [f"{f107[0]:6.1f}{f107[1]:6.1f}{f107[2]:6.1f}"]
-    return "".join(parts)
+    return (
+        f"{y:4d} {m:02d} {d:02d}{n // 27 + 1:5d}{n % 27 + 1:3d}"
+        + kp_text
+        + f"{kp_sum:4d}"
+        + ap_text
+        + f"{apd:4d}{0.0:4.1f}{0:2d}{0:4d}{adj[0]:6.1f}{0:2d}{adj[1]:6.1f}{adj[2]:6.1f}"
+        + f"{f107[0]:6.1f}{f107[1]:6.1f}{f107[2]:6.1f}"
+    )
 
 
 def with_centred(line: str, ctr81_obs: float, ctr81_adj: float) -> str:
     """An observed row with its two centred 81-day means replaced (the rest as published)."""
+    head, middle, tail = _observed_parts(line)
+    return f"{head}{ctr81_adj:6.1f}{middle}{ctr81_obs:6.1f}{tail}"
+
+
+@lru_cache(maxsize=4096)
+def _observed_parts(line: str) -> tuple[str, str, str]:
+    """An observed row re-formatted, split around its two centred means (the same rows recur in every
+    member's table of an ensemble)."""
     tok = line.split()
     y, m, d = (int(t) for t in tok[:3])
     head = f"{y:4d} {m:02d} {d:02d}{int(tok[3]):5d}{int(tok[4]):3d}"
     kp = "".join(f"{int(t):3d}" for t in tok[5:13]) + f"{int(tok[13]):4d}"
     ap = "".join(f"{int(float(t)):4d}" for t in tok[14:23])
     rest = f"{float(tok[23]):4.1f}{int(tok[24]):2d}{int(tok[25]):4d}{float(tok[26]):6.1f}{int(tok[27]):2d}"
-    f107 = f"{ctr81_adj:6.1f}{float(tok[29]):6.1f}{float(tok[30]):6.1f}{ctr81_obs:6.1f}{float(tok[32]):6.1f}"
-    return head + kp + ap + rest + f107
+    return head + kp + ap + rest, f"{float(tok[29]):6.1f}{float(tok[30]):6.1f}", f"{float(tok[32]):6.1f}"
 
 
 def table_text(header: list[str], sections: dict[str, list[str]]) -> str:
