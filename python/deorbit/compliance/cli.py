@@ -87,6 +87,32 @@ def text(summary: dict) -> str:
     return "\n".join(lines)
 
 
+def _import_outputs(plots: bool) -> None:
+    import importlib
+
+    # not pyarrow: the runs' store imports it on the main thread meanwhile
+    names = ["czml3", "czml3.types", "ccsds_ndm.ccsds_ndm", "deorbit.exchange", "deorbit.report", "deorbit.exchange.groundtrack"]
+    if plots:
+        import matplotlib
+
+        matplotlib.use("Agg")  # as deorbit's plot modules select it
+        names += ["matplotlib.pyplot", "matplotlib.dates", "deorbit.lifetime.plots", "deorbit.compliance.footprint"]
+    for name in names:
+        try:
+            importlib.import_module(name)
+        except Exception:  # noqa: BLE001 (the writer imports it again and reports any error there)
+            return
+
+
+def preload_outputs(plots: bool) -> None:
+    """Imports the output writers' libraries (Parquet, CCSDS, CZML, matplotlib: about a second) in a thread while
+    the fit and the runs compute: the core's propagations release the GIL, so on a second core the imports
+    cost no wall time. Nothing else is done there; the writers import the same modules when they run."""
+    import threading
+
+    threading.Thread(target=_import_outputs, args=(plots,), name="deorbit-preload", daemon=True).start()
+
+
 def cmd_compliance(args) -> int:
     from deorbit.compliance.job import assess, write_outputs
     from deorbit.lifetime.cli import log_to_stderr, out_dir
@@ -99,6 +125,7 @@ def cmd_compliance(args) -> int:
     if out is not None:
         from deorbit._io import staged_output_dir
 
+        preload_outputs(plots=not args.no_plots)
         with staged_output_dir(out) as stage:
             a = assess(scn, runs_dir=stage / "runs" if scn.runs > 1 else None, backend=backend)
             summary = write_outputs(scn, a, stage, plots=not args.no_plots, label=out)
