@@ -385,6 +385,42 @@ mod tests {
         }
     }
 
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(32))]
+        /// The turned state is a change of variables: it gives back the elements, and its
+        /// derivative, turned back, is the rate of the elements in the fixed frame.
+        #[test]
+        fn the_turned_state_gives_back_the_elements_and_their_rates(
+            alt_km in 200.0..900.0f64, e in 0.0..0.05f64, w in 0.0..std::f64::consts::TAU,
+            i in 0.0..3.1f64, raan in 0.0..std::f64::consts::TAU, theta in -300.0..300.0f64,
+            t_days in 0.0..3000.0f64,
+        ) {
+            let a = R_EARTH_EQ_M + alt_km * 1e3;
+            prop_assume!(a * (1.0 - e) > R_EARTH_EQ_M + 150e3);
+            let el = MeanElements { a_m: a, ex: e * w.cos(), ey: e * w.sin(), i_rad: i, raan_rad: raan };
+            let y = to_state_turned(&el, theta);
+            let back = from_state(&y);
+            prop_assert!((back.a_m - el.a_m).abs() < 1e-6);
+            prop_assert!((back.ex - el.ex).abs() < 1e-14 && (back.ey - el.ey).abs() < 1e-14);
+            prop_assert!((back.i_rad - el.i_rad).abs() < 1e-15 && (back.raan_rad - el.raan_rad).abs() < 1e-14);
+            let mut d = dynamics(0.01);
+            let fixed = d.rates(t_days * 86_400.0, &el);
+            let dy = d.derivative(t_days * 86_400.0, &y);
+            let (xi_dot, eta_dot) = (dy[1] / STATE_SCALE[1], dy[2] / STATE_SCALE[2]);
+            let theta_dot = dy[5] / STATE_SCALE[5];
+            let (xi, eta) = (y[1] / STATE_SCALE[1], y[2] / STATE_SCALE[2]);
+            let (s, c) = theta.sin_cos();
+            // e_x + i e_y = (ξ + i η) e^{iθ}: its derivative by the product rule
+            let ex_dot = c * xi_dot - s * eta_dot - theta_dot * (s * xi + c * eta);
+            let ey_dot = s * xi_dot + c * eta_dot + theta_dot * (c * xi - s * eta);
+            let scale = fixed[1].abs().max(fixed[2].abs()).max(1e-16);
+            prop_assert!((ex_dot - fixed[1]).abs() < 1e-9 * scale, "{ex_dot:e} {:e}", fixed[1]);
+            prop_assert!((ey_dot - fixed[2]).abs() < 1e-9 * scale, "{ey_dot:e} {:e}", fixed[2]);
+            prop_assert!((dy[0] / STATE_SCALE[0] - fixed[0]).abs() <= 1e-12 * fixed[0].abs());
+            prop_assert!((dy[4] / STATE_SCALE[4] - fixed[4]).abs() <= 1e-12 * fixed[4].abs());
+        }
+    }
+
     #[test]
     fn the_quadrature_has_converged_at_the_default_node_count() {
         // the drag rate of a with the default nodes against 4× as many (e = 0 and 0.05)
