@@ -38,10 +38,10 @@ LOG = logging.getLogger("deorbit.lifetime")
 SAMPLES_PER_REV = 32
 """Instants per revolution of the orbit average (equal on the observed and the model side)."""
 MODEL_STEP_S = 30.0
+"""Sampling of the model's trajectory; the averaging instants are interpolated linearly in it (≈ 5 m in ā)."""
 MODEL_RTOL = 1e-9
 """Tolerance of the model's numerical propagation (relative; 0.1 mm absolute in position). At 1e-9 instead of
 1e-10 the fitted C_b of the Delfi-n3Xt benchmark moves by 4e-6 m²/kg, 0.2 % of its 1σ (benchmarks/BENCHMARKS.md)."""
-"""Sampling of the model's trajectory; the averaging instants are interpolated linearly in it (≈ 5 m in ā)."""
 RHO0_BSTAR_KG_M2_ER = 0.15696615
 """SGP4's reference density parameter: B* = C_b ρ0 / 2 with ρ0 in kg/m²/ER (Hoots & Roehrich 1980)."""
 BSTAR_SIGMA_REL = 0.5
