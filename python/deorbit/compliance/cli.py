@@ -91,7 +91,8 @@ def _import_outputs(plots: bool) -> None:
     import importlib
 
     # not pyarrow: the runs' store imports it on the main thread meanwhile
-    names = ["czml3", "czml3.types", "ccsds_ndm.ccsds_ndm", "deorbit.exchange", "deorbit.report", "deorbit.exchange.groundtrack"]
+    names = ["czml3", "czml3.types", "ccsds_ndm.ccsds_ndm"]
+    names += ["deorbit.exchange", "deorbit.exchange.groundtrack", "deorbit.report"]
     if plots:
         import matplotlib
 
@@ -105,7 +106,7 @@ def _import_outputs(plots: bool) -> None:
 
 
 def preload_outputs(plots: bool) -> None:
-    """Imports the output writers' libraries (Parquet, CCSDS, CZML, matplotlib: about a second) in a thread while
+    """Imports the output writers' libraries (CCSDS, CZML, matplotlib: about a second) in a thread while
     the fit and the runs compute: the core's propagations release the GIL, so on a second core the imports
     cost no wall time. Nothing else is done there; the writers import the same modules when they run."""
     import threading

@@ -243,7 +243,7 @@ def format_row(
     y, m, d = date_of_mjd(mjd)
     n = mjd - _BARTELS_EPOCH_MJD
     ap3i = [round(a) for a in np.asarray(ap3, dtype=float).tolist()]
-    if ap3i.count(ap3i[0]) == len(ap3i):  # a forecast day: one value in all eight slots
+    if ap3i and ap3i.count(ap3i[0]) == len(ap3i):  # a forecast day: one value in all eight slots
         k = _kp10_of_int(ap3i[0])
         kp_text, kp_sum, ap_text = f"{k:3d}" * len(ap3i), k * len(ap3i), f"{ap3i[0]:4d}" * len(ap3i)
     else:
