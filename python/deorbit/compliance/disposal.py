@@ -67,7 +67,12 @@ def device_cb_m2_kg(fitted_cb: float, area_m2: float | None, mass_kg: float | No
     area_m2 = check_number("area_m2", area_m2, 0.0, 100.0, lo_open=True, unit="m²")
     mass_kg = check_number("mass_kg", mass_kg, 0.0, 10_000.0, lo_open=True, unit="kg")
     cd = 2.2 if cd is None else check_number("cd", cd, 0.0, 10.0, lo_open=True)
-    return fitted_cb + cd * area_m2 / mass_kg
+    cb = fitted_cb + cd * area_m2 / mass_kg
+    if not math.isfinite(cb):  # a mass so small (a denormal) that C_d A / m overflows
+        raise InputError(
+            f"invalid mass_kg {mass_kg:g} kg: the device's C_d A / m ({cd:g} × {area_m2:g} m² / mass) is not finite"
+        )
+    return cb
 
 
 def thruster_engines() -> list[str]:
