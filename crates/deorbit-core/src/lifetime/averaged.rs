@@ -30,28 +30,44 @@ use crate::Matrix3;
 use nalgebra::SVector;
 use std::sync::Arc;
 
-/// Dimension of the averaged state.
-pub const AVERAGED_DIM: usize = 5;
+/// Dimension of the averaged state `[a, ξ, η, i, Ω, θ]`: the eccentricity vector is carried in a
+/// frame turned by θ, the argument of perigee J2 has added since the start, e_x + i e_y =
+/// (ξ + i η) e^{iθ} (see [`to_state`]).
+pub const AVERAGED_DIM: usize = 6;
 pub type AveragedState = SVector<f64, AVERAGED_DIM>;
 
-/// Scale of each component of the integrator's state `[a/R_eq, e_x, e_y, i, Ω]`: the error
+/// Scale of each component of the integrator's state `[a/R_eq, ξ, η, i, Ω, θ]`: the error
 /// control applies one tolerance to the scaled state, so these set what it means per element.
-/// The semi-major axis decides the lifetime; e_x, e_y (which J2 turns by degrees a day), i and Ω
-/// only set where the ring is, and a looser tolerance there (10× on e and i: 1e-6, ≈ 7 m of
-/// perigee height at the default tolerance 1e-7; 100× on Ω: 1e-5 rad of local time) lets the
+/// The semi-major axis decides the lifetime; ξ, η, i, Ω and θ only set where the ring is, and a
+/// looser tolerance there (10× on e and i: 1e-6, ≈ 7 m of perigee height at the default
+/// tolerance 1e-7; 100× on Ω and θ: 1e-5 rad of local time or of perigee direction) lets the
 /// steps grow.
-pub const STATE_SCALE: [f64; AVERAGED_DIM] = [1.0 / R_EARTH_EQ_M, 0.1, 0.1, 0.1, 0.01];
+pub const STATE_SCALE: [f64; AVERAGED_DIM] = [1.0 / R_EARTH_EQ_M, 0.1, 0.1, 0.1, 0.01, 0.01];
 
-pub fn to_state(el: &MeanElements) -> AveragedState {
-    let v = [el.a_m, el.ex, el.ey, el.i_rad, el.raan_rad];
+/// The integrator's state of `el` with the perigee turned by `theta` so far (θ = 0 at the start:
+/// ξ = e_x, η = e_y). J2 turns the eccentricity vector by degrees a day; in the turned frame only
+/// drag changes (ξ, η), and θ grows at the slowly varying rate ω̇, so the steps are not held to
+/// a fraction of the apsidal period by that turning (a change of variables, not an approximation).
+pub fn to_state_turned(el: &MeanElements, theta: f64) -> AveragedState {
+    let (s, c) = theta.sin_cos();
+    let (xi, eta) = (c * el.ex + s * el.ey, -s * el.ex + c * el.ey);
+    let v = [el.a_m, xi, eta, el.i_rad, el.raan_rad, theta];
     AveragedState::from_fn(|k, _| v[k] * STATE_SCALE[k])
 }
 
+/// The state at the start (θ = 0).
+pub fn to_state(el: &MeanElements) -> AveragedState {
+    to_state_turned(el, 0.0)
+}
+
+/// The mean elements of a state (the eccentricity vector turned back by θ).
 pub fn from_state(y: &AveragedState) -> MeanElements {
+    let (xi, eta) = (y[1] / STATE_SCALE[1], y[2] / STATE_SCALE[2]);
+    let (s, c) = (y[5] / STATE_SCALE[5]).sin_cos();
     MeanElements {
         a_m: y[0] / STATE_SCALE[0],
-        ex: y[1] / STATE_SCALE[1],
-        ey: y[2] / STATE_SCALE[2],
+        ex: c * xi - s * eta,
+        ey: s * xi + c * eta,
         i_rad: y[3] / STATE_SCALE[3],
         raan_rad: y[4] / STATE_SCALE[4],
     }
@@ -183,11 +199,20 @@ pub struct AveragedDynamics {
 impl AveragedDynamics {
     /// The averaged rates d[a, e_x, e_y, i, Ω]/dt (SI) at time `t` (s since the epoch).
     pub fn rates(&mut self, t: f64, el: &MeanElements) -> [f64; 5] {
+        let (mut r, argp_dot) = self.drag_rates(t, el);
+        r[1] -= el.ey * argp_dot;
+        r[2] += el.ex * argp_dot;
+        r
+    }
+
+    /// The drag rates d[a, e_x, e_y]/dt, di/dt, the J2 rate dΩ/dt (in that order), and apart from
+    /// them the J2 rate of the argument of perigee dω/dt, which turns (e_x, e_y).
+    pub fn drag_rates(&mut self, t: f64, el: &MeanElements) -> ([f64; 5], f64) {
         let mu = MU_EARTH_M3_S2;
         let a = el.a_m;
         let e = el.e();
         if !(a.is_finite() && a > 0.0 && e < 1.0) {
-            return [0.0; 5];
+            return ([0.0; 5], 0.0);
         }
         let n = (mu / (a * a * a)).sqrt();
         let p = a * (1.0 - e * e);
@@ -196,9 +221,9 @@ impl AveragedDynamics {
         let k = 1.5 * n * J2 * (R_EARTH_EQ_M / p).powi(2);
         let raan_dot = -k * ci;
         let argp_dot = 0.5 * k * (5.0 * ci * ci - 1.0);
-        let mut rates = [0.0, -el.ey * argp_dot, el.ex * argp_dot, 0.0, raan_dot];
+        let mut rates = [0.0, 0.0, 0.0, 0.0, raan_dot];
         if self.cb_m2_kg <= 0.0 {
-            return rates;
+            return (rates, argp_dot);
         }
         let epoch = self.epoch0.plus_seconds(t);
         let dcm_itrf_gcrf = self.frame.dcm_itrf_gcrf(&epoch);
@@ -268,14 +293,24 @@ impl AveragedDynamics {
                 *rate += sum / wsum;
             }
         }
-        rates
+        (rates, argp_dot)
     }
 }
 
 impl OdeSystem<AVERAGED_DIM> for AveragedDynamics {
     fn derivative(&mut self, t: f64, y: &AveragedState) -> AveragedState {
-        let r = self.rates(t, &from_state(y));
-        AveragedState::from_fn(|k, _| r[k] * STATE_SCALE[k])
+        let (r, argp_dot) = self.drag_rates(t, &from_state(y));
+        // the drag rates of (e_x, e_y) turned into the frame of (ξ, η)
+        let (s, c) = (y[5] / STATE_SCALE[5]).sin_cos();
+        let turned = [
+            r[0],
+            c * r[1] + s * r[2],
+            -s * r[1] + c * r[2],
+            r[3],
+            r[4],
+            argp_dot,
+        ];
+        AveragedState::from_fn(|k, _| turned[k] * STATE_SCALE[k])
     }
 }
 
@@ -347,6 +382,42 @@ mod tests {
             prop_assert!(r0[0] == 0.0 && r0[3] == 0.0);
             // J2 turns the eccentricity vector without changing its length
             prop_assert!((el.ex * r0[1] + el.ey * r0[2]).abs() < 1e-18);
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(32))]
+        /// The turned state is a change of variables: it gives back the elements, and its
+        /// derivative, turned back, is the rate of the elements in the fixed frame.
+        #[test]
+        fn the_turned_state_gives_back_the_elements_and_their_rates(
+            alt_km in 200.0..900.0f64, e in 0.0..0.05f64, w in 0.0..std::f64::consts::TAU,
+            i in 0.0..3.1f64, raan in 0.0..std::f64::consts::TAU, theta in -300.0..300.0f64,
+            t_days in 0.0..3000.0f64,
+        ) {
+            let a = R_EARTH_EQ_M + alt_km * 1e3;
+            prop_assume!(a * (1.0 - e) > R_EARTH_EQ_M + 150e3);
+            let el = MeanElements { a_m: a, ex: e * w.cos(), ey: e * w.sin(), i_rad: i, raan_rad: raan };
+            let y = to_state_turned(&el, theta);
+            let back = from_state(&y);
+            prop_assert!((back.a_m - el.a_m).abs() < 1e-6);
+            prop_assert!((back.ex - el.ex).abs() < 1e-14 && (back.ey - el.ey).abs() < 1e-14);
+            prop_assert!((back.i_rad - el.i_rad).abs() < 1e-15 && (back.raan_rad - el.raan_rad).abs() < 1e-14);
+            let mut d = dynamics(0.01);
+            let fixed = d.rates(t_days * 86_400.0, &el);
+            let dy = d.derivative(t_days * 86_400.0, &y);
+            let (xi_dot, eta_dot) = (dy[1] / STATE_SCALE[1], dy[2] / STATE_SCALE[2]);
+            let theta_dot = dy[5] / STATE_SCALE[5];
+            let (xi, eta) = (y[1] / STATE_SCALE[1], y[2] / STATE_SCALE[2]);
+            let (s, c) = theta.sin_cos();
+            // e_x + i e_y = (ξ + i η) e^{iθ}: its derivative by the product rule
+            let ex_dot = c * xi_dot - s * eta_dot - theta_dot * (s * xi + c * eta);
+            let ey_dot = s * xi_dot + c * eta_dot + theta_dot * (c * xi - s * eta);
+            let scale = fixed[1].abs().max(fixed[2].abs()).max(1e-16);
+            prop_assert!((ex_dot - fixed[1]).abs() < 1e-9 * scale, "{ex_dot:e} {:e}", fixed[1]);
+            prop_assert!((ey_dot - fixed[2]).abs() < 1e-9 * scale, "{ey_dot:e} {:e}", fixed[2]);
+            prop_assert!((dy[0] / STATE_SCALE[0] - fixed[0]).abs() <= 1e-12 * fixed[0].abs());
+            prop_assert!((dy[4] / STATE_SCALE[4] - fixed[4]).abs() <= 1e-12 * fixed[4].abs());
         }
     }
 
