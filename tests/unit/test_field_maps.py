@@ -16,7 +16,8 @@ from deorbit.sims.units import DAY_S, HOUR_S
 from pydantic import BaseModel
 
 UNIT_TO_SI = {"days": DAY_S, "h": HOUR_S, "min": 60.0, "s": 1.0, "km": 1000.0, "deg": math.pi / 180.0}
-UNIT_TO_SI |= {"nT": 1e-9, "mN": 1e-3, "": 1.0, "deg/s": math.pi / 180.0, "cm/s": 0.01, "RPM": 2.0 * math.pi / 60.0}
+UNIT_TO_SI |= {"nT": 1e-9, "mN": 1e-3, "": 1.0, "deg/s": math.pi / 180.0, "RPM": 2.0 * math.pi / 60.0}
+UNIT_PER_SI = {"cm/s": 100.0}  # converted by a division, the exact operation
 ALIASES = {"p2.orbit.lifetime_s"}  # core messages naming a limit key instead of a config path
 
 
@@ -57,7 +58,46 @@ def test_every_entry_names_real_fields_with_its_units_factor(kind):
             continue
         assert core in ALIASES or has_path(config, core), f"{name}: no core field {core}"
         assert has_path(scn, f.path), f"{name}: no scenario field {f.path} (for {core})"
-        assert f.to_si == UNIT_TO_SI[f.unit], f"{name}: {core} -> {f.path}: factor of {f.unit!r}"
+        if f.unit in UNIT_PER_SI:
+            assert (f.per_si, f.to_si) == (UNIT_PER_SI[f.unit], 1.0), f"{name}: {core}: divisor of {f.unit!r}"
+        else:
+            assert (f.per_si, f.to_si) == (None, UNIT_TO_SI[f.unit]), f"{name}: {core}: factor of {f.unit!r}"
+
+
+def value_at(node: Any, path: str) -> Any:
+    for part in path.split("."):
+        node = getattr(node, part) if isinstance(node, BaseModel) else node[part]
+    return node
+
+
+@pytest.mark.parametrize("kind", [0, 1, 2], ids=["p1", "p2", "d3_attitude"])
+def test_the_core_config_is_built_through_the_map(kind):
+    """Every mapped number of the core's configuration is the scenario's value converted by its entry, to the
+    bit (a kind converting beside its map would show here as soon as the two differ)."""
+    name, fields, scn, config = kinds()[kind]
+    checked = 0
+    for core, f in fields._fields.items():
+        if core.endswith(".") or core in ALIASES or not has_path(config, core):
+            continue
+        got, given = value_at(config, core), value_at(scn, f.path)
+        if given is None or isinstance(given, bool) or isinstance(got, bool):
+            continue
+        if isinstance(given, (int, float)):
+            assert got == f.si(given), f"{name}: {core} = {got!r}, the map gives {f.si(given)!r}"
+        elif isinstance(given, (list, tuple)) and all(isinstance(v, (int, float)) for v in given):
+            assert list(got) == [f.si(v) for v in given], f"{name}: {core}"
+        else:
+            continue
+        checked += 1
+    assert checked >= 3, f"{name}: only {checked} mapped numbers checked"
+
+
+def test_a_divisor_is_exact_where_the_factor_is_not():
+    f = Field("booms.speed_cm_s", unit="cm/s", per_si=100.0)
+    assert f.si(3.1) == 0.031 != 3.1 * 0.01  # 0.031000000000000003
+    assert f.from_si == 100.0 and not f.is_si
+    told = FieldMap({"booms.speed_m_s": f}).field_of("booms.speed_m_s[2]")
+    assert (told.path, told.per_si, told.unit) == ("booms.speed_cm_s[2]", 100.0, "cm/s")
 
 
 def test_a_core_error_is_told_from_its_data():

@@ -18,11 +18,29 @@ from typing import Any
 @dataclass(frozen=True)
 class Field:
     """Where one field of the core's configuration comes from: the scenario's ``path``, the factor from
-    the scenario's unit to SI, and the scenario's unit (``""``: a number, or already SI)."""
+    the scenario's unit to SI, and the scenario's unit (``""``: a number, or already SI).
+
+    ``per_si`` (instead of ``to_si``): how many of the scenario's unit make one SI unit, where dividing by
+    it is the exact conversion (100 cm/s per m/s: ``x / 100`` is correctly rounded, ``x * 0.01`` is not).
+    """
 
     path: str
     to_si: float = 1.0
     unit: str = ""
+    per_si: float | None = None
+
+    def si(self, value: float) -> float:
+        """``value`` (the scenario's unit) in SI."""
+        return value / self.per_si if self.per_si is not None else value * self.to_si
+
+    @property
+    def from_si(self) -> float:
+        """The factor from SI to the scenario's unit (for messages)."""
+        return self.per_si if self.per_si is not None else 1.0 / self.to_si
+
+    @property
+    def is_si(self) -> bool:
+        return self.per_si is None and self.to_si == 1.0
 
 
 class FieldMap:
@@ -34,11 +52,11 @@ class FieldMap:
 
     def si(self, core_path: str, value: float | None) -> float | None:
         """The scenario's value of ``core_path`` in SI (``None`` stays ``None``)."""
-        return None if value is None else value * self._fields[core_path].to_si
+        return None if value is None else self._fields[core_path].si(value)
 
     def each_si(self, core_path: str, values: Iterable[float]) -> list[float]:
-        factor = self._fields[core_path].to_si
-        return [v * factor for v in values]
+        f = self._fields[core_path]
+        return [f.si(v) for v in values]
 
     def field_of(self, core_path: str) -> Field:
         """The scenario field of a core path (an element index ``[i]`` is kept)."""
@@ -52,7 +70,7 @@ class FieldMap:
             else:
                 found = Field(base)
         if bracket:
-            return Field(f"{found.path}[{index}", found.to_si, found.unit)
+            return Field(f"{found.path}[{index}", found.to_si, found.unit, found.per_si)
         return found
 
     def message(self, exc: BaseException) -> str | None:
@@ -63,8 +81,8 @@ class FieldMap:
         f = self.field_of(core_path)
         if not hasattr(exc, "lo"):
             return f"invalid {f.path}: {exc.reason}"  # type: ignore[attr-defined]
-        scale = 1.0 / f.to_si
-        si_unit = exc.unit if f.to_si == 1.0 else ""  # type: ignore[attr-defined]
+        scale = f.from_si
+        si_unit = exc.unit if f.is_si else ""  # type: ignore[attr-defined]
         unit = f" {f.unit or si_unit}" if (f.unit or si_unit) else ""
 
         def num(x: float) -> str:

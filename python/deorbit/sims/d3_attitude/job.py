@@ -24,13 +24,14 @@ FIELDS = FieldMap(
         "dart.boom_angle_rad": Field("dart.boom_angle_deg", RAD_PER_DEG, "deg"),
         "attitude.velocity_offset_rad": Field("attitude.velocity_offset_deg", RAD_PER_DEG, "deg"),
         "attitude.rate_rad_s": Field("attitude.rate_deg_s", RAD_PER_DEG, "deg/s"),
-        "booms.speed_m_s": Field("booms.speed_cm_s", 0.01, "cm/s"),
+        "booms.speed_m_s": Field("booms.speed_cm_s", unit="cm/s", per_si=100.0),
         "control.detumble_rate_rad_s": Field("control.detumble_rate_rpm", RAD_S_PER_RPM, "RPM"),
         "simulation.sample_interval_s": Field("output.sample_interval_s", 1.0, "s"),
     }
 )
-"""The core's D3 attitude fields whose scenario name or unit differs (the others are the scenario's own, SI):
-a core error is told through it in the scenario's names and units."""
+"""The one map between the D3 attitude scenario and the core's configuration (the fields whose scenario name
+or unit differs; the others are the scenario's own, SI): `core_config` converts through it and `simulate`
+tells the core's input errors in the scenario's names and units with it."""
 
 
 def core_config(scn: D3AttitudeScenario, base_dir: str | None = None) -> dict[str, Any]:
@@ -53,19 +54,19 @@ def core_config(scn: D3AttitudeScenario, base_dir: str | None = None) -> dict[st
             "boom_mass_kg": d.boom_mass_kg,
             "boom_length_max_m": d.boom_length_max_m,
             "boom_width_m": d.boom_width_m,
-            "boom_angle_rad": math.radians(d.boom_angle_deg),
+            "boom_angle_rad": FIELDS.si("dart.boom_angle_rad", d.boom_angle_deg),
             "boom_root_radius_m": d.boom_root_radius_m,
             "cd": d.cd,
             "boom_segments": d.boom_segments,
         },
         "attitude": {
             "quaternion": att.quaternion,
-            "velocity_offset_rad": math.radians(att.velocity_offset_deg),
-            "rate_rad_s": [math.radians(w) for w in att.rate_deg_s],
+            "velocity_offset_rad": FIELDS.si("attitude.velocity_offset_rad", att.velocity_offset_deg),
+            "rate_rad_s": FIELDS.each_si("attitude.rate_rad_s", att.rate_deg_s),
         },
         "booms": {
             "initial_lengths_m": list(b.initial_lengths_m),
-            "speed_m_s": b.speed_cm_s / 100.0,
+            "speed_m_s": FIELDS.si("booms.speed_m_s", b.speed_cm_s),
             "schedule": [{"t_s": s.t_s, "lengths_m": list(s.lengths_m)} for s in b.schedule],
             "deploy_after_detumble": b.deploy_after_detumble,
             "deploy_lengths_m": list(b.deploy_lengths_m),
@@ -76,13 +77,13 @@ def core_config(scn: D3AttitudeScenario, base_dir: str | None = None) -> dict[st
             "max_dipole_A_m2": c.max_dipole_A_m2,
             "period_s": c.period_s,
             "torquers_off_after_s": c.torquers_off_after_s,
-            "detumble_rate_rad_s": c.detumble_rate_rpm * RAD_S_PER_RPM,
+            "detumble_rate_rad_s": FIELDS.si("control.detumble_rate_rad_s", c.detumble_rate_rpm),
             "full_dipole_power_W": c.full_dipole_power_W,
         },
         "simulation": {
             "duration_s": sim.duration_s,
             "substeps": sim.substeps,
-            "sample_interval_s": scn.output.sample_interval_s,
+            "sample_interval_s": FIELDS.si("simulation.sample_interval_s", scn.output.sample_interval_s),
             "aero_torque": sim.aero_torque,
             "gravity_gradient": sim.gravity_gradient,
         },
@@ -217,4 +218,13 @@ def run(
     return summary
 
 
-__all__ = ["RPM_DEG_S", "core_config", "run", "series_columns", "simulate", "summary_dict", "window_stats"]
+__all__ = [
+    "FIELDS",
+    "RPM_DEG_S",
+    "core_config",
+    "run",
+    "series_columns",
+    "simulate",
+    "summary_dict",
+    "window_stats",
+]
