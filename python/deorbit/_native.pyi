@@ -22,6 +22,7 @@ class LimitError(InputError):
     lo: float
     hi: float
     lo_open: bool
+    hi_open: bool
     unit: str
     quantity: str
     limit: str
@@ -117,7 +118,7 @@ def p2_guidance(config: dict[str, Any], progress: Callable[[float], Any] | None 
 def p2_defaults() -> dict[str, Any]: ...
 
 def vocabulary() -> dict[str, list[str]]: ...
-def limits() -> dict[str, tuple[float, float, bool, str]]: ...
+def limits() -> dict[str, tuple[float, float, bool, bool, str]]: ...
 def floquet_analysis(
     *,
     j_xx_kg_m2: float,

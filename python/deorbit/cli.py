@@ -255,7 +255,7 @@ def _check_env_args(args) -> None:
         value = getattr(args, name, None)
         if value is None:
             continue
-        lo, hi, _open, _unit = limits()[f"environment.{name}"]
+        lo, hi, _lo_open, _hi_open, _unit = limits()[f"environment.{name}"]
         if not lo <= value <= hi:
             raise InputError(f"--{name} must be >= {lo:g} and <= {hi:g}, got {value:g}")
 

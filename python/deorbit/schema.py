@@ -48,8 +48,11 @@ def round_bound(x: float) -> float:
 def bounds(key: str, scale: float = 1.0) -> dict[str, float]:
     """pydantic ``Field`` bounds of the core limit `key`, in units of `scale` per SI unit (e.g. 1e9 for
     a field in nT whose core value is in T)."""
-    lo, hi, lo_open, _unit = limits()[key]
-    return {("gt" if lo_open else "ge"): round_bound(lo * scale), "le": round_bound(hi * scale)}
+    lo, hi, lo_open, hi_open, _unit = limits()[key]
+    return {
+        ("gt" if lo_open else "ge"): round_bound(lo * scale),
+        ("lt" if hi_open else "le"): round_bound(hi * scale),
+    }
 
 
 def boom_length_m() -> float:

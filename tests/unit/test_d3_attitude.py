@@ -158,7 +158,7 @@ def test_the_stability_sweep_takes_its_defaults_and_ranges_from_the_core():
         assert sig[name].default == core[name], name
     assert [h * 1000.0 for h in d3_stability.DEFAULT_ALTITUDES_KM] == core["altitudes_m"]
     # an altitude out of the core's range is refused naming the argument, its index and the bound in km
-    _lo, hi, _lo_open, unit = limits()["d3.stability.altitude_m"]
+    _lo, hi, _lo_open, _hi_open, unit = limits()["d3.stability.altitude_m"]
     assert unit == "m"
     with pytest.raises(InputError) as info:
         stability_altitude(altitudes_km=[400.0, hi / 1000.0 + 1.0])
@@ -196,7 +196,7 @@ def test_a_d3_range_is_the_core_s_and_refused_naming_the_field_and_its_bound(tab
     from deorbit.schema import limits
     from deorbit.sims.d3_attitude.job import core_config
 
-    _lo, hi, _lo_open, _unit = limits()[key]
+    _lo, hi, _lo_open, _hi_open, _unit = limits()[key]
     over = hi * 1.01 / to_si
     with pytest.raises(Exception, match=rf"{table}\.{field}: must be <= {hi / to_si:.6g}\b"):
         scenario_from_dict(_short(DETUMBLE, **{table: {field: over}}))

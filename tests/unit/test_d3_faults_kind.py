@@ -117,7 +117,7 @@ def test_a_deployer_range_is_the_core_s_and_refused_naming_the_field_and_its_bou
     from deorbit.scenario import read_toml
     from deorbit.schema import limits
 
-    _lo, hi, _lo_open, _unit = limits()[key]
+    _lo, hi, _lo_open, _hi_open, _unit = limits()[key]
     data = read_toml(DEPLOYER)
     data.setdefault("deployer", {})[field] = hi * 1.01 / to_si
     with pytest.raises(ScenarioError, match=rf"deployer\.{field}: must be <= {hi / to_si:.6g}\b"):

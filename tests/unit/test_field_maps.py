@@ -133,6 +133,35 @@ def test_a_d3_core_error_is_told_in_the_scenario_s_names_and_units():
         job.simulate(bad)
 
 
+def test_the_quaternion_norm_is_the_core_s_open_interval():
+    """The norm of a D3 attitude quaternion: the scenario model and the core read one limit (0.5 < |q| < 2,
+    open at both ends); the core's refusal is data (field, bound, which ends are open)."""
+    from deorbit.errors import LimitError, ScenarioError
+    from deorbit.scenario import read_toml, scenario_from_dict
+    from deorbit.schema import limits
+    from deorbit.sims.d3_attitude import job
+    from deorbit.sims.d3_attitude.scenario import D3AttitudeSpec
+
+    assert limits()["d3.attitude.quaternion_norm"] == (0.5, 2.0, True, True, "")
+    for q in ([2.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.5], [3.0, 0.0, 0.0, 0.0]):
+        with pytest.raises(ValueError, match=r"quaternion: its norm must be > 0\.5 and < 2 \(it is normalised\)"):
+            D3AttitudeSpec(quaternion=q)
+    assert D3AttitudeSpec(quaternion=[0.0, 0.0, 0.0, 1.9]).quaternion == [0.0, 0.0, 0.0, 1.9]
+    scn = load_scenario(SCENARIOS / "d3" / "detumble.toml")
+    q2 = scn.attitude.model_copy(update={"quaternion": [0.0, 0.0, 0.0, 2.0]})
+    bad = scn.model_copy(update={"attitude": q2})
+    with pytest.raises(LimitError) as info:
+        job.simulate(bad)  # the scenario model is bypassed: the core refuses
+    e = info.value
+    assert (e.field, e.value, e.lo, e.hi, e.lo_open, e.hi_open) == ("attitude.quaternion", 2.0, 0.5, 2.0, True, True)
+    assert e.limit == "d3.attitude.quaternion_norm"
+    assert str(e) == "invalid attitude.quaternion: its norm must be > 0.5 and < 2; got 2", str(e)
+    data = read_toml(SCENARIOS / "d3" / "detumble.toml")
+    data.setdefault("attitude", {})["quaternion"] = [0.0, 0.0, 0.0, 2.0]
+    with pytest.raises(ScenarioError, match=r"attitude\.quaternion: its norm must be > 0\.5 and < 2"):
+        scenario_from_dict(data)
+
+
 def test_sections_and_indices_are_mapped():
     fields = FieldMap({"drag_device.": Field("device."), "truth.periods_s": Field("truth.periods_days", DAY_S)})
     assert fields.field_of("drag_device.cd").path == "device.cd"

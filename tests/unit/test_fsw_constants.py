@@ -13,7 +13,7 @@ from deorbit.sims.mission import sim as mission_sim
 
 def test_boom_constants_are_the_cores():
     defaults = _native.deployer_defaults()
-    _, hi, _, unit = _native.limits()["drag_device.boom_length_max_m"]
+    _, hi, _, _, unit = _native.limits()["drag_device.boom_length_max_m"]
     assert commands.BOOM_LENGTH_MAX_M == defaults["boom_length_max_m"] == hi and unit == "m"
     assert hardware.BOOM_COUNT == mission_scenario.BOOM_COUNT == mission_sim.BOOM_COUNT
     assert commands.ALL_BOOMS_MASK == 2**hardware.BOOM_COUNT - 1
@@ -25,9 +25,9 @@ def test_the_links_ranges_hold_what_the_core_accepts():
     reach = (_native.cb_from_boom_lengths_m2_kg([0.0] * hardware.BOOM_COUNT),
              _native.cb_from_boom_lengths_m2_kg([commands.BOOM_LENGTH_MAX_M] * hardware.BOOM_COUNT))
     assert commands.CB_MIN_M2_KG < reach[0] < reach[1] < commands.CB_MAX_M2_KG
-    f107_lo, f107_hi, _, _ = limits["environment.f107"]
+    f107_lo, f107_hi, _, _, _ = limits["environment.f107"]
     assert f107_lo <= commands.F107_MIN_SFU < commands.F107_MAX_SFU <= f107_hi
-    ap_lo, ap_hi, _, _ = limits["environment.ap"]
+    ap_lo, ap_hi, _, _, _ = limits["environment.ap"]
     assert ap_lo <= commands.AP_MIN < commands.AP_MAX <= ap_hi
     assert commands.BDOT_GAIN_MAX <= limits["control.bdot_gain"][1]
 

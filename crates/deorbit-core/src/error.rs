@@ -33,6 +33,8 @@ pub struct Bound {
     pub hi: f64,
     /// `lo` itself is not allowed.
     pub lo_open: bool,
+    /// `hi` itself is not allowed.
+    pub hi_open: bool,
     /// The SI unit of value and limits ("" for a number).
     pub unit: &'static str,
     /// The kind of quantity (`"length"`, `"time"`, `"angle"`, ...; `"number"` without a unit).
@@ -130,6 +132,7 @@ fn out_of_range(field: &str, value: f64, lo: f64, hi: f64) -> DeorbitError {
         lo,
         hi,
         lo_open: false,
+        hi_open: false,
         unit: "",
         quantity: "other",
         limit: "",
@@ -151,6 +154,7 @@ pub fn check_positive(field: &str, value: f64) -> Result<f64> {
             lo: 0.0,
             hi: f64::INFINITY,
             lo_open: true,
+            hi_open: false,
             unit: "",
             quantity: "other",
             limit: "",

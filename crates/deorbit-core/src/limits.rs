@@ -6,7 +6,7 @@ use crate::constants::{DAY_S, HOUR_S};
 use crate::error::{invalid, out_of_bound, quantity_of, Bound, Result};
 use crate::spacecraft::drag_device::D3_BOOM_LENGTH_M;
 
-/// Closed or half-open interval of a numeric field.
+/// Closed, half-open or open interval of a numeric field.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Limit {
     pub key: &'static str,
@@ -14,6 +14,8 @@ pub struct Limit {
     pub hi: f64,
     /// `lo` itself is not allowed (a strictly positive quantity).
     pub lo_open: bool,
+    /// `hi` itself is not allowed.
+    pub hi_open: bool,
     /// SI unit, for messages and for the exported table.
     pub unit: &'static str,
 }
@@ -24,6 +26,7 @@ const fn closed(key: &'static str, lo: f64, hi: f64, unit: &'static str) -> Limi
         lo,
         hi,
         lo_open: false,
+        hi_open: false,
         unit,
     }
 }
@@ -34,6 +37,19 @@ const fn positive(key: &'static str, hi: f64, unit: &'static str) -> Limit {
         lo: 0.0,
         hi,
         lo_open: true,
+        hi_open: false,
+        unit,
+    }
+}
+
+/// An interval open at both ends (neither bound itself is allowed).
+const fn open(key: &'static str, lo: f64, hi: f64, unit: &'static str) -> Limit {
+    Limit {
+        key,
+        lo,
+        hi,
+        lo_open: true,
+        hi_open: true,
         unit,
     }
 }
@@ -159,6 +175,9 @@ pub const LIMITS: &[Limit] = &[
         std::f64::consts::PI,
         "rad",
     ),
+    // the norm of a given attitude quaternion (it is normalised; a norm far from 1 is a typing
+    // mistake), strictly between a half and two
+    open("d3.attitude.quaternion_norm", 0.5, 2.0, ""),
     closed("d3.booms.speed_m_s", 1.0e-6, 1.0, "m/s"),
     positive("d3.control.max_dipole_A_m2", 100.0, "A m2"),
     closed("d3.control.period_s", 1.0e-3, 600.0, "s"),
@@ -237,7 +256,7 @@ pub fn limit(key: &str) -> &'static Limit {
 impl Limit {
     pub fn contains(&self, value: f64) -> bool {
         value.is_finite()
-            && value <= self.hi
+            && (value < self.hi || (!self.hi_open && value == self.hi))
             && (value > self.lo || (!self.lo_open && value == self.lo))
     }
 
@@ -252,6 +271,7 @@ impl Limit {
             format!(" {}", self.unit)
         };
         let lo = if self.lo_open { ">" } else { ">=" };
+        let hi = if self.hi_open { "<" } else { "<=" };
         let what = if value.is_finite() {
             format!("got {}", compact(value))
         } else {
@@ -262,13 +282,17 @@ impl Limit {
             lo: self.lo,
             hi: self.hi,
             lo_open: self.lo_open,
+            hi_open: self.hi_open,
             unit: self.unit,
             quantity: quantity_of(self.unit),
             limit: self.key,
         };
         Err(out_of_bound(
             field,
-            format!("must be {lo} {} and <= {}{unit}; {what}", self.lo, self.hi),
+            format!(
+                "must be {lo} {} and {hi} {}{unit}; {what}",
+                self.lo, self.hi
+            ),
             bound,
         ))
     }
@@ -406,5 +430,31 @@ mod tests {
         assert!(e.ends_with("got 1e300"), "{e}");
         assert_eq!(compact(-2.5e-7), "-2.5e-7");
         assert_eq!(compact(0.5), "0.5");
+    }
+
+    #[test]
+    fn an_interval_open_at_both_ends_refuses_both_bounds() {
+        let key = "d3.attitude.quaternion_norm";
+        let l = limit(key);
+        assert!(l.lo_open && l.hi_open);
+        assert!(check(key, 0.5).is_err() && check(key, 2.0).is_err());
+        assert!(check(key, 0.5 + 1e-12).is_ok() && check(key, 2.0 - 1e-12).is_ok());
+        let e = check_named_as(key, "attitude.quaternion", 2.0).unwrap_err();
+        assert!(
+            e.to_string().contains("must be > 0.5 and < 2; got 2"),
+            "{e}"
+        );
+        match e {
+            crate::error::DeorbitError::InvalidInput {
+                field,
+                bound: Some(b),
+                ..
+            } => {
+                assert_eq!(field, "attitude.quaternion");
+                assert_eq!((b.lo, b.hi, b.lo_open, b.hi_open), (0.5, 2.0, true, true));
+                assert_eq!(b.limit, key);
+            }
+            other => panic!("not a bound: {other:?}"),
+        }
     }
 }

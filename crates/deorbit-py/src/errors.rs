@@ -33,7 +33,7 @@ create_exception!(
     _native,
     LimitError,
     InputError,
-    "A value is outside its interval; `value`, `lo`, `hi`, `lo_open`, `unit` (SI), `quantity` and \
+    "A value is outside its interval; `value`, `lo`, `hi`, `lo_open`, `hi_open`, `unit` (SI), `quantity` and \
      `limit` (the limits table's key, '' if none) hold it as data."
 );
 
@@ -62,6 +62,7 @@ pub fn to_py(e: CoreError) -> PyErr {
                     value.setattr("lo", b.lo)?;
                     value.setattr("hi", b.hi)?;
                     value.setattr("lo_open", b.lo_open)?;
+                    value.setattr("hi_open", b.hi_open)?;
                     value.setattr("unit", b.unit)?;
                     value.setattr("quantity", b.quantity)?;
                     value.setattr("limit", b.limit)?;

@@ -15,12 +15,12 @@ fn vocabulary(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     Ok(d)
 }
 
-/// {key: (lo, hi, lo_exclusive, unit)} of every numeric configuration value (SI).
+/// {key: (lo, hi, lo_exclusive, hi_exclusive, unit)} of every numeric configuration value (SI).
 #[pyfunction]
 fn limits(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
     for l in LIMITS {
-        d.set_item(l.key, (l.lo, l.hi, l.lo_open, l.unit))?;
+        d.set_item(l.key, (l.lo, l.hi, l.lo_open, l.hi_open, l.unit))?;
     }
     Ok(d)
 }

@@ -70,16 +70,16 @@ class DecayResult:
 
 def _check(key: str, name: str, value: float, si_per_unit: float, unit: str) -> float:
     """`value` (user units) against the core limit `key` (SI), naming `name` in the error."""
-    lo, hi, lo_open, _ = limits()[key]
+    lo, hi, lo_open, hi_open, _ = limits()[key]
     lo_u, hi_u = lo / si_per_unit, hi / si_per_unit
     try:
         x = float(value)
     except (TypeError, ValueError):
         raise InputError(f"invalid {name}: expected a number, got {value!r}") from None
-    ok = math.isfinite(x) and x <= hi_u and (x > lo_u if lo_open else x >= lo_u)
+    ok = math.isfinite(x) and (x < hi_u if hi_open else x <= hi_u) and (x > lo_u if lo_open else x >= lo_u)
     if not ok:
-        sign = ">" if lo_open else ">="
-        raise InputError(f"invalid {name}: must be {sign} {lo_u:g} and <= {hi_u:g}{unit}; got {value}")
+        sign, hi_sign = (">" if lo_open else ">="), ("<" if hi_open else "<=")
+        raise InputError(f"invalid {name}: must be {sign} {lo_u:g} and {hi_sign} {hi_u:g}{unit}; got {value}")
     return x
 
 

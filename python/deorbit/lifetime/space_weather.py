@@ -233,7 +233,7 @@ def _constant(day, end_day, f107, f107a, ap, cache) -> SpaceWeatherSource:
         ("--f107a", "environment.f107a", f107a),
         ("--ap", "environment.ap", ap),
     ):
-        lo, hi, _, _ = lim[key]
+        lo, hi, _, _, _ = lim[key]
         if v is None:
             raise InputError(f"invalid --space-weather constant: {flag} is required")
         if not (isinstance(v, Real) and not isinstance(v, bool) and math.isfinite(v) and lo <= v <= hi):

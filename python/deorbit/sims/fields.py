@@ -3,8 +3,8 @@
 the scenario's names and units from it.
 
 The core's input errors cross the FFI as data (:class:`deorbit.errors.InputError` with ``field`` and
-``reason``; :class:`deorbit.errors.LimitError` also with ``value``, ``lo``, ``hi``, ``lo_open``, ``unit``
-and ``quantity``): nothing here reads the core's sentences.
+``reason``; :class:`deorbit.errors.LimitError` also with ``value``, ``lo``, ``hi``, ``lo_open``, ``hi_open``,
+``unit`` and ``quantity``): nothing here reads the core's sentences.
 """
 
 from __future__ import annotations
@@ -89,10 +89,13 @@ class FieldMap:
             return f"{x * scale:.6g}"
 
         lo = "> " if exc.lo_open else ">= "  # type: ignore[attr-defined]
+        hi = "< " if getattr(exc, "hi_open", False) else "<= "
+        # a limit on a vector's norm (its key ends in `_norm`) bounds the norm of the field's value
+        what = "its norm must be" if str(getattr(exc, "limit", "")).endswith("_norm") else "must be"
         if math.isinf(exc.hi):  # type: ignore[attr-defined]
-            allowed = f"must be {lo}{num(exc.lo)}{unit}"  # type: ignore[attr-defined]
+            allowed = f"{what} {lo}{num(exc.lo)}{unit}"  # type: ignore[attr-defined]
         else:
-            allowed = f"must be {lo}{num(exc.lo)} and <= {num(exc.hi)}{unit}"  # type: ignore[attr-defined]
+            allowed = f"{what} {lo}{num(exc.lo)} and {hi}{num(exc.hi)}{unit}"  # type: ignore[attr-defined]
         value = exc.value  # type: ignore[attr-defined]
         got = f"got {num(value)}" if math.isfinite(value) else f"it must be finite (got {value})"
         return f"invalid {f.path}: {allowed}; {got}"

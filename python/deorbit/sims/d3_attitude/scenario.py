@@ -73,9 +73,14 @@ class D3AttitudeSpec(Strict):
     @model_validator(mode="after")
     def _q(self) -> D3AttitudeSpec:
         if self.quaternion is not None:
+            # the core's `d3.attitude.quaternion_norm`, an interval open at both ends
+            lo, hi, lo_open, hi_open, _unit = limits()["d3.attitude.quaternion_norm"]
             n = math.sqrt(sum(x * x for x in self.quaternion))
-            if not 0.5 < n < 2.0:
-                raise field_error("quaternion", f"norm {n:.3g} is not ~1 (it is normalised)")
+            above = n > lo if lo_open else n >= lo
+            below = n < hi if hi_open else n <= hi
+            if not (math.isfinite(n) and above and below):
+                allowed = f"{'>' if lo_open else '>='} {lo:g} and {'<' if hi_open else '<='} {hi:g}"
+                raise field_error("quaternion", f"its norm must be {allowed} (it is normalised); got {n:.3g}")
         return self
 
 

@@ -206,7 +206,7 @@ class P2Guidance(Strict):
 def _limit(key: str) -> tuple[float, float]:
     from deorbit.schema import limits
 
-    lo, hi, _open, _unit = limits()[key]
+    lo, hi, _lo_open, _hi_open, _unit = limits()[key]
     return lo, hi
 
 

@@ -220,12 +220,7 @@ impl D3AttitudeConfig {
         let a = &self.attitude;
         if let Some(q) = a.quaternion {
             let n = q.iter().map(|x| x * x).sum::<f64>().sqrt();
-            if !(n.is_finite() && n > 0.5 && n < 2.0) {
-                return Err(invalid(
-                    "attitude.quaternion",
-                    format!("norm must be ≈ 1 (it is normalised), got {n}"),
-                ));
-            }
+            check_at("attitude.quaternion", "d3.attitude.quaternion_norm", n)?;
         }
         check_at(
             "attitude.velocity_offset_rad",
