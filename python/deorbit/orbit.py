@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from deorbit import _native
+from deorbit._layout import ELEMENT_LAYOUT, STATE_LAYOUT
 
 R_EARTH_EQ_M = 6378137.0
 MIN_RADIUS_M = 6_356_752.0
@@ -57,26 +58,25 @@ def propagate(
     return _native.propagate({**options, **request})
 
 
+def _state_table(r_gcrf_m: np.ndarray, v_gcrf_m_s: np.ndarray) -> _native.Columns:
+    """The (N, 3) position and velocity series as a native table (an empty series as (0, 3))."""
+    table = _native.Columns()
+    for name, x in (("r_gcrf_m", r_gcrf_m), ("v_gcrf_m_s", v_gcrf_m_s)):
+        a = np.ascontiguousarray(x, dtype=float)
+        table.insert(name, a.reshape(0, 3) if a.size == 0 else a)
+    return table
+
+
 def state_columns(r_gcrf_m: np.ndarray, v_gcrf_m_s: np.ndarray) -> dict[str, np.ndarray]:
-    """GCRF position and velocity as the columns x_m ... vz_m_s."""
-    r = np.asarray(r_gcrf_m)
-    v = np.asarray(v_gcrf_m_s)
-    names = ("x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s")
-    return dict(zip(names, (r[:, 0], r[:, 1], r[:, 2], v[:, 0], v[:, 1], v[:, 2]), strict=True))
+    """GCRF position and velocity as the columns x_m ... vz_m_s (`deorbit._layout.STATE_LAYOUT`, the native
+    derivation P1's table uses)."""
+    return dict(_state_table(r_gcrf_m, v_gcrf_m_s).derive(STATE_LAYOUT).items())
 
 
 def element_columns(r_gcrf_m: np.ndarray, v_gcrf_m_s: np.ndarray) -> dict[str, np.ndarray]:
-    """Osculating elements of a state series (km, deg), with perigee and apogee altitudes above R_E."""
-    el = _native.elements_series(np.asarray(r_gcrf_m), np.asarray(v_gcrf_m_s))
-    return {
-        "semi_major_axis_km": el["a_m"] / 1000.0,
-        "eccentricity": el["e"],
-        "inclination_deg": np.degrees(el["i_rad"]),
-        "raan_deg": np.degrees(el["raan_rad"]),
-        "argp_deg": np.degrees(el["argp_rad"]),
-        "perigee_altitude_km": el["perigee_alt_m"] / 1000.0,
-        "apogee_altitude_km": el["apogee_alt_m"] / 1000.0,
-    }
+    """Osculating elements of a state series (km, deg), with perigee and apogee altitudes above R_E
+    (`deorbit._layout.ELEMENT_LAYOUT` of `_native.elements_columns`, the native derivation P1's table uses)."""
+    return dict(_native.elements_columns(_state_table(r_gcrf_m, v_gcrf_m_s)).derive(ELEMENT_LAYOUT).items())
 
 
 def trajectory_columns(result: dict[str, Any]) -> dict[str, np.ndarray]:

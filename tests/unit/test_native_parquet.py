@@ -1,6 +1,7 @@
-"""The native Parquet writer (`_native.write_parquet`, crates/deorbit-io) and the P1 columns computed from
-the core's buffers (`_native.Columns`): pyarrow reads back what the pyarrow writer wrote before, column
-for column (names, types, values to the bit, schema metadata), and bad tables are refused by name."""
+"""The native Parquet writer (`_native.write_parquet`, crates/deorbit-io) and the columns computed from the
+core's buffers (`_native.Columns`, P1's table and the element and state columns of the orbit and P2 tables):
+pyarrow reads back what the pyarrow writer wrote before, column for column (names, types, values to the bit,
+schema metadata), the columns are numpy's to the bit, and bad tables are refused by name."""
 
 from __future__ import annotations
 
@@ -10,16 +11,44 @@ import pyarrow.parquet as pq
 import pytest
 from deorbit import _native
 from deorbit._io import write_table, write_table_pyarrow
-from deorbit.orbit import element_columns, state_columns
+from deorbit.orbit import element_columns, state_columns, trajectory_columns
 from deorbit.scenario import load_scenario
 from deorbit.sims.p1.job import series_columns, simulate
 
 METADATA = {"scenario": "electrospray", "epoch": "2018-01-01T00:00:00Z", "frame": "GCRF; body rates in body axes"}
 
 
+def numpy_element_columns(r, v) -> dict[str, np.ndarray]:
+    """The element columns as numpy computed them before the native derivation (the oracle)."""
+    el = _native.elements_series(np.asarray(r), np.asarray(v))
+    return {
+        "semi_major_axis_km": el["a_m"] / 1000.0,
+        "eccentricity": el["e"],
+        "inclination_deg": np.degrees(el["i_rad"]),
+        "raan_deg": np.degrees(el["raan_rad"]),
+        "argp_deg": np.degrees(el["argp_rad"]),
+        "perigee_altitude_km": el["perigee_alt_m"] / 1000.0,
+        "apogee_altitude_km": el["apogee_alt_m"] / 1000.0,
+    }
+
+
+def numpy_state_columns(r, v) -> dict[str, np.ndarray]:
+    """The state columns as numpy sliced them before the native derivation (the oracle)."""
+    r, v = np.asarray(r), np.asarray(v)
+    names = ("x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s")
+    return dict(zip(names, (r[:, 0], r[:, 1], r[:, 2], v[:, 0], v[:, 1], v[:, 2]), strict=True))
+
+
+def assert_same_columns(ours: dict, oracle: dict) -> None:
+    assert list(ours) == list(oracle)
+    for name, want in oracle.items():
+        assert ours[name].dtype == want.dtype, name
+        assert ours[name].tobytes() == np.ascontiguousarray(want).tobytes(), name
+
+
 def old_p1_columns(series, epoch: str) -> dict[str, np.ndarray]:
     """The P1 output columns as numpy computed them before the native columns, with the element and state
-    columns of the other kinds (`deorbit.orbit`): the oracle."""
+    columns the other kinds had from numpy: the oracle."""
     r = np.asarray(series["r_gcrf_m"])
     v = np.asarray(series["v_gcrf_m_s"])
     q = np.asarray(series["quaternion"])
@@ -35,10 +64,10 @@ def old_p1_columns(series, epoch: str) -> dict[str, np.ndarray]:
     cols["b_lvlh_x_nT"] = np.asarray(series["b_lvlh_x_T"]) * 1e9
     cols["tracking_error_deg"] = np.asarray(series["tracking_error_deg"])
     cols["altitude_km"] = np.asarray(series["altitude_m"]) / 1000.0
-    cols.update(element_columns(r, v))
+    cols.update(numpy_element_columns(r, v))
     cols["energy_semi_major_axis_km"] = _native.energy_sma_series(epoch, cols["t_s"], r, v) / 1000.0
     cols["mass_kg"] = np.asarray(series["mass_kg"])
-    cols.update(state_columns(r, v))
+    cols.update(numpy_state_columns(r, v))
     return cols
 
 
@@ -90,6 +119,60 @@ def test_p1_table_written_natively_is_the_pyarrow_table_of_the_numpy_columns(p1_
     assert_same_table(pq.read_table(ours), pq.read_table(theirs))
     assert pq.read_table(ours).schema.metadata == {k.encode(): v.encode() for k, v in METADATA.items()}
     assert pq.ParquetFile(ours).metadata.row_group(0).column(0).compression == "SNAPPY"
+
+
+@pytest.fixture(scope="module")
+def orbit_run():
+    from deorbit.scenario import read_toml, scenario_from_dict
+    from deorbit.sims.orbit.job import simulate as orbit_simulate
+
+    data = read_toml("scenarios/orbit/leo_400km_14d.toml")
+    data["propagation"]["duration_days"] = 0.2
+    scn = scenario_from_dict(data)
+    res, _wall = orbit_simulate(scn)
+    assert len(res["t_s"]) > 100
+    return res
+
+
+def test_the_orbit_table_s_element_and_state_columns_are_the_native_derivation_of_p1(orbit_run):
+    """The orbit kind's table takes its element and state columns from the layout P1's table uses
+    (`deorbit._layout`), derived natively: the same floats as numpy's, to the bit."""
+    from deorbit._layout import ELEMENT_LAYOUT, STATE_LAYOUT
+    from deorbit.sims.p1.job import OUTPUT_LAYOUT
+
+    r, v = orbit_run["r_gcrf_m"], orbit_run["v_gcrf_m_s"]
+    assert_same_columns(element_columns(r, v), numpy_element_columns(r, v))
+    assert_same_columns(state_columns(r, v), numpy_state_columns(r, v))
+    cols = trajectory_columns(orbit_run)
+    assert list(cols) == ["t_s", *numpy_state_columns(r, v), "altitude_km", "drag_work_j_kg",
+                          *numpy_element_columns(r, v)]
+    assert all(c in OUTPUT_LAYOUT for c in (*ELEMENT_LAYOUT, *STATE_LAYOUT))  # one definition for both
+
+
+def test_the_p2_table_s_state_columns_are_the_native_derivation(orbit_run):
+    """P2's table (`sims.p2.job.series_columns`) over a real state series: its state columns are numpy's to
+    the bit, the other columns untouched."""
+    from deorbit.sims.p2.job import series_columns as p2_columns
+
+    r, v = np.asarray(orbit_run["r_gcrf_m"]), np.asarray(orbit_run["v_gcrf_m_s"])
+    n = len(r)
+    series = {"t_s": orbit_run["t_s"], "altitude_m": orbit_run["altitude_m"], "guidance_altitude_m": np.zeros(n),
+              "dr_m": r * 1e-3, "dv_m_s": v * 1e-3, "est": np.zeros((n, 4)), "motor_on": np.zeros(n, bool),
+              "saturated": np.ones(n, bool), "r_gcrf_m": r, "v_gcrf_m_s": v}
+    for name in ("lat_deg", "lon_deg", "guidance_lat_deg", "guidance_lon_deg", "density_error", "density_error_est",
+                 "cb_guidance_m2_kg", "cb_command_m2_kg", "cb_actual_m2_kg", "boom_length_m"):
+        series[name] = np.linspace(0.0, 1.0, n)
+    cols = p2_columns(series)
+    state = numpy_state_columns(r, v)
+    assert_same_columns({k: cols[k] for k in state}, state)
+    assert list(cols)[-6:] == list(state)
+    assert cols["dx_m"].tobytes() == np.ascontiguousarray(r[:, 0] * 1e-3).tobytes()
+
+
+def test_an_empty_state_series_gives_empty_columns():
+    empty = np.zeros((0, 3))
+    assert all(len(c) == 0 for c in state_columns(empty, empty).values())
+    assert list(state_columns(empty, empty)) == list(numpy_state_columns(empty, empty))
 
 
 def test_a_mapping_of_arrays_gives_the_same_p1_columns(p1_run):

@@ -3,7 +3,6 @@ core simulation (scenario -> config -> core -> files, plots, summary)."""
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -11,6 +10,8 @@ from typing import Any
 
 from deorbit import _native
 from deorbit._io import write_json, write_table
+from deorbit._layout import ELEMENT_LAYOUT, STATE_LAYOUT
+from deorbit._layout import col as _col
 from deorbit.sims.fields import call_core
 from deorbit.sims.p1.config import FIELDS, core_config
 from deorbit.sims.p1.scenario import P1Scenario
@@ -30,16 +31,6 @@ def simulate(
     return call_core(FIELDS, _native.p1_simulate, config, progress)
 
 
-_DEG = 180.0 / math.pi
-"""Degrees per radian, the factor of numpy's `degrees` (the same floats)."""
-
-
-def _col(name: str, source: str, k: int | None = None, *, times: float = 1.0, over: float = 1.0,
-         dtype: str | None = None) -> tuple[str, str, int | None, float, float, str | None]:
-    """One output column: ``source`` (its component ``k``) as ``x * times / over``."""
-    return (name, source, k, times, over, dtype)
-
-
 OUTPUT_LAYOUT = [
     _col("t_s", "t_s"),
     *(_col(f"q{k + 1}", "quaternion", k) for k in range(4)),
@@ -50,21 +41,14 @@ OUTPUT_LAYOUT = [
     _col("b_lvlh_x_nT", "b_lvlh_x_T", times=1e9),
     _col("tracking_error_deg", "tracking_error_deg"),
     _col("altitude_km", "altitude_m", over=1000.0),
-    _col("semi_major_axis_km", "a_m", over=1000.0),
-    _col("eccentricity", "e"),
-    _col("inclination_deg", "i_rad", times=_DEG),
-    _col("raan_deg", "raan_rad", times=_DEG),
-    _col("argp_deg", "argp_rad", times=_DEG),
-    _col("perigee_altitude_km", "perigee_alt_m", over=1000.0),
-    _col("apogee_altitude_km", "apogee_alt_m", over=1000.0),
+    *ELEMENT_LAYOUT,
     _col("energy_semi_major_axis_km", "energy_sma_m", over=1000.0),
     _col("mass_kg", "mass_kg"),
-    *(_col(n, "r_gcrf_m", k) for k, n in enumerate(("x_m", "y_m", "z_m"))),
-    *(_col(n, "v_gcrf_m_s", k) for k, n in enumerate(("vx_m_s", "vy_m_s", "vz_m_s"))),
+    *STATE_LAYOUT,
 ]
 """The columns of a P1 run's table (SI, plus nT/km/deg where named), in order, from the core's series
 and the osculating and energy elements computed from it (`_native.elements_columns`,
-`energy_sma_columns`)."""
+`energy_sma_columns`); the element and state columns are `deorbit._layout`'s, those of every kind's table."""
 
 
 def series_columns(series: _native.Columns | Mapping[str, Any], epoch: str) -> _native.Columns:
