@@ -92,7 +92,8 @@ class PowerSpec(Strict):
 class DartSpec(Strict):
     bdot_gain: float = Field(d3_default("control.bdot_gain"), **bounds("d3.control.bdot_gain"),
                              description="A m^2 per T/s")
-    max_dipole_A_m2: float = Field(0.2, gt=0.0, le=100.0)
+    max_dipole_A_m2: float = Field(d3_default("control.max_dipole_A_m2"), **bounds("d3.control.max_dipole_A_m2"),
+                                   description="the torquers' largest dipole (the core's D3 default and range)")
 
 
 class When(Strict):
