@@ -51,7 +51,7 @@ def _figures(directory: str) -> dict:
     its kind (where the kind has some). Returns the files written, by key."""
     from pathlib import Path
 
-    from deorbit.campaign import plot_histograms, summarize
+    from deorbit.campaign import plot_histograms, read_manifest
     from deorbit.errors import InputError
     from deorbit.sims.registry import find_kind, load_hook
 
@@ -61,7 +61,7 @@ def _figures(directory: str) -> dict:
             "(--no-plots skips them)"
         )
     out = {"histograms_file": str(plot_histograms(directory, Path(directory) / "fig11_histograms.png"))}
-    kind_name = summarize(directory).get("kind")
+    kind_name = read_manifest(directory).get("kind")  # (not summarize: its statistics read every result)
     kind = find_kind(kind_name) if isinstance(kind_name, str) else None
     if kind is not None and kind.campaign_figures is not None:
         out.update(load_hook(kind.campaign_figures)(directory))
