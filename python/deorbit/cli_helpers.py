@@ -209,6 +209,25 @@ def add_target_args(p) -> None:
     p.add_argument("--target-lon-deg", type=finite_float, help="override the target's longitude (a kind with a target)")
 
 
+ELEMENT_FIELDS = ("semi_major_axis_km", "eccentricity", "inclination_deg", "raan_deg", "argp_deg", "true_anomaly_deg")
+"""The scenario's orbit fields that ``--elements`` gives, in its order."""
+ELEMENT_METAVARS = ("A_KM", "E", "I_DEG", "RAAN_DEG", "ARGP_DEG", "TA_DEG")
+ELEMENT_FLAGS = {f"orbit.{field}": f"--elements {meta}" for field, meta in zip(ELEMENT_FIELDS, ELEMENT_METAVARS)}
+"""The scenario fields that ``--elements`` sets, by the part of the flag an error names (the ``orbit`` table
+as a whole, "--elements", each command places among its own flags: the first prefix that matches wins)."""
+
+
+def add_elements_arg(p, help: str | None = None) -> None:
+    """``--elements A_KM E I_DEG RAAN_DEG ARGP_DEG TA_DEG``: osculating GCRF elements (`propagate`,
+    `lifetime`, `compliance`); :func:`elements_orbit` makes them the scenario's orbit."""
+    p.add_argument("--elements", nargs=6, type=finite_float, metavar=ELEMENT_METAVARS, help=help)
+
+
+def elements_orbit(values) -> dict[str, float]:
+    """The scenario's ``orbit`` table of the six ``--elements`` values."""
+    return dict(zip(ELEMENT_FIELDS, values, strict=True))
+
+
 def overrides(args) -> dict[str, float]:
     """The scenario overrides given on the command line (:data:`deorbit.sims.overrides.OVERRIDE_FLAGS`
     names), without those not given."""
@@ -217,6 +236,9 @@ def overrides(args) -> dict[str, float]:
 
 
 __all__ = [
+    "ELEMENT_FIELDS",
+    "ELEMENT_FLAGS",
+    "ELEMENT_METAVARS",
     "EXIT_INTERNAL",
     "EXIT_INTERRUPTED",
     "EXIT_USAGE",
@@ -224,9 +246,11 @@ __all__ = [
     "Parser",
     "add_backend_args",
     "add_duration_arg",
+    "add_elements_arg",
     "add_target_args",
     "backend_kwargs",
     "dumps",
+    "elements_orbit",
     "finite_float",
     "json_default",
     "json_safe",

@@ -3,7 +3,7 @@ registered in :data:`deorbit.cli.COMMANDS`)."""
 
 from __future__ import annotations
 
-from deorbit.cli_helpers import backend_kwargs, dumps, finite_float
+from deorbit.cli_helpers import add_elements_arg, backend_kwargs, dumps, finite_float
 
 FLAGS = {
     "end_of_mission": "--end-of-mission",
@@ -24,9 +24,7 @@ def add_compliance(p) -> None:
     p.add_argument("--tle", help="TLE/3LE or CCSDS OMM (KVN/XML) history of one object")
     p.add_argument("--at", help="prediction epoch, UTC (default: the last element set's epoch)")
     p.add_argument("--epoch", help="epoch (UTC) of --elements, in place of --tle")
-    p.add_argument("--elements", nargs=6, type=finite_float,
-                   metavar=("A_KM", "E", "I_DEG", "RAAN_DEG", "ARGP_DEG", "TA_DEG"),
-                   help="osculating GCRF elements at --epoch (as `deorbit propagate`)")
+    add_elements_arg(p, help="osculating GCRF elements at --epoch (as `deorbit propagate`)")
     p.add_argument("--runs", type=int, default=100, help="runs for the probabilities (default 100)")
     p.add_argument("--end-of-mission", help="end of the mission, UTC (default: the prediction epoch)")
     p.add_argument("--disposal", choices=["none", "drag-device", "thrust"], default="none")

@@ -4,19 +4,22 @@ Only the standard library (and the shared CLI helpers) at the top: registered in
 
 from __future__ import annotations
 
-from deorbit.cli_helpers import add_backend_args, backend_kwargs, dumps, finite_float
+from deorbit.cli_helpers import (
+    ELEMENT_FLAGS,
+    add_backend_args,
+    add_elements_arg,
+    backend_kwargs,
+    dumps,
+    elements_orbit,
+    finite_float,
+)
 
 FLAGS = {
     "tle": "--tle",
     "at": "--at",
     "epoch": "--epoch",
     "orbit": "--elements",
-    "orbit.semi_major_axis_km": "--elements A_KM",
-    "orbit.eccentricity": "--elements E",
-    "orbit.inclination_deg": "--elements I_DEG",
-    "orbit.raan_deg": "--elements RAAN_DEG",
-    "orbit.argp_deg": "--elements ARGP_DEG",
-    "orbit.true_anomaly_deg": "--elements TA_DEG",
+    **ELEMENT_FLAGS,
     "mass_kg": "--mass-kg",
     "area_m2": "--area-m2",
     "cd": "--cd",
@@ -64,13 +67,7 @@ def add_lifetime(p) -> None:
     p.add_argument("--tle", help="TLE/3LE or CCSDS OMM (KVN/XML) history of one object")
     p.add_argument("--at", help="prediction epoch, UTC (default: the last element set's epoch)")
     p.add_argument("--epoch", help="epoch (UTC) of --elements, in place of --tle")
-    p.add_argument(
-        "--elements",
-        nargs=6,
-        type=finite_float,
-        metavar=("A_KM", "E", "I_DEG", "RAAN_DEG", "ARGP_DEG", "TA_DEG"),
-        help="osculating GCRF elements at --epoch (as `deorbit propagate`)",
-    )
+    add_elements_arg(p, help="osculating GCRF elements at --epoch (as `deorbit propagate`)")
     p.add_argument("--runs", type=int, default=100, help="runs for the re-entry window (default 100)")
     p.add_argument("--no-plots", action="store_true", help="skip the plots")
     add_common_args(p)
@@ -123,16 +120,8 @@ def scenario_from_args(args, hindcast: bool = False):
                 raise InputError("invalid --elements: give --epoch and --elements together (or --tle)")
             if args.at is not None:
                 raise InputError("invalid --at: with --elements the prediction epoch is --epoch")
-            a, e, i, raan, argp, ta = args.elements
             data["epoch"] = args.epoch
-            data["orbit"] = {
-                "semi_major_axis_km": a,
-                "eccentricity": e,
-                "inclination_deg": i,
-                "raan_deg": raan,
-                "argp_deg": argp,
-                "true_anomaly_deg": ta,
-            }
+            data["orbit"] = elements_orbit(args.elements)
         else:
             raise InputError("invalid input: give --tle FILE, or --epoch UTC with --elements")
     try:

@@ -3,7 +3,7 @@ file), validated like an orbit scenario. Registered in :data:`deorbit.cli.COMMAN
 
 from __future__ import annotations
 
-from deorbit.cli_helpers import dumps, finite_float
+from deorbit.cli_helpers import ELEMENT_FLAGS, add_elements_arg, dumps, elements_orbit, finite_float
 
 
 def add_propagate(p) -> None:
@@ -12,12 +12,7 @@ def add_propagate(p) -> None:
     p.add_argument("--epoch", required=True, help="ISO UTC epoch, e.g. 2018-01-01T00:00:00Z")
     p.add_argument("--r-gcrf-m", nargs=3, type=finite_float, metavar=("X", "Y", "Z"))
     p.add_argument("--v-gcrf-m-s", nargs=3, type=finite_float, metavar=("VX", "VY", "VZ"))
-    p.add_argument(
-        "--elements",
-        nargs=6,
-        type=finite_float,
-        metavar=("A_KM", "E", "I_DEG", "RAAN_DEG", "ARGP_DEG", "TA_DEG"),
-    )
+    add_elements_arg(p)
     p.add_argument("--duration-days", type=finite_float, required=True)
     p.add_argument("--gravity", choices=tags("gravity"), default="j2")
     p.add_argument("--atmosphere", choices=tags("atmosphere"), default="none")
@@ -37,12 +32,7 @@ def add_propagate(p) -> None:
 
 PROPAGATE_FLAGS = {
     "epoch": "--epoch",
-    "orbit.semi_major_axis_km": "--elements A_KM",
-    "orbit.eccentricity": "--elements E",
-    "orbit.inclination_deg": "--elements I_DEG",
-    "orbit.raan_deg": "--elements RAAN_DEG",
-    "orbit.argp_deg": "--elements ARGP_DEG",
-    "orbit.true_anomaly_deg": "--elements TA_DEG",
+    **ELEMENT_FLAGS,
     "orbit.r_gcrf_m": "--r-gcrf-m",
     "orbit.v_gcrf_m_s": "--v-gcrf-m-s",
     "orbit": "--elements",
@@ -74,15 +64,7 @@ def propagate_scenario(args):
             raise InputError(
                 "invalid --elements: give either --elements or --r-gcrf-m/--v-gcrf-m-s, not both"
             )
-        a_km, e, i, raan, argp, ta = args.elements
-        orbit = {
-            "semi_major_axis_km": a_km,
-            "eccentricity": e,
-            "inclination_deg": i,
-            "raan_deg": raan,
-            "argp_deg": argp,
-            "true_anomaly_deg": ta,
-        }
+        orbit = elements_orbit(args.elements)
     else:
         if args.r_gcrf_m is None or args.v_gcrf_m_s is None:
             raise InputError("invalid initial state: give --r-gcrf-m and --v-gcrf-m-s, or --elements")
