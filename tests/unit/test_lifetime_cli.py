@@ -49,6 +49,8 @@ def test_lifetime_end_to_end(last_days, tmp_path):
     assert utc(s["at_utc"]) < utc(s["reentry_utc_p05"]) <= utc(s["reentry_utc"]) <= utc(s["reentry_utc_p95"])
     assert s["lifetime_days_p05"] <= s["lifetime_days"] <= s["lifetime_days_p95"] < 5.0
     assert s["fit_method"] == "decay fit" and s["fit_sets_used"] >= 3
+    # auto predicted this last day and a half with the numerical propagator, so it was fitted with it too
+    assert s["method"] == "numerical" and s["fit_propagator"] == "numerical"
     assert 0 < s["ballistic_coefficient_sigma_m2_kg"] < s["ballistic_coefficient_m2_kg"]
     for name in ("decay.png", "space_weather.png", "reentry_histogram.png", "fit_residuals.png"):
         assert (out / name).stat().st_size > 10_000
@@ -113,7 +115,7 @@ def test_elements_input_and_the_horizon(tmp_path):
     assert s["reentered"] is False and s["lifetime_days"] is None and s["reentry_utc"] is None
     assert "beyond 0.01 years" in s["lifetime"]
     assert s["ballistic_coefficient_m2_kg"] == pytest.approx(0.022)
-    assert s["fit_method"] == "given"
+    assert s["fit_method"] == "given" and s["fit_propagator"] is None
     # nothing was fitted: no residual figure (rather than an empty one)
     assert "decay.png" in s["plots"] and "fit_residuals.png" not in s["plots"]
     assert not (tmp_path / "out" / "fit_residuals.png").exists()

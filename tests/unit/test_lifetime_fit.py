@@ -96,10 +96,13 @@ def synthetic():
     return TrackingHistory("synthetic.tle", "99999", tuple(sets)), table
 
 
-def test_fit_recovers_the_known_ballistic_coefficient(synthetic):
+@pytest.mark.parametrize("propagator", ["numerical", "averaged"])
+def test_fit_recovers_the_known_ballistic_coefficient(synthetic, propagator):
+    # the history is a numerical trajectory: the averaged model must recover its C_b as well
     hist, table = synthetic
     at = hist.latest().epoch_utc
-    fit = fit_ballistic_coefficient(hist, at, space_weather_file=table)
+    fit = fit_ballistic_coefficient(hist, at, space_weather_file=table, propagator=propagator)
+    assert fit.propagator == propagator and f"({propagator} model)" in fit.note
     assert fit.method == "decay fit" and fit.sets_used == len(hist)
     assert fit.sets_rejected == 0
     assert fit.sigma_m2_kg > 0

@@ -3,10 +3,14 @@
 The observable of a set is its **orbit-averaged osculating semi-major axis** ā: the mean of the osculating
 semi-major axis (the core's two-body elements of SGP4's TEME state; a rotation to GCRF leaves it unchanged)
 over one SGP4 period centred on the set's epoch, at :data:`SAMPLES_PER_REV` equally spaced instants. The
-model's ā is the same mean at the same instants of our numerical propagation (Cowell, J2 gravity,
-NRLMSISE-00 in the co-rotating atmosphere, the space-weather table of the prediction), started from the first
-set's SGP4 state. Both sides are therefore the same quantity (not SGP4's Kozai/Brouwer mean motion turned
-into a semi-major axis, which differs from it by kilometres); see docs/models.md.
+model's ā is the same mean at the same instants of our propagation of the first set's SGP4 state, with the
+propagator of the prediction (:data:`PROPAGATORS`): the numerical one (Cowell, J2 gravity, NRLMSISE-00 in the
+co-rotating atmosphere, the space-weather table of the prediction), or the orbit-averaged one, whose state
+*is* that one-revolution mean (it starts from the mean of a numerical first revolution), sampled at steps of
+at most :data:`AVERAGED_STEP_DAYS`. Both sides are therefore the same quantity (not SGP4's Kozai/Brouwer mean
+motion turned into a semi-major axis, which differs from it by kilometres); see docs/models.md. Fitting with
+the propagator that predicts keeps its small bias against the other (averaged against numerical ≈ 0.2-0.5 %
+in C_b on the shipped histories) out of the prediction.
 
 The fitted parameters are the ballistic coefficient C_b = C_d A / m and an offset of ā (the first set's own
 error). The fit is a Gauss-Newton least squares with a finite-difference sensitivity; the user's C_d A / m,
@@ -69,6 +73,13 @@ decay add little but cost a propagation lookup and an SGP4 average each."""
 MIN_SPAN_DAYS = 2.0
 MAX_SPAN_DAYS = 60.0
 GRAVITY = "j2"  # as the prediction's numerical propagator (predict_decay): J2 about the true pole
+PROPAGATORS = ("numerical", "averaged")
+"""The fit's model: the prediction's numerical or orbit-averaged propagator (predict_decay's methods)."""
+AVERAGED_STEP_DAYS = 1.0
+"""Longest step of the averaged model in a fit: the fit window's daily indices are then resolved (not sampled by
+the stages of steps of weeks), and the records lie close enough for linear interpolation to the sets' instants
+(on the Delfi-n3Xt benchmark C_b moves by 0.1 % (0.06σ) from steps of 0.25 day; the fit takes 0.1 s instead of
+the numerical model's 3 s)."""
 MAX_ITERATIONS = 6
 MAX_REJECTION_PASSES = 3
 CB_TOLERANCE_REL = 1e-3
@@ -102,6 +113,8 @@ class FitResult:
     observed_km: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0))
     model_km: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0))
     used: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0, dtype=bool))
+    propagator: str | None = None
+    """The model's propagator (:data:`PROPAGATORS`); None where no propagation was fitted (a single set)."""
 
     @property
     def sets_rejected(self) -> int:
@@ -118,6 +131,7 @@ class FitResult:
             "sets_used": self.sets_used,
             "sets_rejected": self.sets_rejected,
             "rms_km": self.rms_km,
+            "propagator": self.propagator,
             "rejected": [vars(r) for r in self.rejected],
         }
 
@@ -162,10 +176,20 @@ class _Problem:
     space_weather_file: str | None
     end_utc: datetime
 
+    propagator: str = "numerical"
+    _text: str | None = field(default=None, repr=False)
+
+    def _space_weather_text(self) -> str | None:
+        if self.space_weather_file and self._text is None:
+            from deorbit._input import read_bounded_text
+
+            # (size bounded first; read once for all the fit's propagations)
+            self._text = read_bounded_text(self.space_weather_file, "space_weather_file")
+        return self._text
+
     def model(self, cb: float) -> np.ndarray:
         """The model's ā (m) at every set, propagated from the start set with C_b = ``cb``."""
         from deorbit.lifetime.teme import teme_to_gcrf
-        from deorbit.orbit import propagate
 
         es = self.start
         period = 2.0 * math.pi / (float(es.satrec.no_kozai) / 60.0)  # type: ignore[attr-defined]
@@ -173,11 +197,24 @@ class _Problem:
         r_teme, v_teme = es.teme_state(t0)
         r, v = teme_to_gcrf(t0, r_teme, v_teme)
         duration = (self.end_utc - t0).total_seconds() + period
-        text = None
-        if self.space_weather_file:
-            from deorbit._input import read_bounded_text
+        if self.propagator == "averaged":
+            t, a, t_last = self._averaged(t0, r, v, duration, cb)
+        else:
+            t, a, t_last = self._numerical(t0, r, v, duration, cb)
+        out = np.full(len(self.sets), np.nan)
+        for k, s in enumerate(self.sets):
+            p = 2.0 * math.pi / (float(s.satrec.no_kozai) / 60.0)  # type: ignore[attr-defined]
+            tk = (s.epoch_utc - t0).total_seconds() + _offsets(p)
+            if tk[-1] <= t_last:
+                out[k] = float(np.mean(np.interp(tk, t, a)))
+        return out
 
-            text = read_bounded_text(self.space_weather_file, "space_weather_file")  # (size bounded first)
+    def _numerical(
+        self, t0: datetime, r: np.ndarray, v: np.ndarray, duration: float, cb: float
+    ) -> tuple[np.ndarray, np.ndarray, float]:
+        """The numerical model: osculating a at :data:`MODEL_STEP_S`, averaged by the caller."""
+        from deorbit.orbit import propagate
+
         res = propagate(
             iso(t0),
             list(r),
@@ -185,7 +222,7 @@ class _Problem:
             duration,
             gravity=GRAVITY,
             atmosphere="nrlmsise00",
-            space_weather_text=text,
+            space_weather_text=self._space_weather_text(),
             cd=1.0,
             area_m2=cb,
             mass_kg=1.0,
@@ -195,13 +232,28 @@ class _Problem:
         )
         t = np.asarray(res["t_s"])
         a = _native.elements_series(np.asarray(res["r_gcrf_m"]), np.asarray(res["v_gcrf_m_s"]))["a_m"]
-        out = np.full(len(self.sets), np.nan)
-        for k, s in enumerate(self.sets):
-            p = 2.0 * math.pi / (float(s.satrec.no_kozai) / 60.0)  # type: ignore[attr-defined]
-            tk = (s.epoch_utc - t0).total_seconds() + _offsets(p)
-            if tk[-1] <= t[-1]:
-                out[k] = float(np.mean(np.interp(tk, t, a)))
-        return out
+        return t, a, float(t[-1])
+
+    def _averaged(
+        self, t0: datetime, r: np.ndarray, v: np.ndarray, duration: float, cb: float
+    ) -> tuple[np.ndarray, np.ndarray, float]:
+        """The averaged model: its mean a at steps of at most :data:`AVERAGED_STEP_DAYS` (the numerical end of
+        a decay within the window by revolutions); averaging it again over a revolution changes nothing but
+        the interpolation's curvature, a few metres."""
+        res = _native.predict_decay(
+            iso(t0),
+            [float(x) for x in r],
+            [float(x) for x in v],
+            ballistic_coefficient_m2_kg=cb,
+            space_weather_text=self._space_weather_text(),
+            method="averaged",
+            max_duration_s=max(duration, DAY_S),
+            averaged_max_step_s=AVERAGED_STEP_DAYS * DAY_S,
+        )
+        t = np.asarray(res["t_s"])
+        a = np.asarray(res["mean_altitude_km"]) * 1e3 + R_EARTH_EQ_M
+        t_last = float(res["reentry_time_s"]) if res["reentered"] else float(t[-1])
+        return t, a, t_last
 
 
 def _robust_sigma(x: np.ndarray) -> float:
@@ -276,9 +328,14 @@ def fit_ballistic_coefficient(
     prior_m2_kg: float | None = None,
     span_days: float | None = None,
     reentry_altitude_km: float = 120.0,
+    propagator: str = "numerical",
 ) -> FitResult:
-    """Fits C_b to the sets of ``history`` at or before ``at_utc`` (see the module's description)."""
+    """Fits C_b to the sets of ``history`` at or before ``at_utc`` (see the module's description);
+    ``propagator`` is the model's, one of :data:`PROPAGATORS`."""
     from deorbit._input import check_number
+
+    if propagator not in PROPAGATORS:
+        raise InputError(f"invalid propagator: unknown {propagator!r}; allowed: {', '.join(PROPAGATORS)}")
 
     if prior_m2_kg is not None:
         prior_m2_kg = check_number("prior_m2_kg", prior_m2_kg, 1e-7, 1.0, unit="m²/kg")  # (MIN_CB_M2_KG)
@@ -324,7 +381,7 @@ def fit_ballistic_coefficient(
         sets, abar, t_days = sets[cut:], abar[cut:], t_days[cut:]
     if len(sets) == 1:
         return _first_guess(sets[0], prior_m2_kg, abar, t_days, rejected)
-    out = _least_squares(sets, abar, t_days, at_utc, space_weather_file, prior_m2_kg, rejected)
+    out = _least_squares(sets, abar, t_days, at_utc, space_weather_file, prior_m2_kg, rejected, propagator)
     if thinned:
         out = replace(out, note=out.note + f" (thinned from {thinned + len(sets)} sets in the window)")
     return out
@@ -393,6 +450,7 @@ def _least_squares(
     space_weather_file: str | None,
     prior: float | None,
     rejected: list[Rejected],
+    propagator: str = "numerical",
 ) -> FitResult:
     guess = prior if prior is not None else bstar_ballistic_coefficient(sets[-1])
     if not math.isfinite(guess) or guess <= 0:
@@ -404,7 +462,7 @@ def _least_squares(
     cb = guess
     for _ in range(MAX_REJECTION_PASSES + 1):  # model fits, rejecting the worst outlier after each
         start = sets[int(np.argmax(used))]
-        prob = _Problem(sets, abar, start, space_weather_file, at_utc)
+        prob = _Problem(sets, abar, start, space_weather_file, at_utc, propagator)
         cb, offset, sens, model = _solve(prob, used, cb, prior)
         resid = abar - model - offset
         limit = max(OUTLIER_SIGMAS * _robust_sigma(resid[used]), OUTLIER_FLOOR_KM * 1e3)
@@ -429,7 +487,7 @@ def _least_squares(
     rho = min(max(_lag1(r), 0.0), 0.95)
     sigma_cb = math.sqrt(max(cov[1, 1], 0.0) * (1.0 + rho) / (1.0 - rho))
     span = float(t_days[used][-1] - t_days[used][0])
-    note = f"fit of the mean semi-major-axis decay over {span:.1f} days, {n} sets"
+    note = f"fit of the mean semi-major-axis decay over {span:.1f} days, {n} sets ({propagator} model)"
     if n < FEW_SETS:
         note += f" (few sets: the 1σ assumes {OUTLIER_FLOOR_KM * 1e3:.0f} m of noise in each set's ā)"
     return FitResult(
@@ -446,6 +504,7 @@ def _least_squares(
         (abar - R_EARTH_EQ_M) / 1e3,
         (model + offset - R_EARTH_EQ_M) / 1e3,
         used,
+        propagator,
     )
 
 
@@ -538,6 +597,7 @@ def _solve(
 __all__ = [
     "BSTAR_SIGMA_REL",
     "PRIOR_SIGMA_REL",
+    "PROPAGATORS",
     "FitResult",
     "Rejected",
     "bstar_ballistic_coefficient",

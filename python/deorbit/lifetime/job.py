@@ -173,16 +173,22 @@ def predict_lifetime(
         index_writer.start()
     prior = scn.prior_m2_kg()
     fit = None
-    if hist is not None:
-        LOG.info("fitting C_b to the %d sets at or before %s", len(hist), iso(at))
-        fit = fit_ballistic_coefficient(
+
+    def fit_with(propagator: str) -> Any:
+        LOG.info("fitting C_b to the %d sets at or before %s (%s model)", len(hist), iso(at), propagator)
+        return fit_ballistic_coefficient(
             hist,
             at,
             space_weather_file=source.table_path(None),
             prior_m2_kg=prior,
             span_days=scn.fit_span_days,
             reentry_altitude_km=scn.reentry_altitude_km,
+            propagator=propagator,
         )
+
+    # the fit's model is the prediction's propagator (under auto the averaged one first, as auto runs it)
+    if hist is not None:
+        fit = fit_with("numerical" if scn.method == "numerical" else "averaged")
         cb, sigma = fit.ballistic_coefficient_m2_kg, fit.sigma_m2_kg
     else:
         cb = prior  # type: ignore[assignment]
@@ -191,6 +197,11 @@ def predict_lifetime(
             sigma = PRIOR_SIGMA_REL * cb
     LOG.info("C_b %.4g ± %.2g m²/kg; propagating the nominal decay", cb, sigma)
     nominal = decay(scn, at, r, v, cb, source.table_path(scn.space_weather_member), scn.density_scale)
+    if hist is not None and scn.method == "auto" and nominal.method == "numerical":
+        # auto chose the numerical propagator (a lifetime under 30 days): fitted and predicted with it
+        fit = fit_with("numerical")
+        cb, sigma = fit.ballistic_coefficient_m2_kg, fit.sigma_m2_kg
+        nominal = decay(scn, at, r, v, cb, source.table_path(scn.space_weather_member), scn.density_scale)
     rows: list[dict[str, Any]] = []
     band = None
     if index_writer is not None:
@@ -392,6 +403,7 @@ def _summary(
         "ballistic_coefficient_m2_kg": cb,
         "ballistic_coefficient_sigma_m2_kg": sigma,
         "fit_method": fit.method if fit else "given",
+        "fit_propagator": fit.propagator if fit else None,
         "fit_note": fit.note if fit else "C_b from the given C_d A / m (no tracking data), with its prior 1σ",
         "fit_span_days": fit.span_days if fit else None,
         "fit_sets_used": fit.sets_used if fit else 0,
