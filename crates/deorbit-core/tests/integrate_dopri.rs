@@ -6,7 +6,8 @@ mod integrate_support;
 use deorbit_core::integrate::{integrate, AdaptiveOptions, DenseSegment, Method, Outcome};
 use integrate_support::{leo, log_slope, rel_pos_err, sci, Kepler, Orbit, State6};
 
-const METHODS: [(Method, f64); 2] = [
+const METHODS: [(Method, f64); 3] = [
+    (Method::BogackiShampine32, 3.0),
     (Method::DormandPrince54, 5.0),
     (Method::DormandPrince853, 8.0),
 ];
@@ -187,6 +188,7 @@ fn dense_output_as_accurate_as_the_steps() {
     for (method, factor) in [
         (Method::DormandPrince853, 3.0),
         (Method::DormandPrince54, 30.0),
+        (Method::BogackiShampine32, 30.0),
     ] {
         let opts = AdaptiveOptions {
             method,
@@ -210,6 +212,7 @@ fn dense_output_local_order() {
     // O(h^5) for DOPRI5's 4th-order extension and O(h^8) for DOP853's 7th-order one.
     let orbit = eccentric(0.1);
     for (method, expected) in [
+        (Method::BogackiShampine32, 4.0),
         (Method::DormandPrince54, 5.0),
         (Method::DormandPrince853, 8.0),
     ] {

@@ -26,7 +26,7 @@ use super::events::{Event, EventHit, EventTracker};
 use super::OdeSystem;
 use crate::error::{invalid, DeorbitError, Result};
 use nalgebra::SVector;
-use schemes::{Counted, Dp5, Dp853, Scheme, StepAt, Tol};
+use schemes::{Bs3, Counted, Dp5, Dp853, Scheme, StepAt, Tol};
 
 /// Non-finite trial steps (each 10x shorter) tolerated before giving up.
 pub const MAX_NON_FINITE_RETRIES: usize = 12;
@@ -38,6 +38,8 @@ const SAFETY: f64 = 0.9;
 crate::tagged_enum! {
     /// Adaptive Runge–Kutta scheme.
     pub enum Method: "method" {
+        /// Bogacki–Shampine 3(2).
+        BogackiShampine32 = "bs3",
         /// Dormand–Prince 5(4).
         DormandPrince54 = "dopri5",
         /// Dormand–Prince 8(5,3).
@@ -113,6 +115,9 @@ pub fn integrate<const N: usize, S: OdeSystem<N>>(
 ) -> Result<Outcome<N>> {
     validate(t0, &y0, t_end, opts)?;
     match opts.method {
+        Method::BogackiShampine32 => {
+            drive::<N, S, Bs3<N>>(sys, t0, y0, t_end, opts, events, on_step)
+        }
         Method::DormandPrince54 => drive::<N, S, Dp5<N>>(sys, t0, y0, t_end, opts, events, on_step),
         Method::DormandPrince853 => {
             drive::<N, S, Dp853<N>>(sys, t0, y0, t_end, opts, events, on_step)
@@ -557,7 +562,11 @@ mod tests {
 
     #[test]
     fn h_max_bounds_every_step() {
-        for method in [Method::DormandPrince54, Method::DormandPrince853] {
+        for method in [
+            Method::BogackiShampine32,
+            Method::DormandPrince54,
+            Method::DormandPrince853,
+        ] {
             let opts = AdaptiveOptions {
                 method,
                 h_max: 0.01,

@@ -1,7 +1,7 @@
 //! One step of DOPRI5 and of DOP853: stages, embedded error estimate, FSAL and dense output.
 //! The step-size driver in `dopri.rs` is generic over [`Scheme`].
 
-use super::tableau::{dp5, dp853};
+use super::tableau::{bs3, dp5, dp853};
 use crate::integrate::dense::DenseSegment;
 use crate::integrate::OdeSystem;
 use nalgebra::SVector;
@@ -130,6 +130,75 @@ pub(super) trait Scheme<const N: usize>: Sized {
         _t_new: f64,
         _seg: &mut DenseSegment<N>,
     ) -> bool {
+        true
+    }
+}
+
+/// Bogacki–Shampine 3(2) with FSAL and the cubic Hermite interpolant as dense output (3
+/// evaluations per step): for right-hand sides so costly, and steps held so short by other
+/// limits, that a higher order buys nothing. Its embedded error estimate of y' = λy is
+/// −z³(1 + z)/48 (z = λh): blind at z = −1, so on a strongly damped linear mode it can accept
+/// a step near λh = −1 with an error it does not see. The averaged propagator's decay has
+/// λ > 0 (the density grows as the orbit sinks) and |λh| ≪ 1 in its other elements.
+pub(super) struct Bs3<const N: usize> {
+    k: [SVector<f64, N>; bs3::STAGES],
+}
+
+impl<const N: usize> Scheme<N> for Bs3<N> {
+    const ORDER: i32 = 3;
+    const EXPONENT: f64 = 1.0 / 3.0 - 0.75 * 0.08;
+    const BETA: f64 = 0.08;
+    const FAC_MIN: f64 = 0.2;
+    const FAC_MAX: f64 = 5.0;
+
+    fn new(f0: SVector<f64, N>) -> Self {
+        let mut k = [SVector::zeros(); bs3::STAGES];
+        k[0] = f0;
+        Bs3 { k }
+    }
+
+    fn set_f0(&mut self, f0: SVector<f64, N>) {
+        self.k[0] = f0;
+    }
+
+    fn trial<S: OdeSystem<N>>(
+        &mut self,
+        rhs: &mut Counted<S>,
+        at: StepAt<N>,
+        tol: Tol,
+    ) -> Option<Trial<N>> {
+        let k = &mut self.k;
+        for i in 1..bs3::STAGES {
+            let yi = at.stage_state(&bs3::A[i], k, i);
+            k[i] = rhs.f(at.time(bs3::C[i]), &yi);
+        }
+        // Stage 4 evaluates at the 3rd-order solution (row 4 of A = B).
+        let y_new = at.stage_state(&bs3::B, k, bs3::STAGES - 1);
+        let e = combine(&bs3::E, k) * at.h;
+        let mut sum = 0.0;
+        for i in 0..N {
+            let r = e[i] / tol.scale(at.y[i], y_new[i]);
+            sum += r * r;
+        }
+        let err = (sum / N.max(1) as f64).sqrt();
+        (err.is_finite() && all_finite(&y_new)).then_some(Trial { y_new, err })
+    }
+
+    fn accept<S: OdeSystem<N>>(
+        &mut self,
+        _rhs: &mut Counted<S>,
+        at: StepAt<N>,
+        y_new: &SVector<f64, N>,
+        t_new: f64,
+        _dense: bool,
+        seg: &mut DenseSegment<N>,
+    ) -> bool {
+        let f_new = self.k[bs3::STAGES - 1];
+        seg.set_hermite(at.t, at.h, t_new, (at.y, &self.k[0]), (y_new, &f_new), 4);
+        if !seg.is_finite() {
+            return false;
+        }
+        self.k[0] = f_new;
         true
     }
 }

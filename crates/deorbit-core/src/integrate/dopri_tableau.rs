@@ -1,4 +1,5 @@
-//! Butcher tableaus of Dormand–Prince 5(4) and DOP853 8(5,3), with their continuous extensions.
+//! Butcher tableaus of Bogacki–Shampine 3(2), Dormand–Prince 5(4) and DOP853 8(5,3), with the
+//! continuous extensions of the last two.
 //!
 //! Sources (published mathematical constants, entered by hand):
 //! * DOPRI5: Dormand & Prince (1980), J. Comp. Appl. Math. 6; dense output of order 4 from
@@ -32,6 +33,35 @@ const fn sparse<const S: usize>(entries: &[(usize, f64)]) -> [f64; S] {
         n += 1;
     }
     v
+}
+
+/// Bogacki–Shampine 3(2), 4 stages (stage 4 is the FSAL evaluation at the new point):
+/// Bogacki & Shampine (1989), Appl. Math. Lett. 2(4), 321–325.
+pub(super) mod bs3 {
+    use super::{lower, sparse};
+
+    pub const STAGES: usize = 4;
+
+    pub const C: [f64; STAGES] = [0.0, 0.5, 0.75, 1.0];
+
+    pub const A: [[f64; STAGES]; STAGES] = lower(&[
+        (2, 1, 0.5),
+        (3, 2, 0.75),
+        (4, 1, 2.0 / 9.0),
+        (4, 2, 1.0 / 3.0),
+        (4, 3, 4.0 / 9.0),
+    ]);
+
+    /// The third-order weights (row 4 of A).
+    pub const B: [f64; STAGES] = sparse(&[(1, 2.0 / 9.0), (2, 1.0 / 3.0), (3, 4.0 / 9.0)]);
+
+    /// B minus the second-order weights (7/24, 1/4, 1/3, 1/8).
+    pub const E: [f64; STAGES] = sparse(&[
+        (1, 2.0 / 9.0 - 7.0 / 24.0),
+        (2, 1.0 / 3.0 - 0.25),
+        (3, 4.0 / 9.0 - 1.0 / 3.0),
+        (4, -0.125),
+    ]);
 }
 
 /// Dormand–Prince 5(4), 7 stages (stage 7 is the FSAL evaluation at the new point).

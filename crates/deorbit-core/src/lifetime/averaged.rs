@@ -39,8 +39,8 @@ pub type AveragedState = SVector<f64, AVERAGED_DIM>;
 /// Scale of each component of the integrator's state `[a/R_eq, ξ, η, i, Ω, θ]`: the error
 /// control applies one tolerance to the scaled state, so these set what it means per element.
 /// The semi-major axis decides the lifetime; ξ, η, i, Ω and θ only set where the ring is, and a
-/// looser tolerance there (10× on e and i: 1e-6, ≈ 7 m of perigee height at the default
-/// tolerance 1e-7; 100× on Ω and θ: 1e-5 rad of local time or of perigee direction) lets the
+/// looser tolerance there (10× on e and i: 3e-6, ≈ 20 m of perigee height at the default
+/// tolerance 3e-7; 100× on Ω and θ: 3e-5 rad of local time or of perigee direction) lets the
 /// steps grow.
 pub const STATE_SCALE: [f64; AVERAGED_DIM] = [1.0 / R_EARTH_EQ_M, 0.1, 0.1, 0.1, 0.01, 0.01];
 
@@ -92,7 +92,7 @@ pub const STEPS_PER_LONG_PERIOD: f64 = 4.0;
 /// J2 secular motion: the turning of the perigee (2π/|ω̇|: the perigee's latitude and local time,
 /// and so its density, go round) and of the orbit plane against the Sun (2π/|Ω̇ − n_⊙|: the
 /// day–night bulge seen by the ring). The averaged steps are held to a quarter of it
-/// ([`STEPS_PER_LONG_PERIOD`]): longer steps sample that wave too coarsely for DOPRI5's error
+/// ([`STEPS_PER_LONG_PERIOD`]): longer steps sample that wave too coarsely for the embedded error
 /// estimate to see it (steps of 50–70 days, half the 112-day apsidal period of Delfi-n3Xt, were
 /// taken at rtol 1e-7 and lost up to 1.5 % of the lifetime).
 pub fn long_period_s(el: &MeanElements) -> f64 {

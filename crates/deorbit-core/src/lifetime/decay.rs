@@ -9,11 +9,11 @@ use crate::environment::space_weather::{
 };
 use crate::error::{invalid, DeorbitError, Result};
 use crate::frames::TerrestrialFrame;
-use crate::integrate::{integrate, AdaptiveOptions, Event, Method};
+use crate::integrate::{integrate, AdaptiveOptions, Event};
 use crate::lifetime::averaged::{self, AveragedDynamics, HandoverEvent};
 use crate::lifetime::mean::{altitudes_km, average_revolution, dcm_gcrf_f, MeanElements};
 use crate::lifetime::{
-    DecayMethod, AUTO_NUMERICAL_BELOW_S, DEFAULT_HANDOVER_MARGIN_M,
+    DecayMethod, AUTO_NUMERICAL_BELOW_S, AVERAGED_METHOD, AVERAGED_RTOL, DEFAULT_HANDOVER_MARGIN_M,
     HANDOVER_DECAY_PER_REVOLUTION_M, HANDOVER_PERIGEE_MARGIN_M, SAMPLES_PER_REVOLUTION,
 };
 use crate::limits::limit;
@@ -45,8 +45,8 @@ pub struct DecayConfig {
     /// Hand-over to the numerical propagator when the mean apogee is this far above the
     /// re-entry altitude.
     pub handover_margin_m: f64,
-    /// Tolerance of the averaged integration (DOPRI5 on the scaled state of
-    /// [`averaged::STATE_SCALE`]; relative in a).
+    /// Tolerance of the averaged integration ([`AVERAGED_METHOD`] on the scaled state of
+    /// [`averaged::STATE_SCALE`]; relative in a; default [`AVERAGED_RTOL`]).
     pub averaged_rtol: f64,
     /// Longest averaged step (s); the steps are also held to a quarter of the ring's shortest
     /// long period ([`averaged::long_period_s`]).
@@ -69,7 +69,7 @@ impl DecayConfig {
             max_duration_s: 100.0 * 365.25 * DAY_S,
             record_step_s: None,
             handover_margin_m: DEFAULT_HANDOVER_MARGIN_M,
-            averaged_rtol: 1.0e-7,
+            averaged_rtol: AVERAGED_RTOL,
             averaged_max_step_s: 90.0 * DAY_S,
             averaged_nodes: None,
         }
@@ -218,10 +218,13 @@ fn table_of(text: &Option<String>) -> Result<Arc<CssiTable>> {
 /// and the averages of the J2 short-period terms vanish.
 const REVOLUTIONS_PER_PIECE: f64 = 8.0;
 
-/// Tolerance of the hand-over's two correction revolutions (the numerical phases proper run at the
-/// propagator's 1e-10): each only measures the one-revolution mean of a trial state, to correct its
-/// a, e_x, e_y by the difference, and DOP853 at 1e-8 gives that mean within millimetres (a
-/// hundredth of the corrections' own residual); the re-entry times change by under a minute.
+/// Tolerance of what follows the averaged phase (a numerical prediction runs at the propagator's
+/// 1e-10): the hand-over's two correction revolutions, which only measure the one-revolution mean of
+/// a trial state to correct its a, e_x, e_y by the difference (DOP853 at 1e-8 gives that mean within
+/// millimetres, a hundredth of the corrections' own residual), and the last revolutions down to the
+/// re-entry altitude. Against 1e-10 for that descent, the 50 runs of the Delfi-n3Xt benchmark case
+/// re-enter within 0.15 s of the same instants (in 50 instead of 99 steps); the corrections at 1e-8
+/// instead of 1e-10 moved the re-entry times by under a minute.
 const HANDOVER_CORRECTION_RTOL: f64 = 1e-8;
 const HANDOVER_CORRECTION_ATOL_M: f64 = 1e-2;
 
@@ -229,7 +232,7 @@ const HANDOVER_CORRECTION_ATOL_M: f64 = 1e-2;
 struct Context {
     epoch: Epoch,
     numerical: Propagator,
-    /// The same model at [`HANDOVER_CORRECTION_RTOL`], for the hand-over's correction revolutions.
+    /// The same model at [`HANDOVER_CORRECTION_RTOL`], for what follows the averaged phase.
     correction: Propagator,
     table: Arc<CssiTable>,
     dcm_gcrf_f: Matrix3,
@@ -321,13 +324,15 @@ impl Context {
 
     /// Numerical propagation from (t0, r, v) for at most `duration_s`, stopping at the re-entry
     /// altitude, in pieces of [`REVOLUTIONS_PER_PIECE`]; every whole revolution is averaged
-    /// into one record of `out`.
+    /// into one record of `out`. `coarse`: at [`HANDOVER_CORRECTION_RTOL`] (after a hand-over).
+    #[allow(clippy::too_many_arguments)]
     fn numerical(
         &mut self,
         t0: f64,
         r: Vector3,
         v: Vector3,
         duration_s: f64,
+        coarse: bool,
         out: &mut DecayOutcome,
         progress: &mut dyn FnMut(f64) -> bool,
     ) -> Result<Segment> {
@@ -342,7 +347,7 @@ impl Context {
             let (r, v) = seg.end_state;
             let revolutions = REVOLUTIONS_PER_PIECE * Self::period_s(&r, &v);
             let piece = (t_end - seg.end_t_s).min(revolutions);
-            let next = self.numerical_piece(seg.end_t_s, r, v, piece, out, progress)?;
+            let next = self.numerical_piece(seg.end_t_s, r, v, piece, coarse, out, progress)?;
             seg = Segment {
                 steps: seg.steps + next.steps,
                 ..next
@@ -351,12 +356,14 @@ impl Context {
         Ok(seg)
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn numerical_piece(
         &mut self,
         t0: f64,
         r: Vector3,
         v: Vector3,
         duration_s: f64,
+        coarse: bool,
         out: &mut DecayOutcome,
         progress: &mut dyn FnMut(f64) -> bool,
     ) -> Result<Segment> {
@@ -375,7 +382,12 @@ impl Context {
         };
         let horizon = self.horizon_s;
         let mut n = 0u64;
-        let res = self.numerical.run_with(&req, &mut |seg| {
+        let propagator = if coarse {
+            &mut self.correction
+        } else {
+            &mut self.numerical
+        };
+        let res = propagator.run_with(&req, &mut |seg| {
             n += 1;
             !n.is_multiple_of(200) || progress((t0 + seg.t1) / horizon)
         })?;
@@ -514,6 +526,7 @@ fn run_numerical(
         cfg.r0_gcrf_m,
         cfg.v0_gcrf_m_s,
         ctx.horizon_s,
+        false,
         &mut out,
         progress,
     )?;
@@ -572,7 +585,7 @@ fn run_averaged(
         ring: Vec::new(),
     };
     let opts = AdaptiveOptions {
-        method: Method::DormandPrince54,
+        method: AVERAGED_METHOD,
         rtol: cfg.averaged_rtol,
         atol: cfg.averaged_rtol,
         h_init: Some(DAY_S.min(ctx.horizon_s - t_mean0)),
@@ -662,7 +675,7 @@ fn run_averaged(
         guess.ey += el_h.ey + rates[2] * dt - m.ey;
     }
     let (r, v) = to_gcrf(&guess);
-    let seg = ctx.numerical(t_h, r, v, horizon - t_h, &mut out, progress)?;
+    let seg = ctx.numerical(t_h, r, v, horizon - t_h, true, &mut out, progress)?;
     out.numerical_steps += seg.steps;
     out.reentry_time_s = seg.reentry_time_s;
     out.reentered = seg.reentry_time_s.is_some();
