@@ -87,6 +87,34 @@ fn all_finite<const N: usize>(v: &SVector<f64, N>) -> bool {
     v.iter().all(|x| x.is_finite())
 }
 
+/// An embedded pair's (A, c, b, e = b − b̂) of M stages.
+type Tableau<'a, const M: usize> = (&'a [[f64; M]; M], &'a [f64; M], &'a [f64; M], &'a [f64; M]);
+
+/// The trial step of an FSAL pair whose last stage is the derivative at the new solution (its row
+/// of `a` is the solution's weights `b`): stages 2..M into `k` (k[0] is the step's start
+/// derivative), the solution, and the RMS error norm of `h Σ e_j k_j` (DOPRI5, BS3).
+fn fsal_trial<S: OdeSystem<N>, const N: usize, const M: usize>(
+    k: &mut [SVector<f64, N>; M],
+    (a, c, b, e): Tableau<M>,
+    rhs: &mut Counted<S>,
+    at: StepAt<N>,
+    tol: Tol,
+) -> Option<Trial<N>> {
+    for i in 1..M {
+        let yi = at.stage_state(&a[i], k, i);
+        k[i] = rhs.f(at.time(c[i]), &yi);
+    }
+    let y_new = at.stage_state(b, k, M - 1);
+    let err_vec = combine(e, k) * at.h;
+    let mut sum = 0.0;
+    for i in 0..N {
+        let r = err_vec[i] / tol.scale(at.y[i], y_new[i]);
+        sum += r * r;
+    }
+    let err = (sum / N.max(1) as f64).sqrt();
+    (err.is_finite() && all_finite(&y_new)).then_some(Trial { y_new, err })
+}
+
 /// An embedded Runge–Kutta pair with FSAL and dense output.
 pub(super) trait Scheme<const N: usize>: Sized {
     /// Order of the propagated solution (starting-step heuristic).
@@ -167,21 +195,14 @@ impl<const N: usize> Scheme<N> for Bs3<N> {
         at: StepAt<N>,
         tol: Tol,
     ) -> Option<Trial<N>> {
-        let k = &mut self.k;
-        for i in 1..bs3::STAGES {
-            let yi = at.stage_state(&bs3::A[i], k, i);
-            k[i] = rhs.f(at.time(bs3::C[i]), &yi);
-        }
-        // Stage 4 evaluates at the 3rd-order solution (row 4 of A = B).
-        let y_new = at.stage_state(&bs3::B, k, bs3::STAGES - 1);
-        let e = combine(&bs3::E, k) * at.h;
-        let mut sum = 0.0;
-        for i in 0..N {
-            let r = e[i] / tol.scale(at.y[i], y_new[i]);
-            sum += r * r;
-        }
-        let err = (sum / N.max(1) as f64).sqrt();
-        (err.is_finite() && all_finite(&y_new)).then_some(Trial { y_new, err })
+        // stage 4 evaluates at the 3rd-order solution (row 4 of A = B)
+        fsal_trial(
+            &mut self.k,
+            (&bs3::A, &bs3::C, &bs3::B, &bs3::E),
+            rhs,
+            at,
+            tol,
+        )
     }
 
     fn accept<S: OdeSystem<N>>(
@@ -231,21 +252,14 @@ impl<const N: usize> Scheme<N> for Dp5<N> {
         at: StepAt<N>,
         tol: Tol,
     ) -> Option<Trial<N>> {
-        let k = &mut self.k;
-        for i in 1..dp5::STAGES {
-            let yi = at.stage_state(&dp5::A[i], k, i);
-            k[i] = rhs.f(at.time(dp5::C[i]), &yi);
-        }
-        // Stage 7 evaluates at the 5th-order solution (row 7 of A = B).
-        let y_new = at.stage_state(&dp5::B, k, dp5::STAGES - 1);
-        let e = combine(&dp5::E, k) * at.h;
-        let mut sum = 0.0;
-        for i in 0..N {
-            let r = e[i] / tol.scale(at.y[i], y_new[i]);
-            sum += r * r;
-        }
-        let err = (sum / N.max(1) as f64).sqrt();
-        (err.is_finite() && all_finite(&y_new)).then_some(Trial { y_new, err })
+        // stage 7 evaluates at the 5th-order solution (row 7 of A = B)
+        fsal_trial(
+            &mut self.k,
+            (&dp5::A, &dp5::C, &dp5::B, &dp5::E),
+            rhs,
+            at,
+            tol,
+        )
     }
 
     fn accept<S: OdeSystem<N>>(
