@@ -356,6 +356,26 @@ def test_bulk_parse_equals_the_row_by_row_parse(as_of):
         cssi.parse_table(bad, "t")
 
 
+def test_bulk_row_formatting_equals_format_row():
+    """The rows of a forecast table formatted at once are the text of format_row, row by row: halves at the
+    0.1 sfu rounding, negative zero, NaN, ap beyond the Kp table, whole and half ap."""
+    rng = np.random.default_rng(7)
+    n = 400
+    mjd = 40000 + np.sort(rng.choice(60000, n, replace=False))
+    ap = np.concatenate([rng.uniform(0.0, 450.0, n - 6), [0.5, 1.5, 2.5, 399.5, 400.0, 407.0]])
+    cols = [rng.uniform(60.0, 300.0, n) for _ in range(6)]
+    cols[0][:5] = [70.25, 70.35, -0.0, -0.04, np.nan]
+    cols[3][:4] = [0.05, 0.15, 99.95, 1e-9]
+    got = cssi.format_rows(mjd, ap, tuple(cols[:3]), tuple(cols[3:]))
+    want = [
+        cssi.format_row(int(d), np.full(8, a), a, (c[0], c[1], c[2]), (c[3], c[4], c[5]))
+        for d, a, *c in zip(mjd, ap, *cols, strict=True)
+    ]
+    assert got == want
+    with pytest.raises(ValueError):
+        cssi.format_rows(mjd, ap[:-1], tuple(cols[:3]), tuple(cols[3:]))
+
+
 def test_a_written_index_gives_the_same_tables_and_is_not_used_when_stale(tmp_path):
     # a campaign's workers read the parent's as-of tables through the index instead of building the forecast
     kw = {"horizon_years": 3.0, "cache_dir": tmp_path}

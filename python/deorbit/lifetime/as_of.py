@@ -153,18 +153,14 @@ def _table(ctx, f_fc: np.ndarray, a_fc: np.ndarray, what: str) -> str:
     ]
     last_daily_month = int(sc.month_of_mjd(np.array([e + DAILY_FORECAST_DAYS]))[0])
     daily_end = int(sc.mjd_of_month_start(last_daily_month + 1))  # first day of the monthly rows
-    daily, monthly = [], []
-    for k, d in enumerate(days[: daily_end - e - 1]):
-        j = h + k
-        daily.append(
-            cssi.format_row(
-                int(d),
-                np.full(8, a_fc[k]),
-                a_fc[k],
-                (f_fc[k], ctr[j], lst[j]),
-                (adj_all[j], ctr_adj[j], lst_adj[j]),
-            )
-        )
+    nd = daily_end - e - 1  # daily forecast rows
+    daily = cssi.format_rows(
+        days[:nd],
+        a_fc[:nd],
+        (f_fc[:nd], ctr[h : h + nd], lst[h : h + nd]),
+        (adj_all[h : h + nd], ctr_adj[h : h + nd], lst_adj[h : h + nd]),
+    )
+    monthly: list[str] = []
     # monthly rows: the means of the daily values over each calendar month up to the one holding end_day
     last_month = int(sc.month_of_mjd(np.array([end_day]))[0])
     months = np.arange(last_daily_month + 1, last_month + 1)
@@ -186,17 +182,7 @@ def _table(ctx, f_fc: np.ndarray, a_fc: np.ndarray, what: str) -> str:
             means(ctr_adj, h),
             means(lst_adj, h),
         ]
-        for k, start in enumerate(starts):
-            ap = float(cols[0][k])
-            monthly.append(
-                cssi.format_row(
-                    int(start),
-                    np.full(8, ap),
-                    ap,
-                    (cols[1][k], cols[2][k], cols[3][k]),
-                    (cols[4][k], cols[5][k], cols[6][k]),
-                )
-            )
+        monthly = cssi.format_rows(starts, cols[0], (cols[1], cols[2], cols[3]), (cols[4], cols[5], cols[6]))
     return cssi.table_text(
         header + [f"This table: {what}."],
         {"OBSERVED": observed, "DAILY_PREDICTED": daily, "MONTHLY_PREDICTED": monthly},

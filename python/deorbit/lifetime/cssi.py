@@ -260,6 +260,39 @@ def format_row(
     )
 
 
+@lru_cache(maxsize=65536)
+def _row_date(mjd: int) -> str:
+    """The date and Bartels columns of a row (the same days recur in every member's table of an ensemble)."""
+    y, m, d = date_of_mjd(mjd)
+    n = mjd - _BARTELS_EPOCH_MJD
+    return f"{y:4d} {m:02d} {d:02d}{n // 27 + 1:5d}{n % 27 + 1:3d}"
+
+
+@lru_cache(maxsize=4096)
+def _row_ap(ap: int) -> str:
+    """Kp × 10 (eight slots and their sum), ap (eight slots and the daily Ap) of a forecast day whose eight
+    3-hourly ap are all `ap`, then Cp, C9, ISN (0) and the adjusted F10.7's format string."""
+    k = _kp10_of_int(ap)
+    return f"{k:3d}" * 8 + f"{8 * k:4d}" + f"{ap:4d}" * 8 + f"{ap:4d}{0.0:4.1f}{0:2d}{0:4d}"
+
+
+def format_rows(
+    mjd: np.ndarray, ap: np.ndarray, f107: tuple[np.ndarray, ...], adj: tuple[np.ndarray, ...]
+) -> list[str]:
+    """:func:`format_row` of many forecast days at once, each with one ap in all eight slots (the same text:
+    ``format_row(mjd[i], np.full(8, ap[i]), ap[i], (f107[0][i], ...), (adj[0][i], ...))``)."""
+    days = np.asarray(mjd, dtype=np.int64).tolist()
+    aps = [round(a) for a in np.asarray(ap, dtype=float).tolist()]
+    cols = [np.asarray(c, dtype=float).tolist() for c in (*adj, *f107)]
+    if not all(len(c) == len(days) for c in (aps, *cols)):
+        raise ValueError("format_rows: columns of different lengths")
+    # "%6.1f" formats a float as the format spec "6.1f" does (the same conversion)
+    return [
+        f"{_row_date(d)}{_row_ap(a)}%6.1f 0%6.1f%6.1f%6.1f%6.1f%6.1f" % (a0, a1, a2, f0, f1, f2)
+        for d, a, a0, a1, a2, f0, f1, f2 in zip(days, aps, *cols, strict=True)
+    ]
+
+
 def with_centred(line: str, ctr81_obs: float, ctr81_adj: float) -> str:
     """An observed row with its two centred 81-day means replaced (the rest as published)."""
     head, middle, tail = _observed_parts(line)
