@@ -16,6 +16,18 @@ def _dates(at: datetime, days: np.ndarray) -> list[datetime]:
     return [at + timedelta(days=float(d)) for d in np.asarray(days, dtype=float)]
 
 
+def _save(fig: Any, path: Path) -> None:
+    """Lays ``fig`` out (tight) and writes it as a PNG at 110 dpi, then closes it."""
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    # tight_layout leaves a placeholder layout engine, for which savefig draws the whole figure once more
+    # before drawing it for the file (needed only for a layout computed at draw time): the layout is done
+    fig.set_layout_engine(None)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def lifetime_plots(pred: Any, out_dir: Path) -> list[str]:
     """Writes decay.png, space_weather.png, reentry_histogram.png and, where the ballistic coefficient was fitted
     to the element sets, fit_residuals.png; returns their names."""
@@ -76,9 +88,7 @@ def lifetime_plots(pred: Any, out_dir: Path) -> list[str]:
     ax.set_title(f"{title}: decay, prediction at {s['at_utc'][:16]}")
     ax.legend(fontsize=8)
     fig.autofmt_xdate()
-    fig.tight_layout()
-    fig.savefig(out_dir / "decay.png", dpi=110)
-    plt.close(fig)
+    _save(fig, out_dir / "decay.png")
     names.append("decay.png")
 
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
@@ -97,9 +107,7 @@ def lifetime_plots(pred: Any, out_dir: Path) -> list[str]:
     )
     a2.set_xlim(at - timedelta(days=max(60.0, 0.3 * last)), at + timedelta(days=1.1 * last + 5.0))
     a1.set_title(f"space weather: {pred.source.label}", fontsize=8, wrap=True)
-    fig.tight_layout()
-    fig.savefig(out_dir / "space_weather.png", dpi=110)
-    plt.close(fig)
+    _save(fig, out_dir / "space_weather.png")
     names.append("space_weather.png")
 
     fig, ax = plt.subplots(figsize=(8, 4.5))
@@ -126,9 +134,7 @@ def lifetime_plots(pred: Any, out_dir: Path) -> list[str]:
     ax.set_xlabel("re-entry epoch (UTC)")
     ax.set_ylabel("runs")
     ax.set_title(f"{title}: re-entry epochs of {s['runs']} runs (median, 5 %, 95 %)")
-    fig.tight_layout()
-    fig.savefig(out_dir / "reentry_histogram.png", dpi=110)
-    plt.close(fig)
+    _save(fig, out_dir / "reentry_histogram.png")
     names.append("reentry_histogram.png")
 
     if fit is None or not fit.t_days.size or fit.method != "decay fit":
@@ -143,9 +149,7 @@ def lifetime_plots(pred: Any, out_dir: Path) -> list[str]:
     ax.set_xlabel("days before the prediction epoch")
     ax.set_ylabel("ā observed − fitted [m]")
     ax.set_title(f"{title}: fit residuals, C_b = {fit.ballistic_coefficient_m2_kg:.4g} ± {fit.sigma_m2_kg:.2g} m²/kg")
-    fig.tight_layout()
-    fig.savefig(out_dir / "fit_residuals.png", dpi=110)
-    plt.close(fig)
+    _save(fig, out_dir / "fit_residuals.png")
     names.append("fit_residuals.png")
     return names
 
