@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 from datetime import UTC, datetime
 from pathlib import Path
 
@@ -354,6 +355,40 @@ def test_bulk_parse_equals_the_row_by_row_parse(as_of):
     assert cssi._parse_table_fast(bad) is None
     with pytest.raises(DataError, match=f"line {k + 1}"):
         cssi.parse_table(bad, "t")
+
+
+def test_bulk_parse_of_unusual_rows_equals_the_row_by_row_parse(as_of):
+    """Rows the C reader (np.loadtxt) takes whole or leaves to the row-by-row split: extra columns on one
+    row or all, a signed integer column, tabs and other whitespace, a digit group separator; the same
+    values as the checked parse, or the same error."""
+    lines = as_of.table_text(None).splitlines()
+    i = next(k for k, line in enumerate(lines) if line.startswith("BEGIN OBSERVED")) + 3
+
+    def changed(f):
+        out = list(lines)
+        out[i] = f(out[i])
+        return "\n".join(out) + "\n"
+
+    texts = [
+        changed(lambda s: s + " 7"),
+        "\n".join(s + " 9" if s[:1].isdigit() else s for s in lines) + "\n",
+        changed(lambda s: "+" + s),
+        changed(lambda s: s.replace(" ", "\t", 3)),
+        changed(lambda s: s[:20] + "\x1f" + s[21:]),
+        changed(lambda s: s.rsplit(None, 1)[0] + " 1_0.5"),
+        changed(lambda s: s.rsplit(None, 1)[0] + " -1.0"),
+        changed(lambda s: s.split(None, 1)[0] + ".0 " + s.split(None, 1)[1]),
+    ]
+    for text in texts:
+        try:
+            slow = cssi._parse_table_checked(text, "t")
+        except DataError as exc:
+            with pytest.raises(DataError, match=re.escape(str(exc))):
+                cssi.parse_table(text, "t")
+            continue
+        fast = cssi.parse_table(text, "t")
+        assert np.array_equal(fast.mjd, slow.mjd) and np.array_equal(fast.values, slow.values)
+        assert np.array_equal(fast.section, slow.section) and fast.lines == slow.lines
 
 
 def test_bulk_row_formatting_equals_format_row():

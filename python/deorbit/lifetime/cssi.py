@@ -148,15 +148,17 @@ def _parse_table_fast(text: str) -> CssiRows | None:
     rows = list(_data_lines(text))
     if not rows:
         return None
-    tokens = [line.split()[:N_COLUMNS] for _, line, _, _ in rows]
-    if min(len(t) for t in tokens) < N_COLUMNS:
-        return None
-    if not all(x.isdigit() for t in tokens for x in t[:5]):  # the integer columns: digits only
-        return None
-    try:
-        values = np.array([x for t in tokens for x in t], dtype=float).reshape(len(tokens), N_COLUMNS)
-    except ValueError:
-        return None
+    values = _values_uniform([line for _, line, _, _ in rows])
+    if values is None:  # rows of different numbers of columns, or a token np.loadtxt does not take
+        tokens = [line.split()[:N_COLUMNS] for _, line, _, _ in rows]
+        if min(len(t) for t in tokens) < N_COLUMNS:
+            return None
+        if not all(x.isdigit() for t in tokens for x in t[:5]):  # the integer columns: digits only
+            return None
+        try:
+            values = np.array([x for t in tokens for x in t], dtype=float).reshape(len(tokens), N_COLUMNS)
+        except ValueError:
+            return None
     ints = values[:, :5].astype(np.int64)
     if not (np.isfinite(values).all() and (values >= 0.0).all()):
         return None
@@ -172,6 +174,22 @@ def _parse_table_fast(text: str) -> CssiRows | None:
     if (same & (np.diff(mjd) <= 0)).any():
         return None
     return CssiRows(mjd.astype(np.int64), values, section, [raw.rstrip("\n") for _, _, raw, _ in rows])
+
+
+def _values_uniform(lines: list[str]) -> np.ndarray | None:
+    """The first N_COLUMNS numbers of every row where all rows hold the same number (at least N_COLUMNS) of
+    whitespace-separated tokens, the first five digits only: read by np.loadtxt (in C; each token converted
+    as float() converts it); None otherwise, or where np.loadtxt does not take a token (the caller then
+    splits row by row)."""
+    if not "".join(t for line in lines for t in line.split(None, 5)[:5]).isdigit():
+        return None  # (tokens are never empty: their concatenation is digits only if each one is)
+    try:
+        values = np.loadtxt(lines, dtype=float, comments=None, ndmin=2)
+    except ValueError:
+        return None
+    if values.shape != (len(lines), values.shape[1]) or values.shape[1] < N_COLUMNS:
+        return None
+    return np.ascontiguousarray(values[:, :N_COLUMNS])
 
 
 def _parse_table_checked(text: str, where: str) -> CssiRows:
