@@ -41,6 +41,7 @@ SGP4_ERRORS = {
 _JD_UNIX = 2440587.5
 LOG = logging.getLogger("deorbit.lifetime")
 _DAY_S = DAY_S
+_UNIX_EPOCH = datetime(1970, 1, 1, tzinfo=UTC)
 
 
 class TrackingDataError(InputError):
@@ -250,11 +251,22 @@ class _Rejected(TrackingDataError):
     """An element set SGP4 rejects at its own epoch (skipped by :func:`read_tracking`)."""
 
 
-def _set_from_lines(path: str, n1: int, l1: str, l2: str, name: str | None) -> ElementSet:
-    from sgp4.api import Satrec
+_SATREC = None
 
+
+def _satrec():
+    """sgp4's Satrec class (imported on first use)."""
+    global _SATREC
+    if _SATREC is None:
+        from sgp4.api import Satrec
+
+        _SATREC = Satrec
+    return _SATREC
+
+
+def _set_from_lines(path: str, n1: int, l1: str, l2: str, name: str | None) -> ElementSet:
     try:
-        sat = Satrec.twoline2rv(l1, l2)
+        sat = _satrec().twoline2rv(l1, l2)
     except (ValueError, IndexError) as exc:
         raise TrackingDataError(f"{path}: line {n1}: not a valid element set ({exc})") from None
     if sat.error != 0:
@@ -262,6 +274,25 @@ def _set_from_lines(path: str, n1: int, l1: str, l2: str, name: str | None) -> E
             f"{path}: line {n1}: SGP4 rejects this element set "
             f"(error {sat.error}: {SGP4_ERRORS.get(sat.error, 'unknown')})"
         )
+    epochdays, inclo = float(sat.epochdays), float(sat.inclo)  # type: ignore[attr-defined]
+    fields = (epochdays, sat.bstar, sat.ndot, inclo, sat.nodeo, sat.argpo, sat.mo, sat.no_kozai)  # type: ignore[attr-defined]
+    if not all(map(math.isfinite, fields)):
+        _name_the_field(path, n1, sat)
+    if not 1.0 <= epochdays < 367.0:
+        raise TrackingDataError(
+            f"{path}: line {n1}: the epoch's day of the year (columns 21-32) must be from 1 to 366.99999999, "
+            f"got {l1[20:32].strip()!r}"
+        )
+    if not 0.0 <= math.degrees(inclo) <= 180.0:
+        raise TrackingDataError(
+            f"{path}: line {n1 + 1}: the inclination (columns 9-16) must be from 0 to 180 degrees, "
+            f"got {l2[8:16].strip()!r}"
+        )
+    return element_set(sat, l1[2:7].strip(), n1, name)
+
+
+def _name_the_field(path: str, n1: int, sat: object) -> None:
+    """Raises the error naming the first field of ``sat`` that is not a number."""
     for line_no, field_name, cols, value in (
         (n1, "the epoch's day of the year", "21-32", sat.epochdays),  # type: ignore[attr-defined]
         (n1, "B*", "54-61", sat.bstar),  # type: ignore[attr-defined]
@@ -274,24 +305,13 @@ def _set_from_lines(path: str, n1: int, l1: str, l2: str, name: str | None) -> E
     ):
         if not math.isfinite(float(value)):
             raise TrackingDataError(f"{path}: line {line_no}: {field_name} (columns {cols}) is not a number")
-    if not 1.0 <= float(sat.epochdays) < 367.0:  # type: ignore[attr-defined]
-        raise TrackingDataError(
-            f"{path}: line {n1}: the epoch's day of the year (columns 21-32) must be from 1 to 366.99999999, "
-            f"got {l1[20:32].strip()!r}"
-        )
-    if not 0.0 <= math.degrees(float(sat.inclo)) <= 180.0:  # type: ignore[attr-defined]
-        raise TrackingDataError(
-            f"{path}: line {n1 + 1}: the inclination (columns 9-16) must be from 0 to 180 degrees, "
-            f"got {l2[8:16].strip()!r}"
-        )
-    return element_set(sat, l1[2:7].strip(), n1, name)
 
 
 def element_set(sat: object, object_id: str, line: int, name: str | None) -> ElementSet:
     """An :class:`ElementSet` of an initialised `sgp4` record (epoch rounded to the microsecond)."""
     jd = float(sat.jdsatepoch) - _JD_UNIX  # type: ignore[attr-defined]
     days = jd + float(sat.jdsatepochF)  # type: ignore[attr-defined]
-    epoch = datetime(1970, 1, 1, tzinfo=UTC) + timedelta(microseconds=round(days * _DAY_S * 1e6))
+    epoch = _UNIX_EPOCH + timedelta(microseconds=round(days * _DAY_S * 1e6))
     return ElementSet(epoch, sat, object_id, line, name)
 
 
