@@ -5,6 +5,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+PNG_OPTIONS = {"compress_level": 3}
+"""How savefig's PNGs are compressed (zlib level 3: about 5 % larger files than matplotlib's 6, written in
+two thirds of the time)."""
+
 
 def pyplot():
     """matplotlib's pyplot on the Agg backend, with the house style."""
@@ -22,7 +26,7 @@ def save_figure(fig, path: Path) -> Path:
     from deorbit._io import atomic_path
 
     with atomic_path(path) as tmp:
-        fig.savefig(tmp, format="png", bbox_inches="tight")
+        fig.savefig(tmp, format="png", bbox_inches="tight", pil_kwargs=dict(PNG_OPTIONS))
     import matplotlib.pyplot as plt
 
     plt.close(fig)

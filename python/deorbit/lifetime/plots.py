@@ -24,7 +24,9 @@ def _save(fig: Any, path: Path) -> None:
     # tight_layout leaves a placeholder layout engine, for which savefig draws the whole figure once more
     # before drawing it for the file (needed only for a layout computed at draw time): the layout is done
     fig.set_layout_engine(None)
-    fig.savefig(path, dpi=110)
+    from deorbit.plots import PNG_OPTIONS
+
+    fig.savefig(path, dpi=110, pil_kwargs=dict(PNG_OPTIONS))
     plt.close(fig)
 
 
