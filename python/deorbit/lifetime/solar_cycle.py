@@ -233,10 +233,12 @@ def spread_factors(
             fc = forecast_from_library(
                 loo, lib.f107_month, t, t - a, int(leads[-1]) + 1, phase_shifts_months=phase_shifts_months
             )
+            # the members' median at every lead at once (the same values as column by column)
+            med = np.median(fc.f107[:, leads], axis=0)
             for i, lead in enumerate(leads):
                 seen = blind is None or not (blind[0] <= t + lead < blind[1])
                 if seen and t + lead < lib.f107_level.size and np.isfinite(lib.f107_level[t + lead]):
-                    errors[i].append(abs(lib.f107_level[t + lead] - float(np.median(fc.f107[:, int(lead)]))))
+                    errors[i].append(abs(lib.f107_level[t + lead] - float(med[i])))
     q = np.array(
         [np.quantile(r, COVERAGE_TARGET) if len(r) >= MIN_CALIBRATION_CASES else np.nan for r in errors]
     )
