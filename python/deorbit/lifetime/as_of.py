@@ -101,7 +101,7 @@ def as_of_source(rows: cssi.CssiRows, t_mjd: float, end_day: int, cache: Path, s
         "Centred 81-day means of observed rows formed from the daily values; the last 40 use the forecast.",
     ]
     # (Sun–Earth distance)² of every forecast day, shared by the median's and every member's table
-    ratio = np.array([cssi.distance_factor(int(d)) for d in days])
+    ratio = np.fromiter(map(cssi.distance_factor, days.tolist()), dtype=float, count=days.size)
     ctx = (rows, keep, e, f_hist, adj_hist, days, end_day, header, ratio)
 
     def text(member: int | None) -> str:
@@ -120,19 +120,22 @@ def as_of_source(rows: cssi.CssiRows, t_mjd: float, end_day: int, cache: Path, s
     dates = np.concatenate([mjd[lo:], days])
     sel = dates <= end_day
 
-    def pct(x: np.ndarray, q: float) -> np.ndarray:
-        return np.concatenate([np.full(f_hist.size - lo, np.nan), np.percentile(x, q, axis=0)])
+    def pct(x: np.ndarray) -> list[np.ndarray]:
+        """The 50th, 5th and 95th percentiles of the members each day (one call: the same values)."""
+        head = np.full(f_hist.size - lo, np.nan)
+        return [np.concatenate([head, p]) for p in np.percentile(x, [50, 5, 95], axis=0)]
 
+    (f50, f05, f95), (a50, a05, a95) = pct(f_fc), pct(a_fc)
     series = _series(
         dates,
         np.concatenate([f_hist[lo:], nan_f]),
         np.concatenate([a_hist[lo:], nan_f]),
-        pct(f_fc, 50),
-        pct(a_fc, 50),
-        pct(f_fc, 5),
-        pct(f_fc, 95),
-        pct(a_fc, 5),
-        pct(a_fc, 95),
+        f50,
+        a50,
+        f05,
+        f95,
+        a05,
+        a95,
     )
     series = {k: val[sel] for k, val in series.items()}
     return SpaceWeatherSource("as-of", label, text, n, series, cache)
