@@ -278,19 +278,21 @@ impl CssiTable {
 
     /// The shipped table (parsed once).
     pub fn shipped() -> &'static CssiTable {
-        static TABLE: OnceLock<CssiTable> = OnceLock::new();
-        TABLE.get_or_init(|| match CssiTable::parse(SHIPPED_TEXT) {
-            Ok(t) => t,
-            Err(e) => panic!("shipped space-weather table is malformed: {e}"),
-        })
+        Self::shipped_static()
     }
 
-    /// The shipped table behind an `Arc` (shared by [`TableSpaceWeather`] values).
+    /// The shipped table behind an `Arc` (shared by [`TableSpaceWeather`] values; the same table
+    /// as [`CssiTable::shipped`], not a copy of it).
     pub fn shipped_arc() -> Arc<CssiTable> {
+        Self::shipped_static().clone()
+    }
+
+    fn shipped_static() -> &'static Arc<CssiTable> {
         static TABLE: OnceLock<Arc<CssiTable>> = OnceLock::new();
-        TABLE
-            .get_or_init(|| Arc::new(CssiTable::shipped().clone()))
-            .clone()
+        TABLE.get_or_init(|| match CssiTable::parse(SHIPPED_TEXT) {
+            Ok(t) => Arc::new(t),
+            Err(e) => panic!("shipped space-weather table is malformed: {e}"),
+        })
     }
 
     /// First and last covered UTC MJD.
