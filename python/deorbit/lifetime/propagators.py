@@ -7,7 +7,7 @@
   altitude;
 * ``method="averaged"``: mean elements ``[a, e cos ω, e sin ω, i, Ω]`` with the J2 secular rates and the drag
   rates averaged over each revolution by quadrature of NRLMSISE-00 around the orbit, integrated with adaptive
-  steps of days (DOPRI5, tolerance 1e-7, steps at most a quarter of the apsidal or Sun-relative nodal period), started from the mean of one numerical revolution and handed over to the
+  steps of days (Bogacki–Shampine 3(2), tolerance 3e-7, steps at most a quarter of the apsidal or Sun-relative nodal period), started from the mean of one numerical revolution and handed over to the
   numerical propagator for the last revolutions: when the mean apogee falls to 40 km above the re-entry
   altitude, the mean perigee to 10 km above it, or the mean semi-major axis falls more than 6 km per revolution;
 * ``method="auto"`` (the rule): the averaged propagator; where it predicts a lifetime below 30 days, the
