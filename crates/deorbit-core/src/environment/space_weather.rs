@@ -110,16 +110,48 @@ enum Section {
     Other,
 }
 
+/// A token of plain digits with at most one point (`123`, `123.4`) as the f64 that `str::parse`
+/// gives: the digits as an exact integer (< 2^53) divided by an exact power of ten, one correctly
+/// rounded division. None for anything else (signs, exponents, long tokens): the general parser.
+fn plain_decimal(t: &str) -> Option<f64> {
+    const POW10: [f64; 7] = [1.0, 10.0, 100.0, 1e3, 1e4, 1e5, 1e6];
+    let bytes = t.as_bytes();
+    if bytes.is_empty() || bytes.len() > 15 {
+        return None;
+    }
+    let mut mantissa: u64 = 0;
+    let mut point = None;
+    for (k, &b) in bytes.iter().enumerate() {
+        match b {
+            b'0'..=b'9' => mantissa = mantissa * 10 + u64::from(b - b'0'),
+            b'.' if point.is_none() => point = Some(k),
+            _ => return None,
+        }
+    }
+    let decimals = point.map_or(0, |k| bytes.len() - 1 - k);
+    if bytes.len() == usize::from(point.is_some()) || decimals >= POW10.len() {
+        return None;
+    }
+    Some(mantissa as f64 / POW10[decimals])
+}
+
 fn parse_row(line: &str, line_no: usize) -> Result<(i64, Day)> {
     let bad = |m: &str| DeorbitError::Data(format!("CSSI space-weather line {line_no}: {m}"));
     // the first 33 columns, without an allocation per line (the shipped table has ≈ 25 000 rows)
+    // (columns after the 33rd are not read; an ASCII line splits at ASCII blanks, which is what
+    // `split_whitespace` does there, faster)
     let mut tok = [""; 33];
     let mut found = 0;
-    for t in line.split_whitespace() {
-        if found < tok.len() {
+    if line.is_ascii() {
+        for t in line.split_ascii_whitespace().take(tok.len()) {
             tok[found] = t;
+            found += 1;
         }
-        found += 1;
+    } else {
+        for t in line.split_whitespace().take(tok.len()) {
+            tok[found] = t;
+            found += 1;
+        }
     }
     if found < 33 {
         return Err(bad(&format!("expected 33 columns, found {found}")));
@@ -130,9 +162,12 @@ fn parse_row(line: &str, line_no: usize) -> Result<(i64, Day)> {
             .map_err(|_| bad(&format!("column {} `{}` is not an integer", i + 1, tok[i])))
     };
     let num = |i: usize| -> Result<f64> {
-        let v: f64 = tok[i]
-            .parse()
-            .map_err(|_| bad(&format!("column {} `{}` is not a number", i + 1, tok[i])))?;
+        let v: f64 = match plain_decimal(tok[i]) {
+            Some(v) => v,
+            None => tok[i]
+                .parse()
+                .map_err(|_| bad(&format!("column {} `{}` is not a number", i + 1, tok[i])))?,
+        };
         if v.is_finite() && v >= 0.0 {
             Ok(v)
         } else {
@@ -470,6 +505,51 @@ mod tests {
     }
 
     const ROW_0313: &str = "2026 03 13 2626 17 33 40 23 43 17 23 30 57 267  18  27   9  32   6   9  15  67  23 1.1 5  83 118.9 0 125.4 141.3 120.3 127.1 145.2";
+
+    #[test]
+    fn plain_decimals_parse_as_str_parse_does() {
+        for t in [
+            "0",
+            "7",
+            "123",
+            "123.4",
+            "0.1",
+            "99999.999",
+            "1.",
+            ".5",
+            "000123.450",
+            "180.0",
+            "67.3",
+            "999999999999999",
+        ] {
+            assert_eq!(
+                plain_decimal(t).map(f64::to_bits),
+                Some(t.parse::<f64>().unwrap().to_bits()),
+                "{t}"
+            );
+        }
+        for t in [
+            "",
+            ".",
+            "-1",
+            "+1",
+            "1e3",
+            "1.2.3",
+            "nan",
+            "1234567890123456",
+            "1.1234567",
+        ] {
+            assert_eq!(plain_decimal(t), None, "{t}");
+        }
+        // every number token of the shipped table
+        for line in SHIPPED_TEXT.lines() {
+            for t in line.split_ascii_whitespace() {
+                if let (Some(a), Ok(b)) = (plain_decimal(t), t.parse::<f64>()) {
+                    assert_eq!(a.to_bits(), b.to_bits(), "{t}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn shipped_table_covers_1957_to_2096() {
