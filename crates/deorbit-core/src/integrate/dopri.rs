@@ -587,7 +587,14 @@ mod tests {
             )
             .unwrap();
             assert!(widest <= 0.01 * (1.0 + 1e-12) && out.n_steps >= 100);
-            assert!((out.y[0] - (-1f64).exp()).abs() < 1e-12);
+            // (third order: at rtol 1e-10 its global error over 1 s is ≈ 1e-10, not 1e-12)
+            let accuracy = if method == Method::BogackiShampine32 {
+                1e-9
+            } else {
+                1e-12
+            };
+            let err = (out.y[0] - (-1f64).exp()).abs();
+            assert!(err < accuracy, "{method:?}: {err:e}");
             // Not stretched past h_max to land on t_end.
             let out = integrate(
                 &mut Decay,
@@ -603,7 +610,7 @@ mod tests {
             )
             .unwrap();
             assert!(widest <= 0.01 * (1.0 + 1e-12) && out.t == 1.005);
-            assert!((out.y[0] - (-1.005f64).exp()).abs() < 1e-12);
+            assert!((out.y[0] - (-1.005f64).exp()).abs() < accuracy);
         }
     }
 
