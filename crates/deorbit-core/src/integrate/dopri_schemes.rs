@@ -87,34 +87,6 @@ fn all_finite<const N: usize>(v: &SVector<f64, N>) -> bool {
     v.iter().all(|x| x.is_finite())
 }
 
-/// An embedded pair's (A, c, b, e = b − b̂) of M stages.
-type Tableau<'a, const M: usize> = (&'a [[f64; M]; M], &'a [f64; M], &'a [f64; M], &'a [f64; M]);
-
-/// The trial step of an FSAL pair whose last stage is the derivative at the new solution (its row
-/// of `a` is the solution's weights `b`): stages 2..M into `k` (k[0] is the step's start
-/// derivative), the solution, and the RMS error norm of `h Σ e_j k_j` (DOPRI5, BS3).
-fn fsal_trial<S: OdeSystem<N>, const N: usize, const M: usize>(
-    k: &mut [SVector<f64, N>; M],
-    (a, c, b, e): Tableau<M>,
-    rhs: &mut Counted<S>,
-    at: StepAt<N>,
-    tol: Tol,
-) -> Option<Trial<N>> {
-    for i in 1..M {
-        let yi = at.stage_state(&a[i], k, i);
-        k[i] = rhs.f(at.time(c[i]), &yi);
-    }
-    let y_new = at.stage_state(b, k, M - 1);
-    let err_vec = combine(e, k) * at.h;
-    let mut sum = 0.0;
-    for i in 0..N {
-        let r = err_vec[i] / tol.scale(at.y[i], y_new[i]);
-        sum += r * r;
-    }
-    let err = (sum / N.max(1) as f64).sqrt();
-    (err.is_finite() && all_finite(&y_new)).then_some(Trial { y_new, err })
-}
-
 /// An embedded Runge–Kutta pair with FSAL and dense output.
 pub(super) trait Scheme<const N: usize>: Sized {
     /// Order of the propagated solution (starting-step heuristic).
@@ -162,84 +134,44 @@ pub(super) trait Scheme<const N: usize>: Sized {
     }
 }
 
-/// Bogacki–Shampine 3(2) with FSAL and the cubic Hermite interpolant as dense output (3
-/// evaluations per step): for right-hand sides so costly, and steps held so short by other
-/// limits, that a higher order buys nothing. Its embedded error estimate of y' = λy is
-/// −z³(1 + z)/48 (z = λh): blind at z = −1, so on a strongly damped linear mode it can accept
-/// a step near λh = −1 with an error it does not see. The averaged propagator's decay has
-/// λ > 0 (the density grows as the orbit sinks) and |λh| ≪ 1 in its other elements.
-pub(super) struct Bs3<const N: usize> {
-    k: [SVector<f64, N>; bs3::STAGES],
+/// An embedded FSAL pair whose last stage is the derivative at the new solution (its row of `A`
+/// is the solution's weights `B`), with the cubic Hermite interpolant plus `DENSE_EXTRA` higher
+/// terms (each `h Σ d_j k_j`) as dense output: what [`Fsal`] needs to know of a tableau.
+pub(super) trait FsalPair<const M: usize> {
+    const ORDER: i32;
+    const EXPONENT: f64;
+    const BETA: f64;
+    const FAC_MIN: f64;
+    const FAC_MAX: f64;
+    const A: [[f64; M]; M];
+    const C: [f64; M];
+    const B: [f64; M];
+    /// B minus the embedded solution's weights.
+    const E: [f64; M];
+    /// Weights of the dense output's terms beyond the cubic Hermite part.
+    const DENSE_EXTRA: &'static [[f64; M]];
 }
 
-impl<const N: usize> Scheme<N> for Bs3<N> {
-    const ORDER: i32 = 3;
-    const EXPONENT: f64 = 1.0 / 3.0 - 0.75 * 0.08;
-    const BETA: f64 = 0.08;
-    const FAC_MIN: f64 = 0.2;
-    const FAC_MAX: f64 = 5.0;
+/// One step of an [`FsalPair`] (DOPRI5, BS3).
+pub(super) struct Fsal<const N: usize, const M: usize, P> {
+    k: [SVector<f64, N>; M],
+    pair: std::marker::PhantomData<P>,
+}
+
+impl<const N: usize, const M: usize, P: FsalPair<M>> Scheme<N> for Fsal<N, M, P> {
+    const ORDER: i32 = P::ORDER;
+    const EXPONENT: f64 = P::EXPONENT;
+    const BETA: f64 = P::BETA;
+    const FAC_MIN: f64 = P::FAC_MIN;
+    const FAC_MAX: f64 = P::FAC_MAX;
 
     fn new(f0: SVector<f64, N>) -> Self {
-        let mut k = [SVector::zeros(); bs3::STAGES];
+        let mut k = [SVector::zeros(); M];
         k[0] = f0;
-        Bs3 { k }
-    }
-
-    fn set_f0(&mut self, f0: SVector<f64, N>) {
-        self.k[0] = f0;
-    }
-
-    fn trial<S: OdeSystem<N>>(
-        &mut self,
-        rhs: &mut Counted<S>,
-        at: StepAt<N>,
-        tol: Tol,
-    ) -> Option<Trial<N>> {
-        // stage 4 evaluates at the 3rd-order solution (row 4 of A = B)
-        fsal_trial(
-            &mut self.k,
-            (&bs3::A, &bs3::C, &bs3::B, &bs3::E),
-            rhs,
-            at,
-            tol,
-        )
-    }
-
-    fn accept<S: OdeSystem<N>>(
-        &mut self,
-        _rhs: &mut Counted<S>,
-        at: StepAt<N>,
-        y_new: &SVector<f64, N>,
-        t_new: f64,
-        _dense: bool,
-        seg: &mut DenseSegment<N>,
-    ) -> bool {
-        let f_new = self.k[bs3::STAGES - 1];
-        seg.set_hermite(at.t, at.h, t_new, (at.y, &self.k[0]), (y_new, &f_new), 4);
-        if !seg.is_finite() {
-            return false;
+        Fsal {
+            k,
+            pair: std::marker::PhantomData,
         }
-        self.k[0] = f_new;
-        true
-    }
-}
-
-/// Dormand–Prince 5(4) with FSAL and Hairer's 4th-order dense output (6 evaluations per step).
-pub(super) struct Dp5<const N: usize> {
-    k: [SVector<f64, N>; dp5::STAGES],
-}
-
-impl<const N: usize> Scheme<N> for Dp5<N> {
-    const ORDER: i32 = 5;
-    const EXPONENT: f64 = 0.2 - 0.04 * 0.75;
-    const BETA: f64 = 0.04;
-    const FAC_MIN: f64 = 0.2;
-    const FAC_MAX: f64 = 10.0;
-
-    fn new(f0: SVector<f64, N>) -> Self {
-        let mut k = [SVector::zeros(); dp5::STAGES];
-        k[0] = f0;
-        Dp5 { k }
     }
 
     fn set_f0(&mut self, f0: SVector<f64, N>) {
@@ -252,14 +184,21 @@ impl<const N: usize> Scheme<N> for Dp5<N> {
         at: StepAt<N>,
         tol: Tol,
     ) -> Option<Trial<N>> {
-        // stage 7 evaluates at the 5th-order solution (row 7 of A = B)
-        fsal_trial(
-            &mut self.k,
-            (&dp5::A, &dp5::C, &dp5::B, &dp5::E),
-            rhs,
-            at,
-            tol,
-        )
+        let k = &mut self.k;
+        for i in 1..M {
+            let yi = at.stage_state(&P::A[i], k, i);
+            k[i] = rhs.f(at.time(P::C[i]), &yi);
+        }
+        // the last stage evaluated at the solution (its row of A is B)
+        let y_new = at.stage_state(&P::B, k, M - 1);
+        let e = combine(&P::E, k) * at.h;
+        let mut sum = 0.0;
+        for i in 0..N {
+            let r = e[i] / tol.scale(at.y[i], y_new[i]);
+            sum += r * r;
+        }
+        let err = (sum / N.max(1) as f64).sqrt();
+        (err.is_finite() && all_finite(&y_new)).then_some(Trial { y_new, err })
     }
 
     fn accept<S: OdeSystem<N>>(
@@ -272,9 +211,12 @@ impl<const N: usize> Scheme<N> for Dp5<N> {
         seg: &mut DenseSegment<N>,
     ) -> bool {
         let k = &self.k;
-        let f_new = k[dp5::STAGES - 1];
-        seg.set_hermite(at.t, at.h, t_new, (at.y, &k[0]), (y_new, &f_new), 5);
-        seg.higher_mut()[0] = combine(&dp5::D, k) * at.h;
+        let f_new = k[M - 1];
+        let coefs = 4 + P::DENSE_EXTRA.len();
+        seg.set_hermite(at.t, at.h, t_new, (at.y, &k[0]), (y_new, &f_new), coefs);
+        for (r, d) in seg.higher_mut().iter_mut().zip(P::DENSE_EXTRA) {
+            *r = combine(d, k) * at.h;
+        }
         if !seg.is_finite() {
             return false;
         }
@@ -282,6 +224,47 @@ impl<const N: usize> Scheme<N> for Dp5<N> {
         true
     }
 }
+
+/// Bogacki–Shampine 3(2) with FSAL and the cubic Hermite interpolant as dense output (3
+/// evaluations per step): for right-hand sides so costly, and steps held so short by other
+/// limits, that a higher order buys nothing. Its embedded error estimate of y' = λy is
+/// −z³(1 + z)/48 (z = λh): blind at z = −1, so on a strongly damped linear mode it can accept
+/// a step near λh = −1 with an error it does not see. The averaged propagator's decay has
+/// λ > 0 (the density grows as the orbit sinks) and |λh| ≪ 1 in its other elements.
+pub(super) struct Bs3Pair;
+
+impl FsalPair<{ bs3::STAGES }> for Bs3Pair {
+    const ORDER: i32 = 3;
+    const EXPONENT: f64 = 1.0 / 3.0 - 0.75 * 0.08;
+    const BETA: f64 = 0.08;
+    const FAC_MIN: f64 = 0.2;
+    const FAC_MAX: f64 = 5.0;
+    const A: [[f64; bs3::STAGES]; bs3::STAGES] = bs3::A;
+    const C: [f64; bs3::STAGES] = bs3::C;
+    const B: [f64; bs3::STAGES] = bs3::B;
+    const E: [f64; bs3::STAGES] = bs3::E;
+    const DENSE_EXTRA: &'static [[f64; bs3::STAGES]] = &[];
+}
+
+pub(super) type Bs3<const N: usize> = Fsal<N, { bs3::STAGES }, Bs3Pair>;
+
+/// Dormand–Prince 5(4) with FSAL and Hairer's 4th-order dense output (6 evaluations per step).
+pub(super) struct Dp5Pair;
+
+impl FsalPair<{ dp5::STAGES }> for Dp5Pair {
+    const ORDER: i32 = 5;
+    const EXPONENT: f64 = 0.2 - 0.04 * 0.75;
+    const BETA: f64 = 0.04;
+    const FAC_MIN: f64 = 0.2;
+    const FAC_MAX: f64 = 10.0;
+    const A: [[f64; dp5::STAGES]; dp5::STAGES] = dp5::A;
+    const C: [f64; dp5::STAGES] = dp5::C;
+    const B: [f64; dp5::STAGES] = dp5::B;
+    const E: [f64; dp5::STAGES] = dp5::E;
+    const DENSE_EXTRA: &'static [[f64; dp5::STAGES]] = &[dp5::D];
+}
+
+pub(super) type Dp5<const N: usize> = Fsal<N, { dp5::STAGES }, Dp5Pair>;
 
 /// DOP853 with FSAL, the combined 5th/3rd-order error estimate and the 7th-order dense output
 /// (12 evaluations per step, plus 3 when the dense output is wanted).
