@@ -225,15 +225,15 @@ const REVOLUTIONS_PER_PIECE: f64 = 8.0;
 /// re-entry altitude. Against 1e-10 for that descent, the 50 runs of the Delfi-n3Xt benchmark case
 /// re-enter within 0.15 s of the same instants (in 50 instead of 99 steps); the corrections at 1e-8
 /// instead of 1e-10 moved the re-entry times by under a minute.
-const HANDOVER_CORRECTION_RTOL: f64 = 1e-8;
-const HANDOVER_CORRECTION_ATOL_M: f64 = 1e-2;
+const AFTER_HANDOVER_RTOL: f64 = 1e-8;
+const AFTER_HANDOVER_ATOL_M: f64 = 1e-2;
 
 /// What every phase of one prediction shares.
 struct Context {
     epoch: Epoch,
     numerical: Propagator,
-    /// The same model at [`HANDOVER_CORRECTION_RTOL`], for what follows the averaged phase.
-    correction: Propagator,
+    /// The same model at [`AFTER_HANDOVER_RTOL`], for what follows the averaged phase.
+    after_handover: Propagator,
     table: Arc<CssiTable>,
     dcm_gcrf_f: Matrix3,
     cb_drag_m2_kg: f64,
@@ -289,10 +289,10 @@ impl Context {
         env.density_scale = cfg.density_scale;
         let env = Arc::new(env);
         let numerical = Propagator::with_environment(&settings, env.clone())?;
-        let correction = Propagator::with_environment(
+        let after_handover = Propagator::with_environment(
             &PropagatorSettings {
-                rtol: HANDOVER_CORRECTION_RTOL,
-                atol_m: HANDOVER_CORRECTION_ATOL_M,
+                rtol: AFTER_HANDOVER_RTOL,
+                atol_m: AFTER_HANDOVER_ATOL_M,
                 ..settings.clone()
             },
             env,
@@ -303,7 +303,7 @@ impl Context {
             Context {
                 epoch: cfg.epoch,
                 numerical,
-                correction,
+                after_handover,
                 table,
                 dcm_gcrf_f: dcm_gcrf_f(&pole),
                 cb_drag_m2_kg: 0.5 * cfg.ballistic_coefficient_m2_kg,
@@ -312,6 +312,15 @@ impl Context {
             },
             limited,
         ))
+    }
+
+    /// The numerical propagator, or with `coarse` the one at [`AFTER_HANDOVER_RTOL`].
+    fn propagator(&mut self, coarse: bool) -> &mut Propagator {
+        if coarse {
+            &mut self.after_handover
+        } else {
+            &mut self.numerical
+        }
     }
 
     fn period_s(r: &Vector3, v: &Vector3) -> f64 {
@@ -324,7 +333,7 @@ impl Context {
 
     /// Numerical propagation from (t0, r, v) for at most `duration_s`, stopping at the re-entry
     /// altitude, in pieces of [`REVOLUTIONS_PER_PIECE`]; every whole revolution is averaged
-    /// into one record of `out`. `coarse`: at [`HANDOVER_CORRECTION_RTOL`] (after a hand-over).
+    /// into one record of `out`. `coarse`: at [`AFTER_HANDOVER_RTOL`] (after a hand-over).
     #[allow(clippy::too_many_arguments)]
     fn numerical(
         &mut self,
@@ -382,12 +391,7 @@ impl Context {
         };
         let horizon = self.horizon_s;
         let mut n = 0u64;
-        let propagator = if coarse {
-            &mut self.correction
-        } else {
-            &mut self.numerical
-        };
-        let res = propagator.run_with(&req, &mut |seg| {
+        let res = self.propagator(coarse).run_with(&req, &mut |seg| {
             n += 1;
             !n.is_multiple_of(200) || progress((t0 + seg.t1) / horizon)
         })?;
@@ -450,11 +454,7 @@ impl Context {
             stop_drag_work_J_kg: None,
             output_step_s: Some(period / SAMPLES_PER_REVOLUTION as f64),
         };
-        let res = if coarse {
-            self.correction.run(&req)?
-        } else {
-            self.numerical.run(&req)?
-        };
+        let res = self.propagator(coarse).run(&req)?;
         if res.reentry_time_s.is_some() {
             return Ok(None);
         }
