@@ -4,7 +4,7 @@ The observable of a set is its **orbit-averaged osculating semi-major axis** ā:
 semi-major axis (the core's two-body elements of SGP4's TEME state; a rotation to GCRF leaves it unchanged)
 over one SGP4 period centred on the set's epoch, at :data:`SAMPLES_PER_REV` equally spaced instants. The
 model's ā is the same mean at the same instants of our propagation of the first set's SGP4 state, with the
-propagator of the prediction (:data:`PROPAGATORS`): the numerical one (Cowell, J2 gravity, NRLMSISE-00 in the
+propagator of the prediction (:data:`PROPAGATORS`): the numerical one (Cowell, J2–J4 gravity, NRLMSISE-00 in the
 co-rotating atmosphere, the space-weather table of the prediction), or the orbit-averaged one, whose state
 *is* that one-revolution mean (it starts from the mean of a numerical first revolution), sampled at steps of
 at most :data:`AVERAGED_STEP_DAYS`. Both sides are therefore the same quantity (not SGP4's Kozai/Brouwer mean
@@ -72,7 +72,7 @@ with a short span) is thinned to sets evenly spread in time, the latest always k
 decay add little but cost a propagation lookup and an SGP4 average each."""
 MIN_SPAN_DAYS = 2.0
 MAX_SPAN_DAYS = 60.0
-GRAVITY = "j2"  # as the prediction's numerical propagator (predict_decay): J2 about the true pole
+GRAVITY = "j4"  # as the prediction's numerical propagator (predict_decay): J2-J4 about the true pole
 PROPAGATORS = ("numerical", "averaged")
 """The fit's model: the prediction's numerical or orbit-averaged propagator (predict_decay's methods)."""
 AVERAGED_STEP_DAYS = 1.0

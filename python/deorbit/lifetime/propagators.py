@@ -2,10 +2,10 @@
 
 :func:`predict_decay` runs the core's lifetime engine (``deorbit_core::lifetime``):
 
-* ``method="numerical"``: the numerical propagator of ``deorbit propagate`` (Cowell, J2 about the true pole,
+* ``method="numerical"``: the numerical propagator of ``deorbit propagate`` (Cowell, J2–J4 about the true pole,
   NRLMSISE-00 drag in the co-rotating atmosphere, DOP853 at rtol 1e-10) from the state down to the re-entry
   altitude;
-* ``method="averaged"``: mean elements ``[a, e cos ω, e sin ω, i, Ω]`` with the J2 secular rates and the drag
+* ``method="averaged"``: mean elements ``[a, e cos ω, e sin ω, i, Ω]`` with the J2 secular and J3 long-period rates and the drag
   rates averaged over each revolution by quadrature of NRLMSISE-00 around the orbit, integrated with adaptive
   steps of days (Bogacki–Shampine 3(2), tolerance 3e-7, steps at most a quarter of the apsidal or Sun-relative nodal period), started from the mean of one numerical revolution and handed over to the
   numerical propagator for the last revolutions: when the mean apogee falls to 40 km above the re-entry

@@ -16,9 +16,10 @@
 //!   de_y/dt = (−p cos u R + ((p + r) sin u + r e_y) S)/h; di/dt = r cos u W / h. (The W terms of
 //!   Ω, e_x, e_y, of order ω⊕/n times the change of i, are left out.)
 //! * J2 secular: dΩ/dt = −(3/2) n J2 (R/p)² cos i; dω/dt = (3/4) n J2 (R/p)² (5 cos² i − 1),
-//!   turning the eccentricity vector.
+//!   turning the eccentricity vector; J3 long period ([`j3_long_period_rates`]), which moves the
+//!   centre of that turning to the frozen eccentricity.
 
-use crate::constants::{DAY_S, J2, MU_EARTH_M3_S2, OMEGA_EARTH_RAD_S, R_EARTH_EQ_M};
+use crate::constants::{DAY_S, J2, J3, MU_EARTH_M3_S2, OMEGA_EARTH_RAD_S, R_EARTH_EQ_M};
 use crate::dynamics::forces::{geodetic_altitude_m, pole_gcrf};
 use crate::environment::atmosphere::Atmosphere;
 use crate::environment::space_weather::SpaceWeather;
@@ -119,6 +120,58 @@ fn j2_secular_rates(a_m: f64, e: f64, i_rad: f64) -> (f64, f64) {
     let ci = i_rad.cos();
     let k = 1.5 * n * J2 * (R_EARTH_EQ_M / p).powi(2);
     (-k * ci, 0.5 * k * (5.0 * ci * ci - 1.0))
+}
+
+/// The J3 long-period rates d[e_x, e_y, i, Ω]/dt (SI) of mean elements `el`: Lagrange's equations
+/// on J3's potential averaged over the mean anomaly,
+/// R̄₃ = (3/2) n² J3 R³/a · sin i (1 − (5/4) sin² i) · e sin ω / (1 − e²)^{5/2}
+/// (the sin 3u part of P3 averages to zero), which gives, with C = (3/2) n J3 (R/a)³,
+/// s = sin i, k = 1 − (5/4) s², k' = 1 − (15/4) s²:
+///
+/// * de/dt = −C s k cos ω / (1 − e²)²;
+/// * e dω/dt = C s k (1 + 4e²) sin ω / (1 − e²)³ − C (cos² i / s) k' e² sin ω / (1 − e²)³;
+/// * di/dt = C cos i k e cos ω / (1 − e²)³; dΩ/dt = C (cos i / s) k' e sin ω / (1 − e²)³.
+///
+/// For small e the eccentricity vector is pushed at the constant rate (−C s k, 0) (along the
+/// node line, whatever ω); against J2's turning this makes it circle the frozen eccentricity
+/// e_f = −(J3/2J2)(R/a) sin i at ω = 90° (≈ 0.001 in LEO) instead of the origin, so the perigee
+/// height of an orbit of e ≈ 0.01 swings by ±a·e_f ≈ ±7 km over the apsidal period, which a
+/// J2-only model misses (docs/models.md#orbit-averaged-propagator). J4 and the J2² terms, of
+/// relative order 10⁻³ in the rates of Ω and ω, are left out.
+pub fn j3_long_period_rates(el: &MeanElements) -> [f64; 4] {
+    let a = el.a_m;
+    let e = el.e();
+    if !(a.is_finite() && a > 0.0 && e < 1.0) {
+        return [0.0; 4];
+    }
+    let n = (MU_EARTH_M3_S2 / (a * a * a)).sqrt();
+    let c = 1.5 * n * J3 * (R_EARTH_EQ_M / a).powi(3);
+    let (si, ci) = el.i_rad.sin_cos();
+    let k = 1.0 - 1.25 * si * si;
+    let k2 = 1.0 - 3.75 * si * si;
+    let (sw, cw) = if e > 0.0 {
+        (el.ey / e, el.ex / e)
+    } else {
+        (0.0, 1.0)
+    };
+    let q = 1.0 - e * e;
+    let (q2, q3) = (q * q, q * q * q);
+    // near the equator the node (and with it ω) is undefined; the terms in 1/sin i are of
+    // order e² (in e dω/dt) and e (in dΩ/dt), and are held at |sin i| ≥ 1e-3
+    let si_guard = if si.abs() < 1e-3 {
+        1e-3f64.copysign(si)
+    } else {
+        si
+    };
+    let e_dot = -c * si * k * cw / q2;
+    let e_w_dot = c * si * k * (1.0 + 4.0 * e * e) * sw / q3
+        - c * (ci * ci / si_guard) * k2 * e * e * sw / q3;
+    [
+        e_dot * cw - e_w_dot * sw,
+        e_dot * sw + e_w_dot * cw,
+        c * ci * k * e * cw / q3,
+        c * (ci / si_guard) * k2 * e * sw / q3,
+    ]
 }
 
 /// Spacing of the Earth-orientation nodes of the averaged propagator (s).
@@ -293,15 +346,15 @@ pub fn ring_nodes(n: usize) -> Vec<RingNode> {
 impl AveragedDynamics {
     /// The averaged rates d[a, e_x, e_y, i, Ω]/dt (SI) at time `t` (s since the epoch).
     pub fn rates(&mut self, t: f64, el: &MeanElements) -> [f64; 5] {
-        let (mut r, argp_dot) = self.drag_rates(t, el);
+        let (mut r, argp_dot) = self.rates_but_turning(t, el);
         r[1] -= el.ey * argp_dot;
         r[2] += el.ex * argp_dot;
         r
     }
 
-    /// The drag rates d[a, e_x, e_y]/dt, di/dt, the J2 rate dΩ/dt (in that order), and apart from
-    /// them the J2 rate of the argument of perigee dω/dt, which turns (e_x, e_y).
-    pub fn drag_rates(&mut self, t: f64, el: &MeanElements) -> ([f64; 5], f64) {
+    /// The rates d[a, e_x, e_y]/dt, di/dt, dΩ/dt (in that order) of drag, J3 and (dΩ/dt) J2,
+    /// and apart from them the J2 rate of the argument of perigee dω/dt, which turns (e_x, e_y).
+    pub fn rates_but_turning(&mut self, t: f64, el: &MeanElements) -> ([f64; 5], f64) {
         let mu = MU_EARTH_M3_S2;
         let a = el.a_m;
         let e = el.e();
@@ -312,7 +365,8 @@ impl AveragedDynamics {
         let p = a * (1.0 - e * e);
         let h = (mu * p).sqrt();
         let (raan_dot, argp_dot) = j2_secular_rates(a, e, el.i_rad);
-        let mut rates = [0.0, 0.0, 0.0, 0.0, raan_dot];
+        let j3 = j3_long_period_rates(el);
+        let mut rates = [0.0, j3[0], j3[1], j3[2], raan_dot + j3[3]];
         if self.cb_m2_kg <= 0.0 {
             return (rates, argp_dot);
         }
@@ -394,7 +448,7 @@ impl AveragedDynamics {
 
 impl OdeSystem<AVERAGED_DIM> for AveragedDynamics {
     fn derivative(&mut self, t: f64, y: &AveragedState) -> AveragedState {
-        let (r, argp_dot) = self.drag_rates(t, &from_state(y));
+        let (r, argp_dot) = self.rates_but_turning(t, &from_state(y));
         // the drag rates of (e_x, e_y) turned into the frame of (ξ, η)
         let (s, c) = (y[5] / STATE_SCALE[5]).sin_cos();
         let turned = [
@@ -474,9 +528,10 @@ mod tests {
             prop_assert!(r[0] <= 0.0, "da/dt = {}", r[0]);
             let mut free = dynamics(0.0);
             let r0 = free.rates(t_days * 86_400.0, &el);
-            prop_assert!(r0[0] == 0.0 && r0[3] == 0.0);
-            // J2 turns the eccentricity vector without changing its length
-            prop_assert!((el.ex * r0[1] + el.ey * r0[2]).abs() < 1e-18);
+            let j3 = j3_long_period_rates(&el);
+            prop_assert!(r0[0] == 0.0 && r0[3] == j3[2]);
+            // J2 turns the eccentricity vector without changing its length; J3 alone changes it
+            prop_assert!((el.ex * (r0[1] - j3[0]) + el.ey * (r0[2] - j3[1])).abs() < 1e-18);
         }
     }
 

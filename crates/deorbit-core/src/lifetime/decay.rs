@@ -4,6 +4,7 @@ use crate::constants::{DAY_S, MU_EARTH_M3_S2, R_EARTH_EQ_M};
 use crate::dynamics::ballistic::BallisticSchedule;
 use crate::dynamics::forces::pole_gcrf;
 use crate::environment::atmosphere::{AtmosphereModel, Nrlmsise00};
+use crate::environment::gravity::GravityModel;
 use crate::environment::space_weather::{
     CssiTable, Interpolation, SpaceWeather, TableSpaceWeather,
 };
@@ -280,6 +281,9 @@ impl Context {
                     interpolation: Interpolation::Step,
                     ap_history: false,
                 },
+                // J3 sets the centre of the eccentricity vector's apsidal circle (the frozen
+                // eccentricity, ≈ 0.001): the perigee of an orbit of e ≈ 0.01 swings by ±7 km
+                gravity: GravityModel::J4,
                 ..EnvironmentConfig::default()
             },
             ..PropagatorSettings::default()

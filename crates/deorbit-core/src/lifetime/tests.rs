@@ -110,3 +110,43 @@ fn bad_inputs_name_their_field_and_cancellation_stops() {
     let e = predict_decay(&c, &mut |_| false).unwrap_err().to_string();
     assert!(e.contains("cancelled"), "{e}");
 }
+
+#[test]
+fn the_averaged_eccentricity_circles_the_frozen_one_as_the_numerical_does() {
+    // 1000 km, e = 0.01, sun-synchronous inclination, next to no drag: over a quarter of the
+    // apsidal period (≈ 132 days) J3 moves the perigee height by ≈ 10 km (the eccentricity vector
+    // circles the frozen eccentricity, ≈ 0.001, not the origin); the averaged perigee must follow
+    // the numerical one's (J2–J4), revolution by revolution
+    let epoch = Epoch::from_iso("2019-03-01T00:00:00Z").unwrap();
+    let (r, v) = KeplerElements {
+        a_m: crate::constants::R_EARTH_EQ_M + 1000e3,
+        e: 0.01,
+        i_rad: 97.8f64.to_radians(),
+        raan_rad: 0.4,
+        argp_rad: 0.0,
+        ta_rad: 0.2,
+    }
+    .to_state(MU_EARTH_M3_S2)
+    .unwrap();
+    let run = |method| {
+        let mut cfg = DecayConfig::new(epoch, r, v, 1e-5);
+        cfg.method = method;
+        cfg.max_duration_s = 33.0 * DAY_S;
+        predict_decay(&cfg, &mut |_| true).unwrap()
+    };
+    let (avg, num) = (run(DecayMethod::Averaged), run(DecayMethod::Numerical));
+    let swing = num.perigee_km.last().unwrap() - num.perigee_km[0];
+    assert!(swing.abs() > 5.0, "numerical perigee moved {swing} km");
+    let mut worst: f64 = 0.0;
+    for (t, p) in num.t_s.iter().zip(&num.perigee_km) {
+        let k = avg.t_s.partition_point(|x| x < t);
+        if k == 0 || k >= avg.t_s.len() {
+            continue;
+        }
+        let f = (t - avg.t_s[k - 1]) / (avg.t_s[k] - avg.t_s[k - 1]);
+        let pa = avg.perigee_km[k - 1] + f * (avg.perigee_km[k] - avg.perigee_km[k - 1]);
+        worst = worst.max((pa - p).abs());
+    }
+    eprintln!("numerical perigee swing {swing:+.2} km; averaged within {worst:.3} km");
+    assert!(worst < 0.3, "averaged perigee off by {worst} km");
+}
