@@ -32,8 +32,8 @@ use nalgebra::SVector;
 use std::sync::Arc;
 
 /// Dimension of the averaged state `[a, ξ, η, i, Ω, θ]`: the eccentricity vector is carried in a
-/// frame turned by θ, the argument of perigee J2 has added since the start, e_x + i e_y =
-/// (ξ + i η) e^{iθ} (see [`to_state`]).
+/// frame turned by θ, the argument of perigee J2 has added since the start, about the frozen
+/// eccentricity e_f: e_x + i e_y = i e_f + (ξ + i η) e^{iθ} (see [`to_state_turned`]).
 pub const AVERAGED_DIM: usize = 6;
 pub type AveragedState = SVector<f64, AVERAGED_DIM>;
 
@@ -45,13 +45,24 @@ pub type AveragedState = SVector<f64, AVERAGED_DIM>;
 /// steps grow.
 pub const STATE_SCALE: [f64; AVERAGED_DIM] = [1.0 / R_EARTH_EQ_M, 0.1, 0.1, 0.1, 0.01, 0.01];
 
-/// The integrator's state of `el` with the perigee turned by `theta` so far (θ = 0 at the start:
-/// ξ = e_x, η = e_y). J2 turns the eccentricity vector by degrees a day; in the turned frame only
-/// drag changes (ξ, η), and θ grows at the slowly varying rate ω̇, so the steps are not held to
-/// a fraction of the apsidal period by that turning (a change of variables, not an approximation).
+/// The frozen eccentricity of J2 and J3, e_f = −(J3/2J2)(R/a) sin i, as the component e_y
+/// (it lies at ω = 90°; e_x = 0): the point the eccentricity vector circles under J2's turning and
+/// J3's push ([`j3_long_period_rates`]; the small-e limit, in which the factor 1 − (5/4) sin² i of
+/// both cancels, so it stays finite at the critical inclination).
+pub fn frozen_eccentricity(a_m: f64, i_rad: f64) -> f64 {
+    -(J3 / (2.0 * J2)) * (R_EARTH_EQ_M / a_m) * i_rad.sin()
+}
+
+/// The integrator's state of `el` with the perigee turned by `theta` so far (θ = 0 at the start):
+/// ξ + i η = (e_x + i (e_y − e_f)) e^{−iθ}, the eccentricity vector measured from the frozen one
+/// ([`frozen_eccentricity`]) in a frame turned by θ. J2 turns the eccentricity vector by degrees a
+/// day about e_f; in this frame only drag (and the slow drift of e_f with a and i) changes
+/// (ξ, η), and θ grows at the slowly varying rate ω̇, so the steps are not held to a fraction of
+/// the apsidal period by that turning (a change of variables, not an approximation).
 pub fn to_state_turned(el: &MeanElements, theta: f64) -> AveragedState {
     let (s, c) = theta.sin_cos();
-    let (xi, eta) = (c * el.ex + s * el.ey, -s * el.ex + c * el.ey);
+    let ey = el.ey - frozen_eccentricity(el.a_m, el.i_rad);
+    let (xi, eta) = (c * el.ex + s * ey, -s * el.ex + c * ey);
     let v = [el.a_m, xi, eta, el.i_rad, el.raan_rad, theta];
     AveragedState::from_fn(|k, _| v[k] * STATE_SCALE[k])
 }
@@ -61,15 +72,16 @@ pub fn to_state(el: &MeanElements) -> AveragedState {
     to_state_turned(el, 0.0)
 }
 
-/// The mean elements of a state (the eccentricity vector turned back by θ).
+/// The mean elements of a state (the eccentricity vector turned back by θ, from the frozen one).
 pub fn from_state(y: &AveragedState) -> MeanElements {
     let (xi, eta) = (y[1] / STATE_SCALE[1], y[2] / STATE_SCALE[2]);
     let (s, c) = (y[5] / STATE_SCALE[5]).sin_cos();
+    let (a_m, i_rad) = (y[0] / STATE_SCALE[0], y[3] / STATE_SCALE[3]);
     MeanElements {
-        a_m: y[0] / STATE_SCALE[0],
+        a_m,
         ex: c * xi - s * eta,
-        ey: s * xi + c * eta,
-        i_rad: y[3] / STATE_SCALE[3],
+        ey: s * xi + c * eta + frozen_eccentricity(a_m, i_rad),
+        i_rad,
         raan_rad: y[4] / STATE_SCALE[4],
     }
 }
@@ -448,13 +460,22 @@ impl AveragedDynamics {
 
 impl OdeSystem<AVERAGED_DIM> for AveragedDynamics {
     fn derivative(&mut self, t: f64, y: &AveragedState) -> AveragedState {
-        let (r, argp_dot) = self.rates_but_turning(t, &from_state(y));
-        // the drag rates of (e_x, e_y) turned into the frame of (ξ, η)
+        let el = from_state(y);
+        let (r, argp_dot) = self.rates_but_turning(t, &el);
+        // d/dt of e − e_f less J2's turning of it (which θ carries): the drag and J3 rates, J2's
+        // turning of e_f itself (i ω̇ e_f = (−ω̇ e_f, 0), which cancels J3's push to O(e²)), and
+        // the drift of e_f = K sin i / a with a and i
+        let k = -(J3 / (2.0 * J2)) * R_EARTH_EQ_M;
+        let (si, ci) = el.i_rad.sin_cos();
+        let e_f = k * si / el.a_m;
+        let e_f_dot = k * (ci * r[3] - si * r[0] / el.a_m) / el.a_m;
+        let (gx, gy) = (r[1] - argp_dot * e_f, r[2] - e_f_dot);
+        // turned into the frame of (ξ, η)
         let (s, c) = (y[5] / STATE_SCALE[5]).sin_cos();
         let turned = [
             r[0],
-            c * r[1] + s * r[2],
-            -s * r[1] + c * r[2],
+            c * gx + s * gy,
+            -s * gx + c * gy,
             r[3],
             r[4],
             argp_dot,
@@ -560,9 +581,11 @@ mod tests {
             let theta_dot = dy[5] / STATE_SCALE[5];
             let (xi, eta) = (y[1] / STATE_SCALE[1], y[2] / STATE_SCALE[2]);
             let (s, c) = theta.sin_cos();
-            // e_x + i e_y = (ξ + i η) e^{iθ}: its derivative by the product rule
+            // e_x + i e_y = i e_f(a, i) + (ξ + i η) e^{iθ}: its derivative by the product rule
+            let k = -(J3 / (2.0 * J2)) * R_EARTH_EQ_M;
+            let e_f_dot = k * (i.cos() * fixed[3] - i.sin() * fixed[0] / a) / a;
             let ex_dot = c * xi_dot - s * eta_dot - theta_dot * (s * xi + c * eta);
-            let ey_dot = s * xi_dot + c * eta_dot + theta_dot * (c * xi - s * eta);
+            let ey_dot = s * xi_dot + c * eta_dot + theta_dot * (c * xi - s * eta) + e_f_dot;
             let scale = fixed[1].abs().max(fixed[2].abs()).max(1e-16);
             prop_assert!((ex_dot - fixed[1]).abs() < 1e-9 * scale, "{ex_dot:e} {:e}", fixed[1]);
             prop_assert!((ey_dot - fixed[2]).abs() < 1e-9 * scale, "{ey_dot:e} {:e}", fixed[2]);

@@ -113,8 +113,8 @@ fn bad_inputs_name_their_field_and_cancellation_stops() {
 
 #[test]
 fn the_averaged_eccentricity_circles_the_frozen_one_as_the_numerical_does() {
-    // 1000 km, e = 0.01, sun-synchronous inclination, next to no drag: over a quarter of the
-    // apsidal period (≈ 132 days) J3 moves the perigee height by ≈ 10 km (the eccentricity vector
+    // 1000 km, e = 0.01, sun-synchronous inclination, next to no drag: over half the
+    // apsidal period (≈ 132 days) J3 moves the perigee height by up to ≈ 7 km (the eccentricity vector
     // circles the frozen eccentricity, ≈ 0.001, not the origin); the averaged perigee must follow
     // the numerical one's (J2–J4), revolution by revolution
     let epoch = Epoch::from_iso("2019-03-01T00:00:00Z").unwrap();
@@ -131,22 +131,32 @@ fn the_averaged_eccentricity_circles_the_frozen_one_as_the_numerical_does() {
     let run = |method| {
         let mut cfg = DecayConfig::new(epoch, r, v, 1e-5);
         cfg.method = method;
-        cfg.max_duration_s = 33.0 * DAY_S;
+        cfg.max_duration_s = 66.0 * DAY_S;
         predict_decay(&cfg, &mut |_| true).unwrap()
     };
     let (avg, num) = (run(DecayMethod::Averaged), run(DecayMethod::Numerical));
-    let swing = num.perigee_km.last().unwrap() - num.perigee_km[0];
+    let swing = num
+        .perigee_km
+        .iter()
+        .map(|p| p - num.perigee_km[0])
+        .fold(0.0f64, |m, d| if d.abs() > m.abs() { d } else { m });
     assert!(swing.abs() > 5.0, "numerical perigee moved {swing} km");
+    // at the averaged steps (days apart), against the numerical records (one per revolution)
     let mut worst: f64 = 0.0;
-    for (t, p) in num.t_s.iter().zip(&num.perigee_km) {
-        let k = avg.t_s.partition_point(|x| x < t);
-        if k == 0 || k >= avg.t_s.len() {
+    let mut compared = 0;
+    for (t, pa) in avg.t_s.iter().zip(&avg.perigee_km).skip(1) {
+        let k = num.t_s.partition_point(|x| x < t);
+        if k == 0 || k >= num.t_s.len() {
             continue;
         }
-        let f = (t - avg.t_s[k - 1]) / (avg.t_s[k] - avg.t_s[k - 1]);
-        let pa = avg.perigee_km[k - 1] + f * (avg.perigee_km[k] - avg.perigee_km[k - 1]);
-        worst = worst.max((pa - p).abs());
+        let f = (t - num.t_s[k - 1]) / (num.t_s[k] - num.t_s[k - 1]);
+        let pn = num.perigee_km[k - 1] + f * (num.perigee_km[k] - num.perigee_km[k - 1]);
+        worst = worst.max((pa - pn).abs());
+        compared += 1;
     }
-    eprintln!("numerical perigee swing {swing:+.2} km; averaged within {worst:.3} km");
-    assert!(worst < 0.3, "averaged perigee off by {worst} km");
+    assert!(compared >= 1);
+    eprintln!(
+        "numerical perigee swing {swing:+.2} km; averaged within {worst:.3} km at {compared} steps"
+    );
+    assert!(worst < 0.1, "averaged perigee off by {worst} km");
 }
