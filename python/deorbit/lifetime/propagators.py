@@ -2,7 +2,7 @@
 
 :func:`predict_decay` runs the core's lifetime engine (``deorbit_core::lifetime``):
 
-* ``method="numerical"``: the numerical propagator of ``deorbit propagate`` (Cowell, J2–J4 about the true pole,
+* ``method="numerical"``: the numerical propagator of ``deorbit propagate`` (Cowell; here J2–J4 about the true pole,
   NRLMSISE-00 drag in the co-rotating atmosphere, DOP853 at rtol 1e-10) from the state down to the re-entry
   altitude;
 * ``method="averaged"``: mean elements ``[a, e cos ω, e sin ω, i, Ω]`` with the J2 secular and J3 long-period rates and the drag
