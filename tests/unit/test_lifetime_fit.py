@@ -76,7 +76,7 @@ def synthetic():
         r0,
         v0,
         8 * 86400.0,
-        gravity="j2",
+        gravity="j4",  # the physics of the fit's model (J2-J4)
         atmosphere="nrlmsise00",
         space_weather_text=text,
         cd=1.0,
