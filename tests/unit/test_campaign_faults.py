@@ -503,6 +503,43 @@ def test_ctrl_c_on_local_processes_exits_130_and_keeps_finished_chunks(tmp_path)
     assert all((out / "runs" / name).read_bytes() == data for name, data in kept.items())
 
 
+def test_stopping_a_pool_quiets_only_the_cancelled_future_race(monkeypatch):
+    """CPython before 3.12 (gh-107219): after Ctrl-C stops the workers, the pool's manager thread may set an
+    exception on a future already cancelled and die with InvalidStateError, a traceback on stderr (seen
+    once in CI, 2026-12-25). stop_workers installs a hook that drops exactly that; any other exception
+    of a thread, of that one or another, still reaches the previous hook."""
+    from concurrent.futures import InvalidStateError, ProcessPoolExecutor
+
+    from deorbit.campaign import backends
+
+    seen: list[tuple[type, str]] = []
+    monkeypatch.setattr(threading, "excepthook", lambda args: seen.append((args.exc_type, args.thread.name)))
+    monkeypatch.setattr(backends, "_previous_excepthook", None)
+    with ProcessPoolExecutor(max_workers=1) as pool:
+        pool.submit(int, 1).result()
+        backends.stop_workers(pool)
+    assert threading.excepthook is backends._abandoned_future_hook
+
+    class _ExecutorManagerThread(threading.Thread):  # (the name the pool's manager thread has)
+        pass
+
+    def die_with(exc: BaseException, cls: type = _ExecutorManagerThread) -> None:
+        def run() -> None:
+            raise exc
+
+        t = cls(target=run, name=f"{cls.__name__}-{type(exc).__name__}")
+        t.start()
+        t.join()
+
+    die_with(InvalidStateError("CANCELLED: <Future state=cancelled>"))
+    die_with(RuntimeError("a real failure"))
+    die_with(InvalidStateError("elsewhere"), threading.Thread)
+    assert seen == [
+        (RuntimeError, "_ExecutorManagerThread-RuntimeError"),
+        (InvalidStateError, "Thread-InvalidStateError"),
+    ]
+
+
 def test_ctrl_c_stops_workers_busy_in_a_long_run_at_once(tmp_path):
     """Workers inside a run that does not see Ctrl-C (a p2 run in the core takes tens of seconds) are
     stopped, not waited for: the command exits 130 long before the run would end, and no process of it

@@ -22,7 +22,7 @@ import tempfile
 import threading
 import time
 from collections.abc import Callable, Iterable, Iterator
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, Future, InvalidStateError, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
@@ -86,9 +86,35 @@ class SerialBackend:
         return {"name": self.name}
 
 
+_previous_excepthook: Callable[[Any], Any] | None = None
+
+
+def _abandoned_future_hook(args: Any) -> None:
+    """``threading.excepthook`` that drops one known race of stopping a pool (CPython before 3.12,
+    gh-107219): the pool's manager thread, finding the workers gone, sets an exception on every pending
+    future, and one that was already cancelled raises ``InvalidStateError``, which killed the thread with a
+    traceback on stderr. Those futures are abandoned on purpose (Ctrl-C); any other exception of any
+    thread goes to the previous hook."""
+    if (
+        args.exc_type is not None
+        and issubclass(args.exc_type, InvalidStateError)
+        and type(args.thread).__name__ == "_ExecutorManagerThread"
+    ):
+        return
+    (_previous_excepthook or threading.__excepthook__)(args)
+
+
+def _quiet_abandoned_futures() -> None:
+    global _previous_excepthook
+    if threading.excepthook is not _abandoned_future_hook:
+        _previous_excepthook = threading.excepthook
+        threading.excepthook = _abandoned_future_hook
+
+
 def stop_workers(pool: ProcessPoolExecutor, timeout_s: float = WORKER_STOP_TIMEOUT_S) -> None:
     """Terminates the worker processes of ``pool`` (killing any still alive after ``timeout_s``) and
     shuts the pool down without waiting for its tasks."""
+    _quiet_abandoned_futures()
     processes = list((getattr(pool, "_processes", None) or {}).values())
     for proc in processes:
         with contextlib.suppress(OSError, ValueError, AttributeError):
