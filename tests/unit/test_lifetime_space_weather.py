@@ -224,8 +224,13 @@ def test_cache_names_are_content_hashes_and_old_files_go(tmp_path, monkeypatch):
     assert len(list(tmp_path.glob("sw-*.txt"))) == 2 and not list(tmp_path.glob(".sw-*"))
     old = Path(a.table_path())
     os.utime(old, (old.stat().st_mtime - 8 * 86400,) * 2)  # unused for eight days
+    stale, fresh = tmp_path / "index-stale.json", tmp_path / "index-fresh.json"  # (campaign indexes)
+    for f in (stale, fresh):
+        f.write_text("{}")
+    os.utime(stale, (stale.stat().st_mtime - 8 * 86400,) * 2)
     _constant(tmp_path, 102).table_path()
     assert not old.exists() and Path(c.table_path()).exists()
+    assert not stale.exists() and fresh.exists()
     monkeypatch.setattr(space_weather, "CACHE_MAX_BYTES", 1)  # only the newest table stays
     newest = _constant(tmp_path, 103).table_path()
     assert [str(p) for p in tmp_path.glob("sw-*.txt")] == [newest]

@@ -18,6 +18,7 @@ their content; files not used for a week are removed.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import math
 import os
@@ -109,7 +110,12 @@ def write_cached(text: str, cache_dir: Path) -> str:
 
 
 def _trim_cache(cache_dir: Path, now: float, keep: Path) -> None:
-    """Remove tables unused for a week, then the oldest until the cache is under its size bound."""
+    """Remove tables and campaign indexes unused for a week, then the oldest tables until the cache is under
+    its size bound."""
+    for f in cache_dir.glob("index-*.json"):  # (a stale index is ignored anyway: its key is a day's)
+        with contextlib.suppress(OSError):
+            if now - f.stat().st_mtime > CACHE_MAX_AGE_S:
+                f.unlink(missing_ok=True)
     files = []
     for f in cache_dir.glob("sw-*.txt"):
         try:
