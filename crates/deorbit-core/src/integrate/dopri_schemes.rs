@@ -1,4 +1,4 @@
-//! One step of DOPRI5 and of DOP853: stages, embedded error estimate, FSAL and dense output.
+//! One step of BS3, DOPRI5 and DOP853: stages, embedded error estimate, FSAL and dense output.
 //! The step-size driver in `dopri.rs` is generic over [`Scheme`].
 
 use super::tableau::{bs3, dp5, dp853};

@@ -53,6 +53,15 @@ pub fn frozen_eccentricity(a_m: f64, i_rad: f64) -> f64 {
     -(J3 / (2.0 * J2)) * (R_EARTH_EQ_M / a_m) * i_rad.sin()
 }
 
+/// −(J3/2J2)·R: the frozen eccentricity times a / sin i (m).
+const FROZEN_SCALE_M: f64 = -(J3 / (2.0 * J2)) * R_EARTH_EQ_M;
+
+/// The rate of [`frozen_eccentricity`] as a and i change at `a_dot` (m/s) and `i_dot` (rad/s).
+pub fn frozen_eccentricity_rate(a_m: f64, i_rad: f64, a_dot: f64, i_dot: f64) -> f64 {
+    let (si, ci) = i_rad.sin_cos();
+    FROZEN_SCALE_M * (ci * i_dot - si * a_dot / a_m) / a_m
+}
+
 /// The integrator's state of `el` with the perigee turned by `theta` so far (θ = 0 at the start):
 /// ξ + i η = (e_x + i (e_y − e_f)) e^{−iθ}, the eccentricity vector measured from the frozen one
 /// ([`frozen_eccentricity`]) in a frame turned by θ. J2 turns the eccentricity vector by degrees a
@@ -464,11 +473,10 @@ impl OdeSystem<AVERAGED_DIM> for AveragedDynamics {
         let (r, argp_dot) = self.rates_but_turning(t, &el);
         // d/dt of e − e_f less J2's turning of it (which θ carries): the drag and J3 rates, J2's
         // turning of e_f itself (i ω̇ e_f = (−ω̇ e_f, 0), which cancels J3's push to O(e²)), and
-        // the drift of e_f = K sin i / a with a and i
-        let k = -(J3 / (2.0 * J2)) * R_EARTH_EQ_M;
-        let (si, ci) = el.i_rad.sin_cos();
-        let e_f = k * si / el.a_m;
-        let e_f_dot = k * (ci * r[3] - si * r[0] / el.a_m) / el.a_m;
+        // the drift of e_f with a and i
+        // (the value of frozen_eccentricity, in the order of operations the decays were validated with)
+        let e_f = FROZEN_SCALE_M * el.i_rad.sin() / el.a_m;
+        let e_f_dot = frozen_eccentricity_rate(el.a_m, el.i_rad, r[0], r[3]);
         let (gx, gy) = (r[1] - argp_dot * e_f, r[2] - e_f_dot);
         // turned into the frame of (ξ, η)
         let (s, c) = (y[5] / STATE_SCALE[5]).sin_cos();
@@ -582,8 +590,7 @@ mod tests {
             let (xi, eta) = (y[1] / STATE_SCALE[1], y[2] / STATE_SCALE[2]);
             let (s, c) = theta.sin_cos();
             // e_x + i e_y = i e_f(a, i) + (ξ + i η) e^{iθ}: its derivative by the product rule
-            let k = -(J3 / (2.0 * J2)) * R_EARTH_EQ_M;
-            let e_f_dot = k * (i.cos() * fixed[3] - i.sin() * fixed[0] / a) / a;
+            let e_f_dot = frozen_eccentricity_rate(a, i, fixed[0], fixed[3]);
             let ex_dot = c * xi_dot - s * eta_dot - theta_dot * (s * xi + c * eta);
             let ey_dot = s * xi_dot + c * eta_dot + theta_dot * (c * xi - s * eta) + e_f_dot;
             let scale = fixed[1].abs().max(fixed[2].abs()).max(1e-16);

@@ -43,13 +43,15 @@ pub const HANDOVER_PERIGEE_MARGIN_M: f64 = 10.0e3;
 /// The averaged propagator's integrator: Bogacki–Shampine 3(2), three ring evaluations a step. Its
 /// steps are held by the quarter-long-period cap ([`averaged::STEPS_PER_LONG_PERIOD`]) and by the
 /// day-to-day variation of the indices, not by the smooth part of the solution, so DOPRI5's six
-/// evaluations a step bought nothing: on the 25 Delfi-n3Xt forecast members it had rms 0.18 % (largest
-/// 0.78 %) against a converged reference with 13.8 k density evaluations a decay, this one rms 0.07 %
-/// (largest 0.30 %) with 11.2 k at [`AVERAGED_RTOL`] (benchmarks/BENCHMARKS.md).
+/// evaluations a step bought nothing: on the 25 Delfi-n3Xt forecast members (J2 only, before J3 was
+/// added) it had rms 0.18 % (largest 0.78 %) against a converged reference with 13.8 k density
+/// evaluations a decay, this one rms 0.07 % (largest 0.30 %) with 11.2 k at [`AVERAGED_RTOL`]; with J3,
+/// rms 0.077 % (largest 0.34 %) with 11.5 k (benchmarks/BENCHMARKS.md).
 pub const AVERAGED_METHOD: crate::integrate::Method = crate::integrate::Method::BogackiShampine32;
 /// Default tolerance of the averaged integration (on the scaled state of
 /// [`averaged::STATE_SCALE`]; relative in a). At 1e-6 the methods table of docs/VALIDATION.md
-/// reaches 1.23 % (goal 1 %); at 5e-7 the forecast members' largest error is 0.85 %.
+/// reaches 1.23 % (goal 1 %; 1.12 % with J3); at 5e-7 the forecast members' largest error is 0.85 %
+/// (J2 only).
 pub const AVERAGED_RTOL: f64 = 3.0e-7;
 /// Samples per revolution of the numerical propagator when its orbit is averaged.
 pub const SAMPLES_PER_REVOLUTION: usize = 32;
