@@ -21,12 +21,14 @@ def pyplot():
     return plt
 
 
-def save_figure(fig, path: Path) -> Path:
-    """Writes ``fig`` as a PNG at ``path`` atomically, closes it and returns ``path``."""
+def save_figure(fig, path: Path, *, dpi: float | None = None, bbox_inches: str | None = "tight") -> Path:
+    """Writes ``fig`` as a PNG at ``path`` atomically, closes it and returns ``path``; ``dpi`` (default the
+    figure's) and ``bbox_inches`` (None: the figure as laid out) as ``savefig`` takes them."""
     from deorbit._io import atomic_path
 
+    more = {} if dpi is None else {"dpi": dpi}
     with atomic_path(path) as tmp:
-        fig.savefig(tmp, format="png", bbox_inches="tight", pil_kwargs=dict(PNG_OPTIONS))
+        fig.savefig(tmp, format="png", bbox_inches=bbox_inches, pil_kwargs=dict(PNG_OPTIONS), **more)
     import matplotlib.pyplot as plt
 
     plt.close(fig)

@@ -17,17 +17,14 @@ def _dates(at: datetime, days: np.ndarray) -> list[datetime]:
 
 
 def _save(fig: Any, path: Path) -> None:
-    """Lays ``fig`` out (tight) and writes it as a PNG at 110 dpi, then closes it."""
-    import matplotlib.pyplot as plt
+    """Lays ``fig`` out (tight) and writes it as a PNG at 110 dpi (atomically, as every plot), then closes it."""
+    from deorbit.plots import save_figure
 
     fig.tight_layout()
     # tight_layout leaves a placeholder layout engine, for which savefig draws the whole figure once more
     # before drawing it for the file (needed only for a layout computed at draw time): the layout is done
     fig.set_layout_engine(None)
-    from deorbit.plots import PNG_OPTIONS
-
-    fig.savefig(path, dpi=110, pil_kwargs=dict(PNG_OPTIONS))
-    plt.close(fig)
+    save_figure(fig, path, dpi=110, bbox_inches=None)
 
 
 def lifetime_plots(pred: Any, out_dir: Path) -> list[str]:
