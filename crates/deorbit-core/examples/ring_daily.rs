@@ -35,6 +35,7 @@ fn main() {
             radial_offset: RadialOffset::default(),
             n_density_evals: 0,
             nodes,
+            third_bodies: None,
             ring: if std::env::var("PLAIN").is_ok() {
                 let n = nodes.unwrap_or_else(|| {
                     deorbit_core::lifetime::averaged::node_count(R_EARTH_EQ_M + alt * 1e3, e)

@@ -9,7 +9,8 @@
 //!   [`BallisticSource`] (constant or scheduled, commanded and held over a step, or from the
 //!   attitude-dependent geometry with its aerodynamic torque);
 //! * [`ThrustForce`]: the commanded thrust along the body or against the velocity;
-//! * [`MagneticTorque`]: the commanded dipole crossed with the field, m × b.
+//! * [`MagneticTorque`]: the commanded dipole crossed with the field, m × b;
+//! * [`ThirdBodyForce`]: the Moon's and the Sun's tidal pull (the lifetime propagators, beyond LEO).
 
 use crate::dynamics::ballistic::BallisticSchedule;
 use crate::frames::geodetic::geodetic_altitude_fast_m;
@@ -213,6 +214,58 @@ impl ForceModel for GravityForce {
             }
         }
         w
+    }
+}
+
+/// The Moon's and the Sun's gravity (their tidal pull: the pull on the satellite less the pull on
+/// the Earth), or nothing where off. The Sun comes from the almanac series in the mean equator
+/// of date turned to GCRF by the precession of the run's start (`dcm_gcrf_mod`: the equinox moves
+/// 0.014° a year, nothing for a perturbation), the Moon from [`moon_position_gcrf_m`]
+/// (docs/models.md, "Lunisolar perturbations").
+#[derive(Clone, Copy, Debug)]
+pub struct ThirdBodyForce {
+    /// GCRF ← mean of date at the start; None: off.
+    pub dcm_gcrf_mod: Option<Matrix3>,
+}
+
+impl ThirdBodyForce {
+    /// No third bodies.
+    pub fn off() -> ThirdBodyForce {
+        ThirdBodyForce { dcm_gcrf_mod: None }
+    }
+
+    /// The Moon and the Sun, the Sun's frame fixed at `epoch`.
+    pub fn lunisolar(epoch: &Epoch) -> ThirdBodyForce {
+        ThirdBodyForce {
+            dcm_gcrf_mod: Some(crate::environment::sun::dcm_mod_gcrf(epoch).transpose()),
+        }
+    }
+
+    /// The tidal acceleration of the Moon and the Sun at `r_gcrf_m` (m/s²).
+    pub fn acceleration(dcm_gcrf_mod: &Matrix3, epoch: &Epoch, r_gcrf_m: &Vector3) -> Vector3 {
+        use crate::environment::moon::{
+            moon_position_gcrf_m, third_body_acceleration, MU_MOON_M3_S2, MU_SUN_M3_S2,
+        };
+        let sun = dcm_gcrf_mod * crate::environment::sun::sun_position_mod_m(epoch);
+        third_body_acceleration(r_gcrf_m, &moon_position_gcrf_m(epoch), MU_MOON_M3_S2)
+            + third_body_acceleration(r_gcrf_m, &sun, MU_SUN_M3_S2)
+    }
+}
+
+impl ForceModel for ThirdBodyForce {
+    fn name(&self) -> &'static str {
+        "third bodies"
+    }
+
+    #[inline]
+    fn evaluate(&self, x: &ForceInput) -> Wrench {
+        match &self.dcm_gcrf_mod {
+            None => Wrench::default(),
+            Some(dcm) => Wrench {
+                accel_gcrf_m_s2: Self::acceleration(dcm, &x.epoch, &x.r_gcrf_m),
+                ..Default::default()
+            },
+        }
     }
 }
 

@@ -6,6 +6,7 @@
 pub mod atmosphere;
 pub mod gravity;
 pub mod magnetic;
+pub mod moon;
 pub mod space_weather;
 pub mod sun;
 

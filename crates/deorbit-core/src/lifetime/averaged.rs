@@ -195,6 +195,72 @@ pub fn j3_long_period_rates(el: &MeanElements) -> [f64; 4] {
     ]
 }
 
+/// The rates d[e_x, e_y, i, Ω]/dt (nodal components of e as in [`j3_long_period_rates`]) of a
+/// third body of gravitational parameter `mu3` at `s_f` (frame F of the mean elements, m): its
+/// quadrupole tidal potential averaged over the satellite's mean anomaly with the body held at
+/// its place (it moves 13° a day, the satellite goes round in hours), in vector form (Milankovitch
+/// elements: j = √(1 − e²) ĥ and the eccentricity vector e; n̂ the body's direction,
+/// K = μ₃/(n r₃³)):
+///   dj/dt = (3K/2) [5 (e·n̂)(e × n̂) − (j·n̂)(j × n̂)],
+///   de/dt = (3K/2) [5 (e·n̂)(j × n̂) − 2 (j × e) − (j·n̂)(e × n̂)].
+/// Averaged once more over the body's own orbit (n̂n̂ → (I − n̂ₚn̂ₚ)/2) they are the known
+/// secular (Kozai–Lidov) equations (docs/models.md, "Lunisolar perturbations"). The semi-major
+/// axis does not change (the averaged potential is free of the mean anomaly).
+pub fn third_body_rates(el: &MeanElements, s_f: &crate::Vector3, mu3: f64) -> [f64; 4] {
+    let a = el.a_m;
+    let e = el.e();
+    let r3 = s_f.norm();
+    if !(a.is_finite() && a > 0.0 && e < 1.0 && r3 > 0.0) {
+        return [0.0; 4];
+    }
+    let n = (MU_EARTH_M3_S2 / (a * a * a)).sqrt();
+    let k = 1.5 * mu3 / (n * r3 * r3 * r3);
+    let u = s_f / r3;
+    let (n_hat, q_hat, h_hat) = el.plane();
+    let ev = n_hat * el.ex + q_hat * el.ey;
+    let jn = (1.0 - e * e).sqrt();
+    let j = h_hat * jn;
+    let (eu, ju) = (ev.dot(&u), j.dot(&u));
+    let j_dot = (ev.cross(&u) * (5.0 * eu) - j.cross(&u) * ju) * k;
+    let e_dot = (j.cross(&u) * (5.0 * eu) - j.cross(&ev) * 2.0 - ev.cross(&u) * ju) * k;
+    // the unit normal's rate: j = √(1 − e²) ĥ, d√(1 − e²)/dt = −e·ė/√(1 − e²)
+    let h_dot = j_dot / jn + h_hat * (ev.dot(&e_dot) / (jn * jn));
+    // i and Ω from ĥ = (sin i sin Ω, −sin i cos Ω, cos i); near the equator held as in J3
+    let si = el.i_rad.sin();
+    let si_guard = if si.abs() < 1e-3 {
+        1e-3f64.copysign(si)
+    } else {
+        si
+    };
+    let i_dot = -h_dot.z / si_guard;
+    let raan_dot = (h_hat.x * h_dot.y - h_hat.y * h_dot.x) / (si_guard * si_guard);
+    // nodal components: d(e·n̂)/dt = ė·n̂ + e·dn̂/dt, the node line turning at Ω̇ about z
+    let n_dot = crate::Vector3::new(-n_hat.y, n_hat.x, 0.0) * raan_dot;
+    let q_dot = h_dot.cross(&n_hat) + h_hat.cross(&n_dot);
+    [
+        e_dot.dot(&n_hat) + ev.dot(&n_dot),
+        e_dot.dot(&q_hat) + ev.dot(&q_dot),
+        i_dot,
+        raan_dot,
+    ]
+}
+
+/// The Moon's and the Sun's positions (frame F) at `epoch`, with the Sun's mean-of-date frame
+/// fixed by `dcm_gcrf_mod` (see [`crate::dynamics::forces::ThirdBodyForce`]).
+pub fn third_bodies_f(
+    dcm_gcrf_f: &Matrix3,
+    dcm_gcrf_mod: &Matrix3,
+    epoch: &Epoch,
+) -> [(crate::Vector3, f64); 2] {
+    use crate::environment::moon::{moon_position_gcrf_m, MU_MOON_M3_S2, MU_SUN_M3_S2};
+    let to_f = dcm_gcrf_f.transpose();
+    let sun = dcm_gcrf_mod * crate::environment::sun::sun_position_mod_m(epoch);
+    [
+        (to_f * moon_position_gcrf_m(epoch), MU_MOON_M3_S2),
+        (to_f * sun, MU_SUN_M3_S2),
+    ]
+}
+
 /// Spacing of the Earth-orientation nodes of the averaged propagator (s).
 pub const SLOW_FRAME_SPACING_S: f64 = 10.0 * DAY_S;
 
@@ -306,6 +372,9 @@ pub struct AveragedDynamics {
     pub nodes: Option<usize>,
     /// The current nodes (empty: built on first use).
     pub ring: Vec<RingNode>,
+    /// The Moon's and the Sun's secular rates ([`third_body_rates`]), with the GCRF ← mean of
+    /// date rotation of the start for the Sun; None: off.
+    pub third_bodies: Option<Matrix3>,
 }
 
 /// One quadrature node: its eccentric anomaly (sin E, cos E) and its place in the Earth's day,
@@ -388,10 +457,18 @@ impl AveragedDynamics {
         let (raan_dot, argp_dot) = j2_secular_rates(a, e, el.i_rad);
         let j3 = j3_long_period_rates(el);
         let mut rates = [0.0, j3[0], j3[1], j3[2], raan_dot + j3[3]];
+        let epoch = self.epoch0.plus_seconds(t);
+        if let Some(dcm_gcrf_mod) = &self.third_bodies {
+            for (s_f, mu3) in third_bodies_f(&self.dcm_gcrf_f, dcm_gcrf_mod, &epoch) {
+                let tb = third_body_rates(el, &s_f, mu3);
+                for k in 0..4 {
+                    rates[k + 1] += tb[k];
+                }
+            }
+        }
         if self.cb_m2_kg <= 0.0 {
             return (rates, argp_dot);
         }
-        let epoch = self.epoch0.plus_seconds(t);
         let dcm_itrf_gcrf = self.frame.dcm_itrf_gcrf(&epoch);
         let pole = pole_gcrf(&dcm_itrf_gcrf);
         let omega = pole * OMEGA_EARTH_RAD_S;
@@ -536,6 +613,7 @@ mod tests {
             n_density_evals: 0,
             nodes: None,
             ring: Vec::new(),
+            third_bodies: None,
         }
     }
 

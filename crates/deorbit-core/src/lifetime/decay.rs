@@ -54,7 +54,16 @@ pub struct DecayConfig {
     pub averaged_max_step_s: f64,
     /// Quadrature nodes per revolution; None: [`averaged::node_count`] of the orbit.
     pub averaged_nodes: Option<usize>,
+    /// The Moon's and the Sun's gravity in both propagators; None: where the start's osculating
+    /// apogee is above [`THIRD_BODIES_ABOVE_APOGEE_M`] (beyond LEO).
+    pub third_bodies: Option<bool>,
 }
+
+/// Apogee altitude (m) above which a prediction includes the Moon's and the Sun's gravity by
+/// default: the top of the LEO protected region. Below it their pull moves the perigee by well under
+/// a kilometre a year (docs/models.md, "Lunisolar perturbations"), against J3's ±7 km and the
+/// drag's uncertainty, and the predictions of LEO objects are made without them.
+pub const THIRD_BODIES_ABOVE_APOGEE_M: f64 = 2_000.0e3;
 
 impl DecayConfig {
     pub fn new(epoch: Epoch, r0_gcrf_m: Vector3, v0_gcrf_m_s: Vector3, cb: f64) -> DecayConfig {
@@ -73,6 +82,7 @@ impl DecayConfig {
             averaged_rtol: AVERAGED_RTOL,
             averaged_max_step_s: 90.0 * DAY_S,
             averaged_nodes: None,
+            third_bodies: None,
         }
     }
 
@@ -214,6 +224,17 @@ fn table_of(text: &Option<String>) -> Result<Arc<CssiTable>> {
     Ok(table)
 }
 
+/// The apogee radius (m) of the osculating orbit of (r, v) (infinite when not bound).
+fn osculating_apogee_radius_m(r: &Vector3, v: &Vector3) -> f64 {
+    let mu = MU_EARTH_M3_S2;
+    let inv_a = 2.0 / r.norm() - v.norm_squared() / mu;
+    if inv_a.is_nan() || inv_a <= 0.0 {
+        return f64::INFINITY;
+    }
+    let e_vec = (r * (v.norm_squared() - mu / r.norm()) - v * r.dot(v)) / mu;
+    (1.0 + e_vec.norm()) / inv_a
+}
+
 /// Revolutions per piece of a numerical run: each piece samples at 1/32 of its starting period,
 /// so that the blocks of 32 samples stay whole revolutions (to 0.1 % in the last day of decay)
 /// and the averages of the J2 short-period terms vanish.
@@ -240,6 +261,8 @@ struct Context {
     cb_drag_m2_kg: f64,
     reentry_altitude_m: f64,
     horizon_s: f64,
+    /// The Moon's and the Sun's gravity is on (both propagators).
+    third_bodies: bool,
 }
 
 /// A numerical segment's result.
@@ -292,7 +315,12 @@ impl Context {
         env.space_weather = step_sw;
         env.density_scale = cfg.density_scale;
         let env = Arc::new(env);
-        let numerical = Propagator::with_environment(&settings, env.clone())?;
+        let third_bodies = cfg.third_bodies.unwrap_or_else(|| {
+            osculating_apogee_radius_m(&cfg.r0_gcrf_m, &cfg.v0_gcrf_m_s)
+                > R_EARTH_EQ_M + THIRD_BODIES_ABOVE_APOGEE_M
+        });
+        let numerical =
+            Propagator::with_environment(&settings, env.clone())?.with_third_bodies(third_bodies);
         let after_handover = Propagator::with_environment(
             &PropagatorSettings {
                 rtol: AFTER_HANDOVER_RTOL,
@@ -300,7 +328,8 @@ impl Context {
                 ..settings.clone()
             },
             env,
-        )?;
+        )?
+        .with_third_bodies(third_bodies);
         let mut frame = TerrestrialFrame::new(true);
         let pole = pole_gcrf(&frame.dcm_itrf_gcrf(&cfg.epoch));
         Ok((
@@ -313,6 +342,7 @@ impl Context {
                 cb_drag_m2_kg: 0.5 * cfg.ballistic_coefficient_m2_kg,
                 reentry_altitude_m: cfg.reentry_altitude_m,
                 horizon_s,
+                third_bodies,
             },
             limited,
         ))
@@ -587,6 +617,9 @@ fn run_averaged(
         n_density_evals: 0,
         nodes: cfg.averaged_nodes,
         ring: Vec::new(),
+        third_bodies: ctx
+            .third_bodies
+            .then(|| crate::environment::sun::dcm_mod_gcrf(&ctx.epoch).transpose()),
     };
     let opts = AdaptiveOptions {
         method: AVERAGED_METHOD,

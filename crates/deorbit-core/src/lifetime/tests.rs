@@ -160,3 +160,63 @@ fn the_averaged_eccentricity_circles_the_frozen_one_as_the_numerical_does() {
     );
     assert!(worst < 0.1, "averaged perigee off by {worst} km");
 }
+
+#[test]
+fn the_averaged_moon_and_sun_move_a_gto_perigee_as_the_numerical_do() {
+    // a geostationary transfer orbit (250 × 35 786 km, 28.5°), next to no drag: in 30 days the
+    // Moon and the Sun move its perigee height by kilometres; the averaged perigee (their secular
+    // rates) must follow the numerical one (their pull), and without them it must not
+    let epoch = Epoch::from_iso("2021-06-01T00:00:00Z").unwrap();
+    let (rp, ra) = (
+        crate::constants::R_EARTH_EQ_M + 250e3,
+        crate::constants::R_EARTH_EQ_M + 35_786e3,
+    );
+    let (r, v) = KeplerElements {
+        a_m: 0.5 * (rp + ra),
+        e: (ra - rp) / (ra + rp),
+        i_rad: 28.5f64.to_radians(),
+        raan_rad: 1.0,
+        argp_rad: 2.5,
+        ta_rad: 0.0,
+    }
+    .to_state(MU_EARTH_M3_S2)
+    .unwrap();
+    let run = |method, third| {
+        let mut cfg = DecayConfig::new(epoch, r, v, 1e-5);
+        cfg.method = method;
+        cfg.max_duration_s = 30.0 * DAY_S;
+        cfg.third_bodies = third;
+        predict_decay(&cfg, &mut |_| true).unwrap()
+    };
+    let num = run(DecayMethod::Numerical, None); // on by default above 2000 km
+    let avg = run(DecayMethod::Averaged, None);
+    let avg_off = run(DecayMethod::Averaged, Some(false));
+    let at = |out: &DecayOutcome, t: f64| {
+        let k = out
+            .t_s
+            .partition_point(|x| *x < t)
+            .clamp(1, out.t_s.len() - 1);
+        let f = (t - out.t_s[k - 1]) / (out.t_s[k] - out.t_s[k - 1]);
+        out.perigee_km[k - 1] + f * (out.perigee_km[k] - out.perigee_km[k - 1])
+    };
+    let t_end = *num.t_s.last().unwrap();
+    let (p0, p1) = (num.perigee_km[0], at(&num, t_end));
+    let drift = p1 - p0;
+    let (on, off) = (at(&avg, t_end) - p1, at(&avg_off, t_end) - p1);
+    eprintln!(
+        "numerical perigee {p0:.2} → {p1:.2} km ({drift:+.2}); averaged off by {on:+.3} km, \
+         without the third bodies by {off:+.3} km"
+    );
+    assert!(
+        drift.abs() > 3.0,
+        "the third bodies moved the perigee by {drift} km only"
+    );
+    assert!(
+        on.abs() < 0.1 * drift.abs(),
+        "averaged off by {on} km of {drift}"
+    );
+    assert!(
+        off.abs() > 0.5 * drift.abs(),
+        "without them off by only {off} km of {drift}"
+    );
+}

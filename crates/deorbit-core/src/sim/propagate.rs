@@ -5,7 +5,7 @@
 use crate::constants::R_EARTH_EQ_M;
 use crate::dynamics::ballistic::BallisticSchedule;
 use crate::dynamics::forces::geodetic_altitude_at_m;
-use crate::dynamics::forces::{BallisticSource, DragForce, GravityForce};
+use crate::dynamics::forces::{BallisticSource, DragForce, GravityForce, ThirdBodyForce};
 use crate::dynamics::orbit::{OrbitDynamics, OrbitState, ORBIT_STATE_DIM};
 use crate::environment::atmosphere::AtmosphereModel;
 use crate::environment::gravity::GravityModel;
@@ -172,6 +172,8 @@ pub struct Propagator {
     dynamics_frame: Option<TerrestrialFrame>,
     event_frame: TerrestrialFrame,
     sample_frame: TerrestrialFrame,
+    /// The Moon's and the Sun's pull ([`ThirdBodyForce`]); off unless set.
+    third_bodies: bool,
 }
 
 impl Propagator {
@@ -195,6 +197,7 @@ impl Propagator {
             sample_frame: env.frame(),
             env,
             settings: settings.clone(),
+            third_bodies: false,
         })
     }
 
@@ -213,7 +216,14 @@ impl Propagator {
             sample_frame: env.frame(),
             env,
             settings: settings.clone(),
+            third_bodies: false,
         })
+    }
+
+    /// The same propagator with the Moon's and the Sun's pull on or off.
+    pub fn with_third_bodies(mut self, on: bool) -> Propagator {
+        self.third_bodies = on;
+        self
     }
 
     pub fn environment(&self) -> &Arc<Environment> {
@@ -295,6 +305,11 @@ impl Propagator {
         let forces = (
             GravityForce::default(),
             DragForce::new(BallisticSource::Schedule(req.ballistic.clone())),
+            if self.third_bodies {
+                ThirdBodyForce::lunisolar(&req.epoch)
+            } else {
+                ThirdBodyForce::off()
+            },
         );
         let mut dyn_ = OrbitDynamics {
             epoch0: req.epoch,
