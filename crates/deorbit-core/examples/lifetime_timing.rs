@@ -2,6 +2,9 @@
 //! `cargo run --release -p deorbit-core --example lifetime_timing -- CASE.json [N]`, where CASE.json
 //! holds `{"epoch": ISO, "r": [..], "v": [..], "paths": [CSSI files], "cb": C_b (optional)}`.
 //! Prints the CPU time per decay, the steps and density evaluations, and the lifetimes.
+//! Environment: NODES (ring nodes), RTOL, MAXSTEP (days), MAXDAYS (horizon), STEPS=k (print decay
+//! k's records),
+//! METHOD=numerical (the numerical propagator instead of the averaged one).
 use deorbit_core::constants::DAY_S;
 use deorbit_core::lifetime::{predict_decay, DecayConfig, DecayMethod};
 use deorbit_core::time::Epoch;
@@ -41,11 +44,17 @@ fn main() {
             v3("v"),
             cb * (0.9 + 0.2 * (k % 7) as f64 / 6.0),
         );
-        cfg.method = DecayMethod::Averaged;
+        cfg.method = match std::env::var("METHOD").as_deref() {
+            Ok("numerical") => DecayMethod::Numerical,
+            _ => DecayMethod::Averaged,
+        };
         cfg.space_weather_text = Some(texts[k % texts.len()].clone());
         cfg.averaged_nodes = nodes;
         if let Some(r) = rtol {
             cfg.averaged_rtol = r;
+        }
+        if let Ok(m) = std::env::var("MAXDAYS") {
+            cfg.max_duration_s = m.parse::<f64>().unwrap() * DAY_S;
         }
         if let Ok(m) = std::env::var("MAXSTEP") {
             cfg.averaged_max_step_s = m.parse::<f64>().unwrap() * DAY_S;
