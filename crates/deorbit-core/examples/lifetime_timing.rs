@@ -1,10 +1,10 @@
 //! Times averaged decays of one case on a set of CSSI tables (the profile of a lifetime campaign):
 //! `cargo run --release -p deorbit-core --example lifetime_timing -- CASE.json [N]`, where CASE.json
 //! holds `{"epoch": ISO, "r": [..], "v": [..], "paths": [CSSI files], "cb": C_b (optional)}`.
-//! Prints the CPU time per decay, the steps and density evaluations, and the lifetimes.
+//! Prints the CPU time per decay, the steps and density evaluations, and the lifetimes. Decay k uses
+//! the table k mod (number of tables) and the C_b `cb` × (0.9 + 0.2 (k mod 7)/6) (decay 0: 0.9 cb).
 //! Environment: NODES (ring nodes), RTOL, MAXSTEP (days), MAXDAYS (horizon), STEPS=k (print decay
-//! k's records),
-//! METHOD=numerical (the numerical propagator instead of the averaged one).
+//! k's records), METHOD=numerical (the numerical propagator instead of the averaged one).
 use deorbit_core::constants::DAY_S;
 use deorbit_core::lifetime::{predict_decay, DecayConfig, DecayMethod};
 use deorbit_core::time::Epoch;
