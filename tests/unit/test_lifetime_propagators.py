@@ -68,6 +68,16 @@ def test_a_lifetime_past_max_years_is_not_an_error() -> None:
     assert np.all(np.isfinite(res.mean_altitude_km))
 
 
+def test_the_moon_and_the_sun_are_included_beyond_leo_and_only_there() -> None:
+    # an eccentric LEO orbit (about 600 x 1500 km), under the 2000 km apogee of the rule, and a transfer orbit
+    leo_r, leo_v = _native.elements_to_state((R_EQ_KM + 1050.0) * 1e3, 0.0597, np.radians(51.6), 0.4, 1.0, 0.0)
+    gto_r, gto_v = _native.elements_to_state(24_396.1e3, 0.72828, np.radians(28.5), 0.4, 1.0, 0.0)
+    leo = predict_decay(EPOCH, list(leo_r), list(leo_v), ballistic_coefficient_m2_kg=0.01, max_years=0.02)
+    gto = predict_decay(EPOCH, list(gto_r), list(gto_v), ballistic_coefficient_m2_kg=0.01, max_years=0.02)
+    assert leo.apogee_km[0] < 2000.0 < gto.apogee_km[0]
+    assert not leo.third_bodies and gto.third_bodies
+
+
 @pytest.mark.parametrize(
     ("kwargs", "name"),
     [

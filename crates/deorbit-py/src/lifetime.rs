@@ -122,6 +122,7 @@ fn predict_decay<'py>(
     d.set_item("perigee_km", PyArray1::from_slice(py, &out.perigee_km))?;
     d.set_item("apogee_km", PyArray1::from_slice(py, &out.apogee_km))?;
     d.set_item("averaged_steps", out.averaged_steps)?;
+    d.set_item("third_bodies", out.third_bodies)?;
     d.set_item("averaged_density_evals", out.averaged_density_evals)?;
     d.set_item("numerical_steps", out.numerical_steps)?;
     Ok(d)

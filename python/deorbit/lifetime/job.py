@@ -414,6 +414,7 @@ def _summary(
         "space_weather": source.label,
         "space_weather_mode": scn.space_weather,
         "method": nominal.method,
+        "third_bodies": nominal.third_bodies,
         "runs": scn.runs,
         "runs_ok": len(ok) if rows else None,
         "seed": scn.seed,

@@ -65,6 +65,8 @@ class DecayResult:
     averaged_steps: int = 0
     density_evaluations: int = 0
     numerical_steps: int = 0
+    #: The Moon's and the Sun's gravity was included (by default where the start's apogee is above 2000 km).
+    third_bodies: bool = False
     extra: dict[str, Any] = field(default_factory=dict)
 
 
@@ -199,4 +201,5 @@ def predict_decay(
         averaged_steps=int(out["averaged_steps"]),
         density_evaluations=int(out["averaged_density_evals"]),
         numerical_steps=int(out["numerical_steps"]),
+        third_bodies=bool(out["third_bodies"]),
     )

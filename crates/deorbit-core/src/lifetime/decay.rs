@@ -172,6 +172,8 @@ pub struct DecayOutcome {
     pub averaged_density_evals: usize,
     /// Numerical integration steps (all numerical phases).
     pub numerical_steps: usize,
+    /// The Moon's and the Sun's gravity was included ([`DecayConfig::third_bodies`]).
+    pub third_bodies: bool,
 }
 
 impl DecayOutcome {
@@ -531,6 +533,7 @@ pub fn predict_decay(
     };
     out.horizon_s = ctx.horizon_s;
     out.horizon_limited_by_table = limited && !out.reentered;
+    out.third_bodies = ctx.third_bodies;
     if let Some(step) = cfg.record_step_s {
         resample(&mut out, step);
     }
