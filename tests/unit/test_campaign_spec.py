@@ -36,6 +36,11 @@ def test_parameter_path_parse_get_set():
     for bad in ("", "a..b", "a b", "a.[0]"):
         with pytest.raises(ValueError):
             ParameterPath.parse(bad)
+    # find: the same walk, a default instead of the error where it does not resolve
+    assert ParameterPath.parse("list.0.a").find(data) == 1
+    assert ParameterPath.parse("spacecraft.inertia_kg_m2.xx").find(data) == 2.0
+    for missing in ("spacecraft.mass_kg", "list.1.a", "list.x", "spacecraft.inertia_kg_m2.xx.y", "nothing"):
+        assert ParameterPath.parse(missing).find(data, "absent") == "absent"
 
 
 @pytest.mark.parametrize(

@@ -53,6 +53,21 @@ class ParameterPath:
             node = _step(node, key, self.keys[:depth])
         return node
 
+    def find(self, scenario: Any, default: Any = None) -> Any:
+        """The value at this path, or ``default`` where it does not resolve (no message is built: for the
+        per-run checks, which look up fields that most kinds do not have)."""
+        node = scenario
+        for key in self.keys:
+            if isinstance(node, dict):
+                if key not in node:
+                    return default
+                node = node[key]
+            elif isinstance(node, list) and key.isdigit() and int(key) < len(node):
+                node = node[int(key)]
+            else:
+                return default
+        return node
+
     def set(self, scenario: Any, value: Any) -> None:
         """Replace the value at this path in place (the path must already resolve)."""
         parent = ParameterPath(self.keys[:-1]).get(scenario) if len(self.keys) > 1 else scenario

@@ -209,10 +209,7 @@ def _run_validator(validator: Any, scenario: dict[str, Any]) -> list[str]:
 
 
 def _get(scenario: dict[str, Any], path: ParameterPath) -> Any:
-    try:
-        return path.get(scenario)
-    except PathError:
-        return None
+    return path.find(scenario)
 
 
 def _is_number(value: Any) -> bool:
