@@ -78,6 +78,19 @@ def test_the_moon_and_the_sun_are_included_beyond_leo_and_only_there() -> None:
     assert not leo.third_bodies and gto.third_bodies
 
 
+def test_auto_predicts_a_short_eccentric_decay_numerically() -> None:
+    # a 180 x 35 786 km transfer orbit that the Moon and the Sun bring down in about 390 days (900 revolutions):
+    # beyond e = 0.05 and under 1500 revolutions, auto runs the numerical propagator
+    r, v = _native.elements_to_state(24_361.137e3, 0.73080, np.radians(28.5), np.radians(57.3), np.radians(143.2), 0.0)
+    kw = {"ballistic_coefficient_m2_kg": 0.011, "max_years": 3.0}
+    auto = predict_decay("2021-06-01T00:00:00Z", list(r), list(v), method="auto", **kw)
+    avg = predict_decay("2021-06-01T00:00:00Z", list(r), list(v), method="averaged", **kw)
+    assert auto.method == "numerical" and avg.method == "averaged" and auto.third_bodies
+    assert auto.reentered and avg.reentered
+    assert 300.0 < auto.lifetime_days < 500.0
+    assert auto.lifetime_days != avg.lifetime_days
+
+
 @pytest.mark.parametrize(
     ("kwargs", "name"),
     [

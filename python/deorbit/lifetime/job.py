@@ -198,7 +198,8 @@ def predict_lifetime(
     LOG.info("C_b %.4g ± %.2g m²/kg; propagating the nominal decay", cb, sigma)
     nominal = decay(scn, at, r, v, cb, source.table_path(scn.space_weather_member), scn.density_scale)
     if hist is not None and scn.method == "auto" and nominal.method == "numerical":
-        # auto chose the numerical propagator (a lifetime under 30 days): fitted and predicted with it
+        # auto chose the numerical propagator (a lifetime under 30 days, or an eccentric orbit's short decay):
+        # fitted and predicted with it
         fit = fit_with("numerical")
         cb, sigma = fit.ballistic_coefficient_m2_kg, fit.sigma_m2_kg
         nominal = decay(scn, at, r, v, cb, source.table_path(scn.space_weather_member), scn.density_scale)

@@ -14,8 +14,9 @@ use crate::integrate::{integrate, AdaptiveOptions, Event};
 use crate::lifetime::averaged::{self, AveragedDynamics, HandoverEvent};
 use crate::lifetime::mean::{altitudes_km, average_revolution, dcm_gcrf_f, MeanElements};
 use crate::lifetime::{
-    DecayMethod, AUTO_NUMERICAL_BELOW_S, AVERAGED_METHOD, AVERAGED_RTOL, DEFAULT_HANDOVER_MARGIN_M,
-    HANDOVER_DECAY_PER_REVOLUTION_M, HANDOVER_PERIGEE_MARGIN_M, SAMPLES_PER_REVOLUTION,
+    DecayMethod, AUTO_AVERAGED_MAX_E, AUTO_NUMERICAL_BELOW_S, AUTO_NUMERICAL_ECCENTRIC_REVOLUTIONS,
+    AVERAGED_METHOD, AVERAGED_RTOL, DEFAULT_HANDOVER_MARGIN_M, HANDOVER_DECAY_PER_REVOLUTION_M,
+    HANDOVER_PERIGEE_MARGIN_M, SAMPLES_PER_REVOLUTION,
 };
 use crate::limits::limit;
 use crate::sim::environment::{check_space_weather_coverage, Environment, EnvironmentConfig};
@@ -226,15 +227,19 @@ fn table_of(text: &Option<String>) -> Result<Arc<CssiTable>> {
     Ok(table)
 }
 
+/// The eccentricity of the osculating orbit of (r, v).
+fn osculating_eccentricity(r: &Vector3, v: &Vector3) -> f64 {
+    let mu = MU_EARTH_M3_S2;
+    ((r * (v.norm_squared() - mu / r.norm()) - v * r.dot(v)) / mu).norm()
+}
+
 /// The apogee radius (m) of the osculating orbit of (r, v) (infinite when not bound).
 fn osculating_apogee_radius_m(r: &Vector3, v: &Vector3) -> f64 {
-    let mu = MU_EARTH_M3_S2;
-    let inv_a = 2.0 / r.norm() - v.norm_squared() / mu;
+    let inv_a = 2.0 / r.norm() - v.norm_squared() / MU_EARTH_M3_S2;
     if inv_a.is_nan() || inv_a <= 0.0 {
         return f64::INFINITY;
     }
-    let e_vec = (r * (v.norm_squared() - mu / r.norm()) - v * r.dot(v)) / mu;
-    (1.0 + e_vec.norm()) / inv_a
+    (1.0 + osculating_eccentricity(r, v)) / inv_a
 }
 
 /// Revolutions per piece of a numerical run: each piece samples at 1/32 of its starting period,
@@ -525,8 +530,16 @@ pub fn predict_decay(
         DecayMethod::Averaged => run_averaged(&mut ctx, cfg, progress)?,
         DecayMethod::Auto => {
             let avg = run_averaged(&mut ctx, cfg, progress)?;
+            let eccentric =
+                osculating_eccentricity(&cfg.r0_gcrf_m, &cfg.v0_gcrf_m_s) > AUTO_AVERAGED_MAX_E;
+            let period = Context::period_s(&cfg.r0_gcrf_m, &cfg.v0_gcrf_m_s);
             match avg.reentry_time_s {
-                Some(t) if t < AUTO_NUMERICAL_BELOW_S => run_numerical(&mut ctx, cfg, progress)?,
+                Some(t)
+                    if t < AUTO_NUMERICAL_BELOW_S
+                        || (eccentric && t < AUTO_NUMERICAL_ECCENTRIC_REVOLUTIONS * period) =>
+                {
+                    run_numerical(&mut ctx, cfg, progress)?
+                }
                 _ => avg,
             }
         }

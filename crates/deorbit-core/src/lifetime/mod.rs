@@ -20,7 +20,9 @@ crate::tagged_enum! {
     /// Which propagator predicts the decay.
     pub enum DecayMethod: "method" {
         /// The averaged propagator, or the numerical one where the averaged lifetime is below
-        /// [`AUTO_NUMERICAL_BELOW_S`] (there the numerical one costs under a second).
+        /// [`AUTO_NUMERICAL_BELOW_S`] (there the numerical one costs under a second), or, for an
+        /// orbit more eccentric than [`AUTO_AVERAGED_MAX_E`], spans fewer than
+        /// [`AUTO_NUMERICAL_ECCENTRIC_REVOLUTIONS`] revolutions.
         #[default]
         Auto = "auto",
         /// Orbit-averaged mean elements, numerical for the last revolutions.
@@ -32,6 +34,15 @@ crate::tagged_enum! {
 
 /// `method = auto` runs the numerical propagator when the averaged lifetime is shorter than this.
 pub const AUTO_NUMERICAL_BELOW_S: f64 = 30.0 * DAY_S;
+/// The eccentricity up to which the averaged propagator is validated against the numerical one
+/// (within 1 % over 300–800 km, docs/VALIDATION.md); beyond it its ring's near-circular radial
+/// offset is wrong at perigee (a GTO decay comes 3.4 % early), and `auto` prefers the numerical
+/// propagator where that is affordable ([`AUTO_NUMERICAL_ECCENTRIC_REVOLUTIONS`]).
+pub const AUTO_AVERAGED_MAX_E: f64 = 0.05;
+/// `method = auto` runs the numerical propagator for an orbit more eccentric than
+/// [`AUTO_AVERAGED_MAX_E`] when the averaged decay spans fewer revolutions than this (of the
+/// start's period): about 1.5 million integration steps at most, a few seconds.
+pub const AUTO_NUMERICAL_ECCENTRIC_REVOLUTIONS: f64 = 1500.0;
 /// Default hand-over: when the mean apogee falls this far above the re-entry altitude.
 pub const DEFAULT_HANDOVER_MARGIN_M: f64 = 40.0e3;
 /// Hand-over also after an averaged step in which the mean semi-major axis fell faster than this
