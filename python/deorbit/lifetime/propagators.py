@@ -12,7 +12,11 @@
   altitude, the mean perigee to 10 km above it, or the mean semi-major axis falls more than 6 km per revolution;
 * ``method="auto"`` (the rule): the averaged propagator; where it predicts a lifetime below 30 days, the
   numerical one is run instead and reported (it then costs under a few seconds, and nothing is gained by
-  averaging).
+  averaging); also for an orbit more eccentric than 0.05 at the start (beyond the averaged propagator's validated
+  range) whose averaged decay spans fewer than 1500 revolutions.
+
+Beyond LEO (the start's apogee above 2000 km) both include the Moon's and the Sun's gravity (``third_bodies``
+in the result).
 
 Both read the space-weather indices from one CSSI-format table (``space_weather_file``, default the shipped
 CelesTrak table): the numerical propagator as published (daily values), the averaged one through the table's
@@ -111,7 +115,8 @@ def predict_decay(
     `ballistic_coefficient_m2_kg` is C_d·A/m (the drag model's C_d·A/(2m) is half of it); `density_scale`
     multiplies the NRLMSISE-00 density; `space_weather_file` is a CSSI-format table (its predicted blocks
     included; default: the shipped one). `method`: ``"auto"`` (the averaged propagator, or the numerical one
-    where the averaged lifetime is below 30 days), ``"averaged"`` or ``"numerical"``. A lifetime beyond
+    where the averaged lifetime is below 30 days or, for e > 0.05, under 1500 revolutions), ``"averaged"`` or
+    ``"numerical"``. A lifetime beyond
     `max_years` (or beyond the end of the table) is ``reentered=False``. `record_step_days` spaces the returned
     series (None: one row per averaged step or numerical revolution). `handover_margin_km` (default 40): the
     averaged propagator hands over to the numerical one when the mean apogee is this far above the re-entry
