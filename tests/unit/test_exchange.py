@@ -41,6 +41,10 @@ def test_rdm_has_every_mandatory_keyword_read_back_by_the_independent_reader(tmp
     assert m.object_name == "DELFI-PQ" and m.international_designator
     assert m.controlled_reentry.value == "NO" and m.center_name == "EARTH" and m.time_system == "UTC"
     assert m.epoch_tzero == "2023-06-01T00:00:00.000" and m.object_designator == "51074"
+    # the models the lifetime propagators use: zonal J2-J4, no SRP, the third bodies only where included
+    assert m.gravity_model == "J2-J4 (zonal)" and m.atmospheric_model == "NRLMSISE-00"
+    assert m.n_body_perturbations is None and m.solar_rad_pressure == "NO"
+    assert "N_BODY_PERTURBATIONS = MOON, SUN" in rdm_text({**SUMMARY, "third_bodies": True})
     a = msg.body.segment.data.atmospheric_reentry_parameters
     assert a.orbit_lifetime.value == pytest.approx(223.25) and a.orbit_lifetime.units.value == "d"
     assert a.reentry_altitude.value == 120.0 and a.reentry_altitude.units.value == "km"

@@ -2,8 +2,9 @@
 
 What goes in: the header (CCSDS_RDM_VERS, CREATION_DATE, ORIGINATOR, MESSAGE_ID), the metadata (OBJECT_NAME,
 INTERNATIONAL_DESIGNATOR, CATALOG_NAME / OBJECT_DESIGNATOR when the object comes from a catalogue, CONTROLLED_
-REENTRY, CENTER_NAME, TIME_SYSTEM, EPOCH_TZERO = the prediction epoch, the models: GRAVITY_MODEL,
-ATMOSPHERIC_MODEL, SOLAR_FLUX_PREDICTION, REENTRY_UNCERTAINTY_METHOD, DRAG_PARAMETERS_SOURCE), the atmospheric
+REENTRY, CENTER_NAME, TIME_SYSTEM, EPOCH_TZERO = the prediction epoch, the models: GRAVITY_MODEL (J2-J4),
+N_BODY_PERTURBATIONS (MOON, SUN where the prediction included them), SOLAR_RAD_PRESSURE (NO), ATMOSPHERIC_MODEL,
+SOLAR_FLUX_PREDICTION, REENTRY_UNCERTAINTY_METHOD, DRAG_PARAMETERS_SOURCE), the atmospheric
 re-entry parameters (ORBIT_LIFETIME and its 5-95 % window in days from EPOCH_TZERO, REENTRY_ALTITUDE,
 NOMINAL_REENTRY_EPOCH = the median, REENTRY_WINDOW_START/END = the 5 % and 95 % epochs,
 ORBIT_LIFETIME_CONFIDENCE_LEVEL = 90 %) and the spacecraft's BALLISTIC_COEFF.
@@ -80,7 +81,10 @@ def rdm_text(summary: dict[str, Any], *, object_name: str | None = None, message
     meta = n.RdmMetadata(
         object_name=str(name), international_designator=str(summary.get("international_designator") or "UNKNOWN"),
         epoch_tzero=at, controlled_reentry="NO", center_name="EARTH", time_system="UTC",
-        gravity_model="J2 (zonal)", atmospheric_model="NRLMSISE-00",
+        # the lifetime propagators' models (docs/models.md): zonal J2-J4, the Moon and the Sun beyond LEO, no SRP
+        gravity_model="J2-J4 (zonal)", atmospheric_model="NRLMSISE-00",
+        n_body_perturbations="MOON, SUN" if summary.get("third_bodies") else None,
+        solar_rad_pressure="NO",
         solar_flux_prediction=_flux_prediction(mode),
         reentry_uncertainty_method="STOCHASTIC" if summary.get("runs", 1) > 1 else "NONE",
         drag_parameters_source="FIT" if summary.get("fit_sets_used") else "GIVEN",
