@@ -45,6 +45,11 @@ def test_rdm_has_every_mandatory_keyword_read_back_by_the_independent_reader(tmp
     assert m.gravity_model == "J2-J4 (zonal)" and m.atmospheric_model == "NRLMSISE-00"
     assert m.n_body_perturbations is None and m.solar_rad_pressure == "NO"
     assert "N_BODY_PERTURBATIONS = MOON, SUN" in rdm_text({**SUMMARY, "third_bodies": True})
+    # the assumptions' comment: figures rounded, nothing unsampled written as None
+    sampled = {**SUMMARY, "ballistic_coefficient_sigma_m2_kg": 0.0032999999999999995, "density_sigma_rel": 0.15}
+    line = next(x for x in rdm_text(sampled).splitlines() if x.startswith("COMMENT runs"))
+    assert "1 sigma 0.0033;" in line and "density error 1 sigma 15 %" in line and "None" not in line
+    assert "None" not in rdm_text({**SUMMARY, "runs": 1})
     a = msg.body.segment.data.atmospheric_reentry_parameters
     assert a.orbit_lifetime.value == pytest.approx(223.25) and a.orbit_lifetime.units.value == "d"
     assert a.reentry_altitude.value == 120.0 and a.reentry_altitude.units.value == "km"

@@ -108,9 +108,7 @@ def rdm_text(summary: dict[str, Any], *, object_name: str | None = None, message
     cb = summary.get("ballistic_coefficient_m2_kg")
     if cb:
         sc.ballistic_coeff = 1.0 / float(cb)
-    comments = [(f"runs {summary.get('runs')}; window = 5-95 % of the runs; C_b = C_d A / m = {cb} m**2/kg, "
-                f"1 sigma {summary.get('ballistic_coefficient_sigma_m2_kg')}; density error 1 sigma "
-                f"{summary.get('density_sigma_rel')} (relative)")]
+    comments = [_assumptions(summary)]
     data = n.RdmData(atmospheric_reentry_parameters=arp, spacecraft_parameters=sc if cb else None,
                      comment=comments)
     msg = n.Rdm(header=header, segment=n.RdmSegment(metadata=meta, data=data))
@@ -118,6 +116,20 @@ def rdm_text(summary: dict[str, Any], *, object_name: str | None = None, message
     if problems:
         raise InputError(f"the RDM does not validate: {'; '.join(problems)}")
     return _with_units(msg.to_str("kvn"))
+
+
+def _assumptions(summary: dict[str, Any]) -> str:
+    """The runs and the ballistic and density assumptions, in one comment line (figures to 4 digits; what a
+    prediction did not sample is left out rather than written as None)."""
+    runs = summary.get("runs")
+    parts = [f"runs {runs}" + ("; window = 5-95 % of the runs" if runs and runs > 1 else "; no window (one run)")]
+    cb, sigma = summary.get("ballistic_coefficient_m2_kg"), summary.get("ballistic_coefficient_sigma_m2_kg")
+    if cb:
+        parts.append(f"C_b = C_d A / m = {float(cb):.4g} m**2/kg" + (f", 1 sigma {float(sigma):.2g}" if sigma else ""))
+    density = summary.get("density_sigma_rel")
+    if density is not None:
+        parts.append(f"density error 1 sigma {100.0 * float(density):.3g} %")
+    return "; ".join(parts)
 
 
 def write_rdm(path: str | Path, summary: dict[str, Any], **kwargs: Any) -> Path:
