@@ -29,6 +29,10 @@ DEFAULT_TLE = ROOT / "data" / "tle" / "delfi-n3xt_39428.tle"
 GOAL_S = 10.0
 
 
+def _days(x: float | None) -> str:
+    return "none" if x is None else f"{x:.1f}"
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--tle", default=str(DEFAULT_TLE))
@@ -58,10 +62,10 @@ def main() -> int:
             print(f"run {k + 1}: {wall:.2f} s wall (compute_s in the summary {s['compute_s']:.2f} s)")
     print(f"object {s.get('object_name') or s.get('object_id')}, prediction at {s['at_utc']}, method {s['method']}, "
           f"{s['runs']} runs, C_b {s['ballistic_coefficient_m2_kg']:.4g} m2/kg")
-    print(f"lifetime {s['lifetime']} (5-95 %: {s['lifetime_days_p05']} .. {s['lifetime_days_p95']} days)")
+    print(f"lifetime {s['lifetime']} (5-95 %: {_days(s['lifetime_days_p05'])} .. {_days(s['lifetime_days_p95'])} days)")
     for r in s["rules"]:
         print(f"  {r['name']:<22} P = {r['probability']:.3f} (needs {r['required_probability']:g}) "
-              f"{'COMPLIANT' if r['compliant'] else 'NOT COMPLIANT'}, margin {r['margin_days']}")
+              f"{'COMPLIANT' if r['compliant'] else 'NOT COMPLIANT'}, margin {_days(r['margin_days'])}")
     print("files:", ", ".join(files))
     best = min(walls)
     print(f"best of {len(walls)}: {best:.2f} s (goal <= {GOAL_S:g} s: {'met' if best <= GOAL_S else 'NOT met'}); "
