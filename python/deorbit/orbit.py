@@ -30,7 +30,8 @@ def propagate(
     in ``crates/deorbit-core/src/sim/propagation_input.rs``): ``gravity`` ("j2"), ``atmosphere`` ("none"),
     ``f107``/``f107a``/``ap``, ``space_weather_text``, ``interpolation`` ("step"), ``ap_history`` (False),
     ``cd`` (2.2), ``area_m2`` (0), ``mass_kg`` (1), ``stop_altitude_km`` (None), ``output_step_s`` (60),
-    ``method`` ("dop853"), ``rtol`` (1e-10), ``atol_m`` (1e-4), ``use_eop`` (True); an unknown one is refused.
+    ``method`` ("dop853"), ``rtol`` (1e-10), ``atol_m`` (1e-4), ``use_eop`` (True), ``third_bodies`` (False: the
+    Moon's and the Sun's gravity); an unknown one is refused.
 
     Space weather: give ``f107``, ``f107a`` and ``ap`` for constant indices, or none of them for the
     shipped CSSI history table (or ``space_weather_text``, a table of the same format). Returns a dict

@@ -76,6 +76,17 @@ def test_the_moon_and_the_sun_are_included_beyond_leo_and_only_there() -> None:
     gto = predict_decay(EPOCH, list(gto_r), list(gto_v), ballistic_coefficient_m2_kg=0.01, max_years=0.02)
     assert leo.apogee_km[0] < 2000.0 < gto.apogee_km[0]
     assert not leo.third_bodies and gto.third_bodies
+    # the fit's numerical model takes the same rule, through the one-shot propagation's option (off by default)
+    assert not _native.third_bodies_by_default(list(leo_r), list(leo_v))
+    assert _native.third_bodies_by_default(list(gto_r), list(gto_v))
+    from deorbit.orbit import propagate
+
+    off = propagate(EPOCH, list(gto_r), list(gto_v), 86_400.0, gravity="j4")
+    on = propagate(EPOCH, list(gto_r), list(gto_v), 86_400.0, gravity="j4", third_bodies=True)
+    same = propagate(EPOCH, list(gto_r), list(gto_v), 86_400.0, gravity="j4", third_bodies=False)
+    moved = np.linalg.norm(np.asarray(on["r_gcrf_m"])[-1] - np.asarray(off["r_gcrf_m"])[-1])
+    assert moved > 100.0  # the Moon and the Sun move a GTO by kilometres in a day
+    assert np.array_equal(np.asarray(same["r_gcrf_m"]), np.asarray(off["r_gcrf_m"]))
 
 
 def test_auto_predicts_a_short_eccentric_decay_numerically() -> None:

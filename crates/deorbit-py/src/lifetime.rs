@@ -128,7 +128,18 @@ fn predict_decay<'py>(
     Ok(d)
 }
 
+/// Whether a lifetime prediction from this GCRF state includes the Moon and the Sun by default
+/// (the start's osculating apogee above 2000 km).
+#[pyfunction]
+fn third_bodies_by_default(r_gcrf_m: [f64; 3], v_gcrf_m_s: [f64; 3]) -> bool {
+    deorbit_core::lifetime::decay::third_bodies_by_default(
+        &deorbit_core::Vector3::from(r_gcrf_m),
+        &deorbit_core::Vector3::from(v_gcrf_m_s),
+    )
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(third_bodies_by_default, m)?)?;
     m.add_function(wrap_pyfunction!(teme_to_gcrf, m)?)?;
     m.add_function(wrap_pyfunction!(teme_to_itrf, m)?)?;
     m.add_function(wrap_pyfunction!(predict_decay, m)?)?;

@@ -229,6 +229,8 @@ class _Problem:
             output_step_s=MODEL_STEP_S,
             rtol=MODEL_RTOL,
             atol_m=1e-4,
+            # the Moon and the Sun beyond LEO, as the prediction's propagators (the same rule)
+            third_bodies=bool(_native.third_bodies_by_default([float(x) for x in r], [float(x) for x in v])),
         )
         t = np.asarray(res["t_s"])
         a = _native.elements_series(np.asarray(res["r_gcrf_m"]), np.asarray(res["v_gcrf_m_s"]))["a_m"]

@@ -227,6 +227,13 @@ fn table_of(text: &Option<String>) -> Result<Arc<CssiTable>> {
     Ok(table)
 }
 
+/// Whether a prediction from the GCRF state (r, v) includes the Moon's and the Sun's gravity by
+/// default: the osculating apogee is above [`THIRD_BODIES_ABOVE_APOGEE_M`] (the fit of the C_b uses
+/// the same rule, so that it fits the model that predicts).
+pub fn third_bodies_by_default(r: &Vector3, v: &Vector3) -> bool {
+    osculating_apogee_radius_m(r, v) > R_EARTH_EQ_M + THIRD_BODIES_ABOVE_APOGEE_M
+}
+
 /// The eccentricity of the osculating orbit of (r, v).
 fn osculating_eccentricity(r: &Vector3, v: &Vector3) -> f64 {
     let mu = MU_EARTH_M3_S2;
@@ -322,10 +329,9 @@ impl Context {
         env.space_weather = step_sw;
         env.density_scale = cfg.density_scale;
         let env = Arc::new(env);
-        let third_bodies = cfg.third_bodies.unwrap_or_else(|| {
-            osculating_apogee_radius_m(&cfg.r0_gcrf_m, &cfg.v0_gcrf_m_s)
-                > R_EARTH_EQ_M + THIRD_BODIES_ABOVE_APOGEE_M
-        });
+        let third_bodies = cfg
+            .third_bodies
+            .unwrap_or_else(|| third_bodies_by_default(&cfg.r0_gcrf_m, &cfg.v0_gcrf_m_s));
         let numerical =
             Propagator::with_environment(&settings, env.clone())?.with_third_bodies(third_bodies);
         let after_handover = Propagator::with_environment(

@@ -467,6 +467,8 @@ pub struct PropagationConfig {
     pub rtol: f64,
     pub atol_m: f64,
     pub use_eop: bool,
+    /// The Moon's and the Sun's gravity ([`ThirdBodyForce`]).
+    pub third_bodies: bool,
 }
 
 impl PropagationConfig {
@@ -492,6 +494,7 @@ impl PropagationConfig {
             rtol: 1e-10,
             atol_m: 1e-4,
             use_eop: true,
+            third_bodies: false,
         }
     }
 
@@ -540,7 +543,8 @@ pub fn propagate_with(
     // the span must be valid before the environment is built for it
     check("propagation.duration_s", req.duration_s)?;
     let end = cfg.epoch.plus_seconds(cfg.duration_s);
-    let mut p = Propagator::new(&cfg.settings(), &cfg.epoch, &end)?;
+    let mut p =
+        Propagator::new(&cfg.settings(), &cfg.epoch, &end)?.with_third_bodies(cfg.third_bodies);
     p.run_with(&req, on_step)
 }
 

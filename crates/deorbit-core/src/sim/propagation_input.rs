@@ -45,6 +45,9 @@ pub struct PropagationInput {
     pub rtol: f64,
     pub atol_m: f64,
     pub use_eop: bool,
+    /// The Moon's and the Sun's gravity (off: the P1/P2 simulations and `deorbit propagate` are
+    /// LEO; the lifetime fit turns it on beyond LEO, as its predictions do).
+    pub third_bodies: bool,
 }
 
 impl Default for PropagationInput {
@@ -71,6 +74,7 @@ impl Default for PropagationInput {
             rtol: 1e-10,
             atol_m: 1e-4,
             use_eop: true,
+            third_bodies: false,
         }
     }
 }
@@ -118,6 +122,7 @@ impl PropagationInput {
         cfg.rtol = self.rtol;
         cfg.atol_m = self.atol_m;
         cfg.use_eop = self.use_eop;
+        cfg.third_bodies = self.third_bodies;
         Ok(cfg)
     }
 }
