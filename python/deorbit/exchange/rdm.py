@@ -119,8 +119,8 @@ def rdm_text(summary: dict[str, Any], *, object_name: str | None = None, message
 
 
 def _assumptions(summary: dict[str, Any]) -> str:
-    """The runs and the ballistic and density assumptions, in one comment line (figures to 4 digits; what a
-    prediction did not sample is left out rather than written as None)."""
+    """The runs and the ballistic and density assumptions, in one comment line (C_b to 4 digits, its 1 sigma to
+    2, the density error in %; what a prediction did not sample is left out rather than written as None)."""
     runs = summary.get("runs")
     parts = [f"runs {runs}" + ("; window = 5-95 % of the runs" if runs and runs > 1 else "; no window (one run)")]
     cb, sigma = summary.get("ballistic_coefficient_m2_kg"), summary.get("ballistic_coefficient_sigma_m2_kg")

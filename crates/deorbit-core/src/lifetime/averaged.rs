@@ -18,6 +18,8 @@
 //! * J2 secular: dΩ/dt = −(3/2) n J2 (R/p)² cos i; dω/dt = (3/4) n J2 (R/p)² (5 cos² i − 1),
 //!   turning the eccentricity vector; J3 long period ([`j3_long_period_rates`]), which moves the
 //!   centre of that turning to the frozen eccentricity.
+//! * Beyond LEO, the Moon's and the Sun's secular rates ([`third_body_rates`]: their quadrupole
+//!   tidal potential averaged over the revolution).
 
 use crate::constants::{DAY_S, J2, J3, MU_EARTH_M3_S2, OMEGA_EARTH_RAD_S, R_EARTH_EQ_M};
 use crate::dynamics::forces::{geodetic_altitude_m, pole_gcrf};
