@@ -75,6 +75,7 @@ CALLS: dict[str, dict[str, Any]] = {  # "module:function" -> a valid call (keywo
     "_native:elements_to_state": {"a_m": 6_778_137.0, "e": 0.001, "i_rad": 0.9, "raan_rad": 0.1,
                                   "argp_rad": 0.2, "ta_rad": 0.3},
     "_native:state_to_elements": {"r": R0, "v": V0},
+    "_native:third_bodies_by_default": {"r_gcrf_m": R0, "v_gcrf_m_s": V0},
     "_native:true_from_mean_anomaly": {"e": 0.1, "m_rad": 1.0},
     "_native:d3_velocity_aligned_quaternion": {"r_gcrf_m": R0, "v_gcrf_m_s": V0, "offset_rad": 0.0},
     "deorbit.lifetime.propagators:predict_decay": {"epoch_utc": "2024-01-01T00:00:00Z", "r_gcrf_m": R0,

@@ -131,11 +131,13 @@ fn predict_decay<'py>(
 /// Whether a lifetime prediction from this GCRF state includes the Moon and the Sun by default
 /// (the start's osculating apogee above 2000 km).
 #[pyfunction]
-fn third_bodies_by_default(r_gcrf_m: [f64; 3], v_gcrf_m_s: [f64; 3]) -> bool {
-    deorbit_core::lifetime::decay::third_bodies_by_default(
+fn third_bodies_by_default(r_gcrf_m: [f64; 3], v_gcrf_m_s: [f64; 3]) -> PyResult<bool> {
+    deorbit_core::limits::check_state("r_gcrf_m", &r_gcrf_m, "v_gcrf_m_s", &v_gcrf_m_s)
+        .map_err(to_py)?;
+    Ok(deorbit_core::lifetime::decay::third_bodies_by_default(
         &deorbit_core::Vector3::from(r_gcrf_m),
         &deorbit_core::Vector3::from(v_gcrf_m_s),
-    )
+    ))
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
