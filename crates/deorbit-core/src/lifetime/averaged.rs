@@ -145,6 +145,16 @@ fn j2_secular_rates(a_m: f64, e: f64, i_rad: f64) -> (f64, f64) {
     (-k * ci, 0.5 * k * (5.0 * ci * ci - 1.0))
 }
 
+/// sin i held at |sin i| ≥ 1e-3 (sign kept), for the rates divided by it: near the equator the node,
+/// and with it ω and Ω, is undefined.
+fn sin_i_held(si: f64) -> f64 {
+    if si.abs() < 1e-3 {
+        1e-3f64.copysign(si)
+    } else {
+        si
+    }
+}
+
 /// The J3 long-period rates d[e_x, e_y, i, Ω]/dt (SI) of mean elements `el`: Lagrange's equations
 /// on J3's potential averaged over the mean anomaly,
 /// R̄₃ = (3/2) n² J3 R³/a · sin i (1 − (5/4) sin² i) · e sin ω / (1 − e²)^{5/2}
@@ -180,12 +190,8 @@ pub fn j3_long_period_rates(el: &MeanElements) -> [f64; 4] {
     let q = 1.0 - e * e;
     let (q2, q3) = (q * q, q * q * q);
     // near the equator the node (and with it ω) is undefined; the terms in 1/sin i are of
-    // order e² (in e dω/dt) and e (in dΩ/dt), and are held at |sin i| ≥ 1e-3
-    let si_guard = if si.abs() < 1e-3 {
-        1e-3f64.copysign(si)
-    } else {
-        si
-    };
+    // order e² (in e dω/dt) and e (in dΩ/dt)
+    let si_guard = sin_i_held(si);
     let e_dot = -c * si * k * cw / q2;
     let e_w_dot = c * si * k * (1.0 + 4.0 * e * e) * sw / q3
         - c * (ci * ci / si_guard) * k2 * e * e * sw / q3;
@@ -227,13 +233,8 @@ pub fn third_body_rates(el: &MeanElements, s_f: &crate::Vector3, mu3: f64) -> [f
     let e_dot = (j.cross(&u) * (5.0 * eu) - j.cross(&ev) * 2.0 - ev.cross(&u) * ju) * k;
     // the unit normal's rate: j = √(1 − e²) ĥ, d√(1 − e²)/dt = −e·ė/√(1 − e²)
     let h_dot = j_dot / jn + h_hat * (ev.dot(&e_dot) / (jn * jn));
-    // i and Ω from ĥ = (sin i sin Ω, −sin i cos Ω, cos i); near the equator held as in J3
-    let si = el.i_rad.sin();
-    let si_guard = if si.abs() < 1e-3 {
-        1e-3f64.copysign(si)
-    } else {
-        si
-    };
+    // i and Ω from ĥ = (sin i sin Ω, −sin i cos Ω, cos i)
+    let si_guard = sin_i_held(el.i_rad.sin());
     let i_dot = -h_dot.z / si_guard;
     let raan_dot = (h_hat.x * h_dot.y - h_hat.y * h_dot.x) / (si_guard * si_guard);
     // nodal components: d(e·n̂)/dt = ė·n̂ + e·dn̂/dt, the node line turning at Ω̇ about z
