@@ -231,22 +231,13 @@ fn table_of(text: &Option<String>) -> Result<Arc<CssiTable>> {
 /// default: the osculating apogee is above [`THIRD_BODIES_ABOVE_APOGEE_M`] (the fit of the C_b uses
 /// the same rule, so that it fits the model that predicts).
 pub fn third_bodies_by_default(r: &Vector3, v: &Vector3) -> bool {
-    osculating_apogee_radius_m(r, v) > R_EARTH_EQ_M + THIRD_BODIES_ABOVE_APOGEE_M
+    osculating(r, v)
+        .is_none_or(|el| el.apogee_radius_m() > R_EARTH_EQ_M + THIRD_BODIES_ABOVE_APOGEE_M)
 }
 
-/// The eccentricity of the osculating orbit of (r, v).
-fn osculating_eccentricity(r: &Vector3, v: &Vector3) -> f64 {
-    let mu = MU_EARTH_M3_S2;
-    ((r * (v.norm_squared() - mu / r.norm()) - v * r.dot(v)) / mu).norm()
-}
-
-/// The apogee radius (m) of the osculating orbit of (r, v) (infinite when not bound).
-fn osculating_apogee_radius_m(r: &Vector3, v: &Vector3) -> f64 {
-    let inv_a = 2.0 / r.norm() - v.norm_squared() / MU_EARTH_M3_S2;
-    if inv_a.is_nan() || inv_a <= 0.0 {
-        return f64::INFINITY;
-    }
-    (1.0 + osculating_eccentricity(r, v)) / inv_a
+/// The osculating elements of (r, v) (None: not a bound orbit).
+fn osculating(r: &Vector3, v: &Vector3) -> Option<MeanElements> {
+    MeanElements::from_state(r, v).ok().map(|(el, _)| el)
 }
 
 /// Revolutions per piece of a numerical run: each piece samples at 1/32 of its starting period,
@@ -536,8 +527,8 @@ pub fn predict_decay(
         DecayMethod::Averaged => run_averaged(&mut ctx, cfg, progress)?,
         DecayMethod::Auto => {
             let avg = run_averaged(&mut ctx, cfg, progress)?;
-            let eccentric =
-                osculating_eccentricity(&cfg.r0_gcrf_m, &cfg.v0_gcrf_m_s) > AUTO_AVERAGED_MAX_E;
+            let eccentric = osculating(&cfg.r0_gcrf_m, &cfg.v0_gcrf_m_s)
+                .is_some_and(|el| el.e() > AUTO_AVERAGED_MAX_E);
             let period = Context::period_s(&cfg.r0_gcrf_m, &cfg.v0_gcrf_m_s);
             match avg.reentry_time_s {
                 Some(t)
