@@ -111,6 +111,17 @@ fn bad_inputs_name_their_field_and_cancellation_stops() {
     assert!(e.contains("cancelled"), "{e}");
 }
 
+/// The perigee height of a decay's records at `t`, linear between the records around it (None
+/// where `t` is not after the first record and at or before the last).
+fn perigee_at(out: &DecayOutcome, t: f64) -> Option<f64> {
+    let k = out.t_s.partition_point(|x| *x < t);
+    if k == 0 || k >= out.t_s.len() {
+        return None;
+    }
+    let f = (t - out.t_s[k - 1]) / (out.t_s[k] - out.t_s[k - 1]);
+    Some(out.perigee_km[k - 1] + f * (out.perigee_km[k] - out.perigee_km[k - 1]))
+}
+
 #[test]
 fn the_averaged_eccentricity_circles_the_frozen_one_as_the_numerical_does() {
     // 1000 km, e = 0.01, sun-synchronous inclination, next to no drag: over half the
@@ -145,12 +156,9 @@ fn the_averaged_eccentricity_circles_the_frozen_one_as_the_numerical_does() {
     let mut worst: f64 = 0.0;
     let mut compared = 0;
     for (t, pa) in avg.t_s.iter().zip(&avg.perigee_km).skip(1) {
-        let k = num.t_s.partition_point(|x| x < t);
-        if k == 0 || k >= num.t_s.len() {
+        let Some(pn) = perigee_at(&num, *t) else {
             continue;
-        }
-        let f = (t - num.t_s[k - 1]) / (num.t_s[k] - num.t_s[k - 1]);
-        let pn = num.perigee_km[k - 1] + f * (num.perigee_km[k] - num.perigee_km[k - 1]);
+        };
         worst = worst.max((pa - pn).abs());
         compared += 1;
     }
@@ -191,14 +199,7 @@ fn the_averaged_moon_and_sun_move_a_gto_perigee_as_the_numerical_do() {
     let num = run(DecayMethod::Numerical, None); // on by default above 2000 km
     let avg = run(DecayMethod::Averaged, None);
     let avg_off = run(DecayMethod::Averaged, Some(false));
-    let at = |out: &DecayOutcome, t: f64| {
-        let k = out
-            .t_s
-            .partition_point(|x| *x < t)
-            .clamp(1, out.t_s.len() - 1);
-        let f = (t - out.t_s[k - 1]) / (out.t_s[k] - out.t_s[k - 1]);
-        out.perigee_km[k - 1] + f * (out.perigee_km[k] - out.perigee_km[k - 1])
-    };
+    let at = |out: &DecayOutcome, t: f64| perigee_at(out, t).expect("within the records");
     let t_end = *num.t_s.last().unwrap();
     let (p0, p1) = (num.perigee_km[0], at(&num, t_end));
     let drift = p1 - p0;
