@@ -220,7 +220,8 @@ impl ForceModel for GravityForce {
 /// The Moon's and the Sun's gravity (their tidal pull: the pull on the satellite less the pull on
 /// the Earth), or nothing where off. The Sun comes from the almanac series in the mean equator
 /// of date turned to GCRF by the precession of the run's start (`dcm_gcrf_mod`: the equinox moves
-/// 0.014° a year, nothing for a perturbation), the Moon from [`moon_position_gcrf_m`]
+/// 0.014° a year, nothing for a perturbation), the Moon from
+/// [`crate::environment::moon::moon_position_gcrf_m`]
 /// (docs/models.md, "Lunisolar perturbations").
 #[derive(Clone, Copy, Debug)]
 pub struct ThirdBodyForce {

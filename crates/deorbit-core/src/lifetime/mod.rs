@@ -51,13 +51,14 @@ pub const DEFAULT_HANDOVER_MARGIN_M: f64 = 40.0e3;
 pub const HANDOVER_DECAY_PER_REVOLUTION_M: f64 = 6.0e3;
 /// Hand-over also when the mean perigee falls this far above the re-entry altitude.
 pub const HANDOVER_PERIGEE_MARGIN_M: f64 = 10.0e3;
-/// The averaged propagator's integrator: Bogacki–Shampine 3(2), three ring evaluations a step. Its
-/// steps are held by the quarter-long-period cap ([`averaged::STEPS_PER_LONG_PERIOD`]) and by the
-/// day-to-day variation of the indices, not by the smooth part of the solution, so DOPRI5's six
-/// evaluations a step bought nothing: on the 25 Delfi-n3Xt forecast members (J2 only, before J3 was
+/// The averaged propagator's integrator: Bogacki–Shampine 3(2), three ring evaluations a step.
+/// DOPRI5's six evaluations a step bought nothing: on the 25 Delfi-n3Xt forecast members (J2 only, before J3 was
 /// added) it had rms 0.18 % (largest 0.78 %) against a converged reference with 13.8 k density
 /// evaluations a decay, this one rms 0.07 % (largest 0.30 %) with 11.2 k at [`AVERAGED_RTOL`]; with J3,
-/// rms 0.077 % (largest 0.34 %) with 11.5 k (benchmarks/BENCHMARKS.md).
+/// rms 0.077 % (largest 0.34 %) with 11.5 k (benchmarks/BENCHMARKS.md). What holds its steps there
+/// (measured with J3) is the tolerance on a, not the quarter-long-period cap
+/// ([`averaged::STEPS_PER_LONG_PERIOD`]: at 3 steps a period 181 steps a decay instead of 186) nor
+/// the day-to-day indices (a constant forecast still takes ≈ 15-day steps).
 pub const AVERAGED_METHOD: crate::integrate::Method = crate::integrate::Method::BogackiShampine32;
 /// Default tolerance of the averaged integration (on the scaled state of
 /// [`averaged::STATE_SCALE`]; relative in a). At 1e-6 the methods table of docs/VALIDATION.md
